@@ -1,0 +1,59 @@
+"""The re-derived side of the registry: what a derivation says an entry should be."""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+
+# Section modules, in paper order.  Each defines
+#   GENERATED_NAME: str                     -> generated/<name>.py
+#   generated_functions() -> list[FunctionSpec]
+#   rederived() -> dict[str, Rederived]     (ids as in derive.printed)
+SECTION_MODULES = (
+    "derive.model",
+    "derive.stability",
+    "derive.melnikov",
+    "derive.multiple_scales",
+)
+
+
+@dataclass(frozen=True)
+class Rederived:
+    """A re-derived entry.
+
+    Parameters
+    ----------
+    expr : sympy object or tuple
+        Same shape as the printed entry (expression, ``Eq``, or tuple). It may
+        contain the feedback-sign symbol ``sfb``; the verifier judges it at the
+        printed convention (+1) and reports when the other sign matches instead.
+    note : str
+        How it was obtained, in a sentence.
+    variants : dict
+        ``{name: expr}``: alternative forms (another reading, another
+        convention) that the verifier also tries, to name a cause when the
+        printed form differs.
+    comparable : bool
+        False when the printed form is not of a kind the derivation can judge.
+    """
+
+    expr: object
+    note: str = ""
+    variants: dict = field(default_factory=dict)
+    comparable: bool = True
+
+
+def section_modules():
+    """The imported section modules, in paper order."""
+    return [importlib.import_module(name) for name in SECTION_MODULES]
+
+
+def all_rederived() -> dict[str, Rederived]:
+    """Every re-derived entry from every section module."""
+    out: dict[str, Rederived] = {}
+    for mod in section_modules():
+        for key, val in mod.rederived().items():
+            if key in out:
+                raise ValueError(f"entry {key} is re-derived by two section modules")
+            out[key] = val
+    return out

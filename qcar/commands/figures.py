@@ -1,0 +1,39 @@
+"""``qcar figures [--only figN …] [--out DIR] [--full]``: draw the paper's figures."""
+
+import time
+from pathlib import Path
+
+from qcar.commands._common import info, print_json
+from qcar.io import writable_dir
+
+
+def register(sub):
+    p = sub.add_parser("figures", help="draw the paper's figures as PNG files",
+                       description="Draw the paper's figures from the generated evaluators and solvers. "
+                                   "Each figure's module says which parameters it uses.")
+    p.add_argument("--only", nargs="+", metavar="NAME", default=None,
+                   help="figures to draw, e.g. fig2 fig3 (default: all available)")
+    p.add_argument("--out", default="figures", help="output directory")
+    p.add_argument("--full", action="store_true", help="paper-quality resolution (slower)")
+    p.add_argument("--json", action="store_true", help="print {\"files\": [...]} on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    from qcar.figures import registry
+
+    reg = registry()
+    names = args.only or list(reg)
+    unknown = [n for n in names if n not in reg]
+    if unknown:
+        raise ValueError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
+    out = writable_dir(Path(args.out))
+    files = []
+    for name in names:
+        start = time.perf_counter()
+        made = reg[name](out, full=args.full)
+        files += [str(p) for p in made]
+        info(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
+    if args.json:
+        print_json({"files": files})
+    return 0
