@@ -194,7 +194,9 @@ def _eq(residual):
 def rederived() -> dict[str, Rederived]:
     """Section 2's re-derived entries, in the shapes the printed registry uses."""
     d = derive_section2()
-    yT = y(T)
+    eq8 = (sp.Eq(gamma, d.eq8[gamma]), sp.Eq(beta, d.eq4[beta]),
+           sp.Eq(f, d.eq8[f].subs(F0, A * Omega**2)),
+           sp.Eq(f, d.eq8[f]))
     return {
         "eq1": Rederived(_eq(d.eq1), "Eq. (1) with x0 and Fh substituted."),
         "Fh": Rederived(d.fh, "Fh in the relative motion y = x − x0."),
@@ -204,17 +206,17 @@ def rederived() -> dict[str, Rederived]:
         ),
         "eq3": Rederived(_eq(d.eq3), "Eq. (2) with y(T) = y(ωT), divided by ω²."),
         "eq4": Rederived(
-            tuple(sp.Eq(k, v) for k, v in d.eq4.items()),
+            tuple(sp.Eq(k, v.subs(omega, sp.sqrt(k1 / M))) for k, v in d.eq4.items()),
             "Coefficients of the rescaled Eq. (2); the forcing becomes F0/ω² = AΩ².",
         ),
         "eq5": Rederived(_eq(d.eq5), "Eq. (3) plus U = sfb·(b1 y(t−τ) + b2 ẏ(t−τ))."),
         "eq6": Rederived(_eq(d.eq6), "Eq. (5) with ε = α, γ = β/α, f = F0/α."),
         "eq7": Rederived(tuple(_eq(e) for e in d.eq7), "Eq. (6) with y1 = y, y2 = ẏ."),
         "eq8": Rederived(
-            (sp.Eq(gamma, d.eq8[gamma]), sp.Eq(beta, d.eq4[beta]),
-             sp.Eq(f, d.eq8[f].subs(F0, A * Omega**2)), sp.Eq(f, d.eq8[f])),
-            "γ = β/α = C2 k1/(M C1) = C2ω²/C1; f = F0/α = MωF0/C1; β = (C2/M)√(k1/M) "
-            "(Mω/C1 is 1/α, not β).",
+            eq8,
+            "γ = β/α = C2 k1/(M C1) = C2ω²/C1; f = F0/α = MωF0/C1; β = (C2/M)√(k1/M).",
+            variants={"the mangled 'b' of Eq. (8) stands for 1/α = Mω/C1, the factor of the feedback "
+                      "in Eqs. (6)-(7), not for β": (eq8[0], sp.Eq(beta, d.eq8[1 / alpha]), *eq8[2:])},
         ),
     }
 

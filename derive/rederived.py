@@ -35,12 +35,16 @@ class Rederived:
         printed form differs.
     comparable : bool
         False when the printed form is not of a kind the derivation can judge.
+    tolerance : float or None
+        Absolute tolerance of the numeric witness for printed *numbers* that
+        the paper rounds (e.g. Table 1's three digits); None: exact to 30 digits.
     """
 
     expr: object
     note: str = ""
     variants: dict = field(default_factory=dict)
     comparable: bool = True
+    tolerance: float | None = None
 
 
 def section_modules():
