@@ -1,0 +1,32 @@
+"""``qcar reproduce [--out DIR] [--full] [--only NAME …]``: the whole paper, judged and reported."""
+
+from qcar.commands._common import info, print_json
+
+
+def register(sub):
+    p = sub.add_parser("reproduce", help="regenerate, judge and report the whole paper",
+                       description="Check the derivations, run verify, draw every figure, run each "
+                                   "section's analysis and write DIR/report.md with the paper's values "
+                                   "beside qcar's and a verdict for each. Progress goes to stderr.")
+    p.add_argument("--out", default="reproduce-out", help="output directory")
+    p.add_argument("--full", action="store_true", help="paper-quality resolutions (slow)")
+    p.add_argument("--only", nargs="+", metavar="NAME", default=None,
+                   help="only these artefacts (figure names like fig3, 'verify', or a section: "
+                        "stability, melnikov, basins, resonance)")
+    p.add_argument("--regenerate", action="store_true", help="rewrite generated/ if it is stale")
+    p.add_argument("--json", action="store_true", help='print {"report": PATH} on stdout')
+    p.set_defaults(func=run)
+
+
+def run(args):
+    from qcar.reproduce import reproduce
+
+    try:
+        path = reproduce(args.out, full=args.full, only=args.only, regenerate=args.regenerate)
+    except RuntimeError as exc:
+        info(f"qcar reproduce: {exc}")
+        return 1
+    info(f"wrote {path}")
+    if args.json:
+        print_json({"report": str(path)})
+    return 0

@@ -1,0 +1,97 @@
+"""CLI conventions: --help, --json on stdout only, one-sentence errors with exit 2."""
+
+import json
+import math
+import os
+
+import pytest
+
+from qcar.cli import build_parser, main
+
+
+def _subcommands():
+    parser = build_parser()
+    action = next(a for a in parser._actions if a.dest == "command")
+    return sorted(action.choices)
+
+
+@pytest.mark.parametrize("name", _subcommands())
+def test_every_subcommand_has_help(name, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([name, "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: qcar" in out
+
+
+def test_params_json_against_hand_computed_values(qcar_cli):
+    res = qcar_cli("params", "--json")
+    assert res.returncode == 0
+    got = json.loads(res.stdout)
+    # Section 2 data: M = 240, k1 = 160000, k2 = -300000, C1 = -250, C2 = 25 (SI).
+    assert got["lam"] == pytest.approx(-300000 / 160000, rel=1e-15)
+    assert got["alpha"] == pytest.approx(-250 / math.sqrt(160000 * 240), rel=1e-14)
+    assert got["beta"] == pytest.approx(25 / 240 * math.sqrt(160000 / 240), rel=1e-14)
+    assert got["omega"] == pytest.approx(math.sqrt(160000 / 240), rel=1e-15)
+    assert got["gamma"] == pytest.approx(25 * 160000 / (240 * -250), rel=1e-14)
+    assert "F0" not in got
+
+
+def test_params_with_a_road_input(qcar_cli):
+    res = qcar_cli("params", "--A", "0.01", "--Omega0", "20", "--json")
+    got = json.loads(res.stdout)
+    Om = 20 / math.sqrt(160000 / 240)
+    assert got["Omega"] == pytest.approx(Om, rel=1e-14)
+    assert got["F0"] == pytest.approx(0.01 * Om**2, rel=1e-14)
+
+
+@pytest.mark.parametrize("args", [("--M", "-1"), ("--k1", "0"), ("--M", "nan"), ("--A", "0.01"),
+                                  ("--C1", "0")])
+def test_params_refuses_bad_input(qcar_cli, args):
+    res = qcar_cli("params", *args, "--json")
+    assert res.returncode == 2
+    assert res.stdout == ""
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in res.stderr
+
+
+def test_figures_fig2(tmp_path, qcar_cli):
+    res = qcar_cli("figures", "--only", "fig2", "--out", str(tmp_path), "--json")
+    assert res.returncode == 0, res.stderr
+    files = json.loads(res.stdout)["files"]
+    assert files and all(os.path.getsize(f) > 10_000 for f in files)
+
+
+def test_figures_refuses_unknown_and_unwritable(tmp_path, qcar_cli):
+    res = qcar_cli("figures", "--only", "fig99", "--out", str(tmp_path))
+    assert res.returncode == 2 and "unknown figure" in res.stderr
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = qcar_cli("figures", "--only", "fig2", "--out", str(blocker / "sub"))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+
+
+def test_derive_check_passes(qcar_cli):
+    res = qcar_cli("derive", "--check")
+    assert res.returncode == 0, res.stdout[-2000:]
+
+
+def test_verify_json_lists_every_equation(tmp_path, qcar_cli):
+    errata = tmp_path / "errata.md"
+    res = qcar_cli("verify", "--json", "--errata", str(errata))
+    assert res.returncode == 0, res.stderr[-2000:]
+    rows = json.loads(res.stdout)["equations"]
+    ids = {r["id"] for r in rows}
+    assert {f"eq{i}" for i in range(1, 33)} <= ids
+    assert {"hamiltonian", "heteroclinic_orbit", "melnikov_D1", "melnikov_D2", "ae_primary",
+            "sigma_e_primary", "rc_primary", "P_primary", "Q_primary"} <= ids
+    for r in rows:
+        assert set(r) >= {"id", "section", "status", "printed", "rederived", "note"}
+        assert r["status"] in ("match", "differs", "not-yet-derived", "not-comparable")
+    assert all(r["status"] != "not-yet-derived" for r in rows if r["section"] == "2")
+    assert "| eq8 " in errata.read_text().replace("[eq8](#eq8)", "eq8 ")
+
+
+def test_verify_refuses_unknown_section(qcar_cli):
+    res = qcar_cli("verify", "--section", "9", "--no-errata")
+    assert res.returncode == 2 and "section" in res.stderr
