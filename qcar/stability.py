@@ -1,0 +1,861 @@
+"""Linear stability of the delayed feedback (Section 3): characteristic roots and stability charts.
+
+The linearisation of Eq. (5) about y = 0 (F0 = 0) is the retarded DDE
+y' = A0 y(t) + A1 y(t − τ), whose characteristic quasi-polynomial is Eq. (9),
+
+    p(μ) = μ² + α μ + 1 − s_fb (b1 + b2 μ) e^{−μτ}.
+
+Everything here evaluates ``generated.stability`` (emitted from
+``derive/stability.py``); no formula is typed twice.
+
+Methods
+-------
+* **Rightmost roots** (:func:`rightmost_roots`), the way DDE-BIFTOOL and
+  Breda, Maset & Vermiglio do it: the infinitesimal generator of the DDE's
+  solution semigroup on C([−τ, 0], R²) is discretised by Chebyshev collocation
+  on N + 1 extremal nodes θ_j = τ(cos(jπ/N) − 1)/2 (θ_0 = 0, θ_N = −τ).  The
+  derivative rows are the Chebyshev differentiation matrix scaled by 2/τ; the
+  first block row imposes the DDE, u'(0) = A0 u(0) + A1 u(−τ).  Its rightmost
+  eigenvalues approximate the rightmost characteristic roots spectrally; each
+  is refined by Newton's method on p(μ) (generated p and dp/dμ), kept only if
+  the eigenvalue was already close to the refined root, and the whole set is
+  accepted once two successive discretisations (N, 2N) give the same roots.
+  τ = 0 (and b1 = b2 = 0, where the delay term vanishes) is the exact
+  quadratic.
+* **Unstable-root count by the argument principle**
+  (:func:`unstable_root_count`), independent of the spectral method and of
+  the D-subdivision curves: for a retarded quasi-polynomial of degree 2 with
+  real coefficients the number of roots with Re μ > 0 is
+  Z = 1 − Δ arg p(i s)|_{s=0}^{∞} / π; beyond the s where Re p(i s) < 0 for
+  good, the remaining change of argument is closed exactly.
+* **Stability chart** (:func:`stability_chart`): the D-subdivision curves of
+  Eqs. (10) and (12) in a (b1, b2) box, each region of a grid labelled with
+  its argument-principle count, the crossing direction of the roots on each
+  curve from implicit differentiation (dμ = −(∂p/∂b · db)/p′(μ)), and a
+  spot check of the labels against the spectral roots.
+
+References
+----------
+R. D. Naik, P. M. Singru, Commun Nonlinear Sci Numer Simulat 16 (2011) 3397, Section 3.
+D. Breda, S. Maset, R. Vermiglio, "Pseudospectral differencing methods for
+characteristic roots of delay differential equations", SIAM J. Sci. Comput. 27 (2005) 482.
+K. Engelborghs, T. Luzyanina, D. Roose, "Numerical bifurcation analysis of delay
+differential equations using DDE-BIFTOOL", ACM TOMS 28 (2002) 1.
+L. N. Trefethen, Spectral Methods in MATLAB, SIAM 2000 (the Chebyshev matrix).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import glob
+import os
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from generated import stability as _gen
+from qcar import validation as check
+from qcar.parameters import paper_dimensionless
+
+MAX_GAIN_HINT = 5.0
+"""The gain magnitude up to which the root finder's accuracy is tested (|b1|, |b2| ≤ 5, τ ≤ 5)."""
+
+_NEWTON_MAXIT = 100
+_FIRST_NODES = 24
+_MAX_NODES = 384
+
+
+# --------------------------------------------------------------------------
+# BLAS threads: the generator matrices are small (~100 x 100), and a threaded
+# eigensolver on a shared 2-core machine is 5-30x slower than a single thread.
+
+@lru_cache(maxsize=1)
+def _openblas_threads():
+    """(get, set) of numpy's bundled OpenBLAS thread count, or None if not found."""
+    libdir = os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")
+    for path in sorted(glob.glob(os.path.join(libdir, "*openblas*"))):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for get, set_ in (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
+                          ("openblas_get_num_threads", "openblas_set_num_threads")):
+            if hasattr(lib, get) and hasattr(lib, set_):
+                return getattr(lib, get), getattr(lib, set_)
+    return None
+
+
+@contextlib.contextmanager
+def _single_thread_blas():
+    """Run the block with one BLAS thread (best effort), restoring the previous count."""
+    fns = _openblas_threads()
+    if fns is None:
+        yield
+        return
+    get, set_ = fns
+    before = int(get())
+    set_(1)
+    try:
+        yield
+    finally:
+        set_(before)
+
+
+# --------------------------------------------------------------------------
+# input checks
+
+def _alpha(alpha):
+    return paper_dimensionless()["alpha"] if alpha is None else check.finite("alpha", alpha)
+
+
+def _common(b1, b2, tau, alpha, feedback_sign):
+    return (check.finite("b1", b1), check.finite("b2", b2), check.nonnegative("tau", tau),
+            _alpha(alpha), check.sign("feedback_sign", feedback_sign))
+
+
+# --------------------------------------------------------------------------
+# rightmost roots
+
+@dataclass(frozen=True)
+class RootsResult:
+    """Rightmost characteristic roots of Eq. (9).
+
+    Attributes
+    ----------
+    roots : ndarray of complex
+        Sorted by decreasing real part; a complex pair is listed as both
+        conjugates, the one with positive imaginary part first.
+    residuals : ndarray of float
+        |p(μ)| at each root (generated quasi-polynomial).
+    nodes : int
+        Chebyshev intervals N of the accepted discretisation (0: exact quadratic).
+    """
+
+    roots: np.ndarray
+    residuals: np.ndarray
+    nodes: int = 0
+
+    @property
+    def spectral_abscissa(self) -> float:
+        """Largest real part among the roots."""
+        return float(self.roots.real.max())
+
+    @property
+    def unstable(self) -> int:
+        """How many of the listed roots have Re μ > 0."""
+        return int(np.count_nonzero(self.roots.real > 0))
+
+
+def chebyshev_differentiation(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev differentiation matrix on the n + 1 extremal points x_j = cos(jπ/n).
+
+    Returns
+    -------
+    D, x : ndarray
+        (n+1, n+1) matrix with (D f)(x_j) ≈ f'(x_j), and the nodes (x_0 = 1).
+
+    References
+    ----------
+    Trefethen, Spectral Methods in MATLAB (2000), program ``cheb``.
+    """
+    x = np.cos(np.pi * np.arange(n + 1) / n)
+    c = np.ones(n + 1)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(n + 1)
+    dx = x[:, None] - x[None, :]
+    D = np.outer(c, 1.0 / c) / (dx + np.eye(n + 1))
+    D -= np.diag(D.sum(axis=1))     # rows of a differentiation matrix annihilate constants
+    return D, x
+
+
+def generator_matrix(b1, b2, tau, alpha=None, feedback_sign=1, nodes=_FIRST_NODES) -> np.ndarray:
+    """Pseudospectral (Chebyshev collocation) discretisation of the DDE's infinitesimal generator.
+
+    Parameters
+    ----------
+    b1, b2 : float
+        Feedback gains.
+    tau : float
+        Delay (> 0).
+    alpha : float, optional
+        Linear damping; default the paper's value.
+    feedback_sign : {1, -1}
+        Sign of U in Eq. (5).
+    nodes : int
+        Number N of Chebyshev intervals; the matrix is 2(N+1) square.
+
+    Returns
+    -------
+    ndarray
+        The matrix whose eigenvalues approximate the roots of Eq. (9).
+    """
+    b1, b2, tau, alpha, feedback_sign = _common(b1, b2, tau, alpha, feedback_sign)
+    if tau == 0:
+        raise ValueError("tau must be > 0 for the pseudospectral generator (tau = 0 is an ODE)")
+    n = check.integer_at_least("nodes", nodes, 2)
+    m = np.array(_gen.linearised_matrices(alpha, b1, b2, feedback_sign), dtype=float)
+    A0, A1 = m[:4].reshape(2, 2), m[4:].reshape(2, 2)
+    D, _ = chebyshev_differentiation(n)
+    # theta = tau (x - 1)/2 maps [-1, 1] onto [-tau, 0], so d/dtheta = (2/tau) d/dx.
+    G = np.kron((2.0 / tau) * D, np.eye(2))
+    G[:2, :] = 0.0
+    G[:2, :2] = A0          # u(0)
+    G[:2, -2:] += A1        # u(-tau)
+    return G
+
+
+def _newton(mu, args):
+    """Newton's method on p(μ) from each start; returns (roots, converged)."""
+    mu = np.array(mu, dtype=complex)
+    done = np.zeros(mu.shape, dtype=bool)
+    for _ in range(_NEWTON_MAXIT):
+        with np.errstate(all="ignore"):
+            step = _gen.quasi_polynomial(mu, *args) / _gen.quasi_polynomial_dmu(mu, *args)
+        step = np.where(done | ~np.isfinite(step), 0.0, step)
+        mu = mu - step
+        done |= np.abs(step) <= 4e-16 * np.maximum(1.0, np.abs(mu))
+        if done.all():
+            break
+    return mu, done & np.isfinite(mu)
+
+
+def _real_pairs(roots, args):
+    """Make the set closed under conjugation: snap near-real roots to the axis, add partners."""
+    out = []
+    for r in roots:
+        if abs(r.imag) <= 1e-9 * max(1.0, abs(r)):
+            rr, ok = _newton(np.array([r.real + 0j]), args)
+            out.append(complex(rr[0].real, 0.0))
+        elif r.imag > 0:
+            out.append(r)
+        else:
+            out.append(r.conjugate())
+    out = _unique(np.array(out, dtype=complex))
+    full = np.concatenate([out, out[out.imag > 0].conjugate()])
+    return _sort(full)
+
+
+def _unique(z, tol=1e-8):
+    keep = []
+    for r in z:
+        if all(abs(r - k) > tol * max(1.0, abs(r)) for k in keep):
+            keep.append(r)
+    return np.array(keep, dtype=complex)
+
+
+def _sort(z):
+    return z[np.lexsort((-z.imag, -z.real))] if z.size else z
+
+
+def _truncate(z, count):
+    """The first ``count`` roots, plus the partner of a pair that the cut would split."""
+    if z.size <= count:
+        return z
+    k = count
+    if z[k - 1].imag > 0 and np.isclose(z[k].real, z[k - 1].real) and np.isclose(z[k], z[k - 1].conjugate()):
+        k += 1
+    return z[:k]
+
+
+def _spectral_level(args, tau, nodes, want):
+    b1, b2, _, alpha, sfb = args
+    G = generator_matrix(b1, b2, tau, alpha, sfb, nodes)
+    with _single_thread_blas():
+        ev = np.linalg.eigvals(G)
+    ev = ev[np.isfinite(ev)]
+    ev = ev[np.argsort(-ev.real)][: 3 * want + 8]
+    refined, ok = _newton(ev, args)
+    # An eigenvalue counts only if it already approximated the root Newton found;
+    # otherwise a spurious eigenvalue may have wandered onto a root found twice.
+    close = np.abs(refined - ev) <= 1e-5 * np.maximum(1.0, np.abs(refined))
+    return _real_pairs(refined[ok & close], args)
+
+
+def _same_roots(a, b, tol=1e-9):
+    return a.size == b.size and all(np.min(np.abs(b - r)) <= tol * max(1.0, abs(r)) for r in a)
+
+
+def rightmost_roots(b1, b2, tau, alpha=None, feedback_sign=1, count=6) -> RootsResult:
+    """The rightmost roots of the characteristic quasi-polynomial, Eq. (9).
+
+    Parameters
+    ----------
+    b1, b2 : float
+        Delayed displacement and velocity gains.
+    tau : float
+        Delay, >= 0.
+    alpha : float, optional
+        Linear damping α; default the paper's value (≈ −0.0403, computed from
+        the physical data in ``qcar.parameters``).
+    feedback_sign : {1, -1}, default 1
+        Sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5).
+    count : int, default 6
+        How many roots to return.  A complex pair is never split, so one more
+        root may be returned; at τ = 0, or b1 = b2 = 0, the equation is a
+        quadratic and only its 2 roots are returned.
+
+    Returns
+    -------
+    RootsResult
+        ``roots`` (decreasing real part, conjugates both listed) and
+        ``residuals`` (|p(μ)| at each root).
+
+    Raises
+    ------
+    ValueError
+        For non-finite input, τ < 0, count < 1, or if two successive
+        discretisations do not agree up to N = 384.
+    """
+    b1, b2, tau, alpha, feedback_sign = _common(b1, b2, tau, alpha, feedback_sign)
+    count = check.integer_at_least("count", count, 1)
+    args = (b1, b2, tau, alpha, feedback_sign)
+    if tau == 0 or (b1 == 0 and b2 == 0):
+        c = np.array(_gen.quadratic_coefficients_no_delay(alpha, b1, b2, feedback_sign), dtype=float)
+        roots, _ = _newton(np.roots(c).astype(complex), args)
+        roots = _truncate(_real_pairs(roots, args), count)
+        nodes = 0
+    else:
+        prev = None
+        nodes = _FIRST_NODES
+        while True:
+            cur = _spectral_level(args, tau, nodes, count)
+            cur_k = _truncate(cur, count)
+            if prev is not None and cur_k.size >= count and _same_roots(_truncate(prev, count), cur_k):
+                roots = cur_k
+                break
+            if nodes >= _MAX_NODES:
+                raise ValueError(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
+                                 f"nodes (b1={b1:g}, b2={b2:g}, tau={tau:g}); ask for fewer roots")
+            prev, nodes = cur, 2 * nodes
+    res = np.abs(_gen.quasi_polynomial(roots, *args))
+    return RootsResult(roots=roots, residuals=np.asarray(res, dtype=float), nodes=nodes)
+
+
+def unstable_roots_spectral(b1, b2, tau, alpha=None, feedback_sign=1) -> int:
+    """Number of roots of Eq. (9) with Re μ > 0, from the spectral roots.
+
+    Asks :func:`rightmost_roots` for more roots until one with Re μ ≤ 0 is among them.
+    """
+    count = 6
+    while True:
+        r = rightmost_roots(b1, b2, tau, alpha, feedback_sign, count=count)
+        if r.roots.size < count or r.roots.real[-1] <= 0:
+            return r.unstable
+        count *= 2
+
+
+# --------------------------------------------------------------------------
+# argument principle
+
+def _tail_frequency(b1, b2):
+    """An s beyond which Re p(i s) < 0 for every s: s² − |b2| s − (1 + |b1|) > 0."""
+    a1, a2 = np.abs(b1), np.abs(b2)
+    return 0.5 * (a2 + np.sqrt(a2**2 + 4.0 * (1.0 + a1))) + 0.5
+
+
+def unstable_root_count(b1, b2, tau, alpha=None, feedback_sign=1, step=None):
+    """Number of roots of Eq. (9) with Re μ > 0, by the argument principle (vectorised over gains).
+
+    For p(μ) = μ² + … − s_fb(b1 + b2 μ)e^{−μτ} (retarded, real coefficients) the
+    contour made of the imaginary axis and a large right half-circle gives
+    Z = 1 − Δ_{s=0}^{∞} arg p(i s) / π.  The argument is followed on s ∈ [0, S]
+    with steps of at most ``step``; for s ≥ S, Re p(i s) < 0, so the rest of the
+    change (to arg = π, the sign of −s²) is closed exactly.
+
+    Parameters
+    ----------
+    b1, b2 : float or ndarray
+        Gains (broadcast together).
+    tau : float
+        Delay, >= 0.
+    alpha : float, optional
+        Default the paper's value.
+    feedback_sign : {1, -1}
+    step : float, optional
+        Largest frequency step; default min(0.01, 0.05/τ).
+
+    Returns
+    -------
+    ndarray of int
+        The count for each gain pair (a root on the imaginary axis is not
+        resolved: such points lie on a D-subdivision curve).
+    """
+    b1a = check.finite_array("b1", b1)
+    b2a = check.finite_array("b2", b2)
+    tau = check.nonnegative("tau", tau)
+    alpha = _alpha(alpha)
+    sfb = check.sign("feedback_sign", feedback_sign)
+    b1a, b2a = np.broadcast_arrays(b1a, b2a)
+    shape = b1a.shape
+    x1, x2 = b1a.ravel(), b2a.ravel()
+    if step is None:
+        step = min(0.01, 0.05 / tau) if tau > 0 else 0.01
+    step = check.positive("step", step)
+    S = float(np.max(_tail_frequency(x1, x2)))
+    n = int(np.ceil(S / step))
+    svals = np.linspace(0.0, S, n + 1)
+    total = np.zeros(x1.shape)
+    prev = _gen.quasi_polynomial(0j + 0 * x1, x1, x2, tau, alpha, sfb)
+    chunk = max(1, 2_000_000 // max(1, x1.size))
+    for k in range(1, n + 1, chunk):
+        sv = svals[k:k + chunk]
+        vals = _gen.quasi_polynomial(1j * sv[:, None], x1[None, :], x2[None, :], tau, alpha, sfb)
+        seq = np.vstack([prev[None, :], vals])
+        with np.errstate(divide="ignore", invalid="ignore"):   # p = 0 exactly: a point on a curve
+            total += np.nan_to_num(np.angle(seq[1:] / seq[:-1])).sum(axis=0)
+        prev = vals[-1]
+    total += -np.angle(-prev)
+    z = 1.0 - total / np.pi
+    return np.rint(z).astype(int).reshape(shape)
+
+
+# --------------------------------------------------------------------------
+# D-subdivision curves and charts
+
+@dataclass(frozen=True)
+class BoundaryCurve:
+    """A piece of a D-subdivision curve inside the chart box.
+
+    Attributes
+    ----------
+    kind : str
+        ``"static"`` (μ = 0 is a root, Eq. (10)) or ``"hopf"`` (μ = ±i s, Eq. (12)).
+    points : ndarray, shape (n, 3)
+        Rows (b1, b2, s); s = 0 on the static line.
+    crossing : ndarray of int, shape (n,)
+        Change of the number of roots with Re μ > 0 when the curve is crossed
+        towards its left-hand normal (left of the direction of increasing s,
+        or of increasing b2 on the static line): ±2 for a pair, ±1 for a real
+        root, from the sign of Re dμ along that normal (implicit differentiation
+        of Eq. (9)); 0 where the crossing is degenerate.
+    """
+
+    kind: str
+    points: np.ndarray
+    crossing: np.ndarray
+
+    def normals(self) -> np.ndarray:
+        """Unit left-hand normals at the points, shape (n, 2)."""
+        xy = self.points[:, :2]
+        if len(xy) < 2:
+            return np.zeros((len(xy), 2))
+        tan = np.gradient(xy, axis=0)
+        nrm = np.stack([-tan[:, 1], tan[:, 0]], axis=1)
+        length = np.linalg.norm(nrm, axis=1, keepdims=True)
+        return nrm / np.where(length == 0, 1.0, length)
+
+
+@dataclass
+class StabilityChart:
+    """A stability chart in the (b1, b2) plane for one delay.
+
+    Attributes
+    ----------
+    tau, alpha, feedback_sign : float, float, int
+    b1_range, b2_range : (float, float)
+    curves : list of BoundaryCurve
+    b1, b2 : ndarray
+        Grid axes (cell centres) of ``unstable_counts``.
+    unstable_counts : ndarray of int, shape (len(b2), len(b1))
+        Number of roots with Re μ > 0 at each grid point (argument principle).
+    regions : list of dict
+        Connected regions of equal count: ``unstable_roots``, ``cells``,
+        ``area`` and a ``point`` inside.
+    spectral_check : dict
+        Grid points where the count was recomputed from the spectral roots:
+        ``points``, ``agree``, ``disagreements`` (list of [b1, b2, count, spectral]).
+    """
+
+    tau: float
+    alpha: float
+    feedback_sign: int
+    b1_range: tuple
+    b2_range: tuple
+    curves: list
+    b1: np.ndarray
+    b2: np.ndarray
+    unstable_counts: np.ndarray
+    regions: list = field(default_factory=list)
+    spectral_check: dict = field(default_factory=dict)
+
+    @property
+    def cell_area(self) -> float:
+        """Area represented by one grid point."""
+        return float((self.b1_range[1] - self.b1_range[0]) / self.b1.size
+                     * (self.b2_range[1] - self.b2_range[0]) / self.b2.size)
+
+    @property
+    def stable_mask(self) -> np.ndarray:
+        """Grid points with no root in the closed right half-plane (count 0)."""
+        return self.unstable_counts == 0
+
+    @property
+    def stable_area(self) -> float:
+        """Area of the stable set inside the box (number of stable cells × cell area)."""
+        return float(np.count_nonzero(self.stable_mask) * self.cell_area)
+
+    @property
+    def stable_area_uncertainty(self) -> float:
+        """Half the area of the cells on the edge of the stable set (a bound on the grid error)."""
+        m = self.stable_mask
+        edge = np.zeros_like(m)
+        for ax in (0, 1):
+            d = np.diff(m.astype(int), axis=ax) != 0
+            if ax == 0:
+                edge[1:, :] |= d
+                edge[:-1, :] |= d
+            else:
+                edge[:, 1:] |= d
+                edge[:, :-1] |= d
+        return float(0.5 * np.count_nonzero(edge) * self.cell_area)
+
+    @property
+    def stable_touches_box(self) -> bool:
+        """Whether the stable set reaches the edge of the box (then its area is box-limited)."""
+        m = self.stable_mask
+        return bool(m[0, :].any() or m[-1, :].any() or m[:, 0].any() or m[:, -1].any())
+
+    def to_json(self) -> dict:
+        """The chart as plain data (the schema of ``qcar stability chart --json``)."""
+        return {
+            "tau": self.tau,
+            "alpha": self.alpha,
+            "feedback_sign": self.feedback_sign,
+            "b1_range": list(self.b1_range),
+            "b2_range": list(self.b2_range),
+            "curves": [{"kind": c.kind, "points": c.points.tolist(), "crossing": c.crossing.tolist()}
+                       for c in self.curves],
+            "stable_region": {
+                "b1": self.b1.tolist(),
+                "b2": self.b2.tolist(),
+                "mask": self.stable_mask.astype(int).tolist(),
+                "area": self.stable_area,
+                "area_uncertainty": self.stable_area_uncertainty,
+                "cell_area": self.cell_area,
+                "touches_box": self.stable_touches_box,
+            },
+            "unstable_counts": self.unstable_counts.tolist(),
+            "regions": self.regions,
+            "spectral_check": self.spectral_check,
+        }
+
+
+def crossing_direction(b1, b2, s, normal, tau, alpha=None, feedback_sign=1):
+    """Re dμ/dn of the root μ = i s when the gains move along ``normal``.
+
+    Implicit differentiation of p(μ; b1, b2) = 0: dμ = −(∂p/∂b1 n1 + ∂p/∂b2 n2) / p′(μ).
+
+    Parameters
+    ----------
+    b1, b2, s : ndarray
+        Points on a D-subdivision curve and their crossing frequencies.
+    normal : ndarray, shape (..., 2)
+        Direction of motion in the gain plane.
+
+    Returns
+    -------
+    ndarray of float
+    """
+    alpha = _alpha(alpha)
+    mu = 1j * np.asarray(s, dtype=float)
+    args = (b1, b2, tau, alpha, feedback_sign)
+    g1, g2 = _gen.quasi_polynomial_gain_gradient(mu, *args)
+    dp = _gen.quasi_polynomial_dmu(mu, *args)
+    normal = np.asarray(normal, dtype=float)
+    return np.real(-(g1 * normal[..., 0] + g2 * normal[..., 1]) / dp)
+
+
+def _hopf_frequency_limit(b1_range, b2_range):
+    """An s beyond which the Hopf curve is outside the box.
+
+    On the curve |b1 + i s b2| = |1 − s² + iαs| ≥ s² − 1, so max(|b1|, s|b2|) ≥ (s² − 1)/√2.
+    """
+    B1 = max(abs(b1_range[0]), abs(b1_range[1]))
+    B2 = max(abs(b2_range[0]), abs(b2_range[1]))
+    r2 = np.sqrt(2.0)
+    return float(max(np.sqrt(1.0 + r2 * B1), 0.5 * (r2 * B2 + np.sqrt(2 * B2**2 + 4))) + 0.5)
+
+
+def _inside(pts, b1_range, b2_range):
+    return ((pts[:, 0] >= b1_range[0]) & (pts[:, 0] <= b1_range[1])
+            & (pts[:, 1] >= b2_range[0]) & (pts[:, 1] <= b2_range[1]))
+
+
+def _pieces(pts, inside):
+    """Runs of consecutive inside points, each extended by one outside neighbour (to reach the edge)."""
+    out = []
+    idx = np.flatnonzero(inside)
+    if idx.size == 0:
+        return out
+    breaks = np.flatnonzero(np.diff(idx) > 1)
+    starts = np.concatenate([[idx[0]], idx[breaks + 1]])
+    ends = np.concatenate([idx[breaks], [idx[-1]]])
+    for a, b in zip(starts, ends):
+        a0, b0 = max(a - 1, 0), min(b + 1, len(pts) - 1)
+        if b0 - a0 >= 1:
+            out.append(pts[a0:b0 + 1])
+    return out
+
+
+def boundary_curves(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0),
+                    ds=None) -> list[BoundaryCurve]:
+    """The D-subdivision curves of Eqs. (10) and (12) inside a (b1, b2) box.
+
+    Parameters
+    ----------
+    tau : float
+        Delay, >= 0.
+    alpha : float, optional
+        Default the paper's value.
+    feedback_sign : {1, -1}
+    b1_range, b2_range : (float, float)
+        The box.
+    ds : float, optional
+        Frequency step on the Hopf curve; default min(0.002, 0.01/τ).
+
+    Returns
+    -------
+    list of BoundaryCurve
+    """
+    tau = check.nonnegative("tau", tau)
+    alpha = _alpha(alpha)
+    sfb = check.sign("feedback_sign", feedback_sign)
+    b1_range = check.interval("b1_range", *b1_range)
+    b2_range = check.interval("b2_range", *b2_range)
+    curves = []
+    # Static line b1 = b1*(b2), Eq. (10).
+    b2s = np.linspace(b2_range[0], b2_range[1], 401)
+    b1s = _gen.static_boundary(b2s, sfb) + 0.0 * b2s
+    pts = np.stack([b1s, b2s, np.zeros_like(b2s)], axis=1)
+    if b1_range[0] <= b1s[0] <= b1_range[1]:
+        curves.append(_with_crossing("static", pts, tau, alpha, sfb))
+    # Hopf curve, Eq. (12), s > 0 (s = 0 is the corner where it meets the static line).
+    if ds is None:
+        ds = min(0.002, 0.01 / tau) if tau > 0 else 0.002
+    smax = _hopf_frequency_limit(b1_range, b2_range)
+    sv = np.linspace(0.0, smax, int(np.ceil(smax / ds)) + 1)[1:]
+    hb1, hb2 = _gen.hopf_curve(sv, tau, alpha, sfb)
+    hpts = np.stack([hb1 + 0.0 * sv, hb2 + 0.0 * sv, sv], axis=1)
+    for piece in _pieces(hpts, _inside(hpts, b1_range, b2_range)):
+        curves.append(_with_crossing("hopf", piece, tau, alpha, sfb))
+    return curves
+
+
+def _with_crossing(kind, pts, tau, alpha, sfb):
+    c = BoundaryCurve(kind=kind, points=pts, crossing=np.zeros(len(pts), dtype=int))
+    d = crossing_direction(pts[:, 0], pts[:, 1], pts[:, 2], c.normals(), tau, alpha, sfb)
+    mult = 1 if kind == "static" else 2
+    scale = np.max(np.abs(d)) if d.size else 0.0
+    sign = np.where(np.abs(d) > 1e-9 * max(1.0, scale), np.sign(d), 0).astype(int)
+    return BoundaryCurve(kind=kind, points=pts, crossing=mult * sign)
+
+
+def _regions(counts, b1, b2, cell_area):
+    from scipy import ndimage
+
+    out = []
+    for k in np.unique(counts):
+        lab, n = ndimage.label(counts == k)
+        for j in range(1, n + 1):
+            cells = np.argwhere(lab == j)
+            # a representative point: the cell farthest from the region's edge
+            dist = ndimage.distance_transform_cdt(np.pad(lab == j, 1))[1:-1, 1:-1]
+            i2, i1 = np.unravel_index(np.argmax(np.where(lab == j, dist, -1)), lab.shape)
+            out.append({"unstable_roots": int(k), "cells": int(len(cells)),
+                        "area": float(len(cells) * cell_area), "point": [float(b1[i1]), float(b2[i2])]})
+    out.sort(key=lambda r: -r["area"])
+    return out
+
+
+def stability_chart(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0),
+                    grid=201, spectral_grid=9) -> StabilityChart:
+    """Stability chart of Eq. (9) in the (b1, b2) plane for one delay.
+
+    Parameters
+    ----------
+    tau : float
+        Delay, >= 0.
+    alpha : float, optional
+        Linear damping; default the paper's value (≈ −0.0403: then b1 = b2 = 0 is unstable).
+    feedback_sign : {1, -1}, default 1
+    b1_range, b2_range : (float, float), default (−3, 2) each
+        The box, LO < HI.
+    grid : int, default 201
+        Grid points per axis for the region labels (argument principle).
+    spectral_grid : int, default 9
+        Points per axis of a coarser grid at which the labels are recomputed
+        from the spectral roots (0: no check); every region's representative
+        point is checked as well.
+
+    Returns
+    -------
+    StabilityChart
+    """
+    tau = check.nonnegative("tau", tau)
+    alpha = _alpha(alpha)
+    sfb = check.sign("feedback_sign", feedback_sign)
+    b1_range = check.interval("b1_range", *b1_range)
+    b2_range = check.interval("b2_range", *b2_range)
+    grid = check.integer_at_least("grid", grid, 3)
+    spectral_grid = check.integer_at_least("spectral_grid", spectral_grid, 0)
+    curves = boundary_curves(tau, alpha, sfb, b1_range, b2_range)
+    h1 = (b1_range[1] - b1_range[0]) / grid
+    h2 = (b2_range[1] - b2_range[0]) / grid
+    g1 = b1_range[0] + h1 * (np.arange(grid) + 0.5)
+    g2 = b2_range[0] + h2 * (np.arange(grid) + 0.5)
+    B1, B2 = np.meshgrid(g1, g2)
+    counts = unstable_root_count(B1, B2, tau, alpha, sfb)
+    chart = StabilityChart(tau=tau, alpha=alpha, feedback_sign=sfb, b1_range=b1_range, b2_range=b2_range,
+                           curves=curves, b1=g1, b2=g2, unstable_counts=counts)
+    chart.regions = _regions(counts, g1, g2, chart.cell_area)
+    pts = [tuple(r["point"]) for r in chart.regions]
+    if spectral_grid:
+        i = np.unique(np.rint(np.linspace(0, grid - 1, spectral_grid)).astype(int))
+        pts += [(float(g1[a]), float(g2[b])) for b in i for a in i]
+    chart.spectral_check = spectral_check(pts, g1, g2, counts, tau, alpha, sfb)
+    return chart
+
+
+def spectral_check(points, g1, g2, counts, tau, alpha, sfb) -> dict:
+    """Recompute the count at grid points from the spectral roots and compare."""
+    bad = []
+    for p1, p2 in points:
+        a, b = int(np.argmin(np.abs(g1 - p1))), int(np.argmin(np.abs(g2 - p2)))
+        spec = unstable_roots_spectral(g1[a], g2[b], tau, alpha, sfb)
+        if spec != counts[b, a]:
+            bad.append([float(g1[a]), float(g2[b]), int(counts[b, a]), int(spec)])
+    return {"points": len(points), "agree": len(points) - len(bad), "disagreements": bad}
+
+
+@dataclass(frozen=True)
+class StableArea:
+    """Area of the stable gain set for one delay, in a box grown until it contains the set."""
+
+    tau: float
+    area: float
+    uncertainty: float
+    b1_range: tuple
+    b2_range: tuple
+    bounded: bool
+    components: int
+
+
+def stable_area(tau, alpha=None, feedback_sign=1, grid=241, max_extent=200.0) -> StableArea:
+    """Area of {(b1, b2): no root of Eq. (9) with Re μ ≥ 0}, by argument-principle counts on a grid.
+
+    The box starts as [−3, 2]² and each side the stable set touches is moved
+    out (doubled) until the set lies inside or a side passes ``max_extent``.
+
+    Parameters
+    ----------
+    tau : float
+        Delay, >= 0 (at τ = 0 the stable set b1 < s_fb, b2 < s_fb α is unbounded).
+    alpha : float, optional
+        Default the paper's value.
+    feedback_sign : {1, -1}
+    grid : int
+        Grid points per axis.
+    max_extent : float
+        Largest |b| a side of the box may reach.
+
+    Returns
+    -------
+    StableArea
+        ``bounded`` is False when the set still touches the box at ``max_extent``.
+    """
+    lo1, hi1, lo2, hi2 = -3.0, 2.0, -3.0, 2.0
+    max_extent = check.positive("max_extent", max_extent)
+    while True:
+        c = stability_chart(tau, alpha, feedback_sign, (lo1, hi1), (lo2, hi2), grid=grid, spectral_grid=0)
+        m = c.stable_mask
+        grow = [m[:, 0].any(), m[:, -1].any(), m[0, :].any(), m[-1, :].any()]
+        if not any(grow) or max(-lo1, hi1, -lo2, hi2) >= max_extent:
+            break
+        lo1, hi1, lo2, hi2 = (2 * v if g else v for v, g in zip((lo1, hi1, lo2, hi2), grow))
+    bounded = not any(grow)
+    if bounded and m.any():
+        # Second pass on the stable set's bounding box (plus three cells) for a finer grid.
+        iy, ix = np.nonzero(m)
+        h1 = (hi1 - lo1) / grid
+        h2 = (hi2 - lo2) / grid
+        box1 = (max(lo1, c.b1[ix.min()] - 3 * h1), min(hi1, c.b1[ix.max()] + 3 * h1))
+        box2 = (max(lo2, c.b2[iy.min()] - 3 * h2), min(hi2, c.b2[iy.max()] + 3 * h2))
+        c = stability_chart(tau, alpha, feedback_sign, box1, box2, grid=grid, spectral_grid=0)
+    comps = sum(1 for r in c.regions if r["unstable_roots"] == 0)
+    return StableArea(tau=c.tau, area=c.stable_area, uncertainty=c.stable_area_uncertainty,
+                      b1_range=c.b1_range, b2_range=c.b2_range, bounded=bounded and not c.stable_touches_box,
+                      components=comps)
+
+
+REPORT_DELAYS = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0, 2.5, 3.0)
+"""Delays of the stable-area table in :func:`report`."""
+
+FIGURE_DELAYS = (0.1, 0.4, 0.8, 1.2)
+"""Delays drawn in Fig. 3 (the paper's are illegible; these are a readable set)."""
+
+
+def report(out_dir, full: bool = False) -> str:
+    """Markdown section on Section 3 for the reproduction report.
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path
+        Where ``qcar figures`` wrote fig3.png and fig3_regions.png (referenced by name).
+    full : bool
+        Finer grids for the area table.
+
+    Returns
+    -------
+    str
+    """
+    from derive.printed import all_entries
+    from derive.stability import rederived
+    from derive.verify import judge
+
+    alpha = _alpha(None)
+    lines = ["## Section 3: linear stability of the delayed feedback", ""]
+    lines += ["| entry | printed | qcar | verdict |", "|---|---|---|---|"]
+    red = rederived()
+    for v in (judge(e, red.get(e.id)) for e in all_entries() if e.section == "3"):
+        verdict = "reproduced" if v.status == "match" else f"{v.status}: {v.note}"
+        lines.append(f"| {v.id} | ${v.printed}$ | ${v.rederived}$ | {verdict} |")
+    lines.append("")
+    grid = 321 if full else 161
+    rows = [stable_area(t, grid=grid) for t in REPORT_DELAYS]
+    lines += [
+        f"Linearised about y = 0 the model is $\\ddot y + \\alpha\\dot y + y = b_1 y(t-\\tau) + b_2\\dot y(t-\\tau)$ "
+        f"with the paper's $\\alpha = {alpha:.5f} < 0$: without feedback the origin is unstable "
+        "(roots $-\\alpha/2 \\pm i\\sqrt{1-\\alpha^2/4}$), so the stable set never contains $b_1 = b_2 = 0$; "
+        "at $\\tau = 0$ it is the unbounded quadrant $b_1 < 1$, $b_2 < \\alpha$.",
+        "",
+        "**Fig. 3** (stability boundaries for several delays; the paper's delays are illegible): "
+        f"qcar draws τ = {', '.join(f'{t:g}' for t in FIGURE_DELAYS)} in `fig3.png`, with every region "
+        "labelled by its number of right-half-plane roots (argument principle) and checked against the spectral "
+        "roots in `fig3_regions.png`. Verdict: not comparable point by point (the printed figure's delays and "
+        "scale cannot be read); the qualitative shape — a bounded stable region that moves and shrinks with τ — "
+        "is reproduced.",
+        "",
+        "**Claim** \"as the delay grows the stability area shrinks\" (Section 3, Section 7): area of the stable "
+        f"set in the $(b_1, b_2)$ plane (grid {grid}² on the box that holds the set — grown until the set does not touch it, then shrunk to the set's bounding box):",
+        "",
+        "| τ | stable area | ± (edge cells) | box b1 | box b2 |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        box1 = f"[{r.b1_range[0]:.3g}, {r.b1_range[1]:.3g}]"
+        box2 = f"[{r.b2_range[0]:.3g}, {r.b2_range[1]:.3g}]"
+        lines.append(f"| {r.tau:g} | {r.area:.3f}{'' if r.bounded else ' (box-limited)'} | "
+                     f"{r.uncertainty:.3f} | {box1} | {box2} |")
+    areas = np.array([r.area for r in rows])
+    ups = [(rows[i].tau, rows[i + 1].tau) for i in range(len(rows) - 1)
+           if areas[i + 1] - rows[i + 1].uncertainty > areas[i] + rows[i].uncertainty]
+    if ups:
+        where = ", ".join(f"{a:g} → {b:g}" for a, b in ups)
+        verdict = (f"differs: the area shrinks steeply for small τ but not monotonically — it grows again "
+                   f"between τ = {where} (beyond the grid uncertainty); for τ up to about 1.5 the claim holds")
+    else:
+        verdict = "reproduced: the area decreases at every step of the table"
+    lines += ["", f"Verdict on the claim: {verdict}.", ""]
+    return "\n".join(lines)
