@@ -215,7 +215,7 @@ def _newton(mu, args):
             step = _gen.quasi_polynomial(mu, *args) / _gen.quasi_polynomial_dmu(mu, *args)
         step = np.where(done | ~np.isfinite(step), 0.0, step)
         mu = mu - step
-        done |= np.abs(step) <= 4e-16 * np.maximum(1.0, np.abs(mu))
+        done |= np.abs(step) <= 1e-12 * np.maximum(1.0, np.abs(mu))
         if done.all():
             break
     return mu, done & np.isfinite(mu)
@@ -465,7 +465,8 @@ class StabilityChart:
         ``area`` and a ``point`` inside.
     spectral_check : dict
         Grid points where the count was recomputed from the spectral roots:
-        ``points``, ``agree``, ``disagreements`` (list of [b1, b2, count, spectral]).
+        ``points``, ``agree``, ``disagreements`` (list of [b1, b2, count, spectral]),
+        ``checked`` (the [b1, b2] points).
     """
 
     tau: float
@@ -720,13 +721,14 @@ def stability_chart(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_r
 
 def spectral_check(points, g1, g2, counts, tau, alpha, sfb) -> dict:
     """Recompute the count at grid points from the spectral roots and compare."""
-    bad = []
+    bad, checked = [], []
     for p1, p2 in points:
         a, b = int(np.argmin(np.abs(g1 - p1))), int(np.argmin(np.abs(g2 - p2)))
         spec = unstable_roots_spectral(g1[a], g2[b], tau, alpha, sfb)
+        checked.append([float(g1[a]), float(g2[b])])
         if spec != counts[b, a]:
             bad.append([float(g1[a]), float(g2[b]), int(counts[b, a]), int(spec)])
-    return {"points": len(points), "agree": len(points) - len(bad), "disagreements": bad}
+    return {"points": len(points), "agree": len(points) - len(bad), "disagreements": bad, "checked": checked}
 
 
 @dataclass(frozen=True)
