@@ -1,0 +1,529 @@
+"""Many trajectories of the delayed-feedback model, Eq. (5), integrated at once.
+
+Method
+------
+Fixed-step classical Runge–Kutta (RK4) with the constant delay handled
+exactly on an aligned grid:
+
+* The step is ``h = tau / m`` with the integer ``m = ceil(tau / step)``, so the
+  delayed arguments of the stages, ``t_n - tau``, ``t_n + h/2 - tau`` and
+  ``t_n + h - tau``, are a grid point, a grid midpoint and the next grid point.
+  Grid values are stored exactly; a midpoint is the cubic Hermite interpolant of
+  the two stored states and their stored derivatives (the RK4 first stages),
+  ``y(t_k + h/2) = (y_k + y_{k+1})/2 + h (f_k - f_{k+1})/8``, whose
+  O(h^4) error keeps the method fourth order.
+* The history discontinuity at t = 0 is respected: the breaking points
+  0, tau, 2 tau, ... are grid points, a step's delayed arguments never straddle
+  t = 0, arguments in [-tau, 0] are taken from the history itself (evaluated
+  exactly at the stage times), and if the history does not join the initial
+  state continuously the one-sided derivative at t = tau is used on each side.
+* tau = 0 is the ODE: the "delayed" arguments are the stage values.
+* A trajectory whose |y1| exceeds ``escape_radius`` (or whose state stops being
+  finite) is frozen at the first grid time beyond it and leaves the active set:
+  the active trajectories are kept contiguous by swapping, so escaped ones cost
+  nothing afterwards.
+
+One compiled kernel (numba) does all of it; the right-hand side is
+``generated.model.rhs`` compiled by numba, never a copy. Trajectories are
+split into fixed blocks (independent of the number of threads, so results are
+identical for any thread count); each block runs time-outer / trajectory-inner,
+which keeps its history ring buffer in cache and lets the compiler hoist the
+forcing term out of the inner loop.
+
+Default step: ``DEFAULT_STEP = 0.01`` (then reduced to tau/ceil(tau/0.01) so
+that tau is a whole number of steps). At the paper's parameters it agrees with
+a DOP853 method-of-steps solution at rtol = 1e-13 to about 1e-9 over 50 time
+units on bounded trajectories (see tests/qcar/test_dde.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import math
+import os
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from generated import model as _gen_model
+from qcar import validation as check
+from qcar.parameters import ModelParameters
+
+__all__ = ["DEFAULT_STEP", "DDESolution", "solve", "grid_step"]
+
+DEFAULT_STEP = 0.01
+"""Largest step used when ``step`` is not given (the actual step divides tau)."""
+
+_BLOCK = 256  # trajectories per kernel block: ring buffer of a block stays in L2 cache
+_HISTORY_CHUNK = 8192  # trajectories per kernel call when the history is an array (bounds its memory)
+
+_rhs = numba.njit(cache=True)(_gen_model.rhs)
+
+
+@dataclass(frozen=True)
+class DDESolution:
+    """Result of :func:`solve`.
+
+    Attributes
+    ----------
+    t : float
+        Final time (``t_end``).
+    y1, y2 : ndarray, shape (n,)
+        State at ``t_end`` (for an escaped trajectory: the state at its escape time).
+    escaped : ndarray of bool, shape (n,)
+        Whether |y1| exceeded the escape radius (or the state stopped being finite).
+    escape_time : ndarray, shape (n,)
+        First grid time with |y1| > escape radius; nan if not escaped.
+    samples : ndarray, shape (len(sample_times), n, 2), or None
+        (y1, y2) at the requested times (cubic Hermite dense output), nan at
+        times after the last grid point before escape.
+    step : float
+        The step actually used (tau is a whole number of steps).
+    steps_taken : ndarray of int64, shape (n,)
+        RK4 steps each trajectory was advanced (its cost).
+    """
+
+    t: float
+    y1: np.ndarray
+    y2: np.ndarray
+    escaped: np.ndarray
+    escape_time: np.ndarray
+    samples: np.ndarray | None
+    step: float
+    steps_taken: np.ndarray
+
+
+def grid_step(tau: float, step: float | None = None) -> tuple[float, int]:
+    """The step actually used and the number of steps per delay.
+
+    Parameters
+    ----------
+    tau : float
+        Delay (>= 0).
+    step : float, optional
+        Largest acceptable step; default ``DEFAULT_STEP``.
+
+    Returns
+    -------
+    h, m : float, int
+        ``h = tau / m`` with ``m = ceil(tau / step)`` (``h = step``, ``m = 0`` for tau = 0).
+    """
+    step = DEFAULT_STEP if step is None else check.positive("step", step)
+    tau = check.nonnegative("tau", tau)
+    if tau == 0.0:
+        return step, 0
+    m = int(math.ceil(tau / step * (1 - 1e-12)))
+    return tau / m, m
+
+
+@numba.njit(cache=True, inline="always")
+def _hermite(ya, fa, yb, fb, h, theta):
+    """Cubic Hermite interpolant on [t_a, t_a + h] at t_a + theta h."""
+    t2 = theta * theta
+    t3 = t2 * theta
+    return ((2 * t3 - 3 * t2 + 1) * ya + (t3 - 2 * t2 + theta) * h * fa
+            + (-2 * t3 + 3 * t2) * yb + (t3 - t2) * h * fb)
+
+
+@numba.njit(cache=True)
+def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
+           out_steps, samples):
+    """Integrate the trajectories ``idx`` (original indices) through ``nsteps`` RK4 steps.
+
+    ``hist`` has shape (n_hist, 2m+1, 2): the history at -tau + j h/2 (unused if
+    ``hist_const``: then the history is the initial state).  ``samples`` has
+    shape (len(sample_t), n, 2) and is pre-filled with nan.
+    """
+    nb = idx.size
+    R = max(m + 1, 2)  # slots j0, j0+1 for the delay and n-1 for the dense output
+    ring = np.empty((R, 4, nb))  # (y1, y2, f1, f2) at the last R grid points
+    y1 = np.empty(nb)
+    y2 = np.empty(nb)
+    h01 = np.empty(nb)  # history at t = 0 (== initial state for a constant history)
+    h02 = np.empty(nb)
+    fl1 = np.zeros(nb)  # derivative at t = tau from the left (history(0) may differ from y(0))
+    fl2 = np.zeros(nb)
+    pos_of = idx.copy()  # original index of the trajectory now in position p
+    k11 = np.empty(nb)
+    k12 = np.empty(nb)
+    s1 = np.empty(nb)
+    s2 = np.empty(nb)
+    k21 = np.empty(nb)
+    k22 = np.empty(nb)
+    k31 = np.empty(nb)
+    k32 = np.empty(nb)
+    for p in range(nb):
+        i = idx[p]
+        y1[p] = y0[i, 0]
+        y2[p] = y0[i, 1]
+        if hist_const:
+            h01[p] = y0[i, 0]
+            h02[p] = y0[i, 1]
+        else:
+            h01[p] = hist[i, 2 * m, 0]
+            h02[p] = hist[i, 2 * m, 1]
+    active = nb
+    ns = sample_t.size
+    si = 0  # next sample to fill
+    while si < ns and sample_t[si] <= 0.0:
+        for p in range(active):
+            samples[si, pos_of[p], 0] = y1[p]
+            samples[si, pos_of[p], 1] = y2[p]
+        si += 1
+    half = 0.5 * h
+    for n in range(nsteps + 1):
+        t = n * h
+        j0 = n - m  # the delayed arguments lie in [t_j0, t_j0 + h]
+        sa = j0 % R if j0 >= 0 else 0
+        sb = (j0 + 1) % R if j0 >= 0 else 0
+        cur = n % R
+        # first stage (and the derivative stored with y_n)
+        if m == 0:
+            for p in range(active):
+                a, b = _rhs(y1[p], y2[p], y1[p], y2[p], t, *params)
+                k11[p] = a
+                k12[p] = b
+        elif j0 >= 0:
+            for p in range(active):
+                a, b = _rhs(y1[p], y2[p], ring[sa, 0, p], ring[sa, 1, p], t, *params)
+                k11[p] = a
+                k12[p] = b
+        elif hist_const:
+            for p in range(active):
+                a, b = _rhs(y1[p], y2[p], h01[p], h02[p], t, *params)
+                k11[p] = a
+                k12[p] = b
+        else:
+            jj = 2 * (j0 + m)
+            for p in range(active):
+                i = pos_of[p]
+                a, b = _rhs(y1[p], y2[p], hist[i, jj, 0], hist[i, jj, 1], t, *params)
+                k11[p] = a
+                k12[p] = b
+        if m > 0 and n == m:
+            # one-sided derivative at t = tau from the left: delayed argument history(0)
+            for p in range(active):
+                a, b = _rhs(y1[p], y2[p], h01[p], h02[p], t, *params)
+                fl1[p] = a
+                fl2[p] = b
+        for p in range(active):
+            ring[cur, 0, p] = y1[p]
+            ring[cur, 1, p] = y2[p]
+            ring[cur, 2, p] = k11[p]
+            ring[cur, 3, p] = k12[p]
+        # dense output on (t_{n-1}, t_n]
+        while si < ns and sample_t[si] <= t and n > 0:
+            prev = (n - 1) % R
+            theta = (sample_t[si] - (t - h)) / h
+            for p in range(active):
+                fr1 = fl1[p] if n == m else k11[p]
+                fr2 = fl2[p] if n == m else k12[p]
+                samples[si, pos_of[p], 0] = _hermite(ring[prev, 0, p], ring[prev, 2, p], y1[p], fr1, h, theta)
+                samples[si, pos_of[p], 1] = _hermite(ring[prev, 1, p], ring[prev, 3, p], y2[p], fr2, h, theta)
+            si += 1
+        if n == nsteps:
+            break
+        # stages 2 and 3 (delayed argument at the midpoint), stage 4 (next grid point)
+        if m == 0:
+            for p in range(active):
+                s1[p] = y1[p] + half * k11[p]
+                s2[p] = y2[p] + half * k12[p]
+                a, b = _rhs(s1[p], s2[p], s1[p], s2[p], t + half, *params)
+                k21[p] = a
+                k22[p] = b
+                s1[p] = y1[p] + half * a
+                s2[p] = y2[p] + half * b
+                a, b = _rhs(s1[p], s2[p], s1[p], s2[p], t + half, *params)
+                k31[p] = a
+                k32[p] = b
+                s1[p] = y1[p] + h * a
+                s2[p] = y2[p] + h * b
+                a, b = _rhs(s1[p], s2[p], s1[p], s2[p], t + h, *params)
+                y1[p] += h / 6.0 * (k11[p] + 2.0 * (k21[p] + k31[p]) + a)
+                y2[p] += h / 6.0 * (k12[p] + 2.0 * (k22[p] + k32[p]) + b)
+        elif j0 >= 0:
+            use_left = (j0 + 1) == m  # right end of the delayed interval is t = tau
+            for p in range(active):
+                ya1 = ring[sa, 0, p]
+                ya2 = ring[sa, 1, p]
+                yb1 = ring[sb, 0, p]
+                yb2 = ring[sb, 1, p]
+                fb1 = fl1[p] if use_left else ring[sb, 2, p]
+                fb2 = fl2[p] if use_left else ring[sb, 3, p]
+                dm1 = 0.5 * (ya1 + yb1) + 0.125 * h * (ring[sa, 2, p] - fb1)
+                dm2 = 0.5 * (ya2 + yb2) + 0.125 * h * (ring[sa, 3, p] - fb2)
+                s1[p] = y1[p] + half * k11[p]
+                s2[p] = y2[p] + half * k12[p]
+                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
+                k21[p] = a
+                k22[p] = b
+                s1[p] = y1[p] + half * a
+                s2[p] = y2[p] + half * b
+                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
+                k31[p] = a
+                k32[p] = b
+                s1[p] = y1[p] + h * a
+                s2[p] = y2[p] + h * b
+                a, b = _rhs(s1[p], s2[p], yb1, yb2, t + h, *params)
+                y1[p] += h / 6.0 * (k11[p] + 2.0 * (k21[p] + k31[p]) + a)
+                y2[p] += h / 6.0 * (k12[p] + 2.0 * (k22[p] + k32[p]) + b)
+        else:
+            jj = 2 * (j0 + m)
+            for p in range(active):
+                if hist_const:
+                    dm1 = h01[p]
+                    dm2 = h02[p]
+                    db1 = h01[p]
+                    db2 = h02[p]
+                else:
+                    i = pos_of[p]
+                    dm1 = hist[i, jj + 1, 0]
+                    dm2 = hist[i, jj + 1, 1]
+                    db1 = hist[i, jj + 2, 0]
+                    db2 = hist[i, jj + 2, 1]
+                s1[p] = y1[p] + half * k11[p]
+                s2[p] = y2[p] + half * k12[p]
+                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
+                k21[p] = a
+                k22[p] = b
+                s1[p] = y1[p] + half * a
+                s2[p] = y2[p] + half * b
+                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
+                k31[p] = a
+                k32[p] = b
+                s1[p] = y1[p] + h * a
+                s2[p] = y2[p] + h * b
+                a, b = _rhs(s1[p], s2[p], db1, db2, t + h, *params)
+                y1[p] += h / 6.0 * (k11[p] + 2.0 * (k21[p] + k31[p]) + a)
+                y2[p] += h / 6.0 * (k12[p] + 2.0 * (k22[p] + k32[p]) + b)
+        # escape: freeze, record, and swap the last active trajectory into the slot
+        nesc = 0
+        for p in range(active):
+            if not (abs(y1[p]) <= radius and abs(y2[p]) < np.inf):
+                nesc += 1
+        if nesc > 0:
+            p = 0
+            while p < active:
+                if abs(y1[p]) <= radius and abs(y2[p]) < np.inf:
+                    p += 1
+                    continue
+                i = pos_of[p]
+                out_y[i, 0] = y1[p]
+                out_y[i, 1] = y2[p]
+                out_esc[i] = True
+                out_tesc[i] = (n + 1) * h
+                out_steps[i] = n + 1
+                last = active - 1
+                if p != last:
+                    y1[p] = y1[last]
+                    y2[p] = y2[last]
+                    h01[p] = h01[last]
+                    h02[p] = h02[last]
+                    fl1[p] = fl1[last]
+                    fl2[p] = fl2[last]
+                    pos_of[p] = pos_of[last]
+                    for r in range(R):
+                        for c in range(4):
+                            ring[r, c, p] = ring[r, c, last]
+                active -= 1
+            if active == 0:
+                break
+    for p in range(active):
+        i = pos_of[p]
+        out_y[i, 0] = y1[p]
+        out_y[i, 1] = y2[p]
+        out_steps[i] = nsteps
+
+
+@numba.njit(cache=True, parallel=True)
+def _integrate(y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
+               out_steps, samples, block):
+    """All trajectories: fixed blocks of strided indices, one block per parallel iteration."""
+    n = y0.shape[0]
+    nblocks = (n + block - 1) // block
+    for b in numba.prange(nblocks):
+        # block b holds trajectories b, b + nblocks, ...: neighbouring grid points (alike in cost)
+        # are spread over all blocks, which balances the threads
+        cnt = (n - b + nblocks - 1) // nblocks
+        idx = np.empty(cnt, dtype=np.int64)
+        for k in range(cnt):
+            idx[k] = b + k * nblocks
+        _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
+               out_steps, samples)
+
+
+def _drop_stale_kernel_cache():
+    """Numba keys its cache on this file only: drop it if the generated right-hand side changed."""
+    try:
+        stamp = hashlib.sha256((inspect.getsource(_gen_model.rhs) + numba.__version__).encode()).hexdigest()
+        cache = _integrate._cache
+        path = os.path.join(cache._cache_path, "qcar_dde_rhs.sha256")
+        old = open(path).read().strip() if os.path.exists(path) else None
+        if old != stamp:
+            for disp in (_integrate, _block, _rhs, _hermite):
+                disp._cache.flush()
+            with open(path, "w") as fh:
+                fh.write(stamp + "\n")
+    except (OSError, AttributeError):  # best effort: a read-only install simply recompiles or reuses
+        pass
+
+
+_drop_stale_kernel_cache()
+
+
+def _as_states(name, value):
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
+    return check.finite_array(name, arr)
+
+
+def _history_values(history, tau, h, m, n):
+    """History at the 2m+1 stage times -tau + j h/2, shape (n, 2m+1, 2); None if constant."""
+    if history is None or m == 0:
+        return None
+    times = -tau + 0.5 * h * np.arange(2 * m + 1)
+    times[-1] = 0.0
+    out = np.empty((n, 2 * m + 1, 2))
+    if callable(history):
+        for j, tj in enumerate(times):
+            try:
+                a, b = history(float(tj))
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"history(t) must return a pair (y1, y2); it failed at t = {tj:g}: {exc}") from None
+            out[:, j, 0] = np.broadcast_to(np.asarray(a, dtype=float), (n,))
+            out[:, j, 1] = np.broadcast_to(np.asarray(b, dtype=float), (n,))
+    else:
+        try:
+            ts, a, b = history
+        except (TypeError, ValueError):
+            raise ValueError("history must be None, a callable h(t) -> (y1, y2) or a tuple "
+                             "(t_samples, y1_samples, y2_samples)") from None
+        ts = check.finite_array("history t_samples", ts)
+        if ts.ndim != 1 or ts.size < 2 or np.any(np.diff(ts) <= 0):
+            raise ValueError("history t_samples must be a strictly increasing 1-D array of at least 2 times")
+        if ts[0] > -tau * (1 - 1e-12) or ts[-1] < 0:
+            raise ValueError(f"history t_samples must cover [-tau, 0] = [{-tau:g}, 0], "
+                             f"got [{ts[0]:g}, {ts[-1]:g}]")
+        for c, ys in enumerate((a, b)):
+            ys = check.finite_array("history samples", ys)
+            if ys.shape[0] != ts.size or ys.ndim > 2 or (ys.ndim == 2 and ys.shape[1] not in (1, n)):
+                raise ValueError(f"history samples must have shape ({ts.size},) or ({ts.size}, {n}), "
+                                 f"got {ys.shape}")
+            if ts.size >= 4:
+                from scipy.interpolate import CubicSpline
+
+                vals = CubicSpline(ts, ys, axis=0)(times)
+            else:
+                vals = np.array([np.interp(times, ts, col) for col in np.atleast_2d(ys.T)]).T
+            vals = vals.reshape(times.size, -1)
+            out[:, :, c] = np.broadcast_to(vals.T, (n, times.size))
+    if not np.all(np.isfinite(out)):
+        raise ValueError("history must be finite on [-tau, 0]")
+    return out
+
+
+def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None, escape_radius=None,
+          sample_times=None, progress=False) -> DDESolution:
+    """Integrate Eq. (5) for many initial states at once (fixed-step RK4, exact constant delay).
+
+    Eq. (5): y'' + y + λ y³ + α y' + β y'³ = U + F0 sin(Ω t),
+    U = feedback_sign·(b1 y(t − τ) + b2 y'(t − τ)), in the state space
+    y1 = y, y2 = y' (right-hand side ``generated.model.rhs``).
+
+    Parameters
+    ----------
+    params : ModelParameters
+        Coefficients, delay and feedback sign.
+    y1_0, y2_0 : float or array_like, shape (n,)
+        Initial states at t = 0 (broadcast together).
+    t_end : float
+        Final time (> 0).
+    step : float, optional
+        Largest step; default ``DEFAULT_STEP`` = 0.01. The step used is
+        tau/ceil(tau/step) so that tau is a whole number of steps.
+    history : None, callable, or tuple, optional
+        The state for t <= 0. None: constant, equal to the initial state.
+        Callable: ``h(t) -> (y1, y2)`` (scalars or arrays of shape (n,)).
+        Tuple ``(t_samples, y1_samples, y2_samples)``: samples covering
+        [-tau, 0], shape (K,) or (K, n), interpolated by a cubic spline.
+    escape_radius : float, optional
+        A trajectory with |y1| > escape_radius is stopped and marked escaped.
+        Default: no radius (only a non-finite state counts as escape).
+    sample_times : array_like, optional
+        Times in [0, t_end] (sorted here) at which to return the state.
+    progress : bool
+        Show a tqdm bar on stderr (over trajectory chunks).
+
+    Returns
+    -------
+    DDESolution
+    """
+    if not isinstance(params, ModelParameters):
+        raise ValueError("params must be a qcar.parameters.ModelParameters")
+    t_end = check.positive("t_end", t_end)
+    a = _as_states("y1_0", y1_0)
+    b = _as_states("y2_0", y2_0)
+    try:
+        a, b = np.broadcast_arrays(a, b)
+    except ValueError:
+        raise ValueError(f"y1_0 and y2_0 must have the same length, got {a.size} and {b.size}") from None
+    n = a.size
+    y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
+    h, m = grid_step(params.tau, step)
+    nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
+    radius = np.inf if escape_radius is None else check.positive("escape_radius", escape_radius)
+    if sample_times is None:
+        st = np.empty(0)
+    else:
+        st = np.atleast_1d(np.asarray(sample_times, dtype=float))
+        if st.ndim != 1 or not np.all(np.isfinite(st)):
+            raise ValueError("sample_times must be a 1-D array of finite times")
+        if st.size and (st.min() < 0 or st.max() > t_end * (1 + 1e-12)):
+            raise ValueError(f"sample_times must lie in [0, t_end] = [0, {t_end:g}]")
+    order = np.argsort(st, kind="stable")
+    st_all = np.concatenate([st[order], [t_end]])  # the final state is the last sample
+    params_t = tuple(float(x) for x in params.rhs_args())
+    hist_all = _history_values(history, params.tau, h, m, n)
+    hist_const = hist_all is None
+
+    out_y = np.empty((n, 2))
+    esc = np.zeros(n, dtype=np.bool_)
+    tesc = np.full(n, np.nan)
+    steps = np.zeros(n, dtype=np.int64)
+    samp = np.full((st_all.size, n, 2), np.nan)
+    chunk = n if hist_const and not progress else (_HISTORY_CHUNK if not hist_const else max(_BLOCK * 8, 4096))
+    starts = range(0, n, chunk)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, unit="traj", desc="integrating", file=__import__("sys").stderr, leave=False)
+    try:
+        for s in starts:
+            e = min(n, s + chunk)
+            hist = hist_all[s:e] if not hist_const else np.empty((1, 1, 2))
+            sub_samp = np.full((st_all.size, e - s, 2), np.nan)
+            sub_y = np.empty((e - s, 2))
+            sub_esc = np.zeros(e - s, dtype=np.bool_)
+            sub_t = np.full(e - s, np.nan)
+            sub_steps = np.zeros(e - s, dtype=np.int64)
+            _integrate(y0[s:e].copy(), np.ascontiguousarray(hist), hist_const, h, m, nsteps, params_t, radius,
+                       st_all, sub_y, sub_esc, sub_t, sub_steps, sub_samp, _BLOCK)
+            out_y[s:e], esc[s:e], tesc[s:e], steps[s:e], samp[:, s:e] = sub_y, sub_esc, sub_t, sub_steps, sub_samp
+            if bar is not None:
+                bar.update(e - s)
+    finally:
+        if bar is not None:
+            bar.close()
+    final = samp[-1]
+    y1 = np.where(esc, out_y[:, 0], final[:, 0])
+    y2 = np.where(esc, out_y[:, 1], final[:, 1])
+    samples = None
+    if sample_times is not None:
+        samples = np.empty((st.size, n, 2))
+        samples[order] = samp[:-1]
+    return DDESolution(t=t_end, y1=y1, y2=y2, escaped=esc, escape_time=tesc, samples=samples, step=h,
+                       steps_taken=steps)

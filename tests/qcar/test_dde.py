@@ -1,0 +1,181 @@
+"""qcar.dde: the RK4 delay integrator against an independent method-of-steps solution.
+
+The reference integrates Eq. (5) one delay interval at a time with scipy's
+DOP853 at rtol = atol = 1e-13, the delayed state taken from the previous
+interval's dense output (or from the history): an independent method, sharing
+only the generated right-hand side with qcar.dde.
+"""
+
+import math
+
+import numba
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from generated import model as gen_model
+from qcar import dde
+from qcar.parameters import ModelParameters
+
+# Bounded trajectories need the stabilising sign of U for the paper's gains (see docs/basins.md).
+STABLE = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
+
+
+def method_of_steps(params, y0, t_end, history=None, rtol=1e-13, atol=1e-13):
+    """Dense solution of Eq. (5) on [0, t_end] by DOP853, one interval of length tau at a time."""
+    tau = params.tau
+    args = params.rhs_args()
+    hist = history or (lambda s: (y0[0], y0[1]))
+    pieces = []
+    t0, y = 0.0, np.array(y0, dtype=float)
+
+    def dense(s):
+        k = min(int(s // tau), len(pieces) - 1) if tau > 0 else 0
+        return pieces[k][2](s)
+
+    while t0 < t_end - 1e-12:
+        t1 = min(t0 + tau, t_end) if tau > 0 else t_end
+        # on [k tau, (k+1) tau] the delayed state is the previous interval's solution (or the history
+        # for k = 0): a jump of the history at t = 0 is seen only through the left limit, as it should be
+        before = pieces[-1][2] if pieces else hist
+
+        def f(t, u, before=before):
+            d = before(t - tau) if tau > 0 else u
+            return gen_model.rhs(u[0], u[1], d[0], d[1], t, *args)
+
+        sol = solve_ivp(f, (t0, t1), y, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+        assert sol.success
+        pieces.append((t0, t1, sol.sol))
+        t0, y = t1, sol.y[:, -1]
+    return y, dense
+
+
+@pytest.mark.parametrize("y0", [(0.2, 0.0), (-0.3, 0.25), (0.5, -0.2)])
+def test_agrees_with_method_of_steps_over_50_time_units(y0):
+    ref, _ = method_of_steps(STABLE, y0, 50.0)
+    sol = dde.solve(STABLE, y0[0], y0[1], 50.0)
+    assert not sol.escaped[0]
+    # the brief's requirement: 1e-8 at the default step over 50 time units
+    assert abs(sol.y1[0] - ref[0]) < 1e-8 and abs(sol.y2[0] - ref[1]) < 1e-8
+
+
+def test_batch_of_states_each_agrees():
+    y1 = np.array([0.2, -0.3, 0.5])
+    y2 = np.array([0.0, 0.25, -0.2])
+    sol = dde.solve(STABLE, y1, y2, 20.0)
+    for k in range(3):
+        ref, _ = method_of_steps(STABLE, (y1[k], y2[k]), 20.0)
+        assert np.allclose([sol.y1[k], sol.y2[k]], ref, atol=1e-9, rtol=0)
+
+
+def test_convergence_order_is_four():
+    # errors against the tight method-of-steps reference at h, h/2, h/4; RK4 + Hermite gives order 4
+    ref, _ = method_of_steps(STABLE, (0.4, 0.1), 20.0)
+    steps = [0.1, 0.05, 0.025]
+    errs = []
+    for h in steps:
+        s = dde.solve(STABLE, 0.4, 0.1, 20.0, step=h)
+        errs.append(math.hypot(s.y1[0] - ref[0], s.y2[0] - ref[1]))
+    orders = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert all(3.6 < p < 4.4 for p in orders), (errs, orders)
+
+
+def test_nonconstant_and_discontinuous_history():
+    # a smooth history, and one that jumps at t = 0 (history(0) != initial state)
+    smooth = lambda s: (0.3 * math.cos(s), -0.3 * math.sin(s))  # noqa: E731
+    jump = lambda s: (0.1, 0.05)  # noqa: E731
+    for hist, y0 in ((smooth, (0.3, 0.0)), (jump, (0.35, -0.1))):
+        ref, _ = method_of_steps(STABLE, y0, 30.0, history=hist)
+        sol = dde.solve(STABLE, y0[0], y0[1], 30.0, history=hist)
+        assert np.allclose([sol.y1[0], sol.y2[0]], ref, atol=1e-8, rtol=0)
+
+
+def test_sampled_history_matches_callable():
+    hist = lambda s: (0.3 * math.cos(s), -0.3 * math.sin(s))  # noqa: E731
+    ts = np.linspace(-0.4, 0.0, 201)
+    samples = (ts, 0.3 * np.cos(ts), -0.3 * np.sin(ts))
+    a = dde.solve(STABLE, 0.3, 0.0, 10.0, history=hist)
+    b = dde.solve(STABLE, 0.3, 0.0, 10.0, history=samples)
+    # cubic spline of the samples: O(dt^4) ~ 1e-13 interpolation error
+    assert abs(a.y1[0] - b.y1[0]) < 1e-9 and abs(a.y2[0] - b.y2[0]) < 1e-9
+
+
+def test_zero_delay_is_the_ode():
+    p = ModelParameters(b1=0.3, b2=0.8, tau=0.0, F0=0.2624, feedback_sign=-1)
+    args = p.rhs_args()
+    ref = solve_ivp(lambda t, u: gen_model.rhs(u[0], u[1], u[0], u[1], t, *args), (0, 30.0), [0.3, 0.1],
+                    method="DOP853", rtol=1e-13, atol=1e-13)
+    sol = dde.solve(p, 0.3, 0.1, 30.0)
+    assert np.allclose([sol.y1[0], sol.y2[0]], ref.y[:, -1], atol=1e-9, rtol=0)
+
+
+def test_dense_output_samples():
+    times = np.array([7.3, 0.0, 3.14159, 12.005])  # off-grid and unsorted on purpose
+    sol = dde.solve(STABLE, 0.2, 0.0, 12.5, sample_times=times)
+    _, dense = method_of_steps(STABLE, (0.2, 0.0), 12.5)
+    for k, tk in enumerate(times):
+        ref = dense(tk) if tk > 0 else (0.2, 0.0)
+        assert np.allclose(sol.samples[k, 0], ref, atol=1e-8, rtol=0), tk
+
+
+def test_escape_time_and_cost():
+    # uncontrolled oscillator started beyond the saddle at sqrt(-1/lam) escapes; one inside stays
+    p = ModelParameters(F0=0.0)
+    saddle = math.sqrt(-1 / p.lam)
+    sol = dde.solve(p, [1.2 * saddle, 0.3 * saddle], [0.0, 0.0], 40.0, escape_radius=3.0,
+                    sample_times=[0.5, 39.0])
+    assert sol.escaped.tolist() == [True, False]
+    assert np.isnan(sol.escape_time[1])
+    # the crossing time of |y1| = 3 from an independent ODE solve (tau = 0 here), within one step
+    args = p.rhs_args()
+    ev = lambda t, u: abs(u[0]) - 3.0  # noqa: E731
+    ev.terminal = True
+    ref = solve_ivp(lambda t, u: gen_model.rhs(u[0], u[1], u[0], u[1], t, *args), (0, 40.0),
+                    [1.2 * saddle, 0.0], rtol=1e-12, atol=1e-12, events=ev)
+    t_cross = ref.t_events[0][0]
+    assert t_cross <= sol.escape_time[0] <= t_cross + sol.step + 1e-12
+    assert abs(sol.y1[0]) > 3.0
+    # escaped trajectories stop costing steps; samples after escape are nan
+    assert sol.steps_taken[0] < sol.steps_taken[1]
+    assert np.all(np.isnan(sol.samples[1, 0])) and np.all(np.isfinite(sol.samples[:, 1]))
+
+
+def test_results_identical_for_any_thread_count_and_batching():
+    rng = np.random.default_rng(1)
+    y1 = rng.uniform(-1, 1, 700)
+    y2 = rng.uniform(-1, 1, 700)
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        a = dde.solve(STABLE, y1, y2, 15.0, escape_radius=2.0)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        b = dde.solve(STABLE, y1, y2, 15.0, escape_radius=2.0)
+    finally:
+        numba.set_num_threads(old)
+    c = dde.solve(STABLE, y1[123], y2[123], 15.0, escape_radius=2.0)
+    assert np.array_equal(a.y1, b.y1) and np.array_equal(a.escaped, b.escaped)
+    assert a.y1[123] == c.y1[0] and a.y2[123] == c.y2[0]
+
+
+def test_step_divides_the_delay():
+    h, m = dde.grid_step(0.4)
+    assert m * h == pytest.approx(0.4, rel=1e-15) and h <= dde.DEFAULT_STEP
+    assert dde.grid_step(0.0) == (dde.DEFAULT_STEP, 0)
+
+
+@pytest.mark.parametrize("kwargs", [
+    dict(t_end=0.0), dict(t_end=-1.0), dict(step=0.0), dict(escape_radius=-1.0),
+    dict(sample_times=[-1.0]), dict(history=(np.array([-0.1, 0.0]), np.zeros(2), np.zeros(2))),
+    dict(history=lambda s: 1.0),
+])
+def test_bad_input_refused(kwargs):
+    kw = dict(t_end=1.0)
+    kw.update(kwargs)
+    t_end = kw.pop("t_end")
+    with pytest.raises(ValueError):
+        dde.solve(STABLE, 0.1, 0.0, t_end, **kw)
+
+
+def test_negative_delay_refused():
+    with pytest.raises(ValueError):
+        ModelParameters(tau=-0.1)
