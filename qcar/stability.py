@@ -817,8 +817,7 @@ def report(out_dir, full: bool = False) -> str:
     from derive.verify import judge
 
     alpha = _alpha(None)
-    lines = ["## Section 3: linear stability of the delayed feedback", ""]
-    lines += ["| entry | printed | qcar | verdict |", "|---|---|---|---|"]
+    lines = ["| entry | printed | qcar | verdict |", "|---|---|---|---|"]
     red = rederived()
     for v in (judge(e, red.get(e.id)) for e in all_entries() if e.section == "3"):
         verdict = "reproduced" if v.status == "match" else f"{v.status}: {v.note}"
@@ -838,6 +837,10 @@ def report(out_dir, full: bool = False) -> str:
         "roots in `fig3_regions.png`. Verdict: not comparable point by point (the printed figure's delays and "
         "scale cannot be read); the qualitative shape — a bounded stable region that moves and shrinks with τ — "
         "is reproduced.",
+        "",
+        "![fig3](fig3.png)",
+        "",
+        "![fig3 regions](fig3_regions.png)",
         "",
         "**Claim** \"as the delay grows the stability area shrinks\" (Section 3, Section 7): area of the stable "
         f"set in the $(b_1, b_2)$ plane (grid {grid}² on the box that holds the set — grown until the set does not touch it, then shrunk to the set's bounding box):",

@@ -86,9 +86,22 @@ def _labelled(ax, ch):
     cmap = ListedColormap((base * ((top + 1) // len(base) + 1))[: top + 1])
     norm = BoundaryNorm(np.arange(-0.5, top + 1.5), cmap.N)
     ax.pcolormesh(ch.b1, ch.b2, ch.unstable_counts, cmap=cmap, norm=norm, shading="nearest")
+    span = min(ch.b1_range[1] - ch.b1_range[0], ch.b2_range[1] - ch.b2_range[0])
     for cv in ch.curves:
         style = dict(color="k", lw=1.0, ls="--") if cv.kind == "static" else dict(color="k", lw=1.2)
         ax.plot(cv.points[:, 0], cv.points[:, 1], **style)
+        # arrows towards the side with more unstable roots, from the implicit-derivative crossing sign
+        nrm = cv.normals()
+        inside = ((cv.points[:, 0] > ch.b1_range[0]) & (cv.points[:, 0] < ch.b1_range[1])
+                  & (cv.points[:, 1] > ch.b2_range[0]) & (cv.points[:, 1] < ch.b2_range[1])
+                  & (cv.crossing != 0))
+        idx = np.flatnonzero(inside)
+        for k in idx[np.linspace(0, idx.size - 1, 4).astype(int)[1:-1]] if idx.size > 8 else []:
+            d = np.sign(cv.crossing[k]) * nrm[k] * 0.07 * span
+            ax.annotate("", xy=cv.points[k, :2] + d, xytext=cv.points[k, :2],
+                        arrowprops=dict(arrowstyle="->", color="navy", lw=1.3))
+            ax.text(*(cv.points[k, :2] + 1.45 * d), f"+{abs(cv.crossing[k])}", color="navy", fontsize=8,
+                    ha="center", va="center")
     for r in ch.regions:
         if r["cells"] >= 0.002 * ch.unstable_counts.size:
             ax.text(*r["point"], str(r["unstable_roots"]), ha="center", va="center", fontsize=11,
@@ -156,7 +169,8 @@ def make_fig3(out_dir: Path, full: bool = False) -> list[Path]:
     for ax, ch in zip(np.ravel(axes2), paper):
         _labelled(ax, ch)
     fig2.suptitle(f"Fig. 3 check (α = {alpha:.4f}): number of roots with Re μ > 0 in each region "
-                  "(argument principle);\ncurves: Eq. (10) dashed, Eq. (12) solid; dots: spectral-root check points",
+                  "(argument principle);\ncurves: Eq. (10) dashed, Eq. (12) solid; arrows: side to which roots cross "
+                  "(+1 real root, +2 pair, from implicit differentiation); dots: spectral-root check points",
                   fontsize=10)
     second = save_figure(fig2, Path(out_dir) / "fig3_regions.png")
     return [first, second]
