@@ -272,3 +272,21 @@ def test_fig3_is_drawn(tmp_path):
 def test_report_section():
     text = st.report(".")
     assert "eq9" in text and "stable area" in text
+
+
+@pytest.mark.slow
+def test_root_finder_sweep():
+    """400 random cases, |b| <= 5, tau in (0, 5]: residual, Newton step and completeness (about 10 s)."""
+    rng = np.random.default_rng(11)
+    for _ in range(400):
+        b1, b2 = rng.uniform(-5, 5, 2)
+        tau = float(rng.choice([rng.uniform(0.001, 0.3), rng.uniform(0.3, 5)]))
+        sign = int(rng.choice([1, -1]))
+        z = st.rightmost_roots(b1, b2, tau, feedback_sign=sign).roots
+        live = np.abs(P(z, b1, b2, tau, ALPHA, sign))
+        assert np.all(live / np.abs(DP(z, b1, b2, tau, ALPHA, sign)) <= 1e-10 * np.maximum(1, np.abs(z)))
+        re = np.unique(np.round(z.real, 9))[::-1]
+        if re.size >= 2 and tau >= 0.05:
+            sigma = 0.5 * (re[-1] + re[-2])
+            got = _count_right_of(sigma, b1, b2, tau, sign, step=min(2e-3, 0.02 / tau))
+            assert got == np.count_nonzero(z.real > sigma), (b1, b2, tau, sign)
