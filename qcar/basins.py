@@ -1,0 +1,398 @@
+"""Safe basins of Eq. (5) and their fractal measures (Section 4, Figs. 7-12).
+
+The *safe basin* is the set of initial states (y1, y2), with constant history
+equal to the initial state, whose trajectory keeps |y1| <= escape radius for
+``periods`` forcing periods 2 pi / Omega. The paper states none of grid,
+window, history, escape rule or run length; the defaults here are choices
+(see docs/basins.md for their effect):
+
+* escape radius ``ESCAPE_FACTOR`` = 2 times the saddle distance sqrt(-1/lam)
+  (the hilltops of the softening potential; beyond them the cubic spring drives
+  |y1| to infinity in finite time, so the factor matters little);
+* ``DEFAULT_PERIODS`` = 20 forcing periods;
+* the window ``DEFAULT_WINDOW`` = [-1.5, 1.5] x [-1.5, 1.5] (about twice the saddle distance).
+
+Measures (:func:`basin_measures`): each measure is a dict with ``value``,
+``ci`` (95 % confidence interval of the log-log regression slope, which
+does not include the systematic effect of the fit range), ``fit_range`` (box
+sizes or separations in pixels, and in window units when a window is given),
+``points`` (the (scale, count) pairs fitted) and ``r2``.
+
+* ``dimension_safe_set``: box-counting dimension of the safe set (boxes of
+  s x s pixels holding at least one safe pixel). A set of positive area has
+  dimension 2 (a "fat fractal" too); values below 2 measure how much of the
+  set is thin at the fitted scales. This is what the paper's "fractal
+  dimension" (1.869-1.986, "≈ 2 ... smooth") most plausibly is.
+* ``dimension_boundary``: box-counting dimension of the basin boundary (boxes
+  holding a boundary pixel, i.e. one with a 4-neighbour of the other class);
+  1 for a smooth boundary.
+* ``uncertainty_exponent``: McDonald-Grebogi-Ott-Yorke: the fraction f(eps)
+  of grid points whose class differs from that of a point eps away (along
+  either axis, either side) scales as eps^alpha; ``value`` is alpha and
+  ``dimension`` = 2 - alpha is the boundary dimension measured independently of
+  box counting. :func:`uncertainty_exponent_sampled` measures it below the
+  grid resolution by integrating perturbed initial states.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+
+from qcar import dde
+from qcar import validation as check
+from qcar.parameters import ModelParameters
+
+__all__ = ["boundary_pixels", "ESCAPE_FACTOR", "DEFAULT_PERIODS", "DEFAULT_WINDOW", "BasinResult", "safe_basin", "basin_measures",
+           "box_counts", "default_escape", "uncertainty_exponent_sampled", "report"]
+
+ESCAPE_FACTOR = 2.0
+"""Default escape radius in units of the saddle distance sqrt(-1/lam)."""
+
+DEFAULT_PERIODS = 20
+"""Default run length in forcing periods."""
+
+DEFAULT_WINDOW = (-1.5, 1.5, -1.5, 1.5)
+"""Default (y1min, y1max, y2min, y2max)."""
+
+TILE_TRAJECTORIES = 65_536
+"""Trajectories integrated per tile (bounds memory: a few MB per tile)."""
+
+
+@dataclass(frozen=True)
+class BasinResult:
+    """A safe basin on a grid.
+
+    Attributes
+    ----------
+    safe : ndarray of bool, shape (N, N)
+        ``safe[i, j]`` for y2 = linspace(y2min, y2max, N)[i], y1 = linspace(y1min, y1max, N)[j].
+    window : tuple
+        (y1min, y1max, y2min, y2max).
+    periods : float
+        Forcing periods integrated.
+    escape : float
+        Escape radius on |y1|.
+    params : ModelParameters
+    escape_time : ndarray, shape (N, N)
+        Time of escape (nan for safe points).
+    step : float
+        Integration step.
+    seconds : float
+        Wall time of the integration.
+    trajectory_steps : int
+        Total RK4 steps over all trajectories (the work done).
+    """
+
+    safe: np.ndarray
+    window: tuple
+    periods: float
+    escape: float
+    params: ModelParameters
+    escape_time: np.ndarray = field(repr=False)
+    step: float = dde.DEFAULT_STEP
+    seconds: float = 0.0
+    trajectory_steps: int = 0
+
+    @property
+    def grid(self) -> int:
+        return self.safe.shape[0]
+
+    @property
+    def y1(self) -> np.ndarray:
+        return np.linspace(self.window[0], self.window[1], self.grid)
+
+    @property
+    def y2(self) -> np.ndarray:
+        return np.linspace(self.window[2], self.window[3], self.grid)
+
+
+def default_escape(params: ModelParameters) -> float:
+    """``ESCAPE_FACTOR`` times the saddle distance sqrt(-1/lam) (needs lam < 0)."""
+    lam = check.negative("lam", params.lam, " for a saddle distance; give the escape radius explicitly")
+    return ESCAPE_FACTOR * math.sqrt(-1.0 / lam)
+
+
+def _window(window):
+    try:
+        a, b, c, d = window
+    except (TypeError, ValueError):
+        raise ValueError("window must be four numbers (y1min, y1max, y2min, y2max)") from None
+    a, b = check.interval("window y1", a, b)
+    c, d = check.interval("window y2", c, d)
+    return (a, b, c, d)
+
+
+def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
+               progress=False, *, step=None, tile=TILE_TRAJECTORIES) -> BasinResult:
+    """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
+
+    Parameters
+    ----------
+    params : ModelParameters
+        Coefficients, delay, forcing and feedback sign of Eq. (5).
+    grid : int
+        N >= 8 points per axis.
+    window : (y1min, y1max, y2min, y2max)
+        The rectangle of initial states (nonempty).
+    periods : float
+        Run length in forcing periods 2 pi/Omega (> 0).
+    escape : float, optional
+        Escape radius on |y1|; default ``ESCAPE_FACTOR`` * sqrt(-1/lam).
+    progress : bool
+        tqdm bar on stderr (per tile).
+    step : float, optional
+        Integration step (default: ``qcar.dde.DEFAULT_STEP``).
+    tile : int
+        Trajectories per tile; tiles are integrated one after the other so that
+        memory stays bounded for any N. The result does not depend on it.
+
+    Returns
+    -------
+    BasinResult
+    """
+    if not isinstance(params, ModelParameters):
+        raise ValueError("params must be a qcar.parameters.ModelParameters")
+    n = check.integer_at_least("grid", grid, 8)
+    win = _window(window)
+    periods = check.positive("periods", periods)
+    radius = default_escape(params) if escape is None else check.positive("escape", escape)
+    tile = check.integer_at_least("tile", tile, 1)
+    t_end = periods * 2.0 * math.pi / params.Omega
+    y1 = np.linspace(win[0], win[1], n)
+    y2 = np.linspace(win[2], win[3], n)
+    safe = np.empty((n, n), dtype=bool)
+    tesc = np.empty((n, n))
+    rows = max(1, tile // n)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n * n, unit="traj", desc="safe basin", file=sys.stderr, leave=False)
+    start = time.perf_counter()
+    work = 0
+    h = dde.grid_step(params.tau, step)[0]
+    try:
+        for r0 in range(0, n, rows):
+            r1 = min(n, r0 + rows)
+            Y1, Y2 = np.meshgrid(y1, y2[r0:r1])
+            sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius)
+            safe[r0:r1] = ~sol.escaped.reshape(r1 - r0, n)
+            tesc[r0:r1] = sol.escape_time.reshape(r1 - r0, n)
+            work += int(sol.steps_taken.sum())
+            if bar is not None:
+                bar.update((r1 - r0) * n)
+    finally:
+        if bar is not None:
+            bar.close()
+    return BasinResult(safe=safe, window=win, periods=periods, escape=radius, params=params, escape_time=tesc,
+                       step=h, seconds=time.perf_counter() - start, trajectory_steps=work)
+
+
+# --------------------------------------------------------------------------------------------
+# fractal measures of a boolean array
+
+
+def _as_safe(safe) -> np.ndarray:
+    arr = np.asarray(safe)
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
+        raise ValueError(f"safe must be a square 2-D array, got shape {arr.shape}")
+    if arr.dtype != bool:
+        if not np.all(np.isin(arr, (0, 1))):
+            raise ValueError("safe must be a boolean array (or 0/1)")
+        arr = arr.astype(bool)
+    check.integer_at_least("grid", arr.shape[0], 8)
+    return arr
+
+
+def _default_sizes(n: int) -> list[int]:
+    """1, 2, 4, ... up to max(N/16, 8): larger boxes see the window more than the set."""
+    sizes, s = [], 1
+    while s <= max(n // 16, 8):
+        sizes.append(s)
+        s *= 2
+    return sizes
+
+
+def boundary_pixels(safe) -> np.ndarray:
+    """Pixels whose class differs from one of their four neighbours (both sides of the boundary)."""
+    safe = _as_safe(safe)
+    b = np.zeros(safe.shape, dtype=bool)
+    dv = safe[1:, :] != safe[:-1, :]
+    dh = safe[:, 1:] != safe[:, :-1]
+    b[1:, :] |= dv
+    b[:-1, :] |= dv
+    b[:, 1:] |= dh
+    b[:, :-1] |= dh
+    return b
+
+
+def _occupied(mask, s):
+    k = mask.shape[0] // s
+    return int(mask[: k * s, : k * s].reshape(k, s, k, s).any(axis=(1, 3)).sum())
+
+
+def box_counts(safe, sizes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Boxes of s x s pixels holding a safe pixel, and holding a boundary pixel, for each s.
+
+    Each s uses the floor(N/s)^2 aligned boxes from the corner (a partial edge
+    strip is dropped). Boundary pixels (:func:`boundary_pixels`) rather than
+    boxes holding both classes are counted, because a pixel staircase that runs
+    along box edges would otherwise be missed at small s.
+    """
+    safe = _as_safe(safe)
+    bd = boundary_pixels(safe)
+    sizes = [check.integer_at_least("box size", s, 1) for s in sizes]
+    occupied = [_occupied(safe, s) for s in sizes]
+    boundary = [_occupied(bd, s) for s in sizes]
+    return np.asarray(sizes, dtype=float), np.asarray(occupied), np.asarray(boundary)
+
+
+def _fit(x, y, slope_sign, scale_unit, label):
+    """Slope of log(y) against log(x) with a 95 % confidence interval."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    ok = y > 0
+    x, y = x[ok], y[ok]
+    if x.size < 3:
+        return {"value": math.nan, "ci": [math.nan, math.nan], "fit_range": None, "points": [], "r2": math.nan,
+                "note": f"{label}: fewer than 3 nonzero scales (empty set or no boundary)"}
+    res = stats.linregress(np.log(x), np.log(y))
+    tq = stats.t.ppf(0.975, x.size - 2)
+    slope = slope_sign * res.slope
+    half = tq * res.stderr
+    fr = {"pixels": [float(x.min()), float(x.max())]}
+    if scale_unit is not None:
+        fr["window_units"] = [float(x.min() * scale_unit), float(x.max() * scale_unit)]
+    return {"value": float(slope), "ci": [float(slope - half), float(slope + half)], "fit_range": fr,
+            "points": [[float(a), float(b)] for a, b in zip(x, y)], "r2": float(res.rvalue**2)}
+
+
+def _uncertain_fraction(safe, k, margin=None):
+    """Fraction of pixels whose class differs from a pixel k away along an axis (either side).
+
+    Only pixels at least ``margin`` (>= k) from the edge are tested, the same
+    pixels for every k, so that the fractions of different k are comparable.
+    """
+    n = safe.shape[0]
+    g = k if margin is None else margin
+    core = safe[g:n - g, g:n - g]
+    unc = np.zeros(core.shape, dtype=bool)
+    unc |= core != safe[g - k:n - g - k, g:n - g]
+    unc |= core != safe[g + k:n - g + k, g:n - g]
+    unc |= core != safe[g:n - g, g - k:n - g - k]
+    unc |= core != safe[g:n - g, g + k:n - g + k]
+    return float(unc.mean())
+
+
+def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> dict:
+    """Safe fraction and the three fractal measures of a boolean safe-basin array.
+
+    Parameters
+    ----------
+    safe : array_like of bool, shape (N, N), N >= 8
+        ``safe[i, j]`` as in :class:`BasinResult`.
+    window : (y1min, y1max, y2min, y2max), optional
+        Only to express fit ranges in window units (the pixel spacing).
+    box_sizes : sequence of int, optional
+        Box sizes in pixels (default 1, 2, 4, ... <= max(N/16, 8); the
+        boundary fit drops s = 1, where the boundary-pixel set is two pixels thick).
+    separations : sequence of int, optional
+        Perturbation distances eps in pixels for the uncertainty exponent
+        (default as the box sizes).
+
+    Returns
+    -------
+    dict
+        ``safe_fraction`` (float); ``dimension_safe_set``, ``dimension_boundary``:
+        dicts ``{value, ci, fit_range, points, r2}``; ``uncertainty_exponent``:
+        the same with ``dimension`` = 2 - value and ``dimension_ci``.
+        ``points`` are (box size, count) or (eps, uncertain fraction).
+    """
+    safe = _as_safe(safe)
+    n = safe.shape[0]
+    unit = None
+    if window is not None:
+        win = _window(window)
+        unit = (win[1] - win[0]) / (n - 1)
+    out = {"safe_fraction": float(safe.mean()), "grid": n}
+    sizes = list(box_sizes) if box_sizes is not None else _default_sizes(n)
+    s_set, occ, bd = box_counts(safe, sizes)
+    out["dimension_safe_set"] = _fit(s_set, occ, -1, unit, "safe set")
+    # the boundary-pixel set is two pixels thick at s = 1, so its fit starts at s = 2
+    keep = s_set >= 2 if np.count_nonzero(s_set >= 2) >= 3 else np.ones(s_set.size, dtype=bool)
+    out["dimension_boundary"] = _fit(s_set[keep], bd[keep], -1, unit, "boundary")
+    seps = [check.integer_at_least("separation", k, 1) for k in
+            (list(separations) if separations is not None else _default_sizes(n))]
+    if 2 * max(seps) >= n:
+        raise ValueError(f"separations must be < N/2 = {n / 2:g} pixels, got {max(seps)}")
+    frac = [_uncertain_fraction(safe, k, max(seps)) for k in seps]
+    ue = _fit(seps, frac, +1, unit, "uncertainty exponent")
+    ue["dimension"] = 2.0 - ue["value"]
+    ue["dimension_ci"] = [2.0 - ue["ci"][1], 2.0 - ue["ci"][0]]
+    out["uncertainty_exponent"] = ue
+    return out
+
+
+def uncertainty_exponent_sampled(params: ModelParameters, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS,
+                                 escape=None, eps=(1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2), points=4000, seed=0,
+                                 step=None) -> dict:
+    """MGOY uncertainty exponent from fresh integrations, below any grid's resolution.
+
+    For each eps, ``points`` random initial states x in the window are
+    integrated with x - eps e and x + eps e (e the unit vector along y1); x is
+    uncertain if the three do not all share one fate. The fraction f(eps)
+    ~ eps^alpha, and D = 2 - alpha is the basin-boundary dimension.
+
+    Returns
+    -------
+    dict
+        ``value`` (alpha), ``ci``, ``fit_range`` (eps), ``points``, ``r2``,
+        ``dimension`` and ``dimension_ci``, ``sampled`` (points per eps).
+    """
+    win = _window(window)
+    points = check.integer_at_least("points", points, 10)
+    radius = default_escape(params) if escape is None else check.positive("escape", escape)
+    t_end = check.positive("periods", periods) * 2 * math.pi / params.Omega
+    rng = np.random.default_rng(seed)
+    fr = []
+    for e in eps:
+        e = check.positive("eps", e)
+        x = rng.uniform(win[0], win[1], points)
+        y = rng.uniform(win[2], win[3], points)
+        xs = np.concatenate([x, x - e, x + e])
+        ys = np.concatenate([y, y, y])
+        esc = dde.solve(params, xs, ys, t_end, step=step, escape_radius=radius).escaped.reshape(3, points)
+        fr.append(float(np.mean(~(esc.all(axis=0) | (~esc).all(axis=0)))))
+    res = _fit(list(eps), fr, +1, None, "sampled uncertainty exponent")
+    res["fit_range"] = {"eps": [float(min(eps)), float(max(eps))]}
+    res["dimension"] = 2.0 - res["value"]
+    res["dimension_ci"] = [2.0 - res["ci"][1], 2.0 - res["ci"][0]]
+    res["sampled"] = points
+    return res
+
+
+def summary(measures: dict) -> dict:
+    """The flat summary printed by ``qcar basin``: value and CI of each measure."""
+    def one(m):
+        return {"value": m["value"], "ci": m["ci"], "fit_range": m["fit_range"], "r2": m["r2"]}
+
+    ue = one(measures["uncertainty_exponent"])
+    ue["dimension"] = measures["uncertainty_exponent"]["dimension"]
+    ue["dimension_ci"] = measures["uncertainty_exponent"]["dimension_ci"]
+    return {"safe_fraction": measures["safe_fraction"],
+            "dimension_safe_set": one(measures["dimension_safe_set"]),
+            "dimension_boundary": one(measures["dimension_boundary"]),
+            "uncertainty_exponent": ue}
+
+
+def report(out_dir, full: bool = False) -> str:
+    """Markdown section for the reproduction report: Figs. 7-12 and the Fig. 12 claim."""
+    from qcar.figures import fig_basins
+
+    return fig_basins.report_markdown(out_dir, full=full)

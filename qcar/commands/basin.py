@@ -1,0 +1,68 @@
+"""``qcar basin``: the safe basin of Eq. (5) on a grid and its fractal measures (Figs. 7-12)."""
+
+from qcar.commands._common import add_model_options, finite_float, info, model_from_args, print_json
+from qcar.io import save_figure, save_npy, writable_file
+
+
+def register(sub):
+    from qcar import basins
+
+    p = sub.add_parser("basin", help="safe basin of attraction on a grid and its fractal dimensions",
+                       description="Integrate Eq. (5) from every point of an N x N grid of initial states "
+                                   "(constant history) for P forcing periods; a point is unsafe once |y1| "
+                                   "exceeds the escape radius. Prints the safe fraction, the box-counting "
+                                   "dimensions of the safe set and of its boundary, and the uncertainty "
+                                   "exponent, each with fit range and 95% confidence interval.")
+    add_model_options(p)
+    p.set_defaults(omega=0.8)
+    p.add_argument("--grid", type=int, default=200, help="N points per axis (>= 8)")
+    p.add_argument("--window", type=finite_float, nargs=4, default=list(basins.DEFAULT_WINDOW),
+                   metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"), help="rectangle of initial states")
+    p.add_argument("--periods", type=finite_float, default=basins.DEFAULT_PERIODS,
+                   help="run length in forcing periods 2 pi/Omega (> 0)")
+    p.add_argument("--escape", type=finite_float, default=None,
+                   help=f"escape radius on |y1| (default {basins.ESCAPE_FACTOR:g} x sqrt(-1/lam))")
+    p.add_argument("--step", type=finite_float, default=None, help="RK4 step (default qcar.dde.DEFAULT_STEP)")
+    p.add_argument("--png", default=None, metavar="FILE", help="draw the basin to FILE")
+    p.add_argument("--npy", default=None, metavar="FILE", help="save the boolean array safe[i, j] to FILE")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    from qcar import basins
+
+    params = model_from_args(args)
+    png = writable_file(args.png, "--png") if args.png else None
+    npy = writable_file(args.npy, "--npy") if args.npy else None
+    res = basins.safe_basin(params, grid=args.grid, window=tuple(args.window), periods=args.periods,
+                            escape=args.escape, progress=True, step=args.step)
+    meas = basins.basin_measures(res.safe, res.window)
+    out = basins.summary(meas)
+    out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
+               feedback_sign=params.feedback_sign, seconds=res.seconds)
+    if npy is not None:
+        save_npy(npy, res.safe)
+    if png is not None:
+        from qcar.figures.fig_basins import draw_basin
+
+        save_figure(draw_basin(res, meas, title=f"safe basin, b1 = {params.b1:g}, b2 = {params.b2:g}, "
+                                                f"τ = {params.tau:g}, F0 = {params.F0:g}"), png)
+    if args.json:
+        print_json(out)
+    else:
+        info(_text(out))
+    return 0
+
+
+def _text(out):
+    lines = [f"safe fraction        {out['safe_fraction']:.4f}"]
+    for key, label in (("dimension_safe_set", "dim (safe set)"), ("dimension_boundary", "dim (boundary)"),
+                       ("uncertainty_exponent", "uncertainty exp.")):
+        m = out[key]
+        fr = m["fit_range"]["pixels"] if m["fit_range"] else [float("nan")] * 2
+        lines.append(f"{label:<20} {m['value']:.4f}  95% CI [{m['ci'][0]:.4f}, {m['ci'][1]:.4f}]"
+                     f"  fit {fr[0]:g}-{fr[1]:g} px")
+    ue = out["uncertainty_exponent"]
+    lines.append(f"{'2 - alpha':<20} {ue['dimension']:.4f}")
+    return "\n".join(lines)
