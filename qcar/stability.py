@@ -59,9 +59,6 @@ from generated import stability as _gen
 from qcar import validation as check
 from qcar.parameters import paper_dimensionless
 
-MAX_GAIN_HINT = 5.0
-"""The gain magnitude up to which the root finder's accuracy is tested (|b1|, |b2| ≤ 5, τ ≤ 5)."""
-
 _NEWTON_MAXIT = 100
 _FIRST_NODES = 24
 _MAX_NODES = 384
