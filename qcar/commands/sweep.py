@@ -1,0 +1,111 @@
+"""``qcar sweep KIND --x NAME LO HI N --y NAME LO HI N --out DIR``: two-parameter sweeps, tiled, on Dask.
+
+One sub-command per registered sweep kind (``qcar.sweep.KINDS``: melnikov,
+stability, basin); each kind's fixed parameters become its options.  Dask is
+imported only when a parallel scheduler runs, so this module (and ``qcar
+--help``) never needs it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from qcar.commands._common import finite_float, info, print_json, sign_type
+
+_EPILOG = ("Finished tiles are kept in DIR; running the same command again computes only the "
+           "missing ones. DIR refuses a sweep with different parameters. values[i][j] is at y[i], x[j].")
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def _optional_float(text: str):
+    return None if text.lower() == "none" else finite_float(text)
+
+
+def _add_param(group, p) -> None:
+    flags = [f"--{p.name.replace('_', '-')}"]
+    if p.name.lower() != p.name:
+        flags.append(f"--{p.name.lower()}")  # --omega as in the single commands
+    default = "" if callable(p.default) else f" (default: {p.default})"
+    kw = {"dest": f"fixed_{p.name}", "default": argparse.SUPPRESS, "help": p.help + default,
+          "metavar": p.name.upper()}
+    if p.type == "float":
+        kw["type"] = finite_float
+    elif p.type == "int":
+        kw["type"] = _int
+    elif p.type == "sign":
+        kw["type"] = sign_type
+    elif p.type == "window":
+        kw.update(type=finite_float, nargs=4, metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"))
+    elif p.type == "optional_float":
+        kw["type"] = _optional_float
+    group.add_argument(*flags, **kw)
+
+
+def register(sub):
+    from qcar.sweep import KINDS, SCHEDULERS
+
+    p = sub.add_parser(
+        "sweep", help="sweep a result over a grid of two parameters (tiled, resumable, on Dask)",
+        description="Evaluate F0c (melnikov), the rightmost characteristic root (stability) or the "
+                    "safe-basin measures (basin) over a grid of two parameters, cut into tiles that "
+                    "run serially, on Dask's local scheduler or on a dask.distributed cluster.",
+        epilog=_EPILOG)
+    kinds = p.add_subparsers(dest="kind", metavar="KIND", parser_class=type(p))
+    for kind in KINDS.values():
+        k = kinds.add_parser(kind.name, help=kind.summary, description=kind.summary, epilog=_EPILOG)
+        g = k.add_argument_group("grid")
+        g.add_argument("--x", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
+                       help=f"column parameter, N points from LO to HI; NAME one of {', '.join(kind.axes)}")
+        g.add_argument("--y", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
+                       help="row parameter, as --x")
+        g.add_argument("--tile", type=_int, default=kind.default_tile,
+                       help="tile side in grid points (tiles are TILE x TILE blocks)")
+        fixed = k.add_argument_group("fixed parameters (a swept one may not be given)")
+        for param in kind.params:
+            _add_param(fixed, param)
+        r = k.add_argument_group("run")
+        r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
+                       help="output directory: manifest.json, tiles/, result.json (created if needed)")
+        r.add_argument("--scheduler", default="local", metavar="|".join(SCHEDULERS) + "|ADDRESS",
+                       help="serial (no Dask), threads or local (Dask's threaded or multiprocessing "
+                            "scheduler), or a dask.distributed scheduler address such as tcp://host:8786")
+        r.add_argument("--workers", type=_int, default=argparse.SUPPRESS,
+                       help="worker count for threads/local (default: the CPU count)")
+        r.add_argument("--png", metavar="FILE", default=argparse.SUPPRESS,
+                       help="also draw a heat map of the values (default: none)")
+        r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+        r.add_argument("--json", action="store_true",
+                       help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
+        k.set_defaults(func=run)
+    p.set_defaults(func=run, kind=None, _parser=p)
+
+
+def run(args) -> int:
+    if not args.kind:
+        args._parser.print_help(sys.stderr)
+        return 2
+    from qcar import sweep
+
+    kind = sweep.get_kind(args.kind)
+    fixed = {q.name: getattr(args, f"fixed_{q.name}") for q in kind.params if hasattr(args, f"fixed_{q.name}")}
+    spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile)
+    png = getattr(args, "png", None)
+    result = sweep.run_sweep(spec, args.out, scheduler=args.scheduler, workers=getattr(args, "workers", None),
+                             progress=not args.quiet, png=png)
+    if args.json:
+        print_json(result.to_json())
+    elif not args.quiet:
+        v = result.values
+        finite = v[~(v != v)]
+        span = f"{finite.min():.6g} .. {finite.max():.6g}" if finite.size else "no finite values"
+        info(f"{kind.outputs[0]} over {spec.y.name} x {spec.x.name}: {span} "
+             f"({result.computed} tiles computed, {result.skipped} reused); "
+             f"{args.out}/result.json" + (f", {png}" if png else ""))
+    return 0

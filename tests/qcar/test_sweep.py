@@ -1,0 +1,397 @@
+"""qcar sweep: tiling, resuming, refusing bad input, and identical results on every scheduler.
+
+The engine is exercised with test-only kinds whose point function is a known
+analytic expression that also echoes its coordinates, so the assembled grid
+can be checked point by point against the test's own evaluation at
+``numpy.linspace`` (the documented grid).  The real kinds are checked against
+direct calls of the evaluators they wrap, once those modules exist.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from qcar import sweep
+from qcar.cli import main
+from qcar.sweep import Param, SweepKind
+
+HERE = Path(__file__).resolve().parent
+MARKER_ENV = "QCAR_SWEEP_TEST_MARKER"
+PARENT_ENV = "QCAR_SWEEP_TEST_PARENT"
+
+
+# ----------------------------------------------------------------- test-only kinds (module level: picklable)
+
+
+def probe_value(p):
+    """An analytic surface plus the point's own coordinates (to check the grid order)."""
+    return {"f": math.sin(3.0 * p["a"]) * math.exp(-p["b"] ** 2) + p["c"], "xa": p["a"], "yb": p["b"]}
+
+
+def killer_value(p):
+    """probe_value, but the first evaluation at a = 0.5 kills the worker process running it."""
+    marker = os.environ.get(MARKER_ENV)
+    if (marker and p["a"] == 0.5 and not os.path.exists(marker)
+            and str(os.getpid()) != os.environ.get(PARENT_ENV)):
+        Path(marker).write_text(str(os.getpid()))
+        os.kill(os.getpid(), signal.SIGKILL)
+    return probe_value(p)
+
+
+def slow_value(p):
+    time.sleep(0.15)
+    return probe_value(p)
+
+
+def pid_value(p):
+    return {"pid": float(os.getpid())}
+
+
+def bomb_value(p):
+    raise AssertionError("the point function must not run")
+
+
+def bad_point_value(p):
+    if p["a"] > 0.5:
+        raise ValueError("a must be <= 0.5 here")
+    return probe_value(p)
+
+
+def _probe_kind(name, value, outputs=("f", "xa", "yb")):
+    return SweepKind(name, f"test kind {name}",
+                     (Param("a", 0.0, "a"), Param("b", 0.0, "b"),
+                      Param("c", 0.5, "c"), Param("d", 1.0, "d (>= 0)", check=_nonnegative)),
+                     ("a", "b", "d"), outputs, value, default_tile=3)
+
+
+def _nonnegative(name, v):
+    from qcar.validation import nonnegative
+
+    return nonnegative(name, v)
+
+
+@pytest.fixture(autouse=True)
+def kinds(monkeypatch):
+    made = [_probe_kind("probe", probe_value), _probe_kind("killer", killer_value),
+            _probe_kind("slowprobe", slow_value), _probe_kind("pid", pid_value, ("pid",)),
+            _probe_kind("bomb", bomb_value), _probe_kind("badpoint", bad_point_value)]
+    for k in made:
+        sweep.register_kind(k, replace=True)
+    # Worker processes are spawned with this process's sys.path; with it they
+    # can import this file by its pytest module name (tests.qcar.test_sweep)
+    # and so unpickle the test-only point functions.
+    monkeypatch.syspath_prepend(str(HERE.parent.parent))
+    yield
+    for k in made:
+        sweep.unregister_kind(k.name)
+
+
+def expected_probe(xs, ys, c):
+    """The test's own evaluation of the probe surface: rows y[i], columns x[j]."""
+    return np.array([[probe_value({"a": float(x), "b": float(y), "c": c})["f"] for x in xs] for y in ys])
+
+
+def _spec(kind="probe", nx=7, ny=5, tile=3, c=0.25):
+    return sweep.make_spec(kind, ("a", 0.0, 1.0, nx), ("b", -1.0, 1.0, ny), {"c": c}, tile=tile)
+
+
+def _tile_files(out):
+    return sorted(p.name for p in (Path(out) / "tiles").glob("tile-*.npy"))
+
+
+# ----------------------------------------------------------------- grid, order, tiles
+
+
+def test_grid_order_and_tiling_serial(tmp_path):
+    # 7 x 5 points in 3 x 3 tiles: tiles do not divide the grid, so edge tiles are ragged.
+    spec = _spec()
+    res = sweep.run_sweep(spec, tmp_path / "s", scheduler="serial", progress=False)
+    xs, ys = np.linspace(0, 1, 7), np.linspace(-1, 1, 5)
+    assert np.array_equal(res.x, xs) and np.array_equal(res.y, ys)
+    assert np.array_equal(res.arrays["xa"], np.broadcast_to(xs, (5, 7)))
+    assert np.array_equal(res.arrays["yb"], np.broadcast_to(ys[:, None], (5, 7)))
+    assert np.array_equal(res.values, expected_probe(xs, ys, 0.25))
+    assert len(_tile_files(tmp_path / "s")) == math.ceil(7 / 3) * math.ceil(5 / 3) == res.computed
+    saved = json.loads((tmp_path / "s" / "result.json").read_text())
+    assert saved["values"] == res.values.tolist()
+    assert np.array_equal(np.load(tmp_path / "s" / "result-f.npy"), res.values)
+
+
+def test_single_point_axis_and_one_point_tiles(tmp_path):
+    spec = sweep.make_spec("probe", ("a", 0.3, 0.3, 1), ("b", 0.0, 2.0, 3), tile=1)
+    res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    assert res.values.shape == (3, 1)
+    assert np.array_equal(res.values, expected_probe([0.3], np.linspace(0, 2, 3), 0.5))
+    assert len(_tile_files(tmp_path)) == 3
+
+
+# ----------------------------------------------------------------- schedulers agree bit for bit
+
+
+def test_local_scheduler_runs_in_other_processes(tmp_path):
+    pytest.importorskip("dask")
+    res = sweep.run_sweep(_spec("pid", tile=2), tmp_path, scheduler="local", workers=2, progress=False)
+    assert set(np.unique(res.values)) - {float(os.getpid())}, "the local scheduler ran every tile in-process"
+
+
+def test_identical_results_serial_threads_local_and_cluster(tmp_path):
+    pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+    spec = _spec()
+    serial = sweep.run_sweep(spec, tmp_path / "serial", scheduler="serial", progress=False)
+    runs = {s: sweep.run_sweep(spec, tmp_path / s, scheduler=s, workers=2, progress=False)
+            for s in ("threads", "local")}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        runs["cluster"] = sweep.run_sweep(spec, tmp_path / "cluster", scheduler=cluster.scheduler_address,
+                                          progress=False)
+    for name, res in runs.items():
+        for out in ("f", "xa", "yb"):
+            assert res.arrays[out].tobytes() == serial.arrays[out].tobytes(), (name, out)
+        assert (tmp_path / name / "result-f.npy").read_bytes() == (tmp_path / "serial" / "result-f.npy").read_bytes()
+
+
+def test_worker_killed_mid_run_is_retried_without_lost_or_duplicated_tiles(tmp_path, monkeypatch):
+    pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+    marker = tmp_path / "killed"
+    monkeypatch.setenv(MARKER_ENV, str(marker))
+    monkeypatch.setenv(PARENT_ENV, str(os.getpid()))
+    spec = _spec("killer", nx=5, ny=4, tile=2)  # a = 0.5 is x[2], inside tiles of column 1
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        res = sweep.run_sweep(spec, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False)
+    assert marker.exists(), "no worker was killed, so the test proved nothing"
+    assert int(marker.read_text()) != os.getpid()
+    xs, ys = np.linspace(0, 1, 5), np.linspace(-1, 1, 4)
+    assert np.array_equal(res.values, expected_probe(xs, ys, 0.25))
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert _tile_files(tmp_path / "out") == sorted(t["id"] + ".npy" for t in manifest["tiles"])
+    assert res.computed == len(manifest["tiles"]) == 6
+
+
+def test_interrupted_cli_run_resumes_to_the_same_result(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["sweep", "slowprobe", "--x", "a", "0", "1", "4", "--y", "b", "-1", "1", "4", "--c", "0.25",
+            "--tile", "1", "--scheduler", "serial", "--out", str(out)]
+    script = (f"import sys; sys.path.insert(0, {str(HERE)!r}); import test_sweep as t; "
+              "from qcar import sweep; sweep.register_kind(t._probe_kind('slowprobe', t.slow_value)); "
+              f"from qcar.cli import main; sys.exit(main({argv!r}))")
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while len(list((out / "tiles").glob("tile-*.json"))) < 3:
+            assert proc.poll() is None, "the sweep ended before it could be interrupted"
+            assert time.monotonic() < deadline, "no tiles appeared"
+            time.sleep(0.02)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    done_before = len(list((out / "tiles").glob("tile-*.json")))
+    assert 3 <= done_before < 16, "the kill came too late to interrupt anything"
+    # every tile left behind is whole: its .npy loads with the tile's shape
+    for npy in (out / "tiles").glob("tile-*.npy"):
+        assert np.load(npy).shape == (3, 1, 1)
+
+    assert main(argv[:1] + argv[1:] + ["--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert got["skipped"] >= done_before and got["computed"] + got["skipped"] == 16
+    grid = np.linspace(0, 1, 4), np.linspace(-1, 1, 4)
+    assert np.array_equal(np.array(got["values"]), expected_probe(*grid, 0.25))
+    assert len(_tile_files(out)) == 16
+    # a fresh uninterrupted run into another directory gives the same bytes
+    fresh = sweep.run_sweep(sweep.make_spec("slowprobe", ("a", 0, 1, 4), ("b", -1, 1, 4), {"c": 0.25}, tile=1),
+                            tmp_path / "fresh", scheduler="serial", progress=False)
+    assert (out / "result-f.npy").read_bytes() == (tmp_path / "fresh" / "result-f.npy").read_bytes()
+    assert np.array_equal(fresh.values, np.array(got["values"]))
+
+
+def test_rerun_reuses_every_tile_and_recomputes_a_damaged_one(tmp_path):
+    spec = _spec()
+    first = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    again = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    assert (again.computed, again.skipped) == (0, first.computed)
+    victim = tmp_path / "tiles" / "tile-y0001-x0001.npy"
+    victim.write_bytes(victim.read_bytes()[:40])  # a truncated tile must not be trusted
+    third = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    assert third.computed == 1
+    assert np.array_equal(third.values, first.values)
+
+
+def test_stale_tiles_of_another_sweep_are_never_used(tmp_path):
+    sweep.run_sweep(_spec(c=0.25), tmp_path, scheduler="serial", progress=False)
+    (tmp_path / "manifest.json").unlink()  # someone removed the manifest but left the tiles
+    res = sweep.run_sweep(_spec(c=2.0), tmp_path, scheduler="serial", progress=False)
+    assert res.skipped == 0
+    assert np.array_equal(res.values, expected_probe(np.linspace(0, 1, 7), np.linspace(-1, 1, 5), 2.0))
+
+
+# ----------------------------------------------------------------- refusals (exit 2, one line, no work)
+
+
+def _cli(argv, capsys):
+    code = main(argv)
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def _probe_argv(out, *extra, kind="probe"):
+    return ["sweep", kind, "--x", "a", "0", "1", "3", "--y", "b", "0", "1", "2", "--scheduler", "serial",
+            "--quiet", "--out", str(out), *extra]
+
+
+def test_unwritable_out_is_refused_before_any_work(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    code, out, err = _cli(_probe_argv(blocker / "sub", kind="bomb"), capsys)
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and "--out" in err
+
+
+def test_unwritable_png_is_refused_before_any_work(tmp_path, capsys):
+    code, out, err = _cli(_probe_argv(tmp_path / "o", "--png", str(tmp_path / "nodir" / "m.png"), kind="bomb"),
+                          capsys)
+    assert code == 2 and out == "" and "--png" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_different_parameters_into_the_same_directory_are_refused(tmp_path, capsys):
+    assert _cli(_probe_argv(tmp_path, "--c", "0.25"), capsys)[0] == 0
+    before = {p.name: p.read_bytes() for p in (tmp_path / "tiles").iterdir()}
+    for extra in (["--c", "0.3"], ["--tile", "2"]):
+        code, out, err = _cli(_probe_argv(tmp_path, *extra), capsys)
+        assert code == 2 and out == "", extra
+        assert "different sweep" in err and len(err.strip().splitlines()) == 1, err
+    code, out, err = _cli(["sweep", "probe", "--x", "a", "0", "2", "3", "--y", "b", "0", "1", "2", "--c", "0.25",
+                           "--scheduler", "serial", "--out", str(tmp_path)], capsys)
+    assert code == 2 and "x.hi" in err
+    assert {p.name: p.read_bytes() for p in (tmp_path / "tiles").iterdir()} == before
+    # the same parameters again are accepted (and reuse everything)
+    assert _cli(_probe_argv(tmp_path, "--c", "0.25"), capsys)[0] == 0
+
+
+@pytest.mark.parametrize("x, y, extra, words", [
+    (["zeta", "0", "1", "3"], ["b", "0", "1", "2"], [], "cannot be swept"),
+    (["c", "0", "1", "3"], ["b", "0", "1", "2"], [], "cannot be swept"),
+    (["a", "0", "1", "0"], ["b", "0", "1", "2"], [], ">= 1"),
+    (["a", "0", "1", "2.5"], ["b", "0", "1", "2"], [], "integer"),
+    (["a", "1", "1", "3"], ["b", "0", "1", "2"], [], "LO < HI"),
+    (["a", "2", "1", "3"], ["b", "0", "1", "2"], [], "LO < HI"),
+    (["a", "nan", "1", "3"], ["b", "0", "1", "2"], [], "finite"),
+    (["a", "0", "inf", "3"], ["b", "0", "1", "2"], [], "finite"),
+    (["a", "0", "1", "3"], ["a", "0", "1", "2"], [], "two different"),
+    (["a", "0", "1", "3"], ["d", "-1", "1", "2"], [], ">= 0"),
+    (["a", "0", "1", "3"], ["b", "0", "1", "2"], ["--b", "1"], "swept"),
+    (["a", "0", "1", "3"], ["b", "0", "1", "2"], ["--tile", "0"], "tile"),
+    (["a", "0", "1", "3"], ["b", "0", "1", "2"], ["--scheduler", "nonsense"], "scheduler"),
+])
+def test_bad_axes_and_options_are_refused(tmp_path, capsys, x, y, extra, words):
+    argv = ["sweep", "bomb", "--x", *x, "--y", *y, "--out", str(tmp_path / "o"), "--scheduler", "serial", *extra]
+    code, out, err = _cli(argv, capsys)
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and words in err, err
+    assert not (tmp_path / "o" / "manifest.json").exists()
+
+
+def test_a_failing_point_is_named_and_finished_tiles_are_kept(tmp_path, capsys):
+    code, out, err = _cli(_probe_argv(tmp_path, "--tile", "1", kind="badpoint"), capsys)
+    assert code == 2 and "a = 1" in err and len(err.strip().splitlines()) == 1
+    assert 0 < len(_tile_files(tmp_path)) < 6
+
+
+def test_one_point_axis_ignores_hi(tmp_path):
+    # N = 1 uses LO; HI is not an interval bound then, so LO >= HI is allowed.
+    spec = sweep.make_spec("probe", ("a", 0.7, 0.1, 1), ("b", 0, 1, 2))
+    assert spec.x.values().tolist() == [0.7]
+
+
+# ----------------------------------------------------------------- output
+
+
+def test_json_is_one_clean_object_on_stdout_and_progress_on_stderr(tmp_path, capsys):
+    code, out, err = _cli(["sweep", "probe", "--x", "a", "0", "1", "3", "--y", "b", "-1", "1", "2",
+                           "--scheduler", "serial", "--out", str(tmp_path), "--json"], capsys)
+    assert code == 0
+    got = json.loads(out)  # the whole of stdout is one JSON document
+    assert got["x"] == [0.0, 0.5, 1.0] and got["y"] == [-1.0, 1.0]
+    assert got["values"] == expected_probe(got["x"], got["y"], 0.5).tolist()
+    assert got["xa"][1] == got["x"] and got["yb"][1] == [1.0, 1.0, 1.0]
+    assert "sweep probe" in err
+
+
+def test_png_heat_map(tmp_path, capsys):
+    png = tmp_path / "map.png"
+    assert _cli(_probe_argv(tmp_path / "o", "--png", str(png)), capsys)[0] == 0
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+
+
+def test_without_dask_the_local_scheduler_says_how_to_install_it_and_serial_still_works(tmp_path):
+    block = "import sys; sys.modules['dask'] = None; sys.modules['distributed'] = None; "
+    setup = (f"sys.path.insert(0, {str(HERE)!r}); import test_sweep as t; from qcar import sweep; "
+             "sweep.register_kind(t._probe_kind('probe', t.probe_value)); from qcar.cli import main; ")
+    base = ["sweep", "probe", "--x", "a", "0", "1", "3", "--y", "b", "0", "1", "2", "--quiet"]
+    for sched, code in (("local", 2), ("tcp://127.0.0.1:1", 2), ("serial", 0)):
+        argv = base + ["--scheduler", sched, "--out", str(tmp_path / sched.replace("/", "_").replace(":", "_"))]
+        r = subprocess.run([sys.executable, "-c", block + setup + f"sys.exit(main({argv!r}))"],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == code, (sched, r.stderr)
+        if code == 2:
+            assert len(r.stderr.strip().splitlines()) == 1 and "pip install 'qcar[distributed]'" in r.stderr
+
+
+def test_qcar_never_imports_dask_unless_a_parallel_sweep_runs():
+    r = subprocess.run([sys.executable, "-c", "import sys; from qcar.cli import build_parser; build_parser(); "
+                        "import qcar.sweep; print('dask' in sys.modules, 'distributed' in sys.modules)"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.split() == ["False", "False"], r.stderr
+
+
+# ----------------------------------------------------------------- the real kinds (once their modules exist)
+
+
+def test_melnikov_sweep_is_critical_forcing_point_by_point(tmp_path):
+    melnikov = pytest.importorskip("qcar.melnikov")
+    spec = sweep.make_spec("melnikov", ("tau", 0.0, 1.0, 3), ("Omega", 0.6, 1.0, 2), {"b1": 0.3, "b2": 0.2})
+    res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    want = [[melnikov.critical_forcing(t, 0.3, 0.2, w, lam=spec.fixed["lam"], alpha=spec.fixed["alpha"],
+                                       beta=spec.fixed["beta"], feedback_sign=1) for t in res.x] for w in res.y]
+    assert np.array_equal(res.values, np.array(want, dtype=float))
+
+
+def test_stability_sweep_is_the_rightmost_root_point_by_point(tmp_path):
+    stability = pytest.importorskip("qcar.stability")
+    spec = sweep.make_spec("stability", ("b1", -0.5, 0.5, 2), ("b2", -0.5, 0.5, 2), {"tau": 0.4})
+    res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    want = [[complex(stability.rightmost_roots(b1, b2, 0.4, alpha=spec.fixed["alpha"], feedback_sign=1).roots[0]).real
+             for b1 in res.x] for b2 in res.y]
+    assert np.array_equal(res.values, np.array(want))
+
+
+def test_basin_sweep_is_safe_basin_point_by_point(tmp_path):
+    basins = pytest.importorskip("qcar.basins")
+    from qcar.parameters import ModelParameters
+
+    fixed = {"grid": 17, "periods": 2, "b1": 0.3, "b2": 0.8}
+    spec = sweep.make_spec("basin", ("tau", 0.1, 0.4, 2), ("F0", 0.2624, 0.2624, 1), fixed)
+    res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
+    f = spec.fixed
+    for j, tau in enumerate(res.x):
+        model = ModelParameters(lam=f["lam"], alpha=f["alpha"], beta=f["beta"], b1=0.3, b2=0.8, tau=float(tau),
+                                F0=0.2624, Omega=f["Omega"], feedback_sign=1)
+        window = None if f["window"] is None else tuple(f["window"])
+        b = basins.safe_basin(model, grid=17, window=window, periods=2, escape=f["escape"], progress=False,
+                              step=f["step"])
+        m = basins.basin_measures(b.safe, window=getattr(b, "window", window))
+        assert res.values[0, j] == float(m["safe_fraction"])
