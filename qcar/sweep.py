@@ -115,6 +115,10 @@ class SweepKind:
         Default tile side in grid points (tiles are ``tile × tile`` blocks).
     labels : dict
         Colour-bar label (mathtext) per output.
+    levels : dict
+        Outputs whose value has a meaningful level (e.g. 0 for the real part of
+        the rightmost root: the stability boundary), drawn with a diverging
+        colour map centred there and that level as a contour.
     """
 
     name: str
@@ -125,6 +129,7 @@ class SweepKind:
     value: Callable
     default_tile: int = 8
     labels: dict = field(default_factory=dict)
+    levels: dict = field(default_factory=dict)
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -240,22 +245,21 @@ def _check_value(kind: SweepKind, p: Param, value):
     if p.type == "float":
         value = check.finite(label, value)
     elif p.type == "optional_float":
-        value = None if value is None else check.finite(label, value)
+        value = check.finite(label, value)
     elif p.type == "int":
         value = check.integer_at_least(label, value, -sys.maxsize)
     elif p.type == "sign":
         value = check.sign(label, value)
     elif p.type == "window":
-        if value is not None:
-            vals = [check.finite(f"{label} entry", v) for v in value]
-            if len(vals) != 4:
-                raise ValueError(f"{label} must be four numbers Y1MIN Y1MAX Y2MIN Y2MAX, got {len(vals)}")
-            check.interval(f"{label} y1 range", vals[0], vals[1])
-            check.interval(f"{label} y2 range", vals[2], vals[3])
-            value = vals
+        vals = [check.finite(f"{label} entry", v) for v in value]
+        if len(vals) != 4:
+            raise ValueError(f"{label} must be four numbers Y1MIN Y1MAX Y2MIN Y2MAX, got {len(vals)}")
+        check.interval(f"{label} y1 range", vals[0], vals[1])
+        check.interval(f"{label} y2 range", vals[2], vals[3])
+        value = vals
     else:  # a kind defined with an unknown type is a programming error
         raise TypeError(f"parameter {label} of sweep kind {kind.name} has unknown type {p.type!r}")
-    if p.check is not None and value is not None:
+    if p.check is not None:
         value = p.check(label, value)
     return value
 
@@ -376,8 +380,10 @@ def compute_tile(value: Callable, fixed: dict, x_name: str, y_name: str, xs, ys,
 
 
 def _tile_task(value, fixed, x_name, y_name, xs, ys, outputs, tile_id):
-    """What a worker runs: (tile id, array).  Module level so it pickles by reference."""
-    return tile_id, compute_tile(value, fixed, x_name, y_name, xs, ys, outputs)
+    """What a worker runs: (tile id, array, seconds).  Module level so it pickles by reference."""
+    start = time.perf_counter()
+    arr = compute_tile(value, fixed, x_name, y_name, xs, ys, outputs)
+    return tile_id, arr, time.perf_counter() - start
 
 
 # --------------------------------------------------------------------------- files
@@ -585,6 +591,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", workers: int | Non
     SweepResult
     """
     scheduler = check_scheduler(scheduler)
+    if scheduler != "serial":
+        _need_dask(scheduler)
     if workers is not None:
         workers = check.integer_at_least("workers", workers, 1)
     if png is not None:
@@ -592,8 +600,6 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", workers: int | Non
     out = writable_dir(out, "--out")
     writable_dir(out / "tiles", "--out tiles directory")
     resumed = check_manifest(out, spec)
-    if scheduler != "serial":
-        _need_dask(scheduler)
     kind = get_kind(spec.kind)
     digest = spec.digest()
     if not resumed:
@@ -610,10 +616,9 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", workers: int | Non
                    xs_all[t.cols[0]:t.cols[1]], ys_all[t.rows[0]:t.rows[1]], kind.outputs, t.id)
             for t in todo}
     bar = _bar(progress, len(todo), kind.name)
-    start = time.perf_counter()
 
-    def done(tile_id, arr):
-        _write_tile(out, by_id[tile_id], digest, kind.outputs, arr, time.perf_counter() - start)
+    def done(tile_id, arr, seconds):
+        _write_tile(out, by_id[tile_id], digest, kind.outputs, arr, seconds)
         bar.update(1)
 
     try:
@@ -651,7 +656,7 @@ def _run_dask_local(args: dict, scheduler: str, workers, done) -> None:
         if key in keys:
             done(*result)
 
-    tasks = [dask.delayed(_tile_task, pure=True)(*a, dask_key_name=k) for k, a in
+    tasks = [dask.delayed(_tile_task)(*a, dask_key_name=k) for k, a in
              ((k, args[tid]) for k, tid in keys.items())]
     get = "threads" if scheduler == "threads" else "processes"
     kw = {} if workers is None else {"num_workers": workers}
@@ -716,17 +721,27 @@ def plot(result: SweepResult, path, output: str | None = None) -> Path:
     kind = get_kind(result.spec.kind)
     output = output or kind.outputs[0]
     z = np.ma.masked_invalid(result.arrays[output])
+    level = kind.levels.get(output)
     fig, ax = new_figure(figsize=(6.4, 4.8))
     try:
-        mesh = ax.pcolormesh(_edges(result.x), _edges(result.y), z, shading="flat", cmap="viridis")
-        if output == "rightmost_real" and np.nanmin(z) < 0 < np.nanmax(z) and min(z.shape) > 1:
-            # the zero level is the stability boundary of Eq. (9)'s trivial solution
-            ax.contour(result.x, result.y, z, levels=[0.0], colors="w", linewidths=1.2)
+        straddles = level is not None and z.count() and z.min() < level < z.max()
+        if straddles:
+            from matplotlib.colors import TwoSlopeNorm
+
+            style = {"cmap": "RdBu_r", "norm": TwoSlopeNorm(vcenter=level, vmin=z.min(), vmax=z.max())}
+        else:
+            style = {"cmap": "viridis"}
+        mesh = ax.pcolormesh(_edges(result.x), _edges(result.y), z, shading="flat", **style)
+        if straddles and min(z.shape) > 1:
+            ax.contour(result.x, result.y, z, levels=[level], colors="k", linewidths=1.2)
         fig.colorbar(mesh, ax=ax, label=kind.labels.get(output, output))
         sx, sy = (kind.param(a.name).symbol or a.name for a in (result.spec.x, result.spec.y))
         ax.set_xlabel(sx)
         ax.set_ylabel(sy)
-        ax.set_title(f"qcar sweep {kind.name}: {kind.labels.get(output, output)} over ({sx}, {sy})")
+        fixed = ", ".join(f"{kind.param(k).symbol} = {v:.4g}" for k, v in sorted(result.spec.fixed.items())
+                          if kind.param(k).symbol and isinstance(v, float))
+        ax.set_title(f"qcar sweep {kind.name}: {kind.labels.get(output, output)} over ({sx}, {sy})\n{fixed}",
+                     fontsize=10)
         return save_figure(fig, path)
     finally:
         import matplotlib.pyplot as plt
@@ -821,10 +836,17 @@ def melnikov_value(p: dict) -> dict:
 
 
 def stability_value(p: dict) -> dict:
-    """The rightmost characteristic root of Eq. (9) at one point (``qcar.stability.rightmost_roots``)."""
+    """The rightmost characteristic root of Eq. (9) at one point (``qcar.stability.rightmost_roots``).
+
+    Asks for ``count=1`` (the rightmost root, or pair): that is all the sweep
+    reports, and asking for more would make the convergence of roots far to the
+    left a condition (with the default count = 6 the root finder gives up at
+    b1 = 4.4e-16, b2 = 0, τ = 0.4, a point ``linspace(-2.4, 2.1, 46)`` produces).
+    """
     from qcar.stability import rightmost_roots
 
-    res = rightmost_roots(p["b1"], p["b2"], p["tau"], alpha=p["alpha"], feedback_sign=p["feedback_sign"])
+    res = rightmost_roots(p["b1"], p["b2"], p["tau"], alpha=p["alpha"], feedback_sign=p["feedback_sign"],
+                          count=1)
     mu = complex(np.asarray(res.roots)[0])
     return {"rightmost_real": mu.real, "rightmost_frequency": abs(mu.imag)}
 
@@ -865,6 +887,7 @@ register_kind(SweepKind(
     value=stability_value,
     default_tile=8,
     labels={"rightmost_real": r"max Re $\mu$ (Eq. (9))", "rightmost_frequency": r"|Im $\mu$| of the rightmost root"},
+    levels={"rightmost_real": 0.0},
 ))
 
 register_kind(SweepKind(

@@ -349,6 +349,7 @@ def test_without_dask_the_local_scheduler_says_how_to_install_it_and_serial_stil
         assert r.returncode == code, (sched, r.stderr)
         if code == 2:
             assert len(r.stderr.strip().splitlines()) == 1 and "pip install 'qcar[distributed]'" in r.stderr
+            assert not any(tmp_path.iterdir()), "nothing may be written before Dask is found missing"
 
 
 def test_qcar_never_imports_dask_unless_a_parallel_sweep_runs():
@@ -374,8 +375,8 @@ def test_stability_sweep_is_the_rightmost_root_point_by_point(tmp_path):
     stability = pytest.importorskip("qcar.stability")
     spec = sweep.make_spec("stability", ("b1", -0.5, 0.5, 2), ("b2", -0.5, 0.5, 2), {"tau": 0.4})
     res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
-    want = [[complex(stability.rightmost_roots(b1, b2, 0.4, alpha=spec.fixed["alpha"], feedback_sign=1).roots[0]).real
-             for b1 in res.x] for b2 in res.y]
+    want = [[complex(stability.rightmost_roots(b1, b2, 0.4, alpha=spec.fixed["alpha"], feedback_sign=1,
+                                               count=1).roots[0]).real for b1 in res.x] for b2 in res.y]
     assert np.array_equal(res.values, np.array(want))
 
 
