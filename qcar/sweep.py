@@ -738,8 +738,9 @@ def plot(result: SweepResult, path, output: str | None = None) -> Path:
         sx, sy = (kind.param(a.name).symbol or a.name for a in (result.spec.x, result.spec.y))
         ax.set_xlabel(sx)
         ax.set_ylabel(sy)
-        fixed = ", ".join(f"{kind.param(k).symbol} = {v:.4g}" for k, v in sorted(result.spec.fixed.items())
-                          if kind.param(k).symbol and isinstance(v, float))
+        fixed = ", ".join(f"{kind.param(k).symbol} = {v:+d}" if isinstance(v, int) else
+                          f"{kind.param(k).symbol} = {v:.4g}" for k, v in sorted(result.spec.fixed.items())
+                          if kind.param(k).symbol and isinstance(v, (int, float)) and not isinstance(v, bool))
         ax.set_title(f"qcar sweep {kind.name}: {kind.labels.get(output, output)} over ({sx}, {sy})\n{fixed}",
                      fontsize=10)
         return save_figure(fig, path)
@@ -816,7 +817,7 @@ _GAINS = (
 _TAU = Param("tau", 0.0, "delay τ (>= 0)", check=check.nonnegative, symbol=r"$\tau$")
 _OMEGA = Param("Omega", 0.8, "forcing frequency Ω (> 0)", check=check.positive, symbol=r"$\Omega$")
 _SIGN = Param("feedback_sign", 1, "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)",
-              type="sign")
+              type="sign", symbol="$s_{fb}$")
 
 
 def _scalar(v) -> float:
