@@ -222,9 +222,11 @@ def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, be
     direction : {"up", "down"}
         Sweep order.
     initial_amplitude : float or array_like, shape (n_start,)
-        The first σ starts from the free oscillation y = a cos(ω t) on
-        [−τ, 0] (ω the harmonic's frequency), one trajectory per value a >= 0;
-        a = 0 starts from rest.  Later σ continue each trajectory's state.
+        The first σ starts from y = a cos(ω t) + X sin(Ω t) on [−τ, 0] (ω the
+        harmonic's frequency; X = F0/(1 − Ω²), the undamped linear forced
+        response, for the hard-forced resonances, X = 0 for the primary), one
+        trajectory per value a >= 0; for the primary a = 0 is rest.  Later σ
+        continue each trajectory's state.
     periods_transient : int
         Measuring periods (2π/Ω; 6π/Ω for the subharmonic) integrated before
         measuring at each σ after the first (>= 1; default 100).
@@ -275,12 +277,17 @@ def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, be
     drift = np.full((s.size, n), np.nan)
     om_h0 = float(harmonic_frequency(res, Om[0]))
     y1 = a0.copy()
-    y2 = np.zeros(n)
 
-    def _free(t, a=a0, w=om_h0):
-        return a * np.cos(w * t), -a * w * np.sin(w * t)
+    # hard forcing: start on the undamped linear forced response X sin(Omega t) as well, so that the
+    # start's free oscillation is a (from rest the forced motion's transient alone has amplitude ~ |X| Omega)
+    X = 0.0 if res == "primary" else first.F0 / (1.0 - float(Om[0]) ** 2)
+    W = float(Om[0])
+    y2 = np.full(n, X * W)
 
-    history = _free if first.tau > 0 else None
+    def _start(t, a=a0, w=om_h0):
+        return a * np.cos(w * t) + X * np.sin(W * t), -a * w * np.sin(w * t) + X * W * np.cos(W * t)
+
+    history = _start if first.tau > 0 else None
     alive = np.ones(n, dtype=bool)
     for i, Omega in enumerate(Om):
         p = ModelParameters(Omega=float(Omega), **base)

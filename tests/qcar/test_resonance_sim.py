@@ -142,3 +142,117 @@ def test_sweep_refusals(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         rs.simulated_amplitudes(**args)
+
+
+# ---------------------------------------------------------------- against the multiple-scales branches
+
+from qcar.parameters import ModelParameters  # noqa: E402
+
+try:
+    from qcar import resonance
+except ImportError:  # the theory module is built separately; the checks above stand alone
+    resonance = None
+needs_theory = pytest.mark.skipif(resonance is None, reason="qcar.resonance is not built yet")
+
+# First-order theory at VALIDATION_MODEL (coefficients ~ 0.005-0.01, net damping 0.0073): the
+# simulation-theory differences measured while choosing it were 0.1-3 % (they halve when every
+# small coefficient is halved, see the slow test), so 5 % is "a few percent" with room for the
+# residual transient (drift) and no room for a wrong sign, factor or missing term in the theory.
+TOL = 0.05
+
+
+def _model(kind, scale=1.0):
+    m = {k: (v * scale if k not in ("tau", "feedback_sign") else v) for k, v in rs.VALIDATION_MODEL.items()}
+    F0 = rs.VALIDATION_FORCING[kind] * (scale if kind == "primary" else 1.0)
+    return dict(m, F0=F0)
+
+
+def _theory(kind, sigma, model):
+    p = ModelParameters(**model)
+    fr = resonance.frequency_response(kind, np.atleast_1d(sigma), p)
+    return fr.r, fr.stable
+
+
+def _relative_error_to_stable(kind, res, model):
+    """Per swept sigma: |r_sim / r_stable - 1| for the nearest stable nontrivial branch (inf if none)."""
+    r, st = _theory(kind, res.sigma, model)
+    out = []
+    for i, a in enumerate(res.amplitude[:, 0]):
+        cand = [x for x, s in zip(r[i], st[i]) if s and np.isfinite(x) and x > 0]
+        out.append(min(abs(a / x - 1) for x in cand) if cand else np.inf)
+    return np.array(out)
+
+
+CASES = {
+    # resonance: (sigmas, direction, initial amplitude, transient periods)
+    "primary": ([-0.03, -0.025, -0.008, -0.004, 0.0, 0.005], "down", 0.0, 800),
+    "superharmonic": ([-0.01, -0.005, -0.0025, 0.0, 0.005], "up", 0.0, 100),
+    "subharmonic": ([-0.1, -0.08, -0.06, -0.05], "down", 1.5, 250),
+}
+
+
+@needs_theory
+@pytest.mark.parametrize("kind", list(CASES))
+def test_simulation_agrees_with_stable_branch(kind):
+    sig, direction, a0, periods = CASES[kind]
+    model = _model(kind)
+    res = rs.simulated_amplitudes(kind, sig, **model, direction=direction, initial_amplitude=a0,
+                                  periods_transient=periods, periods_measure=10)
+    assert np.all(res.drift[:, 0] < 1e-3 * res.amplitude[:, 0])  # steady to 0.1 %
+    err = _relative_error_to_stable(kind, res, model)
+    assert np.all(err < TOL), dict(zip(res.sigma, err))
+    # the comparison can say "differs": theory under the other sign of U misses the simulation
+    wrong = _relative_error_to_stable(kind, res, dict(model, feedback_sign=-model["feedback_sign"]))
+    assert np.max(wrong) > 2 * TOL
+
+
+@needs_theory
+def test_subharmonic_trivial_solution_coexists_with_the_nontrivial_one():
+    """Continued from a detuning without subharmonic branches, the state stays on r = 0, which is stable.
+
+    (Started from rest instead, the large free transient of the hard forcing falls into the
+    subharmonic's basin; CASES reaches the nontrivial branch at the same sigma.)
+    """
+    model = _model("subharmonic")
+    r, st = _theory("subharmonic", np.array([0.02, -0.08]), model)
+    assert not np.any(np.isfinite(r[0, 1:])) and np.sum(np.isfinite(r[1, 1:])) == 2
+    res = rs.simulated_amplitudes("subharmonic", [0.02, -0.02, -0.05, -0.08], **model, direction="down",
+                                  initial_amplitude=0.0, periods_transient=250, periods_measure=2)
+    assert np.all(res.amplitude[1:, 0] < 1e-3)  # vs r ~ 1.2-2.4 on the nontrivial branches
+    assert np.all(resonance.trivial_rate(res.sigma, ModelParameters(**model)) < 0)
+    assert st[1, 0]
+
+
+@needs_theory
+def test_bistable_range_shows_both_stable_branches():
+    """Inside the fold interval the upward sweep stays low and the downward sweep stays high, as predicted."""
+    kind, model = "primary", _model("primary")
+    target = -0.016
+    r, st = _theory(kind, target, model)
+    stable = np.sort(r[0][st[0] & np.isfinite(r[0])])
+    assert stable.size == 2, "the chosen sigma must lie in the predicted bistable interval"
+    up = rs.simulated_amplitudes(kind, [-0.03, -0.024, -0.02, target], **model, direction="up",
+                                 periods_transient=300, periods_measure=10)
+    down = rs.simulated_amplitudes(kind, [0.0, -0.006, -0.012, target], **model, direction="down",
+                                   periods_transient=300, periods_measure=10)
+    low, high = up.amplitude[-1, 0], down.amplitude[-1, 0]
+    assert low == pytest.approx(stable[0], rel=TOL)
+    assert high == pytest.approx(stable[1], rel=TOL)
+    assert high > 2 * low
+
+
+@needs_theory
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", list(CASES))
+def test_first_order_error_shrinks_with_epsilon(kind):
+    """Halving every small coefficient (and sigma; the primary F0) roughly halves the error: O(eps) theory."""
+    sig, direction, a0, periods = CASES[kind]
+    worst = []
+    for scale in (1.0, 0.5):
+        model = _model(kind, scale)
+        res = rs.simulated_amplitudes(kind, np.array(sig) * scale, **model, direction=direction,
+                                      initial_amplitude=a0, periods_transient=int(periods / scale),
+                                      periods_measure=10)
+        worst.append(np.max(_relative_error_to_stable(kind, res, model)))
+    assert worst[0] < TOL
+    assert worst[1] < 0.7 * worst[0]
