@@ -649,23 +649,33 @@ def _run_dask_local(args: dict, scheduler: str, workers, done) -> None:
     from dask.callbacks import Callback
 
     keys = {f"qcar-sweep-{tid}": tid for tid in args}
+    finished = []
 
     def posttask(key, result, dsk, state, worker_id):
         # Called in this (the client) process as each task finishes, so tiles
         # land on disk one by one even though dask.compute returns at the end.
         if key in keys:
             done(*result)
+            finished.append(key)
 
     tasks = [dask.delayed(_tile_task)(*a, dask_key_name=k) for k, a in
              ((k, args[tid]) for k, tid in keys.items())]
     get = "threads" if scheduler == "threads" else "processes"
     kw = {} if workers is None else {"num_workers": workers}
-    with Callback(posttask=posttask):
-        dask.compute(*tasks, scheduler=get, **kw)
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        with Callback(posttask=posttask):
+            dask.compute(*tasks, scheduler=get, **kw)
+    except BrokenProcessPool:
+        # The local process pool cannot replace a dead worker; what was
+        # written stays valid, so the sweep resumes from there.
+        raise ValueError(f"a worker process died during the sweep; the {len(finished)} tiles finished "
+                         "are kept, so run the same command again to compute the rest") from None
 
 
 def _run_distributed(args: dict, address: str, digest: str, done) -> None:
-    from distributed import Client, as_completed
+    from distributed import Client, KilledWorker, as_completed
 
     try:
         client = Client(address, timeout="20s", set_as_default=False)
@@ -673,11 +683,22 @@ def _run_distributed(args: dict, address: str, digest: str, done) -> None:
         raise ValueError(f"cannot reach the dask scheduler at {address}: {exc}") from None
     try:
         ids = list(args)
-        futures = client.map(_tile_task, *zip(*(args[t] for t in ids)),
-                             key=[f"qcar-sweep-{digest[:12]}-{t}" for t in ids], pure=False)
-        for fut in as_completed(futures, loop=client.loop):
-            done(*fut.result())
-            fut.release()
+        keys = [f"qcar-sweep-{digest[:12]}-{t}" for t in ids]
+        by_key = dict(zip(keys, ids))
+        futures = client.map(_tile_task, *zip(*(args[t] for t in ids)), key=keys, pure=False)
+        finished = 0
+        try:
+            for fut in as_completed(futures, loop=client.loop):
+                done(*fut.result())
+                fut.release()
+                finished += 1
+        except KilledWorker as exc:
+            # The scheduler retries a tile whose worker died until
+            # distributed.scheduler.allowed-failures is exceeded, then gives up.
+            tile = by_key.get(getattr(exc, "task", None), "a tile")
+            raise ValueError(f"the dask scheduler gave up on {tile} after the workers running it died; "
+                             f"the {finished} tiles finished are kept, so run the same command again to "
+                             "compute the rest") from None
     finally:
         client.close()
 
@@ -894,7 +915,8 @@ register_kind(SweepKind(
 register_kind(SweepKind(
     name="basin",
     summary="safe-basin fraction and fractal dimensions (Section 4) over two of τ, F0, b1, b2, Ω",
-    params=(_TAU, Param("F0", 0.2624, "forcing amplitude F0 (Figs. 7-12 use 0.2624-0.66)", symbol="$F_0$"),
+    params=(_TAU, Param("F0", 0.0, "forcing amplitude F0 (as in qcar basin; Figs. 7-12 use 0.2624-0.66)",
+                        symbol="$F_0$"),
             _OMEGA) + _GAINS + _model_params() + (
         _SIGN,
         Param("grid", _signature_default("qcar.basins", "safe_basin", "grid"),

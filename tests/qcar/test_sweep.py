@@ -28,6 +28,7 @@ from qcar.sweep import Param, SweepKind
 HERE = Path(__file__).resolve().parent
 MARKER_ENV = "QCAR_SWEEP_TEST_MARKER"
 PARENT_ENV = "QCAR_SWEEP_TEST_PARENT"
+HANG_ENV = "QCAR_SWEEP_TEST_HANG"
 
 
 # ----------------------------------------------------------------- test-only kinds (module level: picklable)
@@ -48,8 +49,10 @@ def killer_value(p):
     return probe_value(p)
 
 
-def slow_value(p):
-    time.sleep(0.15)
+def hang_value(p):
+    """probe_value, but hangs for good at a = 1, b = -1/3 in a process that has HANG_ENV set."""
+    if os.environ.get(HANG_ENV) and p["a"] == 1.0 and p["b"] == np.linspace(-1, 1, 4)[1]:
+        time.sleep(3600)
     return probe_value(p)
 
 
@@ -83,7 +86,7 @@ def _nonnegative(name, v):
 @pytest.fixture(autouse=True)
 def kinds(monkeypatch):
     made = [_probe_kind("probe", probe_value), _probe_kind("killer", killer_value),
-            _probe_kind("slowprobe", slow_value), _probe_kind("pid", pid_value, ("pid",)),
+            _probe_kind("hang", hang_value), _probe_kind("pid", pid_value, ("pid",)),
             _probe_kind("bomb", bomb_value), _probe_kind("badpoint", bad_point_value)]
     for k in made:
         sweep.register_kind(k, replace=True)
@@ -94,6 +97,41 @@ def kinds(monkeypatch):
     yield
     for k in made:
         sweep.unregister_kind(k.name)
+
+
+@pytest.fixture(autouse=True)
+def no_processes_or_ports_left_behind():
+    """Every test must end its worker processes and close its listening sockets.
+
+    multiprocessing's resource tracker (started once per session by the first
+    spawned pool, and meant to outlive it) is not counted.  Exiting processes
+    get a generous grace period, so a loaded machine does not fail the check.
+    """
+    psutil = pytest.importorskip("psutil")
+    kids, ports = _children(), _listening()
+    yield
+    # a worker the shared cluster's nanny restarted after a kill belongs to the cluster, which
+    # checks its own processes when it closes
+    shared = {n.pid for c in _SHARED_CLUSTERS for n in c.workers.values()}
+    left = {c for c in _children() - kids if c.pid not in shared}
+    _assert_gone(psutil, left, ports)
+
+
+def _assert_gone(psutil, procs, ports):
+    """The processes ``procs`` exit and no listening socket beyond ``ports`` stays open (with grace)."""
+    _, alive = psutil.wait_procs(list(procs), timeout=60)
+    assert not alive, f"worker processes left behind: {[p.pid for p in alive]}"
+    deadline = time.monotonic() + 30
+    while _listening() - ports and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _listening() - ports, f"listening sockets left open: {_listening() - ports}"
+
+
+def _listening():
+    """Addresses this process listens on (TCP/UDP)."""
+    import psutil
+
+    return {c.laddr for c in psutil.Process().net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
 
 
 def expected_probe(xs, ys, c):
@@ -138,83 +176,224 @@ def test_single_point_axis_and_one_point_tiles(tmp_path):
 # ----------------------------------------------------------------- schedulers agree bit for bit
 
 
+_SHARED_CLUSTERS = []
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """One two-worker LocalCluster (worker processes) for the fast tests that need one.
+
+    ``allowed_failures=0``: the scheduler gives up on a tile at the first worker
+    that dies running it, so a killed worker interrupts the sweep (with the
+    default it retries the tile elsewhere; see the slow test).  Its processes and
+    ports are checked to be gone once it is closed.  Workers inherit sys.path and
+    the environment when they start, so both are set here: ``c.kill_marker`` is
+    the marker file of killer_value on this cluster.
+    """
+    pytest.importorskip("dask")
+    psutil = pytest.importorskip("psutil")
+    before, ports = _children(), _listening()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.syspath_prepend(str(HERE.parent.parent))  # as in kinds()
+        marker = tmp_path_factory.mktemp("cluster") / "killed"
+        mp.setenv(MARKER_ENV, str(marker))
+        mp.setenv(PARENT_ENV, str(os.getpid()))
+        with _local_cluster(scheduler_kwargs={"allowed_failures": 0}) as c:
+            c.kill_marker = marker
+            _SHARED_CLUSTERS.append(c)
+            try:
+                yield c
+            finally:
+                _SHARED_CLUSTERS.remove(c)
+            mine = _children() - before
+    _assert_gone(psutil, mine, ports)
+
+
+def _cluster_address(cluster):
+    """The scheduler address, once both workers are up (a killed one is restarted by its nanny)."""
+    from distributed import Client
+
+    with Client(cluster.scheduler_address, set_as_default=False) as client:
+        client.wait_for_workers(2, timeout=300)
+    return cluster.scheduler_address
+
+
+def _children():
+    """This process's descendants, without multiprocessing's resource tracker."""
+    import psutil
+
+    out = set()
+    for c in psutil.Process().children(recursive=True):
+        try:
+            if "resource_tracker" not in " ".join(c.cmdline()):
+                out.add(c)
+        except psutil.Error:  # it has just exited
+            pass
+    return out
+
+
+def _count_tile_writes(monkeypatch):
+    """Wrap the tile writer so a test can see every tile written, in order, across runs."""
+    written = []
+    real = sweep._write_tile
+
+    def counting(out, tile, *rest):
+        real(out, tile, *rest)
+        written.append(tile.id)
+
+    monkeypatch.setattr(sweep, "_write_tile", counting)
+    return written
+
+
+def _local_cluster(**kw):
+    distributed = pytest.importorskip("distributed")
+    return distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                    **kw)
+
+
+@pytest.mark.slow
 def test_local_scheduler_runs_in_other_processes(tmp_path):
+    # (the fast kill-and-resume test below shows this too: its kill happens in another process)
     pytest.importorskip("dask")
     res = sweep.run_sweep(_spec("pid", tile=2), tmp_path, scheduler="local", workers=2, progress=False)
     assert set(np.unique(res.values)) - {float(os.getpid())}, "the local scheduler ran every tile in-process"
 
 
-def test_identical_results_serial_threads_local_and_cluster(tmp_path):
-    pytest.importorskip("dask")
-    distributed = pytest.importorskip("distributed")
+def test_identical_results_serial_threads_local_and_cluster(tmp_path, cluster):
     spec = _spec()
     serial = sweep.run_sweep(spec, tmp_path / "serial", scheduler="serial", progress=False)
+    # the serial run is right point by point, so the others are compared with it byte for byte
+    assert np.array_equal(serial.values, expected_probe(np.linspace(0, 1, 7), np.linspace(-1, 1, 5), 0.25))
     runs = {s: sweep.run_sweep(spec, tmp_path / s, scheduler=s, workers=2, progress=False)
             for s in ("threads", "local")}
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
-        runs["cluster"] = sweep.run_sweep(spec, tmp_path / "cluster", scheduler=cluster.scheduler_address,
-                                          progress=False)
+    runs["cluster"] = sweep.run_sweep(spec, tmp_path / "cluster", scheduler=_cluster_address(cluster),
+                                      progress=False)
     for name, res in runs.items():
         for out in ("f", "xa", "yb"):
             assert res.arrays[out].tobytes() == serial.arrays[out].tobytes(), (name, out)
         assert (tmp_path / name / "result-f.npy").read_bytes() == (tmp_path / "serial" / "result-f.npy").read_bytes()
 
 
-def test_worker_killed_mid_run_is_retried_without_lost_or_duplicated_tiles(tmp_path, monkeypatch):
+def test_cluster_worker_killed_mid_run_then_rerun_gives_the_same_result_with_every_tile_once(
+        tmp_path, monkeypatch, capsys, cluster):
+    marker = cluster.kill_marker
+    assert not marker.exists()
+    written = _count_tile_writes(monkeypatch)
+    out = tmp_path / "out"
+    # a = 0.5 is x[2]; 3 x 2 tiles of 2 x 2 points
+    argv = ["sweep", "killer", "--x", "a", "0", "1", "5", "--y", "b", "-1", "1", "4", "--c", "0.25",
+            "--tile", "2", "--quiet", "--out", str(out)]
+    # the cluster's scheduler gives up on the tile at the first death, so the sweep is interrupted
+    code, stdout, err = _cli(argv + ["--scheduler", _cluster_address(cluster)], capsys)
+    assert marker.exists(), "no worker was killed, so the test proved nothing"
+    assert int(marker.read_text()) != os.getpid()
+    assert code == 2 and stdout == "", err
+    assert len(err.strip().splitlines()) == 1 and "run the same command again" in err, err
+    first = list(written)
+    assert len(first) < 6 and len(_tile_files(out)) == len(first)
+    # re-run at once: the surviving worker starts while the nanny restarts the killed one
+    code, stdout, err = _cli(argv + ["--scheduler", cluster.scheduler_address, "--json"], capsys)
+    assert code == 0, err
+    got = json.loads(stdout)
+    assert (got["skipped"], got["computed"]) == (len(first), 6 - len(first))
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert sorted(written) == sorted(t["id"] for t in manifest["tiles"]), "a tile was lost or written twice"
+    assert _tile_files(out) == sorted(t["id"] + ".npy" for t in manifest["tiles"])
+    serial = sweep.run_sweep(sweep.make_spec("killer", ("a", 0, 1, 5), ("b", -1, 1, 4), {"c": 0.25}, tile=2),
+                             tmp_path / "serial", scheduler="serial", progress=False)
+    assert (out / "result-f.npy").read_bytes() == (tmp_path / "serial" / "result-f.npy").read_bytes()
+    assert np.array_equal(serial.values, expected_probe(np.linspace(0, 1, 5), np.linspace(-1, 1, 4), 0.25))
+    _cluster_address(cluster)  # the killed worker is back before the next test
+
+
+@pytest.mark.slow
+def test_cluster_worker_killed_mid_run_is_retried_without_lost_or_duplicated_tiles(tmp_path, monkeypatch):
     pytest.importorskip("dask")
-    distributed = pytest.importorskip("distributed")
     marker = tmp_path / "killed"
     monkeypatch.setenv(MARKER_ENV, str(marker))
     monkeypatch.setenv(PARENT_ENV, str(os.getpid()))
+    written = _count_tile_writes(monkeypatch)
     spec = _spec("killer", nx=5, ny=4, tile=2)  # a = 0.5 is x[2], inside tiles of column 1
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+    with _local_cluster() as cluster:
         res = sweep.run_sweep(spec, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False)
     assert marker.exists(), "no worker was killed, so the test proved nothing"
     assert int(marker.read_text()) != os.getpid()
     xs, ys = np.linspace(0, 1, 5), np.linspace(-1, 1, 4)
     assert np.array_equal(res.values, expected_probe(xs, ys, 0.25))
     manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
-    assert _tile_files(tmp_path / "out") == sorted(t["id"] + ".npy" for t in manifest["tiles"])
+    assert sorted(written) == sorted(t["id"] for t in manifest["tiles"]), "a tile was lost or written twice"
     assert res.computed == len(manifest["tiles"]) == 6
 
 
-def test_interrupted_cli_run_resumes_to_the_same_result(tmp_path, capsys):
+def test_dead_local_worker_process_is_one_sentence_and_the_rerun_completes(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("dask")
+    marker = tmp_path / "killed"
+    monkeypatch.setenv(MARKER_ENV, str(marker))
+    monkeypatch.setenv(PARENT_ENV, str(os.getpid()))
+    written = _count_tile_writes(monkeypatch)
+    argv = ["sweep", "killer", "--x", "a", "0", "1", "3", "--y", "b", "-1", "1", "3", "--c", "0.25", "--tile", "1",
+            "--workers", "1", "--quiet", "--out", str(tmp_path / "out")]
+    code, out, err = _cli(argv, capsys)  # the default scheduler: local
+    assert marker.exists(), "no worker was killed, so the test proved nothing"
+    assert int(marker.read_text()) != os.getpid(), "the local scheduler ran a tile in the test process"
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and "run the same command again" in err, err
+    first = list(written)
+    assert len(first) < 9
+    code, out, err = _cli(argv + ["--json"], capsys)
+    assert code == 0, err
+    got = json.loads(out)
+    assert (got["skipped"], got["computed"]) == (len(first), 9 - len(first))
+    assert sorted(written) == sorted(f"tile-y{i:04d}-x{j:04d}" for i in range(3) for j in range(3))
+    assert np.array_equal(np.array(got["values"]), expected_probe(np.linspace(0, 1, 3), np.linspace(-1, 1, 3), 0.25))
+
+
+def test_melnikov_kind_on_the_local_scheduler_matches_serial(tmp_path):
+    pytest.importorskip("dask")
+    pytest.importorskip("qcar.melnikov")
+    spec = sweep.make_spec("melnikov", ("tau", 0.0, 1.0, 4), ("b2", -0.5, 0.5, 3), {"b1": 0.3}, tile=2)
+    a = sweep.run_sweep(spec, tmp_path / "serial", scheduler="serial", progress=False)
+    b = sweep.run_sweep(spec, tmp_path / "local", scheduler="local", workers=2, progress=False)
+    assert a.values.tobytes() == b.values.tobytes() and np.all(np.isfinite(a.values))
+
+
+def test_a_killed_sweep_process_resumes_to_the_same_result(tmp_path, capsys):
+    # The submitting process itself is killed (SIGKILL, no clean-up) while it hangs inside the
+    # eighth of 16 one-point tiles (serial order is row by row), and the command is run again.
     out = tmp_path / "out"
-    argv = ["sweep", "slowprobe", "--x", "a", "0", "1", "4", "--y", "b", "-1", "1", "4", "--c", "0.25",
-            "--tile", "1", "--scheduler", "serial", "--out", str(out)]
-    script = (f"import sys; sys.path.insert(0, {str(HERE)!r}); import test_sweep as t; "
-              "from qcar import sweep; sweep.register_kind(t._probe_kind('slowprobe', t.slow_value)); "
-              f"from qcar.cli import main; sys.exit(main({argv!r}))")
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    script = (f"import sys; sys.path.insert(0, {str(HERE)!r}); import test_sweep as t; from qcar import sweep; "
+              "sweep.register_kind(t._probe_kind('hang', t.hang_value)); "
+              "spec = sweep.make_spec('hang', ('a', 0, 1, 4), ('b', -1, 1, 4), {'c': 0.25}, tile=1); "
+              f"sweep.run_sweep(spec, {str(out)!r}, scheduler='serial', progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            env={**os.environ, HANG_ENV: "1"})
     try:
-        deadline = time.monotonic() + 60
-        while len(list((out / "tiles").glob("tile-*.json"))) < 3:
-            assert proc.poll() is None, "the sweep ended before it could be interrupted"
+        deadline = time.monotonic() + 300
+        while len(list((out / "tiles").glob("tile-*.json"))) < 7:
+            if proc.poll() is not None:
+                pytest.fail(f"the sweep ended before it could be interrupted: {proc.stderr.read()}")
             assert time.monotonic() < deadline, "no tiles appeared"
-            time.sleep(0.02)
+            time.sleep(0.05)
     finally:
-        proc.send_signal(signal.SIGKILL)
+        proc.kill()
         proc.wait()
-    done_before = len(list((out / "tiles").glob("tile-*.json")))
-    assert 3 <= done_before < 16, "the kill came too late to interrupt anything"
-    # every tile left behind is whole: its .npy loads with the tile's shape
-    for npy in (out / "tiles").glob("tile-*.npy"):
+        proc.stderr.close()
+    assert len(_tile_files(out)) == 7
+    for npy in (out / "tiles").glob("tile-*.npy"):  # every tile left behind is whole
         assert np.load(npy).shape == (3, 1, 1)
 
-    assert main(argv[:1] + argv[1:] + ["--json"]) == 0
-    got = json.loads(capsys.readouterr().out)
-    assert got["skipped"] >= done_before and got["computed"] + got["skipped"] == 16
-    grid = np.linspace(0, 1, 4), np.linspace(-1, 1, 4)
-    assert np.array_equal(np.array(got["values"]), expected_probe(*grid, 0.25))
+    argv = ["sweep", "hang", "--x", "a", "0", "1", "4", "--y", "b", "-1", "1", "4", "--c", "0.25",
+            "--tile", "1", "--scheduler", "serial", "--quiet", "--out", str(out), "--json"]
+    code, stdout, err = _cli(argv, capsys)
+    assert code == 0, err
+    got = json.loads(stdout)
+    assert (got["skipped"], got["computed"]) == (7, 9)
+    assert np.array_equal(np.array(got["values"]), expected_probe(np.linspace(0, 1, 4), np.linspace(-1, 1, 4), 0.25))
     assert len(_tile_files(out)) == 16
     # a fresh uninterrupted run into another directory gives the same bytes
-    fresh = sweep.run_sweep(sweep.make_spec("slowprobe", ("a", 0, 1, 4), ("b", -1, 1, 4), {"c": 0.25}, tile=1),
-                            tmp_path / "fresh", scheduler="serial", progress=False)
+    sweep.run_sweep(sweep.make_spec("hang", ("a", 0, 1, 4), ("b", -1, 1, 4), {"c": 0.25}, tile=1),
+                    tmp_path / "fresh", scheduler="serial", progress=False)
     assert (out / "result-f.npy").read_bytes() == (tmp_path / "fresh" / "result-f.npy").read_bytes()
-    assert np.array_equal(fresh.values, np.array(got["values"]))
 
 
 def test_rerun_reuses_every_tile_and_recomputes_a_damaged_one(tmp_path):
@@ -337,26 +516,33 @@ def test_png_heat_map(tmp_path, capsys):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
 
 
-def test_without_dask_the_local_scheduler_says_how_to_install_it_and_serial_still_works(tmp_path):
-    block = "import sys; sys.modules['dask'] = None; sys.modules['distributed'] = None; "
-    setup = (f"sys.path.insert(0, {str(HERE)!r}); import test_sweep as t; from qcar import sweep; "
-             "sweep.register_kind(t._probe_kind('probe', t.probe_value)); from qcar.cli import main; ")
+def test_without_dask_the_local_scheduler_says_how_to_install_it_and_serial_still_works(
+        tmp_path, monkeypatch, capsys):
+    # None in sys.modules makes "import dask" raise ImportError, as if it were not installed
+    # (monkeypatch puts the real modules back afterwards)
+    monkeypatch.setitem(sys.modules, "dask", None)
+    monkeypatch.setitem(sys.modules, "distributed", None)
     base = ["sweep", "probe", "--x", "a", "0", "1", "3", "--y", "b", "0", "1", "2", "--quiet"]
-    for sched, code in (("local", 2), ("tcp://127.0.0.1:1", 2), ("serial", 0)):
-        argv = base + ["--scheduler", sched, "--out", str(tmp_path / sched.replace("/", "_").replace(":", "_"))]
-        r = subprocess.run([sys.executable, "-c", block + setup + f"sys.exit(main({argv!r}))"],
-                           capture_output=True, text=True, timeout=120)
-        assert r.returncode == code, (sched, r.stderr)
-        if code == 2:
-            assert len(r.stderr.strip().splitlines()) == 1 and "pip install 'qcar[distributed]'" in r.stderr
-            assert not any(tmp_path.iterdir()), "nothing may be written before Dask is found missing"
+    for sched in ([], ["--scheduler", "local"], ["--scheduler", "threads"], ["--scheduler", "tcp://127.0.0.1:1"]):
+        code, out, err = _cli(base + sched + ["--out", str(tmp_path / "o")], capsys)
+        assert code == 2 and out == "", sched
+        assert len(err.strip().splitlines()) == 1 and "pip install 'qcar[distributed]'" in err, err
+        assert not any(tmp_path.iterdir()), "nothing may be written before Dask is found missing"
+    code, out, err = _cli(base + ["--scheduler", "serial", "--out", str(tmp_path / "o"), "--json"], capsys)
+    assert code == 0, err
+    assert json.loads(out)["values"] == expected_probe([0, 0.5, 1], [0, 1], 0.5).tolist()
 
 
-def test_qcar_never_imports_dask_unless_a_parallel_sweep_runs():
-    r = subprocess.run([sys.executable, "-c", "import sys; from qcar.cli import build_parser; build_parser(); "
-                        "import qcar.sweep; print('dask' in sys.modules, 'distributed' in sys.modules)"],
-                       capture_output=True, text=True, timeout=120)
+def test_qcar_sweep_imports_dask_only_when_a_parallel_sweep_runs(tmp_path):
+    # (the test above runs the whole CLI with Dask missing; this one checks it is not even imported)
+    script = ("import sys, argparse; import qcar.sweep as s, qcar.commands.sweep as c; "
+              "c.register(argparse.ArgumentParser().add_subparsers()); "
+              "spec = s.make_spec('stability', ('b1', -0.5, 0.5, 2), ('b2', 0, 0.5, 2), {'tau': 0.4}); "
+              f"s.run_sweep(spec, {str(tmp_path)!r}, scheduler='serial', progress=False); "
+              "print('dask' in sys.modules, 'distributed' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and r.stdout.split() == ["False", "False"], r.stderr
+    assert (tmp_path / "result.json").exists()
 
 
 # ----------------------------------------------------------------- the real kinds (once their modules exist)
