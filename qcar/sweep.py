@@ -578,7 +578,9 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", workers: int | Non
         multiprocessing scheduler), or the address of a running
         ``dask.distributed`` scheduler (e.g. ``tcp://10.0.0.5:8786``). Results
         travel back to this process, which writes every tile, so workers need no
-        access to ``out``.
+        access to ``out``.  ``local`` starts its processes with ``spawn``, which
+        re-imports the main module: call this under ``if __name__ == "__main__":``
+        in a script, or the workers die at start.
     workers : int, optional
         Worker count for ``threads``/``local`` (default: Dask's, the CPU count).
     progress : bool
