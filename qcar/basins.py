@@ -42,13 +42,13 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import stats
+from scipy.special import stdtrit
 
 from qcar import dde
 from qcar import validation as check
 from qcar.parameters import ModelParameters
 
-__all__ = ["boundary_pixels", "ESCAPE_FACTOR", "DEFAULT_PERIODS", "DEFAULT_WINDOW", "BasinResult", "safe_basin", "basin_measures",
+__all__ = ["boundary_pixels", "HISTORIES", "ESCAPE_FACTOR", "DEFAULT_PERIODS", "DEFAULT_WINDOW", "BasinResult", "safe_basin", "basin_measures",
            "box_counts", "default_escape", "uncertainty_exponent_sampled", "report"]
 
 ESCAPE_FACTOR = 2.0
@@ -87,6 +87,8 @@ class BasinResult:
         Wall time of the integration.
     trajectory_steps : int
         Total RK4 steps over all trajectories (the work done).
+    history : str
+        The history choice (see :func:`safe_basin`).
     """
 
     safe: np.ndarray
@@ -98,6 +100,7 @@ class BasinResult:
     step: float = dde.DEFAULT_STEP
     seconds: float = 0.0
     trajectory_steps: int = 0
+    history: str = "initial"
 
     @property
     def grid(self) -> int:
@@ -128,8 +131,19 @@ def _window(window):
     return (a, b, c, d)
 
 
+HISTORIES = ("initial", "rest")
+"""History choices for :func:`safe_basin`: the initial state held for t < 0, or the car at rest (0, 0)."""
+
+
+def _history(name):
+    if name not in HISTORIES:
+        raise ValueError(f"history must be one of {', '.join(HISTORIES)}, got {name!r}")
+    # "rest": the controller saw the car at equilibrium before t = 0, so the state jumps at t = 0
+    return None if name == "initial" else (lambda s: (0.0, 0.0))
+
+
 def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
-               progress=False, *, step=None, tile=TILE_TRAJECTORIES) -> BasinResult:
+               progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial") -> BasinResult:
     """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
 
     Parameters
@@ -151,6 +165,9 @@ def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods
     tile : int
         Trajectories per tile; tiles are integrated one after the other so that
         memory stays bounded for any N. The result does not depend on it.
+    history : {"initial", "rest"}
+        The state for t < 0: the initial state held constant (default), or the
+        equilibrium (0, 0), so that the delayed feedback starts from rest.
 
     Returns
     -------
@@ -163,6 +180,7 @@ def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods
     periods = check.positive("periods", periods)
     radius = default_escape(params) if escape is None else check.positive("escape", escape)
     tile = check.integer_at_least("tile", tile, 1)
+    hist = _history(history)
     t_end = periods * 2.0 * math.pi / params.Omega
     y1 = np.linspace(win[0], win[1], n)
     y2 = np.linspace(win[2], win[3], n)
@@ -181,7 +199,7 @@ def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods
         for r0 in range(0, n, rows):
             r1 = min(n, r0 + rows)
             Y1, Y2 = np.meshgrid(y1, y2[r0:r1])
-            sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius)
+            sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist)
             safe[r0:r1] = ~sol.escaped.reshape(r1 - r0, n)
             tesc[r0:r1] = sol.escape_time.reshape(r1 - r0, n)
             work += int(sol.steps_taken.sum())
@@ -191,7 +209,7 @@ def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods
         if bar is not None:
             bar.close()
     return BasinResult(safe=safe, window=win, periods=periods, escape=radius, params=params, escape_time=tesc,
-                       step=h, seconds=time.perf_counter() - start, trajectory_steps=work)
+                       step=h, seconds=time.perf_counter() - start, trajectory_steps=work, history=history)
 
 
 # --------------------------------------------------------------------------------------------
@@ -262,15 +280,21 @@ def _fit(x, y, slope_sign, scale_unit, label):
     if x.size < 3:
         return {"value": math.nan, "ci": [math.nan, math.nan], "fit_range": None, "points": [], "r2": math.nan,
                 "note": f"{label}: fewer than 3 nonzero scales (empty set or no boundary)"}
-    res = stats.linregress(np.log(x), np.log(y))
-    tq = stats.t.ppf(0.975, x.size - 2)
-    slope = slope_sign * res.slope
-    half = tq * res.stderr
+    # least squares by hand: scipy.stats costs seconds of import time for every CLI call
+    lx, ly = np.log(x), np.log(y)
+    dx, dy = lx - lx.mean(), ly - ly.mean()
+    sxx, syy = float(dx @ dx), float(dy @ dy)
+    b = float(dx @ dy) / sxx
+    resid = float(np.sum((dy - b * dx) ** 2))
+    stderr = math.sqrt(resid / (x.size - 2) / sxx)
+    r2 = 1.0 - resid / syy if syy > 0 else 1.0
+    slope = slope_sign * b
+    half = float(stdtrit(x.size - 2, 0.975)) * stderr
     fr = {"pixels": [float(x.min()), float(x.max())]}
     if scale_unit is not None:
         fr["window_units"] = [float(x.min() * scale_unit), float(x.max() * scale_unit)]
     return {"value": float(slope), "ci": [float(slope - half), float(slope + half)], "fit_range": fr,
-            "points": [[float(a), float(b)] for a, b in zip(x, y)], "r2": float(res.rvalue**2)}
+            "points": [[float(u), float(v)] for u, v in zip(x, y)], "r2": float(r2)}
 
 
 def _uncertain_fraction(safe, k, margin=None):
@@ -304,7 +328,7 @@ def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> di
         boundary fit drops s = 1, where the boundary-pixel set is two pixels thick).
     separations : sequence of int, optional
         Perturbation distances eps in pixels for the uncertainty exponent
-        (default as the box sizes).
+        (default: the default box sizes below N/2).
 
     Returns
     -------
@@ -327,8 +351,9 @@ def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> di
     # the boundary-pixel set is two pixels thick at s = 1, so its fit starts at s = 2
     keep = s_set >= 2 if np.count_nonzero(s_set >= 2) >= 3 else np.ones(s_set.size, dtype=bool)
     out["dimension_boundary"] = _fit(s_set[keep], bd[keep], -1, unit, "boundary")
-    seps = [check.integer_at_least("separation", k, 1) for k in
-            (list(separations) if separations is not None else _default_sizes(n))]
+    if separations is None:  # the default box sizes that leave a core of tested pixels
+        separations = [k for k in _default_sizes(n) if 2 * k < n]
+    seps = [check.integer_at_least("separation", k, 1) for k in separations]
     if 2 * max(seps) >= n:
         raise ValueError(f"separations must be < N/2 = {n / 2:g} pixels, got {max(seps)}")
     frac = [_uncertain_fraction(safe, k, max(seps)) for k in seps]

@@ -119,3 +119,36 @@ def test_sampled_uncertainty_exponent_runs_and_is_consistent():
     # a smooth-boundary panel: alpha near 1 (independent of any grid)
     r = basins.uncertainty_exponent_sampled(PARAMS, periods=3, eps=(1e-3, 3e-3, 1e-2, 3e-2), points=1500)
     assert 0.6 < r["value"] < 1.4 and r["dimension"] == pytest.approx(2 - r["value"])
+
+
+_THREADS_SCRIPT = """
+import hashlib, numba, numpy as np
+from qcar import basins, dde
+from qcar.parameters import ModelParameters
+p = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
+res = basins.safe_basin(p, grid=40, periods=3)
+rng = np.random.default_rng(3)
+sol = dde.solve(p, rng.uniform(-1.5, 1.5, 600), rng.uniform(-1.5, 1.5, 600), 12.0, escape_radius=2.0)
+h = hashlib.sha256()
+for a in (res.safe, res.escape_time, sol.y1, sol.y2, sol.escape_time):
+    h.update(np.ascontiguousarray(a).tobytes())
+print(numba.get_num_threads(), int(res.safe.sum()), h.hexdigest())
+"""
+
+
+def test_results_identical_with_one_and_two_threads():
+    # fresh processes, so NUMBA_NUM_THREADS really sets the size of the thread pool
+    import os
+    import subprocess
+    import sys
+
+    outs = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, NUMBA_NUM_THREADS=threads)
+        p = subprocess.run([sys.executable, "-c", _THREADS_SCRIPT], capture_output=True, text=True, env=env,
+                           timeout=300)
+        assert p.returncode == 0, p.stderr
+        outs.append(p.stdout.split())
+    assert [o[0] for o in outs] == ["1", "2"]
+    assert 0 < int(outs[0][1]) < 1600  # a basin with a boundary, so the comparison means something
+    assert outs[0][1:] == outs[1][1:]
