@@ -1,0 +1,137 @@
+"""``qcar resonance``: frequency responses, critical force and amplitude against the delay (Section 5)."""
+
+from __future__ import annotations
+
+import argparse
+
+from qcar.commands._common import add_model_options, finite_float, info, print_json
+
+_KINDS = ("primary", "superharmonic", "subharmonic")
+_DETUNING = {"primary": "Omega = 1 + sigma", "superharmonic": "3 Omega = 1 + sigma",
+             "subharmonic": "Omega = 3 + sigma"}
+_COMMON = ("Parameters are the unscaled coefficients of Eq. (5) (book-keeping epsilon = 1); lam, alpha, beta "
+           "default to the paper's vehicle. Branches are the exact roots of the frequency-response polynomial "
+           "in r^2; a steady state is stable iff P > 0 and Q > 0 (slow-flow Jacobian).")
+
+
+def _omega_option(p):
+    p.add_argument("--omega-in-lambda", choices=("tied", "resonant"), default="tied",
+                   help="superharmonic/subharmonic: Omega inside Lambda = F0/(2(1-Omega^2)) and the Omega "
+                        "factors follows sigma ('tied') or is frozen at the exact resonance 1/3 or 3 "
+                        "('resonant', first-order consistent); the primary resonance does not use it")
+
+
+def register(sub):
+    p = sub.add_parser("resonance", help="primary/superharmonic/subharmonic resonance by multiple scales (Section 5)",
+                       description="Section 5 of Naik & Singru (2011): steady states of Eq. (5) near resonance "
+                                   "from the re-derived multiple-scales slow flow. " + _COMMON,
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sub2 = p.add_subparsers(dest="resonance_command", metavar="WHAT")
+    for kind in _KINDS:
+        pk = sub2.add_parser(kind, help=f"{kind} resonance ({_DETUNING[kind]}): every branch r at each sigma",
+                             description=f"Steady-state amplitudes r of the {kind} resonance ({_DETUNING[kind]}), "
+                                         "one point per branch at each sigma"
+                                         + (", the trivial r = 0 included" if kind == "subharmonic" else "")
+                                         + ", each with its stability. " + _COMMON,
+                             formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        pk.add_argument("--sigma", type=finite_float, nargs="+", required=True, help="detuning(s) sigma")
+        pk.add_argument("--F0", type=finite_float, required=True, help="forcing amplitude F0 of Eq. (5)")
+        add_model_options(pk, gains=True, forcing=False, delay=True)
+        _omega_option(pk)
+        pk.add_argument("--json", action="store_true", help='print {"points": [{"sigma", "r", "stable"}, ...]}')
+        pk.set_defaults(func=run_response, kind=kind)
+    pc = sub2.add_parser("critical-force", help="critical force at which the response becomes multivalued",
+                         description="The cusp of the frequency response: the smallest F0 at which three steady "
+                                     "states exist at some sigma (Eqs. (25), (31)), re-derived, with the printed "
+                                     "value beside it. Refused (exit 2) when the response is multivalued already "
+                                     "at vanishing forcing (a_e > 0, beta > 0: e.g. the paper's alpha < 0 without "
+                                     "feedback). " + _COMMON,
+                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    pc.add_argument("kind", choices=("primary", "superharmonic"), help="resonance")
+    add_model_options(pc, gains=True, forcing=False, delay=True)
+    _omega_option(pc)
+    pc.add_argument("--json", action="store_true", help='print {"F_critical", "sigma", "r", "F_critical_printed"}')
+    pc.set_defaults(func=run_critical)
+    ps = sub2.add_parser("sweep", help="amplitude against the delay tau at fixed sigma (Fig. 15)",
+                         description="Every steady state r at a fixed detuning for delays tau in "
+                                     "[--tau-min, --tau-max] (--tau-count points). " + _COMMON,
+                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ps.add_argument("kind", choices=_KINDS, help="resonance")
+    ps.add_argument("--sigma", type=finite_float, required=True, help="detuning sigma")
+    ps.add_argument("--F0", type=finite_float, required=True, help="forcing amplitude F0 of Eq. (5)")
+    ps.add_argument("--tau-min", type=finite_float, default=0.0, help="smallest delay (>= 0)")
+    ps.add_argument("--tau-max", type=finite_float, required=True, help="largest delay")
+    ps.add_argument("--tau-count", type=int, default=101, help="number of delays (>= 2)")
+    add_model_options(ps, gains=True, forcing=False, delay=False)
+    _omega_option(ps)
+    ps.add_argument("--json", action="store_true", help='print {"rows": [{"tau", "r", "stable"}, ...]}')
+    ps.set_defaults(func=run_sweep)
+    p.set_defaults(func=_no_subcommand, _parser=p)
+
+
+def _no_subcommand(args):
+    import sys
+
+    args._parser.print_help(sys.stderr)
+    return 2
+
+
+def _params(args, **over):
+    from qcar.parameters import ModelParameters
+
+    kw = dict(lam=args.lam, alpha=args.alpha, beta=args.beta, b1=args.b1, b2=args.b2,
+              feedback_sign=args.feedback_sign, F0=getattr(args, "F0", 0.0), tau=getattr(args, "tau", 0.0))
+    kw.update(over)
+    return ModelParameters(**kw)
+
+
+def run_response(args):
+    from qcar.resonance import frequency_response
+
+    fr = frequency_response(args.kind, args.sigma, _params(args), omega=args.omega_in_lambda)
+    pts = fr.points()
+    if args.json:
+        print_json({"points": pts})
+    else:
+        print(f"{'sigma':>14} {'r':>24} stable")
+        for q in pts:
+            print(f"{q['sigma']:14.8g} {q['r']:24.17g} {'yes' if q['stable'] else 'no'}")
+    return 0
+
+
+def run_critical(args):
+    from qcar.resonance import critical_force, printed_critical_force
+
+    par = _params(args)
+    cf = critical_force(args.kind, par, omega=args.omega_in_lambda)
+    out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r,
+           "F_critical_printed": printed_critical_force(args.kind, par, omega=args.omega_in_lambda)}
+    if args.json:
+        print_json(out)
+    else:
+        print(f"F_critical         = {out['F_critical']:.17g}   (cusp at sigma = {cf.sigma:.10g}, r = {cf.r:.10g})")
+        print(f"F_critical_printed = {out['F_critical_printed']:.17g}   (as printed, Eq. (25)/(31))")
+    return 0
+
+
+def run_sweep(args):
+    import numpy as np
+
+    from qcar import validation as check
+    from qcar.resonance import amplitude_vs_tau
+
+    n = check.integer_at_least("--tau-count", args.tau_count, 2)
+    lo, hi = check.interval("tau", args.tau_min, args.tau_max)
+    if lo < 0:
+        raise ValueError(f"tau must be >= 0, got {lo:g}")
+    taus = np.linspace(lo, hi, n)
+    info(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
+    tr = amplitude_vs_tau(args.kind, args.sigma, taus, _params(args), omega=args.omega_in_lambda)
+    rows = tr.rows()
+    if args.json:
+        print_json({"rows": rows})
+    else:
+        print(f"{'tau':>12} {'r':>24} stable")
+        for q in rows:
+            print(f"{q['tau']:12.6g} {q['r']:24.17g} {'yes' if q['stable'] else 'no'}")
+    return 0

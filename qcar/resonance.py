@@ -1,0 +1,585 @@
+"""Section 5: primary, superharmonic and subharmonic resonance of the delayed quarter car.
+
+Every formula comes from ``generated.resonance`` (emitted from the multiple-scales engine
+``derive/multiple_scales.py``); this module only chooses roots, classifies stability and locates
+folds and cusps numerically.
+
+Conventions
+-----------
+* Parameters are the unscaled coefficients of Eq. (5) (``qcar.parameters.ModelParameters``,
+  book-keeping ε = 1); ``params.Omega`` is ignored, Ω follows from the detuning σ:
+  primary Ω = 1 + σ, superharmonic 3Ω = 1 + σ, subharmonic Ω = 3 + σ.
+* ``omega="tied"`` (default) uses that Ω wherever the hard-forcing resonances need it
+  (Λ = F0/(2(1 − Ω²)), the Ω², Ω³ factors); ``omega="resonant"`` freezes Ω at the exact
+  resonance 1/3 or 3 there, the reading consistent at first order (and regular at Ω = 1).
+  The primary resonance (soft forcing) does not depend on Ω.
+* The response is y ≈ r cos(ω_h t − φ) (+ 2Λ sin Ωt for hard forcing) with the resonant
+  harmonic ω_h = Ω, 3Ω, Ω/3 (``resonant_harmonic``).
+* A nontrivial steady state is stable iff P > 0 and Q > 0 (P = −trace, Q = det of the polar
+  slow-flow Jacobian); the subharmonic's trivial r = 0 is stable iff its growth rate a_eff < 0.
+* Branches are the exact roots (``numpy.roots``) of the frequency response as a polynomial in
+  u = r², never a root search: a cubic for the primary and superharmonic, a quadratic (after the
+  trivial factor u) for the subharmonic.
+
+References
+----------
+R. D. Naik, P. M. Singru, Commun Nonlinear Sci Numer Simulat 16 (2011) 3397, Section 5.
+A. H. Nayfeh, D. T. Mook, Nonlinear Oscillations, Wiley (1979), Ch. 4.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from generated import resonance as _gen
+from qcar import validation as check
+from qcar.parameters import ModelParameters
+
+KINDS = ("primary", "superharmonic", "subharmonic")
+"""The three resonances of Section 5."""
+
+OMEGA_MODES = ("tied", "resonant")
+"""How Ω enters the hard-forcing resonances (see the module docstring)."""
+
+_KM = {"primary": (1, 1), "superharmonic": (3, 1), "subharmonic": (1, 3)}   # k Ω = m + σ
+_NCOL = 3
+
+
+# ------------------------------------------------------------------ input checks
+
+def _kind(kind, allowed=KINDS) -> str:
+    if kind not in allowed:
+        raise ValueError(f"resonance must be one of {', '.join(allowed)}, got {kind!r}")
+    return kind
+
+
+def _mode(omega) -> str:
+    if omega not in OMEGA_MODES:
+        raise ValueError(f"omega must be one of {', '.join(OMEGA_MODES)}, got {omega!r}")
+    return omega
+
+
+def _params(params) -> ModelParameters:
+    if not isinstance(params, ModelParameters):
+        raise ValueError(f"params must be a qcar.parameters.ModelParameters, got {type(params).__name__}")
+    return params
+
+
+def _sigma(sigma) -> np.ndarray:
+    return check.finite_array("sigma", sigma)
+
+
+def _amplitude(r) -> np.ndarray:
+    arr = check.finite_array("r", r)
+    if np.any(arr < 0):
+        raise ValueError("r must be >= 0 (an amplitude)")
+    return arr
+
+
+# ------------------------------------------------------------------ frequencies
+
+def forcing_frequency(kind, sigma):
+    """Ω from the detuning: (m + σ)/k, i.e. 1 + σ, (1 + σ)/3 or 3 + σ."""
+    k, m = _KM[_kind(kind)]
+    return (m + np.asarray(sigma, dtype=float)) / k
+
+
+def detuning(kind, Omega):
+    """σ from the forcing frequency: kΩ − m."""
+    k, m = _KM[_kind(kind)]
+    return k * np.asarray(Omega, dtype=float) - m
+
+
+def resonant_harmonic(kind, Omega):
+    """Frequency of the resonant harmonic of the response: Ω, 3Ω or Ω/3."""
+    k, m = _KM[_kind(kind)]
+    return np.asarray(Omega, dtype=float) * k / m
+
+
+def _omega_values(kind, sigma, mode):
+    """Ω to pass to the generated functions, refusing the pole of Λ and Ω ≤ 0."""
+    k, m = _KM[kind]
+    if kind == "primary":
+        return np.full(np.shape(sigma), 1.0) + 0.0 * sigma
+    if mode == "resonant":
+        return np.full(np.shape(sigma), m / k)
+    Om = (m + sigma) / k
+    if np.any(Om <= 0):
+        raise ValueError(f"sigma must be > {-m:g} for the {kind} resonance (Ω = ({m} + σ)/{k} > 0); "
+                         f"use omega='resonant' to freeze Ω at {m}/{k}")
+    if np.any(np.abs(Om - 1.0) < 1e-9):
+        raise ValueError(f"sigma = {k - m:g} puts Ω at 1, where Λ = F0/(2(1 − Ω²)) is infinite; "
+                         "use omega='resonant' to freeze Ω at the resonance")
+    return Om
+
+
+def _args(kind, sigma, params, mode, F0=None):
+    """The generated functions' argument tail (sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, sign)."""
+    Om = _omega_values(kind, sigma, mode)
+    p = params
+    return (sigma, Om, p.F0 if F0 is None else F0, p.tau, p.b1, p.b2, p.lam, p.alpha, p.beta,
+            float(p.feedback_sign))
+
+
+def _fn(kind, what):
+    return getattr(_gen, f"{kind}_{what}")
+
+
+# ------------------------------------------------------------------ pointwise evaluators
+
+def residual(kind, r, sigma, params, *, omega="tied"):
+    """Frequency-response residual G(r; σ) (zero on a branch; subharmonic: the nontrivial factor).
+
+    Parameters
+    ----------
+    kind : {"primary", "superharmonic", "subharmonic"}
+    r, sigma : array_like
+        Amplitude(s) (>= 0) and detuning(s); they broadcast.
+    params : ModelParameters
+    omega : {"tied", "resonant"}
+
+    Returns
+    -------
+    ndarray
+    """
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
+    return np.asarray(_fn(kind, "residual")(r, *_args(kind, sigma, params, mode)), dtype=float)
+
+
+def stability(kind, r, sigma, params, *, omega="tied"):
+    """(P, Q) of μ² + Pμ + Q = 0 at the steady state of amplitude r (stable iff P > 0 and Q > 0)."""
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
+    P, Q = _fn(kind, "stability")(r, *_args(kind, sigma, params, mode))
+    return np.broadcast_to(np.asarray(P, float), r.shape).copy(), np.asarray(Q, float) + 0.0 * r
+
+
+def slow_flow(kind, r, theta, sigma, params, *, omega="tied"):
+    """The polar slow flow (dr/dT1, dθ/dT1) (θ as in the generated docstring for each resonance)."""
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    theta = check.finite_array("theta", theta)
+    r, theta, sigma = np.broadcast_arrays(_amplitude(r), theta, _sigma(sigma))
+    dr, dth = _fn(kind, "slow_flow")(r, theta, *_args(kind, sigma, params, mode))
+    return np.asarray(dr, float) + 0.0 * r, np.asarray(dth, float) + 0.0 * r
+
+
+def effective(kind, sigma, params, *, omega="tied") -> dict:
+    """a_e, σ_e (no Λ), a_eff, σ_eff (with the Λ² shifts) and Λ at the detuning(s) σ."""
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    sigma = _sigma(sigma)
+    out = _fn(kind, "effective")(*_args(kind, sigma, params, mode))
+    return {k: np.asarray(v, float) + 0.0 * sigma
+            for k, v in zip(("a_e", "sigma_e", "a_eff", "sigma_eff", "Lambda"), out)}
+
+
+def trivial_rate(sigma, params, *, omega="tied"):
+    """Growth rate of the subharmonic's trivial solution r = 0 (stable iff < 0)."""
+    mode, params = _mode(omega), _params(params)
+    sigma = _sigma(sigma)
+    return np.asarray(_gen.subharmonic_trivial_rate(*_args("subharmonic", sigma, params, mode)), float) + 0.0 * sigma
+
+
+# ------------------------------------------------------------------ branches
+
+def _positive_real_roots(coeffs) -> np.ndarray:
+    """Real positive roots of a real polynomial, ascending (exact zeros of leading terms dropped).
+
+    ``numpy.roots`` takes the eigenvalues of the real companion matrix; LAPACK returns real
+    eigenvalues with an imaginary part of exactly zero, so no tolerance decides realness.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    nz = np.flatnonzero(c != 0.0)
+    if nz.size == 0 or nz[0] == c.size - 1:
+        return np.empty(0)
+    roots = np.roots(c[nz[0]:])
+    real = roots[roots.imag == 0.0].real
+    return np.sort(real[real > 0.0])
+
+
+def _coeff_rows(kind, sigma, params, mode, printed=False):
+    fn = getattr(_gen, f"printed_{kind}_polynomial_r") if printed else _fn(kind, "polynomial")
+    cs = fn(*_args(kind, sigma, params, mode))
+    return np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """All steady states at each detuning.
+
+    Attributes
+    ----------
+    kind : str
+    sigma : ndarray, shape (n,)
+    r : ndarray, shape (n, 3)
+        Amplitudes, ascending per row, NaN where a branch does not exist. Subharmonic: column 0
+        is the trivial r = 0, columns 1-2 the nontrivial roots.
+    stable : ndarray of bool, shape (n, 3)
+        False where r is NaN.
+    P, Q : ndarray, shape (n, 3)
+        μ² + Pμ + Q = 0 at each steady state (NaN for the subharmonic's trivial column; its
+        stability is the sign of ``trivial_rate``).
+    """
+
+    kind: str
+    sigma: np.ndarray
+    r: np.ndarray
+    stable: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+
+    def points(self) -> list[dict]:
+        """One ``{"sigma", "r", "stable"}`` per existing branch at each σ, in σ then r order."""
+        out = []
+        for i, s in enumerate(self.sigma):
+            for j in range(self.r.shape[1]):
+                if np.isfinite(self.r[i, j]):
+                    out.append({"sigma": float(s), "r": float(self.r[i, j]), "stable": bool(self.stable[i, j])})
+        return out
+
+
+def _fill(kind, sigma, roots_rows, params, mode, printed=False):
+    n = sigma.size
+    r = np.full((n, _NCOL), np.nan)
+    first = 1 if kind == "subharmonic" else 0
+    for i, rr in enumerate(roots_rows):
+        rr = rr[: _NCOL - first]
+        r[i, first:first + rr.size] = rr
+    P = np.full((n, _NCOL), np.nan)
+    Q = np.full((n, _NCOL), np.nan)
+    ok = np.isfinite(r)
+    ok[:, :first] = False
+    if ok.any():
+        rows = np.nonzero(ok)[0]
+        fn = getattr(_gen, f"printed_{kind}_stability") if printed else _fn(kind, "stability")
+        Pv, Qv = fn(r[ok], *_args(kind, sigma[rows], params, mode))
+        P[ok] = np.broadcast_to(np.asarray(Pv, float), rows.shape)
+        Q[ok] = np.broadcast_to(np.asarray(Qv, float), rows.shape)
+    stable = ok & (P > 0) & (Q > 0)
+    if kind == "subharmonic":
+        r[:, 0] = 0.0
+        stable[:, 0] = trivial_rate(sigma, params, omega=mode) < 0
+    return FrequencyResponse(kind=kind, sigma=sigma, r=r, stable=stable, P=P, Q=Q)
+
+
+def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyResponse:
+    """Every steady state r(σ) and its stability, from the exact roots of the polynomial in u = r².
+
+    Parameters
+    ----------
+    kind : {"primary", "superharmonic", "subharmonic"}
+    sigma : array_like
+        Detuning(s), finite.
+    params : ModelParameters
+        λ, α, β, b1, b2, τ, F0 and the feedback sign (``params.Omega`` is ignored).
+    omega : {"tied", "resonant"}
+
+    Returns
+    -------
+    FrequencyResponse
+    """
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    sigma = np.atleast_1d(_sigma(sigma)).ravel()
+    rows = _coeff_rows(kind, sigma, params, mode)
+    roots = [np.sqrt(_positive_real_roots(c)) for c in rows]
+    return _fill(kind, sigma, roots, params, mode)
+
+
+def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") -> list[dict]:
+    """Folds of the frequency response in [sigma_min, sigma_max], sorted by σ.
+
+    A fold is where two positive roots u = r² of the polynomial merge: a sign change of the
+    cubic's discriminant (primary, superharmonic) or of the quadratic's value at its vertex
+    (subharmonic), refined by Brent's method. For the subharmonic the points where a nontrivial
+    branch leaves r = 0 (the constant coefficient changes sign) are listed too.
+
+    Returns
+    -------
+    list of dict
+        ``{"sigma", "r", "type"}`` with type "fold" or "trivial" (r = 0).
+    """
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    lo, hi = check.interval("sigma range", sigma_min, sigma_max)
+    n = check.integer_at_least("n", n, 3)
+    grid = np.linspace(lo, hi, n)
+    _omega_values(kind, grid, mode)          # refuse Ω ≤ 0 or the pole anywhere on the interval
+
+    def coeffs(s):
+        return _coeff_rows(kind, np.atleast_1d(float(s)), params, mode)[0]
+
+    def fold_fn(s):
+        c = coeffs(s)
+        if kind == "subharmonic":
+            uv = -c[1] / (2 * c[0])
+            return np.polyval(c, uv)
+        return float(_gen.cubic_discriminant(*c))
+
+    def fold_u(s):
+        c = coeffs(s)
+        crit = np.roots(np.polyder(c))
+        crit = crit[np.abs(crit.imag) <= 1e-9 * max(1.0, np.max(np.abs(crit)))].real
+        if crit.size == 0:
+            return np.nan
+        return crit[np.argmin(np.abs(np.polyval(c, crit)))]
+
+    out = []
+    vals = np.array([fold_fn(s) for s in grid])
+    for i in np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]:
+        s = brentq(fold_fn, grid[i], grid[i + 1], xtol=1e-13, rtol=1e-13)
+        u = fold_u(s)
+        if np.isfinite(u) and u > 0:
+            out.append({"sigma": float(s), "r": float(np.sqrt(u)), "type": "fold"})
+    if kind == "subharmonic":
+        c0 = np.array([coeffs(s)[-1] for s in grid])
+        for i in np.nonzero(np.sign(c0[:-1]) * np.sign(c0[1:]) < 0)[0]:
+            s = brentq(lambda x: coeffs(x)[-1], grid[i], grid[i + 1], xtol=1e-13, rtol=1e-13)
+            c = coeffs(s)
+            if -c[1] / c[0] > 0:            # the other root u = −c1/c2 exists, so a branch leaves u = 0
+                out.append({"sigma": float(s), "r": 0.0, "type": "trivial"})
+    return sorted(out, key=lambda d: d["sigma"])
+
+
+# ------------------------------------------------------------------ critical force (cusp)
+
+@dataclass(frozen=True)
+class CriticalForce:
+    """The cusp of the frequency response: the smallest F0 with three steady states at some σ.
+
+    Attributes
+    ----------
+    F_critical : float
+    sigma : float
+        Detuning at the cusp.
+    r : float
+        Amplitude at the cusp (the triple root).
+    """
+
+    F_critical: float
+    sigma: float
+    r: float
+
+
+def _cusp_fixed_omega(kind, params, Om):
+    """Cusp candidates (u, σ, F) with Ω frozen at ``Om``, from the closed-form cusp in a_eff.
+
+    For Ω fixed, K² and a_eff depend on F0 only (not on σ), and σ_eff = σ + const, so the cusp
+    is a root in F of K²(F) − K²_c(a_eff(F)).
+    """
+    s0 = np.atleast_1d(0.0)
+    mode = "resonant"
+
+    def pieces(F):
+        args = list(_args(kind, s0, params, mode, F0=F))
+        args[1] = np.atleast_1d(Om)
+        eff = _fn(kind, "effective")(*args)
+        K2 = -float(np.asarray(_fn(kind, "polynomial")(*args)[-1]).ravel()[0])
+        a = float(np.asarray(eff[2]).ravel()[0])
+        shift = float(np.asarray(eff[3]).ravel()[0])     # σ_eff at σ = 0
+        cand = _gen.cusp_effective(a, params.lam, params.beta)
+        return K2, shift, [(float(cand[3 * i]), float(cand[3 * i + 1]), float(cand[3 * i + 2])) for i in range(2)]
+
+    found = []
+    if kind == "primary":
+        _, shift, cands = pieces(0.0)
+        for uc, sc, K2c in cands:
+            if np.isfinite(uc) and uc > 0 and np.isfinite(K2c) and K2c > 0:
+                found.append((uc, sc - shift, 2.0 * np.sqrt(K2c)))
+        return found
+    Fs = np.geomspace(1e-4, 1e4, 801)
+    for i in range(2):
+        def h(F, i=i):
+            K2, _, cands = pieces(F)
+            return K2 - cands[i][2]
+        hv = np.array([h(F) for F in Fs])
+        for j in np.nonzero(np.sign(hv[:-1]) * np.sign(hv[1:]) < 0)[0]:
+            F = brentq(h, Fs[j], Fs[j + 1], xtol=1e-14, rtol=1e-13)
+            K2, shift, cands = pieces(F)
+            uc, sc, _ = cands[i]
+            if np.isfinite(uc) and uc > 0:
+                found.append((uc, sc - shift, F))
+    return found
+
+
+def _newton_cusp(kind, params, mode, x0, iters=50):
+    """Refine (u, σ, F0) on G = G_u = G_uu = 0 with Ω = Ω(σ) (tied) or fixed (resonant)."""
+    k, m = _KM[kind]
+    x = np.array(x0, dtype=float)
+    for _ in range(iters):
+        u, s, F = x
+        sa = np.atleast_1d(s)
+        try:
+            args = list(_args(kind, sa, params, mode, F0=F))
+        except ValueError:          # Newton left the admissible σ range (Ω ≤ 0 or at the pole of Λ)
+            return None
+        out = [float(np.asarray(v).ravel()[0]) for v in _fn(kind, "cusp_system")(u, *args)]
+        res = np.array(out[:3])
+        J4 = np.array(out[3:]).reshape(3, 4)
+        dOm = (1.0 / k) if (mode == "tied" and kind != "primary") else 0.0
+        J = np.column_stack([J4[:, 0], J4[:, 1] + dOm * J4[:, 2], J4[:, 3]])
+        try:
+            dx = np.linalg.solve(J, -res)
+        except np.linalg.LinAlgError:
+            return None
+        x = x + dx
+        if np.all(np.abs(dx) <= 1e-13 * (1.0 + np.abs(x))):
+            break
+    else:
+        return None
+    return x if x[0] > 0 and x[2] > 0 else None
+
+
+def critical_force(kind, params, *, omega="tied") -> CriticalForce:
+    """The critical forcing at which the response first becomes multivalued (the cusp).
+
+    Parameters
+    ----------
+    kind : {"primary", "superharmonic"}
+    params : ModelParameters
+        ``params.F0`` is ignored.
+    omega : {"tied", "resonant"}
+
+    Returns
+    -------
+    CriticalForce
+
+    Raises
+    ------
+    ValueError
+        If the response is already multivalued at vanishing forcing (a_e and β of the same sign:
+        the amplitude bracket a_e − 3βr²/8 vanishes at r² = 8a_e/(3β), a free limit cycle, so there
+        is no threshold), or if it has no cusp with r > 0 and F0 > 0 (it never becomes multivalued).
+
+    Notes
+    -----
+    With the paper's α < 0 and no feedback, a_e = −α/2 > 0 and β > 0: the first case. A critical
+    force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
+    """
+    kind = _kind(kind, ("primary", "superharmonic"))
+    mode, params = _mode(omega), _params(params)
+    k, m = _KM[kind]
+    a0 = float(effective(kind, [0.0], dataclasses.replace(params, F0=0.0), omega="resonant")["a_e"][0])
+    if a0 * params.beta > 0 or (a0 > 0 and params.beta == 0):
+        raise ValueError(f"the {kind} response is multivalued already at vanishing forcing (a_e = {a0:.6g} and "
+                         f"beta = {params.beta:.6g} make a free limit cycle at r^2 = 8 a_e/(3 beta)), so it has no "
+                         "critical force; feedback that makes a_e < 0 is needed")
+    found = []
+    for uc, sc, F in _cusp_fixed_omega(kind, params, m / k):
+        x = _newton_cusp(kind, params, mode, (uc, sc, F))
+        if x is not None:
+            found.append(x)
+    if not found:
+        raise ValueError(f"the {kind} response never becomes multivalued for these parameters "
+                         "(no cusp with r > 0 and F0 > 0)")
+    u, s, F = min(found, key=lambda x: x[2])
+    return CriticalForce(F_critical=float(F), sigma=float(s), r=float(np.sqrt(u)))
+
+
+def critical_force_vs_tau(kind, taus, params, *, omega="tied") -> np.ndarray:
+    """F_critical at each delay (NaN where there is none, see ``critical_force``)."""
+    taus = check.finite_array("tau", taus)
+    if np.any(taus < 0):
+        raise ValueError("tau must be >= 0")
+    params = _params(params)
+    out = np.full(taus.shape, np.nan)
+    for i, t in np.ndenumerate(taus):
+        try:
+            out[i] = critical_force(kind, dataclasses.replace(params, tau=float(t)), omega=omega).F_critical
+        except ValueError as exc:
+            if "never becomes multivalued" not in str(exc) and "already at vanishing" not in str(exc):
+                raise
+    return out
+
+
+# ------------------------------------------------------------------ amplitude against the delay
+
+@dataclass(frozen=True)
+class TauResponse:
+    """Steady states against the delay at one detuning (Fig. 15).
+
+    Attributes: kind, sigma (float), tau (n,), r (n, 3), stable (n, 3), as in FrequencyResponse.
+    """
+
+    kind: str
+    sigma: float
+    tau: np.ndarray
+    r: np.ndarray
+    stable: np.ndarray
+
+    def rows(self) -> list[dict]:
+        """One ``{"tau", "r", "stable"}`` per existing branch at each τ."""
+        out = []
+        for i, t in enumerate(self.tau):
+            for j in range(self.r.shape[1]):
+                if np.isfinite(self.r[i, j]):
+                    out.append({"tau": float(t), "r": float(self.r[i, j]), "stable": bool(self.stable[i, j])})
+        return out
+
+
+def amplitude_vs_tau(kind, sigma, taus, params, *, omega="tied") -> TauResponse:
+    """All steady states at fixed σ for each delay τ in ``taus`` (>= 0)."""
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    sigma = check.finite("sigma", sigma)
+    taus = np.atleast_1d(check.finite_array("tau", taus)).ravel()
+    if np.any(taus < 0):
+        raise ValueError("tau must be >= 0")
+    r = np.empty((taus.size, _NCOL))
+    st = np.empty((taus.size, _NCOL), dtype=bool)
+    for i, t in enumerate(taus):
+        fr = frequency_response(kind, [sigma], dataclasses.replace(params, tau=float(t)), omega=mode)
+        r[i], st[i] = fr.r[0], fr.stable[0]
+    return TauResponse(kind=kind, sigma=sigma, tau=taus, r=r, stable=st)
+
+
+# ------------------------------------------------------------------ the printed forms (overlays)
+
+def printed_stability(kind, r, sigma, params, *, omega="tied"):
+    """(P, Q) as printed (printed a_e, σ_e; feedback sign +1 as printed)."""
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
+    P, Q = getattr(_gen, f"printed_{kind}_stability")(r, *_args(kind, sigma, params, mode))
+    return np.asarray(P, float) + 0.0 * r, np.asarray(Q, float) + 0.0 * r
+
+
+def printed_frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyResponse:
+    """Steady states of the frequency response as printed, classified with the printed P, Q.
+
+    Primary: Eq. (24) as printed is the derived equation, so r is the derived r (stability from
+    the printed P, Q). Superharmonic, subharmonic: the positive real roots r of Eq. (30), (32) as
+    printed (a polynomial in r; the printed σ_e has no σ).
+    """
+    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    sigma = np.atleast_1d(_sigma(sigma)).ravel()
+    if kind == "primary":
+        rows = _coeff_rows(kind, sigma, params, mode)
+        roots = [np.sqrt(_positive_real_roots(c)) for c in rows]
+    else:
+        rows = _coeff_rows(kind, sigma, params, mode, printed=True)
+        roots = [_positive_real_roots(c) for c in rows]
+    return _fill(kind, sigma, roots, params, mode, printed=True)
+
+
+def printed_critical_force(kind, params, *, omega="tied") -> float:
+    """F_critical as printed: Eq. (25) (primary) or the root of Eq. (31) (superharmonic); NaN if none."""
+    kind = _kind(kind, ("primary", "superharmonic"))
+    mode, params = _mode(omega), _params(params)
+    s0 = np.atleast_1d(0.0)
+    if kind == "primary":
+        with np.errstate(invalid="ignore"):
+            F2 = float(np.asarray(_gen.printed_primary_critical_force_squared(*_args(kind, s0, params, mode))).ravel()[0])
+        return float(np.sqrt(F2)) if np.isfinite(F2) and F2 >= 0 else float("nan")
+
+    def h(F):
+        with np.errstate(invalid="ignore"):
+            v = _gen.printed_superharmonic_critical_force_residual(F, *_args(kind, s0, params, "resonant"))
+        return float(np.asarray(v).ravel()[0])
+    Fs = np.geomspace(1e-4, 1e4, 801)
+    hv = np.array([h(F) for F in Fs])
+    good = np.isfinite(hv)
+    for j in range(len(Fs) - 1):
+        if good[j] and good[j + 1] and np.sign(hv[j]) * np.sign(hv[j + 1]) < 0:
+            return float(brentq(h, Fs[j], Fs[j + 1], xtol=1e-14, rtol=1e-13))
+    return float("nan")
