@@ -17,12 +17,16 @@ def register(sub):
     p.set_defaults(omega=0.8)
     p.add_argument("--grid", type=int, default=200, help="N points per axis (>= 8)")
     p.add_argument("--window", type=finite_float, nargs=4, default=list(basins.DEFAULT_WINDOW),
-                   metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"), help="rectangle of initial states")
+                   metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"),
+                   help="rectangle of initial states")
     p.add_argument("--periods", type=finite_float, default=basins.DEFAULT_PERIODS,
                    help="run length in forcing periods 2 pi/Omega (> 0)")
     p.add_argument("--escape", type=finite_float, default=None,
                    help=f"escape radius on |y1| (default {basins.ESCAPE_FACTOR:g} x sqrt(-1/lam))")
-    p.add_argument("--step", type=finite_float, default=None, help="RK4 step (default qcar.dde.DEFAULT_STEP)")
+    p.add_argument("--step", type=finite_float, default=None,
+                   help="largest RK4 step; None: qcar.dde.DEFAULT_STEP = 0.01 (the step used divides tau)")
+    p.add_argument("--history", choices=basins.HISTORIES, default="initial",
+                   help="state for t < 0: the initial state held (initial) or the car at rest (rest)")
     p.add_argument("--png", default=None, metavar="FILE", help="draw the basin to FILE")
     p.add_argument("--npy", default=None, metavar="FILE", help="save the boolean array safe[i, j] to FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -36,10 +40,11 @@ def run(args):
     png = writable_file(args.png, "--png") if args.png else None
     npy = writable_file(args.npy, "--npy") if args.npy else None
     res = basins.safe_basin(params, grid=args.grid, window=tuple(args.window), periods=args.periods,
-                            escape=args.escape, progress=True, step=args.step)
+                            escape=args.escape, progress=True, step=args.step, history=args.history)
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
+               history=res.history,
                feedback_sign=params.feedback_sign, seconds=res.seconds)
     if npy is not None:
         save_npy(npy, res.safe)

@@ -152,3 +152,15 @@ def test_results_identical_with_one_and_two_threads():
     assert [o[0] for o in outs] == ["1", "2"]
     assert 0 < int(outs[0][1]) < 1600  # a basin with a boundary, so the comparison means something
     assert outs[0][1:] == outs[1][1:]
+
+
+def test_history_choice_matters_only_with_a_delay():
+    ode = ModelParameters(b1=0.3, b2=0.8, tau=0.0, F0=0.2624, feedback_sign=-1)
+    a = basins.safe_basin(ode, grid=12, periods=2, history="initial")
+    b = basins.safe_basin(ode, grid=12, periods=2, history="rest")
+    assert np.array_equal(a.escape_time, b.escape_time, equal_nan=True)  # tau = 0: no history at all
+    c = basins.safe_basin(PARAMS, grid=12, periods=2, history="initial")
+    d = basins.safe_basin(PARAMS, grid=12, periods=2, history="rest")
+    assert not np.array_equal(c.escape_time, d.escape_time, equal_nan=True)
+    with pytest.raises(ValueError):
+        basins.safe_basin(PARAMS, grid=12, periods=2, history="zero")
