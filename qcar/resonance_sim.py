@@ -182,8 +182,10 @@ class SweepResult:
         Amplitude of the harmonic at the forcing frequency Ω (for the hard
         resonances, the forced response 2|Λ| of Eq. (28) to first order).
     drift : ndarray, shape (n_sigma, n_start)
-        |amplitude over the second half of the window − over the first half|:
-        a measure of how far from steady the state still was.
+        |c2 − c1|, the change of the complex harmonic coefficient from the first
+        half of the window to the second: a measure of how far from a steady,
+        phase-locked state the motion still was (a motion not locked to the
+        forcing shows up as a rotating phase even when its amplitude is steady).
     initial_amplitude : ndarray, shape (n_start,)
         The amplitude of the free oscillation the first σ was started from.
     params : ModelParameters
@@ -313,9 +315,9 @@ def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, be
             amp[i, ok] = np.abs(harmonic_coefficient(yok, om_h, dt, t_meas0))
             forced[i, ok] = np.abs(harmonic_coefficient(yok, float(Omega), dt, t_meas0))
             half = K // 2
-            a1 = np.abs(harmonic_coefficient(yok[:half], om_h, dt, t_meas0))
-            a2 = np.abs(harmonic_coefficient(yok[half:], om_h, dt, t_meas0 + half * dt))
-            drift[i, ok] = np.abs(a2 - a1)
+            c1 = harmonic_coefficient(yok[:half], om_h, dt, t_meas0)
+            c2 = harmonic_coefficient(yok[half:], om_h, dt, t_meas0 + half * dt)
+            drift[i, ok] = np.abs(c2 - c1)
         alive = ok
         if not np.any(alive):
             break
