@@ -70,16 +70,6 @@ SERIES_TERMS = 30
 
 
 @dataclass(frozen=True)
-class _Tolerant(Rederived):
-    """A re-derived entry judged with an absolute tolerance (``derive.verify`` reads ``tolerance``).
-
-    Used for Table 1, whose printed digits are truncated to three decimals.
-    """
-
-    tolerance: float | None = None
-
-
-@dataclass(frozen=True)
 class Section4:
     """The chain of Section 4 results (λ < 0)."""
 
@@ -405,10 +395,10 @@ def rederived() -> dict[str, Rederived]:
     g2 = d.g[1]
     integrand = Y2(t) * g2.subs(t, t + t0).subs(
         {y1: Y1(t), y2: Y2(t), y1d: Y1(t - tau), y2d: Y2(t - tau)})
-    # B̂ in the printed functions: 2/sinh(πΩ/√2) = csch(πΩ/(2√2)) sech(πΩ/(2√2)) (also keeps the
+    # B̂ in the printed functions: sinh(2x) = 2/(csch(x) sech(x)), x = πΩ/(2√2) (also keeps the
     # verifier's simplifications short)
     x = sp.pi * Omega / (2 * SQRT2)
-    B_hat = d.B_hat.subs(sp.sinh(SQRT2 * sp.pi * Omega / 2), 1 / (2 * sp.csch(x) * sp.sech(x)))
+    B_hat = d.B_hat.replace(sp.sinh, lambda arg: 2 / (sp.csch(arg / 2) * sp.sech(arg / 2)))
     assert B_hat != d.B_hat and _zero(B_hat - d.B_hat)
     B_full = B_hat * sp.sin(Omega * t0)
     # the printed B without its csch·sech factor: 2/sinh(πΩ/√2) = csch(πΩ/(2√2)) sech(πΩ/(2√2))
@@ -457,16 +447,16 @@ def rederived() -> dict[str, Rederived]:
                       C_b1_flipped}),
         # the verifier evaluates the printed Integral through complex(), i.e. to double precision:
         # judged to 1e-13 absolute (confirm_integrals checks the closed forms to 25 digits)
-        "melnikov_D1": _Tolerant(d.D1_closed, "w = tanh(u) turns the integral into a rational one; "
+        "melnikov_D1": Rederived(d.D1_closed, "w = tanh(u) turns the integral into a rational one; "
                                  "confirmed by mpmath quadrature to 25 digits.", tolerance=1e-13),
-        "melnikov_D2": _Tolerant(d.D2_closed, "As D1; also −√2 dD1/dτ.", tolerance=1e-13),
+        "melnikov_D2": Rederived(d.D2_closed, "As D1; also −√2 dD1/dτ.", tolerance=1e-13),
         "eq14": Rederived(
             sp.Eq(C - B_hat, -d.K_diss),
             "Tangency of M(t0) = K + C ∓ B̂ sin(Ωt0): K + C = B̂ (chaos needs B̂ ≥ |K + C|).",
             variants={"the velocity-feedback (b2) term has the opposite sign (Eq. (13)'s printed C, "
                       "alternative grouping, entered with the wrong sign)":
                       sp.Eq(C_b2_flipped - B_hat, -d.K_diss)}),
-        "table1": _Tolerant(
+        "table1": Rederived(
             table,
             "Closed forms of D1, D2 at the printed τ; judged to 1e-3 (the printed digits are truncated).",
             tolerance=1e-3),

@@ -310,57 +310,96 @@ def numeric_heteroclinic_orbit(lam=None, delta=1e-10) -> NumericOrbit:
 
 
 def melnikov_function_numeric(t0, tau, b1, b2, F0, Omega, lam=None, alpha=None, beta=None, feedback_sign=1,
-                              branch="upper", orbit: NumericOrbit | None = None):
+                              branch="upper", orbit: NumericOrbit | None = None, panel=0.25, nodes=20):
     """M(t0) by quadrature along the numerically integrated orbit (no closed form).
 
     The perturbation is read off the generated field of Eq. (5):
     g2 = (rhs_full − rhs_unperturbed)/α, the ε-part of Eq. (7) with ε = α.
+    The integral ∫ y2(t) g2(Y(t), Y(t−τ), t + t0) dt is taken by composite
+    Gauss–Legendre quadrature over the time the orbit spends away from the
+    saddles (outside it y2 is below the starting offset), with panel breaks
+    at t = 0 (where the two integrated halves meet) and t = τ (where the
+    delayed state crosses it).
 
     Parameters
     ----------
-    As :func:`melnikov_function` (scalar ``t0``); ``orbit`` reuses a
-    :func:`numeric_heteroclinic_orbit`.
+    t0 : float or array_like
+        Phase(s) of the forcing.
+    tau, b1, b2, F0, Omega, lam, alpha, beta, feedback_sign, branch
+        As :func:`melnikov_function`.
+    orbit : NumericOrbit, optional
+        Reuse a :func:`numeric_heteroclinic_orbit` (None: integrate one).
+    panel : float
+        Panel width of the composite rule (default 0.25).
+    nodes : int
+        Gauss–Legendre nodes per panel (default 20).
 
     Returns
     -------
-    float
+    float or ndarray
+        Of the shape of ``t0``.
     """
-    from scipy.integrate import quad
-
     lam, alpha, beta = _model_coefficients(lam, alpha, beta)
     if alpha == 0:
         raise ValueError("alpha must be nonzero: the Melnikov function is that of the epsilon = alpha form")
+    if branch not in ("upper", "lower"):
+        raise ValueError(f"branch must be 'upper' or 'lower', got {branch!r}")
     tau = check.nonnegative("tau", tau)
     Omega = check.positive("Omega", Omega)
+    sign = check.sign("feedback_sign", feedback_sign)
+    b1, b2, F0 = (check.finite(n, v) for n, v in (("b1", b1), ("b2", b2), ("F0", F0)))
+    panel = check.positive("panel", panel)
+    nodes = check.integer_at_least("nodes", nodes, 2)
     orbit = numeric_heteroclinic_orbit(lam) if orbit is None else orbit
     mirror = 1.0 if branch == "upper" else -1.0
-    t0 = float(t0)
+    t0 = np.asarray(t0, dtype=float)
+    if not np.all(np.isfinite(t0)):
+        raise ValueError("t0 must be finite")
 
-    def integrand(t):
-        y = mirror * orbit(t)[:, 0]
-        yd = mirror * orbit(t - tau)[:, 0]
-        full = _model.rhs(y[0], y[1], yd[0], yd[1], t + t0, lam, alpha, beta, b1, b2, F0, Omega,
-                          feedback_sign)[1]
-        bare = _model.rhs(y[0], y[1], yd[0], yd[1], t + t0, lam, 0.0, 0.0, 0.0, 0.0, 0.0, Omega, 1)[1]
-        return y[1] * (full - bare) / alpha
-
-    lo, hi = -orbit.t_left, orbit.t_right + tau
-    pts = sorted({lo, 0.0, tau, hi})
-    total = 0.0
-    for a, b in zip(pts[:-1], pts[1:]):
-        if b > a:
-            total += quad(integrand, a, b, limit=400, epsabs=1e-13, epsrel=1e-12)[0]
-    return total
+    breaks = sorted({-orbit.t_left, 0.0, tau, orbit.t_right + tau})
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    ts, ws = [], []
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b <= a:
+            continue
+        edges = np.linspace(a, b, max(1, int(np.ceil((b - a) / panel))) + 1)
+        half = np.diff(edges) / 2
+        mid = (edges[:-1] + edges[1:]) / 2
+        ts.append((mid[:, None] + half[:, None] * x[None, :]).ravel())
+        ws.append((half[:, None] * w[None, :]).ravel())
+    ts, ws = np.concatenate(ts), np.concatenate(ws)
+    y = mirror * orbit(ts)
+    yd = mirror * orbit(ts - tau)
+    tt = ts[None, :] + t0.reshape(-1, 1)
+    full = _model.rhs(y[0], y[1], yd[0], yd[1], tt, lam, alpha, beta, b1, b2, F0, Omega, sign)[1]
+    bare = _model.rhs(y[0], y[1], yd[0], yd[1], tt, lam, 0.0, 0.0, 0.0, 0.0, 0.0, Omega, 1)[1]
+    g2 = (np.broadcast_to(full, tt.shape) - np.broadcast_to(bare, tt.shape)) / alpha
+    total = (g2 * (y[1] * ws)[None, :]).sum(axis=1)
+    return _scalar_or_array(total.reshape(t0.shape))
 
 
 # ------------------------------------------------------------------ Table 1, Fig. 6, the claim
 
+def _truncated(x, places=3):
+    return math.trunc(x * 10**places) / 10**places
+
+
 def table1() -> list[dict]:
-    """Table 1: D1, D2 at the printed delays, computed, beside the printed values."""
+    """Table 1: D1, D2 at the printed delays, computed, beside the printed values.
+
+    Each value also says whether the printed three decimals are the computed
+    value truncated (toward zero) and whether they are it rounded.
+    """
     taus = np.array([r[0] for r in TABLE1_PRINTED])
     d1, d2 = melnikov_integrals(taus)
-    return [{"tau": float(t), "D1": float(a), "D2": float(b), "D1_printed": p1, "D2_printed": p2}
-            for t, a, b, (_, p1, p2) in zip(taus, d1, d2, TABLE1_PRINTED)]
+    rows = []
+    for t, a, b, (_, p1, p2) in zip(taus, d1, d2, TABLE1_PRINTED):
+        row = {"tau": float(t), "D1": float(a), "D2": float(b), "D1_printed": p1, "D2_printed": p2}
+        for key, val, printed in (("D1", float(a), p1), ("D2", float(b), p2)):
+            row[f"{key}_truncated"] = _truncated(val) == printed
+            row[f"{key}_rounded"] = round(val, 3) == printed
+        rows.append(row)
+    return rows
 
 
 FIG6_TRIALS = (
@@ -373,21 +412,22 @@ FIG6_TRIALS = (
 
 
 def fig6_trials(Omega=0.8, taus=None) -> list[dict]:
-    """F0c(τ) on τ ∈ [0, 1] for the named gains, both feedback signs, re-derived and printed formula.
+    """F0c(τ) on τ ∈ [0, 1] for the gains the paper names, under every convention of ``CONVENTIONS``.
 
-    For each curve: F0c(0), F0c(1), whether it decreases monotonically, and
-    whether it lies inside the axis window [0.3, 0.75] of Fig. 6.
+    For each curve: F0c(0), F0c(1), whether it decreases strictly, whether it
+    stays inside the axis window ``FIG6_AXIS`` of Fig. 6.
     """
     taus = np.linspace(0.0, 1.0, 101) if taus is None else np.asarray(taus, dtype=float)
     rows = []
     for label, b1, b2 in FIG6_TRIALS:
-        for sign in (1, -1):
-            for formula, fn in (("re-derived", critical_forcing), ("printed Eq. (14)", critical_forcing_printed)):
-                y = np.asarray(fn(taus, b1, b2, Omega, feedback_sign=sign))
-                rows.append({"gains": label, "b1": b1, "b2": b2, "feedback_sign": sign, "formula": formula,
-                             "F0c_tau0": float(y[0]), "F0c_tau1": float(y[-1]),
-                             "decreasing": bool(np.all(np.diff(y) < 0)),
-                             "in_window": bool(np.all((y >= 0.3) & (y <= 0.75)))})
+        for formula, sign in CONVENTIONS:
+            fn = critical_forcing if formula == "re-derived" else critical_forcing_printed
+            y = np.asarray(fn(taus, b1, b2, Omega, feedback_sign=sign))
+            rows.append({"gains": label, "b1": b1, "b2": b2, "feedback_sign": sign, "formula": formula,
+                         "F0c_tau0": float(y[0]), "F0c_tau1": float(y[-1]),
+                         "F0c_min": float(y.min()), "F0c_max": float(y.max()),
+                         "decreasing": bool(np.all(np.diff(y) < 0)),
+                         "in_window": bool(np.all((y >= FIG6_AXIS[0]) & (y <= FIG6_AXIS[1])))})
     return rows
 
 
@@ -399,83 +439,194 @@ def delay_lowers_threshold(b1, b2, Omega=0.8, feedback_sign=1, taus=None, formul
     return bool(np.all(np.diff(y) < 0))
 
 
-def claim_sign_map(Omega=0.8, n=41, lim=2.0, feedback_sign=1, formula="re-derived"):
-    """On a grid of (b1, b2) ∈ [−lim, lim]², where does delay lower F0c (strictly on τ ∈ [0, 1])?
+FIG6_AXIS = (0.3, 0.75)
+"""The F0c axis range of the paper's Fig. 6 (the only quantitative content of that figure)."""
+
+SEARCH_GRID = {"b1": (-2.4, 2.1, 46), "b2": (-1.0, 1.0, 41), "tau": (0.0, 1.0, 51)}
+"""The Fig. 6 search grid: the gain window of Fig. 5's axes, steps 0.1 in b1 and 0.05 in b2."""
+
+CONVENTIONS = (("re-derived", 1), ("re-derived", -1), ("printed Eq. (14)", 1), ("printed Eq. (14)", -1))
+"""(formula, feedback sign) pairs searched. Eq. (14) is printed for U = +(…); with −1 its gains are flipped."""
+
+
+def fig6_search(Omega=0.8, grid=None) -> dict:
+    """Which gains, under which convention, give a Fig. 6-like curve F0c(τ) on τ ∈ [0, 1]?
+
+    The paper's Fig. 6 fixes only two things: the curve lies inside the axis
+    window ``FIG6_AXIS`` and (its claim 2) it decreases with τ. Every gain
+    pair of the grid is classified by these two tests, for each convention
+    in ``CONVENTIONS``. Nothing is fitted.
+
+    Parameters
+    ----------
+    Omega : float
+        Forcing frequency (0.8, the only one Section 4 names).
+    grid : dict, optional
+        ``{"b1": (lo, hi, n), "b2": (lo, hi, n), "tau": (lo, hi, n)}``; default ``SEARCH_GRID``.
 
     Returns
     -------
-    (b1, b2, lowers) : 1-D grids and a boolean array [b1 index, b2 index]
+    dict
+        ``b1``, ``b2``, ``tau`` (1-D grids) and ``cases``: a list of dicts with
+        ``formula``, ``feedback_sign``, ``decreasing`` and ``in_window``
+        (boolean arrays [b1 index, b2 index]) and their counts.
     """
-    g = np.linspace(-lim, lim, n)
-    taus = np.linspace(0.0, 1.0, 51)
-    fn = critical_forcing if formula == "re-derived" else critical_forcing_printed
-    B1, B2, T = np.meshgrid(g, g, taus, indexing="ij")
-    y = fn(T, B1, B2, Omega, feedback_sign=feedback_sign)
-    return g, g, np.all(np.diff(y, axis=2) < 0, axis=2)
+    grid = SEARCH_GRID if grid is None else grid
+    g1, g2, gt = (np.linspace(*grid[k]) for k in ("b1", "b2", "tau"))
+    B1, B2, T = np.meshgrid(g1, g2, gt, indexing="ij")
+    cases = []
+    for formula, sign in CONVENTIONS:
+        fn = critical_forcing if formula == "re-derived" else critical_forcing_printed
+        y = fn(T, B1, B2, Omega, feedback_sign=sign)
+        dec = np.all(np.diff(y, axis=2) < 0, axis=2)
+        win = np.all((y >= FIG6_AXIS[0]) & (y <= FIG6_AXIS[1]), axis=2)
+        both = dec & win
+        cases.append({"formula": formula, "feedback_sign": sign, "decreasing": dec, "in_window": win,
+                      "n_decreasing": int(dec.sum()), "n_in_window": int(win.sum()), "n_both": int(both.sum()),
+                      "F0c_tau0_range": (float(y[..., 0][both].min()), float(y[..., 0][both].max()))
+                      if both.any() else None,
+                      "F0c_tau1_range": (float(y[..., -1][both].min()), float(y[..., -1][both].max()))
+                      if both.any() else None})
+    return {"b1": g1, "b2": g2, "tau": gt, "n_gains": g1.size * g2.size, "cases": cases}
+
+
+def _yes(flag) -> str:
+    return "yes" if flag else "no"
 
 
 def report(out_dir: Path, full: bool = False) -> str:
     """Markdown section of the reproduction report for Section 4's Melnikov analysis.
 
-    Assumes ``qcar figures`` already wrote fig4.png, fig5.png, fig6.png into ``out_dir``.
+    Assumes ``qcar figures`` already wrote fig4.png, fig5.png, fig6*.png into
+    ``out_dir``. Every number is computed here; the printed registry's
+    symbolic verdicts are in the report's verify table and errata.md.
+
+    Parameters
+    ----------
+    out_dir : Path
+        Where the figures are (links are relative to it).
+    full : bool
+        Finer τ grids for the Fig. 6 curves and the claim.
+
+    Returns
+    -------
+    str
     """
-    from derive.verify import verify_all
-
-    lines = []
     paper = paper_dimensionless()
-    lines.append(f"Paper coefficients: λ = {paper['lam']:.6g}, α = {paper['alpha']:.6g}, "
-                 f"β = {paper['beta']:.6g} (γ = β/α = {paper['gamma']:.6g}).\n")
-    lines.append("**Table 1** (D1, D2; paper's three decimals beside the toolkit's):\n")
-    lines.append("| τ | D1 (paper) | D1 (qcar) | D2 (paper) | D2 (qcar) | verdict |")
-    lines.append("|---|---|---|---|---|---|")
-    for r in table1():
+    lam = paper["lam"]
+    n_tau = 401 if full else 101
+    taus = np.linspace(0.0, 1.0, n_tau)
+    out = [f"Coefficients of the paper's vehicle: λ = {lam:.6g}, α = {paper['alpha']:.6g}, β = "
+           f"{paper['beta']:.6g} (ε = α, γ = β/α = {paper['gamma']:.6g}). F0c is the F0 of Eq. (5).", ""]
+
+    # Table 1
+    rows = table1()
+    n_trunc = sum(r[f"{k}_truncated"] for r in rows for k in ("D1", "D2"))
+    n_round = sum(r[f"{k}_rounded"] for r in rows for k in ("D1", "D2"))
+    worst = max(max(abs(r["D1"] - r["D1_printed"]), abs(r["D2"] - r["D2_printed"])) for r in rows)
+    out += ["**Table 1** (D1, D2: the paper's digits beside every digit qcar computes):", "",
+            "| τ | D1 paper | D1 qcar | D2 paper | D2 qcar | truncated? (D1, D2) | rounded? (D1, D2) | verdict |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
         ok = abs(r["D1"] - r["D1_printed"]) < 1e-3 and abs(r["D2"] - r["D2_printed"]) < 1e-3
-        lines.append(f"| {r['tau']:g} | {r['D1_printed']:g} | {r['D1']:.16g} | {r['D2_printed']:g} | "
-                     f"{r['D2']:.16g} | {'reproduced (printed digits truncated)' if ok else 'differs'} |")
-    lines.append("")
-    try:
-        verdicts = [v for v in verify_all(section="4")]
-        lines.append("**Printed analytic entries of Section 4** (`qcar verify --section 4`):\n")
-        lines.append("| entry | verdict | note |")
-        lines.append("|---|---|---|")
-        for v in verdicts:
-            note = v.note.replace("|", "\\|").replace("\n", " ")
-            lines.append(f"| {v.id} | {v.status} | {note[:400]} |")
-        lines.append("")
-    except Exception as exc:  # the verifier is another module; report without it
-        lines.append(f"(verifier unavailable: {exc})\n")
-    f0c0 = critical_forcing(0.0, 0.0, 0.0, 0.8)
-    lines.append(f"**Threshold without feedback** (Ω = 0.8): F0c = {f0c0:.6f} (re-derived), "
-                 f"{critical_forcing_printed(0.0, 0.0, 0.0, 0.8):.6f} (printed Eq. (14)); the paper's basin "
-                 "figures use F0 = 0.2624 and Fig. 5 F0 = 0.255, just above it.\n")
-    lines.append("**Fig. 4** (phase portrait): `fig4.png` — reproduced (the centre O, the saddles A, B at "
-                 f"±{math.sqrt(-1 / paper['lam']):.6f}, the heteroclinic cycle on H = −1/(4λ)).\n")
-    lines.append("**Fig. 5** (region without horseshoes, τ = 0.4, F0 = 0.255, Ω = 0.8): `fig5.png` — the "
-                 "re-derived F0c > F0 region is a band between two parallel lines in (b2, b1); Eq. (14) as "
-                 "printed gives a band of another slope (the b2 term's sign). Qualitatively reproducible only; "
-                 "the paper's boundary coordinates are not legible in the extraction.\n")
-    lines.append("**Fig. 6** (F0c against τ, gains not stated; axis [0.3, 0.75], decreasing): `fig6.png`. Tried:\n")
-    lines.append("| gains | sign | formula | F0c(0) | F0c(1) | decreasing | inside [0.3, 0.75] |")
-    lines.append("|---|---|---|---|---|---|---|")
-    for r in fig6_trials():
-        lines.append(f"| {r['gains']} | {r['feedback_sign']:+d} | {r['formula']} | {r['F0c_tau0']:.4f} | "
-                     f"{r['F0c_tau1']:.4f} | {r['decreasing']} | {r['in_window']} |")
-    lines.append("")
-    lines.append(_claim_text())
-    return "\n".join(lines) + "\n"
+        out.append(f"| {r['tau']:g} | {r['D1_printed']:g} | {r['D1']:.16g} | {r['D2_printed']:.3f} | "
+                   f"{r['D2']:.16g} | {_yes(r['D1_truncated'])}, {_yes(r['D2_truncated'])} | "
+                   f"{_yes(r['D1_rounded'])}, {_yes(r['D2_rounded'])} | {'reproduced' if ok else 'differs'} |")
+    out += ["", f"Every printed value is within {worst:.2g} of qcar's. {n_trunc} of 12 printed values are qcar's "
+            f"truncated to three decimals, {n_round} of 12 are qcar's rounded: the table is truncated, with "
+            "the exceptions marked 'no' in the truncated column.", ""]
+
+    # Eq. (14)
+    f0c_free = critical_forcing(0.0, 0.0, 0.0, 0.8)
+    g = fig6_search(grid={"b1": (-2.4, 2.1, 10), "b2": (-1.0, 1.0, 9), "tau": (0.0, 1.0, 6)})
+    B1, B2, T = np.meshgrid(g["b1"], g["b2"], g["tau"], indexing="ij")
+    printed = critical_forcing_printed(T, B1, B2, 0.8)
+    same = np.max(np.abs(printed - critical_forcing(T, B1, B2, 0.8)))
+    flipped = np.max(np.abs(printed - critical_forcing(T, B1, -B2, 0.8)))
+    out += ["**Eq. (14)** (threshold as printed against re-derived, Ω = 0.8, on a 10×9×6 grid of (b1, b2, τ) in "
+            "Fig. 5's window, τ ∈ [0, 1]):", "",
+            "| quantity | printed Eq. (14) | re-derived | verdict |", "|---|---|---|---|",
+            f"| F0c without feedback | {critical_forcing_printed(0.0, 0.0, 0.0, 0.8):.12g} | {f0c_free:.12g} | "
+            "reproduced |",
+            f"| F0c(τ, b1, b2), U = +(…) as in Eq. (5) | max difference {same:.3g} | | differs: the b2 term has "
+            "the wrong sign |",
+            f"| F0c(τ, b1, −b2) | max difference {flipped:.3g} | | printed = re-derived with b2 → −b2 |", "",
+            f"Without feedback the horseshoe threshold is F0c = {f0c_free:.4f}; the basin figures use F0 = 0.2624 "
+            "and Fig. 5 F0 = 0.255, just above it, so the uncontrolled vehicle is in the chaotic range there.", ""]
+
+    # Fig. 4
+    orbit = numeric_heteroclinic_orbit()
+    ts = np.linspace(-orbit.t_left, orbit.t_right, 2001)
+    y = orbit(ts)
+    h_err = float(np.max(np.abs(y[1] ** 2 / 2 + y[0] ** 2 / 2 + lam * y[0] ** 4 / 4 + 1 / (4 * lam))))
+    out += [f"**Fig. 4** (phase portrait on [−3, 3]²): ![fig4](fig4.png) — reproduced: centre O, saddles "
+            f"A, B at y1 = ±{math.sqrt(-1 / lam):.10f} (= ±√(−1/λ); the numerically integrated orbit finds "
+            f"±{orbit.saddle:.10f}), heteroclinic cycle on H = −1/(4λ) = {-1 / (4 * lam):.10f} (numerical orbit: "
+            f"|H + 1/(4λ)| ≤ {h_err:.1e}), unbounded motion outside it.", ""]
+
+    # Fig. 5
+    f5 = FIG5
+    out += [f"**Fig. 5** (area I, no horseshoes, τ = {f5['tau']}, F0 = {f5['F0']}, Ω = {f5['Omega']}): "
+            "![fig5](fig5.png) — not reproducible in detail (the extraction keeps only the axes and the labels "
+            "'Area I', 'Area II'); qcar's area II is a band between two parallel lines F0c = F0 in (b2, b1), "
+            "area I its two sides. The origin b1 = b2 = 0 lies in area II "
+            f"(F0c = {critical_forcing(f5['tau'], 0.0, 0.0, f5['Omega']):.4f} < F0). The printed Eq. (14) tilts "
+            "the band the other way (the b2 sign).", ""]
+
+    # Fig. 6
+    out += ["**Fig. 6** (F0c against τ; gains not stated, axis F0c ∈ [0.3, 0.75], claimed decreasing): "
+            "![fig6](fig6.png) ![fig6 trials](fig6_trials.png)", "",
+            "Gains named elsewhere in Section 4, every convention:", "",
+            "| gains | formula | U | F0c(0) | F0c(1) | min..max on [0, 1] | decreasing | inside [0.3, 0.75] |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in fig6_trials(taus=taus):
+        out.append(f"| {r['gains']} | {r['formula']} | {'+' if r['feedback_sign'] == 1 else '−'}(…) | "
+                   f"{r['F0c_tau0']:.4f} | {r['F0c_tau1']:.4f} | {r['F0c_min']:.4f}..{r['F0c_max']:.4f} | "
+                   f"{_yes(r['decreasing'])} | {_yes(r['in_window'])} |")
+    res = fig6_search()
+    lo1, hi1, n1 = SEARCH_GRID["b1"]
+    lo2, hi2, n2 = SEARCH_GRID["b2"]
+    out += ["", f"Search (![fig6 search](fig6_search.png)): every (b1, b2) on a {n1}×{n2} grid over Fig. 5's "
+            f"window (b1 ∈ [{lo1}, {hi1}], b2 ∈ [{lo2}, {hi2}]), F0c on {SEARCH_GRID['tau'][2]} delays in [0, 1], "
+            "for each convention; a curve is 'Fig. 6-like' if it decreases strictly and stays inside [0.3, 0.75] "
+            "(the only two things the figure fixes; nothing is fitted).", "",
+            "| formula | U | decreasing | inside the window | Fig. 6-like | their F0c(0) | their F0c(1) |",
+            "|---|---|---|---|---|---|---|"]
+    for c in res["cases"]:
+        r0 = "–" if c["F0c_tau0_range"] is None else "{:.3f}..{:.3f}".format(*c["F0c_tau0_range"])
+        r1 = "–" if c["F0c_tau1_range"] is None else "{:.3f}..{:.3f}".format(*c["F0c_tau1_range"])
+        out.append(f"| {c['formula']} | {'+' if c['feedback_sign'] == 1 else '−'}(…) | {c['n_decreasing']} | "
+                   f"{c['n_in_window']} | {c['n_both']} of {res['n_gains']} | {r0} | {r1} |")
+    like = [r for r in fig6_trials(taus=taus) if r["decreasing"] and r["in_window"] and r["b1"] ** 2 + r["b2"] ** 2]
+    out += ["", "Verdict: not reproducible as a curve (no gains are stated); Fig. 6-like curves exist under every "
+            "convention (a sign flip of U is a sign flip of the gains, and the printed Eq. (14) is the re-derived one "
+            "with b2 → −b2, so the counts agree). Of the named gains, Fig. 6-like are: "
+            + "; ".join(f"{r['gains']} with the {r['formula']} formula and U = {'+' if r['feedback_sign'] == 1 else '−'}(…)"
+                        for r in like) + ".", ""]
+
+    # the claim
+    out.append(_claim_text(res, taus))
+    return "\n".join(out) + "\n"
 
 
-def _claim_text() -> str:
-    """The paper's claim 2 ('delay lowers the threshold'), checked for the named gains."""
-    out = ["**Claim: delay lowers the threshold F0c.** Strict decrease of F0c on τ ∈ [0, 1], Ω = 0.8:\n",
-           "| gains | U = +(…) re-derived | U = −(…) re-derived | printed Eq. (14) |", "|---|---|---|---|"]
+def _claim_text(res, taus) -> str:
+    """The paper's claim 2 ('delay lowers the threshold'), checked on the search grid and for named gains."""
+    out = ["**Claim 2: delay lowers the threshold F0c.** Strict decrease of F0c on τ ∈ [0, 1], Ω = 0.8:", "",
+           "| gains | re-derived, U = +(…) (Eq. (5)) | re-derived, U = −(…) | printed Eq. (14) |", "|---|---|---|---|"]
     for label, b1, b2 in FIG6_TRIALS[:3]:
-        out.append(f"| {label} | {delay_lowers_threshold(b1, b2, feedback_sign=1)} | "
-                   f"{delay_lowers_threshold(b1, b2, feedback_sign=-1)} | "
-                   f"{delay_lowers_threshold(b1, b2, formula='printed')} |")
-    g1, g2, low = claim_sign_map()
+        out.append(f"| {label} | {_yes(delay_lowers_threshold(b1, b2, feedback_sign=1, taus=taus))} | "
+                   f"{_yes(delay_lowers_threshold(b1, b2, feedback_sign=-1, taus=taus))} | "
+                   f"{_yes(delay_lowers_threshold(b1, b2, formula='printed', taus=taus))} |")
     out.append("")
-    out.append(f"Over the gain square (b1, b2) ∈ [−2, 2]² (41×41 grid, re-derived, U = +(…)), delay lowers "
-               f"F0c on {100 * low.mean():.1f}% of the grid points: the claim holds only for some gains and "
-               "depends on the convention (see docs/melnikov.md).")
+    c = {(k["formula"], k["feedback_sign"]): k for k in res["cases"]}
+    plus, minus = c["re-derived", 1], c["re-derived", -1]
+    g1 = res["b1"]
+    share = lambda mask: 100.0 * mask.mean()  # noqa: E731
+    out.append(f"On the search grid ({res['n_gains']} gain pairs) delay lowers F0c for {share(plus['decreasing']):.1f}% "
+               f"of the gains with U = +(…) and {share(minus['decreasing']):.1f}% with U = −(…). With U = +(…) it "
+               f"holds for {share(plus['decreasing'][g1 < 0]):.1f}% of the gains with b1 < 0 and "
+               f"{share(plus['decreasing'][g1 > 0]):.1f}% of those with b1 > 0; with U = −(…) the other way round "
+               "(near τ = 0, dF0c/dτ has the sign of s·b1 while the net energy balance stays dissipative, since "
+               "dD1/dτ = −D2/√2 and dD2/dτ(0) = 0). Verdict: the claim holds only for some gains and conventions "
+               "(see fig6_search.png).")
     return "\n".join(out) + "\n"
