@@ -229,13 +229,24 @@ def figure(sweeps, path: Path) -> Path:
     return path
 
 
-def _judge(onset, F0c, step):
+def _bracket(F0, onset):
+    """The onset lies between the last F0 swept before it and itself."""
+    if not math.isfinite(onset):
+        return "none in the sweep"
+    k = int(np.flatnonzero(F0 == onset)[0])
+    return f"≤ {onset:.3f}" if k == 0 else f"({F0[k - 1]:.3f}, {onset:.3f}]"
+
+
+def _judge(F0, onset, F0c):
+    """Agrees if F0c lies in the bracket of the onset widened by one sweep step each side."""
     if not math.isfinite(onset):
         return "no onset in the sweep"
-    gap = onset - F0c
-    if abs(gap) <= step:
-        return f"agrees within the sweep step ({gap:+.3f})"
-    return f"differs: onset {onset / F0c:.2f} × F0c ({gap:+.3f})"
+    k = int(np.flatnonzero(F0 == onset)[0])
+    step = float(F0[1] - F0[0])
+    lo = F0[k - 1] if k > 0 else -math.inf
+    if lo - step <= F0c <= onset + step:
+        return f"agrees to the sweep step (onset − F0c = {onset - F0c:+.3f})"
+    return f"differs: onset ≈ {onset / F0c:.2f} F0c ({onset - F0c:+.3f})"
 
 
 def report(out_dir, full: bool = False) -> str:
@@ -248,10 +259,15 @@ def report(out_dir, full: bool = False) -> str:
     out = writable_dir(out_dir, "out_dir")
     sweeps = _sweeps(full)
     png = figure(sweeps, Path(out) / "compare_melnikov_basins.png")
+    return report_markdown(sweeps, png.name)
+
+
+def report_markdown(sweeps, png_name: str) -> str:
+    """The Markdown of :func:`report` for sweeps already computed: [(label, MelnikovBasinSweep), ...]."""
     s0 = sweeps[0][1]
-    dstep = float(s0.F0[1] - s0.F0[0])
+    dstep = float(s0.F0[1] - s0.F0[0])  # the report's sweeps share one F0 list
     lines = [
-        f"Figure: `{png.name}`. Each case sweeps F0 = {s0.F0[0]:g}…{s0.F0[-1]:g} in steps of {dstep:g} "
+        f"Figure: `{png_name}`. Each case sweeps F0 = {s0.F0[0]:g}…{s0.F0[-1]:g} in steps of {dstep:g} "
         f"on a {s0.grid}² grid over the window {s0.window}, {s0.periods:g} forcing periods, constant history, "
         f"sign of U {s0.feedback_sign:+d} (the sign the basin figures need), Ω = {s0.Omega:g}. "
         f"Erosion onset: first F0 with safe fraction below {1 - EROSION_DROP:.0%} of the unforced one; "
@@ -263,8 +279,9 @@ def report(out_dir, full: bool = False) -> str:
     ]
     for label, s in sweeps:
         lines.append(f"| {label} (b1 = {s.b1:g}, b2 = {s.b2:g}, τ = {s.tau:g}) | {s.F0c:.4f} | {s.F0c_printed:.4f} "
-                     f"| {s.erosion_onset:.3f} | {s.fractal_onset:.3f} | {_judge(s.erosion_onset, s.F0c, dstep)} | "
-                     f"{_judge(s.fractal_onset, s.F0c, dstep)} | {_judge(s.fractal_onset, s.F0c_printed, dstep)} |")
+                     f"| {_bracket(s.F0, s.erosion_onset)} | {_bracket(s.F0, s.fractal_onset)} | "
+                     f"{_judge(s.F0, s.erosion_onset, s.F0c)} | {_judge(s.F0, s.fractal_onset, s.F0c)} | "
+                     f"{_judge(s.F0, s.fractal_onset, s.F0c_printed)} |")
     lines += ["", "Sweep values (safe fraction; 2 − α; box dimension of the boundary):", ""]
     head = "| F0 | " + " | ".join(label for label, _ in sweeps) + " |"
     lines += [head, "|---" * (len(sweeps) + 1) + "|"]
@@ -272,16 +289,16 @@ def report(out_dir, full: bool = False) -> str:
         cells = [f"{s.safe_fraction[k]:.3f}; {s.uncertainty_dimension[k]:.3f}; {s.dimension_boundary[k]:.3f}"
                  for _, s in sweeps]
         lines.append(f"| {f0:g} | " + " | ".join(cells) + " |")
-    gaps = [abs(s.fractal_onset - s.F0c) for _, s in sweeps if math.isfinite(s.fractal_onset)]
+    agree = [_judge(s.F0, s.fractal_onset, s.F0c).startswith("agrees") for _, s in sweeps]
     lines += [
         "",
         "Reading: the Melnikov threshold is first order in damping, feedback and forcing, and says when the "
         "manifolds of the saddles first intersect; the basins are integrated at the paper's finite values for a "
         "finite run. "
-        + (f"The boundary turns fractal within {max(gaps):.3f} of the re-derived F0c in every case swept"
-           if gaps and max(gaps) <= dstep else
-           "The numerical onsets and F0c do not coincide (see the table); the paper's statement that the "
-           "basins confirm the threshold holds only as far as the table shows")
+        + ("In every case swept the boundary turns fractal where the re-derived F0c predicts, to the sweep step"
+           if all(agree) else
+           f"The fractal onset matches the re-derived F0c in {sum(agree)} of the {len(agree)} cases swept "
+           "(table above), so the basins confirm the threshold only that far")
         + ".",
     ]
     return "\n".join(lines) + "\n"

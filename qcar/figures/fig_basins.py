@@ -394,8 +394,9 @@ def _printed_spread():
 def report_markdown(out_dir, full: bool = False) -> str:
     """Markdown section body for the reproduction report (assumes fig7..fig12.png are in out_dir)."""
     grid = FULL_GRID if full else QUICK_GRID
-    sgrid = 200 if full else 64
-    conv_grid = 200 if full else QUICK_GRID
+    # the side tables run many basins: coarser grids keep the full report within minutes
+    sgrid = 128 if full else 64
+    conv_grid = QUICK_GRID  # the finding there is empty against nonempty, which 100² resolves
     conv_table, need, conv_text = convention_check(conv_grid)
     sens_table, spread = sensitivity(sgrid)
     claim_table, claim_verdict = claim_fig12(grid)
