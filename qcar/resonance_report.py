@@ -177,8 +177,9 @@ def report(out_dir, full: bool = False) -> str:
     for kind, d, a, b, npt, err, dr in vt:
         parts.append(f"| {kind} | {d} | [{a:g}, {b:g}] | {npt} | {err:.3%} | {dr:.1e} |")
     worst = max(r[5] for r in vt)
-    parts += ["", f"Verdict: the first-order theory agrees with Eq. (5) to {worst:.1%} at worst (O(ε): the "
-              "differences halve when every small coefficient is halved, tests/qcar/test_resonance_sim.py). "
+    parts += ["", f"Verdict: the first-order theory agrees with Eq. (5) to {worst:.1%} at worst (the theory "
+              "is first order: halving every small coefficient shrinks the differences roughly by half, "
+              "`pytest -m slow tests/qcar/test_resonance_sim.py`). "
               "In the primary's bistable interval the up-sweep stays on the lower and the down-sweep on the "
               "upper stable branch, both within that tolerance.", ""]
     m13 = _marker_errors("primary", figs.PRIMARY_TAUS, np.round(np.linspace(-4.5, 2.5, nm), 3),
@@ -212,8 +213,8 @@ def report(out_dir, full: bool = False) -> str:
     r04 = [p for p in peaks if p[0] == 0.4][0][1]
     if all(inside) and at_edge:
         opt_text = (f"reproduced only weakly: the stable amplitude is smallest at the left end τ = {lo15:g} of "
-                    "Fig. 15's range for both σ and grows with τ, so smaller delay is always better; there is no "
-                    "optimum inside 0 < τ < 0.4")
+                    "Fig. 15's range for both σ and larger at τ = 0.4 (table): the shorter the delay the better; "
+                    "there is no optimum inside 0 < τ < 0.4, only a preference for small τ")
     elif all(inside):
         opt_text = "reproduced: the smallest amplitude lies inside 0 < τ < 0.4"
     else:
@@ -287,27 +288,28 @@ def report(out_dir, full: bool = False) -> str:
             "not reproduced: no subharmonic branch"))
     parts += ["### Figures 13-18", "",
               "| figure | paper | qcar | verdict |", "|---|---|---|---|",
-              f"| 13 (![](fig13.png)) | r up to ≈ {PAPER['fig13_rmax']:g} over σ ∈ [−5, 3]; peak rises from τ = 0.01 "
+              f"| 13 | r up to ≈ {PAPER['fig13_rmax']:g} over σ ∈ [−5, 3]; peak rises from τ = 0.01 "
               f"to 0.4 | peak {peaks[0][1]:.3f} → {r04:.3f}, stable under sign {figs.FIGURE_SIGN:+d} (under the "
               "printed sign these gains make a_e > 0: right panel) | " + v13 + " |",
-              f"| 14 (![](fig14.png)) | F_c ∈ [{PAPER['fig14_Fc'][0]:g}, {PAPER['fig14_Fc'][1]:g}] falling over "
+              f"| 14 | F_c ∈ [{PAPER['fig14_Fc'][0]:g}, {PAPER['fig14_Fc'][1]:g}] falling over "
               f"τ ∈ [0, 0.8] | paper's β: " + ("no cusp" if not np.any(np.isfinite(fc_paper)) else "see table") +
               f"; β = 0: {_fmt(fc_b0[0])} → {_fmt(fc_b0[-1])}; printed Eq. (25): "
               + _fmt(_R().printed_critical_force("primary", figs.figure_params(0.01))) + " | " + v14 + " |",
-              f"| 15 (![](fig15.png)) | r ∈ [0, 0.8] over τ ∈ [0.1, 2.8], optimum 0 < τ < 0.4 | smallest r at τ = "
+              f"| 15 | r ∈ [0, 0.8] over τ ∈ [0.1, 2.8], optimum 0 < τ < 0.4 | smallest r at τ = "
               + ", ".join(f"{o['tau_min']:.2f}" for o in opt.values()) + ", largest stable r "
               + ", ".join(f"{o['r_max']:.2f}" for o in opt.values()) + "; the σ = 0.425 branch loses stability at "
               f"τ ≈ {_fmt(opt[0.425]['tau_unstable'], 3)} (DDE at τ = {t_late:g}: " + ("locked" if locked else "not locked")
               + ") | " + opt_text.split(":")[0] + " |",
-              f"| 16 (![](fig16.png)) | r ∈ [{PAPER['fig16_r'][0]:g}, {PAPER['fig16_r'][1]:g}] over σ ∈ [−4, 4]; "
+              f"| 16 | r ∈ [{PAPER['fig16_r'][0]:g}, {PAPER['fig16_r'][1]:g}] over σ ∈ [−4, 4]; "
               "peak rises and shifts right with τ | "
               + "; ".join(f"τ = {t:g}: peak {rp:.4f} at σ = {sp:.2f}" for t, rp, sp in p16) + " | " + v16 + " |",
-              f"| 17 (![](fig17.png)) | F_c ∈ [{PAPER['fig17_Fc'][0]:g}, {PAPER['fig17_Fc'][1]:g}] over τ ∈ [0, 1.2] "
+              f"| 17 | F_c ∈ [{PAPER['fig17_Fc'][0]:g}, {PAPER['fig17_Fc'][1]:g}] over τ ∈ [0, 1.2] "
               "| at τ = 0, 0.6, 1.2: derived, paper's β " + ", ".join(_fmt(x) for x in f17) + "; derived, β = 0 "
               + ", ".join(_fmt(x) for x in f17b) + "; printed Eq. (31), paper's β " + ", ".join(_fmt(x) for x in pr17)
               + " | " + v17 + " |",
-              f"| 18 (![](fig18.png)) | isola in σ ∈ [{w[0]:g}, {w[1]:g}], fold near σ = {PAPER['fig18_fold']:g}, "
+              f"| 18 | isola in σ ∈ [{w[0]:g}, {w[1]:g}], fold near σ = {PAPER['fig18_fold']:g}, "
               f"r up to 0.5 | folds at {fold_s} (sign {figs.FIGURE_SIGN:+d}); none under the printed sign | "
               + v18 + " |",
               ""]
+    parts += [f"![Fig. {k}](fig{k}.png)" for k in range(13, 19)] + [""]
     return "\n".join(parts)
