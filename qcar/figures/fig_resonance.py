@@ -129,13 +129,14 @@ def _markers(ax, x, amp, drift, colour, up):
         ax.plot(x[~ok], amp[~ok], "x", color=colour, ms=5, ls="none")
 
 
-def _legend_extra(ax):
+def _legend_extra(ax, markers=True):
     from matplotlib.lines import Line2D
 
     h, _ = ax.get_legend_handles_labels()
-    h += [Line2D([], [], color="0.4", ls="--", label="unstable branch"),
-          Line2D([], [], marker="^", mfc="none", mec="0.4", ls="none", label=f"DDE, σ up (ε = {MARKER_EPS:g})"),
-          Line2D([], [], marker="v", mfc="none", mec="0.4", ls="none", label="DDE, σ down")]
+    h += [Line2D([], [], color="0.4", ls="--", label="unstable branch")]
+    if markers:
+        h += [Line2D([], [], marker="^", mfc="none", mec="0.4", ls="none", label=f"DDE, σ up (ε = {MARKER_EPS:g})"),
+              Line2D([], [], marker="v", mfc="none", mec="0.4", ls="none", label="DDE, σ down")]
     ax.legend(handles=h, fontsize=7, loc="best", framealpha=0.7)
 
 
@@ -152,7 +153,7 @@ def _frequency_panel(ax, kind, taus, lo, hi, n, sign, marker_sigmas, periods, F0
     ax.set_xlabel("σ")
     ax.set_ylabel("r")
     ax.grid(alpha=0.3)
-    _legend_extra(ax)
+    _legend_extra(ax, marker_sigmas is not None)
 
 
 def _quality(full):
