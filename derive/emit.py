@@ -22,6 +22,8 @@ from sympy.printing.numpy import NumPyPrinter
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 GENERATED_DIR = REPO_ROOT / "generated"
+DOCS_DIR = REPO_ROOT / "docs"
+DERIVATIONS_DOC = "derivations.md"
 REGENERATE = "qcar derive   (or, from the repository root: python -m derive)"
 
 
@@ -180,32 +182,71 @@ def render_all() -> dict[str, str]:
     return dict(sorted(files.items()))
 
 
-def write_all(directory: Path = GENERATED_DIR) -> list[Path]:
-    """Write every generated file atomically; remove stale generated files.
+def render_docs() -> dict[str, str]:
+    """The documents emitted beside generated/: ``{filename: text}`` for ``docs/``."""
+    from derive.render import derivations_markdown
+
+    require_pinned_sympy()
+    return {DERIVATIONS_DOC: derivations_markdown()}
+
+
+def _write_atomic(target: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(text)
+    os.chmod(tmp, 0o666 & ~_umask())
+    os.replace(tmp, target)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_all(directory: Path = GENERATED_DIR, docs_dir: Path | None = DOCS_DIR, rendered=None) -> list[Path]:
+    """Write every generated file (and the rendered derivations) atomically; remove stale generated files.
+
+    Parameters
+    ----------
+    directory : Path
+        Where the numeric modules go (default ``generated/``).
+    docs_dir : Path or None
+        Where ``derivations.md`` goes (default ``docs/``); None: not written.
+    rendered : (dict, dict), optional
+        ``(render_all(), render_docs())`` already computed (rendering is the slow part).
 
     Returns
     -------
     list of Path
         The files written.
     """
-    files = render_all()
+    files, docs = rendered if rendered is not None else (render_all(), None)
+    if docs_dir is None:
+        docs = {}
+    elif docs is None:
+        docs = render_docs()
     directory.mkdir(parents=True, exist_ok=True)
     written = []
     for fname, text in files.items():
         target = directory / fname
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{fname}.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
+        _write_atomic(target, text)
         written.append(target)
     for stale in directory.glob("*.py"):
         if stale.name not in files:
             stale.unlink()
+    if docs:
+        docs_dir.mkdir(parents=True, exist_ok=True)
+        for fname, text in docs.items():
+            _write_atomic(docs_dir / fname, text)
+            written.append(docs_dir / fname)
     return written
 
 
-def check(directory: Path = GENERATED_DIR) -> tuple[bool, str]:
-    """Regenerate into a temporary directory and diff against ``directory``.
+def check(directory: Path = GENERATED_DIR, docs_dir: Path | None = DOCS_DIR, rendered=None) -> tuple[bool, str]:
+    """Regenerate into a temporary directory and diff against ``directory`` (and ``docs_dir``).
+
+    ``rendered``: as for :func:`write_all`.
 
     Returns
     -------
@@ -213,15 +254,27 @@ def check(directory: Path = GENERATED_DIR) -> tuple[bool, str]:
         ``fresh`` is True when nothing differs; ``diff`` is a unified diff.
     """
     with tempfile.TemporaryDirectory() as tmp:
-        write_all(Path(tmp))
-        new = {p.name: p.read_text() for p in sorted(Path(tmp).glob("*.py"))}
-    old = {p.name: p.read_text() for p in sorted(directory.glob("*.py"))} if directory.exists() else {}
+        gen, doc = Path(tmp) / "generated", Path(tmp) / "docs"
+        write_all(gen, doc if docs_dir is not None else None, rendered=rendered)
+        new = {f"generated/{p.name}": p.read_text() for p in sorted(gen.glob("*.py"))}
+        new.update({f"docs/{p.name}": p.read_text() for p in sorted(doc.glob("*.md"))})
+    old = {f"generated/{p.name}": p.read_text() for p in sorted(directory.glob("*.py"))} if directory.exists() else {}
+    if docs_dir is not None:
+        for name in render_names_docs():
+            path = docs_dir / name
+            if path.exists():
+                old[f"docs/{name}"] = path.read_text()
     chunks = []
     for name in sorted(set(new) | set(old)):
         a, b = old.get(name, ""), new.get(name, "")
         if a != b:
             chunks.extend(difflib.unified_diff(
                 a.splitlines(keepends=True), b.splitlines(keepends=True),
-                fromfile=f"generated/{name} (committed)", tofile=f"generated/{name} (regenerated)",
+                fromfile=f"{name} (committed)", tofile=f"{name} (regenerated)",
             ))
     return (not chunks, "".join(chunks))
+
+
+def render_names_docs() -> tuple[str, ...]:
+    """The file names ``render_docs`` writes into ``docs/``."""
+    return (DERIVATIONS_DOC,)

@@ -14,42 +14,77 @@ from derive import emit
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def _digest(seed):
-    code = ("import hashlib; from derive.emit import render_all; "
-            "print(hashlib.sha256(repr(sorted(render_all().items())).encode()).hexdigest())")
-    env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=REPO,
-                         timeout=600)
-    assert out.returncode == 0, out.stderr
-    return out.stdout.strip()
+CODE = ("import hashlib; from derive.emit import render_all, render_docs; "
+        "print(hashlib.sha256(repr(sorted(render_all().items()) + sorted(render_docs().items()))"
+        ".encode()).hexdigest())")
 
 
-def test_byte_identical_across_hash_seeds():
-    assert _digest(0) == _digest(4242)
+def _digest(files, docs):
+    return hashlib.sha256(repr(sorted(files.items()) + sorted(docs.items())).encode()).hexdigest()
 
 
-def test_committed_generated_is_fresh():
-    fresh, diff = emit.check()
+@pytest.fixture(scope="module")
+def emission():
+    """One emission here and one in a child under another hash seed, run side by side on two cores.
+
+    This process runs under a random hash seed (unless PYTHONHASHSEED is set), the child under a fixed
+    other one; every test of the module shares the in-process emission (rendering redoes every
+    derivation, the slow part).
+    """
+    seed = "4242" if os.environ.get("PYTHONHASHSEED") != "4242" else "17"
+    child = subprocess.Popen([sys.executable, "-c", CODE], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env=dict(os.environ, PYTHONHASHSEED=seed), cwd=REPO)
+    try:
+        here = emit.render_all(), emit.render_docs()
+        out, err = child.communicate(timeout=1800)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    return here, (child.returncode, out, err)
+
+
+@pytest.fixture(scope="module")
+def rendered(emission):
+    return emission[0]
+
+
+def test_byte_identical_across_hash_seeds(emission):
+    (files, docs), (code, out, err) = emission
+    assert code == 0, err
+    assert out.strip() == _digest(files, docs)
+
+
+def test_committed_generated_is_fresh(rendered):
+    fresh, diff = emit.check(rendered=rendered)
     assert fresh, diff
 
 
-def test_drift_check_catches_a_one_character_edit(tmp_path):
+def test_drift_check_catches_a_one_character_edit(tmp_path, rendered):
     copy = tmp_path / "generated"
     shutil.copytree(emit.GENERATED_DIR, copy)
     target = copy / "model.py"
     text = target.read_text()
     i = text.index("alpha*y2")
     target.write_text(text[:i] + "alphA" + text[i + 5:])
-    fresh, diff = emit.check(copy)
+    fresh, diff = emit.check(copy, rendered=rendered)
     assert not fresh
     assert "-" in diff and "alphA*y2" in diff and "alpha*y2" in diff
 
 
-def test_drift_check_catches_a_stray_file(tmp_path):
+def test_drift_check_catches_an_edit_of_the_rendered_derivations(tmp_path, rendered):
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    text = (emit.DOCS_DIR / emit.DERIVATIONS_DOC).read_text()
+    (docs / emit.DERIVATIONS_DOC).write_text(text.replace("Printed:", "Printed (edited):", 1))
+    fresh, diff = emit.check(docs_dir=docs, rendered=rendered)
+    assert not fresh and "Printed (edited):" in diff
+
+
+def test_drift_check_catches_a_stray_file(tmp_path, rendered):
     copy = tmp_path / "generated"
     shutil.copytree(emit.GENERATED_DIR, copy)
     (copy / "extra.py").write_text("x = 1\n")
-    assert not emit.check(copy)[0]
+    assert not emit.check(copy, rendered=rendered)[0]
 
 
 def test_generated_files_have_the_header_and_no_timestamp():
