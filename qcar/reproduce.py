@@ -20,11 +20,13 @@ from pathlib import Path
 
 from qcar.io import writable_dir, write_text
 
+# (title, module, name for --only); each module defines report(out_dir, full) -> Markdown.
 SECTION_REPORTS = (
-    ("Section 3: linear stability (D-subdivision)", "qcar.stability"),
-    ("Section 4: Melnikov analysis", "qcar.melnikov"),
-    ("Section 4: basins of attraction of the DDE", "qcar.basins"),
-    ("Section 5: multiple scales", "qcar.resonance"),
+    ("Section 3: linear stability (D-subdivision)", "qcar.stability", "stability"),
+    ("Section 4: Melnikov analysis", "qcar.melnikov", "melnikov"),
+    ("Section 4: basins of attraction of the DDE", "qcar.basins", "basins"),
+    ("Section 4: the Melnikov threshold against the basins", "qcar.compare", "compare"),
+    ("Section 5: multiple scales", "qcar.resonance_report", "resonance"),
 )
 
 
@@ -42,20 +44,36 @@ def _step(label):
     return _Timer()
 
 
+def _derivations_part(emit, regenerate: bool) -> list[str]:
+    with _step("derivations (generated/ drift check)"):
+        fresh, _ = emit.check()
+        if not fresh:
+            if not regenerate:
+                raise RuntimeError("generated/ is stale or was edited by hand; run `qcar derive` "
+                                   "(or qcar reproduce --regenerate)")
+            emit.write_all()
+    return ["## Derivations", "", "`generated/` is fresh: every numeric module is the emitter's output of the "
+            "current derivations (rendered in `docs/derivations.md`)." if fresh else "`generated/` was regenerated.",
+            ""]
+
+
 def _section_reporters():
     """(title, report function) for each analysis module that exists and reports."""
     out = []
-    for title, name in SECTION_REPORTS:
+    for title, name, key in SECTION_REPORTS:
         try:
             mod = importlib.import_module(name)
-        except ImportError:
-            out.append((title, None))
+        except ModuleNotFoundError as exc:
+            if exc.name != name:  # a real import error inside the module: let it show
+                raise
+            out.append((title, key, None))
             continue
-        out.append((title, getattr(mod, "report", None)))
+        out.append((title, key, getattr(mod, "report", None)))
     return out
 
 
-def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False) -> Path:
+def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
+              check_derivations: bool = True) -> Path:
     """Run the whole reproduction into ``out_dir`` and return the report's path.
 
     Parameters
@@ -69,6 +87,9 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False) 
         section module names ("stability", "melnikov", "basins", "resonance").
     regenerate : bool
         Rewrite generated/ when stale instead of stopping.
+    check_derivations : bool
+        Run the drift check of ``generated/`` first (the slowest step: every
+        derivation is redone); False skips it and says so in the report.
 
     Returns
     -------
@@ -82,7 +103,7 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False) 
     out = writable_dir(out_dir, "--out")
     figures = registry()
     sections = _section_reporters()
-    known = set(figures) | {"verify"} | {n.split(".")[1] for _, n in SECTION_REPORTS}
+    known = set(figures) | {"verify"} | {key for _, _, key in SECTION_REPORTS}
     if only:
         unknown = sorted(set(only) - known)
         if unknown:
@@ -93,15 +114,8 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False) 
              f"Written by `qcar reproduce{' --full' if full else ''}`. Resolution: "
              f"{'paper quality (--full)' if full else 'quick defaults (reduced grids)'}.", ""]
 
-    with _step("derivations (generated/ drift check)"):
-        fresh, diff = emit.check()
-        if not fresh:
-            if not regenerate:
-                raise RuntimeError("generated/ is stale or was edited by hand; run `qcar derive` "
-                                   "(or qcar reproduce --regenerate)")
-            emit.write_all()
-        parts += ["## Derivations", "", "`generated/` is fresh: every numeric module is the emitter's "
-                  "output of the current derivations." if fresh else "`generated/` was regenerated.", ""]
+    parts += _derivations_part(emit, regenerate) if check_derivations else [
+        "## Derivations", "", "Not checked in this run (`check_derivations=False`).", ""]
 
     if want("verify"):
         with _step("verify (printed registry)"):
@@ -124,13 +138,8 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False) 
             continue
         with _step(f"figure {name}"):
             made[name] = [p.name for p in make(out, full=full)]
-    if made:
-        parts += ["## Figures", ""]
-        for name, files in made.items():
-            parts += [f"### {name}", ""] + [f"![{f}]({f})" for f in files] + [""]
 
-    for title, reporter in sections:
-        key = next(n for t, n in SECTION_REPORTS if t == title).split(".")[1]
+    for title, key, reporter in sections:
         if only and key not in only:
             continue
         if reporter is None:
@@ -139,4 +148,49 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False) 
         with _step(f"report: {title}"):
             parts += [f"## {title}", "", reporter(out, full=full), ""]
 
+    if made:
+        # every figure once: those a section's text already shows are listed, the rest shown here
+        body = "\n".join(parts)
+        parts += ["## All figures", "", "| figure | files |", "|---|---|"]
+        parts += [f"| {name} | " + ", ".join(f"[{f}]({f})" for f in files) + " |" for name, files in made.items()]
+        parts.append("")
+        for name, files in made.items():
+            rest = [f for f in files if f"]({f})" not in body]
+            if rest:
+                parts += [f"### {name}", ""] + [f"![{f}]({f})" for f in rest] + [""]
+
     return write_text(out / "report.md", "\n".join(parts) + "\n")
+
+
+def publish(report_dir, docs_dir) -> Path:
+    """Copy a reproduction into the docs: ``docs_dir/reproduction.md`` and its PNGs under ``docs_dir/figures/``.
+
+    Image and file links of the report are rewritten to point into ``figures/``
+    (PNGs) or to the docs' own pages (``errata.md``).
+
+    Returns
+    -------
+    pathlib.Path
+        The written ``reproduction.md``.
+    """
+    import re
+
+    from qcar.io import atomic_path
+
+    src = Path(report_dir)
+    report = src / "report.md"
+    if not report.is_file():
+        raise ValueError(f"{report} does not exist; run qcar reproduce first")
+    docs = writable_dir(docs_dir, "--publish")
+    figs = writable_dir(docs / "figures", "--publish")
+    pngs = sorted(p.name for p in src.glob("*.png"))
+    for name in pngs:
+        with atomic_path(figs / name) as tmp:
+            Path(tmp).write_bytes((src / name).read_bytes())
+    text = report.read_text()
+    for name in pngs:
+        text = re.sub(r"\]\(" + re.escape(name) + r"\)", f"](figures/{name})", text)
+        text = re.sub(r"(?<!\[)`" + re.escape(name) + r"`", f"[`{name}`](figures/{name})", text)
+    if (src / "errata.md").is_file():
+        write_text(docs / "errata.md", (src / "errata.md").read_text())
+    return write_text(docs / "reproduction.md", text)

@@ -14,19 +14,29 @@ def register(sub):
                    help="only these artefacts (figure names like fig3, 'verify', or a section: "
                         "stability, melnikov, basins, resonance)")
     p.add_argument("--regenerate", action="store_true", help="rewrite generated/ if it is stale")
+    p.add_argument("--publish", metavar="DOCS", default=None,
+                   help="afterwards copy the report to DOCS/reproduction.md, its PNGs to DOCS/figures/ and "
+                        "errata.md to DOCS/ (how docs/reproduction.md is made: --full --publish docs)")
     p.add_argument("--json", action="store_true", help='print {"report": PATH} on stdout')
     p.set_defaults(func=run)
 
 
 def run(args):
-    from qcar.reproduce import reproduce
+    from qcar.io import writable_dir
+    from qcar.reproduce import publish, reproduce
 
+    if args.publish is not None:
+        writable_dir(args.publish, "--publish")  # refuse before any work, not after it
     try:
         path = reproduce(args.out, full=args.full, only=args.only, regenerate=args.regenerate)
     except RuntimeError as exc:
         info(f"qcar reproduce: {exc}")
         return 1
     info(f"wrote {path}")
+    result = {"report": str(path)}
+    if args.publish is not None:
+        result["published"] = str(publish(path.parent, args.publish))
+        info(f"wrote {result['published']}")
     if args.json:
-        print_json({"report": str(path)})
+        print_json(result)
     return 0

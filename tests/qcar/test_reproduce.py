@@ -1,0 +1,73 @@
+"""qcar reproduce: refusals before any work, the report's contents, publishing into docs/."""
+
+import json
+import os
+import re
+
+import pytest
+
+from qcar import reproduce as rep
+
+
+def _no_files_under(path):
+    return not path.exists() or not any(path.rglob("*"))
+
+
+def test_unwritable_out_is_one_sentence_and_exit_2_before_any_work(qcar_cli, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    r = qcar_cli("reproduce", "--out", str(blocker / "sub"))
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and "--out" in r.stderr
+    assert "[reproduce]" not in r.stderr  # refused before the first step
+
+
+def test_unwritable_publish_directory_is_refused_before_any_work(qcar_cli, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    out = tmp_path / "out"
+    r = qcar_cli("reproduce", "--out", str(out), "--publish", str(blocker / "docs"))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "--publish" in r.stderr
+    assert _no_files_under(out)
+
+
+def test_unknown_artefact_is_refused(qcar_cli, tmp_path):
+    r = qcar_cli("reproduce", "--out", str(tmp_path / "o"), "--only", "fig99")
+    assert r.returncode == 2 and "unknown artefact" in r.stderr and "fig2" in r.stderr
+
+
+def test_every_section_report_module_exists_and_reports():
+    for title, key, reporter in rep._section_reporters():
+        assert reporter is not None and callable(reporter), f"{title}: no report()"
+
+
+def test_a_subset_writes_its_artefacts_and_names_them(tmp_path, capsys):
+    path = rep.reproduce(tmp_path, only=["fig2", "stability", "fig3"], check_derivations=False)
+    text = path.read_text()
+    err = capsys.readouterr().err
+    # one progress line per artefact, with its time
+    for label in ("figure fig2", "figure fig3", "report: Section 3"):
+        assert re.search(re.escape(label) + r".*: done in \d+\.\d s", err), err
+    for png in ("fig2.png", "fig3.png", "fig3_regions.png"):
+        assert (tmp_path / png).stat().st_size > 10_000
+        assert f"]({png})" in text
+    assert "## Section 3" in text and "## Section 5" not in text
+
+
+def test_publish_copies_pngs_and_rewrites_links(tmp_path):
+    src = tmp_path / "run"
+    src.mkdir()
+    (src / "fig9.png").write_bytes(b"\x89PNG fake")
+    (src / "errata.md").write_text("# errata\n")
+    (src / "report.md").write_text("see ![fig9](fig9.png) and `fig9.png`; [errata.md](errata.md)\n")
+    out = rep.publish(src, tmp_path / "docs")
+    text = out.read_text()
+    assert "![fig9](figures/fig9.png)" in text and "[`fig9.png`](figures/fig9.png)" in text
+    assert "[errata.md](errata.md)" in text
+    assert (tmp_path / "docs" / "figures" / "fig9.png").read_bytes() == b"\x89PNG fake"
+    assert (tmp_path / "docs" / "errata.md").read_text() == "# errata\n"
+
+
+def test_publish_without_a_report_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="run qcar reproduce first"):
+        rep.publish(tmp_path, tmp_path / "docs")
