@@ -1,0 +1,32 @@
+"""Every `$ qcar …` example in docs/guide.md runs as written and exits 0 (JSON examples print one object)."""
+
+import json
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+GUIDE = Path(__file__).resolve().parent.parent / "docs" / "guide.md"
+# reproduce and derive are exercised by their own tests (each redoes every derivation)
+EXAMPLES = [line[2:].strip() for line in GUIDE.read_text().splitlines()
+            if line.startswith("$ qcar ") and "|" not in line
+            and not line.startswith(("$ qcar reproduce", "$ qcar derive"))]
+
+
+def test_the_guide_has_examples_of_every_section_command():
+    commands = {shlex.split(e)[1] for e in EXAMPLES}
+    assert {"stability", "melnikov", "simulate", "basin", "basin-dimension", "resonance", "sweep",
+            "params", "figures"} <= commands
+
+
+@pytest.mark.parametrize("example", EXAMPLES)
+def test_example_runs(example, tmp_path, qcar_cli):
+    argv = shlex.split(example)[1:]
+    if argv[0] == "basin-dimension":  # needs the array the basin example saves
+        r = qcar_cli(*shlex.split(next(e for e in EXAMPLES if e.startswith("qcar basin ")))[1:], cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+    r = qcar_cli(*argv, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    if "--json" in argv:
+        assert isinstance(json.loads(r.stdout), dict)
