@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from qcar import basins, dde, melnikov, stability
+from qcar import basins, dde, melnikov, resonance, stability
 from qcar.parameters import ModelParameters, dimensionless
 
 # Physical data in SI units, as in Section 2 of the paper (Eq. (1)).
@@ -72,7 +72,21 @@ def main(argv=None) -> int:
     print(f"simulated from rest: steady amplitude max|y| = {np.max(np.abs(y)):.4g} "
           f"(escaped: {bool(sol.escaped[0])})")
 
-    # 5. Section 4 numerics: the safe basin and its fractal measures.
+    # 5. Section 5: the primary resonance near Omega = 1 by multiple scales (sigma = Omega - 1).
+    sig = np.linspace(-0.3, 0.3, 13 if args.quick else 121)
+    fr = resonance.frequency_response("primary", sig, p)
+    peak = np.nanmax(fr.r)
+    multivalued = bool(np.any(np.sum(np.isfinite(fr.r), axis=1) > 1))
+    fc = resonance.critical_force("primary", p)
+    print(f"primary resonance: peak amplitude {peak:.4g} for F0 = {p.F0:.4g}; "
+          f"{'multivalued' if multivalued else 'single-valued'} on the sampled detunings; "
+          f"critical force F_c = {fc.F_critical:.4g}")
+    at_road = resonance.frequency_response("primary", [resonance.detuning("primary", p.Omega)], p)
+    r_road = float(np.nanmax(at_road.r))
+    print(f"at the road frequency multiple scales predicts amplitude {r_road:.4g}; the simulation above "
+          f"gave {np.max(np.abs(y)):.4g} (first-order theory: close when the coefficients are small)")
+
+    # 6. Section 4 numerics: the safe basin and its fractal measures.
     n = 40 if args.quick else 200
     res = basins.safe_basin(p, grid=n, periods=5 if args.quick else 20)
     m = basins.basin_measures(res.safe, res.window)

@@ -19,4 +19,5 @@ def test_own_vehicle_example_runs_quick(tmp_path):
     assert re.search(r"the equilibrium is (stable|unstable)", out)
     assert re.search(r"Melnikov threshold F0c = [0-9.]+", out)
     assert "safe basin on a 40 x 40 grid" in out
+    assert re.search(r"primary resonance: peak amplitude [0-9.]+", out)
     assert (tmp_path / "own_vehicle_basin.png").stat().st_size > 5000
