@@ -432,7 +432,27 @@ def fig6_trials(Omega=0.8, taus=None) -> list[dict]:
 
 
 def delay_lowers_threshold(b1, b2, Omega=0.8, feedback_sign=1, taus=None, formula="re-derived") -> bool:
-    """Whether F0c(τ) decreases strictly on τ ∈ [0, 1] (the paper's claim 2) for these gains."""
+    """Whether F0c(τ) decreases strictly on τ ∈ [0, 1] (the paper's claim 2) for these gains.
+
+    Parameters
+    ----------
+    b1, b2 : float
+        Feedback gains.
+    Omega : float
+        Forcing frequency (default 0.8).
+    feedback_sign : {+1, −1}
+        Sign of U (+1 as printed in Eq. (5)).
+    taus : array_like, optional
+        The delays tested (default 201 points on [0, 1]).
+    formula : {"re-derived", "printed"}
+        The re-derived threshold or Eq. (14) as printed.
+
+    Returns
+    -------
+    bool
+    """
+    if formula not in ("re-derived", "printed"):
+        raise ValueError(f"formula must be 're-derived' or 'printed', got {formula!r}")
     taus = np.linspace(0.0, 1.0, 201) if taus is None else np.asarray(taus, dtype=float)
     fn = critical_forcing if formula == "re-derived" else critical_forcing_printed
     y = np.asarray(fn(taus, b1, b2, Omega, feedback_sign=feedback_sign))
