@@ -458,8 +458,7 @@ def rederived() -> dict[str, Rederived]:
                       sp.Eq(C_b2_flipped - B_hat, -d.K_diss)}),
         "table1": Rederived(
             table,
-            "Closed forms of D1, D2 at the printed τ; judged to 1e-3 (the printed digits are truncated, "
-            "except D1(0.2), which is rounded).",
+            "Closed forms of D1, D2 at the printed τ; judged to 1e-3 (the printed digits are truncated).",
             tolerance=1e-3),
     }
 
