@@ -9,6 +9,8 @@ Eq. (5) itself); the paper's numbers are those its figures and text state.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from qcar import resonance_sim as sim
@@ -138,6 +140,15 @@ def subharmonic_existence(tau=figs.FIG18_TAU, F0=figs.F0_STATED, lo=-5.0, hi=5.0
     return rows
 
 
+def _sign_flip_tau() -> float:
+    """Smallest τ > 0 at which a_e under the printed sign +1 (figure gains) turns negative."""
+    taus = np.linspace(0.0, 3.0, 601)
+    p = figs.figure_params(0.0, feedback_sign=-figs.FIGURE_SIGN)
+    ae = np.array([float(_R().effective("primary", [0.0], dataclasses.replace(p, tau=t))["a_e"][0]) for t in taus])
+    neg = np.nonzero(ae < 0)[0]
+    return float(taus[neg[0]]) if neg.size else float("nan")
+
+
 def report(out_dir, full: bool = False) -> str:
     """Markdown section body for Section 5 (figures fig13..fig18.png assumed in ``out_dir``)."""
     R = _R()
@@ -158,8 +169,8 @@ def report(out_dir, full: bool = False) -> str:
         "O(1) coefficients of the scaled equations |",
         f"| b1, b2 | {figs.GAINS[0]:g}, {figs.GAINS[1]:g} | the paper's Figs. 8-11 (no gains stated for Section 5) |",
         f"| F0 | {figs.F0_STATED:g} | Fig. 18 (the only F0 Section 5 states), used for Figs. 13, 15, 16 too |",
-        f"| sign of U | {figs.FIGURE_SIGN:+d} | with the printed +1 these gains make a_e > 0 (self-excited); "
-        "Figs. 13 and 18 show both |",
+        f"| sign of U | {figs.FIGURE_SIGN:+d} | with the printed +1 these gains make a_e > 0 (self-excited) for "
+        f"τ < {_sign_flip_tau():.2f}; Figs. 13 and 18 show both signs |",
         "| Ω in Λ (hard forcing) | frozen at 1/3, 3 | the paper's σ ranges are scaled detunings |",
         f"| markers | every small coefficient × {figs.MARKER_EPS:g} | first-order regime; drawn at σ/ε |",
         "",

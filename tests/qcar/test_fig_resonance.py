@@ -53,3 +53,15 @@ def test_fig18_window_holds_the_computed_folds():
                                    omega=figs.omega_mode("subharmonic"))
     assert lo <= figs.SIGMA_RANGES["fig18"][0] and hi >= figs.SIGMA_RANGES["fig18"][1]
     assert all(lo < d["sigma"] < hi for d in folds)
+
+
+@pytest.mark.slow
+def test_report_covers_every_figure_and_claim(tmp_path):
+    from qcar import resonance_report
+
+    md = resonance_report.report(tmp_path, full=False)
+    assert not md.lstrip().startswith("#")  # a section body, no top heading
+    for k in range(13, 19):
+        assert f"(fig{k}.png)" in md
+    assert md.count("Verdict:") >= 3
+    assert "appropriate feedback removes the subharmonic" in md
