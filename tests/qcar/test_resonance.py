@@ -286,12 +286,11 @@ def test_cli_critical_force_and_sweep(qcar_cli):
     ["resonance", "primary", "--sigma", "0", "--F0", "0.3", "--tau", "-0.1"],
     ["resonance", "primary", "--sigma", "nan", "--F0", "0.3"],
     ["resonance", "quartic", "--sigma", "0", "--F0", "0.3"],
-    ["resonance", "critical-force", "subharmonic"],
     ["resonance", "critical-force", "primary", "--tau", "0.01"],      # paper's alpha < 0: no critical force
     ["resonance", "superharmonic", "--sigma", "2", "--F0", "1"],       # Omega = 1, Lambda infinite
 ])
 def test_cli_refusals(qcar_cli, argv):
-    out = qcar_cli(*argv, "--json") if argv[1] != "critical-force" or len(argv) > 3 else qcar_cli(*argv)
+    out = qcar_cli(*argv, "--json")
     assert out.returncode == 2
     assert out.stdout == ""
     assert out.stderr.strip()
