@@ -52,10 +52,18 @@ def section_modules():
     return [importlib.import_module(name) for name in SECTION_MODULES]
 
 
-def all_rederived() -> dict[str, Rederived]:
-    """Every re-derived entry from every section module."""
+# Which section module re-derives the entries of a paper section ("5" covers 5.1-5.3).
+MODULE_OF_SECTION = {"2": "derive.model", "3": "derive.stability", "4": "derive.melnikov",
+                     "5": "derive.multiple_scales"}
+
+
+def all_rederived(section: str | None = None) -> dict[str, Rederived]:
+    """Every re-derived entry from every section module (or from the one of ``section``)."""
     out: dict[str, Rederived] = {}
-    for mod in section_modules():
+    mods = section_modules()
+    if section is not None and section.split(".")[0] in MODULE_OF_SECTION:
+        mods = [importlib.import_module(MODULE_OF_SECTION[section.split(".")[0]])]
+    for mod in mods:
         for key, val in mod.rederived().items():
             if key in out:
                 raise ValueError(f"entry {key} is re-derived by two section modules")

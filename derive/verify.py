@@ -7,7 +7,8 @@ Two witnesses decide a status:
 * **numeric**: both sides at random points in 30-digit mpmath arithmetic.
 
 ``match`` needs the numeric witness to agree at every point and is marked
-``symbolic`` when the symbolic witness also closes; ``differs`` needs a
+``symbolic`` when the symbolic witness also closes (it is attempted only for
+expressions of at most ``SYMBOLIC_MAX_OPS`` operations); ``differs`` needs a
 numeric counterexample (a failed simplification alone proves nothing), which
 is reported with the point and the two values.  ``not-yet-derived`` means no
 section module re-derives the entry yet; ``not-comparable`` means the printed
@@ -41,6 +42,11 @@ DPS = 30
 POINTS = 4          # base points
 VARIATIONS = 3      # variations of the scale-free symbols per base point
 REL_TOL = mpmath.mpf("1e-18")
+# The symbolic witness is attempted only when both sides are at most this large
+# (sympy.count_ops): expanding and cancelling the long Section 5 polynomials can
+# take hours, and the 30-digit numeric witness decides the status on its own.
+SYMBOLIC_MAX_OPS = 400
+SYMBOLIC_SECONDS = 10.0   # and each simplification gets at most this long
 
 
 @dataclass
@@ -223,7 +229,42 @@ def _numeric_eq(p, d, points, free_of):
 # --------------------------------------------------------------------------
 # symbolic witness
 
+class _OutOfTime(Exception):
+    pass
+
+
+def _bounded(fn, *args, default=None):
+    """``fn(*args)``, or ``default`` if it takes more than ``SYMBOLIC_SECONDS`` (main thread only).
+
+    SymPy is pure Python, so an interval timer can interrupt a runaway
+    ``expand``/``cancel``; off the main thread the call runs unbounded.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        return fn(*args)
+
+    def _alarm(signum, frame):
+        raise _OutOfTime
+
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, SYMBOLIC_SECONDS)
+    try:
+        return fn(*args)
+    except _OutOfTime:
+        return default
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def _simplify(expr):
+    """Simplified ``expr``, or None when that takes longer than ``SYMBOLIC_SECONDS``."""
+    return _bounded(_simplify_unbounded, expr)
+
+
+def _simplify_unbounded(expr):
     expr = sp.expand(expr)
     if expr == 0:
         return expr
@@ -233,7 +274,13 @@ def _simplify(expr):
     return sp.simplify(expr)
 
 
+def _small_enough(p, d) -> bool:
+    return sp.count_ops(p) + sp.count_ops(d) <= SYMBOLIC_MAX_OPS
+
+
 def _symbolic_expr(p, d) -> bool:
+    if not _small_enough(p, d):
+        return False
     try:
         return _simplify(p - d) == 0
     except Exception:
@@ -241,6 +288,8 @@ def _symbolic_expr(p, d) -> bool:
 
 
 def _symbolic_eq(p, d, free_of) -> bool:
+    if not _small_enough(p, d):
+        return False
     try:
         if _simplify(p - d) == 0 or _simplify(p + d) == 0:
             return True
@@ -327,6 +376,10 @@ def _difference_note(printed_obj, red_obj, bad_index):
     if bad_index is None or bad_index >= len(p_items) or len(p_items) != len(d_items):
         return "", ""
     (kp, p), (_, d) = p_items[bad_index], d_items[bad_index]
+    too_large = ("the two sides differ at the counterexample point (too large for a symbolic difference: "
+                 f"over {SYMBOLIC_MAX_OPS} operations or {SYMBOLIC_SECONDS:g} s)", "")
+    if not _small_enough(p, d):
+        return too_large
     try:
         if kp == "eq":
             for c in (1, -1):
@@ -335,6 +388,8 @@ def _difference_note(printed_obj, red_obj, bad_index):
                     break
         else:
             diff = _simplify(p - d)
+        if diff is None:
+            return too_large
         if diff == 0:
             return "", ""
         if kp == "expr" and _simplify(p + d) == 0:
@@ -432,7 +487,7 @@ def verify_all(section: str | None = None, entries=None, rederived=None) -> list
     ``section`` "5" selects 5, 5.1, 5.2 and 5.3.
     """
     entries = all_entries() if entries is None else entries
-    rederived = all_rederived() if rederived is None else rederived
+    rederived = all_rederived(section) if rederived is None else rederived
     out = []
     for e in entries:
         if section is not None and not (e.section == section or e.section.startswith(section + ".")):

@@ -9,9 +9,10 @@ from __future__ import annotations
 from collections import Counter
 from pathlib import Path
 
-from derive.emit import REPO_ROOT
 from qcar.io import write_text
 
+# the repository root, found without importing derive (SymPy) so `qcar --help` starts fast
+REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_ERRATA = REPO_ROOT / "docs" / "errata.md"
 STATUSES = ("match", "differs", "not-yet-derived", "not-comparable")
 

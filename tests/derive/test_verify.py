@@ -67,3 +67,25 @@ def test_not_yet_derived_and_not_comparable():
 def test_every_numbered_equation_is_in_the_registry():
     ids = set(by_id())
     assert {f"eq{i}" for i in range(1, 33)} <= ids
+
+
+def test_a_runaway_simplification_is_cut_off_and_the_numeric_witness_decides(monkeypatch):
+    import time
+
+    from derive import verify
+
+    monkeypatch.setattr(verify, "SYMBOLIC_SECONDS", 0.2)
+
+    def spin():
+        end = time.monotonic() + 30
+        while time.monotonic() < end:
+            pass
+        return "finished"
+
+    t = time.monotonic()
+    assert verify._bounded(spin, default="cut") == "cut"
+    assert time.monotonic() - t < 5
+    assert verify._bounded(lambda: 42) == 42
+    # too large for the symbolic witness: False (not attempted), never an exception
+    big = sum(sp.Symbol(f"x{i}") ** 2 for i in range(300))
+    assert verify._symbolic_expr(big, big + 1) is False

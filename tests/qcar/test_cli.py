@@ -71,11 +71,13 @@ def test_figures_refuses_unknown_and_unwritable(tmp_path, qcar_cli):
     assert res.returncode == 2 and "Traceback" not in res.stderr
 
 
+@pytest.mark.slow  # CI runs `qcar derive --check` as its own step; test_emit checks freshness in-process
 def test_derive_check_passes(qcar_cli):
     res = qcar_cli("derive", "--check")
     assert res.returncode == 0, res.stdout[-2000:]
 
 
+@pytest.mark.slow  # every derivation and every judgement: minutes; tests/derive/test_verify.py covers the parts
 def test_verify_json_lists_every_equation(tmp_path, qcar_cli):
     errata = tmp_path / "errata.md"
     res = qcar_cli("verify", "--json", "--errata", str(errata))
@@ -90,6 +92,15 @@ def test_verify_json_lists_every_equation(tmp_path, qcar_cli):
         assert r["status"] in ("match", "differs", "not-yet-derived", "not-comparable")
     assert all(r["status"] != "not-yet-derived" for r in rows if r["section"] == "2")
     assert "| eq8 " in errata.read_text().replace("[eq8](#eq8)", "eq8 ")
+
+
+def test_verify_json_for_one_section(qcar_cli):
+    res = qcar_cli("verify", "--section", "3", "--json", "--no-errata")
+    assert res.returncode == 0, res.stderr[-2000:]
+    rows = json.loads(res.stdout)["equations"]
+    assert {r["id"] for r in rows} >= {"eq9", "eq10", "eq11", "eq12"}
+    assert all(r["section"] == "3" for r in rows)
+    assert all(r["status"] in ("match", "differs", "not-comparable") for r in rows)
 
 
 def test_verify_refuses_unknown_section(qcar_cli):
