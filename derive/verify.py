@@ -179,10 +179,16 @@ def _close(a, b, tol=None):
     return abs(a - b) <= REL_TOL * scale
 
 
+INTEGRAL_POINTS = 2  # a side that is an unevaluated Integral costs a 30-digit quadrature per point
+
+
 def _numeric_expr(p, d, points, tol):
     """Counterexample dict for two expressions, or None when they agree everywhere."""
     evaluated = 0
-    for group in points.groups:
+    groups = points.groups
+    if p.has(sp.Integral) or d.has(sp.Integral):
+        groups = [g[:1] for g in groups[:INTEGRAL_POINTS]]
+    for group in groups:
         for pt in group:
             a, b = _evaluate(p, pt), _evaluate(d, pt)
             if a is None or b is None:
