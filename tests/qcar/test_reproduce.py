@@ -71,3 +71,20 @@ def test_publish_copies_pngs_and_rewrites_links(tmp_path):
 def test_publish_without_a_report_is_refused(tmp_path):
     with pytest.raises(ValueError, match="run qcar reproduce first"):
         rep.publish(tmp_path, tmp_path / "docs")
+
+
+@pytest.mark.slow  # the whole quick reproduction: several minutes (verify alone is ~3 min on 2 cores)
+def test_the_whole_quick_run_writes_every_artefact_and_names_each(tmp_path):
+    from qcar.figures import registry
+
+    path = rep.reproduce(tmp_path, check_derivations=False)
+    text = path.read_text()
+    for name in registry():
+        assert f"| {name} |" in text, name
+    for png in tmp_path.glob("*.png"):
+        assert f"]({png.name})" in text or f"`{png.name}`" in text, png.name
+    assert (tmp_path / "errata.md").is_file()
+    for heading in ("## Printed equations", "## Section 3", "## Section 4: Melnikov", "## Section 4: basins",
+                    "## Section 4: the Melnikov threshold against the basins", "## Section 5", "Table 1"):
+        assert heading in text, heading
+    assert "Not built yet" not in text
