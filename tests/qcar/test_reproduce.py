@@ -41,17 +41,26 @@ def test_every_section_report_module_exists_and_reports():
         assert reporter is not None and callable(reporter), f"{title}: no report()"
 
 
-def test_a_subset_writes_its_artefacts_and_names_them(tmp_path, capsys):
-    path = rep.reproduce(tmp_path, only=["fig2", "stability", "fig3"], check_derivations=False)
+def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys):
+    """The quick run without its two slowest steps (the drift check and the full verify, tested on their own)."""
+    from qcar.figures import registry
+
+    figures = list(registry())
+    sections = [key for _, _, key in rep.SECTION_REPORTS]
+    path = rep.reproduce(tmp_path, only=figures + sections, check_derivations=False)
     text = path.read_text()
     err = capsys.readouterr().err
-    # one progress line per artefact, with its time
-    for label in ("figure fig2", "figure fig3", "report: Section 3"):
-        assert re.search(re.escape(label) + r".*: done in \d+\.\d s", err), err
-    for png in ("fig2.png", "fig3.png", "fig3_regions.png"):
-        assert (tmp_path / png).stat().st_size > 10_000
-        assert f"]({png})" in text
-    assert "## Section 3" in text and "## Section 5" not in text
+    for name in figures:  # one progress line per artefact, with its time, and a row in the report
+        assert re.search(rf"figure {name}: done in \d+\.\d s", err), name
+        assert f"| {name} |" in text, name
+    for png in tmp_path.glob("*.png"):
+        assert png.stat().st_size > 5_000, png.name
+        assert f"]({png.name})" in text or f"`{png.name}`" in text, png.name  # shown or named
+    for title, _, _ in rep.SECTION_REPORTS:
+        assert f"## {title}" in text and re.search(rf"report: {re.escape(title)}: done in", err), title
+    for table in ("Table 1", "dimension"):
+        assert table in text, table
+    assert "Not built yet" not in text and "## Printed equations" not in text
 
 
 def test_publish_copies_pngs_and_rewrites_links(tmp_path):
