@@ -160,7 +160,7 @@ def test_jacobian_determinant_is_proportional_to_the_vertical_tangent():
     assert sp.simplify(M._tidy(ms.det) - M._tidy(vert)) == 0
 
 
-# ------------------------------------------------------------------ slow: verification of Section 5
+# ------------------------------------------------------------------ verification of Section 5
 
 @pytest.fixture(scope="module")
 def section5():
@@ -168,23 +168,21 @@ def section5():
     return by_id(), M.rederived()
 
 
-@pytest.mark.slow
 def test_every_section5_entry_is_rederived_and_judged(section5):
     from derive.verify import judge
     entries, red = section5
     ids = [i for i, e in entries.items() if e.section.startswith("5")]
     missing = [i for i in ids if i not in red]
     assert not missing
-    # judged here: the entries that take seconds (Fcritical_primary takes minutes and eq30 stalls in the
-    # verifier's symbolic difference note, so `qcar verify --section 5` covers those)
+    # a selection that takes seconds; `qcar verify --section 5` (docs/errata.md) judges them all
     expect = {"eq23": "match", "eq24": "match", "ae_primary": "match", "sigma_e_primary": "match",
               "eq20": "match", "eq22": "match", "P_primary": "differs", "vertical_tangent_primary": "differs",
-              "sigma_e_superharmonic": "differs", "Q_primary": "differs"}
+              "sigma_e_superharmonic": "differs", "Q_primary": "differs", "sigma_e_subharmonic": "differs",
+              "eq31": "differs"}
     for i, want in expect.items():
         assert judge(entries[i], red[i]).status == want, i
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("entry_id, mutate_fn", [
     ("eq23", lambda e: sp.Eq(e.lhs.subs(sp.Rational(3, 8), sp.Rational(3, 4)), e.rhs)),
     ("eq24", lambda e: sp.Eq(e.lhs, e.rhs * 2)),
