@@ -70,10 +70,16 @@ def write_text(path, text: str) -> Path:
     return Path(path)
 
 
-def save_figure(fig, path, dpi: int = 130) -> Path:
-    """Save a matplotlib figure atomically as PNG."""
-    with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
+def save_figure(fig, path, dpi: int = 130, close: bool = True) -> Path:
+    """Save a matplotlib figure atomically as PNG, then close it (pyplot keeps every open figure alive)."""
+    try:
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
+    finally:
+        if close:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
     return Path(path)
 
 
