@@ -87,6 +87,15 @@ def print_json(obj) -> None:
     sys.stdout.flush()
 
 
+def needs_subcommand(args) -> int:
+    """``func`` of a command whose sub-command is missing: its help on stderr, exit 2.
+
+    Register with ``parser.set_defaults(func=needs_subcommand, _parser=parser)``.
+    """
+    args._parser.print_help(sys.stderr)
+    return 2
+
+
 def info(message: str) -> None:
     """A human message on stderr."""
     print(message, file=sys.stderr)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from qcar.commands._common import add_model_options, finite_float, info, print_json
+from qcar.commands._common import add_model_options, finite_float, info, needs_subcommand, print_json
 
 
 def register(sub):
@@ -24,14 +24,7 @@ def register(sub):
     pt.add_argument("--omega", type=finite_float, default=0.8, help="forcing frequency Omega (> 0)")
     pt.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     pt.set_defaults(func=run_threshold)
-    p.set_defaults(func=_no_subcommand, _parser=p)
-
-
-def _no_subcommand(args):
-    import sys
-
-    args._parser.print_help(sys.stderr)
-    return 2
+    p.set_defaults(func=needs_subcommand, _parser=p)
 
 
 def run_integrals(args):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import add_model_options, finite_float, info, print_json
+from qcar.commands._common import add_model_options, finite_float, info, model_from_args, needs_subcommand, print_json
 
 _KINDS = ("primary", "superharmonic", "subharmonic")
 _DETUNING = {"primary": "Omega = 1 + sigma", "superharmonic": "3 Omega = 1 + sigma",
@@ -66,29 +66,13 @@ def register(sub):
     _omega_option(ps)
     ps.add_argument("--json", action="store_true", help='print {"rows": [{"tau", "r", "stable"}, ...]}')
     ps.set_defaults(func=run_sweep)
-    p.set_defaults(func=_no_subcommand, _parser=p)
-
-
-def _no_subcommand(args):
-    import sys
-
-    args._parser.print_help(sys.stderr)
-    return 2
-
-
-def _params(args, **over):
-    from qcar.parameters import ModelParameters
-
-    kw = dict(lam=args.lam, alpha=args.alpha, beta=args.beta, b1=args.b1, b2=args.b2,
-              feedback_sign=args.feedback_sign, F0=getattr(args, "F0", 0.0), tau=getattr(args, "tau", 0.0))
-    kw.update(over)
-    return ModelParameters(**kw)
+    p.set_defaults(func=needs_subcommand, _parser=p)
 
 
 def run_response(args):
     from qcar.resonance import frequency_response
 
-    fr = frequency_response(args.kind, args.sigma, _params(args), omega=args.omega_in_lambda)
+    fr = frequency_response(args.kind, args.sigma, model_from_args(args), omega=args.omega_in_lambda)
     pts = fr.points()
     if args.json:
         print_json({"points": pts})
@@ -102,7 +86,7 @@ def run_response(args):
 def run_critical(args):
     from qcar.resonance import critical_force, printed_critical_force
 
-    par = _params(args)
+    par = model_from_args(args)
     cf = critical_force(args.kind, par, omega=args.omega_in_lambda)
     out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r,
            "F_critical_printed": printed_critical_force(args.kind, par, omega=args.omega_in_lambda)}
@@ -126,7 +110,7 @@ def run_sweep(args):
         raise ValueError(f"tau must be >= 0, got {lo:g}")
     taus = np.linspace(lo, hi, n)
     info(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
-    tr = amplitude_vs_tau(args.kind, args.sigma, taus, _params(args), omega=args.omega_in_lambda)
+    tr = amplitude_vs_tau(args.kind, args.sigma, taus, model_from_args(args), omega=args.omega_in_lambda)
     rows = tr.rows()
     if args.json:
         print_json({"rows": rows})
