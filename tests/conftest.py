@@ -20,3 +20,28 @@ def run_qcar(*args, env=None, cwd=None):
 @pytest.fixture
 def qcar_cli():
     return run_qcar
+
+
+def _melnikov_quadrature(tv):
+    """D1(τ), D2(τ) of Eq. (13) by 40-digit mpmath quadrature, independent of every closed form.
+
+    ``tv`` is τ as a decimal string (exact). The break points sit at the two bumps (t = 0, t = τ).
+    mpmath's tolerance is absolute and D2 ~ e^{−√2τ} is tiny at large τ, so its integrand is scaled
+    to O(1) by e^{√2τ}: the accuracy is relative.
+    """
+    import mpmath
+
+    with mpmath.workdps(40):
+        x = mpmath.mpf(tv)
+        h = 1 / mpmath.sqrt(2)
+        pts = [-mpmath.inf, 0, x, mpmath.inf] if x else [-mpmath.inf, 0, mpmath.inf]
+        scale = mpmath.exp(mpmath.sqrt(2) * x)
+        q1 = mpmath.quad(lambda s: mpmath.sech(h * s) ** 2 * mpmath.tanh(h * (s - x)), pts)
+        q2 = mpmath.quad(lambda s: scale * mpmath.sech(h * s) ** 2 * mpmath.sech(h * (s - x)) ** 2, pts) / scale
+        return q1, q2
+
+
+@pytest.fixture
+def melnikov_quadrature():
+    """The function ``tv -> (D1, D2)`` by quadrature (shared by the Section 4 tests)."""
+    return _melnikov_quadrature

@@ -54,25 +54,10 @@ def test_heteroclinic_orbit_residual_and_energy_at_random_points(d):
     assert sp.limit(o1.subs(lam, -2), t, sp.oo) == sp.sqrt(sp.Rational(1, 2))
 
 
-def _quad_D(tv):
-    """D1, D2 by 35-digit quadrature, with the break points at the two bumps (t = 0, t = τ).
-
-    mpmath's tolerance is absolute, and D2 ~ 16√2 (τ/√2) e^{−√2τ} is tiny at large τ: the D2 integrand
-    is scaled by e^{√2τ} so that the 25-digit test below is a relative one.
-    """
-    x = mpmath.mpf(tv)
-    h = 1 / mpmath.sqrt(2)
-    pts = [-mpmath.inf, 0, x, mpmath.inf] if x else [-mpmath.inf, 0, mpmath.inf]
-    scale = mpmath.exp(mpmath.sqrt(2) * x)
-    q1 = mpmath.quad(lambda s: mpmath.sech(h * s) ** 2 * mpmath.tanh(h * (s - x)), pts)
-    q2 = mpmath.quad(lambda s: scale * mpmath.sech(h * s) ** 2 * mpmath.sech(h * (s - x)) ** 2, pts) / scale
-    return q1, q2
-
-
 @pytest.mark.parametrize("tv", ["0", "0.001", "0.2", "0.4", "1", "2.5", "7", "20", "60", "150"])
-def test_D1_D2_closed_forms_against_quadrature_to_25_digits(d, tv):
+def test_D1_D2_closed_forms_against_quadrature_to_25_digits(d, tv, melnikov_quadrature):
     with mpmath.workdps(35):
-        q1, q2 = _quad_D(tv)
+        q1, q2 = melnikov_quadrature(tv)
         if tv == "0":   # the closed forms are ∞ − ∞ at τ = 0: the constant term of their series
             # (SymPy 1.14's limit() returns ±oo here, wrongly; the series is right)
             c1 = sp.series(d.D1_closed, tau, 0, 1).removeO()

@@ -3,7 +3,6 @@ integral, the zero count switching at F0c, Table 1, refusals."""
 
 import json
 
-import mpmath
 import numpy as np
 import pytest
 
@@ -12,23 +11,11 @@ from qcar.cli import main
 from qcar.parameters import paper_dimensionless
 
 
-def _quad_D(tv):
-    with mpmath.workdps(40):
-        x = mpmath.mpf(tv)
-        h = 1 / mpmath.sqrt(2)
-        pts = [-mpmath.inf, 0, x, mpmath.inf] if x else [-mpmath.inf, 0, mpmath.inf]
-        # mpmath's tolerance is absolute and D2 ~ e^{−√2τ}: scale it to O(1) so the accuracy is relative
-        scale = mpmath.exp(mpmath.sqrt(2) * x)
-        q1 = mpmath.quad(lambda s: mpmath.sech(h * s) ** 2 * mpmath.tanh(h * (s - x)), pts)
-        q2 = mpmath.quad(lambda s: scale * mpmath.sech(h * s) ** 2 * mpmath.sech(h * (s - x)) ** 2, pts) / scale
-        return q1, q2
-
-
 @pytest.mark.parametrize("tv", [0.0, 1e-12, 1e-6, 1e-3, 0.2, 0.4, 1.0, 1.4999, 1.5, 1.5001, 3.0, 10.0, 40.0,
                                 150.0])
-def test_integrals_to_double_precision_against_quadrature(tv):
+def test_integrals_to_double_precision_against_quadrature(tv, melnikov_quadrature):
     d1, d2 = m.melnikov_integrals(tv)
-    q1, q2 = _quad_D(repr(tv))
+    q1, q2 = melnikov_quadrature(repr(tv))
     # a few ulps; beyond τ ~ 1 the condition number of D2 ∝ e^{−√2τ} is √2τ
     cond = max(1.0, np.sqrt(2) * tv)
     assert abs(d1 - float(q1)) <= 4e-16 * max(abs(float(q1)), 1e-300) * cond + 1e-300
@@ -128,11 +115,11 @@ def test_api_refusals():
         m.critical_forcing(0.4, 0.3, 0.8, 0.8, feedback_sign=2)
 
 
-def test_cli_integrals_json(capsys):
+def test_cli_integrals_json(capsys, melnikov_quadrature):
     assert main(["melnikov", "integrals", "--tau", "0", "0.4", "12", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [r["tau"] for r in out["rows"]] == [0.0, 0.4, 12.0]
-    q1, q2 = _quad_D("0.4")
+    q1, q2 = melnikov_quadrature("0.4")
     assert out["rows"][1]["D1"] == pytest.approx(float(q1), rel=1e-15)
     assert out["rows"][1]["D2"] == pytest.approx(float(q2), rel=1e-15)
 
