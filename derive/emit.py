@@ -259,11 +259,10 @@ def check(directory: Path = GENERATED_DIR, docs_dir: Path | None = DOCS_DIR, ren
         new = {f"generated/{p.name}": p.read_text() for p in sorted(gen.glob("*.py"))}
         new.update({f"docs/{p.name}": p.read_text() for p in sorted(doc.glob("*.md"))})
     old = {f"generated/{p.name}": p.read_text() for p in sorted(directory.glob("*.py"))} if directory.exists() else {}
-    if docs_dir is not None:
-        for name in render_names_docs():
-            path = docs_dir / name
-            if path.exists():
-                old[f"docs/{name}"] = path.read_text()
+    for key in (k for k in new if k.startswith("docs/")):  # only the documents the emitter writes
+        path = docs_dir / key[len("docs/"):]
+        if path.exists():
+            old[key] = path.read_text()
     chunks = []
     for name in sorted(set(new) | set(old)):
         a, b = old.get(name, ""), new.get(name, "")
@@ -273,8 +272,3 @@ def check(directory: Path = GENERATED_DIR, docs_dir: Path | None = DOCS_DIR, ren
                 fromfile=f"{name} (committed)", tofile=f"{name} (regenerated)",
             ))
     return (not chunks, "".join(chunks))
-
-
-def render_names_docs() -> tuple[str, ...]:
-    """The file names ``render_docs`` writes into ``docs/``."""
-    return (DERIVATIONS_DOC,)
