@@ -127,6 +127,37 @@ def _hermite(ya, fa, yb, fb, h, theta):
             + (-2 * t3 + 3 * t2) * yb + (t3 - t2) * h * fb)
 
 
+@numba.njit(cache=True, inline="always")
+def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, params, ode):
+    """One classical RK4 step of Eq. (5) from (y1, y2) at t, given its first stage (k11, k12).
+
+    (dm1, dm2) is the delayed state at t + h/2 (stages 2 and 3), (db1, db2) at
+    t + h (stage 4); for ``ode`` (tau = 0) the delayed state is the stage's own
+    argument and they are unused. Returns the state at t + h.
+    """
+    half = 0.5 * h
+    s1 = y1 + half * k11
+    s2 = y2 + half * k12
+    if ode:
+        k21, k22 = _rhs(s1, s2, s1, s2, t + half, *params)
+    else:
+        k21, k22 = _rhs(s1, s2, dm1, dm2, t + half, *params)
+    s1 = y1 + half * k21
+    s2 = y2 + half * k22
+    if ode:
+        k31, k32 = _rhs(s1, s2, s1, s2, t + half, *params)
+    else:
+        k31, k32 = _rhs(s1, s2, dm1, dm2, t + half, *params)
+    s1 = y1 + h * k31
+    s2 = y2 + h * k32
+    if ode:
+        k41, k42 = _rhs(s1, s2, s1, s2, t + h, *params)
+    else:
+        k41, k42 = _rhs(s1, s2, db1, db2, t + h, *params)
+    return (y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41),
+            y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42))
+
+
 @numba.njit(cache=True)
 def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
            out_steps, samples):
@@ -148,12 +179,6 @@ def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, ou
     pos_of = idx.copy()  # original index of the trajectory now in position p
     k11 = np.empty(nb)
     k12 = np.empty(nb)
-    s1 = np.empty(nb)
-    s2 = np.empty(nb)
-    k21 = np.empty(nb)
-    k22 = np.empty(nb)
-    k31 = np.empty(nb)
-    k32 = np.empty(nb)
     for p in range(nb):
         i = idx[p]
         y1[p] = y0[i, 0]
@@ -172,7 +197,6 @@ def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, ou
             samples[si, pos_of[p], 0] = y1[p]
             samples[si, pos_of[p], 1] = y2[p]
         si += 1
-    half = 0.5 * h
     for n in range(nsteps + 1):
         t = n * h
         j0 = n - m  # the delayed arguments lie in [t_j0, t_j0 + h]
@@ -225,24 +249,10 @@ def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, ou
             si += 1
         if n == nsteps:
             break
-        # stages 2 and 3 (delayed argument at the midpoint), stage 4 (next grid point)
+        # stages 2-4: the delayed argument at the midpoint (stages 2, 3) and at the next grid point (stage 4)
         if m == 0:
             for p in range(active):
-                s1[p] = y1[p] + half * k11[p]
-                s2[p] = y2[p] + half * k12[p]
-                a, b = _rhs(s1[p], s2[p], s1[p], s2[p], t + half, *params)
-                k21[p] = a
-                k22[p] = b
-                s1[p] = y1[p] + half * a
-                s2[p] = y2[p] + half * b
-                a, b = _rhs(s1[p], s2[p], s1[p], s2[p], t + half, *params)
-                k31[p] = a
-                k32[p] = b
-                s1[p] = y1[p] + h * a
-                s2[p] = y2[p] + h * b
-                a, b = _rhs(s1[p], s2[p], s1[p], s2[p], t + h, *params)
-                y1[p] += h / 6.0 * (k11[p] + 2.0 * (k21[p] + k31[p]) + a)
-                y2[p] += h / 6.0 * (k12[p] + 2.0 * (k22[p] + k32[p]) + b)
+                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], 0.0, 0.0, 0.0, 0.0, t, h, params, True)
         elif j0 >= 0:
             use_left = (j0 + 1) == m  # right end of the delayed interval is t = tau
             for p in range(active):
@@ -254,50 +264,17 @@ def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, ou
                 fb2 = fl2[p] if use_left else ring[sb, 3, p]
                 dm1 = 0.5 * (ya1 + yb1) + 0.125 * h * (ring[sa, 2, p] - fb1)
                 dm2 = 0.5 * (ya2 + yb2) + 0.125 * h * (ring[sa, 3, p] - fb2)
-                s1[p] = y1[p] + half * k11[p]
-                s2[p] = y2[p] + half * k12[p]
-                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
-                k21[p] = a
-                k22[p] = b
-                s1[p] = y1[p] + half * a
-                s2[p] = y2[p] + half * b
-                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
-                k31[p] = a
-                k32[p] = b
-                s1[p] = y1[p] + h * a
-                s2[p] = y2[p] + h * b
-                a, b = _rhs(s1[p], s2[p], yb1, yb2, t + h, *params)
-                y1[p] += h / 6.0 * (k11[p] + 2.0 * (k21[p] + k31[p]) + a)
-                y2[p] += h / 6.0 * (k12[p] + 2.0 * (k22[p] + k32[p]) + b)
+                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], dm1, dm2, yb1, yb2, t, h, params, False)
+        elif hist_const:
+            for p in range(active):
+                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], h01[p], h02[p], h01[p], h02[p], t, h,
+                                         params, False)
         else:
             jj = 2 * (j0 + m)
             for p in range(active):
-                if hist_const:
-                    dm1 = h01[p]
-                    dm2 = h02[p]
-                    db1 = h01[p]
-                    db2 = h02[p]
-                else:
-                    i = pos_of[p]
-                    dm1 = hist[i, jj + 1, 0]
-                    dm2 = hist[i, jj + 1, 1]
-                    db1 = hist[i, jj + 2, 0]
-                    db2 = hist[i, jj + 2, 1]
-                s1[p] = y1[p] + half * k11[p]
-                s2[p] = y2[p] + half * k12[p]
-                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
-                k21[p] = a
-                k22[p] = b
-                s1[p] = y1[p] + half * a
-                s2[p] = y2[p] + half * b
-                a, b = _rhs(s1[p], s2[p], dm1, dm2, t + half, *params)
-                k31[p] = a
-                k32[p] = b
-                s1[p] = y1[p] + h * a
-                s2[p] = y2[p] + h * b
-                a, b = _rhs(s1[p], s2[p], db1, db2, t + h, *params)
-                y1[p] += h / 6.0 * (k11[p] + 2.0 * (k21[p] + k31[p]) + a)
-                y2[p] += h / 6.0 * (k12[p] + 2.0 * (k22[p] + k32[p]) + b)
+                i = pos_of[p]
+                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], hist[i, jj + 1, 0], hist[i, jj + 1, 1],
+                                         hist[i, jj + 2, 0], hist[i, jj + 2, 1], t, h, params, False)
         # escape: freeze, record, and swap the last active trajectory into the slot
         nesc = 0
         for p in range(active):
@@ -362,7 +339,7 @@ def _drop_stale_kernel_cache():
         path = os.path.join(cache._cache_path, "qcar_dde_rhs.sha256")
         old = open(path).read().strip() if os.path.exists(path) else None
         if old != stamp:
-            for disp in (_integrate, _block, _rhs, _hermite):
+            for disp in (_integrate, _block, _rhs, _hermite, _rk4_step):
                 disp._cache.flush()
             with open(path, "w") as fh:
                 fh.write(stamp + "\n")
