@@ -41,7 +41,7 @@ from __future__ import annotations
 import hashlib
 import inspect
 import math
-import os
+import warnings
 from dataclasses import dataclass
 
 import numba
@@ -59,7 +59,34 @@ DEFAULT_STEP = 0.01
 _BLOCK = 256  # trajectories per kernel block: ring buffer of a block stays in L2 cache
 _HISTORY_CHUNK = 8192  # trajectories per kernel call when the history is an array (bounds its memory)
 
-_rhs = numba.njit(cache=True)(_gen_model.rhs)
+_RHS_SHA256 = "8b2a715b0cce180eaacd520cc7e6afe25fe91e53d123e33f647293902ee00c3e"
+"""sha256 of ``inspect.getsource(generated.model.rhs)`` that the kernel's on-disk cache is built for.
+
+Numba keys its cache on this file's own stamp, not on ``generated/model.py``
+whose ``rhs`` is compiled into the kernel (a documented limitation of numba's
+cache invalidation), so a regenerated ``rhs`` would silently reuse stale
+machine code. When the current source hashes differently the kernel is compiled
+without the on-disk cache and a warning says so; setting this constant to the
+new hash edits this file, which invalidates numba's cache the documented way.
+tests/qcar/test_dde.py checks that it matches.
+"""
+
+
+def _rhs_source_sha256() -> str | None:
+    """sha256 of the source of ``generated.model.rhs`` now (None if the source is unavailable)."""
+    try:
+        return hashlib.sha256(inspect.getsource(_gen_model.rhs).encode()).hexdigest()
+    except (OSError, TypeError):
+        return None
+
+
+_CACHE = _rhs_source_sha256() == _RHS_SHA256
+if not _CACHE:
+    warnings.warn(f"qcar.dde: generated.model.rhs differs from the source the kernel cache was built for, so the "
+                  f"kernel is compiled in every process (numba's on-disk cache is off). To re-enable the cache, set "
+                  f"_RHS_SHA256 in {__file__} to {_rhs_source_sha256()!r}.", RuntimeWarning)
+
+_rhs = numba.njit(cache=_CACHE)(_gen_model.rhs)
 
 
 @dataclass(frozen=True)
@@ -118,7 +145,7 @@ def grid_step(tau: float, step: float | None = None) -> tuple[float, int]:
     return tau / m, m
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=_CACHE, inline="always")
 def _hermite(ya, fa, yb, fb, h, theta):
     """Cubic Hermite interpolant on [t_a, t_a + h] at t_a + theta h."""
     t2 = theta * theta
@@ -127,7 +154,7 @@ def _hermite(ya, fa, yb, fb, h, theta):
             + (-2 * t3 + 3 * t2) * yb + (t3 - t2) * h * fb)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=_CACHE, inline="always")
 def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, params, ode):
     """One classical RK4 step of Eq. (5) from (y1, y2) at t, given its first stage (k11, k12).
 
@@ -158,7 +185,7 @@ def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, params, ode):
             y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=_CACHE)
 def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
            out_steps, samples):
     """Integrate the trajectories ``idx`` (original indices) through ``nsteps`` RK4 steps.
@@ -314,7 +341,7 @@ def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, ou
         out_steps[i] = nsteps
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=_CACHE, parallel=True)
 def _integrate(y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
                out_steps, samples, block):
     """All trajectories: fixed blocks of strided indices, one block per parallel iteration."""
@@ -329,25 +356,6 @@ def _integrate(y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out
             idx[k] = b + k * nblocks
         _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
                out_steps, samples)
-
-
-def _drop_stale_kernel_cache():
-    """Numba keys its cache on this file only: drop it if the generated right-hand side changed."""
-    try:
-        stamp = hashlib.sha256((inspect.getsource(_gen_model.rhs) + numba.__version__).encode()).hexdigest()
-        cache = _integrate._cache
-        path = os.path.join(cache._cache_path, "qcar_dde_rhs.sha256")
-        old = open(path).read().strip() if os.path.exists(path) else None
-        if old != stamp:
-            for disp in (_integrate, _block, _rhs, _hermite, _rk4_step):
-                disp._cache.flush()
-            with open(path, "w") as fh:
-                fh.write(stamp + "\n")
-    except (OSError, AttributeError):  # best effort: a read-only install simply recompiles or reuses
-        pass
-
-
-_drop_stale_kernel_cache()
 
 
 def _as_states(name, value):

@@ -7,6 +7,8 @@ only the generated right-hand side with qcar.dde.
 """
 
 import math
+import subprocess
+import sys
 
 import numba
 import numpy as np
@@ -179,3 +181,31 @@ def test_bad_input_refused(kwargs):
 def test_negative_delay_refused():
     with pytest.raises(ValueError):
         ModelParameters(tau=-0.1)
+
+
+def test_kernel_cache_stamp_matches_the_generated_rhs():
+    # numba keys the kernel's cache on qcar/dde.py only; the stamp is how a regenerated rhs reaches it
+    assert dde._rhs_source_sha256() == dde._RHS_SHA256, (
+        f"generated.model.rhs changed: set _RHS_SHA256 in qcar/dde.py to {dde._rhs_source_sha256()!r}")
+    assert dde._CACHE
+
+
+def test_changed_rhs_is_compiled_afresh_not_taken_from_the_cache(tmp_path):
+    # a different rhs (the harmonic oscillator y'' = -y) under the same name: the kernel must not reuse
+    # the cached machine code of the real one, and must say that its cache is off
+    (tmp_path / "harmonic.py").write_text(
+        "def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):\n"
+        "    return (y2, -y1)\n")
+    code = (
+        "import sys, math, warnings\n"
+        f"sys.path.insert(0, {str(tmp_path)!r})\n"
+        "import harmonic, generated.model\n"
+        "generated.model.rhs = harmonic.rhs\n"
+        "with warnings.catch_warnings(record=True) as w:\n"
+        "    warnings.simplefilter('always')\n"
+        "    from qcar import dde\n"
+        "assert not dde._CACHE and any('_RHS_SHA256' in str(x.message) for x in w), [str(x.message) for x in w]\n"
+        "sol = dde.solve(dde.ModelParameters(tau=0.4, b1=0.3), 1.0, 0.0, 2.0)\n"
+        "assert abs(sol.y1[0] - math.cos(2.0)) < 1e-9, sol.y1[0]\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
