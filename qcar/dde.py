@@ -23,12 +23,18 @@ exactly on an aligned grid:
   the active trajectories are kept contiguous by swapping, so escaped ones cost
   nothing afterwards.
 
-One compiled kernel (numba) does all of it; the right-hand side is
+A compiled kernel (numba) does all of it; the right-hand side is
 ``generated.model.rhs`` compiled by numba, never a copy. Trajectories are
 split into fixed blocks (independent of the number of threads, so results are
 identical for any thread count); each block runs time-outer / trajectory-inner,
-which keeps its history ring buffer in cache and lets the compiler hoist the
-forcing term out of the inner loop.
+which keeps its ring buffer of past states in cache and lets the compiler hoist
+the forcing term out of the inner loop and vectorize it over trajectories. A
+step evaluates stages 2-4 and then the first stage at the new grid point (whose
+delayed argument is stage 4's), so one pass over the trajectories reads the
+ring and writes one slot of it. The kernel is called repeatedly for a bounded
+number of trajectory-steps (about 0.15 s of work), the blocks' state kept
+between calls, so that Ctrl-C interrupts a long run promptly; where the calls
+split the run does not change a bit of the result.
 
 Default step: ``DEFAULT_STEP = 0.01`` (then reduced to tau/ceil(tau/0.01) so
 that tau is a whole number of steps). At the paper's parameters it agrees with
@@ -41,6 +47,7 @@ from __future__ import annotations
 import hashlib
 import inspect
 import math
+import sys
 import warnings
 from dataclasses import dataclass
 
@@ -57,7 +64,8 @@ DEFAULT_STEP = 0.01
 """Largest step used when ``step`` is not given (the actual step divides tau)."""
 
 _BLOCK = 256  # trajectories per kernel block: ring buffer of a block stays in L2 cache
-_HISTORY_CHUNK = 8192  # trajectories per kernel call when the history is an array (bounds its memory)
+_GROUP_BYTES = 1 << 26  # kernel state (mostly ring buffers) of the trajectories integrated together
+_CALL_WORK = 1 << 25  # trajectory-steps per compiled call (about 0.15 s): Ctrl-C is seen between calls
 
 _RHS_SHA256 = "8b2a715b0cce180eaacd520cc7e6afe25fe91e53d123e33f647293902ee00c3e"
 """sha256 of ``inspect.getsource(generated.model.rhs)`` that the kernel's on-disk cache is built for.
@@ -185,177 +193,209 @@ def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, params, ode):
             y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42))
 
 
-@numba.njit(cache=_CACHE)
-def _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
-           out_steps, samples):
-    """Integrate the trajectories ``idx`` (original indices) through ``nsteps`` RK4 steps.
+@numba.njit(cache=_CACHE, inline="always")
+def _bounded(y1, y2, radius):
+    """The escape rule: |y1| <= radius and the state is finite (nan counts as escaped)."""
+    return (abs(y1) <= radius) & (abs(y2) < np.inf)
 
-    ``hist`` has shape (n_hist, 2m+1, 2): the history at -tau + j h/2 (unused if
-    ``hist_const``: then the history is the initial state).  ``samples`` has
-    shape (len(sample_t), n, 2) and is pre-filled with nan.
+
+@numba.njit(cache=_CACHE)
+def _start_block(b, y0, hist, hist_const, m, params, sample_t, samples, ring, h0, fl, pos, state):
+    """Load block ``b`` at t = 0: its trajectories b, b + nblocks, ... into lanes 0, 1, ...
+
+    Slot 0 of the ring gets the initial state and its first stage; samples at
+    times <= 0 are the initial state.
     """
-    nb = idx.size
-    R = max(m + 1, 2)  # slots j0, j0+1 for the delay and n-1 for the dense output
-    ring = np.empty((R, 4, nb))  # (y1, y2, f1, f2) at the last R grid points
-    y1 = np.empty(nb)
-    y2 = np.empty(nb)
-    h01 = np.empty(nb)  # history at t = 0 (== initial state for a constant history)
-    h02 = np.empty(nb)
-    fl1 = np.zeros(nb)  # derivative at t = tau from the left (history(0) may differ from y(0))
-    fl2 = np.zeros(nb)
-    pos_of = idx.copy()  # original index of the trajectory now in position p
-    k11 = np.empty(nb)
-    k12 = np.empty(nb)
-    for p in range(nb):
-        i = idx[p]
-        y1[p] = y0[i, 0]
-        y2[p] = y0[i, 1]
+    nblocks = ring.shape[0]
+    n = y0.shape[0]
+    cnt = (n - b + nblocks - 1) // nblocks
+    rb = ring[b]
+    for p in range(cnt):
+        i = b + p * nblocks
+        pos[b, p] = i
+        y1 = y0[i, 0]
+        y2 = y0[i, 1]
+        rb[0, 0, p] = y1
+        rb[0, 1, p] = y2
         if hist_const:
-            h01[p] = y0[i, 0]
-            h02[p] = y0[i, 1]
+            h0[b, 0, p] = y1
+            h0[b, 1, p] = y2
         else:
-            h01[p] = hist[i, 2 * m, 0]
-            h02[p] = hist[i, 2 * m, 1]
-    active = nb
-    ns = sample_t.size
-    si = 0  # next sample to fill
-    while si < ns and sample_t[si] <= 0.0:
-        for p in range(active):
-            samples[si, pos_of[p], 0] = y1[p]
-            samples[si, pos_of[p], 1] = y2[p]
+            h0[b, 0, p] = hist[i, 2 * m, 0]
+            h0[b, 1, p] = hist[i, 2 * m, 1]
+        fl[b, 0, p] = 0.0
+        fl[b, 1, p] = 0.0
+        # first stage at t = 0: the delayed argument is the history at -tau (the state itself for tau = 0)
+        if m == 0 or hist_const:
+            a, c = _rhs(y1, y2, y1, y2, 0.0, *params)
+        else:
+            a, c = _rhs(y1, y2, hist[i, 0, 0], hist[i, 0, 1], 0.0, *params)
+        rb[0, 2, p] = a
+        rb[0, 3, p] = c
+    si = 0
+    while si < sample_t.size and sample_t[si] <= 0.0:
+        for p in range(cnt):
+            samples[si, pos[b, p], 0] = rb[0, 0, p]
+            samples[si, pos[b, p], 1] = rb[0, 1, p]
         si += 1
-    for n in range(nsteps + 1):
-        t = n * h
-        j0 = n - m  # the delayed arguments lie in [t_j0, t_j0 + h]
-        sa = j0 % R if j0 >= 0 else 0
-        sb = (j0 + 1) % R if j0 >= 0 else 0
-        cur = n % R
-        # first stage (and the derivative stored with y_n)
-        if m == 0:
-            for p in range(active):
-                a, b = _rhs(y1[p], y2[p], y1[p], y2[p], t, *params)
-                k11[p] = a
-                k12[p] = b
-        elif j0 >= 0:
-            for p in range(active):
-                a, b = _rhs(y1[p], y2[p], ring[sa, 0, p], ring[sa, 1, p], t, *params)
-                k11[p] = a
-                k12[p] = b
-        elif hist_const:
-            for p in range(active):
-                a, b = _rhs(y1[p], y2[p], h01[p], h02[p], t, *params)
-                k11[p] = a
-                k12[p] = b
-        else:
-            jj = 2 * (j0 + m)
-            for p in range(active):
-                i = pos_of[p]
-                a, b = _rhs(y1[p], y2[p], hist[i, jj, 0], hist[i, jj, 1], t, *params)
-                k11[p] = a
-                k12[p] = b
-        if m > 0 and n == m:
-            # one-sided derivative at t = tau from the left: delayed argument history(0)
-            for p in range(active):
-                a, b = _rhs(y1[p], y2[p], h01[p], h02[p], t, *params)
-                fl1[p] = a
-                fl2[p] = b
-        for p in range(active):
-            ring[cur, 0, p] = y1[p]
-            ring[cur, 1, p] = y2[p]
-            ring[cur, 2, p] = k11[p]
-            ring[cur, 3, p] = k12[p]
-        # dense output on (t_{n-1}, t_n]
-        while si < ns and sample_t[si] <= t and n > 0:
-            prev = (n - 1) % R
-            theta = (sample_t[si] - (t - h)) / h
-            for p in range(active):
-                fr1 = fl1[p] if n == m else k11[p]
-                fr2 = fl2[p] if n == m else k12[p]
-                samples[si, pos_of[p], 0] = _hermite(ring[prev, 0, p], ring[prev, 2, p], y1[p], fr1, h, theta)
-                samples[si, pos_of[p], 1] = _hermite(ring[prev, 1, p], ring[prev, 3, p], y2[p], fr2, h, theta)
-            si += 1
-        if n == nsteps:
+    state[b, 0] = cnt
+    state[b, 1] = si
+
+
+@numba.njit(cache=_CACHE)
+def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
+                   out_steps, samples, ring, h0, fl, pos, state):
+    """Advance block ``b`` through the grid times n0 <= n < n1 (its state lives in the arrays passed).
+
+    Lane p's ring ``ring[b, n % R, :, p]`` holds (y1, y2, f1, f2) at t_n: the
+    state and its first stage, computed at the end of the previous step (the
+    delayed argument of the first stage at t_{n+1} is that of stage 4 at t_n).
+    ``state[b]`` is (active lanes, next sample).
+    """
+    rb = ring[b]
+    R = rb.shape[0]
+    act = state[b, 0]
+    si = state[b, 1]
+    ns = sample_t.size
+    for n in range(n0, n1):
+        if act == 0:
             break
-        # stages 2-4: the delayed argument at the midpoint (stages 2, 3) and at the next grid point (stage 4)
+        t = n * h
+        cur = n % R
+        # dense output on (t_{n-1}, t_n]; on the interval ending at tau the right derivative is the left one
+        if n > 0:
+            prev = (n - 1) % R
+            while si < ns and sample_t[si] <= t:
+                theta = (sample_t[si] - (t - h)) / h
+                for p in range(act):
+                    fr1 = fl[b, 0, p] if n == m else rb[cur, 2, p]
+                    fr2 = fl[b, 1, p] if n == m else rb[cur, 3, p]
+                    samples[si, pos[b, p], 0] = _hermite(rb[prev, 0, p], rb[prev, 2, p], rb[cur, 0, p], fr1, h, theta)
+                    samples[si, pos[b, p], 1] = _hermite(rb[prev, 1, p], rb[prev, 3, p], rb[cur, 1, p], fr2, h, theta)
+                si += 1
+        if n == nsteps:
+            for p in range(act):
+                i = pos[b, p]
+                out_y[i, 0] = rb[cur, 0, p]
+                out_y[i, 1] = rb[cur, 1, p]
+                out_steps[i] = nsteps
+            act = 0
+            break
+        nxt = (n + 1) % R
+        t1 = (n + 1) * h
+        j0 = n - m  # the delayed arguments lie in [t_j0, t_j0 + h]
+        nesc = 0
         if m == 0:
-            for p in range(active):
-                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], 0.0, 0.0, 0.0, 0.0, t, h, params, True)
+            for p in range(act):
+                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], 0.0, 0.0, 0.0, 0.0,
+                                   t, h, params, True)
+                a, c = _rhs(y1, y2, y1, y2, t1, *params)
+                rb[nxt, 0, p] = y1
+                rb[nxt, 1, p] = y2
+                rb[nxt, 2, p] = a
+                rb[nxt, 3, p] = c
+                if not _bounded(y1, y2, radius):
+                    nesc += 1
         elif j0 >= 0:
+            sa = j0 % R
+            sb = (j0 + 1) % R
             use_left = (j0 + 1) == m  # right end of the delayed interval is t = tau
-            for p in range(active):
-                ya1 = ring[sa, 0, p]
-                ya2 = ring[sa, 1, p]
-                yb1 = ring[sb, 0, p]
-                yb2 = ring[sb, 1, p]
-                fb1 = fl1[p] if use_left else ring[sb, 2, p]
-                fb2 = fl2[p] if use_left else ring[sb, 3, p]
-                dm1 = 0.5 * (ya1 + yb1) + 0.125 * h * (ring[sa, 2, p] - fb1)
-                dm2 = 0.5 * (ya2 + yb2) + 0.125 * h * (ring[sa, 3, p] - fb2)
-                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], dm1, dm2, yb1, yb2, t, h, params, False)
+            for p in range(act):
+                ya1 = rb[sa, 0, p]
+                ya2 = rb[sa, 1, p]
+                yb1 = rb[sb, 0, p]
+                yb2 = rb[sb, 1, p]
+                fb1 = fl[b, 0, p] if use_left else rb[sb, 2, p]
+                fb2 = fl[b, 1, p] if use_left else rb[sb, 3, p]
+                dm1 = 0.5 * (ya1 + yb1) + 0.125 * h * (rb[sa, 2, p] - fb1)
+                dm2 = 0.5 * (ya2 + yb2) + 0.125 * h * (rb[sa, 3, p] - fb2)
+                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], dm1, dm2, yb1, yb2,
+                                   t, h, params, False)
+                a, c = _rhs(y1, y2, yb1, yb2, t1, *params)
+                rb[nxt, 0, p] = y1
+                rb[nxt, 1, p] = y2
+                rb[nxt, 2, p] = a
+                rb[nxt, 3, p] = c
+                if not _bounded(y1, y2, radius):
+                    nesc += 1
         elif hist_const:
-            for p in range(active):
-                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], h01[p], h02[p], h01[p], h02[p], t, h,
-                                         params, False)
+            for p in range(act):
+                d1 = h0[b, 0, p]
+                d2 = h0[b, 1, p]
+                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], d1, d2, d1, d2,
+                                   t, h, params, False)
+                a, c = _rhs(y1, y2, d1, d2, t1, *params)
+                rb[nxt, 0, p] = y1
+                rb[nxt, 1, p] = y2
+                rb[nxt, 2, p] = a
+                rb[nxt, 3, p] = c
+                if not _bounded(y1, y2, radius):
+                    nesc += 1
         else:
             jj = 2 * (j0 + m)
-            for p in range(active):
-                i = pos_of[p]
-                y1[p], y2[p] = _rk4_step(y1[p], y2[p], k11[p], k12[p], hist[i, jj + 1, 0], hist[i, jj + 1, 1],
-                                         hist[i, jj + 2, 0], hist[i, jj + 2, 1], t, h, params, False)
-        # escape: freeze, record, and swap the last active trajectory into the slot
-        nesc = 0
-        for p in range(active):
-            if not (abs(y1[p]) <= radius and abs(y2[p]) < np.inf):
-                nesc += 1
+            for p in range(act):
+                i = pos[b, p]
+                db1 = hist[i, jj + 2, 0]
+                db2 = hist[i, jj + 2, 1]
+                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], hist[i, jj + 1, 0],
+                                   hist[i, jj + 1, 1], db1, db2, t, h, params, False)
+                a, c = _rhs(y1, y2, db1, db2, t1, *params)
+                rb[nxt, 0, p] = y1
+                rb[nxt, 1, p] = y2
+                rb[nxt, 2, p] = a
+                rb[nxt, 3, p] = c
+                if not _bounded(y1, y2, radius):
+                    nesc += 1
+        if n + 1 == m:
+            # t_{n+1} = tau: the derivative just computed used history(0) and is the left one; the steps from
+            # tau on start from the right one, whose delayed argument is y(0) (slot 0, not yet overwritten)
+            for p in range(act):
+                fl[b, 0, p] = rb[nxt, 2, p]
+                fl[b, 1, p] = rb[nxt, 3, p]
+                a, c = _rhs(rb[nxt, 0, p], rb[nxt, 1, p], rb[0, 0, p], rb[0, 1, p], t1, *params)
+                rb[nxt, 2, p] = a
+                rb[nxt, 3, p] = c
+        # escape: freeze, record, and swap the last active lane into the slot
         if nesc > 0:
             p = 0
-            while p < active:
-                if abs(y1[p]) <= radius and abs(y2[p]) < np.inf:
+            while p < act:
+                if _bounded(rb[nxt, 0, p], rb[nxt, 1, p], radius):
                     p += 1
                     continue
-                i = pos_of[p]
-                out_y[i, 0] = y1[p]
-                out_y[i, 1] = y2[p]
+                i = pos[b, p]
+                out_y[i, 0] = rb[nxt, 0, p]
+                out_y[i, 1] = rb[nxt, 1, p]
                 out_esc[i] = True
-                out_tesc[i] = (n + 1) * h
+                out_tesc[i] = t1
                 out_steps[i] = n + 1
-                last = active - 1
+                last = act - 1
                 if p != last:
-                    y1[p] = y1[last]
-                    y2[p] = y2[last]
-                    h01[p] = h01[last]
-                    h02[p] = h02[last]
-                    fl1[p] = fl1[last]
-                    fl2[p] = fl2[last]
-                    pos_of[p] = pos_of[last]
                     for r in range(R):
                         for c in range(4):
-                            ring[r, c, p] = ring[r, c, last]
-                active -= 1
-            if active == 0:
-                break
-    for p in range(active):
-        i = pos_of[p]
-        out_y[i, 0] = y1[p]
-        out_y[i, 1] = y2[p]
-        out_steps[i] = nsteps
+                            rb[r, c, p] = rb[r, c, last]
+                    for c in range(2):
+                        h0[b, c, p] = h0[b, c, last]
+                        fl[b, c, p] = fl[b, c, last]
+                    pos[b, p] = pos[b, last]
+                act -= 1
+    state[b, 0] = act
+    state[b, 1] = si
 
 
 @numba.njit(cache=_CACHE, parallel=True)
-def _integrate(y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
-               out_steps, samples, block):
-    """All trajectories: fixed blocks of strided indices, one block per parallel iteration."""
-    n = y0.shape[0]
-    nblocks = (n + block - 1) // block
-    for b in numba.prange(nblocks):
-        # block b holds trajectories b, b + nblocks, ...: neighbouring grid points (alike in cost)
-        # are spread over all blocks, which balances the threads
-        cnt = (n - b + nblocks - 1) // nblocks
-        idx = np.empty(cnt, dtype=np.int64)
-        for k in range(cnt):
-            idx[k] = b + k * nblocks
-        _block(idx, y0, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc,
-               out_steps, samples)
+def _start(y0, hist, hist_const, m, params, sample_t, samples, ring, h0, fl, pos, state):
+    """All blocks at t = 0 (block b holds trajectories b, b + nblocks, ...)."""
+    for b in numba.prange(ring.shape[0]):
+        _start_block(b, y0, hist, hist_const, m, params, sample_t, samples, ring, h0, fl, pos, state)
+
+
+@numba.njit(cache=_CACHE, parallel=True)
+def _advance(n0, n1, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc, out_tesc, out_steps,
+             samples, ring, h0, fl, pos, state):
+    """All blocks through the grid times n0 <= n < n1, one block per parallel iteration."""
+    for b in numba.prange(ring.shape[0]):
+        _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sample_t, out_y, out_esc,
+                       out_tesc, out_steps, samples, ring, h0, fl, pos, state)
 
 
 def _as_states(name, value):
@@ -440,7 +480,7 @@ def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None
     sample_times : array_like, optional
         Times in [0, t_end] (sorted here) at which to return the state.
     progress : bool
-        Show a tqdm bar on stderr (over trajectory chunks).
+        Show a tqdm bar on stderr (over the time steps of each group of trajectories).
 
     Returns
     -------
@@ -479,27 +519,48 @@ def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None
     tesc = np.full(n, np.nan)
     steps = np.zeros(n, dtype=np.int64)
     samp = np.full((st_all.size, n, 2), np.nan)
-    chunk = n if hist_const and not progress else (_HISTORY_CHUNK if not hist_const else max(_BLOCK * 8, 4096))
-    starts = range(0, n, chunk)
+    # ring slots for t_{n-m} ... t_{n+1}: the slot a step writes is never one it reads, so the compiler's
+    # run-time overlap check passes and the loop over trajectories runs vectorized
+    R = max(m + 2, 3)
+    group = max(8 * _BLOCK, _GROUP_BYTES // (8 * (4 * R + 5)) // _BLOCK * _BLOCK)
+    groups = range(0, n, group)
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n, unit="traj", desc="integrating", file=__import__("sys").stderr, leave=False)
+        bar = tqdm(total=len(groups) * (nsteps + 1), unit="step", desc="integrating", file=sys.stderr, leave=False)
     try:
-        for s in starts:
-            e = min(n, s + chunk)
-            hist = hist_all[s:e] if not hist_const else np.empty((1, 1, 2))
+        for s in groups:
+            e = min(n, s + group)
+            nblocks = -(-(e - s) // _BLOCK)
+            hist = np.ascontiguousarray(hist_all[s:e]) if not hist_const else np.empty((1, 1, 2))
             sub_samp = np.full((st_all.size, e - s, 2), np.nan)
             sub_y = np.empty((e - s, 2))
             sub_esc = np.zeros(e - s, dtype=np.bool_)
             sub_t = np.full(e - s, np.nan)
             sub_steps = np.zeros(e - s, dtype=np.int64)
-            _integrate(y0[s:e].copy(), np.ascontiguousarray(hist), hist_const, h, m, nsteps, params_t, radius,
-                       st_all, sub_y, sub_esc, sub_t, sub_steps, sub_samp, _BLOCK)
-            out_y[s:e], esc[s:e], tesc[s:e], steps[s:e], samp[:, s:e] = sub_y, sub_esc, sub_t, sub_steps, sub_samp
+            ring = np.empty((nblocks, R, 4, _BLOCK))
+            h0 = np.empty((nblocks, 2, _BLOCK))
+            fl = np.empty((nblocks, 2, _BLOCK))
+            pos = np.empty((nblocks, _BLOCK), dtype=np.int64)
+            state = np.zeros((nblocks, 2), dtype=np.int64)
+            _start(y0[s:e].copy(), hist, hist_const, m, params_t, st_all, sub_samp, ring, h0, fl, pos, state)
+            k = 0
+            while k <= nsteps:
+                # one compiled call advances every block by at most _CALL_WORK trajectory-steps in all, so
+                # that a KeyboardInterrupt (seen only between calls) is raised within a fraction of a second
+                live = int(state[:, 0].sum())
+                if live == 0:
+                    break
+                k1 = min(nsteps + 1, k + max(1, _CALL_WORK // live))
+                _advance(k, k1, hist, hist_const, h, m, nsteps, params_t, radius, st_all, sub_y, sub_esc, sub_t,
+                         sub_steps, sub_samp, ring, h0, fl, pos, state)
+                if bar is not None:
+                    bar.update(k1 - k)
+                k = k1
             if bar is not None:
-                bar.update(e - s)
+                bar.update(nsteps + 1 - k)
+            out_y[s:e], esc[s:e], tesc[s:e], steps[s:e], samp[:, s:e] = sub_y, sub_esc, sub_t, sub_steps, sub_samp
     finally:
         if bar is not None:
             bar.close()

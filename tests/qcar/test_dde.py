@@ -7,8 +7,10 @@ only the generated right-hand side with qcar.dde.
 """
 
 import math
+import signal
 import subprocess
 import sys
+import time
 
 import numba
 import numpy as np
@@ -142,21 +144,81 @@ def test_escape_time_and_cost():
     assert np.all(np.isnan(sol.samples[1, 0])) and np.all(np.isfinite(sol.samples[:, 1]))
 
 
-def test_results_identical_for_any_thread_count_and_batching():
+FIELDS = ("y1", "y2", "escaped", "escape_time", "steps_taken", "samples")
+
+
+def bitwise_equal(a, b):
+    return all(getattr(a, f).tobytes() == getattr(b, f).tobytes() for f in FIELDS)
+
+
+def mixed_states():
     rng = np.random.default_rng(1)
-    y1 = rng.uniform(-1, 1, 700)
-    y2 = rng.uniform(-1, 1, 700)
+    return rng.uniform(-1, 1, 700), rng.uniform(-1, 1, 700)
+
+
+def mixed_run(**kw):
+    # escapes, samples spread over the run, the history phase and t = tau all inside the run
+    y1, y2 = mixed_states()
+    return dde.solve(STABLE, y1, y2, 15.0, escape_radius=2.0, sample_times=[0.13, 0.4, 0.41, 5.005, 14.9], **kw)
+
+
+SAMPLED = (np.linspace(-0.4, 0.0, 9), 0.2 * np.cos(np.linspace(-0.4, 0.0, 9)), np.full(9, -0.1))
+
+
+@pytest.mark.parametrize("history", [None, lambda s: (0.0, 0.0), SAMPLED], ids=["constant", "jump", "sampled"])
+def test_results_identical_for_any_thread_count_and_batching(history):
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        a = dde.solve(STABLE, y1, y2, 15.0, escape_radius=2.0)
+        a = mixed_run(history=history)
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-        b = dde.solve(STABLE, y1, y2, 15.0, escape_radius=2.0)
+        b = mixed_run(history=history)
     finally:
         numba.set_num_threads(old)
-    c = dde.solve(STABLE, y1[123], y2[123], 15.0, escape_radius=2.0)
-    assert np.array_equal(a.y1, b.y1) and np.array_equal(a.escaped, b.escaped)
-    assert a.y1[123] == c.y1[0] and a.y2[123] == c.y2[0]
+    assert a.escaped.any() and not a.escaped.all()
+    assert bitwise_equal(a, b)
+    y1, y2 = mixed_states()
+    one = dde.solve(STABLE, y1[123], y2[123], 15.0, escape_radius=2.0, history=history)
+    assert a.y1[123] == one.y1[0] and a.y2[123] == one.y2[0]
+
+
+@pytest.mark.parametrize("history", [None, lambda s: (0.0, 0.0), SAMPLED], ids=["constant", "jump", "sampled"])
+def test_results_identical_for_any_steps_per_kernel_call(history, monkeypatch):
+    # the kernel runs in calls of about _CALL_WORK trajectory-steps (so that Ctrl-C is seen between them);
+    # one call for the whole run, 1 step per call and odd lengths that grow as trajectories escape agree bitwise
+    monkeypatch.setattr(dde, "_CALL_WORK", 1 << 62)
+    whole = mixed_run(history=history)
+    for work in (1, 7 * 700 + 3):
+        monkeypatch.setattr(dde, "_CALL_WORK", work)
+        assert bitwise_equal(mixed_run(history=history), whole), work
+
+
+def test_a_long_run_is_interrupted_promptly_by_ctrl_c():
+    # a run of 10^11 steps in a subprocess: SIGINT must end it with KeyboardInterrupt between two kernel
+    # calls (each about 0.15 s of work), not after the run
+    code = (
+        "import numpy as np\n"
+        "from qcar import dde\n"
+        "from qcar.parameters import ModelParameters\n"
+        "p = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)\n"
+        "y = np.linspace(-0.5, 0.5, 65536)\n"
+        "dde.solve(p, y[:600], y[:600], 1.0)\n"  # compile (or load) the kernel before the clock starts
+        "print('running', flush=True)\n"
+        "dde.solve(p, y, 0.0 * y, 1e9)\n"
+        "print('finished', flush=True)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "running", proc.stderr.read()
+        time.sleep(0.5)  # well inside the kernel
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=10)
+        latency = time.monotonic() - sent
+    finally:
+        proc.kill()
+        proc.wait()
+    assert "KeyboardInterrupt" in err and "finished" not in out, err
+    assert latency < 1.5, latency
 
 
 def test_step_divides_the_delay():
