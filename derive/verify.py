@@ -7,8 +7,7 @@ Two witnesses decide a status:
 * **numeric**: both sides at random points in 30-digit mpmath arithmetic.
 
 ``match`` needs the numeric witness to agree at every point and is marked
-``symbolic`` when the symbolic witness also closes (it is attempted only for
-expressions of at most ``SYMBOLIC_MAX_OPS`` operations); ``differs`` needs a
+``symbolic`` when the symbolic witness also closes; ``differs`` needs a
 numeric counterexample (a failed simplification alone proves nothing), which
 is reported with the point and the two values.  ``not-yet-derived`` means no
 section module re-derives the entry yet; ``not-comparable`` means the printed
@@ -23,16 +22,28 @@ every re-derived component is matched.
 When an entry differs the verifier tries to name the cause: the other
 feedback sign, a variant the derivation offers (another reading), a sign
 error, a constant factor, or the terms by which the two differ.
+
+The symbolic witness runs within a deterministic budget, so that a verdict,
+its method and its note are the same on every machine and under any load:
+it is attempted for sides of at most ``SYMBOLIC_MAX_OPS`` operations, and each
+``expand`` / ``cancel`` only when :func:`expansion_bound`, computed from the
+expression tree before the step, keeps its result within ``EXPAND_MAX_SIZE`` /
+``CANCEL_MAX_SIZE`` leaves; ``simplify`` only below ``SIMPLIFY_MAX_OPS``
+operations and ``SIMPLIFY_MAX_GENERATORS`` generators.  No clock, signal or
+thread is involved.
 """
 
 from __future__ import annotations
 
 import zlib
 from dataclasses import dataclass, field, replace
+from math import comb
 
 import mpmath
 import sympy as sp
 from sympy.core.function import AppliedUndef
+from sympy.polys.polyerrors import PolificationFailed
+from sympy.polys.polytools import parallel_poly_from_expr
 
 from derive.printed import Printed, all_entries
 from derive.rederived import Rederived, all_rederived
@@ -42,11 +53,32 @@ DPS = 30
 POINTS = 4          # base points
 VARIATIONS = 3      # variations of the scale-free symbols per base point
 REL_TOL = mpmath.mpf("1e-18")
-# The symbolic witness is attempted only when both sides are at most this large
-# (sympy.count_ops): expanding and cancelling the long Section 5 polynomials can
-# take hours, and the 30-digit numeric witness decides the status on its own.
+
+# The symbolic witness works within a deterministic budget: sizes and operation counts of the
+# expressions, never wall-clock time, so an entry gets the same verdict, method and note on any
+# machine under any load. The 30-digit numeric witness decides the status on its own; the budget
+# decides only whether a symbolic proof (or a simplified difference) is attempted. The limits come
+# from the sizes of every simplification `qcar verify` attempts (SymPy 1.14): each sits a few
+# times above the largest input that finishes in seconds and far below the smallest that runs
+# for minutes or hours.
 SYMBOLIC_MAX_OPS = 400
-SYMBOLIC_SECONDS = 10.0   # and each simplification gets at most this long
+"""The symbolic witness is attempted only for sides of at most this many operations together
+(``sympy.count_ops``)."""
+EXPAND_MAX_SIZE = 150_000
+"""``expand`` is refused when :func:`expansion_bound` puts its result above this size (the largest
+bound of an expansion attempted by ``qcar verify`` is 55 354, Eq. (25) with the printed r_c;
+the smallest that does not finish in minutes is 1 119 536)."""
+CANCEL_MAX_SIZE = 1_000_000
+"""``cancel`` is refused when the expansions of the numerator and denominator of ``together``'s
+result are bounded above by more than this size together (largest attempted that finishes in
+seconds: 303 232; smallest that does not finish in minutes: 4·10¹⁰, the ratio of the two sides of
+Eq. (32))."""
+SIMPLIFY_MAX_OPS = 600
+"""``simplify`` is skipped, the cancelled form being the answer, above this many operations…"""
+SIMPLIFY_MAX_GENERATORS = 13
+"""… or above this many polynomial generators (symbols, function values, radicals) of the
+cancelled numerator and denominator: with 11 it takes seconds, with Section 4's 15 (hyperbolic
+functions of πΩ, √(−1/λ), √2, π) tens of seconds, for a form that stays nonzero."""
 
 
 @dataclass
@@ -235,47 +267,119 @@ def _numeric_eq(p, d, points, free_of):
 # --------------------------------------------------------------------------
 # symbolic witness
 
-class _OutOfTime(Exception):
-    pass
+def expansion_bound(expr) -> tuple[int, int]:
+    """Upper bounds on the size of ``sympy.expand(expr)``, from the tree, without expanding.
 
+    Parameters
+    ----------
+    expr : sympy.Basic
 
-def _bounded(fn, *args, default=None):
-    """``fn(*args)``, or ``default`` if it takes more than ``SYMBOLIC_SECONDS`` (main thread only).
+    Returns
+    -------
+    (terms, size) : (int, int)
+        ``terms`` bounds the number of top-level terms of the expansion; ``size`` bounds its
+        number of factors counted with multiplicity (x**3 is three, numerical coefficients are
+        not counted), including those inside denominators, radicals and function arguments,
+        which ``expand`` expands too.
 
-    SymPy is pure Python, so an interval timer can interrupt a runaway
-    ``expand``/``cancel``; off the main thread the call runs unbounded.
+    Notes
+    -----
+    Terms multiply in a product and add in a sum; a positive integer power n of a k-term base
+    has at most C(k + n − 1, n) terms (the multisets of n of its terms); a negative power is one
+    term whose denominator is such an expansion; a rational power p/q > 1 expands its integer
+    part and keeps the radical in every term; an integral is split over the terms of its
+    integrand; other functions and powers are one term with their arguments expanded (and
+    b**(x + y) split into b**x b**y). Like terms are never merged, so neither bound is below
+    the truth. Computing the bound costs one pass over the tree (shared subtrees once).
     """
-    import signal
-    import threading
+    memo: dict = {}
 
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
-        return fn(*args)
+    def bound(e):
+        if e in memo:
+            return memo[e]
+        if not isinstance(e, sp.Basic) or e.is_Atom or not e.args:
+            out = (1, 1)
+        elif e.is_Add:
+            parts = [bound(a) for a in e.args]
+            out = (sum(t for t, _ in parts), sum(s for _, s in parts))
+        elif e.is_Mul:
+            parts = [bound(a) for a in e.args]
+            terms = 1
+            for t, _ in parts:
+                terms *= t
+            # each product term takes one term of every factor, so the factors of factor i's
+            # terms occur terms / t_i times in all
+            out = (terms, sum(s * (terms // t) for t, s in parts))
+        elif e.is_Pow:
+            out = _pow_bound(bound(e.base), e.exp, bound)
+        elif isinstance(e, (sp.Integral, sp.Sum)):
+            t, s = bound(e.function)
+            limits = sum(bound(x)[1] for lim in e.limits for x in lim)
+            out = (t, s + t * (1 + limits))
+        elif isinstance(e, sp.exp):             # exp(x + y) -> exp(x) exp(y)
+            t, s = bound(e.args[0])
+            out = (1, t + s)
+        elif isinstance(e, sp.log):             # log(x y**2) -> log(x) + 2 log(y)
+            s = bound(e.args[0])[1]
+            out = (s, 2 * s)
+        else:
+            out = (1, 1 + sum(bound(a)[1] for a in e.args))
+        memo[e] = out
+        return out
 
-    def _alarm(signum, frame):
-        raise _OutOfTime
+    return bound(sp.sympify(expr))
 
-    old = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, SYMBOLIC_SECONDS)
+
+def _pow_bound(base, exp, bound):
+    """``expansion_bound`` of base**exp from the bound of the base."""
+    tb, sb = base
+    if exp.is_Rational and abs(exp.p) >= exp.q:
+        n = abs(exp.p) // exp.q
+        terms = comb(tb + n - 1, n)
+        # by symmetry each base term occurs n·terms/tb times among the multisets
+        size = -(-sb * n * terms // tb)
+        if exp.q != 1:                          # the radical base**(r/q) rides on every term
+            size += terms * (sb + 2)
+        if exp.p > 0:
+            return terms, size
+        return 1, size + 1                      # 1/(expanded base**n)
+    # b**(x1 + … + xk) -> Π b**xj, and (f1 … fm)**x -> Π fi**x: at most sb·k + k·sb + m·se
+    # factors for k ≤ te exponent terms and m ≤ sb base factors
+    te, se = bound(exp)
+    return 1, (sb + 1) * (2 * te + se + 1)
+
+
+def _generators(expr) -> int:
+    """Number of polynomial generators of a rational function's numerator and denominator."""
+    num, den = sp.fraction(expr)
     try:
-        return fn(*args)
-    except _OutOfTime:
-        return default
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        _, opt = parallel_poly_from_expr([num, den])
+    except PolificationFailed:
+        return len(expr.free_symbols)
+    return len(opt.gens)
 
 
 def _simplify(expr):
-    """Simplified ``expr``, or None when that takes longer than ``SYMBOLIC_SECONDS``."""
-    return _bounded(_simplify_unbounded, expr)
+    """``expr`` expanded, cancelled and simplified, each step within its budget.
 
-
-def _simplify_unbounded(expr):
+    Returns
+    -------
+    sympy.Expr or None
+        None when ``expand`` or ``cancel`` is over budget (``EXPAND_MAX_SIZE``,
+        ``CANCEL_MAX_SIZE``); the cancelled form when only ``simplify`` is
+        (``SIMPLIFY_MAX_OPS``, ``SIMPLIFY_MAX_GENERATORS``).
+    """
+    if expansion_bound(expr)[1] > EXPAND_MAX_SIZE:
+        return None
     expr = sp.expand(expr)
     if expr == 0:
         return expr
-    expr = sp.cancel(sp.together(expr))
-    if expr == 0 or sp.count_ops(expr) > 600:
+    expr = sp.together(expr)
+    num, den = sp.fraction(expr)
+    if expansion_bound(num)[1] + expansion_bound(den)[1] > CANCEL_MAX_SIZE:
+        return None
+    expr = sp.cancel(expr)
+    if expr == 0 or sp.count_ops(expr) > SIMPLIFY_MAX_OPS or _generators(expr) > SIMPLIFY_MAX_GENERATORS:
         return expr
     return sp.simplify(expr)
 
@@ -383,7 +487,8 @@ def _difference_note(printed_obj, red_obj, bad_index):
         return "", ""
     (kp, p), (_, d) = p_items[bad_index], d_items[bad_index]
     too_large = ("the two sides differ at the counterexample point (too large for a symbolic difference: "
-                 f"over {SYMBOLIC_MAX_OPS} operations or {SYMBOLIC_SECONDS:g} s)", "")
+                 f"over {SYMBOLIC_MAX_OPS} operations, or its expansion bounded above by more than "
+                 f"{EXPAND_MAX_SIZE} leaves, or its cancellation by more than {CANCEL_MAX_SIZE})", "")
     if not _small_enough(p, d):
         return too_large
     try:
@@ -403,9 +508,10 @@ def _difference_note(printed_obj, red_obj, bad_index):
         ratio = _simplify(p / d) if d != 0 else None
         if ratio is not None and ratio.is_number and ratio != 1:
             return f"differs by a constant factor {sp.latex(ratio)}", sp.latex(diff)
-        terms = sp.Add.make_args(sp.expand(diff))
+        few_terms = (expansion_bound(diff)[1] <= EXPAND_MAX_SIZE
+                     and len(sp.Add.make_args(sp.expand(diff))) <= 3)
         label = f"component {bad_index + 1}: " if len(p_items) > 1 else ""
-        if len(terms) <= 3:
+        if few_terms:
             return (f"{label}missing or extra term(s): printed − re-derived = ${sp.latex(diff)}$",
                     sp.latex(diff))
         return f"{label}printed − re-derived does not vanish", sp.latex(diff)
