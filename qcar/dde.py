@@ -25,16 +25,19 @@ exactly on an aligned grid:
 
 A compiled kernel (numba) does all of it; the right-hand side is
 ``generated.model.rhs`` compiled by numba, never a copy. Trajectories are
-split into fixed blocks (independent of the number of threads, so results are
-identical for any thread count); each block runs time-outer / trajectory-inner,
-which keeps its ring buffer of past states in cache and lets the compiler hoist
-the forcing term out of the inner loop and vectorize it over trajectories. A
-step evaluates stages 2-4 and then the first stage at the new grid point (whose
-delayed argument is stage 4's), so one pass over the trajectories reads the
-ring and writes one slot of it. The kernel is called repeatedly for a bounded
-number of trajectory-steps (about 0.15 s of work), the blocks' state kept
-between calls, so that Ctrl-C interrupts a long run promptly; where the calls
-split the run does not change a bit of the result.
+split into blocks of up to 256 (formed without regard to the number of threads;
+a trajectory's arithmetic does not depend on its block or place in it, so
+results are identical for any thread count); each block runs time-outer /
+trajectory-inner, which keeps its ring buffer of past states in cache and lets
+the compiler hoist the forcing term out of the inner loop and vectorize it over
+trajectories. A step evaluates stages 2-4 and then the first stage at the new
+grid point (whose delayed argument is stage 4's), so one pass over the
+trajectories reads the ring and writes one slot of it. The kernel is called
+repeatedly for a bounded number of trajectory-steps (about 0.15 s of work), the
+blocks' state kept between calls, so that Ctrl-C interrupts a long run
+promptly; between calls, once escapes have emptied a quarter of the lanes, the
+live trajectories are packed into fewer full blocks. Neither where the calls
+split the run nor the packing changes a bit of the result.
 
 Default step: ``DEFAULT_STEP = 0.01`` (then reduced to tau/ceil(tau/0.01) so
 that tau is a whole number of steps). At the paper's parameters it agrees with
@@ -66,6 +69,7 @@ DEFAULT_STEP = 0.01
 _BLOCK = 256  # trajectories per kernel block: ring buffer of a block stays in L2 cache
 _GROUP_BYTES = 1 << 26  # kernel state (mostly ring buffers) of the trajectories integrated together
 _CALL_WORK = 1 << 25  # trajectory-steps per compiled call (about 0.15 s): Ctrl-C is seen between calls
+_MIN_PACKED_BLOCKS = 8  # blocks are packed only into at least this many (so that all threads keep work)
 
 _RHS_SHA256 = "8b2a715b0cce180eaacd520cc7e6afe25fe91e53d123e33f647293902ee00c3e"
 """sha256 of ``inspect.getsource(generated.model.rhs)`` that the kernel's on-disk cache is built for.
@@ -257,14 +261,14 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
     act = state[b, 0]
     si = state[b, 1]
     ns = sample_t.size
+    cur = n0 % R  # slot of t_n; the slots of the step are counted on, not divided out, in the loop
     for n in range(n0, n1):
         if act == 0:
             break
         t = n * h
-        cur = n % R
         # dense output on (t_{n-1}, t_n]; on the interval ending at tau the right derivative is the left one
         if n > 0:
-            prev = (n - 1) % R
+            prev = cur - 1 if cur > 0 else R - 1
             while si < ns and sample_t[si] <= t:
                 theta = (sample_t[si] - (t - h)) / h
                 for p in range(act):
@@ -281,7 +285,7 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
                 out_steps[i] = nsteps
             act = 0
             break
-        nxt = (n + 1) % R
+        nxt = cur + 1 if cur + 1 < R else 0
         t1 = (n + 1) * h
         j0 = n - m  # the delayed arguments lie in [t_j0, t_j0 + h]
         nesc = 0
@@ -297,8 +301,8 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
                 if not _bounded(y1, y2, radius):
                     nesc += 1
         elif j0 >= 0:
-            sa = j0 % R
-            sb = (j0 + 1) % R
+            sa = cur - m if cur >= m else cur - m + R  # slot of t_j0 (R > m)
+            sb = sa + 1 if sa + 1 < R else 0
             use_left = (j0 + 1) == m  # right end of the delayed interval is t = tau
             for p in range(act):
                 ya1 = rb[sa, 0, p]
@@ -378,8 +382,43 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
                         fl[b, c, p] = fl[b, c, last]
                     pos[b, p] = pos[b, last]
                 act -= 1
+        cur = nxt
     state[b, 0] = act
     state[b, 1] = si
+
+
+@numba.njit(cache=_CACHE)
+def _pack(ring, h0, fl, pos, state, keep):
+    """Move the live lanes of blocks keep, keep + 1, ... into the free lanes of blocks 0 ... keep - 1.
+
+    Every slot of a lane's ring, its history at 0, left derivative and index
+    move with it. Blocks with live lanes are all at the same sample index; an
+    emptied block's may lag, so every block gets the largest.
+    """
+    nb, R, _, B = ring.shape
+    si = 0
+    for b in range(nb):
+        si = max(si, state[b, 1])
+    src = nb - 1
+    for dst in range(keep):
+        while state[dst, 0] < B:
+            while src >= keep and state[src, 0] == 0:
+                src -= 1
+            if src < keep:
+                break
+            p = state[dst, 0]
+            q = state[src, 0] - 1
+            for r in range(R):
+                for c in range(4):
+                    ring[dst, r, c, p] = ring[src, r, c, q]
+            for c in range(2):
+                h0[dst, c, p] = h0[src, c, q]
+                fl[dst, c, p] = fl[src, c, q]
+            pos[dst, p] = pos[src, q]
+            state[dst, 0] += 1
+            state[src, 0] -= 1
+    for b in range(nb):
+        state[b, 1] = si
 
 
 @numba.njit(cache=_CACHE, parallel=True)
@@ -549,12 +588,19 @@ def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None
             while k <= nsteps:
                 # one compiled call advances every block by at most _CALL_WORK trajectory-steps in all, so
                 # that a KeyboardInterrupt (seen only between calls) is raised within a fraction of a second
-                live = int(state[:, 0].sum())
+                live = int(state[:nblocks, 0].sum())
                 if live == 0:
                     break
+                need = -(-live // _BLOCK)
+                if 4 * need <= 3 * nblocks and need >= _MIN_PACKED_BLOCKS:
+                    # escapes have thinned the blocks: pack the live trajectories into fewer, full blocks
+                    # (each lane's state moves whole; the arithmetic of a trajectory does not depend on its lane)
+                    _pack(ring[:nblocks], h0[:nblocks], fl[:nblocks], pos[:nblocks], state[:nblocks], need)
+                    nblocks = need
                 k1 = min(nsteps + 1, k + max(1, _CALL_WORK // live))
                 _advance(k, k1, hist, hist_const, h, m, nsteps, params_t, radius, st_all, sub_y, sub_esc, sub_t,
-                         sub_steps, sub_samp, ring, h0, fl, pos, state)
+                         sub_steps, sub_samp, ring[:nblocks], h0[:nblocks], fl[:nblocks], pos[:nblocks],
+                         state[:nblocks])
                 if bar is not None:
                     bar.update(k1 - k)
                 k = k1

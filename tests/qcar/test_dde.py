@@ -153,7 +153,7 @@ def bitwise_equal(a, b):
 
 def mixed_states():
     rng = np.random.default_rng(1)
-    return rng.uniform(-1, 1, 700), rng.uniform(-1, 1, 700)
+    return rng.uniform(-1.3, 1.3, 700), rng.uniform(-1.3, 1.3, 700)
 
 
 def mixed_run(**kw):
@@ -183,14 +183,22 @@ def test_results_identical_for_any_thread_count_and_batching(history):
 
 
 @pytest.mark.parametrize("history", [None, lambda s: (0.0, 0.0), SAMPLED], ids=["constant", "jump", "sampled"])
-def test_results_identical_for_any_steps_per_kernel_call(history, monkeypatch):
-    # the kernel runs in calls of about _CALL_WORK trajectory-steps (so that Ctrl-C is seen between them);
-    # one call for the whole run, 1 step per call and odd lengths that grow as trajectories escape agree bitwise
+def test_results_identical_for_any_steps_per_kernel_call_and_packing(history, monkeypatch):
+    # the kernel runs in calls of about _CALL_WORK trajectory-steps (so that Ctrl-C is seen between them) and
+    # packs the live trajectories into fewer blocks as others escape; one call for the whole run without
+    # packing, 1 step per call, odd call lengths that grow as trajectories escape, with packing, agree bitwise
+    packs = []
+    pack = dde._pack
+    monkeypatch.setattr(dde, "_pack", lambda *a: packs.append(a[-1]) or pack(*a))
     monkeypatch.setattr(dde, "_CALL_WORK", 1 << 62)
+    monkeypatch.setattr(dde, "_MIN_PACKED_BLOCKS", 1 << 62)
     whole = mixed_run(history=history)
+    monkeypatch.setattr(dde, "_MIN_PACKED_BLOCKS", 1)
     for work in (1, 7 * 700 + 3):
         monkeypatch.setattr(dde, "_CALL_WORK", work)
+        packs.clear()
         assert bitwise_equal(mixed_run(history=history), whole), work
+        assert packs, "the run should have packed its blocks"
 
 
 def test_a_long_run_is_interrupted_promptly_by_ctrl_c():
