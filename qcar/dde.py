@@ -167,12 +167,14 @@ def _hermite(ya, fa, yb, fb, h, theta):
 
 
 @numba.njit(cache=_CACHE, inline="always")
-def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, params, ode):
-    """One classical RK4 step of Eq. (5) from (y1, y2) at t, given its first stage (k11, k12).
+def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, t1, params, ode):
+    """One classical RK4 step of Eq. (5) from (y1, y2) at t_n = t, given its first stage (k11, k12).
 
     (dm1, dm2) is the delayed state at t + h/2 (stages 2 and 3), (db1, db2) at
-    t + h (stage 4); for ``ode`` (tau = 0) the delayed state is the stage's own
-    argument and they are unused. Returns the state at t + h.
+    t + h (stage 4, and the first stage of the next step); for ``ode`` (tau = 0)
+    the delayed state is the stage's own argument and they are unused. Returns
+    the state at t_{n+1} and its derivative there (the next first stage), taken
+    at t1 = (n + 1) h, which may differ from t + h in the last bit.
     """
     half = 0.5 * h
     s1 = y1 + half * k11
@@ -193,8 +195,13 @@ def _rk4_step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, params, ode):
         k41, k42 = _rhs(s1, s2, s1, s2, t + h, *params)
     else:
         k41, k42 = _rhs(s1, s2, db1, db2, t + h, *params)
-    return (y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41),
-            y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42))
+    y1 = y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41)
+    y2 = y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42)
+    if ode:
+        f1, f2 = _rhs(y1, y2, y1, y2, t1, *params)
+    else:
+        f1, f2 = _rhs(y1, y2, db1, db2, t1, *params)
+    return y1, y2, f1, f2
 
 
 @numba.njit(cache=_CACHE, inline="always")
@@ -291,9 +298,8 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
         nesc = 0
         if m == 0:
             for p in range(act):
-                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], 0.0, 0.0, 0.0, 0.0,
-                                   t, h, params, True)
-                a, c = _rhs(y1, y2, y1, y2, t1, *params)
+                y1, y2, a, c = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], 0.0, 0.0, 0.0,
+                                         0.0, t, h, t1, params, True)
                 rb[nxt, 0, p] = y1
                 rb[nxt, 1, p] = y2
                 rb[nxt, 2, p] = a
@@ -313,9 +319,8 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
                 fb2 = fl[b, 1, p] if use_left else rb[sb, 3, p]
                 dm1 = 0.5 * (ya1 + yb1) + 0.125 * h * (rb[sa, 2, p] - fb1)
                 dm2 = 0.5 * (ya2 + yb2) + 0.125 * h * (rb[sa, 3, p] - fb2)
-                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], dm1, dm2, yb1, yb2,
-                                   t, h, params, False)
-                a, c = _rhs(y1, y2, yb1, yb2, t1, *params)
+                y1, y2, a, c = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], dm1, dm2, yb1,
+                                         yb2, t, h, t1, params, False)
                 rb[nxt, 0, p] = y1
                 rb[nxt, 1, p] = y2
                 rb[nxt, 2, p] = a
@@ -326,9 +331,8 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
             for p in range(act):
                 d1 = h0[b, 0, p]
                 d2 = h0[b, 1, p]
-                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], d1, d2, d1, d2,
-                                   t, h, params, False)
-                a, c = _rhs(y1, y2, d1, d2, t1, *params)
+                y1, y2, a, c = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], d1, d2, d1, d2,
+                                         t, h, t1, params, False)
                 rb[nxt, 0, p] = y1
                 rb[nxt, 1, p] = y2
                 rb[nxt, 2, p] = a
@@ -339,11 +343,9 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
             jj = 2 * (j0 + m)
             for p in range(act):
                 i = pos[b, p]
-                db1 = hist[i, jj + 2, 0]
-                db2 = hist[i, jj + 2, 1]
-                y1, y2 = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p], hist[i, jj + 1, 0],
-                                   hist[i, jj + 1, 1], db1, db2, t, h, params, False)
-                a, c = _rhs(y1, y2, db1, db2, t1, *params)
+                y1, y2, a, c = _rk4_step(rb[cur, 0, p], rb[cur, 1, p], rb[cur, 2, p], rb[cur, 3, p],
+                                         hist[i, jj + 1, 0], hist[i, jj + 1, 1], hist[i, jj + 2, 0],
+                                         hist[i, jj + 2, 1], t, h, t1, params, False)
                 rb[nxt, 0, p] = y1
                 rb[nxt, 1, p] = y2
                 rb[nxt, 2, p] = a
