@@ -5,16 +5,25 @@ it): explicit ordered argument lists, ``sympy.cse`` with a prefixed symbol
 generator in canonical order, fully qualified ``numpy.`` names, no
 timestamps.  ``check`` regenerates into a temporary directory and diffs.
 
+No line is longer than ``MAX_LINE``: long statements are broken at their
+top-level operators inside parentheses, or their long parts moved into
+temporaries, without changing a single floating-point operation or its order
+(see :func:`render_function`).
+
 This is the only module in ``derive/`` that touches files.
 """
 
 from __future__ import annotations
 
 import difflib
+import io
 import os
 import re
 import tempfile
+import textwrap
+import tokenize
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import sympy as sp
@@ -97,30 +106,39 @@ def _printer() -> NumPyPrinter:
     return NumPyPrinter({"fully_qualified_modules": True, "allow_unknown_functions": False})
 
 
-def render_function(spec: FunctionSpec) -> str:
-    """Python source of one function (no imports)."""
+MAX_LINE = 120
+"""No line of generated/ is longer than this, docstrings included."""
+
+_BODY = "    "
+_OPEN, _CLOSE = "([{", ")]}"
+
+
+def render_function(spec: FunctionSpec, width: int | None = MAX_LINE) -> str:
+    """Python source of one function (no imports).
+
+    Parameters
+    ----------
+    spec : FunctionSpec
+    width : int or None
+        Longest line (default ``MAX_LINE``); None: every statement on one line, the
+        printer's text as it is (the reference the wrapped form is tested against).
+
+    Notes
+    -----
+    Wrapping never changes the arithmetic: a statement too long is broken inside
+    parentheses before its top-level + and − (one term per line) or, for a single
+    product, before its * and /; a term or factor still too long has its longest
+    bracketed part moved into a temporary ``_w<n>`` assigned just before, so the
+    operations and their order are exactly the printer's (inlining the temporaries
+    gives back the same syntax tree). A series in Horner form thus becomes one
+    temporary per coefficient.
+    """
     rename = {sym: sp.Symbol(name) for sym, name in spec.args}
     outs = [sp.sympify(o).xreplace(rename) for o in spec.outputs]
     temps, reduced = sp.cse(outs, symbols=sp.numbered_symbols("_c"), order="canonical")
     printer = _printer()
     arg_names = [n for _, n in spec.args]
-    lines = [f"def {spec.name}({', '.join(arg_names)}):"]
-    doc = [
-        f'    """{spec.summary}',
-        "",
-        f"    Evaluates {spec.equation}.",
-        "",
-        "    Arguments, in order: " + ", ".join(arg_names) + ".",
-        "    All may be numpy arrays that broadcast together.",
-        "",
-        "    Returns",
-        "    -------",
-        "    " + ", ".join(spec.returns),
-        '    """',
-    ]
-    lines += doc
-    for sym, expr in temps:
-        lines.append(f"    {printer.doprint(sym)} = {printer.doprint(expr)}")
+    statements = [(f"{printer.doprint(sym)} = ", printer.doprint(expr)) for sym, expr in temps]
     # An output free of every argument is broadcast against the first one, so
     # results keep the arguments' shape (and stay scalar-friendly for numba).
     first = arg_names[0]
@@ -130,13 +148,187 @@ def render_function(spec: FunctionSpec) -> str:
         if not expr.free_symbols:
             text = f"{text} + 0.0 * {first}"
         rendered.append(text)
-    if len(rendered) == 1:
-        lines.append(f"    return {rendered[0]}")
-    else:
-        lines.append("    return (")
-        lines += [f"        {r}," for r in rendered]
-        lines.append("    )")
+    lines = _signature(spec.name, arg_names, width) + _docstring(spec, arg_names, width)
+    lines += _Body(width).lines(statements, rendered)
     return "\n".join(lines) + "\n"
+
+
+def _signature(name: str, arg_names: list[str], width: int | None) -> list[str]:
+    line = f"def {name}({', '.join(arg_names)}):"
+    if width is None or len(line) <= width:
+        return [line]
+    return [f"def {name}("] + _fill(", ".join(arg_names) + ",", _BODY, width) + ["):"]
+
+
+def _fill(text: str, indent: str, width: int | None, first: str | None = None) -> list[str]:
+    """``text`` filled to ``width`` at ``indent`` (``first``: the first line's prefix instead)."""
+    first = indent if first is None else first
+    if width is None:
+        return [first + text]
+    return textwrap.wrap(text, width=width, initial_indent=first, subsequent_indent=indent,
+                         break_long_words=False, break_on_hyphens=False) or [first.rstrip()]
+
+
+def _docstring(spec: FunctionSpec, arg_names: list[str], width: int | None) -> list[str]:
+    return [
+        *_fill(spec.summary, _BODY, width, first=_BODY + '"""'),
+        "",
+        *_fill(f"Evaluates {spec.equation}.", _BODY, width),
+        "",
+        *_fill("Arguments, in order: " + ", ".join(arg_names) + ".", _BODY, width),
+        _BODY + "All may be numpy arrays that broadcast together.",
+        "",
+        _BODY + "Returns",
+        _BODY + "-------",
+        *_fill(", ".join(spec.returns), _BODY, width),
+        _BODY + '"""',
+    ]
+
+
+def _tokens(text: str) -> list:
+    """The tokens of one printed expression (a single line), with their column offsets."""
+    skip = (tokenize.NEWLINE, tokenize.NL, tokenize.ENDMARKER, tokenize.INDENT, tokenize.DEDENT)
+    return [t for t in tokenize.generate_tokens(io.StringIO(text).readline) if t.type not in skip]
+
+
+def _split(text: str, ops: tuple) -> list[tuple[str, int, int]]:
+    """``[(op, start, end), …]``: the pieces of ``text`` between its top-level binary operators ``ops``.
+
+    The first piece has op ""; + and − are binary only after an operand (a name, a
+    number or a closing bracket), so a leading unary minus stays with its piece.
+    """
+    pieces, depth, start, op, prev = [], 0, 0, "", None
+    for tok in _tokens(text):
+        s = tok.string
+        if tok.type == tokenize.OP and s in _OPEN:
+            depth += 1
+        elif tok.type == tokenize.OP and s in _CLOSE:
+            depth -= 1
+        elif depth == 0 and tok.type == tokenize.OP and s in ops and prev is not None and (
+                prev.type in (tokenize.NAME, tokenize.NUMBER) or prev.string in _CLOSE):
+            pieces.append((op, start, tok.start[1]))
+            op, start = s, tok.end[1]
+        prev = tok
+    pieces.append((op, start, len(text)))
+    return [(o, a + len(text[a:b]) - len(text[a:b].lstrip()), b - len(text[a:b]) + len(text[a:b].rstrip()))
+            for o, a, b in pieces]
+
+
+def _pieces(text: str, ops: tuple) -> list[tuple[str, str]]:
+    """``[(op, piece text), …]`` of :func:`_split`."""
+    return [(o, text[a:b]) for o, a, b in _split(text, ops)]
+
+
+def _groups(text: str) -> list[tuple[int, int, bool]]:
+    """Top-level bracketed parts of ``text``: (offset of the opening bracket, offset after the
+    closing one, whether the brackets are a plain parenthesis rather than a call's or a list's)."""
+    out, depth, start, plain, prev = [], 0, 0, False, None
+    for tok in _tokens(text):
+        s = tok.string
+        if tok.type == tokenize.OP and s in _OPEN:
+            if depth == 0:
+                start = tok.start[1]
+                plain = s == "(" and not (prev is not None and (prev.type == tokenize.NAME or prev.string in _CLOSE))
+            depth += 1
+        elif tok.type == tokenize.OP and s in _CLOSE:
+            depth -= 1
+            if depth == 0:
+                out.append((start, tok.end[1], plain))
+        prev = tok
+    return out
+
+
+class _Body:
+    """Lays out a function body within ``width`` columns, moving long parts into temporaries."""
+
+    PLACEHOLDER = "\x00"
+
+    def __init__(self, width: int | None):
+        self.width = width
+
+    def lines(self, statements, outputs) -> list[str]:
+        # temporaries are numbered in the order they are defined; their names' width is
+        # reserved at the widest the function needs, so a layout never depends on a later name
+        digits = 1
+        while True:
+            self.digits, self.count, self.out = digits, 0, []
+            for lhs, text in statements:
+                lines = self._statement(lhs, text)
+                self.out.extend(lines)
+            if len(outputs) == 1:
+                lines = self._statement("return ", outputs[0])
+            else:
+                items = [self._element(text) for text in outputs]
+                lines = [_BODY + "return ("] + [f"{_BODY}    {item}," for item in items] + [_BODY + ")"]
+            self.out.extend(lines)
+            if self.count <= 10**digits:
+                return self.out
+            digits = len(str(self.count - 1))
+
+    def _fits(self, line: str) -> bool:
+        return self.width is None or len(line) <= self.width
+
+    def _statement(self, lhs: str, text: str) -> list[str]:
+        """Lines of ``{lhs}{text}`` in the body; the temporaries it needs go to ``self.out`` first."""
+        if self._fits(_BODY + lhs + text):
+            return [_BODY + lhs + text]
+        inner = _BODY + "    "
+        lines, flat = self._block(text, self.width - len(inner))
+        if self._fits(_BODY + lhs + flat):     # short enough once its long parts are temporaries
+            return [_BODY + lhs + flat]
+        return [_BODY + lhs + "("] + [inner + line for line in lines] + [_BODY + ")"]
+
+    def _element(self, text: str) -> str:
+        """One output of a returned tuple: itself if it fits, else a temporary."""
+        return text if self._fits(f"{_BODY}    {text},") else self._hoist(text)
+
+    def _block(self, text: str, avail: int) -> tuple[list[str], str]:
+        """``text`` as lines of at most ``avail`` columns inside parentheses, and as one line.
+
+        A sum is broken before its top-level + and −, a single product before its * and /.
+        """
+        terms = _pieces(text, ("+", "-"))
+        if len(terms) > 1:
+            parts = [(op, self._piece(op, term, avail, whole_term=True)) for op, term in terms]
+            return [f"{op} {x}" if op else x for op, x in parts], "".join(
+                f" {op} {x}" if op else x for op, x in parts)
+        factors = _pieces(text, ("*", "/"))
+        parts = [(op, self._piece(op, factor, avail, whole_term=False)) for op, factor in factors]
+        return [f"{op} {x}" if op else x for op, x in parts], "".join(op + x for op, x in parts)
+
+    def _piece(self, op: str, piece: str, avail: int, whole_term: bool) -> str:
+        """``piece`` short enough for a line ``op piece``: its longest bracketed parts moved into
+        temporaries until it fits; a term that still does not fit becomes a temporary itself
+        (whose statement is then split at * and /)."""
+        room = avail - (len(op) + 1 if op else 0)
+        while len(piece) > room:
+            groups = _groups(piece)
+            if groups:
+                a, b, plain = max(groups, key=lambda g: (g[1] - g[0], -g[0]))
+                piece = piece[:a] + self._hoist_group(piece[a:b], plain) + piece[b:]
+            elif whole_term and len(_split(piece, ("*", "/"))) > 1:
+                piece = self._hoist(piece)
+            else:
+                raise ValueError(f"cannot fit into {room} columns: {piece[:80]}…")
+        return piece
+
+    def _hoist_group(self, group: str, plain: bool) -> str:
+        """A bracketed part with its content (or its longest comma-separated item) as a temporary."""
+        inner = group[1:-1]
+        items = _split(inner, (",",))
+        if plain and len(items) == 1:
+            return self._hoist(inner)
+        _, a, b = max(items, key=lambda it: (it[2] - it[1], -it[1]))
+        return group[0] + inner[:a] + self._hoist(inner[a:b]) + inner[b:] + group[-1]
+
+    def _hoist(self, text: str) -> str:
+        """Assign ``text`` to a new temporary (its own temporaries first) and return its name."""
+        placeholder = self.PLACEHOLDER * (2 + self.digits)
+        lines = self._statement(f"{placeholder} = ", text)
+        name = f"_w{self.count}"
+        self.count += 1
+        self.out.extend(line.replace(placeholder, name) for line in lines)
+        return name
 
 
 def _header(derive_module: str) -> str:
@@ -147,32 +339,42 @@ def _header(derive_module: str) -> str:
     )
 
 
-def render_module(name: str, derive_module: str, doc: str, specs: list[FunctionSpec]) -> str:
-    """Source of one generated module."""
-    parts = [_header(derive_module), f'"""{doc}"""\n', "import numpy\n"]
-    names = ", ".join(repr(s.name) for s in specs)
-    parts.append(f"__all__ = [{names}]\n")
+def render_module(name: str, derive_module: str, doc: str, specs: list[FunctionSpec],
+                  width: int | None = MAX_LINE) -> str:
+    """Source of one generated module (``width``: as for :func:`render_function`)."""
+    parts = [_header(derive_module), "\n".join(_fill(doc + '"""', "", width, first='"""')) + "\n", "import numpy\n"]
+    line = f"__all__ = [{', '.join(repr(s.name) for s in specs)}]"
+    if width is not None and len(line) > width:
+        line = "__all__ = [\n" + "".join(f"    {s.name!r},\n" for s in specs) + "]"
+    parts.append(line + "\n")
     for spec in specs:
-        parts.append("\n" + render_function(spec))
+        parts.append("\n" + render_function(spec, width))
     return "\n".join(parts)
 
 
-def render_all() -> dict[str, str]:
-    """Every generated file: ``{filename: source}``, in a fixed order."""
+@lru_cache(maxsize=None)
+def _section_specs() -> tuple:
+    """``((GENERATED_NAME, derive module, docstring summary, specs), …)`` of the section modules that emit."""
     from derive.rederived import section_modules
 
+    out = []
+    for mod in section_modules():
+        specs = mod.generated_functions()
+        if specs:
+            first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
+            out.append((mod.GENERATED_NAME, mod.__name__, first_line, tuple(specs)))
+    return tuple(out)
+
+
+def render_all(width: int | None = MAX_LINE) -> dict[str, str]:
+    """Every generated file: ``{filename: source}``, in a fixed order (``width``: see :func:`render_function`)."""
     require_pinned_sympy()
     files: dict[str, str] = {}
     listed = []
-    for mod in section_modules():
-        specs = mod.generated_functions()
-        if not specs:
-            continue
-        first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
-        files[f"{mod.GENERATED_NAME}.py"] = render_module(
-            mod.GENERATED_NAME, mod.__name__, f"Numeric evaluators for {first_line}", specs
-        )
-        listed.append(mod.GENERATED_NAME)
+    for gen_name, mod_name, first_line, specs in _section_specs():
+        files[f"{gen_name}.py"] = render_module(gen_name, mod_name, f"Numeric evaluators for {first_line}",
+                                                list(specs), width)
+        listed.append(gen_name)
     init = (
         _header("derive.emit")
         + '"""Numeric modules emitted from derive/; imported only by qcar."""\n\n'

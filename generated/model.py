@@ -21,9 +21,18 @@ def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, 
     -------
     dy1/dt, dy2/dt
     """
+    _w0 = (
+        F0*numpy.sin(Omega*t)
+        - alpha*y2
+        + b1*feedback_sign*y1_delayed
+        + b2*feedback_sign*y2_delayed
+        - beta*y2**3
+        - lam*y1**3
+        - y1
+    )
     return (
         y2,
-        F0*numpy.sin(Omega*t) - alpha*y2 + b1*feedback_sign*y1_delayed + b2*feedback_sign*y2_delayed - beta*y2**3 - lam*y1**3 - y1,
+        _w0,
     )
 
 
@@ -45,7 +54,8 @@ def damper_force(u, u_dot, k2, C1, C2):
 def dimensionless_parameters(M, k1, k2, C1, C2):
     """Physical suspension data to the dimensionless coefficients.
 
-    Evaluates Eqs. (2), (4) and (8): omega = sqrt(k1/M), lam = k2/k1, alpha = C1/sqrt(k1 M), beta = (C2/M) sqrt(k1/M), gamma = beta/alpha.
+    Evaluates Eqs. (2), (4) and (8): omega = sqrt(k1/M), lam = k2/k1, alpha = C1/sqrt(k1 M), beta = (C2/M) sqrt(k1/M),
+    gamma = beta/alpha.
 
     Arguments, in order: M, k1, k2, C1, C2.
     All may be numpy arrays that broadcast together.

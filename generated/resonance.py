@@ -6,7 +6,38 @@
 
 import numpy
 
-__all__ = ['primary_residual', 'primary_polynomial', 'primary_stability', 'primary_vertical_tangent', 'primary_effective', 'primary_slow_flow', 'primary_cusp_system', 'superharmonic_residual', 'superharmonic_polynomial', 'superharmonic_stability', 'superharmonic_vertical_tangent', 'superharmonic_effective', 'superharmonic_slow_flow', 'superharmonic_cusp_system', 'subharmonic_residual', 'subharmonic_polynomial', 'subharmonic_stability', 'subharmonic_vertical_tangent', 'subharmonic_effective', 'subharmonic_slow_flow', 'subharmonic_trivial_rate', 'cusp_effective', 'cubic_discriminant', 'printed_primary_stability', 'printed_superharmonic_stability', 'printed_subharmonic_stability', 'printed_superharmonic_polynomial_r', 'printed_subharmonic_polynomial_r', 'printed_primary_critical_force_squared', 'printed_superharmonic_critical_force_residual']
+__all__ = [
+    'primary_residual',
+    'primary_polynomial',
+    'primary_stability',
+    'primary_vertical_tangent',
+    'primary_effective',
+    'primary_slow_flow',
+    'primary_cusp_system',
+    'superharmonic_residual',
+    'superharmonic_polynomial',
+    'superharmonic_stability',
+    'superharmonic_vertical_tangent',
+    'superharmonic_effective',
+    'superharmonic_slow_flow',
+    'superharmonic_cusp_system',
+    'subharmonic_residual',
+    'subharmonic_polynomial',
+    'subharmonic_stability',
+    'subharmonic_vertical_tangent',
+    'subharmonic_effective',
+    'subharmonic_slow_flow',
+    'subharmonic_trivial_rate',
+    'cusp_effective',
+    'cubic_discriminant',
+    'printed_primary_stability',
+    'printed_superharmonic_stability',
+    'printed_subharmonic_stability',
+    'printed_superharmonic_polynomial_r',
+    'printed_subharmonic_polynomial_r',
+    'printed_primary_critical_force_squared',
+    'printed_superharmonic_critical_force_residual',
+]
 
 
 def primary_residual(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
@@ -36,7 +67,25 @@ def primary_residual(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedbac
     _c12 = (1/2)*_c0*alpha
     _c13 = _c7*b2
     _c14 = (3/8)*_c3
-    return -1/4*F0**2 + _c0*sigma**2 - _c10*_c14 + _c10*_c6 + _c11*_c12 + _c11*_c2 - _c12*_c13 - _c13*_c2 - _c14*_c8 + _c2*alpha - 3/4*_c3*sigma + _c4*alpha**2 + _c4*b1**2 + _c4*b2**2 + _c5*beta**2 + _c5*lam**2 + _c6*_c8
+    return (
+        -1/4*F0**2
+        + _c0*sigma**2
+        - _c10*_c14
+        + _c10*_c6
+        + _c11*_c12
+        + _c11*_c2
+        - _c12*_c13
+        - _c13*_c2
+        - _c14*_c8
+        + _c2*alpha
+        - 3/4*_c3*sigma
+        + _c4*alpha**2
+        + _c4*b1**2
+        + _c4*b2**2
+        + _c5*beta**2
+        + _c5*lam**2
+        + _c6*_c8
+    )
 
 
 def primary_polynomial(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
@@ -59,16 +108,25 @@ def primary_polynomial(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback
     _c5 = _c0*b2
     _c6 = feedback_sign*sigma
     _c7 = (1/2)*alpha*feedback_sign
+    _w0 = (
+        (3/8)*_c0*b1*beta*feedback_sign
+        - _c2*_c3
+        - _c3*_c5
+        - 3/8*_c4*beta*feedback_sign
+        + (3/8)*alpha*beta
+        - 3/4*lam*sigma
+    )
     return (
         (9/64)*beta**2 + (9/64)*lam**2,
-        (3/8)*_c0*b1*beta*feedback_sign - _c2*_c3 - _c3*_c5 - 3/8*_c4*beta*feedback_sign + (3/8)*alpha*beta - 3/4*lam*sigma,
+        _w0,
         _c0*_c7*b1 + _c2*_c6 - _c4*_c7 + _c5*_c6 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + sigma**2,
         -1/4*F0**2,
     )
 
 
 def primary_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """P = -trace and Q = det of the primary slow-flow Jacobian at a steady state of amplitude r; stable iff P > 0 and Q > 0.
+    """P = -trace and Q = det of the primary slow-flow Jacobian at a steady state of amplitude r; stable iff P > 0 and Q
+    > 0.
 
     Evaluates the stability conditions of Section 5 (mu^2 + P mu + Q = 0).
 
@@ -94,9 +152,27 @@ def primary_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedba
     _c12 = (1/2)*alpha
     _c13 = (27/64)*r**4
     _c14 = _c10*lam
+    _w0 = (
+        _c11*_c2
+        - _c11*_c7
+        + _c11*alpha
+        + _c12*_c2
+        - _c12*_c7
+        + _c13*beta**2
+        + _c13*lam**2
+        - _c14*_c8
+        - _c14*_c9
+        - _c4*lam*sigma
+        + _c8*sigma
+        + _c9*sigma
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + sigma**2
+    )
     return (
         _c2 + _c4*beta - _c7 + alpha,
-        _c11*_c2 - _c11*_c7 + _c11*alpha + _c12*_c2 - _c12*_c7 + _c13*beta**2 + _c13*lam**2 - _c14*_c8 - _c14*_c9 - _c4*lam*sigma + _c8*sigma + _c9*sigma + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + sigma**2,
+        _w0,
     )
 
 
@@ -126,11 +202,30 @@ def primary_vertical_tangent(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta,
     _c11 = (27/64)*r**4
     _c12 = _c6*feedback_sign
     _c13 = (3/4)*_c7*feedback_sign
-    return _c0*_c2 + _c0*_c4 - _c10*_c12 - _c10*_c8 + _c11*beta**2 + _c11*lam**2 + _c12*_c9 - _c13*_c2 - _c13*_c4 + _c6*alpha - 3/2*_c7*sigma + _c8*_c9 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + sigma**2
+    return (
+        _c0*_c2
+        + _c0*_c4
+        - _c10*_c12
+        - _c10*_c8
+        + _c11*beta**2
+        + _c11*lam**2
+        + _c12*_c9
+        - _c13*_c2
+        - _c13*_c4
+        + _c6*alpha
+        - 3/2*_c7*sigma
+        + _c8*_c9
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + sigma**2
+    )
 
 
 def primary_effective(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """Effective damping and detuning of the primary resonance: a_e, sigma_e (the coefficients of r in the slow flow at Lambda = 0), a_eff, sigma_eff (with the Lambda^2 shifts of hard forcing) and Lambda (y0 contains 2 Lambda sin(Omega t); 0 for soft forcing).
+    """Effective damping and detuning of the primary resonance: a_e, sigma_e (the coefficients of r in the slow flow at
+    Lambda = 0), a_eff, sigma_eff (with the Lambda^2 shifts of hard forcing) and Lambda (y0 contains 2 Lambda sin(Omega
+    t); 0 for soft forcing).
 
     Evaluates the definitions of a_e, sigma_e and Lambda in Section 5.
 
@@ -178,7 +273,8 @@ def primary_slow_flow(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta,
 
 
 def primary_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """The cusp system (G, dG/du, d2G/du2) of the primary frequency response in u = r^2 and its partial derivatives in (u, sigma, Omega, F0), row by row; its root with u > 0 is the critical force.
+    """The cusp system (G, dG/du, d2G/du2) of the primary frequency response in u = r^2 and its partial derivatives in
+    (u, sigma, Omega, F0), row by row; its root with u > 0 is the critical force.
 
     Evaluates Eq. (25)/(31): where the response first becomes multivalued.
 
@@ -187,7 +283,8 @@ def primary_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feed
 
     Returns
     -------
-    G, G_u, G_uu, dG/du, dG/dsigma, dG/dOmega, dG/dF0, dG_u/du, dG_u/dsigma, dG_u/dOmega, dG_u/dF0, dG_uu/du, dG_uu/dsigma, dG_uu/dOmega, dG_uu/dF0
+    G, G_u, G_uu, dG/du, dG/dsigma, dG/dOmega, dG/dF0, dG_u/du, dG_u/dsigma, dG_u/dOmega, dG_u/dF0, dG_uu/du,
+    dG_uu/dsigma, dG_uu/dOmega, dG_uu/dF0
     """
     _c0 = sigma**2
     _c1 = (1/4)*alpha**2
@@ -225,13 +322,49 @@ def primary_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feed
     _c33 = _c11*u
     _c34 = _c23*_c31
     _c35 = _c15*u
-    _c36 = _c0 + _c1 + _c12 + _c16 + _c17*_c30 + _c19*_c30 + _c2 + _c22 - _c24 + _c27*u - _c29*u + _c3 + _c32*u - _c33*_c7 - _c34*u - _c35*_c7
+    _c36 = (
+        _c0
+        + _c1
+        + _c12
+        + _c16
+        + _c17*_c30
+        + _c19*_c30
+        + _c2
+        + _c22
+        - _c24
+        + _c27*u
+        - _c29*u
+        + _c3
+        + _c32*u
+        - _c33*_c7
+        - _c34*u
+        - _c35*_c7
+    )
     _c37 = (27/32)*_c17
     _c38 = (27/32)*_c19
     _c39 = -_c11*_c7 - _c15*_c7 + _c27 - _c29 + _c32 - _c34 + _c37*u + _c38*u
     _c40 = 2*sigma
+    _w0 = (
+        -1/4*F0**2
+        + _c0*u
+        + _c1*u
+        - _c11*_c26
+        + _c12*u
+        - _c15*_c26
+        + _c16*u
+        + _c17*_c18
+        + _c18*_c19
+        + _c2*u
+        + _c21*_c25
+        + _c22*u
+        - _c23*_c25
+        - _c24*u
+        + _c3*u
+        + _c4*_c6
+        - _c8*sigma
+    )
     return (
-        -1/4*F0**2 + _c0*u + _c1*u - _c11*_c26 + _c12*u - _c15*_c26 + _c16*u + _c17*_c18 + _c18*_c19 + _c2*u + _c21*_c25 + _c22*u - _c23*_c25 - _c24*u + _c3*u + _c4*_c6 - _c8*sigma,
+        _w0,
         _c36,
         _c39,
         _c36,
@@ -295,7 +428,36 @@ def superharmonic_residual(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, f
     _c31 = Omega**8
     _c32 = F0**4*_c0/(-64*_c19 + 96*_c20 - 64*_c30 + 16*_c31 + 16)
     _c33 = F0**6/(64*Omega**12 - 384*Omega**10 - 384*_c19 + 960*_c20 - 1280*_c30 + 960*_c31 + 64)
-    return _c0*sigma**2 - 3/4*_c1*_c4 - _c11*_c18 - _c11*_c27 + _c11*_c9 - _c13*_c18 - _c13*_c27 + _c13*_c9 + _c14*_c15 + _c14*_c17 + _c14*_c29 - _c15*_c16 - _c16*_c17 - _c16*_c29 + _c19*_c24*_c28 + _c2*_c3 + _c20*_c28*_c32 - _c22*_c4/(-4*_c19 + 2*_c20 + 2) + _c23*_c24 + _c23*_c32 + _c26*_c3 - _c30*_c33*_c6 - _c33*_c8 + _c5*alpha**2 + _c5*b1**2 + _c5*b2**2 + _c6*_c7 + _c7*_c8
+    return (
+        _c0*sigma**2
+        - 3/4*_c1*_c4
+        - _c11*_c18
+        - _c11*_c27
+        + _c11*_c9
+        - _c13*_c18
+        - _c13*_c27
+        + _c13*_c9
+        + _c14*_c15
+        + _c14*_c17
+        + _c14*_c29
+        - _c15*_c16
+        - _c16*_c17
+        - _c16*_c29
+        + _c19*_c24*_c28
+        + _c2*_c3
+        + _c20*_c28*_c32
+        - _c22*_c4/(-4*_c19 + 2*_c20 + 2)
+        + _c23*_c24
+        + _c23*_c32
+        + _c26*_c3
+        - _c30*_c33*_c6
+        - _c33*_c8
+        + _c5*alpha**2
+        + _c5*b1**2
+        + _c5*b2**2
+        + _c6*_c7
+        + _c7*_c8
+    )
 
 
 def superharmonic_polynomial(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
@@ -341,16 +503,35 @@ def superharmonic_polynomial(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, fe
     _c28 = Omega**8
     _c29 = F0**4/(-64*_c15 + 96*_c16 - 64*_c27 + 16*_c28 + 16)
     _c30 = F0**6/(64*Omega**12 - 384*Omega**10 - 384*_c15 + 960*_c16 - 1280*_c27 + 960*_c28 + 64)
+    _w0 = (
+        _c12*_c19
+        - _c12*_c26
+        + _c13*_c29
+        + _c16*_c18*_c29
+        + _c19*_c8
+        + _c20*_c21
+        + _c20*_c25
+        - _c21*_c22
+        - _c22*_c25
+        - _c23*_c3/(-4*_c15 + 2*_c16 + 2)
+        + _c25*alpha
+        - _c26*_c8
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + sigma**2
+    )
     return (
         (9/64)*_c0 + (9/64)*_c1,
         -_c10*_c12 - _c10*_c8 - _c11*_c4 + _c13*_c17 + _c15*_c17*_c18 + _c2*alpha - 3/4*_c3 + _c4*_c6,
-        _c12*_c19 - _c12*_c26 + _c13*_c29 + _c16*_c18*_c29 + _c19*_c8 + _c20*_c21 + _c20*_c25 - _c21*_c22 - _c22*_c25 - _c23*_c3/(-4*_c15 + 2*_c16 + 2) + _c25*alpha - _c26*_c8 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + sigma**2,
+        _w0,
         -_c0*_c27*_c30 - _c1*_c30,
     )
 
 
 def superharmonic_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """P = -trace and Q = det of the superharmonic slow-flow Jacobian at a steady state of amplitude r; stable iff P > 0 and Q > 0.
+    """P = -trace and Q = det of the superharmonic slow-flow Jacobian at a steady state of amplitude r; stable iff P > 0
+    and Q > 0.
 
     Evaluates the stability conditions of Section 5 (mu^2 + P mu + Q = 0).
 
@@ -393,9 +574,37 @@ def superharmonic_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, 
     _c29 = _c13*_c25
     _c30 = 9*_c20
     _c31 = F0**4/(16*Omega**8 - 64*Omega**6 - 64*_c8 + 96*_c9 + 16)
+    _w0 = (
+        -_c10*_c11*_c18
+        + _c11*_c27*_c28
+        + _c12*_c16*_c25
+        + _c12*_c28*_c30
+        - _c14*_c24
+        - _c14*_c26
+        + _c14*sigma
+        - _c15*_c24
+        - _c15*_c26
+        + _c15*sigma
+        + _c16*_c17
+        - _c18*_c4
+        + _c19*_c2
+        - _c19*_c7
+        + _c2*_c23
+        + _c2*_c29
+        + _c20*_c21
+        + _c21*_c22
+        - _c23*_c7
+        + _c27*_c31
+        - _c29*_c7
+        + _c30*_c31*_c9
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + sigma**2
+    )
     return (
         _c10*_c13 + _c2 + _c4*beta - _c7 + alpha,
-        -_c10*_c11*_c18 + _c11*_c27*_c28 + _c12*_c16*_c25 + _c12*_c28*_c30 - _c14*_c24 - _c14*_c26 + _c14*sigma - _c15*_c24 - _c15*_c26 + _c15*sigma + _c16*_c17 - _c18*_c4 + _c19*_c2 - _c19*_c7 + _c2*_c23 + _c2*_c29 + _c20*_c21 + _c21*_c22 - _c23*_c7 + _c27*_c31 - _c29*_c7 + _c30*_c31*_c9 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + sigma**2,
+        _w0,
     )
 
 
@@ -439,11 +648,40 @@ def superharmonic_vertical_tangent(r, sigma, Omega, F0, tau, b1, b2, lam, alpha,
     _c25 = 18*_c20*_c6/(-32*_c18 + 16*_c19 + 16)
     _c26 = _c23*beta*feedback_sign
     _c27 = 9*F0**4/(16*Omega**8 - 64*Omega**6 - 64*_c18 + 96*_c19 + 16)
-    return _c0*_c2 + _c0*_c4 + _c10*_c16 + _c10*_c26 + _c10*_c9 - _c11*_c16 - _c11*_c26 - _c11*_c9 + _c12*_c13 + _c12*_c18*_c25 + _c12*_c19*_c27 + _c13*_c14 + _c14*_c25 + _c14*_c27 - _c17*_c2 - _c17*_c4 - _c2*_c24 - _c21*_c8/(-4*_c18 + 2*_c19 + 2) + _c23*_c5 - _c24*_c4 + _c5*_c7 - 3/2*_c6*_c8 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + sigma**2
+    return (
+        _c0*_c2
+        + _c0*_c4
+        + _c10*_c16
+        + _c10*_c26
+        + _c10*_c9
+        - _c11*_c16
+        - _c11*_c26
+        - _c11*_c9
+        + _c12*_c13
+        + _c12*_c18*_c25
+        + _c12*_c19*_c27
+        + _c13*_c14
+        + _c14*_c25
+        + _c14*_c27
+        - _c17*_c2
+        - _c17*_c4
+        - _c2*_c24
+        - _c21*_c8/(-4*_c18 + 2*_c19 + 2)
+        + _c23*_c5
+        - _c24*_c4
+        + _c5*_c7
+        - 3/2*_c6*_c8
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + sigma**2
+    )
 
 
 def superharmonic_effective(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """Effective damping and detuning of the superharmonic resonance: a_e, sigma_e (the coefficients of r in the slow flow at Lambda = 0), a_eff, sigma_eff (with the Lambda^2 shifts of hard forcing) and Lambda (y0 contains 2 Lambda sin(Omega t); 0 for soft forcing).
+    """Effective damping and detuning of the superharmonic resonance: a_e, sigma_e (the coefficients of r in the slow
+    flow at Lambda = 0), a_eff, sigma_eff (with the Lambda^2 shifts of hard forcing) and Lambda (y0 contains 2 Lambda
+    sin(Omega t); 0 for soft forcing).
 
     Evaluates the definitions of a_e, sigma_e and Lambda in Section 5.
 
@@ -498,14 +736,24 @@ def superharmonic_slow_flow(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha,
     _c13 = Omega**3
     _c14 = (1/2)*feedback_sign
     _c15 = (_c10*r + _c8*r - _c9*r - 8*r)**(-1.0)
+    _w0 = (
+        -_c0*_c1*b1*feedback_sign
+        - _c0*alpha
+        + _c11*_c12*_c13*_c7*beta
+        + _c11*_c6*_c7*lam
+        + (1/2)*_c2*b2*feedback_sign*r
+        - _c3*_c5*beta*r
+        - 3/8*beta*r**3
+    )
     return (
-        -_c0*_c1*b1*feedback_sign - _c0*alpha + _c11*_c12*_c13*_c7*beta + _c11*_c6*_c7*lam + (1/2)*_c2*b2*feedback_sign*r - _c3*_c5*beta*r - 3/8*beta*r**3,
+        _w0,
         _c1*_c14*b2 - _c12*_c15*_c7*lam + _c13*_c15*_c6*_c7*beta + _c14*_c2*b1 - _c5*lam - 3/8*lam*r**2 + sigma,
     )
 
 
 def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """The cusp system (G, dG/du, d2G/du2) of the superharmonic frequency response in u = r^2 and its partial derivatives in (u, sigma, Omega, F0), row by row; its root with u > 0 is the critical force.
+    """The cusp system (G, dG/du, d2G/du2) of the superharmonic frequency response in u = r^2 and its partial
+    derivatives in (u, sigma, Omega, F0), row by row; its root with u > 0 is the critical force.
 
     Evaluates Eq. (25)/(31): where the response first becomes multivalued.
 
@@ -514,7 +762,8 @@ def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
 
     Returns
     -------
-    G, G_u, G_uu, dG/du, dG/dsigma, dG/dOmega, dG/dF0, dG_u/du, dG_u/dsigma, dG_u/dOmega, dG_u/dF0, dG_uu/du, dG_uu/dsigma, dG_uu/dOmega, dG_uu/dF0
+    G, G_u, G_uu, dG/du, dG/dsigma, dG/dOmega, dG/dF0, dG_u/du, dG_u/dsigma, dG_u/dOmega, dG_u/dF0, dG_uu/du,
+    dG_uu/dsigma, dG_uu/dOmega, dG_uu/dF0
     """
     _c0 = sigma**2
     _c1 = (1/4)*alpha**2
@@ -598,7 +847,34 @@ def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
     _c79 = 18*_c37
     _c80 = 18*_c35
     _c81 = _c48*_c80
-    _c82 = _c0 + _c1 - _c11*_c45 + _c12 - _c15*_c45 + _c16 + _c17*_c75 + _c19*_c75 + _c2 + _c22 - _c24 + _c3 - _c33 + _c42 - _c43*_c7 - _c46*_c7 + _c52 - _c55 + _c62 + _c65 + _c72*u - _c74*u + _c77*u - _c78*u + _c79*u + _c81*u
+    _c82 = (
+        _c0
+        + _c1
+        - _c11*_c45
+        + _c12
+        - _c15*_c45
+        + _c16
+        + _c17*_c75
+        + _c19*_c75
+        + _c2
+        + _c22
+        - _c24
+        + _c3
+        - _c33
+        + _c42
+        - _c43*_c7
+        - _c46*_c7
+        + _c52
+        - _c55
+        + _c62
+        + _c65
+        + _c72*u
+        - _c74*u
+        + _c77*u
+        - _c78*u
+        + _c79*u
+        + _c81*u
+    )
     _c83 = (9/8)/(-2*_c27 + _c28 + 1)
     _c84 = (27/32)*_c17
     _c85 = (27/32)*_c19
@@ -640,7 +916,10 @@ def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
     _c121 = Omega*_c19
     _c122 = Omega**14
     _c123 = Omega**16
-    _c124 = _c60/(-2048*_c122 + 256*_c123 - 2048*_c27 + 7168*_c28 - 14336*_c56 + 17920*_c57 - 14336*_c67 + 7168*_c68 + 256)
+    _c124 = (
+        _c60
+        / (-2048*_c122 + 256*_c123 - 2048*_c27 + 7168*_c28 - 14336*_c56 + 17920*_c57 - 14336*_c67 + 7168*_c68 + 256)
+    )
     _c125 = 1152*_c124
     _c126 = _c121*_c125
     _c127 = 3456*_c124
@@ -658,7 +937,22 @@ def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
     _c139 = _c134*_c138
     _c140 = Omega**11
     _c141 = _c129*_c140
-    _c142 = _c66/(4096*Omega**24 - 49152*Omega**22 + 270336*Omega**20 - 901120*Omega**18 - 3244032*_c122 + 2027520*_c123 - 49152*_c27 + 270336*_c28 - 901120*_c56 + 2027520*_c57 - 3244032*_c67 + 3784704*_c68 + 4096)
+    _w0 = (
+        4096*Omega**24
+        - 49152*Omega**22
+        + 270336*Omega**20
+        - 901120*Omega**18
+        - 3244032*_c122
+        + 2027520*_c123
+        - 49152*_c27
+        + 270336*_c28
+        - 901120*_c56
+        + 2027520*_c57
+        - 3244032*_c67
+        + 3784704*_c68
+        + 4096
+    )
+    _c142 = _c66/_w0
     _c143 = 768*_c142
     _c144 = 3840*_c142
     _c145 = _c144*_c19
@@ -683,18 +977,149 @@ def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
     _c164 = (48*_c28 + _c34 - 32*_c56 + 8*_c57 + 8)**(-1.0)
     _c165 = _c164*_c36
     _c166 = _c164*_c47
+    _w1 = (
+        _c0*u
+        + _c1*u
+        - _c11*_c26
+        + _c12*u
+        - _c15*_c26
+        + _c16*u
+        + _c17*_c18
+        + _c18*_c19
+        - _c19*_c70
+        + _c2*u
+        + _c21*_c25
+        + _c22*u
+        - _c23*_c25
+        - _c24*u
+        + _c3*u
+        - _c33*u
+        + _c35*_c38*_c48
+        + _c37*_c38
+        + _c4*_c6
+        + _c42*u
+        - _c43*_c45
+        - _c45*_c46
+        + _c52*u
+        - _c55*u
+        - _c56*_c71
+        + _c62*u
+        + _c65*u
+        - _c8*sigma
+    )
+    _w2 = (
+        Omega**17*_c147
+        - Omega**15*_c148
+        + Omega**13*_c149
+        + _c100*u
+        - _c101*_c112
+        - 6*_c101*_c71
+        - _c102*u
+        + _c103*_c106
+        - _c103*_c113
+        + _c108*u
+        - _c110*_c43
+        - _c110*_c46
+        + _c112*_c96
+        + _c115*u
+        + _c116*_c43
+        + _c116*_c46
+        - _c118*u
+        - _c119*u
+        + _c120*u
+        - _c121*_c143
+        + _c126*u
+        - _c128*u
+        + _c130*u
+        - _c131*_c146
+        + _c132*u
+        - _c133*_c147
+        - _c135*u
+        + _c136*_c146
+        - _c137*u
+        - _c138*_c145
+        + _c138*_c148
+        + _c139*u
+        + _c140*_c143*_c19
+        - _c140*_c149
+        - _c141*u
+        + _c145*_c96
+        + _c5*_c80*_c91
+        + _c90*u
+        + _c92*u
+        - _c93*u
+        - _c95*u
+        + _c99*u
+    )
+    _w3 = (
+        6*F0*_c13*_c27*_c39*b1*beta*feedback_sign*u
+        + 18*F0*_c17*_c27*_c35*_c5
+        + 18*F0*_c19*_c35*_c5
+        + 6*F0*_c27*_c39*alpha*beta*u
+        - _c151*u
+        - _c152*_c43
+        - _c152*_c46
+        - _c154*u
+        + 36*_c155*_c17*_c28*_c58*u
+        + 36*_c155*_c19*_c58*u
+        - _c156*_c17*_c56
+        - _c156*_c19
+    )
+    _w4 = (
+        _c100
+        - _c101*_c159
+        - _c102
+        + _c106*_c158
+        + _c108
+        - _c11*_c110
+        + _c11*_c116
+        - _c110*_c15
+        - _c113*_c158
+        + _c115
+        + _c116*_c15
+        - _c118
+        - _c119
+        + _c120
+        + _c126
+        - _c128
+        + _c130
+        + _c132
+        - _c135
+        - _c137
+        + _c139
+        - _c141
+        + _c157*_c91
+        + _c159*_c96
+        + _c90
+        + _c92
+        - _c93
+        - _c95
+        + _c99
+    )
+    _w5 = (
+        -_c11*_c152
+        - _c15*_c152
+        + _c150*_c41
+        - _c151
+        + _c153*_c51
+        - _c154
+        + _c157*_c160
+        + _c157*_c161
+        + _c162*_c59
+        + _c162*_c64
+    )
     return (
-        _c0*u + _c1*u - _c11*_c26 + _c12*u - _c15*_c26 + _c16*u + _c17*_c18 + _c18*_c19 - _c19*_c70 + _c2*u + _c21*_c25 + _c22*u - _c23*_c25 - _c24*u + _c3*u - _c33*u + _c35*_c38*_c48 + _c37*_c38 + _c4*_c6 + _c42*u - _c43*_c45 - _c45*_c46 + _c52*u - _c55*u - _c56*_c71 + _c62*u + _c65*u - _c8*sigma,
+        _w1,
         _c82,
         _c36*_c83 + _c48*_c83 + _c86,
         _c82,
         -_c32*u + _c43 + _c46 - _c8 + _c87*u,
-        Omega**17*_c147 - Omega**15*_c148 + Omega**13*_c149 + _c100*u - _c101*_c112 - 6*_c101*_c71 - _c102*u + _c103*_c106 - _c103*_c113 + _c108*u - _c110*_c43 - _c110*_c46 + _c112*_c96 + _c115*u + _c116*_c43 + _c116*_c46 - _c118*u - _c119*u + _c120*u - _c121*_c143 + _c126*u - _c128*u + _c130*u - _c131*_c146 + _c132*u - _c133*_c147 - _c135*u + _c136*_c146 - _c137*u - _c138*_c145 + _c138*_c148 + _c139*u + _c140*_c143*_c19 - _c140*_c149 - _c141*u + _c145*_c96 + _c5*_c80*_c91 + _c90*u + _c92*u - _c93*u - _c95*u + _c99*u,
-        6*F0*_c13*_c27*_c39*b1*beta*feedback_sign*u + 18*F0*_c17*_c27*_c35*_c5 + 18*F0*_c19*_c35*_c5 + 6*F0*_c27*_c39*alpha*beta*u - _c151*u - _c152*_c43 - _c152*_c46 - _c154*u + 36*_c155*_c17*_c28*_c58*u + 36*_c155*_c19*_c58*u - _c156*_c17*_c56 - _c156*_c19,
+        _w2,
+        _w3,
         _c79 + _c81 + _c86,
         _c11 + _c15 - _c32 - _c73*u + _c87,
-        _c100 - _c101*_c159 - _c102 + _c106*_c158 + _c108 - _c11*_c110 + _c11*_c116 - _c110*_c15 - _c113*_c158 + _c115 + _c116*_c15 - _c118 - _c119 + _c120 + _c126 - _c128 + _c130 + _c132 - _c135 - _c137 + _c139 - _c141 + _c157*_c91 + _c159*_c96 + _c90 + _c92 - _c93 - _c95 + _c99,
-        -_c11*_c152 - _c15*_c152 + _c150*_c41 - _c151 + _c153*_c51 - _c154 + _c157*_c160 + _c157*_c161 + _c162*_c59 + _c162*_c64,
+        _w4,
+        _w5,
         _c84 + _c85,
         -_c73,
         36*Omega*_c165 - 36*_c101*_c166 - _c107*_c165 + _c107*_c166 + _c163*_c91,
@@ -703,7 +1128,8 @@ def superharmonic_cusp_system(u, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
 
 
 def subharmonic_residual(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """Frequency-response residual G(r) of the subharmonic resonance (sigma = Omega - 3); 0 on a branch (nontrivial branch, divided by r^2).
+    """Frequency-response residual G(r) of the subharmonic resonance (sigma = Omega - 3); 0 on a branch (nontrivial
+    branch, divided by r^2).
 
     Evaluates Eq. (32) as |r sigma/n + C(r)|^2 - |K(r)|^2 (multiple scales, epsilon = 1).
 
@@ -742,11 +1168,39 @@ def subharmonic_residual(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, fee
     _c25 = 27*_c1*_c19/(-128*_c20 + 64*_c21 + 64)
     _c26 = _c23*beta
     _c27 = 9*F0**4/(16*Omega**8 - 64*Omega**6 - 64*_c20 + 96*_c21 + 16)
-    return _c0*_c2 + _c0*_c23 - 1/4*_c1*_c3 - _c10*_c17 - _c10*_c26 - _c10*_c4 + _c11*_c12 + _c11*_c13 - _c12*_c18 - _c12*_c24 - _c13*_c18 - _c13*_c24 + _c14*_c15 + _c14*_c20*_c25 + _c14*_c21*_c27 + _c15*_c16 + _c16*_c25 + _c16*_c27 + _c17*_c7 - _c19*_c3/(-4*_c20 + 2*_c21 + 2) + _c26*_c7 + _c4*_c7 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + (1/9)*sigma**2
+    return (
+        _c0*_c2
+        + _c0*_c23
+        - 1/4*_c1*_c3
+        - _c10*_c17
+        - _c10*_c26
+        - _c10*_c4
+        + _c11*_c12
+        + _c11*_c13
+        - _c12*_c18
+        - _c12*_c24
+        - _c13*_c18
+        - _c13*_c24
+        + _c14*_c15
+        + _c14*_c20*_c25
+        + _c14*_c21*_c27
+        + _c15*_c16
+        + _c16*_c25
+        + _c16*_c27
+        + _c17*_c7
+        - _c19*_c3/(-4*_c20 + 2*_c21 + 2)
+        + _c26*_c7
+        + _c4*_c7
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + (1/9)*sigma**2
+    )
 
 
 def subharmonic_polynomial(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """Coefficients, highest power first, of the subharmonic frequency response as a polynomial in u = r^2 (factor u of the trivial solution removed).
+    """Coefficients, highest power first, of the subharmonic frequency response as a polynomial in u = r^2 (factor u of
+    the trivial solution removed).
 
     Evaluates Eq. (32) with u = r^2.
 
@@ -778,15 +1232,34 @@ def subharmonic_polynomial(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feed
     _c18 = _c12*_c17*beta
     _c19 = _c17*lam
     _c20 = 9*F0**4/(16*Omega**8 - 64*Omega**6 - 64*_c12 + 96*_c13 + 16)
+    _w0 = (
+        _c0*_c13*_c20
+        + _c1*_c20
+        + _c10*_c16
+        - _c10*_c19
+        - _c11*_c3/(-4*_c12 + 2*_c13 + 2)
+        + _c15*_c5
+        - _c15*_c9
+        + _c16*_c8
+        + _c18*_c5
+        - _c18*_c9
+        + _c18*alpha
+        - _c19*_c8
+        + (1/4)*alpha**2
+        + (1/4)*b1**2
+        + (1/4)*b2**2
+        + (1/9)*sigma**2
+    )
     return (
         (9/64)*_c0 + (9/64)*_c1,
         _c0*_c12*_c14 + _c1*_c14 - _c10*_c6 + _c2*_c5 - _c2*_c9 + _c2*alpha - 1/4*_c3 - _c6*_c8,
-        _c0*_c13*_c20 + _c1*_c20 + _c10*_c16 - _c10*_c19 - _c11*_c3/(-4*_c12 + 2*_c13 + 2) + _c15*_c5 - _c15*_c9 + _c16*_c8 + _c18*_c5 - _c18*_c9 + _c18*alpha - _c19*_c8 + (1/4)*alpha**2 + (1/4)*b1**2 + (1/4)*b2**2 + (1/9)*sigma**2,
+        _w0,
     )
 
 
 def subharmonic_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """P = -trace and Q = det of the subharmonic slow-flow Jacobian at a steady state of amplitude r; stable iff P > 0 and Q > 0.
+    """P = -trace and Q = det of the subharmonic slow-flow Jacobian at a steady state of amplitude r; stable iff P > 0
+    and Q > 0.
 
     Evaluates the stability conditions of Section 5 (mu^2 + P mu + Q = 0).
 
@@ -813,9 +1286,29 @@ def subharmonic_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, fe
     _c13 = (-8*_c6 + 4*_c7 + 4)**(-1.0)
     _c14 = 9*_c13*_c5*_c9
     _c15 = 27*F0**4/(16*Omega**8 - 64*Omega**6 - 64*_c6 + 96*_c7 + 16)
+    _w0 = (
+        9*_c0*_c13*_c5*b2*feedback_sign*lam
+        - _c0*_c4*sigma
+        - _c1*_c3*sigma
+        + (27/64)*_c10*_c11
+        - _c10*_c15*_c7
+        + (27/64)*_c11*_c12
+        - _c12*_c15
+        + 9*_c13*_c3*_c5*_c6*b2*beta*feedback_sign
+        + 9*_c13*_c3*_c5*b1*feedback_sign*lam
+        - _c14*_c2
+        - _c14*alpha
+        - 3/2*_c2*alpha
+        + (3/2)*_c3*alpha*b2*feedback_sign
+        + 3*_c5*_c8*lam*sigma
+        - 3/4*alpha**2
+        - 3/4*b1**2
+        - 3/4*b2**2
+        - 1/3*sigma**2
+    )
     return (
         _c2 - _c3*_c4 + 3*_c5*_c8*_c9 + alpha + (3/2)*beta*r**2,
-        9*_c0*_c13*_c5*b2*feedback_sign*lam - _c0*_c4*sigma - _c1*_c3*sigma + (27/64)*_c10*_c11 - _c10*_c15*_c7 + (27/64)*_c11*_c12 - _c12*_c15 + 9*_c13*_c3*_c5*_c6*b2*beta*feedback_sign + 9*_c13*_c3*_c5*b1*feedback_sign*lam - _c14*_c2 - _c14*alpha - 3/2*_c2*alpha + (3/2)*_c3*alpha*b2*feedback_sign + 3*_c5*_c8*lam*sigma - 3/4*alpha**2 - 3/4*b1**2 - 3/4*b2**2 - 1/3*sigma**2,
+        _w0,
     )
 
 
@@ -840,11 +1333,24 @@ def subharmonic_vertical_tangent(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, b
     _c6 = lam**2
     _c7 = Omega**2
     _c8 = 27*F0**2/(64*Omega**4 - 128*_c7 + 64)
-    return _c0*_c1*b1 - _c0*_c2*b2 + _c0*alpha - _c1*_c3*b2 - _c2*_c3*b1 + _c4*_c5 + _c4*_c7*_c8 + _c5*_c6 + _c6*_c8 - 1/4*lam*sigma
+    return (
+        _c0*_c1*b1
+        - _c0*_c2*b2
+        + _c0*alpha
+        - _c1*_c3*b2
+        - _c2*_c3*b1
+        + _c4*_c5
+        + _c4*_c7*_c8
+        + _c5*_c6
+        + _c6*_c8
+        - 1/4*lam*sigma
+    )
 
 
 def subharmonic_effective(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """Effective damping and detuning of the subharmonic resonance: a_e, sigma_e (the coefficients of r in the slow flow at Lambda = 0), a_eff, sigma_eff (with the Lambda^2 shifts of hard forcing) and Lambda (y0 contains 2 Lambda sin(Omega t); 0 for soft forcing).
+    """Effective damping and detuning of the subharmonic resonance: a_e, sigma_e (the coefficients of r in the slow flow
+    at Lambda = 0), a_eff, sigma_eff (with the Lambda^2 shifts of hard forcing) and Lambda (y0 contains 2 Lambda
+    sin(Omega t); 0 for soft forcing).
 
     Evaluates the definitions of a_e, sigma_e and Lambda in Section 5.
 
@@ -898,8 +1404,17 @@ def subharmonic_slow_flow(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, b
     _c12 = beta*r
     _c13 = (3/2)*feedback_sign
     _c14 = 9*lam
+    _w0 = (
+        -Omega*_c10*_c4*_c9*beta
+        - _c0*_c1*b1*feedback_sign
+        - _c0*alpha
+        - 3*_c11*_c12*_c6
+        + (1/2)*_c2*b2*feedback_sign*r
+        - _c3*_c5*_c9
+        - 3/8*beta*r**3
+    )
     return (
-        -Omega*_c10*_c4*_c9*beta - _c0*_c1*b1*feedback_sign - _c0*alpha - 3*_c11*_c12*_c6 + (1/2)*_c2*b2*feedback_sign*r - _c3*_c5*_c9 - 3/8*beta*r**3,
+        _w0,
         -9*Omega*_c12*_c3*_c8 + _c1*_c13*b2 + _c10*_c14*_c8*r - _c11*_c14 + _c13*_c2*b1 - 9/8*_c5 + sigma,
     )
 
@@ -917,11 +1432,17 @@ def subharmonic_trivial_rate(sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, fe
     rate
     """
     _c0 = Omega**2
-    return -3*F0**2*_c0*beta/(4*Omega**4 - 8*_c0 + 4) - 1/2*alpha - 1/2*b1*feedback_sign*numpy.sin(tau) + (1/2)*b2*feedback_sign*numpy.cos(tau)
+    return (
+        -3*F0**2*_c0*beta/(4*Omega**4 - 8*_c0 + 4)
+        - 1/2*alpha
+        - 1/2*b1*feedback_sign*numpy.sin(tau)
+        + (1/2)*b2*feedback_sign*numpy.cos(tau)
+    )
 
 
 def cusp_effective(a_eff, lam, beta):
-    """Both roots (u_c, sigma_eff_c, K2_c) of G = G_u = G_uu = 0 for u[(s - 3 lam u/8)^2 + (a - 3 beta u/8)^2] = K2 in the effective damping a_eff (primary: F_c^2 = 4 K2_c).
+    """Both roots (u_c, sigma_eff_c, K2_c) of G = G_u = G_uu = 0 for u[(s - 3 lam u/8)^2 + (a - 3 beta u/8)^2] = K2 in
+    the effective damping a_eff (primary: F_c^2 = 4 K2_c).
 
     Evaluates the cusp of Eq. (24)/(30), where the response first becomes multivalued (Eq. (25)).
 
@@ -995,9 +1516,29 @@ def printed_primary_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta
     _c13 = _c2**2
     _c14 = (1/4)*b2**2
     _c15 = (3/4)*_c9
+    _w0 = (
+        _c1*_c6
+        - _c1*_c8
+        + _c10*beta**2
+        + _c10*lam**2
+        + _c11*_c12
+        + _c11*_c14
+        + _c12*_c13
+        + _c13*_c14
+        - _c15*_c4
+        - _c15*_c5
+        + _c4*sigma
+        + _c5*sigma
+        - _c6*_c7
+        + _c7*_c8
+        - _c8*alpha
+        - 3/2*_c9*sigma
+        + (1/4)*alpha**2
+        + sigma**2
+    )
     return (
         -_c1 + _c2*b2 + 3*_c3*beta - alpha,
-        _c1*_c6 - _c1*_c8 + _c10*beta**2 + _c10*lam**2 + _c11*_c12 + _c11*_c14 + _c12*_c13 + _c13*_c14 - _c15*_c4 - _c15*_c5 + _c4*sigma + _c5*sigma - _c6*_c7 + _c7*_c8 - _c8*alpha - 3/2*_c9*sigma + (1/4)*alpha**2 + sigma**2,
+        _w0,
     )
 
 
@@ -1026,9 +1567,26 @@ def printed_superharmonic_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha
     _c10 = _c2**2
     _c11 = (1/4)*b2**2
     _c12 = (3/4)*_c3*lam
+    _w0 = (
+        _c0*_c12*b2
+        + _c1*_c4
+        - _c1*_c5
+        - _c1*_c6
+        + _c10*_c11
+        - _c10*_c9
+        - _c11*_c8
+        + _c12*_c2*b1
+        - _c4*_c5
+        + _c5*_c6
+        - _c6*alpha
+        + _c7*beta**2
+        - _c7*lam**2
+        + _c8*_c9
+        + (1/4)*alpha**2
+    )
     return (
         -_c1 + _c2*b2 + (3/2)*_c3*beta - alpha,
-        _c0*_c12*b2 + _c1*_c4 - _c1*_c5 - _c1*_c6 + _c10*_c11 - _c10*_c9 - _c11*_c8 + _c12*_c2*b1 - _c4*_c5 + _c5*_c6 - _c6*alpha + _c7*beta**2 - _c7*lam**2 + _c8*_c9 + (1/4)*alpha**2,
+        _w0,
     )
 
 
@@ -1054,9 +1612,22 @@ def printed_subharmonic_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, 
     _c7 = _c2**2
     _c8 = (1/4)*b2**2
     _c9 = (3/8)*lam*r**2
+    _w0 = (
+        -_c0*_c9*b2
+        + _c1*_c3
+        - _c2*_c3*b2
+        - _c2*_c9*b1
+        - _c4*beta**2
+        + _c4*lam**2
+        + _c5*_c6
+        + _c5*_c8
+        + _c6*_c7
+        + _c7*_c8
+        + (1/4)*alpha**2
+    )
     return (
         -_c1 + _c2*b2 - alpha,
-        -_c0*_c9*b2 + _c1*_c3 - _c2*_c3*b2 - _c2*_c9*b1 - _c4*beta**2 + _c4*lam**2 + _c5*_c6 + _c5*_c8 + _c6*_c7 + _c7*_c8 + (1/4)*alpha**2,
+        _w0,
     )
 
 
@@ -1097,12 +1668,28 @@ def printed_superharmonic_polynomial_r(sigma, Omega, F0, tau, b1, b2, lam, alpha
     _c22 = Omega**6
     _c23 = F0**4/(16*Omega**8 - 64*_c10 + 96*_c11 - 64*_c22 + 16)
     _c24 = F0**3/(-24*_c10 + 24*_c11 - 8*_c22 + 8)
+    _w0 = (
+        9*_c0*_c11*_c23
+        + 9*_c1*_c23
+        - _c13*_c14
+        + _c13*_c4
+        + _c14*_c21
+        + _c15*_c16
+        + _c15*_c18
+        + _c16*_c17
+        + _c17*_c18
+        - _c20*_c7
+        - _c20*_c8
+        - _c21*_c4
+        - _c21*alpha
+        + (1/4)*alpha**2
+    )
     return (
         (9/64)*_c0 + (9/64)*_c1,
         0 + 0.0 * sigma,
         9*_c0*_c10*_c12*_c9 + 9*_c1*_c12*_c9 - _c2*_c4 - _c2*alpha - _c5*_c7 - _c5*_c8 + (3/8)*_c6*b2*beta,
         0 + 0.0 * sigma,
-        9*_c0*_c11*_c23 + 9*_c1*_c23 - _c13*_c14 + _c13*_c4 + _c14*_c21 + _c15*_c16 + _c15*_c18 + _c16*_c17 + _c17*_c18 - _c20*_c7 - _c20*_c8 - _c21*_c4 - _c21*alpha + (1/4)*alpha**2,
+        _w0,
         0 + 0.0 * sigma,
         -Omega**3*_c24*beta - _c24*lam,
     )
@@ -1143,10 +1730,21 @@ def printed_subharmonic_polynomial_r(sigma, Omega, F0, tau, b1, b2, lam, alpha, 
     _c20 = _c19*lam
     _c21 = _c15*_c19*beta
     _c22 = 9*F0**4/(16*Omega**8 - 64*Omega**6 - 64*_c15 + 96*_c16 + 16)
+    _w0 = (
+        _c0*_c15*_c17
+        + _c1*_c17
+        + _c10*_c11
+        + _c10*_c13
+        + _c11*_c12
+        + _c12*_c13
+        + _c4*_c9
+        - _c6*_c9*b2
+        + (1/4)*alpha**2
+    )
     return (
         (9/64)*_c0 + (9/64)*_c1,
         -_c2*_c4 - _c2*alpha - _c5*_c7 - _c5*_c8 + (3/8)*_c6*b2*beta,
-        _c0*_c15*_c17 + _c1*_c17 + _c10*_c11 + _c10*_c13 + _c11*_c12 + _c12*_c13 + _c4*_c9 - _c6*_c9*b2 + (1/4)*alpha**2,
+        _w0,
         3*_c14*_c15*_c18*_c6*b2*beta - _c20*_c7 - _c20*_c8 - _c21*_c4 - _c21*alpha,
         _c0*_c16*_c22 + _c1*_c22,
     )
@@ -1344,11 +1942,419 @@ def printed_primary_critical_force_squared(sigma, Omega, F0, tau, b1, b2, lam, a
     _c177 = (3645/32768)*_c2
     _c178 = (295245/33554432)*_c105
     _c179 = (98415/8388608)*_c138
-    return -_c0*_c1 + (98415/8388608)*_c0*_c10*_c11*_c24*_c44*_c45*b1 + (32805/8388608)*_c0*_c10*_c11*_c29*_c30 + (6561/65536)*_c0*_c10*_c24*b1 + (1215/16384)*_c0*_c11*_c2*_c24*_c28*b1*b2 + (2187/32768)*_c0*_c11*_c24*_c8*b1 + (81/512)*_c0*_c11*_c28*_c5*b2 + (9/64)*_c0*_c11*_c28*b2 + (164025/4194304)*_c0*_c11*_c4*_c40*_c41 + (164025/4194304)*_c0*_c11*_c4*_c44*_c45 + (98415/4194304)*_c0*_c14*_c40*_c41 + (98415/4194304)*_c0*_c14*_c44*_c45 + (295245/67108864)*_c0*_c16*_c24*_c44*_c45*b1 + (98415/67108864)*_c0*_c16*_c29*_c30 + (98415/67108864)*_c0*_c17*_c28*_c40*_c41*b2 - 32805/67108864*_c0*_c17*_c31 + (32805/67108864)*_c0*_c17*_c32*_c33 + (32805/4194304)*_c0*_c19*_c2*_c40*_c41 + (32805/4194304)*_c0*_c19*_c2*_c44*_c45 + (1215/32768)*_c0*_c19*_c24*_c28*b1*b2*beta + (295245/33554432)*_c0*_c19*_c24*_c44*_c45*_c8*b1 + (2187/65536)*_c0*_c19*_c28*_c5*b2 + (98415/33554432)*_c0*_c19*_c29*_c30*_c8 + (32805/2097152)*_c0*_c21*_c24*_c28*b1*b2*beta + (1215/32768)*_c0*_c24*_c28*_c4*b1*b2 + (9/64)*_c0*_c28*_c5*b2 + (81/512)*_c0*_c28*_c8*b2 + (729/8192)*_c0*_c4 - _c1*_c31 - 98415/16777216*_c10*_c103*_c25 + (19683/16777216)*_c10*_c11*_c12*_c24*b1 + (6561/33554432)*_c10*_c11*_c15 + (295245/16777216)*_c10*_c11*_c23*_c40*_c41*_c44*_c45 + (98415/33554432)*_c10*_c11*_c23*_c63*_c64 + (98415/33554432)*_c10*_c11*_c23*_c74*_c75 + (98415/16777216)*_c10*_c11*_c24*_c74*_c75*alpha*b1 + (98415/8388608)*_c10*_c11*_c29*_c30*_c44*_c45*alpha + (98415/33554432)*_c10*_c11*_c40*_c41*_c6 + (98415/33554432)*_c10*_c11*_c40*_c41*_c74*_c75 + (98415/33554432)*_c10*_c11*_c44*_c45*_c6 + (98415/33554432)*_c10*_c11*_c44*_c45*_c63*_c64 + (19683/16777216)*_c10*_c11*_c68*_c69*alpha + (6561/33554432)*_c10*_c11*_c71*_c72 + (6561/33554432)*_c10*_c11*_c81*_c82 + (19683/131072)*_c10*_c23*_c40*_c41 + (19683/131072)*_c10*_c23*_c44*_c45 + (19683/65536)*_c10*_c24*_c44*_c45*alpha*b1 + (6561/65536)*_c10*_c29*_c30*alpha + (19683/131072)*_c10*_c40*_c41*_c44*_c45 + (6561/262144)*_c10*_c6 + (6561/262144)*_c10*_c63*_c64 + (6561/262144)*_c10*_c74*_c75 - _c100*_c101*_c25 - _c100*_c11*_c131 - _c100*_c11*_c87 - _c100*_c11*_c89 - 32805/8388608*_c102*_c2 - 295245/67108864*_c102*_c25*_c8 - _c103*_c104 - _c104*_c11*_c135 - 295245/67108864*_c105*_c148 - _c106*_c132 - _c106*_c136 - _c106*_c62 - _c106*_c90 - 19683/16777216*_c107*_c38 - _c108*_c26 - _c108*_c43 - _c109*_c110 - _c109*_c146 - _c11*_c113 - _c11*_c118 - _c11*_c119*_c157 + (32805/8388608)*_c11*_c12*_c4 - 492075/4194304*_c11*_c133*_c50 - _c11*_c145 - _c11*_c157*_c168 - _c11*_c167 - _c11*_c172*_c177 + (3645/32768)*_c11*_c2*_c23*_c28*_c40*_c41*b2 + (729/8192)*_c11*_c2*_c23*_c28*b2 + (1215/32768)*_c11*_c2*_c23*_c32*_c33 + (729/4096)*_c11*_c2*_c24*_c28*alpha*b1*b2 + (1215/16384)*_c11*_c2*_c24*_c32*_c33*alpha*b1 + (1215/16384)*_c11*_c2*_c28*_c29*_c30*alpha*b2 + (729/8192)*_c11*_c2*_c28*_c40*_c41*b2 + (1215/65536)*_c11*_c2*_c28*_c6*b2 + (1215/65536)*_c11*_c2*_c28*_c63*_c64*b2 + (1215/32768)*_c11*_c2*_c32*_c33*_c40*_c41 + (243/8192)*_c11*_c2*_c32*_c33 + (243/65536)*_c11*_c2*_c78*_c79 + (243/512)*_c11*_c23*_c24*_c28*_c5*b1*b2 + (27/64)*_c11*_c23*_c24*_c28*b1*b2 + (492075/4194304)*_c11*_c23*_c24*_c4*_c44*_c45*b1 + (164025/4194304)*_c11*_c23*_c29*_c30*_c4 + (6561/65536)*_c11*_c23*_c40*_c41*_c8 + (6561/65536)*_c11*_c23*_c44*_c45*_c8 + (81/512)*_c11*_c24*_c32*_c33*_c5*b1 + (9/64)*_c11*_c24*_c32*_c33*b1 + (164025/8388608)*_c11*_c24*_c4*_c6*b1 + (164025/8388608)*_c11*_c24*_c4*_c74*_c75*b1 + (6561/32768)*_c11*_c24*_c44*_c45*_c8*alpha*b1 + (81/512)*_c11*_c28*_c29*_c30*_c5*b2 + (9/64)*_c11*_c28*_c29*_c30*b2 + (243/512)*_c11*_c28*_c40*_c41*_c5*alpha*b2 + (27/64)*_c11*_c28*_c40*_c41*alpha*b2 + (164025/4194304)*_c11*_c29*_c30*_c4*_c44*_c45 + (2187/32768)*_c11*_c29*_c30*_c8*alpha + (81/512)*_c11*_c32*_c33*_c5*alpha + (9/64)*_c11*_c32*_c33*alpha - _c11*_c39*_c70 + (492075/4194304)*_c11*_c4*_c40*_c41*_c44*_c45*alpha + (164025/8388608)*_c11*_c4*_c63*_c64*alpha + (32805/8388608)*_c11*_c4*_c68*_c69 + (164025/8388608)*_c11*_c4*_c74*_c75*alpha - 32805/8388608*_c11*_c4*_c80 + (6561/65536)*_c11*_c40*_c41*_c44*_c45*_c8 - _c11*_c52 + (2187/131072)*_c11*_c6*_c8 + (2187/131072)*_c11*_c63*_c64*_c8 - _c11*_c66 - _c11*_c7 + (2187/131072)*_c11*_c74*_c75*_c8 - _c11*_c77 - _c11*_c86 - _c110*_c151 - _c111*_c148 - _c111*_c25*_c59 - _c112*_c114 - 295245/4194304*_c112*_c147 - _c112*_c152 - _c112*_c153 - 295245/134217728*_c112*_c17*_c46 - 98415/4194304*_c112*_c171 - _c113*_c5 - _c114*_c117 - _c114*_c166 - _c115*_c169 - _c115*_c50 - _c116*_c23*_c65 - _c116*_c23*_c76 - _c116*_c42*_c76 - _c116*_c46*_c65 - _c117*_c152 - _c117*_c153 - _c118*_c5 - _c119*_c120 - _c119*_c156 + (19683/8388608)*_c12*_c14 + (59049/134217728)*_c12*_c16*_c24*b1 + (19683/134217728)*_c12*_c17*_c28*b2 + (6561/8388608)*_c12*_c19*_c2 + (59049/67108864)*_c12*_c19*_c24*_c8*b1 - 6561/8388608*_c12*_c22 - _c12*_c25*_c60 - _c120*_c168 - _c121*_c122 - _c121*_c123 - _c122*_c142 - _c122*_c143 - _c123*_c142 - _c123*_c143 - _c123*_c164*_c25 - _c124*_c125 - _c124*_c159 - _c124*_c160 - _c125*_c170 - _c126*_c42 - _c126*_c46 - _c127*_c65 - _c127*_c76 - _c128*_c65 - _c128*_c76 - 32805/8388608*_c129*_c135 - 32805/2097152*_c129*_c146 - 6561/8388608*_c129*_c80 - _c13*_c20 - _c13*_c4 - _c130*_c54 - _c130*_c99 - _c131*_c56 - _c131*_c83 - _c131*_c92 - _c132*_c139 - _c132*_c61 - 2187/8192*_c133*_c4 - _c134*_c54 - _c134*_c99 - _c135*_c58 - _c136*_c139 - _c136*_c61 - _c137*_c177*_c46 - _c137*_c93 - 98415/16777216*_c138*_c148 - _c139*_c90 + (295245/4194304)*_c14*_c23*_c24*_c44*_c45*b1 + (98415/4194304)*_c14*_c23*_c29*_c30 + (98415/8388608)*_c14*_c24*_c6*b1 + (98415/8388608)*_c14*_c24*_c74*_c75*b1 + (98415/4194304)*_c14*_c29*_c30*_c44*_c45 + (295245/4194304)*_c14*_c40*_c41*_c44*_c45*alpha + (98415/8388608)*_c14*_c63*_c64*alpha + (19683/8388608)*_c14*_c68*_c69 + (98415/8388608)*_c14*_c74*_c75*alpha - 19683/8388608*_c14*_c80 - _c140*_c23 - _c140*_c46 - _c141*_c142 - _c141*_c155 - _c142*_c176 - 243/512*_c144*_c35 - 243/512*_c144*_c8 - 6561/65536*_c144*_c96 - _c145*_c5 - _c146*_c151 - 98415/2097152*_c147*_c85 - _c149*_c26*_c49 - _c149*_c43*_c49 + (19683/268435456)*_c15*_c16 - _c15*_c18 + (19683/134217728)*_c15*_c19*_c8 - _c150*_c84*_c85 - _c152*_c166 - _c153*_c166 - _c155*_c176 - _c156*_c168 - _c158*_c42 - _c158*_c46 - _c159*_c170 + (885735/134217728)*_c16*_c23*_c40*_c41*_c44*_c45 + (295245/268435456)*_c16*_c23*_c63*_c64 + (295245/268435456)*_c16*_c23*_c74*_c75 + (295245/134217728)*_c16*_c24*_c74*_c75*alpha*b1 + (295245/67108864)*_c16*_c29*_c30*_c44*_c45*alpha + (295245/268435456)*_c16*_c40*_c41*_c6 + (295245/268435456)*_c16*_c40*_c41*_c74*_c75 + (295245/268435456)*_c16*_c44*_c45*_c6 + (295245/268435456)*_c16*_c44*_c45*_c63*_c64 + (59049/134217728)*_c16*_c68*_c69*alpha + (19683/268435456)*_c16*_c71*_c72 + (19683/268435456)*_c16*_c81*_c82 - _c160*_c170 - _c161*_c162 - _c161*_c163 - _c161*_c165 - _c161*_c175 - _c162*_c178 - _c162*_c179 - _c163*_c178 - _c163*_c179 - _c164*_c31*_c47 - _c165*_c178 - _c165*_c179 - _c167*_c5 - _c169*_c174 + (98415/67108864)*_c17*_c23*_c24*_c32*_c33*b1 + (98415/67108864)*_c17*_c23*_c28*_c29*_c30*b2 + (98415/134217728)*_c17*_c24*_c28*_c6*b1*b2 + (19683/134217728)*_c17*_c24*_c78*_c79*b1 - 98415/134217728*_c17*_c25*_c89 + (98415/134217728)*_c17*_c28*_c63*_c64*alpha*b2 + (19683/134217728)*_c17*_c28*_c68*_c69*b2 + (32805/67108864)*_c17*_c29*_c30*_c32*_c33 + (98415/67108864)*_c17*_c32*_c33*_c40*_c41*alpha + (19683/134217728)*_c17*_c78*_c79*alpha - 32805/2097152*_c171*_c85 - _c172*_c173 - 3645/65536*_c172*_c20 - _c173*_c43*_c46 - _c174*_c20*_c46 - _c175*_c178 - _c175*_c179 - _c18*_c71*_c72 - _c18*_c81*_c82 + (98415/4194304)*_c19*_c2*_c23*_c24*_c44*_c45*b1 + (32805/4194304)*_c19*_c2*_c23*_c29*_c30 + (32805/8388608)*_c19*_c2*_c24*_c6*b1 + (32805/8388608)*_c19*_c2*_c24*_c74*_c75*b1 + (32805/4194304)*_c19*_c2*_c29*_c30*_c44*_c45 + (98415/4194304)*_c19*_c2*_c40*_c41*_c44*_c45*alpha + (32805/8388608)*_c19*_c2*_c63*_c64*alpha + (6561/8388608)*_c19*_c2*_c68*_c69 + (32805/8388608)*_c19*_c2*_c74*_c75*alpha + (6561/65536)*_c19*_c23*_c24*_c28*_c5*b1*b2 + (3645/65536)*_c19*_c23*_c28*_c40*_c41*b2*beta + (1215/65536)*_c19*_c23*_c32*_c33*beta + (885735/67108864)*_c19*_c23*_c40*_c41*_c44*_c45*_c8 + (295245/134217728)*_c19*_c23*_c63*_c64*_c8 + (295245/134217728)*_c19*_c23*_c74*_c75*_c8 + (2187/65536)*_c19*_c24*_c32*_c33*_c5*b1 + (1215/32768)*_c19*_c24*_c32*_c33*alpha*b1*beta + (295245/67108864)*_c19*_c24*_c74*_c75*_c8*alpha*b1 - 32805/2097152*_c19*_c25*_c3*_c49 + (2187/65536)*_c19*_c28*_c29*_c30*_c5*b2 + (1215/32768)*_c19*_c28*_c29*_c30*alpha*b2*beta + (6561/65536)*_c19*_c28*_c40*_c41*_c5*alpha*b2 + (1215/131072)*_c19*_c28*_c6*b2*beta + (1215/131072)*_c19*_c28*_c63*_c64*b2*beta + (295245/33554432)*_c19*_c29*_c30*_c44*_c45*_c8*alpha + (1215/65536)*_c19*_c32*_c33*_c40*_c41*beta + (2187/65536)*_c19*_c32*_c33*_c5*alpha + (295245/134217728)*_c19*_c40*_c41*_c6*_c8 + (295245/134217728)*_c19*_c40*_c41*_c74*_c75*_c8 + (295245/134217728)*_c19*_c44*_c45*_c6*_c8 + (295245/134217728)*_c19*_c44*_c45*_c63*_c64*_c8 + (59049/67108864)*_c19*_c68*_c69*_c8*alpha + (19683/134217728)*_c19*_c71*_c72*_c8 + (243/131072)*_c19*_c78*_c79*beta + (19683/134217728)*_c19*_c8*_c81*_c82 + (81/128)*_c2*_c23*_c28*b2 + (81/64)*_c2*_c24*_c28*alpha*b1*b2 + (81/128)*_c2*_c28*_c40*_c41*b2 - _c2*_c31*_c34 - 27/128*_c2*_c31 + (27/128)*_c2*_c32*_c33 - 243/131072*_c20*_c70 + (98415/4194304)*_c21*_c23*_c28*_c40*_c41*b2*beta + (32805/4194304)*_c21*_c23*_c32*_c33*beta + (32805/2097152)*_c21*_c24*_c32*_c33*alpha*b1*beta + (32805/2097152)*_c21*_c28*_c29*_c30*alpha*b2*beta + (32805/8388608)*_c21*_c28*_c6*b2*beta + (32805/8388608)*_c21*_c28*_c63*_c64*b2*beta + (32805/4194304)*_c21*_c32*_c33*_c40*_c41*beta + (6561/8388608)*_c21*_c78*_c79*beta - 6561/8388608*_c22*_c70 + (27/64)*_c23*_c24*_c28*_c5*b1*b2 + (243/512)*_c23*_c24*_c28*_c8*b1*b2 + (2187/8192)*_c23*_c24*_c4*b1 + (3645/65536)*_c23*_c28*_c4*_c40*_c41*b2 + (9/8)*_c23*_c28*b2*beta + (1215/65536)*_c23*_c32*_c33*_c4 + (9/4)*_c24*_c28*alpha*b1*b2*beta + (1215/32768)*_c24*_c32*_c33*_c4*alpha*b1 + (9/64)*_c24*_c32*_c33*_c5*b1 + (81/512)*_c24*_c32*_c33*_c8*b1 + (2187/8192)*_c24*_c4*_c44*_c45*b1 - 1215/131072*_c25*_c36*beta - 2187/4096*_c25*_c84*alpha - _c26*_c27 - _c26*_c48 - _c26*_c94 - _c27*_c43 - _c27*_c47 - _c27*_c91 + (1215/32768)*_c28*_c29*_c30*_c4*alpha*b2 + (9/64)*_c28*_c29*_c30*_c5*b2 + (81/512)*_c28*_c29*_c30*_c8*b2 + (1215/131072)*_c28*_c4*_c6*b2 + (1215/131072)*_c28*_c4*_c63*_c64*b2 + (27/64)*_c28*_c40*_c41*_c5*alpha*b2 + (243/512)*_c28*_c40*_c41*_c8*alpha*b2 + (9/8)*_c28*_c40*_c41*b2*beta + (729/8192)*_c29*_c30*_c4 - _c3*_c34 - 27/128*_c3 + (1215/65536)*_c32*_c33*_c4*_c40*_c41 + (9/64)*_c32*_c33*_c5*alpha + (81/512)*_c32*_c33*_c8*alpha + (3/8)*_c32*_c33*beta - _c35*_c9 - _c36*_c37 - _c38*_c39 + (2187/8192)*_c4*_c40*_c41*alpha + (2187/8192)*_c4*_c44*_c45*alpha - 243/131072*_c4*_c70 - 729/8192*_c4*_c73 + (243/131072)*_c4*_c78*_c79 - _c43*_c48 - _c47*_c48 - _c47*_c94 - _c48*_c91 - 2187/8192*_c49*_c50 - _c5*_c52 - _c5*_c66 - _c5*_c7 - _c5*_c77 - _c5*_c86 - 3645/65536*_c50*_c91 - _c51*_c53 - _c51*_c95 - _c51*_c97 - _c53*_c85 - _c54*_c55 - _c54*_c88 - _c55*_c99 - _c56*_c57 - _c56*_c87 - _c56*_c89 - _c57*_c83 - _c58*_c59 - _c60*_c70*alpha - _c61*_c62 - _c61*_c90 - _c65*_c67 - _c67*_c76 - _c8*_c9 - _c83*_c87 - _c83*_c89 - _c85*_c95 - _c85*_c97 - _c87*_c92 - _c88*_c99 - _c89*_c92 - _c91*_c94
+    return (
+        -_c0*_c1
+        + (98415/8388608)*_c0*_c10*_c11*_c24*_c44*_c45*b1
+        + (32805/8388608)*_c0*_c10*_c11*_c29*_c30
+        + (6561/65536)*_c0*_c10*_c24*b1
+        + (1215/16384)*_c0*_c11*_c2*_c24*_c28*b1*b2
+        + (2187/32768)*_c0*_c11*_c24*_c8*b1
+        + (81/512)*_c0*_c11*_c28*_c5*b2
+        + (9/64)*_c0*_c11*_c28*b2
+        + (164025/4194304)*_c0*_c11*_c4*_c40*_c41
+        + (164025/4194304)*_c0*_c11*_c4*_c44*_c45
+        + (98415/4194304)*_c0*_c14*_c40*_c41
+        + (98415/4194304)*_c0*_c14*_c44*_c45
+        + (295245/67108864)*_c0*_c16*_c24*_c44*_c45*b1
+        + (98415/67108864)*_c0*_c16*_c29*_c30
+        + (98415/67108864)*_c0*_c17*_c28*_c40*_c41*b2
+        - 32805/67108864*_c0*_c17*_c31
+        + (32805/67108864)*_c0*_c17*_c32*_c33
+        + (32805/4194304)*_c0*_c19*_c2*_c40*_c41
+        + (32805/4194304)*_c0*_c19*_c2*_c44*_c45
+        + (1215/32768)*_c0*_c19*_c24*_c28*b1*b2*beta
+        + (295245/33554432)*_c0*_c19*_c24*_c44*_c45*_c8*b1
+        + (2187/65536)*_c0*_c19*_c28*_c5*b2
+        + (98415/33554432)*_c0*_c19*_c29*_c30*_c8
+        + (32805/2097152)*_c0*_c21*_c24*_c28*b1*b2*beta
+        + (1215/32768)*_c0*_c24*_c28*_c4*b1*b2
+        + (9/64)*_c0*_c28*_c5*b2
+        + (81/512)*_c0*_c28*_c8*b2
+        + (729/8192)*_c0*_c4
+        - _c1*_c31
+        - 98415/16777216*_c10*_c103*_c25
+        + (19683/16777216)*_c10*_c11*_c12*_c24*b1
+        + (6561/33554432)*_c10*_c11*_c15
+        + (295245/16777216)*_c10*_c11*_c23*_c40*_c41*_c44*_c45
+        + (98415/33554432)*_c10*_c11*_c23*_c63*_c64
+        + (98415/33554432)*_c10*_c11*_c23*_c74*_c75
+        + (98415/16777216)*_c10*_c11*_c24*_c74*_c75*alpha*b1
+        + (98415/8388608)*_c10*_c11*_c29*_c30*_c44*_c45*alpha
+        + (98415/33554432)*_c10*_c11*_c40*_c41*_c6
+        + (98415/33554432)*_c10*_c11*_c40*_c41*_c74*_c75
+        + (98415/33554432)*_c10*_c11*_c44*_c45*_c6
+        + (98415/33554432)*_c10*_c11*_c44*_c45*_c63*_c64
+        + (19683/16777216)*_c10*_c11*_c68*_c69*alpha
+        + (6561/33554432)*_c10*_c11*_c71*_c72
+        + (6561/33554432)*_c10*_c11*_c81*_c82
+        + (19683/131072)*_c10*_c23*_c40*_c41
+        + (19683/131072)*_c10*_c23*_c44*_c45
+        + (19683/65536)*_c10*_c24*_c44*_c45*alpha*b1
+        + (6561/65536)*_c10*_c29*_c30*alpha
+        + (19683/131072)*_c10*_c40*_c41*_c44*_c45
+        + (6561/262144)*_c10*_c6
+        + (6561/262144)*_c10*_c63*_c64
+        + (6561/262144)*_c10*_c74*_c75
+        - _c100*_c101*_c25
+        - _c100*_c11*_c131
+        - _c100*_c11*_c87
+        - _c100*_c11*_c89
+        - 32805/8388608*_c102*_c2
+        - 295245/67108864*_c102*_c25*_c8
+        - _c103*_c104
+        - _c104*_c11*_c135
+        - 295245/67108864*_c105*_c148
+        - _c106*_c132
+        - _c106*_c136
+        - _c106*_c62
+        - _c106*_c90
+        - 19683/16777216*_c107*_c38
+        - _c108*_c26
+        - _c108*_c43
+        - _c109*_c110
+        - _c109*_c146
+        - _c11*_c113
+        - _c11*_c118
+        - _c11*_c119*_c157
+        + (32805/8388608)*_c11*_c12*_c4
+        - 492075/4194304*_c11*_c133*_c50
+        - _c11*_c145
+        - _c11*_c157*_c168
+        - _c11*_c167
+        - _c11*_c172*_c177
+        + (3645/32768)*_c11*_c2*_c23*_c28*_c40*_c41*b2
+        + (729/8192)*_c11*_c2*_c23*_c28*b2
+        + (1215/32768)*_c11*_c2*_c23*_c32*_c33
+        + (729/4096)*_c11*_c2*_c24*_c28*alpha*b1*b2
+        + (1215/16384)*_c11*_c2*_c24*_c32*_c33*alpha*b1
+        + (1215/16384)*_c11*_c2*_c28*_c29*_c30*alpha*b2
+        + (729/8192)*_c11*_c2*_c28*_c40*_c41*b2
+        + (1215/65536)*_c11*_c2*_c28*_c6*b2
+        + (1215/65536)*_c11*_c2*_c28*_c63*_c64*b2
+        + (1215/32768)*_c11*_c2*_c32*_c33*_c40*_c41
+        + (243/8192)*_c11*_c2*_c32*_c33
+        + (243/65536)*_c11*_c2*_c78*_c79
+        + (243/512)*_c11*_c23*_c24*_c28*_c5*b1*b2
+        + (27/64)*_c11*_c23*_c24*_c28*b1*b2
+        + (492075/4194304)*_c11*_c23*_c24*_c4*_c44*_c45*b1
+        + (164025/4194304)*_c11*_c23*_c29*_c30*_c4
+        + (6561/65536)*_c11*_c23*_c40*_c41*_c8
+        + (6561/65536)*_c11*_c23*_c44*_c45*_c8
+        + (81/512)*_c11*_c24*_c32*_c33*_c5*b1
+        + (9/64)*_c11*_c24*_c32*_c33*b1
+        + (164025/8388608)*_c11*_c24*_c4*_c6*b1
+        + (164025/8388608)*_c11*_c24*_c4*_c74*_c75*b1
+        + (6561/32768)*_c11*_c24*_c44*_c45*_c8*alpha*b1
+        + (81/512)*_c11*_c28*_c29*_c30*_c5*b2
+        + (9/64)*_c11*_c28*_c29*_c30*b2
+        + (243/512)*_c11*_c28*_c40*_c41*_c5*alpha*b2
+        + (27/64)*_c11*_c28*_c40*_c41*alpha*b2
+        + (164025/4194304)*_c11*_c29*_c30*_c4*_c44*_c45
+        + (2187/32768)*_c11*_c29*_c30*_c8*alpha
+        + (81/512)*_c11*_c32*_c33*_c5*alpha
+        + (9/64)*_c11*_c32*_c33*alpha
+        - _c11*_c39*_c70
+        + (492075/4194304)*_c11*_c4*_c40*_c41*_c44*_c45*alpha
+        + (164025/8388608)*_c11*_c4*_c63*_c64*alpha
+        + (32805/8388608)*_c11*_c4*_c68*_c69
+        + (164025/8388608)*_c11*_c4*_c74*_c75*alpha
+        - 32805/8388608*_c11*_c4*_c80
+        + (6561/65536)*_c11*_c40*_c41*_c44*_c45*_c8
+        - _c11*_c52
+        + (2187/131072)*_c11*_c6*_c8
+        + (2187/131072)*_c11*_c63*_c64*_c8
+        - _c11*_c66
+        - _c11*_c7
+        + (2187/131072)*_c11*_c74*_c75*_c8
+        - _c11*_c77
+        - _c11*_c86
+        - _c110*_c151
+        - _c111*_c148
+        - _c111*_c25*_c59
+        - _c112*_c114
+        - 295245/4194304*_c112*_c147
+        - _c112*_c152
+        - _c112*_c153
+        - 295245/134217728*_c112*_c17*_c46
+        - 98415/4194304*_c112*_c171
+        - _c113*_c5
+        - _c114*_c117
+        - _c114*_c166
+        - _c115*_c169
+        - _c115*_c50
+        - _c116*_c23*_c65
+        - _c116*_c23*_c76
+        - _c116*_c42*_c76
+        - _c116*_c46*_c65
+        - _c117*_c152
+        - _c117*_c153
+        - _c118*_c5
+        - _c119*_c120
+        - _c119*_c156
+        + (19683/8388608)*_c12*_c14
+        + (59049/134217728)*_c12*_c16*_c24*b1
+        + (19683/134217728)*_c12*_c17*_c28*b2
+        + (6561/8388608)*_c12*_c19*_c2
+        + (59049/67108864)*_c12*_c19*_c24*_c8*b1
+        - 6561/8388608*_c12*_c22
+        - _c12*_c25*_c60
+        - _c120*_c168
+        - _c121*_c122
+        - _c121*_c123
+        - _c122*_c142
+        - _c122*_c143
+        - _c123*_c142
+        - _c123*_c143
+        - _c123*_c164*_c25
+        - _c124*_c125
+        - _c124*_c159
+        - _c124*_c160
+        - _c125*_c170
+        - _c126*_c42
+        - _c126*_c46
+        - _c127*_c65
+        - _c127*_c76
+        - _c128*_c65
+        - _c128*_c76
+        - 32805/8388608*_c129*_c135
+        - 32805/2097152*_c129*_c146
+        - 6561/8388608*_c129*_c80
+        - _c13*_c20
+        - _c13*_c4
+        - _c130*_c54
+        - _c130*_c99
+        - _c131*_c56
+        - _c131*_c83
+        - _c131*_c92
+        - _c132*_c139
+        - _c132*_c61
+        - 2187/8192*_c133*_c4
+        - _c134*_c54
+        - _c134*_c99
+        - _c135*_c58
+        - _c136*_c139
+        - _c136*_c61
+        - _c137*_c177*_c46
+        - _c137*_c93
+        - 98415/16777216*_c138*_c148
+        - _c139*_c90
+        + (295245/4194304)*_c14*_c23*_c24*_c44*_c45*b1
+        + (98415/4194304)*_c14*_c23*_c29*_c30
+        + (98415/8388608)*_c14*_c24*_c6*b1
+        + (98415/8388608)*_c14*_c24*_c74*_c75*b1
+        + (98415/4194304)*_c14*_c29*_c30*_c44*_c45
+        + (295245/4194304)*_c14*_c40*_c41*_c44*_c45*alpha
+        + (98415/8388608)*_c14*_c63*_c64*alpha
+        + (19683/8388608)*_c14*_c68*_c69
+        + (98415/8388608)*_c14*_c74*_c75*alpha
+        - 19683/8388608*_c14*_c80
+        - _c140*_c23
+        - _c140*_c46
+        - _c141*_c142
+        - _c141*_c155
+        - _c142*_c176
+        - 243/512*_c144*_c35
+        - 243/512*_c144*_c8
+        - 6561/65536*_c144*_c96
+        - _c145*_c5
+        - _c146*_c151
+        - 98415/2097152*_c147*_c85
+        - _c149*_c26*_c49
+        - _c149*_c43*_c49
+        + (19683/268435456)*_c15*_c16
+        - _c15*_c18
+        + (19683/134217728)*_c15*_c19*_c8
+        - _c150*_c84*_c85
+        - _c152*_c166
+        - _c153*_c166
+        - _c155*_c176
+        - _c156*_c168
+        - _c158*_c42
+        - _c158*_c46
+        - _c159*_c170
+        + (885735/134217728)*_c16*_c23*_c40*_c41*_c44*_c45
+        + (295245/268435456)*_c16*_c23*_c63*_c64
+        + (295245/268435456)*_c16*_c23*_c74*_c75
+        + (295245/134217728)*_c16*_c24*_c74*_c75*alpha*b1
+        + (295245/67108864)*_c16*_c29*_c30*_c44*_c45*alpha
+        + (295245/268435456)*_c16*_c40*_c41*_c6
+        + (295245/268435456)*_c16*_c40*_c41*_c74*_c75
+        + (295245/268435456)*_c16*_c44*_c45*_c6
+        + (295245/268435456)*_c16*_c44*_c45*_c63*_c64
+        + (59049/134217728)*_c16*_c68*_c69*alpha
+        + (19683/268435456)*_c16*_c71*_c72
+        + (19683/268435456)*_c16*_c81*_c82
+        - _c160*_c170
+        - _c161*_c162
+        - _c161*_c163
+        - _c161*_c165
+        - _c161*_c175
+        - _c162*_c178
+        - _c162*_c179
+        - _c163*_c178
+        - _c163*_c179
+        - _c164*_c31*_c47
+        - _c165*_c178
+        - _c165*_c179
+        - _c167*_c5
+        - _c169*_c174
+        + (98415/67108864)*_c17*_c23*_c24*_c32*_c33*b1
+        + (98415/67108864)*_c17*_c23*_c28*_c29*_c30*b2
+        + (98415/134217728)*_c17*_c24*_c28*_c6*b1*b2
+        + (19683/134217728)*_c17*_c24*_c78*_c79*b1
+        - 98415/134217728*_c17*_c25*_c89
+        + (98415/134217728)*_c17*_c28*_c63*_c64*alpha*b2
+        + (19683/134217728)*_c17*_c28*_c68*_c69*b2
+        + (32805/67108864)*_c17*_c29*_c30*_c32*_c33
+        + (98415/67108864)*_c17*_c32*_c33*_c40*_c41*alpha
+        + (19683/134217728)*_c17*_c78*_c79*alpha
+        - 32805/2097152*_c171*_c85
+        - _c172*_c173
+        - 3645/65536*_c172*_c20
+        - _c173*_c43*_c46
+        - _c174*_c20*_c46
+        - _c175*_c178
+        - _c175*_c179
+        - _c18*_c71*_c72
+        - _c18*_c81*_c82
+        + (98415/4194304)*_c19*_c2*_c23*_c24*_c44*_c45*b1
+        + (32805/4194304)*_c19*_c2*_c23*_c29*_c30
+        + (32805/8388608)*_c19*_c2*_c24*_c6*b1
+        + (32805/8388608)*_c19*_c2*_c24*_c74*_c75*b1
+        + (32805/4194304)*_c19*_c2*_c29*_c30*_c44*_c45
+        + (98415/4194304)*_c19*_c2*_c40*_c41*_c44*_c45*alpha
+        + (32805/8388608)*_c19*_c2*_c63*_c64*alpha
+        + (6561/8388608)*_c19*_c2*_c68*_c69
+        + (32805/8388608)*_c19*_c2*_c74*_c75*alpha
+        + (6561/65536)*_c19*_c23*_c24*_c28*_c5*b1*b2
+        + (3645/65536)*_c19*_c23*_c28*_c40*_c41*b2*beta
+        + (1215/65536)*_c19*_c23*_c32*_c33*beta
+        + (885735/67108864)*_c19*_c23*_c40*_c41*_c44*_c45*_c8
+        + (295245/134217728)*_c19*_c23*_c63*_c64*_c8
+        + (295245/134217728)*_c19*_c23*_c74*_c75*_c8
+        + (2187/65536)*_c19*_c24*_c32*_c33*_c5*b1
+        + (1215/32768)*_c19*_c24*_c32*_c33*alpha*b1*beta
+        + (295245/67108864)*_c19*_c24*_c74*_c75*_c8*alpha*b1
+        - 32805/2097152*_c19*_c25*_c3*_c49
+        + (2187/65536)*_c19*_c28*_c29*_c30*_c5*b2
+        + (1215/32768)*_c19*_c28*_c29*_c30*alpha*b2*beta
+        + (6561/65536)*_c19*_c28*_c40*_c41*_c5*alpha*b2
+        + (1215/131072)*_c19*_c28*_c6*b2*beta
+        + (1215/131072)*_c19*_c28*_c63*_c64*b2*beta
+        + (295245/33554432)*_c19*_c29*_c30*_c44*_c45*_c8*alpha
+        + (1215/65536)*_c19*_c32*_c33*_c40*_c41*beta
+        + (2187/65536)*_c19*_c32*_c33*_c5*alpha
+        + (295245/134217728)*_c19*_c40*_c41*_c6*_c8
+        + (295245/134217728)*_c19*_c40*_c41*_c74*_c75*_c8
+        + (295245/134217728)*_c19*_c44*_c45*_c6*_c8
+        + (295245/134217728)*_c19*_c44*_c45*_c63*_c64*_c8
+        + (59049/67108864)*_c19*_c68*_c69*_c8*alpha
+        + (19683/134217728)*_c19*_c71*_c72*_c8
+        + (243/131072)*_c19*_c78*_c79*beta
+        + (19683/134217728)*_c19*_c8*_c81*_c82
+        + (81/128)*_c2*_c23*_c28*b2
+        + (81/64)*_c2*_c24*_c28*alpha*b1*b2
+        + (81/128)*_c2*_c28*_c40*_c41*b2
+        - _c2*_c31*_c34
+        - 27/128*_c2*_c31
+        + (27/128)*_c2*_c32*_c33
+        - 243/131072*_c20*_c70
+        + (98415/4194304)*_c21*_c23*_c28*_c40*_c41*b2*beta
+        + (32805/4194304)*_c21*_c23*_c32*_c33*beta
+        + (32805/2097152)*_c21*_c24*_c32*_c33*alpha*b1*beta
+        + (32805/2097152)*_c21*_c28*_c29*_c30*alpha*b2*beta
+        + (32805/8388608)*_c21*_c28*_c6*b2*beta
+        + (32805/8388608)*_c21*_c28*_c63*_c64*b2*beta
+        + (32805/4194304)*_c21*_c32*_c33*_c40*_c41*beta
+        + (6561/8388608)*_c21*_c78*_c79*beta
+        - 6561/8388608*_c22*_c70
+        + (27/64)*_c23*_c24*_c28*_c5*b1*b2
+        + (243/512)*_c23*_c24*_c28*_c8*b1*b2
+        + (2187/8192)*_c23*_c24*_c4*b1
+        + (3645/65536)*_c23*_c28*_c4*_c40*_c41*b2
+        + (9/8)*_c23*_c28*b2*beta
+        + (1215/65536)*_c23*_c32*_c33*_c4
+        + (9/4)*_c24*_c28*alpha*b1*b2*beta
+        + (1215/32768)*_c24*_c32*_c33*_c4*alpha*b1
+        + (9/64)*_c24*_c32*_c33*_c5*b1
+        + (81/512)*_c24*_c32*_c33*_c8*b1
+        + (2187/8192)*_c24*_c4*_c44*_c45*b1
+        - 1215/131072*_c25*_c36*beta
+        - 2187/4096*_c25*_c84*alpha
+        - _c26*_c27
+        - _c26*_c48
+        - _c26*_c94
+        - _c27*_c43
+        - _c27*_c47
+        - _c27*_c91
+        + (1215/32768)*_c28*_c29*_c30*_c4*alpha*b2
+        + (9/64)*_c28*_c29*_c30*_c5*b2
+        + (81/512)*_c28*_c29*_c30*_c8*b2
+        + (1215/131072)*_c28*_c4*_c6*b2
+        + (1215/131072)*_c28*_c4*_c63*_c64*b2
+        + (27/64)*_c28*_c40*_c41*_c5*alpha*b2
+        + (243/512)*_c28*_c40*_c41*_c8*alpha*b2
+        + (9/8)*_c28*_c40*_c41*b2*beta
+        + (729/8192)*_c29*_c30*_c4
+        - _c3*_c34
+        - 27/128*_c3
+        + (1215/65536)*_c32*_c33*_c4*_c40*_c41
+        + (9/64)*_c32*_c33*_c5*alpha
+        + (81/512)*_c32*_c33*_c8*alpha
+        + (3/8)*_c32*_c33*beta
+        - _c35*_c9
+        - _c36*_c37
+        - _c38*_c39
+        + (2187/8192)*_c4*_c40*_c41*alpha
+        + (2187/8192)*_c4*_c44*_c45*alpha
+        - 243/131072*_c4*_c70
+        - 729/8192*_c4*_c73
+        + (243/131072)*_c4*_c78*_c79
+        - _c43*_c48
+        - _c47*_c48
+        - _c47*_c94
+        - _c48*_c91
+        - 2187/8192*_c49*_c50
+        - _c5*_c52
+        - _c5*_c66
+        - _c5*_c7
+        - _c5*_c77
+        - _c5*_c86
+        - 3645/65536*_c50*_c91
+        - _c51*_c53
+        - _c51*_c95
+        - _c51*_c97
+        - _c53*_c85
+        - _c54*_c55
+        - _c54*_c88
+        - _c55*_c99
+        - _c56*_c57
+        - _c56*_c87
+        - _c56*_c89
+        - _c57*_c83
+        - _c58*_c59
+        - _c60*_c70*alpha
+        - _c61*_c62
+        - _c61*_c90
+        - _c65*_c67
+        - _c67*_c76
+        - _c8*_c9
+        - _c83*_c87
+        - _c83*_c89
+        - _c85*_c95
+        - _c85*_c97
+        - _c87*_c92
+        - _c88*_c99
+        - _c89*_c92
+        - _c91*_c94
+    )
 
 
-def printed_superharmonic_critical_force_residual(F_critical, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
-    """Eq. (31) as printed (left minus right, printed r_c and a_e, Lambda at F_critical); zero at the printed critical force.
+def printed_superharmonic_critical_force_residual(
+    F_critical, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign,
+):
+    """Eq. (31) as printed (left minus right, printed r_c and a_e, Lambda at F_critical); zero at the printed critical
+    force.
 
     Evaluates Eq. (31) as printed.
 
@@ -1610,4 +2616,411 @@ def printed_superharmonic_critical_force_residual(F_critical, sigma, Omega, F0, 
     _c248 = _c127*_c55
     _c249 = _c55*_c89
     _c250 = F_critical**5/(-8*Omega**6 + 24*Omega**4 - 24*Omega**2 + 8)
-    return Omega**3*_c250*beta + _c0*_c1 + _c0*_c3 + _c0*_c41 - _c0*_c5 + _c1*_c36 - _c1*_c37 + (295245/67108864)*_c10*_c24*_c30*_c34 - _c10*_c45 + (81/2048)*_c10 - _c100*_c102 - _c100*_c32 - _c100*_c57 + _c100*_c58 - _c101*_c111 + (1215/131072)*_c101*beta + _c102*_c31 - _c102*_c35 + _c102*_c54 + _c102*_c56 + _c102*_c99 - _c103*_c109 - _c103*_c167 - _c104*_c155 - _c104*_c159 + _c104*_c59 + _c104*_c89 - _c105*_c109 - _c105*_c167 - _c106*_c155 - _c106*_c159 + _c106*_c59 + _c106*_c89 + _c108*_c155 + _c108*_c159 - _c108*_c59 + _c108*_c63 - _c108*_c89 + _c108*_c93 + _c110*_c157 - _c110*_c161 + _c110*_c66 - _c110*_c69 + _c110*_c91 + _c110*_c95 - _c112*_c157 + _c112*_c161 - _c112*_c66 + _c112*_c69 - _c112*_c95 - _c114*_c157 + _c114*_c161 - _c114*_c66 + _c114*_c69 - _c114*_c91 - _c114*_c95 + _c115*_c158 + _c115*_c162 - _c115*_c71 + _c115*_c73 - _c115*_c92 + _c115*_c96 + _c116*_c158 + _c116*_c162 - _c116*_c71 + _c116*_c73 - _c116*_c92 + _c116*_c96 - _c117*_c119 + _c117*_c120 + _c117*_c187 - _c118*_c13 - _c118*_c6 + _c119*_c176 - _c119*_c181 - _c12*_c7 - _c12*_c74 - _c12*_c80 - _c120*_c176 + _c120*_c181 - _c121*_c59 - _c121*_c89 + _c122*_c178 + _c123*_c59 + _c123*_c89 + _c124*_c125 - _c124*_c180 + _c124*_c183 - _c125*_c126 + _c125*_c195 + _c126*_c180 - _c126*_c183 + _c127*_c129 - _c127*_c130 - _c127*_c199 - 885735/134217728*_c127*_c222 + _c128*_c13 + _c128*_c6 + _c129*_c137 + _c129*_c226 + _c13*_c138 - _c13*_c156 - _c13*_c160 + _c13*_c177 - _c13*_c182 + _c13*_c227 + (243/65536)*_c13*_c46 + _c13*_c60 - _c13*_c64 + _c13*_c75 + _c13*_c8 + _c13*_c81 + _c13*_c90 - _c13*_c94 - _c130*_c137 - _c130*_c226 + _c131*_c132 - _c131*_c133 + _c131*_c170 + _c131*_c200 - _c131*_c202 - _c132*_c139 - _c132*_c228 + _c132*_c230 + _c133*_c139 + _c133*_c228 - _c133*_c230 - _c134*_c135 - _c134*_c140 - _c134*_c229 - _c134*_c232 + _c135*_c136 - _c135*_c203 - _c135*_c204 + _c136*_c140 + _c136*_c229 + _c136*_c232 - _c137*_c199 + _c138*_c6 - _c139*_c200 + _c139*_c202 - 1215/65536*_c139*_c84 - _c14*_c17 - _c140*_c203 - _c140*_c204 + _c141*_c53 + _c141*_c55 - _c142*_c53 - _c142*_c55 - _c143*_c144 + _c143*_c145 - _c143*_c209 - _c143*_c210 + _c144*_c146 + _c144*_c231 - _c145*_c146 - _c145*_c231 + _c146*_c209 + _c146*_c210 - _c147*_c53 - _c147*_c55 + _c148*_c53 + _c148*_c55 + _c149*_c74 + _c149*_c80 - _c15*_c48 + (243/131072)*_c15 + _c150*_c74 + _c150*_c80 - _c151*_c74 - _c151*_c80 + _c152*_c77 - _c152*_c82 - _c153*_c77 + _c153*_c82 - _c154*_c77 + _c154*_c82 - _c155*_c61 + _c155*_c62 - _c156*_c6 + _c157*_c65 - _c157*_c67 + _c157*_c85 + _c157*_c87 + _c158*_c70 - _c158*_c72 - _c159*_c61 + _c159*_c62 - _c160*_c6 - _c161*_c65 + _c161*_c67 - _c161*_c85 - _c161*_c87 + _c162*_c70 - _c162*_c72 - _c163*_c219 - _c164*_c59 - _c164*_c89 - _c165*_c178 - _c166*_c59 - _c166*_c89 + _c168*_c169 - _c168*_c201 - _c169*_c240 + _c169*_c241 - _c17*_c77 + _c17*_c82 - _c170*_c228 + _c170*_c230 + _c171*_c190 - _c171*_c86 + _c172*_c173 - _c172*_c207 - _c172*_c211 + (6561/131072)*_c172*_c55*_c6 + _c173*_c175 + _c174*_c53 + _c174*_c55 - _c175*_c207 - _c175*_c211 - _c176*_c187 + _c177*_c6 - _c178*_c188 + _c178*_c191 + _c178*_c193 - _c179*_c4 - _c179*_c84 - _c18*_c20 + _c18*_c22 - _c18*_c50 - _c18*_c52 - _c180*_c195 - _c180*_c234 + _c181*_c187 - _c182*_c6 + _c183*_c195 + _c183*_c234 - _c184*_c185 - _c184*_c186 + _c185*_c233 - _c185*_c235 + _c186*_c233 - _c186*_c235 - _c189*_c59 - _c189*_c89 + (98415/4194304)*_c190*_c220 - _c190*_c236 + _c192*_c59 + _c192*_c89 + _c194*_c59 + _c194*_c89 + _c196*_c197 + _c196*_c198 + _c197*_c205 + _c197*_c226*_c6 + _c198*_c205 - _c199*_c226 - 98415/4194304*_c2*_c242 - 81/64*_c2*_c39 - _c20*_c79 - _c20*_c83 - _c200*_c228 + _c200*_c230 + _c201*_c240 - _c201*_c241 + _c202*_c228 - _c202*_c230 - _c203*_c229 - _c203*_c232 - _c204*_c229 - _c204*_c232 + _c206*_c53 + _c206*_c55 - _c208*_c53 - _c208*_c55 + _c209*_c231 + (295245/134217728)*_c21*_c248 + _c210*_c231 - _c212*_c53 - _c212*_c55 + _c213*_c214 - _c213*_c215 + _c213*_c243 - _c213*_c244 + (3645/65536)*_c213*_c84 + _c214*_c238 + _c215*_c220 - _c215*_c238 + _c216*_c217 - _c216*_c218 + _c216*_c245 + _c216*_c246 + _c217*_c221 + _c217*_c225 + _c217*_c239 - _c218*_c221 - _c218*_c225 - _c218*_c239 - _c219*_c88 + _c22*_c79 + _c22*_c83 - _c220*_c237 - _c220*_c243 + _c220*_c244 + _c221*_c245 + _c221*_c246 - _c223*_c59 - _c223*_c89 + _c224*_c59 + _c224*_c89 + _c225*_c245 + _c225*_c246 + _c227*_c6 + _c23*_c25 + _c23*_c27 + _c236*_c86 + _c237*_c238 + _c238*_c243 - _c238*_c244 + _c239*_c245 + _c239*_c246 + (3645/65536)*_c242*beta - _c245*_c247 - _c245*_c249 - _c246*_c247 - _c246*_c249 - 885735/67108864*_c248*_c49 - 295245/16777216*_c248*_c51 + _c25*_c97 - _c25*_c98 + _c250*lam + _c27*_c97 - _c27*_c98 + _c3*_c36 - _c3*_c37 - _c30*_c68 + _c31*_c32 + _c31*_c57 - _c31*_c58 - _c32*_c35 + _c32*_c54 + _c32*_c56 + _c32*_c99 + _c34*_c68 - _c35*_c57 + _c35*_c58 + _c36*_c41 - _c36*_c5 - _c37*_c41 + _c37*_c5 + (2187/4096)*_c38*_c88 - 729/4096*_c39*_c40 - 9/4*_c39*beta + _c42*_c43 + _c42*_c44 - _c46*_c47 - _c50*_c79 - _c50*_c83 - _c52*_c79 - _c52*_c83 + _c54*_c57 - _c54*_c58 + _c56*_c57 - _c56*_c58 + _c57*_c99 - _c58*_c99 + _c59*_c61 - _c59*_c62 + _c6*_c60 - _c6*_c64 + _c6*_c75 + _c6*_c8 + _c6*_c81 + _c6*_c90 - _c6*_c94 - _c61*_c63 + _c61*_c89 - _c61*_c93 + _c62*_c63 - _c62*_c89 + _c62*_c93 + _c65*_c66 - _c65*_c69 + _c65*_c91 + _c65*_c95 + _c66*_c85 + _c66*_c87 - _c67*_c91 - _c67*_c95 - _c69*_c85 - _c69*_c87 - _c70*_c71 + _c70*_c73 - _c70*_c92 + _c70*_c96 + _c71*_c72 - _c72*_c73 + _c72*_c92 - _c72*_c96 + _c74*_c76 + _c76*_c80 + _c77*_c78 - _c78*_c82 + _c85*_c95 + _c87*_c91 + _c87*_c95
+    return (
+        Omega**3*_c250*beta
+        + _c0*_c1
+        + _c0*_c3
+        + _c0*_c41
+        - _c0*_c5
+        + _c1*_c36
+        - _c1*_c37
+        + (295245/67108864)*_c10*_c24*_c30*_c34
+        - _c10*_c45
+        + (81/2048)*_c10
+        - _c100*_c102
+        - _c100*_c32
+        - _c100*_c57
+        + _c100*_c58
+        - _c101*_c111
+        + (1215/131072)*_c101*beta
+        + _c102*_c31
+        - _c102*_c35
+        + _c102*_c54
+        + _c102*_c56
+        + _c102*_c99
+        - _c103*_c109
+        - _c103*_c167
+        - _c104*_c155
+        - _c104*_c159
+        + _c104*_c59
+        + _c104*_c89
+        - _c105*_c109
+        - _c105*_c167
+        - _c106*_c155
+        - _c106*_c159
+        + _c106*_c59
+        + _c106*_c89
+        + _c108*_c155
+        + _c108*_c159
+        - _c108*_c59
+        + _c108*_c63
+        - _c108*_c89
+        + _c108*_c93
+        + _c110*_c157
+        - _c110*_c161
+        + _c110*_c66
+        - _c110*_c69
+        + _c110*_c91
+        + _c110*_c95
+        - _c112*_c157
+        + _c112*_c161
+        - _c112*_c66
+        + _c112*_c69
+        - _c112*_c95
+        - _c114*_c157
+        + _c114*_c161
+        - _c114*_c66
+        + _c114*_c69
+        - _c114*_c91
+        - _c114*_c95
+        + _c115*_c158
+        + _c115*_c162
+        - _c115*_c71
+        + _c115*_c73
+        - _c115*_c92
+        + _c115*_c96
+        + _c116*_c158
+        + _c116*_c162
+        - _c116*_c71
+        + _c116*_c73
+        - _c116*_c92
+        + _c116*_c96
+        - _c117*_c119
+        + _c117*_c120
+        + _c117*_c187
+        - _c118*_c13
+        - _c118*_c6
+        + _c119*_c176
+        - _c119*_c181
+        - _c12*_c7
+        - _c12*_c74
+        - _c12*_c80
+        - _c120*_c176
+        + _c120*_c181
+        - _c121*_c59
+        - _c121*_c89
+        + _c122*_c178
+        + _c123*_c59
+        + _c123*_c89
+        + _c124*_c125
+        - _c124*_c180
+        + _c124*_c183
+        - _c125*_c126
+        + _c125*_c195
+        + _c126*_c180
+        - _c126*_c183
+        + _c127*_c129
+        - _c127*_c130
+        - _c127*_c199
+        - 885735/134217728*_c127*_c222
+        + _c128*_c13
+        + _c128*_c6
+        + _c129*_c137
+        + _c129*_c226
+        + _c13*_c138
+        - _c13*_c156
+        - _c13*_c160
+        + _c13*_c177
+        - _c13*_c182
+        + _c13*_c227
+        + (243/65536)*_c13*_c46
+        + _c13*_c60
+        - _c13*_c64
+        + _c13*_c75
+        + _c13*_c8
+        + _c13*_c81
+        + _c13*_c90
+        - _c13*_c94
+        - _c130*_c137
+        - _c130*_c226
+        + _c131*_c132
+        - _c131*_c133
+        + _c131*_c170
+        + _c131*_c200
+        - _c131*_c202
+        - _c132*_c139
+        - _c132*_c228
+        + _c132*_c230
+        + _c133*_c139
+        + _c133*_c228
+        - _c133*_c230
+        - _c134*_c135
+        - _c134*_c140
+        - _c134*_c229
+        - _c134*_c232
+        + _c135*_c136
+        - _c135*_c203
+        - _c135*_c204
+        + _c136*_c140
+        + _c136*_c229
+        + _c136*_c232
+        - _c137*_c199
+        + _c138*_c6
+        - _c139*_c200
+        + _c139*_c202
+        - 1215/65536*_c139*_c84
+        - _c14*_c17
+        - _c140*_c203
+        - _c140*_c204
+        + _c141*_c53
+        + _c141*_c55
+        - _c142*_c53
+        - _c142*_c55
+        - _c143*_c144
+        + _c143*_c145
+        - _c143*_c209
+        - _c143*_c210
+        + _c144*_c146
+        + _c144*_c231
+        - _c145*_c146
+        - _c145*_c231
+        + _c146*_c209
+        + _c146*_c210
+        - _c147*_c53
+        - _c147*_c55
+        + _c148*_c53
+        + _c148*_c55
+        + _c149*_c74
+        + _c149*_c80
+        - _c15*_c48
+        + (243/131072)*_c15
+        + _c150*_c74
+        + _c150*_c80
+        - _c151*_c74
+        - _c151*_c80
+        + _c152*_c77
+        - _c152*_c82
+        - _c153*_c77
+        + _c153*_c82
+        - _c154*_c77
+        + _c154*_c82
+        - _c155*_c61
+        + _c155*_c62
+        - _c156*_c6
+        + _c157*_c65
+        - _c157*_c67
+        + _c157*_c85
+        + _c157*_c87
+        + _c158*_c70
+        - _c158*_c72
+        - _c159*_c61
+        + _c159*_c62
+        - _c160*_c6
+        - _c161*_c65
+        + _c161*_c67
+        - _c161*_c85
+        - _c161*_c87
+        + _c162*_c70
+        - _c162*_c72
+        - _c163*_c219
+        - _c164*_c59
+        - _c164*_c89
+        - _c165*_c178
+        - _c166*_c59
+        - _c166*_c89
+        + _c168*_c169
+        - _c168*_c201
+        - _c169*_c240
+        + _c169*_c241
+        - _c17*_c77
+        + _c17*_c82
+        - _c170*_c228
+        + _c170*_c230
+        + _c171*_c190
+        - _c171*_c86
+        + _c172*_c173
+        - _c172*_c207
+        - _c172*_c211
+        + (6561/131072)*_c172*_c55*_c6
+        + _c173*_c175
+        + _c174*_c53
+        + _c174*_c55
+        - _c175*_c207
+        - _c175*_c211
+        - _c176*_c187
+        + _c177*_c6
+        - _c178*_c188
+        + _c178*_c191
+        + _c178*_c193
+        - _c179*_c4
+        - _c179*_c84
+        - _c18*_c20
+        + _c18*_c22
+        - _c18*_c50
+        - _c18*_c52
+        - _c180*_c195
+        - _c180*_c234
+        + _c181*_c187
+        - _c182*_c6
+        + _c183*_c195
+        + _c183*_c234
+        - _c184*_c185
+        - _c184*_c186
+        + _c185*_c233
+        - _c185*_c235
+        + _c186*_c233
+        - _c186*_c235
+        - _c189*_c59
+        - _c189*_c89
+        + (98415/4194304)*_c190*_c220
+        - _c190*_c236
+        + _c192*_c59
+        + _c192*_c89
+        + _c194*_c59
+        + _c194*_c89
+        + _c196*_c197
+        + _c196*_c198
+        + _c197*_c205
+        + _c197*_c226*_c6
+        + _c198*_c205
+        - _c199*_c226
+        - 98415/4194304*_c2*_c242
+        - 81/64*_c2*_c39
+        - _c20*_c79
+        - _c20*_c83
+        - _c200*_c228
+        + _c200*_c230
+        + _c201*_c240
+        - _c201*_c241
+        + _c202*_c228
+        - _c202*_c230
+        - _c203*_c229
+        - _c203*_c232
+        - _c204*_c229
+        - _c204*_c232
+        + _c206*_c53
+        + _c206*_c55
+        - _c208*_c53
+        - _c208*_c55
+        + _c209*_c231
+        + (295245/134217728)*_c21*_c248
+        + _c210*_c231
+        - _c212*_c53
+        - _c212*_c55
+        + _c213*_c214
+        - _c213*_c215
+        + _c213*_c243
+        - _c213*_c244
+        + (3645/65536)*_c213*_c84
+        + _c214*_c238
+        + _c215*_c220
+        - _c215*_c238
+        + _c216*_c217
+        - _c216*_c218
+        + _c216*_c245
+        + _c216*_c246
+        + _c217*_c221
+        + _c217*_c225
+        + _c217*_c239
+        - _c218*_c221
+        - _c218*_c225
+        - _c218*_c239
+        - _c219*_c88
+        + _c22*_c79
+        + _c22*_c83
+        - _c220*_c237
+        - _c220*_c243
+        + _c220*_c244
+        + _c221*_c245
+        + _c221*_c246
+        - _c223*_c59
+        - _c223*_c89
+        + _c224*_c59
+        + _c224*_c89
+        + _c225*_c245
+        + _c225*_c246
+        + _c227*_c6
+        + _c23*_c25
+        + _c23*_c27
+        + _c236*_c86
+        + _c237*_c238
+        + _c238*_c243
+        - _c238*_c244
+        + _c239*_c245
+        + _c239*_c246
+        + (3645/65536)*_c242*beta
+        - _c245*_c247
+        - _c245*_c249
+        - _c246*_c247
+        - _c246*_c249
+        - 885735/67108864*_c248*_c49
+        - 295245/16777216*_c248*_c51
+        + _c25*_c97
+        - _c25*_c98
+        + _c250*lam
+        + _c27*_c97
+        - _c27*_c98
+        + _c3*_c36
+        - _c3*_c37
+        - _c30*_c68
+        + _c31*_c32
+        + _c31*_c57
+        - _c31*_c58
+        - _c32*_c35
+        + _c32*_c54
+        + _c32*_c56
+        + _c32*_c99
+        + _c34*_c68
+        - _c35*_c57
+        + _c35*_c58
+        + _c36*_c41
+        - _c36*_c5
+        - _c37*_c41
+        + _c37*_c5
+        + (2187/4096)*_c38*_c88
+        - 729/4096*_c39*_c40
+        - 9/4*_c39*beta
+        + _c42*_c43
+        + _c42*_c44
+        - _c46*_c47
+        - _c50*_c79
+        - _c50*_c83
+        - _c52*_c79
+        - _c52*_c83
+        + _c54*_c57
+        - _c54*_c58
+        + _c56*_c57
+        - _c56*_c58
+        + _c57*_c99
+        - _c58*_c99
+        + _c59*_c61
+        - _c59*_c62
+        + _c6*_c60
+        - _c6*_c64
+        + _c6*_c75
+        + _c6*_c8
+        + _c6*_c81
+        + _c6*_c90
+        - _c6*_c94
+        - _c61*_c63
+        + _c61*_c89
+        - _c61*_c93
+        + _c62*_c63
+        - _c62*_c89
+        + _c62*_c93
+        + _c65*_c66
+        - _c65*_c69
+        + _c65*_c91
+        + _c65*_c95
+        + _c66*_c85
+        + _c66*_c87
+        - _c67*_c91
+        - _c67*_c95
+        - _c69*_c85
+        - _c69*_c87
+        - _c70*_c71
+        + _c70*_c73
+        - _c70*_c92
+        + _c70*_c96
+        + _c71*_c72
+        - _c72*_c73
+        + _c72*_c92
+        - _c72*_c96
+        + _c74*_c76
+        + _c76*_c80
+        + _c77*_c78
+        - _c78*_c82
+        + _c85*_c95
+        + _c87*_c91
+        + _c87*_c95
+    )

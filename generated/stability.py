@@ -6,7 +6,15 @@
 
 import numpy
 
-__all__ = ['quasi_polynomial', 'quasi_polynomial_dmu', 'quasi_polynomial_gain_gradient', 'quadratic_coefficients_no_delay', 'linearised_matrices', 'hopf_curve', 'static_boundary']
+__all__ = [
+    'quasi_polynomial',
+    'quasi_polynomial_dmu',
+    'quasi_polynomial_gain_gradient',
+    'quadratic_coefficients_no_delay',
+    'linearised_matrices',
+    'hopf_curve',
+    'static_boundary',
+]
 
 
 def quasi_polynomial(mu, b1, b2, tau, alpha, feedback_sign):
@@ -84,7 +92,8 @@ def quadratic_coefficients_no_delay(alpha, b1, b2, feedback_sign):
 def linearised_matrices(alpha, b1, b2, feedback_sign):
     """Matrices of the linearised DDE y' = A0 y(t) + A1 y(t-tau) at y = 0, row by row.
 
-    Evaluates the Jacobians of Eq. (5) (state space of Eq. (7)) at y = 0, F0 = 0, whose characteristic equation is Eq. (9).
+    Evaluates the Jacobians of Eq. (5) (state space of Eq. (7)) at y = 0, F0 = 0, whose characteristic equation is Eq.
+    (9).
 
     Arguments, in order: alpha, b1, b2, feedback_sign.
     All may be numpy arrays that broadcast together.

@@ -120,3 +120,103 @@ def test_constant_outputs_broadcast():
 
     a, b = ns["c"](np.zeros(4))
     assert a.shape == (4,) and np.all(a == 3)
+
+
+# --------------------------------------------------------------------------
+# lines a person can read, with the printer's arithmetic
+
+def _inlined(fn):
+    """A function's statements with the wrapping temporaries ``_w<n>`` substituted back (docstring dropped)."""
+    import ast
+    import copy
+
+    temps = {}
+
+    class Inline(ast.NodeTransformer):
+        def visit_Name(self, node):
+            return copy.deepcopy(temps[node.id]) if node.id in temps else node
+
+    body = []
+    for st in fn.body[1:]:
+        st = Inline().visit(st)
+        if isinstance(st, ast.Assign) and st.targets[0].id.startswith("_w"):
+            temps[st.targets[0].id] = st.value
+        else:
+            body.append(st)
+    return ast.dump(ast.Module(body=body, type_ignores=[]))
+
+
+def _functions(source):
+    import ast
+
+    return {n.name: n for n in ast.parse(source).body if isinstance(n, ast.FunctionDef)}
+
+
+def _assert_same_arithmetic(wrapped, flat, points=7, seed=0):
+    """Same syntax tree once the temporaries are inlined, and bitwise the same values."""
+    import ast
+
+    import numpy as np
+
+    fw, ff = _functions(wrapped), _functions(flat)
+    assert fw.keys() == ff.keys()
+    ns_w, ns_f = {}, {}
+    exec(compile(wrapped, "wrapped", "exec"), ns_w)
+    exec(compile(flat, "flat", "exec"), ns_f)
+    rng = np.random.default_rng(seed)
+    for name in fw:
+        assert _inlined(fw[name]) == _inlined(ff[name]), name
+        assert " ".join(ast.get_docstring(fw[name]).split()) == " ".join(ast.get_docstring(ff[name]).split())
+        args = [rng.uniform(-2.0, 2.0, points) for _ in fw[name].args.args]
+        with np.errstate(all="ignore"):
+            a, b = ns_w[name](*args), ns_f[name](*args)
+        a, b = (a if isinstance(a, tuple) else (a,)), (b if isinstance(b, tuple) else (b,))
+        assert len(a) == len(b)
+        for x, y in zip(a, b):
+            x, y = np.broadcast_to(np.asarray(x, dtype=float), (points,)), np.broadcast_to(np.asarray(y, dtype=float),
+                                                                                          (points,))
+            assert x.tobytes() == y.tobytes(), name
+
+
+def test_no_generated_line_is_longer_than_the_limit(rendered):
+    files, docs = rendered
+    for name, text in files.items():
+        assert max(map(len, text.splitlines())) <= emit.MAX_LINE, name
+    for path in emit.GENERATED_DIR.glob("*.py"):
+        long = [i + 1 for i, line in enumerate(path.read_text().splitlines()) if len(line) > emit.MAX_LINE]
+        assert not long, f"{path.name}: lines {long[:5]} over {emit.MAX_LINE} characters"
+
+
+def test_wrapped_modules_do_the_unwrapped_arithmetic(rendered):
+    """Every generated module against the same emission without wrapping: operations and order unchanged."""
+    files, _ = rendered
+    flat = emit.render_all(width=None)
+    assert max(map(len, flat["resonance.py"].splitlines())) > emit.MAX_LINE   # the reference is really unwrapped
+    for name in files:
+        _assert_same_arithmetic(files[name], flat[name])
+
+
+def test_a_long_sum_is_one_term_per_line_and_a_series_one_coefficient_per_line():
+    import numpy as np
+
+    xs = sp.symbols("x0:40")
+    tau = sp.Symbol("tau")
+    series = sp.horner(sum(sp.Rational(7**k + 1, 3**k + 2) * tau**k for k in range(30)), wrt=tau)
+    spec = emit.FunctionSpec("long", tuple((x, str(x)) for x in xs) + ((tau, "tau"),),
+                             (sum(x**2 * x**3 for x in xs) + sp.sqrt(sum(xs)), series),
+                             "A long sum and a Horner series.", "nothing", ("s", "p"))
+    wrapped, flat = emit.render_function(spec), emit.render_function(spec, width=None)
+    lines = wrapped.splitlines()
+    assert max(map(len, lines)) <= emit.MAX_LINE < max(map(len, flat.splitlines()))
+    assert lines[0].startswith("def long(") and lines[-1] == "    )"
+    assert sum(line.strip().startswith("+ x") for line in lines) >= 39          # one term per line
+    steps = [line for line in lines if line.lstrip().startswith("_w") and " = tau*_w" in line]
+    assert len(steps) >= 25 and all(line.count("/") == 1 for line in steps)   # one coefficient per line
+    src = "import numpy\n"
+    _assert_same_arithmetic(src + wrapped, src + flat)
+    assert emit.render_function(spec) == wrapped                             # deterministic
+    ns = {}
+    exec(src + wrapped, ns)
+    s, p = ns["long"](*([0.5] * 40 + [0.25]))
+    assert np.isclose(p, float(series.subs(tau, sp.Rational(1, 4))), rtol=1e-14, atol=0)
+    assert np.isclose(s, 40 * 0.5**5 + np.sqrt(20.0), rtol=1e-14, atol=0)

@@ -29,8 +29,9 @@ def test_module_is_numpy_only_and_documented():
     for name in gen.__all__:
         fn = getattr(gen, name)
         args = ", ".join(inspect.signature(fn).parameters)
-        assert f"Arguments, in order: {args}." in fn.__doc__
-        assert "Evaluates" in fn.__doc__
+        doc = " ".join(fn.__doc__.split())      # the emitter fills long docstring lines
+        assert f"Arguments, in order: {args}." in doc
+        assert "Evaluates" in doc
 
 
 def _point(draw_vals):
