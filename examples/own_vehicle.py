@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from qcar import basins, dde, melnikov, resonance, stability
-from qcar.parameters import ModelParameters, dimensionless
+from qcar.model import Model, dimensionless
 
 # Physical data in SI units, as in Section 2 of the paper (Eq. (1)).
 VEHICLE = dict(
@@ -48,18 +48,17 @@ def main(argv=None) -> int:
     d = dimensionless(**VEHICLE)
     print(f"omega = {d['omega']:.4g} rad/s, lam = {d['lam']:.4g}, alpha = {d['alpha']:.4g}, "
           f"beta = {d['beta']:.4g}; road forcing: Omega = {d['Omega']:.4g}, F0 = {d['F0']:.4g}")
-    p = ModelParameters(lam=d["lam"], alpha=d["alpha"], beta=d["beta"], F0=d["F0"], Omega=d["Omega"], **GAINS)
+    p = Model.from_physical(**VEHICLE, **GAINS)
 
     # 2. Section 3: is the equilibrium stable under this feedback?  (rightmost roots of Eq. (9))
-    roots = stability.rightmost_roots(p.b1, p.b2, p.tau, alpha=p.alpha, feedback_sign=p.feedback_sign, count=4)
+    roots = stability.rightmost_roots(p, count=4)
     mu = roots.roots[0]
     verdict = "stable" if mu.real < 0 else "unstable"
     print(f"rightmost root {mu.real:.5f} {mu.imag:+.5f}i (residual {roots.residuals[0]:.1e}): "
           f"the equilibrium is {verdict} under the feedback")
 
     # 3. Section 4: the Melnikov threshold of horseshoe chaos for this forcing frequency.
-    f0c = float(melnikov.critical_forcing(p.tau, p.b1, p.b2, p.Omega, lam=p.lam, alpha=p.alpha, beta=p.beta,
-                                          feedback_sign=p.feedback_sign))
+    f0c = float(melnikov.critical_forcing(p))
     side = "above" if abs(p.F0) > f0c else "below"
     print(f"Melnikov threshold F0c = {f0c:.5g}; the road forcing F0 = {p.F0:.4g} is {side} it")
 
@@ -92,8 +91,9 @@ def main(argv=None) -> int:
     m = basins.basin_measures(res.safe, res.window)
     print(f"safe basin on a {n} x {n} grid: safe fraction {m['safe_fraction']:.3f}")
     if args.out is not None:
+        from qcar.figures import save_figure
         from qcar.figures.fig_basins import draw_basin
-        from qcar.io import save_figure, writable_dir
+        from qcar.io import writable_dir
 
         out = writable_dir(args.out, "--out")
         fig = draw_basin(res, m, title="own vehicle: safe basin")

@@ -6,4 +6,4 @@ derivations in ``derive/``); this package owns parameters, conventions,
 solvers, figures and the command line.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -8,9 +8,12 @@ window, history, escape rule or run length; the defaults here are choices
 
 * escape radius ``ESCAPE_FACTOR`` = 2 times the saddle distance sqrt(-1/lam)
   (the hilltops of the softening potential; beyond them the cubic spring drives
-  |y1| to infinity in finite time, so the factor matters little);
+  |y1| to infinity in finite time, so the factor matters little); a hardening
+  spring (lam >= 0) has no saddles, and its escape radius must be given;
 * ``DEFAULT_PERIODS`` = 20 forcing periods;
 * the window ``DEFAULT_WINDOW`` = [-1.5, 1.5] x [-1.5, 1.5] (about twice the saddle distance).
+
+These defaults are defined in ``qcar.conventions``.
 
 Measures (:func:`basin_measures`): each measure is a dict with ``value``,
 ``ci`` (95 % confidence interval of the log-log regression slope, which
@@ -46,19 +49,12 @@ from scipy.special import stdtrit
 
 from qcar import dde
 from qcar import validation as check
-from qcar.parameters import ModelParameters
+from qcar.conventions import DEFAULT_PERIODS, DEFAULT_WINDOW, ESCAPE_FACTOR, HISTORIES
+from qcar.errors import InputError
+from qcar.model import Model, as_model
 
-__all__ = ["boundary_pixels", "HISTORIES", "ESCAPE_FACTOR", "DEFAULT_PERIODS", "DEFAULT_WINDOW", "BasinResult", "safe_basin", "basin_measures",
-           "box_counts", "default_escape", "uncertainty_exponent_sampled", "report"]
-
-ESCAPE_FACTOR = 2.0
-"""Default escape radius in units of the saddle distance sqrt(-1/lam)."""
-
-DEFAULT_PERIODS = 20
-"""Default run length in forcing periods."""
-
-DEFAULT_WINDOW = (-1.5, 1.5, -1.5, 1.5)
-"""Default (y1min, y1max, y2min, y2max)."""
+__all__ = ["boundary_pixels", "HISTORIES", "ESCAPE_FACTOR", "DEFAULT_PERIODS", "DEFAULT_WINDOW", "BasinResult",
+           "safe_basin", "basin_measures", "box_counts", "default_escape", "uncertainty_exponent_sampled", "summary"]
 
 TILE_TRAJECTORIES = 65_536
 """Trajectories integrated per tile (bounds memory: a few MB per tile)."""
@@ -78,7 +74,7 @@ class BasinResult:
         Forcing periods integrated.
     escape : float
         Escape radius on |y1|.
-    params : ModelParameters
+    params : Model
     escape_time : ndarray, shape (N, N)
         Time of escape (nan for safe points).
     step : float
@@ -95,7 +91,7 @@ class BasinResult:
     window: tuple
     periods: float
     escape: float
-    params: ModelParameters
+    params: Model
     escape_time: np.ndarray = field(repr=False)
     step: float = dde.DEFAULT_STEP
     seconds: float = 0.0
@@ -115,40 +111,41 @@ class BasinResult:
         return np.linspace(self.window[2], self.window[3], self.grid)
 
 
-def default_escape(params: ModelParameters) -> float:
+def default_escape(model: Model) -> float:
     """``ESCAPE_FACTOR`` times the saddle distance sqrt(-1/lam) (needs lam < 0)."""
-    lam = check.negative("lam", params.lam, " for a saddle distance; give the escape radius explicitly")
-    return ESCAPE_FACTOR * math.sqrt(-1.0 / lam)
+    model = as_model(model)
+    if not model.has_saddles:
+        raise InputError(f"lam = {model.lam:g} >= 0 (a hardening spring) has no saddles to set the escape radius; "
+                         "give the escape radius explicitly")
+    return ESCAPE_FACTOR * model.saddle_distance
 
 
 def _window(window):
     try:
         a, b, c, d = window
     except (TypeError, ValueError):
-        raise ValueError("window must be four numbers (y1min, y1max, y2min, y2max)") from None
+        raise InputError("window must be four numbers (y1min, y1max, y2min, y2max)") from None
     a, b = check.interval("window y1", a, b)
     c, d = check.interval("window y2", c, d)
     return (a, b, c, d)
 
 
-HISTORIES = ("initial", "rest")
-"""History choices for :func:`safe_basin`: the initial state held for t < 0, or the car at rest (0, 0)."""
 
 
 def _history(name):
     if name not in HISTORIES:
-        raise ValueError(f"history must be one of {', '.join(HISTORIES)}, got {name!r}")
+        raise InputError(f"history must be one of {', '.join(HISTORIES)}, got {name!r}")
     # "rest": the controller saw the car at equilibrium before t = 0, so the state jumps at t = 0
     return None if name == "initial" else (lambda s: (0.0, 0.0))
 
 
-def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
+def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
                progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial") -> BasinResult:
     """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
 
     Parameters
     ----------
-    params : ModelParameters
+    params : Model
         Coefficients, delay, forcing and feedback sign of Eq. (5).
     grid : int
         N >= 8 points per axis.
@@ -173,8 +170,7 @@ def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods
     -------
     BasinResult
     """
-    if not isinstance(params, ModelParameters):
-        raise ValueError("params must be a qcar.parameters.ModelParameters")
+    params = as_model(params, "params")
     n = check.integer_at_least("grid", grid, 8)
     win = _window(window)
     periods = check.positive("periods", periods)
@@ -219,10 +215,10 @@ def safe_basin(params: ModelParameters, grid=200, window=DEFAULT_WINDOW, periods
 def _as_safe(safe) -> np.ndarray:
     arr = np.asarray(safe)
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
-        raise ValueError(f"safe must be a square 2-D array, got shape {arr.shape}")
+        raise InputError(f"safe must be a square 2-D array, got shape {arr.shape}")
     if arr.dtype != bool:
         if not np.all(np.isin(arr, (0, 1))):
-            raise ValueError("safe must be a boolean array (or 0/1)")
+            raise InputError("safe must be a boolean array (or 0/1)")
         arr = arr.astype(bool)
     check.integer_at_least("grid", arr.shape[0], 8)
     return arr
@@ -355,7 +351,7 @@ def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> di
         separations = [k for k in _default_sizes(n) if 2 * k < n]
     seps = [check.integer_at_least("separation", k, 1) for k in separations]
     if 2 * max(seps) >= n:
-        raise ValueError(f"separations must be < N/2 = {n / 2:g} pixels, got {max(seps)}")
+        raise InputError(f"separations must be < N/2 = {n / 2:g} pixels, got {max(seps)}")
     frac = [_uncertain_fraction(safe, k, max(seps)) for k in seps]
     ue = _fit(seps, frac, +1, unit, "uncertainty exponent")
     ue["dimension"] = 2.0 - ue["value"]
@@ -364,7 +360,7 @@ def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> di
     return out
 
 
-def uncertainty_exponent_sampled(params: ModelParameters, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS,
+def uncertainty_exponent_sampled(params: Model, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS,
                                  escape=None, eps=(1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2), points=4000, seed=0,
                                  step=None) -> dict:
     """MGOY uncertainty exponent from fresh integrations, below any grid's resolution.
@@ -414,10 +410,3 @@ def summary(measures: dict) -> dict:
             "dimension_safe_set": one(measures["dimension_safe_set"]),
             "dimension_boundary": one(measures["dimension_boundary"]),
             "uncertainty_exponent": ue}
-
-
-def report(out_dir, full: bool = False) -> str:
-    """Markdown section for the reproduction report: Figs. 7-12 and the Fig. 12 claim."""
-    from qcar.figures import fig_basins
-
-    return fig_basins.report_markdown(out_dir, full=full)

@@ -5,8 +5,10 @@ Subcommands live in ``qcar/commands/<name>.py``; each defines
 discovered, so a new command needs no edit here.
 
 Conventions (every subcommand): ``--help`` lists each option with its default;
-``--json`` prints exactly one JSON object on stdout; progress and messages go
-to stderr; bad input exits 2 with one sentence and no traceback.
+the human-readable result goes to stdout, progress and notes to stderr;
+``--json`` prints exactly one JSON object on stdout; bad input
+(:class:`qcar.errors.InputError`) exits 2 with one sentence and no traceback;
+any other exception is a bug and shows as one (traceback, exit 1).
 """
 
 from __future__ import annotations
@@ -14,21 +16,25 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 
+import qcar
 import qcar.commands
+from qcar.errors import InputError
 
-
-class UsageError(ValueError):
-    """Bad input detected by a command (exit code 2)."""
+# argparse takes "-2e-3" for an option because its own pattern knows no exponent;
+# every number qcar accepts, signed and in any notation, is a value.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse with one-sentence errors and defaults shown in --help."""
+    """argparse with one-sentence errors, defaults shown in --help and negative numbers as values."""
 
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
         super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message):
         print(f"{self.prog}: error: {message}", file=sys.stderr)
@@ -36,6 +42,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> Parser:
+    """The whole parser (imports every command module; none imports a solver at registration)."""
     parser = Parser(prog="qcar", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"qcar {qcar.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
@@ -55,13 +62,10 @@ def main(argv=None) -> int:
         return 2
     try:
         code = args.func(args)
-    except ValueError as exc:  # the API's contract for bad input
+    except InputError as exc:  # bad input: one sentence; anything else is a bug and keeps its traceback
         print(f"qcar {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("qcar: interrupted", file=sys.stderr)
         return 130
     return int(code or 0)
-
-
-import qcar  # noqa: E402  (version string for --version)

@@ -7,24 +7,26 @@ import os
 import tempfile
 from pathlib import Path
 
+from qcar.errors import InputError
+
 
 def writable_file(path, name: str = "output path") -> Path:
     """Check that ``path`` can be created before any work starts.
 
     Raises
     ------
-    ValueError
+    InputError
         If the parent directory does not exist or is not writable, or the
         path is a directory.
     """
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
     if p.is_dir():
-        raise ValueError(f"{name} {str(p)!r} is a directory, not a file")
+        raise InputError(f"{name} {str(p)!r} is a directory, not a file")
     if not parent.is_dir():
-        raise ValueError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} does not exist")
+        raise InputError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK):
-        raise ValueError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} is not writable")
+        raise InputError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} is not writable")
     return p
 
 
@@ -34,9 +36,9 @@ def writable_dir(path, name: str = "output directory") -> Path:
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ValueError(f"{name} {str(p)!r} cannot be created: {exc.strerror}") from None
+        raise InputError(f"{name} {str(p)!r} cannot be created: {exc.strerror}") from None
     if not os.access(p, os.W_OK):
-        raise ValueError(f"{name} {str(p)!r} is not writable")
+        raise InputError(f"{name} {str(p)!r} is not writable")
     return p
 
 
@@ -70,19 +72,6 @@ def write_text(path, text: str) -> Path:
     return Path(path)
 
 
-def save_figure(fig, path, dpi: int = 130, close: bool = True) -> Path:
-    """Save a matplotlib figure atomically as PNG, then close it (pyplot keeps every open figure alive)."""
-    try:
-        with atomic_path(path, suffix=".png") as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
-    finally:
-        if close:
-            import matplotlib.pyplot as plt
-
-            plt.close(fig)
-    return Path(path)
-
-
 def save_npy(path, array) -> Path:
     """Save a numpy array atomically."""
     import numpy as np
@@ -90,4 +79,33 @@ def save_npy(path, array) -> Path:
     with atomic_path(path, suffix=".npy") as tmp:
         with open(tmp, "wb") as fh:
             np.save(fh, array)
+    return Path(path)
+
+
+def write_csv(path, columns, rows) -> Path:
+    """Write a table atomically as CSV: a header of ``columns``, then one line per row.
+
+    ``rows`` holds sequences (in column order) or dicts (by column name).
+    Floats are written in their shortest form that reads back exactly (``repr``),
+    booleans as true/false, None and NaN as an empty cell.
+    """
+    import csv
+    import math
+
+    def cell(v):
+        if v is None or (isinstance(v, float) and math.isnan(v)):
+            return ""
+        if isinstance(v, bool) or type(v).__name__ == "bool_":
+            return "true" if v else "false"
+        if isinstance(v, float) or type(v).__name__.startswith("float"):
+            return repr(float(v))
+        return str(v)
+
+    with atomic_path(path, suffix=".csv") as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(columns)
+            for row in rows:
+                vals = [row.get(c) for c in columns] if isinstance(row, dict) else list(row)
+                w.writerow([cell(v) for v in vals])
     return Path(path)

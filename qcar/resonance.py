@@ -6,9 +6,11 @@ folds and cusps numerically.
 
 Conventions
 -----------
-* Parameters are the unscaled coefficients of Eq. (5) (``qcar.parameters.ModelParameters``,
+* Parameters are the unscaled coefficients of Eq. (5) (a ``qcar.model.Model``,
   book-keeping ε = 1); ``params.Omega`` is ignored, Ω follows from the detuning σ:
-  primary Ω = 1 + σ, superharmonic 3Ω = 1 + σ, subharmonic Ω = 3 + σ.
+  primary Ω = 1 + σ, superharmonic 3Ω = 1 + σ, subharmonic Ω = 3 + σ (the table
+  kΩ = m + σ of ``derive/multiple_scales.py``, emitted as ``generated.resonance``'s
+  ``*_forcing_frequency``, ``*_detuning`` and ``*_harmonic_frequency``).
 * ``omega="tied"`` (default) uses that Ω wherever the hard-forcing resonances need it
   (Λ = F0/(2(1 − Ω²)), the Ω², Ω³ factors); ``omega="resonant"`` freezes Ω at the exact
   resonance 1/3 or 3 there, the reading consistent at first order (and regular at Ω = 1).
@@ -29,7 +31,6 @@ A. H. Nayfeh, D. T. Mook, Nonlinear Oscillations, Wiley (1979), Ch. 4.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,15 +38,13 @@ from scipy.optimize import brentq
 
 from generated import resonance as _gen
 from qcar import validation as check
-from qcar.parameters import ModelParameters
-
-KINDS = ("primary", "superharmonic", "subharmonic")
-"""The three resonances of Section 5."""
+from qcar.conventions import RESONANCES as KINDS
+from qcar.errors import InputError
+from qcar.model import Model, as_model, call
 
 OMEGA_MODES = ("tied", "resonant")
 """How Ω enters the hard-forcing resonances (see the module docstring)."""
 
-_KM = {"primary": (1, 1), "superharmonic": (3, 1), "subharmonic": (1, 3)}   # k Ω = m + σ
 _NCOL = 3
 
 
@@ -53,20 +52,18 @@ _NCOL = 3
 
 def _kind(kind, allowed=KINDS) -> str:
     if kind not in allowed:
-        raise ValueError(f"resonance must be one of {', '.join(allowed)}, got {kind!r}")
+        raise InputError(f"resonance must be one of {', '.join(allowed)}, got {kind!r}")
     return kind
 
 
 def _mode(omega) -> str:
     if omega not in OMEGA_MODES:
-        raise ValueError(f"omega must be one of {', '.join(OMEGA_MODES)}, got {omega!r}")
+        raise InputError(f"omega must be one of {', '.join(OMEGA_MODES)}, got {omega!r}")
     return omega
 
 
-def _params(params) -> ModelParameters:
-    if not isinstance(params, ModelParameters):
-        raise ValueError(f"params must be a qcar.parameters.ModelParameters, got {type(params).__name__}")
-    return params
+def _params(params) -> Model:
+    return as_model(params, "params")
 
 
 def _sigma(sigma) -> np.ndarray:
@@ -76,7 +73,7 @@ def _sigma(sigma) -> np.ndarray:
 def _amplitude(r) -> np.ndarray:
     arr = check.finite_array("r", r)
     if np.any(arr < 0):
-        raise ValueError("r must be >= 0 (an amplitude)")
+        raise InputError("r must be >= 0 (an amplitude)")
     return arr
 
 
@@ -84,45 +81,47 @@ def _amplitude(r) -> np.ndarray:
 
 def forcing_frequency(kind, sigma):
     """Ω from the detuning: (m + σ)/k, i.e. 1 + σ, (1 + σ)/3 or 3 + σ."""
-    k, m = _KM[_kind(kind)]
-    return (m + np.asarray(sigma, dtype=float)) / k
+    return np.asarray(getattr(_gen, f"{_kind(kind)}_forcing_frequency")(np.asarray(sigma, dtype=float)), float)
 
 
 def detuning(kind, Omega):
     """σ from the forcing frequency: kΩ − m."""
-    k, m = _KM[_kind(kind)]
-    return k * np.asarray(Omega, dtype=float) - m
+    return np.asarray(getattr(_gen, f"{_kind(kind)}_detuning")(np.asarray(Omega, dtype=float)), float)
 
 
 def resonant_harmonic(kind, Omega):
     """Frequency of the resonant harmonic of the response: Ω, 3Ω or Ω/3."""
-    k, m = _KM[_kind(kind)]
-    return np.asarray(Omega, dtype=float) * k / m
+    return np.asarray(getattr(_gen, f"{_kind(kind)}_harmonic_frequency")(np.asarray(Omega, dtype=float)), float)
+
+
+def exact_resonance(kind) -> float:
+    """The forcing frequency at zero detuning (1, 1/3 or 3)."""
+    return float(forcing_frequency(kind, 0.0))
 
 
 def _omega_values(kind, sigma, mode):
     """Ω to pass to the generated functions, refusing the pole of Λ and Ω ≤ 0."""
-    k, m = _KM[kind]
     if kind == "primary":
         return np.full(np.shape(sigma), 1.0) + 0.0 * sigma
     if mode == "resonant":
-        return np.full(np.shape(sigma), m / k)
-    Om = (m + sigma) / k
+        return np.full(np.shape(sigma), exact_resonance(kind))
+    Om = forcing_frequency(kind, sigma)
     if np.any(Om <= 0):
-        raise ValueError(f"sigma must be > {-m:g} for the {kind} resonance (Ω = ({m} + σ)/{k} > 0); "
-                         f"use omega='resonant' to freeze Ω at {m}/{k}")
+        s0 = float(detuning(kind, 0.0))
+        raise InputError(f"sigma must be > {s0:g} for the {kind} resonance (Ω > 0); "
+                         f"use omega='resonant' to freeze Ω at {exact_resonance(kind):g}")
     if np.any(np.abs(Om - 1.0) < 1e-9):
-        raise ValueError(f"sigma = {k - m:g} puts Ω at 1, where Λ = F0/(2(1 − Ω²)) is infinite; "
-                         "use omega='resonant' to freeze Ω at the resonance")
+        raise InputError(f"sigma = {float(detuning(kind, 1.0)):g} puts Ω at 1, where Λ = F0/(2(1 − Ω²)) is "
+                         "infinite; use omega='resonant' to freeze Ω at the resonance")
     return Om
 
 
-def _args(kind, sigma, params, mode, F0=None):
-    """The generated functions' argument tail (sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, sign)."""
-    Om = _omega_values(kind, sigma, mode)
-    p = params
-    return (sigma, Om, p.F0 if F0 is None else F0, p.tau, p.b1, p.b2, p.lam, p.alpha, p.beta,
-            float(p.feedback_sign))
+def _args(kind, sigma, mode, F0=None) -> dict:
+    """The detuning-dependent arguments of the generated functions, by name (the rest come from the model)."""
+    out = {"sigma": sigma, "Omega": _omega_values(kind, sigma, mode)}
+    if F0 is not None:
+        out["F0"] = F0
+    return out
 
 
 def _fn(kind, what):
@@ -148,14 +147,14 @@ def residual(kind, r, sigma, params, *, omega="tied"):
     """
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
-    return np.asarray(_fn(kind, "residual")(r, *_args(kind, sigma, params, mode)), dtype=float)
+    return np.asarray(call(_fn(kind, "residual"), params, r=r, **_args(kind, sigma, mode)), dtype=float)
 
 
 def stability(kind, r, sigma, params, *, omega="tied"):
     """(P, Q) of μ² + Pμ + Q = 0 at the steady state of amplitude r (stable iff P > 0 and Q > 0)."""
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
-    P, Q = _fn(kind, "stability")(r, *_args(kind, sigma, params, mode))
+    P, Q = call(_fn(kind, "stability"), params, r=r, **_args(kind, sigma, mode))
     return np.broadcast_to(np.asarray(P, float), r.shape).copy(), np.asarray(Q, float) + 0.0 * r
 
 
@@ -164,7 +163,7 @@ def slow_flow(kind, r, theta, sigma, params, *, omega="tied"):
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     theta = check.finite_array("theta", theta)
     r, theta, sigma = np.broadcast_arrays(_amplitude(r), theta, _sigma(sigma))
-    dr, dth = _fn(kind, "slow_flow")(r, theta, *_args(kind, sigma, params, mode))
+    dr, dth = call(_fn(kind, "slow_flow"), params, r=r, theta=theta, **_args(kind, sigma, mode))
     return np.asarray(dr, float) + 0.0 * r, np.asarray(dth, float) + 0.0 * r
 
 
@@ -172,7 +171,7 @@ def effective(kind, sigma, params, *, omega="tied") -> dict:
     """a_e, σ_e (no Λ), a_eff, σ_eff (with the Λ² shifts) and Λ at the detuning(s) σ."""
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     sigma = _sigma(sigma)
-    out = _fn(kind, "effective")(*_args(kind, sigma, params, mode))
+    out = call(_fn(kind, "effective"), params, **_args(kind, sigma, mode))
     return {k: np.asarray(v, float) + 0.0 * sigma
             for k, v in zip(("a_e", "sigma_e", "a_eff", "sigma_eff", "Lambda"), out)}
 
@@ -181,7 +180,8 @@ def trivial_rate(sigma, params, *, omega="tied"):
     """Growth rate of the subharmonic's trivial solution r = 0 (stable iff < 0)."""
     mode, params = _mode(omega), _params(params)
     sigma = _sigma(sigma)
-    return np.asarray(_gen.subharmonic_trivial_rate(*_args("subharmonic", sigma, params, mode)), float) + 0.0 * sigma
+    rate = call(_gen.subharmonic_trivial_rate, params, **_args("subharmonic", sigma, mode))
+    return np.asarray(rate, float) + 0.0 * sigma
 
 
 # ------------------------------------------------------------------ branches
@@ -203,7 +203,7 @@ def _positive_real_roots(coeffs) -> np.ndarray:
 
 def _coeff_rows(kind, sigma, params, mode, printed=False):
     fn = getattr(_gen, f"printed_{kind}_polynomial_r") if printed else _fn(kind, "polynomial")
-    cs = fn(*_args(kind, sigma, params, mode))
+    cs = call(fn, params, **_args(kind, sigma, mode))
     return np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
 
 
@@ -256,7 +256,7 @@ def _fill(kind, sigma, roots_rows, params, mode, printed=False):
     if ok.any():
         rows = np.nonzero(ok)[0]
         fn = getattr(_gen, f"printed_{kind}_stability") if printed else _fn(kind, "stability")
-        Pv, Qv = fn(r[ok], *_args(kind, sigma[rows], params, mode))
+        Pv, Qv = call(fn, params, r=r[ok], **_args(kind, sigma[rows], mode))
         P[ok] = np.broadcast_to(np.asarray(Pv, float), rows.shape)
         Q[ok] = np.broadcast_to(np.asarray(Qv, float), rows.shape)
     stable = ok & (P > 0) & (Q > 0)
@@ -316,7 +316,7 @@ def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") ->
         if kind == "subharmonic":
             uv = -c[1] / (2 * c[0])
             return np.polyval(c, uv)
-        return float(_gen.cubic_discriminant(*c))
+        return float(call(_gen.cubic_discriminant, c3=c[0], c2=c[1], c1=c[2], c0=c[3]))
 
     def fold_u(s):
         c = coeffs(s)
@@ -373,13 +373,13 @@ def _cusp_fixed_omega(kind, params, Om):
     mode = "resonant"
 
     def pieces(F):
-        args = list(_args(kind, s0, params, mode, F0=F))
-        args[1] = np.atleast_1d(Om)
-        eff = _fn(kind, "effective")(*args)
-        K2 = -float(np.asarray(_fn(kind, "polynomial")(*args)[-1]).ravel()[0])
+        args = _args(kind, s0, mode, F0=F)
+        args["Omega"] = np.atleast_1d(Om)
+        eff = call(_fn(kind, "effective"), params, **args)
+        K2 = -float(np.asarray(call(_fn(kind, "polynomial"), params, **args)[-1]).ravel()[0])
         a = float(np.asarray(eff[2]).ravel()[0])
         shift = float(np.asarray(eff[3]).ravel()[0])     # σ_eff at σ = 0
-        cand = _gen.cusp_effective(a, params.lam, params.beta)
+        cand = call(_gen.cusp_effective, params, a_eff=a)
         return K2, shift, [(float(cand[3 * i]), float(cand[3 * i + 1]), float(cand[3 * i + 2])) for i in range(2)]
 
     found = []
@@ -406,19 +406,20 @@ def _cusp_fixed_omega(kind, params, Om):
 
 def _newton_cusp(kind, params, mode, x0, iters=50):
     """Refine (u, σ, F0) on G = G_u = G_uu = 0 with Ω = Ω(σ) (tied) or fixed (resonant)."""
-    k, m = _KM[kind]
+    # dΩ/dσ of the (linear) resonance table, for the chain rule when Ω is tied to σ
+    slope = float(forcing_frequency(kind, 1.0) - forcing_frequency(kind, 0.0))
+    dOm = slope if (mode == "tied" and kind != "primary") else 0.0
     x = np.array(x0, dtype=float)
     for _ in range(iters):
         u, s, F = x
         sa = np.atleast_1d(s)
         try:
-            args = list(_args(kind, sa, params, mode, F0=F))
-        except ValueError:          # Newton left the admissible σ range (Ω ≤ 0 or at the pole of Λ)
+            args = _args(kind, sa, mode, F0=F)
+        except InputError:          # Newton left the admissible σ range (Ω ≤ 0 or at the pole of Λ)
             return None
-        out = [float(np.asarray(v).ravel()[0]) for v in _fn(kind, "cusp_system")(u, *args)]
+        out = [float(np.asarray(v).ravel()[0]) for v in call(_fn(kind, "cusp_system"), params, u=u, **args)]
         res = np.array(out[:3])
         J4 = np.array(out[3:]).reshape(3, 4)
-        dOm = (1.0 / k) if (mode == "tied" and kind != "primary") else 0.0
         J = np.column_stack([J4[:, 0], J4[:, 1] + dOm * J4[:, 2], J4[:, 3]])
         try:
             dx = np.linalg.solve(J, -res)
@@ -448,7 +449,7 @@ def critical_force(kind, params, *, omega="tied") -> CriticalForce:
 
     Raises
     ------
-    ValueError
+    InputError
         If the response is already multivalued at vanishing forcing (a_e and β of the same sign:
         the amplitude bracket a_e − 3βr²/8 vanishes at r² = 8a_e/(3β), a free limit cycle, so there
         is no threshold), or if it has no cusp with r > 0 and F0 > 0 (it never becomes multivalued).
@@ -460,19 +461,18 @@ def critical_force(kind, params, *, omega="tied") -> CriticalForce:
     """
     kind = _kind(kind, ("primary", "superharmonic"))
     mode, params = _mode(omega), _params(params)
-    k, m = _KM[kind]
-    a0 = float(effective(kind, [0.0], dataclasses.replace(params, F0=0.0), omega="resonant")["a_e"][0])
+    a0 = float(effective(kind, [0.0], params.replace(F0=0.0), omega="resonant")["a_e"][0])
     if a0 * params.beta > 0 or (a0 > 0 and params.beta == 0):
-        raise ValueError(f"the {kind} response is multivalued already at vanishing forcing (a_e = {a0:.6g} and "
+        raise InputError(f"the {kind} response is multivalued already at vanishing forcing (a_e = {a0:.6g} and "
                          f"beta = {params.beta:.6g} make a free limit cycle at r^2 = 8 a_e/(3 beta)), so it has no "
                          "critical force; feedback that makes a_e < 0 is needed")
     found = []
-    for uc, sc, F in _cusp_fixed_omega(kind, params, m / k):
+    for uc, sc, F in _cusp_fixed_omega(kind, params, exact_resonance(kind)):
         x = _newton_cusp(kind, params, mode, (uc, sc, F))
         if x is not None:
             found.append(x)
     if not found:
-        raise ValueError(f"the {kind} response never becomes multivalued for these parameters "
+        raise InputError(f"the {kind} response never becomes multivalued for these parameters "
                          "(no cusp with r > 0 and F0 > 0)")
     u, s, F = min(found, key=lambda x: x[2])
     return CriticalForce(F_critical=float(F), sigma=float(s), r=float(np.sqrt(u)))
@@ -482,13 +482,13 @@ def critical_force_vs_tau(kind, taus, params, *, omega="tied") -> np.ndarray:
     """F_critical at each delay (NaN where there is none, see ``critical_force``)."""
     taus = check.finite_array("tau", taus)
     if np.any(taus < 0):
-        raise ValueError("tau must be >= 0")
+        raise InputError("tau must be >= 0")
     params = _params(params)
     out = np.full(taus.shape, np.nan)
     for i, t in np.ndenumerate(taus):
         try:
-            out[i] = critical_force(kind, dataclasses.replace(params, tau=float(t)), omega=omega).F_critical
-        except ValueError as exc:
+            out[i] = critical_force(kind, params.replace(tau=float(t)), omega=omega).F_critical
+        except InputError as exc:
             if "never becomes multivalued" not in str(exc) and "already at vanishing" not in str(exc):
                 raise
     return out
@@ -525,11 +525,11 @@ def amplitude_vs_tau(kind, sigma, taus, params, *, omega="tied") -> TauResponse:
     sigma = check.finite("sigma", sigma)
     taus = np.atleast_1d(check.finite_array("tau", taus)).ravel()
     if np.any(taus < 0):
-        raise ValueError("tau must be >= 0")
+        raise InputError("tau must be >= 0")
     r = np.empty((taus.size, _NCOL))
     st = np.empty((taus.size, _NCOL), dtype=bool)
     for i, t in enumerate(taus):
-        fr = frequency_response(kind, [sigma], dataclasses.replace(params, tau=float(t)), omega=mode)
+        fr = frequency_response(kind, [sigma], params.replace(tau=float(t)), omega=mode)
         r[i], st[i] = fr.r[0], fr.stable[0]
     return TauResponse(kind=kind, sigma=sigma, tau=taus, r=r, stable=st)
 
@@ -540,7 +540,7 @@ def printed_stability(kind, r, sigma, params, *, omega="tied"):
     """(P, Q) as printed (printed a_e, σ_e; feedback sign +1 as printed)."""
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
-    P, Q = getattr(_gen, f"printed_{kind}_stability")(r, *_args(kind, sigma, params, mode))
+    P, Q = call(getattr(_gen, f"printed_{kind}_stability"), params, r=r, **_args(kind, sigma, mode))
     return np.asarray(P, float) + 0.0 * r, np.asarray(Q, float) + 0.0 * r
 
 
@@ -569,12 +569,14 @@ def printed_critical_force(kind, params, *, omega="tied") -> float:
     s0 = np.atleast_1d(0.0)
     if kind == "primary":
         with np.errstate(invalid="ignore"):
-            F2 = float(np.asarray(_gen.printed_primary_critical_force_squared(*_args(kind, s0, params, mode))).ravel()[0])
+            F2 = float(np.asarray(call(_gen.printed_primary_critical_force_squared, params,
+                                       **_args(kind, s0, mode))).ravel()[0])
         return float(np.sqrt(F2)) if np.isfinite(F2) and F2 >= 0 else float("nan")
 
     def h(F):
         with np.errstate(invalid="ignore"):
-            v = _gen.printed_superharmonic_critical_force_residual(F, *_args(kind, s0, params, "resonant"))
+            v = call(_gen.printed_superharmonic_critical_force_residual, params, F_critical=F,
+                     **_args(kind, s0, "resonant"))
         return float(np.asarray(v).ravel()[0])
     Fs = np.geomspace(1e-4, 1e4, 801)
     hv = np.array([h(F) for F in Fs])

@@ -38,17 +38,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from generated import resonance as _gen
 from qcar import dde
 from qcar import validation as check
-from qcar.parameters import ModelParameters
+from qcar.conventions import PRINTED_FEEDBACK_SIGN, RESONANCES
+from qcar.errors import InputError
+from qcar.model import Model, as_model, call
+from qcar.resonance import forcing_frequency, resonant_harmonic
 
 __all__ = [
-    "RESONANCES", "SweepResult", "forcing_frequency", "harmonic_frequency", "measurement_period",
-    "harmonic_coefficient", "simulated_amplitudes", "VALIDATION_MODEL", "VALIDATION_FORCING",
+    "RESONANCES", "SweepResult", "measurement_period", "harmonic_coefficient", "simulated_amplitudes",
+    "VALIDATION_MODEL", "VALIDATION_FORCING",
 ]
-
-RESONANCES = ("primary", "superharmonic", "subharmonic")
-"""The three resonances of Section 5."""
 
 DEFAULT_SIM_STEP = 0.05
 """Largest RK4 step of the sweeps (the step used divides tau; see ``qcar.dde.grid_step``)."""
@@ -59,8 +60,8 @@ SAMPLES_PER_FORCING_PERIOD = 64
 ESCAPE_RADIUS = 1e3
 """|y1| beyond which a trajectory is declared unbounded (its amplitudes are nan)."""
 
-VALIDATION_MODEL = {"lam": -0.0125, "alpha": 0.005, "beta": 5e-5, "b1": 0.0025, "b2": -0.00125, "tau": 0.5,
-                    "feedback_sign": 1}
+VALIDATION_MODEL = Model(lam=-0.0125, alpha=0.005, beta=5e-5, b1=0.0025, b2=-0.00125, tau=0.5,
+                         feedback_sign=PRINTED_FEEDBACK_SIGN)
 """Small coefficients of Eq. (5) for simulation against first-order theory.
 
 λ < 0 and β > 0 as in the paper's vehicle (softening spring, hardening
@@ -79,43 +80,16 @@ VALIDATION_FORCING = {"primary": 0.015, "superharmonic": 0.4, "subharmonic": 8.0
 
 def _resonance(name) -> str:
     if name not in RESONANCES:
-        raise ValueError(f"resonance must be one of {', '.join(RESONANCES)}, got {name!r}")
+        raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {name!r}")
     return name
-
-
-def forcing_frequency(resonance: str, sigma) -> np.ndarray:
-    """Forcing frequency Ω for a detuning σ: 1 + σ, (1 + σ)/3 or 3 + σ (ε = 1).
-
-    Parameters
-    ----------
-    resonance : {"primary", "superharmonic", "subharmonic"}
-    sigma : float or array_like
-
-    Returns
-    -------
-    ndarray
-        Ω, same shape as ``sigma``.
-    """
-    s = np.asarray(sigma, dtype=float)
-    res = _resonance(resonance)
-    if res == "primary":
-        return 1.0 + s
-    if res == "superharmonic":
-        return (1.0 + s) / 3.0
-    return 3.0 + s
-
-
-def harmonic_frequency(resonance: str, Omega) -> np.ndarray:
-    """Frequency of the resonant harmonic: Ω, 3Ω or Ω/3."""
-    Om = np.asarray(Omega, dtype=float)
-    factor = {"primary": 1.0, "superharmonic": 3.0, "subharmonic": 1.0 / 3.0}[_resonance(resonance)]
-    return factor * Om
 
 
 def measurement_period(resonance: str, Omega: float) -> float:
     """Shortest window holding whole periods of the forcing and of the harmonic: 2π/Ω, or 6π/Ω (subharmonic)."""
     T = 2.0 * math.pi / check.positive("Omega", Omega)
-    return 3.0 * T if _resonance(resonance) == "subharmonic" else T
+    # whole periods of the forcing and of the harmonic: the longer of the two periods
+    ratio = float(resonant_harmonic(_resonance(resonance), 1.0))
+    return T * max(1.0, 1.0 / ratio)
 
 
 def harmonic_coefficient(y, omega: float, dt: float, t0: float = 0.0) -> np.ndarray:
@@ -141,7 +115,7 @@ def harmonic_coefficient(y, omega: float, dt: float, t0: float = 0.0) -> np.ndar
 
     Raises
     ------
-    ValueError
+    InputError
         If the window K dt is not a whole number of periods of ``omega``
         (then the projection leaks and the amplitude is biased) or ω is above
         the Nyquist frequency.
@@ -151,14 +125,14 @@ def harmonic_coefficient(y, omega: float, dt: float, t0: float = 0.0) -> np.ndar
     t0 = check.finite("t0", t0)
     arr = check.finite_array("y", y)
     if arr.ndim == 0 or arr.shape[0] < 2:
-        raise ValueError("y must hold at least 2 samples along its first axis")
+        raise InputError("y must hold at least 2 samples along its first axis")
     K = arr.shape[0]
     cycles = omega * K * dt / (2.0 * math.pi)
     if abs(cycles - round(cycles)) > 1e-6 * max(1.0, cycles) or round(cycles) < 1:
-        raise ValueError(f"the window K*dt = {K * dt:g} must be a whole number of periods 2*pi/omega "
+        raise InputError(f"the window K*dt = {K * dt:g} must be a whole number of periods 2*pi/omega "
                          f"= {2 * math.pi / omega:g} (it holds {cycles:g})")
     if omega * dt >= math.pi:
-        raise ValueError(f"omega = {omega:g} is above the Nyquist frequency pi/dt = {math.pi / dt:g}")
+        raise InputError(f"omega = {omega:g} is above the Nyquist frequency pi/dt = {math.pi / dt:g}")
     tk = t0 + dt * np.arange(K)
     w = np.exp(-1j * omega * tk).reshape((K,) + (1,) * (arr.ndim - 1))
     return 2.0 / K * np.sum(arr * w, axis=0)
@@ -188,7 +162,7 @@ class SweepResult:
         forcing shows up as a rotating phase even when its amplitude is steady).
     initial_amplitude : ndarray, shape (n_start,)
         The amplitude of the free oscillation the first σ was started from.
-    params : ModelParameters
+    params : Model
         The model at the first σ (Omega of that σ).
     step : float
         RK4 step used.
@@ -202,30 +176,30 @@ class SweepResult:
     forced_amplitude: np.ndarray
     drift: np.ndarray
     initial_amplitude: np.ndarray
-    params: ModelParameters
+    params: Model
     step: float
 
 
-def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, beta, feedback_sign=1, *,
-                         direction: str = "up", initial_amplitude=0.0, periods_transient: int = 100,
-                         periods_initial: int | None = None, periods_measure: int = 20,
-                         step: float | None = None) -> SweepResult:
+def simulated_amplitudes(model: Model, resonance: str, sigmas, *, direction: str = "up", initial_amplitude=0.0,
+                         periods_transient: int = 100, periods_initial: int | None = None,
+                         periods_measure: int = 20, step: float | None = None) -> SweepResult:
     """Steady-state amplitude of the resonant harmonic of Eq. (5), swept over σ with continuation.
 
     Parameters
     ----------
+    model : Model
+        Coefficients of Eq. (5) (unscaled), U = feedback_sign (b1 y(t−τ) + b2 y'(t−τ));
+        ``model.Omega`` is replaced by the Ω of each σ.
     resonance : {"primary", "superharmonic", "subharmonic"}
         Ω = 1 + σ, (1 + σ)/3 or 3 + σ; the harmonic measured is Ω, 3Ω or Ω/3.
     sigmas : array_like
         Detunings (at least one, distinct); swept in increasing order for
         ``direction="up"``, decreasing for ``"down"``.
-    F0, tau, b1, b2, lam, alpha, beta, feedback_sign : float
-        Coefficients of Eq. (5) (unscaled), U = feedback_sign (b1 y(t−τ) + b2 y'(t−τ)).
     direction : {"up", "down"}
         Sweep order.
     initial_amplitude : float or array_like, shape (n_start,)
         The first σ starts from y = a cos(ω t) + X sin(Ω t) on [−τ, 0] (ω the
-        harmonic's frequency; X = F0/(1 − Ω²), the undamped linear forced
+        harmonic's frequency; X = 2Λ = F0/(1 − Ω²), the undamped linear forced
         response, for the hard-forced resonances, X = 0 for the primary), one
         trajectory per value a >= 0; for the primary a = 0 is rest.  Later σ
         continue each trajectory's state.
@@ -249,40 +223,40 @@ def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, be
     number of forcing periods, so sin(Ω t) restarts at phase 0 as the next run
     begins at t = 0.
     """
+    model = as_model(model)
     res = _resonance(resonance)
     if direction not in ("up", "down"):
-        raise ValueError(f"direction must be 'up' or 'down', got {direction!r}")
+        raise InputError(f"direction must be 'up' or 'down', got {direction!r}")
     s = check.finite_array("sigmas", sigmas).ravel()
     if np.unique(s).size != s.size:
-        raise ValueError("sigmas must be distinct")
+        raise InputError("sigmas must be distinct")
     s = np.sort(s) if direction == "up" else np.sort(s)[::-1]
     Om = forcing_frequency(res, s)
     if np.any(Om <= 0):
-        raise ValueError(f"every sigma must give a positive forcing frequency Omega; sigma = {s[Om <= 0][0]:g} "
+        raise InputError(f"every sigma must give a positive forcing frequency Omega; sigma = {s[Om <= 0][0]:g} "
                          f"gives {Om[Om <= 0][0]:g}")
     a0 = np.atleast_1d(check.finite_array("initial_amplitude", initial_amplitude)).astype(float).ravel()
     if np.any(a0 < 0):
-        raise ValueError("initial_amplitude must be >= 0")
+        raise InputError("initial_amplitude must be >= 0")
     n_tr = check.integer_at_least("periods_transient", periods_transient, 1)
     n_in = 4 * n_tr if periods_initial is None else check.integer_at_least("periods_initial", periods_initial, 1)
     n_me = check.integer_at_least("periods_measure", periods_measure, 2)
     if n_me % 2:
-        raise ValueError(f"periods_measure must be even (the drift compares its two halves), got {n_me}")
+        raise InputError(f"periods_measure must be even (the drift compares its two halves), got {n_me}")
     step = DEFAULT_SIM_STEP if step is None else check.positive("step", step)
-    base = dict(lam=lam, alpha=alpha, beta=beta, b1=b1, b2=b2, tau=tau, F0=F0, feedback_sign=feedback_sign)
-    first = ModelParameters(Omega=float(Om[0]), **base)  # validates every coefficient once
+    first = model.replace(Omega=float(Om[0]))
     h, _ = dde.grid_step(first.tau, step)
 
     n = a0.size
     amp = np.full((s.size, n), np.nan)
     forced = np.full((s.size, n), np.nan)
     drift = np.full((s.size, n), np.nan)
-    om_h0 = float(harmonic_frequency(res, Om[0]))
+    om_h0 = float(resonant_harmonic(res, Om[0]))
     y1 = a0.copy()
 
     # hard forcing: start on the undamped linear forced response X sin(Omega t) as well, so that the
     # start's free oscillation is a (from rest the forced motion's transient alone has amplitude ~ |X| Omega)
-    X = 0.0 if res == "primary" else first.F0 / (1.0 - float(Om[0]) ** 2)
+    X = 0.0 if res == "primary" else 2.0 * float(call(_gen.hard_forcing_amplitude, first))
     W = float(Om[0])
     y2 = np.full(n, X * W)
 
@@ -292,7 +266,7 @@ def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, be
     history = _start if first.tau > 0 else None
     alive = np.ones(n, dtype=bool)
     for i, Omega in enumerate(Om):
-        p = ModelParameters(Omega=float(Omega), **base)
+        p = model.replace(Omega=float(Omega))
         Tm = measurement_period(res, float(Omega))
         k = Tm / (2 * math.pi / float(Omega))  # forcing periods per measuring period (1 or 3)
         n_pre = n_in if i == 0 else n_tr
@@ -311,7 +285,7 @@ def simulated_amplitudes(resonance: str, sigmas, F0, tau, b1, b2, lam, alpha, be
         ok = alive & np.all(np.isfinite(ys), axis=0)
         if np.any(ok):
             yok = ys[:, ok]
-            om_h = float(harmonic_frequency(res, Omega))
+            om_h = float(resonant_harmonic(res, Omega))
             amp[i, ok] = np.abs(harmonic_coefficient(yok, om_h, dt, t_meas0))
             forced[i, ok] = np.abs(harmonic_coefficient(yok, float(Omega), dt, t_meas0))
             half = K // 2

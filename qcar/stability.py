@@ -57,7 +57,8 @@ import numpy as np
 
 from generated import stability as _gen
 from qcar import validation as check
-from qcar.parameters import paper_dimensionless
+from qcar.errors import InputError
+from qcar.model import Model, as_model, call
 
 _NEWTON_MAXIT = 100
 _FIRST_NODES = 24
@@ -101,15 +102,14 @@ def _single_thread_blas():
 
 
 # --------------------------------------------------------------------------
-# input checks
+# the quasi-polynomial, its derivative and gain gradient, bound by name
 
-def _alpha(alpha):
-    return paper_dimensionless()["alpha"] if alpha is None else check.finite("alpha", alpha)
+def _p(mu, model: Model, **gains):
+    return call(_gen.quasi_polynomial, model, mu=mu, **gains)
 
 
-def _common(b1, b2, tau, alpha, feedback_sign):
-    return (check.finite("b1", b1), check.finite("b2", b2), check.nonnegative("tau", tau),
-            _alpha(alpha), check.sign("feedback_sign", feedback_sign))
+def _dp(mu, model: Model, **gains):
+    return call(_gen.quasi_polynomial_dmu, model, mu=mu, **gains)
 
 
 # --------------------------------------------------------------------------
@@ -167,19 +167,13 @@ def chebyshev_differentiation(n: int) -> tuple[np.ndarray, np.ndarray]:
     return D, x
 
 
-def generator_matrix(b1, b2, tau, alpha=None, feedback_sign=1, nodes=_FIRST_NODES) -> np.ndarray:
+def generator_matrix(model: Model, nodes=_FIRST_NODES) -> np.ndarray:
     """Pseudospectral (Chebyshev collocation) discretisation of the DDE's infinitesimal generator.
 
     Parameters
     ----------
-    b1, b2 : float
-        Feedback gains.
-    tau : float
-        Delay (> 0).
-    alpha : float, optional
-        Linear damping; default the paper's value.
-    feedback_sign : {1, -1}
-        Sign of U in Eq. (5).
+    model : Model
+        Gains b1, b2, delay τ (> 0), damping α and feedback sign (λ, β, F0, Ω do not enter).
     nodes : int
         Number N of Chebyshev intervals; the matrix is 2(N+1) square.
 
@@ -188,11 +182,12 @@ def generator_matrix(b1, b2, tau, alpha=None, feedback_sign=1, nodes=_FIRST_NODE
     ndarray
         The matrix whose eigenvalues approximate the roots of Eq. (9).
     """
-    b1, b2, tau, alpha, feedback_sign = _common(b1, b2, tau, alpha, feedback_sign)
+    model = as_model(model)
+    tau = model.tau
     if tau == 0:
-        raise ValueError("tau must be > 0 for the pseudospectral generator (tau = 0 is an ODE)")
+        raise InputError("tau must be > 0 for the pseudospectral generator (tau = 0 is an ODE)")
     n = check.integer_at_least("nodes", nodes, 2)
-    m = np.array(_gen.linearised_matrices(alpha, b1, b2, feedback_sign), dtype=float)
+    m = np.array(call(_gen.linearised_matrices, model), dtype=float)
     A0, A1 = m[:4].reshape(2, 2), m[4:].reshape(2, 2)
     D, _ = chebyshev_differentiation(n)
     # theta = tau (x - 1)/2 maps [-1, 1] onto [-tau, 0], so d/dtheta = (2/tau) d/dx.
@@ -203,13 +198,13 @@ def generator_matrix(b1, b2, tau, alpha=None, feedback_sign=1, nodes=_FIRST_NODE
     return G
 
 
-def _newton(mu, args):
+def _newton(mu, model):
     """Newton's method on p(μ) from each start; returns (roots, converged)."""
     mu = np.array(mu, dtype=complex)
     done = np.zeros(mu.shape, dtype=bool)
     for _ in range(_NEWTON_MAXIT):
         with np.errstate(all="ignore"):
-            step = _gen.quasi_polynomial(mu, *args) / _gen.quasi_polynomial_dmu(mu, *args)
+            step = _p(mu, model) / _dp(mu, model)
         step = np.where(done | ~np.isfinite(step), 0.0, step)
         mu = mu - step
         done |= np.abs(step) <= 1e-12 * np.maximum(1.0, np.abs(mu))
@@ -218,12 +213,12 @@ def _newton(mu, args):
     return mu, done & np.isfinite(mu)
 
 
-def _real_pairs(roots, args):
+def _real_pairs(roots, model):
     """Make the set closed under conjugation: snap near-real roots to the axis, add partners."""
     out = []
     for r in roots:
         if abs(r.imag) <= 1e-9 * max(1.0, abs(r)):
-            rr, ok = _newton(np.array([r.real + 0j]), args)
+            rr, ok = _newton(np.array([r.real + 0j]), model)
             out.append(complex(rr[0].real, 0.0))
         elif r.imag > 0:
             out.append(r)
@@ -256,38 +251,31 @@ def _truncate(z, count):
     return z[:k]
 
 
-def _spectral_level(args, tau, nodes, want):
-    b1, b2, _, alpha, sfb = args
-    G = generator_matrix(b1, b2, tau, alpha, sfb, nodes)
+def _spectral_level(model, nodes, want):
+    G = generator_matrix(model, nodes)
     with _single_thread_blas():
         ev = np.linalg.eigvals(G)
     ev = ev[np.isfinite(ev)]
     ev = ev[np.argsort(-ev.real)][: 3 * want + 8]
-    refined, ok = _newton(ev, args)
+    refined, ok = _newton(ev, model)
     # An eigenvalue counts only if it already approximated the root Newton found;
     # otherwise a spurious eigenvalue may have wandered onto a root found twice.
     close = np.abs(refined - ev) <= 1e-5 * np.maximum(1.0, np.abs(refined))
-    return _real_pairs(refined[ok & close], args)
+    return _real_pairs(refined[ok & close], model)
 
 
 def _same_roots(a, b, tol=1e-9):
     return a.size == b.size and all(np.min(np.abs(b - r)) <= tol * max(1.0, abs(r)) for r in a)
 
 
-def rightmost_roots(b1, b2, tau, alpha=None, feedback_sign=1, count=6) -> RootsResult:
+def rightmost_roots(model: Model, count=6) -> RootsResult:
     """The rightmost roots of the characteristic quasi-polynomial, Eq. (9).
 
     Parameters
     ----------
-    b1, b2 : float
-        Delayed displacement and velocity gains.
-    tau : float
-        Delay, >= 0.
-    alpha : float, optional
-        Linear damping α; default the paper's value (≈ −0.0403, computed from
-        the physical data in ``qcar.parameters``).
-    feedback_sign : {1, -1}, default 1
-        Sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5).
+    model : Model
+        Gains b1, b2, delay τ ≥ 0, linear damping α and feedback sign
+        (U = ±(b1 y(t−τ) + b2 ẏ(t−τ))); λ, β, F0, Ω do not enter the linearisation.
     count : int, default 6
         How many roots to return.  A complex pair is never split, so one more
         root may be returned; at τ = 0, or b1 = b2 = 0, the equation is a
@@ -301,43 +289,42 @@ def rightmost_roots(b1, b2, tau, alpha=None, feedback_sign=1, count=6) -> RootsR
 
     Raises
     ------
-    ValueError
-        For non-finite input, τ < 0, count < 1, or if two successive
-        discretisations do not agree up to N = 384.
+    InputError
+        For count < 1, or if two successive discretisations do not agree up to N = 384.
     """
-    b1, b2, tau, alpha, feedback_sign = _common(b1, b2, tau, alpha, feedback_sign)
+    model = as_model(model)
     count = check.integer_at_least("count", count, 1)
-    args = (b1, b2, tau, alpha, feedback_sign)
+    b1, b2, tau = model.b1, model.b2, model.tau
     if tau == 0 or (b1 == 0 and b2 == 0):
-        c = np.array(_gen.quadratic_coefficients_no_delay(alpha, b1, b2, feedback_sign), dtype=float)
-        roots, _ = _newton(np.roots(c).astype(complex), args)
-        roots = _truncate(_real_pairs(roots, args), count)
+        c = np.array(call(_gen.quadratic_coefficients_no_delay, model), dtype=float)
+        roots, _ = _newton(np.roots(c).astype(complex), model)
+        roots = _truncate(_real_pairs(roots, model), count)
         nodes = 0
     else:
         prev = None
         nodes = _FIRST_NODES
         while True:
-            cur = _spectral_level(args, tau, nodes, count)
+            cur = _spectral_level(model, nodes, count)
             cur_k = _truncate(cur, count)
             if prev is not None and cur_k.size >= count and _same_roots(_truncate(prev, count), cur_k):
                 roots = cur_k
                 break
             if nodes >= _MAX_NODES:
-                raise ValueError(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
+                raise InputError(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
                                  f"nodes (b1={b1:g}, b2={b2:g}, tau={tau:g}); ask for fewer roots")
             prev, nodes = cur, 2 * nodes
-    res = np.abs(_gen.quasi_polynomial(roots, *args))
+    res = np.abs(_p(roots, model))
     return RootsResult(roots=roots, residuals=np.asarray(res, dtype=float), nodes=nodes)
 
 
-def unstable_roots_spectral(b1, b2, tau, alpha=None, feedback_sign=1) -> int:
+def unstable_roots_spectral(model: Model) -> int:
     """Number of roots of Eq. (9) with Re μ > 0, from the spectral roots.
 
     Asks :func:`rightmost_roots` for more roots until one with Re μ ≤ 0 is among them.
     """
     count = 6
     while True:
-        r = rightmost_roots(b1, b2, tau, alpha, feedback_sign, count=count)
+        r = rightmost_roots(model, count=count)
         if r.roots.size < count or r.roots.real[-1] <= 0:
             return r.unstable
         count *= 2
@@ -352,7 +339,7 @@ def _tail_frequency(b1, b2):
     return 0.5 * (a2 + np.sqrt(a2**2 + 4.0 * (1.0 + a1))) + 0.5
 
 
-def unstable_root_count(b1, b2, tau, alpha=None, feedback_sign=1, step=None):
+def unstable_root_count(model: Model, b1=None, b2=None, step=None):
     """Number of roots of Eq. (9) with Re μ > 0, by the argument principle (vectorised over gains).
 
     For p(μ) = μ² + … − s_fb(b1 + b2 μ)e^{−μτ} (retarded, real coefficients) the
@@ -363,13 +350,10 @@ def unstable_root_count(b1, b2, tau, alpha=None, feedback_sign=1, step=None):
 
     Parameters
     ----------
-    b1, b2 : float or ndarray
-        Gains (broadcast together).
-    tau : float
-        Delay, >= 0.
-    alpha : float, optional
-        Default the paper's value.
-    feedback_sign : {1, -1}
+    model : Model
+        Delay, damping α and feedback sign (and the gains, unless given here).
+    b1, b2 : float or ndarray, optional
+        Gains to count at (broadcast together); default the model's.
     step : float, optional
         Largest frequency step; default min(0.01, 0.05/τ).
 
@@ -379,11 +363,10 @@ def unstable_root_count(b1, b2, tau, alpha=None, feedback_sign=1, step=None):
         The count for each gain pair (a root on the imaginary axis is not
         resolved: such points lie on a D-subdivision curve).
     """
-    b1a = check.finite_array("b1", b1)
-    b2a = check.finite_array("b2", b2)
-    tau = check.nonnegative("tau", tau)
-    alpha = _alpha(alpha)
-    sfb = check.sign("feedback_sign", feedback_sign)
+    model = as_model(model)
+    b1a = check.finite_array("b1", model.b1 if b1 is None else b1)
+    b2a = check.finite_array("b2", model.b2 if b2 is None else b2)
+    tau = model.tau
     b1a, b2a = np.broadcast_arrays(b1a, b2a)
     shape = b1a.shape
     x1, x2 = b1a.ravel(), b2a.ravel()
@@ -394,11 +377,11 @@ def unstable_root_count(b1, b2, tau, alpha=None, feedback_sign=1, step=None):
     n = int(np.ceil(S / step))
     svals = np.linspace(0.0, S, n + 1)
     total = np.zeros(x1.shape)
-    prev = _gen.quasi_polynomial(0j + 0 * x1, x1, x2, tau, alpha, sfb)
+    prev = _p(0j + 0 * x1, model, b1=x1, b2=x2)
     chunk = max(1, 2_000_000 // max(1, x1.size))
     for k in range(1, n + 1, chunk):
         sv = svals[k:k + chunk]
-        vals = _gen.quasi_polynomial(1j * sv[:, None], x1[None, :], x2[None, :], tau, alpha, sfb)
+        vals = _p(1j * sv[:, None], model, b1=x1[None, :], b2=x2[None, :])
         seq = np.vstack([prev[None, :], vals])
         with np.errstate(divide="ignore", invalid="ignore"):   # p = 0 exactly: a point on a curve
             total += np.nan_to_num(np.angle(seq[1:] / seq[:-1])).sum(axis=0)
@@ -540,13 +523,15 @@ class StabilityChart:
         }
 
 
-def crossing_direction(b1, b2, s, normal, tau, alpha=None, feedback_sign=1):
+def crossing_direction(model: Model, b1, b2, s, normal):
     """Re dμ/dn of the root μ = i s when the gains move along ``normal``.
 
     Implicit differentiation of p(μ; b1, b2) = 0: dμ = −(∂p/∂b1 n1 + ∂p/∂b2 n2) / p′(μ).
 
     Parameters
     ----------
+    model : Model
+        Delay, damping α and feedback sign.
     b1, b2, s : ndarray
         Points on a D-subdivision curve and their crossing frequencies.
     normal : ndarray, shape (..., 2)
@@ -556,11 +541,9 @@ def crossing_direction(b1, b2, s, normal, tau, alpha=None, feedback_sign=1):
     -------
     ndarray of float
     """
-    alpha = _alpha(alpha)
     mu = 1j * np.asarray(s, dtype=float)
-    args = (b1, b2, tau, alpha, feedback_sign)
-    g1, g2 = _gen.quasi_polynomial_gain_gradient(mu, *args)
-    dp = _gen.quasi_polynomial_dmu(mu, *args)
+    g1, g2 = call(_gen.quasi_polynomial_gain_gradient, model, mu=mu, b1=b1, b2=b2)
+    dp = _dp(mu, model, b1=b1, b2=b2)
     normal = np.asarray(normal, dtype=float)
     return np.real(-(g1 * normal[..., 0] + g2 * normal[..., 1]) / dp)
 
@@ -597,17 +580,13 @@ def _pieces(pts, inside):
     return out
 
 
-def boundary_curves(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0),
-                    ds=None) -> list[BoundaryCurve]:
+def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=None) -> list[BoundaryCurve]:
     """The D-subdivision curves of Eqs. (10) and (12) inside a (b1, b2) box.
 
     Parameters
     ----------
-    tau : float
-        Delay, >= 0.
-    alpha : float, optional
-        Default the paper's value.
-    feedback_sign : {1, -1}
+    model : Model
+        Delay, damping α and feedback sign (the model's gains are not used).
     b1_range, b2_range : (float, float)
         The box.
     ds : float, optional
@@ -617,33 +596,32 @@ def boundary_curves(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_r
     -------
     list of BoundaryCurve
     """
-    tau = check.nonnegative("tau", tau)
-    alpha = _alpha(alpha)
-    sfb = check.sign("feedback_sign", feedback_sign)
+    model = as_model(model)
+    tau = model.tau
     b1_range = check.interval("b1_range", *b1_range)
     b2_range = check.interval("b2_range", *b2_range)
     curves = []
     # Static line b1 = b1*(b2), Eq. (10).
     b2s = np.linspace(b2_range[0], b2_range[1], 401)
-    b1s = _gen.static_boundary(b2s, sfb) + 0.0 * b2s
+    b1s = call(_gen.static_boundary, model, b2=b2s) + 0.0 * b2s
     pts = np.stack([b1s, b2s, np.zeros_like(b2s)], axis=1)
     if b1_range[0] <= b1s[0] <= b1_range[1]:
-        curves.append(_with_crossing("static", pts, tau, alpha, sfb))
+        curves.append(_with_crossing("static", pts, model))
     # Hopf curve, Eq. (12), s > 0 (s = 0 is the corner where it meets the static line).
     if ds is None:
         ds = min(0.002, 0.01 / tau) if tau > 0 else 0.002
     smax = _hopf_frequency_limit(b1_range, b2_range)
     sv = np.linspace(0.0, smax, int(np.ceil(smax / ds)) + 1)[1:]
-    hb1, hb2 = _gen.hopf_curve(sv, tau, alpha, sfb)
+    hb1, hb2 = call(_gen.hopf_curve, model, s=sv)
     hpts = np.stack([hb1 + 0.0 * sv, hb2 + 0.0 * sv, sv], axis=1)
     for piece in _pieces(hpts, _inside(hpts, b1_range, b2_range)):
-        curves.append(_with_crossing("hopf", piece, tau, alpha, sfb))
+        curves.append(_with_crossing("hopf", piece, model))
     return curves
 
 
-def _with_crossing(kind, pts, tau, alpha, sfb):
+def _with_crossing(kind, pts, model):
     c = BoundaryCurve(kind=kind, points=pts, crossing=np.zeros(len(pts), dtype=int))
-    d = crossing_direction(pts[:, 0], pts[:, 1], pts[:, 2], c.normals(), tau, alpha, sfb)
+    d = crossing_direction(model, pts[:, 0], pts[:, 1], pts[:, 2], c.normals())
     mult = 1 if kind == "static" else 2
     scale = np.max(np.abs(d)) if d.size else 0.0
     sign = np.where(np.abs(d) > 1e-9 * max(1.0, scale), np.sign(d), 0).astype(int)
@@ -667,17 +645,15 @@ def _regions(counts, b1, b2, cell_area):
     return out
 
 
-def stability_chart(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0),
-                    grid=201, spectral_grid=9) -> StabilityChart:
+def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), grid=201,
+                    spectral_grid=9) -> StabilityChart:
     """Stability chart of Eq. (9) in the (b1, b2) plane for one delay.
 
     Parameters
     ----------
-    tau : float
-        Delay, >= 0.
-    alpha : float, optional
-        Linear damping; default the paper's value (≈ −0.0403: then b1 = b2 = 0 is unstable).
-    feedback_sign : {1, -1}, default 1
+    model : Model
+        Delay τ ≥ 0, linear damping α (the paper's ≈ −0.0403 makes b1 = b2 = 0
+        unstable) and feedback sign; the model's own gains are not used.
     b1_range, b2_range : (float, float), default (−3, 2) each
         The box, LO < HI.
     grid : int, default 201
@@ -691,37 +667,36 @@ def stability_chart(tau, alpha=None, feedback_sign=1, b1_range=(-3.0, 2.0), b2_r
     -------
     StabilityChart
     """
-    tau = check.nonnegative("tau", tau)
-    alpha = _alpha(alpha)
-    sfb = check.sign("feedback_sign", feedback_sign)
+    model = as_model(model)
     b1_range = check.interval("b1_range", *b1_range)
     b2_range = check.interval("b2_range", *b2_range)
     grid = check.integer_at_least("grid", grid, 3)
     spectral_grid = check.integer_at_least("spectral_grid", spectral_grid, 0)
-    curves = boundary_curves(tau, alpha, sfb, b1_range, b2_range)
+    curves = boundary_curves(model, b1_range, b2_range)
     h1 = (b1_range[1] - b1_range[0]) / grid
     h2 = (b2_range[1] - b2_range[0]) / grid
     g1 = b1_range[0] + h1 * (np.arange(grid) + 0.5)
     g2 = b2_range[0] + h2 * (np.arange(grid) + 0.5)
     B1, B2 = np.meshgrid(g1, g2)
-    counts = unstable_root_count(B1, B2, tau, alpha, sfb)
-    chart = StabilityChart(tau=tau, alpha=alpha, feedback_sign=sfb, b1_range=b1_range, b2_range=b2_range,
-                           curves=curves, b1=g1, b2=g2, unstable_counts=counts)
+    counts = unstable_root_count(model, B1, B2)
+    chart = StabilityChart(tau=model.tau, alpha=model.alpha, feedback_sign=model.feedback_sign,
+                           b1_range=b1_range, b2_range=b2_range, curves=curves, b1=g1, b2=g2,
+                           unstable_counts=counts)
     chart.regions = _regions(counts, g1, g2, chart.cell_area)
     pts = [tuple(r["point"]) for r in chart.regions]
     if spectral_grid:
         i = np.unique(np.rint(np.linspace(0, grid - 1, spectral_grid)).astype(int))
         pts += [(float(g1[a]), float(g2[b])) for b in i for a in i]
-    chart.spectral_check = spectral_check(pts, g1, g2, counts, tau, alpha, sfb)
+    chart.spectral_check = spectral_check(model, pts, g1, g2, counts)
     return chart
 
 
-def spectral_check(points, g1, g2, counts, tau, alpha, sfb) -> dict:
+def spectral_check(model: Model, points, g1, g2, counts) -> dict:
     """Recompute the count at grid points from the spectral roots and compare."""
     bad, checked = [], []
     for p1, p2 in points:
         a, b = int(np.argmin(np.abs(g1 - p1))), int(np.argmin(np.abs(g2 - p2)))
-        spec = unstable_roots_spectral(g1[a], g2[b], tau, alpha, sfb)
+        spec = unstable_roots_spectral(model.replace(b1=float(g1[a]), b2=float(g2[b])))
         checked.append([float(g1[a]), float(g2[b])])
         if spec != counts[b, a]:
             bad.append([float(g1[a]), float(g2[b]), int(counts[b, a]), int(spec)])
@@ -741,7 +716,7 @@ class StableArea:
     components: int
 
 
-def stable_area(tau, alpha=None, feedback_sign=1, grid=241, max_extent=200.0) -> StableArea:
+def stable_area(model: Model, grid=241, max_extent=200.0) -> StableArea:
     """Area of {(b1, b2): no root of Eq. (9) with Re μ ≥ 0}, by argument-principle counts on a grid.
 
     The box starts as [−3, 2]² and each side the stable set touches is moved
@@ -749,11 +724,9 @@ def stable_area(tau, alpha=None, feedback_sign=1, grid=241, max_extent=200.0) ->
 
     Parameters
     ----------
-    tau : float
-        Delay, >= 0 (at τ = 0 the stable set b1 < s_fb, b2 < s_fb α is unbounded).
-    alpha : float, optional
-        Default the paper's value.
-    feedback_sign : {1, -1}
+    model : Model
+        Delay τ ≥ 0 (at τ = 0 the stable set b1 < s_fb, b2 < s_fb α is
+        unbounded), damping α and feedback sign.
     grid : int
         Grid points per axis.
     max_extent : float
@@ -764,10 +737,11 @@ def stable_area(tau, alpha=None, feedback_sign=1, grid=241, max_extent=200.0) ->
     StableArea
         ``bounded`` is False when the set still touches the box at ``max_extent``.
     """
+    model = as_model(model)
     lo1, hi1, lo2, hi2 = -3.0, 2.0, -3.0, 2.0
     max_extent = check.positive("max_extent", max_extent)
     while True:
-        c = stability_chart(tau, alpha, feedback_sign, (lo1, hi1), (lo2, hi2), grid=grid, spectral_grid=0)
+        c = stability_chart(model, (lo1, hi1), (lo2, hi2), grid=grid, spectral_grid=0)
         m = c.stable_mask
         grow = [m[:, 0].any(), m[:, -1].any(), m[0, :].any(), m[-1, :].any()]
         if not any(grow) or max(-lo1, hi1, -lo2, hi2) >= max_extent:
@@ -781,83 +755,8 @@ def stable_area(tau, alpha=None, feedback_sign=1, grid=241, max_extent=200.0) ->
         h2 = (hi2 - lo2) / grid
         box1 = (max(lo1, c.b1[ix.min()] - 3 * h1), min(hi1, c.b1[ix.max()] + 3 * h1))
         box2 = (max(lo2, c.b2[iy.min()] - 3 * h2), min(hi2, c.b2[iy.max()] + 3 * h2))
-        c = stability_chart(tau, alpha, feedback_sign, box1, box2, grid=grid, spectral_grid=0)
+        c = stability_chart(model, box1, box2, grid=grid, spectral_grid=0)
     comps = sum(1 for r in c.regions if r["unstable_roots"] == 0)
     return StableArea(tau=c.tau, area=c.stable_area, uncertainty=c.stable_area_uncertainty,
                       b1_range=c.b1_range, b2_range=c.b2_range, bounded=bounded and not c.stable_touches_box,
                       components=comps)
-
-
-REPORT_DELAYS = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0, 2.5, 3.0)
-"""Delays of the stable-area table in :func:`report`."""
-
-FIGURE_DELAYS = (0.1, 0.4, 0.8, 1.2)
-"""Delays drawn in Fig. 3 (the paper's are illegible; these are a readable set)."""
-
-
-def report(out_dir, full: bool = False) -> str:
-    """Markdown section on Section 3 for the reproduction report.
-
-    Parameters
-    ----------
-    out_dir : pathlib.Path
-        Where ``qcar figures`` wrote fig3.png and fig3_regions.png (referenced by name).
-    full : bool
-        Finer grids for the area table.
-
-    Returns
-    -------
-    str
-    """
-    from derive.printed import all_entries
-    from derive.stability import rederived
-    from derive.verify import judge
-
-    alpha = _alpha(None)
-    lines = ["| entry | printed | qcar | verdict |", "|---|---|---|---|"]
-    red = rederived()
-    for v in (judge(e, red.get(e.id)) for e in all_entries() if e.section == "3"):
-        verdict = "reproduced" if v.status == "match" else f"{v.status}: {v.note}"
-        lines.append(f"| {v.id} | ${v.printed}$ | ${v.rederived}$ | {verdict} |")
-    lines.append("")
-    grid = 321 if full else 161
-    rows = [stable_area(t, grid=grid) for t in REPORT_DELAYS]
-    lines += [
-        f"Linearised about y = 0 the model is $\\ddot y + \\alpha\\dot y + y = b_1 y(t-\\tau) + b_2\\dot y(t-\\tau)$ "
-        f"with the paper's $\\alpha = {alpha:.5f} < 0$: without feedback the origin is unstable "
-        "(roots $-\\alpha/2 \\pm i\\sqrt{1-\\alpha^2/4}$), so the stable set never contains $b_1 = b_2 = 0$; "
-        "at $\\tau = 0$ it is the unbounded quadrant $b_1 < 1$, $b_2 < \\alpha$.",
-        "",
-        "**Fig. 3** (stability boundaries for several delays; the paper's delays are illegible): "
-        f"qcar draws τ = {', '.join(f'{t:g}' for t in FIGURE_DELAYS)} in `fig3.png`, with every region "
-        "labelled by its number of right-half-plane roots (argument principle) and checked against the spectral "
-        "roots in `fig3_regions.png`. Verdict: not comparable point by point (the printed figure's delays and "
-        "scale cannot be read); the qualitative shape — a bounded stable region that moves and shrinks with τ — "
-        "is reproduced.",
-        "",
-        "![fig3](fig3.png)",
-        "",
-        "![fig3 regions](fig3_regions.png)",
-        "",
-        "**Claim** \"as the delay grows the stability area shrinks\" (Section 3, Section 7): area of the stable "
-        f"set in the $(b_1, b_2)$ plane (grid {grid}² on the box that holds the set — grown until the set does not touch it, then shrunk to the set's bounding box):",
-        "",
-        "| τ | stable area | ± (edge cells) | box b1 | box b2 |",
-        "|---|---|---|---|---|",
-    ]
-    for r in rows:
-        box1 = f"[{r.b1_range[0]:.3g}, {r.b1_range[1]:.3g}]"
-        box2 = f"[{r.b2_range[0]:.3g}, {r.b2_range[1]:.3g}]"
-        lines.append(f"| {r.tau:g} | {r.area:.3f}{'' if r.bounded else ' (box-limited)'} | "
-                     f"{r.uncertainty:.3f} | {box1} | {box2} |")
-    areas = np.array([r.area for r in rows])
-    ups = [(rows[i].tau, rows[i + 1].tau) for i in range(len(rows) - 1)
-           if areas[i + 1] - rows[i + 1].uncertainty > areas[i] + rows[i].uncertainty]
-    if ups:
-        where = ", ".join(f"{a:g} → {b:g}" for a, b in ups)
-        verdict = (f"differs: the area shrinks steeply for small τ but not monotonically — it grows again "
-                   f"between τ = {where} (beyond the grid uncertainty); for τ up to about 1.5 the claim holds")
-    else:
-        verdict = "reproduced: the area decreases at every step of the table"
-    lines += ["", f"Verdict on the claim: {verdict}.", ""]
-    return "\n".join(lines)

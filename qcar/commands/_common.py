@@ -1,4 +1,18 @@
-"""Helpers shared by the subcommands: typed options, JSON output, output paths."""
+"""Helpers shared by the subcommands: the model options, typed values, output to stdout and stderr.
+
+Every command follows the same rules:
+
+* the model of Eq. (5) comes from :func:`add_model_options` and :func:`model_from_args`
+  (one place that declares ``--lam``, ``--alpha``, …, ``--feedback-sign`` and their defaults);
+* the human-readable result goes to stdout (:func:`say`), progress and notes
+  to stderr (:func:`note`); ``--json`` prints exactly one JSON object on stdout
+  (:func:`print_json`) and nothing else there;
+* bad input raises :class:`qcar.errors.InputError`, which the CLI turns into
+  one sentence and exit code 2.
+
+Nothing here imports a solver: option defaults come from ``qcar.conventions``
+and the generated Section 2 map, so building the parser stays cheap.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +21,22 @@ import json
 import math
 import sys
 
-import numpy as np
+from qcar import conventions
+
+MODEL_FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "F0", "omega")
+"""Every model option, in the order they are listed in ``--help``."""
+
+_HELP = {
+    "lam": "cubic stiffness λ = k2/k1 (< 0 softening, > 0 hardening)",
+    "alpha": "linear damping α",
+    "beta": "cubic damping β",
+    "b1": "delayed displacement gain b1",
+    "b2": "delayed velocity gain b2",
+    "feedback_sign": "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)",
+    "tau": "delay τ (dimensionless, >= 0)",
+    "F0": "forcing amplitude F0",
+    "omega": "forcing frequency Ω (> 0)",
+}
 
 
 def finite_float(text: str) -> float:
@@ -21,6 +50,21 @@ def finite_float(text: str) -> float:
     return x
 
 
+def integer(text: str) -> int:
+    """argparse type: an integer (also written like 1e3 or 200.0, if it is whole)."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not math.isfinite(x) or x != int(x):
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    return int(x)
+
+
 def sign_type(text: str) -> int:
     """argparse type: +1 or -1."""
     x = finite_float(text)
@@ -29,42 +73,104 @@ def sign_type(text: str) -> int:
     return int(x)
 
 
-def add_model_options(parser: argparse.ArgumentParser, *, gains=True, forcing=True, delay=True):
-    """The coefficients of Eq. (5) as options; λ, α, β default to the paper's values."""
-    from qcar.parameters import paper_dimensionless
+def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, required=(), defaults=None,
+                      title="model (Eq. (5); defaults: the paper's vehicle)", vehicle=True):
+    """The coefficients of Eq. (5) as options, and ``--vehicle FILE``; λ, α, β default to the paper's vehicle.
 
+    A value comes from, in order: the option given on the command line; the
+    vehicle file (``--vehicle``, SI units, mapped by ``qcar.vehicle``); the
+    command's own default; the paper's vehicle.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+    fields : sequence of str
+        Which of ``MODEL_FIELDS`` the command takes (a command lists only what it uses).
+    required : sequence of str
+        Fields the user must give (on the command line or in the vehicle file).
+    defaults : dict, optional
+        Command-specific defaults (e.g. ``{"omega": 0.8}``).
+    vehicle : bool
+        Offer ``--vehicle FILE``.
+
+    Returns
+    -------
+    argparse._ArgumentGroup
+    """
+    from qcar.model import paper_dimensionless
+
+    unknown = set(fields) - set(MODEL_FIELDS)
+    if unknown:
+        raise TypeError(f"no model option {sorted(unknown)[0]!r}")
     paper = paper_dimensionless()
-    g = parser.add_argument_group("model (Eq. (5); defaults: the paper's vehicle)")
-    g.add_argument("--lam", type=finite_float, default=paper["lam"], help="cubic stiffness λ = k2/k1")
-    g.add_argument("--alpha", type=finite_float, default=paper["alpha"], help="linear damping α")
-    g.add_argument("--beta", type=finite_float, default=paper["beta"], help="cubic damping β")
-    if gains:
-        g.add_argument("--b1", type=finite_float, default=0.0, help="delayed displacement gain b1")
-        g.add_argument("--b2", type=finite_float, default=0.0, help="delayed velocity gain b2")
-        g.add_argument("--feedback-sign", type=sign_type, default=1,
-                       help="sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)")
-    if delay:
-        g.add_argument("--tau", type=finite_float, default=0.0, help="delay τ (>= 0)")
-    if forcing:
-        g.add_argument("--F0", type=finite_float, default=0.0, help="forcing amplitude F0")
-        g.add_argument("--omega", type=finite_float, default=0.8, help="forcing frequency Ω (> 0)")
+    base = {"lam": paper["lam"], "alpha": paper["alpha"], "beta": paper["beta"], "b1": 0.0, "b2": 0.0,
+            "feedback_sign": conventions.PRINTED_FEEDBACK_SIGN, "tau": 0.0, "F0": 0.0,
+            "omega": conventions.SECTION4_OMEGA}
+    base.update(defaults or {})
+    g = parser.add_argument_group(title)
+    if vehicle:
+        g.add_argument("--vehicle", metavar="FILE", default=None,
+                       help="a vehicle file (TOML, SI units: qcar.vehicle); options given here override it")
+    for name in MODEL_FIELDS:
+        if name not in fields:
+            continue
+        flag = "--feedback-sign" if name == "feedback_sign" else f"--{name}"
+        paper_note = ", the paper's" if name in ("lam", "alpha", "beta") and name not in (defaults or {}) else ""
+        default = "required" if name in required else f"{base[name]:.6g}{paper_note}"
+        g.add_argument(flag, type=sign_type if name == "feedback_sign" else finite_float, default=argparse.SUPPRESS,
+                       help=f"{_HELP[name]} (default: {default})")
+    parser.set_defaults(_model_fields=tuple(fields), _model_defaults={k: base[k] for k in fields},
+                        _model_required=tuple(required))
     return g
 
 
-def model_from_args(args):
-    """A validated ``ModelParameters`` from the options of ``add_model_options``."""
-    from qcar.parameters import ModelParameters
+_MODEL_NAME = {"omega": "Omega"}
 
-    kw = {k: getattr(args, k) for k in ("lam", "alpha", "beta", "b1", "b2", "tau", "F0")
-          if hasattr(args, k)}
-    if hasattr(args, "omega"):
-        kw["Omega"] = args.omega
-    if hasattr(args, "feedback_sign"):
-        kw["feedback_sign"] = args.feedback_sign
-    return ModelParameters(**kw)
+
+def model_from_args(args, **changes):
+    """A validated :class:`qcar.model.Model` from the options of :func:`add_model_options` (plus ``changes``).
+
+    Raises
+    ------
+    InputError
+        If a required coefficient is given neither as an option nor by the vehicle file.
+    """
+    from qcar.errors import InputError
+    from qcar.model import Model
+
+    fields = getattr(args, "_model_fields", ())
+    values = dict(getattr(args, "_model_defaults", {}))
+    given_by_file = set()
+    path = getattr(args, "vehicle", None)
+    if path:
+        from qcar.vehicle import load
+
+        v = load(path)
+        m = v.model()
+        from_file = {"lam": m.lam, "alpha": m.alpha, "beta": m.beta}
+        if v.has_road:
+            from_file.update(F0=m.F0, omega=m.Omega)
+        if v.has_control:
+            from_file.update(b1=m.b1, b2=m.b2, tau=m.tau, feedback_sign=m.feedback_sign)
+        for k, val in from_file.items():
+            if k in fields:
+                values[k] = val
+                given_by_file.add(k)
+    for k in fields:
+        if k in vars(args):
+            values[k] = getattr(args, k)
+    missing = [k for k in getattr(args, "_model_required", ()) if k not in vars(args) and k not in given_by_file]
+    if missing:
+        flags = ", ".join("--feedback-sign" if k == "feedback_sign" else f"--{k}" for k in missing)
+        raise InputError(f"{flags} must be given (or come from --vehicle)")
+    kw = {_MODEL_NAME.get(k, k): val for k, val in values.items()}
+    kw.update(changes)
+    return Model(**kw)
 
 
 def _jsonable(obj):
+    import numpy as np
+
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -87,6 +193,16 @@ def print_json(obj) -> None:
     sys.stdout.flush()
 
 
+def say(message: str = "") -> None:
+    """A line of the command's result on stdout."""
+    print(message, file=sys.stdout)
+
+
+def note(message: str) -> None:
+    """Progress or a note on stderr (never part of the result)."""
+    print(message, file=sys.stderr)
+
+
 def needs_subcommand(args) -> int:
     """``func`` of a command whose sub-command is missing: its help on stderr, exit 2.
 
@@ -96,6 +212,22 @@ def needs_subcommand(args) -> int:
     return 2
 
 
-def info(message: str) -> None:
-    """A human message on stderr."""
-    print(message, file=sys.stderr)
+def add_output_options(parser, *, csv=None, png=None, json_schema=None):
+    """``--csv FILE``, ``--png FILE`` and ``--json`` with one line each saying what they hold."""
+    g = parser.add_argument_group("output")
+    if csv:
+        g.add_argument("--csv", metavar="FILE", default=None, help=f"write {csv} as CSV to FILE")
+    if png:
+        g.add_argument("--png", metavar="FILE", default=None, help=f"draw {png} into FILE (PNG)")
+    g.add_argument("--json", action="store_true",
+                   help="print one JSON object on stdout" + (f": {json_schema}" if json_schema else ""))
+    return g
+
+
+def output_paths(args):
+    """Check ``--csv`` and ``--png`` before any work: (csv path or None, png path or None)."""
+    from qcar.io import writable_file
+
+    csv = writable_file(args.csv, "--csv") if getattr(args, "csv", None) is not None else None
+    png = writable_file(args.png, "--png") if getattr(args, "png", None) is not None else None
+    return csv, png

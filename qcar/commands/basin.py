@@ -1,12 +1,10 @@
 """``qcar basin``: the safe basin of Eq. (5) on a grid and its fractal measures (Figs. 7-12)."""
 
-from qcar.commands._common import add_model_options, finite_float, info, model_from_args, print_json
-from qcar.io import save_figure, save_npy, writable_file
+from qcar import conventions
+from qcar.commands._common import add_model_options, finite_float, integer, model_from_args, print_json, say
 
 
 def register(sub):
-    from qcar import basins
-
     p = sub.add_parser("basin", help="safe basin of attraction on a grid and its fractal dimensions",
                        description="Integrate Eq. (5) from every point of an N x N grid of initial states "
                                    "(constant history) for P forcing periods; a point is unsafe once |y1| "
@@ -14,18 +12,18 @@ def register(sub):
                                    "dimensions of the safe set and of its boundary, and the uncertainty "
                                    "exponent, each with fit range and 95% confidence interval.")
     add_model_options(p)
-    p.set_defaults(omega=0.8)
-    p.add_argument("--grid", type=int, default=200, help="N points per axis (>= 8)")
-    p.add_argument("--window", type=finite_float, nargs=4, default=list(basins.DEFAULT_WINDOW),
+    p.add_argument("--grid", type=integer, default=conventions.DEFAULT_BASIN_GRID, help="N points per axis (>= 8)")
+    p.add_argument("--window", type=finite_float, nargs=4, default=list(conventions.DEFAULT_WINDOW),
                    metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"),
                    help="rectangle of initial states")
-    p.add_argument("--periods", type=finite_float, default=basins.DEFAULT_PERIODS,
+    p.add_argument("--periods", type=finite_float, default=conventions.DEFAULT_PERIODS,
                    help="run length in forcing periods 2 pi/Omega (> 0)")
     p.add_argument("--escape", type=finite_float, default=None,
-                   help=f"escape radius on |y1| (default {basins.ESCAPE_FACTOR:g} x sqrt(-1/lam))")
+                   help=f"escape radius on |y1| (default {conventions.ESCAPE_FACTOR:g} x sqrt(-1/lam); "
+                        "needed for lam >= 0, which has no saddles)")
     p.add_argument("--step", type=finite_float, default=None,
-                   help="largest RK4 step; None: qcar.dde.DEFAULT_STEP = 0.01 (the step used divides tau)")
-    p.add_argument("--history", choices=basins.HISTORIES, default="initial",
+                   help=f"largest RK4 step; default {conventions.DEFAULT_STEP:g} (the step used divides tau)")
+    p.add_argument("--history", choices=conventions.HISTORIES, default="initial",
                    help="state for t < 0: the initial state held (initial) or the car at rest (rest)")
     p.add_argument("--png", default=None, metavar="FILE", help="draw the basin to FILE")
     p.add_argument("--npy", default=None, metavar="FILE", help="save the boolean array safe[i, j] to FILE")
@@ -35,6 +33,8 @@ def register(sub):
 
 def run(args):
     from qcar import basins
+    from qcar.io import save_npy, writable_file
+    from qcar.figures import save_figure
 
     params = model_from_args(args)
     png = writable_file(args.png, "--png") if args.png else None
@@ -44,8 +44,7 @@ def run(args):
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
-               history=res.history,
-               feedback_sign=params.feedback_sign, seconds=res.seconds)
+               history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds)
     if npy is not None:
         save_npy(npy, res.safe)
     if png is not None:
@@ -56,11 +55,12 @@ def run(args):
     if args.json:
         print_json(out)
     else:
-        info(_text(out))
+        say(text(out))
     return 0
 
 
-def _text(out):
+def text(out):
+    """The measures of ``qcar.basins.summary`` as aligned lines."""
     lines = [f"safe fraction        {out['safe_fraction']:.4f}"]
     for key, label in (("dimension_safe_set", "dim (safe set)"), ("dimension_boundary", "dim (boundary)"),
                        ("uncertainty_exponent", "uncertainty exp.")):

@@ -2,9 +2,7 @@
 
 from pathlib import Path
 
-import numpy as np
-
-from qcar.commands._common import finite_float, info, print_json
+from qcar.commands._common import finite_float, print_json, say
 
 
 def register(sub):
@@ -21,21 +19,24 @@ def register(sub):
 
 
 def run(args):
+    import numpy as np
+
     from qcar import basins
-    from qcar.commands.basin import _text
+    from qcar.commands.basin import text
+    from qcar.errors import InputError
 
     path = Path(args.npy)
     if not path.is_file():
-        raise ValueError(f"--npy {str(path)!r} is not a readable file")
+        raise InputError(f"--npy {str(path)!r} is not a readable file")
     try:
         arr = np.load(path, allow_pickle=False)
     except (OSError, ValueError) as exc:
-        raise ValueError(f"--npy {str(path)!r} is not a numpy array file ({exc})") from None
+        raise InputError(f"--npy {str(path)!r} is not a numpy array file ({exc})") from None
     meas = basins.basin_measures(arr, tuple(args.window) if args.window else None)
     out = basins.summary(meas)
     out["grid"] = int(arr.shape[0])
     if args.json:
         print_json(out)
     else:
-        info(_text(out))
+        say(text(out))
     return 0

@@ -3,8 +3,7 @@
 import time
 from pathlib import Path
 
-from qcar.commands._common import info, print_json
-from qcar.io import writable_dir
+from qcar.commands._common import note, print_json, say
 
 
 def register(sub):
@@ -20,20 +19,25 @@ def register(sub):
 
 
 def run(args):
+    from qcar.errors import InputError
     from qcar.figures import registry
+    from qcar.io import writable_dir
 
     reg = registry()
     names = args.only or list(reg)
     unknown = [n for n in names if n not in reg]
     if unknown:
-        raise ValueError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
+        raise InputError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
     out = writable_dir(Path(args.out))
     files = []
     for name in names:
         start = time.perf_counter()
         made = reg[name](out, full=args.full)
         files += [str(p) for p in made]
-        info(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
+        note(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
     if args.json:
         print_json({"files": files})
+    else:
+        for f in files:
+            say(f)
     return 0

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from qcar.commands._common import add_model_options, finite_float, info, needs_subcommand, print_json
+from qcar.commands._common import (add_model_options, add_output_options, finite_float, model_from_args,
+                                   needs_subcommand, output_paths, print_json, say)
 
 
 def register(sub):
@@ -15,48 +16,78 @@ def register(sub):
                          description="D1 = int sech^2(t/sqrt2) tanh((t-tau)/sqrt2) dt, "
                                      "D2 = int sech^2(t/sqrt2) sech^2((t-tau)/sqrt2) dt (Table 1).")
     pi.add_argument("--tau", type=finite_float, nargs="+", required=True, help="delay(s) tau >= 0")
-    pi.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_output_options(pi, csv="the rows (tau, D1, D2)", png="D1 and D2 against tau",
+                       json_schema='{"rows": [{"tau", "D1", "D2"}]}')
     pi.set_defaults(func=run_integrals)
     pt = sub2.add_parser("threshold", help="critical forcing F0c, re-derived and from the printed Eq. (14)",
                          description="F0c (the F0 of Eq. (5)) above which the Melnikov function has simple "
-                                     "zeros; F0c_printed is the boundary of Eq. (14) as printed, |alpha f|.")
-    add_model_options(pt, gains=True, forcing=False, delay=True)
-    pt.add_argument("--omega", type=finite_float, default=0.8, help="forcing frequency Omega (> 0)")
-    pt.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+                                     "zeros; F0c_printed is the boundary of Eq. (14) as printed, |alpha f|. "
+                                     "Needs lam < 0 (saddles and a heteroclinic cycle).")
+    add_model_options(pt, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "omega", "F0"))
+    add_output_options(pt, csv="the threshold (one row)", png="F0c against tau around the model's delay",
+                       json_schema='{"F0c", "F0c_printed", "tau", "b1", "b2", "Omega", ...}')
     pt.set_defaults(func=run_threshold)
     p.set_defaults(func=needs_subcommand, _parser=p)
 
 
 def run_integrals(args):
-    from qcar.melnikov import melnikov_integrals
-
-    d1, d2 = melnikov_integrals(args.tau)
     import numpy as np
 
+    from qcar.melnikov import melnikov_integrals
+
+    csv, png = output_paths(args)
+    d1, d2 = melnikov_integrals(args.tau)
     rows = [{"tau": float(t), "D1": float(a), "D2": float(b)}
             for t, a, b in zip(args.tau, np.atleast_1d(d1), np.atleast_1d(d2))]
+    if csv is not None:
+        from qcar.io import write_csv
+
+        write_csv(csv, ("tau", "D1", "D2"), rows)
+    if png is not None:
+        from qcar.figures import results, save_figure
+
+        save_figure(results.melnikov_integrals(args.tau, np.atleast_1d(d1), np.atleast_1d(d2)), png)
     if args.json:
         print_json({"rows": rows})
     else:
-        info(f"{'tau':>10} {'D1':>24} {'D2':>24}")
+        say(f"{'tau':>10} {'D1':>24} {'D2':>24}")
         for r in rows:
-            info(f"{r['tau']:10.6g} {r['D1']:24.17g} {r['D2']:24.17g}")
+            say(f"{r['tau']:10.6g} {r['D1']:24.17g} {r['D2']:24.17g}")
     return 0
 
 
 def run_threshold(args):
+    import numpy as np
+
     from qcar.melnikov import critical_forcing, critical_forcing_printed
 
-    kw = dict(lam=args.lam, alpha=args.alpha, beta=args.beta, feedback_sign=args.feedback_sign)
+    csv, png = output_paths(args)
+    m = model_from_args(args)
     out = {
-        "tau": args.tau, "b1": args.b1, "b2": args.b2, "Omega": args.omega, "lam": args.lam,
-        "alpha": args.alpha, "beta": args.beta, "feedback_sign": args.feedback_sign,
-        "F0c": critical_forcing(args.tau, args.b1, args.b2, args.omega, **kw),
-        "F0c_printed": critical_forcing_printed(args.tau, args.b1, args.b2, args.omega, **kw),
+        "tau": m.tau, "b1": m.b1, "b2": m.b2, "Omega": m.Omega, "lam": m.lam, "alpha": m.alpha, "beta": m.beta,
+        "feedback_sign": m.feedback_sign,
+        "F0c": critical_forcing(m),
+        "F0c_printed": critical_forcing_printed(m),
     }
+    if m.F0:
+        out["F0"] = m.F0
+        out["horseshoes_possible"] = bool(abs(m.F0) > out["F0c"])
+    if csv is not None:
+        from qcar.io import write_csv
+
+        write_csv(csv, tuple(out), [out])
+    if png is not None:
+        from qcar.figures import results, save_figure
+
+        taus = np.linspace(0.0, max(1.0, 2.0 * m.tau), 201)
+        save_figure(results.threshold_curve(taus, critical_forcing(m, tau=taus), critical_forcing_printed(m, tau=taus),
+                                            m), png)
     if args.json:
         print_json(out)
     else:
-        info(f"F0c         = {out['F0c']:.17g}   (re-derived Melnikov threshold, F0 of Eq. (5))")
-        info(f"F0c_printed = {out['F0c_printed']:.17g}   (boundary of Eq. (14) as printed)")
+        say(f"F0c         = {out['F0c']:.17g}   (re-derived Melnikov threshold, F0 of Eq. (5))")
+        say(f"F0c_printed = {out['F0c_printed']:.17g}   (boundary of Eq. (14) as printed)")
+        if m.F0:
+            say(f"F0 = {m.F0:.6g} is {'above' if out['horseshoes_possible'] else 'below'} F0c: horseshoes "
+                f"{'possible' if out['horseshoes_possible'] else 'excluded'} by the Melnikov criterion")
     return 0

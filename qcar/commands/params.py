@@ -1,7 +1,7 @@
 """``qcar params``: the physical -> dimensionless parameter map of Eqs. (2), (4), (8)."""
 
-from qcar.commands._common import finite_float, info, print_json
-from qcar.parameters import PAPER_PHYSICAL, dimensionless
+from qcar.commands._common import finite_float, print_json, say
+from qcar.conventions import PAPER_PHYSICAL
 
 
 def register(sub):
@@ -22,10 +22,12 @@ def register(sub):
 
 
 def run(args):
+    from qcar.model import dimensionless
+
     out = dimensionless(args.M, args.k1, args.k2, args.C1, args.C2, A=args.A, Omega0=args.Omega0)
     if args.json:
         print_json(out)
     else:
         for key, val in out.items():
-            info(f"{key:>6} = {val:.10g}")
+            say(f"{key:>6} = {val:.10g}")
     return 0

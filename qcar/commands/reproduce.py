@@ -1,6 +1,6 @@
 """``qcar reproduce [--out DIR] [--full] [--only NAME …]``: the whole paper, judged and reported."""
 
-from qcar.commands._common import info, print_json
+from qcar.commands._common import note, print_json, say
 
 
 def register(sub):
@@ -12,7 +12,7 @@ def register(sub):
     p.add_argument("--full", action="store_true", help="paper-quality resolutions (slow)")
     p.add_argument("--only", nargs="+", metavar="NAME", default=None,
                    help="only these artefacts (figure names like fig3, 'verify', or a section: "
-                        "stability, melnikov, basins, resonance)")
+                        "stability, melnikov, basins, compare, resonance, each with its figures)")
     p.add_argument("--regenerate", action="store_true", help="rewrite generated/ if it is stale")
     p.add_argument("--publish", metavar="DOCS", default=None,
                    help="afterwards copy the report to DOCS/reproduction.md, its PNGs to DOCS/figures/ and "
@@ -23,20 +23,22 @@ def register(sub):
 
 def run(args):
     from qcar.io import writable_dir
-    from qcar.reproduce import publish, reproduce
+    from qcar.reports.assemble import publish, reproduce
 
     if args.publish is not None:
         writable_dir(args.publish, "--publish")  # refuse before any work, not after it
     try:
         path = reproduce(args.out, full=args.full, only=args.only, regenerate=args.regenerate)
     except RuntimeError as exc:
-        info(f"qcar reproduce: {exc}")
+        note(f"qcar reproduce: {exc}")
         return 1
-    info(f"wrote {path}")
     result = {"report": str(path)}
     if args.publish is not None:
         result["published"] = str(publish(path.parent, args.publish))
-        info(f"wrote {result['published']}")
     if args.json:
         print_json(result)
+    else:
+        say(f"wrote {path}")
+        if "published" in result:
+            say(f"wrote {result['published']}")
     return 0

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import add_model_options, finite_float, info, model_from_args, needs_subcommand, print_json
+from qcar.commands._common import (add_model_options, add_output_options, finite_float, integer, model_from_args,
+                                   needs_subcommand, note, output_paths, print_json, say)
+from qcar.conventions import RESONANCES as _KINDS
 
-_KINDS = ("primary", "superharmonic", "subharmonic")
+_FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "F0")
 _DETUNING = {"primary": "Omega = 1 + sigma", "superharmonic": "3 Omega = 1 + sigma",
              "subharmonic": "Omega = 3 + sigma"}
 _COMMON = ("Parameters are the unscaled coefficients of Eq. (5) (book-keeping epsilon = 1); lam, alpha, beta "
@@ -34,11 +36,14 @@ def register(sub):
                                          + (", the trivial r = 0 included" if kind == "subharmonic" else "")
                                          + ", each with its stability. " + _COMMON,
                              formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-        pk.add_argument("--sigma", type=finite_float, nargs="+", required=True, help="detuning(s) sigma")
-        pk.add_argument("--F0", type=finite_float, required=True, help="forcing amplitude F0 of Eq. (5)")
-        add_model_options(pk, gains=True, forcing=False, delay=True)
+        sg = pk.add_mutually_exclusive_group(required=True)
+        sg.add_argument("--sigma", type=finite_float, nargs="+", help="detuning(s) sigma")
+        sg.add_argument("--sigma-range", type=finite_float, nargs=3, metavar=("LO", "HI", "N"),
+                        help="N detunings evenly spaced from LO to HI")
+        add_model_options(pk, _FIELDS, required=("F0",))
         _omega_option(pk)
-        pk.add_argument("--json", action="store_true", help='print {"points": [{"sigma", "r", "stable"}, ...]}')
+        add_output_options(pk, csv="the points (sigma, r, stable)", png="every branch r(sigma)",
+                           json_schema='{"points": [{"sigma", "r", "stable"}, ...]}')
         pk.set_defaults(func=run_response, kind=kind)
     pc = sub2.add_parser("critical-force", help="critical force at which the response becomes multivalued",
                          description="The cusp of the frequency response: the smallest F0 at which three steady "
@@ -48,9 +53,9 @@ def register(sub):
                                      "feedback). " + _COMMON,
                          formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     pc.add_argument("kind", choices=("primary", "superharmonic"), help="resonance")
-    add_model_options(pc, gains=True, forcing=False, delay=True)
+    add_model_options(pc, _FIELDS[:-1])
     _omega_option(pc)
-    pc.add_argument("--json", action="store_true", help='print {"F_critical", "sigma", "r", "F_critical_printed"}')
+    add_output_options(pc, csv="the cusp (one row)", json_schema='{"F_critical", "sigma", "r", "F_critical_printed"}')
     pc.set_defaults(func=run_critical)
     ps = sub2.add_parser("sweep", help="amplitude against the delay tau at fixed sigma (Fig. 15)",
                          description="Every steady state r at a fixed detuning for delays tau in "
@@ -58,43 +63,72 @@ def register(sub):
                          formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     ps.add_argument("kind", choices=_KINDS, help="resonance")
     ps.add_argument("--sigma", type=finite_float, required=True, help="detuning sigma")
-    ps.add_argument("--F0", type=finite_float, required=True, help="forcing amplitude F0 of Eq. (5)")
     ps.add_argument("--tau-min", type=finite_float, default=0.0, help="smallest delay (>= 0)")
     ps.add_argument("--tau-max", type=finite_float, required=True, help="largest delay")
-    ps.add_argument("--tau-count", type=int, default=101, help="number of delays (>= 2)")
-    add_model_options(ps, gains=True, forcing=False, delay=False)
+    ps.add_argument("--tau-count", type=integer, default=101, help="number of delays (>= 2)")
+    add_model_options(ps, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "F0"), required=("F0",))
     _omega_option(ps)
-    ps.add_argument("--json", action="store_true", help='print {"rows": [{"tau", "r", "stable"}, ...]}')
+    add_output_options(ps, csv="the rows (tau, r, stable)", png="every branch r(tau)",
+                       json_schema='{"rows": [{"tau", "r", "stable"}, ...]}')
     ps.set_defaults(func=run_sweep)
     p.set_defaults(func=needs_subcommand, _parser=p)
+
+
+def sigmas(args):
+    """The detunings of ``--sigma`` or ``--sigma-range LO HI N``."""
+    import numpy as np
+
+    from qcar import validation as check
+
+    if args.sigma is not None:
+        return args.sigma
+    lo, hi, n = args.sigma_range
+    n = check.integer_at_least("--sigma-range N", n, 2)
+    lo, hi = check.interval("--sigma-range", lo, hi)
+    return np.linspace(lo, hi, n)
 
 
 def run_response(args):
     from qcar.resonance import frequency_response
 
-    fr = frequency_response(args.kind, args.sigma, model_from_args(args), omega=args.omega_in_lambda)
+    csv, png = output_paths(args)
+    model = model_from_args(args)
+    fr = frequency_response(args.kind, sigmas(args), model, omega=args.omega_in_lambda)
     pts = fr.points()
+    if csv is not None:
+        from qcar.io import write_csv
+
+        write_csv(csv, ("sigma", "r", "stable"), pts)
+    if png is not None:
+        from qcar.figures import results, save_figure
+
+        save_figure(results.frequency_response(fr, model), png)
     if args.json:
         print_json({"points": pts})
     else:
-        print(f"{'sigma':>14} {'r':>24} stable")
+        say(f"{'sigma':>14} {'r':>24} stable")
         for q in pts:
-            print(f"{q['sigma']:14.8g} {q['r']:24.17g} {'yes' if q['stable'] else 'no'}")
+            say(f"{q['sigma']:14.8g} {q['r']:24.17g} {'yes' if q['stable'] else 'no'}")
     return 0
 
 
 def run_critical(args):
     from qcar.resonance import critical_force, printed_critical_force
 
+    csv, _ = output_paths(args)
     par = model_from_args(args)
     cf = critical_force(args.kind, par, omega=args.omega_in_lambda)
     out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r,
            "F_critical_printed": printed_critical_force(args.kind, par, omega=args.omega_in_lambda)}
+    if csv is not None:
+        from qcar.io import write_csv
+
+        write_csv(csv, tuple(out), [out])
     if args.json:
         print_json(out)
     else:
-        print(f"F_critical         = {out['F_critical']:.17g}   (cusp at sigma = {cf.sigma:.10g}, r = {cf.r:.10g})")
-        print(f"F_critical_printed = {out['F_critical_printed']:.17g}   (as printed, Eq. (25)/(31))")
+        say(f"F_critical         = {out['F_critical']:.17g}   (cusp at sigma = {cf.sigma:.10g}, r = {cf.r:.10g})")
+        say(f"F_critical_printed = {out['F_critical_printed']:.17g}   (as printed, Eq. (25)/(31))")
     return 0
 
 
@@ -102,20 +136,31 @@ def run_sweep(args):
     import numpy as np
 
     from qcar import validation as check
+    from qcar.errors import InputError
     from qcar.resonance import amplitude_vs_tau
 
+    csv, png = output_paths(args)
     n = check.integer_at_least("--tau-count", args.tau_count, 2)
     lo, hi = check.interval("tau", args.tau_min, args.tau_max)
     if lo < 0:
-        raise ValueError(f"tau must be >= 0, got {lo:g}")
+        raise InputError(f"tau must be >= 0, got {lo:g}")
     taus = np.linspace(lo, hi, n)
-    info(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
-    tr = amplitude_vs_tau(args.kind, args.sigma, taus, model_from_args(args), omega=args.omega_in_lambda)
+    note(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
+    model = model_from_args(args)
+    tr = amplitude_vs_tau(args.kind, args.sigma, taus, model, omega=args.omega_in_lambda)
     rows = tr.rows()
+    if csv is not None:
+        from qcar.io import write_csv
+
+        write_csv(csv, ("tau", "r", "stable"), rows)
+    if png is not None:
+        from qcar.figures import results, save_figure
+
+        save_figure(results.tau_response(tr, model), png)
     if args.json:
         print_json({"rows": rows})
     else:
-        print(f"{'tau':>12} {'r':>24} stable")
+        say(f"{'tau':>12} {'r':>24} stable")
         for q in rows:
-            print(f"{q['tau']:12.6g} {q['r']:24.17g} {'yes' if q['stable'] else 'no'}")
+            say(f"{q['tau']:12.6g} {q['r']:24.17g} {'yes' if q['stable'] else 'no'}")
     return 0

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import finite_float, info, print_json, sign_type
+from qcar.commands._common import (add_model_options, add_output_options, finite_float, integer, model_from_args,
+                                   note, output_paths, print_json, say)
 
 
 class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
     """Defaults in --help, and the JSON schema epilog kept as written."""
 
-_ALPHA_HELP = "linear damping α; the default is the paper's value C1/sqrt(k1 M)"
-_SIGN_HELP = "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)"
 
 _CHART_EPILOG = """\
 JSON schema (--json): {"charts": [one object per --tau]}, each with
@@ -40,9 +39,6 @@ JSON schema (--json): {"charts": [one object per --tau]}, each with
 
 
 def register(sub):
-    from qcar.parameters import paper_dimensionless
-
-    alpha = paper_dimensionless()["alpha"]
     p = sub.add_parser(
         "stability", help="characteristic roots and stability charts of the delayed feedback (Section 3)",
         description="Linear stability of y = 0 for Eq. (5) with F0 = 0: the characteristic quasi-polynomial "
@@ -55,15 +51,12 @@ def register(sub):
                       description="Rightmost roots of Eq. (9), sorted by decreasing real part, complex pairs as "
                                   "both conjugates, each with its residual |p(mu)|. At tau = 0 (or b1 = b2 = 0) "
                                   "the equation is a quadratic and its two roots are given.")
-    r.add_argument("--b1", type=finite_float, required=True, help="delayed displacement gain b1")
-    r.add_argument("--b2", type=finite_float, required=True, help="delayed velocity gain b2")
-    r.add_argument("--tau", type=finite_float, required=True, help="delay tau (>= 0)")
-    r.add_argument("--alpha", type=finite_float, default=alpha, help=_ALPHA_HELP)
-    r.add_argument("--feedback-sign", type=sign_type, default=1, help=_SIGN_HELP)
-    r.add_argument("--count", type=int, default=6,
+    add_model_options(r, ("alpha", "b1", "b2", "feedback_sign", "tau"), required=("b1", "b2", "tau"),
+                      title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's)")
+    r.add_argument("--count", type=integer, default=6,
                    help="number of roots (a complex pair is not split, so one more may be listed)")
-    r.add_argument("--json", action="store_true",
-                   help='print {"roots": [[re, im], ...], "residuals": [...]} on stdout')
+    add_output_options(r, csv="the roots (re, im, residual)", png="the roots in the complex plane",
+                       json_schema='{"roots": [[re, im], ...], "residuals": [...], "stable", "spectral_abscissa"}')
     r.set_defaults(func=run_roots)
 
     c = ss.add_parser("chart", help="stability chart(s) in the (b1, b2) plane",
@@ -71,64 +64,88 @@ def register(sub):
                                   "every region labelled with its number of roots in the right half-plane "
                                   "(argument principle, checked against the spectral roots).",
                       epilog=_CHART_EPILOG, formatter_class=_Formatter)
-    c.add_argument("--tau", type=finite_float, nargs="+", required=True, metavar="T",
-                   help="one or more delays (>= 0)")
-    c.add_argument("--alpha", type=finite_float, default=alpha, help=_ALPHA_HELP)
-    c.add_argument("--feedback-sign", type=sign_type, default=1, help=_SIGN_HELP)
+    c.add_argument("--tau", dest="taus", type=finite_float, nargs="+", default=None, metavar="T",
+                   help="one or more delays (>= 0); default: the vehicle's (--vehicle), else required")
+    add_model_options(c, ("alpha", "b1", "b2", "feedback_sign"),
+                      title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's; "
+                            "b1, b2 mark a point on the chart)")
     c.add_argument("--b1-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
                    help="b1 interval of the box")
     c.add_argument("--b2-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
                    help="b2 interval of the box")
-    c.add_argument("--grid", type=int, default=201, help="grid points per axis for the region labels")
-    c.add_argument("--spectral-grid", type=int, default=9,
+    c.add_argument("--grid", type=integer, default=201, help="grid points per axis for the region labels")
+    c.add_argument("--spectral-grid", type=integer, default=9,
                    help="points per axis of the sub-grid checked against the spectral roots (0: regions only)")
-    c.add_argument("--png", default=None, metavar="FILE", help="also draw the chart(s) into this PNG file")
-    c.add_argument("--json", action="store_true", help="print the charts as one JSON object (schema below)")
+    add_output_options(c, csv="the boundary curves (tau, kind, piece, b1, b2, s, crossing)",
+                       png="the chart(s)", json_schema="the charts (schema below)")
     c.set_defaults(func=run_chart)
 
 
 def run_roots(args):
     from qcar.stability import rightmost_roots
 
-    res = rightmost_roots(args.b1, args.b2, args.tau, alpha=args.alpha, feedback_sign=args.feedback_sign,
-                          count=args.count)
+    csv, png = output_paths(args)
+    model = model_from_args(args)
+    res = rightmost_roots(model, count=args.count)
+    if csv is not None:
+        from qcar.io import write_csv
+
+        write_csv(csv, ("re", "im", "residual"), [(z.real, z.imag, e) for z, e in zip(res.roots, res.residuals)])
+    if png is not None:
+        from qcar.figures import results, save_figure
+
+        save_figure(results.roots(res, model), png)
     if args.json:
-        print_json({"roots": [[z.real, z.imag] for z in res.roots], "residuals": res.residuals})
+        print_json({"roots": [[z.real, z.imag] for z in res.roots], "residuals": res.residuals,
+                    "stable": bool(res.spectral_abscissa < 0), "spectral_abscissa": res.spectral_abscissa})
     else:
         for z, e in zip(res.roots, res.residuals):
-            info(f"{z.real:+.12f} {z.imag:+.12f}i   |p| = {e:.1e}")
+            say(f"{z.real:+.12f} {z.imag:+.12f}i   |p| = {e:.1e}")
     return 0
 
 
 def run_chart(args):
-    from pathlib import Path
-
     from qcar import validation as check
-    from qcar.io import writable_file
+    from qcar.errors import InputError
     from qcar.stability import stability_chart
 
-    taus = [check.nonnegative("tau", t) for t in args.tau]
+    csv, png = output_paths(args)
+    model = model_from_args(args)
+    if args.taus is None:
+        if not getattr(args, "vehicle", None):
+            raise InputError("--tau must be given (or come from --vehicle)")
+        from qcar.vehicle import load
+
+        taus = [load(args.vehicle).model().tau]
+    else:
+        taus = [check.nonnegative("tau", t) for t in args.taus]
     b1_range = check.interval("b1-range", *args.b1_range)
     b2_range = check.interval("b2-range", *args.b2_range)
     check.integer_at_least("grid", args.grid, 3)
     check.integer_at_least("spectral-grid", args.spectral_grid, 0)
-    png = writable_file(Path(args.png), "--png") if args.png else None
     charts = []
     for t in taus:
-        ch = stability_chart(t, alpha=args.alpha, feedback_sign=args.feedback_sign, b1_range=b1_range,
-                             b2_range=b2_range, grid=args.grid, spectral_grid=args.spectral_grid)
+        ch = stability_chart(model.replace(tau=t), b1_range=b1_range, b2_range=b2_range, grid=args.grid,
+                             spectral_grid=args.spectral_grid)
         sc = ch.spectral_check
-        info(f"tau = {t:g}: stable area {ch.stable_area:.4f} ± {ch.stable_area_uncertainty:.4f}"
-             f"{' (reaches the box edge)' if ch.stable_touches_box else ''}; "
-             f"spectral check {sc['agree']}/{sc['points']} agree")
+        (note if args.json else say)(f"tau = {t:g}: stable area {ch.stable_area:.4f} ± "
+                                     f"{ch.stable_area_uncertainty:.4f}"
+                                     f"{' (reaches the box edge)' if ch.stable_touches_box else ''}; "
+                                     f"spectral check {sc['agree']}/{sc['points']} agree")
         charts.append(ch)
-    if png is not None:
-        from qcar.figures.fig_stability import draw_charts
-        from qcar.io import save_figure
+    if csv is not None:
+        from qcar.io import write_csv
 
-        fig = draw_charts(charts, title="Stability chart of Eq. (9)")
-        save_figure(fig, png)
-        info(f"wrote {png}")
+        rows = [(ch.tau, c.kind, k, b1, b2, sv, cr) for ch in charts for k, c in enumerate(ch.curves)
+                for (b1, b2, sv), cr in zip(c.points, c.crossing)]
+        write_csv(csv, ("tau", "kind", "piece", "b1", "b2", "s", "crossing"), rows)
+    if png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.fig_stability import draw_charts
+
+        mark = (model.b1, model.b2) if ("b1" in vars(args) or "b2" in vars(args) or args.vehicle) else None
+        save_figure(draw_charts(charts, title="Stability chart of Eq. (9)", mark=mark), png)
+        note(f"wrote {png}")
     if args.json:
         print_json({"charts": [ch.to_json() for ch in charts]})
     return 0

@@ -11,17 +11,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from qcar.commands._common import finite_float, info, print_json, sign_type
+from qcar.commands._common import finite_float, integer, note, print_json, say, sign_type
 
 _EPILOG = ("Finished tiles are kept in DIR; running the same command again computes only the "
            "missing ones. DIR refuses a sweep with different parameters. values[i][j] is at y[i], x[j].")
-
-
-def _int(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
 def _optional_float(text: str):
@@ -38,7 +31,7 @@ def _add_param(group, p) -> None:
     if p.type == "float":
         kw["type"] = finite_float
     elif p.type == "int":
-        kw["type"] = _int
+        kw["type"] = integer
     elif p.type == "sign":
         kw["type"] = sign_type
     elif p.type == "window":
@@ -65,7 +58,7 @@ def register(sub):
                        help=f"column parameter, N points from LO to HI; NAME one of {', '.join(kind.axes)}")
         g.add_argument("--y", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
                        help="row parameter, as --x")
-        g.add_argument("--tile", type=_int, default=kind.default_tile,
+        g.add_argument("--tile", type=integer, default=kind.default_tile,
                        help="tile side in grid points (tiles are TILE x TILE blocks)")
         fixed = k.add_argument_group("fixed parameters (a swept one may not be given)")
         for param in kind.params:
@@ -73,13 +66,16 @@ def register(sub):
         r = k.add_argument_group("run")
         r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
                        help="output directory: manifest.json, tiles/, result.json (created if needed)")
-        r.add_argument("--scheduler", default="local", metavar="|".join(SCHEDULERS) + "|ADDRESS",
+        r.add_argument("--scheduler", default=None, metavar="|".join(SCHEDULERS) + "|ADDRESS",
                        help="serial (no Dask), threads or local (Dask's threaded or multiprocessing "
-                            "scheduler), or a dask.distributed scheduler address such as tcp://host:8786")
-        r.add_argument("--workers", type=_int, default=argparse.SUPPRESS,
+                            "scheduler), or a dask.distributed scheduler address such as tcp://host:8786; "
+                            "default: local when Dask is installed, else serial (said once on stderr)")
+        r.add_argument("--workers", type=integer, default=argparse.SUPPRESS,
                        help="worker count for threads/local (default: the CPU count)")
         r.add_argument("--png", metavar="FILE", default=argparse.SUPPRESS,
                        help="also draw a heat map of the values (default: none)")
+        r.add_argument("--csv", metavar="FILE", default=argparse.SUPPRESS,
+                       help="also write the values as CSV, one row per grid point (x, y, every output)")
         r.add_argument("--quiet", action="store_true", help="no progress on stderr")
         r.add_argument("--json", action="store_true",
                        help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
@@ -92,20 +88,43 @@ def run(args) -> int:
         args._parser.print_help(sys.stderr)
         return 2
     from qcar import sweep
+    from qcar.io import writable_file
 
     kind = sweep.get_kind(args.kind)
     fixed = {q.name: getattr(args, f"fixed_{q.name}") for q in kind.params if hasattr(args, f"fixed_{q.name}")}
     spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile)
     png = getattr(args, "png", None)
-    result = sweep.run_sweep(spec, args.out, scheduler=args.scheduler, workers=getattr(args, "workers", None),
-                             progress=not args.quiet, png=png)
+    csv = getattr(args, "csv", None)
+    if png is not None:
+        writable_file(png, "--png")   # refused before any work
+    if csv is not None:
+        writable_file(csv, "--csv")
+    scheduler = args.scheduler
+    if scheduler is None:
+        scheduler = sweep.default_scheduler()
+        if scheduler == "serial" and not args.quiet:
+            note("Dask is not installed: running on the serial scheduler (pip install 'dask[distributed]' "
+                 "for the parallel ones)")
+    result = sweep.run_sweep(spec, args.out, scheduler=scheduler, workers=getattr(args, "workers", None),
+                             progress=not args.quiet)
+    if csv is not None:
+        from qcar.io import write_csv
+
+        outputs = sweep.get_kind(spec.kind).outputs
+        rows = [[float(xv), float(yv)] + [float(result.arrays[o][i, j]) for o in outputs]
+                for i, yv in enumerate(result.y) for j, xv in enumerate(result.x)]
+        write_csv(csv, (spec.x.name, spec.y.name) + tuple(outputs), rows)
+    if png is not None:
+        from qcar.sweep.plot import plot
+
+        plot(result, png)
     if args.json:
         print_json(result.to_json())
-    elif not args.quiet:
+    else:
         v = result.values
         finite = v[~(v != v)]
         span = f"{finite.min():.6g} .. {finite.max():.6g}" if finite.size else "no finite values"
-        info(f"{kind.outputs[0]} over {spec.y.name} x {spec.x.name}: {span} "
-             f"({result.computed} tiles computed, {result.skipped} reused); "
-             f"{args.out}/result.json" + (f", {png}" if png else ""))
+        say(f"{kind.outputs[0]} over {spec.y.name} x {spec.x.name}: {span} "
+            f"({result.computed} tiles computed, {result.skipped} reused); "
+            f"{args.out}/result.json" + (f", {png}" if png else ""))
     return 0

@@ -1,8 +1,6 @@
-"""``qcar verify [--section S] [--json]``: judge every printed equation against its re-derivation."""
+"""``qcar verify [--section S] [--json] [--errata PATH]``: judge every printed equation against its re-derivation."""
 
-from qcar.commands._common import info, print_json
-from qcar.io import writable_file
-from qcar.verify import DEFAULT_ERRATA, run_verify, write_errata
+from qcar.commands._common import note, print_json, say
 
 
 def register(sub):
@@ -11,12 +9,14 @@ def register(sub):
                                    "results), compare the printed form with the re-derived one "
                                    "symbolically and numerically (30-digit mpmath at random points). "
                                    "Status: match, differs, not-yet-derived or not-comparable. "
-                                   "Writes the errata table (Markdown).")
+                                   "Prints the verdicts; writes the errata table (Markdown) only where "
+                                   "--errata says (docs/errata.md is `qcar verify --errata docs/errata.md`).")
     p.add_argument("--section", default=None,
                    help="only this section (2, 3, 4, 5, 5.1, 5.2, 5.3); default: all")
-    p.add_argument("--errata", default=str(DEFAULT_ERRATA),
-                   help="where to write the errata Markdown (only for a run over all sections)")
-    p.add_argument("--no-errata", action="store_true", help="do not write the errata file")
+    p.add_argument("--errata", default=None, metavar="PATH",
+                   help="also write the errata Markdown to PATH (checked writable before any work)")
+    p.add_argument("--no-errata", action="store_true",
+                   help="deprecated and without effect: nothing is written unless --errata is given")
     p.add_argument("--json", action="store_true",
                    help='print {"equations": [{"id", "section", "status", "printed", "rederived", '
                         '"note", ...}]} on stdout')
@@ -24,16 +24,17 @@ def register(sub):
 
 
 def run(args):
-    write = not args.no_errata and args.section is None
-    if write:
+    from qcar.io import writable_file
+    from qcar.reports.errata import run_verify, write_errata
+
+    if args.errata is not None:
         writable_file(args.errata, "--errata")
     rows = run_verify(args.section)
-    if write:
-        path = write_errata(rows, args.errata)
-        info(f"wrote {path}")
+    if args.errata is not None:
+        note(f"wrote {write_errata(rows, args.errata)}")
     if args.json:
         print_json({"equations": rows})
     else:
         for r in rows:
-            info(f"{r['id']:<28} {r['section']:<4} {r['status']:<16} {r['note'][:90]}")
+            say(f"{r['id']:<28} {r['section']:<4} {r['status']:<16} {r['note'][:90]}")
     return 0

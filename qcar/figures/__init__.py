@@ -6,7 +6,9 @@ Each module defines ``FIGURES``, a dict ``{"figN": make}`` where
 
 draws the paper's Figure N (``full``: paper-quality resolution, else a quick
 default), writes PNG(s) into ``out_dir`` atomically and returns their paths.
-Modules are discovered, so adding a figure needs no edit here.
+Modules are discovered, so adding a figure needs no edit here.  Figure
+modules only draw: their numbers come from ``qcar.studies`` (the paper's
+cases) or from the solvers.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import importlib
 import pkgutil
 import re
+from pathlib import Path
 
 
 def registry() -> dict:
@@ -29,7 +32,11 @@ def registry() -> dict:
             if key in found:
                 raise ValueError(f"figure {key} is defined twice")
             found[key] = make
-    return dict(sorted(found.items(), key=lambda kv: int(re.sub(r"\D", "", kv[0]) or 0)))
+    def order(name):
+        digits = re.sub(r"\D", "", name)
+        return (0, int(digits), name) if digits else (1, 0, name)   # the paper's figures first, in number order
+
+    return dict(sorted(found.items(), key=lambda kv: order(kv[0])))
 
 
 def new_figure(*args, **kwargs):
@@ -40,3 +47,18 @@ def new_figure(*args, **kwargs):
     import matplotlib.pyplot as plt
 
     return plt.subplots(*args, **kwargs)
+
+
+def save_figure(fig, path, dpi: int = 130, close: bool = True) -> Path:
+    """Save a matplotlib figure atomically as PNG, then close it (pyplot keeps every open figure alive)."""
+    from qcar.io import atomic_path
+
+    try:
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
+    finally:
+        if close:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
+    return Path(path)

@@ -7,32 +7,34 @@ from pathlib import Path
 import numpy as np
 
 from qcar.figures import new_figure
-from qcar.io import save_figure, writable_dir
+from qcar.figures import save_figure
+from qcar.io import writable_dir
 
 
 def fig4(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 4: phase portrait of the unperturbed system, separatrices and saddles on [−3, 3]²."""
     from generated import melnikov as gen
-    from qcar.parameters import paper_dimensionless
+    from qcar.model import call
+    from qcar.studies.melnikov import paper_model
 
     out_dir = writable_dir(out_dir)
-    lam = paper_dimensionless()["lam"]
+    model = paper_model()
+    lam, a = model.lam, model.saddle_distance
     n = 601 if full else 241
     g = np.linspace(-3, 3, n)
     Y1, Y2 = np.meshgrid(g, g)
-    H = gen.hamiltonian(Y1, Y2, lam)
-    level = float(gen.hamiltonian(np.sqrt(-1 / lam), 0.0, lam))
+    H = call(gen.hamiltonian, model, y1=Y1, y2=Y2)
+    level = float(call(gen.hamiltonian, model, y1=a, y2=0.0))
     fig, ax = new_figure(figsize=(6, 6))
     levels = np.concatenate([np.linspace(0.02, level, 7)[:-1], level + np.array([0.05, 0.15, 0.4, 1.0, 2.5])])
     ax.contour(Y1, Y2, H, levels=np.sort(np.concatenate([levels, -np.array([0.5, 2, 5, 10])])),
                colors="0.55", linewidths=0.7)
     t = np.linspace(-12, 12, 801)
-    y1, y2 = gen.heteroclinic_orbit(t, lam)
+    y1, y2 = call(gen.heteroclinic_orbit, model, t=t)
     for sgn in (1, -1):
         ax.plot(sgn * y1, sgn * y2, color="C3", lw=1.8,
                 label="heteroclinic orbits, $H=-1/(4\\lambda)$" if sgn == 1 else None)
     ax.contour(Y1, Y2, H, levels=[level], colors="C3", linewidths=1.0, linestyles="--")
-    a = np.sqrt(-1 / lam)
     ax.plot([-a, a], [0, 0], "o", color="C0", ms=7, label="saddles A, B")
     ax.plot([0], [0], "s", color="C2", ms=6, label="centre O")
     ax.set_xlim(-3, 3)
@@ -54,18 +56,16 @@ def _convention_label(formula, sign):
 
 def fig5(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 5: where F0 < F0c in (b1, b2) for τ = 0.4, F0 = 0.255, Ω = 0.8 (no horseshoes: area I)."""
-    from qcar.melnikov import CONVENTIONS, FIG5, critical_forcing, critical_forcing_printed
+    from qcar.paper import FIG5
+    from qcar.studies.melnikov import CONVENTIONS, fig5_region
 
     out_dir = writable_dir(out_dir)
-    n = 451 if full else 181
-    b2 = np.linspace(-1, 1, n)
-    b1 = np.linspace(-2.4, 2.1, n)
+    b1, b2, f0cs = fig5_region(451 if full else 181)
     B2, B1 = np.meshgrid(b2, b1)
     tau, F0, Om = FIG5["tau"], FIG5["F0"], FIG5["Omega"]
     fig, axes = new_figure(1, len(CONVENTIONS), figsize=(4.2 * len(CONVENTIONS), 5), sharey=True)
     for ax, (formula, sign) in zip(axes, CONVENTIONS):
-        fn = critical_forcing if formula == "re-derived" else critical_forcing_printed
-        f0c = fn(tau, B1, B2, Om, feedback_sign=sign)
+        f0c = f0cs[formula, sign]
         ax.contourf(B2, B1, (f0c > F0).astype(float), levels=[-0.5, 0.5, 1.5], colors=["#f4c7c3", "#c9e4c5"])
         ax.contour(B2, B1, f0c, levels=[F0], colors="k", linewidths=1.2)
         ax.set_title(_convention_label(formula, sign), fontsize=9)
@@ -84,8 +84,9 @@ def fig5(out_dir: Path, full: bool = False) -> list[Path]:
 
 def fig6(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 6: F0c against τ ∈ [0, 1] (the paper states no gains), the trials and the search map."""
-    from qcar.melnikov import (CONVENTIONS, FIG6_AXIS, FIG6_TRIALS, critical_forcing, critical_forcing_printed,
-                               fig6_search)
+    from qcar.paper import FIG6_AXIS
+    from qcar.studies.melnikov import CONVENTIONS, FIG6_TRIALS, fig6_search
+    from qcar.studies.melnikov import curve as threshold_curve
 
     out_dir = writable_dir(out_dir)
     taus = np.linspace(0, 1, 401 if full else 101)
@@ -93,8 +94,7 @@ def fig6(out_dir: Path, full: bool = False) -> list[Path]:
               ("printed Eq. (14)", -1): "C2--"}
 
     def curve(formula, sign, b1, b2):
-        fn = critical_forcing if formula == "re-derived" else critical_forcing_printed
-        return fn(taus, b1, b2, 0.8, feedback_sign=sign)
+        return threshold_curve(formula, sign, b1, b2, taus)
 
     paths = []
     # the gains of Figs. 8-11, the pair the paper uses most, under every convention

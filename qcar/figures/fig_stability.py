@@ -2,7 +2,7 @@
 
 The paper's Fig. 3 shows "stability boundary ... for various values of
 time-delay" with illegible delays; qcar draws τ = 0.1, 0.4, 0.8, 1.2
-(``qcar.stability.FIGURE_DELAYS``).  Two files:
+(``qcar.studies.stability.FIGURE_DELAYS``, which also computes the charts).  Two files:
 
 * ``fig3.png`` — the stable sets for those delays, shaded, under the paper's
   α ≈ −0.0403 (left; the origin b1 = b2 = 0 is then unstable for every τ), and,
@@ -22,10 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from qcar.figures import new_figure
-from qcar.io import save_figure
+from qcar.figures import save_figure
 
-BOX_B1 = (-3.0, 2.0)
-BOX_B2 = (-3.0, 2.0)
 _COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
 
@@ -121,10 +119,19 @@ def _labelled(ax, ch):
     ax.set_title(f"τ = {ch.tau:g}: spectral check {checked['agree']}/{checked['points']} agree", fontsize=10)
 
 
-def draw_charts(charts, title="Stability chart of Eq. (9)"):
-    """One overlay panel of the stable sets of ``charts`` (for ``qcar stability chart --png``)."""
+def draw_charts(charts, title="Stability chart of Eq. (9)", mark=None):
+    """One overlay panel of the stable sets of ``charts`` (for ``qcar stability chart --png``).
+
+    ``mark``: a gain pair (b1, b2) to mark, e.g. a car's own controller.
+    """
     fig, ax = new_figure(figsize=(6.4, 5.6))
     _overlay(ax, charts)
+    if mark is not None:
+        star, = ax.plot([mark[0]], [mark[1]], "k*", ms=12)
+        old = ax.get_legend()
+        handles = list(old.legend_handles) if old is not None else []
+        labels = [t.get_text() for t in old.get_texts()] if old is not None else []
+        ax.legend(handles + [star], labels + [f"(b1, b2) = ({mark[0]:.3g}, {mark[1]:.3g})"], fontsize=8, loc="best")
     a = charts[0].alpha
     ax.set_title(f"{title}, α = {a:.4g}, feedback sign {charts[0].feedback_sign:+d}", fontsize=10)
     return fig
@@ -145,13 +152,11 @@ def make_fig3(out_dir: Path, full: bool = False) -> list[Path]:
     list of Path
         ``fig3.png`` and ``fig3_regions.png``.
     """
-    from qcar.parameters import paper_dimensionless
-    from qcar.stability import FIGURE_DELAYS, stability_chart
+    from qcar.studies import stability as study
 
-    grid, sgrid = (401, 13) if full else (161, 7)
-    alpha = paper_dimensionless()["alpha"]
-    paper = [stability_chart(t, alpha, 1, BOX_B1, BOX_B2, grid=grid, spectral_grid=sgrid) for t in FIGURE_DELAYS]
-    contrast = [stability_chart(t, -alpha, 1, BOX_B1, BOX_B2, grid=grid, spectral_grid=0) for t in FIGURE_DELAYS]
+    paper = study.fig3_charts(full)
+    contrast = study.fig3_charts(full, alpha_sign=-1)
+    alpha = paper[0].alpha
 
     fig, axes = new_figure(1, 2, figsize=(12.5, 5.8))
     _overlay(axes[0], paper)

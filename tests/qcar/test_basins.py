@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from qcar.errors import InputError
 from qcar import basins, dde
-from qcar.parameters import ModelParameters
+from qcar.model import Model
 
 N = 1024
 _Y, _X = np.mgrid[0:N, 0:N]
@@ -65,11 +66,11 @@ def test_random_fractal_boundary_brownian_graph():
 
 
 def test_measures_refuse_bad_arrays():
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         basins.basin_measures(np.zeros((7, 7), dtype=bool))
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         basins.basin_measures(np.zeros((16, 8), dtype=bool))
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         basins.basin_measures(np.full((16, 16), 0.5))
 
 
@@ -78,7 +79,7 @@ def test_empty_set_gives_nan_not_a_crash():
     assert m["safe_fraction"] == 0 and math.isnan(m["dimension_safe_set"]["value"])
 
 
-PARAMS = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
+PARAMS = Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
 
 
 def test_tiling_gives_the_same_basin():
@@ -111,7 +112,7 @@ def test_states_far_beyond_the_saddles_are_unsafe():
 def test_bad_inputs_refused(kwargs):
     kw = dict(grid=8, window=(-1, 1, -1, 1), periods=1)
     kw.update(kwargs)
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         basins.safe_basin(PARAMS, **kw)
 
 
@@ -124,8 +125,8 @@ def test_sampled_uncertainty_exponent_runs_and_is_consistent():
 _THREADS_SCRIPT = """
 import hashlib, numba, numpy as np
 from qcar import basins, dde
-from qcar.parameters import ModelParameters
-p = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
+from qcar.model import Model
+p = Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
 res = basins.safe_basin(p, grid=40, periods=3)
 rng = np.random.default_rng(3)
 sol = dde.solve(p, rng.uniform(-1.5, 1.5, 600), rng.uniform(-1.5, 1.5, 600), 12.0, escape_radius=2.0)
@@ -155,12 +156,12 @@ def test_results_identical_with_one_and_two_threads():
 
 
 def test_history_choice_matters_only_with_a_delay():
-    ode = ModelParameters(b1=0.3, b2=0.8, tau=0.0, F0=0.2624, feedback_sign=-1)
+    ode = Model(b1=0.3, b2=0.8, tau=0.0, F0=0.2624, feedback_sign=-1)
     a = basins.safe_basin(ode, grid=12, periods=2, history="initial")
     b = basins.safe_basin(ode, grid=12, periods=2, history="rest")
     assert np.array_equal(a.escape_time, b.escape_time, equal_nan=True)  # tau = 0: no history at all
     c = basins.safe_basin(PARAMS, grid=12, periods=2, history="initial")
     d = basins.safe_basin(PARAMS, grid=12, periods=2, history="rest")
     assert not np.array_equal(c.escape_time, d.escape_time, equal_nan=True)
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         basins.safe_basin(PARAMS, grid=12, periods=2, history="zero")

@@ -8,7 +8,9 @@ import pytest
 
 from qcar import melnikov as m
 from qcar.cli import main
-from qcar.parameters import paper_dimensionless
+from qcar.errors import InputError
+from qcar.model import Model
+from qcar.studies import melnikov as study
 
 
 @pytest.mark.parametrize("tv", [0.0, 1e-12, 1e-6, 1e-3, 0.2, 0.4, 1.0, 1.4999, 1.5, 1.5001, 3.0, 10.0, 40.0,
@@ -25,25 +27,25 @@ def test_integrals_to_double_precision_against_quadrature(tv, melnikov_quadratur
 def test_integrals_accept_arrays_and_refuse_negative_delay():
     d1, d2 = m.melnikov_integrals(np.array([[0.0, 0.5], [2.0, 9.0]]))
     assert d1.shape == d2.shape == (2, 2)
-    with pytest.raises(ValueError, match="tau"):
+    with pytest.raises(InputError, match="tau"):
         m.melnikov_integrals(-0.1)
 
 
 def test_table1_against_the_paper():
     # Table 1 prints three decimals, truncated rather than rounded (D2(0) = 4√2/3 = 1.88562 printed 1.885):
     # allow 1e-3
-    for row in m.table1():
+    for row in study.table1():
         assert abs(row["D1"] - row["D1_printed"]) < 1e-3
         assert abs(row["D2"] - row["D2_printed"]) < 1e-3
 
 
 @pytest.fixture(scope="module")
 def orbit():
-    return m.numeric_heteroclinic_orbit()
+    return m.numeric_heteroclinic_orbit(Model())
 
 
 def test_numerical_orbit_reaches_the_saddles_on_the_energy_level(orbit):
-    lam = paper_dimensionless()["lam"]
+    lam = Model().lam
     assert abs(orbit.saddle - np.sqrt(-1 / lam)) < 1e-13
     ts = np.linspace(-orbit.t_left, orbit.t_right, 301)
     y = orbit(ts)
@@ -59,8 +61,11 @@ def test_numerical_orbit_reaches_the_saddles_on_the_energy_level(orbit):
 ])
 def test_numerical_melnikov_equals_closed_form(orbit, case):
     t0 = np.linspace(-3.0, 9.0, 25)
-    closed = m.melnikov_function(t0, **case)
-    num = m.melnikov_function_numeric(t0, orbit=orbit, **case)
+    case = dict(case)
+    branch = case.pop("branch")
+    model = Model(**case)
+    closed = m.melnikov_function(model, t0, branch=branch)
+    num = m.melnikov_function_numeric(model, t0, branch=branch, orbit=orbit)
     # the orbit starts 1e-10 from the saddles: the neglected tails are of that order
     assert np.max(np.abs(num - closed)) < 1e-8 * max(1, np.max(np.abs(closed)))
 
@@ -74,21 +79,22 @@ def _sign_changes(vals):
 def test_zero_count_switches_at_the_critical_forcing(orbit, gains):
     b1, b2, sign = gains
     tau, Om = 0.4, 0.8
-    F0c = m.critical_forcing(tau, b1, b2, Om, feedback_sign=sign)
+    model = Model(tau=tau, b1=b1, b2=b2, Omega=Om, feedback_sign=sign)
+    F0c = m.critical_forcing(model)
     period = 2 * np.pi / Om
     # closed form, fine sampling just below/above
     t0s = np.linspace(0, period, 20000, endpoint=False)
     for F, want in ((0.999 * F0c, 0), (1.001 * F0c, 2)):
-        vals = m.melnikov_function(t0s, tau, b1, b2, F, Om, feedback_sign=sign)
+        vals = m.melnikov_function(model.replace(F0=F), t0s)
         assert _sign_changes(vals) == want
     # the independent numerical Melnikov integral (quadrature along the integrated orbit); it agrees with
     # the closed form to ~1e-10 (test above), so 0.1% either side of F0c is far outside its error
     t0s = np.linspace(0, period, 2000, endpoint=False)
     for F, want in ((0.999 * F0c, 0), (1.001 * F0c, 2)):
-        vals = m.melnikov_function_numeric(t0s, tau, b1, b2, F, Om, feedback_sign=sign, orbit=orbit)
+        vals = m.melnikov_function_numeric(model.replace(F0=F), t0s, orbit=orbit)
         assert _sign_changes(vals) == want
     # and the zeros above F0c are simple: M changes sign with nonzero slope
-    vals = m.melnikov_function_numeric(t0s, tau, b1, b2, 1.001 * F0c, Om, feedback_sign=sign, orbit=orbit)
+    vals = m.melnikov_function_numeric(model.replace(F0=1.001 * F0c), t0s, orbit=orbit)
     slope = np.gradient(vals, t0s)
     at_zero = np.nonzero(np.sign(vals[1:]) != np.sign(vals[:-1]))[0]
     assert np.all(np.abs(slope[at_zero]) > 0.01 * np.max(np.abs(slope)))
@@ -96,23 +102,27 @@ def test_zero_count_switches_at_the_critical_forcing(orbit, gains):
 
 def test_printed_threshold_equals_rederived_without_feedback():
     # with b1 = b2 = 0 the printed Eq. (14) and the derivation share every term
-    assert m.critical_forcing_printed(0.3, 0, 0, 0.8) == pytest.approx(m.critical_forcing(0.3, 0, 0, 0.8),
-                                                                       rel=1e-14)
+    free = Model(tau=0.3)
+    assert m.critical_forcing_printed(free) == pytest.approx(m.critical_forcing(free), rel=1e-14)
 
 
 def test_api_refusals():
-    with pytest.raises(ValueError, match="heteroclinic"):
-        m.critical_forcing(0.4, 0.3, 0.8, 0.8, lam=0.5)
-    with pytest.raises(ValueError, match="heteroclinic"):
-        m.critical_forcing(0.4, 0.3, 0.8, 0.8, lam=0.0)
-    with pytest.raises(ValueError, match="tau"):
-        m.critical_forcing(-0.4, 0.3, 0.8, 0.8)
-    with pytest.raises(ValueError, match="Omega"):
-        m.critical_forcing(0.4, 0.3, 0.8, 0.0)
-    with pytest.raises(ValueError, match="Omega"):
-        m.critical_forcing_printed(0.4, 0.3, 0.8, -1.0)
-    with pytest.raises(ValueError, match="feedback_sign"):
-        m.critical_forcing(0.4, 0.3, 0.8, 0.8, feedback_sign=2)
+    base = Model(tau=0.4, b1=0.3, b2=0.8)
+    with pytest.raises(InputError, match="heteroclinic"):
+        m.critical_forcing(base.replace(lam=0.5))
+    with pytest.raises(InputError, match="heteroclinic"):
+        m.critical_forcing(base.replace(lam=0.0))
+    with pytest.raises(InputError, match="tau"):
+        m.critical_forcing(base, tau=-0.4)
+    with pytest.raises(InputError, match="Omega"):
+        m.critical_forcing(base, Omega=0.0)
+    with pytest.raises(InputError, match="Omega"):
+        m.critical_forcing_printed(base, Omega=-1.0)
+    with pytest.raises(InputError, match="alpha"):
+        m.melnikov_function(base.replace(alpha=0.0), 0.0)
+    assert m.applicable(base) == (True, "")
+    ok, why = m.applicable(base.replace(lam=0.2))
+    assert not ok and "heteroclinic" in why
 
 
 def test_cli_integrals_json(capsys, melnikov_quadrature):
@@ -128,8 +138,9 @@ def test_cli_threshold_json(capsys):
     assert main(["melnikov", "threshold", "--tau", "0.4", "--b1", "0.3", "--b2", "0.8", "--omega", "0.8",
                  "--feedback-sign", "-1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["F0c"] == m.critical_forcing(0.4, 0.3, 0.8, 0.8, feedback_sign=-1)
-    assert out["F0c_printed"] == m.critical_forcing_printed(0.4, 0.3, 0.8, 0.8, feedback_sign=-1)
+    model = Model(tau=0.4, b1=0.3, b2=0.8, Omega=0.8, feedback_sign=-1)
+    assert out["F0c"] == m.critical_forcing(model)
+    assert out["F0c_printed"] == m.critical_forcing_printed(model)
 
 
 @pytest.mark.parametrize("argv,word", [
@@ -159,7 +170,8 @@ def _numeric_threshold(orbit, tau, b1, b2, sign, Om=0.8, F=0.3):
     """F0c from the numerical Melnikov integral alone: M(t0) = K + B̂ sin(Ωt0) with B̂ ∝ F0, so
     F0c = F·|mean M| / (half the range of M) over one forcing period."""
     t0s = np.linspace(0, 2 * np.pi / Om, 64, endpoint=False)
-    vals = m.melnikov_function_numeric(t0s, tau, b1, b2, F, Om, feedback_sign=sign, orbit=orbit)
+    model = Model(tau=tau, b1=b1, b2=b2, F0=F, Omega=Om, feedback_sign=sign)
+    vals = m.melnikov_function_numeric(model, t0s, orbit=orbit)
     return F * abs(vals.mean()) / ((vals.max() - vals.min()) / 2)
 
 
@@ -170,9 +182,10 @@ def test_claim_delay_lowers_threshold_against_the_numerical_melnikov_integral(or
     # threshold of the independent numerical Melnikov integral moves on τ = 0, 0.1, ..., 1
     taus = np.linspace(0.0, 1.0, 11)
     num = np.array([_numeric_threshold(orbit, tv, b1, b2, sign) for tv in taus])
-    closed = m.critical_forcing(taus, b1, b2, 0.8, feedback_sign=sign)
+    model = Model(b1=b1, b2=b2, Omega=0.8, feedback_sign=sign)
+    closed = m.critical_forcing(model, tau=taus)
     assert np.allclose(num, closed, rtol=1e-7, atol=1e-9)
-    assert m.delay_lowers_threshold(b1, b2, feedback_sign=sign) == bool(np.all(np.diff(num) < 0))
+    assert study.delay_lowers_threshold(model) == bool(np.all(np.diff(num) < 0))
 
 
 @pytest.mark.slow

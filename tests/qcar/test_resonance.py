@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
+from qcar.errors import InputError
 from qcar import resonance as R
-from qcar.parameters import ModelParameters
+from qcar.model import Model, call
 
 # damped, softening regimes (a_e < 0, 3√3|λ| > 9β) where the primary and superharmonic responses bend
 # over and have a cusp near σ = 0, and a hardening one with nontrivial subharmonic branches
@@ -36,7 +37,7 @@ def _params(kind, **over):
     base = dict(BASE[kind])
     base["F0"] = FORCES[kind]
     base.update(over)
-    return ModelParameters(**base)
+    return Model(**base)
 
 
 def _fixed_point_phase(kind, r, s, p):
@@ -133,7 +134,7 @@ def test_subharmonic_trivial_rate_is_the_small_amplitude_growth_rate():
 def test_primary_matches_exact_linear_delayed_oscillator(tau, b1, b2, sign):
     eps = 1e-3
     alpha = 2 * eps
-    p = ModelParameters(lam=0.0, beta=0.0, alpha=alpha, b1=b1, b2=b2, tau=tau, F0=eps, feedback_sign=sign)
+    p = Model(lam=0.0, beta=0.0, alpha=alpha, b1=b1, b2=b2, tau=tau, F0=eps, feedback_sign=sign)
     sig = eps * np.linspace(-3, 3, 13)
     fr = R.frequency_response("primary", sig, p)
     assert np.all(np.isfinite(fr.r[:, 0])) and np.all(np.isnan(fr.r[:, 1:]))
@@ -157,11 +158,11 @@ def test_number_of_solutions_changes_at_the_critical_force(kind):
     cf = R.critical_force(kind, p)
     assert cf.F_critical > 0 and cf.r > 0
     # the cusp is a triple root of the residual there
-    G = R.residual(kind, [cf.r], [cf.sigma], ModelParameters(**{**p.as_dict(), "F0": cf.F_critical}))
+    G = R.residual(kind, [cf.r], [cf.sigma], Model(**{**p.as_dict(), "F0": cf.F_critical}))
     assert abs(G[0]) < 1e-10
     window = np.linspace(cf.sigma - 0.5, cf.sigma + 0.5, 2001)
-    below = ModelParameters(**{**p.as_dict(), "F0": cf.F_critical * 0.98})
-    above = ModelParameters(**{**p.as_dict(), "F0": cf.F_critical * 1.02})
+    below = Model(**{**p.as_dict(), "F0": cf.F_critical * 0.98})
+    above = Model(**{**p.as_dict(), "F0": cf.F_critical * 1.02})
     n_below = np.isfinite(R.frequency_response(kind, window, below).r).sum(axis=1)
     n_above = np.isfinite(R.frequency_response(kind, window, above).r).sum(axis=1)
     assert n_below.max() == 1
@@ -181,9 +182,10 @@ def test_saddle_nodes_are_double_roots():
     assert len(folds) == 2
     for fd in folds:
         s, r = fd["sigma"], fd["r"]
-        pp = ModelParameters(**p.as_dict())
+        pp = Model(**p.as_dict())
         assert abs(R.residual("primary", [r], [s], pp)[0]) < 1e-9
-        assert abs(np.asarray(R._gen.primary_vertical_tangent(r, *R._args("primary", np.array([s]), pp, "tied")))[0]) < 1e-7
+        vt = call(R._gen.primary_vertical_tangent, pp, r=r, **R._args("primary", np.array([s]), "tied"))
+        assert abs(np.asarray(vt)[0]) < 1e-7
         n_left = np.isfinite(R.frequency_response("primary", [s - 1e-4], p).r).sum()
         n_right = np.isfinite(R.frequency_response("primary", [s + 1e-4], p).r).sum()
         assert abs(n_left - n_right) == 2
@@ -215,15 +217,15 @@ def test_amplitude_vs_tau_rows_are_branches():
     taus = np.linspace(0.0, 2.8, 8)
     tr = R.amplitude_vs_tau("primary", 0.1, taus, p)
     for row in tr.rows():
-        pp = ModelParameters(**{**p.as_dict(), "tau": row["tau"]})
+        pp = Model(**{**p.as_dict(), "tau": row["tau"]})
         assert abs(R.residual("primary", [row["r"]], [0.1], pp)[0]) < 1e-10
     assert {row["tau"] for row in tr.rows()} == set(taus.tolist())
 
 
 def test_critical_force_refused_when_multivalued_at_vanishing_forcing():
     # the paper's alpha < 0 without feedback: a_e = -alpha/2 > 0 and beta > 0 (a free limit cycle)
-    with pytest.raises(ValueError, match="multivalued already"):
-        R.critical_force("primary", ModelParameters(tau=0.01))
+    with pytest.raises(InputError, match="multivalued already"):
+        R.critical_force("primary", Model(tau=0.01))
 
 
 def test_printed_primary_response_is_the_derived_one():
@@ -235,19 +237,19 @@ def test_printed_primary_response_is_the_derived_one():
 
 
 @pytest.mark.parametrize("call", [
-    lambda: R.frequency_response("quadratic", [0.1], ModelParameters()),
-    lambda: R.frequency_response("primary", [np.nan], ModelParameters()),
-    lambda: R.frequency_response("primary", [0.1], ModelParameters(), omega="sometimes"),
-    lambda: R.frequency_response("superharmonic", [2.0], ModelParameters(F0=1.0)),
-    lambda: R.frequency_response("subharmonic", [-3.5], ModelParameters(F0=1.0)),
-    lambda: R.residual("primary", [-0.1], [0.0], ModelParameters()),
-    lambda: R.critical_force("subharmonic", ModelParameters()),
-    lambda: R.amplitude_vs_tau("primary", 0.0, [-0.1, 0.2], ModelParameters()),
+    lambda: R.frequency_response("quadratic", [0.1], Model()),
+    lambda: R.frequency_response("primary", [np.nan], Model()),
+    lambda: R.frequency_response("primary", [0.1], Model(), omega="sometimes"),
+    lambda: R.frequency_response("superharmonic", [2.0], Model(F0=1.0)),
+    lambda: R.frequency_response("subharmonic", [-3.5], Model(F0=1.0)),
+    lambda: R.residual("primary", [-0.1], [0.0], Model()),
+    lambda: R.critical_force("subharmonic", Model()),
+    lambda: R.amplitude_vs_tau("primary", 0.0, [-0.1, 0.2], Model()),
     lambda: R.frequency_response("primary", [0.1], {"tau": 0.1}),
-    lambda: ModelParameters(tau=-1.0),
+    lambda: Model(tau=-1.0),
 ])
 def test_bad_input_is_refused(call):
-    with pytest.raises(ValueError):
+    with pytest.raises(InputError):
         call()
 
 

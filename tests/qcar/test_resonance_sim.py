@@ -16,6 +16,8 @@ import math
 import numpy as np
 import pytest
 
+from qcar.errors import InputError
+from qcar.model import Model
 from qcar import resonance_sim as rs
 
 
@@ -48,7 +50,7 @@ def test_subharmonic_needs_three_forcing_periods():
     K = 64
     dt = 2 * math.pi / Om / K
     y = np.cos(Om / 3 * dt * np.arange(K))
-    with pytest.raises(ValueError, match="whole number of periods"):
+    with pytest.raises(InputError, match="whole number of periods"):
         rs.harmonic_coefficient(y, Om / 3, dt)
     # over 3 forcing periods the amplitude of the Omega/3 component is exact
     K3 = 3 * K
@@ -72,7 +74,7 @@ def test_columns_are_independent_signals():
     (dict(omega=40.0, dt=2 * math.pi / 40 / 64 * 40), "Nyquist"),
 ])
 def test_extraction_refusals(kwargs, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(InputError, match=match):
         rs.harmonic_coefficient(np.ones(64), **kwargs)
 
 
@@ -89,7 +91,7 @@ def test_linear_delayed_oscillator_closed_form(direction):
     """Continuation across sigma (state and delay history carried over) reaches the exact linear steady state."""
     lin = dict(F0=0.02, tau=0.7, b1=0.03, b2=-0.02, lam=0.0, alpha=0.05, beta=0.0, feedback_sign=1)
     sig = np.array([-0.1, -0.03, 0.0, 0.04, 0.1])
-    res = rs.simulated_amplitudes("primary", sig, **lin, direction=direction, periods_transient=60,
+    res = rs.simulated_amplitudes(Model(**lin), "primary", sig, direction=direction, periods_transient=60,
                                   periods_measure=4)
     assert list(res.sigma) == sorted(sig, reverse=(direction == "down"))
     exact = _linear_amplitude(res.Omega, lin["F0"], lin["tau"], lin["b1"], lin["b2"], lin["alpha"], 1)
@@ -101,7 +103,7 @@ def test_linear_delayed_oscillator_closed_form(direction):
 def test_linear_superharmonic_has_no_third_harmonic():
     """Without nonlinearity the 3 Omega harmonic is absent and the forced one is F0/|1 - Omega^2 + ...|."""
     lin = dict(F0=0.5, tau=0.3, b1=0.0, b2=0.0, lam=0.0, alpha=0.1, beta=0.0, feedback_sign=1)
-    res = rs.simulated_amplitudes("superharmonic", [0.0], **lin, periods_transient=30, periods_measure=2)
+    res = rs.simulated_amplitudes(Model(**lin), "superharmonic", [0.0], periods_transient=30, periods_measure=2)
     Om = res.Omega[0]
     assert res.amplitude[0, 0] < 1e-7
     assert res.forced_amplitude[0, 0] == pytest.approx(_linear_amplitude(Om, 0.5, 0.3, 0, 0, 0.1, 1), rel=1e-5)
@@ -109,7 +111,7 @@ def test_linear_superharmonic_has_no_third_harmonic():
 
 def test_several_starts_swept_together():
     lin = dict(F0=0.02, tau=0.0, b1=0.0, b2=0.0, lam=0.0, alpha=0.05, beta=0.0, feedback_sign=1)
-    res = rs.simulated_amplitudes("primary", [0.0, 0.05], **lin, initial_amplitude=[0.0, 0.5, 2.0],
+    res = rs.simulated_amplitudes(Model(**lin), "primary", [0.0, 0.05], initial_amplitude=[0.0, 0.5, 2.0],
                                   periods_transient=100, periods_measure=2)
     assert res.amplitude.shape == (2, 3)
     exact = _linear_amplitude(res.Omega, 0.02, 0.0, 0, 0, 0.05, 1)
@@ -117,10 +119,13 @@ def test_several_starts_swept_together():
 
 
 def test_frequencies():
-    assert rs.forcing_frequency("superharmonic", 0.2) == pytest.approx(0.4)
-    assert rs.forcing_frequency("subharmonic", 0.2) == pytest.approx(3.2)
-    assert rs.harmonic_frequency("subharmonic", 3.3) == pytest.approx(1.1)
+    from qcar import resonance
+
+    assert resonance.forcing_frequency("superharmonic", 0.2) == pytest.approx(0.4)
+    assert resonance.forcing_frequency("subharmonic", 0.2) == pytest.approx(3.2)
+    assert resonance.resonant_harmonic("subharmonic", 3.3) == pytest.approx(1.1)
     assert rs.measurement_period("subharmonic", 3.0) == pytest.approx(2 * math.pi)
+    assert rs.measurement_period("superharmonic", 0.5) == pytest.approx(4 * math.pi)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -137,22 +142,17 @@ def test_frequencies():
     (dict(step=0.0), "step"),
 ])
 def test_sweep_refusals(kwargs, match):
-    args = dict(resonance="primary", sigmas=[0.0], F0=0.01, tau=0.1, b1=0.0, b2=0.0, lam=0.0, alpha=0.1,
-                beta=0.0, feedback_sign=1)
-    args.update(kwargs)
-    with pytest.raises(ValueError, match=match):
-        rs.simulated_amplitudes(**args)
+    coeffs = dict(F0=0.01, tau=0.1, b1=0.0, b2=0.0, lam=0.0, alpha=0.1, beta=0.0, feedback_sign=1)
+    args = dict(resonance="primary", sigmas=[0.0])
+    for k, v in kwargs.items():
+        (coeffs if k in coeffs else args)[k] = v
+    with pytest.raises(InputError, match=match):
+        rs.simulated_amplitudes(Model(**coeffs), **args)
 
 
 # ---------------------------------------------------------------- against the multiple-scales branches
 
-from qcar.parameters import ModelParameters  # noqa: E402
-
-try:
-    from qcar import resonance
-except ImportError:  # the theory module is built separately; the checks above stand alone
-    resonance = None
-needs_theory = pytest.mark.skipif(resonance is None, reason="qcar.resonance is not built yet")
+from qcar import resonance  # noqa: E402
 
 # First-order theory at VALIDATION_MODEL (coefficients ~ 0.005-0.01, net damping 0.0073): the
 # simulation-theory differences measured while choosing it were 0.1-3 % (they halve when every
@@ -162,13 +162,14 @@ TOL = 0.05
 
 
 def _model(kind, scale=1.0):
-    m = {k: (v * scale if k not in ("tau", "feedback_sign") else v) for k, v in rs.VALIDATION_MODEL.items()}
+    m = {k: (v * scale if k not in ("tau", "feedback_sign", "Omega") else v)
+         for k, v in rs.VALIDATION_MODEL.as_dict().items()}
     F0 = rs.VALIDATION_FORCING[kind] * (scale if kind == "primary" else 1.0)
     return dict(m, F0=F0)
 
 
 def _theory(kind, sigma, model):
-    p = ModelParameters(**model)
+    p = Model(**model)
     fr = resonance.frequency_response(kind, np.atleast_1d(sigma), p)
     return fr.r, fr.stable
 
@@ -191,12 +192,11 @@ CASES = {
 }
 
 
-@needs_theory
 @pytest.mark.parametrize("kind", list(CASES))
 def test_simulation_agrees_with_stable_branch(kind):
     sig, direction, a0, periods = CASES[kind]
     model = _model(kind)
-    res = rs.simulated_amplitudes(kind, sig, **model, direction=direction, initial_amplitude=a0,
+    res = rs.simulated_amplitudes(Model(**model), kind, sig, direction=direction, initial_amplitude=a0,
                                   periods_transient=periods, periods_measure=10)
     assert np.all(res.drift[:, 0] < 1e-3 * res.amplitude[:, 0])  # steady to 0.1 %
     err = _relative_error_to_stable(kind, res, model)
@@ -206,7 +206,6 @@ def test_simulation_agrees_with_stable_branch(kind):
     assert np.max(wrong) > 2 * TOL
 
 
-@needs_theory
 def test_subharmonic_trivial_solution_coexists_with_the_nontrivial_one():
     """Continued from a detuning without subharmonic branches, the state stays on r = 0, which is stable.
 
@@ -216,14 +215,13 @@ def test_subharmonic_trivial_solution_coexists_with_the_nontrivial_one():
     model = _model("subharmonic")
     r, st = _theory("subharmonic", np.array([0.02, -0.08]), model)
     assert not np.any(np.isfinite(r[0, 1:])) and np.sum(np.isfinite(r[1, 1:])) == 2
-    res = rs.simulated_amplitudes("subharmonic", [0.02, -0.02, -0.05, -0.08], **model, direction="down",
+    res = rs.simulated_amplitudes(Model(**model), "subharmonic", [0.02, -0.02, -0.05, -0.08], direction="down",
                                   initial_amplitude=0.0, periods_transient=250, periods_measure=2)
     assert np.all(res.amplitude[1:, 0] < 1e-3)  # vs r ~ 1.2-2.4 on the nontrivial branches
-    assert np.all(resonance.trivial_rate(res.sigma, ModelParameters(**model)) < 0)
+    assert np.all(resonance.trivial_rate(res.sigma, Model(**model)) < 0)
     assert st[1, 0]
 
 
-@needs_theory
 def test_bistable_range_shows_both_stable_branches():
     """Inside the fold interval the upward sweep stays low and the downward sweep stays high, as predicted."""
     kind, model = "primary", _model("primary")
@@ -231,9 +229,9 @@ def test_bistable_range_shows_both_stable_branches():
     r, st = _theory(kind, target, model)
     stable = np.sort(r[0][st[0] & np.isfinite(r[0])])
     assert stable.size == 2, "the chosen sigma must lie in the predicted bistable interval"
-    up = rs.simulated_amplitudes(kind, [-0.03, -0.024, -0.02, target], **model, direction="up",
+    up = rs.simulated_amplitudes(Model(**model), kind, [-0.03, -0.024, -0.02, target], direction="up",
                                  periods_transient=300, periods_measure=10)
-    down = rs.simulated_amplitudes(kind, [0.0, -0.006, -0.012, target], **model, direction="down",
+    down = rs.simulated_amplitudes(Model(**model), kind, [0.0, -0.006, -0.012, target], direction="down",
                                    periods_transient=300, periods_measure=10)
     low, high = up.amplitude[-1, 0], down.amplitude[-1, 0]
     assert low == pytest.approx(stable[0], rel=TOL)
@@ -241,7 +239,6 @@ def test_bistable_range_shows_both_stable_branches():
     assert high > 2 * low
 
 
-@needs_theory
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", list(CASES))
 def test_first_order_error_shrinks_with_epsilon(kind):
@@ -250,7 +247,7 @@ def test_first_order_error_shrinks_with_epsilon(kind):
     worst = []
     for scale in (1.0, 0.5):
         model = _model(kind, scale)
-        res = rs.simulated_amplitudes(kind, np.array(sig) * scale, **model, direction=direction,
+        res = rs.simulated_amplitudes(Model(**model), kind, np.array(sig) * scale, direction=direction,
                                       initial_amplitude=a0, periods_transient=int(periods / scale),
                                       periods_measure=10)
         worst.append(np.max(_relative_error_to_stable(kind, res, model)))

@@ -18,9 +18,10 @@ from derive.symbols import alpha as a_sym, b1 as b1_sym, b2 as b2_sym, mu, sfb, 
 from derive.symbols import y1, y1d, y2, y2d
 from qcar import stability as st
 from qcar.cli import main
-from qcar.parameters import paper_dimensionless
+from qcar.errors import InputError
+from qcar.model import Model
 
-ALPHA = paper_dimensionless()["alpha"]
+ALPHA = Model().alpha
 _ARGS = (mu, b1_sym, b2_sym, tau_sym, a_sym, sfb)
 P = sp.lambdify(_ARGS, characteristic(), modules="numpy")
 DP = sp.lambdify(_ARGS, sp.diff(characteristic(), mu), modules="numpy")
@@ -53,7 +54,7 @@ def _count_right_of(sigma, b1, b2, tau, sign, step=2e-3):
 
 @pytest.mark.parametrize("b1, b2, tau, sign", CASES)
 def test_roots_are_roots_and_none_is_missed(b1, b2, tau, sign):
-    r = st.rightmost_roots(b1, b2, tau, feedback_sign=sign, count=6)
+    r = st.rightmost_roots(Model(b1=b1, b2=b2, tau=tau, feedback_sign=sign), count=6)
     z = r.roots
     assert z.size >= 6
     assert np.all(np.diff(z.real) <= 1e-12), "not sorted by decreasing real part"
@@ -82,17 +83,17 @@ def test_tau_zero_is_the_ode():
         Jn = np.array(J.subs({a_sym: ALPHA, b1_sym: b1, b2_sym: b2}), dtype=float)
         ev = np.linalg.eigvals(Jn)
         exact = ev[np.lexsort((-ev.imag, -ev.real))]
-        r0 = st.rightmost_roots(b1, b2, 0.0)
+        r0 = st.rightmost_roots(Model(b1=b1, b2=b2))
         assert r0.nodes == 0 and r0.roots.size == 2
         assert np.allclose(r0.roots, exact, rtol=1e-12, atol=1e-12)
         # τ → 0: the two slow roots tend to the ODE's, |μ(τ) − μ(0)| = O(τ)
         for t in (1e-3, 1e-5):
-            rt = st.rightmost_roots(b1, b2, t, count=2)
+            rt = st.rightmost_roots(Model(b1=b1, b2=b2, tau=t), count=2)
             assert np.all(np.abs(rt.roots[:2] - exact) <= 50 * t * (1 + abs(b1) + abs(b2)))
 
 
 def test_no_feedback_has_only_the_quadratic_roots():
-    r = st.rightmost_roots(0.0, 0.0, 2.0)
+    r = st.rightmost_roots(Model(tau=2.0))
     assert r.roots.size == 2
     # the paper's α < 0: the open-loop origin is unstable
     assert ALPHA < 0 and np.all(r.roots.real > 0)
@@ -100,14 +101,14 @@ def test_no_feedback_has_only_the_quadratic_roots():
 
 def test_feedback_sign_mirror():
     """U = −(b1 y + b2 ẏ) with gains (b1, b2) is U = +(…) with (−b1, −b2)."""
-    a = st.rightmost_roots(0.7, -1.1, 1.3, feedback_sign=-1).roots
-    b = st.rightmost_roots(-0.7, 1.1, 1.3, feedback_sign=1).roots
+    a = st.rightmost_roots(Model(b1=0.7, b2=-1.1, tau=1.3, feedback_sign=-1)).roots
+    b = st.rightmost_roots(Model(b1=-0.7, b2=1.1, tau=1.3, feedback_sign=1)).roots
     assert np.allclose(a, b, rtol=1e-10, atol=1e-10)
 
 
 @pytest.mark.parametrize("tau", [0.4, 1.2])
 def test_hopf_curve_points_are_imaginary_roots(tau):
-    curves = st.boundary_curves(tau, b1_range=(-3, 2), b2_range=(-3, 2))
+    curves = st.boundary_curves(Model(tau=tau), b1_range=(-3, 2), b2_range=(-3, 2))
     hopf = [c for c in curves if c.kind == "hopf"]
     assert hopf and any(c.kind == "static" for c in curves)
     for c in curves:
@@ -117,22 +118,23 @@ def test_hopf_curve_points_are_imaginary_roots(tau):
 
 
 def test_chart_labels_agree_with_spectral_roots():
-    ch = st.stability_chart(0.8, b1_range=(-3, 2), b2_range=(-3, 2), grid=61, spectral_grid=0)
+    ch = st.stability_chart(Model(tau=0.8), b1_range=(-3, 2), b2_range=(-3, 2), grid=61, spectral_grid=0)
     idx = np.arange(3, 61, 8)
     for i2 in idx:
         for i1 in idx:
-            spec = st.unstable_roots_spectral(ch.b1[i1], ch.b2[i2], 0.8)
+            spec = st.unstable_roots_spectral(Model(b1=ch.b1[i1], b2=ch.b2[i2], tau=0.8))
             assert spec == ch.unstable_counts[i2, i1], (ch.b1[i1], ch.b2[i2])
     # every region's label at its representative point, too
     for reg in ch.regions:
-        assert st.unstable_roots_spectral(*reg["point"], 0.8) == reg["unstable_roots"]
+        at = Model(b1=reg["point"][0], b2=reg["point"][1], tau=0.8)
+        assert st.unstable_roots_spectral(at) == reg["unstable_roots"]
     assert 0 in {r["unstable_roots"] for r in ch.regions}
 
 
 def test_no_delay_chart_is_routh_hurwitz():
     """τ = 0: stable iff both coefficients of the quadratic are positive (live SymPy coefficients)."""
     c2, c1, c0 = sp.Poly(characteristic().subs({tau_sym: 0, sfb: 1}), mu).all_coeffs()
-    ch = st.stability_chart(0.0, b1_range=(-3, 2), b2_range=(-3, 2), grid=41, spectral_grid=0)
+    ch = st.stability_chart(Model(), b1_range=(-3, 2), b2_range=(-3, 2), grid=41, spectral_grid=0)
     B1, B2 = np.meshgrid(ch.b1, ch.b2)
     f1 = sp.lambdify((a_sym, b1_sym, b2_sym), c1)
     f0 = sp.lambdify((a_sym, b1_sym, b2_sym), c0)
@@ -144,7 +146,7 @@ def test_no_delay_chart_is_routh_hurwitz():
 def test_count_changes_by_crossing_multiplicity(tau, sign):
     """Across each curve the count changes by its stated crossing (±2 Hopf, ±1 static), both ways counted."""
     box = ((-3, 2), (-3, 2)) if sign == 1 else ((-2, 3), (-2, 3))
-    curves = st.boundary_curves(tau, ALPHA, sign, *box)
+    curves = st.boundary_curves(Model(tau=tau, feedback_sign=sign), *box)
     allpts = np.vstack([c.points[:, :2] for c in curves])
     delta = 2e-3
     checked = 0
@@ -164,10 +166,10 @@ def test_count_changes_by_crossing_multiplicity(tau, sign):
             if not (box[0][0] + 0.05 < x[0] < box[0][1] - 0.05 and box[1][0] + 0.05 < x[1] < box[1][1] - 0.05):
                 continue
             plus, minus = x + delta * n[k], x - delta * n[k]
-            ap = st.unstable_root_count(np.array([plus[0], minus[0]]), np.array([plus[1], minus[1]]), tau,
-                                        ALPHA, sign)
-            spec = [st.unstable_roots_spectral(*plus, tau, ALPHA, sign),
-                    st.unstable_roots_spectral(*minus, tau, ALPHA, sign)]
+            m = Model(tau=tau, feedback_sign=sign)
+            ap = st.unstable_root_count(m, np.array([plus[0], minus[0]]), np.array([plus[1], minus[1]]))
+            spec = [st.unstable_roots_spectral(m.replace(b1=plus[0], b2=plus[1])),
+                    st.unstable_roots_spectral(m.replace(b1=minus[0], b2=minus[1]))]
             assert ap[0] - ap[1] == c.crossing[k] == spec[0] - spec[1], (c.kind, x)
             checked += 1
     assert checked >= 8
@@ -175,7 +177,7 @@ def test_count_changes_by_crossing_multiplicity(tau, sign):
 
 def test_stable_area_shrinks_for_small_delays():
     """The paper's claim on τ ≤ 1.2 (its plausible range): each area below the previous, beyond grid error."""
-    rows = [st.stable_area(t, grid=121) for t in (0.4, 0.8, 1.2)]
+    rows = [st.stable_area(Model(tau=t), grid=121) for t in (0.4, 0.8, 1.2)]
     for a, b in zip(rows, rows[1:]):
         assert a.bounded and b.bounded
         assert b.area + b.uncertainty < a.area - a.uncertainty
@@ -194,20 +196,26 @@ def test_stable_area_shrinks_for_small_delays():
     dict(b1=0.1, b2=0.1, tau=1.0, count=0),
 ])
 def test_rightmost_roots_refuses(kwargs):
-    with pytest.raises(ValueError):
-        st.rightmost_roots(**kwargs)
+    kwargs = dict(kwargs)
+    count = kwargs.pop("count", 6)
+    with pytest.raises(InputError):
+        st.rightmost_roots(Model(**kwargs), count=count)
 
 
 @pytest.mark.parametrize("kwargs", [
-    dict(tau=-1.0),
-    dict(tau=0.5, b1_range=(1.0, 1.0)),
-    dict(tau=0.5, b2_range=(2.0, -1.0)),
-    dict(tau=0.5, b1_range=(float("nan"), 1.0)),
-    dict(tau=0.5, grid=2),
+    dict(b1_range=(1.0, 1.0)),
+    dict(b2_range=(2.0, -1.0)),
+    dict(b1_range=(float("nan"), 1.0)),
+    dict(grid=2),
 ])
 def test_chart_refuses(kwargs):
-    with pytest.raises(ValueError):
-        st.stability_chart(**kwargs)
+    with pytest.raises(InputError):
+        st.stability_chart(Model(tau=0.5), **kwargs)
+
+
+def test_a_solver_refuses_anything_but_a_model():
+    with pytest.raises(InputError, match="qcar.model.Model"):
+        st.rightmost_roots(0.3)
 
 
 @pytest.mark.parametrize("argv", [
@@ -268,10 +276,6 @@ def test_fig3_is_drawn(tmp_path):
     assert all(f.stat().st_size > 10_000 for f in files)
 
 
-@pytest.mark.slow
-def test_report_section():
-    text = st.report(".")
-    assert "eq9" in text and "stable area" in text
 
 
 @pytest.mark.slow
@@ -282,7 +286,7 @@ def test_root_finder_sweep():
         b1, b2 = rng.uniform(-5, 5, 2)
         tau = float(rng.choice([rng.uniform(0.001, 0.3), rng.uniform(0.3, 5)]))
         sign = int(rng.choice([1, -1]))
-        z = st.rightmost_roots(b1, b2, tau, feedback_sign=sign).roots
+        z = st.rightmost_roots(Model(b1=b1, b2=b2, tau=tau, feedback_sign=sign)).roots
         live = np.abs(P(z, b1, b2, tau, ALPHA, sign))
         assert np.all(live / np.abs(DP(z, b1, b2, tau, ALPHA, sign)) <= 1e-10 * np.maximum(1, np.abs(z)))
         re = np.unique(np.round(z.real, 9))[::-1]

@@ -1,12 +1,11 @@
-"""qcar reproduce: refusals before any work, the report's contents, publishing into docs/."""
+"""qcar.reports.assemble (qcar reproduce): refusals before any work, the report's contents, publishing into docs/."""
 
-import json
-import os
 import re
 
 import pytest
 
-from qcar import reproduce as rep
+from qcar.errors import InputError
+from qcar.reports import assemble as rep
 
 
 def _no_files_under(path):
@@ -37,8 +36,12 @@ def test_unknown_artefact_is_refused(qcar_cli, tmp_path):
 
 
 def test_every_section_report_module_exists_and_reports():
-    for title, key, reporter in rep._section_reporters():
-        assert reporter is not None and callable(reporter), f"{title}: no report()"
+    from qcar.figures import registry
+
+    figures = registry()
+    for title, key, mod in rep._section_reporters():
+        assert callable(mod.section), f"{title}: no section()"
+        assert set(mod.FIGURES) <= set(figures), f"{title} shows a figure nobody draws"
 
 
 def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys):
@@ -46,7 +49,7 @@ def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys):
     from qcar.figures import registry
 
     figures = list(registry())
-    sections = [key for _, _, key in rep.SECTION_REPORTS]
+    sections = [key for _, key in rep.SECTION_REPORTS]
     path = rep.reproduce(tmp_path, only=figures + sections, check_derivations=False)
     text = path.read_text()
     err = capsys.readouterr().err
@@ -56,7 +59,7 @@ def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys):
     for png in tmp_path.glob("*.png"):
         assert png.stat().st_size > 5_000, png.name
         assert f"]({png.name})" in text or f"`{png.name}`" in text, png.name  # shown or named
-    for title, _, _ in rep.SECTION_REPORTS:
+    for title, _ in rep.SECTION_REPORTS:
         assert f"## {title}" in text and re.search(rf"report: {re.escape(title)}: done in", err), title
     for table in ("Table 1", "dimension"):
         assert table in text, table
@@ -78,7 +81,7 @@ def test_publish_copies_pngs_and_rewrites_links(tmp_path):
 
 
 def test_publish_without_a_report_is_refused(tmp_path):
-    with pytest.raises(ValueError, match="run qcar reproduce first"):
+    with pytest.raises(InputError, match="run qcar reproduce first"):
         rep.publish(tmp_path, tmp_path / "docs")
 
 

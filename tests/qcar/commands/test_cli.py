@@ -106,3 +106,72 @@ def test_verify_json_for_one_section(qcar_cli):
 def test_verify_refuses_unknown_section(qcar_cli):
     res = qcar_cli("verify", "--section", "9", "--no-errata")
     assert res.returncode == 2 and "section" in res.stderr
+
+
+# ---------------------------------------------------------------- conventions every command shares
+
+@pytest.mark.parametrize("argv", [
+    ["melnikov", "integrals", "--tau", "0", "0.4", "1"],
+    ["melnikov", "threshold", "--b1", "0.3", "--b2", "0.8", "--tau", "0.4"],
+    ["stability", "roots", "--b1", "0.3", "--b2", "0.8", "--tau", "0.4", "--count", "2"],
+    ["params"],
+    ["simulate", "--y1", "0.1", "--y2", "0", "--t-end", "1"],
+    ["resonance", "primary", "--sigma", "0", "--F0", "0.1", "--alpha", "0.1"],
+])
+def test_the_human_result_goes_to_stdout(argv, capsys):
+    """`qcar ... > file` must capture the result (it used to go to stderr for most commands)."""
+    assert main(argv) == 0
+    res = capsys.readouterr()
+    assert res.out.strip(), "nothing on stdout"
+
+
+@pytest.mark.parametrize("value", ["-2e-3", "-1E-9", "-.5", "-3"])
+def test_negative_numbers_are_option_values(value, capsys):
+    assert main(["melnikov", "threshold", "--lam", value, "--json"]) in (0, 2)
+    err = capsys.readouterr().err
+    assert "expected one argument" not in err
+
+
+def test_negative_scientific_lambda_is_read_as_a_number(capsys):
+    assert main(["melnikov", "threshold", "--lam", "-2e-3", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["lam"] == -2e-3
+
+
+def test_a_bug_is_not_bad_input(monkeypatch):
+    """Only InputError is "bad input" (exit 2); any other exception propagates as the bug it is."""
+    import qcar.melnikov
+
+    def broken(model, **kw):
+        raise ValueError("an internal bug that happens to be a ValueError")
+
+    monkeypatch.setattr(qcar.melnikov, "critical_forcing", broken)
+    with pytest.raises(ValueError, match="internal bug"):
+        main(["melnikov", "threshold"])
+
+
+def test_a_bug_shows_a_traceback_and_exit_1(qcar_cli, tmp_path):
+    """From the console: a non-input exception is a traceback and exit code 1, not one sentence and 2."""
+    script = tmp_path / "boom.py"
+    script.write_text("import qcar.melnikov, sys\n"
+                      "def broken(model, **kw):\n    raise ValueError('bug')\n"
+                      "qcar.melnikov.critical_forcing = broken\n"
+                      "from qcar.cli import main\nsys.exit(main(['melnikov', 'threshold']))\n")
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
+    assert r.returncode == 1 and "Traceback" in r.stderr
+
+
+def test_building_the_parser_imports_no_heavy_library():
+    """`qcar --help` and option defaults must not pull in numba, scipy, SymPy, matplotlib or Dask."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom qcar.cli import build_parser\nbuild_parser()\n"
+            "names = ('numba', 'scipy', 'sympy', 'matplotlib', 'dask', 'distributed')\n"
+            "heavy = [m for m in names if m in sys.modules]\n"
+            "print(','.join(heavy))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == ""

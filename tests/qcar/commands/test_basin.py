@@ -10,7 +10,7 @@ import pytest
 
 from qcar import dde
 from qcar.cli import main
-from qcar.parameters import ModelParameters
+from qcar.model import Model
 
 
 def run(args):
@@ -26,7 +26,7 @@ def test_simulate_json_matches_the_api(tmp_path):
     assert code == 0, err
     d = json.loads(out)
     assert set(d) >= {"t", "y1", "y2", "escaped"}
-    sol = dde.solve(ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1), 0.2, 0.0, 5.0)
+    sol = dde.solve(Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1), 0.2, 0.0, 5.0)
     assert d["y1"] == sol.y1[0] and d["y2"] == sol.y2[0] and d["escaped"] is False
     rows = np.loadtxt(csv, delimiter=",", skiprows=1)
     assert rows[0].tolist() == [0.0, 0.2, 0.0] and rows[-1, 0] == 5.0
@@ -67,7 +67,7 @@ def test_basin_json_npy_png_and_dimension_roundtrip(tmp_path):
     safe = np.load(npy)
     assert safe.dtype == bool and safe.shape == (32, 32) and png.stat().st_size > 1000
     assert d["safe_fraction"] == pytest.approx(safe.mean())
-    assert d["escape"] == pytest.approx(2 * math.sqrt(-1 / ModelParameters().lam))
+    assert d["escape"] == pytest.approx(2 * math.sqrt(-1 / Model().lam))
     code, out2, err = run(["basin-dimension", "--npy", str(npy), "--json"])
     assert code == 0, err
     d2 = json.loads(out2)

@@ -23,6 +23,7 @@ import pytest
 
 from qcar import sweep
 from qcar.cli import main
+from qcar.errors import InputError
 from qcar.sweep import Param, SweepKind
 
 HERE = Path(__file__).resolve().parent
@@ -66,7 +67,7 @@ def bomb_value(p):
 
 def bad_point_value(p):
     if p["a"] > 0.5:
-        raise ValueError("a must be <= 0.5 here")
+        raise InputError("a must be <= 0.5 here")
     return probe_value(p)
 
 
@@ -91,9 +92,9 @@ def kinds(monkeypatch):
     for k in made:
         sweep.register_kind(k, replace=True)
     # Worker processes are spawned with this process's sys.path; with it they
-    # can import this file by its pytest module name (tests.qcar.test_sweep)
+    # can import this file by its pytest module name (tests.qcar.sweep.test_sweep)
     # and so unpickle the test-only point functions.
-    monkeypatch.syspath_prepend(str(HERE.parent.parent))
+    monkeypatch.syspath_prepend(str(HERE.parents[2]))
     yield
     for k in made:
         sweep.unregister_kind(k.name)
@@ -194,7 +195,7 @@ def cluster(tmp_path_factory):
     psutil = pytest.importorskip("psutil")
     before, ports = _children(), _listening()
     with pytest.MonkeyPatch.context() as mp:
-        mp.syspath_prepend(str(HERE.parent.parent))  # as in kinds()
+        mp.syspath_prepend(str(HERE.parents[2]))  # as in kinds()
         marker = tmp_path_factory.mktemp("cluster") / "killed"
         mp.setenv(MARKER_ENV, str(marker))
         mp.setenv(PARENT_ENV, str(os.getpid()))
@@ -235,13 +236,15 @@ def _children():
 def _count_tile_writes(monkeypatch):
     """Wrap the tile writer so a test can see every tile written, in order, across runs."""
     written = []
-    real = sweep._write_tile
+    from qcar.sweep import schedulers
+
+    real = schedulers._write_tile
 
     def counting(out, tile, *rest):
         real(out, tile, *rest)
         written.append(tile.id)
 
-    monkeypatch.setattr(sweep, "_write_tile", counting)
+    monkeypatch.setattr(schedulers, "_write_tile", counting)
     return written
 
 
@@ -350,7 +353,6 @@ def test_dead_local_worker_process_is_one_sentence_and_the_rerun_completes(tmp_p
 
 def test_melnikov_kind_on_the_local_scheduler_matches_serial(tmp_path):
     pytest.importorskip("dask")
-    pytest.importorskip("qcar.melnikov")
     spec = sweep.make_spec("melnikov", ("tau", 0.0, 1.0, 4), ("b2", -0.5, 0.5, 3), {"b1": 0.3}, tile=2)
     a = sweep.run_sweep(spec, tmp_path / "serial", scheduler="serial", progress=False)
     b = sweep.run_sweep(spec, tmp_path / "local", scheduler="local", workers=2, progress=False)
@@ -523,14 +525,17 @@ def test_without_dask_the_local_scheduler_says_how_to_install_it_and_serial_stil
     monkeypatch.setitem(sys.modules, "dask", None)
     monkeypatch.setitem(sys.modules, "distributed", None)
     base = ["sweep", "probe", "--x", "a", "0", "1", "3", "--y", "b", "0", "1", "2", "--quiet"]
-    for sched in ([], ["--scheduler", "local"], ["--scheduler", "threads"], ["--scheduler", "tcp://127.0.0.1:1"]):
+    for sched in (["--scheduler", "local"], ["--scheduler", "threads"], ["--scheduler", "tcp://127.0.0.1:1"]):
         code, out, err = _cli(base + sched + ["--out", str(tmp_path / "o")], capsys)
         assert code == 2 and out == "", sched
-        assert len(err.strip().splitlines()) == 1 and "pip install 'qcar[distributed]'" in err, err
+        assert len(err.strip().splitlines()) == 1 and "pip install 'dask[distributed]'" in err, err
         assert not any(tmp_path.iterdir()), "nothing may be written before Dask is found missing"
     code, out, err = _cli(base + ["--scheduler", "serial", "--out", str(tmp_path / "o"), "--json"], capsys)
     assert code == 0, err
     assert json.loads(out)["values"] == expected_probe([0, 0.5, 1], [0, 1], 0.5).tolist()
+    # without --scheduler the default falls back to serial and says so once (not under --quiet)
+    code, out, err = _cli(base[:-1] + ["--out", str(tmp_path / "o2")], capsys)
+    assert code == 0 and err.count("Dask is not installed") == 1 and "pip install 'dask[distributed]'" in err
 
 
 def test_qcar_sweep_imports_dask_only_when_a_parallel_sweep_runs(tmp_path):
@@ -545,37 +550,42 @@ def test_qcar_sweep_imports_dask_only_when_a_parallel_sweep_runs(tmp_path):
     assert (tmp_path / "result.json").exists()
 
 
-# ----------------------------------------------------------------- the real kinds (once their modules exist)
+# ----------------------------------------------------------------- the real kinds
 
 
 def test_melnikov_sweep_is_critical_forcing_point_by_point(tmp_path):
-    melnikov = pytest.importorskip("qcar.melnikov")
+    from qcar import melnikov
+    from qcar.model import Model
+
     spec = sweep.make_spec("melnikov", ("tau", 0.0, 1.0, 3), ("Omega", 0.6, 1.0, 2), {"b1": 0.3, "b2": 0.2})
     res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
-    want = [[melnikov.critical_forcing(t, 0.3, 0.2, w, lam=spec.fixed["lam"], alpha=spec.fixed["alpha"],
-                                       beta=spec.fixed["beta"], feedback_sign=1) for t in res.x] for w in res.y]
+    f = spec.fixed
+    want = [[melnikov.critical_forcing(Model(tau=t, b1=0.3, b2=0.2, Omega=w, lam=f["lam"], alpha=f["alpha"],
+                                             beta=f["beta"], feedback_sign=1)) for t in res.x] for w in res.y]
     assert np.array_equal(res.values, np.array(want, dtype=float))
 
 
 def test_stability_sweep_is_the_rightmost_root_point_by_point(tmp_path):
-    stability = pytest.importorskip("qcar.stability")
+    from qcar import stability
+    from qcar.model import Model
+
     spec = sweep.make_spec("stability", ("b1", -0.5, 0.5, 2), ("b2", -0.5, 0.5, 2), {"tau": 0.4})
     res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
-    want = [[complex(stability.rightmost_roots(b1, b2, 0.4, alpha=spec.fixed["alpha"], feedback_sign=1,
+    want = [[complex(stability.rightmost_roots(Model(b1=b1, b2=b2, tau=0.4, alpha=spec.fixed["alpha"]),
                                                count=1).roots[0]).real for b1 in res.x] for b2 in res.y]
     assert np.array_equal(res.values, np.array(want))
 
 
 def test_basin_sweep_is_safe_basin_point_by_point(tmp_path):
-    basins = pytest.importorskip("qcar.basins")
-    from qcar.parameters import ModelParameters
+    from qcar import basins
+    from qcar.model import Model
 
     fixed = {"grid": 17, "periods": 2, "b1": 0.3, "b2": 0.8}
     spec = sweep.make_spec("basin", ("tau", 0.1, 0.4, 2), ("F0", 0.2624, 0.2624, 1), fixed)
     res = sweep.run_sweep(spec, tmp_path, scheduler="serial", progress=False)
     f = spec.fixed
     for j, tau in enumerate(res.x):
-        model = ModelParameters(lam=f["lam"], alpha=f["alpha"], beta=f["beta"], b1=0.3, b2=0.8, tau=float(tau),
+        model = Model(lam=f["lam"], alpha=f["alpha"], beta=f["beta"], b1=0.3, b2=0.8, tau=float(tau),
                                 F0=0.2624, Omega=f["Omega"], feedback_sign=1)
         window = None if f["window"] is None else tuple(f["window"])
         b = basins.safe_basin(model, grid=17, window=window, periods=2, escape=f["escape"], progress=False,

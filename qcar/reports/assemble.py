@@ -5,8 +5,8 @@ Steps, each timed and announced on stderr:
 1. the derivations: ``generated/`` must be fresh (``--regenerate`` rewrites it);
 2. ``verify``: the printed registry judged, written as ``errata.md``;
 3. every figure in the figure registry (quick resolution unless ``full``);
-4. each analysis section's own report (``report(out_dir, full)`` in
-   ``qcar.stability``, ``qcar.melnikov``, ``qcar.basins``, ``qcar.resonance``);
+4. each section's report (``section(out_dir, full)`` of the modules in
+   ``qcar.reports``), which reads the numbers of ``qcar.studies``;
 5. ``report.md``: everything side by side with the paper, with verdicts.
 """
 
@@ -18,15 +18,16 @@ import time
 from collections import Counter
 from pathlib import Path
 
+from qcar.errors import InputError
 from qcar.io import writable_dir, write_text
 
-# (title, module, name for --only); each module defines report(out_dir, full) -> Markdown.
+# (title, name for --only); qcar.reports.<name> defines section(out_dir, full) -> Markdown and FIGURES.
 SECTION_REPORTS = (
-    ("Section 3: linear stability (D-subdivision)", "qcar.stability", "stability"),
-    ("Section 4: Melnikov analysis", "qcar.melnikov", "melnikov"),
-    ("Section 4: basins of attraction of the DDE", "qcar.basins", "basins"),
-    ("Section 4: the Melnikov threshold against the basins", "qcar.compare", "compare"),
-    ("Section 5: multiple scales", "qcar.resonance_report", "resonance"),
+    ("Section 3: linear stability (D-subdivision)", "stability"),
+    ("Section 4: Melnikov analysis", "melnikov"),
+    ("Section 4: basins of attraction of the DDE", "basins"),
+    ("Section 4: the Melnikov threshold against the basins", "compare"),
+    ("Section 5: multiple scales", "resonance"),
 )
 
 
@@ -58,18 +59,8 @@ def _derivations_part(emit, regenerate: bool) -> list[str]:
 
 
 def _section_reporters():
-    """(title, report function) for each analysis module that exists and reports."""
-    out = []
-    for title, name, key in SECTION_REPORTS:
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:  # a real import error inside the module: let it show
-                raise
-            out.append((title, key, None))
-            continue
-        out.append((title, key, getattr(mod, "report", None)))
-    return out
+    """(title, key, module) for each section report."""
+    return [(title, key, importlib.import_module(f"qcar.reports.{key}")) for title, key in SECTION_REPORTS]
 
 
 def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
@@ -84,7 +75,8 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
         Paper-quality resolutions (slow); default quick.
     only : list of str, optional
         Restrict to these artefacts: figure names (fig2 …), "verify", or
-        section module names ("stability", "melnikov", "basins", "resonance").
+        sections ("stability", "melnikov", "basins", "compare", "resonance"; a
+        section brings its figures).
     regenerate : bool
         Rewrite generated/ when stale instead of stopping.
     check_derivations : bool
@@ -98,17 +90,21 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
     """
     from derive import emit
     from qcar.figures import registry
-    from qcar.verify import errata_markdown, run_verify
+    from qcar.reports.errata import errata_markdown, run_verify
 
-    out = writable_dir(out_dir, "--out")
     figures = registry()
     sections = _section_reporters()
-    known = set(figures) | {"verify"} | {key for _, _, key in SECTION_REPORTS}
+    known = set(figures) | {"verify"} | {key for _, key in SECTION_REPORTS}
     if only:
         unknown = sorted(set(only) - known)
         if unknown:
-            raise ValueError(f"unknown artefact(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-    want = (lambda name: True) if not only else (lambda name: name in only)
+            raise InputError(f"unknown artefact(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    out = writable_dir(out_dir, "--out")
+    wanted = set(only or ())
+    for _, key, mod in sections:
+        if key in wanted:
+            wanted |= set(mod.FIGURES)
+    want = (lambda name: True) if not only else (lambda name: name in wanted)
 
     parts = ["# Reproduction report: Naik & Singru (2011)", "",
              f"Written by `qcar reproduce{' --full' if full else ''}`. Resolution: "
@@ -139,14 +135,11 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
         with _step(f"figure {name}"):
             made[name] = [p.name for p in make(out, full=full)]
 
-    for title, key, reporter in sections:
+    for title, key, mod in sections:
         if only and key not in only:
             continue
-        if reporter is None:
-            parts += [f"## {title}", "", "Not built yet: this section's analysis is not in qcar.", ""]
-            continue
         with _step(f"report: {title}"):
-            parts += [f"## {title}", "", reporter(out, full=full), ""]
+            parts += [f"## {title}", "", mod.section(out, full=full), ""]
 
     if made:
         # every figure once: those a section's text already shows are listed, the rest shown here
@@ -180,7 +173,7 @@ def publish(report_dir, docs_dir) -> Path:
     src = Path(report_dir)
     report = src / "report.md"
     if not report.is_file():
-        raise ValueError(f"{report} does not exist; run qcar reproduce first")
+        raise InputError(f"{report} does not exist; run qcar reproduce first")
     docs = writable_dir(docs_dir, "--publish")
     figs = writable_dir(docs / "figures", "--publish")
     pngs = sorted(p.name for p in src.glob("*.png"))

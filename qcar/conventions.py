@@ -1,0 +1,67 @@
+"""Conventions: every choice qcar makes about the model, defined once.
+
+Nothing here is a derived formula (those are emitted into ``generated/``);
+these are the readings of the paper that the derivations cannot decide, each
+with its reason, and the paper's own data that the analyses start from.
+
+Feedback sign
+-------------
+The control force on the right-hand side of Eq. (5) is
+U = s·(b1 y(t−τ) + b2 ẏ(t−τ)).
+
+* ``PRINTED_FEEDBACK_SIGN`` = +1 is Eq. (5) as printed, and the default of
+  :class:`qcar.model.Model` and of every command's ``--feedback-sign``.
+* ``FIGURE_FEEDBACK_SIGN`` = −1 is the sign the paper's Section 4 and 5
+  figures need (reason in ``FIGURE_FEEDBACK_SIGN_REASON``, numbers in
+  docs/basins.md and docs/resonance.md).  The figures and the reports that
+  reproduce them use it; nothing else does.
+"""
+
+from __future__ import annotations
+
+PRINTED_FEEDBACK_SIGN = 1
+"""The sign of U in Eq. (5) as printed: U = +(b1 y(t−τ) + b2 ẏ(t−τ))."""
+
+FIGURE_FEEDBACK_SIGN = -1
+"""The sign of U the paper's Figs. 7-18 need: U = −(b1 y(t−τ) + b2 ẏ(t−τ))."""
+
+FIGURE_FEEDBACK_SIGN_REASON = (
+    "under the printed sign +1 the gains of Figs. 8-11 make the origin linearly unstable, every controlled "
+    "safe basin of Figs. 8-12 empty and the multiple-scales damping a_e of Figs. 13-18 positive "
+    "(self-excited) at the delays drawn; under -1 the controlled basins are nonempty and a_e < 0, "
+    "as the figures show")
+"""Why the figures need ``FIGURE_FEEDBACK_SIGN`` (checked, not assumed: ``qcar.studies.basins.convention_check``
+and ``qcar.studies.resonance.sign_flip_tau`` recompute the numbers)."""
+
+PAPER_PHYSICAL = {"M": 240.0, "k1": 160_000.0, "k2": -300_000.0, "C1": -250.0, "C2": 25.0}
+"""The paper's quarter car (Section 2, from its ref. [1]), SI units: M kg, k1 N/m, k2 N/m³, C1 N s/m, C2 N s³/m³."""
+
+SECTION4_OMEGA = 0.8
+"""The forcing frequency Ω of Section 4 (Figs. 5-12), the only one the paper names; the model's default Ω."""
+
+FIGURE_GAINS = (0.3, 0.8)
+"""(b1, b2) of Figs. 8-11, the only gain pair the paper states; used for the Section 5 figures too."""
+
+STATED_FORCING = 0.2624
+"""F0 of Figs. 7, 8a, 10a and 18, the forcing the paper states most often."""
+
+ESCAPE_FACTOR = 2.0
+"""Default escape radius of a safe basin, in units of the saddle distance (the hilltops of the potential)."""
+
+DEFAULT_PERIODS = 20
+"""Default run length of a safe basin, in forcing periods 2π/Ω."""
+
+DEFAULT_WINDOW = (-1.5, 1.5, -1.5, 1.5)
+"""Default window (y1min, y1max, y2min, y2max) of a safe basin, about twice the saddle distance."""
+
+DEFAULT_BASIN_GRID = 200
+"""Default grid side of ``qcar basin``."""
+
+DEFAULT_STEP = 0.01
+"""Largest RK4 step of the DDE integrator when none is given (the step used divides τ)."""
+
+RESONANCES = ("primary", "superharmonic", "subharmonic")
+"""The three resonances of Section 5; their tables (kΩ = m + σ, the resonant harmonic) are in generated.resonance."""
+
+HISTORIES = ("initial", "rest")
+"""History choices of a safe basin: the initial state held for t < 0, or the car at rest (0, 0)."""

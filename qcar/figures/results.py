@@ -1,0 +1,114 @@
+"""Pictures of a user's own results (the ``--png`` of the commands): drawing only, from solver results.
+
+Each function returns a matplotlib figure; the command saves it with
+:func:`qcar.figures.save_figure`.  Axes carry the paper's symbols; a title says
+which model the picture is of.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qcar.figures import new_figure
+
+
+def model_line(model) -> str:
+    """One line naming a model's coefficients, for titles."""
+    return (f"λ = {model.lam:.4g}, α = {model.alpha:.4g}, β = {model.beta:.4g}, b1 = {model.b1:.4g}, "
+            f"b2 = {model.b2:.4g}, τ = {model.tau:.4g}, F0 = {model.F0:.4g}, Ω = {model.Omega:.4g}, "
+            f"sign {model.feedback_sign:+d}")
+
+
+def trajectory(t, y1, y2, model, escaped_at=None):
+    """Time series y(t) and the phase plane (y, ẏ) of one simulated trajectory."""
+    fig, (a, b) = new_figure(1, 2, figsize=(12.0, 4.4))
+    a.plot(t, y1, lw=0.9, color="C0")
+    a.set_xlabel("$t$ (dimensionless, $t = \\omega T$)")
+    a.set_ylabel("$y_1 = y$")
+    a.grid(alpha=0.3)
+    b.plot(y1, y2, lw=0.7, color="C0")
+    b.plot(y1[:1], y2[:1], "o", color="C2", ms=5, label="start")
+    b.plot(y1[-1:], y2[-1:], "s", color="C3", ms=5, label="end" if escaped_at is None else "escape")
+    b.set_xlabel("$y_1$")
+    b.set_ylabel("$y_2 = \\dot y$")
+    b.grid(alpha=0.3)
+    b.legend(fontsize=8)
+    note = "" if escaped_at is None else f", escaped at t = {escaped_at:.4g}"
+    fig.suptitle(f"Eq. (5) from one initial state{note}\n{model_line(model)}", fontsize=9)
+    return fig
+
+
+def frequency_response(fr, model, xlabel="σ"):
+    """Every branch r(σ) of a multiple-scales frequency response, stable solid, unstable dashed."""
+    from qcar.figures.fig_resonance import draw_branches
+
+    fig, ax = new_figure(figsize=(6.6, 4.6))
+    draw_branches(ax, fr.sigma, fr.r, fr.stable, "black", f"{fr.kind} resonance")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("r")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{fr.kind} resonance by multiple scales (stable solid, unstable dashed)\n{model_line(model)}",
+                 fontsize=8)
+    return fig
+
+
+def tau_response(tr, model):
+    """Steady amplitudes against the delay at one detuning."""
+    from qcar.figures.fig_resonance import draw_branches
+
+    fig, ax = new_figure(figsize=(6.6, 4.6))
+    draw_branches(ax, tr.tau, tr.r, tr.stable, "black", f"σ = {tr.sigma:g}")
+    ax.set_xlabel("τ")
+    ax.set_ylabel("r")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{tr.kind} resonance against the delay (stable solid, unstable dashed)\n{model_line(model)}",
+                 fontsize=8)
+    return fig
+
+
+def roots(res, model):
+    """The rightmost characteristic roots in the complex plane, with the imaginary axis."""
+    fig, ax = new_figure(figsize=(5.6, 4.8))
+    z = np.asarray(res.roots)
+    ax.axvline(0, color="0.5", lw=0.8)
+    ax.plot(z.real, z.imag, "x", color="C3" if np.any(z.real > 0) else "C0", ms=8)
+    ax.set_xlabel("Re μ")
+    ax.set_ylabel("Im μ")
+    ax.grid(alpha=0.3)
+    verdict = "unstable" if np.any(z.real > 0) else "stable"
+    ax.set_title(f"rightmost roots of Eq. (9): the origin is {verdict}\n"
+                 f"b1 = {model.b1:.4g}, b2 = {model.b2:.4g}, τ = {model.tau:.4g}, α = {model.alpha:.4g}, "
+                 f"sign {model.feedback_sign:+d}", fontsize=8)
+    return fig
+
+
+def melnikov_integrals(taus, d1, d2):
+    """D1(τ), D2(τ) of Eq. (13)."""
+    fig, ax = new_figure(figsize=(6.4, 4.4))
+    order = np.argsort(taus)
+    ax.plot(np.asarray(taus)[order], np.asarray(d1)[order], "o-", label="$D_1(\\tau)$")
+    ax.plot(np.asarray(taus)[order], np.asarray(d2)[order], "s-", label="$D_2(\\tau)$")
+    ax.set_xlabel("τ")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Melnikov integrals of Eq. (13)", fontsize=9)
+    return fig
+
+
+def threshold_curve(taus, f0c, f0c_printed, model):
+    """F0c against τ around the model's delay (re-derived and Eq. (14) as printed), the model's point marked."""
+    fig, ax = new_figure(figsize=(6.6, 4.6))
+    ax.plot(taus, f0c, "-", color="C0", label="$F_{0c}$ re-derived")
+    ax.plot(taus, f0c_printed, "--", color="C3", label="$F_{0c}$, Eq. (14) as printed")
+    ax.axvline(model.tau, color="0.5", lw=0.8, ls=":")
+    if model.F0:
+        ax.axhline(abs(model.F0), color="C2", lw=0.8, ls=":", label=f"the model's $F_0$ = {abs(model.F0):.4g}")
+    ax.set_xlabel("τ")
+    ax.set_ylabel("$F_{0c}$")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Melnikov threshold against the delay (horseshoes above the curve)\n{model_line(model)}",
+                 fontsize=8)
+    return fig

@@ -1,0 +1,225 @@
+"""The model object: the coefficients of Eq. (5), validated once, passed to every solver.
+
+Eq. (5), in the state space of Eq. (7):
+
+    y'' + y + λ y³ + α y' + β y'³ = U + F0 sin(Ω t),
+    U = s·(b1 y(t − τ) + b2 y'(t − τ)),
+
+with time and delay dimensionless (t = ω T, τ = ω·delay, ω = √(k1/M)) and y in
+metres.  :class:`Model` holds λ, α, β, b1, b2, τ, F0, Ω and the feedback sign s;
+every solver in qcar takes one ``Model`` plus its own numerical arguments.
+The physical → dimensionless map of Section 2 (Eqs. (2), (4), (8)) is
+:func:`dimensionless`, evaluated by the generated map, never retyped.
+
+Generated evaluators are called through :func:`call`, which binds their
+arguments *by name* from the model (their signatures come from an explicit
+parameter list in derive/), so no hand-ordered argument list can mis-assign a
+coefficient.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+from dataclasses import dataclass
+from functools import lru_cache
+
+from generated import melnikov as _gen_melnikov
+from generated import model as _gen_model
+from qcar import conventions
+from qcar import validation as check
+from qcar.errors import InputError
+
+__all__ = ["Model", "dimensionless", "paper_dimensionless", "call"]
+
+COEFFICIENTS = ("lam", "alpha", "beta", "b1", "b2", "tau", "F0", "Omega", "feedback_sign")
+"""The fields of :class:`Model`, in the order of Eq. (5)'s generated right-hand side."""
+
+
+def dimensionless(M, k1, k2, C1, C2, A=None, Omega0=None) -> dict:
+    """Physical data to the dimensionless coefficients of Eqs. (3)-(8).
+
+    Parameters
+    ----------
+    M : float
+        Body mass, kg (> 0).
+    k1 : float
+        Linear suspension stiffness, N/m (> 0).
+    k2 : float
+        Cubic stiffness, N/m³ (either sign: < 0 softening, > 0 hardening).
+    C1, C2 : float
+        Linear (N s/m) and cubic (N s³/m³) damping; C1 ≠ 0 because γ = β/α.
+    A, Omega0 : float, optional
+        Road amplitude (m) and frequency (rad/s); both or neither.
+
+    Returns
+    -------
+    dict
+        ``omega`` (rad/s), ``lam``, ``alpha``, ``beta``, ``gamma``, and with a
+        forcing ``Omega`` and ``F0`` (= A Ω²).
+    """
+    M = check.positive("M", M)
+    k1 = check.positive("k1", k1)
+    k2 = check.finite("k2", k2)
+    C1 = check.finite("C1", C1)
+    C2 = check.finite("C2", C2)
+    if C1 == 0:
+        raise InputError("C1 must be nonzero (gamma = beta/alpha divides by it)")
+    keys = ("omega", "lam", "alpha", "beta", "gamma")
+    out = {k: float(v) for k, v in zip(keys, _gen_model.dimensionless_parameters(M, k1, k2, C1, C2))}
+    if (A is None) != (Omega0 is None):
+        raise InputError("give both A and Omega0 for a forcing, or neither")
+    if A is not None:
+        A = check.finite("A", A)
+        Omega0 = check.positive("Omega0", Omega0)
+        Om, F = _gen_model.dimensionless_forcing(M, k1, A, Omega0)
+        out.update(Omega=float(Om), F0=float(F))
+    return out
+
+
+@lru_cache(maxsize=1)
+def _paper() -> tuple:
+    d = dimensionless(**conventions.PAPER_PHYSICAL)
+    return tuple(sorted(d.items()))
+
+
+def paper_dimensionless() -> dict:
+    """The dimensionless coefficients of the paper's vehicle (``conventions.PAPER_PHYSICAL``, no forcing)."""
+    return dict(_paper())
+
+
+@dataclass(frozen=True)
+class Model:
+    """The coefficients of Eq. (5), validated.
+
+    Defaults: the paper's λ, α, β (computed from ``conventions.PAPER_PHYSICAL``
+    by the generated map), no feedback, no forcing, Ω = 0.8 (Section 4's only
+    frequency) and the printed feedback sign +1.
+
+    Attributes
+    ----------
+    lam, alpha, beta : float
+        Cubic stiffness λ = k2/k1, linear damping α, cubic damping β.
+    b1, b2 : float
+        Delayed displacement and velocity gains.
+    tau : float
+        Delay (dimensionless, ≥ 0).
+    F0, Omega : float
+        Forcing amplitude and frequency (Ω > 0).
+    feedback_sign : {+1, −1}
+        Sign s of U = s·(b1 y(t−τ) + b2 ẏ(t−τ)).
+    """
+
+    lam: float | None = None
+    alpha: float | None = None
+    beta: float | None = None
+    b1: float = 0.0
+    b2: float = 0.0
+    tau: float = 0.0
+    F0: float = 0.0
+    Omega: float = conventions.SECTION4_OMEGA
+    feedback_sign: int = conventions.PRINTED_FEEDBACK_SIGN
+
+    def __post_init__(self):
+        paper = paper_dimensionless()
+        for key in ("lam", "alpha", "beta"):
+            val = getattr(self, key)
+            object.__setattr__(self, key, check.finite(key, paper[key] if val is None else val))
+        for key in ("b1", "b2", "F0"):
+            object.__setattr__(self, key, check.finite(key, getattr(self, key)))
+        object.__setattr__(self, "tau", check.nonnegative("tau", self.tau))
+        object.__setattr__(self, "Omega", check.positive("Omega", self.Omega))
+        object.__setattr__(self, "feedback_sign", check.sign("feedback_sign", self.feedback_sign))
+
+    # ---------------------------------------------------------------- construction
+
+    @classmethod
+    def from_physical(cls, M, k1, k2, C1, C2, A=None, Omega0=None, **rest) -> "Model":
+        """The model of a vehicle given in SI units (Eqs. (2), (4), (8)); ``rest``: b1, b2, tau, feedback_sign."""
+        d = dimensionless(M, k1, k2, C1, C2, A=A, Omega0=Omega0)
+        kw = {k: d[k] for k in ("lam", "alpha", "beta")}
+        if "F0" in d:
+            kw.update(F0=d["F0"], Omega=d["Omega"])
+        kw.update(rest)
+        return cls(**kw)
+
+    def replace(self, **changes) -> "Model":
+        """A copy with some coefficients changed (validated again)."""
+        unknown = sorted(set(changes) - set(COEFFICIENTS))
+        if unknown:
+            raise InputError(f"Model has no coefficient {unknown[0]!r}; its coefficients are {', '.join(COEFFICIENTS)}")
+        return dataclasses.replace(self, **changes)
+
+    def unforced(self) -> "Model":
+        """The same model with F0 = 0."""
+        return self.replace(F0=0.0)
+
+    def as_dict(self) -> dict:
+        """All coefficients by name."""
+        return {k: getattr(self, k) for k in COEFFICIENTS}
+
+    # ---------------------------------------------------------------- derived quantities
+
+    @property
+    def has_saddles(self) -> bool:
+        """Whether the unperturbed oscillator has saddles at y1 = ±√(−1/λ) (λ < 0, a softening spring)."""
+        return self.lam < 0
+
+    @property
+    def saddle_distance(self) -> float:
+        """y1 of the saddles of the unperturbed oscillator (generated from Section 4's fixed points).
+
+        Raises
+        ------
+        InputError
+            For λ ≥ 0, where the unperturbed system has a single centre and no saddles.
+        """
+        if not self.has_saddles:
+            raise InputError(f"lam = {self.lam:g} >= 0 (a hardening spring) has no saddles: the unperturbed "
+                             "system has a single centre and no heteroclinic cycle")
+        return float(_gen_melnikov.saddle_distance(self.lam))
+
+    def rhs_args(self) -> tuple:
+        """The parameter tail of ``generated.model.rhs``'s argument list, in its order (read from its signature)."""
+        return tuple(float(getattr(self, n)) for n in _argnames(_gen_model.rhs)[5:])
+
+
+@lru_cache(maxsize=None)
+def _argnames(fn) -> tuple:
+    return tuple(inspect.signature(fn).parameters)
+
+
+def call(fn, model: Model | None = None, /, **values):
+    """Call a generated evaluator with every argument bound by name.
+
+    Arguments named like a model coefficient (lam, alpha, beta, b1, b2, tau, F0,
+    Omega, feedback_sign) come from ``model`` unless given in ``values``
+    (which may be arrays, to vectorise over a coefficient); the others (mu,
+    sigma, r, …) must be in ``values``.
+
+    Raises
+    ------
+    TypeError
+        If an argument is missing or ``values`` names one the function does not take
+        (a programming error, not bad input).
+    """
+    names = _argnames(fn)
+    extra = set(values) - set(names)
+    if extra:
+        raise TypeError(f"{fn.__name__} takes no argument {sorted(extra)[0]!r}; it takes {', '.join(names)}")
+    args = []
+    for n in names:
+        if n in values:
+            args.append(values[n])
+        elif model is not None and n in COEFFICIENTS:
+            args.append(getattr(model, n))
+        else:
+            raise TypeError(f"{fn.__name__} needs {n!r}")
+    return fn(*args)
+
+
+def as_model(model, name: str = "model") -> Model:
+    """``model`` if it is a :class:`Model`, else one clear sentence."""
+    if not isinstance(model, Model):
+        raise InputError(f"{name} must be a qcar.model.Model, got {type(model).__name__}")
+    return model

@@ -1,0 +1,205 @@
+"""Section 5 in the reproduction report: Figs. 13-18, simulation against theory, and the paper's claims.
+
+Every number in it is computed by ``qcar.studies.resonance`` (the first-order
+theory of ``qcar.resonance`` and Eq. (5) itself through ``qcar.resonance_sim``);
+the paper's numbers are those its figures and text state (``qcar.paper``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qcar import resonance as theory
+from qcar import resonance_sim as sim
+from qcar.conventions import FIGURE_FEEDBACK_SIGN, FIGURE_GAINS, STATED_FORCING
+from qcar.paper import RESONANCE_PRINTED as PRINTED
+from qcar.studies import resonance as study
+
+FIGURES = ("fig13", "fig14", "fig15", "fig16", "fig17", "fig18")
+"""The figures this section shows."""
+
+
+def _fmt(x, nd=4):
+    return "–" if x is None or not np.isfinite(x) else f"{x:.{nd}g}"
+
+
+def section(out_dir, full: bool = False) -> str:
+    """Markdown section body for Section 5 (figures fig13..fig18.png assumed in ``out_dir``)."""
+    pf = study.figure_model(0.0)
+    n, nm, per = study.quality(full)
+    parts = [
+        "Figures: " + ", ".join(f"`fig{k}.png`" for k in range(13, 19)) + ". Curves: first-order multiple "
+        "scales (`qcar.resonance`, from `generated/resonance.py`), stable solid, unstable dashed. Markers: "
+        "Eq. (5) integrated to a steady state (`qcar.resonance_sim`), amplitude of the resonant harmonic "
+        "(Ω, 3Ω, Ω/3) by exact Fourier projection over whole periods, σ swept up (▲) and down (▼) with the "
+        "state and delay history carried over; × marks a motion not steady or not locked to the forcing.",
+        "",
+        "### Parameters (the paper states only τ, σ of Fig. 15 and F0 of Fig. 18)",
+        "",
+        "| quantity | value | source |",
+        "|---|---|---|",
+        f"| λ, α, β | {pf.lam:.4g}, {pf.alpha:.4g}, {pf.beta:.4g} | the paper's vehicle (Section 2), as the "
+        "O(1) coefficients of the scaled equations |",
+        f"| b1, b2 | {FIGURE_GAINS[0]:g}, {FIGURE_GAINS[1]:g} | the paper's Figs. 8-11 "
+        "(no gains stated for Section 5) |",
+        f"| F0 | {STATED_FORCING:g} | Fig. 18 (the only F0 Section 5 states), used for Figs. 13, 15, 16 too |",
+        f"| sign of U | {FIGURE_FEEDBACK_SIGN:+d} | with the printed +1 these gains make a_e > 0 (self-excited) for "
+        f"τ < {study.sign_flip_tau():.2f}; Figs. 13 and 18 show both signs |",
+        "| Ω in Λ (hard forcing) | frozen at 1/3, 3 | the paper's σ ranges are scaled detunings |",
+        f"| markers | every small coefficient × {study.MARKER_EPS:g} | first-order regime; drawn at σ/ε |",
+        "",
+    ]
+    # ---- simulation against theory
+    vt = study.validation_table(full)
+    parts += ["### Simulation against the multiple-scales branches", "",
+              f"At `VALIDATION_MODEL` (λ = {sim.VALIDATION_MODEL.lam:g}, α = {sim.VALIDATION_MODEL.alpha:g}, "
+              f"β = {sim.VALIDATION_MODEL.beta:g}, b1 = {sim.VALIDATION_MODEL.b1:g}, "
+              f"b2 = {sim.VALIDATION_MODEL.b2:g}, τ = {sim.VALIDATION_MODEL.tau:g}, sign "
+              f"{sim.VALIDATION_MODEL.feedback_sign:+d}; F0 = " + ", ".join(
+                  f"{v:g} ({k})" for k, v in sim.VALIDATION_FORCING.items()) + "):", "",
+              "| resonance | sweep | σ range | points | worst \\|r_sim/r_theory − 1\\| | worst drift/r |",
+              "|---|---|---|---|---|---|"]
+    for kind, d, a, b, npt, err, dr in vt:
+        parts.append(f"| {kind} | {d} | [{a:g}, {b:g}] | {npt} | {err:.3%} | {dr:.1e} |")
+    worst = max(r[5] for r in vt)
+    parts += ["", f"Verdict: the first-order theory agrees with Eq. (5) to {worst:.1%} at worst (the theory "
+              "is first order: halving every small coefficient shrinks the differences roughly by half, "
+              "`pytest -m slow tests/qcar/test_resonance_sim.py`). "
+              "In the primary's bistable interval the up-sweep stays on the lower and the down-sweep on the "
+              "upper stable branch, both within that tolerance.", ""]
+    m13 = study.marker_errors("primary", study.PRIMARY_TAUS, np.round(np.linspace(-4.5, 2.5, nm), 3),
+                         int(per / study.MARKER_EPS))
+    m16 = study.marker_errors("superharmonic", study.PRIMARY_TAUS, np.round(np.linspace(-3.5, 3.5, nm), 3),
+                         int(per / 3 / study.MARKER_EPS))
+    parts += [f"Figure markers (ε = {study.MARKER_EPS:g}): Fig. 13 worst {m13[0]:.2%} over {m13[1]} steady markers "
+              f"({m13[2]} not steady); Fig. 16 worst {m16[0]:.2%} over {m16[1]} ({m16[2]} not steady).", ""]
+
+    # ---- claims
+    peaks = study.primary_peaks()
+    fc_paper = study.critical_forces()
+    fc_b0 = study.critical_forces(beta=0.0)
+    a_e = [float(theory.effective("primary", [0.0], study.figure_model(t), omega="tied")["a_e"][0])
+           for t in study.CLAIM_TAUS]
+    rises = all(b[1] > a[1] for a, b in zip(peaks, peaks[1:]) if b[0] <= 0.4)
+    fc_ok = np.all(np.isfinite(fc_b0)) and np.all(np.diff(fc_b0) < 0)
+    parts += ["### Claim: delay raises the primary peak and lowers F_c; 0 < τ < 0.4 is optimal", "",
+              "| τ | a_e | peak r (stable) | at σ | F_c, paper's β | F_c, β = 0 |", "|---|---|---|---|---|---|"]
+    for (t, rp, sp), ae, f1, f2 in zip(peaks, a_e, fc_paper, fc_b0):
+        parts.append(f"| {t:g} | {ae:.4f} | {rp:.4f} | {sp:.3f} | {_fmt(f1)} | {_fmt(f2)} |")
+    opt = {s: study.optimal_delay(s) for s in study.FIG15_SIGMAS}
+    parts += ["", "Amplitude against τ (Fig. 15, τ ∈ [0.1, 2.8], smallest stable amplitude per τ):", "",
+              "| σ | r(τ = 0.1) | r(τ = 0.4) | min r | at τ | largest stable r | stability lost at τ |",
+              "|---|---|---|---|---|---|---|"]
+    for s, o in opt.items():
+        parts.append(f"| {s:g} | {o['r_at_0p1']:.4f} | {o['r_at_0p4']:.4f} | {o['r_min']:.4f} | {o['tau_min']:.3f} "
+                     f"| {o['r_max']:.4f} | {_fmt(o['tau_unstable'], 3)} |")
+    lo15 = study.TAU_RANGES["fig15"][0]
+    at_edge = all(abs(o["tau_min"] - lo15) < 1e-9 for o in opt.values())
+    inside = [PRINTED["optimal_tau"][0] < o["tau_min"] <= PRINTED["optimal_tau"][1] for o in opt.values()]
+    r04 = [p for p in peaks if p[0] == 0.4][0][1]
+    if all(inside) and at_edge:
+        opt_text = (f"reproduced only weakly: the stable amplitude is smallest at the left end τ = {lo15:g} of "
+                    "Fig. 15's range for both σ and larger at τ = 0.4 (table): the shorter the delay the better; "
+                    "there is no optimum inside 0 < τ < 0.4, only a preference for small τ")
+    elif all(inside):
+        opt_text = "reproduced: the smallest amplitude lies inside 0 < τ < 0.4"
+    else:
+        opt_text = ("differs: the smallest amplitude lies at τ = "
+                    + ", ".join(f"{o['tau_min']:.2f}" for o in opt.values()))
+    parts += ["",
+              "Verdict: *delay raises the peak* — " + ("reproduced" if rises else "differs") +
+              f" (peak {peaks[0][1]:.4f} at τ = {peaks[0][0]:g} to {r04:.4f} at "
+              f"τ = 0.4, with a_e from {a_e[0]:.3f} to {a_e[study.CLAIM_TAUS.index(0.4)]:.3f}: the delay takes damping "
+              "out of the feedback). *Delay lowers F_c* — " +
+              ("with the paper's β there is no critical force at all (the response stays single-valued for every F0)"
+               if not np.any(np.isfinite(fc_paper)) else "with the paper's β: see the table") +
+              "; with β = 0 (not the paper's value) F_c " + ("falls monotonically" if fc_ok else "does not fall "
+                                                               "monotonically") +
+              f" from {_fmt(fc_b0[0])} to {_fmt(fc_b0[-1])} over "
+              f"τ ∈ [{study.CLAIM_TAUS[0]:g}, {study.CLAIM_TAUS[-1]:g}]" +
+              (": reproduced only under that other choice" if fc_ok and not np.any(np.isfinite(fc_paper)) else "") +
+              ". *0 < τ < 0.4 optimal* — " + opt_text + ".", ""]
+
+    sub = study.subharmonic_existence()
+    folds = theory.saddle_nodes("subharmonic", study.figure_model(study.FIG18_TAU), -5.0, 5.0, omega="resonant")
+    fold_s = ", ".join(f"σ = {d['sigma']:.3f} (r = {d['r']:.3f})" for d in folds) or "none"
+    parts += ["### Claim: appropriate feedback removes the subharmonic response", "",
+              f"τ = {study.FIG18_TAU}, F0 = {STATED_FORCING}, σ ∈ [−5, 5]:", "",
+              "| feedback | nontrivial branches at σ ∈ | stable ones at σ ∈ | largest r | r = 0 stable everywhere |",
+              "|---|---|---|---|---|"]
+    for label, span, sspan, rmax, triv in sub:
+        f = (lambda iv: "none" if iv is None else f"[{iv[0]:.3f}, {iv[1]:.3f}]")
+        parts.append(f"| {label} | {f(span)} | {f(sspan)} | {_fmt(rmax)} | {'yes' if triv else 'no'} |")
+    removed = [lab for lab, span, _, _, triv in sub if span is None and triv]
+    other = [lab for lab, span, _, _, triv in sub if span is not None and not triv and "sign" in lab]
+    parts += ["", "Verdict: " + ("reproduced — " + "; ".join(removed) + " leaves no subharmonic branch and a stable "
+                                 "r = 0" if removed else "differs — no feedback tried removes the subharmonic branches")
+              + (". With " + "; ".join(other) + " the same gains make r = 0 unstable (a_e > 0) and the subharmonic "
+                 f"appears as an isola bounded by the folds at {fold_s}" if other else "") + ".", ""]
+
+    # ---- figure by figure
+    t_late = 2.4  # beyond the σ = 0.425 branch's loss of stability: is the DDE still locked there?
+    _, a_l, d_l = study.tau_markers("primary", 0.425, (t_late,), int(per / study.MARKER_EPS))
+    locked = bool(np.any(d_l[0] < 1e-2 * a_l[0]))
+    f17 = study.critical_forces(taus=(0.0, 0.6, 1.2), kind="superharmonic")
+    f17b = study.critical_forces(taus=(0.0, 0.6, 1.2), beta=0.0, kind="superharmonic")
+    p16 = []
+    for t in study.PRIMARY_TAUS:
+        fr = study.response_curve("superharmonic", t, *study.SIGMA_RANGES["fig16"], n)
+        r = np.where(np.isfinite(fr.r), fr.r, -np.inf)
+        i = np.unravel_index(np.argmax(r), r.shape)
+        p16.append((t, float(r[i]), float(fr.sigma[i[0]])))
+    pr17 = np.array([theory.printed_critical_force("superharmonic", study.figure_model(t), omega="resonant")
+                     for t in (0.0, 0.6, 1.2)])
+    v13 = ("reproduced" if rises and peaks[0][1] <= PRINTED["fig13_rmax"] * 1.1 and r04 <= PRINTED["fig13_rmax"] * 1.1
+           else "differs")
+    in14 = np.isfinite(fc_b0) & (fc_b0 >= PRINTED["fig14_Fc"][0] * 0.8) & (fc_b0 <= PRINTED["fig14_Fc"][1] * 1.1)
+    if np.any(np.isfinite(fc_paper)):
+        v14 = "see the claim table"
+    elif fc_ok and np.all(in14):
+        v14 = "not reproducible with the paper's β (no cusp); trend and range appear with β = 0 only"
+    else:
+        v14 = "not reproducible with the paper's β (no cusp); with β = 0 the range differs"
+    top16 = max(rp for _, rp, _ in p16)
+    right16 = p16[1][2] > p16[0][2] and p16[1][1] > p16[0][1]
+    v16 = (("trend reproduced (higher and to the right with τ); " if right16 else "trend differs; ")
+           + (f"amplitudes {PRINTED['fig16_r'][1] / top16:.1f}× below the paper's axis "
+              "(its F0 for Fig. 16 is not stated)"
+              if top16 < PRINTED["fig16_r"][0] else "amplitudes within the paper's axis"))
+    allfc = np.concatenate([f17, f17b, pr17])
+    hit17 = np.isfinite(allfc) & (allfc >= PRINTED["fig17_Fc"][0]) & (allfc <= PRINTED["fig17_Fc"][1])
+    v17 = ("differs: no F_c in the paper's range [4, 11] under any form tried" if not np.any(hit17)
+           else "partly: some form gives F_c in [4, 11]")
+    w = PRINTED["fig18_window"]
+    in18 = [d for d in folds if w[0] <= d["sigma"] <= w[1]]
+    v18 = ("reproduced: a fold inside the paper's window" if in18 else
+           ("differs in position: an isola exists but outside the paper's window" if folds else
+            "not reproduced: no subharmonic branch"))
+    parts += ["### Figures 13-18", "",
+              "| figure | paper | qcar | verdict |", "|---|---|---|---|",
+              f"| 13 | r up to ≈ {PRINTED['fig13_rmax']:g} over σ ∈ [−5, 3]; peak rises from τ = 0.01 "
+              f"to 0.4 | peak {peaks[0][1]:.3f} → {r04:.3f}, stable under sign {FIGURE_FEEDBACK_SIGN:+d} (under the "
+              "printed sign these gains make a_e > 0: right panel) | " + v13 + " |",
+              f"| 14 | F_c ∈ [{PRINTED['fig14_Fc'][0]:g}, {PRINTED['fig14_Fc'][1]:g}] falling over "
+              f"τ ∈ [0, 0.8] | paper's β: " + ("no cusp" if not np.any(np.isfinite(fc_paper)) else "see table") +
+              f"; β = 0: {_fmt(fc_b0[0])} → {_fmt(fc_b0[-1])}; printed Eq. (25): "
+              + _fmt(theory.printed_critical_force("primary", study.figure_model(0.01))) + " | " + v14 + " |",
+              "| 15 | r ∈ [0, 0.8] over τ ∈ [0.1, 2.8], optimum 0 < τ < 0.4 | smallest r at τ = "
+              + ", ".join(f"{o['tau_min']:.2f}" for o in opt.values()) + ", largest stable r "
+              + ", ".join(f"{o['r_max']:.2f}" for o in opt.values()) + "; the σ = 0.425 branch loses stability at "
+              f"τ ≈ {_fmt(opt[0.425]['tau_unstable'], 3)} (DDE at τ = {t_late:g}: "
+              + ("locked" if locked else "not locked")
+              + ") | " + opt_text.split(":")[0] + " |",
+              f"| 16 | r ∈ [{PRINTED['fig16_r'][0]:g}, {PRINTED['fig16_r'][1]:g}] over σ ∈ [−4, 4]; "
+              "peak rises and shifts right with τ | "
+              + "; ".join(f"τ = {t:g}: peak {rp:.4f} at σ = {sp:.2f}" for t, rp, sp in p16) + " | " + v16 + " |",
+              f"| 17 | F_c ∈ [{PRINTED['fig17_Fc'][0]:g}, {PRINTED['fig17_Fc'][1]:g}] over τ ∈ [0, 1.2] "
+              "| at τ = 0, 0.6, 1.2: derived, paper's β " + ", ".join(_fmt(x) for x in f17) + "; derived, β = 0 "
+              + ", ".join(_fmt(x) for x in f17b) + "; printed Eq. (31), paper's β " + ", ".join(_fmt(x) for x in pr17)
+              + " | " + v17 + " |",
+              f"| 18 | isola in σ ∈ [{w[0]:g}, {w[1]:g}], fold near σ = {PRINTED['fig18_fold']:g}, "
+              f"r up to 0.5 | folds at {fold_s} (sign {FIGURE_FEEDBACK_SIGN:+d}); none under the printed sign | "
+              + v18 + " |",
+              ""]
+    parts += [f"![Fig. {k}](fig{k}.png)" for k in range(13, 19)] + [""]
+    return "\n".join(parts)

@@ -1,0 +1,45 @@
+"""Section 2 studied: the MR damper's hysteresis loop of Fig. 2.
+
+The paper gives only "Ω = 0.8" for Fig. 2.  qcar drives the damper with a
+harmonic relative motion y = Y sin(Ω0 T) at Ω0 = 0.8 ω (ω = √(k1/M)) and the
+paper's k2, C1, C2, for a few amplitudes Y (qcar's choice), and evaluates the
+generated damper force Fh(y, ẏ) of Eq. (1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from generated import model as _gen
+from qcar.conventions import PAPER_PHYSICAL, SECTION4_OMEGA
+from qcar.model import dimensionless
+
+AMPLITUDES_M = (0.02, 0.04, 0.06)
+"""Relative-motion amplitudes Y of Fig. 2, m (the paper states none)."""
+
+
+def hysteresis_loop(amplitude, omega_ratio=SECTION4_OMEGA, n=721, physical=None):
+    """Relative displacement and damper force over one period of y = Y sin(Ω0 T).
+
+    Parameters
+    ----------
+    amplitude : float
+        Y, m.
+    omega_ratio : float, default 0.8
+        Ω = Ω0/ω.
+    n : int
+        Samples over one period.
+    physical : dict, optional
+        M, k1, k2, C1, C2 (default: the paper's).
+
+    Returns
+    -------
+    (y, Fh) : arrays, m and N.
+    """
+    phys = dict(PAPER_PHYSICAL if physical is None else physical)
+    omega = dimensionless(**phys)["omega"]
+    w0 = omega_ratio * omega
+    T = np.linspace(0.0, 2 * np.pi / w0, n)
+    y = amplitude * np.sin(w0 * T)
+    ydot = amplitude * w0 * np.cos(w0 * T)
+    return y, _gen.damper_force(y, ydot, phys["k2"], phys["C1"], phys["C2"])

@@ -1,0 +1,165 @@
+"""The sweep kinds qcar registers: melnikov (F0c), stability (rightmost root), basin (safe-basin measures).
+
+Each point function builds one :class:`qcar.model.Model` from the point's
+parameters and calls the solver; solvers are imported inside the functions,
+so registering the kinds (and ``qcar --help``) imports none of them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qcar import conventions
+from qcar import validation as check
+from qcar.errors import InputError
+from qcar.sweep.spec import Param, SweepKind, register_kind
+
+
+def _paper(key: str):
+    def default():
+        from qcar.model import paper_dimensionless
+
+        return paper_dimensionless()[key]
+    return default
+
+
+def _nonzero(name, v):
+    if v == 0:
+        raise InputError(f"{name} must be nonzero (γ = β/α and 1/α enter Eq. (14)), got 0")
+    return v
+
+
+def _basin_grid(name, v):
+    """N >= 8 points per side (the basin measures need boxes of 1, 2, 4 and 8 pixels)."""
+    return check.integer_at_least(name, v, 8)
+
+
+def _lam_negative(name, v):
+    return check.negative(name, v, " (the heteroclinic cycle of Section 4 needs λ < 0)")
+
+
+def _model_params(*, lam_check=None, alpha_check=None):
+    return (
+        Param("lam", _paper("lam"), "cubic stiffness λ = k2/k1 (default: the paper's)", check=lam_check,
+              symbol=r"$\lambda$"),
+        Param("alpha", _paper("alpha"), "linear damping α (default: the paper's)", check=alpha_check,
+              symbol=r"$\alpha$"),
+        Param("beta", _paper("beta"), "cubic damping β (default: the paper's)", symbol=r"$\beta$"),
+    )
+
+
+_GAINS = (
+    Param("b1", 0.0, "delayed displacement gain b1", symbol="$b_1$"),
+    Param("b2", 0.0, "delayed velocity gain b2", symbol="$b_2$"),
+)
+_TAU = Param("tau", 0.0, "delay τ (>= 0)", check=check.nonnegative, symbol=r"$\tau$")
+_OMEGA = Param("Omega", conventions.SECTION4_OMEGA, "forcing frequency Ω (> 0)", check=check.positive,
+               symbol=r"$\Omega$")
+_SIGN = Param("feedback_sign", conventions.PRINTED_FEEDBACK_SIGN,
+              "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)",
+              type="sign", symbol="$s_{fb}$")
+
+
+def _scalar(v) -> float:
+    """A measure as a float: basin_measures may give a float or a dict with a "value" key."""
+    if isinstance(v, dict):
+        v = v.get("value")
+    return float("nan") if v is None else float(v)
+
+
+def _model(p: dict, **fixed):
+    """The Model of one grid point (keys of ``p`` that are model coefficients)."""
+    from qcar.model import COEFFICIENTS, Model
+
+    kw = {k: p[k] for k in COEFFICIENTS if k in p}
+    kw.update(fixed)
+    return Model(**kw)
+
+
+def melnikov_value(p: dict) -> dict:
+    """F0c, the Melnikov threshold of Eq. (14), at one point (``qcar.melnikov.critical_forcing``)."""
+    from qcar.melnikov import critical_forcing
+
+    return {"F0c": float(critical_forcing(_model(p)))}
+
+
+def stability_value(p: dict) -> dict:
+    """The rightmost characteristic root of Eq. (9) at one point (``qcar.stability.rightmost_roots``).
+
+    Asks for ``count=1`` (the rightmost root, or pair): that is all the sweep
+    reports, and asking for more would make the convergence of roots far to the
+    left a condition (with the default count = 6 the root finder gives up at
+    b1 = 4.4e-16, b2 = 0, τ = 0.4, a point ``linspace(-2.4, 2.1, 46)`` produces).
+    """
+    from qcar.stability import rightmost_roots
+
+    res = rightmost_roots(_model(p), count=1)
+    mu = complex(np.asarray(res.roots)[0])
+    return {"rightmost_real": mu.real, "rightmost_frequency": abs(mu.imag)}
+
+
+def basin_value(p: dict) -> dict:
+    """Safe-basin fraction and dimensions of Section 4 at one point (``qcar.basins``)."""
+    from qcar.basins import basin_measures, safe_basin
+
+    window = None if p["window"] is None else tuple(p["window"])
+    res = safe_basin(_model(p), grid=p["grid"], window=window, periods=p["periods"], escape=p["escape"],
+                     progress=False, step=p["step"])
+    m = basin_measures(res.safe, window=res.window)
+    return {k: _scalar(m.get(k)) for k in
+            ("safe_fraction", "dimension_safe_set", "dimension_boundary", "uncertainty_exponent")}
+
+
+register_kind(SweepKind(
+    name="melnikov",
+    summary="Melnikov threshold F0c (Eq. (14)) over two of τ, Ω, b1, b2, λ, α, β",
+    params=(_TAU, _OMEGA) + _GAINS + _model_params(lam_check=_lam_negative, alpha_check=_nonzero) + (_SIGN,),
+    axes=("tau", "Omega", "b1", "b2", "lam", "alpha", "beta"),
+    outputs=("F0c",),
+    value=melnikov_value,
+    default_tile=16,
+    labels={"F0c": "$F_{0c}$ (Eq. (14))"},
+))
+
+register_kind(SweepKind(
+    name="stability",
+    summary="rightmost characteristic root (Eq. (9)) over two of b1, b2, τ, α",
+    params=_GAINS + (_TAU, Param("alpha", _paper("alpha"), "linear damping α (default: the paper's)",
+                                 symbol=r"$\alpha$"), _SIGN),
+    axes=("b1", "b2", "tau", "alpha"),
+    outputs=("rightmost_real", "rightmost_frequency"),
+    value=stability_value,
+    default_tile=8,
+    labels={"rightmost_real": r"max Re $\mu$ (Eq. (9))", "rightmost_frequency": r"|Im $\mu$| of the rightmost root"},
+    levels={"rightmost_real": 0.0},
+))
+
+register_kind(SweepKind(
+    name="basin",
+    summary="safe-basin fraction and fractal dimensions (Section 4) over two of τ, F0, b1, b2, Ω",
+    params=(_TAU, Param("F0", 0.0, "forcing amplitude F0 (as in qcar basin; Figs. 7-12 use 0.2624-0.66)",
+                        symbol="$F_0$"),
+            _OMEGA) + _GAINS + _model_params() + (
+        _SIGN,
+        Param("grid", conventions.DEFAULT_BASIN_GRID,
+              "initial conditions per side of each basin (default: qcar basin's)", type="int",
+              check=_basin_grid),
+        Param("window", list(conventions.DEFAULT_WINDOW),
+              "initial-condition window Y1MIN Y1MAX Y2MIN Y2MAX (default: qcar basin's)", type="window"),
+        Param("periods", conventions.DEFAULT_PERIODS,
+              "forcing periods 2π/Ω integrated per initial condition (default: qcar basin's)",
+              check=check.positive),
+        Param("escape", None,
+              "escape radius on |y1| (default: qcar basin's rule, none = that rule)", type="optional_float",
+              check=check.positive),
+        Param("step", None,
+              "RK4 step (default: qcar basin's, none = qcar.dde's)", type="optional_float", check=check.positive),
+    ),
+    axes=("tau", "F0", "b1", "b2", "Omega"),
+    outputs=("safe_fraction", "dimension_safe_set", "dimension_boundary", "uncertainty_exponent"),
+    value=basin_value,
+    default_tile=1,
+    labels={"safe_fraction": "safe-basin fraction", "dimension_safe_set": "box dimension of the safe set",
+            "dimension_boundary": "box dimension of the basin boundary",
+            "uncertainty_exponent": "uncertainty exponent"},
+))

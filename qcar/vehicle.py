@@ -1,0 +1,215 @@
+"""Your own vehicle: a TOML file in SI units, read with the standard library, mapped to Eq. (5).
+
+The file (every key explicit; sections ``[road]``, ``[control]`` and ``[limits]``
+are optional, but a section that is given is given whole)::
+
+    [vehicle]            # quarter car
+    M = 400.0            # kg
+    k1 = 25000.0         # N/m
+    k2 = 5.0e5           # N/m^3  (either sign)
+    C1 = 1500.0          # N s/m
+    C2 = 100.0           # N s^3/m^3
+    [road]
+    A = 0.02             # m
+    Omega0 = 9.42        # rad/s  (or f0 = 1.5 in Hz)
+    [control]            # U = sign * (Kp y(t - T) + Kd y'(t - T))
+    Kp = 5000.0          # N/m
+    Kd = 600.0           # N s/m
+    delay = 0.03         # s
+    sign = -1
+    [limits]
+    travel = 0.08        # m: |y| beyond this counts as leaving the safe basin
+
+Units.  The model's time is dimensionless, t = ω T with ω = √(k1/M), so
+τ = ω·delay and Ω = Ω0/ω; the displacement y = x − x0 stays in metres (Eqs. (2)-(4)
+scale time only), so amplitudes and the road amplitude A are in metres in the
+model too, and F0 = A Ω².  The maps are the generated Section 2 evaluators
+(``dimensionless_parameters``, ``dimensionless_forcing``, ``dimensionless_control``),
+derived in ``derive/model.py``; nothing here retypes them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from qcar.conventions import PRINTED_FEEDBACK_SIGN
+from qcar.errors import InputError
+from qcar.model import Model, dimensionless
+
+SCHEMA = {
+    "vehicle": {"M": "kg", "k1": "N/m", "k2": "N/m^3", "C1": "N s/m", "C2": "N s^3/m^3"},
+    "road": {"A": "m", "Omega0": "rad/s", "f0": "Hz"},
+    "control": {"Kp": "N/m", "Kd": "N s/m", "delay": "s", "sign": "±1"},
+    "limits": {"travel": "m"},
+}
+"""Every key a vehicle file may hold, by section, with its unit."""
+
+MAX_FILE_BYTES = 1 << 20
+"""A vehicle file is a few hundred bytes; anything over a megabyte is refused unread."""
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A quarter car in SI units, with its road input, delayed controller and travel limit (all optional)."""
+
+    M: float
+    k1: float
+    k2: float
+    C1: float
+    C2: float
+    A: float | None = None
+    Omega0: float | None = None
+    Kp: float | None = None
+    Kd: float | None = None
+    delay: float | None = None
+    sign: int = PRINTED_FEEDBACK_SIGN
+    travel: float | None = None
+    source: str = ""
+
+    @property
+    def omega(self) -> float:
+        """Natural frequency ω = √(k1/M), rad/s (the unit of the model's time: t = ω T)."""
+        return dimensionless(self.M, self.k1, self.k2, self.C1, self.C2)["omega"]
+
+    @property
+    def has_road(self) -> bool:
+        return self.A is not None
+
+    @property
+    def has_control(self) -> bool:
+        return self.Kp is not None
+
+    def dimensionless(self) -> dict:
+        """``omega, lam, alpha, beta, gamma, b1, b2, tau, Omega, F0`` (0 for an absent road or controller)."""
+        from generated import model as _gen
+
+        d = dimensionless(self.M, self.k1, self.k2, self.C1, self.C2,
+                          A=self.A, Omega0=self.Omega0) if self.has_road else dict(
+            dimensionless(self.M, self.k1, self.k2, self.C1, self.C2), Omega=None, F0=0.0)
+        if self.has_control:
+            b1, b2, tau = _gen.dimensionless_control(self.M, self.k1, self.Kp, self.Kd, self.delay)
+            d.update(b1=float(b1), b2=float(b2), tau=float(tau))
+        else:
+            d.update(b1=0.0, b2=0.0, tau=0.0)
+        return {k: d[k] for k in ("omega", "lam", "alpha", "beta", "gamma", "b1", "b2", "tau", "Omega", "F0")}
+
+    def model(self) -> Model:
+        """The :class:`qcar.model.Model` of this car (Ω = 0.8 if it has no road input, F0 = 0)."""
+        d = self.dimensionless()
+        kw = {k: d[k] for k in ("lam", "alpha", "beta", "b1", "b2", "tau", "F0")}
+        if d["Omega"] is not None:
+            kw["Omega"] = d["Omega"]
+        kw["feedback_sign"] = self.sign if self.has_control else PRINTED_FEEDBACK_SIGN
+        return Model(**kw)
+
+    def physical(self) -> dict:
+        """The file's values by name, each as ``{"value", "unit"}`` (the road frequency in rad/s and Hz)."""
+        out = {}
+        for section, keys in SCHEMA.items():
+            for key, unit in keys.items():
+                if key == "f0":
+                    val = None if self.Omega0 is None else self.Omega0 / (2 * math.pi)
+                else:
+                    val = getattr(self, key)
+                if val is not None and not (section == "control" and not self.has_control):
+                    out[key] = {"value": val, "unit": unit}
+        return out
+
+
+def _number(section, key, value, unit) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        hint = f" (write {key} = <number> in {unit})" if isinstance(value, str) else ""
+        raise InputError(f"[{section}] {key} must be a number in {unit}, got {value!r}{hint}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise InputError(f"[{section}] {key} must be finite, got {value!r}")
+    return x
+
+
+def parse(data: dict, source: str = "") -> Vehicle:
+    """A :class:`Vehicle` from the parsed TOML tables; every problem is one sentence."""
+    where = f"{source}: " if source else ""
+    if not isinstance(data, dict):
+        raise InputError(f"{where}a vehicle file is a TOML document with a [vehicle] table")
+    unknown = sorted(set(data) - set(SCHEMA))
+    if unknown:
+        raise InputError(f"{where}unknown section [{unknown[0]}]; a vehicle file has "
+                         + ", ".join(f"[{s}]" for s in SCHEMA))
+    if "vehicle" not in data:
+        raise InputError(f"{where}the [vehicle] table (M, k1, k2, C1, C2) is missing")
+    vals = {}
+    for section, table in data.items():
+        if not isinstance(table, dict):
+            raise InputError(f"{where}[{section}] must be a table of keys, got {table!r}")
+        keys = SCHEMA[section]
+        extra = sorted(set(table) - set(keys))
+        if extra:
+            raise InputError(f"{where}[{section}] has no key {extra[0]!r}; its keys are {', '.join(keys)}")
+        for key, value in table.items():
+            if section == "control" and key == "sign":
+                if value not in (1, -1) or isinstance(value, bool):
+                    raise InputError(f"{where}[control] sign must be +1 or -1, got {value!r}")
+                vals[key] = int(value)
+            else:
+                vals[key] = _number(section, key, value, keys[key])
+    need = {"vehicle": ("M", "k1", "k2", "C1", "C2"), "control": ("Kp", "Kd", "delay", "sign"),
+            "limits": ("travel",)}
+    for section, keys in need.items():
+        if section in data:
+            missing = [k for k in keys if k not in data[section]]
+            if missing:
+                units = ", ".join(f"{k} ({SCHEMA[section][k]})" for k in missing)
+                raise InputError(f"{where}[{section}] lacks {units}")
+    if "road" in data:
+        road = data["road"]
+        if "A" not in road:
+            raise InputError(f"{where}[road] lacks A (m)")
+        if ("Omega0" in road) == ("f0" in road):
+            raise InputError(f"{where}[road] needs exactly one of Omega0 (rad/s) and f0 (Hz)")
+        if "f0" in road:
+            vals["Omega0"] = 2 * math.pi * vals.pop("f0")
+    for key in ("M", "k1"):
+        if vals[key] <= 0:
+            raise InputError(f"{where}[vehicle] {key} must be > 0, got {vals[key]:g} {SCHEMA['vehicle'][key]}")
+    if vals["C1"] == 0:
+        raise InputError(f"{where}[vehicle] C1 must be nonzero (the model's gamma = beta/alpha divides by it)")
+    if "Omega0" in vals and vals["Omega0"] <= 0:
+        raise InputError(f"{where}[road] the frequency must be > 0")
+    if "delay" in vals and vals["delay"] < 0:
+        raise InputError(f"{where}[control] delay must be >= 0 s, got {vals['delay']:g}")
+    if "travel" in vals and vals["travel"] <= 0:
+        raise InputError(f"{where}[limits] travel must be > 0 m, got {vals['travel']:g}")
+    v = Vehicle(source=source, **vals)
+    v.model()   # every derived coefficient validated now, not half way through an analysis
+    return v
+
+
+def load(path) -> Vehicle:
+    """Read and validate a vehicle file (TOML, SI units).
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read, is not TOML, or any key is missing, unknown, not a
+        number, or out of range (one sentence naming it).
+    """
+    import tomllib
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"--vehicle {str(p)!r} is not a readable file")
+    if p.stat().st_size > MAX_FILE_BYTES:
+        raise InputError(f"--vehicle {str(p)!r} is larger than {MAX_FILE_BYTES // 1024} KiB; "
+                         "a vehicle file holds a few numbers")
+    try:
+        text = p.read_bytes().decode("utf-8")
+        data = tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise InputError(f"--vehicle {str(p)!r} is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"--vehicle {str(p)!r} is not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"--vehicle {str(p)!r} cannot be read ({exc.strerror})") from None
+    return parse(data, source=str(p))

@@ -1,0 +1,40 @@
+"""qcar.validation: one sentence naming the parameter and the range, as an InputError."""
+
+import math
+
+import numpy as np
+import pytest
+
+from qcar import validation as v
+from qcar.errors import InputError
+
+
+@pytest.mark.parametrize("fn, args, word", [
+    (v.finite, ("x", float("nan")), "finite"),
+    (v.finite, ("x", "abc"), "real number"),
+    (v.positive, ("x", 0.0), "> 0"),
+    (v.nonnegative, ("x", -1e-300), ">= 0"),
+    (v.negative, ("lam", 0.0, " here"), "< 0 here"),
+    (v.sign, ("s", 0.5), "+1 or -1"),
+    (v.interval, ("r", 1.0, 1.0), "LO < HI"),
+    (v.integer_at_least, ("n", 2.5, 1), "integer"),
+    (v.integer_at_least, ("n", 0, 1), ">= 1"),
+    (v.finite_array, ("a", []), "empty"),
+    (v.finite_array, ("a", [1.0, math.inf]), "finite"),
+])
+def test_each_check_names_the_parameter(fn, args, word):
+    with pytest.raises(InputError) as exc:
+        fn(*args)
+    assert args[0] in str(exc.value) and word in str(exc.value)
+    assert "\n" not in str(exc.value)
+
+
+def test_checks_return_the_clean_value():
+    assert v.finite("x", "2.5") == 2.5
+    assert v.integer_at_least("n", 3.0, 1) == 3 and isinstance(v.integer_at_least("n", 3.0, 1), int)
+    assert v.sign("s", -1.0) == -1
+    np.testing.assert_array_equal(v.finite_array("a", [1, 2]), [1.0, 2.0])
+
+
+def test_input_error_is_a_value_error():
+    assert issubclass(InputError, ValueError)
