@@ -481,6 +481,8 @@ def generated_functions() -> list[FunctionSpec]:
     d = derive_section4()
     forms = integral_forms()
     eps_names = {f: F0 / alpha, gamma: beta / alpha}
+    saddle_y1 = d.fixed_points[2]            # (O, A, B) sorted by y1: B = +sqrt(-1/lam)
+    assert saddle_y1 == -d.fixed_points[1] and d.types[2] == "saddle"
     par = ((lam, "lam"), (alpha, "alpha"), (beta, "beta"), (b1, "b1"), (b2, "b2"))
     return [
         FunctionSpec(
@@ -536,6 +538,15 @@ def generated_functions() -> list[FunctionSpec]:
             equation="the threshold of Eqs. (13)-(14) as re-derived: F0c = |alpha K| sinh(pi Omega/sqrt2)"
                      "/(sqrt2 pi Omega sqrt(-1/lam)), K = M - B",
             returns=("F0c",),
+        ),
+        FunctionSpec(
+            name="saddle_distance",
+            args=((lam, "lam"),),
+            outputs=(saddle_y1,),
+            summary="Distance of the saddles A, B from the centre O: their y1 = +-sqrt(-1/lam), y2 = 0 (lam < 0).",
+            equation="Section 4: the fixed points O = (0, 0), A, B = (-+sqrt(-1/lam), 0) of the unperturbed "
+                     "(epsilon = 0) field of Eq. (7), solved for; this is the y1 of B, A is at minus it",
+            returns=("y1_saddle",),
         ),
         FunctionSpec(
             name="forcing_boundary_printed",

@@ -792,6 +792,64 @@ def _resonance_specs(name: str) -> list[FunctionSpec]:
     return specs
 
 
+def _frequency_specs() -> list[FunctionSpec]:
+    """Ω ↔ σ of each resonance, the frequency of its resonant harmonic, and Λ of hard forcing.
+
+    All from the objects above: ``RESONANCES``' relation kΩ = m + σ (ε = 1) solved
+    either way; the response's resonant harmonic A e^{jT0} with A = (r/2) e^{jΦ} and,
+    at a steady state (θ′ = 0, θ = σT1 − nΦ + θ0), Φ′ = σ/n, so its frequency is
+    1 + σ/n; Λ = jB of the particular solution of Eq. (26) (``MultipleScales.Lam``).
+    """
+    specs = []
+    for name, res in RESONANCES.items():
+        relation = sp.Eq(res.k * Omega, res.m + sigma)
+        (Om,) = sp.solve(relation, Omega)
+        (sg,) = sp.solve(relation, sigma)
+        harmonic = sp.expand((1 + sigma / derive_resonance(name).n).subs(sigma, sg))
+        assert sp.simplify(harmonic - Omega * sp.Rational(res.k, res.m)) == 0, name
+        where = f"k Omega = m + sigma with k = {res.k}, m = {res.m} (epsilon = 1)"
+        specs += [
+            FunctionSpec(
+                name=f"{name}_forcing_frequency",
+                args=((sigma, "sigma"),),
+                outputs=(Om,),
+                summary=f"Forcing frequency Omega at detuning sigma of the {name} resonance.",
+                equation=f"the resonance relation of Section 5, {where}, solved for Omega",
+                returns=("Omega",),
+            ),
+            FunctionSpec(
+                name=f"{name}_detuning",
+                args=((Omega, "Omega"),),
+                outputs=(sg,),
+                summary=f"Detuning sigma of the {name} resonance at forcing frequency Omega.",
+                equation=f"the resonance relation of Section 5, {where}, solved for sigma",
+                returns=("sigma",),
+            ),
+            FunctionSpec(
+                name=f"{name}_harmonic_frequency",
+                args=((Omega, "Omega"),),
+                outputs=(harmonic,),
+                summary=f"Frequency of the resonant harmonic of the {name} response at forcing frequency Omega.",
+                equation=f"a steady state of the slow flow, A = (r/2) exp(j Phi) with theta = sigma T1 - n Phi + "
+                         f"theta0 constant, n = {derive_resonance(name).n}: A exp(j T0) has frequency 1 + sigma/n "
+                         f"= {sp.sstr(harmonic)}, with {where}",
+                returns=("frequency",),
+            ),
+        ]
+    hard = [derive_resonance(name).Lam for name, res in RESONANCES.items() if res.hard]
+    assert len(set(hard)) == 1 and sp.simplify(hard[0].subs({Omega: 0}) - F0 / 2) == 0
+    specs.append(FunctionSpec(
+        name="hard_forcing_amplitude",
+        args=((F0, "F0"), (Omega, "Omega")),
+        outputs=(hard[0],),
+        summary="Amplitude Lambda of the hard-forcing particular solution (forced response 2 Lambda sin(Omega t)).",
+        equation="Eq. (28): Lambda = jB, B the particular amplitude solving Eq. (26); Lambda = F0/(2(1 - Omega^2)), "
+                 "so y0 contains 2 Lambda sin(Omega T0)",
+        returns=("Lambda",),
+    ))
+    return specs
+
+
 def _printed_specs() -> list[FunctionSpec]:
     """The printed forms that differ from the derivation, for overlays (printed convention: sfb = +1)."""
     specs = []
@@ -868,5 +926,6 @@ def generated_functions() -> list[FunctionSpec]:
         equation="the saddle-node condition of a cubic frequency response",
         returns=("discriminant",),
     ))
+    specs += _frequency_specs()
     specs += _printed_specs()
     return specs

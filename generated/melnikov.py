@@ -14,6 +14,7 @@ __all__ = [
     'heteroclinic_orbit',
     'melnikov_function',
     'critical_forcing',
+    'saddle_distance',
     'forcing_boundary_printed',
 ]
 
@@ -234,6 +235,22 @@ def critical_forcing(D1, D2, lam, alpha, beta, b1, b2, Omega, feedback_sign):
         * abs(D1*_c1*_c3*b1 + D2*_c0*_c1*b2 + (8/35)*_c2*beta/lam**2 - 2/3*_c3*alpha)
         / (numpy.pi*Omega*numpy.sqrt(-_c0))
     )
+
+
+def saddle_distance(lam):
+    """Distance of the saddles A, B from the centre O: their y1 = +-sqrt(-1/lam), y2 = 0 (lam < 0).
+
+    Evaluates Section 4: the fixed points O = (0, 0), A, B = (-+sqrt(-1/lam), 0) of the unperturbed (epsilon = 0) field
+    of Eq. (7), solved for; this is the y1 of B, A is at minus it.
+
+    Arguments, in order: lam.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    y1_saddle
+    """
+    return numpy.sqrt(-1/lam)
 
 
 def forcing_boundary_printed(D1, D2, lam, alpha, beta, b1, b2, Omega):

@@ -30,6 +30,16 @@ __all__ = [
     'subharmonic_trivial_rate',
     'cusp_effective',
     'cubic_discriminant',
+    'primary_forcing_frequency',
+    'primary_detuning',
+    'primary_harmonic_frequency',
+    'superharmonic_forcing_frequency',
+    'superharmonic_detuning',
+    'superharmonic_harmonic_frequency',
+    'subharmonic_forcing_frequency',
+    'subharmonic_detuning',
+    'subharmonic_harmonic_frequency',
+    'hard_forcing_amplitude',
     'printed_primary_stability',
     'printed_superharmonic_stability',
     'printed_subharmonic_stability',
@@ -1486,6 +1496,166 @@ def cubic_discriminant(c3, c2, c1, c0):
     discriminant
     """
     return -27*c0**2*c3**2 + 18*c0*c1*c2*c3 - 4*c0*c2**3 - 4*c1**3*c3 + c1**2*c2**2
+
+
+def primary_forcing_frequency(sigma):
+    """Forcing frequency Omega at detuning sigma of the primary resonance.
+
+    Evaluates the resonance relation of Section 5, k Omega = m + sigma with k = 1, m = 1 (epsilon = 1), solved for
+    Omega.
+
+    Arguments, in order: sigma.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    Omega
+    """
+    return sigma + 1
+
+
+def primary_detuning(Omega):
+    """Detuning sigma of the primary resonance at forcing frequency Omega.
+
+    Evaluates the resonance relation of Section 5, k Omega = m + sigma with k = 1, m = 1 (epsilon = 1), solved for
+    sigma.
+
+    Arguments, in order: Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    sigma
+    """
+    return Omega - 1
+
+
+def primary_harmonic_frequency(Omega):
+    """Frequency of the resonant harmonic of the primary response at forcing frequency Omega.
+
+    Evaluates a steady state of the slow flow, A = (r/2) exp(j Phi) with theta = sigma T1 - n Phi + theta0 constant, n =
+    1: A exp(j T0) has frequency 1 + sigma/n = Omega, with k Omega = m + sigma with k = 1, m = 1 (epsilon = 1).
+
+    Arguments, in order: Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    frequency
+    """
+    return Omega
+
+
+def superharmonic_forcing_frequency(sigma):
+    """Forcing frequency Omega at detuning sigma of the superharmonic resonance.
+
+    Evaluates the resonance relation of Section 5, k Omega = m + sigma with k = 3, m = 1 (epsilon = 1), solved for
+    Omega.
+
+    Arguments, in order: sigma.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    Omega
+    """
+    return (1/3)*sigma + 1/3
+
+
+def superharmonic_detuning(Omega):
+    """Detuning sigma of the superharmonic resonance at forcing frequency Omega.
+
+    Evaluates the resonance relation of Section 5, k Omega = m + sigma with k = 3, m = 1 (epsilon = 1), solved for
+    sigma.
+
+    Arguments, in order: Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    sigma
+    """
+    return 3*Omega - 1
+
+
+def superharmonic_harmonic_frequency(Omega):
+    """Frequency of the resonant harmonic of the superharmonic response at forcing frequency Omega.
+
+    Evaluates a steady state of the slow flow, A = (r/2) exp(j Phi) with theta = sigma T1 - n Phi + theta0 constant, n =
+    1: A exp(j T0) has frequency 1 + sigma/n = 3*Omega, with k Omega = m + sigma with k = 3, m = 1 (epsilon = 1).
+
+    Arguments, in order: Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    frequency
+    """
+    return 3*Omega
+
+
+def subharmonic_forcing_frequency(sigma):
+    """Forcing frequency Omega at detuning sigma of the subharmonic resonance.
+
+    Evaluates the resonance relation of Section 5, k Omega = m + sigma with k = 1, m = 3 (epsilon = 1), solved for
+    Omega.
+
+    Arguments, in order: sigma.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    Omega
+    """
+    return sigma + 3
+
+
+def subharmonic_detuning(Omega):
+    """Detuning sigma of the subharmonic resonance at forcing frequency Omega.
+
+    Evaluates the resonance relation of Section 5, k Omega = m + sigma with k = 1, m = 3 (epsilon = 1), solved for
+    sigma.
+
+    Arguments, in order: Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    sigma
+    """
+    return Omega - 3
+
+
+def subharmonic_harmonic_frequency(Omega):
+    """Frequency of the resonant harmonic of the subharmonic response at forcing frequency Omega.
+
+    Evaluates a steady state of the slow flow, A = (r/2) exp(j Phi) with theta = sigma T1 - n Phi + theta0 constant, n =
+    3: A exp(j T0) has frequency 1 + sigma/n = Omega/3, with k Omega = m + sigma with k = 1, m = 3 (epsilon = 1).
+
+    Arguments, in order: Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    frequency
+    """
+    return (1/3)*Omega
+
+
+def hard_forcing_amplitude(F0, Omega):
+    """Amplitude Lambda of the hard-forcing particular solution (forced response 2 Lambda sin(Omega t)).
+
+    Evaluates Eq. (28): Lambda = jB, B the particular amplitude solving Eq. (26); Lambda = F0/(2(1 - Omega^2)), so y0
+    contains 2 Lambda sin(Omega T0).
+
+    Arguments, in order: F0, Omega.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    Lambda
+    """
+    return -1/2*F0/((Omega - 1)*(Omega + 1))
 
 
 def printed_primary_stability(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):

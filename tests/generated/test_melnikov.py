@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from derive.melnikov import derive_section4, integral_forms, printed_boundary_forcing
 from derive.symbols import D1, D2, F0, Omega, alpha, b1, b2, beta, f, gamma, lam, sfb, t, t0, tau, y1, y2
 from generated import melnikov as gen
+from generated import model as gen_model
 
 finite = dict(allow_nan=False, allow_infinity=False)
 PARS = (lam, alpha, beta, b1, b2)
@@ -27,6 +28,7 @@ def live():
         "D": sp.lambdify(tau, integral_forms()["sinh"], "mpmath"),
         "orbit": sp.lambdify((t, lam), d.orbit, "mpmath"),
         "H": sp.lambdify((y1, y2, lam), d.H, "mpmath"),
+        "saddle": sp.lambdify((lam,), d.fixed_points[2], "mpmath"),
     }
     return {k: _hi(fn) for k, fn in fns.items()}
 
@@ -90,3 +92,26 @@ def test_arrays_broadcast():
     assert a.shape == b.shape == (7,)
     out = gen.critical_forcing(a, b, -1.875, -0.04, 2.7, np.zeros(7), 0.3, 0.8, 1)
     assert out.shape == (7,)
+
+
+@settings(max_examples=40, deadline=None)
+@given(lv=st.floats(-5, -0.05, **finite))
+def test_saddle_distance_is_the_saddle_of_the_unperturbed_field(live, lv):
+    a = gen.saddle_distance(lv)
+    assert _close(a, live["saddle"](lv), 1e-15)
+
+    def field(y1v, y2v):         # Eq. (5) with no damping, feedback or forcing
+        return np.array(gen_model.rhs(y1v, y2v, 0.0, 0.0, 0.0, lv, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0), dtype=float)
+
+    for y1v in (a, -a):
+        assert np.all(np.abs(field(y1v, 0.0)) <= 1e-14 * max(1.0, a))
+        # Jacobian by central differences: a saddle, eigenvalues ±√2 (Section 4)
+        h = 1e-6 * max(1.0, a)
+        jac = np.column_stack([(field(y1v + h, 0.0) - field(y1v - h, 0.0)) / (2 * h),
+                               (field(y1v, h) - field(y1v, -h)) / (2 * h)])
+        ev = np.sort(np.linalg.eigvals(jac).real)
+        assert ev[0] < 0 < ev[1]
+        assert np.allclose(ev, [-np.sqrt(2), np.sqrt(2)], rtol=1e-5)
+    # the heteroclinic cycle joins the saddles and lies on their level of H
+    assert _close(gen.heteroclinic_orbit(60.0, lv)[0], a, 1e-14)
+    assert _close(gen.hamiltonian(a, 0.0, lv), -1 / (4 * lv), 1e-14)

@@ -76,6 +76,59 @@ def test_cubic_discriminant_counts_real_roots(roots, lead):
     assert gen.cubic_discriminant(*c2) < 0
 
 
+RATIO = {"primary": 1.0, "superharmonic": 3.0, "subharmonic": 1.0 / 3.0}   # k/m of k Omega = m + sigma
+
+
+@settings(max_examples=40, deadline=None)
+@given(s=st.floats(-0.9, 0.9), om=st.floats(0.05, 5.0))
+def test_detuning_and_forcing_frequency_invert_each_other(s, om):
+    for kind in KINDS:
+        to_omega, to_sigma = getattr(gen, f"{kind}_forcing_frequency"), getattr(gen, f"{kind}_detuning")
+        assert to_sigma(to_omega(s)) == pytest.approx(s, abs=1e-14)
+        assert to_omega(to_sigma(om)) == pytest.approx(om, rel=1e-14)
+        assert to_omega(0.0) == pytest.approx(OMEGA0[kind], rel=1e-15)        # exact resonance
+
+
+@settings(max_examples=40, deadline=None)
+@given(om=st.floats(0.05, 5.0))
+def test_the_resonant_harmonic_is_commensurate_and_natural_at_resonance(om):
+    for kind in KINDS:
+        harmonic = getattr(gen, f"{kind}_harmonic_frequency")
+        assert harmonic(om) == pytest.approx(RATIO[kind] * om, rel=1e-15)
+        # at exact resonance the resonant harmonic oscillates at the natural frequency 1
+        assert harmonic(OMEGA0[kind]) == pytest.approx(1.0, rel=1e-15)
+
+
+def test_frequency_relations_against_the_live_resonance_table():
+    import sympy as sp
+
+    from derive.multiple_scales import RESONANCES
+    from derive.symbols import Omega, sigma
+
+    for kind, res in RESONANCES.items():
+        relation = sp.Eq(res.k * Omega, res.m + sigma)
+        to_omega = sp.lambdify(sigma, sp.solve(relation, Omega)[0])
+        to_sigma = sp.lambdify(Omega, sp.solve(relation, sigma)[0])
+        for v in (-0.3, 0.0, 0.7):
+            assert getattr(gen, f"{kind}_forcing_frequency")(v) == pytest.approx(to_omega(v), rel=1e-15)
+            assert getattr(gen, f"{kind}_detuning")(1 + v) == pytest.approx(to_sigma(1 + v), rel=1e-15, abs=1e-15)
+
+
+@settings(max_examples=60, deadline=None)
+@given(F=st.floats(-2.0, 2.0), om=st.floats(0.05, 5.0).filter(lambda w: abs(w - 1) > 0.05),
+       t=st.floats(0.0, 20.0))
+def test_twice_lambda_sin_omega_t_solves_the_undamped_forced_oscillator(F, om, t):
+    """y = 2 Lambda sin(Omega t) in Eq. (5) with lam = alpha = beta = b1 = b2 = 0: y'' + y = F0 sin(Omega t)."""
+    from generated import model
+
+    lam_ = gen.hard_forcing_amplitude(F, om)
+    y, dy = 2 * lam_ * np.sin(om * t), 2 * lam_ * om * np.cos(om * t)
+    d1, d2 = model.rhs(y, dy, 0.0, 0.0, t, 0.0, 0.0, 0.0, 0.0, 0.0, F, om, 1.0)
+    scale = abs(F) + abs(2 * lam_) * (1 + om**2)
+    assert d1 == pytest.approx(dy, abs=1e-14 * scale)
+    assert d2 == pytest.approx(-om**2 * y, abs=1e-13 * scale)               # = d(dy)/dt
+
+
 @pytest.mark.slow
 def test_generated_matches_lambdify_of_the_live_expressions():
     import sympy as sp
