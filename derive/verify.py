@@ -58,27 +58,29 @@ REL_TOL = mpmath.mpf("1e-18")
 # expressions, never wall-clock time, so an entry gets the same verdict, method and note on any
 # machine under any load. The 30-digit numeric witness decides the status on its own; the budget
 # decides only whether a symbolic proof (or a simplified difference) is attempted. The limits come
-# from the sizes of every simplification `qcar verify` attempts (SymPy 1.14): each sits a few
-# times above the largest input that finishes in seconds and far below the smallest that runs
-# for minutes or hours.
+# from the sizes of every simplification `qcar verify` attempts (SymPy 1.14, 140 of them): each
+# limit lies between the largest input that is done in a few seconds and the smallest that takes
+# tens of seconds or more.
 SYMBOLIC_MAX_OPS = 400
 """The symbolic witness is attempted only for sides of at most this many operations together
 (``sympy.count_ops``)."""
 EXPAND_MAX_SIZE = 150_000
-"""``expand`` is refused when :func:`expansion_bound` puts its result above this size (the largest
-bound of an expansion attempted by ``qcar verify`` is 55 354, Eq. (25) with the printed r_c;
-the smallest that does not finish in minutes is 1 119 536)."""
+"""``expand`` is refused when :func:`expansion_bound` puts its result above this size. The largest
+bound ``qcar verify`` meets below it is 55 354 (the difference of the two sides of
+Fcritical_primary, Eq. (25) with the printed r_c: expand, together and cancel take 2.5 s); the
+smallest above it, 1 119 536 (their ratio), takes 17 s and yields no simplified form."""
 CANCEL_MAX_SIZE = 1_000_000
 """``cancel`` is refused when the expansions of the numerator and denominator of ``together``'s
-result are bounded above by more than this size together (largest attempted that finishes in
-seconds: 303 232; smallest that does not finish in minutes: 4·10¹⁰, the ratio of the two sides of
-Eq. (32))."""
+result are bounded above by more than this size together. The largest met below it is 303 232
+(p_subharmonic, cancelled in 2 s); the smallest above, about 4·10¹⁰ (the ratio of the two sides
+of Eq. (32)), runs for more than 40 s, and eq30's (3·10¹⁷) for more than 3 minutes."""
 SIMPLIFY_MAX_OPS = 600
 """``simplify`` is skipped, the cancelled form being the answer, above this many operations…"""
 SIMPLIFY_MAX_GENERATORS = 13
 """… or above this many polynomial generators (symbols, function values, radicals) of the
-cancelled numerator and denominator: with 11 it takes seconds, with Section 4's 15 (hyperbolic
-functions of πΩ, √(−1/λ), √2, π) tens of seconds, for a form that stays nonzero."""
+cancelled numerator and denominator: with at most 11 it takes up to 3 s, with the 15 of Section
+4's eq13/eq14 differences (hyperbolic functions of πΩ, √(−1/λ), |λ|, √2, π) 15–22 s, for a form
+that stays nonzero."""
 
 
 @dataclass
