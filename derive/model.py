@@ -8,7 +8,10 @@ the identity that makes it a step (jitcdde's ``check()`` habit):
 3. time s = ωt gives Eqs. (3)-(4) (the paper writes the new time s; here t);
 4. the control force U = sfb·(b1 y(t−τ) + b2 ẏ(t−τ)) gives Eq. (5);
 5. ε = α with γ = β/α, f = F0/α gives Eq. (6) and the state space Eq. (7);
-6. γ, 1/α and f in physical quantities give Eq. (8).
+6. γ, 1/α and f in physical quantities give Eq. (8);
+7. a physical controller U = sfb·(Kp y(T − T_d) + Kd y'(T − T_d)) (a force on the
+   body, N) through the same steps gives the dimensionless gains and delay of Eq. (5)
+   (:func:`derive_control`; the paper states only the dimensionless form).
 
 The feedback sign ``sfb`` is a symbol throughout; the printed Eq. (5) is
 sfb = +1.  The numeric model (``generated/model.py``) is emitted from the
@@ -29,7 +32,7 @@ import sympy as sp
 from derive.emit import FunctionSpec
 from derive.rederived import Rederived
 from derive.symbols import (
-    A, B1, B2, B3, C1, C2, F0, M, Omega, Omega0, T, alpha, b1, b2, beta,
+    A, B1, B2, B3, C1, C2, F0, M, Kd, Kp, Omega, Omega0, T, Td, alpha, b1, b2, beta,
     eps, f, gamma, k1, k2, lam, omega, sfb, t, tau, y1, y1d, y2, y2d,
 )
 
@@ -170,6 +173,42 @@ def derive_section2() -> Section2:
                     eq6=eq6, eq6_coeffs=eq6_coeffs, eq7=eq7, eq8=eq8, rhs=rhs, fh=fh)
 
 
+@lru_cache(maxsize=None)
+def derive_control() -> dict:
+    """The dimensionless b1, b2, τ of a physical delayed controller, by the steps of Eqs. (1)-(5).
+
+    The controller acts on the body as a force U(T) = sfb·(Kp y(T − T_d) + Kd y'(T − T_d))
+    on the right-hand side of Eq. (1) (y = x − x0, the relative motion the paper feeds
+    back).  Dividing by M, putting y(T) = Y(ωT) and dividing by ω² turns it into the U of
+    Eq. (5) with delay τ = ωT_d; b1, b2 are read off as the coefficients of Y(t − τ) and
+    Y'(t − τ), and the identity is asserted.
+
+    Returns
+    -------
+    dict
+        ``{b1: Kp/k1, b2: Kd ω/k1, tau: ω T_d}`` in physical quantities (ω = √(k1/M)).
+    """
+    w = sp.sqrt(k1 / M)
+    Y = sp.Function("Y")
+    # the force per unit mass, as it enters Eq. (2)
+    U_phys = sfb * (Kp * y(T - Td) + Kd * sp.Derivative(y(T - Td), T)) / M
+    # y(T) = Y(omega T): y(T - Td) = Y(omega T - omega Td), d/dT = omega d/dt; divide by omega^2
+    s_ = sp.Symbol("s_", real=True)
+    U_scaled = (U_phys.subs(y(T - Td), Y(w * (T - Td))).doit() / w**2)
+    # s_ = omega (T - Td), the delayed dimensionless time
+    U_scaled = sp.simplify(U_scaled.subs(T, (s_ + w * Td) / w)).doit()
+    d0, d1 = sp.symbols("_Y_delayed _Ydot_delayed")
+    plain = sp.expand(U_scaled.subs(sp.Derivative(Y(s_), s_), d1).subs(Y(s_), d0))
+    assert not plain.has(Y), "the delayed terms were not all recognised"
+    got = {b1: sp.simplify(plain.coeff(d0).subs(sfb, 1)), b2: sp.simplify(plain.coeff(d1).subs(sfb, 1)),
+           tau: w * Td}
+    # the scaled force is Eq. (5)'s U at t - tau with these gains
+    assert sp.simplify(plain - sfb * (got[b1] * d0 + got[b2] * d1)) == 0, \
+        "the physical controller does not map onto Eq. (5)'s U"
+    assert sp.simplify(got[b1] - Kp / k1) == 0 and sp.simplify(got[b2] - Kd / sp.sqrt(k1 * M)) == 0
+    return got
+
+
 def field(feedback_sign=sfb):
     """The DDE vector field (ẏ1, ẏ2) of Eq. (5) in plain symbols.
 
@@ -235,6 +274,7 @@ def generated_functions() -> list[FunctionSpec]:
     forcing = {"Omega": Omega0 / sp.sqrt(k1 / M),
                "F0": d.eq4[F0].subs(Omega, Omega0 / sp.sqrt(k1 / M))}
     phys = ((M, "M"), (k1, "k1"), (k2, "k2"), (C1, "C1"), (C2, "C2"))
+    control = derive_control()
     return [
         FunctionSpec(
             name="rhs",
@@ -268,5 +308,14 @@ def generated_functions() -> list[FunctionSpec]:
             summary="Road amplitude A (m) and frequency Omega0 (rad/s) to the dimensionless forcing.",
             equation="Eq. (4): Omega = Omega0/omega, F0 = A Omega^2",
             returns=tuple(forcing.keys()),
+        ),
+        FunctionSpec(
+            name="dimensionless_control",
+            args=((M, "M"), (k1, "k1"), (Kp, "Kp"), (Kd, "Kd"), (Td, "delay")),
+            outputs=(control[b1], control[b2], control[tau]),
+            summary="A physical delayed controller (Kp N/m, Kd N s/m, delay s) to the gains and delay of Eq. (5).",
+            equation="Eqs. (1)-(5) with U = sign (Kp y(T - delay) + Kd y'(T - delay)): b1 = Kp/k1, "
+                     "b2 = Kd/sqrt(k1 M), tau = delay sqrt(k1/M)",
+            returns=("b1", "b2", "tau"),
         ),
     ]

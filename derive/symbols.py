@@ -25,6 +25,9 @@ Omega0 = sp.Symbol("Omega_0", positive=True)  # road frequency, rad/s
 T = sp.Symbol("T", real=True)                # dimensional time, s
 omega = sp.Symbol("omega", positive=True)    # natural frequency sqrt(k1/M)
 B1, B2, B3 = sp.symbols("B_1 B_2 B_3", real=True)
+Kp = sp.Symbol("K_p", real=True)             # physical controller: displacement gain, N/m
+Kd = sp.Symbol("K_d", real=True)             # physical controller: velocity gain, N s/m
+Td = sp.Symbol("T_d", nonnegative=True)      # physical controller: delay, s
 
 # --- dimensionless model, Eqs. (3)-(8) ------------------------------------
 t = sp.Symbol("t", real=True)                # dimensionless time s = omega T

@@ -6,7 +6,7 @@
 
 import numpy
 
-__all__ = ['rhs', 'damper_force', 'dimensionless_parameters', 'dimensionless_forcing']
+__all__ = ['rhs', 'damper_force', 'dimensionless_parameters', 'dimensionless_forcing', 'dimensionless_control']
 
 
 def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):
@@ -90,4 +90,26 @@ def dimensionless_forcing(M, k1, A, Omega0):
     return (
         numpy.sqrt(M)*Omega0/numpy.sqrt(k1),
         A*M*Omega0**2/k1,
+    )
+
+
+def dimensionless_control(M, k1, Kp, Kd, delay):
+    """A physical delayed controller (Kp N/m, Kd N s/m, delay s) to the gains and delay of Eq. (5).
+
+    Evaluates Eqs. (1)-(5) with U = sign (Kp y(T - delay) + Kd y'(T - delay)): b1 = Kp/k1, b2 = Kd/sqrt(k1 M), tau =
+    delay sqrt(k1/M).
+
+    Arguments, in order: M, k1, Kp, Kd, delay.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    b1, b2, tau
+    """
+    _c0 = 1/numpy.sqrt(M)
+    _c1 = numpy.sqrt(k1)
+    return (
+        Kp/k1,
+        Kd*_c0/_c1,
+        _c0*_c1*delay,
     )

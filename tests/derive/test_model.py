@@ -100,3 +100,16 @@ def test_eq8_gamma_in_physical_quantities():
     omega = sp.sqrt(k1 / M)
     assert sp.simplify(d.eq8[gamma] - C2 * omega**2 / C1) == 0
     assert sp.simplify(d.eq8[1 / alpha] - M * omega / C1) == 0
+
+
+def test_physical_controller_maps_to_the_dimensionless_gains():
+    """U = s(Kp y(T - Td) + Kd y'(T - Td)) through Eqs. (1)-(5): the gains and delay of Eq. (5)."""
+    import sympy as sp
+
+    from derive.model import derive_control
+    from derive.symbols import Kd, Kp, M, Td, b1, b2, k1, tau
+
+    got = derive_control()
+    assert sp.simplify(got[b1] - Kp / k1) == 0
+    assert sp.simplify(got[b2] - Kd * sp.sqrt(k1 / M) / k1) == 0
+    assert sp.simplify(got[tau] - Td * sp.sqrt(k1 / M)) == 0
