@@ -260,6 +260,30 @@ def rederived() -> dict[str, Rederived]:
     }
 
 
+def rhs_jacobians() -> tuple[tuple, tuple]:
+    """Derivatives of the field (ẏ1, ẏ2) of Eq. (5), for Newton's method on periodic orbits.
+
+    Returns
+    -------
+    (state, parameters) : tuple of tuple of sympy.Expr
+        ``state``: ∂(ẏ1, ẏ2)/∂(y1, y2, y1(t−τ), y2(t−τ)), row by row (8 entries);
+        ``parameters``: ∂(ẏ1, ẏ2)/∂(t, λ, α, β, b1, b2, F0, Ω), row by row (16 entries).
+        Each is asserted against the first-order term of the field's expansion along a
+        symbolic direction (a different SymPy operation from ``jacobian``).
+    """
+    fld = sp.Matrix(field())
+    out = []
+    for wrt in ((y1, y2, y1d, y2d), (t, lam, alpha, beta, b1, b2, F0, Omega)):
+        jac = fld.jacobian(wrt)
+        e = sp.Symbol("_e")
+        dirs = sp.symbols(f"_d0:{len(wrt)}")
+        moved = fld.subs({w: w + e * dv for w, dv in zip(wrt, dirs)}, simultaneous=True)
+        first_order = sp.diff(moved, e).subs(e, 0)
+        assert sp.simplify(first_order - jac * sp.Matrix(dirs)) == sp.zeros(2, 1), "J is not the field's derivative"
+        out.append(tuple(jac[i, j] for i in range(2) for j in range(len(wrt))))
+    return out[0], out[1]
+
+
 def generated_functions() -> list[FunctionSpec]:
     """The numeric evaluators Section 2 emits into ``generated/model.py``."""
     d = derive_section2()
@@ -275,6 +299,7 @@ def generated_functions() -> list[FunctionSpec]:
                "F0": d.eq4[F0].subs(Omega, Omega0 / sp.sqrt(k1 / M))}
     phys = ((M, "M"), (k1, "k1"), (k2, "k2"), (C1, "C1"), (C2, "C2"))
     control = derive_control()
+    jac_state, jac_par = rhs_jacobians()
     return [
         FunctionSpec(
             name="rhs",
@@ -317,5 +342,22 @@ def generated_functions() -> list[FunctionSpec]:
             equation="Eqs. (1)-(5) with U = sign (Kp y(T - delay) + Kd y'(T - delay)): b1 = Kp/k1, "
                      "b2 = Kd/sqrt(k1 M), tau = delay sqrt(k1/M)",
             returns=("b1", "b2", "tau"),
+        ),
+        FunctionSpec(
+            name="rhs_jacobian",
+            args=state_args + par_args,
+            outputs=jac_state,
+            summary="Jacobian of the vector field of rhs with respect to the current and the delayed state.",
+            equation="d(Eq. (5) in the state space of Eq. (7))/d(y1, y2, y1(t-tau), y2(t-tau)), row by row",
+            returns=tuple(f"d(dy{i}/dt)/d{v}" for i in (1, 2) for v in ("y1", "y2", "y1_delayed", "y2_delayed")),
+        ),
+        FunctionSpec(
+            name="rhs_parameter_jacobian",
+            args=state_args + par_args,
+            outputs=jac_par,
+            summary="Derivatives of the vector field of rhs with respect to t and the coefficients.",
+            equation="d(Eq. (5) in the state space of Eq. (7))/d(t, lam, alpha, beta, b1, b2, F0, Omega), row by row",
+            returns=tuple(f"d(dy{i}/dt)/d{v}" for i in (1, 2)
+                          for v in ("t", "lam", "alpha", "beta", "b1", "b2", "F0", "Omega")),
         ),
     ]

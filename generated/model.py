@@ -6,7 +6,15 @@
 
 import numpy
 
-__all__ = ['rhs', 'damper_force', 'dimensionless_parameters', 'dimensionless_forcing', 'dimensionless_control']
+__all__ = [
+    'rhs',
+    'damper_force',
+    'dimensionless_parameters',
+    'dimensionless_forcing',
+    'dimensionless_control',
+    'rhs_jacobian',
+    'rhs_parameter_jacobian',
+]
 
 
 def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):
@@ -112,4 +120,65 @@ def dimensionless_control(M, k1, Kp, Kd, delay):
         Kp/k1,
         Kd*_c0/_c1,
         _c0*_c1*delay,
+    )
+
+
+def rhs_jacobian(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):
+    """Jacobian of the vector field of rhs with respect to the current and the delayed state.
+
+    Evaluates d(Eq. (5) in the state space of Eq. (7))/d(y1, y2, y1(t-tau), y2(t-tau)), row by row.
+
+    Arguments, in order: y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    d(dy1/dt)/dy1, d(dy1/dt)/dy2, d(dy1/dt)/dy1_delayed, d(dy1/dt)/dy2_delayed, d(dy2/dt)/dy1, d(dy2/dt)/dy2,
+    d(dy2/dt)/dy1_delayed, d(dy2/dt)/dy2_delayed
+    """
+    return (
+        0 + 0.0 * y1,
+        1 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        -3*lam*y1**2 - 1,
+        -alpha - 3*beta*y2**2,
+        b1*feedback_sign,
+        b2*feedback_sign,
+    )
+
+
+def rhs_parameter_jacobian(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):
+    """Derivatives of the vector field of rhs with respect to t and the coefficients.
+
+    Evaluates d(Eq. (5) in the state space of Eq. (7))/d(t, lam, alpha, beta, b1, b2, F0, Omega), row by row.
+
+    Arguments, in order: y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    d(dy1/dt)/dt, d(dy1/dt)/dlam, d(dy1/dt)/dalpha, d(dy1/dt)/dbeta, d(dy1/dt)/db1, d(dy1/dt)/db2, d(dy1/dt)/dF0,
+    d(dy1/dt)/dOmega, d(dy2/dt)/dt, d(dy2/dt)/dlam, d(dy2/dt)/dalpha, d(dy2/dt)/dbeta, d(dy2/dt)/db1, d(dy2/dt)/db2,
+    d(dy2/dt)/dF0, d(dy2/dt)/dOmega
+    """
+    _c0 = Omega*t
+    _c1 = F0*numpy.cos(_c0)
+    return (
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        0 + 0.0 * y1,
+        Omega*_c1,
+        -y1**3,
+        -y2,
+        -y2**3,
+        feedback_sign*y1_delayed,
+        feedback_sign*y2_delayed,
+        numpy.sin(_c0),
+        _c1*t,
     )
