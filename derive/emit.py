@@ -36,6 +36,11 @@ DERIVATIONS_DOC = "derivations.md"
 REGENERATE = "qcar derive   (or, from the repository root: python -m derive)"
 
 
+def in_source_checkout() -> bool:
+    """Whether derive/ sits in a source checkout (pyproject.toml and docs/ beside it), not an installed package."""
+    return (REPO_ROOT / "pyproject.toml").is_file() and DOCS_DIR.is_dir()
+
+
 def pinned_sympy_version() -> str:
     """The exact SymPy version pinned in pyproject.toml (or the installed metadata)."""
     pyproject = REPO_ROOT / "pyproject.toml"

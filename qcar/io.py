@@ -10,36 +10,143 @@ from pathlib import Path
 from qcar.errors import InputError
 
 
+NAME_MAX = 255
+"""Longest file name (bytes) the common Linux file systems take."""
+
+PATH_MAX = 4096
+"""Longest path (bytes) Linux takes."""
+
+TMP_MARK = ".qcar-tmp-"
+"""Infix of qcar's own temporary files: ``.<name>.qcar-tmp-<pid>-<random><suffix>``."""
+
+OUT_MARK = ".qcar-out"
+"""The file qcar leaves in an output directory it writes into (so a later run may write there again)."""
+
+
+def _probe(directory: Path, name: str, target: str) -> None:
+    """Create and remove a file in ``directory``: the only test of writability that file systems answer truly."""
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".qcar-probe-{os.getpid()}-")
+    except OSError as exc:
+        raise InputError(f"{name} {target!r} cannot be written: {exc.strerror.lower()} in "
+                         f"directory {str(directory)!r}") from None
+    os.close(fd)
+    os.unlink(tmp)
+
+
+def _check_name(p: Path, name: str) -> None:
+    text = str(p)
+    if not text.strip():
+        raise InputError(f"{name} must name a file, got an empty string")
+    if "\x00" in text:
+        raise InputError(f"{name} must not contain a NUL character")
+    if len(os.fsencode(p.name)) > NAME_MAX:
+        raise InputError(f"{name}: the file name is {len(os.fsencode(p.name))} bytes long, more than the "
+                         f"{NAME_MAX} a file system takes")
+    if len(os.fsencode(text)) > PATH_MAX:
+        raise InputError(f"{name}: the path is longer than {PATH_MAX} bytes")
+
+
+def in_sweep_directory(p: Path) -> bool:
+    """Whether ``p`` lies in (or is) a directory a qcar sweep owns (recognised by its manifest)."""
+    for d in (p, *p.parents):
+        m = d / "manifest.json"
+        try:
+            if m.is_file() and m.stat().st_size < (1 << 24) and '"qcar-sweep/' in m.read_text("utf-8")[:400]:
+                return True
+        except (OSError, UnicodeDecodeError):
+            continue
+    return False
+
+
 def writable_file(path, name: str = "output path") -> Path:
-    """Check that ``path`` can be created before any work starts.
+    """Check that ``path`` can be written before any work starts.
 
     Raises
     ------
     InputError
-        If the parent directory does not exist or is not writable, or the
-        path is a directory.
+        If the name is empty or too long, the path is a directory or another
+        non-regular file, the parent directory does not exist or cannot be
+        written (tested by creating a file there, so a read-only or virtual file
+        system is found out), or the file belongs to a qcar sweep directory.
     """
+    if path is None:
+        raise InputError(f"{name} must name a file")
     p = Path(path)
+    _check_name(p, name)
     parent = p.parent if str(p.parent) else Path(".")
     if p.is_dir():
         raise InputError(f"{name} {str(p)!r} is a directory, not a file")
+    if p.exists() and not p.is_file():
+        raise InputError(f"{name} {str(p)!r} exists and is not a regular file")
     if not parent.is_dir():
         raise InputError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise InputError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} is not writable")
+    if in_sweep_directory(parent.resolve()):
+        raise InputError(f"{name} {str(p)!r} lies in a qcar sweep directory (it has a sweep manifest); "
+                         "write it elsewhere so the sweep can still resume")
+    _probe(parent, name, str(p))
     return p
 
 
-def writable_dir(path, name: str = "output directory") -> Path:
-    """Create ``path`` (and parents) if needed and check it is writable."""
+def writable_dir(path, name: str = "output directory", *, owned: bool = False, force: bool = False) -> Path:
+    """Create ``path`` (and parents) if needed and check it can be written.
+
+    Parameters
+    ----------
+    owned : bool
+        The command will write many files of its own there (a report, figures):
+        an existing directory that holds files qcar did not write (no ``OUT_MARK``
+        file) is refused unless ``force``, so no user file is overwritten unasked.
+        The mark is left in the directory.
+    force : bool
+        Write into a directory with foreign files anyway.
+    """
+    if path is None:
+        raise InputError(f"{name} must name a directory")
     p = Path(path)
+    _check_name(p, name)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{name} {str(p)!r} exists and is not a directory")
+    if owned and p.is_dir() and not force and not (p / OUT_MARK).is_file():
+        try:
+            foreign = sorted(q.name for q in p.iterdir())[:3]
+        except OSError as exc:
+            raise InputError(f"{name} {str(p)!r} cannot be read: {exc.strerror}") from None
+        if foreign:
+            raise InputError(f"{name} {str(p)!r} already holds files qcar did not write ({', '.join(foreign)}); "
+                             "choose an empty or new directory, or add --force to write there anyway")
+    if owned and in_sweep_directory(p.resolve()):
+        raise InputError(f"{name} {str(p)!r} is a qcar sweep directory; choose another one")
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{name} {str(p)!r} cannot be created: {exc.strerror}") from None
-    if not os.access(p, os.W_OK):
-        raise InputError(f"{name} {str(p)!r} is not writable")
+    _probe(p, name, str(p))
+    if owned and not (p / OUT_MARK).is_file():
+        write_text(p / OUT_MARK, "This directory holds output written by qcar; qcar may write here again.\n")
     return p
+
+
+def _remove_stale_temporaries(directory: Path, target_name: str) -> None:
+    """Remove qcar's own temporary files for ``target_name`` left by processes that no longer run (SIGKILL)."""
+    prefix = f".{target_name}{TMP_MARK}"
+    try:
+        names = [n for n in os.listdir(directory) if n.startswith(prefix)]
+    except OSError:
+        return
+    for n in names:
+        pid_text = n[len(prefix):].split("-", 1)[0]
+        if not pid_text.isdigit() or int(pid_text) == os.getpid():
+            continue
+        try:
+            os.kill(int(pid_text), 0)
+            continue                      # its writer still runs
+        except ProcessLookupError:
+            pass
+        except PermissionError:          # another user's live process
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(directory / n)
 
 
 @contextlib.contextmanager
@@ -47,9 +154,13 @@ def atomic_path(path, suffix=None):
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
 
     On an exception the temporary file is removed and ``path`` is untouched.
+    Temporaries of earlier writes to the same path whose process was killed
+    are removed first.
     """
     p = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=p.parent if str(p.parent) else ".", prefix=f".{p.name}.",
+    directory = p.parent if str(p.parent) else Path(".")
+    _remove_stale_temporaries(directory, p.name)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{p.name}{TMP_MARK}{os.getpid()}-",
                                suffix=suffix if suffix is not None else p.suffix)
     os.close(fd)
     try:

@@ -545,7 +545,9 @@ def crossing_direction(model: Model, b1, b2, s, normal):
     g1, g2 = call(_gen.quasi_polynomial_gain_gradient, model, mu=mu, b1=b1, b2=b2)
     dp = _dp(mu, model, b1=b1, b2=b2)
     normal = np.asarray(normal, dtype=float)
-    return np.real(-(g1 * normal[..., 0] + g2 * normal[..., 1]) / dp)
+    with np.errstate(divide="ignore", invalid="ignore"):   # p'(μ) = 0: a double root, no crossing direction
+        d = np.real(-(g1 * normal[..., 0] + g2 * normal[..., 1]) / dp)
+    return np.where(np.isfinite(d), d, 0.0)
 
 
 def _hopf_frequency_limit(b1_range, b2_range):

@@ -14,6 +14,8 @@ def register(sub):
                    help="figures to draw, e.g. fig2 fig3 (default: all available)")
     p.add_argument("--out", default="figures", help="output directory")
     p.add_argument("--full", action="store_true", help="paper-quality resolution (slower)")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing directory that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true", help="print {\"files\": [...]} on stdout")
     p.set_defaults(func=run)
 
@@ -28,7 +30,7 @@ def run(args):
     unknown = [n for n in names if n not in reg]
     if unknown:
         raise InputError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
-    out = writable_dir(Path(args.out))
+    out = writable_dir(Path(args.out), "--out", owned=True, force=args.force)
     files = []
     for name in names:
         start = time.perf_counter()

@@ -17,6 +17,8 @@ def register(sub):
     p.add_argument("--publish", metavar="DOCS", default=None,
                    help="afterwards copy the report to DOCS/reproduction.md, its PNGs to DOCS/figures/ and "
                         "errata.md to DOCS/ (how docs/reproduction.md is made: --full --publish docs)")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing DIR that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true", help='print {"report": PATH} on stdout')
     p.set_defaults(func=run)
 
@@ -28,7 +30,7 @@ def run(args):
     if args.publish is not None:
         writable_dir(args.publish, "--publish")  # refuse before any work, not after it
     try:
-        path = reproduce(args.out, full=args.full, only=args.only, regenerate=args.regenerate)
+        path = reproduce(args.out, full=args.full, only=args.only, regenerate=args.regenerate, force=args.force)
     except RuntimeError as exc:
         note(f"qcar reproduce: {exc}")
         return 1

@@ -76,6 +76,8 @@ def register(sub):
                        help="also draw a heat map of the values (default: none)")
         r.add_argument("--csv", metavar="FILE", default=argparse.SUPPRESS,
                        help="also write the values as CSV, one row per grid point (x, y, every output)")
+        r.add_argument("--force", action="store_true",
+                       help="write into an existing DIR that holds other files but no sweep manifest")
         r.add_argument("--quiet", action="store_true", help="no progress on stderr")
         r.add_argument("--json", action="store_true",
                        help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
@@ -106,7 +108,7 @@ def run(args) -> int:
             note("Dask is not installed: running on the serial scheduler (pip install 'dask[distributed]' "
                  "for the parallel ones)")
     result = sweep.run_sweep(spec, args.out, scheduler=scheduler, workers=getattr(args, "workers", None),
-                             progress=not args.quiet)
+                             progress=not args.quiet, force=args.force)
     if csv is not None:
         from qcar.io import write_csv
 

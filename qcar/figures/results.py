@@ -112,3 +112,36 @@ def threshold_curve(taus, f0c, f0c_printed, model):
     ax.set_title(f"Melnikov threshold against the delay (horseshoes above the curve)\n{model_line(model)}",
                  fontsize=8)
     return fig
+
+
+def vehicle_response(resp, vehicle, simulated=None):
+    """The primary resonance of a car for its road input: amplitude (mm) against frequency (Hz)."""
+    from qcar.figures.fig_resonance import draw_branches
+
+    fig, ax = new_figure(figsize=(6.8, 4.6))
+    draw_branches(ax, resp["frequency_hz"], 1e3 * resp["r"], resp["stable"], "black",
+                  "multiple scales (first order)")
+    if simulated is not None and np.isfinite(simulated["steady_amplitude_m"]):
+        ax.plot([simulated["road_frequency_hz"]], [1e3 * simulated["steady_amplitude_m"]], "o", color="C3",
+                label="Eq. (5) simulated at the road frequency")
+    ax.set_xlabel("road frequency (Hz)")
+    ax.set_ylabel("response amplitude (mm)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    valid = "within" if resp["mms_valid"] else "OUTSIDE"
+    ax.set_title(f"primary resonance for the road input A = {1e3 * abs(vehicle.A or 0):.3g} mm\n"
+                 f"(first-order theory {valid} its range: largest scaled coefficient "
+                 f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g})", fontsize=9)
+    return fig
+
+
+def road_time_series(sim, vehicle):
+    """The car driven by its road from rest: displacement (mm) against time (s)."""
+    fig, ax = new_figure(figsize=(7.2, 3.8))
+    ax.plot(sim["t"] * sim["time_unit_s"], 1e3 * sim["y"], lw=0.8)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("relative displacement y (mm)")
+    ax.grid(alpha=0.3)
+    ax.set_title(f"driven by the road from rest ({sim['road_frequency_hz']:.3g} Hz); steady amplitude "
+                 f"{1e3 * sim['steady_amplitude_m']:.3g} mm" + (" — escaped" if sim["escaped"] else ""), fontsize=9)
+    return fig

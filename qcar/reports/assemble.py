@@ -47,8 +47,11 @@ def _step(label):
 
 def _derivations_part(emit, regenerate: bool) -> list[str]:
     with _step("derivations (generated/ drift check)"):
-        fresh, _ = emit.check()
+        fresh, _ = emit.check(docs_dir=emit.DOCS_DIR if emit.in_source_checkout() else None)
         if not fresh:
+            if regenerate and not emit.in_source_checkout():
+                raise InputError("--regenerate rewrites generated/ of a source checkout; this qcar is installed "
+                                 "(regenerate in a checkout, or use qcar derive --out DIR)")
             if not regenerate:
                 raise RuntimeError("generated/ is stale or was edited by hand; run `qcar derive` "
                                    "(or qcar reproduce --regenerate)")
@@ -64,7 +67,7 @@ def _section_reporters():
 
 
 def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
-              check_derivations: bool = True) -> Path:
+              check_derivations: bool = True, force: bool = False) -> Path:
     """Run the whole reproduction into ``out_dir`` and return the report's path.
 
     Parameters
@@ -82,6 +85,8 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
     check_derivations : bool
         Run the drift check of ``generated/`` first (the slowest step: every
         derivation is redone); False skips it and says so in the report.
+    force : bool
+        Write into an existing directory that holds files qcar did not write.
 
     Returns
     -------
@@ -99,7 +104,7 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
         unknown = sorted(set(only) - known)
         if unknown:
             raise InputError(f"unknown artefact(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-    out = writable_dir(out_dir, "--out")
+    out = writable_dir(out_dir, "--out", owned=True, force=force)
     wanted = set(only or ())
     for _, key, mod in sections:
         if key in wanted:

@@ -91,7 +91,7 @@ def default_scheduler() -> str:
 
 
 def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int | None = None,
-              progress: bool = True) -> SweepResult:
+              progress: bool = True, force: bool = False) -> SweepResult:
     """Evaluate the missing tiles of ``spec`` into ``out`` and return the assembled result.
 
     Parameters
@@ -114,6 +114,9 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         Worker count for ``threads``/``local`` (default: Dask's, the CPU count).
     progress : bool
         A progress bar on stderr.
+    force : bool
+        Write into an existing directory that holds other files but no sweep
+        manifest (refused otherwise, so no user file is overwritten unasked).
 
     Returns
     -------
@@ -124,6 +127,17 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         _need_dask(scheduler)
     if workers is not None:
         workers = check.integer_at_least("workers", workers, 1)
+    from pathlib import Path
+
+    target = Path(out)
+    if target.is_dir() and not (target / "manifest.json").exists() and not force:
+        try:
+            foreign = sorted(q.name for q in target.iterdir())[:3]
+        except OSError as exc:
+            raise InputError(f"--out {str(target)!r} cannot be read: {exc.strerror}") from None
+        if foreign:
+            raise InputError(f"--out {str(target)!r} already holds files and no sweep manifest "
+                             f"({', '.join(foreign)}); choose a new directory, or add --force")
     out = writable_dir(out, "--out")
     writable_dir(out / "tiles", "--out tiles directory")
     resumed = check_manifest(out, spec)

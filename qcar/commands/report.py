@@ -1,0 +1,49 @@
+"""``qcar report --vehicle FILE --out DIR``: every analysis that applies to your own car, in one report."""
+
+from qcar.commands._common import integer, note, print_json, say
+
+
+def register(sub):
+    p = sub.add_parser("report", help="every analysis that applies to your own vehicle, in one report",
+                       description="Read a vehicle file (TOML, SI units; see docs/vehicle.md) and write DIR/report.md "
+                                   "with a summary at the top, figures and physical units: linear stability at its "
+                                   "delay and gains, the Melnikov threshold as a road amplitude (or why it does not "
+                                   "apply), the safe basin at its road input, and the primary resonance by multiple "
+                                   "scales beside the simulated response.")
+    p.add_argument("--vehicle", metavar="FILE", required=True, help="the vehicle file (TOML, SI units)")
+    p.add_argument("--out", metavar="DIR", required=True, help="output directory (report.md, report.json, PNGs)")
+    p.add_argument("--grid", type=integer, default=96, help="initial states per side of the safe basin")
+    p.add_argument("--periods", type=float, default=20.0, help="road periods per basin trajectory")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing DIR that holds files qcar did not write (else refused)")
+    p.add_argument("--json", action="store_true",
+                   help='print {"stability": {"stable", "rightmost": [re, im]}, "melnikov": {"applicable", '
+                        '"reason", "F0c", "road_amplitude_m"}, "basin": {"safe_fraction"}, "resonance": '
+                        '{"peak_amplitude_m", "peak_frequency_hz", "mms_valid"}} on stdout')
+    p.set_defaults(func=run)
+
+
+def run(args):
+    import json
+
+    from qcar import validation as check
+    from qcar.commands._common import _jsonable
+    from qcar.io import writable_dir, write_text
+    from qcar.reports import vehicle as report
+    from qcar.studies.vehicle import study
+    from qcar.vehicle import load
+
+    v = load(args.vehicle)
+    grid = check.integer_at_least("--grid", args.grid, 8)
+    periods = check.positive("--periods", args.periods)
+    out = writable_dir(args.out, "--out", owned=True, force=args.force)
+    note(f"qcar report: {v.source} -> {out}")
+    res = study(v, grid=grid, periods=periods, progress=True)
+    path = report.write(res, out)
+    data = _jsonable(res.to_json())
+    write_text(out / "report.json", json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+    if args.json:
+        print_json(data)
+    else:
+        say(f"wrote {path}")
+    return 0

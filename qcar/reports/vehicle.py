@@ -1,0 +1,166 @@
+"""The report of one vehicle (``qcar report --vehicle FILE --out DIR``): a summary first, then each analysis.
+
+Reads :func:`qcar.studies.vehicle.study`; writes ``report.md``, ``report.json``
+and its figures into the output directory.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from qcar.io import write_text
+from qcar.studies import vehicle as study
+
+
+def _mm(x) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{1e3 * x:.3g} mm"
+
+
+def _hz(x) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{x:.3g} Hz"
+
+
+def draw(res, out: Path) -> dict:
+    """The report's figures into ``out``; returns {name: file name}."""
+    from qcar.figures import results, save_figure
+    from qcar.figures.fig_basins import draw_basin
+    from qcar.figures.fig_stability import draw_charts
+
+    files = {}
+    m = res.model
+    fig = draw_charts([res.chart], title=f"Stability chart at τ = {m.tau:.3g} (delay {res.vehicle.delay or 0:g} s)",
+                      mark=(m.b1, m.b2))
+    files["chart"] = save_figure(fig, out / "stability_chart.png").name
+    files["roots"] = save_figure(results.roots(res.roots, m), out / "roots.png").name
+    files["response"] = save_figure(results.vehicle_response(res.response, res.vehicle, res.simulation or None),
+                                    out / "primary_resonance.png").name
+    if res.basin is not None:
+        fig = draw_basin(res.basin, res.basin_measures, title=f"safe basin at the road input, escape |y| > "
+                                                              f"{1e3 * res.escape_m:.3g} mm (initial y, ẏ/ω in m)")
+        files["basin"] = save_figure(fig, out / "safe_basin.png").name
+    if res.simulation:
+        files["time"] = save_figure(results.road_time_series(res.simulation, res.vehicle),
+                                    out / "road_response.png").name
+    return files
+
+
+def markdown(res, files: dict) -> str:
+    """report.md for one car."""
+    v, m = res.vehicle, res.model
+    d = v.dimensionless()
+    mu = res.roots.roots[0]
+    stable = res.stable
+    mel = res.melnikov
+    resp = res.response
+    summary = [
+        f"- **Linear stability**: the equilibrium is **{'stable' if stable else 'unstable'}** under the feedback "
+        f"(rightmost root μ = {mu.real:.4g} {mu.imag:+.4g}i; margin {-res.roots.spectral_abscissa:.3g}, i.e. "
+        f"perturbations {'decay' if stable else 'grow'} like e^({res.roots.spectral_abscissa * v.omega:.3g} t/s)).",
+    ]
+    if mel["applicable"]:
+        summary.append(f"- **Horseshoe chaos (Melnikov)**: possible above a road amplitude of "
+                       f"**{_mm(mel['road_amplitude_m'])}** at this road frequency"
+                       + (f"; the road's {_mm(abs(v.A))} is {'above' if mel.get('horseshoes_possible') else 'below'}"
+                          " it." if v.has_road else "."))
+    else:
+        summary.append("- **Horseshoe chaos (Melnikov)**: not applicable — this car has a hardening spring (λ ≥ 0), "
+                       "so there are no saddles and no heteroclinic cycle to break.")
+    if res.basin is not None:
+        summary.append(f"- **Safe basin** at the road input: {res.basin_measures['safe_fraction']:.1%} of the initial "
+                       f"states within ±{_mm(res.escape_m)} stay within the escape radius ({res.escape_rule}).")
+    summary.append(f"- **Primary resonance** (multiple scales): peak {_mm(resp['peak_amplitude_m'])} at "
+                   f"{_hz(resp['peak_frequency_hz'])}"
+                   + ("" if resp["mms_valid"] else
+                      f" — **warning**: first-order theory is outside its range here (scaled coefficient "
+                      f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g} > {study.SMALL:g}); "
+                      "take these amplitudes as indicative only")
+                   + (f"; the car driven by its road settles at {_mm(res.simulation['steady_amplitude_m'])} "
+                      f"(Eq. (5) integrated)" if res.simulation else "") + ".")
+    lines = [f"# Vehicle report: {v.source}", "", "## Summary", ""] + summary + [""]
+
+    lines += ["## The car and its model", "",
+              "Time is dimensionless in the model (t = ωT, τ = ω·delay, Ω = Ω0/ω); the displacement y = x − x0 stays "
+              "in metres, so amplitudes are metres in the model too.", "",
+              "| physical | | dimensionless | |", "|---|---|---|---|"]
+    phys = v.physical()
+    dims = [("ω", f"{d['omega']:.6g} rad/s"), ("λ", f"{d['lam']:.6g}"), ("α", f"{d['alpha']:.6g}"),
+            ("β", f"{d['beta']:.6g}"), ("b1", f"{d['b1']:.6g}"), ("b2", f"{d['b2']:.6g}"), ("τ", f"{d['tau']:.6g}"),
+            ("Ω", "–" if d["Omega"] is None else f"{d['Omega']:.6g}"), ("F0", f"{d['F0']:.6g} m"),
+            ("feedback sign", f"{m.feedback_sign:+d}")]
+    prows = [(k, f"{x['value']:.6g} {x['unit']}") for k, x in phys.items()]
+    for i in range(max(len(prows), len(dims))):
+        a = prows[i] if i < len(prows) else ("", "")
+        b = dims[i] if i < len(dims) else ("", "")
+        lines.append(f"| {a[0]} | {a[1]} | {b[0]} | {b[1]} |")
+    lines.append("")
+
+    lines += ["## Linear stability (Section 3)", "",
+              "Rightmost roots of the characteristic equation (9) at the car's gains and delay "
+              "(in 1/s: multiply by ω):", "", "| Re μ | Im μ | residual | Re μ·ω (1/s) | Im μ·ω/2π (Hz) |",
+              "|---|---|---|---|---|"]
+    for z, e in zip(res.roots.roots, res.roots.residuals):
+        lines.append(f"| {z.real:.6g} | {z.imag:.6g} | {e:.1e} | {z.real * v.omega:.4g} | "
+                     f"{abs(z.imag) * v.omega / (2 * math.pi):.4g} |")
+    ch = res.chart
+    lines += ["", f"![stability chart]({files['chart']})", "",
+              f"*The stability chart at the car's delay τ = {m.tau:.3g}: shaded, the gains (b1, b2) for which the "
+              f"equilibrium is stable (argument-principle counts, {ch.spectral_check['agree']} of "
+              f"{ch.spectral_check['points']} spot checks against the spectral roots agree); the star is this car.*",
+              "", f"![roots]({files['roots']})", ""]
+
+    lines += ["## Melnikov threshold (Section 4)", ""]
+    if mel["applicable"]:
+        lines += [f"F0c = {mel['F0c']:.6g} (the F0 of Eq. (5)); since F0 = A Ω², the road amplitude at which the "
+                  f"Melnikov function first has simple zeros is A_c = F0c/Ω² = **{_mm(mel['road_amplitude_m'])}**. "
+                  "Above it the stable and unstable manifolds of the saddles may intersect transversally "
+                  "(horseshoes, fractal basin boundaries). First-order theory in the damping, feedback and forcing.",
+                  ""]
+    else:
+        lines += [f"Not applicable: {mel['reason']}.", ""]
+
+    lines += ["## Safe basin (Section 4)", ""]
+    if res.basin is not None:
+        bm = res.basin_measures
+        lines += [f"Initial states (y, ẏ/ω) on a {res.basin.grid}² grid over ±{_mm(res.escape_m)}, constant history, "
+                  f"{res.basin.periods:g} road periods; a state is unsafe once |y| > {_mm(res.escape_m)} "
+                  f"({res.escape_rule}). Safe fraction {bm['safe_fraction']:.3f}; box dimension of the boundary "
+                  f"{bm['dimension_boundary']['value']:.3f}, 2 − α {bm['uncertainty_exponent']['dimension']:.3f} "
+                  "(≈ 1 for a smooth boundary).", "", f"![safe basin]({files['basin']})", ""]
+    else:
+        lines += ["No road input in the vehicle file, so no forced basin.", ""]
+
+    lines += ["## Primary resonance (Section 5)", "",
+              "Multiple scales (first order) for the road input, F0 = A Ω² at each frequency; amplitudes in mm. "
+              + ("The scaled coefficients are small enough for first-order theory."
+                 if resp["mms_valid"] else
+                 "**The scaled coefficients are not small** ("
+                 + ", ".join(f"{k} = {x:.3g}" for k, x in resp["coefficients"].items())
+                 + f"; first-order theory assumes them ≲ {study.SMALL:g}): the curve is indicative; the simulated "
+                 "amplitude beside it is Eq. (5) itself."), "",
+              f"![primary resonance]({files['response']})", ""]
+    if res.simulation:
+        lines += [f"![road response]({files['time']})", "",
+                  f"*Eq. (5) driven by the road from rest at {_hz(res.simulation['road_frequency_hz'])}: steady "
+                  f"amplitude {_mm(res.simulation['steady_amplitude_m'])}.*", ""]
+    return "\n".join(lines) + "\n"
+
+
+def write(res, out: Path) -> Path:
+    """Draw the figures and write report.md into ``out``; returns its path."""
+    files = draw(res, Path(out))
+    return write_text(Path(out) / "report.md", markdown(res, files))
+
+
+def response_rows(res) -> list[dict]:
+    """The primary-resonance points in physical units (for CSV)."""
+    resp = res.response
+    out = []
+    for i, f in enumerate(resp["frequency_hz"]):
+        for j in range(resp["r"].shape[1]):
+            if np.isfinite(resp["r"][i, j]):
+                out.append({"frequency_hz": float(f), "amplitude_m": float(resp["r"][i, j]),
+                            "stable": bool(resp["stable"][i, j])})
+    return out

@@ -1,0 +1,166 @@
+"""Your own vehicle studied: every analysis that applies to one car, as numbers in physical units.
+
+``study(vehicle)`` runs, for a :class:`qcar.vehicle.Vehicle`:
+
+* linear stability at its delay and gains: the rightmost roots of Eq. (9), the
+  stability margin (−max Re μ, and in 1/s), the chart at its τ;
+* the Melnikov threshold as a road amplitude in metres (F0c = A_c Ω², so
+  A_c = F0c/Ω²) where λ < 0, and the reason it does not apply where λ ≥ 0;
+* the safe basin at its road input: the set of initial states (in metres)
+  whose motion stays within the escape radius — 2 × the saddle distance for a
+  softening spring, the suspension travel (``[limits] travel``, or
+  ``DEFAULT_TRAVEL_FACTOR`` × the road amplitude) for a hardening one;
+* the primary resonance by multiple scales for the road input (F0 = A Ω² at
+  each frequency), in mm against Hz, with a warning where the ε-scaled
+  coefficients are not small (first-order theory is out of its range there).
+
+Every number comes from the solvers; this module only chooses the cases and
+converts units (t = ωT, so frequencies multiply by ω; y is in metres).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qcar import basins, melnikov, resonance, stability
+from qcar.vehicle import Vehicle
+
+SMALL = 0.2
+"""Largest |coefficient| of Eq. (5) (λ r², α, β r², b1, b2, F0 with r the response) for which first-order
+multiple scales is called "in its range" here; a plain threshold, stated in the report."""
+
+DEFAULT_TRAVEL_FACTOR = 10.0
+"""Escape radius of a hardening car without ``[limits] travel``: this many road amplitudes."""
+
+DEFAULT_TRAVEL_M = 0.1
+"""… or, without a road input either, this many metres."""
+
+
+@dataclass
+class VehicleStudy:
+    """Results for one car (see the module docstring); ``to_json`` gives the ``qcar report --json`` schema."""
+
+    vehicle: Vehicle
+    model: object
+    roots: object
+    chart: object
+    melnikov: dict
+    basin: object = None
+    basin_measures: dict = field(default_factory=dict)
+    escape_m: float = math.nan
+    escape_rule: str = ""
+    response: dict = field(default_factory=dict)
+    simulation: dict = field(default_factory=dict)
+
+    @property
+    def stable(self) -> bool:
+        return bool(self.roots.spectral_abscissa < 0)
+
+    def to_json(self) -> dict:
+        mu = self.roots.roots[0]
+        out = {
+            "vehicle": self.vehicle.source,
+            "stability": {"stable": self.stable, "rightmost": [float(mu.real), float(mu.imag)],
+                          "margin": float(-self.roots.spectral_abscissa),
+                          "margin_per_s": float(-self.roots.spectral_abscissa * self.vehicle.omega)},
+            "melnikov": dict(self.melnikov),
+            "basin": {"safe_fraction": (float(self.basin_measures["safe_fraction"]) if self.basin_measures
+                                        else None),
+                      "escape_m": self.escape_m, "escape_rule": self.escape_rule},
+            "resonance": {k: v for k, v in self.response.items() if k in (
+                "peak_amplitude_m", "peak_frequency_hz", "mms_valid", "largest_coefficient")},
+        }
+        if self.simulation:
+            out["simulation"] = {k: self.simulation[k] for k in ("steady_amplitude_m", "escaped", "road_frequency_hz")}
+        return out
+
+
+def _melnikov_part(v: Vehicle, model) -> dict:
+    ok, why = melnikov.applicable(model)
+    if not ok:
+        return {"applicable": False, "reason": why, "F0c": None, "road_amplitude_m": None}
+    f0c = float(melnikov.critical_forcing(model))
+    a_c = f0c / model.Omega**2
+    out = {"applicable": True, "reason": "", "F0c": f0c, "road_amplitude_m": a_c}
+    if v.has_road:
+        out["horseshoes_possible"] = bool(abs(v.A) > a_c)
+    return out
+
+
+def escape_radius(v: Vehicle, model) -> tuple[float, str]:
+    """The escape radius on |y| (m) and the rule that set it."""
+    if v.travel is not None:
+        return v.travel, "the suspension travel of the vehicle file ([limits] travel)"
+    if model.has_saddles:
+        return basins.ESCAPE_FACTOR * model.saddle_distance, (
+            f"{basins.ESCAPE_FACTOR:g} × the saddle distance √(−1/λ) (the softening spring's hilltops)")
+    if v.has_road:
+        return DEFAULT_TRAVEL_FACTOR * abs(v.A), (
+            f"{DEFAULT_TRAVEL_FACTOR:g} × the road amplitude (a hardening spring has no saddles; give "
+            "[limits] travel for your suspension)")
+    return DEFAULT_TRAVEL_M, (f"{DEFAULT_TRAVEL_M:g} m (a hardening spring has no saddles; give [limits] travel "
+                              "for your suspension)")
+
+
+def primary_response(v: Vehicle, model, n: int = 241) -> dict:
+    """The primary resonance for the road input: amplitude (m) against frequency (Hz), and its validity."""
+    sig = np.linspace(-0.6, 0.6, n)
+    Om = resonance.forcing_frequency("primary", sig)
+    amp_road = abs(v.A) if v.has_road else 0.0
+    r = np.full((n, 3), np.nan)
+    st = np.zeros((n, 3), dtype=bool)
+    for i, (s, w) in enumerate(zip(sig, Om)):
+        fr = resonance.frequency_response("primary", [s], model.replace(F0=amp_road * w**2))
+        r[i], st[i] = fr.r[0], fr.stable[0]
+    stable_r = np.where(st & np.isfinite(r), r, -np.inf)
+    if np.any(np.isfinite(stable_r) & (stable_r > -np.inf)):
+        i, j = np.unravel_index(np.argmax(stable_r), stable_r.shape)
+        peak, peak_hz = float(r[i, j]), float(Om[i] * v.omega / (2 * math.pi))
+    else:
+        peak, peak_hz = math.nan, math.nan
+    rmax = float(np.nanmax(r)) if np.any(np.isfinite(r)) else 0.0
+    coeffs = {"lambda r^2": abs(model.lam) * rmax**2, "alpha": abs(model.alpha), "beta r^2": abs(model.beta) * rmax**2,
+              "b1": abs(model.b1), "b2": abs(model.b2), "F0": amp_road}
+    largest = max(coeffs, key=coeffs.get)
+    return {"sigma": sig, "Omega": Om, "frequency_hz": Om * v.omega / (2 * math.pi), "r": r, "stable": st,
+            "peak_amplitude_m": peak, "peak_frequency_hz": peak_hz,
+            "mms_valid": bool(coeffs[largest] <= SMALL), "largest_coefficient": [largest, coeffs[largest]],
+            "coefficients": coeffs}
+
+
+def road_response(v: Vehicle, model, radius: float, periods: int = 60) -> dict:
+    """The car driven by its road from rest (Eq. (5) itself): the time series and the steady amplitude (m)."""
+    from qcar import dde
+
+    T = 2 * math.pi / model.Omega
+    t_end = periods * T
+    times = np.linspace(0.0, t_end, 40 * periods + 1)
+    sol = dde.solve(model, 0.0, 0.0, t_end, sample_times=times, escape_radius=radius)
+    y = sol.samples[:, 0, 0]
+    tail = times >= t_end - 10 * T
+    amp = float(np.nanmax(np.abs(y[tail]))) if not sol.escaped[0] else math.nan
+    return {"t": times, "y": y, "ydot": sol.samples[:, 0, 1], "steady_amplitude_m": amp,
+            "escaped": bool(sol.escaped[0]), "road_frequency_hz": model.Omega * v.omega / (2 * math.pi),
+            "time_unit_s": 1.0 / v.omega}
+
+
+def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = 121, progress: bool = False):
+    """Every analysis of the module docstring for one car (default resolution: well under a minute)."""
+    model = v.model()
+    roots = stability.rightmost_roots(model, count=6)
+    box = (min(-3.0, model.b1 - 1.0), max(2.0, model.b1 + 1.0))
+    box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
+    chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=5)
+    res = VehicleStudy(vehicle=v, model=model, roots=roots, chart=chart, melnikov=_melnikov_part(v, model))
+    radius, rule = escape_radius(v, model)
+    res.escape_m, res.escape_rule = float(radius), rule
+    if v.has_road:
+        win = (-radius, radius, -radius, radius)
+        b = basins.safe_basin(model, grid=grid, window=win, periods=periods, escape=radius, progress=progress)
+        res.basin, res.basin_measures = b, basins.basin_measures(b.safe, b.window)
+        res.simulation = road_response(v, model, radius)
+    res.response = primary_response(v, model)
+    return res
