@@ -71,7 +71,7 @@ _GROUP_BYTES = 1 << 26  # kernel state (mostly ring buffers) of the trajectories
 _CALL_WORK = 1 << 25  # trajectory-steps per compiled call (about 0.15 s): Ctrl-C is seen between calls
 _MIN_PACKED_BLOCKS = 8  # blocks are packed only into at least this many (so that all threads keep work)
 
-_RHS_SHA256 = "8b2a715b0cce180eaacd520cc7e6afe25fe91e53d123e33f647293902ee00c3e"
+_RHS_SHA256 = "54adfa37c8b18ef5d3a3e4675951b7da548b97dbbbd30198581deb34b52382a4"
 """sha256 of ``inspect.getsource(generated.model.rhs)`` that the kernel's on-disk cache is built for.
 
 Numba keys its cache on this file's own stamp, not on ``generated/model.py``
