@@ -45,11 +45,10 @@ def _make(fig_no: str, panels, out_dir: Path, full: bool) -> list[Path]:
     return [path]
 
 
-FIGURES = {
-    "fig7": lambda out_dir, full=False: _make("7", ["7"], out_dir, full),
-    "fig8": lambda out_dir, full=False: _make("8", ["8a", "8b"], out_dir, full),
-    "fig9": lambda out_dir, full=False: _make("9", ["9a", "9b"], out_dir, full),
-    "fig10": lambda out_dir, full=False: _make("10", ["10a", "10b"], out_dir, full),
-    "fig11": lambda out_dir, full=False: _make("11", ["11a", "11b"], out_dir, full),
-    "fig12": lambda out_dir, full=False: _make("12", ["12a", "12b"], out_dir, full),
-}
+def _maker(name, panels):
+    def make(out_dir, full=False):
+        return _make(name[3:], list(panels), out_dir, full)
+    return make
+
+
+FIGURES = {name: _maker(name, panels) for name, panels in study.FIGURE_PANELS.items()}

@@ -23,12 +23,53 @@ from qcar.io import writable_dir, write_text
 
 # (title, name for --only); qcar.reports.<name> defines section(out_dir, full) -> Markdown and FIGURES.
 SECTION_REPORTS = (
+    ("Section 2: the model and its nondimensionalisation", "model"),
     ("Section 3: linear stability (D-subdivision)", "stability"),
     ("Section 4: Melnikov analysis", "melnikov"),
     ("Section 4: basins of attraction of the DDE", "basins"),
     ("Section 4: the Melnikov threshold against the basins", "compare"),
     ("Section 5: multiple scales", "resonance"),
 )
+
+
+KEY_ERRATA = (
+    ("eq14", "the chaos threshold, Eq. (14)"),
+    ("melnikov_B", "the Melnikov forcing term B"),
+    ("melnikov_C", "the Melnikov feedback term C"),
+    ("P_primary", "the multiple-scales stability coefficient P"),
+    ("Q_primary", "the multiple-scales stability coefficient Q"),
+    ("Fcritical_primary", "the critical force of the primary resonance"),
+)
+"""The printed results whose errors change what a reader concludes: (registry id, what it is)."""
+
+
+def summary(rows) -> list[str]:
+    """The report's opening: counts, then the errata that change results, one sentence each with a link."""
+    from qcar.conventions import FIGURE_FEEDBACK_SIGN, FIGURE_FEEDBACK_SIGN_REASON, PRINTED_FEEDBACK_SIGN
+    from qcar.reports.errata import short
+
+    out = ["## Summary", ""]
+    if rows:
+        counts = Counter(r["status"] for r in rows)
+        out += [f"Of {len(rows)} printed equations and results, {counts.get('match', 0)} match their re-derivation, "
+                f"{counts.get('differs', 0)} differ and {counts.get('not-comparable', 0)} cannot be judged "
+                "(details: [errata.md](errata.md)). The ones that change results:", ""]
+    out.append(f"- **The feedback sign.** Eq. (5) prints U = {PRINTED_FEEDBACK_SIGN:+d}·(b1 y(t−τ) + b2 ẏ(t−τ)), "
+               f"but the figures of Sections 4-5 need {FIGURE_FEEDBACK_SIGN:+d}: {FIGURE_FEEDBACK_SIGN_REASON} "
+               "([the convention check](#section-4-basins-of-attraction-of-the-dde)).")
+    by_id = {r["id"]: r for r in rows}
+    for key, what in KEY_ERRATA:
+        r = by_id.get(key)
+        if r is None:
+            continue
+        if r["status"] == "match":
+            out.append(f"- **{what[0].upper() + what[1:]}** matches its re-derivation "
+                       f"([{key}](errata.md#{key.lower()})).")
+        else:
+            out.append(f"- **{what[0].upper() + what[1:]}** {r['status']}: {short(r['note'] or r['title'], 180)} "
+                       f"([{key}](errata.md#{key.lower()})).")
+    out.append("")
+    return out
 
 
 def _step(label):
@@ -95,7 +136,7 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
     """
     from derive import emit
     from qcar.figures import registry
-    from qcar.reports.errata import errata_markdown, run_verify
+    from qcar.reports.errata import errata_markdown, run_verify, verdict_table
 
     figures = registry()
     sections = _section_reporters()
@@ -118,19 +159,17 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
     parts += _derivations_part(emit, regenerate) if check_derivations else [
         "## Derivations", "", "Not checked in this run (`check_derivations=False`).", ""]
 
+    verified = []
     if want("verify"):
         with _step("verify (printed registry)"):
-            rows = run_verify()
+            rows = verified = run_verify()
             write_text(out / "errata.md", errata_markdown(rows))
             counts = Counter(r["status"] for r in rows)
             parts += ["## Printed equations against their re-derivation", "",
                       "Totals: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in
                                              ("match", "differs", "not-yet-derived", "not-comparable"))
-                      + ". Details with counterexamples: [errata.md](errata.md).", "",
-                      "| id | section | status | note |", "|---|---|---|---|"]
-            for r in rows:
-                note = (r["note"] if r["status"] != "match" else "").replace("|", "\\|")
-                parts.append(f"| {r['id']} | {r['section']} | {r['status']} | {note} |")
+                      + ". Details with counterexamples and the whole notes: [errata.md](errata.md).", ""]
+            parts += verdict_table(rows, anchors=False)
             parts.append("")
 
     made = {}
@@ -145,6 +184,10 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
             continue
         with _step(f"report: {title}"):
             parts += [f"## {title}", "", mod.section(out, full=full), ""]
+
+    if want("verify") or not only:
+        pos = parts.index("## Derivations") if "## Derivations" in parts else len(parts)
+        parts[pos:pos] = summary(verified)
 
     if made:
         # every figure once: those a section's text already shows are listed, the rest shown here

@@ -3,8 +3,6 @@ the sensitivity to unstated choices, and the Fig. 12 claim."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from qcar import paper
@@ -164,7 +162,7 @@ def section(out_dir, full: bool = False) -> str:
     claim_table, claim_verdict = claim_text(grid)
     spread_printed = study.printed_spread()
     parts = [
-        "Figures: " + ", ".join(f"`fig{n}.png`" for n in range(7, 13)) + f" (in {Path(out_dir).name}/).",
+        "Figures 7-12 are shown, each with its verdict, at the end of this section.",
         "",
         f"Choices (the paper states none): window y1, y2 ∈ [{DEFAULT_WINDOW[0]:g}, "
         f"{DEFAULT_WINDOW[1]:g}] × [{DEFAULT_WINDOW[2]:g}, {DEFAULT_WINDOW[3]:g}], "
@@ -209,5 +207,18 @@ def section(out_dir, full: bool = False) -> str:
         claim_table,
         "",
         f"Verdict: {claim_verdict}.",
+        "",
+        "### Figs. 7-12",
+        "",
     ]
+    reading = study.interpretation(grid)["closest"]
+    for fig, panels in study.FIGURE_PANELS.items():
+        verdicts = "; ".join(f"({p[-1] if p[-1] in 'ab' else p}) {study.panel_verdict(p, grid, reading)}"
+                             for p in panels)
+        what = ", ".join(f"b1 = {paper.BASIN_PANELS[p][0]:g}, b2 = {paper.BASIN_PANELS[p][1]:g}, "
+                         f"τ = {paper.BASIN_PANELS[p][2]:g}, F0 = {paper.BASIN_PANELS[p][3]:g}" for p in panels)
+        parts += [f"![{fig}]({fig}.png)", "",
+                  f"*{fig.replace('fig', 'Fig. ')}: the safe basin of Eq. (5) at {what} (sign of U "
+                  f"{FIGURE_FEEDBACK_SIGN:+d}), with qcar's three measures. Verdict, the paper's \"fractal dimension\" "
+                  f"against qcar's {reading}: {verdicts}.*", ""]
     return "\n".join(parts) + "\n"

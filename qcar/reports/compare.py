@@ -76,5 +76,13 @@ def markdown(sweeps, png_name: str) -> str:
            f"The fractal onset matches the re-derived F0c in {sum(agree)} of the {len(agree)} cases swept "
            "(table above), so the basins confirm the threshold only that far")
         + ".",
+        "",
+        f"![Melnikov against the basins]({png_name})",
+        "",
+        "*The safe fraction and the boundary dimensions against F0, with the Melnikov F0c re-derived (solid) and "
+        "as printed in Eq. (14) (dashed). Verdict: "
+        + ("the fractal onset agrees with the re-derived F0c in every case swept"
+           if all(agree) else f"the fractal onset agrees with the re-derived F0c in {sum(agree)} of {len(agree)} "
+                              "cases") + ".*",
     ]
     return "\n".join(lines) + "\n"

@@ -6,6 +6,7 @@ shapes its verdicts for users.
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -44,8 +45,70 @@ def section_verdicts(section: str) -> list[dict]:
     return run_verify(section)
 
 
+NOTE_LIMIT = 200
+"""Longest note (characters) in a table cell; the whole note is in the entry's detail section."""
+
+EXPRESSION_LIMIT = 1200
+"""Longest LaTeX shown in a detail section; a longer expression is summarised by its size."""
+
+_GARBLE = re.compile(r"'([^']*[þ¼ðÞ�ﬃ]+[^']*)'")
+
+
 def _cell(text: str) -> str:
     return text.replace("|", r"\vert ").replace("\n", " ")
+
+
+def short(text: str, limit: int = NOTE_LIMIT, link: str | None = None) -> str:
+    """``text`` cut at a word boundary to at most ``limit`` characters (math kept whole or dropped), with a link."""
+    text = " ".join(str(text).split())
+    if len(text) <= limit:
+        return text
+    # never cut inside $...$: drop the math that does not fit
+    out, used = [], 0
+    for piece in re.split(r"(\$[^$]*\$)", text):
+        if used + len(piece) > limit - 2:
+            if piece.startswith("$"):
+                break
+            room = limit - 2 - used
+            cut = piece[:room].rsplit(" ", 1)[0] if room > 0 else ""
+            out.append(cut)
+            break
+        out.append(piece)
+        used += len(piece)
+    tail = " …" + (f" ([more](#{link}))" if link else "")
+    return "".join(out).rstrip(" ;,:") + tail
+
+
+def _math_block(label: str, latex: str, where: str) -> list[str]:
+    if not latex:
+        return []
+    if len(latex) <= EXPRESSION_LIMIT:
+        return [f"{label}:", "", f"$${latex}$$", ""]
+    return [f"{label}: an expression of {len(latex):,} characters of LaTeX, too long to show here ({where}).", ""]
+
+
+def _quoted(reading: str) -> str:
+    """A reading with its garbled extraction quotes marked as verbatim quotes (code spans)."""
+    return _GARBLE.sub(lambda m: "`" + m.group(1).replace("`", "'") + "` (as extracted)", reading)
+
+
+def _note_text(note: str) -> str:
+    """A note with its inline math summarised by size when it is too long to read."""
+    def repl(m):
+        body = m.group(0)
+        return body if len(body) <= EXPRESSION_LIMIT else f"(an expression of {len(body):,} characters)"
+    return re.sub(r"\$[^$]*\$", repl, note)
+
+
+def verdict_table(rows: list[dict], anchors: bool = True) -> list[str]:
+    """The summary table: id, section, what, status and a note of at most ``NOTE_LIMIT`` characters."""
+    lines = ["| id | section | what | status | note |", "|---|---|---|---|---|"]
+    for r in rows:
+        anchor = r["id"].lower()
+        note = short(_note_text(r["note"]), link=anchor if anchors else None) if r["status"] != "match" else ""
+        ident = f"[{r['id']}](#{anchor})" if anchors else r["id"]
+        lines.append(f"| {ident} | {r['section']} | {_cell(r['title'])} | **{r['status']}** | {_cell(note)} |")
+    return lines
 
 
 def errata_markdown(rows: list[dict]) -> str:
@@ -59,31 +122,27 @@ def errata_markdown(rows: list[dict]) -> str:
         "re-derived one symbolically and, as a second witness, numerically at random points in",
         "30-digit arithmetic. Equations are judged up to rearrangement and a nonzero factor.",
         "The feedback sign is that of Eq. (5) as printed, U = +(b1 y(t−τ) + b2 ẏ(t−τ)), unless",
-        "a note says the printed form needs the other one.",
+        "a note says the printed form needs the other one. Garbled glyphs quoted from the",
+        "extracted text are shown `like this (as extracted)`.",
         "",
         "Summary: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in STATUSES) + ".",
         "",
-        "| id | section | what | status | note |",
-        "|---|---|---|---|---|",
     ]
-    for r in rows:
-        note = r["note"] if r["status"] != "match" else ""
-        lines.append(f"| [{r['id']}](#{r['id'].lower()}) | {r['section']} | {_cell(r['title'])} | "
-                     f"**{r['status']}** | {_cell(note)} |")
+    lines += verdict_table(rows)
     lines.append("")
     for r in rows:
+        sec = r["section"].split(".")[0]
+        where = f"the printed form is in `derive/printed/section{sec}.py`, the re-derived one in `derive/`"
         lines += [f"## {r['id']}", "", f"Section {r['section']}: {r['title']}. Status: **{r['status']}**"
                   + (f" ({r['method']})" if r["method"] else "") + ".", ""]
-        if r["printed"]:
-            lines += ["Printed:", "", f"$${r['printed']}$$", ""]
-        if r["rederived"]:
-            lines += ["Re-derived:", "", f"$${r['rederived']}$$", ""]
+        lines += _math_block("Printed", r["printed"], where)
+        lines += _math_block("Re-derived", r["rederived"], where)
         if r["reading"]:
-            lines += [f"Reading: {r['reading']}", ""]
+            lines += [f"Reading: {_quoted(r['reading'])}", ""]
         if r["note"]:
-            lines += [f"Note: {r['note']}", ""]
+            lines += [f"Note: {_note_text(r['note'])}", ""]
         if r["difference"] and r["status"] == "differs":
-            lines += ["Printed − re-derived (simplified residual):", "", f"$${r['difference']}$$", ""]
+            lines += _math_block("Printed − re-derived (simplified residual)", r["difference"], where)
         if r["counterexample"]:
             cx = r["counterexample"]
             if "point" in cx:

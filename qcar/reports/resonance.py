@@ -201,5 +201,14 @@ def section(out_dir, full: bool = False) -> str:
               f"r up to 0.5 | folds at {fold_s} (sign {FIGURE_FEEDBACK_SIGN:+d}); none under the printed sign | "
               + v18 + " |",
               ""]
-    parts += [f"![Fig. {k}](fig{k}.png)" for k in range(13, 19)] + [""]
+    captions = {
+        13: ("primary-resonance frequency response at τ = 0.01 and 0.4, both signs of U", v13),
+        14: ("primary-resonance critical force against τ", v14),
+        15: ("primary-resonance amplitude against τ at σ = 0.425 and 0.03", opt_text.split(":")[0]),
+        16: ("superharmonic frequency response at τ = 0.01 and 0.4", v16),
+        17: ("superharmonic critical force against τ", v17),
+        18: (f"subharmonic frequency response at τ = {study.FIG18_TAU:g}, both signs of U", v18),
+    }
+    for k, (what, verdict) in captions.items():
+        parts += [f"![Fig. {k}](fig{k}.png)", "", f"*Fig. {k}: {what}. Verdict: {verdict}.*", ""]
     return "\n".join(parts)

@@ -18,6 +18,11 @@ def section(out_dir, full: bool = False) -> str:
         lines.append(f"| {v['id']} | ${v['printed']}$ | ${v['rederived']}$ | {verdict} |")
     lines.append("")
     claim = study.area_claim(full)
+    charts = study.fig3_charts(full)
+    n_checked = sum(c.spectral_check["points"] for c in charts)
+    n_bad = sum(len(c.spectral_check["disagreements"]) for c in charts)
+    check_verdict = (f"all {n_checked} labels checked agree with the spectral roots" if not n_bad else
+                     f"{n_bad} of {n_checked} labels checked disagree with the spectral roots")
     lines += [
         f"Linearised about y = 0 the model is $\\ddot y + \\alpha\\dot y + y = b_1 y(t-\\tau) + b_2\\dot y(t-\\tau)$ "
         f"with the paper's $\\alpha = {alpha:.5f} < 0$: without feedback the origin is unstable "
@@ -33,7 +38,14 @@ def section(out_dir, full: bool = False) -> str:
         "",
         "![fig3](fig3.png)",
         "",
+        "*Fig. 3: the stable gains (b1, b2) for several delays, under the paper's α and, for contrast only, "
+        "α → −α. Verdict: not comparable point by point; the shape (a bounded stable region moving and shrinking "
+        "with τ) is reproduced.*",
+        "",
         "![fig3 regions](fig3_regions.png)",
+        "",
+        "*Fig. 3 check: every region of each chart labelled with its number of right-half-plane roots; the dots "
+        f"are spectral-root checks. Verdict: {check_verdict}.*",
         "",
         "**Claim** \"as the delay grows the stability area shrinks\" (Section 3, Section 7): area of the stable "
         f"set in the $(b_1, b_2)$ plane (grid {claim.grid}² on the box that holds the set — grown until the set "

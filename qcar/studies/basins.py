@@ -28,6 +28,10 @@ from qcar.model import Model
 QUICK_GRID = 100
 FULL_GRID = 400
 
+FIGURE_PANELS = {"fig7": ("7",), "fig8": ("8a", "8b"), "fig9": ("9a", "9b"), "fig10": ("10a", "10b"),
+                 "fig11": ("11a", "11b"), "fig12": ("12a", "12b")}
+"""The panels of each of Figs. 7-12."""
+
 
 def grid_for(full: bool) -> int:
     """The basin grid of the figures: ``FULL_GRID`` with ``full``, else ``QUICK_GRID``."""

@@ -66,7 +66,8 @@ def test_report_refuses_a_directory_of_someone_elses_files(tmp_path, capsys):
     (tmp_path / "notes.txt").write_text("mine")
     assert main(["report", "--vehicle", str(VEHICLES / "hardening.toml"), "--out", str(tmp_path)]) == 2
     assert "--force" in capsys.readouterr().err
-    assert (tmp_path / "notes.txt").read_text() == "mine" and sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
 
 
 def test_an_analysis_command_takes_the_vehicle(capsys):
