@@ -158,7 +158,7 @@ def measure(args):
     ref = results[new_label]
     for label in labels:
         same[label] = identical(results[label], ref)
-    y1, y2, radius, t_end = work(args.grid)
+    _, _, radius, t_end = work(args.grid)
     head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "qcar/dde.py"], cwd=ROOT).returncode != 0
     info = {"new_kernel": head[:10] + (" + uncommitted changes" if dirty else ""),
@@ -179,7 +179,8 @@ def render(r):
         f"# Benchmark: the qcar.dde kernel, {i['grid']}² basin over {i['periods']} periods, old against new",
         "",
         f"Machine: {i['machine']}, {i['cpus']} CPUs, numba {i['numba']} with {i['threads']} threads, "
-        f"Python {i['python']}. Load average (1, 5, 15 min) before ({', '.join(f'{x:.2f}' for x in i['loadavg_before'])}), "
+        f"Python {i['python']}. Load average (1, 5, 15 min) before "
+        f"({', '.join(f'{x:.2f}' for x in i['loadavg_before'])}), "
         f"after ({', '.join(f'{x:.2f}' for x in i['loadavg_after'])}); the load before each run is in the JSON."
         + (f" New kernel: working tree at {i['new_kernel']}." if "new_kernel" in i else ""),
         f"Work: Eq. (5) at b1 = 0.3, b2 = 0.8, τ = 0.4, F0 = 0.2624, Ω = 0.8, feedback sign −1, "
