@@ -397,6 +397,17 @@ def render_docs() -> dict[str, str]:
     return {DERIVATIONS_DOC: derivations_markdown()}
 
 
+def cached_rendering(docs: bool = True):
+    """``(render_all(), render_docs() or {})`` from the derive cache (``derive.cache``), computed if absent.
+
+    The rendering depends only on derive/ and the pinned SymPy, which is what the cache is keyed by.
+    """
+    from derive import cache
+
+    files = cache.cached("rendered-generated", render_all)
+    return files, (cache.cached("rendered-docs", render_docs) if docs else {})
+
+
 def _write_atomic(target: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
@@ -460,6 +471,8 @@ def check(directory: Path = GENERATED_DIR, docs_dir: Path | None = DOCS_DIR, ren
     (fresh, diff) : (bool, str)
         ``fresh`` is True when nothing differs; ``diff`` is a unified diff.
     """
+    if rendered is None:
+        rendered = cached_rendering(docs=docs_dir is not None)
     with tempfile.TemporaryDirectory() as tmp:
         gen, doc = Path(tmp) / "generated", Path(tmp) / "docs"
         write_all(gen, doc if docs_dir is not None else None, rendered=rendered)

@@ -595,19 +595,52 @@ def _substitute(obj, mapping):
     return sp.sympify(obj).subs(mapping)
 
 
-def verify_all(section: str | None = None, entries=None, rederived=None) -> list[Verdict]:
+_JOBS: tuple = ()   # (entries, rederived) for forked workers, set just before the pool starts
+
+
+def _judge_index(i: int) -> Verdict:
+    entries, rederived = _JOBS
+    return judge(entries[i], rederived.get(entries[i].id))
+
+
+def verify_all(section: str | None = None, entries=None, rederived=None, *, workers: int = 1,
+               progress=None) -> list[Verdict]:
     """Judge every printed entry (or those of one section, e.g. "4" or "5.1").
 
-    ``section`` "5" selects 5, 5.1, 5.2 and 5.3.
+    ``section`` "5" selects 5, 5.1, 5.2 and 5.3.  With ``workers`` > 1 the entries
+    are judged in that many forked worker processes (each verdict depends only on
+    its entry, so the list is the same in any order of completion); ``progress``
+    is called with each entry's id as its verdict arrives.
     """
+    global _JOBS
     entries = all_entries() if entries is None else entries
     rederived = all_rederived(section) if rederived is None else rederived
-    out = []
-    for e in entries:
-        if section is not None and not (e.section == section or e.section.startswith(section + ".")):
-            continue
-        out.append(judge(e, rederived.get(e.id)))
-    return out
+    chosen = [e for e in entries
+              if section is None or e.section == section or e.section.startswith(section + ".")]
+    workers = max(1, min(int(workers), len(chosen)))
+    if workers == 1:
+        out = []
+        for e in chosen:
+            out.append(judge(e, rederived.get(e.id)))
+            if progress is not None:
+                progress(e.id)
+        return out
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    _JOBS = (chosen, rederived)
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            futures = {pool.submit(_judge_index, i): i for i in range(len(chosen))}
+            results = [None] * len(chosen)
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i] = fut.result()
+                if progress is not None:
+                    progress(chosen[i].id)
+    finally:
+        _JOBS = ()
+    return results
 
 
 def mutate(entry: Printed, printed) -> Printed:

@@ -17,6 +17,15 @@ def run_qcar(*args, env=None, cwd=None):
                           env=full_env, cwd=cwd or REPO, timeout=600)
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _private_derive_cache(tmp_path_factory):
+    """The derive cache (derive.cache) of the test session lives in a temporary directory, shared by every
+    test and subprocess of the session, never in the user's own cache directory."""
+    if "QCAR_CACHE_DIR" not in os.environ:
+        os.environ["QCAR_CACHE_DIR"] = str(tmp_path_factory.mktemp("qcar-cache"))
+    yield
+
+
 @pytest.fixture
 def qcar_cli():
     return run_qcar

@@ -29,7 +29,7 @@ def run(args):
 
     if args.errata is not None:
         writable_file(args.errata, "--errata")
-    rows = run_verify(args.section)
+    rows = run_verify(args.section, progress=True)
     if args.errata is not None:
         note(f"wrote {write_errata(rows, args.errata)}")
     if args.json:

@@ -162,7 +162,7 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
     verified = []
     if want("verify"):
         with _step("verify (printed registry)"):
-            rows = verified = run_verify()
+            rows = verified = run_verify(progress=True)
             write_text(out / "errata.md", errata_markdown(rows))
             counts = Counter(r["status"] for r in rows)
             parts += ["## Printed equations against their re-derivation", "",

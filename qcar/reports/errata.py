@@ -7,6 +7,7 @@ shapes its verdicts for users.
 from __future__ import annotations
 
 import re
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -16,13 +17,22 @@ from qcar.io import write_text
 STATUSES = ("match", "differs", "not-yet-derived", "not-comparable")
 
 
-def run_verify(section: str | None = None) -> list[dict]:
+def run_verify(section: str | None = None, *, progress: bool = False, workers: int | None = None) -> list[dict]:
     """Judge the printed registry (optionally one section) and return one dict per entry.
+
+    The derived objects and the verdicts are cached between runs (``derive.cache``: keyed by every
+    file of derive/ and the library versions, so a cached verdict is the one a fresh run gives);
+    a cold run judges the entries in ``workers`` processes (default: the CPU count, at most 2 per
+    the machine's cores).
 
     Parameters
     ----------
     section : str, optional
         "2", "3", "4", "5", "5.1", … ; "5" includes its subsections.
+    progress : bool
+        A bar on stderr, one step per entry.
+    workers : int, optional
+        Worker processes for judging.
 
     Returns
     -------
@@ -30,14 +40,40 @@ def run_verify(section: str | None = None) -> list[dict]:
         Keys id, section, title, status, printed, rederived (LaTeX), note,
         reading, method, difference, counterexample.
     """
-    from derive.printed import all_entries
-    from derive.verify import verify_all
+    import os
 
+    from derive import cache
+    from derive.printed import all_entries
+
+    entries = all_entries()
     if section is not None:
-        known = sorted({e.section for e in all_entries()} | {e.section.split(".")[0] for e in all_entries()})
+        known = sorted({e.section for e in entries} | {e.section.split(".")[0] for e in entries})
         if section not in known:
             raise InputError(f"section must be one of {', '.join(known)}, got {section!r}")
-    return [v.as_dict() for v in verify_all(section)]
+    name = f"verdicts-{section or 'all'}"
+    rows = cache.load(name)
+    if rows is not None:
+        return rows
+    from derive.rederived import all_rederived
+    from derive.verify import verify_all
+
+    red = cache.cached(f"rederived-{(section or 'all').split('.')[0]}", lambda: all_rederived(section))
+    chosen = [e for e in entries if section is None or e.section == section or e.section.startswith(section + ".")]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(chosen), desc="verify", unit="entry", file=sys.stderr, leave=False)
+    try:
+        n = workers if workers is not None else min(2, os.cpu_count() or 1)
+        verdicts = verify_all(section, entries, red, workers=n,
+                              progress=(lambda eid: (bar.set_postfix_str(eid), bar.update(1))) if bar else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    rows = [v.as_dict() for v in verdicts]
+    cache.store(name, rows)
+    return rows
 
 
 def section_verdicts(section: str) -> list[dict]:
