@@ -41,21 +41,43 @@ class Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def build_parser() -> Parser:
-    """The whole parser (imports every command module; none imports a solver at registration)."""
+def command_modules() -> list[str]:
+    """The subcommand modules of ``qcar.commands``, by name (found without importing them)."""
+    return sorted(m.name for m in pkgutil.iter_modules(qcar.commands.__path__) if not m.name.startswith("_"))
+
+
+def build_parser(only: str | None = None) -> Parser:
+    """The parser: every command (``only=None``), or just the module of one command.
+
+    Registering a command imports its module, which imports no solver; building
+    only the command asked for keeps ``qcar params`` from paying for the others.
+    """
     parser = Parser(prog="qcar", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"qcar {qcar.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
-    for info in sorted(pkgutil.iter_modules(qcar.commands.__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        importlib.import_module(f"qcar.commands.{info.name}").register(sub)
+    for name in command_modules():
+        if only is None or name == only:
+            importlib.import_module(f"qcar.commands.{name}").register(sub)
     return parser
+
+
+def _command_module(argv) -> str | None:
+    """The module of the subcommand ``argv`` names (``basin-dimension`` -> ``basin_dimension``), if any."""
+    for a in argv:
+        if a.startswith("-"):
+            return None            # a top-level option first: the full parser handles it
+        name = a.replace("-", "_")
+        return name if name in command_modules() else None
+    return None
 
 
 def main(argv=None) -> int:
     """Entry point of the ``qcar`` console script."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv == ["--version"]:
+        print(f"qcar {qcar.__version__}")
+        return 0
+    parser = build_parser(_command_module(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
