@@ -1,0 +1,435 @@
+"""Frequency and force responses of Eq. (5) by continuation: every branch, its stability, its bifurcations.
+
+A response is the set of periodic orbits of the resonance's period (2π/Ω, or 3·2π/Ω for the
+subharmonic) over a range of Ω (:func:`frequency_response`) or of F0 (:func:`force_response`).
+Branches are found from seeds and each is continued across the range by
+``qcar.orbits.continuation.continue_orbit``:
+
+1. the orbit of small amplitude at one end of the range, from Newton's method started at rest
+   (its first step is the linear response), continued to the other end — for the subharmonic,
+   this is the 2π/Ω-periodic ("trivial") orbit, whose Ω/3 amplitude is zero;
+2. multiple scales (``qcar.resonance.frequency_response``): wherever it predicts more steady
+   states than the branches found so far cross, its amplitudes r are tried as starting orbits
+   r cos(ω_h t − φ) (plus the forced response F0/(1 − Ω²) sin Ωt of the hard resonances) at eight
+   phases φ;
+3. simulation (``qcar.dde.solve``): a few runs per range from rest and from free oscillations,
+   whose last period, if it repeats, starts Newton's method.
+
+A seed whose orbit lies on a branch already found is dropped (compared by the harmonic
+magnitudes, which a shift by a forcing period — the three copies of a subharmonic — leaves
+alone); a new one is continued in both directions, so an isola is found whole.
+
+The critical force (:func:`critical_force`) is the cusp where the two folds of the frequency
+response meet, found by continuing a fold in (Ω, F0) (``qcar.orbits.continuation.fold_curve``)
+from a frequency response at a force where it has folds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qcar import resonance as theory
+from qcar import validation as check
+from qcar.conventions import RESONANCES
+from qcar.errors import InputError
+from qcar.model import Model, as_model
+from qcar.orbits.continuation import Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve
+from qcar.orbits.fourier import (DEFAULT_TOLERANCE, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit, one_blas_thread,
+                                 solve_orbit)
+
+__all__ = ["Response", "frequency_response", "force_response", "CriticalForce", "critical_force",
+           "DEFAULT_DENSITY"]
+
+DEFAULT_DENSITY = 40
+"""Points per unit of weighted arclength (the range of the parameter is one unit, and so is the largest state)."""
+
+_PHASES = 8
+_SIM_PERIODS = 300
+_SIM_STEP = 0.05
+
+
+@dataclass
+class Response:
+    """Every branch of periodic orbits over a range of one coefficient.
+
+    Attributes
+    ----------
+    kind : str
+        Resonance: which harmonic ``amplitude`` reports (Ω, 3Ω or Ω/3).
+    parameter : {"Omega", "F0"}
+    lo, hi : float
+    model : Model
+        The model at the start (the continued coefficient varies along the branches).
+    branches : list of Branch
+        In the order found; each in continuation order.
+    seeds : dict
+        How many branches came from each kind of seed ("rest", "multiple scales", "simulation").
+    """
+
+    kind: str
+    parameter: str
+    lo: float
+    hi: float
+    model: Model
+    branches: list = field(default_factory=list)
+    seeds: dict = field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        return "omega" if self.parameter == "Omega" else self.parameter
+
+    def points(self) -> list[dict]:
+        """One dict per point, branch after branch, in continuation order (the JSON of the CLI)."""
+        out = []
+        for i, br in enumerate(self.branches):
+            for bp in br.points:
+                out.append(point_record(bp, self.kind, self.key, i))
+        return out
+
+    @property
+    def residual_max(self) -> float:
+        """Largest residual of Eq. (5) between the nodes over every point."""
+        return max((bp.orbit.residual for br in self.branches for bp in br.points), default=float("nan"))
+
+    @property
+    def bifurcations(self) -> list:
+        return [bp for br in self.branches for bp in br.bifurcations]
+
+
+def point_record(bp: BranchPoint, kind: str, key: str, branch: int) -> dict:
+    """The JSON record of one point."""
+    fl = bp.floquet
+    return {key: bp.parameter, "amplitude": bp.orbit.amplitude(kind), "max_abs_y1": bp.orbit.max_abs_y1(),
+            "stable": None if fl is None else bool(fl.stable), "floquet_max_abs": None if fl is None else fl.max_abs,
+            "bifurcation": bp.bifurcation, "branch": branch, "multiple": bp.orbit.multiple,
+            "residual": bp.orbit.residual}
+
+
+# ------------------------------------------------------------------ seeds
+
+def _signature(orbit: PeriodicOrbit, p, lo, span, scale):
+    c = np.abs(orbit.coefficients())[:, :9] / scale
+    return np.concatenate([[(p - lo) / span], c.ravel()])
+
+
+def _on_branches(orbit, p, branches, lo, span, scale):
+    """Whether ``orbit`` (coefficient value p) lies on one of ``branches`` (same period multiple)."""
+    x = _signature(orbit, p, lo, span, scale)
+    for br in branches:
+        pts = br.points
+        if not pts or pts[0].orbit.multiple != orbit.multiple:
+            continue
+        sig = [_signature(bp.orbit, bp.parameter, lo, span, scale) for bp in pts]
+        for a, b in zip(sig[:-1], sig[1:]):
+            d = b - a
+            L2 = float(np.dot(d, d))
+            s = float(np.dot(x - a, d)) / L2 if L2 > 0 else 0.0
+            if -0.05 <= s <= 1.05:
+                dist = float(np.linalg.norm(x - a - min(max(s, 0.0), 1.0) * d))
+                if dist <= max(0.25 * np.sqrt(L2), 1e-6):
+                    return True
+    return False
+
+
+def _crossings(branches, p, multiple):
+    """How many times the branches of this period multiple cross the coefficient value p."""
+    n = 0
+    for br in branches:
+        v = br.values()
+        if not br.points or br.points[0].orbit.multiple != multiple or v.size < 2:
+            continue
+        n += int(np.sum((v[:-1] - p) * (v[1:] - p) <= 0))
+    return n
+
+
+def _ms_guess(model: Model, kind, r, phase):
+    Om = model.Omega
+    wh = float(theory.resonant_harmonic(kind, Om))
+    X = 0.0
+    if kind != "primary" and abs(1 - Om**2) > 0.05:
+        X = model.F0 / (1 - Om**2)
+
+    def g(t):
+        return np.array([r * np.cos(wh * t - phase) + X * np.sin(Om * t),
+                         -r * wh * np.sin(wh * t - phase) + X * Om * np.cos(Om * t)])
+    return g
+
+
+def _ms_roots(kind, model: Model):
+    """Nontrivial multiple-scales amplitudes at the model's Ω (empty if the theory refuses it)."""
+    sigma = float(theory.detuning(kind, model.Omega))
+    for mode in ("tied", "resonant"):
+        try:
+            fr = theory.frequency_response(kind, [sigma], model, omega=mode)
+        except InputError:
+            continue
+        r = fr.r[0]
+        if kind == "subharmonic":
+            r = r[1:]
+        return [float(x) for x in r if np.isfinite(x) and x > 0]
+    return []
+
+
+def _newton_seeds(model, kind, guesses, multiple):
+    """The orbits Newton's method reaches from the guesses (a 2π/Ω-periodic one dropped when multiple > 1)."""
+    out = []
+    for g in guesses:
+        try:
+            orb = solve_orbit(model, g, multiple=multiple)
+        except (ConvergenceFailure, InputError):
+            continue
+        if multiple > 1 and _forcing_periodic(orb):
+            continue                      # the 2π/Ω-periodic orbit, not a subharmonic
+        out.append(orb)
+    return out
+
+
+def _forcing_periodic(orbit: PeriodicOrbit) -> bool:
+    """Whether a multiple-period orbit is in fact 2π/Ω-periodic (only harmonics k·multiple of Ω/multiple)."""
+    c = np.abs(orbit.coefficients())
+    k = np.rint(np.fft.fftfreq(orbit.nodes) * orbit.nodes).astype(int)
+    other = c[:, k % orbit.multiple != 0]
+    return float(np.max(other, initial=0.0)) <= 1e-6 * max(1e-12, float(np.max(c)))
+
+
+def _simulated_seeds(model: Model, kind, multiple, amplitudes):
+    """Orbits from long runs of the DDE: rest and free oscillations of the given amplitudes."""
+    from qcar import dde
+
+    Om = model.Omega
+    wh = float(theory.resonant_harmonic(kind, Om))
+    T = multiple * 2 * np.pi / Om
+    X = model.F0 / (1 - Om**2) if kind != "primary" and abs(1 - Om**2) > 0.05 else 0.0
+    a = np.asarray(amplitudes, dtype=float)
+
+    def history(t):
+        return (a * np.cos(wh * t) + X * np.sin(Om * t), -a * wh * np.sin(wh * t) + X * Om * np.cos(Om * t))
+
+    n = 24 * multiple + 1
+    t_end = _SIM_PERIODS * 2 * np.pi / Om
+    t_end = np.ceil(t_end / T) * T
+    times = np.concatenate([t_end - 2 * T + np.arange(n) * T / n, t_end - T + np.arange(n) * T / n])
+    y0 = history(0.0)
+    try:
+        sol = dde.solve(model, y0[0], y0[1], t_end, step=_SIM_STEP, history=history, sample_times=times,
+                        escape_radius=1e3)
+    except (InputError, ValueError):
+        return []
+    out = []
+    for j in range(a.size):
+        if sol.escaped[j]:
+            continue
+        s = sol.samples[:, j, :]
+        first, last = s[:n].T, s[n:].T
+        size = max(1e-12, float(np.max(np.abs(last))))
+        if np.max(np.abs(first - last)) <= 1e-3 * size:
+            out.append(last)
+    return out
+
+
+# ------------------------------------------------------------------ responses
+
+def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress):
+    """A branch through ``orbit`` from one end to the other (backward part reversed, then forward)."""
+    back = continue_orbit(orbit, parameter, lo, hi, direction=-1, points=density, stability=stability, scale=scale,
+                          progress=progress)
+    if back.closed:
+        return back
+    fwd = continue_orbit(orbit, parameter, lo, hi, direction=1, points=density, stability=stability, scale=scale,
+                         progress=progress)
+    pts = back.points[::-1] + fwd.points[1:]
+    return Branch(parameter, pts, closed=False, end=f"{back.end} / {fwd.end}")
+
+
+def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None):
+    model = as_model(model)
+    if kind not in RESONANCES:
+        raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
+    density = check.integer_at_least("density", density, 4)
+    q = PERIOD_MULTIPLE[kind]
+    span = hi - lo
+    resp = Response(kind, parameter, lo, hi, model)
+    counts = {"rest": 0, "multiple scales": 0, "simulation": 0}
+
+    def at(p):
+        return model.replace(**{parameter: float(p)})
+
+    if scale is None:
+        scale = 0.05
+        for p in seed_values:
+            for r in _ms_roots(kind, at(p)):
+                scale = max(scale, r)
+    with one_blas_thread():
+        # 1. from rest at the low end (the 2π/Ω-periodic orbit, also for the subharmonic)
+        for p0 in (lo, hi):
+            try:
+                start = solve_orbit(at(p0), multiple=1)
+            except ConvergenceFailure:
+                continue
+            br = continue_orbit(start, parameter, lo, hi, direction=1 if p0 == lo else -1, points=density,
+                                stability=stability, scale=scale, progress=progress)
+            if p0 == hi:
+                br.points.reverse()
+            resp.branches.append(br)
+            counts["rest"] += 1
+            break
+
+        def try_seeds(p, guesses, label, multiple):
+            for orb in _newton_seeds(at(p), kind, guesses, multiple):
+                if _on_branches(orb, p, resp.branches, lo, span, scale):
+                    continue
+                resp.branches.append(_continue_both(orb, parameter, lo, hi, density, stability, scale, progress))
+                counts[label] += 1
+
+        # 2. multiple scales, where it predicts more steady states than found
+        for p in seed_values:
+            roots = _ms_roots(kind, at(p))
+            if len(roots) <= _crossings(resp.branches, p, q):
+                continue
+            guesses = [_ms_guess(at(p), kind, r, ph) for r in roots
+                       for ph in 2 * np.pi * np.arange(_PHASES) / _PHASES]
+            try_seeds(p, guesses, "multiple scales", q)
+        # 3. simulation
+        if simulate:
+            for p in np.linspace(lo, hi, simulate + 2)[1:-1]:
+                guesses = _simulated_seeds(at(p), kind, q, (0.0, 0.5 * scale, 1.5 * scale))
+                try_seeds(p, [np.asarray(g) for g in guesses], "simulation", q)
+    resp.seeds = counts
+    return resp
+
+
+def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float, *, density: int = DEFAULT_DENSITY,
+                       stability: bool = True, simulate: int = 3, seeds: int = 25, progress=None) -> Response:
+    """Every branch of periodic orbits of ``kind``'s period for Ω in [omega_lo, omega_hi].
+
+    Parameters
+    ----------
+    model : Model
+        F0, τ, the gains, … (its Ω is ignored).
+    kind : {"primary", "superharmonic", "subharmonic"}
+        Sets the period (2π/Ω, or 3·2π/Ω for the subharmonic) and the harmonic reported.
+    omega_lo, omega_hi : float
+        The range of Ω (0 < lo < hi).
+    density : int
+        Points per unit of weighted arclength.
+    stability : bool
+        Floquet multipliers at every point, and the bifurcations they show.
+    simulate : int
+        Forcing frequencies at which simulation seeds are tried (0: none).
+    seeds : int
+        Forcing frequencies at which multiple-scales seeds are tried.
+    progress : callable, optional
+        Called with each new point.
+
+    Returns
+    -------
+    Response
+    """
+    model = as_model(model)
+    lo, hi = check.interval("omega range", omega_lo, omega_hi)
+    if lo <= 0:
+        raise InputError(f"the omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
+    seeds = check.integer_at_least("seeds", seeds, 0)
+    simulate = check.integer_at_least("simulate", simulate, 0)
+    return _response(model.replace(Omega=lo), kind, "Omega", lo, hi, density=density, stability=stability,
+                     simulate=simulate, seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress)
+
+
+def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, density: int = DEFAULT_DENSITY,
+                   stability: bool = True, simulate: int = 3, seeds: int = 25, progress=None) -> Response:
+    """Every branch of periodic orbits of ``kind``'s period for F0 in [F0_lo, F0_hi] at the model's Ω.
+
+    Parameters as :func:`frequency_response`, with the range in F0 (lo < hi).
+    """
+    model = as_model(model)
+    lo, hi = check.interval("F0 range", F0_lo, F0_hi)
+    seeds = check.integer_at_least("seeds", seeds, 0)
+    simulate = check.integer_at_least("simulate", simulate, 0)
+    return _response(model.replace(F0=lo), kind, "F0", lo, hi, density=density, stability=stability,
+                     simulate=simulate, seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress)
+
+
+# ------------------------------------------------------------------ the critical force
+
+@dataclass(frozen=True)
+class CriticalForce:
+    """The cusp of the frequency response: the smallest F0 with three orbits at some Ω.
+
+    Attributes
+    ----------
+    F_critical, omega : float
+        F0 and Ω at the cusp.
+    amplitude : float
+        Amplitude of the resonant harmonic of the orbit at the cusp.
+    orbit : PeriodicOrbit
+    start_F0 : float
+        The force of the frequency response whose fold the fold curve was started from.
+    """
+
+    F_critical: float
+    omega: float
+    amplitude: float
+    orbit: PeriodicOrbit
+    start_F0: float
+
+
+DEFAULT_WINDOWS = {"primary": (0.3, 2.5), "superharmonic": (0.15, 0.6)}
+"""Ω windows searched for folds by default (the superharmonic's stays below the primary resonance)."""
+
+
+def _folds(model, kind, lo, hi, density):
+    resp = _response(model.replace(Omega=lo), kind, "Omega", lo, hi, density=density, stability=False,
+                     simulate=0, seed_values=np.linspace(lo, hi, 9), progress=None)
+    return [bp for bp in resp.bifurcations if bp.bifurcation == "fold"]
+
+
+def critical_force(model: Model, kind: str = "primary", *, omega_range=None, start_forces=None,
+                   density: int = 30) -> CriticalForce:
+    """The exact critical force: the cusp of the folds of the frequency response, by fold continuation.
+
+    Parameters
+    ----------
+    model : Model
+        τ, gains, λ, α, β (F0 and Ω are ignored).
+    kind : {"primary", "superharmonic"}
+    omega_range : (float, float), optional
+        Where to look for folds (default ``DEFAULT_WINDOWS[kind]``).
+    start_forces : sequence of float, optional
+        Forces tried for a frequency response with folds, in order (default: 1.5, 3 and 6 times
+        the multiple-scales critical force, else a geometric list from 0.02 to 3).
+    density : int
+        Points per unit arclength of the search.
+
+    Returns
+    -------
+    CriticalForce
+
+    Raises
+    ------
+    InputError
+        If no fold is found at any starting force, or the fold curve never turns (no cusp).
+    """
+    model = as_model(model)
+    if kind not in ("primary", "superharmonic"):
+        raise InputError(f"resonance must be primary or superharmonic for a critical force, got {kind!r}")
+    lo, hi = DEFAULT_WINDOWS[kind] if omega_range is None else check.interval("omega range", *omega_range)
+    if lo <= 0:
+        raise InputError(f"the omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
+    if start_forces is None:
+        try:
+            fc = theory.critical_force(kind, model).F_critical
+            start_forces = (1.5 * fc, 3 * fc, 6 * fc)
+        except InputError:
+            start_forces = tuple(np.geomspace(0.02, 3.0, 9))
+    for F in start_forces:
+        folds = _folds(model.replace(F0=float(F)), kind, lo, hi, density)
+        for fold in folds:
+            curve = fold_curve(fold, lo=0.0, hi=4 * float(F), direction=-1, omega_span=hi - lo)
+            if curve.cusp is not None:
+                c = curve.cusp
+                return CriticalForce(c.F0, c.omega, c.orbit.amplitude(kind), c.orbit, float(F))
+    raise InputError(f"no cusp found for the {kind} resonance: the frequency response over Omega in "
+                     f"[{lo:g}, {hi:g}] has no folds that meet at any of the forces tried "
+                     f"({', '.join(f'{F:.3g}' for F in start_forces)})")
