@@ -55,6 +55,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -66,7 +67,7 @@ from qcar.orbits.fourier import (CONTINUATION_PARAMETERS, DEFAULT_TOLERANCE, MAX
                                  PeriodicOrbit, _Collocation, _resample, _state_jacobian, more_nodes,
                                  off_grid_residual, one_blas_thread)
 
-__all__ = ["BranchPoint", "Branch", "continue_orbit", "FoldPoint", "FoldCurve", "fold_curve", "cusp",
+__all__ = ["BranchPoint", "Branch", "continue_orbit", "switch_branch", "is_symmetric", "FoldPoint", "FoldCurve", "fold_curve", "cusp",
            "BIFURCATIONS"]
 
 BIFURCATIONS = ("fold", "symmetry-breaking", "period-doubling", "torus")
@@ -78,6 +79,7 @@ LOCATE_TOLERANCE = 1e-11
 _COS_MIN = 0.97          # successive tangents turn by at most ~14 degrees
 _NEWTON_TOL = 1e-11      # corrector: weighted step size
 _NEWTON_MAXIT = 8
+_RESIDUAL_FLOOR = 1e-11  # residual at which a corrector is accepted without its (ill-conditioned) last step
 _FLOQUET_TOL = 1e-12     # located points: multipliers refined to this
 
 
@@ -98,26 +100,39 @@ class _Problem:
     def parameter(self, u) -> float:
         raise NotImplementedError
 
+    def subspace(self):
+        """(B, E): orthonormal bases of the invariant subspace of the unknowns and of the equations in which
+        the corrector and the tangent are solved, or None (the whole space)."""
+        return None
+
+    def project(self, v):
+        """v orthogonally projected onto the invariant subspace (identity without one)."""
+        sp = self.subspace()
+        return v if sp is None else sp[0] @ (sp[0].T @ v)
+
 
 def _wdot(W, a, b):
     return float(np.sum(W * a * b))
 
 
-def _tangent(J, W, prev):
-    """Unit (W-norm) null vector of J (n × (n+1)), oriented along ``prev`` (bordered solve)."""
-    A = np.vstack([J, W * prev])
-    rhs = np.zeros(J.shape[0] + 1)
+def _tangent(J, W, prev, space=None):
+    """Unit (W-norm) null vector of J (n × (n+1)), oriented along ``prev`` (bordered solve, in ``space``)."""
+    rhs = np.zeros(J.shape[0] + 1 if space is None else space[1].shape[1] + 1)
     rhs[-1] = 1.0
-    t = np.linalg.solve(A, rhs)
+    if space is None:
+        t = np.linalg.solve(np.vstack([J, W * prev]), rhs)
+    else:
+        B, E = space
+        t = B @ np.linalg.solve(np.vstack([E.T @ J @ B, (W * prev) @ B]), rhs)
     t /= math.sqrt(_wdot(W, t, t))
     return t if _wdot(W, t, prev) >= 0 else -t
 
 
-def _initial_tangent(J, W, index, sign):
+def _initial_tangent(J, W, index, sign, space=None):
     """Null vector of J whose component ``index`` has the sign ``sign`` (the parameter's direction)."""
     e = np.zeros(J.shape[1])
     e[index] = 1.0
-    return _tangent(J, W, e * sign)
+    return _tangent(J, W, e * sign, space)
 
 
 def _correct(problem, u_pred, t, W):
@@ -126,11 +141,19 @@ def _correct(problem, u_pred, t, W):
     Wt = W * t
     for it in range(1, _NEWTON_MAXIT + 1):
         G = problem.residual(u)
+        g = float(np.dot(Wt, u - u_pred))
         J = problem.jacobian(u)
-        A = np.vstack([J, Wt])
-        r = np.concatenate([G, [float(np.dot(Wt, u - u_pred))]])
+        # at a branch point the bordered matrix is singular and the Newton step cannot shrink below
+        # cond·eps: a point whose equations hold to rounding is accepted before taking that step
+        if it > 2 and float(np.max(np.abs(G))) <= _RESIDUAL_FLOOR and abs(g) <= _RESIDUAL_FLOOR:
+            return u, it, J
+        space = problem.subspace()
         try:
-            du = np.linalg.solve(A, -r)
+            if space is None:
+                du = np.linalg.solve(np.vstack([J, Wt]), -np.concatenate([G, [g]]))
+            else:
+                B, E = space
+                du = B @ np.linalg.solve(np.vstack([E.T @ J @ B, Wt @ B]), -np.concatenate([E.T @ G, [g]]))
         except (ValueError, np.linalg.LinAlgError):
             raise ConvergenceFailure("singular corrector matrix") from None
         if not np.all(np.isfinite(du)):
@@ -173,10 +196,14 @@ def _illinois(f, a, fa, b, fb, done, maxit=60):
 class _OrbitProblem(_Problem):
     """u = (y1 at the nodes, y2 at the nodes, p): the collocation equations in one coefficient p."""
 
-    def __init__(self, model, multiple, parameter, n, scale, span):
+    def __init__(self, model, multiple, parameter, n, scale, span, symmetric=False):
         self.model, self.multiple, self.parameter_name, self.n = model, multiple, parameter, n
-        self.scale, self.span = scale, span
+        self.scale, self.span, self.symmetric = scale, span, symmetric
         self._cache = None
+
+    def subspace(self):
+        """For a symmetric branch, the odd harmonics of ω (y(t + T/2) = −y(t)) and the parameter."""
+        return _odd_space(self.n) if self.symmetric else None
 
     def model_at(self, p) -> Model:
         return self.model.replace(**{self.parameter_name: float(p)})
@@ -219,6 +246,48 @@ class _OrbitProblem(_Problem):
         """u (or a tangent) on n nodes."""
         Y = u[:-1].reshape(2, -1)
         return np.concatenate([_resample(Y, n).ravel(), [u[-1]]])
+
+
+def _odd_part(Y):
+    """The odd-harmonic part of node values (2, N): the part with y(s + π) = −y(s)."""
+    n = Y.shape[1]
+    k = np.rint(np.fft.fftfreq(n) * n).astype(int)
+    c = np.fft.fft(Y, axis=1)
+    c[:, k % 2 == 0] = 0.0
+    return np.fft.ifft(c, axis=1).real
+
+
+@lru_cache(maxsize=16)
+def _odd_space(n: int):
+    """(B, E) for the symmetric orbits on n nodes: cos, sin of the odd harmonics (orthonormal on the grid),
+    per component, and the parameter (B only)."""
+    s = 2 * np.pi * np.arange(n) / n
+    ks = np.arange(1, (n - 1) // 2 + 1, 2)
+    Q = np.sqrt(2.0 / n) * np.hstack([np.cos(np.outer(s, ks)), np.sin(np.outer(s, ks))])
+    m = Q.shape[1]
+    E = np.zeros((2 * n, 2 * m))
+    E[:n, :m] = Q
+    E[n:, m:] = Q
+    B = np.zeros((2 * n + 1, 2 * m + 1))
+    B[:2 * n, :2 * m] = E
+    B[-1, -1] = 1.0
+    for a in (B, E):
+        a.setflags(write=False)
+    return B, E
+
+
+def is_symmetric(orbit: PeriodicOrbit, tol: float = 1e-10) -> bool:
+    """Whether an orbit has only odd harmonics of its frequency ω: y(t + T/2) = −y(t).
+
+    Eq. (5) is invariant under y(t) → −y(t + π/Ω) (odd field, sin Ω(t + π/Ω) = −sin Ωt); for an odd
+    period multiple, a symmetric orbit keeps the symmetry along its branch until a real multiplier
+    passes +1 without a turning point (a symmetry-breaking pitchfork).
+    """
+    if orbit.multiple % 2 == 0:
+        return False
+    c = np.abs(orbit.coefficients())
+    k = np.rint(np.fft.fftfreq(orbit.nodes) * orbit.nodes).astype(int)
+    return float(np.max(c[:, k % 2 == 0])) <= tol * max(float(np.max(c)), 1e-300)
 
 
 @dataclass(frozen=True)
@@ -264,12 +333,15 @@ class Branch:
         The branch returned to its start (an isola or a closed loop).
     end : str
         Why the continuation stopped ("range", "closed", "max points", "step too small: …").
+    symmetric : bool
+        The branch was kept in the symmetric orbits y(t + T/2) = −y(t).
     """
 
     parameter: str
     points: list = field(default_factory=list)
     closed: bool = False
     end: str = ""
+    symmetric: bool = False
 
     @property
     def bifurcations(self) -> list:
@@ -336,7 +408,7 @@ class _Continuer:
             W = pr.weights(u0)
             t0 /= math.sqrt(_wdot(W, t0, t0))
             u, _, J = _correct(pr, u0, t0, W)
-            t = _tangent(J, W, t0)
+            t = _tangent(J, W, t0, pr.subspace())
 
     def step(self, u, t):
         """One accepted step from (u, t): (u_new, t_new) with the step used, or ConvergenceFailure."""
@@ -345,7 +417,7 @@ class _Continuer:
             W = pr.weights(u)
             try:
                 u_new, its, J = _correct(pr, u + self.h * t, t, W)
-                t_new = _tangent(J, W, t)
+                t_new = _tangent(J, W, t, pr.subspace())
                 cos = _wdot(W, t, t_new)
                 moved = math.sqrt(_wdot(W, u_new - u - self.h * t, u_new - u - self.h * t))
                 if cos < _COS_MIN or moved > 0.5 * self.h:
@@ -366,7 +438,7 @@ class _Continuer:
         """The branch point at weighted arclength sigma along t_a from u_a (corrected)."""
         W = self.problem.weights(u_a)
         u, _, J = _correct(self.problem, u_a + sigma * t_a, t_a, W)
-        return u, _tangent(J, W, t_a)
+        return u, _tangent(J, W, t_a, self.problem.subspace())
 
     def locate(self, u_a, t_a, u_b, test, span):
         """Zero of test(u, t) between u_a (σ = 0) and u_b, both on the branch: (u, t)."""
@@ -414,7 +486,8 @@ def _near_segment(x, a, b, rel=0.2, floor=1e-6):
 
 def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *, direction: int = 1,
                    points: int = 200, max_points: int | None = None, stability: bool = True, scale: float | None = None,
-                   tol: float = DEFAULT_TOLERANCE, max_nodes: int = MAX_NODES, progress=None) -> Branch:
+                   tol: float = DEFAULT_TOLERANCE, max_nodes: int = MAX_NODES, symmetric: bool | None = None,
+                   stop=(), progress=None) -> Branch:
     """Continue a periodic orbit in one coefficient until it leaves [lo, hi], closes, or fails.
 
     Parameters
@@ -439,6 +512,12 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
         grows with the largest |y| met along the branch.
     tol : float
         Residual of Eq. (5) between the nodes every point is refined below.
+    symmetric : bool, optional
+        Keep the branch in the symmetric orbits y(t + T/2) = −y(t) (only odd harmonics; default:
+        whether the start is symmetric). The corrector then stays regular at a symmetry-breaking
+        pitchfork, which is detected from the multipliers of the full problem.
+    stop : sequence of str
+        Bifurcation labels after whose first occurrence the continuation stops (end "stop: <label>").
     progress : callable, optional
         Called with each new BranchPoint.
 
@@ -462,15 +541,16 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
         raise InputError(f"the start has {parameter} = {p0:g}, outside [{lo:g}, {hi:g}]")
     span = hi - lo
     scale = max(0.05, float(np.max(np.abs(orbit.values))), 0.0 if scale is None else check.positive("scale", scale))
-    pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, orbit.nodes, scale, span)
+    symmetric = is_symmetric(orbit) if symmetric is None else bool(symmetric)
+    pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, orbit.nodes, scale, span, symmetric)
     cont = _Continuer(pr, h=0.25 / points, h_max=1.0 / points, h_min=1e-7 / points, tol=tol, max_nodes=max_nodes,
                       stability=stability)
-    branch = Branch(parameter)
+    branch = Branch(parameter, symmetric=symmetric)
     with one_blas_thread():
-        u = pr.vector(orbit)
+        u = pr.project(pr.vector(orbit))
         W = pr.weights(u)
-        u, _, J = _correct(pr, u, _initial_tangent(pr.jacobian(u), W, -1, direction), W)
-        t = _initial_tangent(J, W, -1, direction)
+        u, _, J = _correct(pr, u, _initial_tangent(pr.jacobian(u), W, -1, direction, pr.subspace()), W)
+        t = _initial_tangent(J, W, -1, direction, pr.subspace())
         u, t, _ = cont.refined(u, t)
         s = 0.0
         here = cont.point(u, t, s)
@@ -503,10 +583,17 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
                 branch.end = "range"
                 break
             new = cont.point(u_new, t_new, s + h, orbit=orb_new)
+            stopped = None
             for bp in _between(cont, branch.points[-1], u, t, u_new, t_new, s, h, new):
                 branch.points.append(bp)
                 if progress:
                     progress(bp)
+                if bp.bifurcation in stop:
+                    stopped = bp.bifurcation
+                    break
+            if stopped:
+                branch.end = f"stop: {stopped}"
+                break
             s += h
             # the amplitude scale follows the largest state met, so a branch started small is not over-resolved
             size = float(np.max(np.abs(u_new[:-1])))
@@ -546,6 +633,49 @@ def _between(cont, prev: BranchPoint, u, t, u_new, t_new, s, h, new=None):
         out.append(BranchPoint(pr.parameter(ub), orb, fl, kind, float(tb[-1]), s + _wdot(W, t, ub - u)))
     out.append(new)
     return out
+
+
+def switch_branch(bp: BranchPoint, parameter: str, lo: float, hi: float, *, offset: float = 1e-3, **kw) -> Branch:
+    """The branch of asymmetric orbits born at a symmetry-breaking point, continued away from it.
+
+    At the pitchfork the collocation Jacobian has an antisymmetric null vector φ (even harmonics);
+    the first point is corrected from the orbit + offset·scale·φ on the hyperplane that fixes that
+    displacement, and continued (without the symmetry) in the direction in which the coefficient
+    moves away from the pitchfork.  Its mirror image −y(t + T/2) is the other half, not computed.
+
+    Parameters
+    ----------
+    bp : BranchPoint
+        A point labelled "symmetry-breaking".
+    parameter, lo, hi :
+        As for :func:`continue_orbit`; ``kw`` are passed on to it.
+    offset : float
+        Size of the first displacement, relative to the orbit's largest |y|.
+
+    Returns
+    -------
+    Branch
+    """
+    orbit = bp.orbit
+    n = orbit.nodes
+    scale = max(0.05, float(np.max(np.abs(orbit.values))))
+    with one_blas_thread():
+        col = _Collocation(orbit.model, orbit.multiple, n)
+        _, _, vt = np.linalg.svd(col.jacobian(orbit.values))
+        phi = vt[-1].reshape(2, n)
+        phi = phi - _odd_part(phi)              # the antisymmetric direction (even harmonics)
+        if not np.any(phi):
+            raise ConvergenceFailure("no antisymmetric null vector at this point")
+        phi /= np.max(np.abs(phi))
+        pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False)
+        u0 = pr.vector(orbit)
+        d = np.concatenate([phi.ravel(), [0.0]])
+        W = pr.weights(u0)
+        u, _, _ = _correct(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
+    start = pr.orbit(u)
+    p0, p1 = float(getattr(orbit.model, parameter)), float(getattr(start.model, parameter))
+    direction = 1 if p1 >= p0 else -1
+    return continue_orbit(start, parameter, lo, hi, direction=direction, symmetric=False, **kw)
 
 
 # ------------------------------------------------------------------ two-parameter fold continuation
