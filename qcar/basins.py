@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import stdtrit
 
-from qcar import dde
+from qcar import dde, limits
 from qcar import validation as check
 from qcar.conventions import DEFAULT_PERIODS, DEFAULT_WINDOW, ESCAPE_FACTOR, HISTORIES
 from qcar.errors import InputError
@@ -140,7 +140,8 @@ def _history(name):
 
 
 def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
-               progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial") -> BasinResult:
+               progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial", max_memory=None,
+               max_minutes=None) -> BasinResult:
     """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
 
     Parameters
@@ -165,6 +166,8 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     history : {"initial", "rest"}
         The state for t < 0: the initial state held constant (default), or the
         equilibrium (0, 0), so that the delayed feedback starts from rest.
+    max_memory, max_minutes : float, optional
+        Limits (GB, minutes) of the cost estimate checked before any work (``qcar.limits``).
 
     Returns
     -------
@@ -178,6 +181,11 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     tile = check.integer_at_least("tile", tile, 1)
     hist = _history(history)
     t_end = periods * 2.0 * math.pi / params.Omega
+    h, m = dde.grid_step(params.tau, step)
+    tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, 0, hist is not None)
+    _, minutes = limits.dde_cost(n * n, t_end, h, m)
+    limits.check(f"a {n} x {n} basin over {periods:g} periods at step {h:.3g}", nbytes=9.0 * n * n + tile_bytes,
+                 minutes=minutes, max_memory=max_memory, max_time=max_minutes)
     y1 = np.linspace(win[0], win[1], n)
     y2 = np.linspace(win[2], win[3], n)
     safe = np.empty((n, n), dtype=bool)
@@ -190,12 +198,12 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
         bar = tqdm(total=n * n, unit="traj", desc="safe basin", file=sys.stderr, leave=False)
     start = time.perf_counter()
     work = 0
-    h = dde.grid_step(params.tau, step)[0]
     try:
         for r0 in range(0, n, rows):
             r1 = min(n, r0 + rows)
             Y1, Y2 = np.meshgrid(y1, y2[r0:r1])
-            sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist)
+            sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist,
+                            max_memory=math.inf, max_minutes=math.inf, quiet=True)
             safe[r0:r1] = ~sol.escaped.reshape(r1 - r0, n)
             tesc[r0:r1] = sol.escape_time.reshape(r1 - r0, n)
             work += int(sol.steps_taken.sum())

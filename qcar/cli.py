@@ -83,7 +83,16 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        code = args.func(args)
+        if getattr(args, "max_memory", None) is not None or getattr(args, "max_minutes", None) is not None:
+            from qcar import limits
+
+            limits.configure(getattr(args, "max_memory", None), getattr(args, "max_minutes", None))
+        import numpy as np
+
+        # floating-point warnings are the solvers' business: each result a command prints is checked
+        # (a non-finite one where a number is due is an InputError sentence), never a raw numpy warning
+        with np.errstate(all="ignore"):
+            code = args.func(args)
     except InputError as exc:  # bad input: one sentence; anything else is a bug and keeps its traceback
         print(f"qcar {args.command}: error: {exc}", file=sys.stderr)
         return 2

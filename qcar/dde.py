@@ -58,13 +58,14 @@ import numba
 import numpy as np
 
 from generated import model as _gen_model
+from qcar import limits
 from qcar import validation as check
-from qcar.parameters import ModelParameters
+from qcar.conventions import DEFAULT_STEP
+from qcar.errors import InputError
+from qcar.model import Model, as_model
 
 __all__ = ["DEFAULT_STEP", "DDESolution", "solve", "grid_step"]
 
-DEFAULT_STEP = 0.01
-"""Largest step used when ``step`` is not given (the actual step divides tau)."""
 
 _BLOCK = 256  # trajectories per kernel block: ring buffer of a block stays in L2 cache
 _GROUP_BYTES = 1 << 26  # kernel state (mostly ring buffers) of the trajectories integrated together
@@ -442,7 +443,7 @@ def _advance(n0, n1, hist, hist_const, h, m, nsteps, params, radius, sample_t, o
 def _as_states(name, value):
     arr = np.atleast_1d(np.asarray(value, dtype=float))
     if arr.ndim != 1:
-        raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
+        raise InputError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
     return check.finite_array(name, arr)
 
 
@@ -458,25 +459,25 @@ def _history_values(history, tau, h, m, n):
             try:
                 a, b = history(float(tj))
             except (TypeError, ValueError) as exc:
-                raise ValueError(f"history(t) must return a pair (y1, y2); it failed at t = {tj:g}: {exc}") from None
+                raise InputError(f"history(t) must return a pair (y1, y2); it failed at t = {tj:g}: {exc}") from None
             out[:, j, 0] = np.broadcast_to(np.asarray(a, dtype=float), (n,))
             out[:, j, 1] = np.broadcast_to(np.asarray(b, dtype=float), (n,))
     else:
         try:
             ts, a, b = history
         except (TypeError, ValueError):
-            raise ValueError("history must be None, a callable h(t) -> (y1, y2) or a tuple "
+            raise InputError("history must be None, a callable h(t) -> (y1, y2) or a tuple "
                              "(t_samples, y1_samples, y2_samples)") from None
         ts = check.finite_array("history t_samples", ts)
         if ts.ndim != 1 or ts.size < 2 or np.any(np.diff(ts) <= 0):
-            raise ValueError("history t_samples must be a strictly increasing 1-D array of at least 2 times")
+            raise InputError("history t_samples must be a strictly increasing 1-D array of at least 2 times")
         if ts[0] > -tau * (1 - 1e-12) or ts[-1] < 0:
-            raise ValueError(f"history t_samples must cover [-tau, 0] = [{-tau:g}, 0], "
+            raise InputError(f"history t_samples must cover [-tau, 0] = [{-tau:g}, 0], "
                              f"got [{ts[0]:g}, {ts[-1]:g}]")
         for c, ys in enumerate((a, b)):
             ys = check.finite_array("history samples", ys)
             if ys.shape[0] != ts.size or ys.ndim > 2 or (ys.ndim == 2 and ys.shape[1] not in (1, n)):
-                raise ValueError(f"history samples must have shape ({ts.size},) or ({ts.size}, {n}), "
+                raise InputError(f"history samples must have shape ({ts.size},) or ({ts.size}, {n}), "
                                  f"got {ys.shape}")
             if ts.size >= 4:
                 from scipy.interpolate import CubicSpline
@@ -487,12 +488,12 @@ def _history_values(history, tau, h, m, n):
             vals = vals.reshape(times.size, -1)
             out[:, :, c] = np.broadcast_to(vals.T, (n, times.size))
     if not np.all(np.isfinite(out)):
-        raise ValueError("history must be finite on [-tau, 0]")
+        raise InputError("history must be finite on [-tau, 0]")
     return out
 
 
-def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None, escape_radius=None,
-          sample_times=None, progress=False) -> DDESolution:
+def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_radius=None,
+          sample_times=None, progress=False, max_memory=None, max_minutes=None, quiet=False) -> DDESolution:
     """Integrate Eq. (5) for many initial states at once (fixed-step RK4, exact constant delay).
 
     Eq. (5): y'' + y + λ y³ + α y' + β y'³ = U + F0 sin(Ω t),
@@ -501,7 +502,7 @@ def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None
 
     Parameters
     ----------
-    params : ModelParameters
+    params : Model
         Coefficients, delay and feedback sign.
     y1_0, y2_0 : float or array_like, shape (n,)
         Initial states at t = 0 (broadcast together).
@@ -527,18 +528,24 @@ def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None
     -------
     DDESolution
     """
-    if not isinstance(params, ModelParameters):
-        raise ValueError("params must be a qcar.parameters.ModelParameters")
+    params = as_model(params, "params")
     t_end = check.positive("t_end", t_end)
     a = _as_states("y1_0", y1_0)
     b = _as_states("y2_0", y2_0)
     try:
         a, b = np.broadcast_arrays(a, b)
     except ValueError:
-        raise ValueError(f"y1_0 and y2_0 must have the same length, got {a.size} and {b.size}") from None
+        raise InputError(f"y1_0 and y2_0 must have the same length, got {a.size} and {b.size}") from None
     n = a.size
-    y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
     h, m = grid_step(params.tau, step)
+    n_samples = 0 if sample_times is None else int(np.size(sample_times))
+    nbytes, minutes = limits.dde_cost(n, t_end, h, m, n_samples, history is not None)
+    limits.check(f"integrating {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}"
+                 + (f" (the delay tau = {params.tau:g} is shorter than the step asked for, so the step is tau)"
+                    if m == 1 and h < 0.5 * (DEFAULT_STEP if step is None else step) else "")
+                 + (f" (the delay holds {m:.3g} steps, each kept in memory)" if m > 1e6 else ""),
+                 nbytes=nbytes, minutes=minutes, max_memory=max_memory, max_time=max_minutes, quiet=quiet)
+    y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
     nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
     radius = np.inf if escape_radius is None else check.positive("escape_radius", escape_radius)
     if sample_times is None:
@@ -546,9 +553,9 @@ def solve(params: ModelParameters, y1_0, y2_0, t_end, *, step=None, history=None
     else:
         st = np.atleast_1d(np.asarray(sample_times, dtype=float))
         if st.ndim != 1 or not np.all(np.isfinite(st)):
-            raise ValueError("sample_times must be a 1-D array of finite times")
+            raise InputError("sample_times must be a 1-D array of finite times")
         if st.size and (st.min() < 0 or st.max() > t_end * (1 + 1e-12)):
-            raise ValueError(f"sample_times must lie in [0, t_end] = [0, {t_end:g}]")
+            raise InputError(f"sample_times must lie in [0, t_end] = [0, {t_end:g}]")
     order = np.argsort(st, kind="stable")
     st_all = np.concatenate([st[order], [t_end]])  # the final state is the last sample
     params_t = tuple(float(x) for x in params.rhs_args())

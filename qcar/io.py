@@ -220,3 +220,65 @@ def write_csv(path, columns, rows) -> Path:
                 vals = [row.get(c) for c in columns] if isinstance(row, dict) else list(row)
                 w.writerow([cell(v) for v in vals])
     return Path(path)
+
+
+MAX_JSON_BYTES = 16 << 20
+"""Largest JSON file qcar reads back (a sweep manifest of a 10^6-point grid is a few MB)."""
+
+
+def read_json(path, name: str = "file", max_bytes: int = MAX_JSON_BYTES):
+    """A JSON file read back with its size and nesting bounded; one sentence if it is not what it should be.
+
+    Raises
+    ------
+    InputError
+        Not a regular file, larger than ``max_bytes``, not UTF-8 JSON, or nested too deeply to parse.
+    """
+    import json
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{name} {str(p)!r} is not a regular file")
+    size = p.stat().st_size
+    if size > max_bytes:
+        raise InputError(f"{name} {str(p)!r} is {size:,} bytes, more than the {max_bytes:,} it may be")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+        return json.loads(data.decode("utf-8"))
+    except RecursionError:
+        raise InputError(f"{name} {str(p)!r} is nested too deeply to be a qcar file") from None
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise InputError(f"{name} {str(p)!r} is not valid JSON ({exc})") from None
+
+
+def npy_header(path, name: str = "--npy"):
+    """(shape, dtype, data offset) of a .npy file, read from its header alone and checked against its size.
+
+    Nothing is allocated: a header that claims more data than the file holds is refused, as is
+    a structured or object dtype.
+    """
+    import numpy as np
+    from numpy.lib import format as npf
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{name} {str(p)!r} is not a regular file")
+    size = p.stat().st_size
+    try:
+        with open(p, "rb") as fh:
+            version = npf.read_magic(fh)
+            reader = npf.read_array_header_1_0 if version == (1, 0) else npf.read_array_header_2_0
+            shape, fortran, dtype = reader(fh, max_header_size=10_000)
+            offset = fh.tell()
+    except (ValueError, OSError, EOFError, SyntaxError) as exc:
+        raise InputError(f"{name} {str(p)!r} is not a numpy .npy file ({exc})") from None
+    if dtype.hasobject or dtype.names is not None or dtype.subdtype is not None:
+        raise InputError(f"{name} {str(p)!r} holds {dtype}, not a plain boolean or numeric array")
+    count = 1
+    for k in shape:
+        count *= int(k)
+    if offset + count * dtype.itemsize != size:
+        raise InputError(f"{name} {str(p)!r}: its header claims a {shape} array of {dtype} "
+                         f"({count * dtype.itemsize:,} bytes of data) but the file holds {size - offset:,}")
+    return tuple(int(k) for k in shape), np.dtype(dtype), offset

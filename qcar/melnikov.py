@@ -188,8 +188,10 @@ def critical_forcing(model: Model, *, tau=None, b1=None, b2=None, Omega=None):
     InputError
         λ ≥ 0 (no heteroclinic cycle), τ < 0, Ω ≤ 0, non-finite input.
     """
-    model = _heteroclinic(model)
-    return _scalar_or_array(call(_gen.critical_forcing, model, **_threshold_args(model, tau, b1, b2, Omega)))
+    model = _epsilon_form(model)
+    with np.errstate(over="ignore"):
+        out = call(_gen.critical_forcing, model, **_threshold_args(model, tau, b1, b2, Omega))
+    return _scalar_or_array(_finite_threshold(out))
 
 
 def critical_forcing_printed(model: Model, *, tau=None, b1=None, b2=None, Omega=None):
@@ -204,11 +206,22 @@ def critical_forcing_printed(model: Model, *, tau=None, b1=None, b2=None, Omega=
 
     Parameters, returns and raises as :func:`critical_forcing`.
     """
-    model = _heteroclinic(model)
+    model = _epsilon_form(model)
     args = _threshold_args(model, tau, b1, b2, Omega)
     args["b1"] = model.feedback_sign * args["b1"]
     args["b2"] = model.feedback_sign * args["b2"]
-    return _scalar_or_array(np.abs(call(_gen.forcing_boundary_printed, model, **args)))
+    with np.errstate(over="ignore"):
+        out = np.abs(call(_gen.forcing_boundary_printed, model, **args))
+    return _scalar_or_array(_finite_threshold(out))
+
+
+def _finite_threshold(values):
+    """The threshold, or one sentence where it overflows (it grows like sinh(πΩ/√2)/Ω)."""
+    v = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(v)):
+        raise InputError("the threshold F0c overflows at this forcing frequency (it grows like "
+                         "sinh(pi Omega/sqrt 2)/Omega, beyond what floating point holds); use a smaller Omega")
+    return v
 
 
 # ------------------------------------------------------------------ independent numerics

@@ -21,8 +21,11 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from dataclasses import dataclass
 from functools import lru_cache
+
+import numpy as np
 
 from generated import melnikov as _gen_melnikov
 from generated import model as _gen_model
@@ -34,6 +37,10 @@ __all__ = ["Model", "dimensionless", "paper_dimensionless", "call"]
 
 COEFFICIENTS = ("lam", "alpha", "beta", "b1", "b2", "tau", "F0", "Omega", "feedback_sign")
 """The fields of :class:`Model`, in the order of Eq. (5)'s generated right-hand side."""
+
+MAX_COEFFICIENT = 1e8
+"""Largest |λ|, |α|, |β|, |b1|, |b2|, |F0|, τ and Ω a model takes: Eq. (5) is dimensionless, its coefficients
+are O(1) for any vehicle, and beyond this their cubes and products overflow the solvers' arithmetic."""
 
 
 def dimensionless(M, k1, k2, C1, C2, A=None, Omega0=None) -> dict:
@@ -66,14 +73,20 @@ def dimensionless(M, k1, k2, C1, C2, A=None, Omega0=None) -> dict:
     if C1 == 0:
         raise InputError("C1 must be nonzero (gamma = beta/alpha divides by it)")
     keys = ("omega", "lam", "alpha", "beta", "gamma")
-    out = {k: float(v) for k, v in zip(keys, _gen_model.dimensionless_parameters(M, k1, k2, C1, C2))}
+    with np.errstate(all="ignore"):
+        out = {k: float(v) for k, v in zip(keys, _gen_model.dimensionless_parameters(M, k1, k2, C1, C2))}
     if (A is None) != (Omega0 is None):
         raise InputError("give both A and Omega0 for a forcing, or neither")
     if A is not None:
         A = check.finite("A", A)
         Omega0 = check.positive("Omega0", Omega0)
-        Om, F = _gen_model.dimensionless_forcing(M, k1, A, Omega0)
+        with np.errstate(all="ignore"):
+            Om, F = _gen_model.dimensionless_forcing(M, k1, A, Omega0)
         out.update(Omega=float(Om), F0=float(F))
+    bad = [k for k, v in out.items() if not math.isfinite(v)]
+    if bad or out["omega"] == 0:
+        raise InputError(f"M = {M:g} kg, k1 = {k1:g} N/m give a non-finite or zero {(bad or ['omega'])[0]}: the "
+                         "physical data are out of the range floating point can map")
     return out
 
 
@@ -130,6 +143,10 @@ class Model:
         object.__setattr__(self, "tau", check.nonnegative("tau", self.tau))
         object.__setattr__(self, "Omega", check.positive("Omega", self.Omega))
         object.__setattr__(self, "feedback_sign", check.sign("feedback_sign", self.feedback_sign))
+        for key in ("lam", "alpha", "beta", "b1", "b2", "F0", "tau", "Omega"):
+            if abs(getattr(self, key)) > MAX_COEFFICIENT:
+                raise InputError(f"{key} = {getattr(self, key):g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
+                                 "the dimensionless Eq. (5) can be (they are O(1) for any vehicle)")
 
     # ---------------------------------------------------------------- construction
 

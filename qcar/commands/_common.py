@@ -231,3 +231,17 @@ def output_paths(args):
     csv = writable_file(args.csv, "--csv") if getattr(args, "csv", None) is not None else None
     png = writable_file(args.png, "--png") if getattr(args, "png", None) is not None else None
     return csv, png
+
+
+def add_limit_options(parser):
+    """``--max-memory GB`` and ``--max-minutes M``: the limits a request's cost estimate is checked against."""
+    from qcar import limits
+
+    g = parser.add_argument_group("limits (every request is costed before any work; qcar.limits)")
+    g.add_argument("--max-memory", type=finite_float, default=None, metavar="GB",
+                   help=f"refuse a request estimated to need more memory (default {limits.MAX_MEMORY_GB:g} GB, "
+                        "or $QCAR_MAX_MEMORY_GB)")
+    g.add_argument("--max-minutes", type=finite_float, default=None, metavar="M",
+                   help=f"refuse a request estimated to run longer (default {limits.MAX_MINUTES:g} minutes, "
+                        "or $QCAR_MAX_MINUTES)")
+    return g

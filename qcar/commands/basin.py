@@ -1,7 +1,8 @@
 """``qcar basin``: the safe basin of Eq. (5) on a grid and its fractal measures (Figs. 7-12)."""
 
 from qcar import conventions
-from qcar.commands._common import add_model_options, finite_float, integer, model_from_args, print_json, say
+from qcar.commands._common import (add_limit_options, add_model_options, finite_float, integer, model_from_args,
+                                   print_json, say)
 
 
 def register(sub):
@@ -28,6 +29,7 @@ def register(sub):
     p.add_argument("--png", default=None, metavar="FILE", help="draw the basin to FILE")
     p.add_argument("--npy", default=None, metavar="FILE", help="save the boolean array safe[i, j] to FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_limit_options(p)
     p.set_defaults(func=run)
 
 

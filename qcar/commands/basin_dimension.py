@@ -1,8 +1,6 @@
 """``qcar basin-dimension``: the basin measures of any saved boolean array (.npy)."""
 
-from pathlib import Path
-
-from qcar.commands._common import finite_float, print_json, say
+from qcar.commands._common import add_limit_options, finite_float, print_json, say
 
 
 def register(sub):
@@ -15,28 +13,39 @@ def register(sub):
                    metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"),
                    help="window of the array, to give fit ranges in state units (optional)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_limit_options(p)
     p.set_defaults(func=run)
+
+
+MAX_SIDE = 20_000
+"""Largest array side basin-dimension reads (a 20000² boolean basin is 400 MB; its measures need a few times that)."""
 
 
 def run(args):
     import numpy as np
 
-    from qcar import basins
-    from qcar.commands.basin import text
+    from qcar import basins, limits
     from qcar.errors import InputError
+    from qcar.io import npy_header
 
-    path = Path(args.npy)
-    if not path.is_file():
-        raise InputError(f"--npy {str(path)!r} is not a readable file")
-    try:
-        arr = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"--npy {str(path)!r} is not a numpy array file ({exc})") from None
-    meas = basins.basin_measures(arr, tuple(args.window) if args.window else None)
+    shape, dtype, offset = npy_header(args.npy, "--npy")
+    if len(shape) != 2 or shape[0] != shape[1]:
+        raise InputError(f"--npy must hold a square 2-D array, got shape {shape}")
+    n = shape[0]
+    if n < 8 or n > MAX_SIDE:
+        raise InputError(f"--npy must hold an N x N array with 8 <= N <= {MAX_SIDE:,}, got N = {n:,}")
+    if dtype.kind not in "biuf":
+        raise InputError(f"--npy must hold booleans (or 0/1 numbers), got {dtype}")
+    limits.check(f"the measures of a {n} x {n} basin", nbytes=float(n) * n * (dtype.itemsize + 8))
+    arr = np.load(args.npy, allow_pickle=False, mmap_mode="r")
+    window = tuple(args.window) if args.window else None
+    meas = basins.basin_measures(np.asarray(arr), window)
     out = basins.summary(meas)
-    out["grid"] = int(arr.shape[0])
+    out["grid"] = n
     if args.json:
         print_json(out)
     else:
+        from qcar.commands.basin import text
+
         say(text(out))
     return 0

@@ -3,7 +3,7 @@
 import time
 from pathlib import Path
 
-from qcar.commands._common import note, print_json, say
+from qcar.commands._common import add_limit_options, note, print_json, say
 
 
 def register(sub):
@@ -17,6 +17,7 @@ def register(sub):
     p.add_argument("--force", action="store_true",
                    help="write into an existing directory that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true", help="print {\"files\": [...]} on stdout")
+    add_limit_options(p)
     p.set_defaults(func=run)
 
 

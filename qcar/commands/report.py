@@ -1,6 +1,6 @@
 """``qcar report --vehicle FILE --out DIR``: every analysis that applies to your own car, in one report."""
 
-from qcar.commands._common import integer, note, print_json, say
+from qcar.commands._common import add_limit_options, integer, note, print_json, say
 
 
 def register(sub):
@@ -20,6 +20,7 @@ def register(sub):
                    help='print {"stability": {"stable", "rightmost": [re, im]}, "melnikov": {"applicable", '
                         '"reason", "F0c", "road_amplitude_m"}, "basin": {"safe_fraction"}, "resonance": '
                         '{"peak_amplitude_m", "peak_frequency_hz", "mms_valid"}} on stdout')
+    add_limit_options(p)
     p.set_defaults(func=run)
 
 

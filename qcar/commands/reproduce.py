@@ -1,6 +1,6 @@
 """``qcar reproduce [--out DIR] [--full] [--only NAME …]``: the whole paper, judged and reported."""
 
-from qcar.commands._common import note, print_json, say
+from qcar.commands._common import add_limit_options, note, print_json, say
 
 
 def register(sub):
@@ -20,6 +20,7 @@ def register(sub):
     p.add_argument("--force", action="store_true",
                    help="write into an existing DIR that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true", help='print {"report": PATH} on stdout')
+    add_limit_options(p)
     p.set_defaults(func=run)
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (add_model_options, add_output_options, finite_float, integer, model_from_args,
-                                   needs_subcommand, note, output_paths, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
+                                   model_from_args, needs_subcommand, note, output_paths, print_json, say)
 from qcar.conventions import RESONANCES as _KINDS
 
 _FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "F0")
@@ -44,6 +44,7 @@ def register(sub):
         _omega_option(pk)
         add_output_options(pk, csv="the points (sigma, r, stable)", png="every branch r(sigma)",
                            json_schema='{"points": [{"sigma", "r", "stable"}, ...]}')
+        add_limit_options(pk)
         pk.set_defaults(func=run_response, kind=kind)
     pc = sub2.add_parser("critical-force", help="critical force at which the response becomes multivalued",
                          description="The cusp of the frequency response: the smallest F0 at which three steady "
@@ -70,6 +71,7 @@ def register(sub):
     _omega_option(ps)
     add_output_options(ps, csv="the rows (tau, r, stable)", png="every branch r(tau)",
                        json_schema='{"rows": [{"tau", "r", "stable"}, ...]}')
+    add_limit_options(ps)
     ps.set_defaults(func=run_sweep)
     p.set_defaults(func=needs_subcommand, _parser=p)
 

@@ -1,8 +1,11 @@
 """``qcar simulate``: one trajectory of Eq. (5) by qcar.dde (RK4, exact constant delay)."""
 
-from qcar.commands._common import (add_model_options, add_output_options, finite_float, model_from_args,
-                                   output_paths, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float,
+                                   model_from_args, output_paths, print_json, say)
 from qcar.conventions import DEFAULT_STEP
+
+MAX_ROWS = 2_000_000
+"""Most samples ``--csv``/``--png`` write (one per step)."""
 
 
 def register(sub):
@@ -21,6 +24,7 @@ def register(sub):
                    help="stop when |y1| exceeds this radius (default: only a non-finite state stops)")
     add_output_options(p, csv="the trajectory t,y1,y2 (every step)", png="the time series and the phase plane",
                        json_schema='{"t", "y1", "y2", "escaped", "escape_time", "step"}')
+    add_limit_options(p)
     p.set_defaults(func=run)
 
 
@@ -38,10 +42,11 @@ def run(args):
     times = None
     if csv is not None or png is not None:
         h, _ = dde.grid_step(params.tau, args.step)
-        times = np.arange(0.0, args.t_end, h)
-        if times.size > 2_000_000:
-            raise InputError(f"--csv/--png would hold {times.size} samples; use a larger --step or a shorter --t-end")
-        times = np.append(times, args.t_end)
+        rows = args.t_end / h
+        if not rows <= MAX_ROWS:
+            raise InputError(f"--csv/--png would hold {rows:.3g} samples (one per step), more than {MAX_ROWS:,}; "
+                             "use a larger --step or a shorter --t-end")
+        times = np.append(np.arange(0.0, args.t_end, h), args.t_end)
     sol = dde.solve(params, args.y1, args.y2, args.t_end, step=args.step, escape_radius=args.escape,
                     sample_times=times)
     out = {"t": sol.t, "y1": float(sol.y1[0]), "y2": float(sol.y2[0]), "escaped": bool(sol.escaped[0]),

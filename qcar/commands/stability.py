@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (add_model_options, add_output_options, finite_float, integer, model_from_args,
-                                   note, output_paths, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
+                                   model_from_args, note, output_paths, print_json, say)
 
 
 class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
@@ -57,6 +57,7 @@ def register(sub):
                    help="number of roots (a complex pair is not split, so one more may be listed)")
     add_output_options(r, csv="the roots (re, im, residual)", png="the roots in the complex plane",
                        json_schema='{"roots": [[re, im], ...], "residuals": [...], "stable", "spectral_abscissa"}')
+    add_limit_options(r)
     r.set_defaults(func=run_roots)
 
     c = ss.add_parser("chart", help="stability chart(s) in the (b1, b2) plane",
@@ -78,6 +79,7 @@ def register(sub):
                    help="points per axis of the sub-grid checked against the spectral roots (0: regions only)")
     add_output_options(c, csv="the boundary curves (tau, kind, piece, b1, b2, s, crossing)",
                        png="the chart(s)", json_schema="the charts (schema below)")
+    add_limit_options(c)
     c.set_defaults(func=run_chart)
 
 

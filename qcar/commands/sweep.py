@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from qcar.commands._common import finite_float, integer, note, print_json, say, sign_type
+from qcar.commands._common import add_limit_options, finite_float, integer, note, print_json, say, sign_type
 
 _EPILOG = ("Finished tiles are kept in DIR; running the same command again computes only the "
            "missing ones. DIR refuses a sweep with different parameters. values[i][j] is at y[i], x[j].")
@@ -81,6 +81,7 @@ def register(sub):
         r.add_argument("--quiet", action="store_true", help="no progress on stderr")
         r.add_argument("--json", action="store_true",
                        help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
+        add_limit_options(k)
         k.set_defaults(func=run)
     p.set_defaults(func=run, kind=None, _parser=p)
 

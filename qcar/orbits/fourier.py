@@ -342,6 +342,9 @@ def newton(col: _Collocation, Y, *, maxit: int = 30, tol: float = 1e-13):
     n = col.n
     for it in range(1, maxit + 1):
         R = col.residual(Y)
+        # near a fold the Newton step stalls at cond·eps; equations that hold to rounding are a solution
+        if it > 2 and float(np.max(np.abs(R))) <= 1e-13 * max(1.0, float(np.max(np.abs(Y)))):
+            return Y, it - 1
         J = col.jacobian(Y)
         try:
             dY = np.linalg.solve(J, -R.ravel()).reshape(2, n)

@@ -43,6 +43,15 @@ KEY_ERRATA = (
 """The printed results whose errors change what a reader concludes: (registry id, what it is)."""
 
 
+def _num(x) -> str:
+    if isinstance(x, (list, tuple)) and len(x) == 2:
+        return f"{x[0]:.6g} {x[1]:+.6g}i"
+    try:
+        return f"{float(x):.6g}"
+    except (TypeError, ValueError):
+        return str(x)
+
+
 def summary(rows) -> list[str]:
     """The report's opening: counts, then the errata that change results, one sentence each with a link."""
     from qcar.conventions import FIGURE_FEEDBACK_SIGN, FIGURE_FEEDBACK_SIGN_REASON, PRINTED_FEEDBACK_SIGN
@@ -66,7 +75,12 @@ def summary(rows) -> list[str]:
             out.append(f"- **{what[0].upper() + what[1:]}** matches its re-derivation "
                        f"([{key}](errata.md#{key.lower()})).")
         else:
-            out.append(f"- **{what[0].upper() + what[1:]}** {r['status']}: {short(r['note'] or r['title'], 180)} "
+            cause = (r["note"] or "").split(";")[0].strip()
+            cx = r.get("counterexample") or {}
+            if (not cause or "does not vanish" in cause) and "printed" in cx and "rederived" in cx:
+                cause = (f"at a test point the printed form gives {_num(cx['printed'])} where the re-derivation "
+                         f"gives {_num(cx['rederived'])}")
+            out.append(f"- **{what[0].upper() + what[1:]}** {r['status']}: {short(cause or r['title'], 180)} "
                        f"([{key}](errata.md#{key.lower()})).")
     out.append("")
     return out
@@ -86,9 +100,26 @@ def _step(label):
     return _Timer()
 
 
-def _derivations_part(emit, regenerate: bool) -> list[str]:
-    with _step("derivations (generated/ drift check)"):
-        fresh, _ = emit.check(docs_dir=emit.DOCS_DIR if emit.in_source_checkout() else None)
+GENERATED_USED = {
+    "model": ("model",),
+    "stability": ("stability",),
+    "melnikov": ("melnikov", "model"),
+    "basins": ("model", "melnikov", "stability"),
+    "compare": ("model", "melnikov"),
+    "resonance": ("resonance", "model"),
+}
+"""The generated modules each section (and so each of its figures) evaluates; a figure of no section needs all."""
+
+
+def _derivations_part(emit, regenerate: bool, modules=None) -> list[str]:
+    scope = "generated/ drift check" + ("" if modules is None else f" of {', '.join(sorted(modules))}")
+    if modules is not None and not modules:
+        return ["## Derivations", "", "Nothing in this run evaluates generated/, so it was not checked.", ""]
+    with _step(f"derivations ({scope})"):
+        if modules is None:
+            fresh, _ = emit.check(docs_dir=emit.DOCS_DIR if emit.in_source_checkout() else None)
+        else:
+            fresh, _ = emit.check_modules(modules)
         if not fresh:
             if regenerate and not emit.in_source_checkout():
                 raise InputError("--regenerate rewrites generated/ of a source checkout; this qcar is installed "
@@ -97,9 +128,10 @@ def _derivations_part(emit, regenerate: bool) -> list[str]:
                 raise RuntimeError("generated/ is stale or was edited by hand; run `qcar derive` "
                                    "(or qcar reproduce --regenerate)")
             emit.write_all()
-    return ["## Derivations", "", "`generated/` is fresh: every numeric module is the emitter's output of the "
-            "current derivations (rendered in `docs/derivations.md`)." if fresh else "`generated/` was regenerated.",
-            ""]
+    what = ("every numeric module is" if modules is None else
+            f"the modules this run uses ({', '.join(f'generated/{m}.py' for m in sorted(modules))}) are")
+    return ["## Derivations", "", f"`generated/` is fresh: {what} the emitter's output of the current derivations "
+            "(rendered in `docs/derivations.md`)." if fresh else "`generated/` was regenerated.", ""]
 
 
 def _section_reporters():
@@ -156,21 +188,25 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
              f"Written by `qcar reproduce{' --full' if full else ''}`. Resolution: "
              f"{'paper quality (--full)' if full else 'quick defaults (reduced grids)'}.", ""]
 
-    parts += _derivations_part(emit, regenerate) if check_derivations else [
+    modules = None
+    if only:
+        section_of = {f: key for _, key, mod in sections for f in mod.FIGURES}
+        needed = {section_of.get(name) for name in wanted if name in figures} | (wanted & set(GENERATED_USED))
+        modules = set() if not needed else (
+            None if None in needed else {m for key in needed for m in GENERATED_USED[key]})
+    parts += _derivations_part(emit, regenerate, modules) if check_derivations else [
         "## Derivations", "", "Not checked in this run (`check_derivations=False`).", ""]
 
-    verified = []
+    # verify runs in a worker process beside the figures (it is SymPy; they are numba), started
+    # before any numba kernel has run so that forking is safe
+    pending = None
     if want("verify"):
-        with _step("verify (printed registry)"):
-            rows = verified = run_verify(progress=True)
-            write_text(out / "errata.md", errata_markdown(rows))
-            counts = Counter(r["status"] for r in rows)
-            parts += ["## Printed equations against their re-derivation", "",
-                      "Totals: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in
-                                             ("match", "differs", "not-yet-derived", "not-comparable"))
-                      + ". Details with counterexamples and the whole notes: [errata.md](errata.md).", ""]
-            parts += verdict_table(rows, anchors=False)
-            parts.append("")
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"))
+        pending = (pool, pool.submit(run_verify, progress=False), time.perf_counter())
+        print("[reproduce] verify (printed registry): started beside the figures", file=sys.stderr)
 
     made = {}
     for name, make in figures.items():
@@ -185,7 +221,24 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
         with _step(f"report: {title}"):
             parts += [f"## {title}", "", mod.section(out, full=full), ""]
 
-    if want("verify") or not only:
+    verified = []
+    if pending is not None:
+        pool, future, started = pending
+        try:
+            rows = verified = future.result()
+        finally:
+            pool.shutdown()
+        print(f"[reproduce] verify (printed registry): done in {time.perf_counter() - started:.1f} s "
+              "(beside the figures)", file=sys.stderr)
+        write_text(out / "errata.md", errata_markdown(rows))
+        counts = Counter(r["status"] for r in rows)
+        table = ["## Printed equations against their re-derivation", "",
+                 "Totals: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in
+                                        ("match", "differs", "not-yet-derived", "not-comparable"))
+                 + ". Details with counterexamples and the whole notes: [errata.md](errata.md).", ""]
+        table += verdict_table(rows, anchors=False) + [""]
+        pos = next((i for i, line in enumerate(parts) if line.startswith("## Section")), len(parts))
+        parts[pos:pos] = table
         pos = parts.index("## Derivations") if "## Derivations" in parts else len(parts)
         parts[pos:pos] = summary(verified)
 

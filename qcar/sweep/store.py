@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from qcar.errors import InputError
-from qcar.io import save_npy, write_text
+from qcar.io import npy_header, read_json, save_npy, write_text
 from qcar.sweep.spec import FORMAT, SweepSpec, Tile, get_kind
 
 
@@ -41,16 +41,23 @@ def _sha256(path: Path) -> str:
 
 
 def _read_tile(out: Path, tile: Tile, digest: str, n_outputs: int) -> np.ndarray | None:
-    """The tile's array if it is complete and belongs to this sweep, else None."""
+    """The tile's array if it is complete and belongs to this sweep, else None (and then it is recomputed).
+
+    Everything read back is checked before use: the receipt is a small JSON object, the ``.npy``
+    a regular file of exactly the size its shape needs (so nothing huge or endless is read or hashed).
+    """
     npy, meta = _paths(out, tile)
+    shape = (n_outputs, tile.rows[1] - tile.rows[0], tile.cols[1] - tile.cols[0])
     try:
-        info = json.loads(meta.read_text(encoding="utf-8"))
-        if info.get("digest") != digest or info.get("sha256") != _sha256(npy):
+        info = read_json(meta, "tile receipt", max_bytes=64 << 10)
+        if not isinstance(info, dict) or info.get("digest") != digest:
+            return None
+        got, dtype, _ = npy_header(npy, "tile")
+        if got != shape or dtype != np.float64 or info.get("sha256") != _sha256(npy):
             return None
         arr = np.load(npy, allow_pickle=False)
-    except (OSError, ValueError):
+    except (InputError, OSError, ValueError):
         return None
-    shape = (n_outputs, tile.rows[1] - tile.rows[0], tile.cols[1] - tile.cols[0])
     return arr if arr.shape == shape and arr.dtype == np.float64 else None
 
 
@@ -101,9 +108,9 @@ def check_manifest(out: Path, spec: SweepSpec) -> bool:
     if not path.exists():
         return False
     try:
-        old = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        raise InputError(f"{path} is not a readable qcar sweep manifest; use another --out") from None
+        old = read_json(path, "the sweep manifest")
+    except InputError as exc:
+        raise InputError(f"{exc}; it is not a readable qcar sweep manifest, so use another --out") from None
     if not isinstance(old, dict) or old.get("format") != FORMAT:
         raise InputError(f"{path} is not a {FORMAT} manifest; use another --out")
     new = spec.parameters()

@@ -19,10 +19,10 @@ from scipy.integrate import solve_ivp
 
 from generated import model as gen_model
 from qcar import dde
-from qcar.parameters import ModelParameters
+from qcar.model import Model
 
 # Bounded trajectories need the stabilising sign of U for the paper's gains (see docs/basins.md).
-STABLE = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
+STABLE = Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
 
 
 def method_of_steps(params, y0, t_end, history=None, rtol=1e-13, atol=1e-13):
@@ -105,7 +105,7 @@ def test_sampled_history_matches_callable():
 
 
 def test_zero_delay_is_the_ode():
-    p = ModelParameters(b1=0.3, b2=0.8, tau=0.0, F0=0.2624, feedback_sign=-1)
+    p = Model(b1=0.3, b2=0.8, tau=0.0, F0=0.2624, feedback_sign=-1)
     args = p.rhs_args()
     ref = solve_ivp(lambda t, u: gen_model.rhs(u[0], u[1], u[0], u[1], t, *args), (0, 30.0), [0.3, 0.1],
                     method="DOP853", rtol=1e-13, atol=1e-13)
@@ -124,7 +124,7 @@ def test_dense_output_samples():
 
 def test_escape_time_and_cost():
     # uncontrolled oscillator started beyond the saddle at sqrt(-1/lam) escapes; one inside stays
-    p = ModelParameters(F0=0.0)
+    p = Model(F0=0.0)
     saddle = math.sqrt(-1 / p.lam)
     sol = dde.solve(p, [1.2 * saddle, 0.3 * saddle], [0.0, 0.0], 40.0, escape_radius=3.0,
                     sample_times=[0.5, 39.0])
@@ -205,14 +205,15 @@ def test_a_long_run_is_interrupted_promptly_by_ctrl_c():
     # a run of 10^11 steps in a subprocess: SIGINT must end it with KeyboardInterrupt between two kernel
     # calls (each about 0.15 s of work), not after the run
     code = (
+        "import math\n"
         "import numpy as np\n"
         "from qcar import dde\n"
-        "from qcar.parameters import ModelParameters\n"
-        "p = ModelParameters(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)\n"
+        "from qcar.model import Model\n"
+        "p = Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)\n"
         "y = np.linspace(-0.5, 0.5, 65536)\n"
         "dde.solve(p, y[:600], y[:600], 1.0)\n"  # compile (or load) the kernel before the clock starts
         "print('running', flush=True)\n"
-        "dde.solve(p, y, 0.0 * y, 1e9)\n"
+        "dde.solve(p, y, 0.0 * y, 1e9, max_minutes=math.inf)\n"
         "print('finished', flush=True)\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -250,7 +251,7 @@ def test_bad_input_refused(kwargs):
 
 def test_negative_delay_refused():
     with pytest.raises(ValueError):
-        ModelParameters(tau=-0.1)
+        Model(tau=-0.1)
 
 
 def test_kernel_cache_stamp_matches_the_generated_rhs():
@@ -275,7 +276,7 @@ def test_changed_rhs_is_compiled_afresh_not_taken_from_the_cache(tmp_path):
         "    warnings.simplefilter('always')\n"
         "    from qcar import dde\n"
         "assert not dde._CACHE and any('_RHS_SHA256' in str(x.message) for x in w), [str(x.message) for x in w]\n"
-        "sol = dde.solve(dde.ModelParameters(tau=0.4, b1=0.3), 1.0, 0.0, 2.0)\n"
+        "sol = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0)\n"
         "assert abs(sol.y1[0] - math.cos(2.0)) < 1e-9, sol.y1[0]\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr

@@ -413,7 +413,9 @@ def test_rerun_reuses_every_tile_and_recomputes_a_damaged_one(tmp_path):
 def test_stale_tiles_of_another_sweep_are_never_used(tmp_path):
     sweep.run_sweep(_spec(c=0.25), tmp_path, scheduler="serial", progress=False)
     (tmp_path / "manifest.json").unlink()  # someone removed the manifest but left the tiles
-    res = sweep.run_sweep(_spec(c=2.0), tmp_path, scheduler="serial", progress=False)
+    with pytest.raises(InputError, match="--force"):   # a directory of unknown files is not taken over unasked
+        sweep.run_sweep(_spec(c=2.0), tmp_path, scheduler="serial", progress=False)
+    res = sweep.run_sweep(_spec(c=2.0), tmp_path, scheduler="serial", progress=False, force=True)
     assert res.skipped == 0
     assert np.array_equal(res.values, expected_probe(np.linspace(0, 1, 7), np.linspace(-1, 1, 5), 2.0))
 

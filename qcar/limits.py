@@ -1,0 +1,133 @@
+"""Resource limits: every request is costed before any work, and refused with one sentence above a limit.
+
+A request is costed in memory (bytes it would allocate) and in work
+(trajectory-steps of the integrator, or points of a grid), converted to an
+estimated run time on this kind of machine.  Above ``WARN_MINUTES`` a note
+says how long it will take; above the limit it is refused, naming the option
+that caused it and the one that raises the limit:
+
+* memory: ``--max-memory GB`` (default ``MAX_MEMORY_GB``, or ``$QCAR_MAX_MEMORY_GB``);
+* time: ``--max-minutes M`` (default ``MAX_MINUTES``, or ``$QCAR_MAX_MINUTES``).
+
+The cost models are deliberately simple upper estimates (the integrator's
+measured ≈ 2.3 ns per trajectory-step on 2 threads, see benchmarks/results/
+bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+
+from qcar.errors import InputError
+
+MAX_MEMORY_GB = 8.0
+"""Largest estimated allocation of one request, GB (the machines qcar targets have 24 GB)."""
+
+MAX_MINUTES = 120.0
+"""Longest estimated run time of one request, minutes."""
+
+WARN_MINUTES = 2.0
+"""Above this estimate a note on stderr says how long the request will take."""
+
+NS_PER_STEP = 5.0
+"""Conservative cost of one RK4 trajectory-step of the DDE integrator, ns (all threads together)."""
+
+MAX_GRID_POINTS = 10_000_000
+"""Most points of a two-parameter sweep or a stability chart grid."""
+
+
+_OVERRIDE: dict = {}
+
+
+def configure(max_memory: float | None = None, max_minutes_: float | None = None) -> None:
+    """Set the limits of this process (the command line's ``--max-memory``, ``--max-minutes``)."""
+    for key, val in (("memory", max_memory), ("minutes", max_minutes_)):
+        if val is not None:
+            if not (math.isfinite(val) and val > 0):
+                raise InputError(f"--max-{key} must be a positive number, got {val:g}")
+            _OVERRIDE[key] = float(val)
+
+
+def _env_float(name: str, default: float) -> float:
+    try:
+        v = float(os.environ.get(name, default))
+        return v if math.isfinite(v) and v > 0 else default
+    except ValueError:
+        return default
+
+
+def max_memory_gb() -> float:
+    """The memory limit in force, GB."""
+    return _OVERRIDE.get("memory", _env_float("QCAR_MAX_MEMORY_GB", MAX_MEMORY_GB))
+
+
+def max_minutes() -> float:
+    """The time limit in force, minutes."""
+    return _OVERRIDE.get("minutes", _env_float("QCAR_MAX_MINUTES", MAX_MINUTES))
+
+
+def _size(nbytes: float) -> str:
+    for unit, k in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if nbytes >= k:
+            return f"{nbytes / k:.3g} {unit}"
+    return f"{nbytes / 1e3:.3g} kB"
+
+
+def _duration(minutes: float) -> str:
+    if minutes >= 60 * 24 * 365:
+        return f"{minutes / (60 * 24 * 365):.3g} years"
+    if minutes >= 60 * 24:
+        return f"{minutes / (60 * 24):.3g} days"
+    if minutes >= 60:
+        return f"{minutes / 60:.3g} hours"
+    if minutes >= 1:
+        return f"{minutes:.3g} minutes"
+    return f"{60 * minutes:.3g} s"
+
+
+def check(what: str, *, nbytes: float = 0.0, minutes: float = 0.0, max_memory: float | None = None,
+          max_time: float | None = None, quiet: bool = False) -> None:
+    """Refuse ``what`` (a phrase naming the request, e.g. "--grid 30000") if it exceeds a limit.
+
+    Parameters
+    ----------
+    nbytes, minutes : float
+        The request's estimated memory and run time.
+    max_memory, max_time : float, optional
+        Limits in GB and minutes (default: ``max_memory_gb()``, ``max_minutes()``).
+    quiet : bool
+        No note for a long but allowed request.
+    """
+    mem_limit = max_memory_gb() if max_memory is None else max_memory
+    time_limit = max_minutes() if max_time is None else max_time
+    if not (math.isfinite(nbytes) and math.isfinite(minutes)):
+        raise InputError(f"{what} asks for an unbounded amount of work or memory")
+    if nbytes > mem_limit * 1e9:
+        raise InputError(f"{what} needs about {_size(nbytes)} of memory, more than the limit of {mem_limit:g} GB; "
+                         "ask for less, or raise the limit with --max-memory GB")
+    if minutes > time_limit:
+        raise InputError(f"{what} would take about {_duration(minutes)}, more than the limit of {time_limit:g} "
+                         "minutes; ask for less, or raise the limit with --max-minutes M")
+    if minutes > WARN_MINUTES and not quiet:
+        print(f"qcar: {what} will take about {_duration(minutes)}", file=sys.stderr)
+
+
+def dde_cost(n: int, t_end: float, h: float, m: int, samples: int = 0, history_given: bool = False):
+    """(bytes, minutes) of integrating ``n`` trajectories to ``t_end`` at step ``h`` with ``m`` steps per delay."""
+    steps = t_end / h + 1
+    ring_slots = m + 2
+    group = min(n, max(2048, (64 << 20) // (8 * (4 * ring_slots + 5))))
+    nbytes = (8.0 * n * 7                       # outputs: state, escape flag and time, steps taken
+              + 16.0 * n * (samples + 1)        # dense output (and the final state)
+              + 8.0 * group * (4 * ring_slots + 5)
+              + (16.0 * n * (2 * m + 1) if history_given else 0.0))
+    minutes = n * steps * NS_PER_STEP * 1e-9 / 60.0
+    return nbytes, minutes
+
+
+def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
+    """Refuse a grid of more than ``limit`` points before it is built."""
+    if not math.isfinite(count) or count > limit:
+        raise InputError(f"{what} asks for {count:.3g} points, more than the limit of {limit:,}")
