@@ -389,6 +389,38 @@ def render_all(width: int | None = MAX_LINE) -> dict[str, str]:
     return dict(sorted(files.items()))
 
 
+def render_one(generated_name: str, width: int | None = MAX_LINE) -> str:
+    """The source of the one generated module ``generated_name`` (derives only its section module)."""
+    from derive.rederived import section_modules
+
+    require_pinned_sympy()
+    for mod in section_modules():
+        if getattr(mod, "GENERATED_NAME", None) == generated_name:
+            first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
+            return render_module(generated_name, mod.__name__, f"Numeric evaluators for {first_line}",
+                                 list(mod.generated_functions()), width)
+    raise ValueError(f"no section module emits generated/{generated_name}.py")
+
+
+def check_modules(names, directory: Path = GENERATED_DIR) -> tuple[bool, str]:
+    """The drift check of some generated modules only (each rendered from its own section module, cached).
+
+    For a run that uses a few of them (``qcar reproduce --only fig2`` needs only generated/model.py).
+    """
+    from derive import cache
+
+    chunks = []
+    for name in sorted(set(names)):
+        new = cache.cached(f"rendered-{name}", lambda n=name: render_one(n))
+        path = directory / f"{name}.py"
+        old = path.read_text() if path.exists() else ""
+        if old != new:
+            chunks.extend(difflib.unified_diff(old.splitlines(keepends=True), new.splitlines(keepends=True),
+                                               fromfile=f"generated/{name}.py (committed)",
+                                               tofile=f"generated/{name}.py (regenerated)"))
+    return (not chunks, "".join(chunks))
+
+
 def render_docs() -> dict[str, str]:
     """The documents emitted beside generated/: ``{filename: text}`` for ``docs/``."""
     from derive.render import derivations_markdown
