@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         emit.require_pinned_sympy()
     except RuntimeError as exc:
-        print(f"derive: {exc}", file=sys.stderr)
+        print(f"derive: error: {exc}", file=sys.stderr)
         return 2
     docs = emit.DOCS_DIR if emit.in_source_checkout() else None
     if args.check:
@@ -47,11 +47,11 @@ def run(args: argparse.Namespace) -> int:
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            print(f"derive: --out {str(out)!r} cannot be created: {exc.strerror}", file=sys.stderr)
+            print(f"derive: error: --out {str(out)!r} cannot be created: {exc.strerror}", file=sys.stderr)
             return 2
         written = emit.write_all(out / "generated", out / "docs")
     elif docs is None:
-        print("derive: this qcar is installed, not a source checkout, and the installed package is never "
+        print("derive: error: this qcar is installed, not a source checkout, and the installed package is never "
               "rewritten; give --out DIR to write the generated modules there", file=sys.stderr)
         return 2
     else:

@@ -56,6 +56,7 @@ from functools import lru_cache
 import numpy as np
 
 from generated import stability as _gen
+from qcar import limits
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
@@ -674,6 +675,11 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
     b2_range = check.interval("b2_range", *b2_range)
     grid = check.integer_at_least("grid", grid, 3)
     spectral_grid = check.integer_at_least("spectral_grid", spectral_grid, 0)
+    limits.grid_points(f"a {grid} x {grid} chart", grid * grid)
+    limits.check(f"a {grid} x {grid} chart", nbytes=48.0 * grid * grid)
+    if spectral_grid > 64:
+        raise InputError(f"spectral_grid must be at most 64 (each point is a spectral root computation), "
+                         f"got {spectral_grid}")
     curves = boundary_curves(model, b1_range, b2_range)
     h1 = (b1_range[1] - b1_range[0]) / grid
     h2 = (b2_range[1] - b2_range[0]) / grid

@@ -9,6 +9,8 @@ from qcar.commands._common import (add_limit_options, add_model_options, add_out
 from qcar.conventions import RESONANCES as _KINDS
 
 _FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "F0")
+MAX_CURVE_POINTS = 1_000_000
+"""Most detunings or delays one curve is evaluated at."""
 _DETUNING = {"primary": "Omega = 1 + sigma", "superharmonic": "3 Omega = 1 + sigma",
              "subharmonic": "Omega = 3 + sigma"}
 _COMMON = ("Parameters are the unscaled coefficients of Eq. (5) (book-keeping epsilon = 1); lam, alpha, beta "
@@ -81,11 +83,14 @@ def sigmas(args):
     import numpy as np
 
     from qcar import validation as check
+    from qcar.errors import InputError
 
     if args.sigma is not None:
         return args.sigma
     lo, hi, n = args.sigma_range
     n = check.integer_at_least("--sigma-range N", n, 2)
+    if n > MAX_CURVE_POINTS:
+        raise InputError(f"--sigma-range N must be at most {MAX_CURVE_POINTS:,}, got {n:,}")
     lo, hi = check.interval("--sigma-range", lo, hi)
     return np.linspace(lo, hi, n)
 
@@ -143,12 +148,14 @@ def run_sweep(args):
 
     csv, png = output_paths(args)
     n = check.integer_at_least("--tau-count", args.tau_count, 2)
+    if n > MAX_CURVE_POINTS:
+        raise InputError(f"--tau-count must be at most {MAX_CURVE_POINTS:,}, got {n:,}")
     lo, hi = check.interval("tau", args.tau_min, args.tau_max)
     if lo < 0:
         raise InputError(f"tau must be >= 0, got {lo:g}")
     taus = np.linspace(lo, hi, n)
-    note(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
     model = model_from_args(args)
+    note(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
     tr = amplitude_vs_tau(args.kind, args.sigma, taus, model, omega=args.omega_in_lambda)
     rows = tr.rows()
     if csv is not None:

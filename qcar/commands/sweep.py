@@ -98,10 +98,18 @@ def run(args) -> int:
     spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile)
     png = getattr(args, "png", None)
     csv = getattr(args, "csv", None)
-    if png is not None:
-        writable_file(png, "--png")   # refused before any work
-    if csv is not None:
-        writable_file(csv, "--csv")
+    from pathlib import Path
+
+    from qcar.errors import InputError
+
+    out_dir = Path(args.out).resolve()
+    for flag, path in (("--png", png), ("--csv", csv)):
+        if path is None:
+            continue
+        writable_file(path, flag)   # refused before any work
+        if out_dir == Path(path).resolve().parent or out_dir in Path(path).resolve().parents:
+            raise InputError(f"{flag} {path!r} lies inside --out {args.out!r}, which belongs to the sweep; "
+                             "write it elsewhere")
     scheduler = args.scheduler
     if scheduler is None:
         scheduler = sweep.default_scheduler()

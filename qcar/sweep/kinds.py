@@ -98,6 +98,20 @@ def stability_value(p: dict) -> dict:
     return {"rightmost_real": mu.real, "rightmost_frequency": abs(mu.imag)}
 
 
+def basin_cost(p: dict):
+    """(bytes, minutes) of the basin at one grid point (``qcar.limits``)."""
+    import math
+
+    from qcar import dde, limits
+
+    h, m = dde.grid_step(p["tau"], p["step"])
+    n = p["grid"] ** 2
+    t_end = p["periods"] * 2 * math.pi / p["Omega"]
+    tile, _ = limits.dde_cost(min(n, 65536), t_end, h, m)
+    _, minutes = limits.dde_cost(n, t_end, h, m)
+    return 9.0 * n + tile, minutes
+
+
 def basin_value(p: dict) -> dict:
     """Safe-basin fraction and dimensions of Section 4 at one point (``qcar.basins``)."""
     from qcar.basins import basin_measures, safe_basin
@@ -158,6 +172,7 @@ register_kind(SweepKind(
     axes=("tau", "F0", "b1", "b2", "Omega"),
     outputs=("safe_fraction", "dimension_safe_set", "dimension_boundary", "uncertainty_exponent"),
     value=basin_value,
+    cost=basin_cost,
     default_tile=1,
     labels={"safe_fraction": "safe-basin fraction", "dimension_safe_set": "box dimension of the safe set",
             "dimension_boundary": "box dimension of the basin boundary",

@@ -68,15 +68,43 @@ def _need_dask(scheduler: str):
                          f"{INSTALL_HINT} (or use --scheduler serial)") from None
 
 
+CONNECT_SECONDS = 10
+"""How long to try to reach a dask.distributed scheduler."""
+
+WORKER_WAIT_SECONDS = 30
+"""How long to wait for a reached scheduler to have a worker."""
+
+
 def _is_address(scheduler: str) -> bool:
     return "://" in scheduler or (":" in scheduler and scheduler.rsplit(":", 1)[1].isdigit())
+
+
+def check_address(address: str) -> str:
+    """A dask.distributed scheduler address ``[tcp://]host:port``, checked before connecting."""
+    scheme, rest = address.split("://", 1) if "://" in address else ("tcp", address)
+    if scheme == "tls":
+        raise InputError(f"--scheduler {address}: tls:// needs certificates (a security configuration) that qcar "
+                         "does not take; use the scheduler's tcp:// address")
+    if scheme == "inproc":
+        raise InputError(f"--scheduler {address}: inproc:// addresses exist only inside one Python process; start "
+                         "a scheduler (dask scheduler) and give its tcp://host:port")
+    if scheme != "tcp":
+        raise InputError(f"--scheduler {address}: the scheme must be tcp://, got {scheme}://")
+    host, sep, port = rest.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise InputError(f"--scheduler {address} must be tcp://host:port, e.g. tcp://10.0.0.5:8786")
+    if not 1 <= int(port) <= 65535:
+        raise InputError(f"--scheduler {address}: the port must be 1-65535, got {port}")
+    return f"tcp://{host}:{int(port)}"
 
 
 def check_scheduler(scheduler: str) -> str:
     """``serial``, ``threads``, ``local`` or a dask.distributed address; ``InputError`` otherwise."""
     scheduler = str(scheduler).strip()
-    if scheduler in SCHEDULERS or _is_address(scheduler):
+    if scheduler in SCHEDULERS:
         return scheduler
+    if _is_address(scheduler):
+        return check_address(scheduler)
     raise InputError(f"--scheduler must be serial, threads, local or a dask.distributed address "
                      f"such as tcp://host:8786, got {scheduler!r}")
 
@@ -203,6 +231,8 @@ def _run_dask_local(args: dict, scheduler: str, workers, done) -> None:
     kw = {} if workers is None else {"num_workers": workers}
     from concurrent.futures.process import BrokenProcessPool
 
+    if get == "processes":
+        kw["chunksize"] = 1    # one tile per task, so tiles land on disk one by one (dask batches 5 by default)
     try:
         with Callback(posttask=posttask):
             dask.compute(*tasks, scheduler=get, **kw)
@@ -217,10 +247,15 @@ def _run_distributed(args: dict, address: str, digest: str, done) -> None:
     from distributed import Client, KilledWorker, as_completed
 
     try:
-        client = Client(address, timeout="20s", set_as_default=False)
+        client = Client(address, timeout=f"{CONNECT_SECONDS}s", set_as_default=False)
     except (OSError, TimeoutError) as exc:
-        raise InputError(f"cannot reach the dask scheduler at {address}: {exc}") from None
+        raise InputError(f"cannot reach the dask scheduler at {address} within {CONNECT_SECONDS} s: {exc}") from None
     try:
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
+        except TimeoutError:
+            raise InputError(f"the dask scheduler at {address} has no workers (waited {WORKER_WAIT_SECONDS} s); "
+                             f"start some with: dask worker {address}") from None
         ids = list(args)
         keys = [f"qcar-sweep-{digest[:12]}-{t}" for t in ids]
         by_key = dict(zip(keys, ids))

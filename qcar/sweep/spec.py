@@ -17,6 +17,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from qcar import limits
 from qcar import validation as check
 from qcar.errors import InputError
 
@@ -84,6 +85,9 @@ class SweepKind:
         Default tile side in grid points (tiles are ``tile × tile`` blocks).
     labels : dict
         Colour-bar label (mathtext) per output.
+    cost : callable, optional
+        ``cost(values: dict) -> (bytes, minutes)`` of one grid point (``values``: every parameter,
+        swept ones at a corner of the grid); the sweep is costed at its dearest corner before any work.
     levels : dict
         Outputs whose value has a meaningful level (e.g. 0 for the real part of
         the rightmost root: the stability boundary), drawn with a diverging
@@ -99,6 +103,7 @@ class SweepKind:
     default_tile: int = 8
     labels: dict = field(default_factory=dict)
     levels: dict = field(default_factory=dict)
+    cost: Callable | None = None
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -249,6 +254,7 @@ def _axis(kind: SweepKind, which: str, spec) -> Axis:
     n = check.integer_at_least(f"--{which} {name} N", _as_int(n, f"--{which} {name} N"), 1)
     if n > 1 and not lo < hi:
         raise InputError(f"--{which} {name} needs LO < HI when N > 1, got LO = {lo:g}, HI = {hi:g}")
+    limits.grid_points(f"--{which} {name} {lo:g} {hi:g} {n}", n)   # before any array of n values is built
     axis = Axis(name, lo, hi, n)
     p = kind.param(name)
     for v in axis.values():
@@ -318,4 +324,11 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
             continue
         values[p.name] = _check_value(k, p, given.get(p.name, p.resolve_default()))
     tile = k.default_tile if tile is None else check.integer_at_least("tile", tile, 1)
+    points = ax.n * ay.n
+    limits.grid_points(f"a {ay.n} x {ax.n} sweep", points)
+    if k.cost is not None:
+        corners = [dict(values, **{ax.name: xv, ay.name: yv}) for xv in (ax.lo, ax.hi) for yv in (ay.lo, ay.hi)]
+        costs = [k.cost(c) for c in corners]
+        limits.check(f"a {ay.n} x {ax.n} {k.name} sweep", nbytes=max(c[0] for c in costs),
+                     minutes=points * max(c[1] for c in costs))
     return SweepSpec(k.name, ax, ay, values, tile)
