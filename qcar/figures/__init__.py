@@ -52,7 +52,11 @@ def new_figure(*args, **kwargs):
 def save_figure(fig, path, dpi: int = 130, close: bool = True) -> Path:
     """Save a matplotlib figure atomically as PNG, then close it (pyplot keeps every open figure alive)."""
     from qcar.io import atomic_path
+    from qcar.studies import car_label
 
+    label = car_label()
+    if label:
+        fig.text(0.5, -0.02, label, ha="center", va="top", fontsize=8, color="tab:red")
     try:
         with atomic_path(path, suffix=".png") as tmp:
             fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")

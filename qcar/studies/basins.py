@@ -24,6 +24,7 @@ from qcar import basins, paper
 from qcar.conventions import (DEFAULT_PERIODS, DEFAULT_WINDOW, ESCAPE_FACTOR, FIGURE_FEEDBACK_SIGN,
                               SECTION4_OMEGA)
 from qcar.model import Model
+from qcar.studies import car
 
 QUICK_GRID = 100
 FULL_GRID = 400
@@ -41,14 +42,14 @@ def grid_for(full: bool) -> int:
 def panel_model(panel: str, feedback_sign: int = FIGURE_FEEDBACK_SIGN) -> Model:
     """The model of one panel (Fig. 7 has no feedback, so no delay matters: tau = 0)."""
     b1, b2, tau, F0, _ = paper.BASIN_PANELS[panel]
-    return Model(b1=b1, b2=b2, tau=tau, F0=F0, Omega=SECTION4_OMEGA, feedback_sign=feedback_sign)
+    return Model(**car(), b1=b1, b2=b2, tau=tau, F0=F0, Omega=SECTION4_OMEGA, feedback_sign=feedback_sign)
 
 
 @functools.lru_cache(maxsize=256)
 def basin_at(b1, b2, tau, F0, grid, feedback_sign=FIGURE_FEEDBACK_SIGN, window=DEFAULT_WINDOW,
              periods=DEFAULT_PERIODS, escape_factor=ESCAPE_FACTOR, history="initial"):
     """Safe basin and measures at Ω = 0.8 and the paper's λ, α, β (cached within a process)."""
-    m = Model(b1=b1, b2=b2, tau=tau, F0=F0, Omega=SECTION4_OMEGA, feedback_sign=feedback_sign)
+    m = Model(**car(), b1=b1, b2=b2, tau=tau, F0=F0, Omega=SECTION4_OMEGA, feedback_sign=feedback_sign)
     res = basins.safe_basin(m, grid=grid, window=window, periods=periods, escape=escape_factor * m.saddle_distance,
                             history=history)
     return res, basins.basin_measures(res.safe, res.window)
@@ -162,20 +163,20 @@ def convention_check(grid: int) -> dict:
         row = []
         for lab, s1, s2 in U_READINGS:
             _, m = _reading_basin(panel, grid, s1, s2)
-            a = rightmost_roots(Model(b1=s1 * b1, b2=s2 * b2, tau=tau), count=2).spectral_abscissa
+            a = rightmost_roots(Model(**car(), b1=s1 * b1, b2=s2 * b2, tau=tau), count=2).spectral_abscissa
             row.append((m["safe_fraction"], a))
             tally[lab]["stable"] += a < 0
             tally[lab]["nonempty"] += m["safe_fraction"] > 0
             tally[lab]["frac"].append(m["safe_fraction"])
         cells[panel] = row
     _, m7 = panel_basin("7", grid)
-    a7 = rightmost_roots(Model(), count=2).spectral_abscissa
+    a7 = rightmost_roots(Model(**car()), count=2).spectral_abscissa
     n = len(controlled)
     keep = [(lab, s1, s2) for lab, s1, s2 in U_READINGS if tally[lab]["nonempty"] == n]
     common = [s1 for _, s1, s2 in keep if s1 == s2]
     need = common[0] if len(common) == 1 else 0
     return {"cells": cells, "tally": tally, "need": need, "keep": keep, "n": n,
-            "free": (m7["safe_fraction"], a7, Model().alpha)}
+            "free": (m7["safe_fraction"], a7, Model(**car()).alpha)}
 
 
 SENSITIVITY_PANELS = ("7", "10a", "12a", "12b")

@@ -9,6 +9,7 @@ import numpy as np
 from qcar.compare import melnikov_vs_basins
 from qcar.conventions import FIGURE_FEEDBACK_SIGN, SECTION4_OMEGA
 from qcar.model import Model
+from qcar.studies import car
 
 CASES = (("no feedback", 0.0, 0.0, 0.0), ("Fig. 10 gains", 0.3, 0.8, 0.4))
 """(label, b1, b2, tau) of the sweeps (Ω = 0.8, the basin figures' sign of U)."""
@@ -21,6 +22,6 @@ def sweeps(full: bool = False) -> tuple:
     grid = 100 if full else 64
     out = []
     for label, b1, b2, tau in CASES:
-        m = Model(b1=b1, b2=b2, tau=tau, Omega=SECTION4_OMEGA, feedback_sign=FIGURE_FEEDBACK_SIGN)
+        m = Model(**car(), b1=b1, b2=b2, tau=tau, Omega=SECTION4_OMEGA, feedback_sign=FIGURE_FEEDBACK_SIGN)
         out.append((label, melnikov_vs_basins(m, f0, grid=grid, progress=True)))
     return tuple(out)

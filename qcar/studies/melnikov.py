@@ -17,6 +17,7 @@ from generated import melnikov as _gen
 from qcar import melnikov, paper
 from qcar.conventions import PRINTED_FEEDBACK_SIGN, SECTION4_OMEGA
 from qcar.model import Model, call
+from qcar.studies import car
 
 CONVENTIONS = (("re-derived", 1), ("re-derived", -1), ("printed Eq. (14)", 1), ("printed Eq. (14)", -1))
 """(formula, feedback sign) pairs searched. Eq. (14) is printed for U = +(…); with −1 its gains are flipped."""
@@ -38,7 +39,7 @@ FIG5_WINDOW = {"b1": (-2.4, 2.1), "b2": (-1.0, 1.0)}
 
 def paper_model(feedback_sign: int = PRINTED_FEEDBACK_SIGN, **changes) -> Model:
     """The paper's vehicle at Ω = 0.8 with the given sign of U (and any other coefficient changed)."""
-    return Model(Omega=SECTION4_OMEGA, feedback_sign=feedback_sign).replace(**changes)
+    return Model(**car(), Omega=SECTION4_OMEGA, feedback_sign=feedback_sign).replace(**changes)
 
 
 def threshold(formula: str, model: Model, **over):

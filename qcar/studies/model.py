@@ -36,7 +36,9 @@ def hysteresis_loop(amplitude, omega_ratio=SECTION4_OMEGA, n=721, physical=None)
     -------
     (y, Fh) : arrays, m and N.
     """
-    phys = dict(PAPER_PHYSICAL if physical is None else physical)
+    from qcar.studies import physical as car_physical
+
+    phys = dict((car_physical() or PAPER_PHYSICAL) if physical is None else physical)
     omega = dimensionless(**phys)["omega"]
     w0 = omega_ratio * omega
     T = np.linspace(0.0, 2 * np.pi / w0, n)

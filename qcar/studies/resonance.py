@@ -32,6 +32,7 @@ from qcar import resonance as theory
 from qcar import resonance_sim as sim
 from qcar.conventions import FIGURE_FEEDBACK_SIGN, FIGURE_GAINS, STATED_FORCING
 from qcar.model import Model
+from qcar.studies import car
 
 MARKER_EPS = 0.01
 MEASURE_PERIODS = {"primary": 20, "superharmonic": 20, "subharmonic": 40}
@@ -57,7 +58,7 @@ CLAIM_TAUS = (0.01, 0.1, 0.2, 0.3, 0.4, 0.6, 0.8)
 def figure_model(tau: float, F0: float = STATED_FORCING, feedback_sign: int = FIGURE_FEEDBACK_SIGN, beta=None,
                  gains=FIGURE_GAINS) -> Model:
     """The model of the Section 5 figures (see the module docstring); ``beta`` overrides the paper's β."""
-    m = Model(b1=gains[0], b2=gains[1], tau=tau, F0=F0, feedback_sign=feedback_sign)
+    m = Model(**car(), b1=gains[0], b2=gains[1], tau=tau, F0=F0, feedback_sign=feedback_sign)
     return m if beta is None else m.replace(beta=beta)
 
 

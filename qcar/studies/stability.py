@@ -13,6 +13,7 @@ import numpy as np
 
 from qcar import stability
 from qcar.model import Model
+from qcar.studies import car
 
 FIGURE_DELAYS = (0.1, 0.4, 0.8, 1.2)
 """Delays drawn in Fig. 3 (the paper's are illegible; these are a readable set)."""
@@ -27,7 +28,7 @@ BOX_B2 = (-3.0, 2.0)
 
 def paper_model(tau: float = 0.0) -> Model:
     """The linearised model of Section 3: the paper's α, the printed sign, delay ``tau``."""
-    return Model(tau=tau)
+    return Model(**car(), tau=tau)
 
 
 def chart_resolution(full: bool) -> tuple[int, int]:
