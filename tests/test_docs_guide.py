@@ -17,14 +17,20 @@ EXAMPLES = [line[2:].strip() for line in GUIDE.read_text().splitlines()
 def test_the_guide_has_examples_of_every_section_command():
     commands = {shlex.split(e)[1] for e in EXAMPLES}
     assert {"stability", "melnikov", "simulate", "basin", "basin-dimension", "resonance", "sweep",
-            "params", "figures"} <= commands
+            "params", "figures", "report"} <= commands
+
+
+def _argv(example):
+    """The example's arguments, with the repository's example files named by their full path."""
+    repo = GUIDE.parent.parent
+    return [str(repo / a) if a.startswith("examples/") else a for a in shlex.split(example)[1:]]
 
 
 @pytest.mark.parametrize("example", EXAMPLES)
 def test_example_runs(example, tmp_path, qcar_cli):
-    argv = shlex.split(example)[1:]
+    argv = _argv(example)
     if argv[0] == "basin-dimension":  # needs the array the basin example saves
-        r = qcar_cli(*shlex.split(next(e for e in EXAMPLES if e.startswith("qcar basin ")))[1:], cwd=tmp_path)
+        r = qcar_cli(*_argv(next(e for e in EXAMPLES if e.startswith("qcar basin "))), cwd=tmp_path)
         assert r.returncode == 0, r.stderr
     r = qcar_cli(*argv, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
