@@ -1,7 +1,6 @@
 """Every `$ qcar …` example in docs/guide.md runs as written and exits 0 (JSON examples print one object)."""
 
 import json
-import re
 import shlex
 from pathlib import Path
 
