@@ -14,6 +14,7 @@ SECTION_MODULES = (
     "derive.stability",
     "derive.melnikov",
     "derive.multiple_scales",
+    "derive.hopf",
 )
 
 
