@@ -67,7 +67,8 @@ from qcar.orbits.fourier import (CONTINUATION_PARAMETERS, DEFAULT_TOLERANCE, MAX
                                  PeriodicOrbit, _Collocation, _resample, _state_jacobian, more_nodes,
                                  off_grid_residual, one_blas_thread)
 
-__all__ = ["BranchPoint", "Branch", "continue_orbit", "switch_branch", "is_symmetric", "FoldPoint", "FoldCurve", "fold_curve", "cusp",
+__all__ = ["BranchPoint", "Branch", "continue_orbit", "switch_branch", "is_symmetric", "FoldPoint", "FoldCurve",
+           "fold_curve", "follow_cusp", "cusp",
            "BIFURCATIONS"]
 
 BIFURCATIONS = ("fold", "symmetry-breaking", "period-doubling", "torus")
@@ -739,6 +740,19 @@ class _FoldProblem(_Problem):
     def parameter(self, u):
         return float(u[-1])
 
+    def renormalise(self, u, t):
+        """V scaled to unit length and c = V: the normalisation ⟨c, V⟩ = 1 follows the null vector as it turns
+        (with c fixed, V would grow without bound where it turns away from c, as it does near a cusp)."""
+        m = 2 * self.n
+        nv = float(np.linalg.norm(u[m:2 * m]))
+        u = u.copy()
+        u[m:2 * m] /= nv
+        self.c = u[m:2 * m].copy()
+        t = t.copy()
+        t[m:2 * m] /= nv
+        W = self.weights(u)
+        return u, _tangent(self.jacobian(u), W, t / math.sqrt(_wdot(W, t, t)))
+
     def orbit(self, u) -> PeriodicOrbit:
         Y, _ = self.split(u)
         orb = PeriodicOrbit(self.model_at(u), self.multiple, Y.copy())
@@ -772,13 +786,29 @@ def _second_derivative(col: _Collocation, Y, V):
 
 @dataclass(frozen=True)
 class FoldPoint:
-    """A point of a fold curve: the orbit at the fold, and the two coefficients."""
+    """A point of a fold curve: the orbit at the fold, and the two coefficients.
+
+    Attributes
+    ----------
+    omega, F0 : float
+        The coefficients (F0 stands for the second one, whichever it is).
+    orbit : PeriodicOrbit
+    tangent_F0 : float
+        Second-coefficient component of the fold curve's unit tangent.
+    extremum : str or None
+        At a located extremum of the second coefficient along the fold curve: "cusp" (the curve's
+        projection on the (Ω, F0) plane turns back on itself: two folds meet) or "isola" (a smooth
+        extremum: a pair of folds is born away from the others, an isola or a new loop).
+    """
 
     omega: float
     F0: float
     orbit: PeriodicOrbit
     tangent_F0: float
-    cusp: bool = False
+    extremum: str | None = None
+    state: np.ndarray = field(default=None, repr=False, compare=False)
+    tangent: np.ndarray = field(default=None, repr=False, compare=False)
+    problem: object = field(default=None, repr=False, compare=False)
 
 
 @dataclass
@@ -797,6 +827,47 @@ def _null_vector(J_Y):
     return vt[-1]
 
 
+def _projected_direction(pr, t):
+    d = np.array([t[-2] / pr.spans[0], t[-1] / pr.spans[1]])
+    n = float(np.linalg.norm(d))
+    return d / n if n > 0 else d
+
+
+def _run_fold_curve(pr, u, t, lo, hi, points, stop_at_cusp):
+    cont = _Continuer(pr, h=0.25 / points, h_max=1.0 / points, h_min=1e-7 / points, tol=np.inf,
+                      max_nodes=MAX_NODES, stability=False)
+    curve = FoldCurve(pr.names)
+
+    def fp(uu, tt, extremum=None):
+        return FoldPoint(float(uu[-2]), float(uu[-1]), pr.orbit(uu), float(tt[-1]), extremum, uu.copy(), tt.copy(),
+                         pr)
+
+    curve.points.append(fp(u, t))
+    for _ in range(10 * points):
+        try:
+            u_new, t_new, _ = cont.step(u, t)
+        except ConvergenceFailure as exc:
+            curve.end = str(exc)
+            break
+        if not lo <= u_new[-1] <= hi:
+            curve.end = "range"
+            break
+        if np.sign(t_new[-1]) != np.sign(t[-1]):
+            loc = cont.locate(u, t, u_new, lambda uu, tt: float(tt[-1]), hi - lo)
+            if loc is not None:
+                turn = float(np.dot(_projected_direction(pr, t), _projected_direction(pr, t_new)))
+                curve.cusp = fp(*loc, extremum="cusp" if turn < 0 else "isola")
+                curve.points.append(curve.cusp)
+                if stop_at_cusp:
+                    curve.end = "cusp"
+                    break
+        curve.points.append(fp(u_new, t_new))
+        u, t = pr.renormalise(u_new, t_new)
+    else:
+        curve.end = "max points"
+    return curve
+
+
 def fold_curve(fold: BranchPoint, *, second: str = "F0", lo: float = 0.0, hi: float | None = None,
                direction: int = -1, points: int = 100, stop_at_cusp: bool = True,
                omega_span: float = 1.0, scale: float | None = None) -> FoldCurve:
@@ -813,7 +884,7 @@ def fold_curve(fold: BranchPoint, *, second: str = "F0", lo: float = 0.0, hi: fl
     direction : {−1, +1}
         Initial direction of the second coefficient (−1: towards smaller F0, where the cusp is).
     points : int
-        About this many points per unit of weighted arclength.
+        About this many points per unit of weighted arclength (at most 10·points are taken).
     stop_at_cusp : bool
         Stop at the first extremum of the second coefficient (the cusp), located.
     omega_span : float
@@ -833,45 +904,61 @@ def fold_curve(fold: BranchPoint, *, second: str = "F0", lo: float = 0.0, hi: fl
     with one_blas_thread():
         col = _Collocation(model, orbit.multiple, n)
         V = _null_vector(col.jacobian(orbit.values))
-        c = V / float(np.dot(V, V))
-        pr = _FoldProblem(model, orbit.multiple, ("Omega", second), n, scale, (omega_span, hi - lo), c)
+        pr = _FoldProblem(model, orbit.multiple, ("Omega", second), n, scale, (omega_span, hi - lo), V.copy())
         u = np.concatenate([orbit.values.ravel(), V, [model.Omega, p2]])
         W = pr.weights(u)
         e = np.zeros(u.size)
         e[-1] = direction
         u, _, J = _correct(pr, u, _tangent(pr.jacobian(u), W, e), W)
         t = _tangent(J, W, e)
-        cont = _Continuer(pr, h=0.25 / points, h_max=1.0 / points, h_min=1e-7 / points, tol=np.inf,
-                          max_nodes=MAX_NODES, stability=False)
-        curve = FoldCurve(("Omega", second))
+        return _run_fold_curve(pr, u, t, lo, hi, points, stop_at_cusp)
 
-        def fp(uu, tt, is_cusp=False):
-            orb = pr.orbit(uu)
-            return FoldPoint(float(uu[-2]), float(uu[-1]), orb, float(tt[-1]), is_cusp)
 
-        curve.points.append(fp(u, t))
-        for _ in range(20 * points):
-            try:
-                u_new, t_new, _ = cont.step(u, t)
-            except ConvergenceFailure as exc:
-                curve.end = str(exc)
-                break
-            if not lo <= u_new[-1] <= hi:
-                curve.end = "range"
-                break
-            if np.sign(t_new[-1]) != np.sign(t[-1]):
-                loc = cont.locate(u, t, u_new, lambda uu, tt: float(tt[-1]), hi - lo)
-                if loc is not None:
-                    curve.cusp = fp(*loc, is_cusp=True)
-                    curve.points.append(curve.cusp)
-                    if stop_at_cusp:
-                        curve.end = "cusp"
-                        break
-            curve.points.append(fp(u_new, t_new))
-            u, t = u_new, t_new
-        else:
-            curve.end = "max points"
-    return curve
+def follow_cusp(cusp: FoldPoint, parameter: str, values, *, points: int = 100) -> list:
+    """The cusp (or isola birth) of ``cusp``'s fold curve at each value of a third coefficient, in order.
+
+    From the previous one, each is corrected onto the fold curve of the next value on the hyperplane
+    through it normal to its tangent, then the fold curve is followed towards smaller F0 to its
+    extremum, located (a continuation of the codimension-two point by its fold curves).
+
+    Parameters
+    ----------
+    cusp : FoldPoint
+        A located extremum (``extremum`` not None) of a fold curve.
+    parameter : {"tau", "b1", "b2", "lam", "alpha", "beta"}
+        The third coefficient.
+    values : sequence of float
+        Its values, in the order to follow them (start near the cusp's own).
+
+    Returns
+    -------
+    list of FoldPoint or None
+        None where the cusp was lost (the correction or the fold curve failed).
+    """
+    out = []
+    prev = cusp
+    for v in values:
+        pr0 = prev.problem
+        pr = _FoldProblem(pr0.model.replace(**{parameter: float(v)}), pr0.multiple, pr0.names, pr0.n, pr0.scale,
+                          pr0.spans, pr0.c.copy())
+        lo, hi = 0.0, prev.F0 + pr0.spans[1]
+        try:
+            with one_blas_thread():
+                W = pr.weights(prev.state)
+                u, _, J = _correct(pr, prev.state, prev.tangent, W)
+                t = _tangent(J, W, prev.tangent)
+                if t[-1] > 0:           # head for smaller F0
+                    t = -t
+                curve = _run_fold_curve(pr, u, t, lo, hi, points, True)
+        except (ConvergenceFailure, InputError, np.linalg.LinAlgError):
+            out.append(None)
+            continue
+        if curve.cusp is None:
+            out.append(None)
+            continue
+        out.append(curve.cusp)
+        prev = curve.cusp
+    return out
 
 
 def cusp(fold: BranchPoint, **kw) -> FoldPoint | None:

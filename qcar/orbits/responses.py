@@ -35,11 +35,11 @@ from qcar import validation as check
 from qcar.conventions import RESONANCES
 from qcar.errors import InputError
 from qcar.model import Model, as_model
-from qcar.orbits.continuation import Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve
-from qcar.orbits.fourier import (DEFAULT_TOLERANCE, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit, one_blas_thread,
-                                 solve_orbit)
+from qcar.orbits.continuation import Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp
+from qcar.orbits.fourier import (DEFAULT_TOLERANCE, MAX_NODES, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit,
+                                 one_blas_thread, solve_orbit)
 
-__all__ = ["Response", "frequency_response", "force_response", "CriticalForce", "critical_force",
+__all__ = ["Response", "frequency_response", "force_response", "CriticalForce", "critical_force", "critical_force_curve",
            "DEFAULT_DENSITY"]
 
 DEFAULT_DENSITY = 40
@@ -231,19 +231,20 @@ def _simulated_seeds(model: Model, kind, multiple, amplitudes):
 
 # ------------------------------------------------------------------ responses
 
-def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress):
+def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress, **kw):
     """A branch through ``orbit`` from one end to the other (backward part reversed, then forward)."""
     back = continue_orbit(orbit, parameter, lo, hi, direction=-1, points=density, stability=stability, scale=scale,
-                          progress=progress)
+                          progress=progress, **kw)
     if back.closed:
         return back
     fwd = continue_orbit(orbit, parameter, lo, hi, direction=1, points=density, stability=stability, scale=scale,
-                         progress=progress)
+                         progress=progress, **kw)
     pts = back.points[::-1] + fwd.points[1:]
     return Branch(parameter, pts, closed=False, end=f"{back.end} / {fwd.end}")
 
 
-def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None):
+def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None,
+              max_nodes=MAX_NODES, max_points=None):
     model = as_model(model)
     if kind not in RESONANCES:
         raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
@@ -269,7 +270,8 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
             except ConvergenceFailure:
                 continue
             br = continue_orbit(start, parameter, lo, hi, direction=1 if p0 == lo else -1, points=density,
-                                stability=stability, scale=scale, progress=progress)
+                                stability=stability, scale=scale, progress=progress, max_nodes=max_nodes,
+                                max_points=max_points)
             if p0 == hi:
                 br.points.reverse()
             resp.branches.append(br)
@@ -280,7 +282,8 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
             for orb in _newton_seeds(at(p), kind, guesses, multiple):
                 if _on_branches(orb, p, resp.branches, lo, span, scale):
                     continue
-                resp.branches.append(_continue_both(orb, parameter, lo, hi, density, stability, scale, progress))
+                resp.branches.append(_continue_both(orb, parameter, lo, hi, density, stability, scale, progress,
+                                                    max_nodes=max_nodes, max_points=max_points))
                 counts[label] += 1
 
         # 2. multiple scales, where it predicts more steady states than found
@@ -366,6 +369,12 @@ class CriticalForce:
     orbit : PeriodicOrbit
     start_F0 : float
         The force of the frequency response whose fold the fold curve was started from.
+    type : {"cusp", "isola"}
+        "cusp": two folds of the response meet (the curve's projection turns back); "isola": the
+        smallest F0 of the fold curve is a smooth extremum, where a pair of folds is born apart from
+        the response from rest.
+    fold_point : FoldPoint
+        The located extremum (for ``follow_cusp``).
     """
 
     F_critical: float
@@ -373,16 +382,56 @@ class CriticalForce:
     amplitude: float
     orbit: PeriodicOrbit
     start_F0: float
+    type: str = "cusp"
+    fold_point: FoldPoint | None = field(default=None, repr=False, compare=False)
 
 
 DEFAULT_WINDOWS = {"primary": (0.3, 2.5), "superharmonic": (0.15, 0.6)}
 """Ω windows searched for folds by default (the superharmonic's stays below the primary resonance)."""
 
 
+_SEARCH_NODES = 255
+"""Finest grid of the fold search (beyond it the orbits are near escape, not near a cusp)."""
+
+
 def _folds(model, kind, lo, hi, density):
-    resp = _response(model.replace(Omega=lo), kind, "Omega", lo, hi, density=density, stability=False,
-                     simulate=0, seed_values=np.linspace(lo, hi, 9), progress=None)
+    """The folds of the branch from rest of the frequency response over [lo, hi], where the cusp is born."""
+    resp = _response(model.replace(Omega=lo), kind, "Omega", lo, hi, density=density, stability=False, simulate=0,
+                     seed_values=[], progress=None, max_nodes=_SEARCH_NODES, max_points=20 * density)
     return [bp for bp in resp.bifurcations if bp.bifurcation == "fold"]
+
+
+def _critical(c: FoldPoint, kind, F) -> CriticalForce:
+    return CriticalForce(c.F0, c.omega, c.orbit.amplitude(kind), c.orbit, F, c.extremum, c)
+
+
+def critical_force_curve(model: Model, kind: str, parameter: str, values, **kw) -> list:
+    """The critical force at each value of ``parameter`` (e.g. τ): found at the first value by
+    :func:`critical_force`, then followed (``qcar.orbits.continuation.follow_cusp``); None where lost."""
+    values = [float(v) for v in check.finite_array(parameter, values).ravel()]
+    first = critical_force(model.replace(**{parameter: values[0]}), kind, **kw)
+    out = [first]
+    for fp in follow_cusp(first.fold_point, parameter, values[1:]):
+        out.append(None if fp is None else _critical(fp, kind, first.start_F0))
+    return out
+
+
+def _ms_window(model, kind, F, cusp):
+    """Ω window around the multiple-scales folds at force F (None where the theory has no two folds)."""
+    mode = "tied" if kind == "primary" else "resonant"
+    width = 20 * max(1.0, abs(cusp.sigma))
+    try:
+        folds = theory.saddle_nodes(kind, model.replace(F0=float(F)), cusp.sigma - width, cusp.sigma + width, n=801,
+                                    omega=mode)
+    except InputError:
+        return None
+    sig = [d["sigma"] for d in folds if d["type"] == "fold"]
+    if len(sig) < 2:
+        return None
+    a, b = min(sig), max(sig)
+    pad = 0.5 * (b - a) + 0.1 * max(1.0, abs(cusp.sigma))
+    lo, hi = (float(theory.forcing_frequency(kind, x)) for x in (a - pad, b + pad))
+    return (lo, hi) if lo > 0 else None
 
 
 def critical_force(model: Model, kind: str = "primary", *, omega_range=None, start_forces=None,
@@ -395,10 +444,13 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
         τ, gains, λ, α, β (F0 and Ω are ignored).
     kind : {"primary", "superharmonic"}
     omega_range : (float, float), optional
-        Where to look for folds (default ``DEFAULT_WINDOWS[kind]``).
+        Where to look for folds. Default: around the multiple-scales folds at each starting force
+        (where the theory has a cusp), then ``DEFAULT_WINDOWS[kind]``.
     start_forces : sequence of float, optional
-        Forces tried for a frequency response with folds, in order (default: 1.5, 3 and 6 times
-        the multiple-scales critical force, else a geometric list from 0.02 to 3).
+        Forces tried for a frequency response with folds, in order (default: 0.6, 0.8, 1.05, 1.2, 1.5
+        and 2.5 times the multiple-scales critical force where it has one, then 20 forces in geometric
+        progression from 0.05 to 3, a ratio of 1.24). The first fold whose fold curve reaches an
+        extremum of F0 inside the Ω window gives the result.
     density : int
         Points per unit arclength of the search.
 
@@ -414,22 +466,37 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
     model = as_model(model)
     if kind not in ("primary", "superharmonic"):
         raise InputError(f"resonance must be primary or superharmonic for a critical force, got {kind!r}")
-    lo, hi = DEFAULT_WINDOWS[kind] if omega_range is None else check.interval("omega range", *omega_range)
-    if lo <= 0:
-        raise InputError(f"the omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
+    if omega_range is not None:
+        lo, hi = check.interval("omega range", *omega_range)
+        if lo <= 0:
+            raise InputError(f"the omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
+    mode = "tied" if kind == "primary" else "resonant"
+    try:
+        ms = theory.critical_force(kind, model, omega=mode)
+    except InputError:
+        ms = None
     if start_forces is None:
-        try:
-            fc = theory.critical_force(kind, model).F_critical
-            start_forces = (1.5 * fc, 3 * fc, 6 * fc)
-        except InputError:
-            start_forces = tuple(np.geomspace(0.02, 3.0, 9))
-    for F in start_forces:
-        folds = _folds(model.replace(F0=float(F)), kind, lo, hi, density)
-        for fold in folds:
-            curve = fold_curve(fold, lo=0.0, hi=4 * float(F), direction=-1, omega_span=hi - lo)
-            if curve.cusp is not None:
-                c = curve.cusp
-                return CriticalForce(c.F0, c.omega, c.orbit.amplitude(kind), c.orbit, float(F))
-    raise InputError(f"no cusp found for the {kind} resonance: the frequency response over Omega in "
-                     f"[{lo:g}, {hi:g}] has no folds that meet at any of the forces tried "
-                     f"({', '.join(f'{F:.3g}' for F in start_forces)})")
+        # below the theory's value first: at the paper's coefficients the exact cusp lies lower
+        start_forces = tuple(f * ms.F_critical for f in ((0.6, 0.8, 1.05, 1.2, 1.5, 2.5) if ms is not None else ())) \
+            + tuple(np.geomspace(0.05, 3.0, 20))
+    start_forces = tuple(float(check.positive("start force", F)) for F in start_forces)
+
+    def tries():
+        if omega_range is not None:
+            yield from ((F, (lo, hi)) for F in start_forces)
+            return
+        if ms is not None:
+            for F in start_forces:
+                w = _ms_window(model, kind, F, ms)
+                if w is not None:
+                    yield F, w
+        yield from ((F, DEFAULT_WINDOWS[kind]) for F in start_forces)
+
+    for F, (a, b) in tries():
+        for fold in _folds(model.replace(F0=F), kind, a, b, density):
+            curve = fold_curve(fold, lo=0.0, hi=4 * F, direction=-1, omega_span=b - a)
+            # the fold curves of neighbouring resonances can join: only a cusp inside the window counts
+            if curve.cusp is not None and a <= curve.cusp.omega <= b:
+                return _critical(curve.cusp, kind, F)
+    raise InputError(f"no cusp found for the {kind} resonance: no frequency response tried (F0 from "
+                     f"{min(start_forces):.3g} to {max(start_forces):.3g}) has folds that meet")
