@@ -550,7 +550,9 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
     with one_blas_thread():
         u = pr.project(pr.vector(orbit))
         W = pr.weights(u)
-        u, _, J = _correct(pr, u, _initial_tangent(pr.jacobian(u), W, -1, direction, pr.subspace()), W)
+        e = np.zeros(u.size)
+        e[-1] = 1.0 / math.sqrt(W[-1])
+        u, _, J = _correct(pr, u, e, W)          # at the start's own coefficient (natural parameter)
         t = _initial_tangent(J, W, -1, direction, pr.subspace())
         u, t, _ = cont.refined(u, t)
         s = 0.0

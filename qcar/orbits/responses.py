@@ -13,7 +13,9 @@ Branches are found from seeds and each is continued across the range by
    r cos(ω_h t − φ) (plus the forced response F0/(1 − Ω²) sin Ωt of the hard resonances) at eight
    phases φ;
 3. simulation (``qcar.dde.solve``): a few runs per range from rest and from free oscillations,
-   whose last period, if it repeats, starts Newton's method.
+   whose last period, if it repeats, starts Newton's method;
+4. with stability, every symmetry-breaking pitchfork of a symmetric branch: the asymmetric orbits
+   born there (``switch_branch``; one of the two mirror images).
 
 A seed whose orbit lies on a branch already found is dropped (compared by the harmonic
 magnitudes, which a shift by a forcing period — the three copies of a subharmonic — leaves
@@ -35,7 +37,8 @@ from qcar import validation as check
 from qcar.conventions import RESONANCES
 from qcar.errors import InputError
 from qcar.model import Model, as_model
-from qcar.orbits.continuation import Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp
+from qcar.orbits.continuation import (Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp,
+                                      switch_branch)
 from qcar.orbits.fourier import (DEFAULT_TOLERANCE, MAX_NODES, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit,
                                  one_blas_thread, solve_orbit)
 
@@ -244,7 +247,7 @@ def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress
 
 
 def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None,
-              max_nodes=MAX_NODES, max_points=None):
+              max_nodes=MAX_NODES, max_points=None, switch=True):
     model = as_model(model)
     if kind not in RESONANCES:
         raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
@@ -252,7 +255,7 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
     q = PERIOD_MULTIPLE[kind]
     span = hi - lo
     resp = Response(kind, parameter, lo, hi, model)
-    counts = {"rest": 0, "multiple scales": 0, "simulation": 0}
+    counts = {"rest": 0, "multiple scales": 0, "simulation": 0, "symmetry breaking": 0}
 
     def at(p):
         return model.replace(**{parameter: float(p)})
@@ -299,6 +302,24 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
             for p in np.linspace(lo, hi, simulate + 2)[1:-1]:
                 guesses = _simulated_seeds(at(p), kind, q, (0.0, 0.5 * scale, 1.5 * scale))
                 try_seeds(p, [np.asarray(g) for g in guesses], "simulation", q)
+        # 4. the asymmetric orbits born at each symmetry-breaking pitchfork of a symmetric branch
+        if stability and switch:
+            for br in list(resp.branches):
+                if not br.symmetric:
+                    continue
+                for bp in br.bifurcations:
+                    if bp.bifurcation != "symmetry-breaking":
+                        continue
+                    try:
+                        new = switch_branch(bp, parameter, lo, hi, points=density, scale=scale, progress=progress,
+                                            max_nodes=max_nodes, max_points=max_points)
+                    except ConvergenceFailure:
+                        continue
+                    if len(new.points) > 1 and not _on_branches(new.points[1].orbit, new.points[1].parameter,
+                                                                resp.branches, lo, span, scale):
+                        new.points.insert(0, bp)          # it starts at the pitchfork
+                        resp.branches.append(new)
+                        counts["symmetry breaking"] += 1
     resp.seeds = counts
     return resp
 
