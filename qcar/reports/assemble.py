@@ -29,6 +29,7 @@ SECTION_REPORTS = (
     ("Section 4: basins of attraction of the DDE", "basins"),
     ("Section 4: the Melnikov threshold against the basins", "compare"),
     ("Section 5: multiple scales", "resonance"),
+    ("Section 4 from the other side: the orbit from the origin continued in F0", "orbits"),
 )
 
 
