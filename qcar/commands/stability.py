@@ -1,4 +1,4 @@
-"""``qcar stability {roots,chart}``: characteristic roots and stability charts of Section 3."""
+"""``qcar stability {roots,chart,hopf}``: characteristic roots, stability charts and Hopf criticality (Section 3)."""
 
 from __future__ import annotations
 
@@ -37,6 +37,19 @@ JSON schema (--json): {"charts": [one object per --tau]}, each with
     SPECTRAL_GRID^2 sub-grid.
 """
 
+
+_HOPF_EPILOG = """\
+JSON schema (--json): {"tau", "alpha", "lam", "beta", "feedback_sign", "b1_range", "b2_range",
+  "points": [{"b1", "b2", "omega", "l1", "criticality", "curve", "frequency_coefficient",
+              "crossing_speed", "unstable_roots", "located"}, ...]}
+  one entry per sample of every Hopf curve inside the box, by curve and increasing omega;
+  l1 = c of r' = mu r + c r^3 (y = r cos(omega t + phi)); criticality is "supercritical"
+  (c < 0), "subcritical" (c > 0) or "degenerate" (c = 0 to rounding, or Re dmu = 0);
+  frequency_coefficient = d of phi' = nu + d r^2; crossing_speed = Re dmu along the unit
+  normal to the left of increasing omega; unstable_roots = [left, right], the roots with
+  Re mu > 0 on each side (a 0 marks where the origin itself loses stability); located is
+  true for the degenerate points found between two samples by root finding.
+"""
 
 def register(sub):
     p = sub.add_parser(
@@ -81,6 +94,31 @@ def register(sub):
                        png="the chart(s)", json_schema="the charts (schema below)")
     add_limit_options(c)
     c.set_defaults(func=run_chart)
+
+    h = ss.add_parser("hopf", help="criticality of the cycle born on every Hopf curve of a chart",
+                      description="Along every Hopf curve of Eq. (12) in a (b1, b2) box at one delay, the cubic "
+                                  "coefficient l1 = c of the amplitude equation r' = mu r + c r^3 of the cycle "
+                                  "y = r cos(omega t + phi) born there (Hopf normal form of Eq. (5) without forcing, "
+                                  "derive/hopf.py): c < 0 supercritical (a small stable cycle past the curve), "
+                                  "c > 0 subcritical (no small cycle past it: a jump to large motion or escape), "
+                                  "c = 0 degenerate (located between the samples where c changes sign).",
+                      epilog=_HOPF_EPILOG, formatter_class=_Formatter)
+    add_model_options(h, ("lam", "alpha", "beta", "feedback_sign", "tau"), required=("tau",),
+                      title="model (Eq. (5) without forcing; lam, alpha, beta default to the paper's)")
+    h.add_argument("--b1-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
+                   help="b1 interval of the box")
+    h.add_argument("--b2-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
+                   help="b2 interval of the box")
+    h.add_argument("--ds", type=finite_float, default=None,
+                   help="frequency step along the curves (default: the chart's, min(0.002, 0.01/tau))")
+    h.add_argument("--grid", type=integer, default=161,
+                   help="grid points per axis of the stable region shaded in --png")
+    add_output_options(h, csv="the labelled points (curve, b1, b2, omega, l1, criticality, crossing_speed, "
+                              "unstable_left, unstable_right)",
+                       png="the chart with the Hopf curves coloured by criticality",
+                       json_schema="the labelled points (schema below)")
+    add_limit_options(h)
+    h.set_defaults(func=run_hopf)
 
 
 def run_roots(args):
@@ -151,3 +189,59 @@ def run_chart(args):
     if args.json:
         print_json({"charts": [ch.to_json() for ch in charts]})
     return 0
+
+
+def run_hopf(args):
+    from qcar import limits
+    from qcar import validation as check
+    from qcar.hopf import hopf_points
+
+    csv, png = output_paths(args)
+    model = model_from_args(args)
+    b1_range = check.interval("b1-range", *args.b1_range)
+    b2_range = check.interval("b2-range", *args.b2_range)
+    check.integer_at_least("grid", args.grid, 3)
+    if png is not None:
+        limits.grid_points(f"--grid {args.grid}", args.grid * args.grid)
+    ds = None if args.ds is None else check.positive("ds", args.ds)
+    res = hopf_points(model, b1_range, b2_range, ds=ds)
+    for k, cv in enumerate(res.curves):
+        (note if args.json else say)(_hopf_line(k, cv))
+    if not res.curves:
+        (note if args.json else say)(f"tau = {model.tau:g}: no Hopf curve in the box")
+    if csv is not None:
+        from qcar.io import write_csv
+
+        rows = [(k, b1, b2, om, c, lab, sp, lr[0], lr[1]) for k, cv in enumerate(res.curves)
+                for (b1, b2, om), c, lab, sp, lr in zip(cv.points, cv.l1, cv.criticality, cv.crossing_speed,
+                                                         cv.unstable_roots)]
+        write_csv(csv, ("curve", "b1", "b2", "omega", "l1", "criticality", "crossing_speed", "unstable_left",
+                        "unstable_right"), rows)
+    if png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.fig_stability import draw_criticality
+        from qcar.stability import stability_chart
+
+        chart = stability_chart(model, b1_range=b1_range, b2_range=b2_range, grid=args.grid, spectral_grid=0)
+        save_figure(draw_criticality(res, chart), png)
+        note(f"wrote {png}")
+    if args.json:
+        print_json(res.to_json())
+    return 0
+
+
+def _hopf_line(k, cv) -> str:
+    """One line per curve: its frequency range and the stretches of each criticality."""
+    om = cv.points[:, 2]
+    parts, start = [], 0
+    lab = [c for c in cv.criticality]
+    for i in range(1, len(lab) + 1):
+        if i == len(lab) or lab[i] != lab[start]:
+            if lab[start] == "degenerate":
+                parts.append(f"degenerate at omega = {om[start]:.6g} (b1 = {cv.points[start, 0]:.6g}, "
+                             f"b2 = {cv.points[start, 1]:.6g})")
+            else:
+                onset = " (bounds the stable region)" if cv.onset[start:i].any() else ""
+                parts.append(f"{lab[start]} for omega in [{om[start]:.4g}, {om[i - 1]:.4g}]{onset}")
+            start = i
+    return f"Hopf curve {k}: " + "; ".join(parts)

@@ -181,4 +181,134 @@ def make_fig3(out_dir: Path, full: bool = False) -> list[Path]:
     return [first, second]
 
 
-FIGURES = {"fig3": make_fig3}
+_CRIT_STYLE = {"supercritical": dict(color="tab:blue", label="supercritical (c < 0): small stable cycle past it"),
+               "subcritical": dict(color="tab:red", label="subcritical (c > 0): no small cycle past it"),
+               "degenerate": dict(color="k", label="degenerate (c = 0)")}
+
+
+def _criticality_panel(ax, hopf_chart, chart):
+    """One chart: the stable set shaded, the static line dashed, each Hopf curve coloured by criticality.
+
+    The stretches that bound the stable set (one side with no unstable root) are drawn thick: there the
+    origin itself loses stability, to a small cycle (blue) or to large motion (red).
+    """
+    m = chart.stable_mask.astype(float)
+    if m.any():
+        ax.contourf(chart.b1, chart.b2, m, levels=[0.5, 1.5], colors=["#d9f2d9"])
+    for cv in chart.curves:
+        if cv.kind == "static":
+            ax.plot(cv.points[:, 0], cv.points[:, 1], color="0.4", lw=1.0, ls="--")
+    seen = set()
+    for cv in hopf_chart.curves:
+        xy = cv.points[:, :2]
+        for crit in ("supercritical", "subcritical"):
+            sel = cv.criticality == crit
+            for thick in (False, True):
+                part = np.where((sel & (cv.onset == thick))[:, None], xy, np.nan)
+                if np.isfinite(part).any():
+                    style = dict(_CRIT_STYLE[crit])
+                    label = style.pop("label")
+                    ax.plot(part[:, 0], part[:, 1], lw=2.6 if thick else 1.0,
+                            label=None if crit in seen else label, **style)
+                    seen.add(crit)
+        deg = cv.criticality == "degenerate"
+        if deg.any():
+            lab = None if "degenerate" in seen else _CRIT_STYLE["degenerate"]["label"]
+            seen.add("degenerate")
+            ax.plot(xy[deg, 0], xy[deg, 1], "k*", ms=10, label=lab, zorder=6)
+    ax.set_xlim(*chart.b1_range)
+    ax.set_ylim(*chart.b2_range)
+    ax.set_xlabel("$b_1$")
+    ax.set_ylabel("$b_2$")
+    ax.set_title(f"τ = {chart.tau:g}", fontsize=10)
+
+
+def draw_criticality(hopf_chart, chart):
+    """The chart of ``qcar stability hopf --png``: Hopf curves coloured by criticality on the stable set."""
+    fig, ax = new_figure(figsize=(6.4, 5.6))
+    _criticality_panel(ax, hopf_chart, chart)
+    ax.legend(fontsize=7, loc="lower right")
+    m = hopf_chart.model
+    ax.set_title(f"Hopf criticality, τ = {m.tau:g}, λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}, "
+                 f"sign {m.feedback_sign:+d}\n(thick: where the origin itself loses stability; "
+                 "green: stable)", fontsize=9)
+    return fig
+
+
+def make_fig3_hopf(out_dir: Path, full: bool = False) -> list[Path]:
+    """Fig. 3 with the Hopf curves coloured by criticality, and the normal form checked by simulation.
+
+    Top: the charts of Fig. 3 (``qcar.studies.stability.fig3_charts``) with each Hopf curve coloured by
+    the sign of the cubic coefficient c (``qcar.hopf``). Bottom: ``qcar.studies.chaos.hopf_validation``:
+    past the supercritical point the amplitude the DDE settles to against √(−μ/c); before the subcritical
+    point the start amplitudes that decay and escape against the unstable cycle √(−μ/c).
+
+    Returns
+    -------
+    list of Path
+        ``fig3_hopf.png``.
+    """
+    from qcar import hopf
+    from qcar.studies import chaos
+    from qcar.studies import stability as study
+
+    charts = study.fig3_charts(full)
+    val = chaos.hopf_validation(full)
+    fig = new_figure(figsize=(15, 9.5))[0]
+    fig.clf()
+    gs = fig.add_gridspec(2, len(charts))
+    for k, ch in enumerate(charts):
+        ax = fig.add_subplot(gs[0, k])
+        model = study.paper_model(ch.tau).replace(alpha=ch.alpha)
+        hc = hopf.hopf_points(model, ch.b1_range, ch.b2_range)
+        _criticality_panel(ax, hc, ch)
+        located = [cv.points[cv.located] for cv in hc.curves if cv.located.any()]
+        if located:
+            # the criticality changes close to the corner with the static line: a zoom on it
+            b1c, b2c = located[0][0, :2]
+            ins = ax.inset_axes([0.12, 0.56, 0.36, 0.4])
+            _criticality_panel(ins, hc, ch)
+            ins.set_xlim(b1c - 0.3, b1c + 0.3)
+            ins.set_ylim(b2c - 0.3, b2c + 0.3)
+            ins.set_title("")
+            ins.set_xlabel("")
+            ins.set_ylabel("")
+            ins.tick_params(labelsize=6)
+            ax.indicate_inset_zoom(ins, edgecolor="0.5")
+        for key, mk in (("supercritical", "bo"), ("subcritical", "ro")):
+            v = getattr(val, key)
+            if abs(v["tau"] - ch.tau) < 1e-12:
+                ax.plot([v["b1"]], [v["b2"]], mk, ms=7, mfc="none", mew=2)
+                ax.annotate(f"checked, ω = {v['omega']:g}", (v["b1"], v["b2"]), xytext=(8, -12),
+                            textcoords="offset points", fontsize=7)
+        if k == 0:
+            ax.legend(fontsize=6, loc="lower left")
+    sup, sub = val.supercritical, val.subcritical
+    ax = fig.add_subplot(gs[1, :2])
+    d = np.array([r[0] for r in sup["rows"]])
+    ax.loglog(d, [r[1] for r in sup["rows"]], "b-", label=r"normal form $\sqrt{-\mu/c}$")
+    ax.loglog(d, [r[2] for r in sup["rows"]], "ko", mfc="none", label="DDE (qcar.dde), settled amplitude")
+    ax.set_xlabel("distance past the curve in the gain plane (along the gradient of Re μ)")
+    ax.set_ylabel("cycle amplitude r")
+    ax.set_title(f"supercritical: τ = {sup['tau']:g}, ω = {sup['omega']:g}, c = {sup['c']:.4f}", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    ax = fig.add_subplot(gs[1, 2:])
+    d = np.array([r[0] for r in sub["rows"]])
+    ax.loglog(d, [r[1] for r in sub["rows"]], "r-", label=r"unstable cycle $\sqrt{-\mu/c}$ (normal form)")
+    ax.loglog(d, [r[2] for r in sub["rows"]], "kv", label="smallest start that escapes (DDE)")
+    ax.loglog(d, [r[3] for r in sub["rows"]], "k^", mfc="none", label="largest start that decays (DDE)")
+    ax.set_xlabel("distance before the curve (stable side)")
+    ax.set_ylabel("start amplitude (history on the cycle's shape)")
+    pd, a0, te = sub["past"]
+    ax.set_title(f"subcritical: τ = {sub['tau']:g}, ω = {sub['omega']:g}, c = {sub['c']:.4f}\n({pd:g} past the "
+                 f"curve a start of {a0:g} escapes at t = {te:.0f})", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    car = study.paper_model()
+    fig.suptitle("Fig. 3 beyond the paper: what the origin loses stability to on each Hopf curve "
+                 f"(λ = {car.lam:.4g}, α = {charts[0].alpha:.4g}, β = {car.beta:.4g}, printed sign +1)", fontsize=11)
+    return [save_figure(fig, Path(out_dir) / "fig3_hopf.png")]
+
+
+FIGURES = {"fig3": make_fig3, "fig3_hopf": make_fig3_hopf}

@@ -14,7 +14,7 @@ def h():
 
 
 def test_cubic_coefficient_is_the_projection_onto_the_critical_eigenvector(h):
-    """c + i d = −(3/4)(λ + iβω³)/p′(iω), p′ the derivative of Eq. (9) at the root (evaluated independently)."""
+    """c + i d = −(3/4)(λ + iβω³)/p′(iω), p′ the derivative of Eq. (9) at the root (evaluated here anew)."""
     w = hopf.w
     dp = sp.diff(characteristic(), mu).subs(mu, sp.I * w)
     point = {w: sp.Rational(13, 10), tau: sp.Rational(2, 5), alpha: sp.Rational(-1, 25), lam: sp.Rational(-15, 8),
@@ -25,7 +25,7 @@ def test_cubic_coefficient_is_the_projection_onto_the_critical_eigenvector(h):
 
 
 def test_rayleigh_oscillator_without_feedback(h):
-    """b1 = b2 = 0: Hopf at α = 0 with ω = 1, r′ = −(α/2) r − (3β/8) r³, so r = √(−4α/(3β)); λ drops out of c."""
+    """b1 = b2 = 0: Hopf at α = 0, ω = 1, r′ = −(α/2) r − (3β/8) r³, so r = √(−4α/(3β)); λ drops out of c."""
     at = {b1: 0, b2: 0, alpha: 0, hopf.w: 1}
     assert sp.simplify(h.c.subs(at) + sp.Rational(3, 8) * beta) == 0
     assert not h.c.subs(at).has(lam)
@@ -35,7 +35,7 @@ def test_rayleigh_oscillator_without_feedback(h):
 
 
 def test_with_delay_lambda_enters_the_cubic_coefficient(h):
-    """With feedback Re p′(iω) ≠ 0 and λ changes c (not only the frequency): the sign is set by λ and β together."""
+    """With feedback Re p′(iω) ≠ 0 and λ changes c, not only the frequency: λ and β together set the sign."""
     assert h.c.has(lam)
     point = {hopf.w: sp.Rational(6, 5), tau: sp.Rational(2, 5), alpha: 0, b1: sp.Rational(1, 2), b2: sp.Rational(1, 3),
              sfb: 1, beta: 1}

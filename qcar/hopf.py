@@ -1,0 +1,316 @@
+"""What the origin loses stability to on a Hopf curve of the chart: the criticality of the born cycle.
+
+On a Hopf curve of Eq. (12) the quasi-polynomial of Eq. (9) has the pair
+μ = ±iω.  The amplitude r of the cycle y ≈ r cos(ωt + φ) born there obeys the
+normal form (``derive/hopf.py``, evaluated from ``generated.hopf``)
+
+    r′ = μ r + c r³,      φ′ = ν + d r²,
+
+where μ + iν is the root's displacement when the gains (or α) move off the
+curve and c + id = −(3/4)(λ + iβω³)/p′(iω).  The sign of c is the criticality:
+
+* c < 0, **supercritical**: past the curve (μ > 0) the origin gives way to a
+  small stable cycle of amplitude √(−μ/c) (the car shakes a little more);
+* c > 0, **subcritical**: the cycle √(−μ/c) exists on the stable side and is
+  unstable; past the curve nothing small is left and the motion jumps to a
+  large cycle or escapes over the saddles;
+* c = 0, **degenerate** (a Bautin point, where the criticality changes; also
+  where the crossing is not transversal, Re dμ = 0): the cubic normal form
+  does not decide.
+
+``l1`` in qcar is this c, the first Lyapunov coefficient in the normalisation
+of the amplitude of y (Kuznetsov's l1 = Re c1/ω for ż = iωz + c1 z|z|² with
+y = z + z̄ is 4c/ω: the same sign).
+
+:func:`hopf_points` labels every point of every Hopf curve of a chart box and
+locates the degenerate points between them; :func:`born_cycle` predicts the
+amplitude and frequency a little off a Hopf point; :func:`simulated_amplitude`
+measures the amplitude the DDE settles to (``qcar.dde``), the independent check.
+
+References
+----------
+Yu. A. Kuznetsov, Elements of Applied Bifurcation Theory, 3rd ed., Springer (2004), Sects. 3.5 and 8.3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from generated import hopf as _gen
+from generated import stability as _gst
+from qcar import limits, stability
+from qcar import validation as check
+from qcar.errors import InputError
+from qcar.model import Model, as_model, call
+
+__all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_points", "criticality",
+           "cubic_coefficient", "hopf_gains", "born_cycle", "simulated_amplitude"]
+
+CRITICALITIES = ("supercritical", "subcritical", "degenerate")
+"""The labels of a Hopf point."""
+
+MAX_CURVE_POINTS = 1_000_000
+"""Most samples along the Hopf curves of one chart (each is labelled and its sides counted)."""
+
+DEGENERATE_TOL = 1e-9
+"""|c| (or |Re dμ/dn|) below this fraction of the size of the terms that make it counts as zero."""
+
+
+def cubic_coefficient(model: Model, omega, b1=None, b2=None):
+    """(c, d, scale): the cubic coefficients of the amplitude equation at μ = iω, and the size of c's terms.
+
+    ``scale`` = (3/4)(|λ Re p′| + |β| ω³ |Im p′|)/|p′|², the magnitude of the
+    two contributions whose balance is c (a Bautin point is where they cancel).
+    """
+    model = as_model(model)
+    omega = np.asarray(omega, dtype=float)
+    gains = {"b1": model.b1 if b1 is None else b1, "b2": model.b2 if b2 is None else b2}
+    c, d = call(_gen.cubic_coefficient, model, omega=omega, **gains)
+    pr, pi = call(_gen.characteristic_derivative, model, omega=omega, **gains)
+    scale = 0.75 * (np.abs(model.lam * pr) + np.abs(model.beta) * omega**3 * np.abs(pi)) / (pr**2 + pi**2)
+    return c, d, scale
+
+
+def criticality(c, scale, crossing=None) -> np.ndarray:
+    """The label of each point from its cubic coefficient (and crossing speed): see ``CRITICALITIES``."""
+    c = np.asarray(c, dtype=float)
+    out = np.where(c < 0, "supercritical", "subcritical").astype(object)
+    flat = np.abs(c) <= DEGENERATE_TOL * np.asarray(scale, dtype=float)
+    if crossing is not None:
+        flat |= np.abs(np.asarray(crossing, dtype=float)) <= DEGENERATE_TOL
+    out[flat | ~np.isfinite(c)] = "degenerate"
+    return out
+
+
+@dataclass(frozen=True)
+class HopfCurve:
+    """A piece of a Hopf curve inside the chart box, every point labelled.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, 3)
+        (b1, b2, ω), ordered by ω; the degenerate points located between the
+        samples are inserted in order.
+    l1 : ndarray, shape (n,)
+        The cubic coefficient c of r′ = μ r + c r³ (``qcar.hopf`` docstring).
+    frequency_coefficient : ndarray, shape (n,)
+        d of φ′ = ν + d r²: the born cycle's frequency is ω + ν + d r².
+    crossing_speed : ndarray, shape (n,)
+        Re dμ along the unit left-hand normal of the curve in the (b1, b2) plane
+        (left of increasing ω): > 0 when the pair moves into Re μ > 0 towards the left.
+    unstable_roots : ndarray of int, shape (n, 2)
+        Roots with Re μ > 0 just left and just right of the curve (argument principle);
+        a point with 0 on one side is where the origin itself loses stability.
+    criticality : ndarray of str, shape (n,)
+    located : ndarray of bool, shape (n,)
+        True for the degenerate points located by root finding (not samples).
+    """
+
+    points: np.ndarray
+    l1: np.ndarray
+    frequency_coefficient: np.ndarray
+    crossing_speed: np.ndarray
+    unstable_roots: np.ndarray
+    criticality: np.ndarray
+    located: np.ndarray
+
+    @property
+    def onset(self) -> np.ndarray:
+        """Points where one side of the curve is the stable region (the origin loses stability there)."""
+        return np.any(self.unstable_roots == 0, axis=1)
+
+
+@dataclass(frozen=True)
+class HopfChart:
+    """Every Hopf curve of a chart box at one delay, labelled by criticality."""
+
+    model: Model
+    b1_range: tuple
+    b2_range: tuple
+    curves: list
+
+    def to_json(self) -> dict:
+        """The schema of ``qcar stability hopf --json``."""
+        pts = []
+        for k, cv in enumerate(self.curves):
+            for i in range(len(cv.l1)):
+                b1, b2, om = cv.points[i]
+                pts.append({"b1": float(b1), "b2": float(b2), "omega": float(om), "l1": float(cv.l1[i]),
+                            "criticality": str(cv.criticality[i]), "curve": k,
+                            "frequency_coefficient": float(cv.frequency_coefficient[i]),
+                            "crossing_speed": float(cv.crossing_speed[i]),
+                            "unstable_roots": [int(v) for v in cv.unstable_roots[i]],
+                            "located": bool(cv.located[i])})
+        m = self.model
+        return {"tau": m.tau, "alpha": m.alpha, "lam": m.lam, "beta": m.beta, "feedback_sign": m.feedback_sign,
+                "b1_range": list(self.b1_range), "b2_range": list(self.b2_range), "points": pts}
+
+    def counts(self) -> dict:
+        """How many points of each criticality (the located degenerate points included)."""
+        lab = np.concatenate([cv.criticality for cv in self.curves]) if self.curves else np.array([])
+        return {c: int(np.count_nonzero(lab == c)) for c in CRITICALITIES}
+
+
+def _normals(xy):
+    tan = np.gradient(xy, axis=0) if len(xy) > 1 else np.zeros_like(xy)
+    nrm = np.stack([-tan[:, 1], tan[:, 0]], axis=1)
+    length = np.linalg.norm(nrm, axis=1, keepdims=True)
+    return nrm / np.where(length == 0, 1.0, length)
+
+
+def _c_along(model, omega):
+    b1, b2 = call(_gst.hopf_curve, model, s=omega)
+    return float(cubic_coefficient(model, omega, b1, b2)[0])
+
+
+def _bautin(model, s0, s1):
+    """The ω in (s0, s1) where c changes sign along the curve (Brent's method)."""
+    from scipy.optimize import brentq
+
+    return brentq(lambda s: _c_along(model, s), s0, s1, xtol=1e-15, rtol=1e-15, maxiter=200)
+
+
+def _label(model, pts, located, side):
+    b1, b2, om = pts[:, 0], pts[:, 1], pts[:, 2]
+    c, d, scale = cubic_coefficient(model, om, b1, b2)
+    re1, _, re2, _, _, _ = call(_gen.crossing_speed, model, omega=om, b1=b1, b2=b2)
+    nrm = _normals(pts[:, :2])
+    speed = re1 * nrm[:, 0] + re2 * nrm[:, 1]
+    left = stability.unstable_root_count(model, b1 + side * nrm[:, 0], b2 + side * nrm[:, 1])
+    right = stability.unstable_root_count(model, b1 - side * nrm[:, 0], b2 - side * nrm[:, 1])
+    crit = criticality(c, scale, speed / np.maximum(1.0, np.abs(re1) + np.abs(re2)))
+    crit[located] = "degenerate"
+    return HopfCurve(points=pts, l1=np.asarray(c, float), frequency_coefficient=np.asarray(d, float),
+                     crossing_speed=np.asarray(speed, float), unstable_roots=np.stack([left, right], axis=1),
+                     criticality=crit, located=located)
+
+
+def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=None) -> HopfChart:
+    """Every Hopf curve of the chart at the model's delay, each point labelled by criticality.
+
+    Parameters
+    ----------
+    model : Model
+        λ, α, β, delay τ and feedback sign (the model's own gains and forcing are not used).
+    b1_range, b2_range : (float, float)
+        The chart box (as ``qcar.stability.stability_chart``).
+    ds : float, optional
+        Frequency step along the curves (default: the chart's, min(0.002, 0.01/τ)).
+
+    Returns
+    -------
+    HopfChart
+        Only points inside the box; between two samples of opposite sign of c the
+        degenerate point is located to rounding and inserted.
+    """
+    model = as_model(model).unforced()
+    b1_range = check.interval("b1_range", *b1_range)
+    b2_range = check.interval("b2_range", *b2_range)
+    side = 1e-4 * max(b1_range[1] - b1_range[0], b2_range[1] - b2_range[0])
+    if ds is not None:
+        ds = check.positive("ds", ds)
+        limits.grid_points(f"a frequency step ds = {ds:g} along the Hopf curves",
+                           stability._hopf_frequency_limit(b1_range, b2_range) / ds, limit=MAX_CURVE_POINTS)
+    out = []
+    for cv in stability.boundary_curves(model, b1_range, b2_range, ds=ds):
+        if cv.kind != "hopf":
+            continue
+        pts = cv.points
+        inside = ((pts[:, 0] >= b1_range[0]) & (pts[:, 0] <= b1_range[1])
+                  & (pts[:, 1] >= b2_range[0]) & (pts[:, 1] <= b2_range[1]))
+        pts = pts[inside]
+        if len(pts) == 0:
+            continue
+        c = cubic_coefficient(model, pts[:, 2], pts[:, 0], pts[:, 1])[0]
+        rows, located = [], []
+        for i in range(len(pts)):
+            rows.append(pts[i])
+            located.append(False)
+            if i + 1 < len(pts) and np.sign(c[i]) * np.sign(c[i + 1]) < 0:
+                s = _bautin(model, pts[i, 2], pts[i + 1, 2])
+                b1, b2 = call(_gst.hopf_curve, model, s=s)
+                rows.append(np.array([float(b1), float(b2), s]))
+                located.append(True)
+        out.append(_label(model, np.array(rows), np.array(located), side))
+    return HopfChart(model=model, b1_range=b1_range, b2_range=b2_range, curves=out)
+
+
+def hopf_gains(model: Model, omega: float) -> Model:
+    """The model with its gains on the Hopf curve of Eq. (12) at frequency ω (same α, τ, sign)."""
+    model = as_model(model)
+    omega = check.positive("omega", omega)
+    b1, b2 = call(_gst.hopf_curve, model, s=omega)
+    return model.replace(b1=float(b1), b2=float(b2))
+
+
+def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alpha=0.0) -> tuple[float, float]:
+    """Amplitude and frequency of the cycle the normal form predicts a little off a Hopf point.
+
+    Parameters
+    ----------
+    model : Model
+        At a Hopf point: its gains and α make μ = iω a root of Eq. (9) (e.g. from :func:`hopf_gains`).
+    omega : float
+        The Hopf frequency.
+    delta_b1, delta_b2, delta_alpha : float
+        How far the gains and α move off the point.
+
+    Returns
+    -------
+    (amplitude, frequency) : (float, float)
+        r = √(−μ/c) and ω + ν + d r²; amplitude nan when −μ/c < 0 (no cycle on that side).
+
+    Raises
+    ------
+    InputError
+        If iω is not a root of Eq. (9) at the model's gains (|p(iω)| > 1e-8 (1 + ω²)).
+    """
+    model = as_model(model)
+    omega = check.positive("omega", omega)
+    p = call(_gst.quasi_polynomial, model, mu=1j * omega)
+    if not abs(p) <= 1e-8 * (1 + omega**2):
+        raise InputError(f"the model is not at a Hopf point of frequency {omega:g}: |p(i omega)| = {abs(p):.3g} "
+                         "(put its gains on the curve with qcar.hopf.hopf_gains)")
+    r2, freq = call(_gen.cycle, model, omega=omega, delta_b1=check.finite("delta_b1", delta_b1),
+                    delta_b2=check.finite("delta_b2", delta_b2), delta_alpha=check.finite("delta_alpha", delta_alpha))
+    r2, freq = float(r2), float(freq)
+    return (math.sqrt(r2) if r2 >= 0 else math.nan), freq
+
+
+def simulated_amplitude(model: Model, y1_0, t_end: float, window: float, *, step=None, escape_radius=None):
+    """Half the peak-to-peak y1 of the DDE over its last ``window`` time units, from y = (y1_0, 0) held constant.
+
+    Parameters
+    ----------
+    model : Model
+        Unforced (F0 = 0 is imposed).
+    y1_0 : float or array_like
+        Initial displacements (one trajectory each; history constant).
+    t_end, window : float
+        Run length and the final window the amplitude is read over (sampled at 200 points per time unit).
+    step, escape_radius
+        As for ``qcar.dde.solve``.
+
+    Returns
+    -------
+    (amplitude, escaped) : (ndarray, ndarray of bool)
+        nan amplitude for an escaped trajectory.
+    """
+    from qcar import dde
+
+    model = as_model(model).unforced()
+    t_end = check.positive("t_end", t_end)
+    window = check.positive("window", window)
+    if window >= t_end:
+        raise InputError(f"window must be shorter than t_end = {t_end:g}, got {window:g}")
+    y1 = np.atleast_1d(check.finite_array("y1_0", y1_0))
+    times = np.linspace(t_end - window, t_end, int(200 * window) + 1)
+    sol = dde.solve(model, y1, 0.0 * y1, t_end, step=step, sample_times=times, escape_radius=escape_radius)
+    ys = sol.samples[:, :, 0]
+    with np.errstate(invalid="ignore"):
+        amp = 0.5 * (np.max(ys, axis=0) - np.min(ys, axis=0))
+    amp = np.where(sol.escaped, np.nan, amp)
+    return amp, sol.escaped
