@@ -59,7 +59,7 @@ def legend_handles(kinds=("fold",), unstable=True):
 
 
 def response_figure(response):
-    """The ``--png`` of ``qcar continuation``: every branch, with the multiple-scales branches for a frequency response."""
+    """The ``--png`` of ``qcar continuation``: every branch, and the multiple-scales ones for a frequency response."""
     from qcar import resonance as theory
     from qcar.figures.fig_resonance import draw_branches as draw_ms
     from qcar.figures.results import model_line

@@ -61,7 +61,7 @@ import numpy as np
 
 from qcar import validation as check
 from qcar.errors import InputError
-from qcar.model import Model, as_model
+from qcar.model import Model
 from qcar.orbits.floquet import FloquetResult, floquet_multipliers
 from qcar.orbits.fourier import (CONTINUATION_PARAMETERS, DEFAULT_TOLERANCE, MAX_NODES, ConvergenceFailure,
                                  PeriodicOrbit, _Collocation, _resample, _state_jacobian, more_nodes,
@@ -767,16 +767,16 @@ def _second_derivative(col: _Collocation, Y, V):
     Yd = col.delayed(Y)
     Vd = col.delayed(V)
     Z = np.concatenate([Y, Yd])                 # (4, N): y1, y2, y1(t−τ), y2(t−τ) at the nodes
-    G = np.zeros((2, 4, n))                     # G[c, l] = ∂/∂z_l (Jy[c]·V + Jyd[c]·Vd)
-    for l in range(4):
-        h = 1e-5 * np.maximum(1.0, np.abs(Z[l]))
+    G = np.zeros((2, 4, n))                     # G[c, k] = ∂/∂z_k (Jy[c]·V + Jyd[c]·Vd)
+    for k in range(4):
+        h = 1e-5 * np.maximum(1.0, np.abs(Z[k]))
         Zp, Zm = Z.copy(), Z.copy()
-        Zp[l] += h
-        Zm[l] -= h
+        Zp[k] += h
+        Zm[k] -= h
         Jyp, Jydp = _state_jacobian(col.model, Zp[:2], Zp[2:], col.t)
         Jym, Jydm = _state_jacobian(col.model, Zm[:2], Zm[2:], col.t)
         dJy, dJyd = (Jyp - Jym) / (2 * h), (Jydp - Jydm) / (2 * h)
-        G[:, l] = np.einsum("ckn,kn->cn", dJy, V) + np.einsum("ckn,kn->cn", dJyd, Vd)
+        G[:, k] = np.einsum("ckn,kn->cn", dJy, V) + np.einsum("ckn,kn->cn", dJyd, Vd)
     H = np.zeros((2 * n, 2 * n))
     for c in range(2):
         for k in range(2):

@@ -444,5 +444,6 @@ def refine(orbit: PeriodicOrbit, tol: float = DEFAULT_TOLERANCE, max_nodes: int 
     """The orbit on more nodes, solved again, until its off-node residual is below tol (unchanged if it is)."""
     if orbit.residual <= tol:
         return orbit
-    return solve_orbit(orbit.model, orbit.resampled(more_nodes(orbit.nodes, max_nodes)), multiple=orbit.multiple, tol=tol,
+    return solve_orbit(orbit.model, orbit.resampled(more_nodes(orbit.nodes, max_nodes)), multiple=orbit.multiple,
+                       tol=tol,
                        max_nodes=max_nodes)

@@ -39,10 +39,11 @@ from qcar.errors import InputError
 from qcar.model import Model, as_model
 from qcar.orbits.continuation import (Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp,
                                       switch_branch)
-from qcar.orbits.fourier import (DEFAULT_TOLERANCE, MAX_NODES, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit,
+from qcar.orbits.fourier import (MAX_NODES, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit,
                                  one_blas_thread, solve_orbit)
 
-__all__ = ["Response", "frequency_response", "force_response", "CriticalForce", "critical_force", "critical_force_curve",
+__all__ = ["Response", "frequency_response", "force_response", "CriticalForce", "critical_force",
+           "critical_force_curve",
            "DEFAULT_DENSITY"]
 
 DEFAULT_DENSITY = 40

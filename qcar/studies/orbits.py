@@ -22,11 +22,13 @@ import numpy as np
 
 from qcar import melnikov
 from qcar.conventions import FIGURE_FEEDBACK_SIGN, FIGURE_GAINS, SECTION4_OMEGA
+from qcar.errors import InputError
 from qcar.model import Model
 from qcar.orbits import continue_orbit, solve_orbit
 from qcar.orbits.continuation import switch_branch
 from qcar.orbits.fourier import ConvergenceFailure
 from qcar.orbits.responses import Response
+from qcar.studies import car
 
 F0_MAX = 0.8
 """Largest F0 continued to (the range of the basin sweeps of ``qcar.studies.compare``)."""
@@ -135,6 +137,14 @@ def _stable_interval(branch):
     return pts[i].parameter, pts[j].parameter
 
 
+def _or_nan(fn, model):
+    """A Melnikov threshold, NaN for a car without saddles (λ ≥ 0: no heteroclinic cycle)."""
+    try:
+        return float(fn(model))
+    except InputError:
+        return math.nan
+
+
 @lru_cache(maxsize=2)
 def section4(full: bool = False, with_basins: bool = True) -> tuple:
     """(Section4Case, ...) for each of ``CASES``.
@@ -150,7 +160,8 @@ def section4(full: bool = False, with_basins: bool = True) -> tuple:
             sweeps[(s.b1, s.b2, s.tau)] = s
     out = []
     for label, b1, b2, tau in CASES:
-        model = Model(b1=b1, b2=b2, tau=tau, Omega=SECTION4_OMEGA, F0=0.0, feedback_sign=FIGURE_FEEDBACK_SIGN)
+        model = Model(**car(), b1=b1, b2=b2, tau=tau, Omega=SECTION4_OMEGA, F0=0.0,
+                      feedback_sign=FIGURE_FEEDBACK_SIGN)
         sym = continue_orbit(solve_orbit(model), "F0", 0.0, F0_MAX, points=density(full))
         events = _events(sym, "symmetric")
         asym = None
@@ -168,8 +179,9 @@ def section4(full: bool = False, with_basins: bool = True) -> tuple:
         out.append(Section4Case(
             label=label, model=model, symmetric=_response(sym, model), asymmetric=asym,
             events=sorted(events, key=lambda e: e.F0), stable_from=lo, stable_to=hi,
-            F0c=float(melnikov.critical_forcing(model)), F0c_printed=float(melnikov.critical_forcing_printed(model)),
-            saddle=model.saddle_distance,
+            F0c=_or_nan(melnikov.critical_forcing, model),
+            F0c_printed=_or_nan(melnikov.critical_forcing_printed, model),
+            saddle=model.saddle_distance if model.has_saddles else math.nan,
             erosion_onset=None if s is None else float(s.erosion_onset),
             fractal_onset=None if s is None else float(s.fractal_onset),
             sweep_step=None if s is None else float(s.F0[1] - s.F0[0]), F0_max=F0_MAX))

@@ -37,11 +37,12 @@ def _eq5_residual(orbit: PeriodicOrbit, times):
 def test_residual_below_1e8_off_the_nodes(tau, Omega, multiple):
     # the paper's car, the figure gains, F0 = 0.2624: nothing small (the point of the exact solver)
     m = figure_model(tau).replace(Omega=Omega)
-    guess = None
-    if multiple == 3:   # the subharmonic isola near Omega = 3.7 (found by continuation; start near it)
-        guess = lambda tt: np.array([0.4 * np.cos(Omega * tt / 3) + 0.2624 / (1 - Omega**2) * np.sin(Omega * tt),
-                                     -0.4 * Omega / 3 * np.sin(Omega * tt / 3)
-                                     + 0.2624 * Omega / (1 - Omega**2) * np.cos(Omega * tt)])
+    def subharmonic(tt):     # near the isola at Omega = 3.7 (found by continuation)
+        X = 0.2624 / (1 - Omega**2)
+        return np.array([0.4 * np.cos(Omega * tt / 3) + X * np.sin(Omega * tt),
+                         -0.4 * Omega / 3 * np.sin(Omega * tt / 3) + X * Omega * np.cos(Omega * tt)])
+
+    guess = subharmonic if multiple == 3 else None
     try:
         orb = solve_orbit(m, guess, multiple=multiple)
     except ConvergenceFailure:
