@@ -15,7 +15,7 @@ MARKERS = {"fold": ("o", "fold"), "period-doubling": ("s", "period doubling"), "
 """Marker and legend text of each bifurcation."""
 
 
-def draw_branches(ax, response, colour, label=None, x=None, y="amplitude", lw=1.5):
+def draw_branches(ax, response, colour, label=None, x=None, y="amplitude", lw=1.5, alpha=1.0, markers=True):
     """Every branch of a ``qcar.orbits.responses.Response``: stable solid, unstable dashed, bifurcations marked.
 
     Parameters
@@ -23,6 +23,10 @@ def draw_branches(ax, response, colour, label=None, x=None, y="amplitude", lw=1.
     x : callable, optional
         Maps the continued coefficient to the horizontal axis (default: itself).
     y : {"amplitude", "max_abs_y1"}
+    alpha : float
+        Opacity of the lines (a wide translucent line under another curve shows where both agree).
+    markers : bool
+        Mark the bifurcations.
     """
     x = (lambda p: p) if x is None else x
     first = True
@@ -37,15 +41,15 @@ def draw_branches(ax, response, colour, label=None, x=None, y="amplitude", lw=1.
         for i in range(1, len(seg) + 1):        # runs of equal style, each drawn as one line
             if i == len(seg) or seg[i] != seg[start]:
                 solid = bool(seg[start])
-                ax.plot(xs[start:i + 1], ys[start:i + 1], "-" if solid else "--", color=colour,
+                ax.plot(xs[start:i + 1], ys[start:i + 1], "-" if solid else "--", color=colour, alpha=alpha,
                         lw=lw if solid else 0.9 * lw, label=label if first and solid else None)
                 first = first and not solid
                 start = i
         for bp, xv, yv in zip(pts, xs, ys):
-            if bp.bifurcation:
+            if bp.bifurcation and markers:
                 ax.plot([xv], [yv], MARKERS[bp.bifurcation][0], color=colour, mfc="white", ms=5, zorder=5)
     if first and label:            # no stable part: label the dashed line
-        ax.plot([], [], "--", color=colour, label=label)
+        ax.plot([], [], "--", color=colour, alpha=alpha, label=label)
 
 
 def legend_handles(kinds=("fold",), unstable=True):
@@ -58,11 +62,20 @@ def legend_handles(kinds=("fold",), unstable=True):
     return h
 
 
+def _draw_theory(ax, x, r, stable, colour, label):
+    """Multiple-scales roots (columns of r, NaN where absent): stable solid, unstable dashed, broken where the
+    number of roots changes (there the sorted columns change identity)."""
+    r = np.asarray(r, dtype=float).copy()
+    count = np.sum(np.isfinite(r), axis=1)
+    r[np.r_[False, count[1:] != count[:-1]]] = np.nan
+    for j in range(r.shape[1]):
+        ax.plot(x, np.where(stable[:, j], r[:, j], np.nan), "-", color=colour, lw=1.2, label=label if j == 0 else None)
+        ax.plot(x, np.where(~stable[:, j], r[:, j], np.nan), "--", color=colour, lw=0.9)
+
+
 def response_figure(response):
     """The ``--png`` of ``qcar continuation``: every branch, and the multiple-scales ones for a frequency response."""
     from qcar import resonance as theory
-    from qcar.figures.fig_resonance import draw_branches as draw_ms
-    from qcar.figures.results import model_line
 
     fig, ax = new_figure(figsize=(7.0, 4.8))
     kind = response.kind
@@ -72,7 +85,7 @@ def response_figure(response):
         try:
             fr = theory.frequency_response(kind, theory.detuning(kind, Om), response.model,
                                            omega="tied" if kind == "primary" else "resonant")
-            draw_ms(ax, Om, fr.r, fr.stable, "tab:red", "multiple scales")
+            _draw_theory(ax, Om, fr.r, fr.stable, "tab:red", "multiple scales")
         except Exception:          # noqa: BLE001 - the overlay is optional (e.g. Ω = 1 inside a hard resonance)
             pass
         ax.set_xlabel("Ω")
@@ -84,8 +97,12 @@ def response_figure(response):
     h, _ = ax.get_legend_handles_labels()
     kinds = sorted({bp.bifurcation for bp in response.bifurcations}, key=list(MARKERS).index)
     ax.legend(handles=h + legend_handles(kinds), fontsize=7, loc="best")
+    m = response.model
+    varied = "Ω" if response.parameter == "Omega" else "F0"
+    fixed = f"F0 = {m.F0:.4g}" if varied == "Ω" else f"Ω = {m.Omega:.4g}"
     ax.set_title(f"{kind} response of Eq. (5) by continuation (stable solid, unstable dashed)\n"
-                 f"{model_line(response.model)}", fontsize=8)
+                 f"λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}, b1 = {m.b1:.4g}, b2 = {m.b2:.4g}, "
+                 f"τ = {m.tau:.4g}, {fixed}, sign {m.feedback_sign:+d}", fontsize=8)
     return fig
 
 

@@ -176,7 +176,7 @@ def monodromy_matrix(orbit: PeriodicOrbit, *, degree: int = DEFAULT_DEGREE, piec
         Polynomial degree d per piece (>= 2).
     pieces : int, optional
         L, the pieces on [0, T]; default: pieces of length at most 1 and at most half a period of
-        the orbit's highest harmonic above 1e-4 of the largest.
+        the orbit's highest harmonic above 1e-3 of the largest.
     """
     d = check.integer_at_least("degree", degree, 2)
     T, tau = orbit.period, orbit.model.tau
@@ -225,15 +225,15 @@ def monodromy_matrix(orbit: PeriodicOrbit, *, degree: int = DEFAULT_DEGREE, piec
 
 
 def _default_length(orbit: PeriodicOrbit) -> float:
-    """Piece length: at most 1, and at most half a period of the highest harmonic above 1e-4 of the largest.
+    """Piece length: at most 1, and at most half a period of the highest harmonic above 1e-3 of the largest.
 
-    With d = 10 this gives the leading multipliers to about 1e-10 (measured against d = 24 on pieces of
-    0.3 for the paper's car near the primary resonance, at τ = 0.4 and 1.52; see tests/qcar/orbits).
+    With d = 10 this gives the leading multipliers to about 1e-10 relative (measured against d = 20 on
+    pieces of 0.3 for the paper's car at τ = 0.4, 1.52 and 2.8 near the primary resonance, and at Ω = 0.3).
     """
     c = np.max(np.abs(orbit.coefficients()), axis=0)
     k = np.abs(np.rint(np.fft.fftfreq(orbit.nodes) * orbit.nodes))
     big = float(np.max(c))
-    kmax = float(np.max(k[c > 1e-4 * big])) if big > 0 else 0.0
+    kmax = float(np.max(k[c > 1e-3 * big])) if big > 0 else 0.0
     return min(1.0, np.pi / (max(kmax, 1.0) * orbit.omega))
 
 

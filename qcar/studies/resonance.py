@@ -249,3 +249,124 @@ def sign_flip_tau() -> float:
     ae = np.array([float(theory.effective("primary", [0.0], p.replace(tau=float(t)))["a_e"][0]) for t in taus])
     neg = np.nonzero(ae < 0)[0]
     return float(taus[neg[0]]) if neg.size else float("nan")
+
+
+# ------------------------------------------------------------------ the exact responses (qcar.orbits)
+#
+# Eq. (5) itself by continuation of its periodic orbits, at two sizes of the small coefficients:
+# ε = MARKER_EPS (the markers' scaled model, where the first-order theory should hold) and ε = 1 (the
+# paper's own coefficients, where nothing is small).  Detunings are in scaled units σ = (kΩ − m)/ε, so
+# both compare with the multiple-scales curves as they are drawn.
+
+EXACT_EPS = (MARKER_EPS, 1.0)
+"""Sizes of the small coefficients at which the exact responses are computed."""
+
+EXACT_OMEGA_LIMITS = {"primary": (0.2, 4.0), "superharmonic": (0.2, 0.6), "subharmonic": (2.5, 4.5)}
+"""Ω limits of the exact responses at ε = 1: Ω > 0.2 (periods up to 31 time units), and the superharmonic
+below the primary resonance at Ω = 1 (where its 3Ω component means something else)."""
+
+
+def exact_density(full: bool) -> int:
+    """Points per unit of weighted arclength of the exact responses."""
+    return 40 if full else 12
+
+
+def exact_window(kind: str, lo: float, hi: float, eps: float) -> tuple[float, float]:
+    """The Ω range of detunings [lo, hi] (scaled units) at ε, clipped to ``EXACT_OMEGA_LIMITS`` at ε = 1."""
+    a, b = (float(theory.forcing_frequency(kind, eps * s)) for s in (lo, hi))
+    if eps == 1.0:
+        a, b = max(a, EXACT_OMEGA_LIMITS[kind][0]), min(b, EXACT_OMEGA_LIMITS[kind][1])
+    return a, b
+
+
+def exact_sigma(kind: str, Omega, eps: float):
+    """Scaled detuning (kΩ − m)/ε of forcing frequencies Ω."""
+    return np.asarray(theory.detuning(kind, Omega), dtype=float) / eps
+
+
+@functools.lru_cache(maxsize=32)
+def exact_response(kind: str, tau: float, lo: float, hi: float, eps: float, feedback_sign: int = FIGURE_FEEDBACK_SIGN,
+                   F0: float = STATED_FORCING, full: bool = False):
+    """Every branch of periodic orbits of Eq. (5) over detunings [lo, hi] (scaled units) at ε (cached)."""
+    from qcar.orbits import frequency_response
+
+    p = scaled(figure_model(tau, F0=F0, feedback_sign=feedback_sign), kind, eps)
+    a, b = exact_window(kind, lo, hi, eps)
+    return frequency_response(p, kind, a, b, density=exact_density(full), simulate=2 if eps == 1.0 else 0,
+                              seeds=13 if full else 7)
+
+
+@functools.lru_cache(maxsize=16)
+def exact_tau_curve(sigma: float, eps: float, lo: float, hi: float, full: bool = False):
+    """The primary response against τ at fixed σ by continuation in τ (Fig. 15), at ε: a Response in "tau"."""
+    from qcar.orbits import continue_orbit, solve_orbit
+    from qcar.orbits.responses import Response
+
+    p = scaled(figure_model(lo), "primary", eps).replace(Omega=1.0 + eps * sigma)
+    branch = continue_orbit(solve_orbit(p), "tau", lo, hi, points=exact_density(full))
+    resp = Response("primary", "tau", lo, hi, p)
+    resp.branches = [branch]
+    return resp
+
+
+@functools.lru_cache(maxsize=16)
+def exact_critical_force_curve(kind: str, lo: float, hi: float, n: int, eps: float, beta=None,
+                               feedback_sign=FIGURE_FEEDBACK_SIGN):
+    """(taus, F_c in the theory's units, types) by fold continuation at ε; NaN where none is found.
+
+    The critical force at the first τ is searched (``qcar.orbits.responses.critical_force``), then the cusp
+    is followed in τ; the primary's F0 is scaled by ε, so F_c/ε is returned for it.
+    """
+    from qcar.errors import InputError
+    from qcar.orbits.responses import critical_force_curve as follow
+
+    taus = np.linspace(lo, hi, n)
+    p = scaled(figure_model(lo, beta=beta, feedback_sign=feedback_sign), kind, eps)
+    unit = eps if kind == "primary" else 1.0
+    try:
+        found = follow(p, kind, "tau", taus)
+    except InputError:
+        return taus, np.full(n, np.nan), [None] * n
+    F = np.array([np.nan if c is None else c.F_critical / unit for c in found])
+    return taus, F, [None if c is None else c.type for c in found]
+
+
+@functools.lru_cache(maxsize=8)
+def exact_cusp_against_eps(kind: str, tau: float, epss: tuple, beta=0.0):
+    """[(ε, exact F_c in the theory's units, σ of the cusp, its amplitude)] and the theory's (F_c, σ, r)."""
+    from qcar.errors import InputError
+    from qcar.orbits.responses import critical_force
+
+    base = figure_model(tau, beta=beta)
+    ms = theory.critical_force(kind, base, omega=omega_mode(kind))
+    rows = []
+    for eps in epss:
+        unit = eps if kind == "primary" else 1.0
+        try:
+            c = critical_force(scaled(base, kind, eps), kind)
+            rows.append((eps, c.F_critical / unit, float(exact_sigma(kind, c.omega, eps)), c.amplitude, c.type))
+        except InputError:
+            rows.append((eps, np.nan, np.nan, np.nan, None))
+    return rows, (ms.F_critical, ms.sigma, ms.r)
+
+
+def exact_against_theory(kind: str, resp, eps: float, feedback_sign: int = FIGURE_FEEDBACK_SIGN):
+    """Peak of the stable exact branches and of the theory over the response's range, and the largest relative
+    difference of the exact stable amplitudes from the nearest stable theory branch: a dict."""
+    p = figure_model(resp.model.tau, feedback_sign=feedback_sign)
+    pts = [bp for br in resp.branches for bp in br.points if bp.stable]
+    if not pts:
+        return {"peak": np.nan, "peak_sigma": np.nan, "theory_peak": np.nan, "theory_peak_sigma": np.nan,
+                "worst": np.nan}
+    sig = exact_sigma(kind, np.array([bp.parameter for bp in pts]), eps)
+    amp = np.array([bp.orbit.amplitude(kind) for bp in pts])
+    i = int(np.argmax(amp))
+    keep = amp > 1e-9
+    err = nearest_stable_error(kind, sig[keep], amp[keep], p, omega_mode(kind)) if kind != "subharmonic" else None
+    grid = np.linspace(sig.min(), sig.max(), 801)
+    fr = theory.frequency_response(kind, grid, p, omega=omega_mode(kind))
+    r = np.where(fr.stable & np.isfinite(fr.r), fr.r, -np.inf)
+    j = np.unravel_index(np.argmax(r), r.shape)
+    return {"peak": float(amp[i]), "peak_sigma": float(sig[i]), "theory_peak": float(r[j]),
+            "theory_peak_sigma": float(grid[j[0]]),
+            "worst": float(np.max(err[np.isfinite(err)])) if err is not None and np.any(np.isfinite(err)) else np.nan}
