@@ -201,6 +201,7 @@ def section(out_dir, full: bool = False) -> str:
               f"r up to 0.5 | folds at {fold_s} (sign {FIGURE_FEEDBACK_SIGN:+d}); none under the printed sign | "
               + v18 + " |",
               ""]
+    parts += exact_part(full)
     captions = {
         13: ("primary-resonance frequency response at τ = 0.01 and 0.4, both signs of U", v13),
         14: ("primary-resonance critical force against τ", v14),
@@ -212,3 +213,99 @@ def section(out_dir, full: bool = False) -> str:
     for k, (what, verdict) in captions.items():
         parts += [f"![Fig. {k}](fig{k}.png)", "", f"*Fig. {k}: {what}. Verdict: {verdict}.*", ""]
     return "\n".join(parts)
+
+
+def _pct(x):
+    return "–" if x is None or not np.isfinite(x) else f"{x:.1%}"
+
+
+def exact_part(full: bool) -> list[str]:
+    """Markdown lines: Eq. (5) itself by continuation (``qcar.orbits``) against the first-order theory, at the
+    markers' small coefficients and at the paper's own."""
+    eps_s = study.MARKER_EPS
+    out = ["### Eq. (5) itself by continuation: where multiple scales holds", "",
+           "The exact periodic responses of Eq. (5) (`qcar.orbits`: Fourier collocation with exact delays, residual "
+           "of Eq. (5) below 1e-8 between the nodes; Floquet multipliers of the monodromy operator on the history "
+           "segment; pseudo-arclength continuation with its folds, isolas and bifurcations) are drawn in Figs. "
+           f"13-18 at ε = {eps_s:g} (the markers' coefficients) and at ε = 1 (the paper's λ, α, β, b1, b2 "
+           "themselves). Detunings are in the theory's units σ = (kΩ − m)/ε; at ε = 1 only Ω ≥ 0.2 (and Ω ≤ 0.6 "
+           "for the superharmonic) is computed.", "",
+           "| curve | ε | exact: peak r (stable) | at σ | theory: peak r | at σ | worst \\|r_exact/r_theory − 1\\| "
+           "(stable, same σ) | the same where the theory's r is above half its peak |",
+           "|---|---|---|---|---|---|---|---|"]
+    rows = {}
+    for kind, key, taus in (("primary", "fig13", study.PRIMARY_TAUS), ("superharmonic", "fig16", study.PRIMARY_TAUS)):
+        lo, hi = study.SIGMA_RANGES[key]
+        for tau in taus:
+            for eps in study.EXACT_EPS:
+                d = study.exact_against_theory(kind, study.exact_response(kind, tau, lo, hi, eps, full=full), eps)
+                rows[(kind, tau, eps)] = d
+                out.append(f"| Fig. {key[3:]}, τ = {tau:g} | {eps:g} | {d['peak']:.4f} | {d['peak_sigma']:.3f} | "
+                           f"{d['theory_peak']:.4f} | {d['theory_peak_sigma']:.3f} | {_pct(d['worst'])} | "
+                           f"{_pct(d['worst_band'])} |")
+    lo18, hi18 = study.fig18_window(full)
+    ms18 = [d["sigma"] for d in theory.saddle_nodes("subharmonic", study.figure_model(study.FIG18_TAU), lo18, hi18,
+                                                    omega="resonant")]
+    f18 = {}
+    for eps in study.EXACT_EPS:
+        resp = study.exact_response("subharmonic", study.FIG18_TAU, lo18, hi18, eps, full=full)
+        f18[eps] = (sorted(float(study.exact_sigma("subharmonic", bp.parameter, eps)) for bp in resp.bifurcations
+                           if bp.bifurcation == "fold" and bp.orbit.multiple == 3),
+                    any(b.closed for b in resp.branches))
+    lo15, hi15 = study.TAU_RANGES["fig15"]
+    loss15 = {}
+    for sg in study.FIG15_SIGMAS:
+        for eps in study.EXACT_EPS:
+            br = study.exact_tau_curve(sg, eps, lo15, hi15, full).branches[0]
+            ev = [bp for bp in br.bifurcations]
+            loss15[(sg, eps)] = (ev[0].parameter, ev[0].bifurcation) if ev else (None, None)
+    opt = {sg: study.optimal_delay(sg)["tau_unstable"] for sg in study.FIG15_SIGMAS}
+    out += ["", f"Fig. 18: subharmonic folds (σ) — theory {', '.join(f'{x:.3f}' for x in ms18)}; exact at ε = "
+            f"{eps_s:g}: {', '.join(f'{x:.3f}' for x in f18[eps_s][0])}"
+            f"{' (an isola, closed)' if f18[eps_s][1] else ''}; exact at ε = 1: "
+            f"{', '.join(f'{x:.3f}' for x in f18[1.0][0]) or 'none'}{' (an isola, closed)' if f18[1.0][1] else ''}.",
+            "", "Fig. 15: where the stable branch is lost along τ — theory "
+            + ", ".join(f"σ = {sg:g}: τ ≈ {_fmt(opt[sg], 3)}" for sg in study.FIG15_SIGMAS) + "; exact: "
+            + "; ".join(f"σ = {sg:g}, ε = {eps:g}: " + (f"τ = {loss15[(sg, eps)][0]:.3f} ({loss15[(sg, eps)][1]})"
+                                                      if loss15[(sg, eps)][0] is not None else "not in range")
+                        for sg in study.FIG15_SIGMAS for eps in study.EXACT_EPS) + ".", ""]
+    # the critical force: the cusp by fold continuation against the theory as ε halves
+    epss = (0.04, 0.02, 0.01)
+    kinds = ("primary", "superharmonic") if full else ("primary",)
+    out += ["Critical force (the cusp of the folds, by fold continuation in (Ω, F0)) against the theory's, "
+            "β = 0 (with the paper's β the theory has no cusp), τ = 0.4, F_c in the theory's units (the primary's "
+            "F0/ε):", "", "| resonance | ε | exact F_c | theory F_c | difference | ratio to the next ε |",
+            "|---|---|---|---|---|---|"]
+    for kind in kinds:
+        rows_c, (fms, _, _) = study.exact_cusp_against_eps(kind, 0.4, epss)
+        diffs = [r[1] - fms for r in rows_c]
+        for i, r in enumerate(rows_c):
+            ratio = diffs[i] / diffs[i + 1] if i + 1 < len(diffs) and diffs[i + 1] else np.nan
+            out.append(f"| {kind} | {r[0]:g} | {r[1]:.5f} | {fms:.5f} | {diffs[i]:+.2e} | "
+                       + ("–" if not np.isfinite(ratio) else f"{ratio:.3f}") + " |")
+    lo14, hi14 = study.TAU_RANGES["fig14"]
+    t14, F14, _ = study.exact_critical_force_curve("primary", lo14, hi14, 7 if not full else 17, 1.0, 0.0)
+    ms14 = study.critical_forces(taus=tuple(t14), beta=0.0)
+    out += ["", "At the paper's coefficients (ε = 1), β = 0, the exact critical force of the primary resonance against "
+            "the theory's: " + "; ".join(f"τ = {t:.2f}: {_fmt(a)} (theory {_fmt(b)})" for t, a, b in
+                                        zip(t14[::3], F14[::3], np.asarray(ms14)[::3])) + "."]
+    if full:
+        _, Fp, _ = study.exact_critical_force_curve("primary", lo14, hi14, 17, 1.0, None)
+        out.append("With the paper's β: " + ("no cusp found (no folds in any frequency response searched, F0 from "
+                                            "0.05 to 3)" if not np.any(np.isfinite(Fp)) else
+                                            f"F_c from {_fmt(np.nanmax(Fp))} to {_fmt(np.nanmin(Fp))}") + ".")
+    # the verdict, from the numbers above
+    small = max(d["worst"] for (k, t, e), d in rows.items() if e == eps_s and np.isfinite(d["worst"]))
+    big = [(k, t, d) for (k, t, e), d in rows.items() if e == 1.0]
+    peaks = {(k, t): d["peak"] for (k, t, e), d in rows.items() if e == 1.0}
+    rises_exact = peaks[("primary", 0.4)] > peaks[("primary", 0.01)]
+    out += ["", f"Verdict: at ε = {eps_s:g} the exact stable responses lie on the theory's within {small:.1%} (and "
+            "the critical force differs by O(ε): the difference halves with ε). At the paper's coefficients "
+            "(ε = 1) the theory is outside its range: "
+            + "; ".join(f"{k} τ = {t:g}: peak {d['peak']:.3f} at σ = {d['peak_sigma']:.2f} against "
+                        f"{d['theory_peak']:.3f} at σ = {d['theory_peak_sigma']:.2f}, amplitudes off by up to "
+                        f"{_pct(d['worst_band'])} in the resonance band" for k, t, d in big)
+            + ". The paper's claim that delay raises the primary peak holds for the theory but "
+            + ("also" if rises_exact else "not") + f" for Eq. (5) at its own coefficients (exact peak "
+            f"{peaks[('primary', 0.01)]:.4f} at τ = 0.01, {peaks[('primary', 0.4)]:.4f} at τ = 0.4).", ""]
+    return out

@@ -352,7 +352,8 @@ def exact_cusp_against_eps(kind: str, tau: float, epss: tuple, beta=0.0):
 
 def exact_against_theory(kind: str, resp, eps: float, feedback_sign: int = FIGURE_FEEDBACK_SIGN):
     """Peak of the stable exact branches and of the theory over the response's range, and the largest relative
-    difference of the exact stable amplitudes from the nearest stable theory branch: a dict."""
+    difference of the exact stable amplitudes from the nearest stable theory branch, over the whole range
+    ("worst") and where the theory is above half its peak ("worst_band"): a dict."""
     p = figure_model(resp.model.tau, feedback_sign=feedback_sign)
     pts = [bp for br in resp.branches for bp in br.points if bp.stable]
     if not pts:
@@ -367,6 +368,12 @@ def exact_against_theory(kind: str, resp, eps: float, feedback_sign: int = FIGUR
     fr = theory.frequency_response(kind, grid, p, omega=omega_mode(kind))
     r = np.where(fr.stable & np.isfinite(fr.r), fr.r, -np.inf)
     j = np.unravel_index(np.argmax(r), r.shape)
-    return {"peak": float(amp[i]), "peak_sigma": float(sig[i]), "theory_peak": float(r[j]),
-            "theory_peak_sigma": float(grid[j[0]]),
-            "worst": float(np.max(err[np.isfinite(err)])) if err is not None and np.any(np.isfinite(err)) else np.nan}
+    out = {"peak": float(amp[i]), "peak_sigma": float(sig[i]), "theory_peak": float(r[j]),
+           "theory_peak_sigma": float(grid[j[0]]), "worst": np.nan, "worst_band": np.nan}
+    if err is not None and np.any(np.isfinite(err)):
+        out["worst"] = float(np.max(err[np.isfinite(err)]))
+        # the resonance band: where the theory's largest stable amplitude is above half its peak
+        band = np.interp(sig[keep], grid, np.max(r, axis=1)) >= 0.5 * r[j]
+        if np.any(band & np.isfinite(err)):
+            out["worst_band"] = float(np.max(err[band & np.isfinite(err)]))
+    return out
