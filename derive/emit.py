@@ -374,18 +374,20 @@ def _section_specs() -> tuple:
 def render_all(width: int | None = MAX_LINE) -> dict[str, str]:
     """Every generated file: ``{filename: source}``, in a fixed order (``width``: see :func:`render_function`)."""
     require_pinned_sympy()
-    files: dict[str, str] = {}
-    listed = []
-    for gen_name, mod_name, first_line, specs in _section_specs():
-        files[f"{gen_name}.py"] = render_module(gen_name, mod_name, f"Numeric evaluators for {first_line}",
-                                                list(specs), width)
-        listed.append(gen_name)
-    init = (
+    modules = [(gen_name, render_module(gen_name, mod_name, f"Numeric evaluators for {first_line}", list(specs),
+                                        width))
+               for gen_name, mod_name, first_line, specs in _section_specs()]
+    return assemble_files(modules)
+
+
+def assemble_files(modules) -> dict[str, str]:
+    """``{filename: source}`` of generated/ from ``[(generated name, source), …]`` in section order, with __init__."""
+    files = {f"{gen_name}.py": source for gen_name, source in modules}
+    files["__init__.py"] = (
         _header("derive.emit")
         + '"""Numeric modules emitted from derive/; imported only by qcar."""\n\n'
-        + f"__all__ = {listed!r}\n"
+        + f"__all__ = {[gen_name for gen_name, _ in modules]!r}\n"
     )
-    files["__init__.py"] = init
     return dict(sorted(files.items()))
 
 
@@ -429,15 +431,44 @@ def render_docs() -> dict[str, str]:
     return {DERIVATIONS_DOC: derivations_markdown()}
 
 
-def cached_rendering(docs: bool = True):
+def cached_rendering(docs: bool = True, workers: int | None = None):
     """``(render_all(), render_docs() or {})`` from the derive cache (``derive.cache``), computed if absent.
 
     The rendering depends only on derive/ and the pinned SymPy, which is what the cache is keyed by.
+    When it is absent, the section modules are derived in parallel worker processes
+    (``derive.parallel``, ``workers`` of them; the same text as the serial :func:`render_all` and
+    :func:`render_docs`), and their re-derived entries are cached for the verifier on the way.
     """
     from derive import cache
 
-    files = cache.cached("rendered-generated", render_all)
-    return files, (cache.cached("rendered-docs", render_docs) if docs else {})
+    files = cache.load("rendered-generated")
+    doc = cache.load("rendered-docs") if docs else {}
+    if files is None or doc is None:
+        files, doc, _ = derive_and_cache(workers)
+        if not docs:
+            doc = {}
+    return files, doc
+
+
+def derive_and_cache(workers: int | None = None):
+    """Derive every section module in parallel (``derive.parallel``) and cache what it gives.
+
+    Returns ``(files, docs, rederived)``: the generated modules ``{filename: source}``, the
+    documents ``{filename: text}`` and every re-derived entry ``{id: Rederived}``, each also
+    stored in the derive cache (``rendered-generated``, ``rendered-docs``, ``rederived-all``).
+    """
+    from derive import cache, parallel, render
+    from derive.rederived import merge_rederived
+
+    require_pinned_sympy()
+    products = parallel.all_products(workers)
+    files = assemble_files([(p.generated_name, p.source) for p in products.values() if p.source is not None])
+    doc = {DERIVATIONS_DOC: render.assemble(p.markdown for p in products.values())}
+    red = merge_rederived(p.rederived for p in products.values())
+    cache.store("rendered-generated", files)
+    cache.store("rendered-docs", doc)
+    cache.store("rederived-all", red)
+    return files, doc, red
 
 
 def _write_atomic(target: Path, text: str) -> None:

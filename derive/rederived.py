@@ -64,8 +64,14 @@ def all_rederived(section: str | None = None) -> dict[str, Rederived]:
     mods = section_modules()
     if section is not None and section.split(".")[0] in MODULE_OF_SECTION:
         mods = [importlib.import_module(MODULE_OF_SECTION[section.split(".")[0]])]
-    for mod in mods:
-        for key, val in mod.rederived().items():
+    return merge_rederived(mod.rederived() for mod in mods)
+
+
+def merge_rederived(parts) -> dict[str, Rederived]:
+    """One ``{id: Rederived}`` from the section modules' dicts (an id re-derived twice is an error)."""
+    out: dict[str, Rederived] = {}
+    for part in parts:
+        for key, val in part.items():
             if key in out:
                 raise ValueError(f"entry {key} is re-derived by two section modules")
             out[key] = val

@@ -30,6 +30,8 @@ SECTION_TITLES = {
     "derive.stability": ("3", "Linear stability of the delayed feedback (D-subdivision)"),
     "derive.melnikov": ("4", "Melnikov analysis of the heteroclinic cycle"),
     "derive.multiple_scales": ("5", "Multiple scales: primary, superharmonic and subharmonic resonance"),
+    # beyond the paper: no printed entries, so no section number
+    "derive.hopf": (None, "Beyond the paper: the Hopf normal form of the unforced delayed feedback"),
 }
 
 
@@ -91,10 +93,9 @@ def _entry_block(entry, red) -> list[str]:
     return lines
 
 
-def derivations_markdown() -> str:
-    """The whole document (Markdown with LaTeX), section by section in paper order."""
-    entries = all_entries()
-    parts = [
+def derivations_header() -> str:
+    """The document's opening paragraphs (before the first section)."""
+    return "\n".join([
         "# Derivations, rendered from the SymPy objects",
         "",
         "Written by `qcar derive` (`python -m derive`) from the modules in `derive/`, with "
@@ -107,13 +108,28 @@ def derivations_markdown() -> str:
         "The feedback sign is the symbol $s_{fb}$ ($+1$ as printed in Eq. (5)); $\\epsilon$ is "
         "the book-keeping parameter of Eqs. (6) and (15).",
         "",
-    ]
-    for name in SECTION_MODULES:
-        mod = importlib.import_module(name)
-        number, title = SECTION_TITLES.get(name, ("?", name))
-        red = mod.rederived()
-        parts += [f"## Section {number}: {title}", "", f"Module `{name}`.", "", _docstring_markdown(mod), ""]
-        mine = [e for e in entries if e.section == number or e.section.startswith(number + ".")]
-        for entry in mine:
-            parts += _entry_block(entry, red.get(entry.id))
-    return "\n".join(parts).rstrip() + "\n"
+    ])
+
+
+def section_markdown(name: str) -> str:
+    """The part of the document for section module ``name`` (derives it)."""
+    mod = importlib.import_module(name)
+    number, title = SECTION_TITLES.get(name, (None, name))
+    red = mod.rederived()
+    heading = f"## Section {number}: {title}" if number is not None else f"## {title}"
+    parts = [heading, "", f"Module `{name}`.", "", _docstring_markdown(mod), ""]
+    if number is not None:
+        for entry in all_entries():
+            if entry.section == number or entry.section.startswith(number + "."):
+                parts += _entry_block(entry, red.get(entry.id))
+    return "\n".join(parts)
+
+
+def assemble(sections) -> str:
+    """The whole document from :func:`derivations_header` and the sections' parts, in paper order."""
+    return "\n".join([derivations_header(), *sections]).rstrip() + "\n"
+
+
+def derivations_markdown() -> str:
+    """The whole document (Markdown with LaTeX), section by section in paper order."""
+    return assemble(section_markdown(name) for name in SECTION_MODULES)

@@ -57,7 +57,14 @@ def run_verify(section: str | None = None, *, progress: bool = False, workers: i
     from derive.rederived import all_rederived
     from derive.verify import verify_all
 
-    red = cache.cached(f"rederived-{(section or 'all').split('.')[0]}", lambda: all_rederived(section))
+    if section is None:  # every section: derived in parallel workers when not cached (derive.parallel)
+        red = cache.load("rederived-all")
+        if red is None:
+            from derive.emit import derive_and_cache
+
+            red = derive_and_cache()[2]
+    else:
+        red = cache.cached(f"rederived-{section.split('.')[0]}", lambda: all_rederived(section))
     chosen = [e for e in entries if section is None or e.section == section or e.section.startswith(section + ".")]
     bar = None
     if progress:
