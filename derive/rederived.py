@@ -60,7 +60,6 @@ MODULE_OF_SECTION = {"2": "derive.model", "3": "derive.stability", "4": "derive.
 
 def all_rederived(section: str | None = None) -> dict[str, Rederived]:
     """Every re-derived entry from every section module (or from the one of ``section``)."""
-    out: dict[str, Rederived] = {}
     mods = section_modules()
     if section is not None and section.split(".")[0] in MODULE_OF_SECTION:
         mods = [importlib.import_module(MODULE_OF_SECTION[section.split(".")[0]])]

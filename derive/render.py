@@ -98,15 +98,15 @@ def derivations_header() -> str:
     return "\n".join([
         "# Derivations, rendered from the SymPy objects",
         "",
-        "Written by `qcar derive` (`python -m derive`) from the modules in `derive/`, with "
-        f"SymPy {sp.__version__}; do not edit by hand: `qcar derive --check` fails when this file "
-        "is not what the derivations give. For each section: the steps its module takes, then "
-        "every equation and named result of the printed registry, first as the paper prints it "
-        "(transcribed in `derive/printed/`), then as qcar re-derives it. Whether the two agree, "
-        "with a counterexample where they do not, is in [errata.md](errata.md) (`qcar verify`).",
+        ("Written by `qcar derive` (`python -m derive`) from the modules in `derive/`, with "
+         f"SymPy {sp.__version__}; do not edit by hand: `qcar derive --check` fails when this file "
+         "is not what the derivations give. For each section: the steps its module takes, then "
+         "every equation and named result of the printed registry, first as the paper prints it "
+         "(transcribed in `derive/printed/`), then as qcar re-derives it. Whether the two agree, "
+         "with a counterexample where they do not, is in [errata.md](errata.md) (`qcar verify`)."),
         "",
-        "The feedback sign is the symbol $s_{fb}$ ($+1$ as printed in Eq. (5)); $\\epsilon$ is "
-        "the book-keeping parameter of Eqs. (6) and (15).",
+        ("The feedback sign is the symbol $s_{fb}$ ($+1$ as printed in Eq. (5)); $\\epsilon$ is "
+         "the book-keeping parameter of Eqs. (6) and (15)."),
         "",
     ])
 
