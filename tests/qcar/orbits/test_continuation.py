@@ -176,3 +176,19 @@ def test_refusals(args, word):
     orb = solve_orbit(figure_model(0.4).replace(Omega=1.0))
     with pytest.raises(InputError, match=word):
         continue_orbit(orb, *args)
+
+
+@pytest.mark.parametrize("parameter,lo,hi", [("Omega", 0.9, 1.3), ("F0", 0.1, 0.4), ("tau", 0.3, 0.9),
+                                             ("b1", 0.1, 0.5), ("b2", 0.5, 1.0)])
+def test_continuation_in_each_coefficient_stays_on_solutions(parameter, lo, hi):
+    """Continued in Ω, F0, τ, b1 or b2 (analytic parameter derivatives in the corrector), every point is an orbit:
+    Newton's method at its coefficient, started from the neighbouring point, returns it."""
+    start = figure_model(0.4).replace(Omega=1.0, F0=0.2624, b1=0.3, b2=0.8)
+    start = start.replace(**{parameter: lo})
+    branch = continue_orbit(solve_orbit(start), parameter, lo, hi, points=15)
+    assert branch.end == "range"
+    assert branch.points[-1].parameter == pytest.approx(hi, abs=1e-10 * (hi - lo))
+    for a, b in zip(branch.points[::6], branch.points[3::6]):
+        again = solve_orbit(b.orbit.model, a.orbit.resampled(b.orbit.nodes))
+        assert np.max(np.abs(again.resampled(b.orbit.nodes).values - b.orbit.values)) < 1e-10
+        assert b.orbit.residual < 1e-8
