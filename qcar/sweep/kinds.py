@@ -1,4 +1,5 @@
-"""The sweep kinds qcar registers: melnikov (F0c), stability (rightmost root), basin (safe-basin measures).
+"""The sweep kinds qcar registers: melnikov (F0c), stability (rightmost root), basin (safe-basin measures),
+lyapunov (the largest Lyapunov exponent of one trajectory).
 
 Each point function builds one :class:`qcar.model.Model` from the point's
 parameters and calls the solver; solvers are imported inside the functions,
@@ -177,4 +178,49 @@ register_kind(SweepKind(
     labels={"safe_fraction": "safe-basin fraction", "dimension_safe_set": "box dimension of the safe set",
             "dimension_boundary": "box dimension of the basin boundary",
             "uncertainty_exponent": "uncertainty exponent"},
+))
+
+
+def lyapunov_cost(p: dict):
+    """(bytes, minutes) of the Lyapunov exponent at one grid point (``qcar.lyapunov.cost``)."""
+    from qcar.lyapunov import cost
+
+    return cost(1, p["t_end"], p["tau"], p["step"], p["blocks"])
+
+
+def lyapunov_value(p: dict) -> dict:
+    """The largest Lyapunov exponent of the trajectory from (y1, y2) at one point (``qcar.lyapunov``)."""
+    from qcar.lyapunov import largest_lyapunov
+
+    res = largest_lyapunov(_model(p), p["y1"], p["y2"], p["t_end"], transient=p["transient"], blocks=p["blocks"],
+                           renormalize=p["renormalize"], step=p["step"], escape_radius=p["escape"])
+    return {"lyapunov_max": float(res.exponent[0]), "ci_low": float(res.ci[0, 0]), "ci_high": float(res.ci[0, 1]),
+            "escaped": float(res.escaped[0])}
+
+
+register_kind(SweepKind(
+    name="lyapunov",
+    summary="largest Lyapunov exponent of one trajectory of Eq. (5) over two of F0, Ω, b1, b2, τ, α, λ, β, y1, y2",
+    params=(_TAU, Param("F0", 0.0, "forcing amplitude F0", symbol="$F_0$"), _OMEGA) + _GAINS + _model_params() + (
+        _SIGN,
+        Param("y1", 0.1, "initial displacement y1(0) (constant history)", symbol="$y_1(0)$"),
+        Param("y2", 0.0, "initial velocity y2(0)", symbol="$y_2(0)$"),
+        Param("t_end", 2000.0, "run length of each trajectory", check=check.positive),
+        Param("transient", None, "time discarded first (none: t_end/5)", type="optional_float",
+              check=check.nonnegative),
+        Param("blocks", 10, "blocks of the confidence interval (>= 2)", type="int",
+              check=lambda name, v: check.integer_at_least(name, v, 2)),
+        Param("renormalize", 1.0, "time between renormalisations of the tangent", check=check.positive),
+        Param("step", None, "RK4 step (none: qcar.dde's)", type="optional_float", check=check.positive),
+        Param("escape", None, "escape radius on |y1| (none: 2 sqrt(-1/lam) for lam < 0, else no radius)",
+              type="optional_float", check=check.positive),
+    ),
+    axes=("F0", "Omega", "b1", "b2", "tau", "alpha", "lam", "beta", "y1", "y2"),
+    outputs=("lyapunov_max", "ci_low", "ci_high", "escaped"),
+    value=lyapunov_value,
+    default_tile=8,
+    cost=lyapunov_cost,
+    labels={"lyapunov_max": "largest Lyapunov exponent", "ci_low": "95 % interval, low end",
+            "ci_high": "95 % interval, high end", "escaped": "escaped (1) or bounded (0)"},
+    levels={"lyapunov_max": 0.0},
 ))

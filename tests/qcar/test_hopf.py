@@ -13,6 +13,14 @@ from qcar.errors import InputError
 from qcar.model import Model, call
 
 
+
+@pytest.fixture(autouse=True)
+def _default_limits(monkeypatch):
+    """The limits of qcar.limits as shipped: an earlier in-process test may have configured others."""
+    from qcar import limits
+
+    monkeypatch.setattr(limits, "_OVERRIDE", {})
+
 def _gradient(m, omega):
     re1, _, re2, _, _, _ = call(gen.crossing_speed, m, omega=omega)
     g = np.array([re1, re2])
@@ -105,6 +113,14 @@ def test_command_json(capsys, tmp_path, monkeypatch):
     assert out["tau"] == 0.8 and not list(tmp_path.iterdir())
 
 
+def _exit_code(argv) -> int:
+    """``qcar ARGV`` in-process; argparse's own usage errors exit through SystemExit."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
 @pytest.mark.parametrize("argv", [
     ["stability", "hopf"],
     ["stability", "hopf", "--tau", "-1"],
@@ -116,7 +132,7 @@ def test_command_json(capsys, tmp_path, monkeypatch):
 ])
 def test_command_refusals(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(argv) == 2
+    assert _exit_code(argv) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and len(captured.err.strip().splitlines()) == 1 and "Traceback" not in captured.err
     assert not list(tmp_path.iterdir())

@@ -1,0 +1,455 @@
+"""The largest Lyapunov exponent of the DDE, Eq. (5), for many trajectories (or parameter sets) at once.
+
+Method
+------
+The tangent (variational) equation of Eq. (5),
+
+    δ'(t) = J0(t) δ(t) + J1 δ(t − τ),
+
+J0 = ∂f/∂y and J1 = ∂f/∂y(t−τ) along the trajectory (``generated.model.rhs_jacobian``,
+derived by SymPy from the same field as ``generated.model.rhs``), is integrated beside
+the trajectory by the scheme of ``qcar.dde``: classical RK4 on the grid h = τ/m, the
+delayed arguments of the stages a grid point, a grid midpoint (cubic Hermite in the
+stored values and first stages) and the next grid point, the history for t ≤ 0
+constant.  Trajectory and tangent are one RK4 system, the Jacobian taken at each
+stage's state, so the tangent is the exact derivative of the discrete map, and the
+trajectory itself is bitwise ``qcar.dde.solve``'s.
+
+The tangent vector is a function on the history interval: its state at t_n is the
+ring of (δ_j, δ'_j) for t_j ∈ [t_n − τ, t_n], and the initial segment is the constant
+``tangent`` (a perturbation of the initial state, history included).  Benettin's
+renormalisation acts on the whole segment: every ``renormalize`` time units the
+norm
+
+    N(t_n)² = |δ_n|² + (1/m) Σ_{j=n−m}^{n−1} |δ_j|²
+
+(the current state plus the mean square over the ring: a discrete L2 norm on
+[t − τ, t]) is taken, and the whole ring (values and stored derivatives) and the
+history constant are divided by the power of two 2^e nearest below N.  Division by
+a power of two is exact in floating point and the tangent equation is linear, so
+the renormalised tangent is bitwise the unrenormalised one scaled, and the
+exponent does not depend on the renormalisation interval (only overflow limits
+it).  log N is accumulated as log(m) + k·log 2 with N = m·2^k (m ∈ [1/2, 1)), so
+the logarithms too are the same bits for every interval.
+
+The exponent is (log N(t_end) − log N(t_0))/(t_end − t_0) after a transient t_0;
+the interval [t_0, t_end] is cut into ``blocks`` equal blocks whose own exponents
+give a 95 % confidence interval (Student's t over the block means).
+
+Each trajectory is integrated alone by one thread (its ring of m + 2 slots stays in
+cache), so its arithmetic does not depend on the batch it is in: results are
+identical one at a time or batched, for any thread count.  Each lane may have its
+own coefficients (a parameter grid), but all share τ (the grid).  The kernel runs in
+calls of bounded work so that Ctrl-C interrupts it promptly.
+
+References
+----------
+G. Benettin, L. Galgani, A. Giorgilli, J.-M. Strelcyn, Meccanica 15 (1980) 9.
+J. D. Farmer, "Chaotic attractors of an infinite-dimensional dynamical system", Physica D 4 (1982) 366.
+G. Ansmann, "Efficiently and easily integrating differential equations with JiTCODE, JiTCDDE, and
+JiTCSDE", Chaos 28 (2018) 043116 (jitcdde_lyap: one trajectory, a different scheme; the benchmark).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import math
+import sys
+import warnings
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from scipy.special import stdtrit
+
+from generated import model as _gen_model
+from qcar import dde, limits
+from qcar import validation as check
+from qcar.errors import InputError
+from qcar.model import Model, as_model
+
+__all__ = ["LyapunovResult", "largest_lyapunov", "cost", "DEFAULT_BLOCKS", "DEFAULT_RENORMALIZE", "DEFAULT_TANGENT",
+           "NS_PER_STEP"]
+
+DEFAULT_BLOCKS = 10
+"""Blocks of the confidence interval (block means of the exponent)."""
+
+DEFAULT_RENORMALIZE = 1.0
+"""Time between renormalisations of the tangent segment."""
+
+DEFAULT_TANGENT = (1.0, 0.0)
+"""Initial tangent vector (constant on the history interval): a displacement of the initial state."""
+
+NS_PER_STEP = 150.0
+"""Conservative cost of one trajectory-and-tangent RK4 step, ns (measured ≈ 110 on one thread, benchmarks/)."""
+
+_CALL_WORK = 1 << 23  # trajectory-steps per compiled call (about 0.1-0.2 s): Ctrl-C is seen between calls
+_LN2 = math.log(2.0)
+_PARAMS = ("lam", "alpha", "beta", "b1", "b2", "F0", "Omega", "feedback_sign")
+"""The coefficient tail of ``rhs`` and ``rhs_jacobian``, in their order (checked below, by name)."""
+
+for _fn in (_gen_model.rhs, _gen_model.rhs_jacobian):
+    _names = tuple(inspect.signature(_fn).parameters)
+    if _names[5:] != _PARAMS or _names[:5] != ("y1", "y2", "y1_delayed", "y2_delayed", "t"):
+        raise RuntimeError(f"generated.model.{_fn.__name__} takes {_names}; qcar.lyapunov binds "
+                           f"(y1, y2, y1_delayed, y2_delayed, t) + {_PARAMS}: update it")
+
+_SOURCES_SHA256 = "9ad9ee51983e6b745d6b730ccd39a0130b4d607fca11fee3ae04e0fbe7979a2d"
+"""sha256 of the sources of ``generated.model.rhs`` and ``rhs_jacobian`` the on-disk kernel cache is built for.
+
+As in ``qcar.dde``: numba keys its cache on this file, not on the generated functions compiled into the
+kernel, so a regenerated field would reuse stale machine code; with another hash the kernel is compiled
+without the cache and a warning says which hash to put here (tests/qcar/test_lyapunov.py checks it).
+"""
+
+
+def _sources_sha256() -> str | None:
+    try:
+        text = inspect.getsource(_gen_model.rhs) + inspect.getsource(_gen_model.rhs_jacobian)
+    except (OSError, TypeError):
+        return None
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+_CACHE = _sources_sha256() == _SOURCES_SHA256
+if not _CACHE:
+    warnings.warn(f"qcar.lyapunov: generated.model.rhs/rhs_jacobian differ from the sources the kernel cache was "
+                  f"built for, so the kernel is compiled in every process (numba's on-disk cache is off). To "
+                  f"re-enable it, set _SOURCES_SHA256 in {__file__} to {_sources_sha256()!r}.", RuntimeWarning)
+
+_rhs = numba.njit(cache=_CACHE)(_gen_model.rhs)
+_jac = numba.njit(cache=_CACHE)(_gen_model.rhs_jacobian)
+
+
+@numba.njit(cache=_CACHE, inline="always")
+def _field(y1, y2, d1, d2, e1, e2, f1, f2, t, p):
+    """The joint field: (dy/dt, dδ/dt) at state y, delayed state d, tangent e = (e1, e2) and delayed tangent f."""
+    a, b = _rhs(y1, y2, d1, d2, t, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
+    j = _jac(y1, y2, d1, d2, t, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
+    g1 = j[0] * e1 + j[1] * e2 + j[2] * f1 + j[3] * f2
+    g2 = j[4] * e1 + j[5] * e2 + j[6] * f1 + j[7] * f2
+    return a, b, g1, g2
+
+
+@numba.njit(cache=_CACHE, inline="always")
+def _norm(ring, i, n, m, R, hd):
+    """Segment norm of lane i's tangent at grid time t_n (the module docstring's N)."""
+    c = n % R
+    s = ring[i, c, 4] * ring[i, c, 4] + ring[i, c, 5] * ring[i, c, 5]
+    if m > 0:
+        acc = 0.0
+        for j in range(n - m, n):
+            if j < 0:
+                acc += hd[i, 0] * hd[i, 0] + hd[i, 1] * hd[i, 1]
+            else:
+                q = j % R
+                acc += ring[i, q, 4] * ring[i, q, 4] + ring[i, q, 5] * ring[i, q, 5]
+        s += acc / m
+    return math.sqrt(s)
+
+
+@numba.njit(cache=_CACHE)
+def _start(y0, v, params, m, R, ring, h0, hd):
+    """t = 0: slot 0 of each ring holds the state, the tangent and their first stages (constant history)."""
+    for i in range(y0.shape[0]):
+        y1, y2 = y0[i, 0], y0[i, 1]
+        h0[i, 0], h0[i, 1] = y1, y2
+        hd[i, 0], hd[i, 1] = v[0], v[1]
+        a, b, g1, g2 = _field(y1, y2, y1, y2, v[0], v[1], v[0], v[1], 0.0, params[i])
+        ring[i, 0, 0], ring[i, 0, 1], ring[i, 0, 2], ring[i, 0, 3] = y1, y2, a, b
+        ring[i, 0, 4], ring[i, 0, 5], ring[i, 0, 6], ring[i, 0, 7] = v[0], v[1], g1, g2
+
+
+@numba.njit(cache=_CACHE, parallel=True)
+def _advance(n0, n1, nsteps, h, m, R, renorm, checkpoints, params, radius, ring, h0, hd, kexp, logs, cpos, active,
+             escaped, tesc, final):
+    """Advance every active lane through the grid times n0 <= n < n1.
+
+    At each t_n: a checkpoint records log N; every ``renorm`` steps the segment is
+    divided by 2^e; at n = nsteps the lane stops; otherwise one joint RK4 step.
+    """
+    for i in numba.prange(ring.shape[0]):
+        if not active[i]:
+            continue
+        p = params[i]
+        for n in range(n0, n1):
+            if cpos[i] < checkpoints.size and checkpoints[cpos[i]] == n:
+                # log(mantissa) + (whole exponent) log 2: the same bits for every renormalisation interval
+                fr, ex = math.frexp(_norm(ring, i, n, m, R, hd))
+                logs[i, cpos[i]] = math.log(fr) + (kexp[i] + ex) * _LN2
+                cpos[i] += 1
+            cur = n % R
+            if n == nsteps:
+                final[i, 0] = ring[i, cur, 0]
+                final[i, 1] = ring[i, cur, 1]
+                active[i] = False
+                break
+            if n > 0 and n % renorm == 0:
+                e = math.frexp(_norm(ring, i, n, m, R, hd))[1]
+                scale = math.ldexp(1.0, -e)
+                for j in range(max(0, n - m), n + 1):
+                    q = j % R
+                    for k in range(4, 8):
+                        ring[i, q, k] *= scale
+                hd[i, 0] *= scale
+                hd[i, 1] *= scale
+                kexp[i] += e
+            t = n * h
+            t1 = (n + 1) * h
+            half = 0.5 * h
+            y1, y2, k11, k12 = ring[i, cur, 0], ring[i, cur, 1], ring[i, cur, 2], ring[i, cur, 3]
+            e1, e2, l11, l12 = ring[i, cur, 4], ring[i, cur, 5], ring[i, cur, 6], ring[i, cur, 7]
+            ode = m == 0
+            j0 = n - m
+            if ode:
+                dm1 = dm2 = db1 = db2 = 0.0
+                fm1 = fm2 = fb1 = fb2 = 0.0
+            elif j0 >= 0:
+                sa = j0 % R
+                sb = (j0 + 1) % R
+                ya1, ya2, fa1, fa2 = ring[i, sa, 0], ring[i, sa, 1], ring[i, sa, 2], ring[i, sa, 3]
+                db1, db2, gb1, gb2 = ring[i, sb, 0], ring[i, sb, 1], ring[i, sb, 2], ring[i, sb, 3]
+                dm1 = 0.5 * (ya1 + db1) + 0.125 * h * (fa1 - gb1)
+                dm2 = 0.5 * (ya2 + db2) + 0.125 * h * (fa2 - gb2)
+                ea1, ea2, ga1, ga2 = ring[i, sa, 4], ring[i, sa, 5], ring[i, sa, 6], ring[i, sa, 7]
+                fb1, fb2, hb1, hb2 = ring[i, sb, 4], ring[i, sb, 5], ring[i, sb, 6], ring[i, sb, 7]
+                fm1 = 0.5 * (ea1 + fb1) + 0.125 * h * (ga1 - hb1)
+                fm2 = 0.5 * (ea2 + fb2) + 0.125 * h * (ga2 - hb2)
+            else:
+                dm1 = db1 = h0[i, 0]
+                dm2 = db2 = h0[i, 1]
+                fm1 = fb1 = hd[i, 0]
+                fm2 = fb2 = hd[i, 1]
+            # stage 2
+            s1 = y1 + half * k11
+            s2 = y2 + half * k12
+            u1 = e1 + half * l11
+            u2 = e2 + half * l12
+            if ode:
+                k21, k22, l21, l22 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
+            else:
+                k21, k22, l21, l22 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
+            # stage 3
+            s1 = y1 + half * k21
+            s2 = y2 + half * k22
+            u1 = e1 + half * l21
+            u2 = e2 + half * l22
+            if ode:
+                k31, k32, l31, l32 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
+            else:
+                k31, k32, l31, l32 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
+            # stage 4
+            s1 = y1 + h * k31
+            s2 = y2 + h * k32
+            u1 = e1 + h * l31
+            u2 = e2 + h * l32
+            if ode:
+                k41, k42, l41, l42 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + h, p)
+            else:
+                k41, k42, l41, l42 = _field(s1, s2, db1, db2, u1, u2, fb1, fb2, t + h, p)
+            y1 = y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41)
+            y2 = y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42)
+            e1 = e1 + h / 6.0 * (l11 + 2.0 * (l21 + l31) + l41)
+            e2 = e2 + h / 6.0 * (l12 + 2.0 * (l22 + l32) + l42)
+            # the first stage at t_{n+1}: its delayed argument is stage 4's
+            if ode:
+                a, b, g1, g2 = _field(y1, y2, y1, y2, e1, e2, e1, e2, t1, p)
+            else:
+                a, b, g1, g2 = _field(y1, y2, db1, db2, e1, e2, fb1, fb2, t1, p)
+            nxt = (n + 1) % R
+            ring[i, nxt, 0], ring[i, nxt, 1], ring[i, nxt, 2], ring[i, nxt, 3] = y1, y2, a, b
+            ring[i, nxt, 4], ring[i, nxt, 5], ring[i, nxt, 6], ring[i, nxt, 7] = e1, e2, g1, g2
+            if not ((abs(y1) <= radius[i]) & (abs(y2) < np.inf)):
+                escaped[i] = True
+                tesc[i] = t1
+                final[i, 0] = y1
+                final[i, 1] = y2
+                active[i] = False
+                break
+
+
+@dataclass(frozen=True)
+class LyapunovResult:
+    """Result of :func:`largest_lyapunov`.
+
+    Attributes
+    ----------
+    exponent : ndarray, shape (n,)
+        Largest Lyapunov exponent over [transient, t_end] (nan for an escaped trajectory).
+    ci : ndarray, shape (n, 2)
+        95 % interval from the spread of the block exponents (Student's t).
+    block_exponents : ndarray, shape (n, blocks)
+        The exponent over each block.
+    escaped : ndarray of bool, shape (n,)
+        |y1| exceeded the escape radius (or the state stopped being finite).
+    escape_time : ndarray, shape (n,)
+        nan if not escaped.
+    y1, y2 : ndarray, shape (n,)
+        State at t_end (at the escape for an escaped trajectory).
+    step, transient, t_end, renormalize : float
+        The grid step, the transient discarded, the run length, the renormalisation interval (all actual).
+    """
+
+    exponent: np.ndarray
+    ci: np.ndarray
+    block_exponents: np.ndarray
+    escaped: np.ndarray
+    escape_time: np.ndarray
+    y1: np.ndarray
+    y2: np.ndarray
+    step: float
+    transient: float
+    t_end: float
+    renormalize: float
+
+
+def _models(models) -> list:
+    if isinstance(models, Model):
+        return [models]
+    try:
+        out = [as_model(m) for m in models]
+    except TypeError:
+        raise InputError(f"model must be a qcar.model.Model or a sequence of them, got {type(models).__name__}") \
+            from None
+    if not out:
+        raise InputError("model must not be an empty sequence")
+    taus = {m.tau for m in out}
+    if len(taus) > 1:
+        raise InputError(f"every model of one batch must have the same delay (the grid divides it), got "
+                         f"{len(taus)} delays; call once per delay")
+    return out
+
+
+def _radius(model: Model, escape_radius) -> float:
+    if escape_radius is None:
+        from qcar.basins import default_escape
+
+        return default_escape(model) if model.has_saddles else math.inf
+    x = float(escape_radius)
+    if x == math.inf:
+        return x
+    return check.positive("escape_radius", x)
+
+
+def cost(n: int, t_end: float, tau: float, step=None, blocks: int = DEFAULT_BLOCKS) -> tuple[float, float]:
+    """(bytes, minutes) of :func:`largest_lyapunov` for ``n`` trajectories (``qcar.limits``' cost model)."""
+    h, m = dde.grid_step(tau, step)
+    nbytes = 8.0 * n * (8 * (m + 2) + 30 + blocks)
+    minutes = n * (t_end / h + 1) * NS_PER_STEP * 1e-9 / 60.0
+    return nbytes, minutes
+
+
+def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT_BLOCKS,
+                     renormalize=DEFAULT_RENORMALIZE, step=None, escape_radius=None, tangent=DEFAULT_TANGENT,
+                     progress=False, max_memory=None, max_minutes=None) -> LyapunovResult:
+    """Largest Lyapunov exponent of Eq. (5) along trajectories from the initial states given (constant history).
+
+    Parameters
+    ----------
+    model : Model or sequence of Model
+        One model for every trajectory, or one per trajectory (a parameter batch, all with the same τ);
+        broadcast with the initial states.
+    y1_0, y2_0 : float or array_like, shape (n,)
+        Initial states (the history for t < 0 is the initial state).
+    t_end : float
+        Run length (> 0).
+    transient : float, optional
+        Time discarded before the exponent is measured (default t_end/5).
+    blocks : int
+        Blocks of [transient, t_end] for the confidence interval (>= 2).
+    renormalize : float
+        Time between renormalisations (rounded to whole steps; the result does not depend on it).
+    step : float, optional
+        Largest RK4 step (default ``qcar.dde.DEFAULT_STEP``; the step used divides τ).
+    escape_radius : float, optional
+        Escape rule on |y1|: default twice the saddle distance for λ < 0 (as ``qcar basin``), none for λ >= 0;
+        ``math.inf`` for none.
+    tangent : (float, float)
+        Initial tangent vector, held on the history interval (not zero).
+    progress : bool
+        A tqdm bar on stderr.
+    max_memory, max_minutes : float, optional
+        Limits (GB, minutes) the cost estimate is checked against (``qcar.limits``).
+
+    Returns
+    -------
+    LyapunovResult
+    """
+    models = _models(model)
+    t_end = check.positive("t_end", t_end)
+    a = dde._as_states("y1_0", y1_0)
+    b = dde._as_states("y2_0", y2_0)
+    try:
+        a, b, idx = np.broadcast_arrays(a, b, np.arange(len(models)))
+    except ValueError:
+        raise InputError(f"y1_0, y2_0 and the models must broadcast together, got {np.size(y1_0)}, "
+                         f"{np.size(y2_0)} and {len(models)}") from None
+    a, b, idx = a.ravel(), b.ravel(), idx.ravel()
+    n = a.size
+    transient = t_end / 5 if transient is None else check.nonnegative("transient", transient)
+    blocks = check.integer_at_least("blocks", blocks, 2)
+    renormalize = check.positive("renormalize", renormalize)
+    v = np.array([check.finite("tangent[0]", tangent[0]), check.finite("tangent[1]", tangent[1])])
+    if not np.any(v):
+        raise InputError("tangent must not be the zero vector")
+    tau = models[0].tau
+    h, m = dde.grid_step(tau, step)
+    nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
+    n_tr = int(math.ceil(transient / h * (1 - 1e-12)))
+    if nsteps - n_tr < blocks:
+        raise InputError(f"transient = {transient:g} leaves fewer than blocks = {blocks} steps before "
+                         f"t_end = {t_end:g}; give a shorter transient or a longer run")
+    R = m + 2
+    nbytes, minutes = cost(n, t_end, tau, step, blocks)
+    limits.check(f"the Lyapunov exponent of {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}",
+                 nbytes=nbytes, minutes=minutes, max_memory=max_memory, max_time=max_minutes)
+    renorm = max(1, int(round(renormalize / h)))
+    checkpoints = np.unique(n_tr + np.rint(np.arange(blocks + 1) * (nsteps - n_tr) / blocks).astype(np.int64))
+    params = np.array([[float(getattr(models[k], name)) for name in _PARAMS] for k in idx])
+    radius = np.array([_radius(models[k], escape_radius) for k in range(len(models))])[idx]
+    y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
+
+    ring = np.zeros((n, R, 8))
+    h0 = np.empty((n, 2))
+    hd = np.empty((n, 2))
+    kexp = np.zeros(n, dtype=np.int64)
+    logs = np.full((n, checkpoints.size), np.nan)
+    cpos = np.zeros(n, dtype=np.int64)
+    active = np.ones(n, dtype=np.bool_)
+    escaped = np.zeros(n, dtype=np.bool_)
+    tesc = np.full(n, np.nan)
+    final = np.full((n, 2), np.nan)
+    _start(y0, v, params, m, R, ring, h0, hd)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=nsteps + 1, unit="step", desc="Lyapunov exponent", file=sys.stderr, leave=False)
+    try:
+        k = 0
+        while k <= nsteps:
+            live = int(active.sum())
+            if live == 0:
+                break
+            k1 = min(nsteps + 1, k + max(1, _CALL_WORK // live))
+            _advance(k, k1, nsteps, h, m, R, renorm, checkpoints, params, radius, ring, h0, hd, kexp, logs, cpos,
+                     active, escaped, tesc, final)
+            if bar is not None:
+                bar.update(k1 - k)
+            k = k1
+    finally:
+        if bar is not None:
+            bar.close()
+    times = checkpoints * h
+    with np.errstate(invalid="ignore"):
+        block = np.diff(logs, axis=1) / np.diff(times)
+        exponent = (logs[:, -1] - logs[:, 0]) / (times[-1] - times[0])
+        spread = np.std(block, axis=1, ddof=1)
+    half = float(stdtrit(block.shape[1] - 1, 0.975)) * spread / math.sqrt(block.shape[1])
+    exponent = np.where(escaped, np.nan, exponent)
+    ci = np.stack([exponent - half, exponent + half], axis=1)
+    block = np.where(escaped[:, None], np.nan, block)
+    return LyapunovResult(exponent=exponent, ci=ci, block_exponents=block, escaped=escaped, escape_time=tesc,
+                          y1=final[:, 0], y2=final[:, 1], step=h, transient=float(times[0]),
+                          t_end=float(nsteps * h), renormalize=renorm * h)
