@@ -68,8 +68,7 @@ from qcar.orbits.fourier import (CONTINUATION_PARAMETERS, DEFAULT_TOLERANCE, MAX
                                  off_grid_residual, one_blas_thread)
 
 __all__ = ["BranchPoint", "Branch", "continue_orbit", "switch_branch", "is_symmetric", "FoldPoint", "FoldCurve",
-           "fold_curve", "follow_cusp", "cusp",
-           "BIFURCATIONS"]
+           "fold_curve", "follow_cusp", "BIFURCATIONS"]
 
 BIFURCATIONS = ("fold", "symmetry-breaking", "period-doubling", "torus")
 """Labels a branch point can carry."""
@@ -961,8 +960,3 @@ def follow_cusp(cusp: FoldPoint, parameter: str, values, *, points: int = 100) -
         out.append(curve.cusp)
         prev = curve.cusp
     return out
-
-
-def cusp(fold: BranchPoint, **kw) -> FoldPoint | None:
-    """The cusp reached from a fold of a frequency response by fold continuation (None if none is met)."""
-    return fold_curve(fold, **kw).cusp

@@ -282,9 +282,6 @@ class PeriodicOrbit:
         """The same trigonometric polynomial on n (odd) nodes (truncated or zero-padded)."""
         return PeriodicOrbit(self.model, self.multiple, _resample(self.values, n), self.residual, self.iterations)
 
-    def with_model(self, model: Model) -> "PeriodicOrbit":
-        """The same node values as a guess for another model (the residual is unknown)."""
-        return PeriodicOrbit(model, self.multiple, self.values, float("nan"), 0)
 
 
 def _resample(values: np.ndarray, n: int) -> np.ndarray:
@@ -438,12 +435,3 @@ def _solve_refining(model, Y, multiple, n, tol, max_nodes):
 def more_nodes(n: int, max_nodes: int = MAX_NODES) -> int:
     """The next, finer grid: about 1.5 n nodes, odd, at most max_nodes."""
     return min(max_nodes, 2 * int(round(0.75 * n)) + 1)
-
-
-def refine(orbit: PeriodicOrbit, tol: float = DEFAULT_TOLERANCE, max_nodes: int = MAX_NODES) -> PeriodicOrbit:
-    """The orbit on more nodes, solved again, until its off-node residual is below tol (unchanged if it is)."""
-    if orbit.residual <= tol:
-        return orbit
-    return solve_orbit(orbit.model, orbit.resampled(more_nodes(orbit.nodes, max_nodes)), multiple=orbit.multiple,
-                       tol=tol,
-                       max_nodes=max_nodes)
