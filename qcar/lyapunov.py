@@ -36,11 +36,14 @@ The exponent is (log N(t_end) − log N(t_0))/(t_end − t_0) after a transient 
 the interval [t_0, t_end] is cut into ``blocks`` equal blocks whose own exponents
 give a 95 % confidence interval (Student's t over the block means).
 
-Each trajectory is integrated alone by one thread (its ring of m + 2 slots stays in
-cache), so its arithmetic does not depend on the batch it is in: results are
-identical one at a time or batched, for any thread count.  Each lane may have its
-own coefficients (a parameter grid), but all share τ (the grid).  The kernel runs in
-calls of bounded work so that Ctrl-C interrupts it promptly.
+A trajectory's arithmetic does not depend on the batch it is in, so results are
+identical one at a time or batched, for any thread count.  Lanes that share one set
+of coefficients run in blocks, time outer and lanes inner, so that the forcing
+term of a stage time is computed once per block (about 3x faster than one
+sin per stage and lane); a batch with one set of coefficients per lane (a
+parameter grid; all share τ, the grid) runs lane by lane; both kernels do the same
+operations per lane.  The kernel runs in calls of bounded work so that Ctrl-C
+interrupts it promptly.
 
 References
 ----------
@@ -81,9 +84,11 @@ DEFAULT_RENORMALIZE = 1.0
 DEFAULT_TANGENT = (1.0, 0.0)
 """Initial tangent vector (constant on the history interval): a displacement of the initial state."""
 
-NS_PER_STEP = 150.0
-"""Conservative cost of one trajectory-and-tangent RK4 step, ns (measured ≈ 110 on one thread, benchmarks/)."""
+NS_PER_STEP = 100.0
+"""Conservative cost of one trajectory-and-tangent RK4 step, ns (measured 42 with shared coefficients, 70 with
+one set per lane, on one thread of the 2-CPU machine; benchmarks/bench_lyapunov.py)."""
 
+_BLOCK = 32  # lanes per block of the shared-coefficient kernel (their rings, 8 (m + 2) doubles each, stay in cache)
 _CALL_WORK = 1 << 23  # trajectory-steps per compiled call (about 0.1-0.2 s): Ctrl-C is seen between calls
 _LN2 = math.log(2.0)
 _PARAMS = ("lam", "alpha", "beta", "b1", "b2", "F0", "Omega", "feedback_sign")
@@ -161,112 +166,133 @@ def _start(y0, v, params, m, R, ring, h0, hd):
         ring[i, 0, 4], ring[i, 0, 5], ring[i, 0, 6], ring[i, 0, 7] = v[0], v[1], g1, g2
 
 
-@numba.njit(cache=_CACHE, parallel=True)
-def _advance(n0, n1, nsteps, h, m, R, renorm, checkpoints, params, radius, ring, h0, hd, kexp, logs, cpos, active,
-             escaped, tesc, final):
-    """Advance every active lane through the grid times n0 <= n < n1.
+@numba.njit(cache=_CACHE, inline="always")
+def _lane(i, n, nsteps, h, m, R, renorm, checkpoints, p, radius, ring, h0, hd, kexp, logs, cpos, active, escaped,
+          tesc, final):
+    """Lane i at grid time t_n: a checkpoint records log N; every ``renorm`` steps the segment is divided by
+    2^e; at n = nsteps the lane stops; otherwise one joint RK4 step to t_{n+1} (and the escape test)."""
+    if cpos[i] < checkpoints.size and checkpoints[cpos[i]] == n:
+        # log(mantissa) + (whole exponent) log 2: the same bits for every renormalisation interval
+        fr, ex = math.frexp(_norm(ring, i, n, m, R, hd))
+        logs[i, cpos[i]] = math.log(fr) + (kexp[i] + ex) * _LN2
+        cpos[i] += 1
+    cur = n % R
+    if n == nsteps:
+        final[i, 0] = ring[i, cur, 0]
+        final[i, 1] = ring[i, cur, 1]
+        active[i] = False
+        return
+    if n > 0 and n % renorm == 0:
+        e = math.frexp(_norm(ring, i, n, m, R, hd))[1]
+        scale = math.ldexp(1.0, -e)
+        for j in range(max(0, n - m), n + 1):
+            q = j % R
+            for k in range(4, 8):
+                ring[i, q, k] *= scale
+        hd[i, 0] *= scale
+        hd[i, 1] *= scale
+        kexp[i] += e
+    t = n * h
+    t1 = (n + 1) * h
+    half = 0.5 * h
+    y1, y2, k11, k12 = ring[i, cur, 0], ring[i, cur, 1], ring[i, cur, 2], ring[i, cur, 3]
+    e1, e2, l11, l12 = ring[i, cur, 4], ring[i, cur, 5], ring[i, cur, 6], ring[i, cur, 7]
+    ode = m == 0
+    j0 = n - m
+    if ode:
+        dm1 = dm2 = db1 = db2 = 0.0
+        fm1 = fm2 = fb1 = fb2 = 0.0
+    elif j0 >= 0:
+        sa = j0 % R
+        sb = (j0 + 1) % R
+        ya1, ya2, fa1, fa2 = ring[i, sa, 0], ring[i, sa, 1], ring[i, sa, 2], ring[i, sa, 3]
+        db1, db2, gb1, gb2 = ring[i, sb, 0], ring[i, sb, 1], ring[i, sb, 2], ring[i, sb, 3]
+        dm1 = 0.5 * (ya1 + db1) + 0.125 * h * (fa1 - gb1)
+        dm2 = 0.5 * (ya2 + db2) + 0.125 * h * (fa2 - gb2)
+        ea1, ea2, ga1, ga2 = ring[i, sa, 4], ring[i, sa, 5], ring[i, sa, 6], ring[i, sa, 7]
+        fb1, fb2, hb1, hb2 = ring[i, sb, 4], ring[i, sb, 5], ring[i, sb, 6], ring[i, sb, 7]
+        fm1 = 0.5 * (ea1 + fb1) + 0.125 * h * (ga1 - hb1)
+        fm2 = 0.5 * (ea2 + fb2) + 0.125 * h * (ga2 - hb2)
+    else:
+        dm1 = db1 = h0[i, 0]
+        dm2 = db2 = h0[i, 1]
+        fm1 = fb1 = hd[i, 0]
+        fm2 = fb2 = hd[i, 1]
+    # stage 2
+    s1 = y1 + half * k11
+    s2 = y2 + half * k12
+    u1 = e1 + half * l11
+    u2 = e2 + half * l12
+    if ode:
+        k21, k22, l21, l22 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
+    else:
+        k21, k22, l21, l22 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
+    # stage 3
+    s1 = y1 + half * k21
+    s2 = y2 + half * k22
+    u1 = e1 + half * l21
+    u2 = e2 + half * l22
+    if ode:
+        k31, k32, l31, l32 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
+    else:
+        k31, k32, l31, l32 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
+    # stage 4
+    s1 = y1 + h * k31
+    s2 = y2 + h * k32
+    u1 = e1 + h * l31
+    u2 = e2 + h * l32
+    if ode:
+        k41, k42, l41, l42 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + h, p)
+    else:
+        k41, k42, l41, l42 = _field(s1, s2, db1, db2, u1, u2, fb1, fb2, t + h, p)
+    y1 = y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41)
+    y2 = y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42)
+    e1 = e1 + h / 6.0 * (l11 + 2.0 * (l21 + l31) + l41)
+    e2 = e2 + h / 6.0 * (l12 + 2.0 * (l22 + l32) + l42)
+    # the first stage at t_{n+1}: its delayed argument is stage 4's
+    if ode:
+        a, b, g1, g2 = _field(y1, y2, y1, y2, e1, e2, e1, e2, t1, p)
+    else:
+        a, b, g1, g2 = _field(y1, y2, db1, db2, e1, e2, fb1, fb2, t1, p)
+    nxt = (n + 1) % R
+    ring[i, nxt, 0], ring[i, nxt, 1], ring[i, nxt, 2], ring[i, nxt, 3] = y1, y2, a, b
+    ring[i, nxt, 4], ring[i, nxt, 5], ring[i, nxt, 6], ring[i, nxt, 7] = e1, e2, g1, g2
+    if not ((abs(y1) <= radius[i]) & (abs(y2) < np.inf)):
+        escaped[i] = True
+        tesc[i] = t1
+        final[i, 0] = y1
+        final[i, 1] = y2
+        active[i] = False
 
-    At each t_n: a checkpoint records log N; every ``renorm`` steps the segment is
-    divided by 2^e; at n = nsteps the lane stops; otherwise one joint RK4 step.
-    """
+
+@numba.njit(cache=_CACHE, parallel=True)
+def _advance_each(n0, n1, nsteps, h, m, R, renorm, checkpoints, params, radius, ring, h0, hd, kexp, logs, cpos,
+                  active, escaped, tesc, final):
+    """Every active lane through the grid times n0 <= n < n1, each with its own coefficients (params[i])."""
     for i in numba.prange(ring.shape[0]):
-        if not active[i]:
-            continue
         p = params[i]
         for n in range(n0, n1):
-            if cpos[i] < checkpoints.size and checkpoints[cpos[i]] == n:
-                # log(mantissa) + (whole exponent) log 2: the same bits for every renormalisation interval
-                fr, ex = math.frexp(_norm(ring, i, n, m, R, hd))
-                logs[i, cpos[i]] = math.log(fr) + (kexp[i] + ex) * _LN2
-                cpos[i] += 1
-            cur = n % R
-            if n == nsteps:
-                final[i, 0] = ring[i, cur, 0]
-                final[i, 1] = ring[i, cur, 1]
-                active[i] = False
+            if not active[i]:
                 break
-            if n > 0 and n % renorm == 0:
-                e = math.frexp(_norm(ring, i, n, m, R, hd))[1]
-                scale = math.ldexp(1.0, -e)
-                for j in range(max(0, n - m), n + 1):
-                    q = j % R
-                    for k in range(4, 8):
-                        ring[i, q, k] *= scale
-                hd[i, 0] *= scale
-                hd[i, 1] *= scale
-                kexp[i] += e
-            t = n * h
-            t1 = (n + 1) * h
-            half = 0.5 * h
-            y1, y2, k11, k12 = ring[i, cur, 0], ring[i, cur, 1], ring[i, cur, 2], ring[i, cur, 3]
-            e1, e2, l11, l12 = ring[i, cur, 4], ring[i, cur, 5], ring[i, cur, 6], ring[i, cur, 7]
-            ode = m == 0
-            j0 = n - m
-            if ode:
-                dm1 = dm2 = db1 = db2 = 0.0
-                fm1 = fm2 = fb1 = fb2 = 0.0
-            elif j0 >= 0:
-                sa = j0 % R
-                sb = (j0 + 1) % R
-                ya1, ya2, fa1, fa2 = ring[i, sa, 0], ring[i, sa, 1], ring[i, sa, 2], ring[i, sa, 3]
-                db1, db2, gb1, gb2 = ring[i, sb, 0], ring[i, sb, 1], ring[i, sb, 2], ring[i, sb, 3]
-                dm1 = 0.5 * (ya1 + db1) + 0.125 * h * (fa1 - gb1)
-                dm2 = 0.5 * (ya2 + db2) + 0.125 * h * (fa2 - gb2)
-                ea1, ea2, ga1, ga2 = ring[i, sa, 4], ring[i, sa, 5], ring[i, sa, 6], ring[i, sa, 7]
-                fb1, fb2, hb1, hb2 = ring[i, sb, 4], ring[i, sb, 5], ring[i, sb, 6], ring[i, sb, 7]
-                fm1 = 0.5 * (ea1 + fb1) + 0.125 * h * (ga1 - hb1)
-                fm2 = 0.5 * (ea2 + fb2) + 0.125 * h * (ga2 - hb2)
-            else:
-                dm1 = db1 = h0[i, 0]
-                dm2 = db2 = h0[i, 1]
-                fm1 = fb1 = hd[i, 0]
-                fm2 = fb2 = hd[i, 1]
-            # stage 2
-            s1 = y1 + half * k11
-            s2 = y2 + half * k12
-            u1 = e1 + half * l11
-            u2 = e2 + half * l12
-            if ode:
-                k21, k22, l21, l22 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
-            else:
-                k21, k22, l21, l22 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
-            # stage 3
-            s1 = y1 + half * k21
-            s2 = y2 + half * k22
-            u1 = e1 + half * l21
-            u2 = e2 + half * l22
-            if ode:
-                k31, k32, l31, l32 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
-            else:
-                k31, k32, l31, l32 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
-            # stage 4
-            s1 = y1 + h * k31
-            s2 = y2 + h * k32
-            u1 = e1 + h * l31
-            u2 = e2 + h * l32
-            if ode:
-                k41, k42, l41, l42 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + h, p)
-            else:
-                k41, k42, l41, l42 = _field(s1, s2, db1, db2, u1, u2, fb1, fb2, t + h, p)
-            y1 = y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41)
-            y2 = y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42)
-            e1 = e1 + h / 6.0 * (l11 + 2.0 * (l21 + l31) + l41)
-            e2 = e2 + h / 6.0 * (l12 + 2.0 * (l22 + l32) + l42)
-            # the first stage at t_{n+1}: its delayed argument is stage 4's
-            if ode:
-                a, b, g1, g2 = _field(y1, y2, y1, y2, e1, e2, e1, e2, t1, p)
-            else:
-                a, b, g1, g2 = _field(y1, y2, db1, db2, e1, e2, fb1, fb2, t1, p)
-            nxt = (n + 1) % R
-            ring[i, nxt, 0], ring[i, nxt, 1], ring[i, nxt, 2], ring[i, nxt, 3] = y1, y2, a, b
-            ring[i, nxt, 4], ring[i, nxt, 5], ring[i, nxt, 6], ring[i, nxt, 7] = e1, e2, g1, g2
-            if not ((abs(y1) <= radius[i]) & (abs(y2) < np.inf)):
-                escaped[i] = True
-                tesc[i] = t1
-                final[i, 0] = y1
-                final[i, 1] = y2
-                active[i] = False
-                break
+            _lane(i, n, nsteps, h, m, R, renorm, checkpoints, p, radius, ring, h0, hd, kexp, logs, cpos, active,
+                  escaped, tesc, final)
+
+
+@numba.njit(cache=_CACHE, parallel=True)
+def _advance_shared(n0, n1, nsteps, h, m, R, renorm, checkpoints, p, radius, ring, h0, hd, kexp, logs, cpos,
+                    active, escaped, tesc, final, block):
+    """As :func:`_advance_each` for lanes that share one coefficient tuple ``p``: blocks of ``block`` lanes,
+    time outer and lanes inner, so that the forcing term of a stage time is computed once per block
+    (the compiler hoists it out of the lane loop); the arithmetic of each lane is the same."""
+    nb = (ring.shape[0] + block - 1) // block
+    for b in numba.prange(nb):
+        lo = b * block
+        hi = min(ring.shape[0], lo + block)
+        for n in range(n0, n1):
+            for i in range(lo, hi):
+                if active[i]:
+                    _lane(i, n, nsteps, h, m, R, renorm, checkpoints, p, radius, ring, h0, hd, kexp, logs, cpos,
+                          active, escaped, tesc, final)
 
 
 @dataclass(frozen=True)
@@ -407,6 +433,8 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
     renorm = max(1, int(round(renormalize / h)))
     checkpoints = np.unique(n_tr + np.rint(np.arange(blocks + 1) * (nsteps - n_tr) / blocks).astype(np.int64))
     params = np.array([[float(getattr(models[k], name)) for name in _PARAMS] for k in idx])
+    # one coefficient set for every lane: the blocked kernel that computes the forcing once per block
+    shared = tuple(float(x) for x in params[0]) if np.all(params == params[0]) else None
     radius = np.array([_radius(models[k], escape_radius) for k in range(len(models))])[idx]
     y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
 
@@ -433,8 +461,12 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
             if live == 0:
                 break
             k1 = min(nsteps + 1, k + max(1, _CALL_WORK // live))
-            _advance(k, k1, nsteps, h, m, R, renorm, checkpoints, params, radius, ring, h0, hd, kexp, logs, cpos,
-                     active, escaped, tesc, final)
+            if shared is None:
+                _advance_each(k, k1, nsteps, h, m, R, renorm, checkpoints, params, radius, ring, h0, hd, kexp, logs,
+                              cpos, active, escaped, tesc, final)
+            else:
+                _advance_shared(k, k1, nsteps, h, m, R, renorm, checkpoints, shared, radius, ring, h0, hd, kexp,
+                                logs, cpos, active, escaped, tesc, final, _BLOCK)
             if bar is not None:
                 bar.update(k1 - k)
             k = k1

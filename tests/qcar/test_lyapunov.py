@@ -81,12 +81,15 @@ def test_batched_equals_one_at_a_time_bit_for_bit():
         one = lyapunov.largest_lyapunov(m, y1[i], y2[i], 200.0)
         for key in ("exponent", "ci", "block_exponents", "escaped", "escape_time", "y1", "y2"):
             np.testing.assert_array_equal(getattr(one, key)[0], getattr(batch, key)[i], err_msg=key)
-    # a parameter batch (one model per lane) as well
+    # a parameter batch (one model per lane: the per-lane kernel) as well, against the shared-coefficient kernel
     models = [m.replace(F0=f) for f in (0.1, 0.25, 0.4)]
     pbatch = lyapunov.largest_lyapunov(models, 0.2, 0.1, 200.0)
     for k, mk in enumerate(models):
         np.testing.assert_array_equal(lyapunov.largest_lyapunov(mk, 0.2, 0.1, 200.0).exponent[0],
                                       pbatch.exponent[k])
+    mixed = lyapunov.largest_lyapunov([m] * y1.size + [m.replace(F0=0.1)], np.append(y1, 0.0), np.append(y2, 0.0),
+                                      200.0)
+    np.testing.assert_array_equal(mixed.exponent[:-1], batch.exponent)
 
 
 def test_trajectory_is_the_basin_kernels():
