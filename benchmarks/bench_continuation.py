@@ -54,7 +54,12 @@ def measure() -> dict:
         runs.append((time.perf_counter() - w0, time.process_time() - c0))
     pts = resp.points()
     stab = sum(1 for p in pts if p["stable"])
+    c0, w0 = time.process_time(), time.perf_counter()
+    seeded = frequency_response(MODEL, "primary", *RANGE, density=DENSITY)      # the command's default seeding
+    seeded_run = (time.perf_counter() - w0, time.process_time() - c0, len(seeded.points()), seeded.seeds)
     return {
+        "seeded_wall_s": seeded_run[0], "seeded_cpu_s": seeded_run[1], "seeded_points": seeded_run[2],
+        "seeded_seeds": seeded_run[3],
         "machine": f"{platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}",
         "load_before": None, "load_after": _load(),
         "points": len(pts), "stable_points": stab, "residual_max": resp.residual_max,
@@ -88,6 +93,9 @@ def markdown(r: dict) -> str:
         f"| CPU time, best (s) | {cpu:.2f} |",
         f"| per point (ms, wall) | {1e3 * wall / r['points']:.1f} |",
         f"| peak RSS (MB) | {r['peak_rss_mb']:.0f} |",
+        f"| the same with the command's default seeding (25 multiple-scales values, 3 DDE runs), one run: wall, "
+        f"CPU (s) | {r['seeded_wall_s']:.2f}, {r['seeded_cpu_s']:.2f} ({r['seeded_points']} points; branches from "
+        f"{r['seeded_seeds']}) |",
         "", "## Target", "", "| target | measured | verdict |", "|---|---|---|",
         f"| 200-point frequency response with stability under {TARGET_S:g} s on 2 cores | {wall:.2f} s wall, "
         f"{cpu:.2f} s CPU for {r['points']} points | {'met' if wall < TARGET_S else 'MISSED'} |",
