@@ -122,6 +122,18 @@ def test_dense_output_samples():
         assert np.allclose(sol.samples[k, 0], ref, atol=1e-8, rtol=0), tk
 
 
+@pytest.mark.parametrize("excess", [0.0, 3e-13, -3e-13])
+def test_an_end_time_a_rounding_error_off_the_grid_is_the_last_grid_time(excess):
+    """t_end = N h (1 + excess) with |excess| below the grid's 1e-12: the final state and a sample at t_end
+    are the solution there (they were NaN when t_end fell a hair beyond the last grid point)."""
+    h, _ = dde.grid_step(STABLE.tau, None)
+    t_end = 1000 * h * (1 + excess)
+    sol = dde.solve(STABLE, 0.2, 0.0, t_end, sample_times=[0.5 * t_end, t_end])
+    _, dense = method_of_steps(STABLE, (0.2, 0.0), t_end)
+    assert np.allclose([sol.y1[0], sol.y2[0]], dense(t_end), atol=1e-8, rtol=0)
+    assert np.allclose(sol.samples[1, 0], dense(t_end), atol=1e-8, rtol=0)
+
+
 def test_escape_time_and_cost():
     # uncontrolled oscillator started beyond the saddle at sqrt(-1/lam) escapes; one inside stays
     p = Model(F0=0.0)
