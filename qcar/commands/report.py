@@ -9,7 +9,8 @@ def register(sub):
                                    "with a summary at the top, figures and physical units: linear stability at its "
                                    "delay and gains, the Melnikov threshold as a road amplitude (or why it does not "
                                    "apply), the safe basin at its road input, and the primary resonance by multiple "
-                                   "scales beside the simulated response.")
+                                   "scales beside the periodic orbits of Eq. (5) (continuation, Floquet stability) "
+                                   "and the simulated response.")
     p.add_argument("--vehicle", metavar="FILE", required=True, help="the vehicle file (TOML, SI units)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (report.md, report.json, PNGs)")
     p.add_argument("--grid", type=integer, default=96, help="initial states per side of the safe basin")
@@ -19,7 +20,7 @@ def register(sub):
     p.add_argument("--json", action="store_true",
                    help='print {"stability": {"stable", "rightmost": [re, im]}, "melnikov": {"applicable", '
                         '"reason", "F0c", "road_amplitude_m"}, "basin": {"safe_fraction"}, "resonance": '
-                        '{"peak_amplitude_m", "peak_frequency_hz", "mms_valid"}} on stdout')
+                        '{"peak_amplitude_m", "peak_frequency_hz", "mms_valid", "exact_peak_amplitude_m", ...}} on stdout')
     add_limit_options(p)
     p.set_defaults(func=run)
 

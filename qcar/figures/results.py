@@ -114,13 +114,29 @@ def threshold_curve(taus, f0c, f0c_printed, model):
     return fig
 
 
-def vehicle_response(resp, vehicle, simulated=None):
-    """The primary resonance of a car for its road input: amplitude (mm) against frequency (Hz)."""
+def vehicle_response(resp, vehicle, simulated=None, exact=None):
+    """The primary resonance of a car for its road input: amplitude (mm) against frequency (Hz).
+
+    ``exact``: the branches of periodic orbits of Eq. (5) (``qcar.studies.vehicle.exact_response``),
+    drawn beside multiple scales, stable solid and unstable dashed.
+    """
     from qcar.figures.fig_resonance import draw_branches
 
     fig, ax = new_figure(figsize=(6.8, 4.6))
     draw_branches(ax, resp["frequency_hz"], 1e3 * resp["r"], resp["stable"], "black",
                   "multiple scales (first order)")
+    label = "Eq. (5): periodic orbits (continuation, Floquet)"
+    for br in (exact or {}).get("branches", []):
+        x, y, st = br["frequency_hz"], 1e3 * br["amplitude_m"], br["stable"]
+        seg = st[:-1] & st[1:]             # a segment is solid when both its ends are stable
+        start = 0
+        for i in range(1, len(seg) + 1):   # runs of one style, one line each
+            if i == len(seg) or seg[i] != seg[start]:
+                solid = bool(seg[start])
+                ax.plot(x[start:i + 1], y[start:i + 1], "-" if solid else "--", color="C0",
+                        lw=2.2 if solid else 1.2, alpha=0.8, label=label if solid else None)
+                label = None if solid else label
+                start = i
     if simulated is not None and np.isfinite(simulated["steady_amplitude_m"]):
         ax.plot([simulated["road_frequency_hz"]], [1e3 * simulated["steady_amplitude_m"]], "o", color="C3",
                 label="Eq. (5) simulated at the road frequency")

@@ -196,9 +196,10 @@ def _illinois(f, a, fa, b, fb, done, maxit=60):
 class _OrbitProblem(_Problem):
     """u = (y1 at the nodes, y2 at the nodes, p): the collocation equations in one coefficient p."""
 
-    def __init__(self, model, multiple, parameter, n, scale, span, symmetric=False):
+    def __init__(self, model, multiple, parameter, n, scale, span, symmetric=False, road=None):
         self.model, self.multiple, self.parameter_name, self.n = model, multiple, parameter, n
         self.scale, self.span, self.symmetric = scale, span, symmetric
+        self.road = road          # None, or A: F0 = A Omega^2 follows Omega (a road input of fixed amplitude)
         self._cache = None
 
     def subspace(self):
@@ -206,6 +207,8 @@ class _OrbitProblem(_Problem):
         return _odd_space(self.n) if self.symmetric else None
 
     def model_at(self, p) -> Model:
+        if self.road is not None:
+            return self.model.replace(Omega=float(p), F0=self.road * float(p) ** 2)
         return self.model.replace(**{self.parameter_name: float(p)})
 
     def _col(self, u):
@@ -224,7 +227,10 @@ class _OrbitProblem(_Problem):
     def jacobian(self, u):
         Y, _ = self.split(u)
         col = self._col(u)
-        return np.hstack([col.jacobian(Y), col.parameter_derivative(Y, self.parameter_name).reshape(-1, 1)])
+        dp = col.parameter_derivative(Y, self.parameter_name)
+        if self.road is not None:   # d/dOmega at fixed A: the chain rule through F0 = A Omega^2
+            dp = dp + 2.0 * self.road * float(u[-1]) * col.parameter_derivative(Y, "F0")
+        return np.hstack([col.jacobian(Y), dp.reshape(-1, 1)])
 
     def weights(self, u):
         w = np.full(u.size, 1.0 / (self.n * self.scale**2))
@@ -487,7 +493,7 @@ def _near_segment(x, a, b, rel=0.2, floor=1e-6):
 def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *, direction: int = 1,
                    points: int = 200, max_points: int | None = None, stability: bool = True, scale: float | None = None,
                    tol: float = DEFAULT_TOLERANCE, max_nodes: int = MAX_NODES, symmetric: bool | None = None,
-                   stop=(), progress=None) -> Branch:
+                   stop=(), road: bool = False, progress=None) -> Branch:
     """Continue a periodic orbit in one coefficient until it leaves [lo, hi], closes, or fails.
 
     Parameters
@@ -518,6 +524,9 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
         pitchfork, which is detected from the multipliers of the full problem.
     stop : sequence of str
         Bifurcation labels after whose first occurrence the continuation stops (end "stop: <label>").
+    road : bool
+        Only with ``parameter="Omega"``: F0 follows Ω as F0 = A Ω², A = F0/Ω² of the start (a road
+        input of fixed amplitude A, as ``qcar.vehicle`` maps it), instead of staying fixed.
     progress : callable, optional
         Called with each new BranchPoint.
 
@@ -536,13 +545,16 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
     max_points = 20 * points if max_points is None else check.integer_at_least("max_points", max_points, 2)
     if direction not in (1, -1):
         raise InputError(f"direction must be +1 or -1, got {direction!r}")
+    if road and parameter != "Omega":
+        raise InputError(f"road=True ties F0 to Omega, so the parameter must be Omega, got {parameter!r}")
     p0 = float(getattr(orbit.model, parameter))
     if not lo <= p0 <= hi:
         raise InputError(f"the start has {parameter} = {p0:g}, outside [{lo:g}, {hi:g}]")
+    road_amplitude = orbit.model.F0 / orbit.model.Omega**2 if road else None
     span = hi - lo
     scale = max(0.05, float(np.max(np.abs(orbit.values))), 0.0 if scale is None else check.positive("scale", scale))
     symmetric = is_symmetric(orbit) if symmetric is None else bool(symmetric)
-    pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, orbit.nodes, scale, span, symmetric)
+    pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, orbit.nodes, scale, span, symmetric, road_amplitude)
     cont = _Continuer(pr, h=0.25 / points, h_max=1.0 / points, h_min=1e-7 / points, tol=tol, max_nodes=max_nodes,
                       stability=stability)
     branch = Branch(parameter, symmetric=symmetric)
@@ -669,7 +681,9 @@ def switch_branch(bp: BranchPoint, parameter: str, lo: float, hi: float, *, offs
         if not np.any(phi):
             raise ConvergenceFailure("no antisymmetric null vector at this point")
         phi /= np.max(np.abs(phi))
-        pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False)
+        road = kw.get("road", False)
+        pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False,
+                           road=orbit.model.F0 / orbit.model.Omega**2 if road else None)
         u0 = pr.vector(orbit)
         d = np.concatenate([phi.ravel(), [0.0]])
         W = pr.weights(u0)

@@ -248,7 +248,7 @@ def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress
 
 
 def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None,
-              max_nodes=MAX_NODES, max_points=None, switch=True):
+              max_nodes=MAX_NODES, max_points=None, switch=True, road=False):
     model = as_model(model)
     if kind not in RESONANCES:
         raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
@@ -258,7 +258,11 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
     resp = Response(kind, parameter, lo, hi, model)
     counts = {"rest": 0, "multiple scales": 0, "simulation": 0, "symmetry breaking": 0}
 
+    road_amplitude = model.F0 / model.Omega**2 if road else None
+
     def at(p):
+        if road:
+            return model.replace(Omega=float(p), F0=road_amplitude * float(p) ** 2)
         return model.replace(**{parameter: float(p)})
 
     if scale is None:
@@ -275,7 +279,7 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
                 continue
             br = continue_orbit(start, parameter, lo, hi, direction=1 if p0 == lo else -1, points=density,
                                 stability=stability, scale=scale, progress=progress, max_nodes=max_nodes,
-                                max_points=max_points)
+                                max_points=max_points, road=road)
             if p0 == hi:
                 br.points.reverse()
             resp.branches.append(br)
@@ -287,7 +291,7 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
                 if _on_branches(orb, p, resp.branches, lo, span, scale):
                     continue
                 resp.branches.append(_continue_both(orb, parameter, lo, hi, density, stability, scale, progress,
-                                                    max_nodes=max_nodes, max_points=max_points))
+                                                    max_nodes=max_nodes, max_points=max_points, road=road))
                 counts[label] += 1
 
         # 2. multiple scales, where it predicts more steady states than found
@@ -313,7 +317,7 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
                         continue
                     try:
                         new = switch_branch(bp, parameter, lo, hi, points=density, scale=scale, progress=progress,
-                                            max_nodes=max_nodes, max_points=max_points)
+                                            max_nodes=max_nodes, max_points=max_points, road=road)
                     except ConvergenceFailure:
                         continue
                     if len(new.points) > 1 and not _on_branches(new.points[1].orbit, new.points[1].parameter,
@@ -326,7 +330,8 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
 
 
 def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float, *, density: int = DEFAULT_DENSITY,
-                       stability: bool = True, simulate: int = 3, seeds: int = 25, progress=None) -> Response:
+                       stability: bool = True, simulate: int = 3, seeds: int = 25, road_amplitude: float | None = None,
+                       progress=None) -> Response:
     """Every branch of periodic orbits of ``kind``'s period for Ω in [omega_lo, omega_hi].
 
     Parameters
@@ -345,6 +350,9 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
         Forcing frequencies at which simulation seeds are tried (0: none).
     seeds : int
         Forcing frequencies at which multiple-scales seeds are tried.
+    road_amplitude : float, optional
+        A road input of this amplitude: F0 = road_amplitude·Ω² at every Ω (the model's F0 is then
+        ignored), as ``qcar.vehicle`` maps a road profile; default: F0 fixed at the model's.
     progress : callable, optional
         Called with each new point.
 
@@ -354,12 +362,16 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
     """
     model = as_model(model)
     lo, hi = check.interval("omega range", omega_lo, omega_hi)
+    road = road_amplitude is not None
+    if road:
+        road_amplitude = check.finite("road_amplitude", road_amplitude)
     if lo <= 0:
         raise InputError(f"the omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
     seeds = check.integer_at_least("seeds", seeds, 0)
     simulate = check.integer_at_least("simulate", simulate, 0)
-    return _response(model.replace(Omega=lo), kind, "Omega", lo, hi, density=density, stability=stability,
-                     simulate=simulate, seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress)
+    start = model.replace(Omega=lo, F0=road_amplitude * lo**2) if road else model.replace(Omega=lo)
+    return _response(start, kind, "Omega", lo, hi, density=density, stability=stability, simulate=simulate,
+                     seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress, road=road)
 
 
 def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, density: int = DEFAULT_DENSITY,

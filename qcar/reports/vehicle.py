@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from qcar.io import write_text
+from qcar.io import write_csv, write_text
 from qcar.studies import vehicle as study
 
 
@@ -35,7 +35,8 @@ def draw(res, out: Path) -> dict:
                       mark=(m.b1, m.b2))
     files["chart"] = save_figure(fig, out / "stability_chart.png").name
     files["roots"] = save_figure(results.roots(res.roots, m), out / "roots.png").name
-    files["response"] = save_figure(results.vehicle_response(res.response, res.vehicle, res.simulation or None),
+    files["response"] = save_figure(results.vehicle_response(res.response, res.vehicle, res.simulation or None,
+                                                             res.exact or None),
                                     out / "primary_resonance.png").name
     if res.basin is not None:
         fig = draw_basin(res.basin, res.basin_measures, title=f"safe basin at the road input, escape |y| > "
@@ -77,6 +78,8 @@ def markdown(res, files: dict) -> str:
                       f" — **warning**: first-order theory is outside its range here (scaled coefficient "
                       f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g} > {study.SMALL:g}); "
                       "take these amplitudes as indicative only")
+                   + (f"; the periodic orbits of Eq. (5) itself peak at {_mm(res.exact['peak_amplitude_m'])} at "
+                      f"{_hz(res.exact['peak_frequency_hz'])} (continuation, stable by Floquet)" if res.exact else "")
                    + (f"; the car driven by its road settles at {_mm(res.simulation['steady_amplitude_m'])} "
                       f"(Eq. (5) integrated)" if res.simulation else "") + ".")
     lines = [f"# Vehicle report: {v.source}", "", "## Summary", ""] + summary + [""]
@@ -138,9 +141,23 @@ def markdown(res, files: dict) -> str:
                  if resp["mms_valid"] else
                  "**The scaled coefficients are not small** ("
                  + ", ".join(f"{k} = {x:.3g}" for k, x in resp["coefficients"].items())
-                 + f"; first-order theory assumes them ≲ {study.SMALL:g}): the curve is indicative; the simulated "
-                 "amplitude beside it is Eq. (5) itself."), "",
-              f"![primary resonance]({files['response']})", ""]
+                 + f"; first-order theory assumes them ≲ {study.SMALL:g}): the curve is indicative; the periodic "
+                 "orbits and the simulated amplitude beside it are Eq. (5) itself."), ""]
+    ex = res.exact
+    if ex:
+        bif = ex["bifurcations"]
+        lines += ["Beside it, without perturbation theory: every branch of periodic orbits of Eq. (5) over the same "
+                  "frequencies, continued with F0 = A Ω² along it (Fourier collocation, the residual of Eq. (5) "
+                  f"between the nodes at most {ex['residual_max']:.1e}), stable where its Floquet multipliers lie "
+                  f"inside the unit circle. Stable peak **{_mm(ex['peak_amplitude_m'])}** at "
+                  f"{_hz(ex['peak_frequency_hz'])}, against multiple scales' {_mm(resp['peak_amplitude_m'])} at "
+                  f"{_hz(resp['peak_frequency_hz'])}; "
+                  + ("bifurcations: " + "; ".join(f"{b['kind']} at {_hz(b['frequency_hz'])} "
+                                                  f"({_mm(b['amplitude_m'])})" for b in bif) + "."
+                     if bif else "no bifurcation in this range (one stable response at every frequency)."), ""]
+    lines += [f"![primary resonance]({files['response']})", "",
+              "*Amplitude of the Ω harmonic of y against the road frequency: multiple scales in black, the periodic "
+              "orbits of Eq. (5) in blue; solid stable, dashed unstable.*", ""]
     if res.simulation:
         lines += [f"![road response]({files['time']})", "",
                   f"*Eq. (5) driven by the road from rest at {_hz(res.simulation['road_frequency_hz'])}: steady "
@@ -149,18 +166,29 @@ def markdown(res, files: dict) -> str:
 
 
 def write(res, out: Path) -> Path:
-    """Draw the figures and write report.md into ``out``; returns its path."""
+    """Draw the figures, write the resonance table (primary_resonance.csv) and report.md into ``out``.
+
+    Returns the path of report.md.
+    """
     files = draw(res, Path(out))
+    write_csv(Path(out) / "primary_resonance.csv", RESPONSE_COLUMNS, response_rows(res))
     return write_text(Path(out) / "report.md", markdown(res, files))
 
 
+RESPONSE_COLUMNS = ("method", "branch", "frequency_hz", "amplitude_m", "stable")
+
+
 def response_rows(res) -> list[dict]:
-    """The primary-resonance points in physical units (for CSV)."""
+    """The primary-resonance points in physical units (primary_resonance.csv): multiple scales, then the orbits."""
     resp = res.response
     out = []
     for i, f in enumerate(resp["frequency_hz"]):
         for j in range(resp["r"].shape[1]):
             if np.isfinite(resp["r"][i, j]):
-                out.append({"frequency_hz": float(f), "amplitude_m": float(resp["r"][i, j]),
-                            "stable": bool(resp["stable"][i, j])})
+                out.append({"method": "multiple scales", "branch": j, "frequency_hz": float(f),
+                            "amplitude_m": float(resp["r"][i, j]), "stable": bool(resp["stable"][i, j])})
+    for j, br in enumerate((res.exact or {}).get("branches", [])):
+        for f, a, st in zip(br["frequency_hz"], br["amplitude_m"], br["stable"]):
+            out.append({"method": "periodic orbits", "branch": j, "frequency_hz": float(f), "amplitude_m": float(a),
+                        "stable": bool(st)})
     return out

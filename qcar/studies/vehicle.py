@@ -12,7 +12,10 @@
   ``DEFAULT_TRAVEL_FACTOR`` × the road amplitude) for a hardening one;
 * the primary resonance by multiple scales for the road input (F0 = A Ω² at
   each frequency), in mm against Hz, with a warning where the ε-scaled
-  coefficients are not small (first-order theory is out of its range there).
+  coefficients are not small (first-order theory is out of its range there);
+* beside it the same resonance without perturbation theory: every branch of
+  periodic orbits of Eq. (5) over the same frequencies, continued with
+  F0 = A Ω² along it and judged by its Floquet multipliers (``qcar.orbits``).
 
 Every number comes from the solvers; this module only chooses the cases and
 converts units (t = ωT, so frequencies multiply by ω; y is in metres).
@@ -53,6 +56,7 @@ class VehicleStudy:
     escape_m: float = math.nan
     escape_rule: str = ""
     response: dict = field(default_factory=dict)
+    exact: dict = field(default_factory=dict)
     simulation: dict = field(default_factory=dict)
 
     @property
@@ -73,6 +77,9 @@ class VehicleStudy:
             "resonance": {k: v for k, v in self.response.items() if k in (
                 "peak_amplitude_m", "peak_frequency_hz", "mms_valid", "largest_coefficient")},
         }
+        if self.exact:
+            out["resonance"].update({f"exact_{k}": self.exact[k] for k in (
+                "peak_amplitude_m", "peak_frequency_hz", "residual_max", "bifurcations")})
         if self.simulation:
             out["simulation"] = {k: self.simulation[k] for k in ("steady_amplitude_m", "escaped", "road_frequency_hz")}
         return out
@@ -131,6 +138,34 @@ def primary_response(v: Vehicle, model, n: int = 241) -> dict:
             "coefficients": coeffs}
 
 
+def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -> dict:
+    """The primary resonance for the road input from Eq. (5) itself: branches of periodic orbits (m against Hz).
+
+    Every branch of 2π/Ω-periodic orbits for Ω in [lo, hi], F0 = A Ω² along it
+    (``qcar.orbits.frequency_response`` with ``road_amplitude``), each point's
+    stability from its Floquet multipliers; amplitudes are the Ω harmonic of y, as
+    multiple scales reports them.  Empty without a road input.
+    """
+    from qcar import orbits
+
+    if not v.has_road:
+        return {}
+    resp = orbits.frequency_response(model, "primary", lo, hi, road_amplitude=abs(v.A), density=density,
+                                     simulate=2, seeds=13)
+    hz = v.omega / (2 * math.pi)
+    branches = []
+    for br in resp.branches:
+        branches.append({"frequency_hz": np.array([bp.parameter * hz for bp in br.points]),
+                         "amplitude_m": np.array([bp.orbit.amplitude("primary") for bp in br.points]),
+                         "stable": np.array([bool(bp.stable) for bp in br.points])})
+    stable = [(a, f) for b in branches for a, f, s in zip(b["amplitude_m"], b["frequency_hz"], b["stable"]) if s]
+    peak, peak_hz = max(stable) if stable else (math.nan, math.nan)
+    return {"branches": branches, "response": resp, "peak_amplitude_m": float(peak),
+            "peak_frequency_hz": float(peak_hz), "residual_max": float(resp.residual_max),
+            "bifurcations": [{"kind": bp.bifurcation, "frequency_hz": float(bp.parameter * hz),
+                              "amplitude_m": float(bp.orbit.amplitude("primary"))} for bp in resp.bifurcations]}
+
+
 def road_response(v: Vehicle, model, radius: float, periods: int = 60) -> dict:
     """The car driven by its road from rest (Eq. (5) itself): the time series and the steady amplitude (m)."""
     from qcar import dde
@@ -163,4 +198,6 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
         res.basin, res.basin_measures = b, basins.basin_measures(b.safe, b.window)
         res.simulation = road_response(v, model, radius)
     res.response = primary_response(v, model)
+    om = res.response["Omega"]
+    res.exact = exact_response(v, model, float(np.min(om)), float(np.max(om)))
     return res

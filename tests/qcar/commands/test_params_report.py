@@ -55,6 +55,10 @@ def test_report_of_a_hardening_and_a_softening_car(tmp_path, capsys, car, applic
     assert isinstance(data["stability"]["stable"], bool) and len(data["stability"]["rightmost"]) == 2
     assert 0 <= data["basin"]["safe_fraction"] <= 1
     assert data["resonance"]["peak_amplitude_m"] > 0 and isinstance(data["resonance"]["mms_valid"], bool)
+    assert data["resonance"]["exact_peak_amplitude_m"] > 0 and data["resonance"]["exact_residual_max"] < 1e-8
+    rows = (out / "primary_resonance.csv").read_text().splitlines()
+    assert rows[0] == "method,branch,frequency_hz,amplitude_m,stable"
+    assert {r.split(",")[0] for r in rows[1:]} == {"multiple scales", "periodic orbits"}
     text = (out / "report.md").read_text()
     assert text.index("## Summary") < text.index("## Linear stability")
     for png in out.glob("*.png"):
