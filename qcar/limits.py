@@ -127,6 +127,27 @@ def dde_cost(n: int, t_end: float, h: float, m: int, samples: int = 0, history_g
     return nbytes, minutes
 
 
+CONTINUATION_SECONDS_PER_POINT = 0.03
+"""Conservative cost of one continuation point with its Floquet multipliers, s (measured ≈ 6 ms: 203 points in
+1.2 s, benchmarks/results/bench_continuation.md)."""
+
+CONTINUATION_SECONDS_PER_SEED = 0.5
+"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s."""
+
+
+def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, multiple: int = 1) -> float:
+    """Estimated minutes of a frequency or force response (``qcar.orbits.responses``), an upper estimate.
+
+    A branch that crosses the range once has about 2-5 × ``density`` points; up to four branches are
+    counted.  Each simulated seed is three DDE runs of 300 forcing periods at step 0.05 at the lowest Ω.
+    """
+    points = 20.0 * density
+    t_end = 300.0 * 2.0 * math.pi / Omega_lo * multiple
+    _, sim_minutes = dde_cost(3, t_end, 0.05, 1)
+    return (points * CONTINUATION_SECONDS_PER_POINT + seeds * CONTINUATION_SECONDS_PER_SEED) / 60.0 \
+        + simulate * (sim_minutes + 0.2 / 60.0)
+
+
 def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
     """Refuse a grid of more than ``limit`` points before it is built."""
     if not math.isfinite(count) or count > limit:

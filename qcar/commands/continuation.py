@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (add_model_options, add_output_options, finite_float, integer, model_from_args,
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer, model_from_args,
                                    needs_subcommand, note, output_paths, print_json, say)
 
 _KINDS = ("primary", "superharmonic", "subharmonic")
@@ -50,6 +50,7 @@ def register(sub):
     add_output_options(pf, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
                                                   "marked) beside the multiple-scales branches",
                        json_schema=_SCHEMA % "omega")
+    add_limit_options(pf)
     pf.set_defaults(func=run_response, parameter="Omega")
     pF = sub2.add_parser("force-response", help="every branch of periodic orbits over a range of F0",
                          description="Every branch of periodic orbits for F0 in --F0-range at the forcing "
@@ -62,6 +63,7 @@ def register(sub):
     add_model_options(pF, _FIELDS + ("omega",), required=("omega",))
     add_output_options(pF, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
                                                   "marked)", json_schema=_SCHEMA % "F0")
+    add_limit_options(pF)
     pF.set_defaults(func=run_response, parameter="F0")
     pc = sub2.add_parser("critical-force", help="the exact critical force: where the folds of the frequency "
                                                 "response meet",
@@ -79,6 +81,7 @@ def register(sub):
     add_model_options(pc, _FIELDS)
     add_output_options(pc, csv="the critical force (one row)",
                        json_schema='{"F_critical", "omega", "amplitude", "type", "F_critical_multiple_scales"}')
+    add_limit_options(pc)
     pc.set_defaults(func=run_critical)
     p.set_defaults(func=needs_subcommand, _parser=p)
 
@@ -95,6 +98,9 @@ def run_response(args):
     from qcar import validation as check
     from qcar.orbits.responses import force_response, frequency_response
 
+    from qcar import limits
+    from qcar.orbits.fourier import PERIOD_MULTIPLE
+
     csv, png = output_paths(args)
     density = check.integer_at_least("--density", args.density, 4)
     seeds = check.integer_at_least("--seeds", args.seeds, 0)
@@ -106,11 +112,16 @@ def run_response(args):
 
             raise InputError(f"--omega-range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
         model = model_from_args(args, Omega=lo)
+        model.replace(Omega=hi)                     # both ends are coefficients Eq. (5) can have
         solve, key = frequency_response, "omega"
     else:
         lo, hi = check.interval("--F0-range", *args.F0_range)
         model = model_from_args(args, F0=lo)
+        model.replace(F0=hi)
         solve, key = force_response, "F0"
+    limits.check(f"a response at --density {density} --seeds {seeds} --simulate {simulate}",
+                 minutes=limits.continuation_cost(density, seeds, simulate, lo if key == "omega" else model.Omega,
+                                                  PERIOD_MULTIPLE[args.resonance]))
     note(f"{args.resonance} {key}-response over [{lo:g}, {hi:g}]")
     bar = _bar()
     try:
@@ -149,8 +160,15 @@ def run_critical(args):
     from qcar.errors import InputError
     from qcar.orbits.responses import critical_force
 
+    from qcar import validation as check
+
     csv, _ = output_paths(args)
     model = model_from_args(args)
+    if args.omega_range is not None:
+        lo, hi = check.interval("--omega-range", *args.omega_range)
+        if lo <= 0:
+            raise InputError(f"--omega-range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
+        model.replace(Omega=lo), model.replace(Omega=hi)   # both ends are coefficients Eq. (5) can have
     note(f"{args.resonance}: searching frequency responses for folds, then continuing a fold in (Omega, F0)")
     c = critical_force(model, args.resonance, omega_range=args.omega_range)
     try:

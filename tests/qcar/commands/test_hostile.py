@@ -43,6 +43,10 @@ COMMANDS_WITH_MODEL = {
     "resonance subharmonic": ["resonance", "subharmonic", "--sigma", "0", "--F0", "0.1"],
     "resonance critical-force": ["resonance", "critical-force", "primary", "--alpha", "0.2", "--lam", "-6"],
     "resonance sweep": ["resonance", "sweep", "primary", "--sigma", "0", "--F0", "0.1", "--tau-max", "1"],
+    "continuation frequency-response": ["continuation", "frequency-response", "--omega-range", "0.8", "1.2",
+                                        "--F0", "0.1"],
+    "continuation force-response": ["continuation", "force-response", "--omega", "0.9", "--F0-range", "0", "0.2"],
+    "continuation critical-force": ["continuation", "critical-force"],
 }
 FORCED = {"melnikov threshold", "simulate", "basin"}
 
@@ -51,16 +55,40 @@ def _model_cases():
     out = []
     for name, argv in COMMANDS_WITH_MODEL.items():
         values = BAD_MODEL_VALUES + (BAD_FORCING if name in FORCED else BAD_FORCING[:2])
+        if name == "continuation critical-force":
+            values = BAD_MODEL_VALUES                  # no forcing options: it searches F0 and Omega
+        elif name == "continuation force-response":
+            values = BAD_MODEL_VALUES + BAD_FORCING[2:]  # F0 is the range
         for flag, value in values:
             if name == "resonance sweep" and flag == "--tau":
                 continue                           # the sweep has --tau-min/--tau-max, not --tau
-            if name.startswith("resonance") and flag == "--omega":
+            if (name.startswith("resonance") or name == "continuation frequency-response") and flag == "--omega":
                 continue
             out.append(pytest.param(argv + [flag, value], id=f"{name} {flag} {value}"))
     return out
 
 
 SPECIFIC = [
+    # continuation
+    ["continuation", "frequency-response", "--omega-range", "1.2", "0.8", "--F0", "0.1"],
+    ["continuation", "frequency-response", "--omega-range", "0", "1", "--F0", "0.1"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "nan", "--F0", "0.1"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1e300", "--F0", "0.1"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2", "--F0", "0.1", "--density", "0"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2", "--F0", "0.1", "--seeds", "-1"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2", "--F0", "0.1", "--simulate", "1e9"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2", "--F0", "0.1", "--csv", "blocker/x.csv"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2", "--F0", "0.1", "--png", "blocker/x.png"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2", "--F0", "0.1", "--density", "1e12"],
+    ["continuation", "force-response", "--omega", "1e-9", "--F0-range", "0", "0.2"],
+    ["continuation", "frequency-response", "--omega-range", "0.8", "1.2"],
+    ["continuation", "force-response", "--omega", "0.9", "--F0-range", "0.2", "0.1"],
+    ["continuation", "force-response", "--omega", "0.9", "--F0-range", "0", "inf"],
+    ["continuation", "force-response", "--F0-range", "0", "0.2"],
+    ["continuation", "critical-force", "--resonance", "subharmonic"],
+    ["continuation", "critical-force", "--omega-range", "1", "0.5"],
+    ["continuation", "critical-force", "--csv", LONG],
+    ["continuation"],
     # simulate
     ["simulate", "--y1", "0", "--y2", "0", "--t-end", "0"],
     ["simulate", "--y1", "0", "--y2", "0", "--t-end", "-1"],
@@ -257,7 +285,7 @@ def test_refused_with_one_sentence_and_nothing_written(argv, workdir, capsys):
     code, out, err = _run(argv, capsys)
     elapsed = time.perf_counter() - start
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    if not argv or argv == ["stability"] or argv == ["melnikov"] or argv == ["resonance"]:
+    if not argv or argv in (["stability"], ["melnikov"], ["resonance"], ["continuation"]):
         # no sub-command: the help on stderr and exit 2 (a request, not a sentence)
         assert code == 2 and out == ""
         return
