@@ -35,6 +35,13 @@ sizes or separations in pixels, and in window units when a window is given),
   ``dimension`` = 2 - alpha is the boundary dimension measured independently of
   box counting. :func:`uncertainty_exponent_sampled` measures it below the
   grid resolution by integrating perturbed initial states.
+
+Basin entropy (:func:`basin_entropy`, Daza et al. 2016): the mean Gibbs entropy
+S_b of the outcome fractions in ε × ε boxes, and S_bb over the boxes on the
+boundary (S_bb > log 2 is a sufficient test of a fractal boundary, which needs
+three outcomes or more: :func:`escape_outcomes` tells the escapes apart by the
+hilltop they cross); :func:`basin_entropy_scaling` gives its resolution
+dependence S_b ∝ ε^α, α the uncertainty exponent once more.
 """
 
 from __future__ import annotations
@@ -54,7 +61,8 @@ from qcar.errors import InputError
 from qcar.model import Model, as_model
 
 __all__ = ["boundary_pixels", "HISTORIES", "ESCAPE_FACTOR", "DEFAULT_PERIODS", "DEFAULT_WINDOW", "BasinResult",
-           "safe_basin", "basin_measures", "box_counts", "default_escape", "uncertainty_exponent_sampled", "summary"]
+           "safe_basin", "basin_measures", "box_counts", "default_escape", "uncertainty_exponent_sampled", "summary",
+           "ENTROPY_BOX", "OUTCOMES", "basin_entropy", "basin_entropy_scaling", "entropy_summary", "escape_outcomes"]
 
 TILE_TRAJECTORIES = 65_536
 """Trajectories integrated per tile (bounds memory: a few MB per tile)."""
@@ -418,3 +426,149 @@ def summary(measures: dict) -> dict:
             "dimension_safe_set": one(measures["dimension_safe_set"]),
             "dimension_boundary": one(measures["dimension_boundary"]),
             "uncertainty_exponent": ue}
+
+
+# --------------------------------------------------------------------------------------------
+# basin entropy (Daza, Wagemakers, Georgeot, Guéry-Odelin, Sanjuán, Sci. Rep. 6, 31416 (2016))
+
+ENTROPY_BOX = 5
+"""Default box side of the basin entropy, in pixels (Daza et al. use boxes of 5 × 5 trajectories)."""
+
+OUTCOMES = ("safe", "escaped over y1 > 0", "escaped over y1 < 0")
+"""The labels of :func:`escape_outcomes`: 0, 1, 2."""
+
+
+def _as_labels(labels) -> np.ndarray:
+    arr = np.asarray(labels)
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
+        raise InputError(f"labels must be a square 2-D array, got shape {arr.shape}")
+    if arr.dtype == bool:
+        arr = arr.astype(np.int64)
+    if not np.issubdtype(arr.dtype, np.integer):
+        if not np.all(np.isfinite(arr)) or np.any(arr != np.rint(arr)):
+            raise InputError("labels must be integers (one per outcome) or booleans")
+        arr = arr.astype(np.int64)
+    check.integer_at_least("grid", arr.shape[0], 2)
+    return arr
+
+
+def basin_entropy(labels, box_pixels=ENTROPY_BOX) -> dict:
+    """Basin entropy S_b and boundary basin entropy S_bb of a labelled grid of initial states.
+
+    The grid is cut into the floor(N/ε)² aligned boxes of ε × ε pixels from the corner (a partial edge strip
+    is dropped, as for the box counts); in box i with outcome fractions p_ij the Gibbs entropy is
+    S_i = −Σ_j p_ij log p_ij. S_b is the mean of S_i over all boxes, S_bb over the boxes that hold more than
+    one outcome (the boundary boxes). With m outcomes S_i ≤ log m; a smooth boundary between two outcomes gives
+    S_bb < log 2 in the limit of small boxes, so S_bb > log 2 is a sufficient condition for a fractal boundary
+    (Daza et al.) — which needs at least three outcomes: with two (safe / escaped) S_bb ≤ log 2 always.
+
+    Parameters
+    ----------
+    labels : array_like, shape (N, N)
+        One integer outcome per initial state (a boolean safe basin is two outcomes).
+    box_pixels : int
+        ε, the box side in pixels (>= 2).
+
+    Returns
+    -------
+    dict
+        ``S_b``, ``S_bb`` (nan without a boundary box), ``box_pixels``, ``outcomes`` (distinct labels on the
+        grid), ``boxes``, ``boundary_boxes``, ``log2_exceeded`` (S_bb > log 2: the sufficient test fires).
+    """
+    lab = _as_labels(labels)
+    e = check.integer_at_least("box_pixels", box_pixels, 2)
+    n = lab.shape[0]
+    if 2 * e > n:
+        raise InputError(f"box_pixels must be at most N/2 = {n // 2} (two boxes a side), got {e}")
+    k = n // e
+    values = np.unique(lab)
+    blocks = lab[: k * e, : k * e].reshape(k, e, k, e).transpose(0, 2, 1, 3).reshape(k * k, e * e)
+    counts = np.stack([(blocks == v).sum(axis=1) for v in values], axis=1).astype(float)
+    p = counts / (e * e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_box = -np.sum(np.where(p > 0, p * np.log(p), 0.0), axis=1)
+    boundary = np.count_nonzero(counts, axis=1) > 1
+    s_bb = float(s_box[boundary].mean()) if boundary.any() else math.nan
+    return {"S_b": float(s_box.mean()), "S_bb": s_bb, "box_pixels": e, "outcomes": int(values.size),
+            "boxes": int(k * k), "boundary_boxes": int(boundary.sum()),
+            "log2_exceeded": bool(boundary.any() and s_bb > math.log(2))}
+
+
+def basin_entropy_scaling(labels, box_sizes=None, window=None) -> dict:
+    """The resolution dependence of the basin entropy: S_b, S_bb at several box sizes, and S_b ∝ ε^α.
+
+    The fraction of boxes on the boundary scales as ε^(2−D), D the boundary's box dimension, so
+    S_b ≈ S_bb · ε^α with α = 2 − D the uncertainty exponent (Daza et al., Eq. (4)): 1 for a smooth boundary,
+    below 1 for a fractal one, an estimate independent of the MGOY fractions of :func:`basin_measures`.
+
+    Parameters
+    ----------
+    labels : array_like, shape (N, N)
+    box_sizes : sequence of int, optional
+        Box sides in pixels (default 3, 4, 5, 6, 8, 10, 12, 16, ... up to N/8; boxes of 2 × 2 are left out:
+        their fractions are multiples of 1/4, which lifts S_bb of any boundary towards log 2).
+    window : (y1min, y1max, y2min, y2max), optional
+        Only to give the fit range in window units.
+
+    Returns
+    -------
+    dict
+        ``points``: [[ε, S_b, S_bb], ...]; ``exponent``: the log-log fit of S_b against ε
+        ({value, ci, fit_range, points, r2}, as the other measures).
+    """
+    lab = _as_labels(labels)
+    n = lab.shape[0]
+    if box_sizes is None:
+        box_sizes = [s for s in (3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64) if s <= max(3, n // 8)]
+    rows = [basin_entropy(lab, s) for s in box_sizes]
+    unit = None
+    if window is not None:
+        win = _window(window)
+        unit = (win[1] - win[0]) / (n - 1)
+    fit = _fit([r["box_pixels"] for r in rows], [r["S_b"] for r in rows], +1, unit, "basin entropy")
+    return {"points": [[r["box_pixels"], r["S_b"], r["S_bb"]] for r in rows], "exponent": fit}
+
+
+def entropy_summary(labels, box_pixels=ENTROPY_BOX, window=None) -> dict:
+    """``{S_b, S_bb, box_pixels, outcomes, log2_exceeded, resolution}``: the entropy at ``box_pixels`` and its
+    resolution dependence (:func:`basin_entropy_scaling`), as ``qcar basin --json`` prints it."""
+    out = basin_entropy(labels, box_pixels)
+    sc = basin_entropy_scaling(labels, window=window)
+    ex = sc["exponent"]
+    out["resolution"] = {"points": sc["points"], "exponent": ex["value"], "ci": ex["ci"], "r2": ex["r2"]}
+    return out
+
+
+def escape_outcomes(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None, *,
+                    step=None, history="initial", progress=False, max_memory=None, max_minutes=None):
+    """The safe basin with the escapes told apart by side: ``OUTCOMES`` 0 safe, 1 over y1 > 0, 2 over y1 < 0.
+
+    The softening spring has two hilltops (the saddles at y1 = ±√(−1/λ)); a trajectory that leaves does so
+    over one of them, so the unsafe set is two basins and the basin entropy has three outcomes to count, which
+    its log 2 test needs. Integrated as :func:`safe_basin` with a fixed step (default ``qcar.dde``'s), the side
+    read from the sign of y1 when |y1| first exceeds the escape radius.
+
+    Returns
+    -------
+    (labels, BasinResult)
+        ``labels`` int8 (N, N) as ``BasinResult.safe``; the result's ``safe`` is ``labels == 0``.
+    """
+    params = as_model(params, "params")
+    n = check.integer_at_least("grid", grid, 8)
+    win = _window(window)
+    periods = check.positive("periods", periods)
+    radius = default_escape(params) if escape is None else check.positive("escape", escape)
+    hist = _history(history)
+    t_end = periods * 2.0 * math.pi / params.Omega
+    y1 = np.linspace(win[0], win[1], n)
+    y2 = np.linspace(win[2], win[3], n)
+    Y1, Y2 = np.meshgrid(y1, y2)
+    start = time.perf_counter()
+    sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist,
+                    progress=progress, max_memory=max_memory, max_minutes=max_minutes)
+    labels = np.where(sol.escaped, np.where(sol.y1 > 0, 1, 2), 0).astype(np.int8).reshape(n, n)
+    res = BasinResult(safe=labels == 0, window=win, periods=periods, escape=radius, params=params,
+                      escape_time=sol.escape_time.reshape(n, n), step=sol.step,
+                      seconds=time.perf_counter() - start, trajectory_steps=int(sol.steps_taken.sum()),
+                      history=history)
+    return labels, res

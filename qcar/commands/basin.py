@@ -11,7 +11,8 @@ def register(sub):
                                    "(constant history) for P forcing periods; a point is unsafe once |y1| "
                                    "exceeds the escape radius. Prints the safe fraction, the box-counting "
                                    "dimensions of the safe set and of its boundary, and the uncertainty "
-                                   "exponent, each with fit range and 95% confidence interval.")
+                                   "exponent, each with fit range and 95% confidence interval, and the basin "
+                                   "entropy S_b, S_bb (Daza et al. 2016) with its resolution dependence.")
     add_model_options(p)
     p.add_argument("--grid", type=integer, default=conventions.DEFAULT_BASIN_GRID, help="N points per axis (>= 8)")
     p.add_argument("--window", type=finite_float, nargs=4, default=list(conventions.DEFAULT_WINDOW),
@@ -45,6 +46,8 @@ def run(args):
                             escape=args.escape, progress=True, step=args.step, history=args.history)
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
+    # the entropy of the safe/escaped basin: two outcomes, so S_bb <= log 2 and its log 2 test cannot fire
+    out["basin_entropy"] = basins.entropy_summary(res.safe, window=res.window)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
                history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds)
     if npy is not None:
@@ -72,4 +75,8 @@ def text(out):
                      f"  fit {fr[0]:g}-{fr[1]:g} px")
     ue = out["uncertainty_exponent"]
     lines.append(f"{'2 - alpha':<20} {ue['dimension']:.4f}")
+    be = out.get("basin_entropy")
+    if be:
+        lines.append(f"{'basin entropy':<20} S_b {be['S_b']:.4f}, S_bb {be['S_bb']:.4f} in {be['box_pixels']} px "
+                     f"boxes ({be['outcomes']} outcomes); S_b ~ eps^{be['resolution']['exponent']:.3f}")
     return "\n".join(lines)
