@@ -28,6 +28,7 @@ SECTION_REPORTS = (
     ("Section 4: Melnikov analysis", "melnikov"),
     ("Section 4: basins of attraction of the DDE", "basins"),
     ("Section 4: the Melnikov threshold against the basins", "compare"),
+    ("Section 4: is the Melnikov region chaotic?", "chaos"),
     ("Section 5: multiple scales", "resonance"),
     ("Section 4 from the other side: the orbit from the origin continued in F0", "orbits"),
 )
@@ -107,6 +108,7 @@ GENERATED_USED = {
     "melnikov": ("melnikov", "model"),
     "basins": ("model", "melnikov", "stability"),
     "compare": ("model", "melnikov"),
+    "chaos": ("model", "melnikov", "stability", "hopf"),
     "resonance": ("resonance", "model"),
 }
 """The generated modules each section (and so each of its figures) evaluates; a figure of no section needs all."""

@@ -125,3 +125,175 @@ def hopf_validation(full: bool = False) -> HopfValidation:
     sub = {"tau": tau, "omega": om, "b1": m.b1, "b2": m.b2, "c": c, "rows": tuple(rows),
            "past": (d, 0.01, float(sol.escape_time[0]))}
     return HopfValidation(rayleigh=tuple(ray), supercritical=sup, subcritical=sub)
+
+
+# --------------------------------------------------------------------------------------------
+# Section 4: is the Melnikov region chaotic?
+
+LOG2 = math.log(2.0)
+
+LYAPUNOV_ZERO = 2e-3
+"""An exponent within this of 0 (its interval widened by it) is neutral: the runs here measure an exponent to
+about 1e-3 (5e-5 against the exact answers at t = 4000, benchmarks/results/bench_lyapunov.md; the self-excited
+cycle of the unforced car, whose exponent is 0, gives |λ| < 1e-4 at t = 1000)."""
+
+QUICK = {"grid": 80, "starts": 16, "t_end": 1000.0, "transient": 300.0, "fine_step": 0.0025, "fine_starts": 8}
+FULL = {"grid": 200, "starts": 48, "t_end": 3000.0, "transient": 500.0, "fine_step": 0.001, "fine_starts": 12}
+"""Resolutions: basin grid (three outcomes), safe starts whose exponent is measured at each F0, run length and
+transient of the exponent, the F0 step of the fine scan where the bounded motions die, and its starts per side
+(a square of starts over the basin window)."""
+
+
+@dataclass(frozen=True)
+class ChaosRow:
+    """One F0 of one case: the basin (three outcomes) and the exponents of the bounded motions.
+
+    ``lyapunov`` holds the exponents of the starts that stayed bounded over the long run (escaped ones are
+    dropped and counted in ``late_escapes``), ``ci`` their 95 % intervals; ``chaotic`` counts the bounded
+    motions whose interval lies above ``LYAPUNOV_ZERO``, ``neutral`` those whose interval, widened by it,
+    contains 0.
+    """
+
+    F0: float
+    safe_fraction: float
+    S_b: float
+    S_bb: float
+    log2_exceeded: bool
+    entropy_exponent: float
+    entropy_exponent_ci: tuple
+    outcomes: int
+    starts: int
+    late_escapes: int
+    lyapunov: tuple
+    ci: tuple
+    chaotic: int
+    neutral: int
+
+    @property
+    def bounded(self) -> int:
+        return len(self.lyapunov)
+
+    @property
+    def lyapunov_max(self) -> float:
+        return max(self.lyapunov) if self.lyapunov else math.nan
+
+    def motion(self) -> str:
+        """What the bounded motions are: none, periodic (every exponent below 0), neutral (≈ 0: a torus or a
+        bifurcation), chaotic (some exponent above 0 beyond its interval)."""
+        if not self.lyapunov:
+            return "none bounded"
+        if self.chaotic:
+            return "chaotic"
+        return "neutral (≈ 0)" if self.neutral else "periodic"
+
+
+@dataclass(frozen=True)
+class ChaosCase:
+    """The three tests of Section 4's claim for one car, over F0 at Ω = 0.8."""
+
+    label: str
+    model: Model
+    sweep: object            # qcar.compare.MelnikovBasinSweep (shared with the compare section)
+    rows: tuple              # ChaosRow over the sweep's F0
+    fine: tuple              # ChaosRow of the fine scan (basin fields nan) where the bounded motions die
+    resolution: dict
+
+    def first(self, what: str) -> float:
+        """The first F0 (coarse and fine rows together) whose bounded motions are ``what``-like; nan if none.
+
+        ``what``: "chaotic", "log2" (S_bb > log 2), "entropy_fractal" (the exponent of S_b below 1 beyond its
+        interval), "none" (no motion stays bounded)."""
+        rows = sorted(self.rows + self.fine, key=lambda r: r.F0)
+        for r in rows:
+            if what == "chaotic" and r.chaotic:
+                return r.F0
+            if what == "log2" and r.log2_exceeded:
+                return r.F0
+            if what == "entropy_fractal" and np.isfinite(r.entropy_exponent_ci[1]) and r.entropy_exponent_ci[1] < 1:
+                return r.F0
+            if what == "none" and r.starts and not r.lyapunov:
+                return r.F0
+        return math.nan
+
+    def chaotic_window(self) -> tuple:
+        """(lowest, highest) F0 with a chaotic bounded motion; (nan, nan) if none."""
+        f = [r.F0 for r in self.rows + self.fine if r.chaotic]
+        return (min(f), max(f)) if f else (math.nan, math.nan)
+
+
+def _spread(mask: np.ndarray, k: int) -> np.ndarray:
+    """Up to k flat indices of true cells of ``mask``, evenly spaced in raster order (deterministic)."""
+    idx = np.flatnonzero(mask.ravel())
+    if idx.size <= k:
+        return idx
+    return idx[np.linspace(0, idx.size - 1, k).round().astype(int)]
+
+
+def _exponents(model: Model, y1, y2, res: dict):
+    from qcar import lyapunov
+
+    if len(y1) == 0:
+        return (), (), 0, 0, 0
+    out = lyapunov.largest_lyapunov(model, y1, y2, res["t_end"], transient=res["transient"])
+    ok = ~out.escaped
+    lam = tuple(float(v) for v in out.exponent[ok])
+    ci = tuple((float(a), float(b)) for a, b in out.ci[ok])
+    chaotic = sum(1 for a, _ in ci if a > LYAPUNOV_ZERO)
+    neutral = sum(1 for a, b in ci if a - LYAPUNOV_ZERO <= 0 <= b + LYAPUNOV_ZERO)
+    return lam, ci, int(np.count_nonzero(out.escaped)), chaotic, neutral
+
+
+def _row(model: Model, res: dict) -> ChaosRow:
+    from qcar import basins
+
+    labels, basin = basins.escape_outcomes(model, grid=res["grid"])
+    ent = basins.basin_entropy(labels)
+    ex = basins.basin_entropy_scaling(labels)["exponent"]
+    pick = _spread(basin.safe, res["starts"])
+    y1 = basin.y1[pick % basin.grid]
+    y2 = basin.y2[pick // basin.grid]
+    lam, ci, late, chaotic, neutral = _exponents(model, y1, y2, res)
+    return ChaosRow(F0=model.F0, safe_fraction=float(basin.safe.mean()), S_b=ent["S_b"], S_bb=ent["S_bb"],
+                    log2_exceeded=ent["log2_exceeded"], entropy_exponent=float(ex["value"]),
+                    entropy_exponent_ci=tuple(ex["ci"]), outcomes=ent["outcomes"], starts=len(pick),
+                    late_escapes=late, lyapunov=lam, ci=ci, chaotic=chaotic, neutral=neutral)
+
+
+def _fine_row(model: Model, res: dict) -> ChaosRow:
+    from qcar.conventions import DEFAULT_WINDOW
+
+    k = res["fine_starts"]
+    a, b, c, d = DEFAULT_WINDOW
+    Y1, Y2 = np.meshgrid(np.linspace(a, b, k), np.linspace(c, d, k))
+    lam, ci, late, chaotic, neutral = _exponents(model, Y1.ravel(), Y2.ravel(), res)
+    nan = math.nan
+    return ChaosRow(F0=model.F0, safe_fraction=nan, S_b=nan, S_bb=nan, log2_exceeded=False, entropy_exponent=nan,
+                    entropy_exponent_ci=(nan, nan), outcomes=0, starts=k * k, late_escapes=late, lyapunov=lam,
+                    ci=ci, chaotic=chaotic, neutral=neutral)
+
+
+@lru_cache(maxsize=2)
+def section4(full: bool = False) -> tuple:
+    """(ChaosCase, ...) for the two cars of ``qcar.studies.compare.CASES`` over its F0 sweep.
+
+    Three tests of the same F0 axis: the Melnikov threshold and the erosion and fractal onsets of the safe
+    basin (``qcar.studies.compare.sweeps``, shared with the compare section); the basin entropy of the basin
+    with the escapes told apart by side (three outcomes); the largest Lyapunov exponent of the motions that stay
+    bounded, at every F0 of the sweep and on a fine scan between the last F0 with a bounded motion and the next.
+    """
+    from qcar.studies import compare
+
+    res = FULL if full else QUICK
+    out = []
+    for (label, sweep), (_, b1, b2, tau) in zip(compare.sweeps(full), compare.CASES):
+        base = Model(**car(), b1=b1, b2=b2, tau=tau, Omega=sweep.Omega, feedback_sign=sweep.feedback_sign)
+        rows = tuple(_row(base.replace(F0=float(f)), res) for f in sweep.F0)
+        alive = [r.F0 for r in rows if r.lyapunov]
+        fine = ()
+        if alive and alive[-1] < sweep.F0[-1]:
+            lo = alive[-1]
+            hi = float(sweep.F0[np.searchsorted(sweep.F0, lo) + 1])
+            grid = np.round(np.arange(lo + res["fine_step"], hi - 0.5 * res["fine_step"], res["fine_step"]), 6)
+            fine = tuple(_fine_row(base.replace(F0=float(f)), res) for f in grid)
+        out.append(ChaosCase(label=label, model=base, sweep=sweep, rows=rows, fine=fine, resolution=dict(res)))
+    return tuple(out)

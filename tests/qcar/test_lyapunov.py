@@ -168,3 +168,40 @@ def test_lyapunov_map_is_the_sweep_of_the_point_exponent(capsys, tmp_path):
         for j, f0 in enumerate(res["x"]):
             m = Model(b1=0.3, b2=b2, tau=0.4, feedback_sign=-1, F0=f0)
             assert res["values"][i][j] == lyapunov.largest_lyapunov(m, 0.1, 0.0, 300.0).exponent[0]
+
+
+def test_the_bounded_motions_of_the_paper_car():
+    """What Section 4's verdict rests on: without feedback the unforced car is on its self-excited cycle
+    (exponent 0), at F0 = 0.2 on a periodic orbit (exponent < 0), and at F0 = 0.315, just below the F0 where
+    every motion escapes, on a chaotic attractor (exponent > 0; jitcdde_lyap gives 0.0796, benchmarks/)."""
+    m = Model(feedback_sign=-1)
+    assert abs(lyapunov.largest_lyapunov(m, 0.1, 0.0, 2000.0).exponent[0]) < 1e-3
+    assert lyapunov.largest_lyapunov(m.replace(F0=0.2), 0.1, 0.0, 1000.0).exponent[0] < -0.3
+    chaotic = m.replace(F0=0.315)
+    y1, y2 = np.random.default_rng(1).uniform(-1.0, 1.0, (2, 64))
+    periods = 2 * math.pi / chaotic.Omega * 64          # a whole number of forcing periods: the phase of t = 0
+    sol = dde.solve(chaotic, y1, y2, periods, escape_radius=2 * chaotic.saddle_distance)
+    k = int(np.argmin(sol.escaped))
+    assert not sol.escaped[k]
+    res = lyapunov.largest_lyapunov(chaotic, sol.y1[k], sol.y2[k], 3000.0, transient=500.0)
+    assert not res.escaped[0] and res.ci[0, 0] > 0.05
+
+
+def test_section4_report_and_figure(tmp_path, monkeypatch):
+    """The chaos section at a tiny resolution: every part is written, the figure drawn, the verdict given."""
+    from qcar.figures import fig_chaos
+    from qcar.reports import chaos as report
+    from qcar.studies import chaos as study
+
+    tiny = {"grid": 24, "starts": 3, "t_end": 120.0, "transient": 40.0, "fine_step": 0.025, "fine_starts": 3}
+    monkeypatch.setattr(study, "QUICK", tiny)
+    study.section4.cache_clear()
+    try:
+        text = report.section(tmp_path)
+        (path,) = fig_chaos.make(tmp_path)
+    finally:
+        study.section4.cache_clear()
+    assert path.name == "chaos_section4.png" and path.stat().st_size > 10_000
+    for part in ("**Verdict.**", "#### no feedback", "#### Fig. 10 gains", "S_bb", "(chaos_section4.png)",
+                 "(fig3_hopf.png)", "F0c = 0.251"):
+        assert part in text, part
