@@ -24,7 +24,7 @@ MAX_SIDE = 20_000
 def run(args):
     import numpy as np
 
-    from qcar import basins, limits
+    from qcar import limits
     from qcar.errors import InputError
     from qcar.io import npy_header
 
@@ -37,6 +37,8 @@ def run(args):
     if dtype.kind not in "biuf":
         raise InputError(f"--npy must hold booleans (or 0/1 numbers), got {dtype}")
     limits.check(f"the measures of a {n} x {n} basin", nbytes=float(n) * n * (dtype.itemsize + 8))
+    from qcar import basins           # after the checks: a refusal does not pay for numba and scipy
+
     arr = np.load(args.npy, allow_pickle=False, mmap_mode="r")
     window = tuple(args.window) if args.window else None
     meas = basins.basin_measures(np.asarray(arr), window)
