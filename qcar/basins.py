@@ -15,6 +15,12 @@ window, history, escape rule or run length; the defaults here are choices
 
 These defaults are defined in ``qcar.conventions``.
 
+By default the fates are *refined* (``qcar.refine``): every cell at the coarse
+step ``BASIN_COARSE_STEP``, the cells in doubt again at finer steps, down to
+``BASIN_FINE_STEP`` until their fates stop changing; an explicit ``step``
+integrates every cell at that step. The fate agreement of
+both with a step-0.001 reference is in docs/basins.md.
+
 Measures (:func:`basin_measures`): each measure is a dict with ``value``,
 ``ci`` (95 % confidence interval of the log-log regression slope, which
 does not include the systematic effect of the fit range), ``fit_range`` (box
@@ -56,7 +62,7 @@ from scipy.special import stdtrit
 
 from qcar import dde, limits
 from qcar import validation as check
-from qcar.conventions import DEFAULT_PERIODS, DEFAULT_WINDOW, ESCAPE_FACTOR, HISTORIES
+from qcar.conventions import BASIN_FINE_STEP, DEFAULT_PERIODS, DEFAULT_WINDOW, ESCAPE_FACTOR, HISTORIES
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 
@@ -93,6 +99,11 @@ class BasinResult:
         Total RK4 steps over all trajectories (the work done).
     history : str
         The history choice (see :func:`safe_basin`).
+    coarse_step : float or None
+        A refined basin's step for the cells not refined (``step`` is then the finest step reached); None if every
+        cell was integrated at ``step``.
+    refined : ndarray of bool, shape (N, N), or None
+        A refined basin's cells integrated again, at ``step`` (``qcar.refine``).
     """
 
     safe: np.ndarray
@@ -105,6 +116,8 @@ class BasinResult:
     seconds: float = 0.0
     trajectory_steps: int = 0
     history: str = "initial"
+    coarse_step: float | None = None
+    refined: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def grid(self) -> int:
@@ -149,7 +162,7 @@ def _history(name):
 
 def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
                progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial", max_memory=None,
-               max_minutes=None) -> BasinResult:
+               max_minutes=None, refine=None, fine_step=None) -> BasinResult:
     """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
 
     Parameters
@@ -167,7 +180,9 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     progress : bool
         tqdm bar on stderr (per tile).
     step : float, optional
-        Integration step (default: ``qcar.dde.DEFAULT_STEP``).
+        Integration step of every cell; with ``refine``, of the coarse pass (default
+        ``qcar.conventions.BASIN_COARSE_STEP``). Without refinement the default is
+        ``qcar.conventions.BASIN_FINE_STEP``, the largest fixed step whose fates pass the rule of docs/basins.md.
     tile : int
         Trajectories per tile; tiles are integrated one after the other so that
         memory stays bounded for any N. The result does not depend on it.
@@ -176,10 +191,16 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
         equilibrium (0, 0), so that the delayed feedback starts from rest.
     max_memory, max_minutes : float, optional
         Limits (GB, minutes) of the cost estimate checked before any work (``qcar.limits``).
+    refine : bool, optional
+        Integrate every cell at the coarse step and the cells in doubt again at finer steps, down to
+        ``fine_step`` (``qcar.refine.refined_fates``). Default: refine unless ``step`` is given.
+    fine_step : float, optional
+        The refinement's finest step (default ``qcar.conventions.BASIN_FINE_STEP``).
 
     Returns
     -------
     BasinResult
+        With refinement, ``step`` is the finest step reached and ``coarse_step``, ``refined`` are set.
     """
     params = as_model(params, "params")
     n = check.integer_at_least("grid", grid, 8)
@@ -189,6 +210,21 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     tile = check.integer_at_least("tile", tile, 1)
     hist = _history(history)
     t_end = periods * 2.0 * math.pi / params.Omega
+    if refine is None:
+        refine = step is None
+    if refine:
+        from qcar import refine as refinement
+
+        r = refinement.refined_fates(params, np.linspace(win[0], win[1], n), np.linspace(win[2], win[3], n), t_end,
+                                     radius, step=step, fine_step=fine_step, history=hist, tile=tile,
+                                     progress=progress, max_memory=max_memory, max_minutes=max_minutes,
+                                     what=f"a {n} x {n} basin over {periods:g} periods")
+        return BasinResult(safe=r.safe, window=win, periods=periods, escape=radius, params=params,
+                           escape_time=r.escape_time, step=r.fine_step, seconds=r.seconds,
+                           trajectory_steps=r.trajectory_steps, history=history, coarse_step=r.coarse_step,
+                           refined=r.refined)
+    if step is None:
+        step = BASIN_FINE_STEP
     h, m = dde.grid_step(params.tau, step)
     tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, 0, hist is not None)
     _, minutes = limits.dde_cost(n * n, t_end, h, m)

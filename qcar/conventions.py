@@ -58,7 +58,36 @@ DEFAULT_BASIN_GRID = 200
 """Default grid side of ``qcar basin``."""
 
 DEFAULT_STEP = 0.01
-"""Largest RK4 step of the DDE integrator when none is given (the step used divides τ)."""
+"""Largest RK4 step of the DDE integrator when none is given (the step used divides τ).
+
+A trajectory at this step agrees with DOP853 at rtol = 1e-13 to about 1e-9 over 50 time units
+(tests/qcar/test_dde.py). A safe basin needs each cell's fate instead, which a smooth basin gets
+right at far coarser steps and a fractal one only at finer ones: at 0.01 the 400² × 20-period basin
+of Fig. 12a gives 99.05 % of its cells the fate of a step-0.001 reference, below the 99.9 % basins
+are held to, so safe basins use ``BASIN_COARSE_STEP`` and ``BASIN_FINE_STEP`` instead
+(benchmarks/results/bench_fate.md).
+"""
+
+BASIN_COARSE_STEP = 0.1
+"""Largest RK4 step of a refined safe basin's pass over every cell (``qcar.refine``).
+
+At 0.1 the fixed-step basins of Figs. 7-11 and 12b already give 99.93-99.96 % of their 400² cells the
+reference's fate; the cells that differ lie on the boundary and are refined. A coarser pass is cheaper but
+misses thin filaments of the safe set entirely (no boundary to refine from): at 0.2 the refined basins of
+Figs. 7 and 12b keep 12 and 9 wrong cells of 200² that 0.1 does not (benchmarks/results/bench_fate.md).
+"""
+
+BASIN_FINE_STEP = 0.002
+"""Finest RK4 step of a refined safe basin (``qcar.refine``), and the step of a basin with ``refine=False``.
+
+Chosen by fate agreement with a step-0.001 reference on the 400² × 20-period basins of Figs. 7-12
+(benchmarks/results/bench_fate.md): every panel but Fig. 12a agrees on every cell from step 0.02 down;
+Fig. 12a's fractal basin needs 0.0025 (99.917 %; 0.005 gives 99.66 %, 0.01 99.05 %). 0.0025 is the
+largest fixed step meeting the rule (>= 99.9 % of the cells on every panel, every dimension estimate inside
+the reference's 95 % interval). A refined basin adds its own misses to the fixed step's (at 0.0025 the
+refined Fig. 12a basin keeps 144 of 160 000 cells wrong, 16 inside the rule), so the finest level is one
+notch finer: at 0.002 the refined Fig. 12a basin agrees on 99.945 % (88 cells).
+"""
 
 RESONANCES = ("primary", "superharmonic", "subharmonic")
 """The three resonances of Section 5; their tables (kΩ = m + σ, the resonant harmonic) are in generated.resonance."""

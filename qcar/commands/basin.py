@@ -1,5 +1,7 @@
 """``qcar basin``: the safe basin of Eq. (5) on a grid and its fractal measures (Figs. 7-12)."""
 
+import argparse
+
 from qcar import conventions
 from qcar.commands._common import (add_limit_options, add_model_options, finite_float, integer, model_from_args,
                                    print_json, say)
@@ -24,7 +26,16 @@ def register(sub):
                    help=f"escape radius on |y1| (default {conventions.ESCAPE_FACTOR:g} x sqrt(-1/lam); "
                         "needed for lam >= 0, which has no saddles)")
     p.add_argument("--step", type=finite_float, default=None,
-                   help=f"largest RK4 step; default {conventions.DEFAULT_STEP:g} (the step used divides tau)")
+                   help=f"largest RK4 step of every cell, or with --refine of the coarse pass (default "
+                        f"{conventions.BASIN_COARSE_STEP:g} refined, {conventions.BASIN_FINE_STEP:g} with "
+                        "--no-refine); the step used divides tau")
+    p.add_argument("--refine", action=argparse.BooleanOptionalAction, default=None,
+                   help="integrate every cell at the coarse step, then the cells whose fate is in doubt (a "
+                        "4-neighbour's differs, or the escape came late) again at finer steps, growing the set "
+                        "while fates change (default: refine unless --step is given)")
+    p.add_argument("--fine-step", type=finite_float, default=None,
+                   help=f"finest RK4 step of the refinement (default {conventions.BASIN_FINE_STEP:g}); the levels "
+                        "above it are 4, 16, ... times larger, and the descent stops once the fates stop changing")
     p.add_argument("--history", choices=conventions.HISTORIES, default="initial",
                    help="state for t < 0: the initial state held (initial) or the car at rest (rest)")
     p.add_argument("--png", default=None, metavar="FILE", help="draw the basin to FILE")
@@ -43,13 +54,16 @@ def run(args):
     png = writable_file(args.png, "--png") if args.png else None
     npy = writable_file(args.npy, "--npy") if args.npy else None
     res = basins.safe_basin(params, grid=args.grid, window=tuple(args.window), periods=args.periods,
-                            escape=args.escape, progress=True, step=args.step, history=args.history)
+                            escape=args.escape, progress=True, step=args.step, history=args.history,
+                            refine=args.refine, fine_step=args.fine_step)
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
     # the entropy of the safe/escaped basin: two outcomes, so S_bb <= log 2 and its log 2 test cannot fire
     out["basin_entropy"] = basins.entropy_summary(res.safe, window=res.window)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
-               history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds)
+               history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds,
+               refined=res.refined is not None, coarse_step=res.coarse_step,
+               refined_cells=None if res.refined is None else int(res.refined.sum()))
     if npy is not None:
         save_npy(npy, res.safe)
     if png is not None:
@@ -75,6 +89,9 @@ def text(out):
                      f"  fit {fr[0]:g}-{fr[1]:g} px")
     ue = out["uncertainty_exponent"]
     lines.append(f"{'2 - alpha':<20} {ue['dimension']:.4f}")
+    if out.get("refined"):
+        lines.append(f"{'steps':<20} {out['coarse_step']:.3g} everywhere, {out['step']:.3g} on the "
+                     f"{out['refined_cells']} cells in doubt")
     be = out.get("basin_entropy")
     if be:
         lines.append(f"{'basin entropy':<20} S_b {be['S_b']:.4f}, S_bb {be['S_bb']:.4f} in {be['box_pixels']} px "

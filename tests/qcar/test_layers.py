@@ -16,7 +16,8 @@ QCAR = ROOT / "qcar"
 
 SOLVERS = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "qcar.resonance", "qcar.resonance_sim",
            "qcar.compare", "qcar.sweep.spec", "qcar.sweep.store", "qcar.sweep.schedulers", "qcar.sweep.kinds",
-           "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io")
+           "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io",
+           "qcar.refine")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 

@@ -1,0 +1,368 @@
+"""Safe basins at matched fate accuracy: a coarse step everywhere, finer steps where a cell's fate is in doubt.
+
+What a basin must get right is each cell's fate (safe or escaped), and a
+cell's fate depends on the step only where the trajectory passes close to the
+escape threshold: near the basin boundary, and on the trajectories that
+linger near the chaotic saddle of a fractal basin before they escape. So
+(:func:`refined_fates`):
+
+1. every cell is integrated at the coarse step (``BASIN_COARSE_STEP``);
+2. the cells in doubt are chosen from that coarse basin (:func:`uncertain_cells`):
+   a 4-neighbour has the other fate (both sides of the boundary, widened by
+   ``halo`` pixels), or the trajectory escaped only after ``LATE_PERIODS``
+   forcing periods (a long transient near the chaotic saddle);
+3. the cells in doubt are integrated again at the first refinement level's step,
+   their fates replacing the coarse ones; the not yet refined 4-neighbours of
+   every cell whose fate changed join them and are integrated too, round after
+   round, until a round changes no fate (so the refined region follows a
+   boundary the coarse step displaced by more than a pixel);
+4. the levels' steps are ``fine_step`` times 4^k (k = K, ..., 1, 0), from the
+   largest at most half the coarse step down to ``fine_step``
+   (``BASIN_FINE_STEP``); each level integrates all the cells of the previous
+   one again. The descent stops early once a level changed the fates of at
+   most ``STEP_TOLERANCE`` of the grid's cells: the fates have stopped
+   changing with the step (smooth basins stop two levels above ``fine_step``).
+   A level is skipped when even changes falling at RK4's order (by 4^4 per
+   level, as on a smooth boundary) could not bring it below that tolerance, so
+   a fractal basin goes from the first level straight to ``fine_step``.
+
+Every refined cell ends at the last level reached, and its fate and escape time
+are bitwise those of the fixed-step basin at that level's step: the
+integrator's arithmetic for one trajectory does not depend on which other
+trajectories share its call (``qcar.dde``), so the result is deterministic and
+does not depend on the tiling. Only unrefined cells can differ from that basin,
+and they are cells whose coarse fate no refined neighbour contradicted.
+
+The rule for "close to the escape threshold" uses what the integrator returns
+(fates and escape times). A safe trajectory that came close to escaping and
+turned back, with all four neighbours sharing its fate, is not found: that
+would need the largest |y1| each trajectory reached, which ``qcar.dde`` does
+not record. benchmarks/results/bench_fate.md measures what the rule misses.
+
+Defaults (measured in benchmarks/bench_fate.py, see docs/basins.md):
+``BASIN_COARSE_STEP``, ``BASIN_FINE_STEP`` in ``qcar.conventions``;
+``LATE_PERIODS``, ``HALO``, ``LEVEL_RATIO`` and ``STEP_TOLERANCE`` here.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from qcar import dde, limits
+from qcar import validation as check
+from qcar.conventions import BASIN_COARSE_STEP, BASIN_FINE_STEP
+from qcar.errors import InputError
+from qcar.model import Model, as_model
+
+__all__ = ["LATE_PERIODS", "HALO", "LEVEL_RATIO", "STEP_TOLERANCE", "ESTIMATED_FRACTION", "Refinement",
+           "uncertain_cells", "refinement_steps", "refined_fates"]
+
+LATE_PERIODS = 2.0
+"""A trajectory escaping after this many forcing periods 2 pi/Omega is in doubt.
+
+In the smooth basins of Figs. 8-11 nearly every escaping trajectory leaves
+within the first forcing period or two (fewer than 0.1 % of their cells escape
+later); in the fractal basin of Fig. 12a the trajectories that linger near
+the chaotic saddle and escape later are where the coarse step's remaining
+errors are: refining them cut the cells that differ from the fine-step
+basin from 0.14 % to 0.013 % at 200² (benchmarks/results/bench_fate.md).
+"""
+
+HALO = 0
+"""Extra pixels around the boundary pixels refined in the first round (0: the boundary pixels only).
+
+The rounds that follow grow the refined region wherever a fate changed, so a
+wider first band is needed only for coarse errors not adjacent to the
+boundary; the late-escape rule catches most of those more cheaply.
+"""
+
+LEVEL_RATIO = 4
+"""Ratio of the steps of successive refinement levels (RK4's error in a fate's threshold falls 256-fold)."""
+
+STEP_TOLERANCE = 1e-4
+"""A level that changes the fates of at most this fraction of the grid's cells ends the descent.
+
+Ten times below the 0.1 % of disagreeing cells that the default basin settings
+are held to, so that stopping early costs at most a tenth of that budget.
+"""
+
+ESTIMATED_FRACTION = 0.2
+"""Fraction of the cells assumed refined when a refined basin is costed before any work.
+
+The largest fraction measured over Figs. 7-12 at 100² is 0.14 (Fig. 12a);
+every round is costed again, with its true size, before it runs.
+"""
+
+TILE_TRAJECTORIES = 65_536
+"""Trajectories per call of the integrator (bounds memory: a few MB per call)."""
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """The fates of a grid of initial states after refinement.
+
+    Attributes
+    ----------
+    safe : ndarray of bool, shape (ny, nx)
+        ``safe[i, j]`` is the fate of (y1[j], y2[i]): at ``fine_step`` where
+        ``refined``, at ``coarse_step`` elsewhere.
+    escape_time : ndarray, shape (ny, nx)
+        Escape time (nan for safe cells), from the same step as ``safe``.
+    coarse_safe : ndarray of bool, shape (ny, nx)
+        The coarse-step fates of every cell.
+    refined : ndarray of bool, shape (ny, nx)
+        Cells integrated again, all of them at the last level (``fine_step``).
+    steps : tuple of float
+        The coarse step and the steps of the levels reached (each divides tau).
+    rounds : tuple of (float, int, int)
+        (step, cells integrated, fates changed) of each round.
+    coarse_steps, fine_steps : int
+        Trajectory-steps of the coarse pass and of all refinement rounds.
+    seconds : float
+        Wall time.
+    """
+
+    safe: np.ndarray
+    escape_time: np.ndarray
+    coarse_safe: np.ndarray
+    refined: np.ndarray
+    steps: tuple
+    rounds: tuple
+    coarse_steps: int
+    fine_steps: int
+    seconds: float
+
+    @property
+    def coarse_step(self) -> float:
+        return self.steps[0]
+
+    @property
+    def fine_step(self) -> float:
+        """The step of the last level reached (the coarse step if nothing was in doubt)."""
+        return self.steps[-1]
+
+    @property
+    def refined_cells(self) -> int:
+        return int(self.refined.sum())
+
+    @property
+    def changed_cells(self) -> int:
+        """Cells whose fate differs from the coarse step's."""
+        return int(np.count_nonzero(self.safe != self.coarse_safe))
+
+    @property
+    def trajectory_steps(self) -> int:
+        return self.coarse_steps + self.fine_steps
+
+
+def _dilate(mask: np.ndarray) -> np.ndarray:
+    """The mask and its 4-neighbours."""
+    out = mask.copy()
+    out[1:] |= mask[:-1]
+    out[:-1] |= mask[1:]
+    out[:, 1:] |= mask[:, :-1]
+    out[:, :-1] |= mask[:, 1:]
+    return out
+
+
+def uncertain_cells(safe, escape_time=None, late_time=None, halo=HALO) -> np.ndarray:
+    """Cells of a basin whose fate a finer step could change.
+
+    Parameters
+    ----------
+    safe : array_like of bool, shape (ny, nx)
+    escape_time : array_like, shape (ny, nx), optional
+        Escape times (nan for safe cells); needed with ``late_time``.
+    late_time : float, optional
+        Escaped cells with escape time > ``late_time`` are in doubt.
+    halo : int
+        Pixels added around the boundary pixels (>= 0).
+
+    Returns
+    -------
+    ndarray of bool
+        A cell is in doubt if its closed 4-neighbourhood holds both fates (so
+        both sides of the boundary; the same pixels as
+        ``qcar.basins.boundary_pixels``), widened by ``halo``, or it escaped late.
+    """
+    safe = np.asarray(safe)
+    if safe.ndim != 2 or safe.dtype != bool:
+        raise InputError(f"safe must be a 2-D boolean array, got shape {safe.shape} and dtype {safe.dtype}")
+    halo = check.integer_at_least("halo", halo, 0)
+    doubt = _dilate(safe) & _dilate(~safe)
+    for _ in range(halo):
+        doubt = _dilate(doubt)
+    if late_time is not None:
+        if escape_time is None:
+            raise InputError("late_time needs escape_time")
+        tesc = np.asarray(escape_time, dtype=float)
+        if tesc.shape != safe.shape:
+            raise InputError(f"escape_time must have the shape of safe {safe.shape}, got {tesc.shape}")
+        with np.errstate(invalid="ignore"):
+            doubt |= ~safe & (tesc > late_time)
+    return doubt
+
+
+def _integrate(params, cells, y1, y2, t_end, radius, step, history, tile, bar):
+    """Fates of the flat cell indices ``cells`` (k -> (y1[k % nx], y2[k // nx])): escaped, escape time, work."""
+    nx = y1.size
+    esc = np.empty(len(cells), dtype=bool)
+    tesc = np.empty(len(cells))
+    work = 0
+    for s in range(0, len(cells), tile):
+        k = np.asarray(cells[s:s + tile])
+        sol = dde.solve(params, y1[k % nx], y2[k // nx], t_end, step=step, escape_radius=radius, history=history,
+                        max_memory=math.inf, max_minutes=math.inf, quiet=True)
+        esc[s:s + k.size] = sol.escaped
+        tesc[s:s + k.size] = sol.escape_time
+        work += int(sol.steps_taken.sum())
+        if bar is not None:
+            bar.update(k.size)
+    return esc, tesc, work
+
+
+def refinement_steps(tau, step=None, fine_step=None) -> tuple[float, ...]:
+    """The coarse step and the refinement levels' steps, each reduced to divide tau.
+
+    Levels: ``fine_step * LEVEL_RATIO**k`` for k = K, ..., 0, the first the
+    largest at most half the coarse step (just ``fine_step`` if none is).
+    Refuses a fine step not smaller than the coarse one.
+    """
+    hc = dde.grid_step(tau, BASIN_COARSE_STEP if step is None else step)[0]
+    fine = BASIN_FINE_STEP if fine_step is None else check.positive("fine_step", fine_step)
+    hf = dde.grid_step(tau, fine)[0]
+    if not hf < hc:
+        raise InputError(f"fine_step must be smaller than the coarse step {hc:.3g}, got {hf:.3g} "
+                         "(after both are reduced to divide tau)")
+    levels = [hf]
+    while fine * LEVEL_RATIO ** len(levels) <= hc / 2 * (1 + 1e-9):
+        levels.append(dde.grid_step(tau, fine * LEVEL_RATIO ** len(levels))[0])
+    # distinct steps only (reducing to divide tau can merge two), largest first
+    return (hc,) + tuple(sorted(set(levels), reverse=True))
+
+
+def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=None, halo=HALO,
+                  late_periods=LATE_PERIODS, history=None, tile=TILE_TRAJECTORIES, progress=False,
+                  max_memory=None, max_minutes=None, what="a refined basin") -> Refinement:
+    """Fates of the grid y1 x y2 at the coarse step, refined level by level where they are in doubt.
+
+    Parameters
+    ----------
+    params : Model
+    y1, y2 : array_like, 1-D
+        Grid axes (nx and ny >= 2 points); cell (i, j) starts at (y1[j], y2[i]).
+    t_end : float
+        Run length (> 0).
+    escape : float
+        Escape radius on |y1| (> 0).
+    step : float, optional
+        Coarse step (default ``BASIN_COARSE_STEP``); reduced to divide tau.
+    fine_step : float, optional
+        The finest level's step (default ``BASIN_FINE_STEP``), smaller than the
+        coarse step; the levels are :func:`refinement_steps`.
+    halo : int
+        Pixels added around the boundary in the first round (default ``HALO``).
+    late_periods : float or None
+        Escapes after this many forcing periods are in doubt (default
+        ``LATE_PERIODS``); None turns the rule off.
+    history : None or callable
+        As ``qcar.dde.solve``'s (None: the initial state held for t < 0).
+    tile : int
+        Trajectories per integrator call; the result does not depend on it.
+    progress : bool
+        tqdm bar on stderr.
+    max_memory, max_minutes : float, optional
+        Limits (GB, minutes) of the cost estimates checked before the coarse pass and before each round.
+    what : str
+        How the request is named in a refusal.
+
+    Returns
+    -------
+    Refinement
+    """
+    params = as_model(params, "params")
+    y1 = check.finite_array("y1", np.atleast_1d(np.asarray(y1, dtype=float)))
+    y2 = check.finite_array("y2", np.atleast_1d(np.asarray(y2, dtype=float)))
+    if y1.ndim != 1 or y2.ndim != 1 or y1.size < 2 or y2.size < 2:
+        raise InputError("y1 and y2 must be 1-D grid axes of at least 2 points each")
+    t_end = check.positive("t_end", t_end)
+    radius = check.positive("escape", escape)
+    tile = check.integer_at_least("tile", tile, 1)
+    halo = check.integer_at_least("halo", halo, 0)
+    steps = refinement_steps(params.tau, step, fine_step)
+    hc, levels = steps[0], steps[1:]
+    late = None
+    if late_periods is not None:
+        late = check.positive("late_periods", late_periods) * 2.0 * math.pi / params.Omega
+    ny, nx = y2.size, y1.size
+    n = nx * ny
+    m_fine = dde.grid_step(params.tau, levels[-1])[1]
+    tile_bytes, _ = limits.dde_cost(min(tile, n), t_end, levels[-1], m_fine, 0, history is not None)
+    coarse_min = limits.dde_cost(n, t_end, hc, dde.grid_step(params.tau, hc)[1])[1]
+    level_min = [limits.dde_cost(n, t_end, h, dde.grid_step(params.tau, h)[1])[1] for h in levels]
+    limits.check(f"{what} ({nx} x {ny} cells to t = {t_end:g} at step {hc:.3g}, the cells in doubt down to "
+                 f"{levels[-1]:.3g})", nbytes=15.0 * n + tile_bytes,
+                 minutes=coarse_min + ESTIMATED_FRACTION * sum(level_min), max_memory=max_memory,
+                 max_time=max_minutes)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, unit="traj", desc="safe basin", file=sys.stderr, leave=False)
+    start = time.perf_counter()
+    try:
+        esc, tesc, coarse_work = _integrate(params, range(n), y1, y2, t_end, radius, hc, history, tile, bar)
+        safe = ~esc.reshape(ny, nx)
+        tesc = tesc.reshape(ny, nx)
+        coarse_safe = safe.copy()
+        level = np.zeros((ny, nx), dtype=np.int8)  # 0: coarse; k: the k-th refinement level
+        doubt = uncertain_cells(safe, tesc, late, halo)
+        rounds, fine_work, reached = [], 0, [hc]
+        tolerance = STEP_TOLERANCE * n
+        k = 1  # the level being integrated, 1-based (level[] == 0: coarse)
+        while k <= len(levels) and doubt.any():
+            h = levels[k - 1]
+            reached.append(h)
+            todo, changed_here = doubt, 0
+            while True:
+                cells = np.flatnonzero(todo)
+                if cells.size == 0:
+                    break
+                limits.check(f"{what}: refining {cells.size} cells at step {h:.3g}",
+                             minutes=cells.size / n * level_min[k - 1], max_memory=max_memory,
+                             max_time=max_minutes, quiet=True)
+                if bar is not None:
+                    bar.total += cells.size
+                    bar.set_description(f"refining at step {h:.3g}")
+                    bar.refresh()
+                esc_f, tesc_f, work = _integrate(params, cells, y1, y2, t_end, radius, h, history, tile, bar)
+                fine_work += work
+                changed = np.zeros((ny, nx), dtype=bool)
+                changed.flat[cells] = safe.flat[cells] == esc_f
+                safe.flat[cells] = ~esc_f
+                tesc.flat[cells] = tesc_f
+                level.flat[cells] = k
+                rounds.append((h, int(cells.size), int(changed.sum())))
+                changed_here += int(changed.sum())
+                # a fate changed: its neighbours not yet at this level may be on the displaced boundary too
+                # (a new boundary pixel can only appear next to a changed cell, so this follows the boundary)
+                todo = _dilate(changed) & (level < k)
+            doubt = level == k
+            if changed_here <= tolerance:
+                break  # the fates have stopped changing with the step
+            # skip the levels that could not end the descent even if the changes fell at RK4's order (a fourth
+            # power of the step ratio per level, as on a smooth boundary): only a slower descent is left
+            done, k = k, k + 1
+            while k < len(levels) and changed_here / float(LEVEL_RATIO) ** (4 * (k - done)) > tolerance:
+                k += 1
+    finally:
+        if bar is not None:
+            bar.close()
+    return Refinement(safe=safe, escape_time=tesc, coarse_safe=coarse_safe, refined=level > 0, steps=tuple(reached),
+                      rounds=tuple(rounds), coarse_steps=coarse_work, fine_steps=fine_work,
+                      seconds=time.perf_counter() - start)
