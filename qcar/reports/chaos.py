@@ -56,8 +56,8 @@ def _window(case, w) -> str:
     """"F0 = a (x F0c)" or "F0 in [a, b] (x–y F0c)"."""
     c = case.sweep.F0c
     if w[0] == w[1]:
-        return f"F0 = {w[0]:g} ({w[0] / c:.2f} F0c)"
-    return f"F0 in [{w[0]:g}, {w[1]:g}] ({w[0] / c:.2f}–{w[1] / c:.2f} F0c)"
+        return f"F0 = {w[0]:g} ({w[0] / c:.3f} F0c)"
+    return f"F0 in [{w[0]:g}, {w[1]:g}] ({w[0] / c:.3f}–{w[1] / c:.3f} F0c)"
 
 
 def _row(r, sweep, k) -> str:
