@@ -16,7 +16,7 @@ def register(sub):
         description="Integrate Eq. (5) from (y1, y2) (constant history) together with its tangent equation, "
                     "whose delayed terms are exact on the integrator's grid, renormalising the tangent segment "
                     "on [t - tau, t] (Benettin); the exponent is the growth rate of its norm after the transient, "
-                    "with a 95%% interval from the spread of the block means. A stable equilibrium gives the "
+                    "with a 95% interval from the spread of the block means. A stable equilibrium gives the "
                     "real part of its rightmost characteristic root, a stable periodic orbit log|mu|/T of its "
                     "leading Floquet multiplier, a chaotic motion a positive value.")
     p.add_argument("--y1", type=finite_float, required=True, help="initial displacement y1(0)")

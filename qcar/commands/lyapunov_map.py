@@ -20,7 +20,7 @@ def register(sub):
         "lyapunov-map", help="largest Lyapunov exponent over a grid of two parameters (a sweep: tiled, on Dask)",
         description="The largest Lyapunov exponent of the trajectory from (y1, y2) at every point of a grid of two "
                     "of " + ", ".join(kind.axes) + " (qcar lyapunov at each point; the same sweep as qcar sweep "
-                    "lyapunov). Outputs lyapunov_max, its 95%% interval ci_low, ci_high, and escaped (1 when the "
+                    "lyapunov). Outputs lyapunov_max, its 95% interval ci_low, ci_high, and escaped (1 when the "
                     "trajectory escaped: no exponent).",
         epilog=sweep_command._EPILOG)
     g = p.add_argument_group("grid")
