@@ -205,3 +205,18 @@ def test_section4_report_and_figure(tmp_path, monkeypatch):
     for part in ("**Verdict.**", "#### no feedback", "#### Fig. 10 gains", "S_bb", "(chaos_section4.png)",
                  "(fig3_hopf.png)", "F0c = 0.251"):
         assert part in text, part
+
+
+@pytest.mark.parametrize("argv", [
+    ["lyapunov-map", "--x", "bogus", "0", "1", "3", "--y", "b2", "0", "1", "2", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "1", "3", "--y", "b2", "0", "1", "2", "--t-end", "0", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "1", "3", "--y", "b2", "0", "1", "2", "--blocks", "1", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "1", "3", "--y", "b2", "0", "1", "2", "--t-end", "1e12", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "1", "3", "--y", "F0", "0", "1", "2", "--out", "m"],
+])
+def test_map_refusals(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert _exit_code(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and len(captured.err.strip().splitlines()) == 1 and "Traceback" not in captured.err
+    assert not list(tmp_path.iterdir())
