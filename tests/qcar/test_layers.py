@@ -14,10 +14,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 QCAR = ROOT / "qcar"
 
-SOLVERS = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "qcar.resonance", "qcar.resonance_sim",
-           "qcar.compare", "qcar.sweep.spec", "qcar.sweep.store", "qcar.sweep.schedulers", "qcar.sweep.kinds",
-           "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io",
-           "qcar.refine")
+SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "qcar.resonance", "qcar.resonance_sim",
+                "qcar.compare", "qcar.sweep.spec", "qcar.sweep.store", "qcar.sweep.schedulers", "qcar.sweep.kinds",
+                "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io",
+                "qcar.refine", "qcar.hopf", "qcar.lyapunov", "qcar.limits", "qcar.vehicle", "qcar.orbits",
+                "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",
+                "qcar.parameters")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 
@@ -89,6 +91,27 @@ def test_no_import_circle():
         if n not in state:
             visit(n)
     assert not cycles, f"import circles: {cycles[:3]}"
+
+
+NOT_SOLVERS = ("qcar", "qcar.__main__", "qcar.cli", "qcar.reports", "qcar.figures",
+               "qcar.commands", "qcar.studies", "qcar.sweep", "qcar.sweep.plot")
+"""The layers above the solvers (and qcar's package files); every other module of qcar/ is a solver."""
+
+
+def _solvers() -> list[str]:
+    """Every module of qcar/ that is not in a layer above the solvers (new modules are covered unasked)."""
+    names = [_module_name(p) for p in QCAR.rglob("*.py")]
+    return sorted(n for n in names
+                  if not any(n == u or (n.startswith(u + ".") and u != "qcar" and u != "qcar.sweep")
+                             for u in NOT_SOLVERS))
+
+
+SOLVERS = _solvers()
+
+
+def test_the_solver_list_names_every_solver():
+    """The modules found as solvers are the ones named here: a new module is placed in a layer on purpose."""
+    assert set(SOLVERS) == set(SOLVER_NAMES), sorted(set(SOLVERS) ^ set(SOLVER_NAMES))
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
