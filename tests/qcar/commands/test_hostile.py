@@ -47,8 +47,9 @@ COMMANDS_WITH_MODEL = {
                                         "--F0", "0.1"],
     "continuation force-response": ["continuation", "force-response", "--omega", "0.9", "--F0-range", "0", "0.2"],
     "continuation critical-force": ["continuation", "critical-force"],
+    "lyapunov": ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10"],
 }
-FORCED = {"melnikov threshold", "simulate", "basin"}
+FORCED = {"melnikov threshold", "simulate", "basin", "lyapunov"}
 
 
 def _model_cases():
@@ -69,6 +70,34 @@ def _model_cases():
 
 
 SPECIFIC = [
+    # lyapunov
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "0"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "-5"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "1e12"],
+    ["lyapunov", "--y1", "nan", "--y2", "0", "--t-end", "10"],
+    ["lyapunov", "--y1", "0.1", "--y2", "inf", "--t-end", "10"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--transient", "20"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--transient", "-1"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--blocks", "1"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--renormalize", "0"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--step", "0"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--step", "1e-300"],
+    ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10", "--escape", "-1"],
+    ["lyapunov", "--y2", "0", "--t-end", "10"],
+    # lyapunov-map
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "b1", "0", "1", "3"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "bogus", "0", "1", "3", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "F0", "0", "1", "3", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0.5", "0", "3", "--y", "b1", "0", "1", "3", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "0", "--y", "b1", "0", "1", "3", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "100000", "--y", "b1", "0", "1", "100000", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "nan", "3", "--y", "b1", "0", "1", "3", "--out", "m"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "b1", "0", "1", "3", "--out", "foreign"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "b1", "0", "1", "3", "--out", "blocker/m"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "b1", "0", "1", "3", "--out", "m", "--t-end", "1e12"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "b1", "0", "1", "3", "--out", "m", "--scheduler",
+     "tls://127.0.0.1:1"],
+    ["lyapunov-map", "--x", "F0", "0", "0.5", "3", "--y", "b1", "0", "1", "3", "--out", "m", "--csv", LONG],
     # continuation
     ["continuation", "frequency-response", "--omega-range", "1.2", "0.8", "--F0", "0.1"],
     ["continuation", "frequency-response", "--omega-range", "0", "1", "--F0", "0.1"],
