@@ -268,7 +268,11 @@ def test_every_numbered_equation_is_in_the_registry():
 # the symbolic witness's deterministic budget
 
 def test_verifier_uses_no_clock_signal_or_thread():
-    """The budget is sizes and counts only, so verdicts cannot depend on machine speed or load."""
+    """The budget is sizes and counts only, so verdicts cannot depend on machine speed or load.
+
+    Worker processes (``multiprocessing``, ``concurrent.futures``) are allowed: each judges whole
+    entries with the same code, and the test below checks that they give the serial verdicts.
+    """
     import ast
     import inspect
 
@@ -277,10 +281,19 @@ def test_verifier_uses_no_clock_signal_or_thread():
     tree = ast.parse(inspect.getsource(verify))
     imported = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     imported |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-    assert not imported & {"signal", "time", "threading", "multiprocessing", "concurrent", "resource"}
+    assert not imported & {"signal", "time", "threading", "resource"}
     names = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
     names |= {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
     assert not names & {"setitimer", "alarm", "SIGALRM", "perf_counter", "monotonic", "SYMBOLIC_SECONDS"}
+
+
+def test_verdicts_from_worker_processes_are_the_serial_verdicts():
+    from derive.verify import verify_all
+
+    red = all_rederived("2")
+    serial = [v.as_dict() for v in verify_all("2", rederived=red, workers=1)]
+    forked = [v.as_dict() for v in verify_all("2", rederived=red, workers=2)]
+    assert forked == serial and len(serial) > 5
 
 
 def _random_expressions(n=60, seed=3):
