@@ -416,7 +416,11 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
     transient = t_end / 5 if transient is None else check.nonnegative("transient", transient)
     blocks = check.integer_at_least("blocks", blocks, 2)
     renormalize = check.positive("renormalize", renormalize)
-    v = np.array([check.finite("tangent[0]", tangent[0]), check.finite("tangent[1]", tangent[1])])
+    try:
+        t0, t1 = tangent
+    except (TypeError, ValueError):
+        raise InputError(f"tangent must be two numbers (a vector of the state space), got {tangent!r}") from None
+    v = np.array([check.finite("tangent[0]", t0), check.finite("tangent[1]", t1)])
     if not np.any(v):
         raise InputError("tangent must not be the zero vector")
     tau = models[0].tau

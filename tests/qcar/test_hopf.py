@@ -129,6 +129,7 @@ def _exit_code(argv) -> int:
     ["stability", "hopf", "--tau", "0.4", "--png", "/nonexistent/x.png"],
     ["stability", "hopf", "--tau", "0.4", "--csv", "."],
     ["stability", "hopf", "--tau", "0.4", "--ds", "1e-12"],
+    ["stability", "hopf", "--tau", "0.4", "--b1-range", "-1e7", "1e7"],
 ])
 def test_command_refusals(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)

@@ -109,6 +109,7 @@ def test_trajectory_is_the_basin_kernels():
 @pytest.mark.parametrize("kwargs,match", [
     (dict(model=[Model(tau=0.1), Model(tau=0.2)]), "same delay"),
     (dict(tangent=(0.0, 0.0)), "zero vector"),
+    (dict(tangent=1.0), "two numbers"),
     (dict(transient=99.999), "fewer than"),
     (dict(t_end=0.0), "t_end"),
     (dict(blocks=1), "blocks"),
