@@ -83,15 +83,21 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        if getattr(args, "max_memory", None) is not None or getattr(args, "max_minutes", None) is not None:
-            from qcar import limits
+        import contextlib
 
-            limits.configure(getattr(args, "max_memory", None), getattr(args, "max_minutes", None))
         import numpy as np
 
+        limit_args = getattr(args, "max_memory", None), getattr(args, "max_minutes", None)
+        if any(v is not None for v in limit_args):
+            from qcar import limits
+
+            # this run's limits only: main() called in process (tests, notebooks) leaves the next call's alone
+            scope = limits.configured(*limit_args)
+        else:
+            scope = contextlib.nullcontext()
         # floating-point warnings are the solvers' business: each result a command prints is checked
         # (a non-finite one where a number is due is an InputError sentence), never a raw numpy warning
-        with np.errstate(all="ignore"):
+        with scope, np.errstate(all="ignore"):
             code = args.func(args)
     except InputError as exc:  # bad input: one sentence; anything else is a bug and keeps its traceback
         print(f"qcar {args.command}: error: {exc}", file=sys.stderr)

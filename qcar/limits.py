@@ -16,6 +16,7 @@ bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -48,6 +49,18 @@ def configure(max_memory: float | None = None, max_minutes_: float | None = None
             if not (math.isfinite(val) and val > 0):
                 raise InputError(f"--max-{key} must be a positive number, got {val:g}")
             _OVERRIDE[key] = float(val)
+
+
+@contextlib.contextmanager
+def configured(max_memory: float | None = None, max_minutes_: float | None = None):
+    """The limits of :func:`configure` for the duration of a ``with`` block (one command run in process)."""
+    saved = dict(_OVERRIDE)
+    try:
+        configure(max_memory, max_minutes_)
+        yield
+    finally:
+        _OVERRIDE.clear()
+        _OVERRIDE.update(saved)
 
 
 def _env_float(name: str, default: float) -> float:

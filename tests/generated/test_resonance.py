@@ -125,6 +125,7 @@ def test_twice_lambda_sin_omega_t_solves_the_undamped_forced_oscillator(F, om, t
     y, dy = 2 * lam_ * np.sin(om * t), 2 * lam_ * om * np.cos(om * t)
     d1, d2 = model.rhs(y, dy, 0.0, 0.0, t, 0.0, 0.0, 0.0, 0.0, 0.0, F, om, 1.0)
     scale = abs(F) + abs(2 * lam_) * (1 + om**2)
+    scale += 1e-300                  # a subnormal F0 (5e-324): its products round to 0 or one subnormal step
     assert d1 == pytest.approx(dy, abs=1e-14 * scale)
     assert d2 == pytest.approx(-om**2 * y, abs=1e-13 * scale)               # = d(dy)/dt
 

@@ -15,18 +15,12 @@ import math
 import numpy as np
 import pytest
 
-from qcar import basins, conventions, limits, refine
+from qcar import basins, conventions, refine
 from qcar.cli import main
 from qcar.errors import InputError
 from qcar.studies.basins import panel_model
 
 FINE = conventions.BASIN_FINE_STEP
-
-
-@pytest.fixture(autouse=True)
-def _default_limits(monkeypatch):
-    # an in-process command test elsewhere (--max-minutes) leaves qcar.limits' process-wide override set
-    monkeypatch.setattr(limits, "_OVERRIDE", {})
 
 
 def _pair(panel, grid, periods):

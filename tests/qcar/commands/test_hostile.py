@@ -381,3 +381,13 @@ def test_stale_temporaries_of_a_killed_writer_are_removed(tmp_path):
     alive.write_text("")
     write_text(tmp_path / "out.txt", "done")
     assert not dead.exists() and alive.exists() and (tmp_path / "out.txt").read_text() == "done"
+
+
+def test_a_limit_given_to_one_command_does_not_outlive_it(capsys):
+    """--max-minutes is this run's limit: main() called in process again (a test, a notebook) has the default."""
+    from qcar import limits
+
+    before = limits.max_minutes(), limits.max_memory_gb()
+    assert main(["basin", "--grid", "200", "--max-minutes", "1e-6"]) == 2
+    assert "1e-06 minutes" in capsys.readouterr().err
+    assert (limits.max_minutes(), limits.max_memory_gb()) == before
