@@ -103,15 +103,17 @@ def _step(label):
 
 
 GENERATED_USED = {
-    "model": ("model",),
-    "stability": ("stability",),
+    "model": ("model", "melnikov"),
+    "stability": ("stability", "model", "melnikov"),
     "melnikov": ("melnikov", "model"),
     "basins": ("model", "melnikov", "stability"),
     "compare": ("model", "melnikov"),
     "chaos": ("model", "melnikov", "stability", "hopf"),
-    "resonance": ("resonance", "model"),
+    "resonance": ("resonance", "model", "melnikov"),
+    "orbits": ("model", "melnikov", "resonance"),
 }
-"""The generated modules each section (and so each of its figures) evaluates; a figure of no section needs all."""
+"""The generated modules each section (and so each of its figures) evaluates; a figure of no section, or a
+section missing here, needs all."""
 
 
 def _derivations_part(emit, regenerate: bool, modules=None) -> list[str]:
@@ -196,7 +198,7 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
         section_of = {f: key for _, key, mod in sections for f in mod.FIGURES}
         needed = {section_of.get(name) for name in wanted if name in figures} | (wanted & set(GENERATED_USED))
         modules = set() if not needed else (
-            None if None in needed else {m for key in needed for m in GENERATED_USED[key]})
+            None if not needed <= set(GENERATED_USED) else {m for key in needed for m in GENERATED_USED[key]})
     parts += _derivations_part(emit, regenerate, modules) if check_derivations else [
         "## Derivations", "", "Not checked in this run (`check_derivations=False`).", ""]
 

@@ -44,6 +44,23 @@ def test_every_section_report_module_exists_and_reports():
         assert set(mod.FIGURES) <= set(figures), f"{title} shows a figure nobody draws"
 
 
+@pytest.mark.parametrize("key", [key for _, key in rep.SECTION_REPORTS])
+def test_a_section_checks_every_generated_module_it_imports(key):
+    """reproduce --only KEY drift-checks GENERATED_USED[KEY]: at least the modules its report, study and figure
+    import (a fresh interpreter; a module imported only later, inside a function, is not seen here)."""
+    import subprocess
+    import sys
+
+    code = (f"import importlib, sys\n"
+            f"for name in ('qcar.reports.{key}', 'qcar.studies.{key}', 'qcar.figures.fig_{key}'):\n"
+            f"    try:\n        importlib.import_module(name)\n"
+            f"    except ModuleNotFoundError as e:\n        assert e.name == name, e\n"
+            f"print(' '.join(m[10:] for m in sys.modules if m.startswith('generated.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert key in rep.GENERATED_USED, f"section {key} has no entry in GENERATED_USED"
+    assert set(out) <= set(rep.GENERATED_USED[key]), f"{key} imports {sorted(set(out))}"
+
+
 def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys):
     """The quick run without its two slowest steps (the drift check and the full verify, tested on their own)."""
     from qcar.figures import registry
