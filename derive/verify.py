@@ -30,11 +30,18 @@ it is attempted for sides of at most ``SYMBOLIC_MAX_OPS`` operations, and each
 expression tree before the step, keeps its result within ``EXPAND_MAX_SIZE`` /
 ``CANCEL_MAX_SIZE`` leaves; ``simplify`` only below ``SIMPLIFY_MAX_OPS``
 operations and ``SIMPLIFY_MAX_GENERATORS`` generators.  No clock, signal or
-thread is involved.
+thread is involved.  SymPy's multivariate factorisation (Wang's algorithm, reached
+from ``simplify`` through ``trigsimp`` and ``factor``) draws random evaluation
+points from SymPy's own generator, whose state depends on whatever ran before in
+the process; every simplification here starts from one fixed seed
+(:func:`_fixed_sympy_seed`), so its path, and so its time, depends on the
+expression alone — not on the order of tests or entries (an unlucky state once
+turned a 2-second simplification into a half-hour one).
 """
 
 from __future__ import annotations
 
+import contextlib
 import zlib
 from dataclasses import dataclass, field, replace
 from math import comb
@@ -361,8 +368,25 @@ def _generators(expr) -> int:
     return len(opt.gens)
 
 
+SYMPY_SEED = 2011
+"""The seed of SymPy's random generator at the start of every simplification (any fixed value)."""
+
+
+@contextlib.contextmanager
+def _fixed_sympy_seed():
+    """SymPy's generator seeded with ``SYMPY_SEED`` inside the block, its previous state restored after."""
+    from sympy.core import random as sympy_random
+
+    saved = sympy_random.rng.getstate()
+    sympy_random.rng.seed(SYMPY_SEED)
+    try:
+        yield
+    finally:
+        sympy_random.rng.setstate(saved)
+
+
 def _simplify(expr):
-    """``expr`` expanded, cancelled and simplified, each step within its budget.
+    """``expr`` expanded, cancelled and simplified, each step within its budget, from a fixed random seed.
 
     Returns
     -------
@@ -371,6 +395,11 @@ def _simplify(expr):
         ``CANCEL_MAX_SIZE``); the cancelled form when only ``simplify`` is
         (``SIMPLIFY_MAX_OPS``, ``SIMPLIFY_MAX_GENERATORS``).
     """
+    with _fixed_sympy_seed():
+        return _simplify_steps(expr)
+
+
+def _simplify_steps(expr):
     if expansion_bound(expr)[1] > EXPAND_MAX_SIZE:
         return None
     expr = sp.expand(expr)

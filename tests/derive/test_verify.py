@@ -426,3 +426,30 @@ def test_over_budget_entries_are_judged_by_the_numeric_witness_and_a_mutation_di
     bad = judge(mutate(entry, big * sp.Rational(4097, 4096)), red)
     assert bad.status == "differs" and bad.counterexample is not None
     assert "too large for a symbolic difference" in bad.note
+
+
+def test_simplify_starts_from_the_same_random_state_whatever_ran_before(monkeypatch):
+    """SymPy's factorisation draws random points; each simplification starts from one seed, and leaves the
+    caller's generator as it found it (a half-hour simplification once came from an unlucky prior state)."""
+    from sympy.core import random as sympy_random
+
+    from derive import verify
+
+    seen = []
+    real = sp.simplify
+
+    def spy(expr, *args, **kwargs):
+        seen.append(sympy_random.rng.getstate())
+        return real(expr, *args, **kwargs)
+
+    monkeypatch.setattr(verify.sp, "simplify", spy)
+    x, y = sp.symbols("x y")
+    e = (sp.sin(x) ** 2 * y + sp.cos(x) ** 2 * y - y) / (x + y) + x * y
+    results = []
+    for prior in (0, 1, 12345):
+        sympy_random.rng.seed(prior)
+        before = sympy_random.rng.getstate()
+        results.append(verify._simplify(e))
+        assert sympy_random.rng.getstate() == before
+    assert len(seen) == 3 and seen[0] == seen[1] == seen[2]
+    assert results[0] == results[1] == results[2] == x * y
