@@ -11,13 +11,17 @@ callers need, as text and pickles:
 
 The longest sections are submitted first, so two workers finish together.
 What a worker returns is what the same function returns in the parent: the
-derivations are deterministic and nothing depends on the process (tested in
+derivations are deterministic and nothing depends on the process (each section
+is derived from one fixed seed of SymPy's random generator, which its
+factorisations draw from, so not even its running time depends on what ran
+before it) (tested in
 tests/derive/test_parallel.py against the serial path).  Without ``fork``
 (or with ``workers=1``) everything is derived in this process.
 """
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import sys
@@ -28,6 +32,24 @@ from derive.rederived import SECTION_MODULES
 # Longest first (cold derivation times measured on this machine: multiple_scales about 12 s,
 # melnikov 9, hopf 7, model 2, stability 1); a module not named here goes last.
 COST_ORDER = ("derive.multiple_scales", "derive.melnikov", "derive.hopf", "derive.model", "derive.stability")
+
+
+SYMPY_SEED = 2011
+"""The seed of SymPy's random generator at the start of each section's derivation and of each of the
+verifier's simplifications (any fixed value: what matters is that it does not depend on what ran before)."""
+
+
+@contextlib.contextmanager
+def fixed_sympy_seed():
+    """SymPy's generator seeded with ``SYMPY_SEED`` inside the block, its previous state restored after."""
+    from sympy.core import random as sympy_random
+
+    saved = sympy_random.rng.getstate()
+    sympy_random.rng.seed(SYMPY_SEED)
+    try:
+        yield
+    finally:
+        sympy_random.rng.setstate(saved)
 
 
 @dataclass(frozen=True)
@@ -47,7 +69,12 @@ def section_products(name: str) -> SectionProducts:
 
     from derive import emit, render
 
-    mod = importlib.import_module(name)
+    with fixed_sympy_seed():
+        return _section_products(importlib.import_module(name), emit, render)
+
+
+def _section_products(mod, emit, render) -> SectionProducts:
+    name = mod.__name__
     specs = mod.generated_functions()
     source = None
     if specs:

@@ -34,14 +34,13 @@ thread is involved.  SymPy's multivariate factorisation (Wang's algorithm, reach
 from ``simplify`` through ``trigsimp`` and ``factor``) draws random evaluation
 points from SymPy's own generator, whose state depends on whatever ran before in
 the process; every simplification here starts from one fixed seed
-(:func:`_fixed_sympy_seed`), so its path, and so its time, depends on the
+(``derive.parallel.fixed_sympy_seed``), so its path, and so its time, depends on the
 expression alone — not on the order of tests or entries (an unlucky state once
 turned a 2-second simplification into a half-hour one).
 """
 
 from __future__ import annotations
 
-import contextlib
 import zlib
 from dataclasses import dataclass, field, replace
 from math import comb
@@ -52,6 +51,7 @@ from sympy.core.function import AppliedUndef
 from sympy.polys.polyerrors import PolificationFailed
 from sympy.polys.polytools import parallel_poly_from_expr
 
+from derive.parallel import fixed_sympy_seed as _fixed_sympy_seed
 from derive.printed import Printed, all_entries
 from derive.rederived import Rederived, all_rederived
 from derive.symbols import sfb
@@ -366,23 +366,6 @@ def _generators(expr) -> int:
     except PolificationFailed:
         return len(expr.free_symbols)
     return len(opt.gens)
-
-
-SYMPY_SEED = 2011
-"""The seed of SymPy's random generator at the start of every simplification (any fixed value)."""
-
-
-@contextlib.contextmanager
-def _fixed_sympy_seed():
-    """SymPy's generator seeded with ``SYMPY_SEED`` inside the block, its previous state restored after."""
-    from sympy.core import random as sympy_random
-
-    saved = sympy_random.rng.getstate()
-    sympy_random.rng.seed(SYMPY_SEED)
-    try:
-        yield
-    finally:
-        sympy_random.rng.setstate(saved)
 
 
 def _simplify(expr):
