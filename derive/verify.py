@@ -179,8 +179,11 @@ def _evaluate(expr, point):
     with mpmath.workdps(DPS):
         try:
             if expr.has(sp.Integral):
-                val = sp.N(expr.subs(point), DPS)
-                val = mpmath.mpc(complex(val)) if val.is_number else None
+                expr = expr.subs(point)
+                expr = expr.xreplace({i: _quadrature(i) for i in expr.atoms(sp.Integral)})
+                val = sp.N(expr, DPS)
+                # all DPS digits (complex() would round to double precision)
+                val = mpmath.mpc(*(mpmath.mpf(str(x)) for x in val.as_real_imag())) if val.is_number else None
             else:
                 syms = sorted(expr.free_symbols, key=str)
                 fn = sp.lambdify(syms, expr, modules="mpmath")
@@ -190,6 +193,22 @@ def _evaluate(expr, point):
         if val is None or not mpmath.isfinite(val):
             return None
         return val
+
+
+def _quadrature(integral):
+    """A definite integral over one variable, its other symbols given numbers, by mpmath's tanh-sinh
+    quadrature of the lambdified integrand in DPS digits (``sympy.N`` substitutes into the integrand
+    symbolically at every node: ten times slower, to the same digits); others are left to ``sympy.N``."""
+    if len(integral.limits) != 1 or len(integral.limits[0]) != 3 or len(integral.free_symbols) > 0:
+        return integral
+    var, lo, hi = integral.limits[0]
+    if integral.function.free_symbols - {var}:
+        return integral
+    f = sp.lambdify(var, integral.function, modules="mpmath")
+    a, b = (mpmath.mpmathify(complex(sp.N(x, DPS))) if x.is_finite else
+            (mpmath.inf if x == sp.oo else -mpmath.inf) for x in (lo, hi))
+    val = mpmath.quad(f, [a, b])
+    return sp.Float(val.real, DPS) if mpmath.im(val) == 0 else sp.Float(val.real, DPS) + sp.I * sp.Float(val.imag, DPS)
 
 
 class _Points:
@@ -641,9 +660,12 @@ def verify_all(section: str | None = None, entries=None, rederived=None, *, work
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     _JOBS = (chosen, rederived)
+    # Section 5's entries first: they are nine tenths of the judging time (p_subharmonic alone 11 s of 56
+    # on this machine), so started last they would leave one worker finishing alone
+    order = sorted(range(len(chosen)), key=lambda i: not chosen[i].section.startswith("5"))
     try:
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            futures = {pool.submit(_judge_index, i): i for i in range(len(chosen))}
+            futures = {pool.submit(_judge_index, i): i for i in order}
             results = [None] * len(chosen)
             for fut in as_completed(futures):
                 i = futures[fut]
