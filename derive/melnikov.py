@@ -95,7 +95,16 @@ class Section4:
 
 
 def _zero(expr) -> bool:
-    expr = sp.simplify(sp.expand(expr))
+    """Whether ``expr`` vanishes identically, by the cheapest proof that works: expansion, then the
+    exponential form expanded and cancelled (the hyperbolic identities of this section), then ``simplify``.
+    Each step that reaches 0 is a proof; only the last may fail to find one."""
+    expr = sp.expand(expr)
+    if expr == 0:
+        return True
+    as_exp = sp.expand(expr.rewrite(sp.exp))
+    if as_exp == 0 or sp.cancel(sp.together(as_exp)) == 0:
+        return True
+    expr = sp.simplify(expr)
     if expr == 0:
         return True
     return sp.simplify(expr.rewrite(sp.exp)) == 0
