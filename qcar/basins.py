@@ -182,7 +182,7 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     step : float, optional
         Integration step of every cell; with ``refine``, of the coarse pass (default
         ``qcar.conventions.BASIN_COARSE_STEP``). Without refinement the default is
-        ``qcar.conventions.BASIN_FINE_STEP``, the largest fixed step whose fates pass the rule of docs/basins.md.
+        ``qcar.conventions.BASIN_FINE_STEP``, a step whose fates pass the rule of docs/basins.md on every panel.
     tile : int
         Trajectories per tile; tiles are integrated one after the other so that
         memory stays bounded for any N. The result does not depend on it.

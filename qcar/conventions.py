@@ -73,8 +73,9 @@ BASIN_COARSE_STEP = 0.1
 
 At 0.1 the fixed-step basins of Figs. 7-11 and 12b already give 99.93-99.96 % of their 400² cells the
 reference's fate; the cells that differ lie on the boundary and are refined. A coarser pass is cheaper but
-misses thin filaments of the safe set entirely (no boundary to refine from): at 0.2 the refined basins of
-Figs. 7 and 12b keep 12 and 9 wrong cells of 200² that 0.1 does not (benchmarks/results/bench_fate.md).
+misses thin filaments of the safe set entirely (no boundary to refine from): started at 0.2 the refined
+400² basins of Figs. 7, 12a and 12b keep 60, 166 and 49 cells wrong, against 6, 88 and 0 from 0.1, and
+Fig. 12a falls below 99.9 % (benchmarks/results/bench_fate.md).
 """
 
 BASIN_FINE_STEP = 0.002
