@@ -204,7 +204,21 @@ def render(data):
         lines.append("Basin 400² × 20 periods against jitcdde: see bench_fate.md (not yet measured).")
     else:
         lines.append("Basin 400² × 20 periods against jitcdde at matched fate accuracy: measured by "
-                     "`benchmarks/bench_fate.py`, see [bench_fate.md](bench_fate.md).")
+                     "`benchmarks/bench_fate.py` (its own run, its load in its file), see [bench_fate.md](bench_fate.md):")
+        lines += ["", "| case | qcar default wall (min / median) | jitcdde wall, extrapolated (min / median) "
+                  "| ratio (min / median) | target | verdict |", "|---|---|---|---|---|---|"]
+        for case, b in fate.get("benchmark", {}).items():
+            s, j = b.get("summary", {}), b.get("jitcdde", {})
+            if "jitcdde" not in s:
+                lines.append(f"| Fig. {case} | {s['qcar_default']['wall_min']:.2f} / "
+                             f"{s['qcar_default']['wall_median']:.2f} s | – | – | >= 200x jitcdde | "
+                             f"no comparison: jitcdde {j.get('status', 'not run')} |")
+                continue
+            q, jt = s["qcar_default"], s["jitcdde"]
+            lo, med = jt["wall_min"] / q["wall_min"], jt["wall_median"] / q["wall_median"]
+            lines.append(f"| Fig. {case} | {q['wall_min']:.2f} / {q['wall_median']:.2f} s | {jt['wall_min']:.1f} / "
+                         f"{jt['wall_median']:.1f} s | {lo:.0f}x / {med:.0f}x | >= 200x jitcdde | "
+                         f"{'met' if med >= 200 else 'not met'} (medians) |")
     lines += [
         "",
         "Notes",
