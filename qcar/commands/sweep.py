@@ -42,7 +42,7 @@ def _add_param(group, p) -> None:
 
 
 def register(sub):
-    from qcar.sweep import KINDS, SCHEDULERS
+    from qcar.sweep import KINDS
 
     p = sub.add_parser(
         "sweep", help="sweep a result over a grid of two parameters (tiled, resumable, on Dask)",
@@ -53,37 +53,44 @@ def register(sub):
     kinds = p.add_subparsers(dest="kind", metavar="KIND", parser_class=type(p))
     for kind in KINDS.values():
         k = kinds.add_parser(kind.name, help=kind.summary, description=kind.summary, epilog=_EPILOG)
-        g = k.add_argument_group("grid")
-        g.add_argument("--x", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
-                       help=f"column parameter, N points from LO to HI; NAME one of {', '.join(kind.axes)}")
-        g.add_argument("--y", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
-                       help="row parameter, as --x")
-        g.add_argument("--tile", type=integer, default=kind.default_tile,
-                       help="tile side in grid points (tiles are TILE x TILE blocks)")
-        fixed = k.add_argument_group("fixed parameters (a swept one may not be given)")
-        for param in kind.params:
-            _add_param(fixed, param)
-        r = k.add_argument_group("run")
-        r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
-                       help="output directory: manifest.json, tiles/, result.json (created if needed)")
-        r.add_argument("--scheduler", default=None, metavar="|".join(SCHEDULERS) + "|ADDRESS",
-                       help="serial (no Dask), threads or local (Dask's threaded or multiprocessing "
-                            "scheduler), or a dask.distributed scheduler address such as tcp://host:8786; "
-                            "default: local when Dask is installed, else serial (said once on stderr)")
-        r.add_argument("--workers", type=integer, default=argparse.SUPPRESS,
-                       help="worker count for threads/local (default: the CPU count)")
-        r.add_argument("--png", metavar="FILE", default=argparse.SUPPRESS,
-                       help="also draw a heat map of the values (default: none)")
-        r.add_argument("--csv", metavar="FILE", default=argparse.SUPPRESS,
-                       help="also write the values as CSV, one row per grid point (x, y, every output)")
-        r.add_argument("--force", action="store_true",
-                       help="write into an existing DIR that holds other files but no sweep manifest")
-        r.add_argument("--quiet", action="store_true", help="no progress on stderr")
-        r.add_argument("--json", action="store_true",
-                       help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
+        add_sweep_options(k, kind)
         add_limit_options(k)
         k.set_defaults(func=run)
     p.set_defaults(func=run, kind=None, _parser=p)
+
+
+def add_sweep_options(parser, kind, heat_map_of: str = "the values") -> None:
+    """The grid, fixed-parameter and run options of a sweep of ``kind`` (qcar sweep KIND, qcar lyapunov-map)."""
+    from qcar.sweep import SCHEDULERS
+
+    g = parser.add_argument_group("grid")
+    g.add_argument("--x", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
+                   help=f"column parameter, N points from LO to HI; NAME one of {', '.join(kind.axes)}")
+    g.add_argument("--y", nargs=4, required=True, default=argparse.SUPPRESS, metavar=("NAME", "LO", "HI", "N"),
+                   help="row parameter, as --x")
+    g.add_argument("--tile", type=integer, default=kind.default_tile,
+                   help="tile side in grid points (tiles are TILE x TILE blocks)")
+    fixed = parser.add_argument_group("fixed parameters (a swept one may not be given)")
+    for param in kind.params:
+        _add_param(fixed, param)
+    r = parser.add_argument_group("run")
+    r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
+                   help="output directory: manifest.json, tiles/, result.json (created if needed)")
+    r.add_argument("--scheduler", default=None, metavar="|".join(SCHEDULERS) + "|ADDRESS",
+                   help="serial (no Dask), threads or local (Dask's threaded or multiprocessing "
+                        "scheduler), or a dask.distributed scheduler address such as tcp://host:8786; "
+                        "default: local when Dask is installed, else serial (said once on stderr)")
+    r.add_argument("--workers", type=integer, default=argparse.SUPPRESS,
+                   help="worker count for threads/local (default: the CPU count)")
+    r.add_argument("--png", metavar="FILE", default=argparse.SUPPRESS,
+                   help=f"also draw a heat map of {heat_map_of} (default: none)")
+    r.add_argument("--csv", metavar="FILE", default=argparse.SUPPRESS,
+                   help="also write the values as CSV, one row per grid point (x, y, every output)")
+    r.add_argument("--force", action="store_true",
+                   help="write into an existing DIR that holds other files but no sweep manifest")
+    r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    r.add_argument("--json", action="store_true",
+                   help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
 
 
 def run(args) -> int:
