@@ -85,19 +85,35 @@ tests/qcar/test_dde.py checks that it matches.
 """
 
 
-def _rhs_source_sha256() -> str | None:
-    """sha256 of the source of ``generated.model.rhs`` now (None if the source is unavailable)."""
+def sources_sha256(*functions) -> str | None:
+    """sha256 of the concatenated sources of ``functions`` now (None if a source is unavailable)."""
     try:
-        return hashlib.sha256(inspect.getsource(_gen_model.rhs).encode()).hexdigest()
+        text = "".join(inspect.getsource(f) for f in functions)
     except (OSError, TypeError):
         return None
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
-_CACHE = _rhs_source_sha256() == _RHS_SHA256
-if not _CACHE:
-    warnings.warn(f"qcar.dde: generated.model.rhs differs from the source the kernel cache was built for, so the "
-                  f"kernel is compiled in every process (numba's on-disk cache is off). To re-enable the cache, set "
-                  f"_RHS_SHA256 in {__file__} to {_rhs_source_sha256()!r}.", RuntimeWarning)
+def kernel_cache_allowed(owner: str, functions, expected: str, constant: str, path: str) -> bool:
+    """Whether a kernel compiling ``functions`` in may use numba's on-disk cache: only when their sources
+    hash to ``expected`` (the module constant named ``constant`` in ``path``); otherwise a warning says so
+    and which hash to set there."""
+    now = sources_sha256(*functions)
+    if now == expected:
+        return True
+    names = "/".join(f.__name__ for f in functions)
+    warnings.warn(f"{owner}: generated.model.{names} differ from the sources the kernel cache was built for, so "
+                  f"the kernel is compiled in every process (numba's on-disk cache is off). To re-enable the cache, "
+                  f"set {constant} in {path} to {now!r}.", RuntimeWarning)
+    return False
+
+
+def _rhs_source_sha256() -> str | None:
+    """sha256 of the source of ``generated.model.rhs`` now (None if the source is unavailable)."""
+    return sources_sha256(_gen_model.rhs)
+
+
+_CACHE = kernel_cache_allowed("qcar.dde", (_gen_model.rhs,), _RHS_SHA256, "_RHS_SHA256", __file__)
 
 _rhs = numba.njit(cache=_CACHE)(_gen_model.rhs)
 

@@ -55,11 +55,9 @@ JiTCSDE", Chaos 28 (2018) 043116 (jitcdde_lyap: one trajectory, a different sche
 
 from __future__ import annotations
 
-import hashlib
 import inspect
 import math
 import sys
-import warnings
 from dataclasses import dataclass
 
 import numba
@@ -110,18 +108,11 @@ without the cache and a warning says which hash to put here (tests/qcar/test_lya
 
 
 def _sources_sha256() -> str | None:
-    try:
-        text = inspect.getsource(_gen_model.rhs) + inspect.getsource(_gen_model.rhs_jacobian)
-    except (OSError, TypeError):
-        return None
-    return hashlib.sha256(text.encode()).hexdigest()
+    return dde.sources_sha256(_gen_model.rhs, _gen_model.rhs_jacobian)
 
 
-_CACHE = _sources_sha256() == _SOURCES_SHA256
-if not _CACHE:
-    warnings.warn(f"qcar.lyapunov: generated.model.rhs/rhs_jacobian differ from the sources the kernel cache was "
-                  f"built for, so the kernel is compiled in every process (numba's on-disk cache is off). To "
-                  f"re-enable it, set _SOURCES_SHA256 in {__file__} to {_sources_sha256()!r}.", RuntimeWarning)
+_CACHE = dde.kernel_cache_allowed("qcar.lyapunov", (_gen_model.rhs, _gen_model.rhs_jacobian), _SOURCES_SHA256,
+                                  "_SOURCES_SHA256", __file__)
 
 _rhs = numba.njit(cache=_CACHE)(_gen_model.rhs)
 _jac = numba.njit(cache=_CACHE)(_gen_model.rhs_jacobian)
@@ -135,6 +126,19 @@ def _field(y1, y2, d1, d2, e1, e2, f1, f2, t, p):
     g1 = j[0] * e1 + j[1] * e2 + j[2] * f1 + j[3] * f2
     g2 = j[4] * e1 + j[5] * e2 + j[6] * f1 + j[7] * f2
     return a, b, g1, g2
+
+
+@numba.njit(cache=_CACHE, inline="always")
+def _stage(y1, y2, e1, e2, c, k1, k2, l1, l2, d1, d2, f1, f2, t, ode, p):
+    """One RK4 stage of the joint field at (y, e) + c (k, l), time t: delayed state d and tangent f (an ODE,
+    m = 0, delays nothing: its delayed arguments are the stage's own)."""
+    s1 = y1 + c * k1
+    s2 = y2 + c * k2
+    u1 = e1 + c * l1
+    u2 = e2 + c * l2
+    if ode:
+        return _field(s1, s2, s1, s2, u1, u2, u1, u2, t, p)
+    return _field(s1, s2, d1, d2, u1, u2, f1, f2, t, p)
 
 
 @numba.njit(cache=_CACHE, inline="always")
@@ -218,33 +222,9 @@ def _lane(i, n, nsteps, h, m, R, renorm, checkpoints, p, radius, ring, h0, hd, k
         dm2 = db2 = h0[i, 1]
         fm1 = fb1 = hd[i, 0]
         fm2 = fb2 = hd[i, 1]
-    # stage 2
-    s1 = y1 + half * k11
-    s2 = y2 + half * k12
-    u1 = e1 + half * l11
-    u2 = e2 + half * l12
-    if ode:
-        k21, k22, l21, l22 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
-    else:
-        k21, k22, l21, l22 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
-    # stage 3
-    s1 = y1 + half * k21
-    s2 = y2 + half * k22
-    u1 = e1 + half * l21
-    u2 = e2 + half * l22
-    if ode:
-        k31, k32, l31, l32 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + half, p)
-    else:
-        k31, k32, l31, l32 = _field(s1, s2, dm1, dm2, u1, u2, fm1, fm2, t + half, p)
-    # stage 4
-    s1 = y1 + h * k31
-    s2 = y2 + h * k32
-    u1 = e1 + h * l31
-    u2 = e2 + h * l32
-    if ode:
-        k41, k42, l41, l42 = _field(s1, s2, s1, s2, u1, u2, u1, u2, t + h, p)
-    else:
-        k41, k42, l41, l42 = _field(s1, s2, db1, db2, u1, u2, fb1, fb2, t + h, p)
+    k21, k22, l21, l22 = _stage(y1, y2, e1, e2, half, k11, k12, l11, l12, dm1, dm2, fm1, fm2, t + half, ode, p)
+    k31, k32, l31, l32 = _stage(y1, y2, e1, e2, half, k21, k22, l21, l22, dm1, dm2, fm1, fm2, t + half, ode, p)
+    k41, k42, l41, l42 = _stage(y1, y2, e1, e2, h, k31, k32, l31, l32, db1, db2, fb1, fb2, t + h, ode, p)
     y1 = y1 + h / 6.0 * (k11 + 2.0 * (k21 + k31) + k41)
     y2 = y2 + h / 6.0 * (k12 + 2.0 * (k22 + k32) + k42)
     e1 = e1 + h / 6.0 * (l11 + 2.0 * (l21 + l31) + l41)
