@@ -11,11 +11,10 @@ callers need, as text and pickles:
 
 The longest sections are submitted first, so two workers finish together.
 What a worker returns is what the same function returns in the parent: the
-derivations are deterministic and nothing depends on the process (each section
-is derived from one fixed seed of SymPy's random generator, which its
-factorisations draw from, so not even its running time depends on what ran
-before it) (tested in
-tests/derive/test_parallel.py against the serial path).  Without ``fork``
+derivations are deterministic and nothing depends on the process (tested in
+tests/derive/test_parallel.py against the serial path); each section is derived
+from one fixed seed of SymPy's random generator, which its factorisations draw
+from, so not even its running time depends on what ran before it.  Without ``fork``
 (or with ``workers=1``) everything is derived in this process.
 """
 
@@ -64,25 +63,21 @@ class SectionProducts:
 
 
 def section_products(name: str) -> SectionProducts:
-    """Derive section module ``name`` (in this process) and return its products."""
+    """Derive section module ``name`` (in this process, from SymPy's fixed seed) and return its products."""
     import importlib
 
     from derive import emit, render
 
     with fixed_sympy_seed():
-        return _section_products(importlib.import_module(name), emit, render)
-
-
-def _section_products(mod, emit, render) -> SectionProducts:
-    name = mod.__name__
-    specs = mod.generated_functions()
-    source = None
-    if specs:
-        first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
-        source = emit.render_module(mod.GENERATED_NAME, mod.__name__, f"Numeric evaluators for {first_line}",
-                                    list(specs))
-    return SectionProducts(name, mod.GENERATED_NAME if specs else None, source, render.section_markdown(name),
-                           dict(mod.rederived()))
+        mod = importlib.import_module(name)
+        specs = mod.generated_functions()
+        source = None
+        if specs:
+            first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
+            source = emit.render_module(mod.GENERATED_NAME, mod.__name__, f"Numeric evaluators for {first_line}",
+                                        list(specs))
+        return SectionProducts(name, mod.GENERATED_NAME if specs else None, source, render.section_markdown(name),
+                               dict(mod.rederived()))
 
 
 def default_workers() -> int:

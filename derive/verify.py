@@ -199,14 +199,12 @@ def _quadrature(integral):
     """A definite integral over one variable, its other symbols given numbers, by mpmath's tanh-sinh
     quadrature of the lambdified integrand in DPS digits (``sympy.N`` substitutes into the integrand
     symbolically at every node: ten times slower, to the same digits); others are left to ``sympy.N``."""
-    if len(integral.limits) != 1 or len(integral.limits[0]) != 3 or len(integral.free_symbols) > 0:
+    if len(integral.limits) != 1 or len(integral.limits[0]) != 3 or integral.free_symbols:
         return integral
     var, lo, hi = integral.limits[0]
-    if integral.function.free_symbols - {var}:
-        return integral
     f = sp.lambdify(var, integral.function, modules="mpmath")
-    a, b = (mpmath.mpmathify(complex(sp.N(x, DPS))) if x.is_finite else
-            (mpmath.inf if x == sp.oo else -mpmath.inf) for x in (lo, hi))
+    a, b = (mpmath.inf if x == sp.oo else -mpmath.inf if x == -sp.oo else mpmath.mpf(str(sp.N(x, DPS)))
+            for x in (lo, hi))
     val = mpmath.quad(f, [a, b])
     return sp.Float(val.real, DPS) if mpmath.im(val) == 0 else sp.Float(val.real, DPS) + sp.I * sp.Float(val.imag, DPS)
 

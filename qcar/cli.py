@@ -83,21 +83,16 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        import contextlib
-
         import numpy as np
 
-        limit_args = getattr(args, "max_memory", None), getattr(args, "max_minutes", None)
-        if any(v is not None for v in limit_args):
-            from qcar import limits
+        from qcar import limits
 
-            # this run's limits only: main() called in process (tests, notebooks) leaves the next call's alone
-            scope = limits.configured(*limit_args)
-        else:
-            scope = contextlib.nullcontext()
-        # floating-point warnings are the solvers' business: each result a command prints is checked
-        # (a non-finite one where a number is due is an InputError sentence), never a raw numpy warning
-        with scope, np.errstate(all="ignore"):
+        # this run's limits only (--max-memory, --max-minutes): main() called in process again (tests,
+        # notebooks) has the defaults. Floating-point warnings are the solvers' business: each result a
+        # command prints is checked (a non-finite one where a number is due is an InputError sentence),
+        # never a raw numpy warning
+        with limits.configured(getattr(args, "max_memory", None), getattr(args, "max_minutes", None)), \
+                np.errstate(all="ignore"):
             code = args.func(args)
     except InputError as exc:  # bad input: one sentence; anything else is a bug and keeps its traceback
         print(f"qcar {args.command}: error: {exc}", file=sys.stderr)
