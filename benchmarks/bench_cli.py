@@ -204,7 +204,8 @@ def render(data):
         lines.append("Basin 400² × 20 periods against jitcdde: see bench_fate.md (not yet measured).")
     else:
         lines.append("Basin 400² × 20 periods against jitcdde at matched fate accuracy: measured by "
-                     "`benchmarks/bench_fate.py` (its own run, its load in its file), see [bench_fate.md](bench_fate.md):")
+                     "`benchmarks/bench_fate.py` (its own run, its load in its file), see "
+                     "[bench_fate.md](bench_fate.md):")
         lines += ["", "| case | qcar default wall (min / median) | jitcdde wall, extrapolated (min / median) "
                   "| ratio (min / median) | target | verdict |", "|---|---|---|---|---|---|"]
         for case, b in fate.get("benchmark", {}).items():
