@@ -22,6 +22,14 @@ exactly on an aligned grid:
   finite) is frozen at the first grid time beyond it and leaves the active set:
   the active trajectories are kept contiguous by swapping, so escaped ones cost
   nothing afterwards.
+* With ``settle=(period, tol)`` a trajectory is also stopped once it has settled
+  on a period-``period`` orbit: its states at t = period, 2 period, ... (dense
+  output) changed by at most ``tol`` (in each component) over each of the last
+  ``SETTLE_REPEATS`` periods. It counts as not escaped. This is for fates
+  (safe basins): a trajectory that has converged onto a stable periodic orbit
+  inside the escape radius does not escape later, and stopping it saves most
+  of a smooth basin's work; the final state of a settled trajectory is its
+  state at the last period checked, not at ``t_end``.
 
 A compiled kernel (numba) does all of it; the right-hand side is
 ``generated.model.rhs`` compiled by numba, never a copy. Trajectories are
@@ -71,6 +79,8 @@ _BLOCK = 256  # trajectories per kernel block: ring buffer of a block stays in L
 _GROUP_BYTES = 1 << 26  # kernel state (mostly ring buffers) of the trajectories integrated together
 _CALL_WORK = 1 << 25  # trajectory-steps per compiled call (about 0.15 s): Ctrl-C is seen between calls
 _MIN_PACKED_BLOCKS = 8  # blocks are packed only into at least this many (so that all threads keep work)
+SETTLE_REPEATS = 2
+"""Periods over which a trajectory's stroboscopic state must stay within ``tol`` to count as settled."""
 
 _RHS_SHA256 = "54adfa37c8b18ef5d3a3e4675951b7da548b97dbbbd30198581deb34b52382a4"
 """sha256 of ``inspect.getsource(generated.model.rhs)`` that the kernel's on-disk cache is built for.
@@ -139,6 +149,9 @@ class DDESolution:
         The step actually used (tau is a whole number of steps).
     steps_taken : ndarray of int64, shape (n,)
         RK4 steps each trajectory was advanced (its cost).
+    settle_time : ndarray, shape (n,), or None
+        With ``settle``: the time (a multiple of the period) at which a trajectory
+        was found settled and stopped, nan for the others; None without ``settle``.
     """
 
     t: float
@@ -149,6 +162,7 @@ class DDESolution:
     samples: np.ndarray | None
     step: float
     steps_taken: np.ndarray
+    settle_time: np.ndarray | None = None
 
 
 def grid_step(tau: float, step: float | None = None) -> tuple[float, int]:
@@ -440,6 +454,30 @@ def _pack(ring, h0, fl, pos, state, keep):
         state[b, 1] = si
 
 
+@numba.njit(cache=_CACHE)
+def _retire(ring, h0, fl, pos, state, done):
+    """Remove the live lanes whose trajectory index i has ``done[i]``, keeping each block's live lanes contiguous."""
+    nb, R, _, B = ring.shape
+    for b in range(nb):
+        act = state[b, 0]
+        p = 0
+        while p < act:
+            if not done[pos[b, p]]:
+                p += 1
+                continue
+            last = act - 1
+            if p != last:
+                for r in range(R):
+                    for c in range(4):
+                        ring[b, r, c, p] = ring[b, r, c, last]
+                for c in range(2):
+                    h0[b, c, p] = h0[b, c, last]
+                    fl[b, c, p] = fl[b, c, last]
+                pos[b, p] = pos[b, last]
+            act -= 1
+        state[b, 0] = act
+
+
 @numba.njit(cache=_CACHE, parallel=True)
 def _start(y0, hist, hist_const, m, params, sample_t, samples, ring, h0, fl, pos, state):
     """All blocks at t = 0 (block b holds trajectories b, b + nblocks, ...)."""
@@ -509,7 +547,8 @@ def _history_values(history, tau, h, m, n):
 
 
 def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_radius=None,
-          sample_times=None, progress=False, max_memory=None, max_minutes=None, quiet=False) -> DDESolution:
+          sample_times=None, settle=None, progress=False, max_memory=None, max_minutes=None,
+          quiet=False) -> DDESolution:
     """Integrate Eq. (5) for many initial states at once (fixed-step RK4, exact constant delay).
 
     Eq. (5): y'' + y + λ y³ + α y' + β y'³ = U + F0 sin(Ω t),
@@ -537,6 +576,11 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
         Default: no radius (only a non-finite state counts as escape).
     sample_times : array_like, optional
         Times in [0, t_end] (sorted here) at which to return the state.
+    settle : (period, tol), optional
+        Stop a trajectory once its states at t = period, 2 period, ... (before
+        t_end) have changed by at most ``tol`` in each component over each of
+        the last ``SETTLE_REPEATS`` periods, and count it as not escaped (see
+        the module docstring; for fates, so not with ``sample_times``).
     progress : bool
         Show a tqdm bar on stderr (over the time steps of each group of trajectories).
 
@@ -554,7 +598,18 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
         raise InputError(f"y1_0 and y2_0 must have the same length, got {a.size} and {b.size}") from None
     n = a.size
     h, m = grid_step(params.tau, step)
-    n_samples = 0 if sample_times is None else int(np.size(sample_times))
+    n_settle, period, tol = 0, None, None
+    if settle is not None:
+        if sample_times is not None:
+            raise InputError("settle stops trajectories before t_end, so it cannot be combined with sample_times")
+        try:
+            period, tol = settle
+        except (TypeError, ValueError):
+            raise InputError(f"settle must be a pair (period, tol), got {settle!r}") from None
+        period = check.positive("the settle period", period)
+        tol = check.positive("the settle tolerance", tol)
+        n_settle = max(0, math.ceil(t_end / period * (1 - 1e-12)) - 1)  # the multiples of period before t_end
+    n_samples = n_settle if settle is not None else 0 if sample_times is None else int(np.size(sample_times))
     nbytes, minutes = limits.dde_cost(n, t_end, h, m, n_samples, history is not None)
     limits.check(f"integrating {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}"
                  + (f" (the delay tau = {params.tau:g} is shorter than the step asked for, so the step is tau)"
@@ -564,7 +619,9 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
     nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
     radius = np.inf if escape_radius is None else check.positive("escape_radius", escape_radius)
-    if sample_times is None:
+    if settle is not None:
+        st = period * np.arange(1, n_settle + 1)
+    elif sample_times is None:
         st = np.empty(0)
     else:
         st = np.atleast_1d(np.asarray(sample_times, dtype=float))
@@ -585,7 +642,12 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     esc = np.zeros(n, dtype=np.bool_)
     tesc = np.full(n, np.nan)
     steps = np.zeros(n, dtype=np.int64)
-    samp = np.full((st_all.size, n, 2), np.nan)
+    samp = np.full((st_all.size, n, 2), np.nan) if sample_times is not None else None
+    final = np.full((n, 2), np.nan)
+    settled_at = None if settle is None else np.full(n, np.nan)
+    # the grid index at which each settle time's dense output is written (the kernel samples t at the top of the
+    # iteration for the first grid time n h >= t)
+    settle_n = np.ceil(st_all[:n_settle] / h * (1 - 1e-12)).astype(np.int64)
     # ring slots for t_{n-m} ... t_{n+1}: the slot a step writes is never one it reads, so the compiler's
     # run-time overlap check passes and the loop over trajectories runs vectorized
     R = max(m + 2, 3)
@@ -612,6 +674,8 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
             pos = np.empty((nblocks, _BLOCK), dtype=np.int64)
             state = np.zeros((nblocks, 2), dtype=np.int64)
             _start(y0[s:e].copy(), hist, hist_const, m, params_t, st_all, sub_samp, ring, h0, fl, pos, state)
+            sub_settled = np.full(e - s, np.nan) if settle is not None else None
+            checked = SETTLE_REPEATS  # the next settle time to check (it needs the SETTLE_REPEATS before it)
             k = 0
             while k <= nsteps:
                 # one compiled call advances every block by at most _CALL_WORK trajectory-steps in all, so
@@ -626,24 +690,58 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
                     _pack(ring[:nblocks], h0[:nblocks], fl[:nblocks], pos[:nblocks], state[:nblocks], need)
                     nblocks = need
                 k1 = min(nsteps + 1, k + max(1, _CALL_WORK // live))
+                if checked < n_settle:
+                    k1 = min(k1, max(k + 1, int(settle_n[checked]) + 1))  # end the call just after that sample
                 _advance(k, k1, hist, hist_const, h, m, nsteps, params_t, radius, st_all, sub_y, sub_esc, sub_t,
                          sub_steps, sub_samp, ring[:nblocks], h0[:nblocks], fl[:nblocks], pos[:nblocks],
                          state[:nblocks])
                 if bar is not None:
                     bar.update(k1 - k)
                 k = k1
+                if checked < n_settle:
+                    checked = _retire_settled(checked, n_settle, k, tol, st_all, sub_samp, sub_esc, sub_settled,
+                                              sub_y, sub_steps, ring[:nblocks], h0[:nblocks], fl[:nblocks],
+                                              pos[:nblocks], state[:nblocks])
             if bar is not None:
                 bar.update(nsteps + 1 - k)
-            out_y[s:e], esc[s:e], tesc[s:e], steps[s:e], samp[:, s:e] = sub_y, sub_esc, sub_t, sub_steps, sub_samp
+            out_y[s:e], esc[s:e], tesc[s:e], steps[s:e], final[s:e] = sub_y, sub_esc, sub_t, sub_steps, sub_samp[-1]
+            if samp is not None:
+                samp[:, s:e] = sub_samp
+            if settled_at is not None:
+                settled_at[s:e] = sub_settled
     finally:
         if bar is not None:
             bar.close()
-    final = samp[-1]
-    y1 = np.where(esc, out_y[:, 0], final[:, 0])
-    y2 = np.where(esc, out_y[:, 1], final[:, 1])
+    stopped = esc if settled_at is None else esc | np.isfinite(settled_at)
+    y1 = np.where(stopped, out_y[:, 0], final[:, 0])
+    y2 = np.where(stopped, out_y[:, 1], final[:, 1])
     samples = None
     if sample_times is not None:
         samples = np.empty((st.size, n, 2))
         samples[order] = samp[:-1]
     return DDESolution(t=t_end, y1=y1, y2=y2, escaped=esc, escape_time=tesc, samples=samples, step=h,
-                       steps_taken=steps)
+                       steps_taken=steps, settle_time=settled_at)
+
+
+def _retire_settled(checked, n_settle, k, tol, st_all, samp, esc, settled, out_y, out_steps, ring, h0, fl, pos,
+                    state):
+    """Stop the live trajectories settled at the settle times ``checked`` ... whose dense output is written.
+
+    Returns the next settle time to check. The trajectories are at grid time k.
+    """
+    live = state[:, 0] > 0
+    if not live.any():
+        return n_settle
+    written = int(state[live, 1].max())  # blocks with live lanes share their next sample index
+    while checked < min(written, n_settle):
+        j = checked
+        ok = ~esc & np.isnan(settled)
+        for r in range(SETTLE_REPEATS):
+            ok &= np.all(np.abs(samp[j - r] - samp[j - r - 1]) <= tol, axis=1)  # nan (not reached) fails
+        if ok.any():
+            settled[ok] = st_all[j]
+            out_y[ok] = samp[j, ok]
+            out_steps[ok] = k
+            _retire(ring, h0, fl, pos, state, ok)
+        checked += 1
+    return checked

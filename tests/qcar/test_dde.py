@@ -20,6 +20,7 @@ from scipy.integrate import solve_ivp
 from generated import model as gen_model
 from qcar import dde
 from qcar.model import Model
+from qcar.studies.basins import panel_model
 
 # Bounded trajectories need the stabilising sign of U for the paper's gains (see docs/basins.md).
 STABLE = Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
@@ -240,6 +241,64 @@ def test_a_long_run_is_interrupted_promptly_by_ctrl_c():
         proc.wait()
     assert "KeyboardInterrupt" in err and "finished" not in out, err
     assert latency < 1.5, latency
+
+
+# Settling (for basin fates): the smooth basin of Fig. 10a and the fractal one of Fig. 12a (state feedback), where
+# few cells settle and many linger near the chaotic saddle before they escape late.
+SETTLE_CASES = {"smooth": panel_model("10a"), "fractal": panel_model("12a")}
+PERIOD = 2 * math.pi / SETTLE_CASES["smooth"].Omega
+
+
+def _grid(n=40):
+    ax = np.linspace(-1.5, 1.5, n)
+    y1, y2 = np.meshgrid(ax, ax)
+    return y1.ravel(), y2.ravel()
+
+
+@pytest.mark.parametrize("case", list(SETTLE_CASES))
+def test_settling_keeps_every_fate_and_escape_time(case):
+    params = SETTLE_CASES[case]
+    y1, y2 = _grid()
+    radius = 2 * math.sqrt(-1 / params.lam)
+    full = dde.solve(params, y1, y2, 20 * PERIOD, step=0.15, escape_radius=radius)
+    fast = dde.solve(params, y1, y2, 20 * PERIOD, step=0.15, escape_radius=radius, settle=(PERIOD, 1e-6))
+    assert full.settle_time is None
+    assert np.array_equal(full.escaped, fast.escaped)
+    assert np.array_equal(full.escape_time, fast.escape_time, equal_nan=True)
+    settled = np.isfinite(fast.settle_time)
+    assert not (settled & fast.escaped).any()
+    # settle times are multiples of the period, at least three periods in (two changes are compared)
+    k = fast.settle_time[settled] / PERIOD
+    assert np.allclose(k, np.round(k), atol=1e-9) and (k >= 3 - 1e-9).all()
+    # a settled trajectory costs only the steps up to its settle time; the others what the full run costs
+    assert (fast.steps_taken[settled] < full.steps_taken[settled]).all()
+    assert np.array_equal(fast.steps_taken[~settled], full.steps_taken[~settled])
+    if case == "smooth":
+        assert fast.steps_taken.sum() < 0.5 * full.steps_taken.sum()
+
+
+def test_a_settled_state_is_on_the_period_one_orbit():
+    # the settled state is a fixed point of the period map: an independent integrator (DOP853, method of steps)
+    # run from the same initial state for 20 periods is back at it after each of the last periods
+    params = SETTLE_CASES["smooth"]
+    y1, y2 = _grid(12)
+    radius = 2 * math.sqrt(-1 / params.lam)
+    sol = dde.solve(params, y1, y2, 20 * PERIOD, step=0.15, escape_radius=radius, settle=(PERIOD, 1e-6))
+    settled = np.flatnonzero(np.isfinite(sol.settle_time))
+    assert settled.size >= 10
+    for i in settled[:: max(1, settled.size // 4)]:
+        _, dense = method_of_steps(params, (y1[i], y2[i]), 20 * PERIOD, rtol=1e-11, atol=1e-11)
+        for k in (18, 19, 20):
+            ref = dense(k * PERIOD - 1e-12)
+            assert abs(ref[0] - sol.y1[i]) < 1e-4 and abs(ref[1] - sol.y2[i]) < 1e-4
+
+
+@pytest.mark.parametrize("settle", [(0.0, 1e-6), (PERIOD, -1e-6), (PERIOD, float("nan")), 5.0, (PERIOD,)])
+def test_bad_settle_refused(settle):
+    with pytest.raises(ValueError):
+        dde.solve(STABLE, 0.1, 0.0, 10.0, settle=settle)
+    with pytest.raises(ValueError, match="sample_times"):
+        dde.solve(STABLE, 0.1, 0.0, 10.0, settle=(PERIOD, 1e-6), sample_times=[1.0])
 
 
 def test_step_divides_the_delay():
