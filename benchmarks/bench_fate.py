@@ -21,6 +21,8 @@ periods) is integrated on the GRID x GRID grid:
    (``qcar.basins.basin_measures``) fall inside the reference's 95 % intervals.
    The rule for a default: >= 99.9 % of the cells agree on every panel and every
    dimension is inside its interval.
+   These fixed-step basins, the reference among them, are the plain definition:
+   every safe cell is integrated for the whole run (``settle=False``).
 2. **The reference checked**: at ``CHECK_STEP`` = 0.0005 on the full grid of
    the fractal panels, and against scipy's DOP853 method of steps at
    rtol = atol = 1e-10 (escape as a terminal event, so in continuous time) on
@@ -28,7 +30,9 @@ periods) is integrated on the GRID x GRID grid:
 3. **The refined basin** (``qcar.refine``) at several coarse steps and at the
    defaults: its agreement with the reference and with the fixed fine-step
    basin, the cells refined, and its trajectory-steps against the fixed
-   fine-step run's.
+   fine-step run's. The defaults stop a safe cell once it has settled on a
+   period-1 orbit (``BASIN_SETTLE_TOL``); "default, no settling" is the same
+   refinement without that.
 4. **The 400² x 20-period benchmark** (the cases of ``--cases``; 10a is the
    basin of benchmarks/bench_basins.py): qcar's default (refined) basin, the
    fixed-step run at the fine step, and the old default (fixed step 0.01),
@@ -81,10 +85,10 @@ PERIODS = conventions.DEFAULT_PERIODS
 WINDOW = conventions.DEFAULT_WINDOW
 REF_STEP = 0.001
 CHECK_STEP = 0.0005
-STEPS = (0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.0025, 0.002)
+STEPS = (0.2, 0.15, 0.1, 0.05, 0.02, 0.01, 0.005, 0.0025, 0.002)
 FRACTAL = ("7", "12a", "12b")
 AGREEMENT = 0.999
-COARSE_STEPS = (0.2, 0.1, 0.05)
+COARSE_STEPS = (0.2, 0.15, 0.1, 0.05)
 N_DOP853 = 24          # boundary-band cells per panel checked against DOP853 (four times as many on FRACTAL)
 DOP853_TOL = 1e-10
 BAND_HALO = 2          # the stratified sample's boundary band: within 2 pixels of a fate change
@@ -126,7 +130,7 @@ class Cache:
         load = os.getloadavg()[0]
         c0 = time.process_time()
         res = basins.safe_basin(panel_model(panel), grid=grid, window=WINDOW, periods=PERIODS, step=step,
-                                refine=False, max_minutes=math.inf)
+                                refine=False, settle=False, max_minutes=math.inf)
         cpu = time.process_time() - c0
         print(f"  {panel} step {step:g}: {res.seconds:.1f} s wall, {cpu:.1f} s CPU (load {load:.1f})",
               file=sys.stderr, flush=True)
@@ -259,7 +263,8 @@ def refined_table(cache, grid):
     axis = np.linspace(WINDOW[0], WINDOW[1], grid)
     variants = [(f"coarse {c:g}" + (" (default)" if c == conventions.BASIN_COARSE_STEP else ""), dict(step=c))
                 for c in COARSE_STEPS]
-    variants += [("default, no late-escape rule", dict(late_periods=None)), ("default, halo 1", dict(halo=1))]
+    variants += [("default, no late-escape rule", dict(late_periods=None)), ("default, halo 1", dict(halo=1)),
+                 ("default, no settling", dict(settle=False))]
     out = {}
     for panel in paper.BASIN_PANELS:
         model = panel_model(panel)
@@ -565,7 +570,10 @@ def markdown(r):
                      f"{v['work_vs_rule_step']:.3f} | {v['work_vs_fixed_0.01']:.3f} |")
     L += ["", f"The fixed-step basin at {d['fine_step']:g} itself differs from the reference on: "
           + ", ".join(f"{p} {ref[p]['rule_step_fixed']['differ_ref']}" for p in panels) + " cells.", ""]
-    L += ["## 4. The benchmark: qcar against jitcdde at matched fate accuracy", ""]
+    L += ["## 4. The benchmark: qcar against jitcdde at matched fate accuracy", "",
+          "Every qcar run here is `qcar.basins.safe_basin` as a user calls it: safe cells stop once settled on a "
+          "period-1 orbit (`BASIN_SETTLE_TOL`), in the fixed-step runs too; the fate agreement is against the "
+          "unsettled reference of part 1.", ""]
     for case, b in bench.items():
         s = b["summary"]
         n = b["grid"] ** 2

@@ -162,7 +162,7 @@ def _history(name):
 
 def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
                progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial", max_memory=None,
-               max_minutes=None, refine=None, fine_step=None) -> BasinResult:
+               max_minutes=None, refine=None, fine_step=None, settle=True) -> BasinResult:
     """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
 
     Parameters
@@ -196,6 +196,10 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
         ``fine_step`` (``qcar.refine.refined_fates``). Default: refine unless ``step`` is given.
     fine_step : float, optional
         The refinement's finest step (default ``qcar.conventions.BASIN_FINE_STEP``).
+    settle : bool
+        Stop a cell once its state at successive forcing periods has stopped changing (it has settled on a
+        period-1 orbit: safe; ``qcar.conventions.BASIN_SETTLE_TOL``). False integrates every safe cell to the
+        end, the plain definition (slower on smooth basins, the same fates on every panel of the paper).
 
     Returns
     -------
@@ -212,12 +216,12 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     t_end = periods * 2.0 * math.pi / params.Omega
     if refine is None:
         refine = step is None
-    if refine:
-        from qcar import refine as refinement
+    from qcar import refine as refinement
 
+    if refine:
         r = refinement.refined_fates(params, np.linspace(win[0], win[1], n), np.linspace(win[2], win[3], n), t_end,
                                      radius, step=step, fine_step=fine_step, history=hist, tile=tile,
-                                     progress=progress, max_memory=max_memory, max_minutes=max_minutes,
+                                     settle=settle, progress=progress, max_memory=max_memory, max_minutes=max_minutes,
                                      what=f"a {n} x {n} basin over {periods:g} periods")
         return BasinResult(safe=r.safe, window=win, periods=periods, escape=radius, params=params,
                            escape_time=r.escape_time, step=r.fine_step, seconds=r.seconds,
@@ -226,7 +230,9 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     if step is None:
         step = BASIN_FINE_STEP
     h, m = dde.grid_step(params.tau, step)
-    tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, 0, hist is not None)
+    strobe = refinement.settle_pair(params, settle)
+    tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, 0 if strobe is None else math.ceil(periods),
+                                    hist is not None)
     _, minutes = limits.dde_cost(n * n, t_end, h, m)
     limits.check(f"a {n} x {n} basin over {periods:g} periods at step {h:.3g}", nbytes=9.0 * n * n + tile_bytes,
                  minutes=minutes, max_memory=max_memory, max_time=max_minutes)
@@ -247,7 +253,7 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
             r1 = min(n, r0 + rows)
             Y1, Y2 = np.meshgrid(y1, y2[r0:r1])
             sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist,
-                            max_memory=math.inf, max_minutes=math.inf, quiet=True)
+                            settle=strobe, max_memory=math.inf, max_minutes=math.inf, quiet=True)
             safe[r0:r1] = ~sol.escaped.reshape(r1 - r0, n)
             tesc[r0:r1] = sol.escape_time.reshape(r1 - r0, n)
             work += int(sol.steps_taken.sum())

@@ -68,14 +68,33 @@ are held to, so safe basins use ``BASIN_COARSE_STEP`` and ``BASIN_FINE_STEP`` in
 (benchmarks/results/bench_fate.md).
 """
 
-BASIN_COARSE_STEP = 0.1
-"""Largest RK4 step of a refined safe basin's pass over every cell (``qcar.refine``).
+BASIN_COARSE_STEP = 0.15
+"""Largest RK4 step of a refined safe basin's pass over every cell (``qcar.refine``); reduced to divide tau
+(0.133 at tau = 0.4, 0.1 at tau = 0.1).
 
-At 0.1 the fixed-step basins of Figs. 7-11 and 12b already give 99.93-99.96 % of their 400² cells the
-reference's fate; the cells that differ lie on the boundary and are refined. A coarser pass is cheaper but
-misses thin filaments of the safe set entirely (no boundary to refine from): started at 0.2 the refined
-400² basins of Figs. 7, 12a and 12b keep 60, 166 and 49 cells wrong, against 6, 88 and 0 from 0.1, and
-Fig. 12a falls below 99.9 % (benchmarks/results/bench_fate.md).
+The coarse pass only has to find the boundary; the refinement corrects the cells along it. The limit is the
+coarse step at which thin filaments of the safe set are missed entirely (no boundary to refine from). Against
+the step-0.001 reference on the 400² basins of Figs. 7-12 (benchmarks/results/bench_fate.md), the refined basin
+keeps 28, 96 and 0 cells wrong on Figs. 7, 12a and 12b when it starts at 0.15 (12a: 99.940 %), against 6, 88
+and 0 from 0.1, and none on the eight smooth panels either way. Started at 0.2 it keeps 60, 166 and 49, and
+Fig. 12a falls below the 99.9 % rule (99.896 %). 0.15 is the coarsest of these steps that passes.
+"""
+
+BASIN_SETTLE_TOL = 1e-6
+"""A safe basin's cell stops early once its state at successive forcing periods (t = 2 pi/Omega, 4 pi/Omega, ...)
+has changed by at most this much in each component over each of the last two periods (``qcar.dde.solve``'s
+``settle``): it has settled on a period-1 orbit inside the escape radius and counts as safe.
+
+On the smooth basins of Figs. 8a-9a, 10a, 10b and 11a most safe cells settle within five to seven periods,
+which cuts the refined 400² x 20-period basin's work to 0.26-0.31 of what it is without settling; at the
+largest forcing (Figs. 9b, 11b) and on the fractal panels few cells settle and little is saved. The tolerance is
+far above the dense output's own error at the coarse step (a settled trajectory's stroboscopic states still
+differ by 1e-8 to 7e-8 at step 0.133, the cubic interpolant being evaluated at a different phase of the step
+each period, so a tolerance below about 1e-7 would never be met there), and small enough that on every panel of
+Figs. 7-12 the refined basin has as many cells with another fate than the reference with settling as without
+(benchmarks/results/bench_fate.md, part 3; tests/qcar/test_dde.py checks that settling keeps every fate and
+escape time of the full run). A larger step makes the interpolation error larger and settling
+rarer: then the cell just runs to the end.
 """
 
 BASIN_FINE_STEP = 0.002

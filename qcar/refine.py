@@ -26,6 +26,11 @@ linger near the chaotic saddle of a fractal basin before they escape. So
    level, as on a smooth boundary) could not bring it below that tolerance, so
    a fractal basin goes from the first level straight to ``fine_step``.
 
+At every level a safe cell stops early once it has settled on a period-1
+orbit (``settle``, ``BASIN_SETTLE_TOL``): its state at successive forcing
+periods no longer changes. On a smooth basin that saves about two thirds of
+the work; on every panel of Figs. 7-12 it changes no fate.
+
 Every refined cell ends at the last level reached, and its fate and escape time
 are bitwise those of the fixed-step basin at that level's step: the
 integrator's arithmetic for one trajectory does not depend on which other
@@ -40,7 +45,7 @@ would need the largest |y1| each trajectory reached, which ``qcar.dde`` does
 not record. benchmarks/results/bench_fate.md measures what the rule misses.
 
 Defaults (measured in benchmarks/bench_fate.py, see docs/basins.md):
-``BASIN_COARSE_STEP``, ``BASIN_FINE_STEP`` in ``qcar.conventions``;
+``BASIN_COARSE_STEP``, ``BASIN_FINE_STEP``, ``BASIN_SETTLE_TOL`` in ``qcar.conventions``;
 ``LATE_PERIODS``, ``HALO``, ``LEVEL_RATIO`` and ``STEP_TOLERANCE`` here.
 """
 
@@ -55,7 +60,7 @@ import numpy as np
 
 from qcar import dde, limits
 from qcar import validation as check
-from qcar.conventions import BASIN_COARSE_STEP, BASIN_FINE_STEP
+from qcar.conventions import BASIN_COARSE_STEP, BASIN_FINE_STEP, BASIN_SETTLE_TOL
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 
@@ -208,8 +213,10 @@ def uncertain_cells(safe, escape_time=None, late_time=None, halo=HALO) -> np.nda
     return doubt
 
 
-def _integrate(params, cells, y1, y2, t_end, radius, step, history, tile, bar):
-    """Fates of the flat cell indices ``cells`` (k -> (y1[k % nx], y2[k // nx])): escaped, escape time, work."""
+def _integrate(params, cells, y1, y2, t_end, radius, step, history, tile, bar, settle=None):
+    """Fates of the flat cell indices ``cells`` (k -> (y1[k % nx], y2[k // nx])): escaped, escape time, work.
+
+    ``settle`` is passed to ``qcar.dde.solve`` (None: every safe cell runs to t_end)."""
     nx = y1.size
     esc = np.empty(len(cells), dtype=bool)
     tesc = np.empty(len(cells))
@@ -217,13 +224,23 @@ def _integrate(params, cells, y1, y2, t_end, radius, step, history, tile, bar):
     for s in range(0, len(cells), tile):
         k = np.asarray(cells[s:s + tile])
         sol = dde.solve(params, y1[k % nx], y2[k // nx], t_end, step=step, escape_radius=radius, history=history,
-                        max_memory=math.inf, max_minutes=math.inf, quiet=True)
+                        settle=settle, max_memory=math.inf, max_minutes=math.inf, quiet=True)
         esc[s:s + k.size] = sol.escaped
         tesc[s:s + k.size] = sol.escape_time
         work += int(sol.steps_taken.sum())
         if bar is not None:
             bar.update(k.size)
     return esc, tesc, work
+
+
+def settle_pair(params: Model, settle=True):
+    """``qcar.dde.solve``'s ``settle`` for a basin cell: (forcing period, ``BASIN_SETTLE_TOL``), or None if not."""
+    return (2.0 * math.pi / params.Omega, BASIN_SETTLE_TOL) if settle else None
+
+
+def _samples(t_end, strobe):
+    """Dense-output samples per trajectory that ``strobe`` (a ``settle_pair``) makes the integrator keep."""
+    return 0 if strobe is None else int(math.ceil(t_end / strobe[0]))
 
 
 def refinement_steps(tau, step=None, fine_step=None) -> tuple[float, ...]:
@@ -247,7 +264,7 @@ def refinement_steps(tau, step=None, fine_step=None) -> tuple[float, ...]:
 
 
 def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=None, halo=HALO,
-                  late_periods=LATE_PERIODS, history=None, tile=TILE_TRAJECTORIES, progress=False,
+                  late_periods=LATE_PERIODS, history=None, tile=TILE_TRAJECTORIES, settle=True, progress=False,
                   max_memory=None, max_minutes=None, what="a refined basin") -> Refinement:
     """Fates of the grid y1 x y2 at the coarse step, refined level by level where they are in doubt.
 
@@ -274,6 +291,9 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
         As ``qcar.dde.solve``'s (None: the initial state held for t < 0).
     tile : int
         Trajectories per integrator call; the result does not depend on it.
+    settle : bool
+        Stop a cell once it has settled on a period-1 orbit (``settle_pair``); False runs every safe cell to
+        t_end, the plain definition of the basin.
     progress : bool
         tqdm bar on stderr.
     max_memory, max_minutes : float, optional
@@ -302,7 +322,9 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
     ny, nx = y2.size, y1.size
     n = nx * ny
     m_fine = dde.grid_step(params.tau, levels[-1])[1]
-    tile_bytes, _ = limits.dde_cost(min(tile, n), t_end, levels[-1], m_fine, 0, history is not None)
+    strobe = settle_pair(params, settle)
+    tile_bytes, _ = limits.dde_cost(min(tile, n), t_end, levels[-1], m_fine, _samples(t_end, strobe),
+                                    history is not None)
     coarse_min = limits.dde_cost(n, t_end, hc, dde.grid_step(params.tau, hc)[1])[1]
     level_min = [limits.dde_cost(n, t_end, h, dde.grid_step(params.tau, h)[1])[1] for h in levels]
     limits.check(f"{what} ({nx} x {ny} cells to t = {t_end:g} at step {hc:.3g}, the cells in doubt down to "
@@ -316,7 +338,8 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
         bar = tqdm(total=n, unit="traj", desc="safe basin", file=sys.stderr, leave=False)
     start = time.perf_counter()
     try:
-        esc, tesc, coarse_work = _integrate(params, range(n), y1, y2, t_end, radius, hc, history, tile, bar)
+        esc, tesc, coarse_work = _integrate(params, range(n), y1, y2, t_end, radius, hc, history, tile, bar,
+                                            strobe)
         safe = ~esc.reshape(ny, nx)
         tesc = tesc.reshape(ny, nx)
         coarse_safe = safe.copy()
@@ -340,7 +363,7 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
                     bar.total += cells.size
                     bar.set_description(f"refining at step {h:.3g}")
                     bar.refresh()
-                esc_f, tesc_f, work = _integrate(params, cells, y1, y2, t_end, radius, h, history, tile, bar)
+                esc_f, tesc_f, work = _integrate(params, cells, y1, y2, t_end, radius, h, history, tile, bar, strobe)
                 fine_work += work
                 changed = np.zeros((ny, nx), dtype=bool)
                 changed.flat[cells] = safe.flat[cells] == esc_f

@@ -36,6 +36,10 @@ def register(sub):
     p.add_argument("--fine-step", type=finite_float, default=None,
                    help=f"finest RK4 step of the refinement (default {conventions.BASIN_FINE_STEP:g}); the levels "
                         "above it are 4, 16, ... times larger, and the descent stops once the fates stop changing")
+    p.add_argument("--settle", action=argparse.BooleanOptionalAction, default=True,
+                   help="stop a cell once its state at successive forcing periods has stopped changing (settled "
+                        f"on a period-1 orbit, to {conventions.BASIN_SETTLE_TOL:g}: safe); --no-settle runs every "
+                        "safe cell to the end (the same fates on the paper's panels, slower on smooth basins)")
     p.add_argument("--history", choices=conventions.HISTORIES, default="initial",
                    help="state for t < 0: the initial state held (initial) or the car at rest (rest)")
     p.add_argument("--png", default=None, metavar="FILE", help="draw the basin to FILE")
@@ -55,14 +59,14 @@ def run(args):
     npy = writable_file(args.npy, "--npy") if args.npy else None
     res = basins.safe_basin(params, grid=args.grid, window=tuple(args.window), periods=args.periods,
                             escape=args.escape, progress=True, step=args.step, history=args.history,
-                            refine=args.refine, fine_step=args.fine_step)
+                            refine=args.refine, fine_step=args.fine_step, settle=args.settle)
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
     # the entropy of the safe/escaped basin: two outcomes, so S_bb <= log 2 and its log 2 test cannot fire
     out["basin_entropy"] = basins.entropy_summary(res.safe, window=res.window)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
                history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds,
-               refined=res.refined is not None, coarse_step=res.coarse_step,
+               refined=res.refined is not None, coarse_step=res.coarse_step, settle=args.settle,
                refined_cells=None if res.refined is None else int(res.refined.sum()))
     if npy is not None:
         save_npy(npy, res.safe)

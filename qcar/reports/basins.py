@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from qcar import paper
-from qcar.conventions import (BASIN_COARSE_STEP, BASIN_FINE_STEP, DEFAULT_PERIODS, DEFAULT_WINDOW, ESCAPE_FACTOR,
-                              FIGURE_FEEDBACK_SIGN)
+from qcar.conventions import (BASIN_COARSE_STEP, BASIN_FINE_STEP, BASIN_SETTLE_TOL, DEFAULT_PERIODS, DEFAULT_WINDOW,
+                              ESCAPE_FACTOR, FIGURE_FEEDBACK_SIGN)
 from qcar.studies import basins as study
 
 FIGURES = ("fig7", "fig8", "fig9", "fig10", "fig11", "fig12")
@@ -170,7 +170,8 @@ def section(out_dir, full: bool = False) -> str:
         f"history = the initial state held for t < 0, escape once |y1| > {ESCAPE_FACTOR:g}√(−1/λ), "
         f"{DEFAULT_PERIODS} forcing periods 2π/Ω, grid {grid}², RK4 at step {BASIN_COARSE_STEP:g} for every cell "
         f"and again at finer steps down to {BASIN_FINE_STEP:g} for the cells whose fate is in doubt (qcar.refine; "
-        f"steps divided to fit τ; their fate accuracy is in docs/basins.md), feedback sign "
+        f"steps divided to fit τ; a cell stops once its state at successive forcing periods changes by at most "
+        f"{BASIN_SETTLE_TOL:g}, settled on a period-1 orbit; their fate accuracy is in docs/basins.md), feedback sign "
         f"{FIGURE_FEEDBACK_SIGN:+d} (see the convention check).",
         "",
         "### The paper's dimension beside qcar's three measures",

@@ -23,6 +23,16 @@ from qcar.studies.basins import panel_model
 FINE = conventions.BASIN_FINE_STEP
 
 
+def _is_default_coarse_step(h, tau):
+    """h is BASIN_COARSE_STEP reduced to divide tau: the default itself without delay, else tau/m with m the
+    fewest steps per delay that keep h at or below the default."""
+    big = conventions.BASIN_COARSE_STEP
+    if tau == 0:
+        return h == pytest.approx(big)
+    m = round(tau / h)
+    return h == pytest.approx(tau / m) and h <= big * (1 + 1e-12) and (m == 1 or tau / (m - 1) > big)
+
+
 def _pair(panel, grid, periods):
     m = panel_model(panel)
     refined = basins.safe_basin(m, grid=grid, periods=periods)
@@ -40,7 +50,7 @@ def _pair(panel, grid, periods):
 @pytest.mark.parametrize("panel,periods,max_work", [("7", 5, 0.5), ("12a", 10, 1.4)])
 def test_refined_basin_is_the_fine_step_basin(panel, periods, max_work):
     refined, fine, coarse = _pair(panel, 64, periods)
-    assert refined.coarse_step == pytest.approx(conventions.BASIN_COARSE_STEP)
+    assert _is_default_coarse_step(refined.coarse_step, refined.params.tau)
     assert refined.step in refine.refinement_steps(refined.params.tau)[1:]
     # the coarse step alone gets some fates wrong, so the comparison means something
     assert np.count_nonzero(coarse.safe != fine.safe) >= 5
@@ -74,7 +84,7 @@ def test_rounds_follow_a_boundary_the_coarse_step_displaced(monkeypatch):
     px = axis[1] - axis[0]
     r_fine, r_coarse = 0.5, 0.5 + 6 * px
 
-    def fake(params, cells, y1, y2, t_end, radius, step, history, tile, bar):
+    def fake(params, cells, y1, y2, t_end, radius, step, history, tile, bar, settle=None):
         k = np.asarray(cells)
         r = r_coarse if step == pytest.approx(0.1) else r_fine
         esc = np.hypot(y1[k % y1.size], y2[k // y1.size]) > r
@@ -109,7 +119,7 @@ def test_cells_in_doubt_are_the_boundary_pixels_and_the_late_escapes():
 def test_default_basin_is_refined_and_an_explicit_step_is_not():
     m = panel_model("10a")
     d = basins.safe_basin(m, grid=16, periods=1)
-    assert d.refined is not None and d.coarse_step == pytest.approx(conventions.BASIN_COARSE_STEP)
+    assert d.refined is not None and _is_default_coarse_step(d.coarse_step, m.tau)
     fixed = basins.safe_basin(m, grid=16, periods=1, step=0.02)
     assert fixed.refined is None and fixed.coarse_step is None and fixed.step == pytest.approx(0.02)
     both = basins.safe_basin(m, grid=16, periods=1, step=0.05, refine=True, fine_step=0.01)
@@ -130,11 +140,23 @@ def test_basin_command_reports_the_refinement(capsys):
     assert main(args) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["refined"] is True and d["refined_cells"] > 0
-    assert d["coarse_step"] == pytest.approx(conventions.BASIN_COARSE_STEP)
+    assert _is_default_coarse_step(d["coarse_step"], 0.4)
     assert d["step"] in refine.refinement_steps(0.4)[1:]
     assert main(args + ["--no-refine"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["refined"] is False and d["refined_cells"] is None and d["step"] == pytest.approx(FINE)
+
+
+def test_basin_command_settles_unless_told_not_to(tmp_path, capsys):
+    # settling stops safe cells early; the fates (the saved array) are those of the full run
+    base = ["basin", "--grid", "24", "--periods", "8", "--b1", "0.3", "--b2", "0.8", "--tau", "0.4",
+            "--feedback-sign", "-1", "--json"]
+    fast, full = tmp_path / "settled.npy", tmp_path / "full.npy"
+    assert main(base + ["--npy", str(fast)]) == 0
+    assert json.loads(capsys.readouterr().out)["settle"] is True
+    assert main(base + ["--no-settle", "--npy", str(full)]) == 0
+    assert json.loads(capsys.readouterr().out)["settle"] is False
+    assert np.array_equal(np.load(fast), np.load(full))
 
 
 @pytest.mark.slow
