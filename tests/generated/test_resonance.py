@@ -67,8 +67,10 @@ def test_cubic_discriminant_counts_real_roots(roots, lead):
     gaps = min(abs(r1 - r2), abs(r1 - r3), abs(r2 - r3))
     c = lead * np.poly([r1, r2, r3])
     d = gen.cubic_discriminant(*c)
-    # Δ = a⁴ Π (ri − rj)² for three real roots
-    assert d == pytest.approx(lead**4 * ((r1 - r2) * (r1 - r3) * (r2 - r3)) ** 2, rel=1e-8, abs=1e-8)
+    # Δ = a⁴ Π (ri − rj)² for three real roots; Δ's five terms are each up to 27 max|c|⁴, so with equal roots
+    # (Δ = 0 by cancellation) rounding leaves about eps·max|c|⁴ (1.5e-8 for a triple root 5, a = 2.8)
+    floor = 1e-8 + 1e-14 * max(map(abs, c)) ** 4
+    assert d == pytest.approx(lead**4 * ((r1 - r2) * (r1 - r3) * (r2 - r3)) ** 2, rel=1e-8, abs=floor)
     if gaps > 1e-3:
         assert d > 0
     # one real root and a complex pair: Δ < 0
