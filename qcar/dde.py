@@ -241,6 +241,19 @@ def _bounded(y1, y2, radius):
     return (abs(y1) <= radius) & (abs(y2) < np.inf)
 
 
+@numba.njit(cache=_CACHE, inline="always")
+def _move_lane(ring, h0, fl, pos, dst, p, src, q):
+    """Copy lane q of block src into lane p of block dst: every ring slot, the history at 0, the left derivative,
+    the trajectory index (escapes, settling and packing move lanes whole)."""
+    for r in range(ring.shape[1]):
+        for c in range(4):
+            ring[dst, r, c, p] = ring[src, r, c, q]
+    for c in range(2):
+        h0[dst, c, p] = h0[src, c, q]
+        fl[dst, c, p] = fl[src, c, q]
+    pos[dst, p] = pos[src, q]
+
+
 @numba.njit(cache=_CACHE)
 def _start_block(b, y0, hist, hist_const, m, params, sample_t, samples, ring, h0, fl, pos, state):
     """Load block ``b`` at t = 0: its trajectories b, b + nblocks, ... into lanes 0, 1, ...
@@ -407,13 +420,7 @@ def _advance_block(b, n0, n1, hist, hist_const, h, m, nsteps, params, radius, sa
                 out_steps[i] = n + 1
                 last = act - 1
                 if p != last:
-                    for r in range(R):
-                        for c in range(4):
-                            rb[r, c, p] = rb[r, c, last]
-                    for c in range(2):
-                        h0[b, c, p] = h0[b, c, last]
-                        fl[b, c, p] = fl[b, c, last]
-                    pos[b, p] = pos[b, last]
+                    _move_lane(ring, h0, fl, pos, b, p, b, last)
                 act -= 1
         cur = nxt
     state[b, 0] = act
@@ -428,7 +435,7 @@ def _pack(ring, h0, fl, pos, state, keep):
     move with it. Blocks with live lanes are all at the same sample index; an
     emptied block's may lag, so every block gets the largest.
     """
-    nb, R, _, B = ring.shape
+    nb, _, _, B = ring.shape
     si = 0
     for b in range(nb):
         si = max(si, state[b, 1])
@@ -439,15 +446,7 @@ def _pack(ring, h0, fl, pos, state, keep):
                 src -= 1
             if src < keep:
                 break
-            p = state[dst, 0]
-            q = state[src, 0] - 1
-            for r in range(R):
-                for c in range(4):
-                    ring[dst, r, c, p] = ring[src, r, c, q]
-            for c in range(2):
-                h0[dst, c, p] = h0[src, c, q]
-                fl[dst, c, p] = fl[src, c, q]
-            pos[dst, p] = pos[src, q]
+            _move_lane(ring, h0, fl, pos, dst, state[dst, 0], src, state[src, 0] - 1)
             state[dst, 0] += 1
             state[src, 0] -= 1
     for b in range(nb):
@@ -457,8 +456,7 @@ def _pack(ring, h0, fl, pos, state, keep):
 @numba.njit(cache=_CACHE)
 def _retire(ring, h0, fl, pos, state, done):
     """Remove the live lanes whose trajectory index i has ``done[i]``, keeping each block's live lanes contiguous."""
-    nb, R, _, B = ring.shape
-    for b in range(nb):
+    for b in range(ring.shape[0]):
         act = state[b, 0]
         p = 0
         while p < act:
@@ -467,13 +465,7 @@ def _retire(ring, h0, fl, pos, state, done):
                 continue
             last = act - 1
             if p != last:
-                for r in range(R):
-                    for c in range(4):
-                        ring[b, r, c, p] = ring[b, r, c, last]
-                for c in range(2):
-                    h0[b, c, p] = h0[b, c, last]
-                    fl[b, c, p] = fl[b, c, last]
-                pos[b, p] = pos[b, last]
+                _move_lane(ring, h0, fl, pos, b, p, b, last)
             act -= 1
         state[b, 0] = act
 
