@@ -210,8 +210,8 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
     b1_range = check.interval("b1_range", *b1_range)
     b2_range = check.interval("b2_range", *b2_range)
     side = 1e-4 * max(b1_range[1] - b1_range[0], b2_range[1] - b2_range[0])
-    if ds is None:      # the chart's own step (qcar.stability.boundary_curves)
-        ds = min(0.002, 0.01 / model.tau) if model.tau > 0 else 0.002
+    if ds is None:
+        ds = stability.hopf_curve_step(model.tau)  # the chart's own step
     ds = check.positive("ds", ds)
     limits.grid_points(f"a frequency step ds = {ds:g} along the Hopf curves of this box",
                        stability._hopf_frequency_limit(b1_range, b2_range) / ds, limit=MAX_CURVE_POINTS)

@@ -583,6 +583,11 @@ def _pieces(pts, inside):
     return out
 
 
+def hopf_curve_step(tau: float) -> float:
+    """The default frequency step along the Hopf curve of Eq. (12): min(0.002, 0.01/τ) (0.002 without delay)."""
+    return min(0.002, 0.01 / tau) if tau > 0 else 0.002
+
+
 def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=None) -> list[BoundaryCurve]:
     """The D-subdivision curves of Eqs. (10) and (12) inside a (b1, b2) box.
 
@@ -593,7 +598,7 @@ def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds
     b1_range, b2_range : (float, float)
         The box.
     ds : float, optional
-        Frequency step on the Hopf curve; default min(0.002, 0.01/τ).
+        Frequency step on the Hopf curve; default :func:`hopf_curve_step`, min(0.002, 0.01/τ).
 
     Returns
     -------
@@ -612,7 +617,7 @@ def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds
         curves.append(_with_crossing("static", pts, model))
     # Hopf curve, Eq. (12), s > 0 (s = 0 is the corner where it meets the static line).
     if ds is None:
-        ds = min(0.002, 0.01 / tau) if tau > 0 else 0.002
+        ds = hopf_curve_step(tau)
     smax = _hopf_frequency_limit(b1_range, b2_range)
     sv = np.linspace(0.0, smax, int(np.ceil(smax / ds)) + 1)[1:]
     hb1, hb2 = call(_gen.hopf_curve, model, s=sv)
