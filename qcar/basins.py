@@ -231,7 +231,7 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
         step = BASIN_FINE_STEP
     h, m = dde.grid_step(params.tau, step)
     strobe = refinement.settle_pair(params, settle)
-    tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, 0 if strobe is None else math.ceil(periods),
+    tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, dde.settle_samples(t_end, strobe),
                                     hist is not None)
     _, minutes = limits.dde_cost(n * n, t_end, h, m)
     limits.check(f"a {n} x {n} basin over {periods:g} periods at step {h:.3g}", nbytes=9.0 * n * n + tile_bytes,

@@ -493,6 +493,12 @@ def _as_states(name, value):
     return check.finite_array(name, arr)
 
 
+def settle_samples(t_end: float, settle) -> int:
+    """Stroboscopic samples a run with ``settle=(period, tol)`` keeps per trajectory (the multiples of the period
+    before ``t_end``); 0 for ``settle=None``."""
+    return 0 if settle is None else max(0, math.ceil(t_end / settle[0] * (1 - 1e-12)) - 1)
+
+
 def _history_values(history, tau, h, m, n):
     """History at the 2m+1 stage times -tau + j h/2, shape (n, 2m+1, 2); None if constant."""
     if history is None or m == 0:
@@ -600,7 +606,7 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
             raise InputError(f"settle must be a pair (period, tol), got {settle!r}") from None
         period = check.positive("the settle period", period)
         tol = check.positive("the settle tolerance", tol)
-        n_settle = max(0, math.ceil(t_end / period * (1 - 1e-12)) - 1)  # the multiples of period before t_end
+        n_settle = settle_samples(t_end, (period, tol))
     n_samples = n_settle if settle is not None else 0 if sample_times is None else int(np.size(sample_times))
     nbytes, minutes = limits.dde_cost(n, t_end, h, m, n_samples, history is not None)
     limits.check(f"integrating {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}"

@@ -29,7 +29,8 @@ linger near the chaotic saddle of a fractal basin before they escape. So
 At every level a safe cell stops early once it has settled on a period-1
 orbit (``settle``, ``BASIN_SETTLE_TOL``): its state at successive forcing
 periods no longer changes. On a smooth basin that saves about two thirds of
-the work; on every panel of Figs. 7-12 it changes no fate.
+the work; on every panel of Figs. 7-12 the refined basin has as many cells
+with another fate than the reference with it as without.
 
 Every refined cell ends at the last level reached, and its fate and escape time
 are bitwise those of the fixed-step basin at that level's step: the
@@ -238,11 +239,6 @@ def settle_pair(params: Model, settle=True):
     return (2.0 * math.pi / params.Omega, BASIN_SETTLE_TOL) if settle else None
 
 
-def _samples(t_end, strobe):
-    """Dense-output samples per trajectory that ``strobe`` (a ``settle_pair``) makes the integrator keep."""
-    return 0 if strobe is None else int(math.ceil(t_end / strobe[0]))
-
-
 def refinement_steps(tau, step=None, fine_step=None) -> tuple[float, ...]:
     """The coarse step and the refinement levels' steps, each reduced to divide tau.
 
@@ -323,7 +319,7 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
     n = nx * ny
     m_fine = dde.grid_step(params.tau, levels[-1])[1]
     strobe = settle_pair(params, settle)
-    tile_bytes, _ = limits.dde_cost(min(tile, n), t_end, levels[-1], m_fine, _samples(t_end, strobe),
+    tile_bytes, _ = limits.dde_cost(min(tile, n), t_end, levels[-1], m_fine, dde.settle_samples(t_end, strobe),
                                     history is not None)
     coarse_min = limits.dde_cost(n, t_end, hc, dde.grid_step(params.tau, hc)[1])[1]
     level_min = [limits.dde_cost(n, t_end, h, dde.grid_step(params.tau, h)[1])[1] for h in levels]
