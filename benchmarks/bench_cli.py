@@ -199,6 +199,9 @@ def render(data):
             + " |"
         )
     fate = _fate_row()
+    if fate is not None:
+        # the verdict is bench_fate's own rule (imported only here: it loads qcar, which the timed rows must not)
+        from bench_fate import TARGET, jitcdde_target
     lines.append("")
     if fate is None:
         lines.append("Basin 400² × 20 periods against jitcdde: see bench_fate.md (not yet measured).")
@@ -212,14 +215,15 @@ def render(data):
             s, j = b.get("summary", {}), b.get("jitcdde", {})
             if "jitcdde" not in s:
                 lines.append(f"| Fig. {case} | {s['qcar_default']['wall_min']:.2f} / "
-                             f"{s['qcar_default']['wall_median']:.2f} s | – | – | >= 200x jitcdde | "
+                             f"{s['qcar_default']['wall_median']:.2f} s | – | – | >= {TARGET}x jitcdde | "
                              f"no comparison: jitcdde {j.get('status', 'not run')} |")
                 continue
             q, jt = s["qcar_default"], s["jitcdde"]
-            lo, med = jt["wall_min"] / q["wall_min"], jt["wall_median"] / q["wall_median"]
+            t = jitcdde_target(s, fate["setup"]["threads"])
             lines.append(f"| Fig. {case} | {q['wall_min']:.2f} / {q['wall_median']:.2f} s | {jt['wall_min']:.1f} / "
-                         f"{jt['wall_median']:.1f} s | {lo:.0f}x / {med:.0f}x | >= 200x jitcdde | "
-                         f"{'met' if med >= 200 else 'not met'} (medians) |")
+                         f"{jt['wall_median']:.1f} s | {jt['wall_min'] / q['wall_min']:.0f}x / {t['wall']:.0f}x | "
+                         f">= {TARGET}x jitcdde | {'met' if t['met'] else 'not met'} (medians of wall and CPU: "
+                         f"{t['wall']:.0f}x, {t['cpu']:.0f}x) |")
     lines += [
         "",
         "Notes",

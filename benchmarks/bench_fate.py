@@ -94,6 +94,7 @@ DOP853_TOL = 1e-10
 BAND_HALO = 2          # the stratified sample's boundary band: within 2 pixels of a fate change
 N_BAND, N_REST = 400, 200
 N_TIMING = 1000
+TARGET = 200           # issue 14: the default basin >= 200x jitcdde at matched fate accuracy
 JIT_TOLS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 JIT_CHECKS = (0.1, 1.0, 2.0)
 MEASURES = (("D set", lambda m: (m["dimension_safe_set"]["value"], m["dimension_safe_set"]["ci"])),
@@ -462,7 +463,7 @@ def main(argv=None):
             "cpus": os.cpu_count(), "machine": platform.platform(), "python": platform.python_version(),
             "numba": numba.__version__, "loadavg_before": list(os.getloadavg()),
             "defaults": {"coarse_step": conventions.BASIN_COARSE_STEP, "fine_step": conventions.BASIN_FINE_STEP,
-                         "late_periods": refine.LATE_PERIODS, "halo": refine.HALO, "level_ratio": refine.LEVEL_RATIO,
+                         "settle_tol": conventions.BASIN_SETTLE_TOL, "late_periods": refine.LATE_PERIODS, "halo": refine.HALO, "level_ratio": refine.LEVEL_RATIO,
                          "step_tolerance": refine.STEP_TOLERANCE}}
     w0, c0 = time.perf_counter(), time.process_time()
     if a.dry:
@@ -491,6 +492,15 @@ def main(argv=None):
 
 
 # ---------------------------------------------------------------------------------------------- report
+
+
+def jitcdde_target(summary, threads):
+    """Issue 14's rule on one case's medians: wall and CPU ratios to jitcdde, both >= TARGET (and the idle-machine
+    wall estimate, jitcdde's CPU against qcar's CPU spread over its threads, for the record)."""
+    q, j = summary["qcar_default"], summary["jitcdde"]
+    wall, cpu = j["wall_median"] / q["wall_median"], j["cpu_median"] / q["cpu_median"]
+    return {"wall": wall, "cpu": cpu, "idle": j["cpu_median"] / (q["cpu_median"] / threads),
+            "met": min(wall, cpu) >= TARGET, "missed_by": TARGET / min(wall, cpu)}
 
 
 def _load(avg):
@@ -625,15 +635,12 @@ def markdown(r):
                          f"{s[k]['wall_median'] / q['wall_median']:,.1f}× | {s[k]['cpu_min'] / q['cpu_min']:,.1f}× , "
                          f"{s[k]['cpu_median'] / q['cpu_median']:,.1f}× |")
         if "jitcdde" in s:
-            ratio = s["jitcdde"]["wall_median"] / q["wall_median"]
-            ratio_cpu = s["jitcdde"]["cpu_median"] / q["cpu_median"]
-            idle = s["jitcdde"]["cpu_median"] / (q["cpu_median"] / i["threads"])
-            verdict = "met" if min(ratio, ratio_cpu) >= 200 else \
-                f"MISSED by a factor {200 / min(ratio, ratio_cpu):.2f} (on the lower of the two)"
-            L += ["", f"Target ≥ 200× jitcdde at matched fate accuracy: {ratio:,.0f}× (wall, medians), "
-                  f"{ratio_cpu:,.0f}× (CPU, medians: the work, qcar's over {i['threads']} threads, jitcdde's on one); "
+            t = jitcdde_target(s, i["threads"])
+            verdict = "met" if t["met"] else f"MISSED by a factor {t['missed_by']:.2f} (on the lower of the two)"
+            L += ["", f"Target ≥ {TARGET}× jitcdde at matched fate accuracy: {t['wall']:,.0f}× (wall, medians), "
+                  f"{t['cpu']:,.0f}× (CPU, medians: the work, qcar's over {i['threads']} threads, jitcdde's on one); "
                   f"an idle-machine wall estimate (jitcdde's CPU against qcar's CPU spread over its threads) "
-                  f"{idle:,.0f}×. **{verdict}.**", ""]
+                  f"{t['idle']:,.0f}×. **{verdict}.**", ""]
     return "\n".join(L) + "\n"
 
 
