@@ -625,11 +625,11 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
         st = np.atleast_1d(np.asarray(sample_times, dtype=float))
         if st.ndim != 1 or not np.all(np.isfinite(st)):
             raise InputError("sample_times must be a 1-D array of finite times")
-        if st.size and (st.min() < 0 or st.max() > t_end * (1 + 1e-12)):
+        if st.size and (st.min() < 0 or st.max() > t_end * (1 + check.END_ROUNDING)):
             raise InputError(f"sample_times must lie in [0, t_end] = [0, {t_end:g}]")
     order = np.argsort(st, kind="stable")
     st_all = np.concatenate([st[order], [t_end]])  # the final state is the last sample
-    # t_end may lie a rounding error (at most 1e-12 relative) beyond the last grid time nsteps*h: those
+    # t_end may lie a rounding error (at most END_ROUNDING relative) beyond the last grid time nsteps*h: those
     # times are the last grid time, else the final state and a sample at t_end would never be filled
     st_all = np.minimum(st_all, nsteps * h)
     params_t = tuple(float(x) for x in params.rhs_args())

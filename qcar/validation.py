@@ -64,6 +64,31 @@ def interval(name: str, lo, hi) -> tuple[float, float]:
     return a, b
 
 
+#: A value within this fraction of a range's size (the largest of |lo|, |hi| and hi − lo) beyond one of its
+#: ends lies on that end: the band is the rounding that the arithmetic producing an end value leaves (a
+#: unit conversion, a grid's last node lo + (n − 1)·step, a branch's located end point), a few thousand
+#: ulps, far below any step a solver or a grid takes.
+END_ROUNDING = 1e-12
+
+
+def within(name: str, value, lo: float, hi: float) -> float:
+    """``value`` as a float in [lo, hi], where a value within rounding of an end (``END_ROUNDING``) is that end.
+
+    A point produced by arithmetic on a range's end (the last orbit of a branch continued to it, a
+    frequency converted from Hz and back) is inside the range, and is returned as the end itself, so
+    that whatever it starts begins exactly on the range.
+    """
+    x = finite(name, value)
+    band = END_ROUNDING * max(abs(lo), abs(hi), hi - lo)
+    if lo - band <= x < lo:
+        return float(lo)
+    if hi < x <= hi + band:
+        return float(hi)
+    if not lo <= x <= hi:
+        raise InputError(f"{name} = {x:g} is outside [{lo:g}, {hi:g}]")
+    return x
+
+
 def integer_at_least(name: str, value, minimum: int) -> int:
     """An integer >= minimum."""
     try:

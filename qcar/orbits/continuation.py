@@ -547,9 +547,8 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
         raise InputError(f"direction must be +1 or -1, got {direction!r}")
     if road and parameter != "Omega":
         raise InputError(f"road=True ties F0 to Omega, so the parameter must be Omega, got {parameter!r}")
-    p0 = float(getattr(orbit.model, parameter))
-    if not lo <= p0 <= hi:
-        raise InputError(f"the start has {parameter} = {p0:g}, outside [{lo:g}, {hi:g}]")
+    # a start within rounding of an end is corrected on that end exactly
+    p0 = check.within(f"the start's {parameter}", getattr(orbit.model, parameter), lo, hi)
     road_amplitude = orbit.model.F0 / orbit.model.Omega**2 if road else None
     span = hi - lo
     scale = max(0.05, float(np.max(np.abs(orbit.values))), 0.0 if scale is None else check.positive("scale", scale))
@@ -560,6 +559,7 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
     branch = Branch(parameter, symmetric=symmetric)
     with one_blas_thread():
         u = pr.project(pr.vector(orbit))
+        u[-1] = p0
         W = pr.weights(u)
         e = np.zeros(u.size)
         e[-1] = 1.0 / math.sqrt(W[-1])
@@ -588,8 +588,8 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
             if p_new < lo or p_new > hi:
                 bound = lo if p_new < lo else hi
                 loc = cont.locate(u, t, u_new, lambda uu, tt, b=bound: pr.parameter(uu) - b, span)
-                if loc is not None:         # the end point: on the bound to 1e-11 of the range
-                    ub, tb = loc
+                if loc is not None:         # the end point, moved from within 1e-11 of the range onto the bound
+                    ub, tb = _on_bound(pr, *loc, bound)
                     for bp in _between(cont, branch.points[-1], u, t, ub, tb, s, _wdot(pr.weights(u), t, ub - u)):
                         branch.points.append(bp)
                         if progress:
@@ -621,6 +621,27 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
                 break
             u, t = u_new, t_new
     return branch
+
+
+def _on_bound(pr, u, t, bound):
+    """A located end point (u, t) moved onto its bound exactly.
+
+    Located, the end lies within LOCATE_TOLERANCE of the range from the bound; corrected with the
+    parameter held at the bound (natural parameter), it lies on it, so that a branch ends on its range's
+    end and its last orbit starts another continuation there.  Where that correction fails (a fold on
+    the bound), the point as located.
+    """
+    v = u.copy()
+    v[-1] = bound
+    W = pr.weights(v)
+    e = np.zeros(v.size)
+    e[-1] = 1.0 / math.sqrt(W[-1])
+    try:
+        v, _, J = _correct(pr, v, e, W)
+        v[-1] = bound               # the constraint holds it there to rounding: exactly
+        return v, _tangent(J, W, t, pr.subspace())
+    except (ConvergenceFailure, np.linalg.LinAlgError):
+        return u, t
 
 
 def _between(cont, prev: BranchPoint, u, t, u_new, t_new, s, h, new=None):
@@ -914,6 +935,7 @@ def fold_curve(fold: BranchPoint, *, second: str = "F0", lo: float = 0.0, hi: fl
     p2 = float(getattr(model, second))
     hi = 4 * max(abs(p2), 1e-3) if hi is None else hi
     lo, hi = check.interval(f"{second} range", lo, hi)
+    p2 = check.within(f"the fold's {second}", p2, lo, hi)
     n = orbit.nodes
     scale = max(0.05, float(np.max(np.abs(orbit.values)))) if scale is None else scale
     with one_blas_thread():

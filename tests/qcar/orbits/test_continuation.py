@@ -192,3 +192,38 @@ def test_continuation_in_each_coefficient_stays_on_solutions(parameter, lo, hi):
         again = solve_orbit(b.orbit.model, a.orbit.resampled(b.orbit.nodes))
         assert np.max(np.abs(again.resampled(b.orbit.nodes).values - b.orbit.values)) < 1e-10
         assert b.orbit.residual < 1e-8
+
+
+# a start on each coefficient's branch, and a range whose ends come out of arithmetic (not typed): the paper's
+# controlled car at Omega = 0.8, each coefficient's range [v - 3·(w/3), v] with v the model's own value
+_CAR = Model(Omega=0.8, F0=0.2624, b1=0.3, b2=0.8, tau=0.4, feedback_sign=-1)
+_WIDTHS = {"Omega": 0.1, "F0": 0.07, "tau": 0.3, "b1": 0.2, "b2": 0.3}
+
+
+@pytest.mark.parametrize("parameter", list(_WIDTHS))
+def test_a_branch_continued_back_from_its_end_point_retraces_it(parameter):
+    """Forward from lo to hi, then backward from the branch's last orbit: the end point is on hi exactly (it
+    was located within 1e-11 of the range, then corrected onto it), the backward branch is accepted, ends on
+    lo exactly, and its last orbit is the forward branch's first."""
+    hi = float(getattr(_CAR, parameter))
+    lo = hi - sum([_WIDTHS[parameter] / 3] * 3)
+    start = solve_orbit(_CAR.replace(**{parameter: lo}))
+    fwd = continue_orbit(start, parameter, lo, hi, points=12, stability=False)
+    assert fwd.end == "range" and fwd.points[-1].parameter == hi
+    back = continue_orbit(fwd.points[-1].orbit, parameter, lo, hi, direction=-1, points=12, stability=False)
+    assert back.end == "range"
+    assert back.points[0].parameter == hi and back.points[-1].parameter == lo
+    first, last = fwd.points[0].orbit, back.points[-1].orbit
+    assert np.max(np.abs(last.resampled(first.nodes).values - first.values)) < 1e-9
+
+
+def test_a_start_within_rounding_of_an_end_starts_on_it_and_one_beyond_is_refused():
+    lo, hi = 0.8 - 0.1, 0.1 * 8          # 0.7000000000000001 and 0.8 computed
+    orbit = solve_orbit(_CAR)
+    nudged = solve_orbit(_CAR.replace(Omega=hi * (1 + 4e-16)))
+    branch = continue_orbit(nudged, "Omega", lo, hi, direction=-1, points=8, max_points=3, stability=False)
+    assert branch.points[0].parameter == hi
+    assert np.max(np.abs(branch.points[0].orbit.resampled(orbit.nodes).values - orbit.values)) < 1e-9
+    beyond = solve_orbit(_CAR.replace(Omega=hi + 1e-6))
+    with pytest.raises(InputError, match=r"the start's Omega = 0\.800001 is outside \[0\.7, 0\.8\]"):
+        continue_orbit(beyond, "Omega", lo, hi, direction=-1, points=8)
