@@ -218,6 +218,10 @@ def test_a_long_run_is_interrupted_promptly_by_ctrl_c():
     # a run of 10^11 steps in a subprocess: SIGINT must end it with KeyboardInterrupt between two kernel
     # calls (each about 0.15 s of work), not after the run
     code = (
+        # a shell without job control starts background commands with SIGINT ignored, and Python then installs no
+        # handler: the child takes Python's own, whatever the suite was started from
+        "import signal\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import math\n"
         "import numpy as np\n"
         "from qcar import dde\n"
