@@ -8,6 +8,17 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+# Tests that derive with live SymPy (their fixtures and the section derivations are cached within a process):
+# one pytest-xdist worker takes all of them, so each derivation is done once per run, not once per worker.
+LIVE_SYMPY = ("derive", "generated")
+
+
+def pytest_collection_modifyitems(config, items):
+    tests = os.path.join(REPO, "tests")
+    for item in items:
+        if os.path.relpath(str(item.path), tests).split(os.sep)[0] in LIVE_SYMPY:
+            item.add_marker(pytest.mark.xdist_group("live-sympy"))
+
 
 def run_qcar(*args, env=None, cwd=None):
     """Run the qcar CLI in a subprocess; returns CompletedProcess with text output."""
@@ -20,9 +31,14 @@ def run_qcar(*args, env=None, cwd=None):
 @pytest.fixture(scope="session", autouse=True)
 def _private_derive_cache(tmp_path_factory):
     """The derive cache (derive.cache) of the test session lives in a temporary directory, shared by every
-    test and subprocess of the session, never in the user's own cache directory."""
+    test and subprocess of the session (and by every pytest-xdist worker: their base directories share a
+    parent; entries are written atomically), never in the user's own cache directory."""
     if "QCAR_CACHE_DIR" not in os.environ:
-        os.environ["QCAR_CACHE_DIR"] = str(tmp_path_factory.mktemp("qcar-cache"))
+        base = tmp_path_factory.getbasetemp()
+        root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+        cache = root / "qcar-cache"
+        cache.mkdir(exist_ok=True)
+        os.environ["QCAR_CACHE_DIR"] = str(cache)
     yield
 
 

@@ -23,24 +23,37 @@ def _digest(files, docs):
     return hashlib.sha256(repr(sorted(files.items()) + sorted(docs.items())).encode()).hexdigest()
 
 
+def _pinned_hash_seed():
+    """This process's hash seed when PYTHONHASHSEED fixes it, else None (a random seed, Python's default)."""
+    value = os.environ.get("PYTHONHASHSEED", "random")
+    return None if value == "random" else value
+
+
 @pytest.fixture(scope="module")
 def emission():
-    """One emission here and one in a child under another hash seed, run side by side on two cores.
+    """This process's emission, every section derived afresh, and a second hash seed's where one is needed.
 
-    This process runs under a random hash seed (unless PYTHONHASHSEED is set), the child under a fixed
-    other one; every test of the module shares the in-process emission (rendering redoes every
-    derivation, the slow part).
+    The emission is the section-by-section path of ``qcar derive`` (``derive_and_cache``, in this
+    process); every test of the module shares it, and the session's derive cache keeps it for the
+    commands later tests run (``derive --check``, ``verify``).  Under a random hash seed (Python's
+    default, and every pytest-xdist worker's) the committed generated/ and docs/derivations.md are
+    already a second seed's output: the process that wrote them had its own.  Only when PYTHONHASHSEED
+    pins this process's seed does a child emit again under another fixed one (the serial
+    ``render_all`` and ``render_docs``).
     """
-    seed = "4242" if os.environ.get("PYTHONHASHSEED") != "4242" else "17"
-    child = subprocess.Popen([sys.executable, "-c", CODE], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, env=dict(os.environ, PYTHONHASHSEED=seed), cwd=REPO)
+    pinned = _pinned_hash_seed()
+    child = None
+    if pinned is not None:
+        seed = "4242" if pinned != "4242" else "17"
+        child = subprocess.Popen([sys.executable, "-c", CODE], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True, env=dict(os.environ, PYTHONHASHSEED=seed), cwd=REPO)
     try:
-        here = emit.render_all(), emit.render_docs()
-        out, err = child.communicate(timeout=1800)
+        files, docs, _ = emit.derive_and_cache(workers=1)
+        second = None if child is None else (child.communicate(timeout=1800) + (child.returncode,))
     finally:
-        if child.poll() is None:
+        if child is not None and child.poll() is None:
             child.kill()
-    return here, (child.returncode, out, err)
+    return (files, docs), second
 
 
 @pytest.fixture(scope="module")
@@ -49,9 +62,24 @@ def rendered(emission):
 
 
 def test_byte_identical_across_hash_seeds(emission):
-    (files, docs), (code, out, err) = emission
-    assert code == 0, err
-    assert out.strip() == _digest(files, docs)
+    """Under a random seed this process's emission against the committed files (written under another seed);
+    under a pinned one, against a child's under another fixed seed."""
+    (files, docs), second = emission
+    if second is None:
+        assert sys.flags.hash_randomization and _pinned_hash_seed() is None
+        fresh, diff = emit.check(rendered=(files, docs))
+        assert fresh, diff
+    else:
+        out, err, code = second
+        assert code == 0, err
+        assert out.strip() == _digest(files, docs)
+
+
+def test_a_pinned_hash_seed_brings_a_second_emission(monkeypatch):
+    monkeypatch.setenv("PYTHONHASHSEED", "0")
+    assert _pinned_hash_seed() == "0"
+    monkeypatch.setenv("PYTHONHASHSEED", "random")
+    assert _pinned_hash_seed() is None
 
 
 def test_committed_generated_is_fresh(rendered):

@@ -1,5 +1,7 @@
 """generated/model.py against lambdify of the live SymPy expressions."""
 
+import functools
+
 import numpy as np
 import sympy as sp
 from hypothesis import given, settings, strategies as st
@@ -9,8 +11,13 @@ from derive.symbols import C1, C2, F0, M, Omega, alpha, b1, b2, beta, k1, k2, la
 from generated import model as gen
 
 _ARGS = (y1, y2, y1d, y2d, t, lam, alpha, beta, b1, b2, F0, Omega, sfb)
-_live = sp.lambdify(_ARGS, list(model.field()), "numpy")
 real = st.floats(-3, 3, allow_nan=False)
+
+
+@functools.lru_cache(maxsize=1)
+def _live():
+    """The live field, lambdified (derived on first use, not when the module is collected)."""
+    return sp.lambdify(_ARGS, list(model.field()), "numpy")
 
 
 @settings(max_examples=60, deadline=None)
@@ -18,7 +25,7 @@ real = st.floats(-3, 3, allow_nan=False)
 def test_rhs_matches_live_expression(vals, sign):
     vals[10] = abs(vals[10]) + 0.1   # Omega > 0
     args = (*vals, sign)
-    np.testing.assert_allclose(gen.rhs(*args), _live(*args), rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(gen.rhs(*args), _live()(*args), rtol=1e-13, atol=1e-13)
 
 
 def test_rhs_vectorises_over_states():

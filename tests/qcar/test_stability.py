@@ -268,14 +268,6 @@ def test_cli_chart_json_and_png(tmp_path, capsys):
         assert c["spectral_check"]["disagreements"] == []
 
 
-def test_fig3_is_drawn(tmp_path):
-    from qcar.figures import registry
-
-    files = registry()["fig3"](tmp_path)
-    assert [f.name for f in files] == ["fig3.png", "fig3_regions.png"]
-    assert all(f.stat().st_size > 10_000 for f in files)
-
-
 
 
 @pytest.mark.slow

@@ -1,6 +1,8 @@
 """Periodic orbits by Fourier collocation: the residual of Eq. (5) between the nodes, spectral convergence,
 a closed form, the generated Jacobians, and long simulation."""
 
+import functools
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -17,7 +19,14 @@ from qcar.orbits.fourier import ConvergenceFailure, off_grid_residual
 from qcar.studies.resonance import figure_model
 
 _ARGS = (y1, y2, y1d, y2d, t, lam, alpha, beta, b1, b2, F0, Omega, sfb)
-_FIELD = sp.lambdify(_ARGS, list(derived.field()), "numpy")      # the live SymPy field, not generated/
+# derives with live SymPy: on the worker that holds the other such tests (tests/conftest.py)
+pytestmark = pytest.mark.xdist_group("live-sympy")
+
+
+@functools.lru_cache(maxsize=1)
+def _field():
+    """The live SymPy field, not generated/, lambdified (derived on first use, not at collection)."""
+    return sp.lambdify(_ARGS, list(derived.field()), "numpy")
 
 
 def _eq5_residual(orbit: PeriodicOrbit, times):
@@ -27,7 +36,7 @@ def _eq5_residual(orbit: PeriodicOrbit, times):
     Y = orbit.evaluate(times)
     dY = orbit.evaluate(times, derivative=1)
     Yd = orbit.evaluate(times - m.tau)
-    f = _FIELD(Y[0], Y[1], Yd[0], Yd[1], times, m.lam, m.alpha, m.beta, m.b1, m.b2, m.F0, m.Omega,
+    f = _field()(Y[0], Y[1], Yd[0], Yd[1], times, m.lam, m.alpha, m.beta, m.b1, m.b2, m.F0, m.Omega,
                m.feedback_sign)
     return np.max(np.abs(dY - np.array([np.broadcast_to(v, times.shape) for v in f])))
 

@@ -76,6 +76,13 @@ def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys):
     for png in tmp_path.glob("*.png"):
         assert png.stat().st_size > 5_000, png.name
         assert f"]({png.name})" in text or f"`{png.name}`" in text, png.name  # shown or named
+    # the table of every figure names each one's files, all written: Fig. 3 is the chart and its regions
+    rows = dict(re.findall(r"^\| (\w+) \| (.+) \|$", text.split("## All figures", 1)[1], re.M))
+    assert set(figures) <= set(rows)
+    for name in figures:
+        assert all((tmp_path / f).stat().st_size > 5_000 for f in re.findall(r"\[([^]]+)\]", rows[name])), name
+    assert re.findall(r"\[([^]]+)\]", rows["fig3"]) == ["fig3.png", "fig3_regions.png"]
+    assert all((tmp_path / f).stat().st_size > 10_000 for f in ("fig3.png", "fig3_regions.png"))
     for title, _ in rep.SECTION_REPORTS:
         assert f"## {title}" in text and re.search(rf"report: {re.escape(title)}: done in", err), title
     for table in ("Table 1", "dimension"):
