@@ -577,11 +577,12 @@ def printed_critical_force(kind, params, *, omega="tied") -> float:
         with np.errstate(invalid="ignore"):
             v = call(_gen.printed_superharmonic_critical_force_residual, params, F_critical=F,
                      **_args(kind, s0, "resonant"))
-        return float(np.asarray(v).ravel()[0])
+        return np.asarray(v, dtype=float).ravel()
+
     Fs = np.geomspace(1e-4, 1e4, 801)
-    hv = np.array([h(F) for F in Fs])
+    hv = h(Fs)                                   # the bracketing scan in one vectorised call
     good = np.isfinite(hv)
     for j in range(len(Fs) - 1):
         if good[j] and good[j + 1] and np.sign(hv[j]) * np.sign(hv[j + 1]) < 0:
-            return float(brentq(h, Fs[j], Fs[j + 1], xtol=1e-14, rtol=1e-13))
+            return float(brentq(lambda F: float(h(F)[0]), Fs[j], Fs[j + 1], xtol=1e-14, rtol=1e-13))
     return float("nan")

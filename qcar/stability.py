@@ -383,9 +383,11 @@ def unstable_root_count(model: Model, b1=None, b2=None, step=None):
     for k in range(1, n + 1, chunk):
         sv = svals[k:k + chunk]
         vals = _p(1j * sv[:, None], model, b1=x1[None, :], b2=x2[None, :])
-        seq = np.vstack([prev[None, :], vals])
-        with np.errstate(divide="ignore", invalid="ignore"):   # p = 0 exactly: a point on a curve
-            total += np.nan_to_num(np.angle(seq[1:] / seq[:-1])).sum(axis=0)
+        # arg(p_k / p_{k-1}) as arg(p_k · conj p_{k-1}): no division, and p = 0 exactly (a point on a
+        # curve) gives 0 rather than NaN
+        total += np.angle(vals[0] * prev.conj())
+        if len(sv) > 1:
+            total += np.angle(vals[1:] * vals[:-1].conj()).sum(axis=0)
         prev = vals[-1]
     total += -np.angle(-prev)
     z = 1.0 - total / np.pi
