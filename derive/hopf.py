@@ -48,7 +48,7 @@ the previous result with its identity asserted:
 
 ``section5_agreement`` checks the linearisation at b1 = b2 = α = 0 against
 the primary slow flow of Section 5 (Eq. (22) at F0 = 0), derived by the
-multiple-scales engine (run by the slow tests: the engine takes ~15 s).
+multiple-scales engine (run by the opt-in slow tests, ``-m slow``).
 
 References
 ----------

@@ -35,9 +35,9 @@ steps are SymPy operations on the previous step's result:
    frequency-response function G(u) and the cusp G = G_u = G_uu = 0, at which
    the response first becomes multivalued (the critical force).
 
-All of it is cached (``lru_cache``). The three resonances take about 15 s on
-an idle core (half of it Section 2's derivation of the field they start from),
-which is why the tests that need the live engine are marked slow.
+All of it is cached (``lru_cache``): the engine runs once per process. It is
+the longest of the section derivations (``derive.parallel.COST_ORDER``; the
+time of a whole cold derivation is in ``benchmarks/results/bench_cli.md``).
 
 The emitted evaluators (``generated_functions``) take Ω as an argument of its
 own, so that qcar can tie it to σ (Ω = (m + σ)/k, book-keeping ε = 1) or

@@ -1,7 +1,9 @@
 """The printed registry: every equation and named result of the paper as printed.
 
-Each entry transcribes what Naik & Singru (2011) *print*, from
-``shared/paper/EQUATIONS.md``, including what looks wrong.  Deciding what is
+Each entry transcribes what Naik & Singru (2011) *print*, read from the text
+extracted from the paper's PDF (whose glyphs are mangled: ``k`` for λ, ``a`` for
+α, ``þ`` for +, …; each entry's ``reading`` says how its glyphs were read),
+including what looks wrong.  Deciding what is
 right is the job of the re-derivations (``derive.model``, ``derive.stability``,
 ``derive.melnikov``, ``derive.multiple_scales``); ``derive.verify`` compares
 the two.

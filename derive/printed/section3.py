@@ -23,7 +23,8 @@ ENTRIES = [
             mu**2 + alpha * mu + 1,
             b1 * sp.exp(-mu * tau) + b2 * mu * sp.exp(-mu * tau),
         ),
-        reading="Paper's eigenvalue λ written mu. Exponent read as −μτ as in EQUATIONS.md; the extraction literally "
+        reading="Paper's eigenvalue λ written mu. Exponent read as −μτ (the delay τ of the feedback U = b1 y(t − τ) + b2 y'(t − τ) of "
+        "Eq. (5), whose exponential solution e^{μt} gives e^{−μτ}); the extraction literally "
         "shows 'b1e�kt þ b2k�kte' = b1 e^{−λt} + b2 λ e^{−λt} (t, not τ; the 'e' of the second term displaced) — "
         "that literal reading is entry eq9_literal. The factor must not depend on mu (a factor e^{μτ} is not "
         "accepted here).",

@@ -110,7 +110,7 @@ ENTRIES = [
         title="Delayed-feedback term C of Eq. (13)",
         printed=_C,
         reading="'C ¼ � ffiffi1 2k2 s 1a b1D1 þ1 2k1a b2D2 !': the big closing paren '!' has no extracted opening "
-        "paren; read (as EQUATIONS.md) with the paren opening after the root: C = −√(1/(2λ²))((1/α) b1 D1 + "
+        "paren; read with the paren opening after the root (so that the root multiplies both gain terms): C = −√(1/(2λ²))((1/α) b1 D1 + "
         "(1/(2λ))(1/α) b2 D2). The other placement (paren before the root, so √ multiplies only the b1 term, "
         "matching the ungrouped LHS of Eq. (14)) is melnikov_C_alt.",
         domain=_LAM_ALPHA,

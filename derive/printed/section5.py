@@ -57,8 +57,8 @@ _rc_alt = sp.sqrt(3 * beta / 4 * ae - (9 * lam**2 / 16 + 9 * beta**2 / 16) * ae*
 _Fc2_rhs = (9 * lam**2 / 16 - 27 * beta**2 / 16) * rc**6 + 3 * beta * ae * rc**4 + 4 * ae**2 * rc**2
 _RC_NOTE = ("Extraction 'rc ¼3b4 ae �9k2 16þ 9b2 16 !a2 e 4 !1=2' (identical for Eqs. (25) and (31)) read as "
             "((3β/4) a_e − (9λ²/16 + 9β²/16) a_e²/4)^{1/2}: the '4' after 'a2 e' is taken as the denominator of "
-            "a_e²/4. EQUATIONS.md drops this /4 for Eq. (25) but keeps it for Eq. (31); the extraction is the same "
-            "for both.")
+            "a_e²/4. Dropping that '4' gives the other reading, ((3β/4) a_e − (9λ²/16 + 9β²/16) a_e²)^{1/2} "
+            "(entry rc_primary_alt for Eq. (25)); the extraction is the same for both equations.")
 
 _Q1 = ((ae + 9 * beta / 8 * r0**2) * (ae + 3 * beta / 8 * r0**2)
        + (sigma_e - 3 * lam / 8 * r0**2) * (sigma_e - 9 * lam / 8 * r0**2))
@@ -205,22 +205,22 @@ ENTRIES = [
         reading="Extraction 'r2e � 3k2 r2re þ a2e þ 3b8 aer2 þ 27b2 64þ 27k2 64 !r4 ¼ 0': the big paren closed by "
         "'!' has no extracted opening; read as opening before 27β²/64, i.e. σe² − (3λ/2) r² σe + a_e² + "
         "(3β/8) a_e r² + (27β²/64 + 27λ²/64) r⁴ = 0 — the only placement giving a condition homogeneous in "
-        "(σe, a_e, r²) like Eq. (24); the EQUATIONS.md grouping ((3β/8) a_e r² + …) r⁴ (an r⁶ term) is "
-        "vertical_tangent_primary_alt. r is the amplitude (r0)." + _WHERE_NOTE,
+        "(σe, a_e, r²) like Eq. (24); the other placement, opening before 3β/8, ((3β/8) a_e r² + …) r⁴ (an r⁶ "
+        "term), is vertical_tangent_primary_alt. r is the amplitude (r0)." + _WHERE_NOTE,
         scale_free_of=(r, sigma),
         where=_W1,
     ),
     Printed(
         id="vertical_tangent_primary_alt",
         section="5.1",
-        title="Vertical-tangent condition, primary resonance, EQUATIONS.md grouping",
+        title="Vertical-tangent condition, primary resonance, paren opening before 3β/8",
         printed=sp.Eq(
             sigma_e**2 - 3 * lam / 2 * r**2 * sigma_e + ae**2
             + (3 * beta / 8 * ae * r**2 + 27 * beta**2 / 64 + 27 * lam**2 / 64) * r**4,
             0,
         ),
         reading="Alternative grouping of the same glyphs, the paren opening before 3β/8: σe² − (3λ/2) r² σe + a_e² + "
-        "((3β/8) a_e r² + 27β²/64 + 27λ²/64) r⁴ = 0 (as in EQUATIONS.md)." + _WHERE_NOTE,
+        "((3β/8) a_e r² + 27β²/64 + 27λ²/64) r⁴ = 0, which puts (3β/8) a_e r⁶ into the condition." + _WHERE_NOTE,
         scale_free_of=(r, sigma),
         where=_W1,
     ),
@@ -251,8 +251,8 @@ ENTRIES = [
         section="5.1",
         title="Critical amplitude r_c, primary resonance, without the /4",
         printed=_rc_alt,
-        reading="EQUATIONS.md reading of Eq. (25)'s r_c: ((3β/4) a_e − (9λ²/16 + 9β²/16) a_e²)^{1/2} (the '4' after "
-        "'a2 e' dropped). a_e in `where`.",
+        reading="The other reading of Eq. (25)'s r_c (extraction 'rc ¼3b4 ae �9k2 16þ 9b2 16 !a2 e 4 !1=2'): the '4' "
+        "after 'a2 e' dropped as a stray glyph, ((3β/4) a_e − (9λ²/16 + 9β²/16) a_e²)^{1/2}. a_e in `where`.",
         where={ae: _ae},
     ),
     Printed(
