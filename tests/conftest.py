@@ -1,6 +1,7 @@
 """Shared test fixtures."""
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -11,6 +12,43 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Tests that derive with live SymPy (their fixtures and the section derivations are cached within a process):
 # one pytest-xdist worker takes all of them, so each derivation is done once per run, not once per worker.
 LIVE_SYMPY = ("derive", "generated")
+
+
+_warming = []
+
+
+def pytest_configure(config):
+    """On pytest-xdist's controller, as the workers start: compile the numba kernels in the background.
+
+    A fresh clone has no kernel cache, and every worker and every subprocess test that needs a kernel
+    before one is written compiles it again (about 30 s of CPU for all of them); compiled here while the
+    workers collect, the later ones load it. Nothing waits for it: a test that needs a kernel first
+    compiles it itself, as without this (numba writes its cache atomically).
+    """
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    _warming.append(subprocess.Popen([sys.executable, "-c", _WARM_KERNELS], cwd=REPO, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL))
+
+
+def pytest_unconfigure(config):
+    for proc in _warming:
+        proc.wait(timeout=600)
+
+
+# every compiled path the suite takes: constant and sampled history, escapes that thin the blocks (packing),
+# settling (retiring lanes), sample times, and the Lyapunov tangent kernel
+_WARM_KERNELS = """
+import numpy as np
+from qcar import dde, lyapunov
+from qcar.model import Model
+m = Model(b1=0.3, b2=0.8, tau=0.4, F0=0.2624, feedback_sign=-1)
+y = np.linspace(-1.5, 1.5, 8 * 256 * 2)
+dde.solve(m, y, 0.0 * y, 20.0, escape_radius=2.0, sample_times=[1.0, 2.0], quiet=True)
+dde.solve(m, y[:600], 0.0 * y[:600], 3 * 2 * np.pi / 0.8, settle=(2 * np.pi / 0.8, 1e-6), quiet=True)
+dde.solve(m, 0.1, 0.0, 1.0, history=lambda t: (0.1, 0.0), quiet=True)
+lyapunov.largest_lyapunov(m, 0.1, 0.0, 20.0)
+"""
 
 
 def pytest_collection_modifyitems(config, items):
@@ -32,12 +70,28 @@ def run_qcar(*args, env=None, cwd=None):
 def _private_derive_cache(tmp_path_factory):
     """The derive cache (derive.cache) of the test session lives in a temporary directory, shared by every
     test and subprocess of the session (and by every pytest-xdist worker: their base directories share a
-    parent; entries are written atomically), never in the user's own cache directory."""
+    parent; entries are written atomically), never written in the user's own cache directory.
+
+    It starts with the user's entries for exactly these sources and library versions (the key of every
+    entry; what ``qcar derive --check`` just derived, in the README's test command), copied: a cache makes
+    a run faster and never changes what it says (tests/derive/test_cache.py), and the tests that must
+    derive afresh do so in their own process or their own cache directory.
+    """
     if "QCAR_CACHE_DIR" not in os.environ:
+        from derive import cache as derive_cache
+
         base = tmp_path_factory.getbasetemp()
         root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
         cache = root / "qcar-cache"
         cache.mkdir(exist_ok=True)
+        users = derive_cache.cache_dir()
+        if users is not None and users.is_dir():
+            suffix = f"-{derive_cache.source_key()[:32]}.pickle"
+            for entry in users.glob(f"*{suffix}"):
+                if not (cache / entry.name).exists():
+                    tmp = cache / f".{entry.name}.{os.getpid()}.tmp"
+                    shutil.copyfile(entry, tmp)
+                    os.replace(tmp, cache / entry.name)
         os.environ["QCAR_CACHE_DIR"] = str(cache)
     yield
 

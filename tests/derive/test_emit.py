@@ -31,15 +31,15 @@ def _pinned_hash_seed():
 
 @pytest.fixture(scope="module")
 def emission():
-    """This process's emission, every section derived afresh, and a second hash seed's where one is needed.
+    """The emission of ``qcar derive`` (``cached_rendering``), and a second hash seed's where one is needed.
 
-    The emission is the section-by-section path of ``qcar derive`` (``derive_and_cache``, in this
-    process); every test of the module shares it, and the session's derive cache keeps it for the
-    commands later tests run (``derive --check``, ``verify``).  Under a random hash seed (Python's
-    default, and every pytest-xdist worker's) the committed generated/ and docs/derivations.md are
-    already a second seed's output: the process that wrote them had its own.  Only when PYTHONHASHSEED
-    pins this process's seed does a child emit again under another fixed one (the serial
-    ``render_all`` and ``render_docs``).
+    Taken from the session's derive cache when it holds it (``qcar derive --check`` ran just before, in
+    the README's test command, and derived every section afresh), else derived here section by section
+    (in this process, so the live-SymPy tests after it find the derivations cached) and cached for the
+    commands later tests run.  Under a random hash seed (Python's default, and every pytest-xdist
+    worker's) the committed generated/ and docs/derivations.md are already a second seed's output: the
+    process that wrote them had its own.  Only when PYTHONHASHSEED pins this process's seed does a child
+    emit again under another fixed one (the serial ``render_all`` and ``render_docs``).
     """
     pinned = _pinned_hash_seed()
     child = None
@@ -48,7 +48,7 @@ def emission():
         child = subprocess.Popen([sys.executable, "-c", CODE], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                  text=True, env=dict(os.environ, PYTHONHASHSEED=seed), cwd=REPO)
     try:
-        files, docs, _ = emit.derive_and_cache(workers=1)
+        files, docs = emit.cached_rendering(workers=1)
         second = None if child is None else (child.communicate(timeout=1800) + (child.returncode,))
     finally:
         if child is not None and child.poll() is None:

@@ -6,7 +6,7 @@ from qcar import studies
 from qcar.cli import main
 from qcar.model import Model
 from qcar.studies import basins as sb
-from qcar.studies import stability as ss
+from qcar.studies import melnikov as sm
 
 VEHICLES = Path(__file__).resolve().parents[3] / "examples" / "vehicles"
 
@@ -23,10 +23,20 @@ def test_the_studies_take_the_car_and_give_it_back():
 
 
 def test_cached_results_are_not_served_across_cars():
-    before = ss.fig3_charts()[0].alpha
+    """Every cached study (an lru_cache in qcar.studies) is dropped on the way into another car and out of it:
+    Section 4's Fig. 6 search is cached per grid and depends on α (the threshold's 1/α terms)."""
+    grid = {"b1": (-2.4, 2.1, 6), "b2": (-1.0, 1.0, 5), "tau": (0.0, 1.0, 4)}
+
+    def found():
+        return [(c["n_decreasing"], c["n_in_window"], c["F0c_tau0_range"]) for c in sm.fig6_search(grid)["cases"]]
+
+    paper = found()
+    assert sm.fig6_search(grid) is sm.fig6_search(grid)       # served from the cache within one car
     with studies.using(Model(alpha=0.25)):
-        assert ss.fig3_charts()[0].alpha == 0.25
-    assert ss.fig3_charts()[0].alpha == before
+        mine = found()
+        assert mine != paper
+        assert sm.fig6_search(grid)["cases"][0]["F0c_tau0_range"] is not None
+    assert found() == paper
 
 
 def test_qcar_figures_for_a_vehicle(tmp_path, capsys):
