@@ -40,11 +40,38 @@ def _check_name(p: Path, name: str) -> None:
         raise InputError(f"{name} must name a file, got an empty string")
     if "\x00" in text:
         raise InputError(f"{name} must not contain a NUL character")
-    if len(os.fsencode(p.name)) > NAME_MAX:
-        raise InputError(f"{name}: the file name is {len(os.fsencode(p.name))} bytes long, more than the "
-                         f"{NAME_MAX} a file system takes")
+    # every component, not just the last: a long directory name fails stat() with ENAMETOOLONG as surely
+    longest = max(p.parts, key=lambda part: len(os.fsencode(part)), default="")
+    if len(os.fsencode(longest)) > NAME_MAX:
+        what = "name" if longest == p.name else "directory name"
+        raise InputError(f"{name}: the {what} {longest[:20]}… is {len(os.fsencode(longest))} bytes long, more "
+                         f"than the {NAME_MAX} a file system takes")
     if len(os.fsencode(text)) > PATH_MAX:
         raise InputError(f"{name}: the path is longer than {PATH_MAX} bytes")
+
+
+def check_path(path, name: str) -> Path:
+    """``path`` as a Path, refused before any look-up if no file system takes it.
+
+    Empty, holding a NUL, a component longer than ``NAME_MAX`` bytes, or the whole longer than
+    ``PATH_MAX``: each one sentence naming the option ``name``, where ``stat()`` would raise.
+    """
+    if path is None:
+        raise InputError(f"{name} must name a file")
+    if not str(path).strip():          # Path("") is ".", the working directory: refuse the text itself
+        raise InputError(f"{name} must name a file, got an empty string")
+    p = Path(path)
+    _check_name(p, name)
+    return p
+
+
+def _looks(p: Path, name: str, test) -> bool:
+    """``test(p)`` (``Path.is_file``, ``is_dir``, ``exists``), its OSError (a name the file system will not take,
+    a directory that may not be searched) one sentence naming the option instead of a traceback."""
+    try:
+        return test(p)
+    except OSError as exc:
+        raise InputError(f"{name} {str(p)!r} cannot be looked up: {(exc.strerror or str(exc)).lower()}") from None
 
 
 def in_sweep_directory(p: Path) -> bool:
@@ -70,16 +97,13 @@ def writable_file(path, name: str = "output path") -> Path:
         written (tested by creating a file there, so a read-only or virtual file
         system is found out), or the file belongs to a qcar sweep directory.
     """
-    if path is None:
-        raise InputError(f"{name} must name a file")
-    p = Path(path)
-    _check_name(p, name)
+    p = check_path(path, name)
     parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
+    if _looks(p, name, Path.is_dir):
         raise InputError(f"{name} {str(p)!r} is a directory, not a file")
-    if p.exists() and not p.is_file():
+    if _looks(p, name, Path.exists) and not _looks(p, name, Path.is_file):
         raise InputError(f"{name} {str(p)!r} exists and is not a regular file")
-    if not parent.is_dir():
+    if not _looks(parent, name, Path.is_dir):
         raise InputError(f"{name} {str(p)!r} cannot be written: directory {str(parent)!r} does not exist")
     if in_sweep_directory(parent.resolve()):
         raise InputError(f"{name} {str(p)!r} lies in a qcar sweep directory (it has a sweep manifest); "
@@ -105,9 +129,9 @@ def writable_dir(path, name: str = "output directory", *, owned: bool = False, f
         raise InputError(f"{name} must name a directory")
     p = Path(path)
     _check_name(p, name)
-    if p.exists() and not p.is_dir():
+    if _looks(p, name, Path.exists) and not _looks(p, name, Path.is_dir):
         raise InputError(f"{name} {str(p)!r} exists and is not a directory")
-    if owned and p.is_dir() and not force and not (p / OUT_MARK).is_file():
+    if owned and _looks(p, name, Path.is_dir) and not force and not _looks(p / OUT_MARK, name, Path.is_file):
         try:
             foreign = sorted(q.name for q in p.iterdir())[:3]
         except OSError as exc:
@@ -236,8 +260,8 @@ def read_json(path, name: str = "file", max_bytes: int = MAX_JSON_BYTES):
     """
     import json
 
-    p = Path(path)
-    if not p.is_file():
+    p = check_path(path, name)
+    if not _looks(p, name, Path.is_file):
         raise InputError(f"{name} {str(p)!r} is not a regular file")
     size = p.stat().st_size
     if size > max_bytes:
@@ -261,8 +285,8 @@ def npy_header(path, name: str = "--npy"):
     import numpy as np
     from numpy.lib import format as npf
 
-    p = Path(path)
-    if not p.is_file():
+    p = check_path(path, name)
+    if not _looks(p, name, Path.is_file):
         raise InputError(f"{name} {str(p)!r} is not a regular file")
     size = p.stat().st_size
     try:

@@ -98,7 +98,7 @@ def run(args) -> int:
         args._parser.print_help(sys.stderr)
         return 2
     from qcar import sweep
-    from qcar.io import writable_file
+    from qcar.io import check_path, writable_file
 
     kind = sweep.get_kind(args.kind)
     fixed = {q.name: getattr(args, f"fixed_{q.name}") for q in kind.params if hasattr(args, f"fixed_{q.name}")}
@@ -109,7 +109,7 @@ def run(args) -> int:
 
     from qcar.errors import InputError
 
-    out_dir = Path(args.out).resolve()
+    out_dir = check_path(args.out, "--out").resolve()   # a name no file system takes: refused before a stat fails
     for flag, path in (("--png", png), ("--csv", csv)):
         if path is None:
             continue
