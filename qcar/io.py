@@ -246,6 +246,81 @@ def write_csv(path, columns, rows) -> Path:
     return Path(path)
 
 
+MAX_TOML_DEPTH = 8
+"""Deepest nesting of tables and arrays in a TOML file qcar reads (a vehicle file's is 2: a table of numbers)."""
+
+MAX_DIGITS = 1000
+"""Longest run of digits a TOML file qcar reads may hold: a float has 17 significant digits, and the TOML
+reader would turn a longer integer into a Python int digit by digit (or refuse it past Python's 4300)."""
+
+
+def _depth(value) -> int:
+    """How deeply tables and arrays nest in ``value`` (0 for a number or a string), without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict):
+            stack.extend((w, d + 1) for w in v.values())
+        elif isinstance(v, list):
+            stack.extend((w, d + 1) for w in v)
+        else:
+            deepest = max(deepest, d)
+            continue
+        deepest = max(deepest, d + 1)
+    return deepest
+
+
+def read_toml(path, name: str = "file", max_bytes: int = 1 << 20) -> dict:
+    """A TOML file read with its size, nesting and number length bounded; one sentence if it is not what it should be.
+
+    Raises
+    ------
+    InputError
+        Not a readable regular file, larger than ``max_bytes``, not UTF-8, a run of more than
+        ``MAX_DIGITS`` digits, not TOML, or tables and arrays nested deeper than ``MAX_TOML_DEPTH``.
+    """
+    import re
+    import tomllib
+
+    p = check_path(path, name)
+    if not _looks(p, name, Path.is_file):
+        raise InputError(f"{name} {str(p)!r} is not a readable file")
+    try:
+        size = p.stat().st_size
+        if size > max_bytes:
+            raise InputError(f"{name} {str(p)!r} is {size:,} bytes, larger than the {max_bytes // 1024} KiB "
+                             "it may be")
+        with open(p, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"{name} {str(p)!r} cannot be read ({(exc.strerror or str(exc)).lower()})") from None
+    if len(data) > max_bytes:           # it grew since stat(), or is not what stat() said
+        raise InputError(f"{name} {str(p)!r} is larger than the {max_bytes // 1024} KiB it may be")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"{name} {str(p)!r} is not UTF-8 text") from None
+    digits = re.search(r"[0-9][0-9_]{%d,}" % MAX_DIGITS, text)
+    if digits:
+        line = text.count("\n", 0, digits.start()) + 1
+        raise InputError(f"{name} {str(p)!r} line {line}: a run of {len(digits.group()):,} digits, more than "
+                         f"the {MAX_DIGITS:,} a number may have")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{name} {str(p)!r} is not valid TOML ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{name} {str(p)!r} nests tables or arrays too deeply to be read (at most "
+                         f"{MAX_TOML_DEPTH} levels)") from None
+    except ValueError:                  # an integer past Python's int_max_str_digits, if set below MAX_DIGITS
+        raise InputError(f"{name} {str(p)!r} holds an integer with too many digits to read") from None
+    depth = _depth(doc)
+    if depth > MAX_TOML_DEPTH:
+        raise InputError(f"{name} {str(p)!r} nests tables or arrays {depth} levels deep, more than the "
+                         f"{MAX_TOML_DEPTH} it may")
+    return doc
+
+
 MAX_JSON_BYTES = 16 << 20
 """Largest JSON file qcar reads back (a sweep manifest of a 10^6-point grid is a few MB)."""
 

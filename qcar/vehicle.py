@@ -31,6 +31,7 @@ derived in ``derive/model.py``; nothing here retypes them.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -118,11 +119,21 @@ class Vehicle:
         return out
 
 
+def _shown(value, width: int = 40) -> str:
+    """``repr(value)``, cut to ``width`` characters: a sentence quotes a file's value, not a megabyte of it."""
+    text = repr(value)
+    return text if len(text) <= width else text[:width] + "…"
+
+
 def _number(section, key, value, unit) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         hint = f" (write {key} = <number> in {unit})" if isinstance(value, str) else ""
-        raise InputError(f"[{section}] {key} must be a number in {unit}, got {value!r}{hint}")
-    x = float(value)
+        raise InputError(f"[{section}] {key} must be a number in {unit}, got {_shown(value)}{hint}")
+    try:
+        x = float(value)
+    except OverflowError:           # an integer beyond the largest float
+        raise InputError(f"[{section}] {key} is an integer of {len(str(abs(value)))} digits, beyond the "
+                         f"{sys.float_info.max:.3g} {unit} floating point holds") from None
     if not math.isfinite(x):
         raise InputError(f"[{section}] {key} must be finite, got {value!r}")
     return x
@@ -189,27 +200,16 @@ def parse(data: dict, source: str = "") -> Vehicle:
 def load(path) -> Vehicle:
     """Read and validate a vehicle file (TOML, SI units).
 
+    The file is read by :func:`qcar.io.read_toml`: at most ``MAX_FILE_BYTES``, tables and
+    arrays nested a few levels, numbers of a bounded length.
+
     Raises
     ------
     InputError
-        If the file cannot be read, is not TOML, or any key is missing, unknown, not a
-        number, or out of range (one sentence naming it).
+        If the path is empty, the file cannot be read, is too large, too deeply nested or not
+        TOML, or any key is missing, unknown, not a number, or out of range (one sentence naming it).
     """
-    import tomllib
+    from qcar.io import read_toml
 
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"--vehicle {str(p)!r} is not a readable file")
-    if p.stat().st_size > MAX_FILE_BYTES:
-        raise InputError(f"--vehicle {str(p)!r} is larger than {MAX_FILE_BYTES // 1024} KiB; "
-                         "a vehicle file holds a few numbers")
-    try:
-        text = p.read_bytes().decode("utf-8")
-        data = tomllib.loads(text)
-    except UnicodeDecodeError:
-        raise InputError(f"--vehicle {str(p)!r} is not UTF-8 text") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"--vehicle {str(p)!r} is not valid TOML ({exc})") from None
-    except OSError as exc:
-        raise InputError(f"--vehicle {str(p)!r} cannot be read ({exc.strerror})") from None
-    return parse(data, source=str(p))
+    data = read_toml(path, "--vehicle", max_bytes=MAX_FILE_BYTES)
+    return parse(data, source=str(Path(path)))
