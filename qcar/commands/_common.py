@@ -142,7 +142,7 @@ def model_from_args(args, **changes):
     values = dict(getattr(args, "_model_defaults", {}))
     given_by_file = set()
     path = getattr(args, "vehicle", None)
-    if path:
+    if path is not None:            # --vehicle "" is a mistake to refuse (load does), not the paper's car
         from qcar.vehicle import load
 
         v = load(path)

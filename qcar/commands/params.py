@@ -47,7 +47,7 @@ def vehicle_from_args(args):
     from qcar.vehicle import SCHEMA, load, parse
 
     given = {k: getattr(args, k) for keys in GROUPS.values() for k in keys if getattr(args, k) is not None}
-    if args.vehicle:
+    if args.vehicle is not None:    # --vehicle "" is refused by load, not taken for the paper's car
         base = load(args.vehicle)
         data = {"vehicle": {k: getattr(base, k) for k in GROUPS["vehicle"]}}
         if base.has_road:
@@ -72,7 +72,7 @@ def vehicle_from_args(args):
     if "vehicle" not in data:
         data["vehicle"] = dict(PAPER_PHYSICAL)
         source = "the paper's car (Section 2)"
-    elif not args.vehicle:
+    elif args.vehicle is None:
         missing = [k for k in GROUPS["vehicle"] if k not in data["vehicle"]]
         if missing:
             raise InputError("give all of the body's data or none (the paper's car); missing "
