@@ -367,11 +367,21 @@ def npy_header(path, name: str = "--npy"):
     try:
         with open(p, "rb") as fh:
             version = npf.read_magic(fh)
+            # the header's length, read here: numpy's own refusal of a long one is three lines of advice
+            # (allow_pickle=True) that do not apply to a file qcar reads
+            length_bytes = fh.read(2 if version == (1, 0) else 4)
+            if len(length_bytes) in (2, 4) and int.from_bytes(length_bytes, "little") > MAX_NPY_HEADER:
+                raise InputError(f"{name} {str(p)!r} has a {int.from_bytes(length_bytes, 'little'):,}-byte "
+                                 f"header, more than the {MAX_NPY_HEADER:,} of an array qcar writes")
+            fh.seek(-len(length_bytes), os.SEEK_CUR)
             reader = npf.read_array_header_1_0 if version == (1, 0) else npf.read_array_header_2_0
-            shape, fortran, dtype = reader(fh, max_header_size=10_000)
+            shape, fortran, dtype = reader(fh, max_header_size=MAX_NPY_HEADER)
             offset = fh.tell()
+    except InputError:
+        raise
     except (ValueError, OSError, EOFError, SyntaxError) as exc:
-        raise InputError(f"{name} {str(p)!r} is not a numpy .npy file ({exc})") from None
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise InputError(f"{name} {str(p)!r} is not a numpy .npy file ({first})") from None
     if dtype.hasobject or dtype.names is not None or dtype.subdtype is not None:
         raise InputError(f"{name} {str(p)!r} holds {dtype}, not a plain boolean or numeric array")
     count = 1
