@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import tempfile
 from pathlib import Path
@@ -173,19 +174,35 @@ def _remove_stale_temporaries(directory: Path, target_name: str) -> None:
             os.unlink(directory / n)
 
 
+FULL_DISK = frozenset(getattr(errno, e) for e in ("ENOSPC", "EDQUOT", "EFBIG") if hasattr(errno, e))
+"""The errors of a write that does not fit (no space, quota used up, file too large): the user's situation."""
+
+
+def _refuse_if_full(exc: OSError, p: Path) -> None:
+    """A write that hit a full disk or quota as one sentence naming the target (the temporary is gone by now)."""
+    if exc.errno in FULL_DISK:
+        raise InputError(f"cannot write {str(p)!r}: {(exc.strerror or os.strerror(exc.errno)).lower()}; "
+                         "free some space (or write elsewhere) and run again") from None
+
+
 @contextlib.contextmanager
 def atomic_path(path, suffix=None):
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
 
-    On an exception the temporary file is removed and ``path`` is untouched.
+    On an exception the temporary file is removed and ``path`` is untouched; a write that found
+    the disk or the quota full is then an ``InputError`` naming ``path`` (``FULL_DISK``).
     Temporaries of earlier writes to the same path whose process was killed
     are removed first.
     """
     p = Path(path)
     directory = p.parent if str(p.parent) else Path(".")
     _remove_stale_temporaries(directory, p.name)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{p.name}{TMP_MARK}{os.getpid()}-",
-                               suffix=suffix if suffix is not None else p.suffix)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{p.name}{TMP_MARK}{os.getpid()}-",
+                                   suffix=suffix if suffix is not None else p.suffix)
+    except OSError as exc:
+        _refuse_if_full(exc, p)
+        raise
     os.close(fd)
     try:
         yield Path(tmp)
@@ -194,9 +211,11 @@ def atomic_path(path, suffix=None):
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, p)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            _refuse_if_full(exc, p)
         raise
 
 
@@ -349,6 +368,10 @@ def read_json(path, name: str = "file", max_bytes: int = MAX_JSON_BYTES):
         raise InputError(f"{name} {str(p)!r} is nested too deeply to be a qcar file") from None
     except (UnicodeDecodeError, ValueError) as exc:
         raise InputError(f"{name} {str(p)!r} is not valid JSON ({exc})") from None
+
+
+MAX_NPY_HEADER = 10_000
+"""Longest .npy header qcar reads (numpy writes a 2-D array's in 128 bytes)."""
 
 
 def npy_header(path, name: str = "--npy"):
