@@ -72,22 +72,38 @@ def dimensionless(M, k1, k2, C1, C2, A=None, Omega0=None) -> dict:
     C2 = check.finite("C2", C2)
     if C1 == 0:
         raise InputError("C1 must be nonzero (gamma = beta/alpha divides by it)")
-    keys = ("omega", "lam", "alpha", "beta", "gamma")
-    with np.errstate(all="ignore"):
-        out = {k: float(v) for k, v in zip(keys, _gen_model.dimensionless_parameters(M, k1, k2, C1, C2))}
+    physical = {"M": M, "k1": k1, "k2": k2, "C1": C1, "C2": C2}
+    out = _mapped(_gen_model.dimensionless_parameters, ("omega", "lam", "alpha", "beta", "gamma"), physical)
     if (A is None) != (Omega0 is None):
         raise InputError("give both A and Omega0 for a forcing, or neither")
     if A is not None:
-        A = check.finite("A", A)
-        Omega0 = check.positive("Omega0", Omega0)
-        with np.errstate(all="ignore"):
-            Om, F = _gen_model.dimensionless_forcing(M, k1, A, Omega0)
-        out.update(Omega=float(Om), F0=float(F))
-    bad = [k for k, v in out.items() if not math.isfinite(v)]
-    if bad or out["omega"] == 0:
-        raise InputError(f"M = {M:g} kg, k1 = {k1:g} N/m give a non-finite or zero {(bad or ['omega'])[0]}: the "
-                         "physical data are out of the range floating point can map")
+        physical.update(A=check.finite("A", A), Omega0=check.positive("Omega0", Omega0))
+        out.update(_mapped(_gen_model.dimensionless_forcing, ("Omega", "F0"), physical))
+    if out["omega"] == 0:
+        raise InputError(f"M = {M:g}, k1 = {k1:g} give omega = 0: the physical data are out of the range "
+                         "floating point can map")
     return out
+
+
+def _mapped(fn, keys, physical) -> dict:
+    """``fn`` (a generated Section 2 map) at the ``physical`` values it takes, its results by ``keys``.
+
+    Evaluated in numpy float64 with overflow, division by zero and invalid operations raising: an
+    intermediate that overflows can leave a finite but wrong result (M = 1e308 makes M^(3/2) infinite and
+    beta = C2 sqrt(k1) / M^(3/2) zero), and a Python float's ``**`` raises OverflowError.  Either is one
+    sentence naming the values that produced it (and the coefficient that is not finite, if one is).
+    """
+    given = {n: np.float64(physical[n]) for n in _argnames(fn)}
+    try:
+        with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"):
+            return {k: float(v) for k, v in zip(keys, fn(**given))}
+    except ArithmeticError:          # FloatingPointError, OverflowError, ZeroDivisionError
+        pass
+    with np.errstate(all="ignore"):
+        bad = [k for k, v in zip(keys, fn(**given)) if not math.isfinite(float(v))]
+    values = ", ".join(f"{n} = {float(v):g}" for n, v in given.items())
+    what = f"give a non-finite {bad[0]}" if bad else f"overflow floating point in the map to {', '.join(keys)}"
+    raise InputError(f"{values} {what}: the physical data are out of the range floating point can map")
 
 
 @lru_cache(maxsize=1)
