@@ -226,13 +226,22 @@ def write_text(path, text: str) -> Path:
     return Path(path)
 
 
+class _WriteOnly:
+    """A file seen through its ``write`` alone."""
+
+    def __init__(self, fh):
+        self.write = fh.write
+
+
 def save_npy(path, array) -> Path:
     """Save a numpy array atomically."""
     import numpy as np
 
     with atomic_path(path, suffix=".npy") as tmp:
         with open(tmp, "wb") as fh:
-            np.save(fh, array)
+            # not the file itself: numpy's tofile() reports a full disk as "4096 requested and 3968 written",
+            # an OSError without errno; through write() (in 16 MB chunks) it is ENOSPC, which atomic_path names
+            np.save(_WriteOnly(fh), array)
     return Path(path)
 
 
