@@ -47,7 +47,7 @@ from qcar.errors import InputError
 from qcar.model import Model, as_model, call
 
 __all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_points", "criticality",
-           "cubic_coefficient", "hopf_gains", "born_cycle", "simulated_amplitude"]
+           "cubic_coefficient", "hopf_gains", "born_cycle", "no_feedback_cycle", "simulated_amplitude"]
 
 CRITICALITIES = ("supercritical", "subcritical", "degenerate")
 """The labels of a Hopf point."""
@@ -279,6 +279,35 @@ def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alp
                     delta_b2=check.finite("delta_b2", delta_b2), delta_alpha=check.finite("delta_alpha", delta_alpha))
     r2, freq = float(r2), float(freq)
     return (math.sqrt(r2) if r2 >= 0 else math.nan), freq
+
+
+def no_feedback_cycle(model: Model) -> tuple[float, float]:
+    """The cycle of the car without feedback, by the normal form: (amplitude, c).
+
+    Without feedback (b1 = b2 = 0) Eq. (5) is a Rayleigh-type oscillator whose Hopf point is α = 0, at
+    frequency ω = 1; moving α from 0 to the model's α gives the cycle of :func:`born_cycle`
+    (``generated.hopf.cycle``, r² = −μ/c, which here is the van der Pol/Rayleigh amplitude).
+
+    Parameters
+    ----------
+    model : Model
+        Its λ, α, β (gains, delay and forcing are not used).
+
+    Returns
+    -------
+    (amplitude, c) : (float, float)
+        Amplitude nan where the normal form has no cycle (α and β of one sign) or does not decide (c = 0,
+        i.e. β = 0); c < 0: the cycle, where there is one, is stable (the car settles on it, self-excited);
+        c > 0: it is unstable (the threshold between decay and growth).
+    """
+    model = as_model(model)
+    at = model.replace(alpha=0.0, b1=0.0, b2=0.0, tau=0.0, F0=0.0)
+    c, _, scale = cubic_coefficient(at, 1.0)
+    c = float(c)
+    if criticality([c], [scale])[0] == "degenerate":
+        return math.nan, c
+    r, _ = born_cycle(at, 1.0, delta_alpha=model.alpha)
+    return r, c
 
 
 def simulated_amplitude(model: Model, y1_0, t_end: float, window: float, *, step=None, escape_radius=None):

@@ -235,6 +235,16 @@ def draw_criticality(hopf_chart, chart):
     return fig
 
 
+def _not_applicable(ax, kind, check):
+    """A bottom panel of ``fig3_hopf.png`` whose check does not apply to the car: why, in words."""
+    import textwrap
+
+    ax.set_axis_off()
+    ax.set_title(f"{kind}: τ = {check['tau']:g}, ω = {check['omega']:g}, c = {check['c']:.4f}", fontsize=10)
+    ax.text(0.5, 0.5, "not checked for this car:\n" + textwrap.fill(check["reason"], 60), ha="center", va="center",
+            fontsize=9, transform=ax.transAxes)
+
+
 def make_fig3_hopf(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 3 with the Hopf curves coloured by criticality, and the normal form checked by simulation.
 
@@ -248,19 +258,18 @@ def make_fig3_hopf(out_dir: Path, full: bool = False) -> list[Path]:
     list of Path
         ``fig3_hopf.png``.
     """
-    from qcar import hopf
     from qcar.studies import chaos
     from qcar.studies import stability as study
 
     charts = study.fig3_charts(full)
+    hopf_charts = chaos.fig3_criticality(full)
     val = chaos.hopf_validation(full)
     fig = new_figure(figsize=(15, 9.5))[0]
     fig.clf()
     gs = fig.add_gridspec(2, len(charts))
     for k, ch in enumerate(charts):
         ax = fig.add_subplot(gs[0, k])
-        model = study.paper_model(ch.tau).replace(alpha=ch.alpha)
-        hc = hopf.hopf_points(model, ch.b1_range, ch.b2_range)
+        hc = hopf_charts[k]
         _criticality_panel(ax, hc, ch)
         located = [cv.points[cv.located] for cv in hc.curves if cv.located.any()]
         if located:
@@ -279,32 +288,40 @@ def make_fig3_hopf(out_dir: Path, full: bool = False) -> list[Path]:
             v = getattr(val, key)
             if abs(v["tau"] - ch.tau) < 1e-12:
                 ax.plot([v["b1"]], [v["b2"]], mk, ms=7, mfc="none", mew=2)
-                ax.annotate(f"checked, ω = {v['omega']:g}", (v["b1"], v["b2"]), xytext=(8, -12),
+                what = "not checked" if v["reason"] else "checked"
+                ax.annotate(f"{what}, ω = {v['omega']:g}", (v["b1"], v["b2"]), xytext=(8, -12),
                             textcoords="offset points", fontsize=7)
         if k == 0:
             ax.legend(fontsize=6, loc="lower left")
     sup, sub = val.supercritical, val.subcritical
     ax = fig.add_subplot(gs[1, :2])
-    d = np.array([r[0] for r in sup["rows"]])
-    ax.loglog(d, [r[1] for r in sup["rows"]], "b-", label=r"normal form $\sqrt{-\mu/c}$")
-    ax.loglog(d, [r[2] for r in sup["rows"]], "ko", mfc="none", label="DDE (qcar.dde), settled amplitude")
-    ax.set_xlabel("distance past the curve in the gain plane (along the gradient of Re μ)")
-    ax.set_ylabel("cycle amplitude r")
-    ax.set_title(f"supercritical: τ = {sup['tau']:g}, ω = {sup['omega']:g}, c = {sup['c']:.4f}", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    if sup["reason"]:
+        _not_applicable(ax, "supercritical", sup)
+    else:
+        d = np.array([r[0] for r in sup["rows"]])
+        ax.loglog(d, [r[1] for r in sup["rows"]], "b-", label=r"normal form $\sqrt{-\mu/c}$")
+        ax.loglog(d, [r[2] for r in sup["rows"]], "ko", mfc="none", label="DDE (qcar.dde), settled amplitude")
+        ax.set_xlabel("distance past the curve in the gain plane (along the gradient of Re μ)")
+        ax.set_ylabel("cycle amplitude r")
+        ax.set_title(f"supercritical: τ = {sup['tau']:g}, ω = {sup['omega']:g}, c = {sup['c']:.4f}", fontsize=10)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, which="both")
     ax = fig.add_subplot(gs[1, 2:])
-    d = np.array([r[0] for r in sub["rows"]])
-    ax.loglog(d, [r[1] for r in sub["rows"]], "r-", label=r"unstable cycle $\sqrt{-\mu/c}$ (normal form)")
-    ax.loglog(d, [r[2] for r in sub["rows"]], "kv", label="smallest start that escapes (DDE)")
-    ax.loglog(d, [r[3] for r in sub["rows"]], "k^", mfc="none", label="largest start that decays (DDE)")
-    ax.set_xlabel("distance before the curve (stable side)")
-    ax.set_ylabel("start amplitude (history on the cycle's shape)")
-    pd, a0, te = sub["past"]
-    ax.set_title(f"subcritical: τ = {sub['tau']:g}, ω = {sub['omega']:g}, c = {sub['c']:.4f}\n({pd:g} past the "
-                 f"curve a start of {a0:g} escapes at t = {te:.0f})", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+    if sub["reason"]:
+        _not_applicable(ax, "subcritical", sub)
+    else:
+        d = np.array([r[0] for r in sub["rows"]])
+        ax.loglog(d, [r[1] for r in sub["rows"]], "r-", label=r"unstable cycle $\sqrt{-\mu/c}$ (normal form)")
+        ax.loglog(d, [r[2] for r in sub["rows"]], "kv", label="smallest start that escapes (DDE)")
+        ax.loglog(d, [r[3] for r in sub["rows"]], "k^", mfc="none", label="largest start that decays (DDE)")
+        ax.set_xlabel("distance before the curve (stable side)")
+        ax.set_ylabel("start amplitude (history on the cycle's shape)")
+        pd, a0, te = sub["past"]
+        fate = f"escapes at t = {te:.0f}" if np.isfinite(te) else "does not escape within the run"
+        ax.set_title(f"subcritical: τ = {sub['tau']:g}, ω = {sub['omega']:g}, c = {sub['c']:.4f}\n({pd:g} past the "
+                     f"curve a start of {a0:g} {fate})", fontsize=10)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, which="both")
     car = study.paper_model()
     fig.suptitle("Fig. 3 beyond the paper: what the origin loses stability to on each Hopf curve "
                  f"(λ = {car.lam:.4g}, α = {charts[0].alpha:.4g}, β = {car.beta:.4g}, printed sign +1)", fontsize=11)

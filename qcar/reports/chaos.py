@@ -26,26 +26,72 @@ def _onset(x) -> str:
     return "none in the sweep" if not math.isfinite(x) else f"{x:g}"
 
 
+def _rayleigh_text(v, who: str) -> str:
+    """What the car does without feedback: its self-excited cycle, or why it has none (and the checks made instead)."""
+    alpha, pred, sim, why = v.rayleigh[-1]
+    if not why:
+        return (f"Without feedback {who} (α = {alpha:.4f} < 0) is past the Hopf point α = 0 of a Rayleigh oscillator: "
+                f"it is not at rest but on a self-excited cycle of amplitude √(−4α/(3β)) = {pred:.4f} (the DDE "
+                f"settles at {sim:.4f}); its bounded motions at F0 = 0 have exponent 0.")
+    text = f"Without feedback {who} has no self-excited cycle: {why}."
+    done = [row for row in v.rayleigh[:-1] if not row[3]]
+    if done:
+        text += (" The Rayleigh cycle of its β is checked at negative α instead: " + "; ".join(
+            f"at α = {a:g}, √(−4α/(3β)) = {p:.4f} and the DDE settles at {s:.4f}" for a, p, s, _ in done) + ".")
+    else:
+        text += f" Nor is there one at α = {v.rayleigh[0][0]:g}: {v.rayleigh[0][3]}."
+    return text
+
+
+def _criticality_text(charts) -> str:
+    """The criticality of the Hopf curves of Fig. 3's charts, from their labelled points."""
+    counts = {c: sum(ch.counts()[c] for ch in charts) for c in ("supercritical", "subcritical")}
+    total = sum(counts.values())
+    if total == 0:
+        return "The charts of Fig. 3 (`fig3_hopf.png`) have no Hopf curve in their box."
+    if counts["subcritical"] == 0:
+        return "On the charts of Fig. 3 (`fig3_hopf.png`) every Hopf curve is supercritical."
+    if counts["supercritical"] == 0:
+        return "On the charts of Fig. 3 (`fig3_hopf.png`) every Hopf curve is subcritical."
+    located = [(ch.model.tau, p) for ch in charts for cv in ch.curves for p in cv.points[cv.located]]
+    where = ""
+    if located:
+        where = (", the criticality changing at the degenerate (Bautin) points located at " + ", ".join(
+            f"(b1, b2) = ({p[0]:.3f}, {p[1]:.3f}) for τ = {t:g}" for t, p in located))
+    return (f"On the charts of Fig. 3 (`fig3_hopf.png`) the Hopf curves are supercritical at {counts['supercritical']} "
+            f"of their {total} points and subcritical at {counts['subcritical']}{where}.")
+
+
 def _hopf_part(full: bool) -> list[str]:
+    from qcar.studies import car_label
+
     v = study.hopf_validation(full)
-    ray = v.rayleigh[-1]
+    who = "this car" if car_label() else "the paper's car"
     sup, sub = v.supercritical, v.subcritical
-    d, r, a = sup["rows"][-1]
-    sd, sr, esc, dec = sub["rows"][-1]
-    pd, a0, te = sub["past"]
+    if sup["reason"]:
+        sup_text = (f"The supercritical check (τ = {sup['tau']:g}, ω = {sup['omega']:g}) does not apply to {who}: "
+                    f"{sup['reason']}")
+    else:
+        d, r, a = sup["rows"][-1]
+        sup_text = (f"Checked by simulation: past the supercritical point τ = {sup['tau']:g}, ω = {sup['omega']:g} "
+                    f"(c = {sup['c']:.4f}) by {d:g} the DDE settles at amplitude {a:.5f} against √(−μ/c) = {r:.5f} "
+                    f"(ratio {a / r:.4f})")
+    if sub["reason"]:
+        sub_text = (f"the subcritical check (τ = {sub['tau']:g}, ω = {sub['omega']:g}) does not apply to {who}: "
+                    f"{sub['reason']}.")
+    else:
+        sd, sr, esc, dec = sub["rows"][-1]
+        pd, a0, te = sub["past"]
+        fate = f"escapes (t = {te:.0f})" if math.isfinite(te) else "does not escape within the run"
+        sub_text = (f"before the subcritical point τ = {sub['tau']:g}, ω = {sub['omega']:g} (c = +{sub['c']:.4f}) by "
+                    f"{sd:g} starts on the cycle of amplitude ≤ {dec:.5f} decay and ≥ {esc:.5f} escape, against the "
+                    f"unstable cycle {sr:.5f}; {pd:g} past it a start of {a0:g} {fate}.")
+    feedback = "stable" if v.feedback_stable else "unstable"
     return [
         "**What the unforced car does.** Section 3 draws where the origin loses stability, not what it loses it "
-        "to; the Hopf normal form of Eq. (5) (derived in `derive/hopf.py`, `qcar stability hopf`) says. Without "
-        f"feedback the paper's car (α = {ray[0]:.4f} < 0) is past the Hopf point α = 0 of a Rayleigh oscillator: "
-        f"it is not at rest but on a self-excited cycle of amplitude √(−4α/(3β)) = {ray[1]:.4f} (the DDE settles "
-        f"at {ray[2]:.4f}); its bounded motions at F0 = 0 have exponent 0. With Fig. 10's gains (sign −1) the "
-        "origin is stable. On the charts of Fig. 3 (`fig3_hopf.png`) every Hopf curve is supercritical except "
-        "next to its corner with the static line b1 = 1, where the softening spring makes it subcritical. "
-        f"Checked by simulation: past the supercritical point τ = {sup['tau']:g}, ω = {sup['omega']:g} "
-        f"(c = {sup['c']:.4f}) by {d:g} the DDE settles at amplitude {a:.5f} against √(−μ/c) = {r:.5f} "
-        f"(ratio {a / r:.4f}); before the subcritical point τ = {sub['tau']:g}, ω = {sub['omega']:g} "
-        f"(c = +{sub['c']:.4f}) by {sd:g} starts on the cycle of amplitude ≤ {dec:.5f} decay and ≥ {esc:.5f} "
-        f"escape, against the unstable cycle {sr:.5f}; {pd:g} past it a start of {a0:g} escapes (t = {te:.0f}).",
+        "to; the Hopf normal form of Eq. (5) (derived in `derive/hopf.py`, `qcar stability hopf`) says. "
+        f"{_rayleigh_text(v, who)} With Fig. 10's gains (sign −1) the origin is {feedback}. "
+        f"{_criticality_text(study.fig3_criticality(full))} {sup_text}; {sub_text}",
         "",
         "![fig3 hopf](fig3_hopf.png)",
         "",

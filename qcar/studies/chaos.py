@@ -4,15 +4,20 @@ Hopf (:func:`hopf_validation`): the cubic coefficient c of the normal form
 (``qcar.hopf``) against the DDE itself (``qcar.dde``), at three points chosen
 here (the paper has no Hopf analysis):
 
-* the paper's car without feedback, a Rayleigh oscillator whose Hopf point is
-  α = 0; its α ≈ −0.0403 is past it, so the unforced car is not at rest but on
-  a self-excited cycle of amplitude √(−4α/(3β));
+* the car without feedback, a Rayleigh oscillator whose Hopf point is α = 0
+  (``qcar.hopf.no_feedback_cycle``); the paper's α ≈ −0.0403 is past it, so its
+  unforced car is not at rest but on a self-excited cycle of amplitude
+  √(−4α/(3β)) (a car with positive damping α, β > 0 has none: the check says so);
 * a supercritical point of the τ = 0.4 chart (ω = 1, printed sign): a little
   past the curve the DDE settles on a cycle whose amplitude is √(−μ/c);
 * a subcritical point of the τ = 1.2 chart (ω = 0.3, near the corner where the
   Hopf curve meets the static line): just before the curve the unstable cycle
   √(−μ/c) is the threshold between decay and escape, and just past it nothing
   small is left (the motion escapes over the saddles).
+
+The last two points are the paper's car's; for another car (``qcar.studies.using``) the point at the same
+(τ, ω) may have the other criticality, or lie where the origin is already unstable: the check then says why it
+does not apply instead of running.
 """
 
 from __future__ import annotations
@@ -45,22 +50,30 @@ RAYLEIGH_ALPHAS = (-0.004, -0.01, None)
 
 @dataclass(frozen=True)
 class HopfValidation:
-    """The normal form against simulation (see the module docstring).
+    """The normal form against simulation (see the module docstring), for the car of ``qcar.studies.car``.
 
     Attributes
     ----------
-    rayleigh : tuple of (alpha, predicted, simulated)
+    rayleigh : tuple of (alpha, predicted, simulated, reason)
+        One row per ``RAYLEIGH_ALPHAS`` (the car's own α last): the normal form's cycle without feedback and the
+        amplitude the DDE settles to; where the car does not settle on a self-excited cycle, ``simulated`` is nan
+        and ``reason`` says why in one clause ("" where it does).
     supercritical : dict
-        ``tau``, ``omega``, ``b1``, ``b2``, ``c`` and ``rows``: (distance, predicted, simulated) amplitudes.
+        ``tau``, ``omega``, ``b1``, ``b2``, ``c``, ``criticality``, ``reason`` and ``rows``: (distance, predicted,
+        simulated) amplitudes. ``reason`` is "" where the check applies; else it says why not and ``rows`` is empty.
     subcritical : dict
-        ``tau``, ``omega``, ``b1``, ``b2``, ``c``, ``rows``: (distance, predicted, lowest escaping start,
-        highest decaying start) for starts on the predicted cycle's shape, and ``past``:
-        (distance, start, escape time) for a small start just past the curve.
+        The same keys, ``rows``: (distance, predicted, lowest escaping start, highest decaying start) for starts on
+        the predicted cycle's shape, and ``past``: (distance, start, escape time, nan if it did not escape) for a
+        small start just past the curve (None where the check does not apply).
+    feedback_stable : bool
+        Whether the origin is stable with the gains and delay of ``qcar.studies.compare.CASES``' feedback case
+        (Fig. 10's gains, the sign of the basin figures).
     """
 
     rayleigh: tuple
     supercritical: dict
     subcritical: dict
+    feedback_stable: bool = True
 
 
 def _unit_gradient(m: Model, omega: float) -> np.ndarray:
@@ -85,46 +98,115 @@ def _threshold(m: Model, omega: float, r: float, t_end: float):
     return (float(a[first]) if first < a.size else math.nan), (float(decays[-1]) if decays.size else math.nan)
 
 
+def no_cycle_reason(m: Model, r: float, c: float) -> str:
+    """"" where the car without feedback settles on a self-excited cycle (r > 0, c < 0); else why not, one clause."""
+    a, b = m.alpha, m.beta
+    if r > 0 and c < 0:
+        return ""
+    if c == 0:
+        return "β = 0: without cubic damping the cubic normal form does not decide"
+    if a == 0:
+        return "α = 0 is the Hopf point itself: no cycle of finite amplitude at this order"
+    if a > 0 and c < 0:
+        return (f"α = {a:.4g} > 0 and β = {b:.4g} > 0: the damping is positive at every amplitude, so the origin is "
+                "stable and no cycle is born")
+    if a > 0:
+        return (f"α = {a:.4g} > 0 and β = {b:.4g} < 0: the origin is stable and the cycle of amplitude "
+                f"{r:.4g} is unstable (the threshold between decay and growth, not a motion the car settles on)")
+    return (f"α = {a:.4g} < 0 and β = {b:.4g} < 0: the origin is unstable and no small cycle is born (the motion "
+            "grows beyond the cubic theory)")
+
+
+def _rayleigh(m: Model, t_end: float) -> tuple:
+    """(α, predicted, simulated, reason) of the car without feedback (see :class:`HopfValidation`)."""
+    r, c = hopf.no_feedback_cycle(m)
+    reason = no_cycle_reason(m, r, c)
+    if reason:
+        return m.alpha, r, math.nan, reason
+    amp, esc = hopf.simulated_amplitude(m, [0.5 * r], t_end, 50.0)
+    if esc[0]:
+        return m.alpha, r, math.nan, "the DDE escapes over the saddles before settling (the cycle lies beyond them)"
+    return m.alpha, r, float(amp[0]), ""
+
+
+def _hopf_point(tau: float, omega: float, kind: str, distance: float):
+    """The check's Hopf point for the car: (model on the curve, unit gradient, dict of :class:`HopfValidation`).
+
+    The check applies where the point has the criticality ``kind`` and the origin is stable on the near side
+    (``distance`` before the curve), i.e. where the origin itself loses stability; else ``reason`` says why not.
+    """
+    from qcar import stability
+
+    m = hopf.hopf_gains(Model(**car(), tau=tau), omega)
+    c, _, scale = hopf.cubic_coefficient(m, omega)
+    c = float(c)
+    crit = str(hopf.criticality([c], [scale])[0])
+    n = _unit_gradient(m, omega)
+    out = {"tau": tau, "omega": omega, "b1": m.b1, "b2": m.b2, "c": c, "criticality": crit, "rows": (),
+           "reason": ""}
+    where = f"the Hopf point of this car at τ = {tau:g}, ω = {omega:g} (b1 = {m.b1:.4g}, b2 = {m.b2:.4g})"
+    if crit != kind:
+        out["reason"] = f"{where} is {crit} (c = {c:+.4g}), not {kind}"
+    elif not np.all(np.isfinite(n)):
+        out["reason"] = f"at {where} the roots do not cross the imaginary axis transversally"
+    else:
+        near = int(stability.unstable_root_count(m, m.b1 - distance * n[0], m.b2 - distance * n[1]))
+        if near:
+            out["reason"] = (f"next to {where} the origin already has {near} unstable roots on the near side: it "
+                             "does not lose its stability there")
+    return m, n, out
+
+
 @lru_cache(maxsize=2)
 def hopf_validation(full: bool = False) -> HopfValidation:
-    """Run the three checks (a few seconds; ``full`` integrates twice as long)."""
+    """Run the three checks (a few seconds; ``full`` integrates twice as long); each says when it does not apply."""
+    from qcar import dde, stability
+    from qcar.conventions import FIGURE_FEEDBACK_SIGN
+    from qcar.studies.compare import CASES
+
     t_end = 6000.0 if full else 3000.0
-    ray = []
-    for a in RAYLEIGH_ALPHAS:
-        m = Model(**car()) if a is None else Model(**{**car(), "alpha": a})
-        pred = math.sqrt(-4 * m.alpha / (3 * m.beta))
-        amp, _ = hopf.simulated_amplitude(m, [0.5 * pred], t_end, 50.0)
-        ray.append((m.alpha, pred, float(amp[0])))
+    ray = tuple(_rayleigh(Model(**car()) if a is None else Model(**{**car(), "alpha": a}), t_end)
+                for a in RAYLEIGH_ALPHAS)
 
     tau, om = SUPERCRITICAL
-    m = hopf.hopf_gains(Model(**car(), tau=tau), om)
-    n = _unit_gradient(m, om)
-    c = float(hopf.cubic_coefficient(m, om)[0])
-    rows = []
-    for d in SUPER_DISTANCES:
-        r, _ = hopf.born_cycle(m, om, d * n[0], d * n[1])
-        amp, _ = hopf.simulated_amplitude(m.replace(b1=m.b1 + d * n[0], b2=m.b2 + d * n[1]), [0.5 * r], t_end, 50.0)
-        rows.append((d, r, float(amp[0])))
-    sup = {"tau": tau, "omega": om, "b1": m.b1, "b2": m.b2, "c": c, "rows": tuple(rows)}
+    m, n, sup = _hopf_point(tau, om, "supercritical", max(SUPER_DISTANCES))
+    if not sup["reason"]:
+        rows = []
+        for d in SUPER_DISTANCES:
+            r, _ = hopf.born_cycle(m, om, d * n[0], d * n[1])
+            amp, _ = hopf.simulated_amplitude(m.replace(b1=m.b1 + d * n[0], b2=m.b2 + d * n[1]), [0.5 * r], t_end,
+                                              50.0)
+            rows.append((d, r, float(amp[0])))
+        sup["rows"] = tuple(rows)
 
     tau, om = SUBCRITICAL
-    m = hopf.hopf_gains(Model(**car(), tau=tau), om)
-    n = _unit_gradient(m, om)
-    c = float(hopf.cubic_coefficient(m, om)[0])
-    rows = []
-    for d in SUB_DISTANCES:
-        r, _ = hopf.born_cycle(m, om, -d * n[0], -d * n[1])
-        mm = m.replace(b1=m.b1 - d * n[0], b2=m.b2 - d * n[1])
-        esc_lo, dec_hi = _threshold(mm, om, r, 2 * t_end)
-        rows.append((d, r, esc_lo, dec_hi))
-    from qcar import dde
+    m, n, sub = _hopf_point(tau, om, "subcritical", max(SUB_DISTANCES))
+    sub["past"] = None
+    if not sub["reason"]:
+        rows = []
+        for d in SUB_DISTANCES:
+            r, _ = hopf.born_cycle(m, om, -d * n[0], -d * n[1])
+            mm = m.replace(b1=m.b1 - d * n[0], b2=m.b2 - d * n[1])
+            esc_lo, dec_hi = _threshold(mm, om, r, 2 * t_end)
+            rows.append((d, r, esc_lo, dec_hi))
+        d = SUB_DISTANCES[1]
+        past = m.replace(b1=m.b1 + d * n[0], b2=m.b2 + d * n[1])
+        sol = dde.solve(past, 0.01, 0.0, 2 * t_end, escape_radius=5.0)
+        sub["rows"], sub["past"] = tuple(rows), (d, 0.01, float(sol.escape_time[0]))
 
-    d = SUB_DISTANCES[1]
-    past = m.replace(b1=m.b1 + d * n[0], b2=m.b2 + d * n[1])
-    sol = dde.solve(past, 0.01, 0.0, 2 * t_end, escape_radius=5.0)
-    sub = {"tau": tau, "omega": om, "b1": m.b1, "b2": m.b2, "c": c, "rows": tuple(rows),
-           "past": (d, 0.01, float(sol.escape_time[0]))}
-    return HopfValidation(rayleigh=tuple(ray), supercritical=sup, subcritical=sub)
+    _, b1, b2, tau = CASES[1]
+    fb = Model(**car(), b1=b1, b2=b2, tau=tau, feedback_sign=FIGURE_FEEDBACK_SIGN)
+    return HopfValidation(rayleigh=ray, supercritical=sup, subcritical=sub,
+                          feedback_stable=bool(stability.rightmost_roots(fb).spectral_abscissa < 0))
+
+
+@lru_cache(maxsize=2)
+def fig3_criticality(full: bool = False) -> tuple:
+    """(HopfChart, ...): the Hopf curves of the charts of Fig. 3 (``qcar.studies.stability``), labelled by
+    criticality (``qcar.hopf.hopf_points``), for the car; shared by ``fig3_hopf.png`` and the report."""
+    from qcar.studies import stability as charts
+
+    return tuple(hopf.hopf_points(charts.paper_model(t), charts.BOX_B1, charts.BOX_B2) for t in charts.FIGURE_DELAYS)
 
 
 # --------------------------------------------------------------------------------------------
