@@ -53,7 +53,6 @@ dependence S_b ∝ ε^α, α the uncertainty exponent once more.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -243,9 +242,9 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     rows = max(1, tile // n)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from qcar.progress import progress_bar
 
-        bar = tqdm(total=n * n, unit="traj", desc="safe basin", file=sys.stderr, leave=False)
+        bar = progress_bar(total=n * n, unit="traj", desc="safe basin", leave=False)
     start = time.perf_counter()
     work = 0
     try:

@@ -58,7 +58,6 @@ from __future__ import annotations
 import hashlib
 import inspect
 import math
-import sys
 import warnings
 from dataclasses import dataclass
 
@@ -653,9 +652,9 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     groups = range(0, n, group)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from qcar.progress import progress_bar
 
-        bar = tqdm(total=len(groups) * (nsteps + 1), unit="step", desc="integrating", file=sys.stderr, leave=False)
+        bar = progress_bar(total=len(groups) * (nsteps + 1), unit="step", desc="integrating", leave=False)
     try:
         for s in groups:
             e = min(n, s + group)

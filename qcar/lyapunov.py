@@ -57,7 +57,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import sys
 from dataclasses import dataclass
 
 import numba
@@ -435,9 +434,9 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
     _start(y0, v, params, m, R, ring, h0, hd)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from qcar.progress import progress_bar
 
-        bar = tqdm(total=nsteps + 1, unit="step", desc="Lyapunov exponent", file=sys.stderr, leave=False)
+        bar = progress_bar(total=nsteps + 1, unit="step", desc="Lyapunov exponent", leave=False)
     try:
         k = 0
         while k <= nsteps:

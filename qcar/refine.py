@@ -53,7 +53,6 @@ Defaults (measured in benchmarks/bench_fate.py, see docs/basins.md):
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass
 
@@ -329,9 +328,9 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
                  max_time=max_minutes)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from qcar.progress import progress_bar
 
-        bar = tqdm(total=n, unit="traj", desc="safe basin", file=sys.stderr, leave=False)
+        bar = progress_bar(total=n, unit="traj", desc="safe basin", leave=False)
     start = time.perf_counter()
     try:
         esc, tesc, coarse_work = _integrate(params, range(n), y1, y2, t_end, radius, hc, history, tile, bar,

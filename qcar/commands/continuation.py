@@ -87,11 +87,9 @@ def register(sub):
 
 
 def _bar():
-    import sys
+    from qcar.progress import progress_bar
 
-    from tqdm import tqdm
-
-    return tqdm(desc="continuation", unit=" points", file=sys.stderr, leave=False)
+    return progress_bar(desc="continuation", unit=" points", leave=False)
 
 
 def run_response(args):

@@ -7,7 +7,6 @@ shapes its verdicts for users.
 from __future__ import annotations
 
 import re
-import sys
 from collections import Counter
 from pathlib import Path
 
@@ -68,9 +67,9 @@ def run_verify(section: str | None = None, *, progress: bool = False, workers: i
     chosen = [e for e in entries if section is None or e.section == section or e.section.startswith(section + ".")]
     bar = None
     if progress:
-        from tqdm import tqdm
+        from qcar.progress import progress_bar
 
-        bar = tqdm(total=len(chosen), desc="verify", unit="entry", file=sys.stderr, leave=False)
+        bar = progress_bar(total=len(chosen), desc="verify", unit="entry", leave=False)
     try:
         n = workers if workers is not None else min(2, os.cpu_count() or 1)
         verdicts = verify_all(section, entries, red, workers=n,

@@ -293,6 +293,6 @@ class _NoBar:
 def _bar(on: bool, total: int, name: str):
     if not on or total == 0:
         return _NoBar()
-    from tqdm import tqdm
+    from qcar.progress import progress_bar
 
-    return tqdm(total=total, desc=f"sweep {name}", unit="tile", file=sys.stderr)
+    return progress_bar(total=total, desc=f"sweep {name}", unit="tile")
