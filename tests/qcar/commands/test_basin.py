@@ -59,8 +59,8 @@ def test_basin_json_npy_png_and_dimension_roundtrip(tmp_path):
                           "--feedback-sign", "-1", "--grid", "32", "--periods", "3", "--json",
                           "--npy", str(npy), "--png", str(png)])
     assert code == 0, err
-    d = json.loads(out)  # stdout is exactly one JSON object; the progress bar went to stderr
-    assert "safe basin" in err and "traj" in err
+    d = json.loads(out)  # stdout is exactly one JSON object
+    assert "\r" not in err  # the progress bar is off when stderr is not a terminal (qcar.progress)
     for key in ("safe_fraction", "dimension_safe_set", "dimension_boundary", "uncertainty_exponent", "grid",
                 "window", "periods", "escape"):
         assert key in d
