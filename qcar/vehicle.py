@@ -50,6 +50,44 @@ SCHEMA = {
 MAX_FILE_BYTES = 1 << 20
 """A vehicle file is a few hundred bytes; anything over a megabyte is refused unread."""
 
+MASS_RANGE_KG = (1.0, 10_000.0)
+"""A quarter car's body mass outside this (kg) is accepted with a warning: likely a unit slip (t or g)."""
+
+MAX_NATURAL_HZ = 100.0
+"""A natural frequency √(k1/M)/2π above this (Hz; a car body's is 1-2 Hz) is accepted with a warning."""
+
+
+def unit_slips(v: "Vehicle") -> list[str]:
+    """Values of a vehicle far outside what their unit suggests, each as one warning sentence.
+
+    A delay at least the natural period 2π/ω (the model's τ ≥ 2π: the controller reacts a whole oscillation
+    late), a mass outside ``MASS_RANGE_KG``, a stiffness making the natural frequency exceed ``MAX_NATURAL_HZ``.
+    Each sentence names the value, its unit and the likely slip; such a car is still analysed as given.
+
+    Returns
+    -------
+    list of str
+        Empty for a plausible car.
+    """
+    where = f"{v.source}: " if v.source else ""
+    out = []
+    lo, hi = MASS_RANGE_KG
+    if v.M < lo:
+        out.append(f"{where}M = {v.M:g} kg is under {lo:g} kg, light for a quarter car's body; was it "
+                   f"{v.M:g} t ({v.M * 1000:g} kg)?")
+    elif v.M > hi:
+        out.append(f"{where}M = {v.M:g} kg is over {hi / 1000:g} t, heavy for a quarter car's body; was it "
+                   f"{v.M:g} g ({v.M / 1000:g} kg)?")
+    hz = v.omega / (2 * math.pi)
+    if hz > MAX_NATURAL_HZ:
+        out.append(f"{where}k1 = {v.k1:g} N/m with M = {v.M:g} kg gives a natural frequency of {hz:.4g} Hz, over "
+                   f"{MAX_NATURAL_HZ:g} Hz (a car body's is 1-2 Hz); were k1 and M meant in N/m and kg?")
+    period = 2 * math.pi / v.omega
+    if v.delay is not None and v.delay >= period:
+        out.append(f"{where}delay = {v.delay:g} s is longer than the car's natural period {period:.3g} s; was it "
+                   f"{v.delay:g} ms?")
+    return out
+
 
 @dataclass(frozen=True)
 class Vehicle:

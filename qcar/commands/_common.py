@@ -127,6 +127,30 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
 _MODEL_NAME = {"omega": "Omega"}
 
 
+def vehicle_of(args):
+    """The :class:`qcar.vehicle.Vehicle` of ``--vehicle``, read once per command; its unit slips noted on stderr.
+
+    Every command that reads ``--vehicle`` reads it here, so a likely unit slip (``qcar.vehicle.unit_slips``)
+    is one warning sentence however many parts of the command use the car.
+    """
+    v = getattr(args, "_vehicle", None)
+    if v is None:
+        from qcar.vehicle import load
+
+        v = load(args.vehicle)
+        warn_unit_slips(v)
+        args._vehicle = v
+    return v
+
+
+def warn_unit_slips(vehicle) -> None:
+    """Each of ``qcar.vehicle.unit_slips(vehicle)`` as one warning line on stderr."""
+    from qcar.vehicle import unit_slips
+
+    for sentence in unit_slips(vehicle):
+        note(f"warning: {sentence}")
+
+
 def model_from_args(args, **changes):
     """A validated :class:`qcar.model.Model` from the options of :func:`add_model_options` (plus ``changes``).
 
@@ -141,11 +165,9 @@ def model_from_args(args, **changes):
     fields = getattr(args, "_model_fields", ())
     values = dict(getattr(args, "_model_defaults", {}))
     given_by_file = set()
-    path = getattr(args, "vehicle", None)
-    if path is not None:            # --vehicle "" is a mistake to refuse (load does), not the paper's car
-        from qcar.vehicle import load
-
-        v = load(path)
+    # --vehicle "" is a mistake to refuse (load does), not the paper's car
+    if getattr(args, "vehicle", None) is not None:
+        v = vehicle_of(args)
         m = v.model()
         from_file = {"lam": m.lam, "alpha": m.alpha, "beta": m.beta}
         if v.has_road:

@@ -40,9 +40,9 @@ def run(args):
     model = model_from_args(args) if own else None
     physical = None
     if args.vehicle is not None:
-        from qcar.vehicle import load
+        from qcar.commands._common import vehicle_of
 
-        v = load(args.vehicle)
+        v = vehicle_of(args)
         physical = {k: getattr(v, k) for k in ("M", "k1", "k2", "C1", "C2")}
     out = writable_dir(Path(args.out), "--out", owned=True, force=args.force)
     files = []

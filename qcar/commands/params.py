@@ -7,7 +7,7 @@ With no body options the paper's car is shown (and said to be); options
 override the file.
 """
 
-from qcar.commands._common import finite_float, note, print_json, say, sign_type
+from qcar.commands._common import finite_float, note, print_json, say, sign_type, warn_unit_slips
 from qcar.conventions import PAPER_PHYSICAL
 
 GROUPS = {
@@ -78,7 +78,9 @@ def vehicle_from_args(args):
             raise InputError("give all of the body's data or none (the paper's car); missing "
                              + ", ".join(f"--{k} ({SCHEMA['vehicle'][k]})" for k in missing))
         source = "the command line"
-    return parse(data, source=source)
+    v = parse(data, source=source)
+    warn_unit_slips(v)
+    return v
 
 
 def run(args):

@@ -29,13 +29,12 @@ def run(args):
     import json
 
     from qcar import validation as check
-    from qcar.commands._common import _jsonable
+    from qcar.commands._common import _jsonable, vehicle_of
     from qcar.io import writable_dir, write_text
     from qcar.reports import vehicle as report
     from qcar.studies.vehicle import study
-    from qcar.vehicle import load
 
-    v = load(args.vehicle)
+    v = vehicle_of(args)
     grid = check.integer_at_least("--grid", args.grid, 8)
     periods = check.positive("--periods", args.periods)
     out = writable_dir(args.out, "--out", owned=True, force=args.force)

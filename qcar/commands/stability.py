@@ -154,9 +154,9 @@ def run_chart(args):
     if args.taus is None:
         if not getattr(args, "vehicle", None):
             raise InputError("--tau must be given (or come from --vehicle)")
-        from qcar.vehicle import load
+        from qcar.commands._common import vehicle_of
 
-        taus = [load(args.vehicle).model().tau]
+        taus = [vehicle_of(args).model().tau]
     else:
         taus = [check.nonnegative("tau", t) for t in args.taus]
     b1_range = check.interval("b1-range", *args.b1_range)
