@@ -4,7 +4,7 @@ import argparse
 
 from qcar import conventions
 from qcar.commands._common import (add_limit_options, add_model_options, finite_float, integer, model_from_args,
-                                   print_json, say)
+                                   print_json, say, vehicle_of)
 
 
 def register(sub):
@@ -17,14 +17,16 @@ def register(sub):
                                    "entropy S_b, S_bb (Daza et al. 2016) with its resolution dependence.")
     add_model_options(p)
     p.add_argument("--grid", type=integer, default=conventions.DEFAULT_BASIN_GRID, help="N points per axis (>= 8)")
-    p.add_argument("--window", type=finite_float, nargs=4, default=list(conventions.DEFAULT_WINDOW),
+    p.add_argument("--window", type=finite_float, nargs=4, default=None,
                    metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"),
-                   help="rectangle of initial states")
+                   help="rectangle of initial states, model units (default "
+                        f"{list(conventions.DEFAULT_WINDOW)}; with --vehicle, the report's: ±the escape radius)")
     p.add_argument("--periods", type=finite_float, default=conventions.DEFAULT_PERIODS,
                    help="run length in forcing periods 2 pi/Omega (> 0)")
     p.add_argument("--escape", type=finite_float, default=None,
-                   help=f"escape radius on |y1| (default {conventions.ESCAPE_FACTOR:g} x sqrt(-1/lam); "
-                        "needed for lam >= 0, which has no saddles)")
+                   help=f"escape radius on |y1| (default {conventions.ESCAPE_FACTOR:g} x sqrt(-1/lam), "
+                        "needed for lam >= 0, which has no saddles; with --vehicle, the report's: [limits] travel, "
+                        "else the rule qcar report states)")
     p.add_argument("--step", type=finite_float, default=None,
                    help=f"largest RK4 step of every cell, or with --refine of the coarse pass (default "
                         f"{conventions.BASIN_COARSE_STEP:g} refined, {conventions.BASIN_FINE_STEP:g} with "
@@ -57,8 +59,9 @@ def run(args):
     params = model_from_args(args)
     png = writable_file(args.png, "--png") if args.png else None
     npy = writable_file(args.npy, "--npy") if args.npy else None
-    res = basins.safe_basin(params, grid=args.grid, window=tuple(args.window), periods=args.periods,
-                            escape=args.escape, progress=True, step=args.step, history=args.history,
+    window, escape, rule = _window_and_escape(args, params)
+    res = basins.safe_basin(params, grid=args.grid, window=window, periods=args.periods,
+                            escape=escape, progress=True, step=args.step, history=args.history,
                             refine=args.refine, fine_step=args.fine_step, settle=args.settle)
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
@@ -67,7 +70,9 @@ def run(args):
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
                history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds,
                refined=res.refined is not None, coarse_step=res.coarse_step, settle=args.settle,
-               refined_cells=None if res.refined is None else int(res.refined.sum()))
+               refined_cells=None if res.refined is None else int(res.refined.sum()), escape_rule=rule)
+    if args.vehicle:
+        out.update(_car_units(vehicle_of(args), res.window, res.escape))
     if npy is not None:
         save_npy(npy, res.safe)
     if png is not None:
@@ -79,7 +84,53 @@ def run(args):
         print_json(out)
     else:
         say(text(out))
+        say(window_text(out))
     return 0
+
+
+def _window_and_escape(args, params):
+    """(window, escape radius or None for the solver's default, the rule that set the radius).
+
+    With ``--vehicle`` the window and escape radius the options leave open are the report's
+    (``qcar.studies.vehicle.basin_window``: the travel of ``[limits] travel``, else its stated rule), so that
+    ``qcar basin --vehicle`` and ``qcar report`` judge the same car by the same travel.
+    """
+    window = tuple(args.window) if args.window is not None else None
+    escape = args.escape
+    rule = "given by --escape" if escape is not None else ""
+    if args.vehicle and (window is None or escape is None):
+        from qcar.studies.vehicle import basin_window
+
+        car_window, radius, car_rule = basin_window(vehicle_of(args), params)
+        if escape is None:
+            escape, rule = radius, car_rule
+        if window is None:
+            window = car_window
+    if window is None:
+        window = tuple(conventions.DEFAULT_WINDOW)
+    if not rule:
+        rule = f"{conventions.ESCAPE_FACTOR:g} × the saddle distance √(−1/λ)"
+    return window, escape, rule
+
+
+def _car_units(v, window, escape) -> dict:
+    """The window (mm, mm/s) and escape radius (mm) in the car's units: y is in metres, t = ω T."""
+    y1, y2 = [1000 * w for w in window[:2]], [1000 * v.omega * w for w in window[2:]]
+    return {"window_y1_mm": y1, "window_y2_mm_per_s": y2, "escape_mm": 1000 * escape}
+
+
+def window_text(out) -> str:
+    """Which window and escape radius the basin used, in model units (and the car's, with --vehicle)."""
+    w = out["window"]
+    lines = [f"{'window':<20} y1 in [{w[0]:g}, {w[1]:g}] m, y2 in [{w[2]:g}, {w[3]:g}] m per unit of model time "
+             "(model units)"]
+    if "window_y1_mm" in out:
+        a, b = out["window_y1_mm"]
+        c, d = out["window_y2_mm_per_s"]
+        lines.append(f"{'':<20} y in [{a:.4g}, {b:.4g}] mm, y' in [{c:.4g}, {d:.4g}] mm/s (the car's units)")
+    mm = f" ({out['escape_mm']:.4g} mm)" if "escape_mm" in out else ""
+    lines.append(f"{'escape':<20} |y1| > {out['escape']:g} m{mm}: {out['escape_rule']}")
+    return "\n".join(lines)
 
 
 def text(out):

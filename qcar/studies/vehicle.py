@@ -112,6 +112,18 @@ def escape_radius(v: Vehicle, model) -> tuple[float, str]:
                               "for your suspension)")
 
 
+def basin_window(v: Vehicle, model) -> tuple[tuple, float, str]:
+    """The car's safe basin: its window of initial states, the escape radius on |y| (m) and the rule that set it.
+
+    The window is the square ±radius in (y, y′) (m, and m per unit of model time: m/s divided by ω), so
+    every start lies within the travel it is judged against; ``qcar report`` and ``qcar basin --vehicle``
+    both take it from here.
+    """
+    radius, rule = escape_radius(v, model)
+    radius = float(radius)
+    return (-radius, radius, -radius, radius), radius, rule
+
+
 def primary_response(v: Vehicle, model, n: int = 241) -> dict:
     """The primary resonance for the road input: amplitude (m) against frequency (Hz), and its validity."""
     sig = np.linspace(-0.6, 0.6, n)
@@ -190,10 +202,9 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
     box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
     chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=5)
     res = VehicleStudy(vehicle=v, model=model, roots=roots, chart=chart, melnikov=_melnikov_part(v, model))
-    radius, rule = escape_radius(v, model)
-    res.escape_m, res.escape_rule = float(radius), rule
+    win, radius, rule = basin_window(v, model)
+    res.escape_m, res.escape_rule = radius, rule
     if v.has_road:
-        win = (-radius, radius, -radius, radius)
         b = basins.safe_basin(model, grid=grid, window=win, periods=periods, escape=radius, progress=progress)
         res.basin, res.basin_measures = b, basins.basin_measures(b.safe, b.window)
         res.simulation = road_response(v, model, radius)
