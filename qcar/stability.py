@@ -66,6 +66,18 @@ _FIRST_NODES = 24
 _MAX_NODES = 384
 
 
+class RootsNotConverged(InputError):
+    """:func:`rightmost_roots` found no two successive discretisations that agree (up to ``_MAX_NODES`` nodes).
+
+    An :class:`InputError` like any other; a caller that knows the model's physical origin (a vehicle) catches it
+    to say so in its own units. ``model`` and ``count`` are what was asked, ``nodes`` the last discretisation tried.
+    """
+
+    def __init__(self, message: str, model: Model, count: int, nodes: int):
+        super().__init__(message)
+        self.model, self.count, self.nodes = model, count, nodes
+
+
 # --------------------------------------------------------------------------
 # BLAS threads: the generator matrices are small (~100 x 100), and a threaded
 # eigensolver on a shared 2-core machine is 5-30x slower than a single thread.
@@ -291,7 +303,8 @@ def rightmost_roots(model: Model, count=6) -> RootsResult:
     Raises
     ------
     InputError
-        For count < 1, or if two successive discretisations do not agree up to N = 384.
+        For count < 1; :class:`RootsNotConverged` (an InputError) if two successive discretisations do not
+        agree up to N = 384.
     """
     model = as_model(model)
     count = check.integer_at_least("count", count, 1)
@@ -311,8 +324,9 @@ def rightmost_roots(model: Model, count=6) -> RootsResult:
                 roots = cur_k
                 break
             if nodes >= _MAX_NODES:
-                raise InputError(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
-                                 f"nodes (b1={b1:g}, b2={b2:g}, tau={tau:g}); ask for fewer roots")
+                raise RootsNotConverged(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
+                                        f"nodes (b1={b1:g}, b2={b2:g}, tau={tau:g}); ask for fewer roots",
+                                        model, count, nodes)
             prev, nodes = cur, 2 * nodes
     res = np.abs(_p(roots, model))
     return RootsResult(roots=roots, residuals=np.asarray(res, dtype=float), nodes=nodes)

@@ -32,9 +32,10 @@ def run(args):
     from qcar.commands._common import _jsonable, vehicle_of
     from qcar.io import writable_dir, write_text
     from qcar.reports import vehicle as report
-    from qcar.studies.vehicle import study
+    from qcar.studies.vehicle import check_delay, study
 
     v = vehicle_of(args)
+    check_delay(v)          # before the output directory is made
     grid = check.integer_at_least("--grid", args.grid, 8)
     periods = check.positive("--periods", args.periods)
     out = writable_dir(args.out, "--out", owned=True, force=args.force)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from qcar import basins, melnikov, resonance, stability
+from qcar.errors import InputError
 from qcar.vehicle import Vehicle
 
 SMALL = 0.2
@@ -40,6 +41,13 @@ DEFAULT_TRAVEL_FACTOR = 10.0
 
 DEFAULT_TRAVEL_M = 0.1
 """… or, without a road input either, this many metres."""
+
+MAX_DELAY_PERIODS = 4.0
+"""Longest controller delay :func:`study` analyses, in natural periods 2π/ω of the car (τ ≤ 8π; a real
+controller's delay is a small fraction of one). The roots of Eq. (9) to find grow with the delay: measured on the
+hardening example car's gains, its chart box at 41² cells with 5² spectral checks takes 15 s at τ = 25, two minutes
+at τ = 50 (5 of 296 checks disagreeing), and from τ = 100 on the roots at the box's unstable corners do not
+converge with ``qcar.stability``'s 384 Chebyshev nodes. A longer delay is refused before any work."""
 
 
 @dataclass
@@ -194,13 +202,53 @@ def road_response(v: Vehicle, model, radius: float, periods: int = 60) -> dict:
             "time_unit_s": 1.0 / v.omega}
 
 
+def _controller(v: Vehicle) -> str:
+    """The car's controller in its own units, for error messages."""
+    delay = f"{v.delay * 1000:.4g} ms" if v.delay < 1 else f"{v.delay:.4g} s"
+    return f"Kp = {v.Kp:g} N/m, Kd = {v.Kd:g} N·s/m, delay = {delay}, sign {v.sign:+d}"
+
+
+def check_delay(v: Vehicle) -> None:
+    """Refuse, in the car's units, a delay longer than ``MAX_DELAY_PERIODS`` natural periods (before any work)."""
+    if not v.has_control:
+        return
+    period = 2 * math.pi / v.omega
+    if v.delay > MAX_DELAY_PERIODS * period:
+        where = f"{v.source}: " if v.source else ""
+        raise InputError(f"{where}delay = {v.delay:g} s is {v.delay / period:.3g} natural periods of this car "
+                         f"({period:.3g} s each); the report analyses delays up to {MAX_DELAY_PERIODS:g} periods "
+                         f"({MAX_DELAY_PERIODS * period:.3g} s), beyond which Eq. (9) has too many roots to resolve "
+                         f"(was it {v.delay:g} ms?)")
+
+
+def _linear_stability(v: Vehicle, model, chart_grid: int):
+    """The rightmost roots and the chart at the car's delay; a non-convergence is said in the car's units."""
+    try:
+        roots = stability.rightmost_roots(model, count=6)
+        box = (min(-3.0, model.b1 - 1.0), max(2.0, model.b1 + 1.0))
+        box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
+        chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=5)
+    except stability.RootsNotConverged as exc:
+        where = f"{v.source}: " if v.source else ""
+        at = ("at the car's own gains" if (exc.model.b1, exc.model.b2) == (model.b1, model.b2)
+              else "at a point of its stability chart (gains other than the car's)")
+        raise InputError(f"{where}the characteristic roots of this car ({_controller(v)}) did not converge {at} "
+                         f"with up to {exc.nodes} Chebyshev nodes (the roots to find grow with the delay)") from None
+    return roots, chart
+
+
 def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = 121, progress: bool = False):
-    """Every analysis of the module docstring for one car (default resolution: well under a minute)."""
+    """Every analysis of the module docstring for one car (default resolution: well under a minute).
+
+    Raises
+    ------
+    InputError
+        For a delay beyond ``MAX_DELAY_PERIODS`` natural periods, or characteristic roots that do not converge
+        (each said in the car's units).
+    """
+    check_delay(v)
     model = v.model()
-    roots = stability.rightmost_roots(model, count=6)
-    box = (min(-3.0, model.b1 - 1.0), max(2.0, model.b1 + 1.0))
-    box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
-    chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=5)
+    roots, chart = _linear_stability(v, model, chart_grid)
     res = VehicleStudy(vehicle=v, model=model, roots=roots, chart=chart, melnikov=_melnikov_part(v, model))
     win, radius, rule = basin_window(v, model)
     res.escape_m, res.escape_rule = radius, rule
