@@ -1,0 +1,220 @@
+"""Issue 20, second pass with the engineer's own cars: each point as the invocation that failed.
+
+* point 1: ``qcar figures --vehicle`` with the docs' example cars (positive damping: no self-excited cycle);
+* point 4: ``qcar basin --vehicle`` judges the car by the report's window and escape radius;
+* point 7 and unit sanity: ``delay = 40`` (seconds, meant ms) warned about, refused fast in the car's units;
+* point 8: no carriage returns on stderr when it is not a terminal.
+"""
+
+import json
+import math
+import time
+from pathlib import Path
+
+import pytest
+
+from qcar.cli import main
+
+VEHICLES = Path(__file__).resolve().parents[3] / "examples" / "vehicles"
+
+
+@pytest.fixture(autouse=True)
+def _default_limits(monkeypatch):
+    """The limits of qcar.limits as shipped: an earlier in-process test may have configured others."""
+    from qcar import limits
+
+    monkeypatch.setattr(limits, "_OVERRIDE", {})
+
+
+def _with_delay(tmp_path, delay: str) -> Path:
+    """The hardening example car with its delay line replaced (what a user edits by hand)."""
+    lines = [f"delay = {delay}" if ln.startswith("delay") else ln
+             for ln in (VEHICLES / "hardening.toml").read_text().splitlines()]
+    path = tmp_path / "car.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+# ------------------------------------------------------------------ point 1: the Hopf checks of any car
+
+@pytest.mark.parametrize("car", ["hardening", "softening"])
+def test_figures_of_the_hopf_checks_run_for_the_example_cars(car, tmp_path, capsys, monkeypatch):
+    """fig3_hopf is the figure that calls hopf_validation; it crashed (math domain error) for both cars.
+    The Fig. 3 charts under it are drawn at a coarse grid here (their resolution is not what is tested)."""
+    from qcar.studies import stability
+
+    monkeypatch.setattr(stability, "chart_resolution", lambda full: (41, 0))
+    out = tmp_path / "figs"
+    assert main(["figures", "--vehicle", str(VEHICLES / f"{car}.toml"), "--only", "fig3_hopf", "--out",
+                 str(out)]) == 0
+    assert (out / "fig3_hopf.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("car", ["hardening", "softening"])
+def test_the_report_says_what_holds_for_a_car_with_positive_damping(car):
+    """Both example cars have α, β > 0: no self-excited cycle, and the report says so and why; the Rayleigh
+    cycle of their β is checked at negative α instead, by simulation."""
+    from qcar.reports import chaos as report
+    from qcar.studies import chaos, using
+    from qcar.vehicle import load
+
+    with using(load(VEHICLES / f"{car}.toml").model()):
+        text = report._hopf_part(False)[0]
+        val = chaos.hopf_validation()
+    alpha, predicted, simulated, reason = val.rayleigh[-1]
+    assert alpha > 0 and math.isnan(predicted) and math.isnan(simulated) and "> 0" in reason
+    assert "this car has no self-excited cycle" in text and "self-excited cycle of amplitude" not in text
+    assert all(row[3] == "" and math.isfinite(row[2]) for row in val.rayleigh[:-1])
+    for check in (val.supercritical, val.subcritical):
+        assert bool(check["reason"]) != bool(check["rows"])   # either it ran or it says why not
+        if check["reason"]:
+            assert f"does not apply to this car: {check['reason']}" in text
+
+
+@pytest.mark.parametrize("car", ["hardening", "softening"])
+@pytest.mark.parametrize("alpha", [-0.004, -0.01])
+def test_the_rayleigh_cycle_from_the_generated_formula(car, alpha):
+    """Without feedback Eq. (5) is ÿ + αẏ + βẏ³ + y + λy³ = 0: for α < 0 < β its cycle has the van der
+    Pol/Rayleigh amplitude √(−4α/(3β)) (averaging: α + (3/4)βr² = 0), which generated.hopf.cycle gives at
+    the Hopf point α = 0, ω = 1; and the DDE, started inside it, settles there."""
+    from qcar import hopf
+    from qcar.vehicle import load
+
+    m = load(VEHICLES / f"{car}.toml").model().replace(alpha=alpha, b1=0.0, b2=0.0, tau=0.0, F0=0.0)
+    r, c = hopf.no_feedback_cycle(m)
+    assert r == pytest.approx(math.sqrt(-4 * alpha / (3 * m.beta)), rel=1e-12)
+    assert c == pytest.approx(-3 * m.beta / 8, rel=1e-12)        # < 0: the cycle is stable
+    amp, esc = hopf.simulated_amplitude(m, [0.5 * r], 3000.0, 50.0)
+    # first order: the cubic spring shifts the frequency by (3/8)λr² and the cubic damping acts on the
+    # velocity amplitude rω, so the settled amplitude differs by about that much (measured 1.4 % for the
+    # hardening car, λ = 20, at α = −0.004; 0.5 % for the softening one), plus O(α)
+    assert not esc[0] and abs(amp[0] / r - 1) < 3 / 8 * abs(m.lam) * r**2 + 5e-3
+
+
+def test_no_cycle_where_damping_and_cubic_damping_have_one_sign():
+    from qcar import hopf
+    from qcar.model import Model
+
+    assert math.isnan(hopf.no_feedback_cycle(Model(alpha=0.3, beta=1.0))[0])    # positive damping: at rest
+    assert math.isnan(hopf.no_feedback_cycle(Model(alpha=-0.3, beta=-1.0))[0])  # negative: grows
+    r, c = hopf.no_feedback_cycle(Model(alpha=0.03, beta=-1.0))                   # an unstable cycle
+    assert r == pytest.approx(math.sqrt(0.04), rel=1e-12) and c > 0
+    assert math.isnan(hopf.no_feedback_cycle(Model(alpha=-0.3, beta=0.0))[0])   # c = 0: undecided
+
+
+# ------------------------------------------------------------------ point 4: basin --vehicle is the report's basin
+
+def test_basin_of_a_vehicle_is_the_reports_basin(tmp_path, capsys):
+    car = str(VEHICLES / "hardening.toml")
+    assert main(["report", "--vehicle", car, "--out", str(tmp_path / "r"), "--grid", "16", "--periods", "3",
+                 "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)["basin"]
+    assert main(["basin", "--vehicle", car, "--grid", "16", "--periods", "3", "--json"]) == 0
+    basin = json.loads(capsys.readouterr().out)
+    assert basin["safe_fraction"] == report["safe_fraction"]
+    assert basin["escape"] == report["escape_m"] and basin["escape_rule"] == report["escape_rule"]
+    r = report["escape_m"]
+    assert basin["window"] == [-r, r, -r, r] and basin["escape_mm"] == pytest.approx(1000 * r)
+    assert basin["window_y1_mm"] == pytest.approx([-1000 * r, 1000 * r])
+    assert main(["basin", "--vehicle", car, "--grid", "16", "--periods", "3"]) == 0
+    text = capsys.readouterr().out
+    assert f"({1000 * r:.4g} mm)" in text and "mm/s (the car's units)" in text and "model units" in text
+
+
+def test_basin_of_a_vehicle_takes_its_travel(tmp_path, capsys):
+    path = tmp_path / "car.toml"
+    path.write_text((VEHICLES / "hardening.toml").read_text() + "[limits]\ntravel = 0.08\n")
+    assert main(["basin", "--vehicle", str(path), "--grid", "12", "--periods", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["escape"] == 0.08 and out["window"] == [-0.08, 0.08, -0.08, 0.08] and "travel" in out["escape_rule"]
+
+
+# ------------------------------------------------------------------ point 7 and unit sanity
+
+def test_params_warns_about_a_delay_in_seconds(tmp_path, capsys):
+    assert main(["params", "--vehicle", str(_with_delay(tmp_path, "40"))]) == 0
+    warnings = [ln for ln in capsys.readouterr().err.splitlines() if "warning" in ln]
+    assert len(warnings) == 1
+    assert "delay = 40 s" in warnings[0] and "natural period 0.795 s" in warnings[0] and "40 ms" in warnings[0]
+
+
+def test_params_of_a_plausible_car_warns_about_nothing(capsys):
+    assert main(["params", "--vehicle", str(VEHICLES / "hardening.toml")]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_a_params_option_overriding_the_slip_is_not_warned_about(tmp_path, capsys):
+    assert main(["params", "--vehicle", str(_with_delay(tmp_path, "40")), "--delay", "0.04"]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_report_with_a_delay_in_seconds_is_refused_fast_in_the_cars_units(tmp_path, capsys):
+    out = tmp_path / "out"
+    start = time.perf_counter()
+    code = main(["report", "--vehicle", str(_with_delay(tmp_path, "40")), "--out", str(out)])
+    seconds = time.perf_counter() - start
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and seconds < 5 and not out.exists()
+    assert len(err) == 2 and err[0].startswith("warning:") and "delay = 40 s" in err[1] and "40 ms" in err[1]
+    assert "tau" not in err[1] and "b1" not in err[1]
+
+
+def test_a_root_finder_failure_in_the_report_names_the_cars_controller(monkeypatch):
+    """The spectral roots failing (forced here by a node limit of 24) are said with Kp, Kd, delay, not b1, τ."""
+    from qcar import stability
+    from qcar.errors import InputError
+    from qcar.studies.vehicle import study
+    from qcar.vehicle import load
+
+    monkeypatch.setattr(stability, "_MAX_NODES", 24)
+    with pytest.raises(InputError) as info:
+        study(load(VEHICLES / "hardening.toml"), grid=8, periods=1)
+    msg = str(info.value)
+    assert "Kp = 5000 N/m" in msg and "Kd = 600 N·s/m" in msg and "delay = 30 ms" in msg
+    assert "tau" not in msg and "b1=" not in msg and "own gains" in msg
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("M", "0.4", ("M = 0.4 kg", "0.4 t")),
+    ("M", "400000.0", ("M = 400000 kg", "400000 g")),
+    ("k1", "2.5e9", ("natural frequency", "Hz", "N/m")),
+])
+def test_unit_slips_of_mass_and_stiffness(key, value, words):
+    import tomllib
+
+    from qcar.vehicle import parse, unit_slips
+
+    data = tomllib.loads((VEHICLES / "hardening.toml").read_text())
+    data["vehicle"][key] = float(value)
+    del data["control"]     # its 30 ms delay is longer than a 100 Hz car's period: a second warning
+    slips = unit_slips(parse(data))
+    assert len(slips) == 1 and all(w in slips[0] for w in words), slips
+
+
+# ------------------------------------------------------------------ point 8: progress bars in log files
+
+def test_no_carriage_returns_when_stderr_is_a_pipe(qcar_cli, tmp_path):
+    """qcar basin draws a progress bar; with stderr to a pipe (a log file) it writes none of its redraws."""
+    r = qcar_cli("basin", "--grid", "12", "--periods", "1", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "\r" not in r.stderr
+
+
+def test_a_progress_bar_is_drawn_on_a_terminal(monkeypatch):
+    import io
+    import sys
+
+    from qcar.progress import progress_bar
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr(sys, "stderr", Terminal())
+    bar = progress_bar(total=3, desc="t")
+    drawn = not bar.disable          # (tqdm marks a closed bar disabled)
+    bar.update(3)
+    bar.close()
+    assert drawn and "\r" in sys.stderr.getvalue()
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    assert progress_bar(total=3).disable
