@@ -71,7 +71,7 @@ def run(args):
                history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds,
                refined=res.refined is not None, coarse_step=res.coarse_step, settle=args.settle,
                refined_cells=None if res.refined is None else int(res.refined.sum()), escape_rule=rule)
-    if args.vehicle:
+    if args.vehicle is not None:
         out.update(_car_units(vehicle_of(args), res.window, res.escape))
     if npy is not None:
         save_npy(npy, res.safe)
@@ -98,7 +98,7 @@ def _window_and_escape(args, params):
     window = tuple(args.window) if args.window is not None else None
     escape = args.escape
     rule = "given by --escape" if escape is not None else ""
-    if args.vehicle and (window is None or escape is None):
+    if args.vehicle is not None and (window is None or escape is None):
         from qcar.studies.vehicle import basin_window
 
         car_window, radius, car_rule = basin_window(vehicle_of(args), params)
