@@ -134,7 +134,7 @@ def writable_dir(path, name: str = "output directory", *, owned: bool = False, f
         raise InputError(f"{name} {str(p)!r} exists and is not a directory")
     if owned and _looks(p, name, Path.is_dir) and not force and not _looks(p / OUT_MARK, name, Path.is_file):
         try:
-            foreign = sorted(q.name for q in p.iterdir())[:3]
+            foreign = sorted(q.name for q in p.iterdir() if not is_leftover(q.name))[:3]
         except OSError as exc:
             raise InputError(f"{name} {str(p)!r} cannot be read: {exc.strerror}") from None
         if foreign:
@@ -423,3 +423,50 @@ def npy_header(path, name: str = "--npy"):
         raise InputError(f"{name} {str(p)!r}: its header claims a {shape} array of {dtype} "
                          f"({count * dtype.itemsize:,} bytes of data) but the file holds {size - offset:,}")
     return tuple(int(k) for k in shape), np.dtype(dtype), offset
+
+
+def is_leftover(name: str) -> bool:
+    """Whether a directory entry named ``name`` is one of qcar's own passing files (a temporary or a probe).
+
+    Such a file exists only while a qcar process writes (or was left by one that was killed); it is never a
+    user's file, so it does not make a directory "hold files" for the checks that protect user files.
+    """
+    return TMP_MARK in name or name.startswith(".qcar-probe-")
+
+
+def checked_dir(path, name: str = "output directory", *, owned: bool = False, force: bool = False) -> Path:
+    """Check that :func:`writable_dir` would accept ``path``, creating nothing.
+
+    For a command that refuses before any work but writes only once its work is done (a report): the
+    same refusals as :func:`writable_dir`, and the directory, or the nearest existing ancestor of one that
+    does not exist yet, is tested for writability by creating and removing a file there.  Call
+    :func:`writable_dir` afterwards to create it.
+
+    Raises
+    ------
+    InputError
+        As :func:`writable_dir`, or if the nearest existing ancestor is not a directory.
+    """
+    if path is None:
+        raise InputError(f"{name} must name a directory")
+    p = Path(path)
+    _check_name(p, name)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{name} {str(p)!r} exists and is not a directory")
+    if owned and p.is_dir() and not force and not (p / OUT_MARK).is_file():
+        try:
+            foreign = sorted(q.name for q in p.iterdir() if not is_leftover(q.name))[:3]
+        except OSError as exc:
+            raise InputError(f"{name} {str(p)!r} cannot be read: {exc.strerror}") from None
+        if foreign:
+            raise InputError(f"{name} {str(p)!r} already holds files qcar did not write ({', '.join(foreign)}); "
+                             "choose an empty or new directory, or add --force to write there anyway")
+    if owned and in_sweep_directory(p.resolve()):
+        raise InputError(f"{name} {str(p)!r} is a qcar sweep directory; choose another one")
+    existing = p.absolute()
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise InputError(f"{name} {str(p)!r} cannot be created: {str(existing)!r} is not a directory")
+    _probe(existing, name, str(p))
+    return p
