@@ -16,9 +16,9 @@ import numpy as np
 
 from qcar import validation as check
 from qcar.errors import InputError
-from qcar.io import save_npy, writable_dir, write_text
+from qcar.io import save_npy, write_text
 from qcar.sweep.spec import SweepSpec, get_kind
-from qcar.sweep.store import SweepResult, _manifest, _read_tile, _write_tile, assemble, check_manifest
+from qcar.sweep.store import SweepResult, _read_tile, _write_tile, assemble, open_store
 
 INSTALL_HINT = "pip install 'dask[distributed]'"
 """A command that installs Dask wherever qcar is installed (qcar itself is not on PyPI)."""
@@ -155,24 +155,9 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         _need_dask(scheduler)
     if workers is not None:
         workers = check.integer_at_least("workers", workers, 1)
-    from pathlib import Path
-
-    target = Path(out)
-    if target.is_dir() and not (target / "manifest.json").exists() and not force:
-        try:
-            foreign = sorted(q.name for q in target.iterdir())[:3]
-        except OSError as exc:
-            raise InputError(f"--out {str(target)!r} cannot be read: {exc.strerror}") from None
-        if foreign:
-            raise InputError(f"--out {str(target)!r} already holds files and no sweep manifest "
-                             f"({', '.join(foreign)}); choose a new directory, or add --force")
-    out = writable_dir(out, "--out")
-    writable_dir(out / "tiles", "--out tiles directory")
-    resumed = check_manifest(out, spec)
+    out = open_store(out, spec, force)
     kind = get_kind(spec.kind)
     digest = spec.digest()
-    if not resumed:
-        write_text(out / "manifest.json", json.dumps(_manifest(spec), indent=1) + "\n")
     xs_all, ys_all = spec.x.values(), spec.y.values()
     tiles = spec.tiles()
     todo = [t for t in tiles if _read_tile(out, t, digest, len(kind.outputs)) is None]

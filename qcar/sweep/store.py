@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from qcar.errors import InputError
-from qcar.io import npy_header, read_json, save_npy, write_text
+from qcar.io import is_leftover, npy_header, read_json, save_npy, writable_dir, write_text
 from qcar.sweep.spec import FORMAT, SweepSpec, Tile, get_kind
 
 
@@ -119,6 +119,52 @@ def check_manifest(out: Path, spec: SweepSpec) -> bool:
         raise InputError(f"{out} already holds a different sweep ({'; '.join(diff[:3])}); "
                          "use another --out, or delete that directory to start afresh")
     return True
+
+
+def _left_by_qcar(entry: Path) -> bool:
+    """An entry a qcar run leaves before its manifest exists: its own temporaries, or an empty ``tiles/``.
+
+    (qcar before issue 25 made ``tiles/`` first, so a run that stopped before its manifest left it empty.)
+    """
+    if is_leftover(entry.name):
+        return True
+    if entry.name != "tiles" or entry.is_symlink() or not entry.is_dir():
+        return False
+    try:
+        return all(is_leftover(q.name) for q in entry.iterdir())
+    except OSError:
+        return False
+
+
+def open_store(out, spec: SweepSpec, force: bool = False) -> Path:
+    """Make ``out`` the directory of ``spec``'s sweep (resumed if it holds this sweep's manifest); its path.
+
+    Called once the sweep is validated and costed, and before any tile is computed. The manifest is
+    written (atomically) before ``tiles/`` or any tile, so a directory without a manifest holds nothing
+    of a sweep but qcar's own temporaries: another run of the same sweep, started at the same time, or
+    again after a refusal, a crash or a full disk, takes it over without ``--force``.
+
+    Raises
+    ------
+    InputError
+        If ``out`` holds a different sweep, or files that are not a sweep's and ``force`` is not given.
+    """
+    target = Path(out)
+    if target.is_dir() and not force:
+        try:
+            foreign = sorted(q.name for q in target.iterdir() if not _left_by_qcar(q))
+        except OSError as exc:
+            raise InputError(f"--out {str(target)!r} cannot be read: {exc.strerror}") from None
+        # listed before the manifest is looked for: whatever a concurrent run made before the listing
+        # (tiles/, tiles) it made after its manifest, which is then found
+        if foreign and not (target / "manifest.json").exists():
+            raise InputError(f"--out {str(target)!r} already holds files and no sweep manifest "
+                             f"({', '.join(foreign[:3])}); choose a new directory, or add --force")
+    target = writable_dir(target, "--out")
+    if not check_manifest(target, spec):
+        write_text(target / "manifest.json", json.dumps(_manifest(spec), indent=1) + "\n")
+    writable_dir(target / "tiles", "--out tiles directory")
+    return target
 
 
 # --------------------------------------------------------------------------- results
