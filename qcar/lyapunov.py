@@ -69,8 +69,8 @@ from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 
-__all__ = ["LyapunovResult", "largest_lyapunov", "cost", "DEFAULT_BLOCKS", "DEFAULT_RENORMALIZE", "DEFAULT_TANGENT",
-           "NS_PER_STEP"]
+__all__ = ["LyapunovResult", "largest_lyapunov", "cost", "measured_steps", "DEFAULT_BLOCKS", "DEFAULT_RENORMALIZE",
+           "DEFAULT_TANGENT", "NS_PER_STEP"]
 
 DEFAULT_BLOCKS = 10
 """Blocks of the confidence interval (block means of the exponent)."""
@@ -337,6 +337,23 @@ def _radius(model: Model, escape_radius) -> float:
     return check.positive("escape_radius", x)
 
 
+def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[float, int, int]:
+    """(transient, steps to ``t_end``, steps of the transient) of a run at step ``h``, checked before any work.
+
+    ``transient`` None is t_end/5. Raises ``InputError`` if ``t_end`` is not positive, ``transient`` negative,
+    ``blocks`` below 2, or fewer than ``blocks`` steps are left to measure.
+    """
+    t_end = check.positive("t_end", t_end)
+    transient = t_end / 5 if transient is None else check.nonnegative("transient", transient)
+    blocks = check.integer_at_least("blocks", blocks, 2)
+    nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
+    n_tr = int(math.ceil(transient / h * (1 - 1e-12)))
+    if nsteps - n_tr < blocks:
+        raise InputError(f"transient = {transient:g} leaves fewer than blocks = {blocks} steps before "
+                         f"t_end = {t_end:g}; give a shorter transient or a longer run")
+    return transient, nsteps, n_tr
+
+
 def cost(n: int, t_end: float, tau: float, step=None, blocks: int = DEFAULT_BLOCKS) -> tuple[float, float]:
     """(bytes, minutes) of :func:`largest_lyapunov` for ``n`` trajectories (``qcar.limits``' cost model)."""
     h, m = dde.grid_step(tau, step)
@@ -392,7 +409,6 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
                          f"{np.size(y2_0)} and {len(models)}") from None
     a, b, idx = a.ravel(), b.ravel(), idx.ravel()
     n = a.size
-    transient = t_end / 5 if transient is None else check.nonnegative("transient", transient)
     blocks = check.integer_at_least("blocks", blocks, 2)
     renormalize = check.positive("renormalize", renormalize)
     try:
@@ -404,11 +420,7 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
         raise InputError("tangent must not be the zero vector")
     tau = models[0].tau
     h, m = dde.grid_step(tau, step)
-    nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
-    n_tr = int(math.ceil(transient / h * (1 - 1e-12)))
-    if nsteps - n_tr < blocks:
-        raise InputError(f"transient = {transient:g} leaves fewer than blocks = {blocks} steps before "
-                         f"t_end = {t_end:g}; give a shorter transient or a longer run")
+    transient, nsteps, n_tr = measured_steps(t_end, transient, blocks, h)
     R = m + 2
     nbytes, minutes = cost(n, t_end, tau, step, blocks)
     limits.check(f"the Lyapunov exponent of {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}",

@@ -188,6 +188,20 @@ def lyapunov_cost(p: dict):
     return cost(1, p["t_end"], p["tau"], p["step"], p["blocks"])
 
 
+def lyapunov_check(p: dict) -> None:
+    """Refuse, before any work, a point ``lyapunov_value`` would refuse: its run or its model.
+
+    The run is checked at the nominal step, the largest any delay is given (``qcar.dde.grid_step``), so
+    it has the fewest steps to measure of any τ on the grid.
+    """
+    from qcar import dde
+    from qcar.lyapunov import measured_steps
+
+    h, _ = dde.grid_step(0.0, p["step"])
+    measured_steps(p["t_end"], p["transient"], p["blocks"], h)
+    _model(p)
+
+
 def lyapunov_value(p: dict) -> dict:
     """The largest Lyapunov exponent of the trajectory from (y1, y2) at one point (``qcar.lyapunov``)."""
     from qcar.lyapunov import largest_lyapunov
@@ -220,6 +234,7 @@ register_kind(SweepKind(
     value=lyapunov_value,
     default_tile=8,
     cost=lyapunov_cost,
+    check=lyapunov_check,
     labels={"lyapunov_max": "largest Lyapunov exponent", "ci_low": "95 % interval, low end",
             "ci_high": "95 % interval, high end", "escaped": "escaped (1) or bounded (0)"},
     levels={"lyapunov_max": 0.0},

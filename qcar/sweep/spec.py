@@ -88,6 +88,10 @@ class SweepKind:
     cost : callable, optional
         ``cost(values: dict) -> (bytes, minutes)`` of one grid point (``values``: every parameter,
         swept ones at a corner of the grid); the sweep is costed at its dearest corner before any work.
+    check : callable, optional
+        ``check(values: dict) -> None`` raising ``InputError`` where the parameters, each allowed on its
+        own, do not make a point the point function accepts (a transient longer than the run); called at
+        every corner of the grid before any work, so a sweep is not refused at its first tile.
     levels : dict
         Outputs whose value has a meaningful level (e.g. 0 for the real part of
         the rightmost root: the stability boundary), drawn with a diverging
@@ -104,6 +108,7 @@ class SweepKind:
     labels: dict = field(default_factory=dict)
     levels: dict = field(default_factory=dict)
     cost: Callable | None = None
+    check: Callable | None = None
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -326,8 +331,11 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
     tile = k.default_tile if tile is None else check.integer_at_least("tile", tile, 1)
     points = ax.n * ay.n
     limits.grid_points(f"a {ay.n} x {ax.n} sweep", points)
+    corners = [dict(values, **{ax.name: xv, ay.name: yv}) for xv in (ax.lo, ax.hi) for yv in (ay.lo, ay.hi)]
+    if k.check is not None:
+        for c in corners:
+            k.check(c)
     if k.cost is not None:
-        corners = [dict(values, **{ax.name: xv, ay.name: yv}) for xv in (ax.lo, ax.hi) for yv in (ay.lo, ay.hi)]
         costs = [k.cost(c) for c in corners]
         limits.check(f"a {ay.n} x {ax.n} {k.name} sweep", nbytes=max(c[0] for c in costs),
                      minutes=points * max(c[1] for c in costs))
