@@ -1,6 +1,6 @@
 """``qcar report --vehicle FILE --out DIR``: every analysis that applies to your own car, in one report."""
 
-from qcar.commands._common import add_limit_options, integer, note, print_json, say
+from qcar.commands._common import add_limit_options, integer, print_json, say
 
 
 def register(sub):
@@ -30,7 +30,7 @@ def run(args):
 
     from qcar import validation as check
     from qcar.commands._common import _jsonable, vehicle_of
-    from qcar.io import writable_dir, write_text
+    from qcar.io import checked_dir, writable_dir, write_text
     from qcar.reports import vehicle as report
     from qcar.studies.vehicle import check_delay, study
 
@@ -38,9 +38,11 @@ def run(args):
     check_delay(v)          # before the output directory is made
     grid = check.integer_at_least("--grid", args.grid, 8)
     periods = check.positive("--periods", args.periods)
-    out = writable_dir(args.out, "--out", owned=True, force=args.force)
-    note(f"qcar report: {v.source} -> {out}")
+    # --out is checked here but made only once the study is done: a request refused on the way (by a limit,
+    # by a solver) leaves nothing behind, not even an empty directory
+    checked_dir(args.out, "--out", owned=True, force=args.force)
     res = study(v, grid=grid, periods=periods, progress=True)
+    out = writable_dir(args.out, "--out", owned=True, force=args.force)
     path = report.write(res, out)
     data = _jsonable(res.to_json())
     write_text(out / "report.json", json.dumps(data, indent=1, ensure_ascii=False) + "\n")

@@ -112,7 +112,7 @@ def escape_radius(v: Vehicle, model) -> tuple[float, str]:
     if model.has_saddles:
         return basins.ESCAPE_FACTOR * model.saddle_distance, (
             f"{basins.ESCAPE_FACTOR:g} × the saddle distance √(−1/λ) (the softening spring's hilltops)")
-    if v.has_road:
+    if v.has_road and v.A != 0:         # a road of amplitude 0 sets no scale: the fallback below
         return DEFAULT_TRAVEL_FACTOR * abs(v.A), (
             f"{DEFAULT_TRAVEL_FACTOR:g} × the road amplitude (a hardening spring has no saddles; give "
             "[limits] travel for your suspension)")
@@ -248,14 +248,19 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
     """
     check_delay(v)
     model = v.model()
+    win, radius, rule = basin_window(v, model)
+    # the basin first: the stage whose size the caller sets (grid, periods, the road's frequency) is costed
+    # and refused before any other stage has worked
+    basin = simulation = None
+    if v.has_road:
+        basin = basins.safe_basin(model, grid=grid, window=win, periods=periods, escape=radius, progress=progress)
+        simulation = road_response(v, model, radius)
     roots, chart = _linear_stability(v, model, chart_grid)
     res = VehicleStudy(vehicle=v, model=model, roots=roots, chart=chart, melnikov=_melnikov_part(v, model))
-    win, radius, rule = basin_window(v, model)
     res.escape_m, res.escape_rule = radius, rule
-    if v.has_road:
-        b = basins.safe_basin(model, grid=grid, window=win, periods=periods, escape=radius, progress=progress)
-        res.basin, res.basin_measures = b, basins.basin_measures(b.safe, b.window)
-        res.simulation = road_response(v, model, radius)
+    if basin is not None:
+        res.basin, res.basin_measures = basin, basins.basin_measures(basin.safe, basin.window)
+        res.simulation = simulation
     res.response = primary_response(v, model)
     om = res.response["Omega"]
     res.exact = exact_response(v, model, float(np.min(om)), float(np.max(om)))
