@@ -86,6 +86,9 @@ def main(argv=None) -> int:
         import numpy as np
 
         from qcar import limits
+        from qcar.commands._common import distinct_outputs
+
+        distinct_outputs(args)
 
         # this run's limits only (--max-memory, --max-minutes): main() called in process again (tests,
         # notebooks) has the defaults. Floating-point warnings are the solvers' business: each result a

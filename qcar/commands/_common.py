@@ -243,7 +243,44 @@ def add_output_options(parser, *, csv=None, png=None, json_schema=None):
         g.add_argument("--png", metavar="FILE", default=None, help=f"draw {png} into FILE (PNG)")
     g.add_argument("--json", action="store_true",
                    help="print one JSON object on stdout" + (f": {json_schema}" if json_schema else ""))
+    declare_outputs(parser, *(dest for dest, given in (("csv", csv), ("png", png)) if given))
     return g
+
+
+def declare_outputs(parser, *dests) -> None:
+    """Name the options of ``parser`` that are paths the command writes (checked by :func:`distinct_outputs`)."""
+    parser.set_defaults(_outputs=tuple(dests))
+
+
+def distinct_outputs(args) -> None:
+    """Refuse, before any work, two output options of one command that name the same path.
+
+    The later write would silently replace the earlier (a PNG over the array asked for beside it). Paths
+    are compared as absolute, normalised names with symbolic links followed where they exist.
+
+    Raises
+    ------
+    InputError
+        Naming both options and the path.
+    """
+    import os
+
+    from qcar.errors import InputError
+
+    seen = {}
+    for dest in getattr(args, "_outputs", ()):
+        value = getattr(args, dest, None)
+        if value is None or not str(value).strip():
+            continue                      # absent, or refused with its own sentence by the command
+        try:
+            key = os.path.realpath(value)
+        except (OSError, ValueError):     # a NUL or an unreadable component: compared by name
+            key = os.path.abspath(str(value))
+        flag = f"--{dest.replace('_', '-')}"
+        if key in seen:
+            raise InputError(f"{seen[key]} and {flag} both name {str(value)!r}; one would replace the other, "
+                             "so give each output its own path")
+        seen[key] = flag
 
 
 def output_paths(args):

@@ -48,7 +48,7 @@ def register(sub):
     p.add_argument("--npy", default=None, metavar="FILE", help="save the boolean array safe[i, j] to FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_limit_options(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, _outputs=("png", "npy"))
 
 
 def run(args):

@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from qcar.commands._common import add_limit_options, finite_float, integer, note, print_json, say, sign_type
+from qcar.commands._common import (add_limit_options, declare_outputs, finite_float, integer, note, print_json, say,
+                                   sign_type)
 
 _EPILOG = ("Finished tiles are kept in DIR; running the same command again computes only the "
            "missing ones. DIR refuses a sweep with different parameters. values[i][j] is at y[i], x[j].")
@@ -91,6 +92,7 @@ def add_sweep_options(parser, kind, heat_map_of: str = "the values") -> None:
     r.add_argument("--quiet", action="store_true", help="no progress on stderr")
     r.add_argument("--json", action="store_true",
                    help='print {"x": [...], "y": [...], "values": [[...]], ...} on stdout')
+    declare_outputs(parser, "out", "png", "csv")
 
 
 def run(args) -> int:
