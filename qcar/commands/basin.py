@@ -65,8 +65,10 @@ def run(args):
                             refine=args.refine, fine_step=args.fine_step, settle=args.settle)
     meas = basins.basin_measures(res.safe, res.window)
     out = basins.summary(meas)
-    # the entropy of the safe/escaped basin: two outcomes, so S_bb <= log 2 and its log 2 test cannot fire
-    out["basin_entropy"] = basins.entropy_summary(res.safe, window=res.window)
+    # the entropy of the safe/escaped basin: two outcomes, so S_bb <= log 2 and its log 2 test cannot fire;
+    # its boxes fit twice a side into every grid --grid allows (>= 8), so a small grid has smaller boxes
+    out["basin_entropy"] = basins.entropy_summary(res.safe, box_pixels=min(basins.ENTROPY_BOX, res.grid // 2),
+                                                  window=res.window)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
                history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds,
                refined=res.refined is not None, coarse_step=res.coarse_step, settle=args.settle,
