@@ -113,6 +113,15 @@ def basin_cost(p: dict):
     return 9.0 * n + tile, minutes
 
 
+def basin_check(p: dict) -> None:
+    """Refuse, before any work, a point ``basin_value`` would refuse: its model, or no escape radius for it."""
+    from qcar.basins import default_escape
+
+    model = _model(p)
+    if p["escape"] is None:
+        default_escape(model)
+
+
 def basin_value(p: dict) -> dict:
     """Safe-basin fraction and dimensions of Section 4 at one point (``qcar.basins``)."""
     from qcar.basins import basin_measures, safe_basin
@@ -174,6 +183,7 @@ register_kind(SweepKind(
     outputs=("safe_fraction", "dimension_safe_set", "dimension_boundary", "uncertainty_exponent"),
     value=basin_value,
     cost=basin_cost,
+    check=basin_check,
     default_tile=1,
     labels={"safe_fraction": "safe-basin fraction", "dimension_safe_set": "box dimension of the safe set",
             "dimension_boundary": "box dimension of the basin boundary",

@@ -4,8 +4,9 @@ A refusal (exit 2) prints exactly one line on stderr, no traceback, nothing on s
 directory as it was; the corrected command then succeeds without ``--force``.  Covered:
 
 * ``basin --grid 8`` (the smallest grid its help allows) runs to the end;
-* a Lyapunov sweep refused for its run length (``--transient``, ``--blocks``) writes nothing, so the
-  corrected command is not taken for a different sweep;
+* a sweep refused for a point its kind cannot evaluate (a Lyapunov run shorter than its transient or
+  its blocks, a basin without an escape radius) writes nothing, so the corrected command is not taken
+  for a different sweep;
 * ``report`` refused by its basin (a huge grid, a tiny road frequency) or by any later stage creates no
   ``--out``; a road amplitude of 0 is reported, not refused;
 * two identical sweeps at once into one new directory both finish with the same result; a sweep
@@ -13,7 +14,7 @@ directory as it was; the corrected command then succeeds without ``--force``.  C
   is taken over without ``--force``;
 * two output options of one command naming the same path are refused before any work.
 
-22 cases, about 10 s on one core once numba's cache is warm (most of it the report and the basin that run to
+23 cases, about 10 s on one core once numba's cache is warm (most of it the report and the basin that run to
 the end).
 """
 
@@ -86,13 +87,22 @@ def test_basin_runs_at_the_smallest_grid_its_help_allows(workdir, capsys):
 # --------------------------------------------------------------------------- point 9
 
 
-@pytest.mark.parametrize("command, bad", [
-    (MAP, ["--transient", "1e9"]), (SWEEP, ["--transient", "1e9"]), (MAP, ["--blocks", "1e6"]),
-    (SWEEP, ["--blocks", "1e6"]), (SWEEP, ["--t-end", "0.05", "--blocks", "10", "--transient", "0"]),
-], ids=["map transient", "sweep transient", "map blocks", "sweep blocks", "sweep too short"])
-def test_a_refused_lyapunov_sweep_writes_nothing_and_the_corrected_one_runs(command, bad, workdir, capsys):
+BASIN_SWEEP = ["sweep", "basin", "--x", "tau", "0", "0.1", "2", "--y", "F0", "0", "0.1", "1", "--grid", "8",
+               "--periods", "1", "--scheduler", "serial", "--quiet"]
+
+
+@pytest.mark.parametrize("command, bad, words", [
+    (MAP, ["--transient", "1e9"], "transient"), (SWEEP, ["--transient", "1e9"], "transient"),
+    (MAP, ["--blocks", "1e6"], "blocks"), (SWEEP, ["--blocks", "1e6"], "blocks"),
+    (SWEEP, ["--t-end", "0.05", "--blocks", "10", "--transient", "0"], "blocks"),
+    (BASIN_SWEEP, ["--lam", "0.5"], "escape radius"),
+], ids=["map transient", "sweep transient", "map blocks", "sweep blocks", "sweep too short",
+        "basin sweep without saddles"])
+def test_a_refused_sweep_writes_nothing_and_the_corrected_one_runs(command, bad, words, workdir, capsys):
+    """Refused at the grid's corners, not in the first tile after the manifest (the corrected command was
+    then taken for a different sweep)."""
     sentence = _refused(command + bad + ["--out", "lm"], workdir, capsys)
-    assert "transient" in sentence and "blocks" in sentence
+    assert words in sentence
     code, _, err = _run(command + ["--out", "lm"], capsys)
     assert code == 0, err
     assert (workdir / "lm" / "result.json").is_file()
