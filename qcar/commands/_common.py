@@ -120,7 +120,7 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
         g.add_argument(flag, type=sign_type if name == "feedback_sign" else finite_float, default=argparse.SUPPRESS,
                        help=f"{_HELP[name]} (default: {default})")
     parser.set_defaults(_model_fields=tuple(fields), _model_defaults={k: base[k] for k in fields},
-                        _model_required=tuple(required))
+                        _model_required=tuple(required), _inputs=("vehicle",) if vehicle else ())
     return g
 
 
@@ -253,10 +253,12 @@ def declare_outputs(parser, *dests) -> None:
 
 
 def distinct_outputs(args) -> None:
-    """Refuse, before any work, two output options of one command that name the same path.
+    """Refuse, before any work, two output options of one command that name the same path, or one that
+    names the command's input file (``--vehicle``).
 
-    The later write would silently replace the earlier (a PNG over the array asked for beside it). Paths
-    are compared as absolute, normalised names with symbolic links followed where they exist.
+    The later write would silently replace the earlier (a PNG over the array asked for beside it, or over
+    the vehicle file read). Paths are compared as absolute, normalised names with symbolic links followed
+    where they exist.
 
     Raises
     ------
@@ -267,16 +269,23 @@ def distinct_outputs(args) -> None:
 
     from qcar.errors import InputError
 
+    def paths(dests):
+        for dest in dests:
+            value = getattr(args, dest, None)
+            if value is None or not str(value).strip():
+                continue                  # absent, or refused with its own sentence by the command
+            try:
+                key = os.path.realpath(value)
+            except (OSError, ValueError):  # a NUL or an unreadable component: compared by name
+                key = os.path.abspath(str(value))
+            yield key, f"--{dest.replace('_', '-')}", value
+
+    inputs = {key: flag for key, flag, _ in paths(getattr(args, "_inputs", ()))}
     seen = {}
-    for dest in getattr(args, "_outputs", ()):
-        value = getattr(args, dest, None)
-        if value is None or not str(value).strip():
-            continue                      # absent, or refused with its own sentence by the command
-        try:
-            key = os.path.realpath(value)
-        except (OSError, ValueError):     # a NUL or an unreadable component: compared by name
-            key = os.path.abspath(str(value))
-        flag = f"--{dest.replace('_', '-')}"
+    for key, flag, value in paths(getattr(args, "_outputs", ())):
+        if key in inputs:
+            raise InputError(f"{flag} {str(value)!r} is the file {inputs[key]} names, which it would replace; "
+                             "write the output elsewhere")
         if key in seen:
             raise InputError(f"{seen[key]} and {flag} both name {str(value)!r}; one would replace the other, "
                              "so give each output its own path")

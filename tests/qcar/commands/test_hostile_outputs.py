@@ -12,9 +12,10 @@ directory as it was; the corrected command then succeeds without ``--force``.  C
 * two identical sweeps at once into one new directory both finish with the same result; a sweep
   directory left by a manifest write that hit a full disk, or by a writer killed while writing it,
   is taken over without ``--force``;
-* two output options of one command naming the same path are refused before any work.
+* two output options of one command naming the same path, or an output naming the vehicle file read, are
+  refused before any work.
 
-23 cases, about 10 s on one core once numba's cache is warm (most of it the report and the basin that run to
+24 cases, about 10 s on one core once numba's cache is warm (most of it the report and the basin that run to
 the end).
 """
 
@@ -271,6 +272,14 @@ def test_two_outputs_of_one_command_naming_one_path_are_refused(argv, workdir, c
     (workdir / "sub").mkdir()
     sentence = _refused(argv, workdir, capsys)
     assert "both name" in sentence
+
+
+def test_an_output_naming_the_vehicle_file_read_is_refused(workdir, capsys):
+    car = workdir / "car.toml"
+    car.write_text(HARDENING.read_text())
+    sentence = _refused(["basin", "--vehicle", "car.toml", "--grid", "8", "--escape", "0.1", "--png", "./car.toml"],
+                        workdir, capsys)
+    assert "--vehicle" in sentence and car.read_text() == HARDENING.read_text()
 
 
 def test_a_symlink_to_the_other_output_is_the_same_path(workdir, capsys):
