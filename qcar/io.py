@@ -470,3 +470,36 @@ def checked_dir(path, name: str = "output directory", *, owned: bool = False, fo
         raise InputError(f"{name} {str(p)!r} cannot be created: {str(existing)!r} is not a directory")
     _probe(existing, name, str(p))
     return p
+
+
+@contextlib.contextmanager
+def output_dir(path, name: str = "output directory", *, owned: bool = False, force: bool = False):
+    """:func:`writable_dir` for the length of a command's work, undone if the work is refused before it wrote.
+
+    For a command whose requests are validated inside the work (each figure checks its own model): if the
+    ``with`` block raises, the directories this call created are removed again as long as they hold
+    nothing but qcar's mark, so a refused request leaves nothing behind. A directory that existed, or
+    that holds a file by now, is left as it is.
+    """
+    p = Path(path).absolute()
+    created = []
+    for d in (p, *p.parents):
+        try:
+            if d.exists():
+                break
+        except OSError:
+            break
+        created.append(d)
+    out = writable_dir(path, name, owned=owned, force=force)
+    try:
+        yield out
+    except BaseException:
+        for d in created:            # innermost first
+            with contextlib.suppress(OSError):
+                if d == p:
+                    names = [q.name for q in d.iterdir()]
+                    if names and names != [OUT_MARK]:
+                        break
+                    (d / OUT_MARK).unlink(missing_ok=True)
+                d.rmdir()
+        raise

@@ -28,7 +28,7 @@ def run(args):
     from qcar.commands._common import model_from_args
     from qcar.errors import InputError
     from qcar.figures import registry
-    from qcar.io import writable_dir
+    from qcar.io import output_dir
     from qcar.studies import using
 
     reg = registry()
@@ -44,9 +44,9 @@ def run(args):
 
         v = vehicle_of(args)
         physical = {k: getattr(v, k) for k in ("M", "k1", "k2", "C1", "C2")}
-    out = writable_dir(Path(args.out), "--out", owned=True, force=args.force)
     files = []
-    with using(model, physical):
+    # each figure validates its own request as it starts: a first figure refused leaves no directory
+    with output_dir(Path(args.out), "--out", owned=True, force=args.force) as out, using(model, physical):
         for name in names:
             start = time.perf_counter()
             made = reg[name](out, full=args.full)

@@ -8,14 +8,15 @@ directory as it was; the corrected command then succeeds without ``--force``.  C
   its blocks, a basin without an escape radius) writes nothing, so the corrected command is not taken
   for a different sweep;
 * ``report`` refused by its basin (a huge grid, a tiny road frequency) or by any later stage creates no
-  ``--out``; a road amplitude of 0 is reported, not refused;
+  ``--out``; a road amplitude of 0 is reported, not refused; ``figures`` refused by its first figure
+  leaves no directory;
 * two identical sweeps at once into one new directory both finish with the same result; a sweep
   directory left by a manifest write that hit a full disk, or by a writer killed while writing it,
   is taken over without ``--force``;
 * two output options of one command naming the same path, or an output naming the vehicle file read, are
   refused before any work.
 
-24 cases, about 10 s on one core once numba's cache is warm (most of it the report and the basin that run to
+25 cases, about 10 s on one core once numba's cache is warm (most of it the report and the basin that run to
 the end).
 """
 
@@ -156,6 +157,15 @@ def test_a_report_with_a_road_amplitude_of_zero_is_written(workdir, capsys):
     assert code == 0, err[-2000:]
     res = json.loads(out)
     assert res["basin"]["escape_m"] > 0 and (workdir / "r" / "report.md").is_file()
+
+
+def test_figures_refused_by_its_first_figure_leaves_no_directory(workdir, capsys):
+    """Each figure checks its own model as it starts (Fig. 7 needs saddles): the directory made for it
+    is taken back, parents included, and one qcar wrote before keeps only its mark."""
+    _refused(["figures", "--only", "fig7", "--out", "new/figs", "--lam", "0.5"], workdir, capsys)
+    (workdir / "old").mkdir()
+    (workdir / "old" / ".qcar-out").write_text("")
+    _refused(["figures", "--only", "fig7", "--out", "old", "--lam", "0.5"], workdir, capsys)
 
 
 # --------------------------------------------------------------------------- point 11
