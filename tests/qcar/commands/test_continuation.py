@@ -31,7 +31,7 @@ def test_frequency_response_json(qcar_cli, tmp_path):
     assert all(q["stable"] == (q["floquet_max_abs"] < 1) for q in pts)
     assert csv.read_text().splitlines()[0].startswith("omega,amplitude,max_abs_y1,stable,floquet_max_abs")
     assert png.stat().st_size > 1000
-    assert "continuation" in r.stderr              # progress on stderr
+    assert "omega-response over" in r.stderr and "\r" not in r.stderr   # the summary on stderr; no bar in a pipe
 
 
 def test_force_response_finds_the_asymmetric_branch(qcar_cli):
