@@ -113,19 +113,9 @@ def writable_file(path, name: str = "output path") -> Path:
     return p
 
 
-def writable_dir(path, name: str = "output directory", *, owned: bool = False, force: bool = False) -> Path:
-    """Create ``path`` (and parents) if needed and check it can be written.
-
-    Parameters
-    ----------
-    owned : bool
-        The command will write many files of its own there (a report, figures):
-        an existing directory that holds files qcar did not write (no ``OUT_MARK``
-        file) is refused unless ``force``, so no user file is overwritten unasked.
-        The mark is left in the directory.
-    force : bool
-        Write into a directory with foreign files anyway.
-    """
+def _acceptable_dir(path, name: str, owned: bool, force: bool) -> Path:
+    """The refusals of :func:`writable_dir` and :func:`checked_dir`, before either creates anything: no name, a
+    file in the way, a directory of someone else's files (unless ``force``), a sweep directory."""
     if path is None:
         raise InputError(f"{name} must name a directory")
     p = Path(path)
@@ -142,6 +132,23 @@ def writable_dir(path, name: str = "output directory", *, owned: bool = False, f
                              "choose an empty or new directory, or add --force to write there anyway")
     if owned and in_sweep_directory(p.resolve()):
         raise InputError(f"{name} {str(p)!r} is a qcar sweep directory; choose another one")
+    return p
+
+
+def writable_dir(path, name: str = "output directory", *, owned: bool = False, force: bool = False) -> Path:
+    """Create ``path`` (and parents) if needed and check it can be written.
+
+    Parameters
+    ----------
+    owned : bool
+        The command will write many files of its own there (a report, figures):
+        an existing directory that holds files qcar did not write (no ``OUT_MARK``
+        file) is refused unless ``force``, so no user file is overwritten unasked.
+        The mark is left in the directory.
+    force : bool
+        Write into a directory with foreign files anyway.
+    """
+    p = _acceptable_dir(path, name, owned, force)
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -447,22 +454,7 @@ def checked_dir(path, name: str = "output directory", *, owned: bool = False, fo
     InputError
         As :func:`writable_dir`, or if the nearest existing ancestor is not a directory.
     """
-    if path is None:
-        raise InputError(f"{name} must name a directory")
-    p = Path(path)
-    _check_name(p, name)
-    if p.exists() and not p.is_dir():
-        raise InputError(f"{name} {str(p)!r} exists and is not a directory")
-    if owned and p.is_dir() and not force and not (p / OUT_MARK).is_file():
-        try:
-            foreign = sorted(q.name for q in p.iterdir() if not is_leftover(q.name))[:3]
-        except OSError as exc:
-            raise InputError(f"{name} {str(p)!r} cannot be read: {exc.strerror}") from None
-        if foreign:
-            raise InputError(f"{name} {str(p)!r} already holds files qcar did not write ({', '.join(foreign)}); "
-                             "choose an empty or new directory, or add --force to write there anyway")
-    if owned and in_sweep_directory(p.resolve()):
-        raise InputError(f"{name} {str(p)!r} is a qcar sweep directory; choose another one")
+    p = _acceptable_dir(path, name, owned, force)
     existing = p.absolute()
     while not existing.exists():
         existing = existing.parent
