@@ -186,19 +186,34 @@ def trivial_rate(sigma, params, *, omega="tied"):
 
 # ------------------------------------------------------------------ branches
 
-def _positive_real_roots(coeffs) -> np.ndarray:
-    """Real positive roots of a real polynomial, ascending (exact zeros of leading terms dropped).
+def _positive_real_roots_rows(rows) -> list:
+    """The real positive roots, ascending, of the real polynomial in each row of ``rows`` (n, degree + 1).
 
-    ``numpy.roots`` takes the eigenvalues of the real companion matrix; LAPACK returns real
-    eigenvalues with an imaginary part of exactly zero, so no tolerance decides realness.
+    As ``numpy.roots``: exact zeros of the leading and trailing coefficients are dropped, and the roots are
+    the eigenvalues of the companion matrix; LAPACK returns real eigenvalues with an imaginary part of
+    exactly zero, so no tolerance decides realness. The rows are grouped by where their nonzero coefficients start and end, and each group's companion
+    matrices, built exactly as ``numpy.roots`` builds them, go to LAPACK as one stack: the same matrices,
+    so the same roots as one ``numpy.roots`` per row, without its per-call overhead.
     """
-    c = np.asarray(coeffs, dtype=float)
-    nz = np.flatnonzero(c != 0.0)
-    if nz.size == 0 or nz[0] == c.size - 1:
-        return np.empty(0)
-    roots = np.roots(c[nz[0]:])
-    real = roots[roots.imag == 0.0].real
-    return np.sort(real[real > 0.0])
+    rows = np.asarray(rows, dtype=float)
+    out = [np.empty(0)] * rows.shape[0]
+    nonzero = rows != 0.0
+    first = np.where(nonzero.any(axis=1), np.argmax(nonzero, axis=1), rows.shape[1])
+    last = rows.shape[1] - 1 - np.argmax(nonzero[:, ::-1], axis=1)
+    for a, b in sorted(set(zip(first.tolist(), last.tolist()))):
+        if a >= b:                       # no coefficient, or a nonzero constant only: no root
+            continue
+        idx = np.flatnonzero((first == a) & (last == b))
+        p = rows[idx, a:b + 1]
+        n = b - a
+        A = np.zeros((idx.size, n, n))
+        A[:, 0, :] = -p[:, 1:] / p[:, :1]
+        A[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+        roots = np.linalg.eigvals(A)
+        for i, r in zip(idx, roots):
+            real = r[r.imag == 0.0].real
+            out[i] = np.sort(real[real > 0.0])
+    return out
 
 
 def _coeff_rows(kind, sigma, params, mode, printed=False):
@@ -285,7 +300,7 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
     rows = _coeff_rows(kind, sigma, params, mode)
-    roots = [np.sqrt(_positive_real_roots(c)) for c in rows]
+    roots = [np.sqrt(r) for r in _positive_real_roots_rows(rows)]
     return _fill(kind, sigma, roots, params, mode)
 
 
@@ -555,10 +570,10 @@ def printed_frequency_response(kind, sigma, params, *, omega="tied") -> Frequenc
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
     if kind == "primary":
         rows = _coeff_rows(kind, sigma, params, mode)
-        roots = [np.sqrt(_positive_real_roots(c)) for c in rows]
+        roots = [np.sqrt(r) for r in _positive_real_roots_rows(rows)]
     else:
         rows = _coeff_rows(kind, sigma, params, mode, printed=True)
-        roots = [_positive_real_roots(c) for c in rows]
+        roots = _positive_real_roots_rows(rows)
     return _fill(kind, sigma, roots, params, mode, printed=True)
 
 

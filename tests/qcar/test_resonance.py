@@ -296,3 +296,22 @@ def test_cli_refusals(qcar_cli, argv):
     assert out.returncode == 2
     assert out.stdout == ""
     assert out.stderr.strip()
+
+
+def test_batched_positive_roots_are_numpy_roots_row_by_row():
+    """The stacked companion matrices give exactly what numpy.roots gives for each row, zero coefficients at
+    either end included."""
+    from qcar.resonance import _positive_real_roots_rows
+
+    rng = np.random.default_rng(1)
+    for degree in (2, 3, 4):
+        rows = rng.normal(size=(600, degree + 1))
+        rows[::7, 0] = 0.0
+        rows[::11, -1] = 0.0
+        rows[::13, :2] = 0.0
+        rows[5] = 0.0
+        rows[6, :-1] = 0.0
+        for row, got in zip(rows, _positive_real_roots_rows(rows)):
+            ref = np.roots(row) if np.any(row) else np.empty(0)
+            ref = np.sort(ref[ref.imag == 0.0].real)
+            np.testing.assert_array_equal(got, ref[ref > 0.0])
