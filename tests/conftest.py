@@ -101,6 +101,27 @@ def qcar_cli():
     return run_qcar
 
 
+@pytest.fixture
+def qcar_main(capsys, monkeypatch):
+    """``qcar_cli`` in this process: ``qcar.cli.main`` (the console script's entry point) run in ``cwd``, its
+    exit code, stdout and stderr returned like a CompletedProcess. Without a new interpreter per command (its
+    imports cost more than many a command), for the tests that run the docs' examples."""
+    from types import SimpleNamespace
+
+    from qcar.cli import main
+
+    def run(*args, cwd=None):
+        monkeypatch.chdir(cwd or REPO)
+        try:
+            code = main(list(args))
+        except SystemExit as exc:       # argparse's own exits (--help, usage errors)
+            code = exc.code
+        res = capsys.readouterr()
+        return SimpleNamespace(returncode=code, stdout=res.out, stderr=res.err)
+
+    return run
+
+
 def _melnikov_quadrature(tv):
     """D1(τ), D2(τ) of Eq. (13) by 40-digit mpmath quadrature, independent of every closed form.
 

@@ -29,8 +29,8 @@ def test_block_runs(page, index, block, capsys, monkeypatch):
 
 
 @pytest.mark.parametrize("example", VEHICLE_EXAMPLES)
-def test_vehicle_page_example_runs(example, tmp_path, qcar_cli):
+def test_vehicle_page_example_runs(example, tmp_path, qcar_main):
     argv = [a.replace("examples/", str(REPO / "examples") + os.sep, 1) if a.startswith("examples/") else a
             for a in shlex.split(example)[1:]]
-    r = qcar_cli(*argv, cwd=tmp_path)
+    r = qcar_main(*argv, cwd=tmp_path)
     assert r.returncode == 0, r.stderr

@@ -26,12 +26,13 @@ def _argv(example):
 
 
 @pytest.mark.parametrize("example", EXAMPLES)
-def test_example_runs(example, tmp_path, qcar_cli):
+def test_example_runs(example, tmp_path, qcar_main):
+    """Each example through the console script's entry point, in this process (``qcar_main``)."""
     argv = _argv(example)
     if argv[0] == "basin-dimension":  # needs the array the basin example saves
-        r = qcar_cli(*_argv(next(e for e in EXAMPLES if e.startswith("qcar basin "))), cwd=tmp_path)
+        r = qcar_main(*_argv(next(e for e in EXAMPLES if e.startswith("qcar basin "))), cwd=tmp_path)
         assert r.returncode == 0, r.stderr
-    r = qcar_cli(*argv, cwd=tmp_path)
+    r = qcar_main(*argv, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     if "--json" in argv:
         assert isinstance(json.loads(r.stdout), dict)
