@@ -17,8 +17,8 @@ is made there, and the README's second command runs in it, each step timed on it
 
 Each step records its wall time, the user + system CPU time of its process tree (``os.wait4``),
 the 1-minute load average before and after it, and the exit code; pytest's closing line is kept.
-Writes benchmarks/results/bench_suite.json and .md (``--latest`` writes bench_suite_latest.*;
-``--rewrite`` re-renders the Markdown from the JSON without measuring).
+Writes benchmarks/results/bench_suite.json and .md (``--slow`` writes bench_suite_slow.*, ``--latest``
+bench_suite_latest.*; ``--rewrite`` re-renders the Markdown from the JSON without measuring).
 """
 
 from __future__ import annotations
@@ -147,7 +147,7 @@ def main(argv=None):
     ap.add_argument("--latest", action="store_true", help="install the newest releases, without constraints.txt")
     ap.add_argument("--rewrite", action="store_true", help="re-render the Markdown from the JSON")
     args = ap.parse_args(argv)
-    stem = RESULTS / ("bench_suite_latest" if args.latest else "bench_suite")
+    stem = RESULTS / ("bench_suite" + ("_latest" if args.latest else "") + ("_slow" if args.slow else ""))
     if args.rewrite:
         r = json.loads(stem.with_suffix(".json").read_text())
     else:
