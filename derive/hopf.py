@@ -71,6 +71,7 @@ from derive.emit import FunctionSpec
 from derive.model import field
 from derive.stability import characteristic, derive_section3
 from derive.symbols import F0, alpha, b1, b2, beta, eps, lam, mu, r, s, sfb, tau, y1, y1d, y2, y2d
+from derive.checks import require
 
 GENERATED_NAME = "hopf"
 
@@ -122,7 +123,7 @@ def _is_zero(expr, points: int = 3) -> bool:
     """
     c, sn = sp.cos(w * tau), sp.sin(w * tau)
     e = sp.sympify(expr).xreplace({c: (1 - tw**2) / (1 + tw**2), sn: 2 * tw / (1 + tw**2)})
-    assert not e.has(sp.sin, sp.cos, sp.exp), "only cos(ωτ) and sin(ωτ) may carry the delay"
+    require(not e.has(sp.sin, sp.cos, sp.exp), "only cos(ωτ) and sin(ωτ) may carry the delay")
     free = sorted(e.free_symbols - {sfb}, key=sp.default_sort_key)
     rng = random.Random(13)
     for sign in (1, -1):
@@ -149,15 +150,15 @@ def _laurent(expr):
     def to_e(arg):
         arg = sp.expand(arg)
         k = sp.expand(arg.coeff(T0) / (I * w))
-        assert k.is_Integer, arg
+        require(k.is_Integer, arg)
         rest = sp.expand(arg - arg.coeff(T0) * T0)
-        assert not rest.has(T0), arg
+        require(not rest.has(T0), arg)
         return E ** int(k) * sp.exp(rest)
     e = sp.expand(sp.expand(expr).replace(sp.exp, to_e))
     out: dict = {}
     for term in sp.Add.make_args(e):
         c, k = term.as_coeff_exponent(E)
-        assert not c.has(E) and not c.has(T0), term
+        require(not c.has(E) and not c.has(T0), term)
         out[int(k)] = out.get(int(k), 0) + c
     return {k: sp.expand(v) for k, v in sorted(out.items()) if sp.expand(v) != 0}
 
@@ -183,7 +184,7 @@ class HopfNormalForm:
 def _expansion():
     """Steps 1-2: the residual y'' − φ with the ansatz of step 2, as a function of eps."""
     dy1, dy2 = field(sfb)
-    assert dy1 == y2
+    require(dy1 == y2)
     unfold = {p_: p_ + eps**2 * d_ for p_, d_ in UNFOLDING}
     unfold[F0] = 0
     acc = dy2.subs(unfold, simultaneous=True)
@@ -205,7 +206,7 @@ def _plain(expr):
     out = sp.expand(expr.doit())
     out = out.subs({sp.Derivative(Af(T2), T2): Ap, sp.Derivative(Abf(T2), T2): sp.conjugate(Ap)})
     out = out.subs({Af(T2): Asym, Abf(T2): Absym})
-    assert not out.has(Af) and not out.has(Abf), "a slow-time derivative of higher order survived"
+    require(not out.has(Af) and not out.has(Abf), "a slow-time derivative of higher order survived")
     return sp.expand(out)
 
 
@@ -226,15 +227,15 @@ def derive_hopf() -> HopfNormalForm:
     """
     res = _expansion()
     orders = [sp.expand((sp.diff(res, eps, k) / sp.factorial(k)).subs(eps, 0).doit()) for k in range(4)]
-    assert orders[0] == 0 and orders[2] == 0, "the expansion has terms of even order"
+    require(orders[0] == 0 and orders[2] == 0, "the expansion has terms of even order")
     p = characteristic(sfb)
     p_iw = p.subs(mu, I * w)
 
     # step 3: order eps is p(i w) A e^{i w T0} + c.c.
     o1 = _laurent(_plain(orders[1]))
-    assert set(o1) == {-1, 1}
-    assert sp.expand(o1[1] - p_iw * Asym) == 0, "order eps is not p(i w) A"
-    assert sp.expand(o1[-1] - _conj(o1[1])) == 0
+    require(set(o1) == {-1, 1})
+    require(sp.expand(o1[1] - p_iw * Asym) == 0, "order eps is not p(i w) A")
+    require(sp.expand(o1[-1] - _conj(o1[1])) == 0)
 
     # step 4: order eps^3 = L0[Y3] + R; L0 is the linear operator of Eq. (9) acting on Y3
     o3 = _plain(orders[3])
@@ -242,27 +243,27 @@ def derive_hopf() -> HopfNormalForm:
     rest = sp.expand(o3 - with_y3)
     probe = sp.exp(mu * T0)       # L0[e^{mu T0}] = p(mu) e^{mu T0}: the same operator
     l0 = sp.expand(with_y3.replace(Y3, lambda a0, a2: probe.subs(T0, a0)).doit())
-    assert sp.simplify(l0 - p * probe) == 0, "the order-eps^3 operator is not that of Eq. (9)"
+    require(sp.simplify(l0 - p * probe) == 0, "the order-eps^3 operator is not that of Eq. (9)")
     lau = _laurent(rest)
-    assert set(lau) <= {-3, -1, 1, 3}
+    require(set(lau) <= {-3, -1, 1, 3})
     secular = lau[1]
-    assert sp.expand(lau[-1] - _conj(secular)) == 0, "the e^{-i w T0} terms are not the conjugate"
+    require(sp.expand(lau[-1] - _conj(secular)) == 0, "the e^{-i w T0} terms are not the conjugate")
     dp = sp.diff(p, mu).subs(mu, I * w)
-    assert sp.expand(secular.coeff(Ap) - dp) == 0, "the coefficient of A' is not p'(i w)"
+    require(sp.expand(secular.coeff(Ap) - dp) == 0, "the coefficient of A' is not p'(i w)")
     dmu = {}
     for par, dpar in UNFOLDING:
-        assert sp.expand(secular.coeff(dpar).coeff(Asym) - sp.diff(p, par).subs(mu, I * w)) == 0, par
+        require(sp.expand(secular.coeff(dpar).coeff(Asym) - sp.diff(p, par).subs(mu, I * w)) == 0, par)
         # linear theory: the root's derivative by implicit differentiation of p(mu; par) = 0
         dmu[par] = -sp.diff(p, par).subs(mu, I * w) / dp
     cubic = sp.expand(secular - dp * Ap - sum(sp.diff(p, par).subs(mu, I * w) * dpar * Asym
                                                for par, dpar in UNFOLDING))
-    assert sp.expand(cubic - 3 * (lam + I * beta * w**3) * Asym**2 * Absym) == 0, cubic
+    require(sp.expand(cubic - 3 * (lam + I * beta * w**3) * Asym**2 * Absym) == 0, cubic)
 
     # step 5: A = (r/2) e^{i phi}; r' and phi' from A' solved out of the secular equation
     a_dot = sp.solve(secular, Ap)[0]
     polar = {Asym: r / 2 * sp.exp(I * phi), Absym: r / 2 * sp.exp(-I * phi)}
     lhs_over = sp.expand(sp.expand(a_dot.subs(polar, simultaneous=True) * sp.exp(-I * phi)), power_exp=True)
-    assert not lhs_over.has(phi)
+    require(not lhs_over.has(phi))
     re_, im_ = _re_im(sp.expand(2 * lhs_over))      # r' + i r phi' = 2 A' e^{-i phi}
     rdot = sp.expand(re_)
     phidot = sp.expand(sp.cancel(im_ / r))
@@ -270,26 +271,26 @@ def derive_hopf() -> HopfNormalForm:
     nu_lin = sp.expand(phidot.coeff(r, 0))
     c_raw = sp.expand(rdot.coeff(r, 3))
     d_raw = sp.expand(phidot.coeff(r, 2))
-    assert sp.expand(rdot - mu_lin * r - c_raw * r**3) == 0 and sp.expand(phidot - nu_lin - d_raw * r**2) == 0
+    require(sp.expand(rdot - mu_lin * r - c_raw * r**3) == 0 and sp.expand(phidot - nu_lin - d_raw * r**2) == 0)
     # the linear part is the linear theory's root derivative
     re_dmu = [_re_im(dmu[par]) for par, _ in UNFOLDING]
-    assert _is_zero(mu_lin - sum(rd[0] * dpar for rd, (_, dpar) in zip(re_dmu, UNFOLDING)))
-    assert _is_zero(nu_lin - sum(rd[1] * dpar for rd, (_, dpar) in zip(re_dmu, UNFOLDING)))
+    require(_is_zero(mu_lin - sum(rd[0] * dpar for rd, (_, dpar) in zip(re_dmu, UNFOLDING))))
+    require(_is_zero(nu_lin - sum(rd[1] * dpar for rd, (_, dpar) in zip(re_dmu, UNFOLDING))))
     # the structured forms of c and d
     pr, pi = _re_im(dp)
     c = -sp.Rational(3, 4) * (lam * pr + beta * w**3 * pi) / (pr**2 + pi**2)
     d = -sp.Rational(3, 4) * (beta * w**3 * pr - lam * pi) / (pr**2 + pi**2)
-    assert _is_zero(c - c_raw) and _is_zero(d - d_raw)
+    require(_is_zero(c - c_raw) and _is_zero(d - d_raw))
     zc = _re_im(-sp.Rational(3, 4) * (lam + I * beta * w**3) / dp)
-    assert _is_zero(zc[0] - c) and _is_zero(zc[1] - d)
+    require(_is_zero(zc[0] - c) and _is_zero(zc[1] - d))
 
     # the Hopf curve of Eq. (12) at s = w, and p'(i w) simplified there with p(i w) = 0
     hb1, hb2 = derive_section3().hopf
     curve = {b1: hb1.subs(s, w), b2: hb2.subs(s, w)}
-    assert _is_zero_on_curve(sp.expand_complex(p_iw), curve), "the Hopf curve does not make p(i w) = 0"
+    require(_is_zero_on_curve(sp.expand_complex(p_iw), curve), "the Hopf curve does not make p(i w) = 0")
     pr_c = alpha + tau * (1 - w**2) - sfb * b2 * sp.cos(w * tau)
     pi_c = 2 * w + tau * alpha * w + sfb * b2 * sp.sin(w * tau)
-    assert _is_zero_on_curve(pr - pr_c, curve) and _is_zero_on_curve(pi - pi_c, curve)
+    require(_is_zero_on_curve(pr - pr_c, curve) and _is_zero_on_curve(pi - pi_c, curve))
 
     out = HopfNormalForm(order1=orders[1], secular=secular, dp=dp, dp_on_curve=(pr_c, pi_c), dmu=dmu,
                          rdot=rdot, phidot=phidot, mu_lin=mu_lin, nu_lin=nu_lin, c=c, d=d, curve=curve)
@@ -325,27 +326,27 @@ def _assert_harmonic_balance(h: HopfNormalForm) -> None:
         e = sp.expand(e.subs(r, sp.sqrt(eta * U)).subs(small))
         e0 = e.subs(eta, 0)
         e1 = sp.expand(sp.diff(e, eta).subs(eta, 0))
-        assert _is_zero_on_curve(e0, h.curve), "harmonic balance at zeroth order is not p(i w) = 0"
+        require(_is_zero_on_curve(e0, h.curve), "harmonic balance at zeroth order is not p(i w) = 0")
         lin.append(e1)
     sol = sp.solve(lin, [X, U], dict=True)
-    assert len(sol) == 1
+    require(len(sol) == 1)
     U_hb, X_hb = sol[0][U], sol[0][X]
     # multiple scales: r^2 = -mu/c, Omega - w = nu + d r^2
     U_ms = -h.mu_lin / h.c
     X_ms = h.nu_lin + h.d * U_ms
-    assert _is_zero_on_curve(sp.together(U_hb - U_ms), h.curve), "harmonic balance gives another r^2"
-    assert _is_zero_on_curve(sp.together(X_hb - X_ms), h.curve), "harmonic balance gives another frequency"
+    require(_is_zero_on_curve(sp.together(U_hb - U_ms), h.curve), "harmonic balance gives another r^2")
+    require(_is_zero_on_curve(sp.together(X_hb - X_ms), h.curve), "harmonic balance gives another frequency")
 
 
 def _assert_rayleigh(h: HopfNormalForm) -> None:
     """Step 7: no feedback, the Rayleigh oscillator y'' + y + λy³ + αy' + βy'³ = 0 at its Hopf point α = 0."""
     at = {b1: 0, b2: 0, alpha: 0, w: 1}
-    assert sp.expand_complex(characteristic(sfb).subs({b1: 0, b2: 0, alpha: 0}).subs(mu, I)) == 0
-    assert sp.simplify(h.c.subs(at) + sp.Rational(3, 8) * beta) == 0
-    assert sp.simplify(h.d.subs(at) - sp.Rational(3, 8) * lam) == 0
-    assert sp.simplify(h.mu_lin.subs(at).subs({db1: 0, db2: 0}) + dal / 2) == 0
+    require(sp.expand_complex(characteristic(sfb).subs({b1: 0, b2: 0, alpha: 0}).subs(mu, I)) == 0)
+    require(sp.simplify(h.c.subs(at) + sp.Rational(3, 8) * beta) == 0)
+    require(sp.simplify(h.d.subs(at) - sp.Rational(3, 8) * lam) == 0)
+    require(sp.simplify(h.mu_lin.subs(at).subs({db1: 0, db2: 0}) + dal / 2) == 0)
     amp2 = sp.simplify((-h.mu_lin / h.c).subs(at).subs({db1: 0, db2: 0}))
-    assert sp.simplify(amp2 - (-4 * dal / (3 * beta))) == 0
+    require(sp.simplify(amp2 - (-4 * dal / (3 * beta))) == 0)
 
 
 def section5_agreement() -> None:
@@ -362,8 +363,8 @@ def section5_agreement() -> None:
     f = sp.expand(ms.f.subs(F0, 0))
     at = {b1: 0, b2: 0, alpha: 0, w: 1}
     lin = sp.expand(h.mu_lin.subs(at).subs({db1: b1, db2: b2, dal: alpha}))
-    assert sp.simplify(f.coeff(r, 1) - lin) == 0, "the Hopf linear part is not Eq. (22)'s"
-    assert sp.simplify(f.coeff(r, 3) - h.c.subs(at)) == 0, "the Hopf cubic coefficient is not Eq. (22)'s"
+    require(sp.simplify(f.coeff(r, 1) - lin) == 0, "the Hopf linear part is not Eq. (22)'s")
+    require(sp.simplify(f.coeff(r, 3) - h.c.subs(at)) == 0, "the Hopf cubic coefficient is not Eq. (22)'s")
 
 
 def rederived() -> dict:
@@ -387,11 +388,11 @@ def generated_functions() -> list[FunctionSpec]:
         re_d = -(qr * pr + qi * pi) / (pr**2 + pi**2)
         im_d = -(qi * pr - qr * pi) / (pr**2 + pi**2)
         full = _re_im(h.dmu[par])
-        assert _is_zero(re_d - full[0]) and _is_zero(im_d - full[1]), par
+        require(_is_zero(re_d - full[0]) and _is_zero(im_d - full[1]), par)
         crossing += [re_d, im_d]
         mu_ += re_d * dpar
         nu_ += im_d * dpar
-    assert _is_zero(mu_ - h.mu_lin) and _is_zero(nu_ - h.nu_lin)
+    require(_is_zero(mu_ - h.mu_lin) and _is_zero(nu_ - h.nu_lin))
     u2 = -mu_ / h.c
     freq = w + nu_ + h.d * u2
     deltas = ((db1, "delta_b1"), (db2, "delta_b2"), (dal, "delta_alpha"))

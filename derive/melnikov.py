@@ -44,6 +44,7 @@ from derive.rederived import Rederived
 from derive.symbols import (
     D1, D2, F0, Omega, alpha, b1, b2, beta, f, gamma, lam, sfb, t, t0, tau, y1, y1d, y2, y2d,
 )
+from derive.checks import require
 
 GENERATED_NAME = "melnikov"
 
@@ -117,10 +118,10 @@ def _split_field():
     f0 = tuple(sp.expand(e.subs(eps0)) for e in dy)
     eps_form = {beta: alpha * gamma, F0: alpha * f}
     g = tuple(sp.expand(sp.simplify((e.subs(eps_form) - e0) / alpha)) for e, e0 in zip(dy, f0))
-    assert g[0] == 0, "the perturbation acts on ẏ2 only"
+    require(g[0] == 0, "the perturbation acts on ẏ2 only")
     # g is free of α except for the printed 1/α of the feedback (Eq. (7))
-    assert not g[1].subs({b1: 0, b2: 0}).has(alpha)
-    assert _zero(sp.expand(alpha * (g[1] - g[1].subs({b1: 0, b2: 0}))).subs({b1: 1, b2: 0}) - sfb * y1d)
+    require(not g[1].subs({b1: 0, b2: 0}).has(alpha))
+    require(_zero(sp.expand(alpha * (g[1] - g[1].subs({b1: 0, b2: 0}))).subs({b1: 1, b2: 0}) - sfb * y1d))
     return f0, g
 
 
@@ -137,7 +138,7 @@ def _tanh_substituted(expr):
     e = sp.expand(sp.expand_log(expr, force=True))
     e = e.subs(sp.log(1 - _T), sp.log(1 + _T) - 2 * _s)
     e = sp.expand(e)
-    assert not e.has(sp.log), e
+    require(not e.has(sp.log), e)
     return sp.simplify(e.subs(_T, sp.tanh(_s)))
 
 
@@ -155,9 +156,9 @@ def derive_section4() -> Section4:
     # Step 2: fixed points and their types.
     sols = sp.solve([f0a[0], f0a[1]], [y1, y2], dict=True)
     xs = sorted({sp.simplify(s_[y1]) for s_ in sols}, key=lambda e: float(e.subs(_a, 1)))
-    assert len(xs) == 3 and all(s_[y2] == 0 for s_ in sols)
+    require(len(xs) == 3 and all(s_[y2] == 0 for s_ in sols))
     xA, xO, xB = xs
-    assert xO == 0 and sp.simplify(xB - _a) == 0 and sp.simplify(xA + _a) == 0
+    require(xO == 0 and sp.simplify(xB - _a) == 0 and sp.simplify(xA + _a) == 0)
     J = sp.Matrix(f0a).jacobian([y1, y2])
     eig, types = [], []
     for x in (xO, xA, xB):
@@ -169,61 +170,61 @@ def derive_section4() -> Section4:
             types.append("saddle")
         else:
             types.append("other")
-    assert types == ["centre", "saddle", "saddle"]
-    assert set(eig[1]) == {-SQRT2, SQRT2}
+    require(types == ["centre", "saddle", "saddle"])
+    require(set(eig[1]) == {-SQRT2, SQRT2})
 
     # Step 3: Hamiltonian.
     H = sp.integrate(f0[0], y2) - sp.integrate(f0[1], y1)
-    assert sp.expand(sp.diff(H, y2) - f0[0]) == 0 and sp.expand(-sp.diff(H, y1) - f0[1]) == 0
+    require(sp.expand(sp.diff(H, y2) - f0[0]) == 0 and sp.expand(-sp.diff(H, y1) - f0[1]) == 0)
     Ha = H.subs(TO_A)
     # the centre is a minimum of H: a nonlinear centre, not only a linear one
     hess = sp.hessian(Ha, (y1, y2)).subs({y1: 0, y2: 0})
-    assert hess.is_positive_definite
+    require(hess.is_positive_definite)
     level_a = sp.simplify(Ha.subs({y1: _a, y2: 0}))
-    assert sp.simplify(level_a - Ha.subs({y1: -_a, y2: 0})) == 0
+    require(sp.simplify(level_a - Ha.subs({y1: -_a, y2: 0})) == 0)
     H_level = sp.simplify(level_a.subs(_a, A_OF_LAM))
 
     # Step 4: heteroclinic orbit on H = level, by separation of variables.
     y2sq = sp.factor(2 * (level_a - Ha.subs(y2, 0)))
     speed = (_a**2 - y1**2) / (SQRT2 * _a)          # candidate root, positive on (−a, a)
-    assert sp.expand(speed**2 - y2sq) == 0, "the level set is y2 = ±(a² − y1²)/(√2 a)"
+    require(sp.expand(speed**2 - y2sq) == 0, "the level set is y2 = ±(a² − y1²)/(√2 a)")
     t_of_y1 = sp.integrate(1 / speed, (y1, 0, y1), conds="none")
     t_of_y1 = sp.simplify(t_of_y1.rewrite(sp.atanh))
     y1_of_t = sp.solve(sp.Eq(t, t_of_y1), y1)
-    assert len(y1_of_t) == 1
+    require(len(y1_of_t) == 1)
     o1 = sp.simplify(y1_of_t[0].rewrite(sp.tanh))
     o1 = sp.simplify(o1)
-    assert _zero(o1 - _a * sp.tanh(t / SQRT2))
+    require(_zero(o1 - _a * sp.tanh(t / SQRT2)))
     o1 = _a * sp.tanh(t / SQRT2)
     o2 = _a / SQRT2 * sp.sech(t / SQRT2) ** 2
-    assert _zero(sp.diff(o1, t) - o2)
-    assert _zero(sp.diff(o2, t) - f0a[1].subs(y1, o1)), "the orbit solves ẏ2 = −y1 − λy1³"
-    assert _zero(Ha.subs({y1: o1, y2: o2}) - level_a), "the orbit lies on H = −1/(4λ)"
-    assert sp.limit(o1, t, sp.oo) == _a and sp.limit(o1, t, -sp.oo) == -_a
+    require(_zero(sp.diff(o1, t) - o2))
+    require(_zero(sp.diff(o2, t) - f0a[1].subs(y1, o1)), "the orbit solves ẏ2 = −y1 − λy1³")
+    require(_zero(Ha.subs({y1: o1, y2: o2}) - level_a), "the orbit lies on H = −1/(4λ)")
+    require(sp.limit(o1, t, sp.oo) == _a and sp.limit(o1, t, -sp.oo) == -_a)
 
     # Step 5a: damping terms, ∫ y2 φ(y2) dt = ∫_{−a}^{a} φ(y2(y1)) dy1 along the orbit.
     g2 = g[1]
     g_damp = g2.subs({f: 0, b1: 0, b2: 0})
-    assert sp.expand(g_damp - (-y2 - gamma * y2**3)) == 0
+    require(sp.expand(g_damp - (-y2 - gamma * y2**3)) == 0)
     K_a = sp.integrate(sp.expand(g_damp.subs(y2, speed)), (y1, -_a, _a))
     # the same as sech⁴ and sech⁸ integrals: y2 = (a/√2) sech²(u), dt = √2 du
     sech4 = sp.integrate(sp.expand((1 - _w**2)), (_w, -1, 1))       # sech⁴ du = (1 − w²) dw
     sech8 = sp.integrate(sp.expand((1 - _w**2) ** 3), (_w, -1, 1))  # sech⁸ du = (1 − w²)³ dw
     direct4 = sp.integrate(sp.sech(_u) ** 4, (_u, -sp.oo, sp.oo))
     if not direct4.has(sp.Integral):
-        assert sp.simplify(direct4 - sech4) == 0
+        require(sp.simplify(direct4 - sech4) == 0)
     K_sech = (-(_a**2 / 2) * SQRT2 * sech4 - gamma * (_a**4 / 4) * SQRT2 * sech8)
-    assert sp.simplify(K_a - K_sech) == 0
+    require(sp.simplify(K_a - K_sech) == 0)
     K_diss = sp.simplify(K_a.subs(_a, A_OF_LAM))
 
     # Step 5b: forcing term, ∫ y2(t) sin(Ω(t + t0)) dt = sin(Ωt0) ∫ y2 cos(Ωt) dt (y2 even).
-    assert _zero(o2.subs(t, -t) - o2)
+    require(_zero(o2.subs(t, -t) - o2))
     res0 = sp.residue(sp.sech(_z) ** 2 * sp.exp(sp.I * _k * _z), _z, sp.I * sp.pi / 2)
     # rectangle −R..R, R+iπ..−R+iπ: the top edge is e^{−kπ} times the bottom one
-    assert _zero(sp.sech(_z + sp.I * sp.pi) ** 2 - sp.sech(_z) ** 2)
+    require(_zero(sp.sech(_z + sp.I * sp.pi) ** 2 - sp.sech(_z) ** 2))
     I_k = sp.simplify(2 * sp.pi * sp.I * res0 / (1 - sp.exp(-_k * sp.pi)))
     I_k = sp.simplify(I_k.rewrite(sp.sinh))
-    assert _zero(I_k - sp.pi * _k / sp.sinh(sp.pi * _k / 2))
+    require(_zero(I_k - sp.pi * _k / sp.sinh(sp.pi * _k / 2)))
     I_k = sp.pi * _k / sp.sinh(sp.pi * _k / 2)
     # ∫ (a/√2) sech²(t/√2) cos(Ωt) dt = (a/√2)·√2·I(√2 Ω)
     B_hat_a = _a * I_k.subs(_k, SQRT2 * Omega)
@@ -233,26 +234,26 @@ def derive_section4() -> Section4:
     h = sp.sqrt(sp.Rational(1, 2))
     d1_integrand = sp.sech(h * t) ** 2 * sp.tanh(h * (t - tau))
     d2_integrand = sp.sech(h * t) ** 2 * sp.sech(h * (t - tau)) ** 2
-    assert _zero(o2 * o1.subs(t, t - tau) - _a**2 / SQRT2 * d1_integrand)
-    assert _zero(o2 * o2.subs(t, t - tau) - _a**2 / 2 * d2_integrand)
+    require(_zero(o2 * o1.subs(t, t - tau) - _a**2 / SQRT2 * d1_integrand))
+    require(_zero(o2 * o2.subs(t, t - tau) - _a**2 / 2 * d2_integrand))
     # t = √2 u, w = tanh u, tanh(u − s) = (w − T)/(1 − wT): D = √2 ∫_{−1}^{1} R(w) dw
     th = (_w - _T) / (1 - _w * _T)
-    assert _zero(th.subs({_w: sp.tanh(_u), _T: sp.tanh(_s)}) - sp.tanh(_u - _s))
+    require(_zero(th.subs({_w: sp.tanh(_u), _T: sp.tanh(_s)}) - sp.tanh(_u - _s)))
     I1s = _tanh_substituted(_rational_integral(th))
     I2s = _tanh_substituted(_rational_integral(1 - th**2))
     I1_ref = 2 * _s / sp.sinh(_s) ** 2 - 2 * sp.coth(_s)
     I2_ref = 4 * (_s * sp.coth(_s) - 1) / sp.sinh(_s) ** 2
-    assert _zero(I1s - I1_ref) and _zero(I2s - I2_ref)
+    require(_zero(I1s - I1_ref) and _zero(I2s - I2_ref))
     # the differential identity: d/dτ of D1 is −D2/√2 (differentiate under the integral)
-    assert _zero(sp.diff(d1_integrand, tau) + d2_integrand / SQRT2)
+    require(_zero(sp.diff(d1_integrand, tau) + d2_integrand / SQRT2))
     D1_closed = SQRT2 * I1_ref.subs(_s, tau / SQRT2)
     D2_closed = SQRT2 * I2_ref.subs(_s, tau / SQRT2)
-    assert _zero(sp.diff(D1_closed, tau) + D2_closed / SQRT2)
-    assert sp.series(D1_closed, tau, 0, 2).removeO().subs(tau, 0) == 0   # D1(0) = 0
+    require(_zero(sp.diff(D1_closed, tau) + D2_closed / SQRT2))
+    require(sp.series(D1_closed, tau, 0, 2).removeO().subs(tau, 0) == 0)   # D1(0) = 0
 
     # Step 5d: assemble M(t0) for the upper orbit (+) and the lower orbit (−).
     fb = sp.expand(g2 - g_damp - f * sp.sin(Omega * t))
-    assert _zero(fb - sfb * (b1 * y1d + b2 * y2d) / alpha)
+    require(_zero(fb - sfb * (b1 * y1d + b2 * y2d) / alpha))
     C_a = sfb / alpha * (b1 * _a**2 / SQRT2 * D1 + b2 * _a**2 / 2 * D2)
     B_hat = sp.simplify(f * B_hat_a.subs(_a, A_OF_LAM))
     C_term = sp.expand(C_a.subs(_a, A_OF_LAM))
@@ -264,10 +265,10 @@ def derive_section4() -> Section4:
     Ktot = K_diss + C_term
     t0_star = sp.pi / (2 * Omega)
     fc = sp.solve(sp.Eq(Ktot + B_hat.subs(sp.sin(Omega * t0), 1) * -1, 0), f)
-    assert len(fc) == 1
+    require(len(fc) == 1)
     at = {f: fc[0]}
     Mm = M_upper.subs(at)
-    assert _zero(Mm.subs(t0, -t0_star)) and _zero(sp.diff(Mm, t0).subs(t0, -t0_star))
+    require(_zero(Mm.subs(t0, -t0_star)) and _zero(sp.diff(Mm, t0).subs(t0, -t0_star)))
     # F0 = α f; |F0c| = |α| f_c with f_c = |K|/B̂(f=1)
     Bcoef = B_hat / f
     F0c = sp.Abs(sp.expand(alpha * Ktot).subs(gamma, beta / alpha)) / Bcoef
@@ -318,14 +319,14 @@ def integral_forms():
     I1h = d.D1_closed.subs(tau, SQRT2 * _s) / SQRT2
     I2h = d.D2_closed.subs(tau, SQRT2 * _s) / SQRT2
     plain = {expm1(-2 * _s): sp.exp(-2 * _s) - 1}
-    assert _zero(I1q.subs(plain) - I1h) and _zero(I2q.subs(plain) - I2h)
+    require(_zero(I1q.subs(plain) - I1h) and _zero(I2q.subs(plain) - I2h))
     S1, S2 = _series_coefficients()
     # the Bernoulli series agrees with SymPy's Taylor expansion of the closed forms
     order = 12
-    assert sp.expand(sp.series(I1h, _s, 0, order).removeO() - sum(
-        S1.coeff(_s, j) * _s**j for j in range(order))) == 0
-    assert sp.expand(sp.series(I2h, _s, 0, order).removeO() - sum(
-        S2.coeff(_s, j) * _s**j for j in range(order))) == 0
+    require(sp.expand(sp.series(I1h, _s, 0, order).removeO() - sum(
+        S1.coeff(_s, j) * _s**j for j in range(order))) == 0)
+    require(sp.expand(sp.series(I2h, _s, 0, order).removeO() - sum(
+        S2.coeff(_s, j) * _s**j for j in range(order))) == 0)
     to_tau = {_s: tau / SQRT2}
     closed = (SQRT2 * I1q.subs(to_tau), SQRT2 * I2q.subs(to_tau))
     series = tuple(sp.horner(sp.expand(SQRT2 * S.subs(to_tau)), wrt=tau) for S in (S1, S2))
@@ -365,7 +366,7 @@ def confirm_integrals(taus=(0, sp.Rational(1, 5), sp.Rational(1, 2), 1, 3, 10, 4
 
         def check(name, closed, numeric):
             closed = mpmath.mpf(sp.N(closed, dps)) if not isinstance(closed, mpmath.mpf) else closed
-            assert abs(closed - numeric) <= tol * max(1, abs(numeric)), (name, closed, numeric)
+            require(abs(closed - numeric) <= tol * max(1, abs(numeric)), (name, closed, numeric))
             out.append((name, closed, numeric))
 
         check("sech4", d.sech4, quad(lambda u: mpmath.sech(u) ** 4))
@@ -400,7 +401,7 @@ def rederived() -> dict[str, Rederived]:
     h = _h()
     u1 = A_OF_LAM * sp.tanh(h * t)                      # the orbit written with the printed √(1/2)
     u2 = sp.sqrt(-1 / (2 * lam)) * sp.sech(h * t) ** 2
-    assert _zero((o1 - u1).subs(lam, -1 / _a**2)) and _zero((o2 - u2).subs(lam, -1 / _a**2))
+    require(_zero((o1 - u1).subs(lam, -1 / _a**2)) and _zero((o2 - u2).subs(lam, -1 / _a**2)))
     g2 = d.g[1]
     integrand = Y2(t) * g2.subs(t, t + t0).subs(
         {y1: Y1(t), y2: Y2(t), y1d: Y1(t - tau), y2d: Y2(t - tau)})
@@ -408,7 +409,7 @@ def rederived() -> dict[str, Rederived]:
     # verifier's simplifications short)
     x = sp.pi * Omega / (2 * SQRT2)
     B_hat = d.B_hat.replace(sp.sinh, lambda arg: 2 / (sp.csch(arg / 2) * sp.sech(arg / 2)))
-    assert B_hat != d.B_hat and _zero(B_hat - d.B_hat)
+    require(B_hat != d.B_hat and _zero(B_hat - d.B_hat))
     B_full = B_hat * sp.sin(Omega * t0)
     # the printed B without its csch·sech factor: 2/sinh(πΩ/√2) = csch(πΩ/(2√2)) sech(πΩ/(2√2))
     B_bare = B_hat / (sp.csch(x) * sp.sech(x)) * sp.sin(Omega * t0)
@@ -481,7 +482,7 @@ def printed_boundary_forcing():
 
     eq14 = next(e for e in ENTRIES if e.id == "eq14").printed
     sol = sp.solve(eq14.lhs - eq14.rhs, f)
-    assert len(sol) == 1
+    require(len(sol) == 1)
     return sp.expand(alpha * sol[0]).subs(gamma, beta / alpha)
 
 
@@ -491,7 +492,7 @@ def generated_functions() -> list[FunctionSpec]:
     forms = integral_forms()
     eps_names = {f: F0 / alpha, gamma: beta / alpha}
     saddle_y1 = d.fixed_points[2]            # (O, A, B) sorted by y1: B = +sqrt(-1/lam)
-    assert saddle_y1 == -d.fixed_points[1] and d.types[2] == "saddle"
+    require(saddle_y1 == -d.fixed_points[1] and d.types[2] == "saddle")
     par = ((lam, "lam"), (alpha, "alpha"), (beta, "beta"), (b1, "b1"), (b2, "b2"))
     return [
         FunctionSpec(

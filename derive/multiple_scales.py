@@ -65,6 +65,7 @@ from derive.symbols import (
     F0, Fc, Lambda, Omega, T0, T1, alpha, b1, b2, beta, eps, lam, r, r0, rc,
     sfb, sigma, t, tau, y1, y1d, y2, y2d,
 )
+from derive.checks import require
 
 GENERATED_NAME = "resonance"
 
@@ -147,11 +148,11 @@ def _exp_to_laurent(arg):
     arg = sp.expand(arg)
     cT0 = arg.coeff(T0)
     rest = sp.expand(arg - cT0 * T0)
-    assert not rest.has(T0), arg
+    require(not rest.has(T0), arg)
     w = sp.expand(cT0 / I)
     b = w.coeff(Omega)
     a = sp.expand(w - b * Omega)
-    assert a.is_Integer and b.is_Integer, arg
+    require(a.is_Integer and b.is_Integer, arg)
     return E0 ** int(a) * EW ** int(b) * sp.exp(rest)
 
 
@@ -164,7 +165,7 @@ def _laurent(expr):
     for term in sp.Add.make_args(sp.expand(expr)):
         c, a = term.as_coeff_exponent(E0)
         c, b = c.as_coeff_exponent(EW)
-        assert not c.has(E0) and not c.has(EW), term
+        require(not c.has(E0) and not c.has(EW), term)
         out[(int(a), int(b))] = out.get((int(a), int(b)), 0) + c
     return {key: sp.expand(v) for key, v in sorted(out.items()) if sp.cancel(sp.expand(v)) != 0}
 
@@ -189,7 +190,7 @@ def _real_imag(expr):
     expr = sp.expand(expr)
     im_ = expr.coeff(I)
     re_ = sp.expand(expr - im_ * I)
-    assert not re_.has(I) and not im_.has(I)
+    require(not re_.has(I) and not im_.has(I))
     return re_, sp.expand(im_)
 
 
@@ -198,7 +199,7 @@ def expansion(name: str):
     """Steps 1-2: the order-ε⁰ and order-ε¹ equations in y_0, y_1 (Eqs. (17)-(18), (26)-(27))."""
     res = RESONANCES[name]
     dy1, dy2 = field(sfb)
-    assert dy1 == y2
+    require(dy1 == y2)
     scale = {s_: eps * s_ for s_ in _SCALED}
     if not res.hard:
         scale[F0] = eps * F0
@@ -218,9 +219,9 @@ def expansion(name: str):
     order1 = sp.expand(sp.diff(residual, eps).subs(eps, 0).doit())
     lhs0 = sp.diff(Y0(T0, T1), T0, 2) + Y0(T0, T1)
     lhs1 = sp.diff(Y1(T0, T1), T0, 2) + Y1(T0, T1)
-    assert not (order0 - lhs0).has(Y0), "order ε⁰ is not D0²y0 + y0 = forcing"
+    require(not (order0 - lhs0).has(Y0), "order ε⁰ is not D0²y0 + y0 = forcing")
     rhs1 = sp.expand(lhs1 - order1)
-    assert not rhs1.has(Y1), "order ε¹ is not D0²y1 + y1 = (terms in y0)"
+    require(not rhs1.has(Y1), "order ε¹ is not D0²y1 + y1 = (terms in y0)")
     return res, order0, rhs1
 
 
@@ -243,7 +244,7 @@ def _substitute_y0(expr, y0fun):
     out = out.doit()
     out = out.subs({sp.Derivative(Af(T1), T1): Ap, sp.Derivative(Abf(T1), T1): Abp})
     out = out.subs({Af(T1): Asym, Abf(T1): Absym})
-    assert not out.has(Af) and not out.has(Abf), "a slow-time shift survived at first order"
+    require(not out.has(Af) and not out.has(Abf), "a slow-time shift survived at first order")
     return out
 
 
@@ -266,14 +267,14 @@ def derive_resonance(name: str) -> MultipleScales:
         lau0 = _laurent(trial)
         B = sp.solve(lau0[(0, 1)], Bsym)[0]
         Lam = sp.factor(I * B)
-        assert sp.cancel(_conj(Lam) - Lam) == 0, "Λ = jB is not real"
+        require(sp.cancel(_conj(Lam) - Lam) == 0, "Λ = jB is not real")
         check0 = _laurent(_substitute_y0(order0, _ansatz(res, B)))
-        assert not check0, "the order-ε⁰ solution does not solve Eq. (26)"
+        require(not check0, "the order-ε⁰ solution does not solve Eq. (26)")
         B_sym = -I * Lambda                      # keep Λ as a symbol downstream
     else:
         B = sp.Integer(0)
         Lam = sp.Integer(0)
-        assert not _laurent(_substitute_y0(order0, _ansatz(res, 0)))
+        require(not _laurent(_substitute_y0(order0, _ansatz(res, 0))))
         B_sym = sp.Integer(0)
     y0 = _ansatz(res, B_sym)(T0, T1)
     # step 4: the order-ε¹ right-hand side as a Laurent polynomial; the secular terms
@@ -287,16 +288,16 @@ def derive_resonance(name: str) -> MultipleScales:
         elif freq == -1:
             antisecular += c * sp.exp(I * sp.Rational(b, res.k) * sigma * T1)
     secular = sp.expand(secular)
-    assert sp.expand(_conj(secular) - antisecular) == 0, "e^{−jT0} terms are not the conjugate"
-    assert secular.coeff(Ap) == -2 * I
+    require(sp.expand(_conj(secular) - antisecular) == 0, "e^{−jT0} terms are not the conjugate")
+    require(secular.coeff(Ap) == -2 * I)
     # step 5: polar form; θ = σT1 − nΦ + θ0
     forcing_terms = [tm for tm in sp.Add.make_args(secular) if tm.has(T1)]
     ns = set()
     for tm in forcing_terms:
         p_, q_ = sp.degree(tm, Asym), sp.degree(tm, Absym)
-        assert tm.as_independent(T1)[1] == sp.exp(I * sigma * T1), tm
+        require(tm.as_independent(T1)[1] == sp.exp(I * sigma * T1), tm)
         ns.add(1 + q_ - p_)
-    assert len(ns) == 1, ns
+    require(len(ns) == 1, ns)
     n = ns.pop()
     polar = secular.subs({
         Ap: (rp / 2 + I * r * Phip / 2) * sp.exp(I * Phi_s),
@@ -306,13 +307,13 @@ def derive_resonance(name: str) -> MultipleScales:
     polar = polar.subs(sp.exp(I * sigma * T1),
                        sp.exp(I * (theta_s - res.theta_offset + n * Phi_s)))
     polar = sp.expand(sp.expand(polar * sp.exp(-I * Phi_s)), power_exp=True)
-    assert not polar.has(Phi_s) and not polar.has(T1), "the phase Φ does not drop out"
+    require(not polar.has(Phi_s) and not polar.has(T1), "the phase Φ does not drop out")
     polar = sp.expand(polar.subs(Phip, (sigma - thp) / n))
     ejt = sp.exp(I * theta_s)
     K = sp.expand(polar.coeff(ejt))
     C = sp.expand(polar - K * ejt - polar.coeff(rp) * rp - polar.coeff(thp) * thp - r * sigma / n)
-    assert sp.expand(polar - (-I * rp + r * (sigma - thp) / n + C + K * ejt)) == 0
-    assert not C.has(theta_s) and not K.has(theta_s)
+    require(sp.expand(polar - (-I * rp + r * (sigma - thp) / n + C + K * ejt)) == 0)
+    require(not C.has(theta_s) and not K.has(theta_s))
     re_, im_ = _real_imag(polar)
     sol = sp.solve([re_, im_], [rp, thp], dict=True)[0]
     f = _unit_sign(sol[rp])
@@ -332,7 +333,7 @@ def derive_resonance(name: str) -> MultipleScales:
     steady = {sp.cos(theta_s): cs / K2, sp.sin(theta_s): sn / K2}
     tr = _unit_sign(sp.cancel(sp.expand(jac.trace().subs(steady))))
     det = _unit_sign(sp.cancel(sp.expand(jac.det().subs(steady))))
-    assert not tr.has(theta_s) and not det.has(theta_s)
+    require(not tr.has(theta_s) and not det.has(theta_s))
     trivial = sp.expand(sp.cancel(bracket_amp / r)).subs(r, 0)
     return MultipleScales(res=res, order0=order0, order1_rhs=rhs1, B=B, Lam=Lam, y0=y0,
                           rhs_laurent=lau, secular=secular, n=n, C=C, K=K, f=f, g=g, ae=ae,
@@ -383,7 +384,7 @@ def derive_response(name: str) -> Response:
     ms = derive_resonance(name)
     G = sp.expand(ms.bracket_phase**2 + ms.bracket_amp**2 - ms.K2)
     Gu = sp.expand(G.subs(r, sp.sqrt(u)))
-    assert not Gu.has(sp.sqrt(u)), "the frequency response is not even in r"
+    require(not Gu.has(sp.sqrt(u)), "the frequency response is not even in r")
     trivial = sp.expand(Gu.subs(u, 0)) == 0
     if trivial:
         Gu = sp.expand(sp.cancel(Gu / u))
@@ -394,11 +395,11 @@ def derive_response(name: str) -> Response:
     rest_p = sp.expand(ms.bracket_phase - r * sige_eff)
     rest_a = sp.expand(ms.bracket_amp - r * ae_eff)
     for rest in (rest_p, rest_a):       # the nonlinear remainders carry only λ, β, r (and Λ, Ω in K)
-        assert not rest.has(sigma, alpha, b1, b2, tau, Lambda), rest
+        require(not rest.has(sigma, alpha, b1, b2, tau, Lambda), rest)
     K2r = sp.expand(ms.K2.subs(r, sp.sqrt(u)))
     Gs = sp.expand(((sp.sqrt(u) * s_eff + rest_p.subs(r, sp.sqrt(u))) ** 2
                     + (sp.sqrt(u) * a_eff + rest_a.subs(r, sp.sqrt(u))) ** 2))
-    assert not Gs.has(sp.sqrt(u))
+    require(not Gs.has(sp.sqrt(u)))
     monic = ()
     if trivial:
         Gs = sp.expand(Gs / u - K2r / u)
@@ -406,14 +407,14 @@ def derive_response(name: str) -> Response:
         monic = (sp.cancel(-c1 / (2 * c2)), sp.cancel(c0 / c2))
         vertical, pm, cusp, disc = sp.diff(Gs, u), (), (), ()
     else:
-        assert not K2r.has(u)
+        require(not K2r.has(u))
         Gs = Gs - K2_s
         vertical = sp.expand(sp.diff(Gs, u))
         pm = tuple(sp.solve(vertical, s_eff))
         # cusp: G_u = G_uu = 0; G_uu is linear in s_eff
         Guu = sp.expand(sp.diff(Gs, u, 2))
         s_of_u = sp.solve(Guu, s_eff)
-        assert len(s_of_u) == 1
+        require(len(s_of_u) == 1)
         num = sp.numer(sp.together(vertical.subs(s_eff, s_of_u[0])))
         u_roots = sp.solve(sp.factor(num), u)
         cusp = tuple((uc, sp.simplify(s_of_u[0].subs(u, uc)),
@@ -435,7 +436,7 @@ def _structured(expr, ms: MultipleScales):
     a_sol = sp.solve(sp.Eq(ae_s, ms.ae), alpha)[0]
     s_sol = sp.solve(sp.Eq(sige_s, ms.sige), sigma)[0]
     out = _tidy(sp.expand(expr.subs({alpha: a_sol, sigma: s_sol}, simultaneous=True)))
-    assert not out.has(b1) and not out.has(b2), "the gains do not enter only through a_e, σ_e"
+    require(not out.has(b1) and not out.has(b2), "the gains do not enter only through a_e, σ_e")
     return out
 
 
@@ -470,7 +471,7 @@ def cusp_relation(name: str):
     s_u = sp.solve(Guu, s_eff)[0]
     Gu_a = sp.expand(sp.numer(sp.together(sp.diff(Gs, u).subs(s_eff, s_u))))
     rels = {sp.factor(sp.expand((Gs + K2_s).subs(s_eff, s_u).subs(a_eff, a_))) for a_ in sp.solve(Gu_a, a_eff)}
-    assert len(rels) == 1, rels
+    require(len(rels) == 1, rels)
     return rels.pop()
 
 
@@ -484,9 +485,9 @@ def _present_delays(expr):
     already O(ε), so only y0(T0 − τ, T1) survives; the paper writes it as the full y.
     """
     dsub = sp.Subs(sp.Derivative(Y0(T0, T1), T0), T0, T0 - tau)
-    assert expr.has(dsub) or not expr.has(sp.Subs)
+    require(expr.has(dsub) or not expr.has(sp.Subs))
     expr = expr.subs(dsub, sp.diff(y_full(t), t).subs(t, T0 - tau))
-    assert not expr.has(sp.Subs(sp.Derivative(Y0(T0, T1), T0), sp.Tuple(T0), sp.Tuple(T0 - tau)).func) or True
+    require(not expr.has(sp.Subs(sp.Derivative(Y0(T0, T1), T0), sp.Tuple(T0), sp.Tuple(T0 - tau)).func) or True)
     return expr.subs(Y0(T0 - tau, T1), y_full(T0 - tau))
 
 
@@ -701,7 +702,7 @@ def _resonance_specs(name: str) -> list[FunctionSpec]:
     Gr = _numeric(G, name)
     coeffs = tuple(_numeric(c, name) for c in R.poly_u)
     Gu = sp.expand(sum(c * u ** (len(coeffs) - 1 - i) for i, c in enumerate(coeffs)))
-    assert sp.expand(Gu.subs(u, r**2) - Gr) == 0, "polynomial in u does not reproduce the residual"
+    require(sp.expand(Gu.subs(u, r**2) - Gr) == 0, "polynomial in u does not reproduce the residual")
     P_ = _numeric(-ms.trace, name)
     Q_ = _numeric(ms.det, name)
     vert = _numeric(sp.diff(Gu, u).subs(u, r**2), name)
@@ -806,7 +807,7 @@ def _frequency_specs() -> list[FunctionSpec]:
         (Om,) = sp.solve(relation, Omega)
         (sg,) = sp.solve(relation, sigma)
         harmonic = sp.expand((1 + sigma / derive_resonance(name).n).subs(sigma, sg))
-        assert sp.simplify(harmonic - Omega * sp.Rational(res.k, res.m)) == 0, name
+        require(sp.simplify(harmonic - Omega * sp.Rational(res.k, res.m)) == 0, name)
         where = f"k Omega = m + sigma with k = {res.k}, m = {res.m} (epsilon = 1)"
         specs += [
             FunctionSpec(
@@ -837,7 +838,7 @@ def _frequency_specs() -> list[FunctionSpec]:
             ),
         ]
     hard = [derive_resonance(name).Lam for name, res in RESONANCES.items() if res.hard]
-    assert len(set(hard)) == 1 and sp.simplify(hard[0].subs({Omega: 0}) - F0 / 2) == 0
+    require(len(set(hard)) == 1 and sp.simplify(hard[0].subs({Omega: 0}) - F0 / 2) == 0)
     specs.append(FunctionSpec(
         name="hard_forcing_amplitude",
         args=((F0, "F0"), (Omega, "Omega")),
@@ -908,7 +909,7 @@ def generated_functions() -> list[FunctionSpec]:
     for name in RESONANCES:
         specs += _resonance_specs(name)
     (u1, s1, K1), (u2, s2, K2c) = cusp_closed_form("primary")
-    assert cusp_closed_form("superharmonic") == cusp_closed_form("primary")
+    require(cusp_closed_form("superharmonic") == cusp_closed_form("primary"))
     specs.append(FunctionSpec(
         name="cusp_effective",
         args=((a_eff, "a_eff"), (lam, "lam"), (beta, "beta")),

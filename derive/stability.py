@@ -35,6 +35,7 @@ from derive.rederived import Rederived
 from derive.symbols import (
     Delta, Delta1, Delta2, F0, alpha, b1, b2, mu, s, sfb, t, tau, y1, y1d, y2, y2d,
 )
+from derive.checks import require
 
 GENERATED_NAME = "stability"
 
@@ -49,7 +50,7 @@ def _unit_sign(expr):
         lambda e: e.is_Pow and e.base == sfb and e.exp.is_integer,
         lambda e: sfb ** (int(e.exp) % 2)))
     for sign in (1, -1):
-        assert sp.simplify((out - expr).subs(sfb, sign)) == 0
+        require(sp.simplify((out - expr).subs(sfb, sign)) == 0)
     return out
 
 
@@ -79,7 +80,7 @@ def derive_section3() -> Section3:
     """
     f = sp.Matrix(field(feedback_sign=sfb)).subs(F0, 0)
     # 1. y = 0 is an equilibrium of the unforced system (for every t).
-    assert sp.simplify(f.subs(_ORIGIN)) == sp.zeros(2, 1)
+    require(sp.simplify(f.subs(_ORIGIN)) == sp.zeros(2, 1))
 
     # 2. Linear part; what is left over is of order three (cubic stiffness and damping).
     A0 = f.jacobian(_STATE).subs(_ORIGIN)
@@ -90,7 +91,7 @@ def derive_section3() -> Section3:
     vec_d = sp.Matrix(_DELAYED)
     rest = sp.expand((f - A0 * vec - A1 * vec_d).subs(scaled, simultaneous=True))
     for comp in rest:
-        assert comp == 0 or sp.Poly(comp, h).monoms() == [(3,)], "the remainder is not of third order"
+        require(comp == 0 or sp.Poly(comp, h).monoms() == [(3,)], "the remainder is not of third order")
 
     # 3. y = v exp(mu t): the linear DDE becomes M(mu) v = 0, so det M(mu) = 0.
     E = sp.exp(-mu * tau)
@@ -100,34 +101,34 @@ def derive_section3() -> Section3:
              y1d: vsym[0] * sp.exp(mu * (t - tau)), y2d: vsym[1] * sp.exp(mu * (t - tau))}
     lin_rhs = (A0 * vec + A1 * vec_d).subs(trial, simultaneous=True)
     residual = sp.Matrix([mu * trial[y1], mu * trial[y2]]) - lin_rhs
-    assert sp.simplify(residual - Mmu * vsym * sp.exp(mu * t)) == sp.zeros(2, 1)
+    require(sp.simplify(residual - Mmu * vsym * sp.exp(mu * t)) == sp.zeros(2, 1))
     char = sp.expand(Mmu.det())
     # Split into the part free of the delay term and the part proportional to it.
     Esym = sp.Symbol("E")
     with_e = char.subs(E, Esym)
-    assert sp.Poly(with_e, Esym).degree() == 1
+    require(sp.Poly(with_e, Esym).degree() == 1)
     poly_part = with_e.coeff(Esym, 0)
     delay_part = -with_e.coeff(Esym, 1) * E
-    assert sp.expand(poly_part - delay_part - char) == 0
+    require(sp.expand(poly_part - delay_part - char) == 0)
     eq9 = sp.Eq(poly_part, sp.factor(delay_part))
 
     # 4. A zero root.
     at0 = char.subs(mu, 0)
     b1_static = sp.solve(at0, b1)
-    assert len(b1_static) == 1
+    require(len(b1_static) == 1)
     eq10 = sp.Eq(b1, _unit_sign(b1_static[0]))
 
     # 5. mu = i s with s real: real and imaginary parts, linear in (b1, b2).
     re_part, im_part = sp.expand_complex(char.subs(mu, sp.I * s)).as_real_imag()
-    assert sp.simplify(sp.expand_complex(re_part + sp.I * im_part - char.subs(mu, sp.I * s))) == 0
+    require(sp.simplify(sp.expand_complex(re_part + sp.I * im_part - char.subs(mu, sp.I * s))) == 0)
     Msys, rsys = sp.linear_eq_to_matrix([im_part, re_part], [b1, b2])
     bvec = sp.Matrix([b1, b2])
-    assert sp.expand(Msys * bvec - rsys - sp.Matrix([im_part, re_part])) == sp.zeros(2, 1)
+    require(sp.expand(Msys * bvec - rsys - sp.Matrix([im_part, re_part])) == sp.zeros(2, 1))
     # Both rows carry the factor −sfb; divide it out (sfb² = 1) so that the
     # matrix is free of the feedback sign, as Eq. (11) prints it.
     Msys = Msys.applyfunc(lambda e: _unit_sign(e / -sfb))
     rsys = rsys.applyfunc(lambda e: _unit_sign(e / -sfb))
-    assert not Msys.has(sfb)
+    require(not Msys.has(sfb))
     eq11 = tuple(sp.Eq((Msys[i, :] * bvec)[0], rsys[i]) for i in range(2))
 
     # 6. Cramer's rule.
@@ -136,19 +137,19 @@ def derive_section3() -> Section3:
         Delta1: sp.trigsimp(sp.Matrix.hstack(rsys, Msys[:, 1]).det()),
         Delta2: sp.trigsimp(sp.Matrix.hstack(Msys[:, 0], rsys).det()),
     }
-    assert sp.simplify(dets[Delta] + s) == 0, "the Cramer determinant is not -s"
+    require(sp.simplify(dets[Delta] + s) == 0, "the Cramer determinant is not -s")
     hopf_b1 = _unit_sign(sp.trigsimp(sp.cancel(dets[Delta1] / dets[Delta])))
     hopf_b2 = _unit_sign(sp.trigsimp(sp.cancel(dets[Delta2] / dets[Delta])))
     sol = {b1: hopf_b1, b2: hopf_b2}
     for comp in (im_part, re_part):
         for sign in (1, -1):
-            assert sp.simplify(comp.subs(sol).subs(sfb, sign)) == 0, "the Cramer solution does not solve Eq. (11)"
+            require(sp.simplify(comp.subs(sol).subs(sfb, sign)) == 0, "the Cramer solution does not solve Eq. (11)")
     # sin(s tau)/s = tau sinc(s tau): regular at s = 0 (Delta = 0 there).
     sin_st = sp.sin(s * tau)
     hopf_b2_reg = sp.expand(sp.expand(hopf_b2).subs(sin_st, s * tau * sp.sinc(s * tau)))
-    assert not any(p.is_Pow and p.base == s and p.exp < 0 for p in sp.preorder_traversal(hopf_b2_reg))
+    require(not any(p.is_Pow and p.base == s and p.exp < 0 for p in sp.preorder_traversal(hopf_b2_reg)))
     back = hopf_b2_reg.subs(sp.sinc(s * tau), sin_st / (s * tau))
-    assert sp.simplify(back - hopf_b2) == 0
+    require(sp.simplify(back - hopf_b2) == 0)
     return Section3(A0=A0, A1=A1, char=char, eq9=eq9, eq10=eq10, eq11=eq11, system=(Msys, rsys),
                     dets=dets, hopf=(hopf_b1, hopf_b2), hopf_regular=(hopf_b1, hopf_b2_reg))
 
