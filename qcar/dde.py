@@ -55,17 +55,14 @@ units on bounded trajectories (see tests/qcar/test_dde.py).
 
 from __future__ import annotations
 
-import hashlib
-import inspect
 import math
-import warnings
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from generated import model as _gen_model
-from qcar import limits
+from qcar import kernel_cache, limits
 from qcar import validation as check
 from qcar.conventions import DEFAULT_STEP
 from qcar.errors import InputError
@@ -81,48 +78,9 @@ _MIN_PACKED_BLOCKS = 8  # blocks are packed only into at least this many (so tha
 SETTLE_REPEATS = 2
 """Periods over which a trajectory's stroboscopic state must stay within ``tol`` to count as settled."""
 
-_RHS_SHA256 = "54adfa37c8b18ef5d3a3e4675951b7da548b97dbbbd30198581deb34b52382a4"
-"""sha256 of ``inspect.getsource(generated.model.rhs)`` that the kernel's on-disk cache is built for.
-
-Numba keys its cache on this file's own stamp, not on ``generated/model.py``
-whose ``rhs`` is compiled into the kernel (a documented limitation of numba's
-cache invalidation), so a regenerated ``rhs`` would silently reuse stale
-machine code. When the current source hashes differently the kernel is compiled
-without the on-disk cache and a warning says so; setting this constant to the
-new hash edits this file, which invalidates numba's cache the documented way.
-tests/qcar/test_dde.py checks that it matches.
-"""
-
-
-def sources_sha256(*functions) -> str | None:
-    """sha256 of the concatenated sources of ``functions`` now (None if a source is unavailable)."""
-    try:
-        text = "".join(inspect.getsource(f) for f in functions)
-    except (OSError, TypeError):
-        return None
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def kernel_cache_allowed(owner: str, functions, expected: str, constant: str, path: str) -> bool:
-    """Whether a kernel compiling ``functions`` in may use numba's on-disk cache: only when their sources
-    hash to ``expected`` (the module constant named ``constant`` in ``path``); otherwise a warning says so
-    and which hash to set there."""
-    now = sources_sha256(*functions)
-    if now == expected:
-        return True
-    names = "/".join(f.__name__ for f in functions)
-    warnings.warn(f"{owner}: generated.model.{names} differ from the sources the kernel cache was built for, so "
-                  f"the kernel is compiled in every process (numba's on-disk cache is off). To re-enable the cache, "
-                  f"set {constant} in {path} to {now!r}.", RuntimeWarning)
-    return False
-
-
-def _rhs_source_sha256() -> str | None:
-    """sha256 of the source of ``generated.model.rhs`` now (None if the source is unavailable)."""
-    return sources_sha256(_gen_model.rhs)
-
-
-_CACHE = kernel_cache_allowed("qcar.dde", (_gen_model.rhs,), _RHS_SHA256, "_RHS_SHA256", __file__)
+_CACHE = kernel_cache.cache_keyed_on(__file__, _gen_model.rhs)
+"""Whether the kernels use numba's on-disk cache; it is keyed on this file and on the source of
+``generated.model.rhs`` compiled into them (``qcar.kernel_cache``), so a regenerated ``rhs`` is compiled afresh."""
 
 _rhs = numba.njit(cache=_CACHE)(_gen_model.rhs)
 

@@ -64,7 +64,7 @@ import numpy as np
 from scipy.special import stdtrit
 
 from generated import model as _gen_model
-from qcar import dde, limits
+from qcar import dde, kernel_cache, limits
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model
@@ -97,21 +97,9 @@ for _fn in (_gen_model.rhs, _gen_model.rhs_jacobian):
         raise RuntimeError(f"generated.model.{_fn.__name__} takes {_names}; qcar.lyapunov binds "
                            f"(y1, y2, y1_delayed, y2_delayed, t) + {_PARAMS}: update it")
 
-_SOURCES_SHA256 = "9ad9ee51983e6b745d6b730ccd39a0130b4d607fca11fee3ae04e0fbe7979a2d"
-"""sha256 of the sources of ``generated.model.rhs`` and ``rhs_jacobian`` the on-disk kernel cache is built for.
-
-As in ``qcar.dde``: numba keys its cache on this file, not on the generated functions compiled into the
-kernel, so a regenerated field would reuse stale machine code; with another hash the kernel is compiled
-without the cache and a warning says which hash to put here (tests/qcar/test_lyapunov.py checks it).
-"""
-
-
-def _sources_sha256() -> str | None:
-    return dde.sources_sha256(_gen_model.rhs, _gen_model.rhs_jacobian)
-
-
-_CACHE = dde.kernel_cache_allowed("qcar.lyapunov", (_gen_model.rhs, _gen_model.rhs_jacobian), _SOURCES_SHA256,
-                                  "_SOURCES_SHA256", __file__)
+_CACHE = kernel_cache.cache_keyed_on(__file__, _gen_model.rhs, _gen_model.rhs_jacobian)
+"""As in ``qcar.dde``: the on-disk kernel cache is keyed on this file and on the sources of the generated
+field and Jacobian compiled in (``qcar.kernel_cache``)."""
 
 _rhs = numba.njit(cache=_CACHE)(_gen_model.rhs)
 _jac = numba.njit(cache=_CACHE)(_gen_model.rhs_jacobian)

@@ -6,11 +6,14 @@ interval's dense output (or from the history): an independent method, sharing
 only the generated right-hand side with qcar.dde.
 """
 
+import json
 import math
+import os
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -329,29 +332,55 @@ def test_negative_delay_refused():
         Model(tau=-0.1)
 
 
-def test_kernel_cache_stamp_matches_the_generated_rhs():
-    # numba keys the kernel's cache on qcar/dde.py only; the stamp is how a regenerated rhs reaches it
-    assert dde._rhs_source_sha256() == dde._RHS_SHA256, (
-        f"generated.model.rhs changed: set _RHS_SHA256 in qcar/dde.py to {dde._rhs_source_sha256()!r}")
+def test_kernel_cache_is_keyed_on_the_compiled_rhs():
+    # numba stamps a kernel's cache with qcar/dde.py only; qcar.kernel_cache adds the source of the rhs
+    from qcar import kernel_cache
+
     assert dde._CACHE
+    assert kernel_cache._DEPENDS[os.path.abspath(dde.__file__)] == (dde._gen_model.rhs,)
 
 
-def test_changed_rhs_is_compiled_afresh_not_taken_from_the_cache(tmp_path):
-    # a different rhs (the harmonic oscillator y'' = -y) under the same name: the kernel must not reuse
-    # the cached machine code of the real one, and must say that its cache is off
+_RUN_WITH_RHS = (
+    "import sys, json, math\n"
+    "sys.path.insert(0, sys.argv[1])\n"
+    "import generated.model\n"
+    "if sys.argv[2] == 'harmonic':\n"
+    "    import harmonic\n"
+    "    generated.model.rhs = harmonic.rhs\n"
+    "from qcar import dde\n"
+    "sol = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0, quiet=True)\n"
+    "print(json.dumps({'cache': dde._CACHE, 'y1': float(sol.y1[0]),\n"
+    "                  'hits': sum(sum(k.stats.cache_hits.values()) for k in (dde._start, dde._advance))}))\n"
+)
+
+
+def test_changed_rhs_is_compiled_afresh_and_then_cached_under_its_own_key(tmp_path):
+    # a cache directory holding the real rhs's kernels (copied from this process's cache); then a different
+    # rhs (the harmonic oscillator y'' = -y) under the same name: the kernels must not be taken from the
+    # cache, must give the harmonic answer, and must be cached under the new key (a second process loads them)
+    import shutil
+
+    from numba.core.caching import _CacheLocator
+
+    real = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0, quiet=True).y1[0]   # compiles or loads the kernels
+    here = Path(dde._advance._cache._cache_path)
+    there = tmp_path / "numba" / _CacheLocator.get_suitable_cache_subpath(dde.__file__)
+    there.mkdir(parents=True)
+    for f in here.glob("dde.*"):
+        shutil.copy2(f, there / f.name)
     (tmp_path / "harmonic.py").write_text(
         "def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):\n"
         "    return (y2, -y1)\n")
-    code = (
-        "import sys, math, warnings\n"
-        f"sys.path.insert(0, {str(tmp_path)!r})\n"
-        "import harmonic, generated.model\n"
-        "generated.model.rhs = harmonic.rhs\n"
-        "with warnings.catch_warnings(record=True) as w:\n"
-        "    warnings.simplefilter('always')\n"
-        "    from qcar import dde\n"
-        "assert not dde._CACHE and any('_RHS_SHA256' in str(x.message) for x in w), [str(x.message) for x in w]\n"
-        "sol = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0)\n"
-        "assert abs(sol.y1[0] - math.cos(2.0)) < 1e-9, sol.y1[0]\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+
+    def run(which):
+        out = subprocess.run([sys.executable, "-c", _RUN_WITH_RHS, str(tmp_path), which], capture_output=True,
+                             text=True, timeout=300, env=env)
+        assert out.returncode == 0, out.stderr
+        return json.loads(out.stdout)
+
+    cached = run("real")
+    assert cached["y1"] == real and cached["hits"] > 0, cached          # the copied cache is the real kernels'
+    first, second = run("harmonic"), run("harmonic")
+    assert first["cache"] and abs(first["y1"] - math.cos(2.0)) < 1e-9 and abs(real - math.cos(2.0)) > 1e-3, first
+    assert first["hits"] == 0 and second["hits"] > 0 and second["y1"] == first["y1"], (first, second)

@@ -23,8 +23,14 @@ def _default_limits(monkeypatch):
 
     monkeypatch.setattr(limits, "_OVERRIDE", {})
 
-def test_kernel_cache_stamp_matches_the_generated_sources():
-    assert lyapunov._sources_sha256() == lyapunov._SOURCES_SHA256
+def test_kernel_cache_is_keyed_on_the_compiled_field_and_jacobian():
+    import os
+
+    from qcar import kernel_cache
+
+    assert lyapunov._CACHE
+    assert kernel_cache._DEPENDS[os.path.abspath(lyapunov.__file__)] == (lyapunov._gen_model.rhs,
+                                                                        lyapunov._gen_model.rhs_jacobian)
 
 
 def test_command_defaults_are_the_solvers():
