@@ -380,9 +380,72 @@ def render_all(width: int | None = MAX_LINE) -> dict[str, str]:
     return assemble_files(modules)
 
 
+def _literal(value, indent: str, width: int | None) -> list[str]:
+    """Source lines of a table value: dicts and tuples one item a line, scalars by ``repr`` (exact, deterministic)."""
+    if isinstance(value, dict):
+        inner = indent + _BODY
+        lines = ["{"]
+        for key, item in value.items():
+            body = _literal(item, inner, width)
+            lines.append(f"{inner}{key!r}: {body[0].lstrip()}")
+            lines.extend(body[1:])
+            lines[-1] += ","
+        return lines + [indent + "}"]
+    if isinstance(value, tuple) and any(isinstance(v, (dict, tuple)) for v in value):
+        inner = indent + _BODY
+        lines = ["("]
+        for item in value:
+            body = _literal(item, inner, width)
+            lines.append(inner + body[0].lstrip())
+            lines.extend(body[1:])
+            lines[-1] += ","
+        return lines + [indent + ")"]
+    if value is None or isinstance(value, (bool, int, float, str, tuple)):
+        text = repr(value)
+        if width is not None and len(indent) + len(text) + 30 > width and isinstance(value, str):
+            words = re.findall(r"\S+\s*", value)     # a long string as adjacent literals, split between words
+            chunks, cur = [], ""
+            for w in words:
+                if cur and len(indent) + len(repr(cur + w)) + 34 > width:
+                    chunks.append(cur)
+                    cur = ""
+                cur += w
+            chunks.append(cur)
+            return ["("] + [indent + _BODY + repr(c) for c in chunks] + [indent + ")"]
+        return [text]
+    raise TypeError(f"a generated table holds dicts, tuples, str, int, float, bool or None, not {type(value).__name__}")
+
+
+def render_tables(name: str, derive_module: str, doc: str, tables: dict, width: int | None = MAX_LINE) -> str:
+    """Source of a generated module of constant tables (``{NAME: value}``), each a Python literal."""
+    parts = [_header(derive_module), "\n".join(_fill(doc + '"""', "", width, first='"""')) + "\n"]
+    parts.append(f"__all__ = [{', '.join(repr(k) for k in tables)}]\n")
+    for key, value in tables.items():
+        lines = _literal(value, "", width)
+        text = f"{key} = " + "\n".join(lines) + "\n"
+        if width is not None and any(len(line) > width for line in text.splitlines()):
+            raise ValueError(f"generated/{name}.py: the table {key} has a line longer than {width}")
+        parts.append(text)
+    return "\n".join(parts)
+
+
+def render_declaration(width: int | None = MAX_LINE) -> str:
+    """The source of ``generated/declaration.py``: the paper's model declaration as tables."""
+    from derive import declaration
+
+    doc = (f"The model declaration as tables: {declaration.PAPER.name}, its coefficients, terms and resonances "
+           "(read by qcar.model, the command-line options, the sweeps and the docs).")
+    return render_tables(declaration.GENERATED_NAME, declaration.__name__, doc, declaration.PAPER.tables(), width)
+
+
 def assemble_files(modules) -> dict[str, str]:
-    """``{filename: source}`` of generated/ from ``[(generated name, source), …]`` in section order, with __init__."""
+    """``{filename: source}`` of generated/ from ``[(generated name, source), …]`` in section order, with
+    __init__ and the declaration's tables."""
+    from derive import declaration
+
     files = {f"{gen_name}.py": source for gen_name, source in modules}
+    files[f"{declaration.GENERATED_NAME}.py"] = render_declaration()
+    modules = [(declaration.GENERATED_NAME, None), *modules]
     files["__init__.py"] = (
         _header("derive.emit")
         + '"""Numeric modules emitted from derive/; imported only by qcar."""\n\n'
@@ -396,6 +459,8 @@ def render_one(generated_name: str, width: int | None = MAX_LINE) -> str:
     from derive.rederived import section_modules
 
     require_pinned_sympy()
+    if generated_name == "declaration":
+        return render_declaration(width)
     for mod in section_modules():
         if getattr(mod, "GENERATED_NAME", None) == generated_name:
             first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
@@ -427,8 +492,10 @@ def render_docs() -> dict[str, str]:
     """The documents emitted beside generated/: ``{filename: text}`` for ``docs/``."""
     from derive.render import derivations_markdown
 
+    from derive import declaration
+
     require_pinned_sympy()
-    return {DERIVATIONS_DOC: derivations_markdown()}
+    return {DERIVATIONS_DOC: derivations_markdown(), declaration.MODEL_DOC: declaration.markdown()}
 
 
 def cached_rendering(docs: bool = True, workers: int | None = None):
@@ -457,13 +524,14 @@ def derive_and_cache(workers: int | None = None):
     documents ``{filename: text}`` and every re-derived entry ``{id: Rederived}``, each also
     stored in the derive cache (``rendered-generated``, ``rendered-docs``, ``rederived-all``).
     """
-    from derive import cache, parallel, render
+    from derive import cache, declaration, parallel, render
     from derive.rederived import merge_rederived
 
     require_pinned_sympy()
     products = parallel.all_products(workers)
     files = assemble_files([(p.generated_name, p.source) for p in products.values() if p.source is not None])
-    doc = {DERIVATIONS_DOC: render.assemble(p.markdown for p in products.values())}
+    doc = {DERIVATIONS_DOC: render.assemble(p.markdown for p in products.values()),
+           declaration.MODEL_DOC: declaration.markdown()}
     red = merge_rederived(p.rederived for p in products.values())
     cache.store("rendered-generated", files)
     cache.store("rendered-docs", doc)

@@ -29,6 +29,8 @@ from functools import lru_cache
 
 import sympy as sp
 
+from derive import declaration
+from derive.checks import require
 from derive.emit import FunctionSpec
 from derive.rederived import Rederived
 from derive.symbols import (
@@ -105,10 +107,10 @@ def derive_section2() -> Section2:
             + B3 * sp.diff(yT, T) ** 3)
     eq2 = lhs2 - F0 * sp.sin(Omega0 * T)
     w_phys = {omega: sp.sqrt(k1 / M)}
-    assert sp.simplify(eq2_coeffs[omega**2] - k1 / M) == 0
+    require(sp.simplify(eq2_coeffs[omega**2] - k1 / M) == 0)
     coeffs = {k: v for k, v in eq2_coeffs.items() if k != omega**2}
-    assert sp.expand(eq2.subs(coeffs).subs(w_phys) - eq2_phys) == 0, "Eq. (2) does not follow from Eq. (1)"
-    assert sp.simplify(eq2_coeffs[F0] - A * Omega0**2) == 0
+    require(sp.expand(eq2.subs(coeffs).subs(w_phys) - eq2_phys) == 0, "Eq. (2) does not follow from Eq. (1)")
+    require(sp.simplify(eq2_coeffs[F0] - A * Omega0**2) == 0)
 
     # Eqs. (3)-(4): y(T) = Y(omega T); divide by omega^2; write s = omega T as t.
     scaled = eq2.subs(yT, y(omega * T)).doit()
@@ -125,10 +127,10 @@ def derive_section2() -> Section2:
     # the rescaled Eq. (2), with Eq. (4)'s names put in, is Eq. (3) (forcing F0/omega^2 = A Omega^2)
     named = {B1: lam * omega**2, B2: alpha * omega, B3: beta / omega,
              F0: F0 * omega**2, Omega0: Omega * omega}
-    assert sp.expand(scaled.subs(named) - eq3) == 0, "Eq. (3) does not follow from Eq. (2)"
+    require(sp.expand(scaled.subs(named) - eq3) == 0, "Eq. (3) does not follow from Eq. (2)")
     # the dimensionless amplitude is the rescaled dimensional one, A Omega0^2 / omega^2
     amp = -scaled.subs(F0, A * Omega0**2).subs(Omega0, Omega * omega).coeff(sp.sin(Omega * t))
-    assert sp.simplify(amp - eq4[F0]) == 0, "Eq. (4)'s F0 = A Omega^2 does not follow"
+    require(sp.simplify(amp - eq4[F0]) == 0, "Eq. (4)'s F0 = A Omega^2 does not follow")
 
     # Eq. (5): the control force on the right-hand side, sign sfb.
     U = sfb * (b1 * _at(yt, t - tau) + b2 * _at(yt1, t - tau))
@@ -138,7 +140,7 @@ def derive_section2() -> Section2:
     eq6_coeffs = {gamma: beta / alpha, f: F0 / alpha, eps: alpha}
     eq6 = (yt2 + yt + lam * yt**3
            + eps * (yt1 + gamma * yt1**3 - U / alpha - f * sp.sin(Omega * t)))
-    assert sp.simplify(eq6.subs(eq6_coeffs) - eq5) == 0, "Eq. (6) is not Eq. (5) with eps = alpha"
+    require(sp.simplify(eq6.subs(eq6_coeffs) - eq5) == 0, "Eq. (6) is not Eq. (5) with eps = alpha")
 
     # Eq. (7): state space y1 = y, y2 = y'.
     Y1t, Y2t = Y1(t), Y2(t)
@@ -147,7 +149,7 @@ def derive_section2() -> Section2:
     dy2 = sp.solve(eq6.subs(state), sp.diff(Y2t, t))[0]
     eq7 = (sp.diff(Y1t, t) - Y2t, sp.diff(Y2t, t) - sp.expand(dy2))
     check = sp.expand(eq6.subs(state) - (sp.diff(Y2t, t) - dy2))
-    assert sp.simplify(check) == 0
+    require(sp.simplify(check) == 0)
 
     # Eq. (8): the epsilon-form coefficients in physical quantities.
     phys = {lam: eq4[lam], alpha: eq4[alpha], beta: eq4[beta]}
@@ -156,7 +158,7 @@ def derive_section2() -> Section2:
         1 / alpha: sp.simplify((1 / alpha).subs(phys)),
         f: sp.simplify(eq6_coeffs[f].subs(phys)),
     }
-    assert sp.simplify(eq8[gamma] - C2 * k1 / (M * C1)) == 0
+    require(sp.simplify(eq8[gamma] - C2 * k1 / (M * C1)) == 0)
 
     # The numeric right-hand side, from Eq. (5) (regular at alpha = 0).
     plain = {yt2: sp.Symbol("_ddy"), yt1: y2, yt: y1,
@@ -166,7 +168,12 @@ def derive_section2() -> Section2:
     # the emitted field agrees with the epsilon-form state space of Eq. (7)
     back = {Y1t: y1, Y2t: y2, Y1(t - tau): y1d, Y2(t - tau): y2d}
     field7 = -(eq7[1] - sp.diff(Y2t, t)).subs(back)
-    assert sp.simplify(field7.subs(eq6_coeffs) - rhs[1]) == 0
+    require(sp.simplify(field7.subs(eq6_coeffs) - rhs[1]) == 0)
+
+    # ... and is the model declared in derive/declaration.py (which every analysis and qcar.model read)
+    declared = declaration.PAPER.field()
+    require(all(sp.expand(a - b) == 0 for a, b in zip(declared, rhs)),
+            "the declared model (derive.declaration.PAPER) is not Eq. (5) as derived from Eq. (1)")
 
     fh = damper_force(yT, sp.diff(yT, T))
     return Section2(eq1=eq1, eq2=eq2, eq2_coeffs=eq2_coeffs, eq3=eq3, eq4=eq4, eq5=eq5,
@@ -199,13 +206,13 @@ def derive_control() -> dict:
     U_scaled = sp.simplify(U_scaled.subs(T, (s_ + w * Td) / w)).doit()
     d0, d1 = sp.symbols("_Y_delayed _Ydot_delayed")
     plain = sp.expand(U_scaled.subs(sp.Derivative(Y(s_), s_), d1).subs(Y(s_), d0))
-    assert not plain.has(Y), "the delayed terms were not all recognised"
+    require(not plain.has(Y), "the delayed terms were not all recognised")
     got = {b1: sp.simplify(plain.coeff(d0).subs(sfb, 1)), b2: sp.simplify(plain.coeff(d1).subs(sfb, 1)),
            tau: w * Td}
     # the scaled force is Eq. (5)'s U at t - tau with these gains
-    assert sp.simplify(plain - sfb * (got[b1] * d0 + got[b2] * d1)) == 0, \
-        "the physical controller does not map onto Eq. (5)'s U"
-    assert sp.simplify(got[b1] - Kp / k1) == 0 and sp.simplify(got[b2] - Kd / sp.sqrt(k1 * M)) == 0
+    require(sp.simplify(plain - sfb * (got[b1] * d0 + got[b2] * d1)) == 0,
+            "the physical controller does not map onto Eq. (5)'s U")
+    require(sp.simplify(got[b1] - Kp / k1) == 0 and sp.simplify(got[b2] - Kd / sp.sqrt(k1 * M)) == 0)
     return got
 
 
@@ -279,7 +286,7 @@ def rhs_jacobians() -> tuple[tuple, tuple]:
         dirs = sp.symbols(f"_d0:{len(wrt)}")
         moved = fld.subs({w: w + e * dv for w, dv in zip(wrt, dirs)}, simultaneous=True)
         first_order = sp.diff(moved, e).subs(e, 0)
-        assert sp.simplify(first_order - jac * sp.Matrix(dirs)) == sp.zeros(2, 1), "J is not the field's derivative"
+        require(sp.simplify(first_order - jac * sp.Matrix(dirs)) == sp.zeros(2, 1), "J is not the field's derivative")
         out.append(tuple(jac[i, j] for i in range(2) for j in range(len(wrt))))
     return out[0], out[1]
 

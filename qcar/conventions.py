@@ -19,8 +19,12 @@ U = s·(b1 y(t−τ) + b2 ẏ(t−τ)).
 
 from __future__ import annotations
 
-PRINTED_FEEDBACK_SIGN = 1
-"""The sign of U in Eq. (5) as printed: U = +(b1 y(t−τ) + b2 ẏ(t−τ))."""
+from generated import declaration as _declaration
+
+_DEFAULT = {row["name"]: row["default"] for row in _declaration.COEFFICIENTS}
+
+PRINTED_FEEDBACK_SIGN = int(_DEFAULT["feedback_sign"])
+"""The sign of U in Eq. (5) as printed: U = +(b1 y(t−τ) + b2 ẏ(t−τ)) (the declared default, derive/declaration.py)."""
 
 FIGURE_FEEDBACK_SIGN = -1
 """The sign of U the paper's Figs. 7-18 need: U = −(b1 y(t−τ) + b2 ẏ(t−τ))."""
@@ -36,8 +40,9 @@ and ``qcar.studies.resonance.sign_flip_tau`` recompute the numbers)."""
 PAPER_PHYSICAL = {"M": 240.0, "k1": 160_000.0, "k2": -300_000.0, "C1": -250.0, "C2": 25.0}
 """The paper's quarter car (Section 2, from its ref. [1]), SI units: M kg, k1 N/m, k2 N/m³, C1 N s/m, C2 N s³/m³."""
 
-SECTION4_OMEGA = 0.8
-"""The forcing frequency Ω of Section 4 (Figs. 5-12), the only one the paper names; the model's default Ω."""
+SECTION4_OMEGA = _DEFAULT["Omega"]
+"""The forcing frequency Ω = 0.8 of Section 4 (Figs. 5-12), the only one the paper names: the declared default Ω
+(derive/declaration.py)."""
 
 FIGURE_GAINS = (0.3, 0.8)
 """(b1, b2) of Figs. 8-11, the only gain pair the paper states; used for the Section 5 figures too."""
@@ -109,8 +114,13 @@ refined Fig. 12a basin keeps 144 of 160 000 cells wrong, 16 inside the rule), so
 notch finer: at 0.002 the refined Fig. 12a basin agrees on 99.945 % (88 cells).
 """
 
-RESONANCES = ("primary", "superharmonic", "subharmonic")
-"""The three resonances of Section 5; their tables (kΩ = m + σ, the resonant harmonic) are in generated.resonance."""
+RESONANCE_TABLE = {row["name"]: row for row in _declaration.RESONANCES}
+"""The declared resonances of Section 5 by name (derive/declaration.py): each one's resonant harmonic (p, q) (the
+response's harmonic p Ω/q is near 1), soft or hard forcing, period in forcing periods, whether r = 0 is a steady
+state, and its detuning."""
+
+RESONANCES = tuple(RESONANCE_TABLE)
+"""The names of the resonances of Section 5, in the declared order; their formulas are in generated.resonance."""
 
 HISTORIES = ("initial", "rest")
 """History choices of a safe basin: the initial state held for t < 0, or the car at rest (0, 0)."""

@@ -27,20 +27,37 @@ from functools import lru_cache
 
 import numpy as np
 
+from generated import declaration as _declaration
 from generated import melnikov as _gen_melnikov
 from generated import model as _gen_model
 from qcar import conventions
 from qcar import validation as check
 from qcar.errors import InputError
 
-__all__ = ["Model", "dimensionless", "paper_dimensionless", "call"]
+__all__ = ["Model", "dimensionless", "paper_dimensionless", "call", "COEFFICIENTS", "coefficient"]
 
-COEFFICIENTS = ("lam", "alpha", "beta", "b1", "b2", "tau", "F0", "Omega", "feedback_sign")
-"""The fields of :class:`Model`, in the order of Eq. (5)'s generated right-hand side."""
+DECLARED = {row["name"]: row for row in _declaration.COEFFICIENTS}
+"""The declared coefficients by name (``generated/declaration.py``, emitted from derive/declaration.py): each
+one's symbol, LaTeX, help text, domain, default, unit, physical meaning and command-line option."""
 
-MAX_COEFFICIENT = 1e8
-"""Largest |λ|, |α|, |β|, |b1|, |b2|, |F0|, τ and Ω a model takes: Eq. (5) is dimensionless, its coefficients
-are O(1) for any vehicle, and beyond this their cubes and products overflow the solvers' arithmetic."""
+COEFFICIENTS = tuple(DECLARED)
+"""The fields of :class:`Model`: the declared terms' coefficients, then b1, b2, τ, F0, Ω and the feedback sign."""
+
+MAX_COEFFICIENT = _declaration.MAX_COEFFICIENT
+"""Largest magnitude of any coefficient (τ and Ω included): the model is dimensionless, its coefficients are
+O(1) for any vehicle, and beyond this their cubes and products overflow the solvers' arithmetic."""
+
+_DOMAIN_CHECK = {"real": check.finite, "nonnegative": check.nonnegative, "positive": check.positive,
+                 "sign": check.sign}
+
+
+def coefficient(name: str) -> dict:
+    """The declared coefficient ``name`` (its row of ``generated/declaration.py``)."""
+    try:
+        return DECLARED[name]
+    except KeyError:
+        raise InputError(f"the model has no coefficient {name!r}; its coefficients are "
+                         f"{', '.join(COEFFICIENTS)}") from None
 
 
 def dimensionless(M, k1, k2, C1, C2, A=None, Omega0=None) -> dict:
@@ -150,19 +167,15 @@ class Model:
     feedback_sign: int = conventions.PRINTED_FEEDBACK_SIGN
 
     def __post_init__(self):
-        paper = paper_dimensionless()
-        for key in ("lam", "alpha", "beta"):
+        for key, row in DECLARED.items():    # each coefficient by its declared domain
             val = getattr(self, key)
-            object.__setattr__(self, key, check.finite(key, paper[key] if val is None else val))
-        for key in ("b1", "b2", "F0"):
-            object.__setattr__(self, key, check.finite(key, getattr(self, key)))
-        object.__setattr__(self, "tau", check.nonnegative("tau", self.tau))
-        object.__setattr__(self, "Omega", check.positive("Omega", self.Omega))
-        object.__setattr__(self, "feedback_sign", check.sign("feedback_sign", self.feedback_sign))
-        for key in ("lam", "alpha", "beta", "b1", "b2", "F0", "tau", "Omega"):
-            if abs(getattr(self, key)) > MAX_COEFFICIENT:
-                raise InputError(f"{key} = {getattr(self, key):g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
+            if val is None and row["default"] is None:
+                val = paper_dimensionless()[key]
+            val = _DOMAIN_CHECK[row["domain"]](key, val)
+            if abs(val) > MAX_COEFFICIENT:
+                raise InputError(f"{key} = {val:g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
                                  "the dimensionless Eq. (5) can be (they are O(1) for any vehicle)")
+            object.__setattr__(self, key, val)
 
     # ---------------------------------------------------------------- construction
 
@@ -215,6 +228,14 @@ class Model:
     def rhs_args(self) -> tuple:
         """The parameter tail of ``generated.model.rhs``'s argument list, in its order (read from its signature)."""
         return tuple(float(getattr(self, n)) for n in _argnames(_gen_model.rhs)[5:])
+
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(Model))
+if _FIELDS != COEFFICIENTS or any((f.default is None) != (DECLARED[f.name]["default"] is None)
+                                  or (f.default is not None and f.default != DECLARED[f.name]["default"])
+                                  for f in dataclasses.fields(Model)):
+    raise RuntimeError(f"qcar.model.Model's fields {_FIELDS} and their defaults are not the declared coefficients "
+                       f"{COEFFICIENTS} (generated/declaration.py): update Model")
 
 
 @lru_cache(maxsize=None)

@@ -41,7 +41,7 @@ import numpy as np
 from generated import resonance as _gen
 from qcar import dde
 from qcar import validation as check
-from qcar.conventions import PRINTED_FEEDBACK_SIGN, RESONANCES
+from qcar.conventions import PRINTED_FEEDBACK_SIGN, RESONANCE_TABLE, RESONANCES
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
 from qcar.resonance import forcing_frequency, resonant_harmonic
@@ -256,7 +256,7 @@ def simulated_amplitudes(model: Model, resonance: str, sigmas, *, direction: str
 
     # hard forcing: start on the undamped linear forced response X sin(Omega t) as well, so that the
     # start's free oscillation is a (from rest the forced motion's transient alone has amplitude ~ |X| Omega)
-    X = 0.0 if res == "primary" else 2.0 * float(call(_gen.hard_forcing_amplitude, first))
+    X = 0.0 if RESONANCE_TABLE[res]["forcing"] == "soft" else 2.0 * float(call(_gen.hard_forcing_amplitude, first))
     W = float(Om[0])
     y2 = np.full(n, X * W)
 

@@ -10,8 +10,8 @@ Every command follows the same rules:
 * bad input raises :class:`qcar.errors.InputError`, which the CLI turns into
   one sentence and exit code 2.
 
-Nothing here imports a solver: option defaults come from ``qcar.conventions``
-and the generated Section 2 map, so building the parser stays cheap.
+Nothing here imports a solver: option names, help and defaults come from the model declaration
+(``generated/declaration.py``) and the generated Section 2 map, so building the parser stays cheap.
 """
 
 from __future__ import annotations
@@ -21,22 +21,21 @@ import json
 import math
 import sys
 
-from qcar import conventions
 
-MODEL_FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "F0", "omega")
-"""Every model option, in the order they are listed in ``--help``."""
+from generated import declaration as _declaration
 
-_HELP = {
-    "lam": "cubic stiffness λ = k2/k1 (< 0 softening, > 0 hardening)",
-    "alpha": "linear damping α",
-    "beta": "cubic damping β",
-    "b1": "delayed displacement gain b1",
-    "b2": "delayed velocity gain b2",
-    "feedback_sign": "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)",
-    "tau": "delay τ (dimensionless, >= 0)",
-    "F0": "forcing amplitude F0",
-    "omega": "forcing frequency Ω (> 0)",
-}
+_MODEL_NAME = {row["option"].replace("-", "_"): row["name"] for row in _declaration.COEFFICIENTS}
+"""Each model option's argparse key (``omega`` for ``--omega``) and the model coefficient it sets (``Omega``)."""
+
+MODEL_FIELDS = tuple(_MODEL_NAME)
+"""Every model option, in the declared order (derive/declaration.py), which is the order of ``--help``."""
+
+_FLAG = {key: "--" + row["option"] for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS)}
+_HELP = {key: row["help"] for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS)}
+_TERM_FIELDS = tuple(k for k in MODEL_FIELDS if _MODEL_NAME[k] in {row["coefficient"] for row in _declaration.TERMS})
+_ROAD_FIELDS = ("F0", "omega")                       # what a vehicle file's [road] sets
+_CONTROL_FIELDS = ("b1", "b2", "tau", "feedback_sign")  # ... and its [control]
+_SIGN_DOMAIN = {key for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS) if row["domain"] == "sign"}
 
 
 def finite_float(text: str) -> float:
@@ -103,9 +102,11 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
     if unknown:
         raise TypeError(f"no model option {sorted(unknown)[0]!r}")
     paper = paper_dimensionless()
-    base = {"lam": paper["lam"], "alpha": paper["alpha"], "beta": paper["beta"], "b1": 0.0, "b2": 0.0,
-            "feedback_sign": conventions.PRINTED_FEEDBACK_SIGN, "tau": 0.0, "F0": 0.0,
-            "omega": conventions.SECTION4_OMEGA}
+    base = {}
+    for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS):     # declared default, or the paper's car
+        base[key] = paper[row["name"]] if row["default"] is None else row["default"]
+        if row["domain"] == "sign":
+            base[key] = int(base[key])
     base.update(defaults or {})
     g = parser.add_argument_group(title)
     if vehicle:
@@ -114,17 +115,16 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
     for name in MODEL_FIELDS:
         if name not in fields:
             continue
-        flag = "--feedback-sign" if name == "feedback_sign" else f"--{name}"
-        paper_note = ", the paper's" if name in ("lam", "alpha", "beta") and name not in (defaults or {}) else ""
+        declared_default = _declaration.COEFFICIENTS[MODEL_FIELDS.index(name)]["default"]
+        paper_note = ", the paper's" if declared_default is None and name not in (defaults or {}) else ""
         default = "required" if name in required else f"{base[name]:.6g}{paper_note}"
-        g.add_argument(flag, type=sign_type if name == "feedback_sign" else finite_float, default=argparse.SUPPRESS,
-                       help=f"{_HELP[name]} (default: {default})")
+        g.add_argument(_FLAG[name], type=sign_type if name in _SIGN_DOMAIN else finite_float,
+                       default=argparse.SUPPRESS, help=f"{_HELP[name]} (default: {default})")
     parser.set_defaults(_model_fields=tuple(fields), _model_defaults={k: base[k] for k in fields},
                         _model_required=tuple(required), _inputs=("vehicle",) if vehicle else ())
     return g
 
 
-_MODEL_NAME = {"omega": "Omega"}
 
 
 def vehicle_of(args):
@@ -169,11 +169,8 @@ def model_from_args(args, **changes):
     if getattr(args, "vehicle", None) is not None:
         v = vehicle_of(args)
         m = v.model()
-        from_file = {"lam": m.lam, "alpha": m.alpha, "beta": m.beta}
-        if v.has_road:
-            from_file.update(F0=m.F0, omega=m.Omega)
-        if v.has_control:
-            from_file.update(b1=m.b1, b2=m.b2, tau=m.tau, feedback_sign=m.feedback_sign)
+        parts = [_TERM_FIELDS] + [_ROAD_FIELDS] * v.has_road + [_CONTROL_FIELDS] * v.has_control
+        from_file = {k: getattr(m, _MODEL_NAME[k]) for part in parts for k in part}
         for k, val in from_file.items():
             if k in fields:
                 values[k] = val
@@ -183,7 +180,7 @@ def model_from_args(args, **changes):
             values[k] = getattr(args, k)
     missing = [k for k in getattr(args, "_model_required", ()) if k not in vars(args) and k not in given_by_file]
     if missing:
-        flags = ", ".join("--feedback-sign" if k == "feedback_sign" else f"--{k}" for k in missing)
+        flags = ", ".join(_FLAG[k] for k in missing)
         raise InputError(f"{flags} must be given (or come from --vehicle)")
     kw = {_MODEL_NAME.get(k, k): val for k, val in values.items()}
     kw.update(changes)

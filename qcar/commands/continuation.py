@@ -6,8 +6,9 @@ import argparse
 
 from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer, model_from_args,
                                    needs_subcommand, note, output_paths, print_json, say)
+from qcar.conventions import RESONANCES
 
-_KINDS = ("primary", "superharmonic", "subharmonic")
+_KINDS = RESONANCES
 _FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau")
 _COMMON = ("Periodic orbits of Eq. (5) itself (no perturbation theory): Fourier collocation with exact delays, "
            "refined until the residual of Eq. (5) between the nodes is below 1e-8; stability from the Floquet "

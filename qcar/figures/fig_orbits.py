@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from qcar.conventions import RESONANCE_TABLE
 from qcar.figures import new_figure, save_figure
 
 MARKERS = {"fold": ("o", "fold"), "period-doubling": ("s", "period doubling"), "torus": ("D", "torus"),
@@ -91,7 +92,8 @@ def response_figure(response):
         ax.set_xlabel("Ω")
     else:
         ax.set_xlabel("$F_0$")
-    harmonic = {"primary": "Ω", "superharmonic": "3Ω", "subharmonic": "Ω/3"}[kind]
+    p, q = RESONANCE_TABLE[kind]["harmonic"]          # the resonant harmonic p Ω / q, as declared
+    harmonic = ("" if p == 1 else str(p)) + "Ω" + ("" if q == 1 else f"/{q}")
     ax.set_ylabel(f"amplitude of the {harmonic} harmonic")
     ax.grid(alpha=0.3)
     h, _ = ax.get_legend_handles_labels()

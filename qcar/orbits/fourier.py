@@ -47,13 +47,14 @@ from generated import model as _gen
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
+from qcar.conventions import RESONANCE_TABLE
 from qcar.resonance import resonant_harmonic
 
 __all__ = ["PERIOD_MULTIPLE", "PeriodicOrbit", "solve_orbit", "off_grid_residual",
            "ConvergenceFailure", "DEFAULT_TOLERANCE", "CONTINUATION_PARAMETERS"]
 
-PERIOD_MULTIPLE = {"primary": 1, "superharmonic": 1, "subharmonic": 3}
-"""Period of the sought response in forcing periods 2π/Ω, per resonance."""
+PERIOD_MULTIPLE = {name: row["period_multiple"] for name, row in RESONANCE_TABLE.items()}
+"""Period of the sought response in forcing periods 2π/Ω, per resonance (as declared: derive/declaration.py)."""
 
 DEFAULT_TOLERANCE = 1e-8
 """Largest residual |ẏ − f| of Eq. (5) between the nodes an orbit is accepted with."""

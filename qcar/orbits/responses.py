@@ -34,7 +34,7 @@ import numpy as np
 
 from qcar import resonance as theory
 from qcar import validation as check
-from qcar.conventions import RESONANCES
+from qcar.conventions import RESONANCE_TABLE, RESONANCES
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 from qcar.orbits.continuation import (Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp,
@@ -152,7 +152,7 @@ def _ms_guess(model: Model, kind, r, phase):
     Om = model.Omega
     wh = float(theory.resonant_harmonic(kind, Om))
     X = 0.0
-    if kind != "primary" and abs(1 - Om**2) > 0.05:
+    if RESONANCE_TABLE[kind]["forcing"] == "hard" and abs(1 - Om**2) > 0.05:
         X = model.F0 / (1 - Om**2)
 
     def g(t):
@@ -205,7 +205,7 @@ def _simulated_seeds(model: Model, kind, multiple, amplitudes):
     Om = model.Omega
     wh = float(theory.resonant_harmonic(kind, Om))
     T = multiple * 2 * np.pi / Om
-    X = model.F0 / (1 - Om**2) if kind != "primary" and abs(1 - Om**2) > 0.05 else 0.0
+    X = model.F0 / (1 - Om**2) if RESONANCE_TABLE[kind]["forcing"] == "hard" and abs(1 - Om**2) > 0.05 else 0.0
     a = np.asarray(amplitudes, dtype=float)
 
     def history(t):

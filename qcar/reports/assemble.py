@@ -103,14 +103,14 @@ def _step(label):
 
 
 GENERATED_USED = {
-    "model": ("model", "melnikov"),
-    "stability": ("stability", "model", "melnikov"),
-    "melnikov": ("melnikov", "model"),
-    "basins": ("model", "melnikov", "stability"),
-    "compare": ("model", "melnikov"),
-    "chaos": ("model", "melnikov", "stability", "hopf"),
-    "resonance": ("resonance", "model", "melnikov"),
-    "orbits": ("model", "melnikov", "resonance"),
+    "model": ("declaration", "model", "melnikov"),
+    "stability": ("declaration", "stability", "model", "melnikov"),
+    "melnikov": ("declaration", "melnikov", "model"),
+    "basins": ("declaration", "model", "melnikov", "stability"),
+    "compare": ("declaration", "model", "melnikov"),
+    "chaos": ("declaration", "model", "melnikov", "stability", "hopf"),
+    "resonance": ("declaration", "resonance", "model", "melnikov"),
+    "orbits": ("declaration", "model", "melnikov", "resonance"),
 }
 """The generated modules each section (and so each of its figures) evaluates; a figure of no section, or a
 section missing here, needs all."""

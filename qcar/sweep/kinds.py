@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from generated import declaration as _declaration
 from qcar import conventions
 from qcar import validation as check
 from qcar.errors import InputError
@@ -39,26 +40,29 @@ def _lam_negative(name, v):
     return check.negative(name, v, " (the heteroclinic cycle of Section 4 needs λ < 0)")
 
 
+_DOMAIN_CHECK = {"real": None, "nonnegative": check.nonnegative, "positive": check.positive, "sign": None}
+
+
+def _declared(name: str, check=None, help=None) -> Param:
+    """The sweep parameter of the declared model coefficient ``name`` (generated/declaration.py): its help
+    (or ``help``), default (the paper's car where the declaration says so), domain check (or ``check``) and
+    axis label."""
+    row = next(r for r in _declaration.COEFFICIENTS if r["name"] == name)
+    default = _paper(name) if row["default"] is None else (
+        int(row["default"]) if row["domain"] == "sign" else row["default"])
+    help_ = (help or row["help"]) + (" (default: the paper's)" if row["default"] is None else "")
+    return Param(name, default, help_, type="sign" if row["domain"] == "sign" else "float",
+                 check=check or _DOMAIN_CHECK[row["domain"]], symbol=row["latex"])
+
+
 def _model_params(*, lam_check=None, alpha_check=None):
-    return (
-        Param("lam", _paper("lam"), "cubic stiffness λ = k2/k1 (default: the paper's)", check=lam_check,
-              symbol=r"$\lambda$"),
-        Param("alpha", _paper("alpha"), "linear damping α (default: the paper's)", check=alpha_check,
-              symbol=r"$\alpha$"),
-        Param("beta", _paper("beta"), "cubic damping β (default: the paper's)", symbol=r"$\beta$"),
-    )
+    return (_declared("lam", lam_check), _declared("alpha", alpha_check), _declared("beta"))
 
 
-_GAINS = (
-    Param("b1", 0.0, "delayed displacement gain b1", symbol="$b_1$"),
-    Param("b2", 0.0, "delayed velocity gain b2", symbol="$b_2$"),
-)
-_TAU = Param("tau", 0.0, "delay τ (>= 0)", check=check.nonnegative, symbol=r"$\tau$")
-_OMEGA = Param("Omega", conventions.SECTION4_OMEGA, "forcing frequency Ω (> 0)", check=check.positive,
-               symbol=r"$\Omega$")
-_SIGN = Param("feedback_sign", conventions.PRINTED_FEEDBACK_SIGN,
-              "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)",
-              type="sign", symbol="$s_{fb}$")
+_GAINS = (_declared("b1"), _declared("b2"))
+_TAU = _declared("tau")
+_OMEGA = _declared("Omega")
+_SIGN = _declared("feedback_sign")
 
 
 def _scalar(v) -> float:
@@ -148,8 +152,7 @@ register_kind(SweepKind(
 register_kind(SweepKind(
     name="stability",
     summary="rightmost characteristic root (Eq. (9)) over two of b1, b2, τ, α",
-    params=_GAINS + (_TAU, Param("alpha", _paper("alpha"), "linear damping α (default: the paper's)",
-                                 symbol=r"$\alpha$"), _SIGN),
+    params=_GAINS + (_TAU, _declared("alpha"), _SIGN),
     axes=("b1", "b2", "tau", "alpha"),
     outputs=("rightmost_real", "rightmost_frequency"),
     value=stability_value,
@@ -161,8 +164,7 @@ register_kind(SweepKind(
 register_kind(SweepKind(
     name="basin",
     summary="safe-basin fraction and fractal dimensions (Section 4) over two of τ, F0, b1, b2, Ω",
-    params=(_TAU, Param("F0", 0.0, "forcing amplitude F0 (as in qcar basin; Figs. 7-12 use 0.2624-0.66)",
-                        symbol="$F_0$"),
+    params=(_TAU, _declared("F0", help="forcing amplitude F0 (as in qcar basin; Figs. 7-12 use 0.2624-0.66)"),
             _OMEGA) + _GAINS + _model_params() + (
         _SIGN,
         Param("grid", conventions.DEFAULT_BASIN_GRID,
@@ -225,7 +227,7 @@ def lyapunov_value(p: dict) -> dict:
 register_kind(SweepKind(
     name="lyapunov",
     summary="largest Lyapunov exponent of one trajectory of Eq. (5) over two of F0, Ω, b1, b2, τ, α, λ, β, y1, y2",
-    params=(_TAU, Param("F0", 0.0, "forcing amplitude F0", symbol="$F_0$"), _OMEGA) + _GAINS + _model_params() + (
+    params=(_TAU, _declared("F0"), _OMEGA) + _GAINS + _model_params() + (
         _SIGN,
         Param("y1", 0.1, "initial displacement y1(0) (constant history)", symbol="$y_1(0)$"),
         Param("y2", 0.0, "initial velocity y2(0)", symbol="$y_2(0)$"),

@@ -25,4 +25,5 @@ def test_assembled_document_is_the_serial_document():
 def test_assembled_files_list_every_module_in_init():
     files = emit.assemble_files([("model", "a\n"), ("stability", "b\n")])
     assert files["model.py"] == "a\n" and files["stability.py"] == "b\n"
-    assert "__all__ = ['model', 'stability']" in files["__init__.py"]
+    assert "__all__ = ['declaration', 'model', 'stability']" in files["__init__.py"]
+    assert files["declaration.py"] == emit.render_declaration()    # the declaration's tables, always emitted

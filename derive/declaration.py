@@ -1,0 +1,417 @@
+"""The model, declared once: every term, coefficient and resonance that the derivations and qcar use.
+
+A model is a single-degree-of-freedom oscillator with delayed linear feedback and harmonic forcing,
+
+    y'' + y + Σᵢ cᵢ·mᵢ(y, ẏ) = s·(b1 y(t − τ) + b2 ẏ(t − τ)) + F0 sin(Ω t),
+
+in the dimensionless time of Eqs. (3)-(5).  Its declaration (:class:`Declaration`) lists the terms
+cᵢ·mᵢ of the left-hand side, each a :class:`Coefficient` times a :class:`Monomial`; the feedback
+(b1, b2, τ, s) and the forcing (F0, Ω) are the same for every model.  The paper's model, Eq. (5),
+is :data:`PAPER`: λ y³ + α ẏ + β ẏ³.
+
+Monomials are written in a small grammar of their own (:func:`parse_monomial`; nothing is passed to
+``eval`` or ``sympify``): factors ``y``, ``v`` (= ẏ), ``|y|``, ``|v|``, each optionally raised to a
+whole power with ``^``, joined by ``*``.  A term is a smooth monomial yⁱ ẏʲ with 1 ≤ i + j ≤ 3, or one
+of the odd non-smooth terms y|y| and ẏ|ẏ| (a spring or a damper quadratic in its stroke or speed).
+
+Resonances are declared once too (:data:`RESONANCES`): which harmonic of the forcing is near the
+linear frequency, whether the forcing is soft (of the order of the damping) or hard, the period of the
+response in forcing periods, and whether the unexcited state r = 0 is a steady state.
+
+The emitter writes these tables into ``generated/declaration.py``; qcar reads them from there.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import sympy as sp
+
+from derive.symbols import F0, Omega, alpha, b1, b2, beta, lam, sfb, t, tau, y1, y1d, y2, y2d
+
+GENERATED_NAME = "declaration"
+
+MAX_COEFFICIENT = 1e8
+"""Largest magnitude of any coefficient of a declared model: the equation is dimensionless, its
+coefficients are O(1) for any vehicle, and beyond this their cubes and products overflow the solvers'
+arithmetic."""
+
+DOMAINS = ("real", "nonnegative", "positive", "sign")
+"""What a coefficient may be: any real number, ≥ 0, > 0, or ±1 (each with magnitude ≤ MAX_COEFFICIENT)."""
+
+
+class DeclarationError(ValueError):
+    """A declaration (a term, a monomial, a coefficient) that is not well formed."""
+
+
+# ------------------------------------------------------------------------------------------ monomials
+
+_FACTOR = re.compile(r"\s*(?:(\|)\s*([yv])\s*\||([yv]))\s*(?:\^\s*([0-9]+))?\s*")
+
+
+@dataclass(frozen=True, order=True)
+class Monomial:
+    """y^i · v^j · |y|^a · |v|^b with v = ẏ, in canonical form.
+
+    Attributes
+    ----------
+    i, j : int
+        Powers of y and v.
+    a, b : int
+        Powers of |y| and |v| (0 or 1 in a declared term).
+    """
+
+    i: int = 0
+    j: int = 0
+    a: int = 0
+    b: int = 0
+
+    @property
+    def degree(self) -> int:
+        """Total degree (|y| and |v| count one each)."""
+        return self.i + self.j + self.a + self.b
+
+    @property
+    def smooth(self) -> bool:
+        """Whether the monomial is a polynomial in y and v (no |y|, |v|)."""
+        return self.a == 0 and self.b == 0
+
+    @property
+    def linear(self) -> bool:
+        """Whether the monomial is y or v."""
+        return self.smooth and self.degree == 1
+
+    def expr(self, y, v) -> sp.Expr:
+        """The monomial in the SymPy expressions ``y`` and ``v``."""
+        return y**self.i * v**self.j * sp.Abs(y)**self.a * sp.Abs(v)**self.b
+
+    def text(self) -> str:
+        """The canonical text in the grammar of :func:`parse_monomial` (``parse_monomial(m.text()) == m``)."""
+        parts = []
+        for base, power, absolute in (("y", self.i, False), ("v", self.j, False), ("y", self.a, True),
+                                      ("v", self.b, True)):
+            if power:
+                f = f"|{base}|" if absolute else base
+                parts.append(f if power == 1 else f"{f}^{power}")
+        return "*".join(parts)
+
+    def latex(self) -> str:
+        """LaTeX of the monomial, with v written as ẏ."""
+        parts = []
+        for base, power, absolute in ((r"y", self.i, False), (r"\dot y", self.j, False), (r"y", self.a, True),
+                                      (r"\dot y", self.b, True)):
+            if power:
+                f = rf"|{base}|" if absolute else base
+                parts.append(f if power == 1 else f"{{{f}}}^{{{power}}}" if " " in f else f"{f}^{{{power}}}")
+        return r" ".join(parts)
+
+
+def parse_monomial(text: str) -> Monomial:
+    """A monomial from its text, e.g. ``"y^3"``, ``"v"``, ``"y*v^2"``, ``"v*|v|"``.
+
+    The grammar: ``factor ('*' factor)*`` with ``factor = ('y' | 'v' | '|y|' | '|v|') ['^' n]`` and ``n``
+    a whole number; spaces are ignored.  Repeated factors multiply (``y*y`` is ``y^2``).
+
+    Raises
+    ------
+    DeclarationError
+        If the text is not in the grammar, or is not a term a model may have (see :func:`check_term`).
+    """
+    if not isinstance(text, str):
+        raise DeclarationError(f"a monomial is text such as 'y^3' or 'v*|v|', got {type(text).__name__}")
+    if len(text) > 80:
+        raise DeclarationError(f"the monomial {text[:40]!r}… is longer than any term a model may have")
+    powers = {"y": 0, "v": 0, "|y|": 0, "|v|": 0}
+    pos, expect_factor = 0, True
+    while True:
+        if expect_factor and pos == len(text) and pos > 0:
+            raise DeclarationError(f"the monomial {text!r} ends with '*'")
+        m = _FACTOR.match(text, pos)
+        if not m or m.end() == pos:
+            where = text[pos:] or "the end"
+            raise DeclarationError(f"the monomial {text!r} is not a product of y, v, |y|, |v| and whole powers "
+                                   f"(at {where!r})")
+        base = f"|{m.group(2)}|" if m.group(1) else m.group(3)
+        n = int(m.group(4)) if m.group(4) is not None else 1
+        if n == 0 or n > 3:
+            raise DeclarationError(f"the monomial {text!r} raises {base} to {n}: powers are 1, 2 or 3")
+        powers[base] += n
+        pos, expect_factor = m.end(), False
+        if pos == len(text):
+            break
+        if text[pos] != "*":
+            raise DeclarationError(f"the monomial {text!r} is not a product of y, v, |y|, |v| and whole powers "
+                                   f"(at {text[pos:]!r})")
+        pos, expect_factor = pos + 1, True
+    mono = Monomial(powers["y"], powers["v"], powers["|y|"], powers["|v|"])
+    check_term(mono, text)
+    return mono
+
+
+def check_term(mono: Monomial, text: str | None = None) -> Monomial:
+    """``mono`` if a model may have it as a term: yⁱẏʲ with 1 ≤ i + j ≤ 3, or y|y|, or ẏ|ẏ|."""
+    shown = repr(text) if text is not None else mono.text() or "1"
+    if mono.smooth:
+        if not 1 <= mono.degree <= 3:
+            raise DeclarationError(f"the monomial {shown} has degree {mono.degree}: smooth terms y^i v^j have "
+                                   "1 <= i + j <= 3")
+        return mono
+    if mono in (Monomial(i=1, a=1), Monomial(j=1, b=1)):
+        return mono
+    raise DeclarationError(f"the monomial {shown} is not a term a model may have: the non-smooth terms are "
+                           "y*|y| and v*|v|")
+
+
+# ------------------------------------------------------------------------------------------ coefficients
+
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,30}\Z")
+RESERVED = frozenset({"y", "v", "t", "y1", "y2", "y1_delayed", "y2_delayed", "b1", "b2", "tau", "F0", "Omega",
+                      "feedback_sign", "omega", "mu", "sigma", "r", "s", "model", "vehicle"})
+"""Names a coefficient of a term may not take: the states, time, the feedback and forcing coefficients,
+and names the solvers' own arguments use."""
+
+
+@dataclass(frozen=True)
+class Coefficient:
+    """One coefficient of a model.
+
+    Attributes
+    ----------
+    name : str
+        Its Python name (an argument of the generated functions, a field of ``qcar.model.Model``).
+    symbol : sympy.Symbol
+        Its symbol in the derivations.
+    latex : str
+        LaTeX for figures and tables.
+    help : str
+        One line for ``--help`` and the docs' parameter tables.
+    domain : str
+        One of :data:`DOMAINS`.
+    default : float or None
+        The value a model has when none is given; None: the paper's vehicle's (Section 2's map of
+        Table 1's physical data, ``qcar.conventions.PAPER_PHYSICAL``).
+    unit : str
+        The coefficient's unit with y in metres and time dimensionless ("1" if it has none).
+    physical : str
+        What it is in the physical data of Eq. (1) (the map of Eqs. (2), (4), (8)), or "" if none.
+    option : str
+        The command-line option's name (``--<option>``).
+    """
+
+    name: str
+    symbol: sp.Symbol
+    latex: str
+    help: str
+    domain: str = "real"
+    default: float | None = 0.0
+    unit: str = "1"
+    physical: str = ""
+    option: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not _NAME.match(self.name):
+            raise DeclarationError(f"a coefficient's name is a letter then letters, digits or '_' (at most 31), "
+                                   f"got {self.name!r}")
+        if self.domain not in DOMAINS:
+            raise DeclarationError(f"coefficient {self.name}: domain must be one of {', '.join(DOMAINS)}, "
+                                   f"got {self.domain!r}")
+        if not self.option:
+            object.__setattr__(self, "option", self.name.replace("_", "-"))
+
+    def row(self) -> dict:
+        """The coefficient as a table row of plain values (what ``generated/declaration.py`` holds)."""
+        return {"name": self.name, "symbol": str(self.symbol), "latex": self.latex, "help": self.help,
+                "domain": self.domain, "default": self.default, "unit": self.unit, "physical": self.physical,
+                "option": self.option}
+
+
+@dataclass(frozen=True)
+class Term:
+    """A term c·m(y, ẏ) of the left-hand side."""
+
+    coefficient: Coefficient
+    monomial: Monomial
+
+    def expr(self, y, v) -> sp.Expr:
+        return self.coefficient.symbol * self.monomial.expr(y, v)
+
+    def row(self) -> dict:
+        m = self.monomial
+        return {"coefficient": self.coefficient.name, "monomial": m.text(), "powers": (m.i, m.j, m.a, m.b),
+                "smooth": m.smooth, "linear": m.linear, "latex": f"{self.coefficient.latex}\\,{m.latex()}"}
+
+
+SECTION4_OMEGA = 0.8
+"""The forcing frequency of Section 4 (Figs. 5-12), the only one the paper names: the default Ω."""
+
+PRINTED_SIGN = 1.0
+"""The sign of U in Eq. (5) as printed, U = +(b1 y(t−τ) + b2 ẏ(t−τ)): the default feedback sign."""
+
+# the feedback and forcing of every model
+FEEDBACK = (
+    Coefficient("b1", b1, "$b_1$", "delayed displacement gain b1", physical="Kp/k1"),
+    Coefficient("b2", b2, "$b_2$", "delayed velocity gain b2", physical="Kd/sqrt(k1 M)"),
+    Coefficient("tau", tau, r"$\tau$", "delay τ (dimensionless, >= 0)", domain="nonnegative",
+                physical="omega * delay, omega = sqrt(k1/M)"),
+)
+FORCING = (
+    Coefficient("F0", F0, "$F_0$", "forcing amplitude F0", unit="m", physical="A Omega^2 (road amplitude A, m)"),
+    Coefficient("Omega", Omega, r"$\Omega$", "forcing frequency Ω (> 0)", domain="positive", default=SECTION4_OMEGA,
+                physical="Omega0/omega (road frequency Omega0, rad/s)", option="omega"),
+)
+SIGN = Coefficient("feedback_sign", sfb, "$s_{fb}$",
+                   "sign of U = ±(b1 y(t−τ) + b2 ẏ(t−τ)); +1 as printed in Eq. (5)", domain="sign",
+                   default=PRINTED_SIGN)
+"""The feedback sign s of U = s·(b1 y(t−τ) + b2 ẏ(t−τ)); its default is Eq. (5) as printed."""
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """A resonance of Section 5, declared by its properties (qcar branches on these, not on its name).
+
+    Attributes
+    ----------
+    name : str
+    harmonic : (int, int)
+        (p, q): the response's resonant harmonic is (p/q)·Ω, near the linear frequency 1.
+    forcing : {"soft", "hard"}
+        Soft: F0 = ε f is of the order of the damping (primary resonance); hard: F0 is O(1) and enters
+        through the particular amplitude Λ = F0/(2(1 − Ω²)) of the linear response.
+    period_multiple : int
+        The response's period in forcing periods (q).
+    trivial_branch : bool
+        Whether r = 0 (no resonant harmonic) is a steady state of the slow flow.
+    detuning : str
+        How σ is defined.
+    """
+
+    name: str
+    harmonic: tuple
+    forcing: str
+    period_multiple: int
+    trivial_branch: bool
+    detuning: str
+
+    def row(self) -> dict:
+        return {"name": self.name, "harmonic": tuple(self.harmonic), "forcing": self.forcing,
+                "period_multiple": self.period_multiple, "trivial_branch": self.trivial_branch,
+                "detuning": self.detuning}
+
+
+RESONANCES = (
+    Resonance("primary", (1, 1), "soft", 1, False, "Omega = 1 + sigma"),
+    Resonance("superharmonic", (3, 1), "hard", 1, False, "3 Omega = 1 + sigma"),
+    Resonance("subharmonic", (1, 3), "hard", 3, True, "Omega = 3 + sigma"),
+)
+
+
+# ------------------------------------------------------------------------------------------ models
+
+@dataclass(frozen=True)
+class Declaration:
+    """A model: its name and the terms of its left-hand side (the feedback and forcing are every model's)."""
+
+    name: str
+    terms: tuple
+
+    def __post_init__(self):
+        if not self.terms:
+            raise DeclarationError(f"the model {self.name!r} has no terms beyond y'' + y")
+        names = [term.coefficient.name for term in self.terms]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise DeclarationError(f"the model {self.name!r} names the coefficient {dup[0]} twice")
+        monos = [term.monomial for term in self.terms]
+        again = sorted({m.text() for m in monos if monos.count(m) > 1})
+        if again:
+            raise DeclarationError(f"the model {self.name!r} has the monomial {again[0]} twice")
+        clash = sorted(set(names) & RESERVED)
+        if clash:
+            raise DeclarationError(f"the coefficient name {clash[0]!r} is taken (by a state, time, the feedback "
+                                   "or the forcing)")
+
+    @property
+    def term_coefficients(self) -> tuple:
+        return tuple(term.coefficient for term in self.terms)
+
+    @property
+    def coefficients(self) -> tuple:
+        """Every coefficient, in the order of ``qcar.model.Model``'s fields: the terms', b1, b2, τ, F0, Ω, s."""
+        return self.term_coefficients + FEEDBACK + FORCING + (SIGN,)
+
+    @property
+    def field_coefficients(self) -> tuple:
+        """The coefficients the vector field takes, in its argument order (τ enters through the history)."""
+        return tuple(c for c in self.coefficients if c.name != "tau")
+
+    def restoring(self, y, v) -> sp.Expr:
+        """Σ cᵢ·mᵢ(y, v): the declared terms of the left-hand side."""
+        return sp.Add(*(term.expr(y, v) for term in self.terms))
+
+    def field(self) -> tuple:
+        """(ẏ1, ẏ2) in the plain symbols y1, y2, y1d = y1(t−τ), y2d = y2(t−τ), t of derive.symbols."""
+        control = sfb * (b1 * y1d + b2 * y2d)
+        return (y2, sp.expand(-y1 - self.restoring(y1, y2) + control + F0 * sp.sin(Omega * t)))
+
+    def tables(self) -> dict:
+        """The declaration as plain tables: its name, MAX_COEFFICIENT, COEFFICIENTS, TERMS, RESONANCES."""
+        return {"MODEL_NAME": self.name, "MAX_COEFFICIENT": MAX_COEFFICIENT,
+                "COEFFICIENTS": tuple(c.row() for c in self.coefficients),
+                "TERMS": tuple(term.row() for term in self.terms),
+                "RESONANCES": tuple(res.row() for res in RESONANCES)}
+
+
+PAPER = Declaration(
+    name="Naik & Singru (2011), Eq. (5)",
+    terms=(
+        Term(Coefficient("lam", lam, r"$\lambda$", "cubic stiffness λ = k2/k1 (< 0 softening, > 0 hardening)",
+                         default=None, unit="1/m^2", physical="k2/k1"), Monomial(i=3)),
+        Term(Coefficient("alpha", alpha, r"$\alpha$", "linear damping α", default=None,
+                         physical="C1/sqrt(k1 M)"), Monomial(j=1)),
+        Term(Coefficient("beta", beta, r"$\beta$", "cubic damping β", default=None, unit="1/m^2",
+                         physical="(C2/M) sqrt(k1/M)"), Monomial(j=3)),
+    ),
+)
+"""The paper's model, Eq. (5): y'' + y + λ y³ + α ẏ + β ẏ³ = s·(b1 y(t−τ) + b2 ẏ(t−τ)) + F0 sin Ωt."""
+
+
+MODEL_DOC = "model.md"
+"""The document of the declaration, emitted into docs/ beside derivations.md."""
+
+
+def markdown(model: Declaration = PAPER) -> str:
+    """docs/model.md: the declared model, its coefficients and the resonances, as tables."""
+    lhs = " + ".join(f"{t.coefficient.name}·{t.monomial.text()}" for t in model.terms)
+    lines = [
+        "# The model declaration", "",
+        "<!-- Emitted by derive.emit from derive/declaration.py; `qcar derive --check` fails on any difference. -->",
+        "",
+        f"qcar's model is declared once, in `derive/declaration.py`: **{model.name}**,", "",
+        f"    y'' + y + {lhs} = feedback_sign·(b1·y(t − τ) + b2·v(t − τ)) + F0·sin(Ω t),   v = y',", "",
+        "in the dimensionless time t = ω T (ω = √(k1/M)) with y in metres. Every derivation, the numeric model "
+        "`qcar.model.Model`, the command-line options, the sweeps and this page read the declaration "
+        "(`generated/declaration.py`).", "",
+        "## Coefficients", "",
+        "| coefficient | option | meaning | may be | default | unit | physical |", "|---|---|---|---|---|---|---|",
+    ]
+    may = {"real": "any real", "nonnegative": "≥ 0", "positive": "> 0", "sign": "±1"}
+    for c in model.coefficients:
+        default = "the paper's car" if c.default is None else f"{c.default:g}"
+        lines.append(f"| `{c.name}` | `--{c.option}` | {c.help} | {may[c.domain]} | {default} | {c.unit} | "
+                     f"{c.physical or '—'} |")
+    lines += ["", f"Every coefficient's magnitude is at most {MAX_COEFFICIENT:g}.", "",
+              "## Terms", "", "| coefficient | monomial | smooth | linear |", "|---|---|---|---|"]
+    for t in model.terms:
+        m = t.monomial
+        lines.append(f"| `{t.coefficient.name}` | `{m.text()}` | {'yes' if m.smooth else 'no'} | "
+                     f"{'yes' if m.linear else 'no'} |")
+    lines += ["", "## Resonances (Section 5)", "",
+              "| resonance | resonant harmonic | forcing | period (forcing periods) | r = 0 a steady state | detuning |",
+              "|---|---|---|---|---|---|"]
+    for res in RESONANCES:
+        p, q = res.harmonic
+        harmonic = ("" if p == 1 else str(p)) + "Ω" + ("" if q == 1 else f"/{q}")
+        lines.append(f"| {res.name} | {harmonic} | {res.forcing} | {res.period_multiple} | "
+                     f"{'yes' if res.trivial_branch else 'no'} | {res.detuning} |")
+    return "\n".join(lines) + "\n"
