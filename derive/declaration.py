@@ -23,11 +23,13 @@ The emitter writes these tables into ``generated/declaration.py``; qcar reads th
 
 from __future__ import annotations
 
+import keyword
 import re
 from dataclasses import dataclass
 
 import sympy as sp
 
+from derive.checks import require
 from derive.symbols import F0, Omega, alpha, b1, b2, beta, lam, sfb, t, tau, y1, y1d, y2, y2d
 
 GENERATED_NAME = "declaration"
@@ -166,6 +168,9 @@ def check_term(mono: Monomial, text: str | None = None) -> Monomial:
 # ------------------------------------------------------------------------------------------ coefficients
 
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,30}\Z")
+_FIELD_SYMBOL_NAMES = frozenset(str(v) for v in (y1, y2, y1d, y2d, t, b1, b2, tau, F0, Omega, sfb))
+"""The symbols of every model's field besides its terms' coefficients: a coefficient's symbol may not share a name
+with one (SymPy would take them for the same symbol)."""
 RESERVED = frozenset({"y", "v", "t", "y1", "y2", "y1_delayed", "y2_delayed", "b1", "b2", "tau", "F0", "Omega",
                       "feedback_sign", "omega", "mu", "sigma", "r", "s", "model", "vehicle"})
 """Names a coefficient of a term may not take: the states, time, the feedback and forcing coefficients,
@@ -210,9 +215,9 @@ class Coefficient:
     option: str = ""
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not _NAME.match(self.name):
-            raise DeclarationError(f"a coefficient's name is a letter then letters, digits or '_' (at most 31), "
-                                   f"got {self.name!r}")
+        if not isinstance(self.name, str) or not _NAME.match(self.name) or keyword.iskeyword(self.name):
+            raise DeclarationError(f"a coefficient's name is a letter then letters, digits or '_' (at most 31, not a "
+                                   f"Python keyword), got {self.name!r}")
         if self.domain not in DOMAINS:
             raise DeclarationError(f"coefficient {self.name}: domain must be one of {', '.join(DOMAINS)}, "
                                    f"got {self.domain!r}")
@@ -383,28 +388,39 @@ MODEL_DOC = "model.md"
 def markdown(model: Declaration = PAPER) -> str:
     """docs/model.md: the declared model, its coefficients and the resonances, as tables."""
     lhs = " + ".join(f"{t.coefficient.name}·{t.monomial.text()}" for t in model.terms)
+
+    def cell(text):                                    # a table cell: its bars escaped
+        return str(text).replace("|", "\\|")
+
     lines = [
         "# The model declaration", "",
-        "<!-- Emitted by derive.emit from derive/declaration.py; `qcar derive --check` fails on any difference. -->",
+        ("<!-- Emitted by derive.emit from derive/declaration.py; `qcar derive --check` fails on any difference. -->"
+         if model is PAPER else "<!-- Written by qcar derive --model from a model file. -->"),
         "",
-        f"qcar's model is declared once, in `derive/declaration.py`: **{model.name}**,", "",
+        (f"qcar's model is declared once, in `derive/declaration.py`: **{model.name}**," if model is PAPER else
+         f"A declared model (a model file read by `qcar.models`): **{model.name}**,"), "",
         f"    y'' + y + {lhs} = feedback_sign·(b1·y(t − τ) + b2·v(t − τ)) + F0·sin(Ω t),   v = y',", "",
-        "in the dimensionless time t = ω T (ω = √(k1/M)) with y in metres. Every derivation, the numeric model "
-        "`qcar.model.Model`, the command-line options, the sweeps and this page read the declaration "
-        "(`generated/declaration.py`).", "",
+        ("in the dimensionless time t = ω T (ω = √(k1/M)) with y in metres. Every derivation, the numeric model "
+         "`qcar.model.Model`, the command-line options, the sweeps and this page read the declaration "
+         "(`generated/declaration.py`)." if model is PAPER else
+         "in dimensionless time. Its field and the field's Jacobians are derived from this declaration "
+         "(`model.py`, beside its tables in `declaration.py`)."), "",
         "## Coefficients", "",
         "| coefficient | option | meaning | may be | default | unit | physical |", "|---|---|---|---|---|---|---|",
     ]
     may = {"real": "any real", "nonnegative": "≥ 0", "positive": "> 0", "sign": "±1"}
     for c in model.coefficients:
-        default = "the paper's car" if c.default is None else f"{c.default:g}"
-        lines.append(f"| `{c.name}` | `--{c.option}` | {c.help} | {may[c.domain]} | {default} | {c.unit} | "
-                     f"{c.physical or '—'} |")
+        default = (("the paper's car" if model is PAPER or c in PAPER.term_coefficients else "the model file's")
+                   if c.default is None else f"{c.default:g}")
+        option = f"--{c.option}" if model is PAPER or c not in model.term_coefficients or c in PAPER.term_coefficients \
+            else f"--coef {c.name}=VALUE"
+        lines.append(f"| `{c.name}` | `{option}` | {cell(c.help)} | {may[c.domain]} | {default} | {c.unit} | "
+                     f"{cell(c.physical or '—')} |")
     lines += ["", f"Every coefficient's magnitude is at most {MAX_COEFFICIENT:g}.", "",
               "## Terms", "", "| coefficient | monomial | smooth | linear |", "|---|---|---|---|"]
     for t in model.terms:
         m = t.monomial
-        lines.append(f"| `{t.coefficient.name}` | `{m.text()}` | {'yes' if m.smooth else 'no'} | "
+        lines.append(f"| `{t.coefficient.name}` | `{cell(m.text())}` | {'yes' if m.smooth else 'no'} | "
                      f"{'yes' if m.linear else 'no'} |")
     lines += ["", "## Resonances (Section 5)", "",
               "| resonance | resonant harmonic | forcing | period (forcing periods) | r = 0 a steady state | detuning |",
@@ -415,3 +431,79 @@ def markdown(model: Declaration = PAPER) -> str:
         lines.append(f"| {res.name} | {harmonic} | {res.forcing} | {res.period_multiple} | "
                      f"{'yes' if res.trivial_branch else 'no'} | {res.detuning} |")
     return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------------------------------ a user's model
+
+def user_declaration(name: str, terms: dict) -> Declaration:
+    """A user's model from its name and ``{coefficient name: monomial text}`` (a model file's ``[terms]``).
+
+    Each coefficient gets a real symbol of its own name and a help that names its monomial, with no default
+    (a model file gives its value); a term of the paper's own (``lam = "y^3"``, ``alpha = "v"``,
+    ``beta = "v^3"``) is the paper's coefficient, whose default is the paper's car.  The names of the states,
+    time, the feedback and the forcing are refused, so that a user's coefficient can never be read as one.
+
+    Raises
+    ------
+    DeclarationError
+        One sentence on the first thing that is not well formed.
+    """
+    if not isinstance(name, str) or not name.strip() or len(name) > 200:
+        raise DeclarationError("a model's name is a nonempty text of at most 200 characters")
+    if not isinstance(terms, dict) or not terms:
+        raise DeclarationError(f"the model {name!r} has no terms beyond y'' + y")
+    out = []
+    paper = {tm.coefficient.name: tm for tm in PAPER.terms}
+    for key, text in terms.items():
+        if key in RESERVED or key in _FIELD_SYMBOL_NAMES:
+            raise DeclarationError(f"the coefficient name {key!r} is taken (by a state, time, the feedback or the "
+                                   "forcing)")
+        mono = parse_monomial(text)
+        if key in paper and paper[key].monomial == mono:      # the paper's own term, as the paper declares it
+            out.append(paper[key])
+            continue
+        latex = f"${key}$" if len(key) == 1 else rf"$\mathrm{{{key}}}$"
+        out.append(Term(Coefficient(key, sp.Symbol(key, real=True), latex, f"coefficient of {mono.text()}",
+                                    default=None, physical="none (a declared model's own coefficient)"), mono))
+    return Declaration(name.strip(), tuple(out))
+
+
+def field_functions(model: Declaration) -> list:
+    """The numeric evaluators of any declared model: its field and the field's Jacobians.
+
+    The same three functions ``generated/model.py`` has for the paper's model, with the declared
+    coefficients as arguments (in the order of ``model.field_coefficients``); each Jacobian is checked
+    against the first-order term of the field's expansion along a symbolic direction.
+    """
+    from derive.emit import FunctionSpec
+
+    fld = sp.Matrix(model.field())
+    state_args = ((y1, "y1"), (y2, "y2"), (y1d, "y1_delayed"), (y2d, "y2_delayed"), (t, "t"))
+    par_args = tuple((c.symbol, c.name) for c in model.field_coefficients)
+    wrt_par = (t,) + tuple(c.symbol for c in model.field_coefficients if c.name != "feedback_sign")
+    jacs = []
+    for wrt in ((y1, y2, y1d, y2d), wrt_par):
+        jac = fld.jacobian(wrt)
+        e = sp.Symbol("_e", real=True)
+        dirs = sp.symbols(f"_d0:{len(wrt)}", real=True)
+        moved = fld.subs({w: w + e * dv for w, dv in zip(wrt, dirs)}, simultaneous=True)
+        first = sp.diff(moved, e).subs(e, 0)
+        require(sp.simplify(first - jac * sp.Matrix(dirs)) == sp.zeros(2, 1), "J is not the field's derivative")
+        jacs.append(tuple(jac[i, j] for i in range(2) for j in range(len(wrt))))
+    names = ("y1", "y2", "y1_delayed", "y2_delayed")
+    pnames = ("t",) + tuple(c.name for c in model.field_coefficients if c.name != "feedback_sign")
+    lhs = " + ".join(f"{tm.coefficient.name}*{tm.monomial.text()}" for tm in model.terms)
+    eq = f"y'' + y + {lhs} = feedback_sign*(b1*y(t-tau) + b2*v(t-tau)) + F0*sin(Omega*t), v = y'"
+    return [
+        FunctionSpec(name="rhs", args=state_args + par_args, outputs=tuple(fld),
+                     summary=f"Vector field (dy1/dt, dy2/dt) of the declared model {model.name!r}.",
+                     equation=eq, returns=("dy1/dt", "dy2/dt")),
+        FunctionSpec(name="rhs_jacobian", args=state_args + par_args, outputs=jacs[0],
+                     summary="Jacobian of the vector field of rhs with respect to the current and the delayed state.",
+                     equation=f"d({eq})/d(y1, y2, y1(t-tau), y2(t-tau)), row by row",
+                     returns=tuple(f"d(dy{i}/dt)/d{v}" for i in (1, 2) for v in names)),
+        FunctionSpec(name="rhs_parameter_jacobian", args=state_args + par_args, outputs=jacs[1],
+                     summary="Derivatives of the vector field of rhs with respect to t and the coefficients.",
+                     equation=f"d({eq})/d({', '.join(pnames)}), row by row",
+                     returns=tuple(f"d(dy{i}/dt)/d{v}" for i in (1, 2) for v in pnames)),
+    ]

@@ -22,9 +22,10 @@ import inspect
 import os
 import warnings
 
-__all__ = ["cache_keyed_on", "sources_sha256"]
+__all__ = ["cache_keyed_on", "depends", "sources_sha256"]
 
 _DEPENDS: dict[str, tuple] = {}
+_GLOBAL = "__kernel_cache_sources__"
 
 
 def sources_sha256(*functions) -> str | None:
@@ -63,11 +64,15 @@ def _locator_class():
             return (self._inner.get_source_stamp(), self._extra)
 
         def get_disambiguator(self):
-            return self._inner.get_disambiguator()
+            # one index per set of compiled-in sources: instances of one kernel file built on different fields
+            # (a user's declared model beside the paper's) keep their own entries side by side
+            return f"{self._inner.get_disambiguator()}-{self._extra[:12]}"
 
         @classmethod
         def from_function(cls, py_func, py_file):
-            functions = _DEPENDS.get(os.path.abspath(py_file))
+            if os.path.abspath(py_file) not in _DEPENDS:
+                return None
+            functions = getattr(py_func, "__globals__", {}).get(_GLOBAL)
             if functions is None:
                 return None
             extra = sources_sha256(*functions)
@@ -104,11 +109,12 @@ def _install() -> bool:
     return True
 
 
-def cache_keyed_on(path: str, *functions) -> bool:
-    """Key the on-disk cache of the kernels defined in the file ``path`` on the sources of ``functions`` too.
+def cache_keyed_on(module_globals: dict, *functions) -> bool:
+    """Key the on-disk cache of the kernels of a module on the sources of ``functions`` too.
 
-    Call at the top of the kernel module, before its first ``numba.njit(cache=...)``, with ``__file__`` and
-    the functions the kernels compile in; use the result as ``cache=``.
+    Call at the top of the kernel module, before its first ``numba.njit(cache=...)``, with ``globals()`` and
+    the functions the kernels compile in; use the result as ``cache=``.  The functions are kept in the
+    module's globals, so several instances of one kernel file (each built on another field) are keyed apart.
 
     Returns
     -------
@@ -117,11 +123,18 @@ def cache_keyed_on(path: str, *functions) -> bool:
         False (numba's internals have changed, or a source cannot be read): they must not, and a warning
         says so.
     """
+    path = module_globals["__file__"]
     if sources_sha256(*functions) is None or not _install():
         names = ", ".join(getattr(f, "__name__", "?") for f in functions)
         warnings.warn(f"{os.path.basename(path)}: the kernel cache cannot be keyed on the sources of {names} with "
                       "this numba, so the kernels are compiled in every process (numba's on-disk cache is off)",
                       RuntimeWarning, stacklevel=2)
         return False
-    _DEPENDS[os.path.abspath(path)] = tuple(functions)
+    module_globals[_GLOBAL] = tuple(functions)
+    _DEPENDS[os.path.abspath(path)] = tuple(functions)     # the last instance's, for inspection
     return True
+
+
+def depends(module) -> tuple:
+    """The functions whose sources key the kernel cache of ``module`` (a kernel module)."""
+    return vars(module).get(_GLOBAL, ())

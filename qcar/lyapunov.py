@@ -97,7 +97,7 @@ for _fn in (_gen_model.rhs, _gen_model.rhs_jacobian):
         raise RuntimeError(f"generated.model.{_fn.__name__} takes {_names}; qcar.lyapunov binds "
                            f"(y1, y2, y1_delayed, y2_delayed, t) + {_PARAMS}: update it")
 
-_CACHE = kernel_cache.cache_keyed_on(__file__, _gen_model.rhs, _gen_model.rhs_jacobian)
+_CACHE = kernel_cache.cache_keyed_on(globals(), _gen_model.rhs, _gen_model.rhs_jacobian)
 """As in ``qcar.dde``: the on-disk kernel cache is keyed on this file and on the sources of the generated
 field and Jacobian compiled in (``qcar.kernel_cache``)."""
 

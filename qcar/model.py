@@ -34,7 +34,8 @@ from qcar import conventions
 from qcar import validation as check
 from qcar.errors import InputError
 
-__all__ = ["Model", "dimensionless", "paper_dimensionless", "call", "COEFFICIENTS", "coefficient"]
+__all__ = ["Model", "DeclaredModel", "ModelSpec", "dimensionless", "paper_dimensionless", "call", "COEFFICIENTS",
+           "coefficient"]
 
 DECLARED = {row["name"]: row for row in _declaration.COEFFICIENTS}
 """The declared coefficients by name (``generated/declaration.py``, emitted from derive/declaration.py): each
@@ -225,9 +226,133 @@ class Model:
                              "system has a single centre and no heteroclinic cycle")
         return float(_gen_melnikov.saddle_distance(self.lam))
 
+    @property
+    def field(self):
+        """The generated module of the model's vector field and its Jacobians (``generated.model``)."""
+        return _gen_model
+
+    @property
+    def declared(self) -> bool:
+        """False: the paper's model (Eq. (5)); :class:`DeclaredModel` is a user's."""
+        return False
+
     def rhs_args(self) -> tuple:
         """The parameter tail of ``generated.model.rhs``'s argument list, in its order (read from its signature)."""
         return tuple(float(getattr(self, n)) for n in _argnames(_gen_model.rhs)[5:])
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """A declared model's tables and its generated field module (``qcar.models`` builds one from a model file).
+
+    Attributes
+    ----------
+    name : str
+        The model's name.
+    key : str
+        sha256 of the declaration (its tables) and of what derived it: two specs with one key are one model.
+    tables : dict
+        The declaration's tables (``COEFFICIENTS``, ``TERMS``, ``RESONANCES``, ``MAX_COEFFICIENT``), as in
+        ``generated/declaration.py``.
+    field : module
+        Its generated ``rhs``, ``rhs_jacobian`` and ``rhs_parameter_jacobian``.
+    source : str
+        Where it came from (the model file), for messages.
+    """
+
+    name: str
+    key: str
+    tables: dict = dataclasses.field(compare=False, hash=False, repr=False)
+    field: object = dataclasses.field(compare=False, hash=False, repr=False)
+    source: str = dataclasses.field(default="", compare=False)
+
+    @property
+    def coefficients(self) -> tuple:
+        return tuple(row["name"] for row in self.tables["COEFFICIENTS"])
+
+
+def _declaration_row(name: str) -> dict:
+    """The paper's declared coefficient ``name`` (empty if it has none)."""
+    return DECLARED.get(name, {})
+
+
+class DeclaredModel:
+    """A user's declared model with its coefficients' values, validated like :class:`Model`.
+
+    Its coefficients are attributes (``m.tau``, ``m.b1``, and the terms' own names); it is immutable, compares
+    and hashes by its spec's key and its values, and is what a solver that takes any declared model
+    (``qcar.dde.solve``) is given.
+    """
+
+    __slots__ = ("spec", "_values")
+
+    def __init__(self, spec: ModelSpec, **values):
+        rows = {row["name"]: row for row in spec.tables["COEFFICIENTS"]}
+        unknown = sorted(set(values) - set(rows))
+        if unknown:
+            raise InputError(f"the model {spec.name!r} has no coefficient {unknown[0]!r}; its coefficients are "
+                             f"{', '.join(rows)}")
+        out = {}
+        limit = spec.tables["MAX_COEFFICIENT"]
+        for key, row in rows.items():
+            val = values.get(key, row["default"])
+            if val is None and row == _declaration_row(key):
+                val = paper_dimensionless()[key]                 # a term of the paper's own: the paper's car
+            if val is None:
+                raise InputError(f"the model {spec.name!r} needs a value of {key} (give it in the model file's "
+                                 f"[values] or as --coef {key}=VALUE)")
+            val = _DOMAIN_CHECK[row["domain"]](key, val)
+            if abs(val) > limit:
+                raise InputError(f"{key} = {val:g} is beyond the {limit:g} a coefficient of a dimensionless model "
+                                 "can be")
+            out[key] = val
+        object.__setattr__(self, "spec", spec)
+        object.__setattr__(self, "_values", tuple(out.items()))
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        for key, val in object.__getattribute__(self, "_values"):
+            if key == name:
+                return val
+        raise AttributeError(f"the model {self.spec.name!r} has no coefficient {name!r}")
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a DeclaredModel is immutable: use replace()")
+
+    def __eq__(self, other):
+        return isinstance(other, DeclaredModel) and (self.spec, self._values) == (other.spec, other._values)
+
+    def __hash__(self):
+        return hash((self.spec.key, self._values))
+
+    def __repr__(self):
+        vals = ", ".join(f"{k}={v!r}" for k, v in self._values)
+        return f"DeclaredModel({self.spec.name!r}, {vals})"
+
+    @property
+    def field(self):
+        """The generated module of the declared field and its Jacobians."""
+        return self.spec.field
+
+    @property
+    def declared(self) -> bool:
+        return True
+
+    def replace(self, **changes) -> "DeclaredModel":
+        """A copy with some coefficients changed (validated again)."""
+        return DeclaredModel(self.spec, **{**dict(self._values), **changes})
+
+    def unforced(self) -> "DeclaredModel":
+        return self.replace(F0=0.0)
+
+    def as_dict(self) -> dict:
+        return dict(self._values)
+
+    def rhs_args(self) -> tuple:
+        """The parameter tail of the declared ``rhs``'s argument list, in its order (read from its signature)."""
+        values = dict(self._values)
+        return tuple(float(values[n]) for n in _argnames(self.spec.field.rhs)[5:])
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(Model))
@@ -272,8 +397,15 @@ def call(fn, model: Model | None = None, /, **values):
     return fn(*args)
 
 
-def as_model(model, name: str = "model") -> Model:
-    """``model`` if it is a :class:`Model`, else one clear sentence."""
-    if not isinstance(model, Model):
-        raise InputError(f"{name} must be a qcar.model.Model, got {type(model).__name__}")
-    return model
+def as_model(model, name: str = "model", *, declared: bool = False, what: str = "this analysis"):
+    """``model`` if it is a :class:`Model` (or, with ``declared``, a :class:`DeclaredModel`), else one sentence.
+
+    A :class:`DeclaredModel` given where only the paper's model is supported is refused by name: ``what``
+    (e.g. "qcar.stability.rightmost_roots") does not take a declared model yet.
+    """
+    if isinstance(model, Model) or (declared and isinstance(model, DeclaredModel)):
+        return model
+    if isinstance(model, DeclaredModel):
+        raise InputError(f"{what} takes the paper's model (Eq. (5)) only, not the declared model "
+                         f"{model.spec.name!r}")
+    raise InputError(f"{name} must be a qcar.model.Model, got {type(model).__name__}")

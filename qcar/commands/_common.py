@@ -72,8 +72,16 @@ def sign_type(text: str) -> int:
     return int(x)
 
 
+def coef_type(text: str) -> tuple:
+    """argparse type of ``--coef NAME=VALUE``: a coefficient's name and a finite value."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), finite_float(value)
+
+
 def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, required=(), defaults=None,
-                      title="model (Eq. (5); defaults: the paper's vehicle)", vehicle=True):
+                      title="model (Eq. (5); defaults: the paper's vehicle)", vehicle=True, declared=False):
     """The coefficients of Eq. (5) as options, and ``--vehicle FILE``; λ, α, β default to the paper's vehicle.
 
     A value comes from, in order: the option given on the command line; the
@@ -91,6 +99,9 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
         Command-specific defaults (e.g. ``{"omega": 0.8}``).
     vehicle : bool
         Offer ``--vehicle FILE``.
+    declared : bool
+        Offer ``--model FILE`` (a declared model: ``qcar.models``) and ``--coef NAME=VALUE``; the command's
+        solvers must take a :class:`qcar.model.DeclaredModel`.
 
     Returns
     -------
@@ -112,6 +123,12 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
     if vehicle:
         g.add_argument("--vehicle", metavar="FILE", default=None,
                        help="a vehicle file (TOML, SI units: qcar.vehicle); options given here override it")
+    if declared:
+        g.add_argument("--model", metavar="FILE", default=None,
+                       help="a model file (TOML: qcar.models) declaring your own terms instead of Eq. (5)'s; "
+                            "its [values] are the defaults, options given here override them")
+        g.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
+                       help="set a coefficient of the --model file's model (repeatable)")
     for name in MODEL_FIELDS:
         if name not in fields:
             continue
@@ -121,7 +138,8 @@ def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, r
         g.add_argument(_FLAG[name], type=sign_type if name in _SIGN_DOMAIN else finite_float,
                        default=argparse.SUPPRESS, help=f"{_HELP[name]} (default: {default})")
     parser.set_defaults(_model_fields=tuple(fields), _model_defaults={k: base[k] for k in fields},
-                        _model_required=tuple(required), _inputs=("vehicle",) if vehicle else ())
+                        _model_required=tuple(required),
+                        _inputs=(("vehicle",) if vehicle else ()) + (("model",) if declared else ()))
     return g
 
 
@@ -162,6 +180,10 @@ def model_from_args(args, **changes):
     from qcar.errors import InputError
     from qcar.model import Model
 
+    if getattr(args, "model", None) is not None:
+        return _declared_from_args(args, changes)
+    if getattr(args, "coef", None):
+        raise InputError("--coef sets a coefficient of a --model file's model; give --model FILE")
     fields = getattr(args, "_model_fields", ())
     values = dict(getattr(args, "_model_defaults", {}))
     given_by_file = set()
@@ -185,6 +207,23 @@ def model_from_args(args, **changes):
     kw = {_MODEL_NAME.get(k, k): val for k, val in values.items()}
     kw.update(changes)
     return Model(**kw)
+
+
+def _declared_from_args(args, changes):
+    """The :class:`qcar.model.DeclaredModel` of ``--model FILE``, its values overridden by the model options given
+    and by ``--coef`` (in that order; a name given twice is refused)."""
+    from qcar.errors import InputError
+    from qcar.models import load
+
+    if getattr(args, "vehicle", None) is not None:
+        raise InputError("--model and --vehicle cannot be combined: a vehicle file maps a car onto Eq. (5); give "
+                         "one of them")
+    given = {_MODEL_NAME[k]: getattr(args, k) for k in getattr(args, "_model_fields", ()) if k in vars(args)}
+    for name, value in args.coef:
+        if name in given:
+            raise InputError(f"--coef {name}= is given twice (or also as an option)")
+        given[name] = value
+    return load(args.model, **{**given, **changes})
 
 
 def _jsonable(obj):

@@ -13,11 +13,12 @@ def register(sub):
                        description="Integrate Eq. (5), y'' + y + lam y^3 + alpha y' + beta y'^3 = "
                                    "U + F0 sin(Omega t), U = sign (b1 y(t-tau) + b2 y'(t-tau)), with constant "
                                    "history equal to the initial state, by fixed-step RK4 with the delay on "
-                                   "the grid (qcar.dde). Prints the state at --t-end.")
+                                   "the grid (qcar.dde). Prints the state at --t-end. With --model FILE, your own model "
+                                   "(its terms instead of lam y^3 + alpha y' + beta y'^3).")
     p.add_argument("--y1", type=finite_float, required=True, help="initial displacement y1(0)")
     p.add_argument("--y2", type=finite_float, required=True, help="initial velocity y2(0)")
     p.add_argument("--t-end", type=finite_float, required=True, help="final time (> 0)")
-    add_model_options(p)
+    add_model_options(p, declared=True)
     p.add_argument("--step", type=finite_float, default=None,
                    help=f"largest RK4 step (default {DEFAULT_STEP:g}; the step used divides tau)")
     p.add_argument("--escape", type=finite_float, default=None,

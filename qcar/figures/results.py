@@ -13,7 +13,12 @@ from qcar.figures import new_figure
 
 
 def model_line(model) -> str:
-    """One line naming a model's coefficients, for titles."""
+    """One line naming a model's coefficients, for titles (a declared model: its name and its own terms too)."""
+    if getattr(model, "declared", False):
+        terms = ", ".join(f"{row['coefficient']} = {getattr(model, row['coefficient']):.4g} ({row['monomial']})"
+                          for row in model.spec.tables["TERMS"])
+        return (f"{model.spec.name}: {terms}, b1 = {model.b1:.4g}, b2 = {model.b2:.4g}, τ = {model.tau:.4g}, "
+                f"F0 = {model.F0:.4g}, Ω = {model.Omega:.4g}, sign {model.feedback_sign:+d}")
     return (f"λ = {model.lam:.4g}, α = {model.alpha:.4g}, β = {model.beta:.4g}, b1 = {model.b1:.4g}, "
             f"b2 = {model.b2:.4g}, τ = {model.tau:.4g}, F0 = {model.F0:.4g}, Ω = {model.Omega:.4g}, "
             f"sign {model.feedback_sign:+d}")
@@ -34,7 +39,8 @@ def trajectory(t, y1, y2, model, escaped_at=None):
     b.grid(alpha=0.3)
     b.legend(fontsize=8)
     note = "" if escaped_at is None else f", escaped at t = {escaped_at:.4g}"
-    fig.suptitle(f"Eq. (5) from one initial state{note}\n{model_line(model)}", fontsize=9)
+    what = "The declared model" if getattr(model, "declared", False) else "Eq. (5)"
+    fig.suptitle(f"{what} from one initial state{note}\n{model_line(model)}", fontsize=9)
     return fig
 
 

@@ -204,8 +204,8 @@ def test_results_identical_for_any_steps_per_kernel_call_and_packing(history, mo
     # packs the live trajectories into fewer blocks as others escape; one call for the whole run without
     # packing, 1 step per call, odd call lengths that grow as trajectories escape, with packing, agree bitwise
     packs = []
-    pack = dde._pack
-    monkeypatch.setattr(dde, "_pack", lambda *a: packs.append(a[-1]) or pack(*a))
+    pack = dde._KERNELS._pack
+    monkeypatch.setattr(dde._KERNELS, "_pack", lambda *a: packs.append(a[-1]) or pack(*a))
     monkeypatch.setattr(dde, "_CALL_WORK", 1 << 62)
     monkeypatch.setattr(dde, "_MIN_PACKED_BLOCKS", 1 << 62)
     whole = mixed_run(history=history)
@@ -333,11 +333,11 @@ def test_negative_delay_refused():
 
 
 def test_kernel_cache_is_keyed_on_the_compiled_rhs():
-    # numba stamps a kernel's cache with qcar/dde.py only; qcar.kernel_cache adds the source of the rhs
+    # numba stamps a kernel's cache with its own file only; qcar.kernel_cache adds the source of the rhs
     from qcar import kernel_cache
 
     assert dde._CACHE
-    assert kernel_cache._DEPENDS[os.path.abspath(dde.__file__)] == (dde._gen_model.rhs,)
+    assert kernel_cache.depends(dde._KERNELS) == (dde._gen_model.rhs,)
 
 
 _RUN_WITH_RHS = (
@@ -364,9 +364,9 @@ def test_changed_rhs_is_compiled_afresh_and_then_cached_under_its_own_key(tmp_pa
 
     real = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0, quiet=True).y1[0]   # compiles or loads the kernels
     here = Path(dde._advance._cache._cache_path)
-    there = tmp_path / "numba" / _CacheLocator.get_suitable_cache_subpath(dde.__file__)
+    there = tmp_path / "numba" / _CacheLocator.get_suitable_cache_subpath(dde._KERNELS.__file__)
     there.mkdir(parents=True)
-    for f in here.glob("dde.*"):
+    for f in here.glob("_dde_kernels.*"):
         shutil.copy2(f, there / f.name)
     (tmp_path / "harmonic.py").write_text(
         "def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):\n"

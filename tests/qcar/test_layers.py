@@ -19,7 +19,8 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io",
                 "qcar.refine", "qcar.hopf", "qcar.lyapunov", "qcar.limits", "qcar.vehicle", "qcar.orbits",
                 "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",
-                "qcar.parameters", "qcar.progress", "qcar.kernel_cache")
+                "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
+                "qcar._dde_kernels")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 
@@ -93,7 +94,7 @@ def test_no_import_circle():
     assert not cycles, f"import circles: {cycles[:3]}"
 
 
-NOT_SOLVERS = ("qcar", "qcar.__main__", "qcar.cli", "qcar.reports", "qcar.figures",
+NOT_SOLVERS = ("qcar", "qcar.__main__", "qcar.cli", "qcar.reports", "qcar.figures", "qcar.models",
                "qcar.commands", "qcar.studies", "qcar.sweep", "qcar.sweep.plot")
 """The layers above the solvers (and qcar's package files); every other module of qcar/ is a solver."""
 

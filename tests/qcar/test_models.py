@@ -1,0 +1,262 @@
+"""A user's declared model (qcar.models): the model file, its derivation and cache, and the shipped models
+against independent results (textbook formulas integrated with scipy on the emitted field, and qcar.dde)."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from qcar import models
+from qcar.errors import InputError
+from qcar.model import DeclaredModel, Model
+
+REPO = Path(__file__).resolve().parents[2]
+SHIPPED = REPO / "examples" / "models"
+
+pytestmark = pytest.mark.xdist_group("declared-models")   # one worker compiles a declared model's kernels once
+
+
+def _write(tmp_path, text, name="m.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def _free(model, y0, t_end, **kw):
+    """The declared model's emitted field integrated by scipy's DOP853 (τ = 0: an ODE), as (t, y1, y2)."""
+    args = model.rhs_args()
+    f = model.field.rhs
+    sol = solve_ivp(lambda t, y: f(y[0], y[1], y[0], y[1], t, *args), (0.0, t_end), y0, method="DOP853",
+                    rtol=1e-11, atol=1e-12, dense_output=True, **kw)
+    assert sol.success
+    return sol
+
+
+# ------------------------------------------------------------------------------------------ the file
+
+@pytest.mark.parametrize("text, why", [
+    ("[terms]\nc = 'v'\n[values]\nc = 1.0\n", "no \\[model\\] table"),
+    ("[model]\nname = 'x'\n[values]\n", "no \\[terms\\] table"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n", "no \\[values\\] table"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\nc = 1.0\n[road]\nA = 1\n", "a section \\[road\\]"),
+    ("[model]\nname = 'x'\nkind = 'y'\n[terms]\nc = 'v'\n[values]\nc = 1.0\n", "exactly one key"),
+    ("[model]\nname = 'x'\n[terms]\nc = 3\n[values]\nc = 1.0\n", "is not text"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\nc = nan\n", "not a finite number"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\nc = true\n", "not a finite number"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v^4'\n[values]\nc = 1.0\n", "powers are 1, 2 or 3"),
+    ("[model]\nname = 'x'\n[terms]\ntau = 'v'\n[values]\ntau = 1.0\n", "is taken"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\nd = 'v'\n[values]\nc = 1.0\nd = 1.0\n", "monomial v twice"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\n", "needs a value of c"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\nc = 1.0\nzz = 2.0\n", "no coefficient 'zz'"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\nc = 1.0\ntau = -1.0\n", "tau"),
+    ("[model]\nname = 'x'\n[terms]\nc = 'v'\n[values]\nc = 1.0\nfeedback_sign = 2.0\n", "feedback_sign"),
+    ("[model]\nname = 'x'\n[terms]\nif = 'v'\n[values]\n'if' = 1.0\n", "keyword"),
+    ("not toml [", "not"),
+])
+def test_a_faulty_model_file_is_one_sentence(tmp_path, text, why):
+    with pytest.raises(InputError, match=why):
+        models.load(_write(tmp_path, text))
+
+
+def test_the_quadratic_damper_file_is_the_model_it_declares():
+    m = models.load(SHIPPED / "quadratic-damper.toml", tau=0.3)
+    assert isinstance(m, DeclaredModel) and m.declared and m.spec.name == "quadratic damper"
+    assert (m.lam, m.alpha, m.beta, m.c, m.tau) == (0.08, 0.02, 0.0, 0.05, 0.3)
+    assert m.replace(c=0.1).c == 0.1 and m.c == 0.05 and m.replace(c=0.05) == m and hash(m.replace(c=0.05)) == hash(m)
+    with pytest.raises(AttributeError):
+        m.c = 1.0
+    # the emitted field at random points against the declared equation written out here
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        y1, y2, d1, d2, t = rng.uniform(-2, 2, 5)
+        got = m.field.rhs(y1, y2, d1, d2, t, *m.rhs_args())
+        want = (-y1 - 0.08 * y1**3 - 0.02 * y2 - 0.05 * y2 * abs(y2) + (0.0 * d1 + 0.0 * d2)
+                + 0.0 * math.sin(0.8 * t))
+        assert got[0] == y2 and got[1] == pytest.approx(want, rel=1e-14, abs=1e-14)
+
+
+def test_the_declared_jacobians_are_the_fields_derivatives():
+    m = models.load(SHIPPED / "quadratic-damper.toml", tau=0.3, b1=0.4, b2=-0.2, F0=0.3)
+    rng = np.random.default_rng(4)
+    f, J, P = m.field.rhs, m.field.rhs_jacobian, m.field.rhs_parameter_jacobian
+    args = m.rhs_args()
+    names = ["t", "lam", "alpha", "beta", "c", "b1", "b2", "F0", "Omega"]
+    for _ in range(20):
+        x = rng.uniform(-1.5, 1.5, 5)
+        x[1] += np.sign(x[1]) * 0.1          # away from v = 0, where v|v| has no second derivative
+        jac = np.array(J(*x, *args), dtype=float).reshape(2, 4)
+        for k in range(4):
+            h = 1e-6
+            up, dn = x.copy(), x.copy()
+            up[k] += h
+            dn[k] -= h
+            fd = (np.array(f(*up, *args)) - np.array(f(*dn, *args))) / (2 * h)
+            assert jac[:, k] == pytest.approx(fd, abs=1e-7)
+        pj = np.array(P(*x, *args), dtype=float).reshape(2, len(names))
+        vals = dict(zip(["lam", "alpha", "beta", "c", "b1", "b2", "F0", "Omega", "feedback_sign"], args))
+        for k, name in enumerate(names):
+            if name == "t":
+                continue
+            h = 1e-6
+            up = m.replace(**{name: vals[name] + h}).rhs_args()
+            dn = m.replace(**{name: vals[name] - h}).rhs_args()
+            fd = (np.array(f(*x, *up)) - np.array(f(*x, *dn))) / (2 * h)
+            assert pj[:, k] == pytest.approx(fd, abs=1e-7), name
+
+
+def test_the_papers_model_file_is_the_papers_model():
+    # paper.toml declares Eq. (5)'s terms and gives no values: the paper's car, and the same field code
+    m = models.load(SHIPPED / "paper.toml", tau=0.4, b1=0.3, b2=0.8, F0=0.2624, feedback_sign=-1)
+    ref = Model(tau=0.4, b1=0.3, b2=0.8, F0=0.2624, feedback_sign=-1)
+    assert m.rhs_args() == ref.rhs_args()
+    import inspect
+
+    from generated import model as gen
+
+    def body(fn):
+        return inspect.getsource(fn).split('"""')[2]
+    for name in ("rhs", "rhs_jacobian", "rhs_parameter_jacobian"):
+        assert body(getattr(m.field, name)) == body(getattr(gen, name)), name
+
+
+def test_the_derivation_is_cached_and_a_second_process_reads_it(tmp_path):
+    text = (SHIPPED / "asymmetric-spring.toml").read_text().replace('name = "asymmetric spring"',
+                                                                    'name = "asymmetric spring, cached"')
+    path = _write(tmp_path, text)
+    env = dict(os.environ, QCAR_CACHE_DIR=str(tmp_path / "cache"))
+    code = ("import sys, json; from qcar import models; m = models.load(sys.argv[1]); "
+            "print(json.dumps({'file': m.field.__file__, 'derived': 'derive.declaration' in sys.modules}))")
+    runs = [json.loads(subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True,
+                                      text=True, check=True, timeout=300).stdout) for _ in range(2)]
+    assert runs[0]["file"] == runs[1]["file"] and runs[0]["file"].startswith(str(tmp_path / "cache" / "models"))
+    assert runs[0]["derived"] and not runs[1]["derived"]        # the second run derived nothing
+    assert not [p for p in (tmp_path / "cache" / "models").iterdir() if p.name.startswith(".tmp")]
+
+
+# ------------------------------------------------------------------------------------------ the shipped models
+
+def test_van_der_pol_limit_cycle_has_amplitude_two():
+    # y'' + y - mu (1 - y^2) y' = 0: for small mu the limit cycle is r = 2 + O(mu^2), from any start
+    m = models.load(SHIPPED / "van-der-pol-duffing.toml")
+    mu = -m.alpha
+    assert m.c == mu and m.lam == 0.0 and mu <= 0.1
+    for y0 in ([0.1, 0.0], [3.5, 0.0]):
+        sol = _free(m, y0, 600.0)
+        t = np.linspace(500.0, 600.0, 20001)
+        amp = np.max(np.abs(sol.sol(t)[0]))
+        assert amp == pytest.approx(2.0, abs=2 * mu**2), y0
+
+
+def test_quadratic_damper_at_resonance_has_its_equivalent_damping_amplitude():
+    # y'' + y + c v|v| = F0 sin t: the equivalent viscous damping of c v|v| at amplitude r and frequency 1 is
+    # (8/(3 pi)) c r (energy per cycle c r^3 int |cos|^3 = (8/3) c r^3), so at resonance pi F0 r = (8/3) c r^3,
+    # r^2 = 3 pi F0 / (8 c) (to first order in c r)
+    # (integrated by qcar.dde on the declared field: the scipy agreement is tested below)
+    from qcar import dde
+
+    F0 = 0.002
+    m = models.load(SHIPPED / "quadratic-damper.toml", lam=0.0, alpha=0.0, beta=0.0, F0=F0, Omega=1.0)
+    t = np.linspace(2800.0, 3000.0, 20001)
+    errors = []
+    for c in (0.05, 0.0125):                # a smaller c r is closer to first order
+        r = math.sqrt(3 * math.pi * F0 / (8 * c))
+        sol = dde.solve(m.replace(c=c), -r, 0.0, 3000.0, sample_times=t, quiet=True)
+        amp = np.max(np.abs(sol.samples[:, 0, 0]))
+        errors.append(abs(amp / r - 1))
+    assert errors[0] < 1e-3 and errors[1] < errors[0], errors      # a wrong constant (pi/4 for 8/(3 pi)) is 8 %
+
+
+def _period(sol, t0, t1):
+    """The mean period of y1 between t0 and t1 from its upward zero crossings (interpolated)."""
+    t = np.linspace(t0, t1, int((t1 - t0) * 200) + 1)
+    y = sol.sol(t)[0]
+    k = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
+    cross = t[k] - y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k])
+    return (cross[-1] - cross[0]) / (len(cross) - 1)
+
+
+def test_asymmetric_spring_shifts_the_frequency_as_lindstedt_says():
+    # y'' + y + a2 y^2 + a3 y^3 = 0: omega = 1 + (3 a3/8 - 5 a2^2/12) A^2 + O(A^3) (Lindstedt-Poincare)
+    base = models.load(SHIPPED / "asymmetric-spring.toml", alpha=0.0)
+    a2, a3, A = base.a2, base.a3, 0.05
+    shift = (3 * a3 / 8 - 5 * a2**2 / 12) * A**2
+    assert abs(shift) > 1e-4                # the example's values do not cancel
+    sol = _free(base, [A, 0.0], 400.0)
+    omega = 2 * math.pi / _period(sol, 0.0, 400.0)
+    assert omega - 1 == pytest.approx(shift, rel=0.05), (omega - 1, shift)
+
+
+def test_a_linear_term_shifts_the_linear_frequency_exactly(tmp_path):
+    # y'' + y + k y = 0 oscillates at sqrt(1 + k)
+    path = _write(tmp_path, "[model]\nname = 'stiffer'\n[terms]\nk = 'y'\n[values]\nk = 0.44\n")
+    m = models.load(path)
+    sol = _free(m, [0.3, 0.0], 200.0)
+    assert 2 * math.pi / _period(sol, 0.0, 200.0) == pytest.approx(math.sqrt(1.44), rel=1e-7)
+
+
+def test_the_integrator_takes_a_declared_model_and_agrees_with_scipy():
+    # qcar.dde on the declared field (compiled for it) against DOP853 on the same emitted field
+    from qcar import dde
+
+    m = models.load(SHIPPED / "quadratic-damper.toml", F0=0.3, Omega=0.9)
+    got = dde.solve(m, [0.1, -0.4], [0.0, 0.2], 30.0, quiet=True)
+    for k, y0 in enumerate(([0.1, 0.0], [-0.4, 0.2])):
+        ref = _free(m, y0, 30.0).sol(30.0)
+        assert (got.y1[k], got.y2[k]) == pytest.approx(tuple(ref), abs=1e-8)
+    with pytest.raises(InputError, match="paper's model"):
+        from qcar import stability
+
+        stability.rightmost_roots(m)
+
+
+def test_simulate_and_derive_take_a_model_file(qcar_main, tmp_path):
+    res = qcar_main("simulate", "--model", str(SHIPPED / "quadratic-damper.toml"), "--coef", "c=0.1", "--F0", "0.3",
+                    "--y1", "0.1", "--y2", "0", "--t-end", "30", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    m = models.load(SHIPPED / "quadratic-damper.toml", c=0.1, F0=0.3)
+    ref = _free(m, [0.1, 0.0], 30.0).sol(30.0)
+    assert (out["y1"], out["y2"]) == pytest.approx(tuple(ref), abs=1e-8)
+    for bad, why in ((["--coef", "zz=1"], "no coefficient 'zz'"), (["--coef", "c"], "NAME=VALUE"),
+                     (["--coef", "c=1", "--coef", "c=2"], "twice"),
+                     (["--vehicle", str(REPO / "examples" / "vehicles" / "softening.toml")], "cannot be combined")):
+        res = qcar_main("simulate", "--model", str(SHIPPED / "quadratic-damper.toml"), *bad, "--y1", "0.1", "--y2",
+                        "0", "--t-end", "1")
+        assert res.returncode == 2 and why in res.stderr, (bad, res.stderr)
+    res = qcar_main("derive", "--model", str(SHIPPED / "quadratic-damper.toml"), "--out", str(tmp_path / "qd"))
+    assert res.returncode == 0, res.stderr
+    assert {p.name for p in (tmp_path / "qd").iterdir()} >= {"declaration.py", "model.py", "model.md"}
+    assert "c*y2*abs(y2)" in (tmp_path / "qd" / "model.py").read_text()
+    res = qcar_main("derive", "--model", str(SHIPPED / "quadratic-damper.toml"))
+    assert res.returncode == 2 and "needs --out" in res.stderr
+
+
+DOC = REPO / "docs" / "models.md"
+
+
+@pytest.mark.parametrize("example", [line[2:].strip() for line in DOC.read_text().splitlines()
+                                     if line.startswith("$ qcar ")])
+def test_the_pages_examples_run(example, tmp_path, qcar_main):
+    import shlex
+
+    argv = [a.replace("examples/", str(REPO / "examples") + os.sep, 1) if a.startswith("examples/") else a
+            for a in shlex.split(example)[1:]]
+    r = qcar_main(*argv, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+
+
+def test_the_pages_python_block_runs(capsys, monkeypatch):
+    import re
+
+    monkeypatch.chdir(REPO)
+    blocks = re.findall(r"```python\n(.*?)```", DOC.read_text(), flags=re.S)
+    assert blocks
+    for block in blocks:
+        exec(compile(block, "docs/models.md", "exec"), {"__name__": "docs_models"})
+    assert "y1 at t = 50" in capsys.readouterr().out
