@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from derive.checks import require
-from derive.symbols import F0, Omega, alpha, b1, b2, beta, lam, sfb, t, tau, y1, y1d, y2, y2d
+from derive.symbols import F0, Omega, alpha, b1, b2, beta, lam, mu, sfb, t, tau, y1, y1d, y2, y2d
 
 GENERATED_NAME = "declaration"
 
@@ -506,4 +506,59 @@ def field_functions(model: Declaration) -> list:
                      summary="Derivatives of the vector field of rhs with respect to t and the coefficients.",
                      equation=f"d({eq})/d({', '.join(pnames)}), row by row",
                      returns=tuple(f"d(dy{i}/dt)/d{v}" for i in (1, 2) for v in pnames)),
+    ]
+
+
+def linear_coefficients(model: Declaration) -> tuple:
+    """The coefficients of the declared model's linear terms (y and v), in declared order."""
+    return tuple(tm.coefficient for tm in model.terms if tm.monomial.linear)
+
+
+def stability_functions(model: Declaration) -> list:
+    """Linear stability of the origin of any declared model, as Section 3 does it for Eq. (5).
+
+    y = 0 is an equilibrium of every declared model (every term vanishes there: each monomial has degree
+    >= 1), and only the linear terms survive in the Jacobians at y = 0 (|y|, |v| terms have a zero derivative
+    there), so A0 = ∂f/∂y(0), A1 = ∂f/∂y(t−τ)(0) and p(μ) = det(μI − A0 − A1 e^{−μτ}) involve b1, b2, τ, the
+    feedback sign and the coefficients of y and v only.  The same five functions (names, arguments) as
+    ``generated/stability.py`` emits for the paper's model.
+    """
+    from derive.emit import FunctionSpec
+
+    f = sp.Matrix(model.field()).subs(F0, 0)
+    origin = {y1: 0, y2: 0, y1d: 0, y2d: 0}
+    require(sp.simplify(f.subs(origin)) == sp.zeros(2, 1), "y = 0 is not an equilibrium of the unforced model")
+    A0 = f.jacobian((y1, y2)).subs(origin)
+    A1 = f.jacobian((y1d, y2d)).subs(origin)
+    require(not (A0.free_symbols | A1.free_symbols) - {b1, b2, sfb} - {c.symbol for c in linear_coefficients(model)},
+            "the linearisation at y = 0 involves more than the linear terms and the feedback")
+    E = sp.exp(-mu * tau)
+    char = sp.expand((mu * sp.eye(2) - A0 - A1 * E).det())
+    lin = tuple((c.symbol, c.name) for c in linear_coefficients(model))
+    qp_args = ((mu, "mu"), (b1, "b1"), (b2, "b2"), (tau, "tau")) + lin + ((sfb, "feedback_sign"),)
+    lin_args = lin + ((b1, "b1"), (b2, "b2"), (sfb, "feedback_sign"))
+    c2, c1, c0 = sp.Poly(char.subs(tau, 0), mu).all_coeffs()
+    named = " + ".join(f"{c.name} {tm.monomial.text()}" for c, tm in
+                       ((tm.coefficient, tm) for tm in model.terms if tm.monomial.linear)) or "no linear term"
+    return [
+        FunctionSpec(name="quasi_polynomial", args=qp_args, outputs=(char,),
+                     summary="Characteristic quasi-polynomial p(mu) of the linearised delayed feedback (complex).",
+                     equation=f"det(mu I - A0 - A1 exp(-mu tau)) of the declared model linearised at y = 0 ({named})",
+                     returns=("p",)),
+        FunctionSpec(name="quasi_polynomial_dmu", args=qp_args, outputs=(sp.diff(char, mu),),
+                     summary="Derivative dp/dmu of the characteristic quasi-polynomial (complex), for Newton's method.",
+                     equation="d/dmu of the characteristic quasi-polynomial", returns=("dp/dmu",)),
+        FunctionSpec(name="quasi_polynomial_gain_gradient", args=qp_args,
+                     outputs=(sp.diff(char, b1), sp.diff(char, b2)),
+                     summary="Gradient (dp/db1, dp/db2) of the quasi-polynomial (complex), for root-crossing "
+                             "directions.",
+                     equation="d/db1 and d/db2 of the characteristic quasi-polynomial", returns=("dp/db1", "dp/db2")),
+        FunctionSpec(name="quadratic_coefficients_no_delay", args=lin_args, outputs=(c2, c1, c0),
+                     summary="Coefficients (c2, c1, c0) of p(mu) at tau = 0, a quadratic c2 mu^2 + c1 mu + c0.",
+                     equation="the characteristic quasi-polynomial at tau = 0", returns=("c2", "c1", "c0")),
+        FunctionSpec(name="linearised_matrices", args=lin_args, outputs=tuple(A0) + tuple(A1),
+                     summary="Matrices of the linearised DDE y' = A0 y(t) + A1 y(t-tau) at y = 0, row by row.",
+                     equation="the Jacobians of the declared field at y = 0, F0 = 0",
+                     returns=("A0[0,0]", "A0[0,1]", "A0[1,0]", "A0[1,1]", "A1[0,0]", "A1[0,1]", "A1[1,0]",
+                              "A1[1,1]")),
     ]

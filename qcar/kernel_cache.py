@@ -29,9 +29,13 @@ _GLOBAL = "__kernel_cache_sources__"
 
 
 def sources_sha256(*functions) -> str | None:
-    """sha256 of the concatenated sources of ``functions`` (None if a source is unavailable)."""
+    """sha256 of the modules and sources of ``functions`` (None if a source is unavailable).
+
+    The module's name is part of it: a cached kernel refers to the functions it calls by their module, which
+    must be importable under that name when the kernel is loaded again.
+    """
     try:
-        text = "".join(inspect.getsource(f) for f in functions)
+        text = "".join(f"{f.__module__}\n{inspect.getsource(f)}" for f in functions)
     except (OSError, TypeError):
         return None
     return hashlib.sha256(text.encode()).hexdigest()

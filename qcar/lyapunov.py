@@ -300,6 +300,8 @@ class LyapunovResult:
 def _models(models) -> list:
     if isinstance(models, Model):
         return [models]
+    if getattr(models, "declared", False):
+        as_model(models, what="qcar.lyapunov (the tangent dynamics of the paper's field)")   # refused by name
     try:
         out = [as_model(m) for m in models]
     except TypeError:

@@ -386,11 +386,12 @@ def call(fn, model: Model | None = None, /, **values):
     extra = set(values) - set(names)
     if extra:
         raise TypeError(f"{fn.__name__} takes no argument {sorted(extra)[0]!r}; it takes {', '.join(names)}")
+    own = () if model is None else (model.spec.coefficients if isinstance(model, DeclaredModel) else COEFFICIENTS)
     args = []
     for n in names:
         if n in values:
             args.append(values[n])
-        elif model is not None and n in COEFFICIENTS:
+        elif n in own:
             args.append(getattr(model, n))
         else:
             raise TypeError(f"{fn.__name__} needs {n!r}")

@@ -117,12 +117,18 @@ def _single_thread_blas():
 # --------------------------------------------------------------------------
 # the quasi-polynomial, its derivative and gain gradient, bound by name
 
+def _fns(model):
+    """The generated stability functions of ``model``: generated.stability, or a declared model's own
+    (derived alike from its field by derive.declaration.stability_functions)."""
+    return model.field if model.declared else _gen
+
+
 def _p(mu, model: Model, **gains):
-    return call(_gen.quasi_polynomial, model, mu=mu, **gains)
+    return call(_fns(model).quasi_polynomial, model, mu=mu, **gains)
 
 
 def _dp(mu, model: Model, **gains):
-    return call(_gen.quasi_polynomial_dmu, model, mu=mu, **gains)
+    return call(_fns(model).quasi_polynomial_dmu, model, mu=mu, **gains)
 
 
 # --------------------------------------------------------------------------
@@ -195,12 +201,12 @@ def generator_matrix(model: Model, nodes=_FIRST_NODES) -> np.ndarray:
     ndarray
         The matrix whose eigenvalues approximate the roots of Eq. (9).
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     tau = model.tau
     if tau == 0:
         raise InputError("tau must be > 0 for the pseudospectral generator (tau = 0 is an ODE)")
     n = check.integer_at_least("nodes", nodes, 2)
-    m = np.array(call(_gen.linearised_matrices, model), dtype=float)
+    m = np.array(call(_fns(model).linearised_matrices, model), dtype=float)
     A0, A1 = m[:4].reshape(2, 2), m[4:].reshape(2, 2)
     D, _ = chebyshev_differentiation(n)
     # theta = tau (x - 1)/2 maps [-1, 1] onto [-tau, 0], so d/dtheta = (2/tau) d/dx.
@@ -306,11 +312,11 @@ def rightmost_roots(model: Model, count=6) -> RootsResult:
         For count < 1; :class:`RootsNotConverged` (an InputError) if two successive discretisations do not
         agree up to N = 384.
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     count = check.integer_at_least("count", count, 1)
     b1, b2, tau = model.b1, model.b2, model.tau
     if tau == 0 or (b1 == 0 and b2 == 0):
-        c = np.array(call(_gen.quadratic_coefficients_no_delay, model), dtype=float)
+        c = np.array(call(_fns(model).quadratic_coefficients_no_delay, model), dtype=float)
         roots, _ = _newton(np.roots(c).astype(complex), model)
         roots = _truncate(_real_pairs(roots, model), count)
         nodes = 0

@@ -218,11 +218,19 @@ def _declared_from_args(args, changes):
     if getattr(args, "vehicle", None) is not None:
         raise InputError("--model and --vehicle cannot be combined: a vehicle file maps a car onto Eq. (5); give "
                          "one of them")
+    from qcar.models import read_model_file
+
     given = {_MODEL_NAME[k]: getattr(args, k) for k in getattr(args, "_model_fields", ()) if k in vars(args)}
     for name, value in args.coef:
         if name in given:
             raise InputError(f"--coef {name}= is given twice (or also as an option)")
         given[name] = value
+    _, _, in_file = read_model_file(args.model)
+    missing = [k for k in getattr(args, "_model_required", ()) if _MODEL_NAME[k] not in given
+               and _MODEL_NAME[k] not in in_file]
+    if missing:
+        raise InputError(f"{', '.join(_FLAG[k] for k in missing)} must be given (or come from the --model file's "
+                         "[values])")
     return load(args.model, **{**given, **changes})
 
 

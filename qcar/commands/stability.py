@@ -64,7 +64,7 @@ def register(sub):
                       description="Rightmost roots of Eq. (9), sorted by decreasing real part, complex pairs as "
                                   "both conjugates, each with its residual |p(mu)|. At tau = 0 (or b1 = b2 = 0) "
                                   "the equation is a quadratic and its two roots are given.")
-    add_model_options(r, ("alpha", "b1", "b2", "feedback_sign", "tau"), required=("b1", "b2", "tau"),
+    add_model_options(r, ("alpha", "b1", "b2", "feedback_sign", "tau"), required=("b1", "b2", "tau"), declared=True,
                       title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's)")
     r.add_argument("--count", type=integer, default=6,
                    help="number of roots (a complex pair is not split, so one more may be listed)")

@@ -84,9 +84,12 @@ def roots(res, model):
     ax.set_ylabel("Im μ")
     ax.grid(alpha=0.3)
     verdict = "unstable" if np.any(z.real > 0) else "stable"
-    ax.set_title(f"rightmost roots of Eq. (9): the origin is {verdict}\n"
-                 f"b1 = {model.b1:.4g}, b2 = {model.b2:.4g}, τ = {model.tau:.4g}, α = {model.alpha:.4g}, "
-                 f"sign {model.feedback_sign:+d}", fontsize=8)
+    if getattr(model, "declared", False):
+        ax.set_title(f"rightmost characteristic roots: the origin is {verdict}\n{model_line(model)}", fontsize=8)
+    else:
+        ax.set_title(f"rightmost roots of Eq. (9): the origin is {verdict}\n"
+                     f"b1 = {model.b1:.4g}, b2 = {model.b2:.4g}, τ = {model.tau:.4g}, α = {model.alpha:.4g}, "
+                     f"sign {model.feedback_sign:+d}", fontsize=8)
     return fig
 
 

@@ -209,10 +209,10 @@ def test_the_integrator_takes_a_declared_model_and_agrees_with_scipy():
     for k, y0 in enumerate(([0.1, 0.0], [-0.4, 0.2])):
         ref = _free(m, y0, 30.0).sol(30.0)
         assert (got.y1[k], got.y2[k]) == pytest.approx(tuple(ref), abs=1e-8)
-    with pytest.raises(InputError, match="paper's model"):
-        from qcar import stability
+    with pytest.raises(InputError, match="paper's model"):   # an analysis that does not take one yet says so
+        from qcar import lyapunov
 
-        stability.rightmost_roots(m)
+        lyapunov.largest_lyapunov(m, 0.1, 0.0, 20.0)
 
 
 def test_simulate_and_derive_take_a_model_file(qcar_main, tmp_path):
@@ -260,3 +260,39 @@ def test_the_pages_python_block_runs(capsys, monkeypatch):
     for block in blocks:
         exec(compile(block, "docs/models.md", "exec"), {"__name__": "docs_models"})
     assert "y1 at t = 50" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------------------ linear stability
+
+def test_the_roots_of_a_declared_model_solve_its_own_characteristic_equation(tmp_path):
+    # y'' + y + k y + alpha v + c v|v| = s (b1 y(t-tau) + b2 v(t-tau)): linearised at 0 the |v| term vanishes,
+    # mu^2 + alpha mu + 1 + k - s (b1 + b2 mu) e^{-mu tau} = 0 (written out here)
+    from qcar.stability import rightmost_roots
+
+    path = _write(tmp_path, "[model]\nname = 'stiffer, quadratic damper'\n[terms]\nk = 'y'\nalpha = 'v'\n"
+                            "c = 'v*|v|'\n[values]\nk = 0.44\nalpha = 0.05\nc = 0.3\n")
+    for sign in (1, -1):
+        m = models.load(path, b1=0.3, b2=0.2, tau=0.4, feedback_sign=sign)
+        res = rightmost_roots(m, count=4)
+        z = res.roots
+        p = z**2 + 0.05 * z + 1.44 - sign * (0.3 + 0.2 * z) * np.exp(-z * 0.4)
+        assert np.all(np.abs(p) < 1e-9), p
+        # the paper's model with the same linear part has other roots (its stiffness is 1, not 1 + k)
+        ref = rightmost_roots(Model(alpha=0.05, b1=0.3, b2=0.2, tau=0.4, feedback_sign=sign), count=4)
+        assert abs(ref.spectral_abscissa - res.spectral_abscissa) > 1e-3
+
+
+def test_the_spectral_abscissa_is_the_growth_rate_of_a_simulated_small_motion(qcar_main):
+    # the quadratic damper near y = 0 grows (or decays) at Re of its rightmost root: qcar.dde against the roots
+    from qcar import dde
+
+    res = qcar_main("stability", "roots", "--model", str(SHIPPED / "quadratic-damper.toml"), "--tau", "0.4",
+                    "--b1", "0.3", "--b2", "0.2", "--count", "2", "--json")
+    assert res.returncode == 0, res.stderr
+    sigma = json.loads(res.stdout)["spectral_abscissa"]
+    m = models.load(SHIPPED / "quadratic-damper.toml", tau=0.4, b1=0.3, b2=0.2)
+    t = np.arange(0.0, 200.0, 0.01)
+    y = dde.solve(m, 1e-7, 0.0, 200.0, sample_times=t, quiet=True).samples[:, 0, 0]
+    k = np.nonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:]) & (t[1:-1] > 60.0))[0] + 1
+    slope = np.polyfit(t[k], np.log(y[k]), 1)[0]
+    assert abs(sigma) > 0.01 and slope == pytest.approx(sigma, abs=2e-4), (slope, sigma)
