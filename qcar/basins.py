@@ -133,7 +133,11 @@ class BasinResult:
 
 def default_escape(model: Model) -> float:
     """``ESCAPE_FACTOR`` times the saddle distance sqrt(-1/lam) (needs lam < 0)."""
-    model = as_model(model)
+    model = as_model(model, declared=True)
+    if model.declared:
+        raise InputError(f"the declared model {model.spec.name!r} has no default escape radius (the default is "
+                         f"{ESCAPE_FACTOR:g} x the saddle distance of Eq. (5)'s softening spring); give it "
+                         "explicitly (--escape)")
     if not model.has_saddles:
         raise InputError(f"lam = {model.lam:g} >= 0 (a hardening spring) has no saddles to set the escape radius; "
                          "give the escape radius explicitly")
@@ -205,7 +209,7 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     BasinResult
         With refinement, ``step`` is the finest step reached and ``coarse_step``, ``refined`` are set.
     """
-    params = as_model(params, "params")
+    params = as_model(params, "params", declared=True)
     n = check.integer_at_least("grid", grid, 8)
     win = _window(window)
     periods = check.positive("periods", periods)
@@ -594,7 +598,7 @@ def escape_outcomes(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFA
     (labels, BasinResult)
         ``labels`` int8 (N, N) as ``BasinResult.safe``; the result's ``safe`` is ``labels == 0``.
     """
-    params = as_model(params, "params")
+    params = as_model(params, "params", declared=True)
     n = check.integer_at_least("grid", grid, 8)
     win = _window(window)
     periods = check.positive("periods", periods)

@@ -300,7 +300,7 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
     -------
     Refinement
     """
-    params = as_model(params, "params")
+    params = as_model(params, "params", declared=True)
     y1 = check.finite_array("y1", np.atleast_1d(np.asarray(y1, dtype=float)))
     y2 = check.finite_array("y2", np.atleast_1d(np.asarray(y2, dtype=float)))
     if y1.ndim != 1 or y2.ndim != 1 or y1.size < 2 or y2.size < 2:

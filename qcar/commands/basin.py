@@ -15,7 +15,7 @@ def register(sub):
                                    "dimensions of the safe set and of its boundary, and the uncertainty "
                                    "exponent, each with fit range and 95% confidence interval, and the basin "
                                    "entropy S_b, S_bb (Daza et al. 2016) with its resolution dependence.")
-    add_model_options(p)
+    add_model_options(p, declared=True)
     p.add_argument("--grid", type=integer, default=conventions.DEFAULT_BASIN_GRID, help="N points per axis (>= 8)")
     p.add_argument("--window", type=finite_float, nargs=4, default=None,
                    metavar=("Y1MIN", "Y1MAX", "Y2MIN", "Y2MAX"),

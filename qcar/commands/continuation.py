@@ -47,7 +47,7 @@ def register(sub):
     pf.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), required=True,
                     help="forcing frequencies Omega, 0 < LO < HI")
     _search_options(pf)
-    add_model_options(pf, _FIELDS + ("F0",), required=("F0",))
+    add_model_options(pf, _FIELDS + ("F0",), required=("F0",), declared=True)
     add_output_options(pf, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
                                                   "marked) beside the multiple-scales branches",
                        json_schema=_SCHEMA % "omega")

@@ -102,6 +102,13 @@ def response_figure(response):
     m = response.model
     varied = "Ω" if response.parameter == "Omega" else "F0"
     fixed = f"F0 = {m.F0:.4g}" if varied == "Ω" else f"Ω = {m.Omega:.4g}"
+    if m.declared:
+        terms = ", ".join(f"{row['coefficient']} = {getattr(m, row['coefficient']):.4g}"
+                          for row in m.spec.tables["TERMS"])
+        ax.set_title(f"{kind} response of {m.spec.name} by continuation (stable solid, unstable dashed)\n"
+                     f"{terms}, b1 = {m.b1:.4g}, b2 = {m.b2:.4g}, τ = {m.tau:.4g}, {fixed}, "
+                     f"sign {m.feedback_sign:+d}", fontsize=8)
+        return fig
     ax.set_title(f"{kind} response of Eq. (5) by continuation (stable solid, unstable dashed)\n"
                  f"λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}, b1 = {m.b1:.4g}, b2 = {m.b2:.4g}, "
                  f"τ = {m.tau:.4g}, {fixed}, sign {m.feedback_sign:+d}", fontsize=8)

@@ -43,10 +43,9 @@ from functools import lru_cache
 import numpy as np
 from scipy.linalg import circulant
 
-from generated import model as _gen
 from qcar import validation as check
 from qcar.errors import InputError
-from qcar.model import Model, as_model, call
+from qcar.model import Model, _argnames, as_model, call
 from qcar.conventions import RESONANCE_TABLE
 from qcar.resonance import resonant_harmonic
 
@@ -65,8 +64,10 @@ MAX_NODES = 1023
 CONTINUATION_PARAMETERS = ("Omega", "F0", "tau", "b1", "b2")
 """Coefficients a branch of orbits can be continued in."""
 
-_RHS_PARAMETERS = ("t", "lam", "alpha", "beta", "b1", "b2", "F0", "Omega")
-"""Order of ``generated.model.rhs_parameter_jacobian``'s derivatives (per row)."""
+def _rhs_parameters(model) -> tuple:
+    """Order of the model's ``rhs_parameter_jacobian`` derivatives (per row): t, then the field's coefficients
+    in its argument order but the feedback sign (read from the generated signature, never retyped)."""
+    return ("t",) + tuple(n for n in _argnames(model.field.rhs)[5:] if n != "feedback_sign")
 
 _BLOWUP = 1e6
 
@@ -124,22 +125,23 @@ def _bcast(values, n) -> np.ndarray:
 
 
 def _field(model: Model, Y, Yd, t):
-    f = call(_gen.rhs, model, y1=Y[0], y2=Y[1], y1_delayed=Yd[0], y2_delayed=Yd[1], t=t)
+    f = call(model.field.rhs, model, y1=Y[0], y2=Y[1], y1_delayed=Yd[0], y2_delayed=Yd[1], t=t)
     return _bcast(f, Y.shape[1])
 
 
 def _state_jacobian(model: Model, Y, Yd, t):
     """(Jy, Jyd), each (2, 2, N): ∂f_c/∂y_k and ∂f_c/∂y_k(t − τ) at the nodes."""
-    J = _bcast(call(_gen.rhs_jacobian, model, y1=Y[0], y2=Y[1], y1_delayed=Yd[0], y2_delayed=Yd[1], t=t),
+    J = _bcast(call(model.field.rhs_jacobian, model, y1=Y[0], y2=Y[1], y1_delayed=Yd[0], y2_delayed=Yd[1], t=t),
                Y.shape[1]).reshape(2, 4, -1)
     return J[:, :2], J[:, 2:]
 
 
 def _parameter_jacobian(model: Model, Y, Yd, t) -> dict:
-    """{name: (2, N) ∂f/∂name} for t and the coefficients of ``_RHS_PARAMETERS``."""
-    J = _bcast(call(_gen.rhs_parameter_jacobian, model, y1=Y[0], y2=Y[1], y1_delayed=Yd[0], y2_delayed=Yd[1],
-                    t=t), Y.shape[1]).reshape(2, len(_RHS_PARAMETERS), -1)
-    return {name: J[:, i] for i, name in enumerate(_RHS_PARAMETERS)}
+    """{name: (2, N) ∂f/∂name} for t and the coefficients of :func:`_rhs_parameters`."""
+    names = _rhs_parameters(model)
+    J = _bcast(call(model.field.rhs_parameter_jacobian, model, y1=Y[0], y2=Y[1], y1_delayed=Yd[0],
+                    y2_delayed=Yd[1], t=t), Y.shape[1]).reshape(2, len(names), -1)
+    return {name: J[:, i] for i, name in enumerate(names)}
 
 
 @dataclass
@@ -406,7 +408,7 @@ def solve_orbit(model: Model, guess=None, *, multiple: int = 1, harmonics: int |
     InputError
         Bad arguments. ``ConvergenceFailure`` (a RuntimeError) when Newton's method fails.
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     multiple = check.integer_at_least("multiple", multiple, 1)
     tol = check.positive("tol", tol)
     if harmonics is None:

@@ -249,7 +249,7 @@ def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress
 
 def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None,
               max_nodes=MAX_NODES, max_points=None, switch=True, road=False):
-    model = as_model(model)
+    model = as_model(model, declared=True)
     if kind not in RESONANCES:
         raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
     density = check.integer_at_least("density", density, 4)
@@ -360,7 +360,7 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
     -------
     Response
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     lo, hi = check.interval("omega range", omega_lo, omega_hi)
     road = road_amplitude is not None
     if road:
@@ -380,7 +380,7 @@ def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, densi
 
     Parameters as :func:`frequency_response`, with the range in F0 (lo < hi).
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     lo, hi = check.interval("F0 range", F0_lo, F0_hi)
     seeds = check.integer_at_least("seeds", seeds, 0)
     simulate = check.integer_at_least("simulate", simulate, 0)

@@ -296,3 +296,57 @@ def test_the_spectral_abscissa_is_the_growth_rate_of_a_simulated_small_motion(qc
     k = np.nonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:]) & (t[1:-1] > 60.0))[0] + 1
     slope = np.polyfit(t[k], np.log(y[k]), 1)[0]
     assert abs(sigma) > 0.01 and slope == pytest.approx(sigma, abs=2e-4), (slope, sigma)
+
+
+# ------------------------------------------------------------------------------------------ basins
+
+def test_the_safe_basin_of_a_declared_model_is_what_each_trajectory_does(qcar_main, tmp_path):
+    # qcar basin --model against DOP853 on the emitted field, cell by cell (τ = 0: the fate of each start is
+    # whether max |y1| over the periods exceeds the escape radius); cells within 1 % of the radius are left out
+    npy = tmp_path / "safe.npy"
+    res = qcar_main("basin", "--model", str(SHIPPED / "quadratic-damper.toml"), "--F0", "0.3", "--omega", "1.2",
+                    "--escape", "1.5", "--grid", "8", "--periods", "3", "--npy", str(npy), "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    safe = np.load(npy)
+    m = models.load(SHIPPED / "quadratic-damper.toml", F0=0.3, Omega=1.2)
+    w = out["window"]
+    t_end = 3 * 2 * math.pi / 1.2
+    checked = 0
+    for i, y2 in enumerate(np.linspace(w[2], w[3], 8)):
+        for j, y1 in enumerate(np.linspace(w[0], w[1], 8)):
+            sol = _free(m, [y1, y2], t_end)
+            peak = np.max(np.abs(sol.sol(np.linspace(0.0, t_end, 4001))[0]))
+            if abs(peak - 1.5) < 0.015:
+                continue
+            assert bool(safe[i, j]) == (peak <= 1.5), (y1, y2, peak)
+            checked += 1
+    assert checked >= 40 and 0 < safe.mean() < 1
+    res = qcar_main("basin", "--model", str(SHIPPED / "quadratic-damper.toml"), "--grid", "8")
+    assert res.returncode == 2 and "--escape" in res.stderr
+
+
+# ------------------------------------------------------------------------------------------ periodic orbits
+
+def test_continued_orbits_of_a_smooth_declared_model_are_its_simulated_steady_states(qcar_main):
+    # the asymmetric spring (smooth: Fourier collocation converges spectrally) away from resonance: each
+    # continued orbit's max |y1| is that of the settled simulation (DOP853 on the emitted field) at its Omega
+    res = qcar_main("continuation", "frequency-response", "--model", str(SHIPPED / "asymmetric-spring.toml"),
+                    "--coef", "alpha=0.1", "--F0", "0.05", "--omega-range", "0.6", "0.7", "--density", "6",
+                    "--seeds", "0", "--simulate", "0", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["residual_max"] < 1e-8 and len(out["branches"]) == 1
+    m = models.load(SHIPPED / "asymmetric-spring.toml", alpha=0.1, F0=0.05)
+    for p in out["points"][:: max(1, len(out["points"]) // 3)]:
+        om = p["omega"]
+        sol = _free(m.replace(Omega=om), [0.0, 0.0], 400.0)
+        t = np.linspace(400.0 - 3 * 2 * math.pi / om, 400.0, 6001)
+        assert np.max(np.abs(sol.sol(t)[0])) == pytest.approx(p["max_abs_y1"], rel=2e-4), om
+        assert p["stable"]
+
+
+@pytest.mark.parametrize("bad", ["", "/nonexistent/model.toml", "."])
+def test_an_unreadable_model_file_is_one_sentence_and_exit_2(qcar_main, bad):
+    res = qcar_main("simulate", "--model", bad, "--y1", "0.1", "--y2", "0", "--t-end", "1")
+    assert res.returncode == 2 and "--model" in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
