@@ -26,6 +26,7 @@ from __future__ import annotations
 import keyword
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -561,4 +562,107 @@ def stability_functions(model: Declaration) -> list:
                      equation="the Jacobians of the declared field at y = 0, F0 = 0",
                      returns=("A0[0,0]", "A0[0,1]", "A0[1,0]", "A0[1,1]", "A1[0,0]", "A1[0,1]", "A1[1,0]",
                               "A1[1,1]")),
+    ]
+
+
+# ------------------------------------------------------------------------------------------ averaging
+
+_R = sp.Symbol("r", positive=True)
+_PSI = sp.Symbol("psi", real=True)
+_PHI = sp.Symbol("phi", real=True)
+_SIGMA = sp.Symbol("sigma", real=True)
+
+
+_QUADRANT_SIGNS = ((1, 1), (-1, 1), (-1, -1), (1, -1))
+
+
+@lru_cache(maxsize=None)
+def _quadrant_integral(a: int, b: int, k: int) -> sp.Expr:
+    """∫ cos^a ψ sin^b ψ dψ over the k-th quarter period [kπ/2, (k+1)π/2] (SymPy)."""
+    return sp.integrate(sp.cos(_PSI) ** a * sp.sin(_PSI) ** b, (_PSI, k * sp.pi / 2, (k + 1) * sp.pi / 2))
+
+
+def _average(expr) -> sp.Expr:
+    """(1/2π) ∫₀^{2π} expr dψ, with |cos ψ| and |sin ψ| resolved quadrant by quadrant (on each quarter period
+    their signs are fixed: |cos ψ| = ±cos ψ, |sin ψ| = ±sin ψ), so that every term is a coefficient times
+    cos^a ψ sin^b ψ, integrated by SymPy once per (a, b, quadrant)."""
+    expr = sp.expand(sp.expand_trig(expr))
+    c, sn = sp.cos(_PSI), sp.sin(_PSI)
+    total = 0
+    for k, (cs, ss) in enumerate(_QUADRANT_SIGNS):
+        piece = sp.expand(expr.replace(sp.Abs, lambda a: a.subs({c: cs * c, sn: ss * sn}, simultaneous=True)))
+        require(not piece.has(sp.Abs), "an absolute value is not of cos(psi) or sin(psi)")
+        for term in sp.Add.make_args(piece):
+            powers = term.as_powers_dict()
+            a, b = int(powers.get(c, 0)), int(powers.get(sn, 0))
+            coeff = term / (c**a * sn**b)
+            require(not coeff.has(_PSI), "a term is not a coefficient times cos^a sin^b of the fast phase")
+            total += coeff * _quadrant_integral(a, b, k)
+    return sp.expand(total / (2 * sp.pi))
+
+
+def averaged_primary(model: Declaration) -> dict:
+    """First-order averaging of the declared model at primary resonance, Ω = 1 + σ (soft forcing).
+
+    With y = r cos ψ, ẏ = −r sin ψ, ψ = Ω t + φ (the van der Pol transformation; at first order the delayed
+    state is y(t − τ) = r cos(ψ − τ)), the declared terms and the feedback, h = Σ c·m(y, ẏ) −
+    s (b1 y(t−τ) + b2 ẏ(t−τ)), average to S(r) = ⟨h sin ψ⟩ and C(r) = ⟨h cos ψ⟩, and the slow flow is
+    r' = S − (F0/2) cos φ, r φ' = C − σ r + (F0/2) sin φ.  Its steady states solve the polynomial
+    G(r) = (σ r − C)² + S² − F0²/4 (φ eliminated).  Non-smooth terms average like any other: ẏ|ẏ| gives
+    S = −(4/(3π)) c r², the equivalent viscous damping (8/(3π)) c r.
+
+    Returns
+    -------
+    dict
+        ``S``, ``C`` (polynomials in r), ``flow`` (r', φ'), ``jacobian`` of the flow in (r, φ), ``phase``
+        (cos φ, sin φ at a steady state) and ``G`` (its coefficients in r, highest power first).
+    """
+    y, v = _R * sp.cos(_PSI), -_R * sp.sin(_PSI)
+    h = model.restoring(y, v) - sfb * (b1 * _R * sp.cos(_PSI - tau) - b2 * _R * sp.sin(_PSI - tau))
+    # |r cos ψ| = r |cos ψ| (r > 0): the quadrant rule then sees only |cos ψ| and |sin ψ|
+    h = h.replace(sp.Abs, lambda a: _R * sp.Abs(sp.simplify(a / _R)))
+    S = sp.expand(_average(h * sp.sin(_PSI)))
+    C = sp.expand(_average(h * sp.cos(_PSI)))
+    for part in (S, C):
+        require(not part.has(_PSI), "the averages still depend on the fast phase")
+        require(sp.Poly(part, _R).degree() <= 3, "an average is not a polynomial in r of degree <= 3")
+    rdot = S - F0 / 2 * sp.cos(_PHI)
+    phidot = (C - _SIGMA * _R + F0 / 2 * sp.sin(_PHI)) / _R
+    cos_phi, sin_phi = 2 * S / F0, 2 * (_SIGMA * _R - C) / F0
+    steady = {sp.cos(_PHI): cos_phi, sp.sin(_PHI): sin_phi}
+    require(sp.simplify(rdot.subs(steady)) == 0 and sp.simplify(phidot.subs(steady)) == 0,
+            "the phase of a steady state does not make the slow flow vanish")
+    G = sp.expand((_SIGMA * _R - C) ** 2 + S**2 - F0**2 / 4)
+    require(sp.simplify(G - F0**2 / 4 * (cos_phi**2 + sin_phi**2 - 1)) == 0, "G is not cos² + sin² = 1")
+    flow = sp.Matrix([rdot, phidot])
+    return {"S": S, "C": C, "flow": tuple(flow), "jacobian": tuple(flow.jacobian([_R, _PHI])),
+            "phase": (cos_phi, sin_phi), "G": tuple(sp.Poly(G, _R).all_coeffs())}
+
+
+def averaging_functions(model: Declaration) -> list:
+    """The primary resonance of a declared model by first-order averaging (:func:`averaged_primary`)."""
+    from derive.emit import FunctionSpec
+
+    a = averaged_primary(model)
+    coefs = tuple((c.symbol, c.name) for c in model.term_coefficients)
+    tail = coefs + ((b1, "b1"), (b2, "b2"), (tau, "tau"), (sfb, "feedback_sign"))
+    eq = "first-order averaging at Omega = 1 + sigma: r' = S(r) - (F0/2) cos(phi), r phi' = C(r) - sigma r + " \
+         "(F0/2) sin(phi)"
+    deg = len(a["G"]) - 1
+    return [
+        FunctionSpec(name="primary_response_polynomial", args=((_SIGMA, "sigma"), (F0, "F0")) + tail,
+                     outputs=a["G"],
+                     summary="Coefficients of G(r) = (sigma r - C)^2 + S^2 - F0^2/4, whose positive roots are the "
+                             "steady amplitudes.", equation=eq + "; G is the steady state with phi eliminated",
+                     returns=tuple(f"g{deg - k}" for k in range(deg + 1))),
+        FunctionSpec(name="primary_phase", args=((_R, "r"), (_SIGMA, "sigma"), (F0, "F0")) + tail,
+                     outputs=a["phase"], summary="cos(phi), sin(phi) of the steady state of amplitude r.",
+                     equation=eq, returns=("cos_phi", "sin_phi")),
+        FunctionSpec(name="primary_slow_flow_jacobian", args=((_R, "r"), (_PHI, "phi"), (_SIGMA, "sigma"),
+                                                              (F0, "F0")) + tail,
+                     outputs=a["jacobian"], summary="Jacobian of the slow flow (r', phi') in (r, phi), row by row.",
+                     equation=eq, returns=("dr'/dr", "dr'/dphi", "dphi'/dr", "dphi'/dphi")),
+        FunctionSpec(name="primary_averages", args=((_R, "r"),) + tail, outputs=(a["S"], a["C"]),
+                     summary="The averages S(r) = <h sin psi>, C(r) = <h cos psi> of the declared terms and the "
+                             "feedback.", equation=eq, returns=("S", "C")),
     ]

@@ -103,7 +103,8 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
                                              decl.tables()),
         "model.py": emit.render_module("model", "derive.declaration (a user's model)",
                                        f"Numeric evaluators of the declared model {decl.name!r}",
-                                       declaration.field_functions(decl) + declaration.stability_functions(decl)),
+                                       declaration.field_functions(decl) + declaration.stability_functions(decl)
+                                       + declaration.averaging_functions(decl)),
     }
 
 

@@ -297,11 +297,70 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
     -------
     FrequencyResponse
     """
+    if getattr(params, "declared", False):      # a declared model: its own first-order averaging
+        return _declared_response(_kind(kind), sigma, params)
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
     rows = _coeff_rows(kind, sigma, params, mode)
     roots = [np.sqrt(r) for r in _positive_real_roots_rows(rows)]
     return _fill(kind, sigma, roots, params, mode)
+
+
+# ------------------------------------------------------------------ a declared model
+
+def _declared_roots(coeffs) -> np.ndarray:
+    c = np.trim_zeros(np.asarray(coeffs, dtype=float), "f")
+    if c.size < 2:
+        return np.empty(0)
+    z = np.roots(c)
+    scale = max(1.0, float(np.max(np.abs(z)))) if z.size else 1.0
+    real = z[np.abs(z.imag) <= 1e-9 * scale].real
+    return np.sort(real[real > 0])
+
+
+def _declared_response(kind: str, sigma, model):
+    """Every steady amplitude r(σ) of a declared model's primary resonance, with its stability.
+
+    A declared model's generated module carries the first-order averaging of its terms and feedback at
+    Ω = 1 + σ (``derive.declaration.averaged_primary``): the steady-state polynomial G(r) (the phase
+    eliminated), the phase of a steady state and the slow flow's Jacobian. Its positive real roots are the
+    amplitudes, each classified like Eq. (5)'s (stable iff P = −trace > 0 and Q = det > 0). For Eq. (5)
+    declared in a model file they are the multiple-scales amplitudes (a test checks it).
+
+    Parameters
+    ----------
+    kind : "primary"
+        The one resonance derived for declared models so far.
+    sigma : array_like
+        Detunings, Ω = 1 + σ.
+    model : DeclaredModel
+        Its terms' coefficients, b1, b2, τ, F0 and the feedback sign (``model.Omega`` is ignored).
+
+    Returns
+    -------
+    FrequencyResponse
+        ``r`` has as many columns as the most steady states at one σ (at least 3).
+    """
+    model = as_model(model, declared=True)
+    if kind != "primary":
+        raise InputError(f"the {kind} resonance of a declared model is not derived yet (only the primary, by "
+                         "first-order averaging)")
+    sig = np.atleast_1d(check.finite_array("sigma", sigma)).ravel()
+    fns = model.field
+    rows = [_declared_roots(call(fns.primary_response_polynomial, model, sigma=float(s))) for s in sig]
+    k = max(3, max((r.size for r in rows), default=0))
+    r = np.full((sig.size, k), np.nan)
+    P, Q = np.full_like(r, np.nan), np.full_like(r, np.nan)
+    for i, (s, rr) in enumerate(zip(sig, rows)):
+        for j, amp in enumerate(rr):
+            cphi, sphi = call(fns.primary_phase, model, r=amp, sigma=float(s))
+            J = np.array(call(fns.primary_slow_flow_jacobian, model, r=amp, phi=float(np.arctan2(sphi, cphi)),
+                              sigma=float(s)), dtype=float)
+            r[i, j] = amp
+            P[i, j] = -(J[0] + J[3])
+            Q[i, j] = J[0] * J[3] - J[1] * J[2]
+    stable = np.isfinite(r) & (P > 0) & (Q > 0)
+    return FrequencyResponse(kind=kind, sigma=sig, r=r, stable=stable, P=P, Q=Q)
 
 
 def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") -> list[dict]:

@@ -42,7 +42,7 @@ def register(sub):
         sg.add_argument("--sigma", type=finite_float, nargs="+", help="detuning(s) sigma")
         sg.add_argument("--sigma-range", type=finite_float, nargs=3, metavar=("LO", "HI", "N"),
                         help="N detunings evenly spaced from LO to HI")
-        add_model_options(pk, _FIELDS, required=("F0",))
+        add_model_options(pk, _FIELDS, required=("F0",), declared=kind == "primary")
         _omega_option(pk)
         add_output_options(pk, csv="the points (sigma, r, stable)", png="every branch r(sigma)",
                            json_schema='{"points": [{"sigma", "r", "stable"}, ...]}')

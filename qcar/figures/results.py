@@ -54,7 +54,8 @@ def frequency_response(fr, model, xlabel="σ"):
     ax.set_ylabel("r")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"{fr.kind} resonance by multiple scales (stable solid, unstable dashed)\n{model_line(model)}",
+    method = "first-order averaging" if getattr(model, "declared", False) else "multiple scales"
+    ax.set_title(f"{fr.kind} resonance by {method} (stable solid, unstable dashed)\n{model_line(model)}",
                  fontsize=8)
     return fig
 

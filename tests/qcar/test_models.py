@@ -350,3 +350,62 @@ def test_continued_orbits_of_a_smooth_declared_model_are_its_simulated_steady_st
 def test_an_unreadable_model_file_is_one_sentence_and_exit_2(qcar_main, bad):
     res = qcar_main("simulate", "--model", bad, "--y1", "0.1", "--y2", "0", "--t-end", "1")
     assert res.returncode == 2 and "--model" in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+
+
+# ------------------------------------------------------------------------------------------ primary resonance
+
+def test_averaging_of_the_papers_model_file_is_the_multiple_scales_response():
+    # two derivations (first-order averaging of the declaration; Section 5's multiple scales of Eq. (5))
+    # must give the same amplitudes and stability
+    from qcar import resonance
+
+    sigma = np.linspace(-0.3, 0.4, 71)
+    for kw in (dict(F0=0.02), dict(F0=0.05, b1=0.1, b2=-0.05, tau=0.3), dict(F0=0.3, b1=0.3, b2=0.8, tau=0.4,
+                                                                             feedback_sign=-1)):
+        got = resonance.frequency_response("primary", sigma, models.load(SHIPPED / "paper.toml", **kw))
+        ref = resonance.frequency_response("primary", sigma, Model(**kw))
+        assert np.allclose(got.r[:, :3], ref.r, rtol=1e-9, equal_nan=True), kw
+        assert np.array_equal(got.stable[:, :3], ref.stable), kw
+        assert np.isnan(got.r[:, 3:]).all()
+
+
+def test_the_averages_of_every_kind_of_term_are_their_quadratures(tmp_path):
+    # S(r) = <h sin psi>, C(r) = <h cos psi> of y = r cos psi, v = -r sin psi against a 4096-point trapezoid
+    # rule (spectrally accurate for a periodic integrand; the |.| kinks make it second order, ample here)
+    terms = {"k1": "y", "k2": "y^2", "k3": "y*v", "k4": "v^2", "k5": "y*|y|", "k6": "v*|v|", "k7": "y^2*v",
+             "k8": "y*v^2", "k9": "v^3", "k10": "y^3", "k11": "v"}
+    vals = {k: 0.1 * (i + 1) * (-1) ** i for i, k in enumerate(terms)}
+    text = "[model]\nname = 'every term'\n[terms]\n" + "".join(f"{k} = '{m}'\n" for k, m in terms.items()) + \
+        "[values]\n" + "".join(f"{k} = {v}\n" for k, v in vals.items())
+    m = models.load(_write(tmp_path, text), b1=0.3, b2=-0.2, tau=0.7, feedback_sign=-1)
+    psi = np.linspace(0.0, 2 * np.pi, 1 << 16, endpoint=False)
+    for r in (0.3, 1.7):
+        y, v = r * np.cos(psi), -r * np.sin(psi)
+        h = sum(vals[k] * {"y": y, "y^2": y**2, "y*v": y * v, "v^2": v**2, "y*|y|": y * abs(y),
+                           "v*|v|": v * abs(v), "y^2*v": y**2 * v, "y*v^2": y * v**2, "v^3": v**3, "y^3": y**3,
+                           "v": v}[mono] for k, mono in terms.items())
+        b1, b2, tau, sign = 0.3, -0.2, 0.7, -1
+        h = h - sign * (b1 * r * np.cos(psi - tau) + b2 * (-r * np.sin(psi - tau)))   # - s (b1 y(t-τ) + b2 v(t-τ))
+        S, C = m.field.primary_averages(r, *[m.as_dict()[k] for k in terms], 0.3, -0.2, 0.7, -1)
+        assert S == pytest.approx(np.mean(h * np.sin(psi)), abs=1e-9)
+        assert C == pytest.approx(np.mean(h * np.cos(psi)), abs=1e-9)
+
+
+def test_the_quadratic_dampers_primary_resonance_is_its_simulated_response(qcar_main):
+    # qcar resonance primary --model against the settled simulation (qcar.dde) at Omega = 1 + sigma: the
+    # amplitude of the settled motion agrees to first order (here ~1 %)
+    from qcar import dde
+
+    res = qcar_main("resonance", "primary", "--model", str(SHIPPED / "quadratic-damper.toml"), "--F0", "0.01",
+                    "--sigma", "-0.05", "0", "0.05", "--json")
+    assert res.returncode == 0, res.stderr
+    pts = json.loads(res.stdout)["points"]
+    assert len(pts) == 3 and all(p["stable"] for p in pts)
+    m = models.load(SHIPPED / "quadratic-damper.toml", F0=0.01)
+    for p in pts:
+        om = 1 + p["sigma"]
+        T = 2 * math.pi / om
+        t_end = 150 * T
+        t = np.linspace(t_end - 2 * T, t_end, 2001)
+        y = dde.solve(m.replace(Omega=om), 0.0, 0.0, t_end, sample_times=t, quiet=True).samples[:, 0, 0]
+        assert (y.max() - y.min()) / 2 == pytest.approx(p["r"], rel=0.03), p
