@@ -1,6 +1,6 @@
 """``qcar report --vehicle FILE --out DIR``: every analysis that applies to your own car, in one report."""
 
-from qcar.commands._common import add_limit_options, integer, print_json, say
+from qcar.commands._common import add_limit_options, coef_type, finite_float, integer, print_json, say
 
 
 def register(sub):
@@ -11,7 +11,17 @@ def register(sub):
                                    "apply), the safe basin at its road input, and the primary resonance by multiple "
                                    "scales beside the periodic orbits of Eq. (5) (continuation, Floquet stability) "
                                    "and the simulated response.")
-    p.add_argument("--vehicle", metavar="FILE", required=True, help="the vehicle file (TOML, SI units)")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--vehicle", metavar="FILE", help="the vehicle file (TOML, SI units)")
+    src.add_argument("--model", metavar="FILE",
+                     help="a model file (TOML: qcar.models, docs/models.md): the analyses that take a declared "
+                          "model (linear stability, primary resonance by averaging beside simulations, the safe "
+                          "basin with --escape), and why the others do not apply")
+    p.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
+                   help="with --model: set a coefficient of the model, its feedback or forcing (b1, b2, tau, F0, "
+                        "feedback_sign) (repeatable)")
+    p.add_argument("--escape", type=finite_float, default=None,
+                   help="with --model: escape radius on |y1| of the safe basin (without it no basin is drawn)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (report.md, report.json, PNGs)")
     p.add_argument("--grid", type=integer, default=96, help="initial states per side of the safe basin")
     p.add_argument("--periods", type=float, default=20.0, help="road periods per basin trajectory")
@@ -28,6 +38,12 @@ def register(sub):
 def run(args):
     import json
 
+    if args.model is not None:
+        return _run_declared(args)
+    from qcar.errors import InputError
+
+    if args.coef or args.escape is not None:
+        raise InputError("--coef and --escape go with --model FILE (a vehicle file's report takes its own)")
     from qcar import validation as check
     from qcar.commands._common import _jsonable, vehicle_of
     from qcar.io import checked_dir, writable_dir, write_text
@@ -42,6 +58,40 @@ def run(args):
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
     res = study(v, grid=grid, periods=periods, progress=True)
+    out = writable_dir(args.out, "--out", owned=True, force=args.force)
+    path = report.write(res, out)
+    data = _jsonable(res.to_json())
+    write_text(out / "report.json", json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+    if args.json:
+        print_json(data)
+    else:
+        say(f"wrote {path}")
+    return 0
+
+
+def _run_declared(args):
+    import json
+
+    from qcar import validation as check
+    from qcar.commands._common import _jsonable
+    from qcar.io import checked_dir, writable_dir, write_text
+    from qcar.models import load
+    from qcar.reports import declared as report
+    from qcar.studies.declared import study
+
+    grid = check.integer_at_least("--grid", args.grid, 8)
+    periods = check.positive("--periods", args.periods)
+    escape = None if args.escape is None else check.positive("--escape", args.escape)
+    given = {}
+    for name, value in args.coef:
+        if name in given:
+            from qcar.errors import InputError
+
+            raise InputError(f"--coef {name}= is given twice")
+        given[name] = value
+    model = load(args.model, **given)
+    checked_dir(args.out, "--out", owned=True, force=args.force)
+    res = study(model, escape=escape, grid=grid, periods=periods, progress=True)
     out = writable_dir(args.out, "--out", owned=True, force=args.force)
     path = report.write(res, out)
     data = _jsonable(res.to_json())

@@ -409,3 +409,34 @@ def test_the_quadratic_dampers_primary_resonance_is_its_simulated_response(qcar_
         t = np.linspace(t_end - 2 * T, t_end, 2001)
         y = dde.solve(m.replace(Omega=om), 0.0, 0.0, t_end, sample_times=t, quiet=True).samples[:, 0, 0]
         assert (y.max() - y.min()) / 2 == pytest.approx(p["r"], rel=0.03), p
+
+
+# ------------------------------------------------------------------------------------------ the report
+
+def test_report_of_a_declared_model(qcar_main, tmp_path):
+    out = tmp_path / "rep"
+    res = qcar_main("report", "--model", str(SHIPPED / "quadratic-damper.toml"), "--coef", "F0=0.01", "--coef",
+                    "tau=0.3", "--coef", "b1=0.02", "--escape", "1.0", "--grid", "8", "--periods", "3", "--out",
+                    str(out), "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert data == json.loads((out / "report.json").read_text())
+    assert {p.name for p in out.iterdir()} >= {"report.md", "roots.png", "primary_resonance.png", "basin.png",
+                                                "primary_resonance.csv"}
+    # its verdicts: stable (a damped car with a small gain), and averaging within 5 % of the simulations
+    # near resonance (first order: the quadratic damper's amplitude is tested on its own above)
+    assert data["stability"]["stable"] and data["stability"]["margin"] > 0
+    assert data["resonance"]["averaging_agrees"] and not data["warnings"]
+    assert len(data["resonance"]["checks"]) == 3
+    assert data["basin"] is not None and 0 < data["basin"]["safe_fraction"] <= 1
+    assert set(data["not_applicable"]) >= {"Hopf criticality", "Melnikov threshold"}
+    text = (out / "report.md").read_text()
+    assert "# Report: quadratic damper" in text and "Not applicable to a declared model yet" in text
+    for bad, why in ((["--vehicle", str(REPO / "examples" / "vehicles" / "softening.toml")], "not allowed with"),
+                     (["--coef", "zz=1"], "no coefficient 'zz'")):
+        r = qcar_main("report", "--model", str(SHIPPED / "quadratic-damper.toml"), *bad, "--out", str(tmp_path / "x"))
+        assert r.returncode == 2 and why in r.stderr, r.stderr
+        assert not (tmp_path / "x").exists()
+    r = qcar_main("report", "--vehicle", str(REPO / "examples" / "vehicles" / "softening.toml"), "--escape", "1",
+                  "--out", str(tmp_path / "y"))
+    assert r.returncode == 2 and "go with --model" in r.stderr

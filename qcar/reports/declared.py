@@ -1,0 +1,93 @@
+"""The report of a declared model (``qcar report --model FILE``): report.md, figures and tables.
+
+Everything it says comes from :class:`qcar.studies.declared.DeclaredStudy` (the verdicts included);
+this module only lays them out.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from qcar.io import write_csv, write_text
+
+
+def draw(res, out: Path) -> dict:
+    """The figures of the report; ``{key: file name}``."""
+    from qcar.figures import results, save_figure
+
+    files = {}
+    save_figure(results.roots(res.roots, res.model), out / "roots.png")
+    files["roots"] = "roots.png"
+    if res.response is not None:
+        fig = results.frequency_response(res.response, res.model)
+        ax = fig.axes[0]
+        for c in res.checks:
+            ax.plot([c["sigma"]], [c["simulated"]], "o", color="C3", ms=5,
+                    label="simulated from rest" if c is res.checks[0] else None)
+        ax.legend(fontsize=7)
+        save_figure(fig, out / "primary_resonance.png")
+        files["resonance"] = "primary_resonance.png"
+    if res.basin is not None:
+        from qcar import basins
+        from qcar.figures.fig_basins import draw_basin
+
+        save_figure(draw_basin(res.basin, basins.basin_measures(res.basin.safe, res.basin.window),
+                               title=f"safe basin of {res.model.spec.name}"), out / "basin.png")
+        files["basin"] = "basin.png"
+    return files
+
+
+def markdown(res, files: dict) -> str:
+    m = res.model
+    lines = [f"# Report: {m.spec.name}", "",
+             "Written by `qcar report --model`, for a declared model (docs/models.md).", "", "## Summary", ""]
+    lines.append(f"- y = 0 is linearly **{'stable' if res.stable else 'unstable'}** at these gains and delay "
+                 f"(margin −max Re μ = {res.margin:.4g}).")
+    if res.response is not None:
+        from qcar.studies.declared import AGREEMENT
+
+        good = ", ".join(f"{c['sigma']:g}" for c in res.checks if c["agrees"]) or "none"
+        bad = ", ".join(f"{c['sigma']:g}" for c in res.checks if not c["agrees"])
+        lines.append(f"- primary resonance by first-order averaging: within {AGREEMENT:.0%} of the simulation from "
+                     f"rest at σ = {good}" + (f"; it **differs** at σ = {bad}" if bad else "") + ".")
+    else:
+        lines.append(f"- primary resonance: {res.response_reason}.")
+    if res.basin is not None:
+        lines.append(f"- safe basin: {100 * float(res.basin.safe.mean()):.1f} % of the window stays within "
+                     f"|y1| <= {res.basin.escape:g}.")
+    else:
+        lines.append(f"- safe basin: {res.basin_reason}.")
+    for w in res.warnings():
+        lines.append(f"- **warning:** {w}")
+    lines += ["", "## The model", "", "| coefficient | monomial | value |", "|---|---|---|"]
+    for row in m.spec.tables["TERMS"]:
+        lines.append(f"| `{row['coefficient']}` | `{row['monomial'].replace('|', chr(92) + '|')}` | "
+                     f"{getattr(m, row['coefficient']):g} |")
+    lines += ["", f"Feedback and forcing: b1 = {m.b1:g}, b2 = {m.b2:g}, τ = {m.tau:g}, sign {m.feedback_sign:+d}, "
+              f"F0 = {m.F0:g}.", "", "## Linear stability", "",
+              f"The rightmost roots of the model's characteristic equation det(μI − A0 − A1 e^(−μτ)) "
+              f"(its field linearised at y = 0):", "", "| Re μ | Im μ |", "|---|---|"]
+    lines += [f"| {z.real:.8g} | {z.imag:.8g} |" for z in res.roots.roots]
+    lines += ["", f"![roots]({files['roots']})", ""]
+    if res.response is not None:
+        lines += ["## Primary resonance", "", "First-order averaging at Ω = 1 + σ; the red dots are the amplitude of "
+                  "the simulated motion (qcar.dde) from rest after the transient.", "",
+                  "| σ | simulated r | averaged r (nearest stable) | agrees |", "|---|---|---|---|"]
+        lines += [f"| {c['sigma']:g} | {c['simulated']:.6g} | {c['averaged']:.6g} | {'yes' if c['agrees'] else 'no'} |"
+                  for c in res.checks]
+        lines += ["", f"![primary resonance]({files['resonance']})", "",
+                  "Every point of the curve: `primary_resonance.csv`.", ""]
+    if res.basin is not None:
+        lines += ["## Safe basin", "", f"![basin]({files['basin']})", ""]
+    lines += ["## Not applicable to a declared model yet", ""]
+    lines += [f"- {name}: {why}." for name, why in res.not_applicable.items()]
+    return "\n".join(lines) + "\n"
+
+
+def write(res, out: Path) -> Path:
+    """Figures, primary_resonance.csv (if any) and report.md into ``out``; returns report.md's path."""
+    out = Path(out)
+    files = draw(res, out)
+    if res.response is not None:
+        write_csv(out / "primary_resonance.csv", ("sigma", "r", "stable"), res.response.points())
+    return write_text(out / "report.md", markdown(res, files))

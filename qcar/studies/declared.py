@@ -1,0 +1,146 @@
+"""A declared model studied: every analysis that takes one, its verdicts, and why the others do not apply.
+
+``study(model)`` runs, for a :class:`qcar.model.DeclaredModel`:
+
+* linear stability of y = 0 at its delay and gains: the rightmost roots of its own characteristic
+  equation (``qcar.stability.rightmost_roots``), stable or not, and the margin −max Re μ;
+* the primary resonance by first-order averaging (``qcar.resonance.frequency_response``) over
+  ``SIGMA_RANGE`` at its F0, and the settled simulation (``qcar.dde``) from rest at ``CHECK_SIGMAS``:
+  the simulated amplitude beside the nearest stable averaged one, and whether they agree within
+  ``AGREEMENT`` (first-order theory is out of its range where they do not);
+* the safe basin at its forcing, when an escape radius is given (a declared model has no saddle rule);
+* the analyses that take the paper's model only so far, each with its reason.
+
+Every number comes from the solvers; this module chooses the cases and states the verdicts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qcar import basins, dde, resonance, stability
+from qcar.errors import InputError
+from qcar.model import as_model
+
+SIGMA_RANGE = (-0.3, 0.3, 121)
+"""Detunings of the primary resonance curve (Ω = 1 + σ): low, high, count."""
+
+CHECK_SIGMAS = (-0.05, 0.0, 0.05)
+"""Detunings at which the averaged response is checked against a simulation (first-order averaging replaces
+1 − Ω² by −2σ, an error of σ/2 relative: 2.5 % at |σ| = 0.05)."""
+
+CHECK_PERIODS = 200
+"""Forcing periods simulated from rest before the amplitude is read (over the last two)."""
+
+AGREEMENT = 0.05
+"""Relative difference between the simulated and the averaged amplitude called agreement."""
+
+NOT_YET = {
+    "stability chart": "the D-subdivision chart and its Hopf curves are derived for Eq. (5)'s linear part only",
+    "Hopf criticality": "the centre-manifold reduction is derived for Eq. (5)'s cubic terms only (a quadratic or "
+                        "non-smooth term needs its second-order terms)",
+    "Melnikov threshold": "the heteroclinic orbit and the integrals D1, D2 are derived for Eq. (5)'s softening "
+                          "spring only",
+    "superharmonic and subharmonic resonance": "their multiple-scales slow flows are derived for Eq. (5) only",
+    "Lyapunov exponents": "the tangent kernel is compiled for Eq. (5)'s field only",
+}
+"""The analyses that take the paper's model only so far, each with its reason."""
+
+
+@dataclass
+class DeclaredStudy:
+    """Results for one declared model (see the module docstring); ``to_json`` is ``qcar report --model``'s."""
+
+    model: object
+    roots: object
+    response: object = None
+    checks: list = field(default_factory=list)
+    basin: object = None
+    basin_reason: str = ""
+    response_reason: str = ""
+    not_applicable: dict = field(default_factory=lambda: dict(NOT_YET))
+
+    @property
+    def stable(self) -> bool:
+        return bool(self.roots.spectral_abscissa < 0)
+
+    @property
+    def margin(self) -> float:
+        """−max Re μ: how fast the slowest small motion decays (negative: grows)."""
+        return -float(self.roots.spectral_abscissa)
+
+    @property
+    def averaging_agrees(self) -> bool | None:
+        """Whether every simulated check agrees with averaging within ``AGREEMENT`` (None: no check ran)."""
+        if not self.checks:
+            return None
+        return all(c["agrees"] for c in self.checks)
+
+    def warnings(self) -> list[str]:
+        out = []
+        if self.averaging_agrees is False:
+            bad = [c for c in self.checks if not c["agrees"]]
+            out.append(f"first-order averaging and the simulation differ by more than {AGREEMENT:.0%} at "
+                       + ", ".join(f"σ = {c['sigma']:g}" for c in bad) + ": trust the simulation there")
+        if not self.stable:
+            out.append("y = 0 is linearly unstable at these gains and delay: small motions grow")
+        return out
+
+    def to_json(self) -> dict:
+        m = self.model
+        return {
+            "model": {"name": m.spec.name, "coefficients": m.as_dict(),
+                      "terms": [dict(r) for r in m.spec.tables["TERMS"]]},
+            "stability": {"stable": self.stable, "margin": self.margin,
+                          "rightmost": [[z.real, z.imag] for z in self.roots.roots]},
+            "resonance": (None if self.response is None else
+                          {"kind": "primary", "method": "first-order averaging", "points": self.response.points(),
+                           "checks": self.checks, "averaging_agrees": self.averaging_agrees}),
+            "resonance_reason": self.response_reason,
+            "basin": None if self.basin is None else {"safe_fraction": float(np.mean(self.basin.safe)),
+                                                      "escape": self.basin.escape, "window": list(self.basin.window)},
+            "basin_reason": self.basin_reason,
+            "not_applicable": self.not_applicable,
+            "warnings": self.warnings(),
+        }
+
+
+def _simulated_amplitude(model, sigma: float) -> float:
+    om = 1.0 + sigma
+    T = 2 * math.pi / om
+    t_end = CHECK_PERIODS * T
+    t = np.linspace(t_end - 2 * T, t_end, 801)
+    sol = dde.solve(model.replace(Omega=om), 0.0, 0.0, t_end, sample_times=t, quiet=True)
+    if sol.escaped[0]:
+        return math.nan
+    y = sol.samples[:, 0, 0]
+    return float((y.max() - y.min()) / 2)
+
+
+def study(model, *, escape=None, grid=32, periods=10.0, progress=False) -> DeclaredStudy:
+    """Every analysis that takes the declared ``model`` (see the module docstring)."""
+    model = as_model(model, declared=True)
+    if not model.declared:
+        raise InputError("qcar.studies.declared studies a declared model (qcar.models.load); for Eq. (5) and "
+                         "your car use qcar report --vehicle")
+    res = DeclaredStudy(model=model, roots=stability.rightmost_roots(model, count=6))
+    if model.F0 == 0:
+        res.response_reason = "no forcing (F0 = 0): give F0 for a resonance curve"
+    else:
+        lo, hi, n = SIGMA_RANGE
+        res.response = resonance.frequency_response("primary", np.linspace(lo, hi, n), model)
+        for s in CHECK_SIGMAS:
+            amp = _simulated_amplitude(model, s)
+            fr = resonance.frequency_response("primary", [s], model)
+            stable = fr.r[0][fr.stable[0]]
+            near = float(stable[np.argmin(np.abs(stable - amp))]) if stable.size and math.isfinite(amp) else math.nan
+            agrees = bool(math.isfinite(near) and abs(amp - near) <= AGREEMENT * near)
+            res.checks.append({"sigma": s, "simulated": amp, "averaged": near, "agrees": agrees})
+    if escape is None:
+        res.basin_reason = ("no escape radius given (--escape): a declared model has no saddle rule to set one")
+    else:
+        res.basin = basins.safe_basin(model, grid=grid, periods=periods, escape=escape, progress=progress)
+    return res
