@@ -440,3 +440,45 @@ def test_report_of_a_declared_model(qcar_main, tmp_path):
     r = qcar_main("report", "--vehicle", str(REPO / "examples" / "vehicles" / "softening.toml"), "--escape", "1",
                   "--out", str(tmp_path / "y"))
     assert r.returncode == 2 and "go with --model" in r.stderr
+
+
+# ------------------------------------------------------------------------------------------ a term added
+
+def test_an_added_term_reaches_every_analysis_that_takes_a_declared_model():
+    # quadratic-damper.toml is Eq. (5)'s terms plus c v|v|: with c = 0 every analysis must give Eq. (5)'s
+    # answer for the same lam, alpha, beta (the paper's code path), and with c != 0 every one must change
+    from qcar import basins, dde, resonance, stability
+    from qcar.orbits.fourier import solve_orbit
+
+    kw = dict(lam=0.08, alpha=0.02, beta=0.01, b1=0.1, b2=0.05, tau=0.3, F0=0.05, Omega=0.95)
+    paper = Model(**kw)
+    off = models.load(SHIPPED / "quadratic-damper.toml", c=0.0, **kw)
+    on = off.replace(c=0.02)          # small: a v|v| orbit needs many Fourier nodes (docs/models.md)
+    y0 = (np.array([0.1, 0.6, -0.9]), np.array([0.0, 0.3, 0.2]))
+
+    def sim(m):
+        s = dde.solve(m, *y0, 20.0, quiet=True)
+        return np.concatenate([s.y1, s.y2])
+
+    def roots(m):
+        return stability.rightmost_roots(m, count=4).roots
+
+    def averaged(m):
+        return resonance.frequency_response("primary", np.linspace(-0.2, 0.2, 9), m).r[:, :3]
+
+    def basin(m):          # the escape times (inf or nan where safe) say more than the safe set of 64 cells
+        b = basins.safe_basin(m, grid=8, periods=2, escape=2.0, window=(-1.5, 1.5, -1.5, 1.5), refine=False)
+        return np.where(b.safe, -1.0, b.escape_time)
+
+    def orbit(m):          # a looser residual: v|v|'s kink slows the Fourier series' convergence (docs/models.md)
+        return solve_orbit(m, tol=1e-6).max_abs_y1()
+
+    for name, fn, linear_only in (("simulate", sim, False), ("stability roots", roots, True),
+                                  ("primary resonance", averaged, False), ("basin", basin, False),
+                                  ("periodic orbit", orbit, False)):
+        a, b, c = fn(paper), fn(off), fn(on)
+        assert np.allclose(a, b, rtol=1e-9, atol=1e-12, equal_nan=True), name
+        if linear_only:     # the linearisation at y = 0 does not see c v|v| (its derivative vanishes there)
+            assert np.allclose(b, c, rtol=1e-12), name
+        else:
+            assert not np.allclose(b, c, rtol=1e-6, equal_nan=True), name
