@@ -100,3 +100,24 @@ def cached(name: str, compute):
         obj = compute()
         store(name, obj)
     return obj
+
+
+def persistent(fn):
+    """A derivation cached in this process (``lru_cache``) and between processes (this cache).
+
+    ``fn`` takes hashable arguments whose ``repr`` names them (a resonance's name); its result is stored under
+    ``derivation-<module>.<name>-<args>`` for the current derive/ sources, so a later process (a test worker, a
+    command) loads what ``qcar derive`` derived instead of deriving it again.  ``fn.__wrapped__`` is the
+    uncached derivation (for a test that derives afresh, e.g. after changing an input).
+    """
+    import functools
+
+    label = f"derivation-{fn.__module__}.{fn.__qualname__}"
+
+    @functools.lru_cache(maxsize=None)
+    def cached_fn(*args):
+        return cached(label + "".join(f"-{a!r}" for a in args), lambda: fn(*args))
+
+    functools.update_wrapper(cached_fn, fn)
+    cached_fn.__wrapped__ = fn
+    return cached_fn

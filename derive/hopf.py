@@ -63,7 +63,6 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass
-from functools import lru_cache
 
 import sympy as sp
 
@@ -71,6 +70,7 @@ from derive.emit import FunctionSpec
 from derive.model import field
 from derive.stability import characteristic, derive_section3
 from derive.symbols import F0, alpha, b1, b2, beta, eps, lam, mu, r, s, sfb, tau, y1, y1d, y2, y2d
+from derive.cache import persistent
 from derive.checks import require
 
 GENERATED_NAME = "hopf"
@@ -217,7 +217,7 @@ def _conj(expr):
     return sp.expand(out.xreplace({sp.conjugate(Asym): Asym, sp.conjugate(Absym): Absym}))
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_hopf() -> HopfNormalForm:
     """Derive the amplitude equation at a Hopf point of Eq. (9) and assert each step.
 

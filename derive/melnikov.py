@@ -34,7 +34,6 @@ R. D. Naik, P. M. Singru, Commun Nonlinear Sci Numer Simulat 16 (2011) 3397, Sec
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import sympy as sp
 
@@ -44,6 +43,7 @@ from derive.rederived import Rederived
 from derive.symbols import (
     D1, D2, F0, Omega, alpha, b1, b2, beta, f, gamma, lam, sfb, t, t0, tau, y1, y1d, y2, y2d,
 )
+from derive.cache import persistent
 from derive.checks import require
 
 GENERATED_NAME = "melnikov"
@@ -142,7 +142,7 @@ def _tanh_substituted(expr):
     return sp.simplify(e.subs(_T, sp.tanh(_s)))
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_section4() -> Section4:
     """Derive the unperturbed structure and the Melnikov function of Section 4.
 
@@ -296,7 +296,7 @@ def _series_coefficients(n_terms=SERIES_TERMS):
     return I1, I2
 
 
-@lru_cache(maxsize=None)
+@persistent
 def integral_forms():
     """D1(τ), D2(τ) as (closed form in q = e^{−√2 τ}, power series in τ), each asserted.
 

@@ -25,11 +25,11 @@ R. D. Naik, P. M. Singru, Commun Nonlinear Sci Numer Simulat 16 (2011) 3397.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import sympy as sp
 
 from derive import declaration
+from derive.cache import persistent
 from derive.checks import require
 from derive.emit import FunctionSpec
 from derive.rederived import Rederived
@@ -78,7 +78,7 @@ class Section2:
     fh: sp.Expr         # damper force in y(T), y'(T)
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_section2() -> Section2:
     """Derive Eqs. (1)-(8) and assert each step.
 
@@ -180,7 +180,7 @@ def derive_section2() -> Section2:
                     eq6=eq6, eq6_coeffs=eq6_coeffs, eq7=eq7, eq8=eq8, rhs=rhs, fh=fh)
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_control() -> dict:
     """The dimensionless b1, b2, τ of a physical delayed controller, by the steps of Eqs. (1)-(5).
 

@@ -54,7 +54,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import lru_cache
 
 import sympy as sp
 
@@ -65,6 +64,7 @@ from derive.symbols import (
     F0, Fc, Lambda, Omega, T0, T1, alpha, b1, b2, beta, eps, lam, r, r0, rc,
     sfb, sigma, t, tau, y1, y1d, y2, y2d,
 )
+from derive.cache import persistent
 from derive.checks import require
 
 GENERATED_NAME = "resonance"
@@ -194,7 +194,7 @@ def _real_imag(expr):
     return re_, sp.expand(im_)
 
 
-@lru_cache(maxsize=None)
+@persistent
 def expansion(name: str):
     """Steps 1-2: the order-ε⁰ and order-ε¹ equations in y_0, y_1 (Eqs. (17)-(18), (26)-(27))."""
     res = RESONANCES[name]
@@ -248,7 +248,7 @@ def _substitute_y0(expr, y0fun):
     return out
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_resonance(name: str) -> MultipleScales:
     """Derive the modulation equation, slow flow, frequency response and stability for a resonance.
 
@@ -378,7 +378,7 @@ def numeric_form(expr, res: Resonance):
     return out.subs(Omega, (res.m + sigma) / res.k)
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_response(name: str) -> Response:
     """Steps 6-9 for one resonance (see module docstring)."""
     ms = derive_resonance(name)
@@ -445,7 +445,7 @@ def _raw(expr, ms: MultipleScales, ae_sign=1):
     return sp.expand(expr.subs({ae_s: ae_sign * ms.ae, sige_s: ms.sige}, simultaneous=True))
 
 
-@lru_cache(maxsize=None)
+@persistent
 def cusp_closed_form(name: str):
     """The cusp (critical force) of a resonance whose forcing strength K² is free of r.
 
@@ -462,7 +462,7 @@ def cusp_closed_form(name: str):
     return tuple(out)
 
 
-@lru_cache(maxsize=None)
+@persistent
 def cusp_relation(name: str):
     """K² at the cusp in terms of u_c alone (a_eff and s_eff eliminated)."""
     R = derive_response(name)

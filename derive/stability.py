@@ -25,7 +25,6 @@ R. D. Naik, P. M. Singru, Commun Nonlinear Sci Numer Simulat 16 (2011) 3397, Sec
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import sympy as sp
 
@@ -35,6 +34,7 @@ from derive.rederived import Rederived
 from derive.symbols import (
     Delta, Delta1, Delta2, F0, alpha, b1, b2, mu, s, sfb, t, tau, y1, y1d, y2, y2d,
 )
+from derive.cache import persistent
 from derive.checks import require
 
 GENERATED_NAME = "stability"
@@ -70,7 +70,7 @@ class Section3:
     hopf_regular: tuple      # the same, b2 written with sinc (regular at s = 0)
 
 
-@lru_cache(maxsize=None)
+@persistent
 def derive_section3() -> Section3:
     """Derive Eqs. (9)-(12) from the model's vector field and assert each step.
 
