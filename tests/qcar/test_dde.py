@@ -13,7 +13,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -336,51 +335,56 @@ def test_kernel_cache_is_keyed_on_the_compiled_rhs():
     # numba stamps a kernel's cache with its own file only; qcar.kernel_cache adds the source of the rhs
     from qcar import kernel_cache
 
-    assert dde._CACHE
+    assert dde._CACHE and dde._KERNELS.FIELD is dde._gen_model.rhs
     assert kernel_cache.depends(dde._KERNELS) == (dde._gen_model.rhs,)
 
 
-_RUN_WITH_RHS = (
-    "import sys, json, math\n"
-    "sys.path.insert(0, sys.argv[1])\n"
-    "import generated.model\n"
-    "if sys.argv[2] == 'harmonic':\n"
-    "    import harmonic\n"
-    "    generated.model.rhs = harmonic.rhs\n"
-    "from qcar import dde\n"
-    "sol = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0, quiet=True)\n"
-    "print(json.dumps({'cache': dde._CACHE, 'y1': float(sol.y1[0]),\n"
-    "                  'hits': sum(sum(k.stats.cache_hits.values()) for k in (dde._start, dde._advance))}))\n"
+_KERNEL = """
+import numba
+from qcar import kernel_cache
+from field import rhs as FIELD
+_CACHE = kernel_cache.cache_keyed_on(globals(), FIELD)
+_f = numba.njit(cache=_CACHE)(FIELD)
+
+
+@numba.njit(cache=_CACHE)
+def kernel(x):
+    return _f(x) + 0.5
+"""
+
+_RUN_KERNEL = (
+    "import sys, json\n"
+    "sys.path[:0] = [sys.argv[1], sys.argv[2]]\n"
+    "if sys.argv[3] == 'unkeyed':\n"
+    "    from qcar import kernel_cache\n"
+    "    kernel_cache.sources_sha256 = lambda *f: 'one key for every source'\n"
+    "import kern\n"
+    "y = kern.kernel(3.0)\n"
+    "print(json.dumps({'y': y, 'hits': sum(kern.kernel.stats.cache_hits.values())}))\n"
 )
 
 
-def test_changed_rhs_is_compiled_afresh_and_then_cached_under_its_own_key(tmp_path):
-    # a cache directory holding the real rhs's kernels (copied from this process's cache); then a different
-    # rhs (the harmonic oscillator y'' = -y) under the same name: the kernels must not be taken from the
-    # cache, must give the harmonic answer, and must be cached under the new key (a second process loads them)
-    import shutil
-
-    from numba.core.caching import _CacheLocator
-
-    real = dde.solve(dde.Model(tau=0.4, b1=0.3), 1.0, 0.0, 2.0, quiet=True).y1[0]   # compiles or loads the kernels
-    here = Path(dde._advance._cache._cache_path)
-    there = tmp_path / "numba" / _CacheLocator.get_suitable_cache_subpath(dde._KERNELS.__file__)
-    there.mkdir(parents=True)
-    for f in here.glob("_dde_kernels.*"):
-        shutil.copy2(f, there / f.name)
-    (tmp_path / "harmonic.py").write_text(
-        "def rhs(y1, y2, y1_delayed, y2_delayed, t, lam, alpha, beta, b1, b2, F0, Omega, feedback_sign):\n"
-        "    return (y2, -y1)\n")
+def test_a_regenerated_field_is_compiled_afresh_and_then_cached_under_its_own_key(tmp_path):
+    # the stale-cache case numba does not see: a kernel file unchanged, the field it compiles in rewritten under
+    # the same module name (what `qcar derive` does to generated/model.py). qcar.kernel_cache keys the kernel on
+    # the field's source: the new field is compiled afresh, then cached; with one key for every source (the
+    # mechanism switched off) the stale machine code is what runs
+    kdir, fdir = tmp_path / "k", tmp_path / "f"
+    kdir.mkdir()
+    fdir.mkdir()
+    (kdir / "kern.py").write_text(_KERNEL)
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
 
-    def run(which):
-        out = subprocess.run([sys.executable, "-c", _RUN_WITH_RHS, str(tmp_path), which], capture_output=True,
+    def run(field_body, how="keyed"):
+        (fdir / "field.py").write_text(f"def rhs(x):\n    return {field_body}\n")
+        out = subprocess.run([sys.executable, "-c", _RUN_KERNEL, str(kdir), str(fdir), how], capture_output=True,
                              text=True, timeout=300, env=env)
         assert out.returncode == 0, out.stderr
         return json.loads(out.stdout)
 
-    cached = run("real")
-    assert cached["y1"] == real and cached["hits"] > 0, cached          # the copied cache is the real kernels'
-    first, second = run("harmonic"), run("harmonic")
-    assert first["cache"] and abs(first["y1"] - math.cos(2.0)) < 1e-9 and abs(real - math.cos(2.0)) > 1e-3, first
-    assert first["hits"] == 0 and second["hits"] > 0 and second["y1"] == first["y1"], (first, second)
+    first, again = run("2.0 * x"), run("2.0 * x")
+    assert (first["y"], first["hits"]) == (6.5, 0) and (again["y"], again["hits"]) == (6.5, 1)
+    new, new_again = run("x * x"), run("x * x")
+    assert (new["y"], new["hits"]) == (9.5, 0) and (new_again["y"], new_again["hits"]) == (9.5, 1)
+    stale = [run(body, "unkeyed") for body in ("x - 1.0", "x + 100.0")]
+    assert stale[1]["y"] == stale[0]["y"] == 2.5                   # without the key: the old field's code
