@@ -419,9 +419,9 @@ def markdown(model: Declaration = PAPER) -> str:
                      f"{cell(c.physical or '—')} |")
     lines += ["", f"Every coefficient's magnitude is at most {MAX_COEFFICIENT:g}.", "",
               "## Terms", "", "| coefficient | monomial | smooth | linear |", "|---|---|---|---|"]
-    for t in model.terms:
-        m = t.monomial
-        lines.append(f"| `{t.coefficient.name}` | `{cell(m.text())}` | {'yes' if m.smooth else 'no'} | "
+    for term in model.terms:
+        m = term.monomial
+        lines.append(f"| `{term.coefficient.name}` | `{cell(m.text())}` | {'yes' if m.smooth else 'no'} | "
                      f"{'yes' if m.linear else 'no'} |")
     lines += ["", "## Resonances (Section 5)", "",
               "| resonance | resonant harmonic | forcing | period (forcing periods) | r = 0 a steady state | detuning |",

@@ -36,8 +36,6 @@ def register(sub):
 
 
 def run(args):
-    import json
-
     if args.model is not None:
         return _run_declared(args)
     from qcar.errors import InputError
@@ -45,8 +43,8 @@ def run(args):
     if args.coef or args.escape is not None:
         raise InputError("--coef and --escape go with --model FILE (a vehicle file's report takes its own)")
     from qcar import validation as check
-    from qcar.commands._common import _jsonable, vehicle_of
-    from qcar.io import checked_dir, writable_dir, write_text
+    from qcar.commands._common import vehicle_of
+    from qcar.io import checked_dir
     from qcar.reports import vehicle as report
     from qcar.studies.vehicle import check_delay, study
 
@@ -57,7 +55,17 @@ def run(args):
     # --out is checked here but made only once the study is done: a request refused on the way (by a limit,
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
-    res = study(v, grid=grid, periods=periods, progress=True)
+    return _written(args, study(v, grid=grid, periods=periods, progress=True), report)
+
+
+def _written(args, res, report) -> int:
+    """The study's report written into --out (made only now): report.md and its files, report.json; the JSON or
+    the path on stdout."""
+    import json
+
+    from qcar.commands._common import _jsonable
+    from qcar.io import writable_dir, write_text
+
     out = writable_dir(args.out, "--out", owned=True, force=args.force)
     path = report.write(res, out)
     data = _jsonable(res.to_json())
@@ -70,11 +78,8 @@ def run(args):
 
 
 def _run_declared(args):
-    import json
-
     from qcar import validation as check
-    from qcar.commands._common import _jsonable
-    from qcar.io import checked_dir, writable_dir, write_text
+    from qcar.io import checked_dir
     from qcar.models import load
     from qcar.reports import declared as report
     from qcar.studies.declared import study
@@ -91,13 +96,4 @@ def _run_declared(args):
         given[name] = value
     model = load(args.model, **given)
     checked_dir(args.out, "--out", owned=True, force=args.force)
-    res = study(model, escape=escape, grid=grid, periods=periods, progress=True)
-    out = writable_dir(args.out, "--out", owned=True, force=args.force)
-    path = report.write(res, out)
-    data = _jsonable(res.to_json())
-    write_text(out / "report.json", json.dumps(data, indent=1, ensure_ascii=False) + "\n")
-    if args.json:
-        print_json(data)
-    else:
-        say(f"wrote {path}")
-    return 0
+    return _written(args, study(model, escape=escape, grid=grid, periods=periods, progress=True), report)

@@ -65,8 +65,8 @@ def markdown(res, files: dict) -> str:
                      f"{getattr(m, row['coefficient']):g} |")
     lines += ["", f"Feedback and forcing: b1 = {m.b1:g}, b2 = {m.b2:g}, τ = {m.tau:g}, sign {m.feedback_sign:+d}, "
               f"F0 = {m.F0:g}.", "", "## Linear stability", "",
-              f"The rightmost roots of the model's characteristic equation det(μI − A0 − A1 e^(−μτ)) "
-              f"(its field linearised at y = 0):", "", "| Re μ | Im μ |", "|---|---|"]
+              "The rightmost roots of the model's characteristic equation det(μI − A0 − A1 e^(−μτ)) "
+              "(its field linearised at y = 0):", "", "| Re μ | Im μ |", "|---|---|"]
     lines += [f"| {z.real:.8g} | {z.imag:.8g} |" for z in res.roots.roots]
     lines += ["", f"![roots]({files['roots']})", ""]
     if res.response is not None:
