@@ -469,6 +469,18 @@ def user_declaration(name: str, terms: dict) -> Declaration:
     return Declaration(name.strip(), tuple(out))
 
 
+def checked_jacobian(fld: sp.Matrix, wrt) -> tuple:
+    """∂fld/∂wrt row by row, checked against the first-order term of fld's expansion along a symbolic direction
+    (a different SymPy operation from ``jacobian``; the direction is real, as |y| and |v| need)."""
+    jac = fld.jacobian(wrt)
+    e = sp.Symbol("_e", real=True)
+    dirs = sp.symbols(f"_d0:{len(wrt)}", real=True)
+    moved = fld.subs({w: w + e * dv for w, dv in zip(wrt, dirs)}, simultaneous=True)
+    first = sp.diff(moved, e).subs(e, 0)
+    require(sp.simplify(first - jac * sp.Matrix(dirs)) == sp.zeros(fld.rows, 1), "J is not the field's derivative")
+    return tuple(jac[i, j] for i in range(fld.rows) for j in range(len(wrt)))
+
+
 def field_functions(model: Declaration) -> list:
     """The numeric evaluators of any declared model: its field and the field's Jacobians.
 
@@ -482,15 +494,7 @@ def field_functions(model: Declaration) -> list:
     state_args = ((y1, "y1"), (y2, "y2"), (y1d, "y1_delayed"), (y2d, "y2_delayed"), (t, "t"))
     par_args = tuple((c.symbol, c.name) for c in model.field_coefficients)
     wrt_par = (t,) + tuple(c.symbol for c in model.field_coefficients if c.name != "feedback_sign")
-    jacs = []
-    for wrt in ((y1, y2, y1d, y2d), wrt_par):
-        jac = fld.jacobian(wrt)
-        e = sp.Symbol("_e", real=True)
-        dirs = sp.symbols(f"_d0:{len(wrt)}", real=True)
-        moved = fld.subs({w: w + e * dv for w, dv in zip(wrt, dirs)}, simultaneous=True)
-        first = sp.diff(moved, e).subs(e, 0)
-        require(sp.simplify(first - jac * sp.Matrix(dirs)) == sp.zeros(2, 1), "J is not the field's derivative")
-        jacs.append(tuple(jac[i, j] for i in range(2) for j in range(len(wrt))))
+    jacs = [checked_jacobian(fld, wrt) for wrt in ((y1, y2, y1d, y2d), wrt_par)]
     names = ("y1", "y2", "y1_delayed", "y2_delayed")
     pnames = ("t",) + tuple(c.name for c in model.field_coefficients if c.name != "feedback_sign")
     lhs = " + ".join(f"{tm.coefficient.name}*{tm.monomial.text()}" for tm in model.terms)

@@ -279,16 +279,8 @@ def rhs_jacobians() -> tuple[tuple, tuple]:
         symbolic direction (a different SymPy operation from ``jacobian``).
     """
     fld = sp.Matrix(field())
-    out = []
-    for wrt in ((y1, y2, y1d, y2d), (t, lam, alpha, beta, b1, b2, F0, Omega)):
-        jac = fld.jacobian(wrt)
-        e = sp.Symbol("_e")
-        dirs = sp.symbols(f"_d0:{len(wrt)}")
-        moved = fld.subs({w: w + e * dv for w, dv in zip(wrt, dirs)}, simultaneous=True)
-        first_order = sp.diff(moved, e).subs(e, 0)
-        require(sp.simplify(first_order - jac * sp.Matrix(dirs)) == sp.zeros(2, 1), "J is not the field's derivative")
-        out.append(tuple(jac[i, j] for i in range(2) for j in range(len(wrt))))
-    return out[0], out[1]
+    return (declaration.checked_jacobian(fld, (y1, y2, y1d, y2d)),
+            declaration.checked_jacobian(fld, (t, lam, alpha, beta, b1, b2, F0, Omega)))
 
 
 def generated_functions() -> list[FunctionSpec]:

@@ -101,8 +101,8 @@ def kernels_for(field):
         mod.FIELD = field.rhs
         sys.modules[name] = mod        # numba's cache finds a kernel's module by name when it loads the kernel
         spec.loader.exec_module(mod)
-        _VARIANTS[key] = (field, mod)
-    return _VARIANTS[key][1]
+        _VARIANTS[key] = mod
+    return _VARIANTS[key]
 
 
 

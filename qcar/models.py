@@ -44,7 +44,7 @@ from pathlib import Path
 from qcar.errors import InputError
 from qcar.model import DeclaredModel, ModelSpec
 
-__all__ = ["read_model_file", "spec_from_file", "load", "derive_files", "FORMAT"]
+__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "FORMAT"]
 
 FORMAT = "qcar-declared-model/1"
 MAX_MODEL_FILE_BYTES = 64 * 1024
@@ -162,21 +162,30 @@ def _import(path: Path, modname: str):
     return mod
 
 
-def spec_from_file(path) -> ModelSpec:
-    """The :class:`qcar.model.ModelSpec` of a model file: read, derived on first use (cached), loaded."""
-    name, terms, _ = read_model_file(path)
+def _spec(name: str, terms: dict, source: str) -> ModelSpec:
+    """The :class:`qcar.model.ModelSpec` of a declaration: derived on first use (cached), loaded once a process."""
     key = _key(name, terms)
     if key not in _LOADED:
         where = _materialise(key, name, terms)
         decl = _import(where / "declaration.py", f"qcar_declared_{key[:16]}_declaration")
         field = _import(where / "model.py", f"qcar_declared_{key[:16]}_model")
         tables = {k: getattr(decl, k) for k in decl.__all__}
-        _LOADED[key] = ModelSpec(name=tables["MODEL_NAME"], key=key, tables=tables, field=field, source=str(path))
+        _LOADED[key] = ModelSpec(name=tables["MODEL_NAME"], key=key, tables=tables, field=field, source=source)
     return _LOADED[key]
+
+
+def spec_from_file(path) -> ModelSpec:
+    """The :class:`qcar.model.ModelSpec` of a model file: read, derived on first use (cached), loaded."""
+    name, terms, _ = read_model_file(path)
+    return _spec(name, terms, str(path))
 
 
 def load(path, **coefficients) -> DeclaredModel:
     """The declared model of a model file with its ``[values]``, any of them overridden by ``coefficients``."""
-    spec = spec_from_file(path)
-    _, _, values = read_model_file(path)
-    return DeclaredModel(spec, **{**values, **coefficients})
+    return loaded(path, read_model_file(path), **coefficients)
+
+
+def loaded(path, contents, **coefficients) -> DeclaredModel:
+    """As :func:`load`, from the file's ``contents`` as :func:`read_model_file` gave them (read once)."""
+    name, terms, values = contents
+    return DeclaredModel(_spec(name, terms, str(path)), **{**values, **coefficients})

@@ -308,16 +308,6 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
 
 # ------------------------------------------------------------------ a declared model
 
-def _declared_roots(coeffs) -> np.ndarray:
-    c = np.trim_zeros(np.asarray(coeffs, dtype=float), "f")
-    if c.size < 2:
-        return np.empty(0)
-    z = np.roots(c)
-    scale = max(1.0, float(np.max(np.abs(z)))) if z.size else 1.0
-    real = z[np.abs(z.imag) <= 1e-9 * scale].real
-    return np.sort(real[real > 0])
-
-
 def _declared_response(kind: str, sigma, model):
     """Every steady amplitude r(σ) of a declared model's primary resonance, with its stability.
 
@@ -347,7 +337,9 @@ def _declared_response(kind: str, sigma, model):
                          "first-order averaging)")
     sig = np.atleast_1d(check.finite_array("sigma", sigma)).ravel()
     fns = model.field
-    rows = [_declared_roots(call(fns.primary_response_polynomial, model, sigma=float(s))) for s in sig]
+    coeffs = np.broadcast_arrays(*(np.asarray(c, dtype=float)
+                                   for c in call(fns.primary_response_polynomial, model, sigma=sig)))
+    rows = _positive_real_roots_rows(np.column_stack(coeffs))
     k = max(3, max((r.size for r in rows), default=0))
     r = np.full((sig.size, k), np.nan)
     P, Q = np.full_like(r, np.nan), np.full_like(r, np.nan)

@@ -97,6 +97,18 @@ def _private_derive_cache(tmp_path_factory):
 
 
 @pytest.fixture
+def tiny_chaos_study(monkeypatch):
+    """qcar.studies.chaos at a tiny resolution (its section and figure in seconds), its caches cleared around."""
+    from qcar.studies import chaos
+
+    monkeypatch.setattr(chaos, "QUICK", {"grid": 24, "starts": 3, "t_end": 120.0, "transient": 40.0,
+                                         "fine_step": 0.025, "fine_starts": 3})
+    chaos.section4.cache_clear()
+    yield chaos
+    chaos.section4.cache_clear()
+
+
+@pytest.fixture
 def qcar_cli():
     return run_qcar
 

@@ -209,29 +209,37 @@ def model_from_args(args, **changes):
     return Model(**kw)
 
 
+def coefficients_given(args, given=None) -> dict:
+    """``given`` (coefficient values already set, e.g. by options) with every ``--coef NAME=VALUE`` added; a name
+    given twice is refused."""
+    from qcar.errors import InputError
+
+    out = dict(given or {})
+    for name, value in args.coef:
+        if name in out:
+            raise InputError(f"--coef {name}= is given twice (or also as an option)")
+        out[name] = value
+    return out
+
+
 def _declared_from_args(args, changes):
     """The :class:`qcar.model.DeclaredModel` of ``--model FILE``, its values overridden by the model options given
     and by ``--coef`` (in that order; a name given twice is refused)."""
     from qcar.errors import InputError
-    from qcar.models import load
+    from qcar.models import loaded, read_model_file
 
     if getattr(args, "vehicle", None) is not None:
         raise InputError("--model and --vehicle cannot be combined: a vehicle file maps a car onto Eq. (5); give "
                          "one of them")
-    from qcar.models import read_model_file
-
-    given = {_MODEL_NAME[k]: getattr(args, k) for k in getattr(args, "_model_fields", ()) if k in vars(args)}
-    for name, value in args.coef:
-        if name in given:
-            raise InputError(f"--coef {name}= is given twice (or also as an option)")
-        given[name] = value
-    _, _, in_file = read_model_file(args.model)
+    given = coefficients_given(args, {_MODEL_NAME[k]: getattr(args, k) for k in getattr(args, "_model_fields", ())
+                                      if k in vars(args)})
+    contents = read_model_file(args.model)
     missing = [k for k in getattr(args, "_model_required", ()) if _MODEL_NAME[k] not in given
-               and _MODEL_NAME[k] not in in_file]
+               and _MODEL_NAME[k] not in contents[2]]
     if missing:
         raise InputError(f"{', '.join(_FLAG[k] for k in missing)} must be given (or come from the --model file's "
                          "[values])")
-    return load(args.model, **{**given, **changes})
+    return loaded(args.model, contents, **{**given, **changes})
 
 
 def _jsonable(obj):

@@ -1,6 +1,7 @@
 """``qcar report --vehicle FILE --out DIR``: every analysis that applies to your own car, in one report."""
 
-from qcar.commands._common import add_limit_options, coef_type, finite_float, integer, print_json, say
+from qcar.commands._common import (add_limit_options, coef_type, coefficients_given, finite_float, integer,
+                                   print_json, say)
 
 
 def register(sub):
@@ -87,13 +88,6 @@ def _run_declared(args):
     grid = check.integer_at_least("--grid", args.grid, 8)
     periods = check.positive("--periods", args.periods)
     escape = None if args.escape is None else check.positive("--escape", args.escape)
-    given = {}
-    for name, value in args.coef:
-        if name in given:
-            from qcar.errors import InputError
-
-            raise InputError(f"--coef {name}= is given twice")
-        given[name] = value
-    model = load(args.model, **given)
+    model = load(args.model, **coefficients_given(args))
     checked_dir(args.out, "--out", owned=True, force=args.force)
     return _written(args, study(model, escape=escape, grid=grid, periods=periods, progress=True), report)

@@ -191,20 +191,13 @@ def test_the_bounded_motions_of_the_paper_car():
     assert not res.escaped[0] and res.ci[0, 0] > 0.05
 
 
-def test_section4_report_and_figure(tmp_path, monkeypatch):
+def test_section4_report_and_figure(tmp_path, tiny_chaos_study):
     """The chaos section at a tiny resolution: every part is written, the figure drawn, the verdict given."""
     from qcar.figures import fig_chaos
     from qcar.reports import chaos as report
-    from qcar.studies import chaos as study
 
-    tiny = {"grid": 24, "starts": 3, "t_end": 120.0, "transient": 40.0, "fine_step": 0.025, "fine_starts": 3}
-    monkeypatch.setattr(study, "QUICK", tiny)
-    study.section4.cache_clear()
-    try:
-        text = report.section(tmp_path)
-        (path,) = fig_chaos.make(tmp_path)
-    finally:
-        study.section4.cache_clear()
+    text = report.section(tmp_path)
+    (path,) = fig_chaos.make(tmp_path)
     assert path.name == "chaos_section4.png" and path.stat().st_size > 10_000
     for part in ("**Verdict.**", "#### no feedback", "#### Fig. 10 gains", "S_bb", "(chaos_section4.png)",
                  "(fig3_hopf.png)", "F0c = 0.251"):

@@ -61,21 +61,14 @@ def test_a_section_checks_every_generated_module_it_imports(key):
     assert set(out) <= set(rep.GENERATED_USED[key]), f"{key} imports {sorted(set(out))}"
 
 
-def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys, monkeypatch):
+def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys, tiny_chaos_study):
     """The quick run without its two slowest steps (the drift check and the full verify, tested on their own),
     and with the chaos study at the tiny resolution its own test (tests/qcar/test_lyapunov.py) checks it at."""
     from qcar.figures import registry
-    from qcar.studies import chaos
 
-    monkeypatch.setattr(chaos, "QUICK", {"grid": 24, "starts": 3, "t_end": 120.0, "transient": 40.0,
-                                         "fine_step": 0.025, "fine_starts": 3})
-    chaos.section4.cache_clear()
     figures = list(registry())
     sections = [key for _, key in rep.SECTION_REPORTS]
-    try:
-        path = rep.reproduce(tmp_path, only=figures + sections, check_derivations=False)
-    finally:
-        chaos.section4.cache_clear()
+    path = rep.reproduce(tmp_path, only=figures + sections, check_derivations=False)
     text = path.read_text()
     err = capsys.readouterr().err
     for name in figures:  # one progress line per artefact, with its time, and a row in the report
