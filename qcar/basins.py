@@ -87,7 +87,7 @@ class BasinResult:
         Forcing periods integrated.
     escape : float
         Escape radius on |y1|.
-    params : Model
+    model : Model or DeclaredModel
     escape_time : ndarray, shape (N, N)
         Time of escape (nan for safe points).
     step : float
@@ -109,7 +109,7 @@ class BasinResult:
     window: tuple
     periods: float
     escape: float
-    params: Model
+    model: Model
     escape_time: np.ndarray = field(repr=False)
     step: float = dde.DEFAULT_STEP
     seconds: float = 0.0
@@ -117,6 +117,11 @@ class BasinResult:
     history: str = "initial"
     coarse_step: float | None = None
     refined: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def params(self):
+        """The model (its older name)."""
+        return self.model
 
     @property
     def grid(self) -> int:
@@ -163,15 +168,15 @@ def _history(name):
     return None if name == "initial" else (lambda s: (0.0, 0.0))
 
 
-def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
+def safe_basin(model: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None,
                progress=False, *, step=None, tile=TILE_TRAJECTORIES, history="initial", max_memory=None,
                max_minutes=None, refine=None, fine_step=None, settle=True) -> BasinResult:
     """The safe basin of Eq. (5) on an N x N grid of initial states (constant history).
 
     Parameters
     ----------
-    params : Model
-        Coefficients, delay, forcing and feedback sign of Eq. (5).
+    model : Model or DeclaredModel
+        Coefficients, delay, forcing and feedback sign of Eq. (5) (or of a declared model).
     grid : int
         N >= 8 points per axis.
     window : (y1min, y1max, y2min, y2max)
@@ -209,64 +214,80 @@ def safe_basin(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_P
     BasinResult
         With refinement, ``step`` is the finest step reached and ``coarse_step``, ``refined`` are set.
     """
-    params = as_model(params, "params", declared=True)
-    n = check.integer_at_least("grid", grid, 8)
-    win = _window(window)
-    periods = check.positive("periods", periods)
-    radius = default_escape(params) if escape is None else check.positive("escape", escape)
-    tile = check.integer_at_least("tile", tile, 1)
-    hist = _history(history)
-    t_end = periods * 2.0 * math.pi / params.Omega
+    req = basin_request(model, grid, window, periods, escape, tile=tile, history=history, settle=settle,
+                        max_memory=max_memory, max_minutes=max_minutes)
+    n, cells = req.grid, req.cells
     if refine is None:
         refine = step is None
     from qcar import refine as refinement
 
     if refine:
-        r = refinement.refined_fates(params, np.linspace(win[0], win[1], n), np.linspace(win[2], win[3], n), t_end,
-                                     radius, step=step, fine_step=fine_step, history=hist, tile=tile,
-                                     settle=settle, progress=progress, max_memory=max_memory, max_minutes=max_minutes,
-                                     what=f"a {n} x {n} basin over {periods:g} periods")
-        return BasinResult(safe=r.safe, window=win, periods=periods, escape=radius, params=params,
-                           escape_time=r.escape_time, step=r.fine_step, seconds=r.seconds,
-                           trajectory_steps=r.trajectory_steps, history=history, coarse_step=r.coarse_step,
-                           refined=r.refined)
+        r = refinement.refine(cells, step=step, fine_step=fine_step, progress=progress)
+        return req.result(r.safe, r.escape_time, step=r.fine_step, seconds=r.seconds,
+                          trajectory_steps=r.trajectory_steps, coarse_step=r.coarse_step, refined=r.refined)
     if step is None:
         step = BASIN_FINE_STEP
-    h, m = dde.grid_step(params.tau, step)
-    strobe = refinement.settle_pair(params, settle)
-    tile_bytes, _ = limits.dde_cost(min(tile, n * n), t_end, h, m, dde.settle_samples(t_end, strobe),
-                                    hist is not None)
-    _, minutes = limits.dde_cost(n * n, t_end, h, m)
-    limits.check(f"a {n} x {n} basin over {periods:g} periods at step {h:.3g}", nbytes=9.0 * n * n + tile_bytes,
+    h = dde.grid_step(req.model.tau, step)[0]
+    tile_bytes, minutes = cells.cost(h)
+    limits.check(f"a {n} x {n} basin over {req.periods:g} periods at step {h:.3g}", nbytes=9.0 * n * n + tile_bytes,
                  minutes=minutes, max_memory=max_memory, max_time=max_minutes)
-    y1 = np.linspace(win[0], win[1], n)
-    y2 = np.linspace(win[2], win[3], n)
-    safe = np.empty((n, n), dtype=bool)
-    tesc = np.empty((n, n))
-    rows = max(1, tile // n)
     bar = None
     if progress:
         from qcar.progress import progress_bar
 
         bar = progress_bar(total=n * n, unit="traj", desc="safe basin", leave=False)
     start = time.perf_counter()
-    work = 0
     try:
-        for r0 in range(0, n, rows):
-            r1 = min(n, r0 + rows)
-            Y1, Y2 = np.meshgrid(y1, y2[r0:r1])
-            sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist,
-                            settle=strobe, max_memory=math.inf, max_minutes=math.inf, quiet=True)
-            safe[r0:r1] = ~sol.escaped.reshape(r1 - r0, n)
-            tesc[r0:r1] = sol.escape_time.reshape(r1 - r0, n)
-            work += int(sol.steps_taken.sum())
-            if bar is not None:
-                bar.update((r1 - r0) * n)
+        esc, tesc, work = cells.fates(np.arange(n * n), h, bar)
     finally:
         if bar is not None:
             bar.close()
-    return BasinResult(safe=safe, window=win, periods=periods, escape=radius, params=params, escape_time=tesc,
-                       step=h, seconds=time.perf_counter() - start, trajectory_steps=work, history=history)
+    return req.result(~esc.reshape(n, n), tesc.reshape(n, n), step=h, seconds=time.perf_counter() - start,
+                      trajectory_steps=work)
+
+
+@dataclass(frozen=True)
+class BasinRequest:
+    """A basin's model and options, validated once (:func:`basin_request`), as one object.
+
+    ``cells`` is the :class:`qcar.refine.CellGrid` that ``qcar.refine`` and :func:`safe_basin` integrate;
+    the rest is what a :class:`BasinResult` reports.
+    """
+
+    model: object
+    grid: int
+    window: tuple
+    periods: float
+    history: str
+    cells: object
+
+    @property
+    def escape(self) -> float:
+        return self.cells.escape
+
+    def result(self, safe, escape_time, **kw) -> BasinResult:
+        return BasinResult(safe=safe, window=self.window, periods=self.periods, escape=self.escape,
+                           model=self.model, escape_time=escape_time, history=self.history, **kw)
+
+
+def basin_request(model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None, *,
+                  tile=TILE_TRAJECTORIES, history="initial", settle=True, max_memory=None, max_minutes=None,
+                  what=None) -> BasinRequest:
+    """Validate a basin's model and options (one sentence for the first bad one) into a :class:`BasinRequest`."""
+    from qcar.refine import CellGrid
+
+    model = as_model(model, declared=True)
+    n = check.integer_at_least("grid", grid, 8)
+    win = _window(window)
+    periods = check.positive("periods", periods)
+    radius = default_escape(model) if escape is None else check.positive("escape", escape)
+    hist = _history(history)
+    y1 = np.linspace(win[0], win[1], n)
+    y2 = np.linspace(win[2], win[3], n)
+    cells = CellGrid.build(model, y1, y2, periods * 2.0 * math.pi / model.Omega, radius, history=hist, tile=tile,
+                           settle=settle, max_memory=max_memory, max_minutes=max_minutes,
+                           what=what or f"a {n} x {n} basin over {periods:g} periods")
+    return BasinRequest(model=model, grid=n, window=win, periods=periods, history=history, cells=cells)
 
 
 # --------------------------------------------------------------------------------------------
@@ -421,7 +442,7 @@ def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> di
     return out
 
 
-def uncertainty_exponent_sampled(params: Model, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS,
+def uncertainty_exponent_sampled(model: Model, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS,
                                  escape=None, eps=(1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2), points=4000, seed=0,
                                  step=None) -> dict:
     """MGOY uncertainty exponent from fresh integrations, below any grid's resolution.
@@ -437,10 +458,11 @@ def uncertainty_exponent_sampled(params: Model, window=DEFAULT_WINDOW, periods=D
         ``value`` (alpha), ``ci``, ``fit_range`` (eps), ``points``, ``r2``,
         ``dimension`` and ``dimension_ci``, ``sampled`` (points per eps).
     """
+    model = as_model(model, declared=True)
     win = _window(window)
     points = check.integer_at_least("points", points, 10)
-    radius = default_escape(params) if escape is None else check.positive("escape", escape)
-    t_end = check.positive("periods", periods) * 2 * math.pi / params.Omega
+    radius = default_escape(model) if escape is None else check.positive("escape", escape)
+    t_end = check.positive("periods", periods) * 2 * math.pi / model.Omega
     rng = np.random.default_rng(seed)
     fr = []
     for e in eps:
@@ -449,7 +471,7 @@ def uncertainty_exponent_sampled(params: Model, window=DEFAULT_WINDOW, periods=D
         y = rng.uniform(win[2], win[3], points)
         xs = np.concatenate([x, x - e, x + e])
         ys = np.concatenate([y, y, y])
-        esc = dde.solve(params, xs, ys, t_end, step=step, escape_radius=radius).escaped.reshape(3, points)
+        esc = dde.solve(model, xs, ys, t_end, step=step, escape_radius=radius).escaped.reshape(3, points)
         fr.append(float(np.mean(~(esc.all(axis=0) | (~esc).all(axis=0)))))
     res = _fit(list(eps), fr, +1, None, "sampled uncertainty exponent")
     res["fit_range"] = {"eps": [float(min(eps)), float(max(eps))]}
@@ -584,7 +606,7 @@ def entropy_summary(labels, box_pixels=ENTROPY_BOX, window=None) -> dict:
     return out
 
 
-def escape_outcomes(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None, *,
+def escape_outcomes(model: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None, *,
                     step=None, history="initial", progress=False, max_memory=None, max_minutes=None):
     """The safe basin with the escapes told apart by side: ``OUTCOMES`` 0 safe, 1 over y1 > 0, 2 over y1 < 0.
 
@@ -598,22 +620,13 @@ def escape_outcomes(params: Model, grid=200, window=DEFAULT_WINDOW, periods=DEFA
     (labels, BasinResult)
         ``labels`` int8 (N, N) as ``BasinResult.safe``; the result's ``safe`` is ``labels == 0``.
     """
-    params = as_model(params, "params", declared=True)
-    n = check.integer_at_least("grid", grid, 8)
-    win = _window(window)
-    periods = check.positive("periods", periods)
-    radius = default_escape(params) if escape is None else check.positive("escape", escape)
-    hist = _history(history)
-    t_end = periods * 2.0 * math.pi / params.Omega
-    y1 = np.linspace(win[0], win[1], n)
-    y2 = np.linspace(win[2], win[3], n)
-    Y1, Y2 = np.meshgrid(y1, y2)
+    req = basin_request(model, grid, window, periods, escape, history=history, settle=False)
+    n, cells = req.grid, req.cells
+    Y1, Y2 = np.meshgrid(cells.y1, cells.y2)
     start = time.perf_counter()
-    sol = dde.solve(params, Y1.ravel(), Y2.ravel(), t_end, step=step, escape_radius=radius, history=hist,
-                    progress=progress, max_memory=max_memory, max_minutes=max_minutes)
+    sol = dde.solve(req.model, Y1.ravel(), Y2.ravel(), cells.t_end, step=step, escape_radius=cells.escape,
+                    history=cells.history, progress=progress, max_memory=max_memory, max_minutes=max_minutes)
     labels = np.where(sol.escaped, np.where(sol.y1 > 0, 1, 2), 0).astype(np.int8).reshape(n, n)
-    res = BasinResult(safe=labels == 0, window=win, periods=periods, escape=radius, params=params,
-                      escape_time=sol.escape_time.reshape(n, n), step=sol.step,
-                      seconds=time.perf_counter() - start, trajectory_steps=int(sol.steps_taken.sum()),
-                      history=history)
+    res = req.result(labels == 0, sol.escape_time.reshape(n, n), step=sol.step,
+                     seconds=time.perf_counter() - start, trajectory_steps=int(sol.steps_taken.sum()))
     return labels, res

@@ -224,7 +224,7 @@ def _history_values(history, tau, h, m, n):
     return out
 
 
-def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_radius=None,
+def solve(model: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_radius=None,
           sample_times=None, settle=None, progress=False, max_memory=None, max_minutes=None,
           quiet=False) -> DDESolution:
     """Integrate Eq. (5) for many initial states at once (fixed-step RK4, exact constant delay).
@@ -235,8 +235,8 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
 
     Parameters
     ----------
-    params : Model
-        Coefficients, delay and feedback sign.
+    model : Model or DeclaredModel
+        Coefficients, delay and feedback sign (or a declared model: its own field).
     y1_0, y2_0 : float or array_like, shape (n,)
         Initial states at t = 0 (broadcast together).
     t_end : float
@@ -266,8 +266,39 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     -------
     DDESolution
     """
-    params = as_model(params, "params", declared=True, what="qcar.dde.solve")
-    K = kernels_for(params.field)
+    run = _prepare(model, y1_0, y2_0, t_end, step=step, history=history, escape_radius=escape_radius,
+                   sample_times=sample_times, settle=settle, max_memory=max_memory, max_minutes=max_minutes,
+                   quiet=quiet)
+    return _integrate(run, progress)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """A validated and costed integration (:func:`_prepare`), what :func:`_integrate` needs and nothing else."""
+
+    K: object             # the compiled kernels of the model's field
+    y0: np.ndarray        # (n, 2) initial states
+    t_end: float
+    h: float              # the step (divides tau)
+    m: int                # steps per delay
+    nsteps: int
+    radius: float
+    args: tuple           # the field's coefficients, in its argument order
+    hist_all: object      # (n, m + 1, 2) history values, or None for a constant history
+    st: np.ndarray        # the sample times asked for (unsorted), or the settle times
+    order: np.ndarray     # argsort of st
+    st_all: np.ndarray    # sorted sample times and the final time, clipped to the grid
+    n_settle: int
+    tol: float | None
+    sampled: bool         # sample_times was given
+    settling: bool        # settle was given
+
+
+def _prepare(model, y1_0, y2_0, t_end, *, step, history, escape_radius, sample_times, settle, max_memory,
+             max_minutes, quiet) -> _Run:
+    """Every check of :func:`solve`'s arguments and its cost estimate, before any array of the run exists."""
+    model = as_model(model, declared=True, what="qcar.dde.solve")
+    K = kernels_for(model.field)
     t_end = check.positive("t_end", t_end)
     a = _as_states("y1_0", y1_0)
     b = _as_states("y2_0", y2_0)
@@ -276,7 +307,7 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     except ValueError:
         raise InputError(f"y1_0 and y2_0 must have the same length, got {a.size} and {b.size}") from None
     n = a.size
-    h, m = grid_step(params.tau, step)
+    h, m = grid_step(model.tau, step)
     n_settle, period, tol = 0, None, None
     if settle is not None:
         if sample_times is not None:
@@ -291,7 +322,7 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     n_samples = n_settle if settle is not None else 0 if sample_times is None else int(np.size(sample_times))
     nbytes, minutes = limits.dde_cost(n, t_end, h, m, n_samples, history is not None)
     limits.check(f"integrating {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}"
-                 + (f" (the delay tau = {params.tau:g} is shorter than the step asked for, so the step is tau)"
+                 + (f" (the delay tau = {model.tau:g} is shorter than the step asked for, so the step is tau)"
                     if m == 1 and h < 0.5 * (DEFAULT_STEP if step is None else step) else "")
                  + (f" (the delay holds {m:.3g} steps, each kept in memory)" if m > 1e6 else ""),
                  nbytes=nbytes, minutes=minutes, max_memory=max_memory, max_time=max_minutes, quiet=quiet)
@@ -313,17 +344,27 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     # t_end may lie a rounding error (at most END_ROUNDING relative) beyond the last grid time nsteps*h: those
     # times are the last grid time, else the final state and a sample at t_end would never be filled
     st_all = np.minimum(st_all, nsteps * h)
-    params_t = tuple(float(x) for x in params.rhs_args())
-    hist_all = _history_values(history, params.tau, h, m, n)
+    return _Run(K=K, y0=y0, t_end=t_end, h=h, m=m, nsteps=nsteps, radius=radius,
+                args=tuple(float(x) for x in model.rhs_args()), hist_all=_history_values(history, model.tau, h, m, n),
+                st=st, order=order, st_all=st_all, n_settle=n_settle, tol=tol, sampled=sample_times is not None,
+                settling=settle is not None)
+
+
+def _integrate(run: _Run, progress: bool) -> DDESolution:
+    """Run a prepared integration: groups of trajectories, each advanced by compiled calls of bounded work."""
+    K, y0, t_end, h, m, nsteps, radius = run.K, run.y0, run.t_end, run.h, run.m, run.nsteps, run.radius
+    params_t, hist_all, st, order, st_all, n_settle, tol = (run.args, run.hist_all, run.st, run.order, run.st_all,
+                                                            run.n_settle, run.tol)
+    n = y0.shape[0]
     hist_const = hist_all is None
 
     out_y = np.empty((n, 2))
     esc = np.zeros(n, dtype=np.bool_)
     tesc = np.full(n, np.nan)
     steps = np.zeros(n, dtype=np.int64)
-    samp = np.full((st_all.size, n, 2), np.nan) if sample_times is not None else None
+    samp = np.full((st_all.size, n, 2), np.nan) if run.sampled else None
     final = np.full((n, 2), np.nan)
-    settled_at = None if settle is None else np.full(n, np.nan)
+    settled_at = np.full(n, np.nan) if run.settling else None
     # the grid index at which each settle time's dense output is written (the kernel samples t at the top of the
     # iteration for the first grid time n h >= t)
     settle_n = np.ceil(st_all[:n_settle] / h * (1 - 1e-12)).astype(np.int64)
@@ -353,7 +394,7 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
             pos = np.empty((nblocks, _BLOCK), dtype=np.int64)
             state = np.zeros((nblocks, 2), dtype=np.int64)
             K._start(y0[s:e].copy(), hist, hist_const, m, params_t, st_all, sub_samp, ring, h0, fl, pos, state)
-            sub_settled = np.full(e - s, np.nan) if settle is not None else None
+            sub_settled = np.full(e - s, np.nan) if run.settling else None
             checked = SETTLE_REPEATS  # the next settle time to check (it needs the SETTLE_REPEATS before it)
             k = 0
             while k <= nsteps:
@@ -395,7 +436,7 @@ def solve(params: Model, y1_0, y2_0, t_end, *, step=None, history=None, escape_r
     y1 = np.where(stopped, out_y[:, 0], final[:, 0])
     y2 = np.where(stopped, out_y[:, 1], final[:, 1])
     samples = None
-    if sample_times is not None:
+    if run.sampled:
         samples = np.empty((st.size, n, 2))
         samples[order] = samp[:-1]
     return DDESolution(t=t_end, y1=y1, y2=y2, escaped=esc, escape_time=tesc, samples=samples, step=h,

@@ -65,7 +65,7 @@ from qcar.errors import InputError
 from qcar.model import Model, as_model
 
 __all__ = ["LATE_PERIODS", "HALO", "LEVEL_RATIO", "STEP_TOLERANCE", "ESTIMATED_FRACTION", "Refinement",
-           "uncertain_cells", "refinement_steps", "refined_fates"]
+           "uncertain_cells", "refinement_steps", "refined_fates", "refine", "CellGrid", "settle_pair"]
 
 LATE_PERIODS = 2.0
 """A trajectory escaping after this many forcing periods 2 pi/Omega is in doubt.
@@ -213,29 +213,100 @@ def uncertain_cells(safe, escape_time=None, late_time=None, halo=HALO) -> np.nda
     return doubt
 
 
-def _integrate(params, cells, y1, y2, t_end, radius, step, history, tile, bar, settle=None):
-    """Fates of the flat cell indices ``cells`` (k -> (y1[k % nx], y2[k // nx])): escaped, escape time, work.
+@dataclass(frozen=True)
+class CellGrid:
+    """A grid of initial states, the model and how each cell is run to its fate: one validated request.
 
-    ``settle`` is passed to ``qcar.dde.solve`` (None: every safe cell runs to t_end)."""
-    nx = y1.size
-    esc = np.empty(len(cells), dtype=bool)
-    tesc = np.empty(len(cells))
-    work = 0
-    for s in range(0, len(cells), tile):
-        k = np.asarray(cells[s:s + tile])
-        sol = dde.solve(params, y1[k % nx], y2[k // nx], t_end, step=step, escape_radius=radius, history=history,
-                        settle=settle, max_memory=math.inf, max_minutes=math.inf, quiet=True)
-        esc[s:s + k.size] = sol.escaped
-        tesc[s:s + k.size] = sol.escape_time
-        work += int(sol.steps_taken.sum())
-        if bar is not None:
-            bar.update(k.size)
-    return esc, tesc, work
+    Built once by :meth:`build` (which validates every option); ``qcar.basins`` and :func:`refine` pass it
+    whole, and :meth:`fates` integrates any subset of its cells with ``qcar.dde``.
+
+    Attributes
+    ----------
+    model : Model or DeclaredModel
+    y1, y2 : ndarray, 1-D
+        Grid axes; cell k starts at (y1[k % nx], y2[k // nx]) (cell (i, j) of the 2-D arrays at (y1[j], y2[i])).
+    t_end : float
+        Run length (> 0).
+    escape : float
+        Escape radius on |y1| (> 0).
+    history : None or callable
+        As ``qcar.dde.solve``'s (None: the initial state held for t < 0).
+    tile : int
+        Trajectories per integrator call (the result does not depend on it).
+    settle : (period, tol) or None
+        ``qcar.dde.solve``'s ``settle`` (:func:`settle_pair`).
+    max_memory, max_minutes : float or None
+        The limits (GB, minutes) every cost estimate of the request is checked against.
+    what : str
+        How the request is named in a refusal.
+    """
+
+    model: object
+    y1: np.ndarray
+    y2: np.ndarray
+    t_end: float
+    escape: float
+    history: object = None
+    tile: int = TILE_TRAJECTORIES
+    settle: tuple | None = None
+    max_memory: float | None = None
+    max_minutes: float | None = None
+    what: str = "a basin"
+
+    @classmethod
+    def build(cls, model, y1, y2, t_end, escape, *, history=None, tile=TILE_TRAJECTORIES, settle=True,
+              max_memory=None, max_minutes=None, what="a basin") -> "CellGrid":
+        """Validate every option (one sentence for the first bad one) and return the request."""
+        model = as_model(model, declared=True)
+        y1 = check.finite_array("y1", np.atleast_1d(np.asarray(y1, dtype=float)))
+        y2 = check.finite_array("y2", np.atleast_1d(np.asarray(y2, dtype=float)))
+        if y1.ndim != 1 or y2.ndim != 1 or y1.size < 2 or y2.size < 2:
+            raise InputError("y1 and y2 must be 1-D grid axes of at least 2 points each")
+        if history is not None and not callable(history):
+            raise InputError("history must be None or a callable h(t) -> (y1, y2)")
+        return cls(model=model, y1=y1, y2=y2, t_end=check.positive("t_end", t_end),
+                   escape=check.positive("escape", escape), history=history,
+                   tile=check.integer_at_least("tile", tile, 1), settle=settle_pair(model, settle),
+                   max_memory=max_memory, max_minutes=max_minutes, what=what)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.y2.size, self.y1.size)
+
+    @property
+    def cells(self) -> int:
+        return self.y1.size * self.y2.size
+
+    def cost(self, step: float) -> tuple[float, float]:
+        """(bytes of one tile, minutes of the whole grid) at ``step`` (``qcar.limits.dde_cost``)."""
+        h, m = dde.grid_step(self.model.tau, step)
+        tile_bytes, _ = limits.dde_cost(min(self.tile, self.cells), self.t_end, h, m,
+                                        dde.settle_samples(self.t_end, self.settle), self.history is not None)
+        return tile_bytes, limits.dde_cost(self.cells, self.t_end, h, m)[1]
+
+    def fates(self, cells, step: float, bar=None) -> tuple[np.ndarray, np.ndarray, int]:
+        """Fates of the flat cell indices ``cells`` at ``step``: escaped, escape time, trajectory-steps."""
+        nx = self.y1.size
+        cells = np.asarray(cells)
+        esc = np.empty(cells.size, dtype=bool)
+        tesc = np.empty(cells.size)
+        work = 0
+        for s in range(0, cells.size, self.tile):
+            k = cells[s:s + self.tile]
+            sol = dde.solve(self.model, self.y1[k % nx], self.y2[k // nx], self.t_end, step=step,
+                            escape_radius=self.escape, history=self.history, settle=self.settle,
+                            max_memory=math.inf, max_minutes=math.inf, quiet=True)
+            esc[s:s + k.size] = sol.escaped
+            tesc[s:s + k.size] = sol.escape_time
+            work += int(sol.steps_taken.sum())
+            if bar is not None:
+                bar.update(k.size)
+        return esc, tesc, work
 
 
-def settle_pair(params: Model, settle=True):
+def settle_pair(model: Model, settle=True):
     """``qcar.dde.solve``'s ``settle`` for a basin cell: (forcing period, ``BASIN_SETTLE_TOL``), or None if not."""
-    return (2.0 * math.pi / params.Omega, BASIN_SETTLE_TOL) if settle else None
+    return (2.0 * math.pi / model.Omega, BASIN_SETTLE_TOL) if settle else None
 
 
 def refinement_steps(tau, step=None, fine_step=None) -> tuple[float, ...]:
@@ -258,14 +329,14 @@ def refinement_steps(tau, step=None, fine_step=None) -> tuple[float, ...]:
     return (hc,) + tuple(sorted(set(levels), reverse=True))
 
 
-def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=None, halo=HALO,
+def refined_fates(model: Model, y1, y2, t_end, escape, *, step=None, fine_step=None, halo=HALO,
                   late_periods=LATE_PERIODS, history=None, tile=TILE_TRAJECTORIES, settle=True, progress=False,
                   max_memory=None, max_minutes=None, what="a refined basin") -> Refinement:
     """Fates of the grid y1 x y2 at the coarse step, refined level by level where they are in doubt.
 
     Parameters
     ----------
-    params : Model
+    model : Model or DeclaredModel
     y1, y2 : array_like, 1-D
         Grid axes (nx and ny >= 2 points); cell (i, j) starts at (y1[j], y2[i]).
     t_end : float
@@ -300,32 +371,30 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
     -------
     Refinement
     """
-    params = as_model(params, "params", declared=True)
-    y1 = check.finite_array("y1", np.atleast_1d(np.asarray(y1, dtype=float)))
-    y2 = check.finite_array("y2", np.atleast_1d(np.asarray(y2, dtype=float)))
-    if y1.ndim != 1 or y2.ndim != 1 or y1.size < 2 or y2.size < 2:
-        raise InputError("y1 and y2 must be 1-D grid axes of at least 2 points each")
-    t_end = check.positive("t_end", t_end)
-    radius = check.positive("escape", escape)
-    tile = check.integer_at_least("tile", tile, 1)
+    grid = CellGrid.build(model, y1, y2, t_end, escape, history=history, tile=tile, settle=settle,
+                          max_memory=max_memory, max_minutes=max_minutes, what=what)
+    return refine(grid, step=step, fine_step=fine_step, halo=halo, late_periods=late_periods, progress=progress)
+
+
+def refine(grid: CellGrid, *, step=None, fine_step=None, halo=HALO, late_periods=LATE_PERIODS,
+           progress=False) -> Refinement:
+    """:func:`refined_fates` of a validated :class:`CellGrid` (the steps and the doubt rule as there)."""
+    model = grid.model
     halo = check.integer_at_least("halo", halo, 0)
-    steps = refinement_steps(params.tau, step, fine_step)
+    steps = refinement_steps(model.tau, step, fine_step)
     hc, levels = steps[0], steps[1:]
     late = None
     if late_periods is not None:
-        late = check.positive("late_periods", late_periods) * 2.0 * math.pi / params.Omega
-    ny, nx = y2.size, y1.size
-    n = nx * ny
-    m_fine = dde.grid_step(params.tau, levels[-1])[1]
-    strobe = settle_pair(params, settle)
-    tile_bytes, _ = limits.dde_cost(min(tile, n), t_end, levels[-1], m_fine, dde.settle_samples(t_end, strobe),
-                                    history is not None)
-    coarse_min = limits.dde_cost(n, t_end, hc, dde.grid_step(params.tau, hc)[1])[1]
-    level_min = [limits.dde_cost(n, t_end, h, dde.grid_step(params.tau, h)[1])[1] for h in levels]
-    limits.check(f"{what} ({nx} x {ny} cells to t = {t_end:g} at step {hc:.3g}, the cells in doubt down to "
+        late = check.positive("late_periods", late_periods) * 2.0 * math.pi / model.Omega
+    ny, nx = grid.shape
+    n = grid.cells
+    tile_bytes, coarse_min = grid.cost(levels[-1])[0], grid.cost(hc)[1]
+    level_min = [grid.cost(h)[1] for h in levels]
+    what = grid.what
+    limits.check(f"{what} ({nx} x {ny} cells to t = {grid.t_end:g} at step {hc:.3g}, the cells in doubt down to "
                  f"{levels[-1]:.3g})", nbytes=15.0 * n + tile_bytes,
-                 minutes=coarse_min + ESTIMATED_FRACTION * sum(level_min), max_memory=max_memory,
-                 max_time=max_minutes)
+                 minutes=coarse_min + ESTIMATED_FRACTION * sum(level_min), max_memory=grid.max_memory,
+                 max_time=grid.max_minutes)
     bar = None
     if progress:
         from qcar.progress import progress_bar
@@ -333,8 +402,7 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
         bar = progress_bar(total=n, unit="traj", desc="safe basin", leave=False)
     start = time.perf_counter()
     try:
-        esc, tesc, coarse_work = _integrate(params, range(n), y1, y2, t_end, radius, hc, history, tile, bar,
-                                            strobe)
+        esc, tesc, coarse_work = grid.fates(np.arange(n), hc, bar)
         safe = ~esc.reshape(ny, nx)
         tesc = tesc.reshape(ny, nx)
         coarse_safe = safe.copy()
@@ -352,13 +420,13 @@ def refined_fates(params: Model, y1, y2, t_end, escape, *, step=None, fine_step=
                 if cells.size == 0:
                     break
                 limits.check(f"{what}: refining {cells.size} cells at step {h:.3g}",
-                             minutes=cells.size / n * level_min[k - 1], max_memory=max_memory,
-                             max_time=max_minutes, quiet=True)
+                             minutes=cells.size / n * level_min[k - 1], max_memory=grid.max_memory,
+                             max_time=grid.max_minutes, quiet=True)
                 if bar is not None:
                     bar.total += cells.size
                     bar.set_description(f"refining at step {h:.3g}")
                     bar.refresh()
-                esc_f, tesc_f, work = _integrate(params, cells, y1, y2, t_end, radius, h, history, tile, bar, strobe)
+                esc_f, tesc_f, work = grid.fates(cells, h, bar)
                 fine_work += work
                 changed = np.zeros((ny, nx), dtype=bool)
                 changed.flat[cells] = safe.flat[cells] == esc_f

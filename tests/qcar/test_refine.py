@@ -84,13 +84,13 @@ def test_rounds_follow_a_boundary_the_coarse_step_displaced(monkeypatch):
     px = axis[1] - axis[0]
     r_fine, r_coarse = 0.5, 0.5 + 6 * px
 
-    def fake(params, cells, y1, y2, t_end, radius, step, history, tile, bar, settle=None):
+    def fake(grid, cells, step, bar=None):
         k = np.asarray(cells)
         r = r_coarse if step == pytest.approx(0.1) else r_fine
-        esc = np.hypot(y1[k % y1.size], y2[k // y1.size]) > r
+        esc = np.hypot(grid.y1[k % grid.y1.size], grid.y2[k // grid.y1.size]) > r
         return esc, np.where(esc, 1.0, np.nan), k.size
 
-    monkeypatch.setattr(refine, "_integrate", fake)
+    monkeypatch.setattr(refine.CellGrid, "fates", fake)
     out = refine.refined_fates(panel_model("10a"), axis, axis, 10.0, 1.46, step=0.1, fine_step=0.01)
     Y1, Y2 = np.meshgrid(axis, axis)
     rho = np.hypot(Y1, Y2)
