@@ -189,3 +189,10 @@ def loaded(path, contents, **coefficients) -> DeclaredModel:
     """As :func:`load`, from the file's ``contents`` as :func:`read_model_file` gave them (read once)."""
     name, terms, values = contents
     return DeclaredModel(_spec(name, terms, str(path)), **{**values, **coefficients})
+
+
+def declared_model(declaration: dict, values: dict, **fixed) -> DeclaredModel:
+    """The declared model of a declaration ``{"name", "terms"}`` (as a sweep's manifest records it), with the
+    entries of ``values`` that are its coefficients (and ``fixed``): how a sweep's worker rebuilds its model."""
+    spec = _spec(declaration["name"], dict(declaration["terms"]), "a sweep's manifest")
+    return DeclaredModel(spec, **{k: values[k] for k in spec.coefficients if k in values}, **fixed)

@@ -61,7 +61,7 @@ def register(sub):
     pF.add_argument("--F0-range", type=finite_float, nargs=2, metavar=("LO", "HI"), required=True,
                     dest="F0_range", help="forcing amplitudes F0, LO < HI")
     _search_options(pF)
-    add_model_options(pF, _FIELDS + ("omega",), required=("omega",))
+    add_model_options(pF, _FIELDS + ("omega",), required=("omega",), declared=True)
     add_output_options(pF, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
                                                   "marked)", json_schema=_SCHEMA % "F0")
     add_limit_options(pF)
@@ -79,7 +79,7 @@ def register(sub):
     pc.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
                     help="where to look for folds (default: around the multiple-scales folds, then "
                          "0.3-2.5 for the primary and 0.15-0.6 for the superharmonic)")
-    add_model_options(pc, _FIELDS)
+    add_model_options(pc, _FIELDS, declared=True)
     add_output_options(pc, csv="the critical force (one row)",
                        json_schema='{"F_critical", "omega", "amplitude", "type", "F_critical_multiple_scales"}')
     add_limit_options(pc)

@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from qcar.commands._common import (add_limit_options, declare_outputs, finite_float, integer, note, print_json, say,
-                                   sign_type)
+from qcar.commands._common import (add_limit_options, coef_type, coefficients_given, declare_outputs, finite_float,
+                                   integer, note, print_json, say, sign_type)
 
 _EPILOG = ("Finished tiles are kept in DIR; running the same command again computes only the "
            "missing ones. DIR refuses a sweep with different parameters. values[i][j] is at y[i], x[j].")
@@ -74,6 +74,13 @@ def add_sweep_options(parser, kind, heat_map_of: str = "the values") -> None:
     fixed = parser.add_argument_group("fixed parameters (a swept one may not be given)")
     for param in kind.params:
         _add_param(fixed, param)
+    if kind.declared:
+        fixed.add_argument("--model", metavar="FILE", default=None,
+                           help="a model file (TOML: qcar.models) declaring your own terms instead of Eq. (5)'s; "
+                                "its terms' coefficients replace " + ", ".join(kind.terms) + " as parameters "
+                                "(and may be swept), its [values] are the defaults")
+        fixed.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
+                           help="set a coefficient of the --model file's model (repeatable)")
     r = parser.add_argument_group("run")
     r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
                    help="output directory: manifest.json, tiles/, result.json (created if needed)")
@@ -95,6 +102,24 @@ def add_sweep_options(parser, kind, heat_map_of: str = "the values") -> None:
     declare_outputs(parser, "out", "png", "csv")
 
 
+def _declared_model(args):
+    """The declared model of ``--model FILE`` with its ``--coef`` values (None without ``--model``)."""
+    from qcar.errors import InputError
+
+    if getattr(args, "model", None) is None:
+        if getattr(args, "coef", None):
+            raise InputError("--coef sets a coefficient of a --model file's model; give --model FILE")
+        return None
+    from qcar.models import load
+
+    coefs = coefficients_given(args)
+    swept = {str(a[0]) for a in (args.x, args.y)}
+    both = sorted(swept & set(coefs))
+    if both:
+        raise InputError(f"{both[0]} is swept, so it cannot also be given a fixed value with --coef")
+    return load(args.model, **coefs)
+
+
 def run(args) -> int:
     if not args.kind:
         args._parser.print_help(sys.stderr)
@@ -104,7 +129,8 @@ def run(args) -> int:
 
     kind = sweep.get_kind(args.kind)
     fixed = {q.name: getattr(args, f"fixed_{q.name}") for q in kind.params if hasattr(args, f"fixed_{q.name}")}
-    spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile)
+    model = _declared_model(args)
+    spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile, model=model)
     png = getattr(args, "png", None)
     csv = getattr(args, "csv", None)
     from pathlib import Path

@@ -474,8 +474,9 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
 
     Parameters
     ----------
-    model : Model
-        τ, gains, λ, α, β (F0 and Ω are ignored).
+    model : Model or DeclaredModel
+        τ, gains and the terms' coefficients (F0 and Ω are ignored). For a declared model the starting
+        forces are the geometric progression (its multiple-scales critical force is Eq. (5)'s theory's).
     kind : {"primary", "superharmonic"}
     omega_range : (float, float), optional
         Where to look for folds. Default: around the multiple-scales folds at each starting force
@@ -497,7 +498,7 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
     InputError
         If no fold is found at any starting force, or the fold curve never turns (no cusp).
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     if kind not in ("primary", "superharmonic"):
         raise InputError(f"resonance must be primary or superharmonic for a critical force, got {kind!r}")
     if omega_range is not None:

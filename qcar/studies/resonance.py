@@ -146,9 +146,9 @@ def fig18_window(full: bool = False) -> tuple[float, float]:
     return lo - pad, hi + pad
 
 
-def nearest_stable_error(kind, sigma, amp, params, omega):
+def nearest_stable_error(kind, sigma, amp, model, omega):
     """|amp / r − 1| for the nearest stable nontrivial branch at each σ (inf if none)."""
-    fr = theory.frequency_response(kind, np.atleast_1d(sigma), params, omega=omega)
+    fr = theory.frequency_response(kind, np.atleast_1d(sigma), model, omega=omega)
     out = []
     for i, a in enumerate(np.atleast_1d(amp)):
         cand = [x for x, s in zip(fr.r[i], fr.stable[i]) if s and np.isfinite(x) and x > 0]

@@ -73,7 +73,12 @@ def _scalar(v) -> float:
 
 
 def _model(p: dict, **fixed):
-    """The Model of one grid point (keys of ``p`` that are model coefficients)."""
+    """The model of one grid point: a :class:`qcar.model.Model` from the keys of ``p`` that are its coefficients,
+    or, when ``p`` carries a declaration (``"_model"``, a sweep of a declared model), that model."""
+    if "_model" in p:
+        from qcar.models import declared_model
+
+        return declared_model(p["_model"], p, **fixed)
     from qcar.model import COEFFICIENTS, Model
 
     kw = {k: p[k] for k in COEFFICIENTS if k in p}
@@ -146,6 +151,7 @@ register_kind(SweepKind(
     outputs=("F0c",),
     value=melnikov_value,
     default_tile=16,
+    terms=("lam", "alpha", "beta"),
     labels={"F0c": "$F_{0c}$ (Eq. (14))"},
 ))
 
@@ -157,6 +163,8 @@ register_kind(SweepKind(
     outputs=("rightmost_real", "rightmost_frequency"),
     value=stability_value,
     default_tile=8,
+    declared=True,
+    terms=("alpha",),
     labels={"rightmost_real": r"max Re $\mu$ (Eq. (9))", "rightmost_frequency": r"|Im $\mu$| of the rightmost root"},
     levels={"rightmost_real": 0.0},
 ))
@@ -187,6 +195,8 @@ register_kind(SweepKind(
     cost=basin_cost,
     check=basin_check,
     default_tile=1,
+    declared=True,
+    terms=("lam", "alpha", "beta"),
     labels={"safe_fraction": "safe-basin fraction", "dimension_safe_set": "box dimension of the safe set",
             "dimension_boundary": "box dimension of the basin boundary",
             "uncertainty_exponent": "uncertainty exponent"},
@@ -245,6 +255,7 @@ register_kind(SweepKind(
     outputs=("lyapunov_max", "ci_low", "ci_high", "escaped"),
     value=lyapunov_value,
     default_tile=8,
+    terms=("lam", "alpha", "beta"),
     cost=lyapunov_cost,
     check=lyapunov_check,
     labels={"lyapunov_max": "largest Lyapunov exponent", "ci_low": "95 % interval, low end",

@@ -39,12 +39,15 @@ def plot(result: SweepResult, path, output: str | None = None) -> Path:
         if straddles and min(z.shape) > 1:
             ax.contour(result.x, result.y, z, levels=[level], colors="k", linewidths=1.2)
         fig.colorbar(mesh, ax=ax, label=kind.labels.get(output, output))
-        sx, sy = (kind.param(a.name).symbol or a.name for a in (result.spec.x, result.spec.y))
+        def symbol(name):   # a declared model's own coefficient is not one of the kind's parameters
+            return kind.param(name).symbol if name in {p.name for p in kind.params} else name
+
+        sx, sy = (symbol(a.name) or a.name for a in (result.spec.x, result.spec.y))
         ax.set_xlabel(sx)
         ax.set_ylabel(sy)
-        fixed = ", ".join(f"{kind.param(k).symbol} = {v:+d}" if isinstance(v, int) else
-                          f"{kind.param(k).symbol} = {v:.4g}" for k, v in sorted(result.spec.fixed.items())
-                          if kind.param(k).symbol and isinstance(v, (int, float)) and not isinstance(v, bool))
+        fixed = ", ".join(f"{symbol(k)} = {v:+d}" if isinstance(v, int) else
+                          f"{symbol(k)} = {v:.4g}" for k, v in sorted(result.spec.fixed.items())
+                          if symbol(k) and isinstance(v, (int, float)) and not isinstance(v, bool))
         ax.set_title(f"qcar sweep {kind.name}: {kind.labels.get(output, output)} over ({sx}, {sy})\n{fixed}",
                      fontsize=10)
         return save_figure(fig, path)

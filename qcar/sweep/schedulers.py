@@ -166,7 +166,7 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
                    f"{len(tiles)} tiles of up to {spec.tile}x{spec.tile}; {skipped} already done, "
                    f"{len(todo)} to compute ({scheduler}) into {out}")
     by_id = {t.id: t for t in todo}
-    args = {t.id: (kind.value, spec.fixed, spec.x.name, spec.y.name,
+    args = {t.id: (kind.value, spec.point_fixed(), spec.x.name, spec.y.name,
                    xs_all[t.cols[0]:t.cols[1]], ys_all[t.rows[0]:t.rows[1]], kind.outputs, t.id)
             for t in todo}
     bar = _bar(progress, len(todo), kind.name)

@@ -96,6 +96,12 @@ class SweepKind:
         Outputs whose value has a meaningful level (e.g. 0 for the real part of
         the rightmost root: the stability boundary), drawn with a diverging
         colour map centred there and that level as a contour.
+    declared : bool
+        Whether the point function takes a declared model (``qcar.models``): then :func:`make_spec` accepts
+        ``model=`` and the kind's parameters become :meth:`for_model`'s.
+    terms : tuple of str
+        The parameters that are the coefficients of the model's terms (Eq. (5)'s λ, α, β); a declared model
+        replaces them by its own.
     """
 
     name: str
@@ -109,6 +115,8 @@ class SweepKind:
     levels: dict = field(default_factory=dict)
     cost: Callable | None = None
     check: Callable | None = None
+    declared: bool = False
+    terms: tuple = ()
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -125,6 +133,23 @@ class SweepKind:
                 raise InputError(f"sweep kind {self.name}: axis {a} must be a float parameter")
         if not self.outputs:
             raise InputError(f"sweep kind {self.name} must have at least one output")
+
+
+    def for_model(self, model) -> "SweepKind":
+        """This kind for a declared model: the paper's term coefficients replaced by the model's own, each a
+        float parameter (default: the model's value) that may be swept."""
+        from dataclasses import replace
+
+        if not self.declared:
+            raise InputError(f"a {self.name} sweep takes the paper's model (Eq. (5)) only, not a declared model")
+        own = [row for row in model.spec.tables["COEFFICIENTS"] if row["name"] in
+               {t["coefficient"] for t in model.spec.tables["TERMS"]}]
+        mine = tuple(Param(row["name"], float(getattr(model, row["name"])), row["help"], symbol=row["latex"])
+                     for row in own)
+        names = {p.name for p in mine}
+        kept = tuple(p for p in self.params if p.name not in self.terms and p.name not in names)
+        axes = tuple(a for a in self.axes if a not in self.terms) + tuple(p.name for p in mine)
+        return replace(self, params=mine + kept, axes=axes, terms=tuple(p.name for p in mine))
 
 
 KINDS: dict[str, SweepKind] = {}
@@ -189,10 +214,11 @@ class SweepSpec:
     y: Axis
     fixed: dict
     tile: int
+    model: dict | None = None
 
     def parameters(self) -> dict:
         """The parameter set recorded in (and compared against) the manifest."""
-        return {
+        out = {
             "kind": self.kind,
             "x": self.x.as_dict(),
             "y": self.y.as_dict(),
@@ -200,6 +226,14 @@ class SweepSpec:
             "tile": self.tile,
             "outputs": list(get_kind(self.kind).outputs),
         }
+        if self.model is not None:
+            out["model"] = self.model
+        return out
+
+    def point_fixed(self) -> dict:
+        """What the point function gets besides the two swept values: ``fixed``, and the declared model's
+        declaration under ``"_model"`` (``qcar.models.declared_model`` builds it in the worker)."""
+        return dict(self.fixed) if self.model is None else dict(self.fixed, _model=self.model)
 
     def digest(self) -> str:
         """sha256 of the canonical JSON of :meth:`parameters` (floats round-trip exactly)."""
@@ -285,7 +319,7 @@ def _canonical_name(kind: SweepKind, name: str) -> str:
     return names.get(name.lower(), name)
 
 
-def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = None) -> SweepSpec:
+def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = None, model=None) -> SweepSpec:
     """Validate a sweep before any work.
 
     Parameters
@@ -301,6 +335,9 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
         A swept parameter may not also be fixed.
     tile : int, optional
         Tile side in grid points (default: the kind's ``default_tile``).
+    model : qcar.model.DeclaredModel, optional
+        A declared model (kinds with ``declared``): its terms' coefficients are the sweep's in place of
+        Eq. (5)'s λ, α, β (defaults: the model's values); its declaration is recorded in the manifest.
 
     Returns
     -------
@@ -312,7 +349,20 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
         One sentence naming the bad input.
     """
     k = get_kind(kind)
+    declaration = None
+    if model is not None:
+        from qcar.model import DeclaredModel
+
+        if not isinstance(model, DeclaredModel):
+            raise InputError(f"model must be a qcar.model.DeclaredModel, got {type(model).__name__}")
+        k = k.for_model(model)
+        declaration = {"name": model.spec.name,
+                       "terms": {t["coefficient"]: t["monomial"] for t in model.spec.tables["TERMS"]}}
     ax, ay = _axis(k, "x", x), _axis(k, "y", y)
+    if model is not None:
+        # the model's values (its feedback and forcing too) are the defaults of the parameters not swept
+        fixed = {**{p.name: getattr(model, p.name) for p in k.params
+                    if p.name in model.spec.coefficients and p.name not in (ax.name, ay.name)}, **(fixed or {})}
     if ax.name == ay.name:
         raise InputError(f"--x and --y both sweep {ax.name}; choose two different parameters")
     given = {_canonical_name(k, str(n)): v for n, v in (fixed or {}).items()}
@@ -332,6 +382,8 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
     points = ax.n * ay.n
     limits.grid_points(f"a {ay.n} x {ax.n} sweep", points)
     corners = [dict(values, **{ax.name: xv, ay.name: yv}) for xv in (ax.lo, ax.hi) for yv in (ay.lo, ay.hi)]
+    if declaration is not None:
+        corners = [dict(c, _model=declaration) for c in corners]
     if k.check is not None:
         for c in corners:
             k.check(c)
@@ -339,4 +391,4 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
         costs = [k.cost(c) for c in corners]
         limits.check(f"a {ay.n} x {ax.n} {k.name} sweep", nbytes=max(c[0] for c in costs),
                      minutes=points * max(c[1] for c in costs))
-    return SweepSpec(k.name, ax, ay, values, tile)
+    return SweepSpec(k.name, ax, ay, values, tile, declaration)
