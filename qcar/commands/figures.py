@@ -1,9 +1,15 @@
-"""``qcar figures [--only figN …] [--out DIR] [--full] [--vehicle FILE | --lam --alpha --beta]``: the paper's figures."""
+"""``qcar figures [--only figN …] [--out DIR] [--full] [--vehicle FILE | --lam --alpha --beta | --model FILE]``: the
+paper's figures, for the paper's car or yours, or the figures of a declared model."""
 
 import time
 from pathlib import Path
 
-from qcar.commands._common import add_limit_options, add_model_options, note, print_json, say
+from qcar.commands._common import (add_limit_options, add_model_options, coef_type, coefficients_given, finite_float,
+                                   note, print_json, say)
+
+DECLARED_FIGURES = ("roots", "resonance", "basin")
+"""What ``--model`` draws (``qcar.reports.declared.draw``): the rightmost roots, the primary resonance by averaging
+beside simulations, the safe basin (with ``--escape``)."""
 
 
 def register(sub):
@@ -19,6 +25,14 @@ def register(sub):
     p.add_argument("--force", action="store_true",
                    help="write into an existing directory that holds files qcar did not write (else refused)")
     add_model_options(p, ("lam", "alpha", "beta"), title="the car (default: the paper's vehicle)")
+    d = p.add_argument_group("a declared model (instead of the paper's figures)")
+    d.add_argument("--model", metavar="FILE", default=None,
+                   help="a model file (TOML: qcar.models): draw its figures (" + ", ".join(DECLARED_FIGURES) +
+                        "; the paper's figures are of Eq. (5) at the settings the paper states for each)")
+    d.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
+                   help="set a coefficient of the --model file's model, its feedback or forcing (repeatable)")
+    d.add_argument("--escape", type=finite_float, default=None,
+                   help="with --model: escape radius on |y1| of the safe basin (without it no basin is drawn)")
     p.add_argument("--json", action="store_true", help="print {\"files\": [...]} on stdout")
     add_limit_options(p)
     p.set_defaults(func=run)
@@ -31,6 +45,10 @@ def run(args):
     from qcar.io import output_dir
     from qcar.studies import using
 
+    if args.model is not None:
+        return _run_declared(args)
+    if args.coef or args.escape is not None:
+        raise InputError("--coef and --escape go with --model FILE")
     reg = registry()
     names = args.only or list(reg)
     unknown = [n for n in names if n not in reg]
@@ -52,6 +70,45 @@ def run(args):
             made = reg[name](out, full=args.full)
             files += [str(p) for p in made]
             note(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
+    if args.json:
+        print_json({"files": files})
+    else:
+        for f in files:
+            say(f)
+    return 0
+
+
+def _run_declared(args):
+    from qcar import validation as check
+    from qcar.errors import InputError
+    from qcar.io import output_dir
+    from qcar.models import load
+    from qcar.reports import declared as report
+    from qcar.studies.declared import study
+
+    if args.vehicle is not None or any(k in vars(args) for k in ("lam", "alpha", "beta")):
+        raise InputError("--model declares its own terms: set its coefficients with --coef, not --vehicle or "
+                         "--lam/--alpha/--beta")
+    names = args.only or list(DECLARED_FIGURES)
+    unknown = [n for n in names if n not in DECLARED_FIGURES]
+    if unknown:
+        raise InputError(f"unknown figure(s) {', '.join(unknown)} for a declared model; available: "
+                         f"{', '.join(DECLARED_FIGURES)}")
+    escape = None if args.escape is None else check.positive("--escape", args.escape)
+    if "basin" in names and args.only and escape is None:
+        raise InputError("the basin of a declared model needs --escape (its escape radius on |y1|)")
+    model = load(args.model, **coefficients_given(args))
+    res = study(model, escape=escape if "basin" in names else None, grid=96 if args.full else 48, progress=True)
+    with output_dir(Path(args.out), "--out", owned=True, force=args.force) as out:
+        drawn = report.draw(res, out)
+        keep = {drawn[k] for k in names if k in drawn}
+        for name in set(drawn.values()) - keep:
+            (out / name).unlink()
+    files = [str(Path(args.out) / drawn[k]) for k in names if k in drawn]
+    for k in names:
+        if k not in drawn:
+            why = {"basin": res.basin_reason, "resonance": res.response_reason}.get(k, "")
+            note(f"{k}: not drawn" + (f" ({why})" if why else ""))
     if args.json:
         print_json({"files": files})
     else:

@@ -95,3 +95,17 @@ def test_declared_sweeps_refuse_what_they_cannot_do(qcar_main, tmp_path):
     res = qcar_main("sweep", "stability", "--model", str(SHIPPED / "quadratic-damper.toml"), "--x", "c", "0", "1",
                     "2", "--y", "b1", "0", "1", "2", "--coef", "c=0.3", "--out", str(tmp_path / "x"))
     assert res.returncode == 2 and "swept" in res.stderr and not (tmp_path / "x").exists()
+
+
+def test_figures_of_a_declared_model_are_its_studys(qcar_main, tmp_path):
+    res = qcar_main("figures", "--model", str(SHIPPED / "quadratic-damper.toml"), "--coef", "F0=0.01", "--only",
+                    "roots", "resonance", "--out", str(tmp_path / "f"), "--json")
+    assert res.returncode == 0, res.stderr
+    files = json.loads(res.stdout)["files"]
+    assert [Path(f).name for f in files] == ["roots.png", "primary_resonance.png"]
+    assert sorted(p.name for p in (tmp_path / "f").glob("*.png")) == ["primary_resonance.png", "roots.png"]
+    assert all(Path(f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in files)
+    for bad, word in ((["--only", "basin"], "--escape"), (["--only", "fig2"], "fig2"), (["--lam", "0.1"], "--coef")):
+        res = qcar_main("figures", "--model", str(SHIPPED / "quadratic-damper.toml"), *bad, "--out",
+                        str(tmp_path / "g"))
+        assert res.returncode == 2 and word in res.stderr and not (tmp_path / "g").exists(), res.stderr
