@@ -35,7 +35,7 @@ from qcar import validation as check
 from qcar.errors import InputError
 
 __all__ = ["Model", "DeclaredModel", "ModelSpec", "dimensionless", "paper_dimensionless", "call", "COEFFICIENTS",
-           "coefficient"]
+           "TERM_COEFFICIENTS", "coefficient", "returned_names"]
 
 DECLARED = {row["name"]: row for row in _declaration.COEFFICIENTS}
 """The declared coefficients by name (``generated/declaration.py``, emitted from derive/declaration.py): each
@@ -43,6 +43,9 @@ one's symbol, LaTeX, help text, domain, default, unit, physical meaning and comm
 
 COEFFICIENTS = tuple(DECLARED)
 """The fields of :class:`Model`: the declared terms' coefficients, then b1, b2, τ, F0, Ω and the feedback sign."""
+
+TERM_COEFFICIENTS = tuple(row["coefficient"] for row in _declaration.TERMS)
+"""The coefficients of Eq. (5)'s declared terms (λ, α, β), in the declared order."""
 
 MAX_COEFFICIENT = _declaration.MAX_COEFFICIENT
 """Largest magnitude of any coefficient (τ and Ω included): the model is dimensionless, its coefficients are
@@ -91,12 +94,13 @@ def dimensionless(M, k1, k2, C1, C2, A=None, Omega0=None) -> dict:
     if C1 == 0:
         raise InputError("C1 must be nonzero (gamma = beta/alpha divides by it)")
     physical = {"M": M, "k1": k1, "k2": k2, "C1": C1, "C2": C2}
-    out = _mapped(_gen_model.dimensionless_parameters, ("omega", "lam", "alpha", "beta", "gamma"), physical)
+    out = _mapped(_gen_model.dimensionless_parameters, returned_names(_gen_model.dimensionless_parameters), physical)
     if (A is None) != (Omega0 is None):
         raise InputError("give both A and Omega0 for a forcing, or neither")
     if A is not None:
         physical.update(A=check.finite("A", A), Omega0=check.positive("Omega0", Omega0))
-        out.update(_mapped(_gen_model.dimensionless_forcing, ("Omega", "F0"), physical))
+        out.update(_mapped(_gen_model.dimensionless_forcing, returned_names(_gen_model.dimensionless_forcing),
+                           physical))
     if out["omega"] == 0:
         raise InputError(f"M = {M:g}, k1 = {k1:g} give omega = 0: the physical data are out of the range "
                          "floating point can map")
@@ -184,7 +188,7 @@ class Model:
     def from_physical(cls, M, k1, k2, C1, C2, A=None, Omega0=None, **rest) -> "Model":
         """The model of a vehicle given in SI units (Eqs. (2), (4), (8)); ``rest``: b1, b2, tau, feedback_sign."""
         d = dimensionless(M, k1, k2, C1, C2, A=A, Omega0=Omega0)
-        kw = {k: d[k] for k in ("lam", "alpha", "beta")}
+        kw = {k: d[k] for k in TERM_COEFFICIENTS}
         if "F0" in d:
             kw.update(F0=d["F0"], Omega=d["Omega"])
         kw.update(rest)
@@ -366,6 +370,18 @@ if _FIELDS != COEFFICIENTS or any((f.default is None) != (DECLARED[f.name]["defa
 @lru_cache(maxsize=None)
 def _argnames(fn) -> tuple:
     return tuple(inspect.signature(fn).parameters)
+
+
+@lru_cache(maxsize=None)
+def returned_names(fn) -> tuple:
+    """The names of what a generated evaluator returns, in order, as its emitted docstring lists them
+    (``derive.emit`` writes them under "Returns"), so that no caller retypes them."""
+    lines = [ln.strip() for ln in (fn.__doc__ or "").splitlines()]
+    try:
+        at = lines.index("Returns")
+    except ValueError:
+        raise TypeError(f"{fn.__name__} is not a generated evaluator (no Returns in its docstring)") from None
+    return tuple(n.strip() for n in lines[at + 2].split(","))
 
 
 def call(fn, model: Model | None = None, /, **values):

@@ -37,7 +37,8 @@ from pathlib import Path
 
 from qcar.conventions import PRINTED_FEEDBACK_SIGN
 from qcar.errors import InputError
-from qcar.model import Model, dimensionless
+from generated import model as _gen_model
+from qcar.model import COEFFICIENTS, Model, _argnames, dimensionless, returned_names
 
 SCHEMA = {
     "vehicle": {"M": "kg", "k1": "N/m", "k2": "N/m^3", "C1": "N s/m", "C2": "N s^3/m^3"},
@@ -46,6 +47,17 @@ SCHEMA = {
     "limits": {"travel": "m"},
 }
 """Every key a vehicle file may hold, by section, with its unit."""
+
+_MAPS = {"vehicle": _gen_model.dimensionless_parameters, "control": _gen_model.dimensionless_control,
+         "road": _gen_model.dimensionless_forcing}
+"""The generated Section 2 map each section's values go through (Eqs. (2), (4), (8) and the control's scaling)."""
+
+_DIMENSIONLESS = tuple(dict.fromkeys(n for fn in _MAPS.values() for n in returned_names(fn)))
+"""What :meth:`Vehicle.dimensionless` gives: every result of the three maps, named as they return it."""
+
+_unmapped = {sec: sorted(set(_argnames(fn)) - set(SCHEMA["vehicle"]) - set(SCHEMA[sec])) for sec, fn in _MAPS.items()}
+if any(_unmapped.values()):        # the file's keys are the maps' arguments: a new argument needs a key and unit
+    raise RuntimeError(f"the vehicle file's SCHEMA lacks the arguments {_unmapped} of the generated maps")
 
 MAX_FILE_BYTES = 1 << 20
 """A vehicle file is a few hundred bytes; anything over a megabyte is refused unread."""
@@ -122,24 +134,20 @@ class Vehicle:
 
     def dimensionless(self) -> dict:
         """``omega, lam, alpha, beta, gamma, b1, b2, tau, Omega, F0`` (0 for an absent road or controller)."""
-        from generated import model as _gen
-
         d = dimensionless(self.M, self.k1, self.k2, self.C1, self.C2,
                           A=self.A, Omega0=self.Omega0) if self.has_road else dict(
             dimensionless(self.M, self.k1, self.k2, self.C1, self.C2), Omega=None, F0=0.0)
         if self.has_control:
-            b1, b2, tau = _gen.dimensionless_control(self.M, self.k1, self.Kp, self.Kd, self.delay)
+            b1, b2, tau = _gen_model.dimensionless_control(self.M, self.k1, self.Kp, self.Kd, self.delay)
             d.update(b1=float(b1), b2=float(b2), tau=float(tau))
         else:
             d.update(b1=0.0, b2=0.0, tau=0.0)
-        return {k: d[k] for k in ("omega", "lam", "alpha", "beta", "gamma", "b1", "b2", "tau", "Omega", "F0")}
+        return {k: d[k] for k in _DIMENSIONLESS}
 
     def model(self) -> Model:
         """The :class:`qcar.model.Model` of this car (Ω = 0.8 if it has no road input, F0 = 0)."""
         d = self.dimensionless()
-        kw = {k: d[k] for k in ("lam", "alpha", "beta", "b1", "b2", "tau", "F0")}
-        if d["Omega"] is not None:
-            kw["Omega"] = d["Omega"]
+        kw = {k: d[k] for k in COEFFICIENTS if k in d and d[k] is not None}   # Ω is None without a road
         kw["feedback_sign"] = self.sign if self.has_control else PRINTED_FEEDBACK_SIGN
         return Model(**kw)
 
@@ -203,8 +211,7 @@ def parse(data: dict, source: str = "") -> Vehicle:
                 vals[key] = int(value)
             else:
                 vals[key] = _number(section, key, value, keys[key])
-    need = {"vehicle": ("M", "k1", "k2", "C1", "C2"), "control": ("Kp", "Kd", "delay", "sign"),
-            "limits": ("travel",)}
+    need = {section: tuple(SCHEMA[section]) for section in ("vehicle", "control", "limits")}   # all or nothing
     for section, keys in need.items():
         if section in data:
             missing = [k for k in keys if k not in data[section]]

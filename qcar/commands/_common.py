@@ -23,6 +23,8 @@ import sys
 
 
 from generated import declaration as _declaration
+from generated import model as _gen_model
+from qcar.model import returned_names as _returned
 
 _MODEL_NAME = {row["option"].replace("-", "_"): row["name"] for row in _declaration.COEFFICIENTS}
 """Each model option's argparse key (``omega`` for ``--omega``) and the model coefficient it sets (``Omega``)."""
@@ -32,9 +34,22 @@ MODEL_FIELDS = tuple(_MODEL_NAME)
 
 _FLAG = {key: "--" + row["option"] for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS)}
 _HELP = {key: row["help"] for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS)}
-_TERM_FIELDS = tuple(k for k in MODEL_FIELDS if _MODEL_NAME[k] in {row["coefficient"] for row in _declaration.TERMS})
-_ROAD_FIELDS = ("F0", "omega")                       # what a vehicle file's [road] sets
-_CONTROL_FIELDS = ("b1", "b2", "tau", "feedback_sign")  # ... and its [control]
+def _options_of(names) -> tuple:
+    """The model options of the coefficients ``names``, in the declared order."""
+    names = set(names)
+    return tuple(k for k in MODEL_FIELDS if _MODEL_NAME[k] in names)
+
+
+TERM_FIELDS = _options_of(row["coefficient"] for row in _declaration.TERMS)
+"""The options of Eq. (5)'s declared terms' coefficients (``--lam``, ``--alpha``, ``--beta``)."""
+
+ROAD_FIELDS = _options_of(_returned(_gen_model.dimensionless_forcing))
+"""What a vehicle file's [road] sets: the results of the generated forcing map (Ω, F0)."""
+
+CONTROL_FIELDS = _options_of(_returned(_gen_model.dimensionless_control) + ("feedback_sign",))
+"""What its [control] sets: the results of the generated control map (b1, b2, τ) and the feedback sign."""
+
+_TERM_FIELDS, _ROAD_FIELDS, _CONTROL_FIELDS = TERM_FIELDS, ROAD_FIELDS, CONTROL_FIELDS
 _SIGN_DOMAIN = {key for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS) if row["domain"] == "sign"}
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer, model_from_args,
+from qcar.commands._common import (CONTROL_FIELDS, TERM_FIELDS, add_limit_options, add_model_options, add_output_options, finite_float, integer, model_from_args,
                                    needs_subcommand, note, output_paths, print_json, say)
 from qcar.conventions import RESONANCES
 
 _KINDS = RESONANCES
-_FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau")
+_FIELDS = TERM_FIELDS + CONTROL_FIELDS
 _COMMON = ("Periodic orbits of Eq. (5) itself (no perturbation theory): Fourier collocation with exact delays, "
            "refined until the residual of Eq. (5) between the nodes is below 1e-8; stability from the Floquet "
            "multipliers of the monodromy operator on the history segment; pseudo-arclength continuation passing "

@@ -4,7 +4,7 @@ paper's figures, for the paper's car or yours, or the figures of a declared mode
 import time
 from pathlib import Path
 
-from qcar.commands._common import (add_limit_options, add_model_options, coef_type, coefficients_given, finite_float,
+from qcar.commands._common import (TERM_FIELDS, add_limit_options, add_model_options, coef_type, coefficients_given, finite_float,
                                    note, print_json, say)
 
 DECLARED_FIGURES = ("roots", "resonance", "basin")
@@ -24,7 +24,7 @@ def register(sub):
     p.add_argument("--full", action="store_true", help="paper-quality resolution (slower)")
     p.add_argument("--force", action="store_true",
                    help="write into an existing directory that holds files qcar did not write (else refused)")
-    add_model_options(p, ("lam", "alpha", "beta"), title="the car (default: the paper's vehicle)")
+    add_model_options(p, TERM_FIELDS, title="the car (default: the paper's vehicle)")
     d = p.add_argument_group("a declared model (instead of the paper's figures)")
     d.add_argument("--model", metavar="FILE", default=None,
                    help="a model file (TOML: qcar.models): draw its figures (" + ", ".join(DECLARED_FIGURES) +
@@ -54,14 +54,16 @@ def run(args):
     unknown = [n for n in names if n not in reg]
     if unknown:
         raise InputError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
-    own = args.vehicle is not None or any(k in vars(args) for k in ("lam", "alpha", "beta"))
+    own = args.vehicle is not None or any(k in vars(args) for k in TERM_FIELDS)
     model = model_from_args(args) if own else None
     physical = None
     if args.vehicle is not None:
         from qcar.commands._common import vehicle_of
 
         v = vehicle_of(args)
-        physical = {k: getattr(v, k) for k in ("M", "k1", "k2", "C1", "C2")}
+        from qcar.vehicle import SCHEMA
+
+        physical = {k: getattr(v, k) for k in SCHEMA["vehicle"]}
     files = []
     # each figure validates its own request as it starts: a first figure refused leaves no directory
     with output_dir(Path(args.out), "--out", owned=True, force=args.force) as out, using(model, physical):
@@ -86,7 +88,7 @@ def _run_declared(args):
     from qcar.reports import declared as report
     from qcar.studies.declared import study
 
-    if args.vehicle is not None or any(k in vars(args) for k in ("lam", "alpha", "beta")):
+    if args.vehicle is not None or any(k in vars(args) for k in TERM_FIELDS):
         raise InputError("--model declares its own terms: set its coefficients with --coef, not --vehicle or "
                          "--lam/--alpha/--beta")
     names = args.only or list(DECLARED_FIGURES)

@@ -9,12 +9,10 @@ override the file.
 
 from qcar.commands._common import finite_float, note, print_json, say, sign_type, warn_unit_slips
 from qcar.conventions import PAPER_PHYSICAL
+from qcar.vehicle import _DIMENSIONLESS, _MAPS, SCHEMA
 
-GROUPS = {
-    "vehicle": ("M", "k1", "k2", "C1", "C2"),
-    "road": ("A", "Omega0", "f0"),
-    "control": ("Kp", "Kd", "delay", "sign"),
-}
+GROUPS = {section: tuple(keys) for section, keys in SCHEMA.items() if section in _MAPS}
+"""The option groups: the vehicle file's sections that map onto the model (its [limits] does not)."""
 _HELP = {
     "M": "body mass, kg (> 0)", "k1": "linear stiffness, N/m (> 0)", "k2": "cubic stiffness, N/m^3 (either sign)",
     "C1": "linear damping, N s/m (nonzero)", "C2": "cubic damping, N s^3/m^3",
@@ -35,8 +33,8 @@ def register(sub):
             g.add_argument(f"--{key}", type=sign_type if key == "sign" else finite_float, default=None,
                            help=_HELP[key])
     p.add_argument("--json", action="store_true",
-                   help='print {"physical": {name: {"value", "unit"}}, "dimensionless": {"omega", "lam", "alpha", '
-                        '"beta", "gamma", "b1", "b2", "tau", "Omega", "F0"}, "source"} on stdout (plus the '
+                   help='print {"physical": {name: {"value", "unit"}}, "dimensionless": {'
+                        + ", ".join(f'"{k}"' for k in _DIMENSIONLESS) + '}, "source"} on stdout (plus the '
                         "dimensionless values at the top level, as qcar 0.1 printed them)")
     p.set_defaults(func=run)
 
@@ -88,9 +86,11 @@ def run(args):
     d = v.dimensionless()
     phys = v.physical()
     if args.json:
-        out = {k: val for k, val in d.items() if k in ("omega", "lam", "alpha", "beta", "gamma")}
+        from qcar.model import returned_names
+
+        out = {k: d[k] for k in returned_names(_MAPS["vehicle"])}
         if v.has_road:
-            out.update(Omega=d["Omega"], F0=d["F0"])
+            out.update({k: d[k] for k in returned_names(_MAPS["road"])})
         out.update(physical=phys, dimensionless=d, source=v.source)
         print_json(out)
         return 0
