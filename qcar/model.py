@@ -240,6 +240,16 @@ class Model:
         """False: the paper's model (Eq. (5)); :class:`DeclaredModel` is a user's."""
         return False
 
+    @property
+    def even_terms(self) -> tuple:
+        """The coefficients of the terms even in (y, v), which break the field's odd symmetry: none in Eq. (5)."""
+        return _even_terms(_declaration.TERMS)
+
+    def symmetric_in(self, parameter: str) -> bool:
+        """Whether the model is invariant under y(t) → −y(t + π/Ω) for every value of ``parameter`` (the others
+        as they are): its field is odd in the states and stays so as the parameter varies."""
+        return parameter not in self.even_terms and all(getattr(self, c) == 0 for c in self.even_terms)
+
     def rhs_args(self) -> tuple:
         """The parameter tail of ``generated.model.rhs``'s argument list, in its order (read from its signature)."""
         return tuple(float(getattr(self, n)) for n in _argnames(_gen_model.rhs)[5:])
@@ -343,6 +353,13 @@ class DeclaredModel:
     def declared(self) -> bool:
         return True
 
+    @property
+    def even_terms(self) -> tuple:
+        """The coefficients of the terms even in (y, v), which break the field's odd symmetry (a2 of a2·y²)."""
+        return _even_terms(self.spec.tables["TERMS"])
+
+    symmetric_in = Model.symmetric_in
+
     def replace(self, **changes) -> "DeclaredModel":
         """A copy with some coefficients changed (validated again)."""
         return DeclaredModel(self.spec, **{**dict(self._values), **changes})
@@ -357,6 +374,12 @@ class DeclaredModel:
         """The parameter tail of the declared ``rhs``'s argument list, in its order (read from its signature)."""
         values = dict(self._values)
         return tuple(float(values[n]) for n in _argnames(self.spec.field.rhs)[5:])
+
+
+def _even_terms(terms) -> tuple:
+    """The coefficients of the declared terms even in (y, v) (y², yv, v², y^i v^j with i + j even; |y| and |v|
+    are even, so y|y| is odd): while they vanish the field is odd, f(−y, −v) = −f(y, v)."""
+    return tuple(t["coefficient"] for t in terms if (t["powers"][0] + t["powers"][1]) % 2 == 0)
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(Model))

@@ -20,9 +20,9 @@ from qcar.errors import InputError
 from qcar.model import Model
 from qcar.orbits.arclength import _correct, _illinois, _initial_tangent, _Problem, _tangent, _wdot
 from qcar.orbits.floquet import FloquetResult, floquet_multipliers
-from qcar.orbits.fourier import (CONTINUATION_PARAMETERS, DEFAULT_TOLERANCE, MAX_NODES, ConvergenceFailure,
-                                 PeriodicOrbit, _Collocation, _resample, more_nodes, off_grid_residual,
-                                 one_blas_thread)
+from qcar.orbits.fourier import (DEFAULT_TOLERANCE, MAX_NODES, ConvergenceFailure,
+                                 PeriodicOrbit, _Collocation, _resample, continuation_parameters, more_nodes,
+                                 off_grid_residual, one_blas_thread)
 
 BIFURCATIONS = ("fold", "symmetry-breaking", "period-doubling", "torus")
 """Labels a branch point can carry."""
@@ -361,7 +361,8 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
         Residual of Eq. (5) between the nodes every point is refined below.
     symmetric : bool, optional
         Keep the branch in the symmetric orbits y(t + T/2) = −y(t) (only odd harmonics; default:
-        whether the start is symmetric). The corrector then stays regular at a symmetry-breaking
+        whether the start is symmetric and the model stays symmetric along the parameter,
+        ``Model.symmetric_in``). The corrector then stays regular at a symmetry-breaking
         pitchfork, which is detected from the multipliers of the full problem.
     stop : sequence of str
         Bifurcation labels after whose first occurrence the continuation stops (end "stop: <label>").
@@ -375,8 +376,9 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
     -------
     Branch
     """
-    if parameter not in CONTINUATION_PARAMETERS:
-        raise InputError(f"parameter must be one of {', '.join(CONTINUATION_PARAMETERS)}, got {parameter!r}")
+    allowed = continuation_parameters(orbit.model)
+    if parameter not in allowed:
+        raise InputError(f"parameter must be one of {', '.join(allowed)}, got {parameter!r}")
     lo, hi = check.interval(f"{parameter} range", lo, hi)
     if parameter == "Omega" and lo <= 0:
         raise InputError(f"the Omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
@@ -393,7 +395,9 @@ def continue_orbit(orbit: PeriodicOrbit, parameter: str, lo: float, hi: float, *
     road_amplitude = orbit.model.F0 / orbit.model.Omega**2 if road else None
     span = hi - lo
     scale = max(0.05, float(np.max(np.abs(orbit.values))), 0.0 if scale is None else check.positive("scale", scale))
-    symmetric = is_symmetric(orbit) if symmetric is None else bool(symmetric)
+    if symmetric is None:   # kept symmetric only where the model is: a term even in y breaks the symmetry
+        symmetric = is_symmetric(orbit) and orbit.model.symmetric_in(parameter)
+    symmetric = bool(symmetric)
     pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, orbit.nodes, scale, span, symmetric, road_amplitude)
     cont = _Continuer(pr, h=0.25 / points, h_max=1.0 / points, h_min=1e-7 / points, tol=tol, max_nodes=max_nodes,
                       stability=stability)

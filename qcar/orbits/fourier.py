@@ -39,10 +39,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.linalg import circulant
 
+from generated import model as _gen_model
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, _argnames, as_model, call
@@ -50,7 +52,7 @@ from qcar.conventions import RESONANCE_TABLE
 from qcar.resonance import resonant_harmonic
 
 __all__ = ["PERIOD_MULTIPLE", "PeriodicOrbit", "solve_orbit", "off_grid_residual",
-           "ConvergenceFailure", "DEFAULT_TOLERANCE", "CONTINUATION_PARAMETERS"]
+           "ConvergenceFailure", "DEFAULT_TOLERANCE", "CONTINUATION_PARAMETERS", "continuation_parameters"]
 
 PERIOD_MULTIPLE = {name: row["period_multiple"] for name, row in RESONANCE_TABLE.items()}
 """Period of the sought response in forcing periods 2π/Ω, per resonance (as declared: derive/declaration.py)."""
@@ -61,13 +63,21 @@ DEFAULT_TOLERANCE = 1e-8
 MAX_NODES = 1023
 """Most collocation nodes per component (the Newton matrix is dense, 2N × 2N)."""
 
-CONTINUATION_PARAMETERS = ("Omega", "F0", "tau", "b1", "b2")
-"""Coefficients a branch of orbits can be continued in."""
 
 def _rhs_parameters(model) -> tuple:
     """Order of the model's ``rhs_parameter_jacobian`` derivatives (per row): t, then the field's coefficients
     in its argument order but the feedback sign (read from the generated signature, never retyped)."""
     return ("t",) + tuple(n for n in _argnames(model.field.rhs)[5:] if n != "feedback_sign")
+
+
+def continuation_parameters(model) -> tuple:
+    """The coefficients a branch of the model's orbits can be continued in: Ω, τ and every other coefficient its
+    field takes (its terms', the gains, F0), the feedback sign excepted; read from the generated field."""
+    return ("Omega", "tau") + tuple(n for n in _rhs_parameters(model)[1:] if n != "Omega")
+
+
+CONTINUATION_PARAMETERS = continuation_parameters(SimpleNamespace(field=_gen_model))
+"""The coefficients a branch of Eq. (5)'s orbits can be continued in (:func:`continuation_parameters`)."""
 
 _BLOWUP = 1e6
 
@@ -190,7 +200,7 @@ class _Collocation:
                 - np.einsum("ckn,kn->cn", Jyd, Vd))
 
     def parameter_derivative(self, Y, name: str) -> np.ndarray:
-        """∂R/∂name, (2, N), for name in ``CONTINUATION_PARAMETERS`` (analytic)."""
+        """∂R/∂name, (2, N), for name in ``continuation_parameters(model)`` (analytic)."""
         Yd = self.delayed(Y)
         if name == "tau":
             _, Jyd = _state_jacobian(self.model, Y, Yd, self.t)
@@ -204,7 +214,7 @@ class _Collocation:
             dt = -self.t / self.model.Omega                    # the nodes' times s_j/ω
             return (dom * (Y @ self.grid.D.T) - np.einsum("ckn,kn->cn", Jyd, dYd)
                     - P["t"] * dt - P["Omega"])
-        if name in ("F0", "b1", "b2"):
+        if name in P:                                          # a coefficient the field takes as it is
             return -P[name]
         raise ValueError(f"no parameter derivative for {name!r}")
 

@@ -109,3 +109,31 @@ def test_figures_of_a_declared_model_are_its_studys(qcar_main, tmp_path):
         res = qcar_main("figures", "--model", str(SHIPPED / "quadratic-damper.toml"), *bad, "--out",
                         str(tmp_path / "g"))
         assert res.returncode == 2 and word in res.stderr and not (tmp_path / "g").exists(), res.stderr
+
+
+def test_a_branch_is_continued_in_a_declared_terms_coefficient():
+    # the asymmetric spring's orbit at Ω = 0.7 continued in its quadratic stiffness a2 from 0 to 0.6: at every
+    # point the orbit is the settled motion of the model at that a2 (scipy's DOP853 on the emitted field, τ = 0)
+    from scipy.integrate import solve_ivp
+
+    from qcar.orbits import continue_orbit
+    from qcar.orbits.fourier import continuation_parameters, solve_orbit
+
+    m = models.load(SHIPPED / "asymmetric-spring.toml", a2=0.0, alpha=0.1, F0=0.1, Omega=0.7)
+    assert {"a2", "a3", "alpha"} <= set(continuation_parameters(m))
+    branch = continue_orbit(solve_orbit(m), "a2", 0.0, 0.6, points=6)
+    pts = branch.points
+    assert pts[-1].parameter == pytest.approx(0.6) and all(bp.stable for bp in pts)
+    for bp in pts[:: max(1, len(pts) // 3)]:
+        mm = bp.orbit.model
+        f, args = mm.field.rhs, mm.rhs_args()
+        sol = solve_ivp(lambda t, y: f(y[0], y[1], y[0], y[1], t, *args), (0.0, 300.0), [0.0, 0.0],
+                        method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True)
+        t = np.linspace(300.0 - 2 * math.pi / 0.7, 300.0, 4001)
+        y = sol.sol(t)[0]
+        on_orbit = bp.orbit.evaluate(np.linspace(0.0, bp.orbit.period, 4001))[0]
+        assert y.max() == pytest.approx(on_orbit.max(), abs=1e-6), mm.a2
+        assert y.min() == pytest.approx(on_orbit.min(), abs=1e-6), mm.a2
+    # the quadratic term shifts the orbit's mean (its zeroth harmonic) downwards as a2 grows
+    means = [float(np.mean(bp.orbit.values[0])) for bp in pts]
+    assert means[0] == pytest.approx(0.0, abs=1e-9) and means[-1] < -1e-3

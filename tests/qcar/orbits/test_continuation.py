@@ -171,7 +171,7 @@ def test_subharmonic_isola_is_found_and_closes():
 
 @pytest.mark.parametrize("args,word", [(("Omega", 1.2, 1.1), "LO < HI"), (("Omega", -1.0, 2.0), "Omega > 0"),
                                        (("tau", -0.5, 1.0), "tau >= 0"), (("F0", float("nan"), 1.0), "finite"),
-                                       (("lam", 0.0, 1.0), "parameter must be"), (("F0", 0.3, 0.5), "outside")])
+                                       (("feedback_sign", -1.0, 1.0), "parameter must be"), (("F0", 0.3, 0.5), "outside")])
 def test_refusals(args, word):
     orb = solve_orbit(figure_model(0.4).replace(Omega=1.0))
     with pytest.raises(InputError, match=word):
