@@ -245,6 +245,11 @@ class Model:
         """The coefficients of the terms even in (y, v), which break the field's odd symmetry: none in Eq. (5)."""
         return _even_terms(_declaration.TERMS)
 
+    @property
+    def smooth(self) -> bool:
+        """Whether every term is a polynomial in (y, v) (no y|y|, v|v|): Eq. (5)'s are."""
+        return all(t["smooth"] for t in _declaration.TERMS)
+
     def symmetric_in(self, parameter: str) -> bool:
         """Whether the model is invariant under y(t) → −y(t + π/Ω) for every value of ``parameter`` (the others
         as they are): its field is odd in the states and stays so as the parameter varies."""
@@ -359,6 +364,11 @@ class DeclaredModel:
         return _even_terms(self.spec.tables["TERMS"])
 
     symmetric_in = Model.symmetric_in
+
+    @property
+    def smooth(self) -> bool:
+        """Whether every term is a polynomial in (y, v) (no y|y|, v|v|)."""
+        return all(t["smooth"] for t in self.spec.tables["TERMS"])
 
     def replace(self, **changes) -> "DeclaredModel":
         """A copy with some coefficients changed (validated again)."""

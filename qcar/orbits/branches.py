@@ -22,7 +22,7 @@ from qcar.orbits.arclength import _correct, _illinois, _initial_tangent, _Proble
 from qcar.orbits.floquet import FloquetResult, floquet_multipliers
 from qcar.orbits.fourier import (DEFAULT_TOLERANCE, MAX_NODES, ConvergenceFailure,
                                  PeriodicOrbit, _Collocation, _resample, continuation_parameters, more_nodes,
-                                 off_grid_residual, one_blas_thread)
+                                 off_grid_residual, one_blas_thread, resolved)
 
 BIFURCATIONS = ("fold", "symmetry-breaking", "period-doubling", "torus")
 """Labels a branch point can carry."""
@@ -244,7 +244,7 @@ class _Continuer:
         pr = self.problem
         while True:
             orbit = pr.orbit(u)
-            if orbit.residual <= self.tol:
+            if resolved(orbit, self.tol):
                 return u, t, orbit
             if pr.n >= self.max_nodes:
                 raise ConvergenceFailure(f"the orbit needs more than {self.max_nodes} nodes")

@@ -29,6 +29,15 @@ tolerance (default 1e-8).  For an analytic periodic solution the coefficients de
 geometrically, so the error of the discretisation falls like ρ^{−K} (spectral convergence;
 measured in tests/qcar/orbits).
 
+A declared model with a non-smooth term (y|y|, v|v|, whose second derivative jumps) is different:
+between the nodes its residual is the interpolation error of that term of the smooth trigonometric
+polynomial, which falls only as N⁻², while the orbit itself converges much faster (its
+coefficients decay algebraically, by several powers of k).  There the accuracy test is the orbit's
+Fourier tail (:func:`fourier_tail`: Σ|c_k| of y1 and y2 over the top half of the harmonics, which
+bounds the truncation error of a series whose coefficients decay) below the tolerance; the residual is
+still computed and reported.  On the quadratic damper at 200 nodes the tail is 3e-8 where the
+residual is 7e-7, and the orbit agrees with a DOP853 simulation to 1e-7 (tests/qcar/test_declared_commands.py).
+
 References
 ----------
 J. P. Boyd, Chebyshev and Fourier Spectral Methods, 2nd ed., Dover (2001), Ch. 3-4.
@@ -52,7 +61,8 @@ from qcar.conventions import RESONANCE_TABLE
 from qcar.resonance import resonant_harmonic
 
 __all__ = ["PERIOD_MULTIPLE", "PeriodicOrbit", "solve_orbit", "off_grid_residual",
-           "ConvergenceFailure", "DEFAULT_TOLERANCE", "CONTINUATION_PARAMETERS", "continuation_parameters"]
+           "ConvergenceFailure", "DEFAULT_TOLERANCE", "CONTINUATION_PARAMETERS", "continuation_parameters",
+           "fourier_tail", "resolved"]
 
 PERIOD_MULTIPLE = {name: row["period_multiple"] for name, row in RESONANCE_TABLE.items()}
 """Period of the sought response in forcing periods 2π/Ω, per resonance (as declared: derive/declaration.py)."""
@@ -344,6 +354,19 @@ def off_grid_residual(orbit: PeriodicOrbit, factor: int = 4) -> float:
     return float(np.max(np.abs(dY - f)))
 
 
+def fourier_tail(orbit: PeriodicOrbit) -> float:
+    """Σ |c_k| of y1 and y2 over the harmonics |k| > N/4 (the top half of those the N nodes resolve)."""
+    c = np.abs(orbit.coefficients())
+    k = np.abs(np.rint(np.fft.fftfreq(orbit.nodes) * orbit.nodes))
+    return float(c[:, k > orbit.nodes // 4].sum())
+
+
+def resolved(orbit: PeriodicOrbit, tol: float) -> bool:
+    """Whether the orbit is accurate to ``tol``: its off-grid residual for a smooth model, its
+    :func:`fourier_tail` for a model with a non-smooth term (see the module docstring)."""
+    return (orbit.residual if orbit.model.smooth else fourier_tail(orbit)) <= tol
+
+
 # ------------------------------------------------------------------ Newton
 
 def newton(col: _Collocation, Y, *, maxit: int = 30, tol: float = 1e-13):
@@ -437,10 +460,11 @@ def _solve_refining(model, Y, multiple, n, tol, max_nodes):
         orbit = PeriodicOrbit(model, multiple, Y, 0.0, its)
         res = off_grid_residual(orbit)
         orbit = PeriodicOrbit(model, multiple, Y, res, its)
-        if res <= tol:
+        if resolved(orbit, tol):
             return orbit
         if n >= max_nodes:
-            raise ConvergenceFailure(f"residual {res:.2g} above {tol:g} with {n} nodes (limit {max_nodes})")
+            what = f"residual {res:.2g}" if model.smooth else f"Fourier tail {fourier_tail(orbit):.2g}"
+            raise ConvergenceFailure(f"{what} above {tol:g} with {n} nodes (limit {max_nodes})")
         n = more_nodes(n, max_nodes)
         Y = _resample(Y, n)
 

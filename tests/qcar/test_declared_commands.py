@@ -137,3 +137,26 @@ def test_a_branch_is_continued_in_a_declared_terms_coefficient():
     # the quadratic term shifts the orbit's mean (its zeroth harmonic) downwards as a2 grows
     means = [float(np.mean(bp.orbit.values[0])) for bp in pts]
     assert means[0] == pytest.approx(0.0, abs=1e-9) and means[-1] < -1e-3
+
+
+def test_the_quadratic_dampers_branch_is_continued_across_its_peak(qcar_main):
+    # v|v| is non-smooth: the orbit is resolved by its Fourier tail (qcar.orbits.fourier.resolved), and the
+    # branch goes through the peak; each orbit is the settled simulation (DOP853 on the emitted field)
+    from scipy.integrate import solve_ivp
+
+    res = qcar_main("continuation", "frequency-response", "--model", str(SHIPPED / "quadratic-damper.toml"),
+                    "--F0", "0.02", "--omega-range", "0.99", "1.03", "--density", "4", "--seeds", "0",
+                    "--simulate", "0", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["branches"][0]["end"] == "range"
+    peak = max(out["points"], key=lambda p: p["amplitude"])
+    assert out["points"][0]["omega"] < peak["omega"] < out["points"][-1]["omega"]    # the peak is inside
+    m = models.load(SHIPPED / "quadratic-damper.toml", F0=0.02)
+    for p in (out["points"][0], peak):
+        mm = m.replace(Omega=p["omega"])
+        f, args = mm.field.rhs, mm.rhs_args()
+        sol = solve_ivp(lambda t, y: f(y[0], y[1], y[0], y[1], t, *args), (0.0, 700.0), [0.0, 0.0],
+                        method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True)
+        t = np.linspace(700.0 - 2 * math.pi / p["omega"], 700.0, 4001)
+        assert np.max(np.abs(sol.sol(t)[0])) == pytest.approx(p["max_abs_y1"], abs=1e-5), p["omega"]
