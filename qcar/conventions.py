@@ -122,5 +122,15 @@ state, and its detuning."""
 RESONANCES = tuple(RESONANCE_TABLE)
 """The names of the resonances of Section 5, in the declared order; their formulas are in generated.resonance."""
 
+CUSP_RESONANCES = tuple(k for k, row in RESONANCE_TABLE.items() if not row["trivial_branch"])
+"""The resonances with a critical force (a cusp where the response first becomes multivalued): those whose
+r = 0 is not a steady state (where it is, the response is born at a threshold instead)."""
+
+
+def theory_omega(kind: str) -> str:
+    """The ``omega`` mode in which ``qcar.resonance`` draws a resonance beside exact orbits: "tied" (Ω follows
+    σ) for soft forcing, where the modes agree, "resonant" (the forced part at the exact resonance) for hard."""
+    return "tied" if RESONANCE_TABLE[kind]["forcing"] == "soft" else "resonant"
+
 HISTORIES = ("initial", "rest")
 """History choices of a safe basin: the initial state held for t < 0, or the car at rest (0, 0)."""

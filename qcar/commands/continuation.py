@@ -6,7 +6,7 @@ import argparse
 
 from qcar.commands._common import (CONTROL_FIELDS, TERM_FIELDS, add_limit_options, add_model_options, add_output_options, finite_float, integer, model_from_args,
                                    needs_subcommand, note, output_paths, print_json, say)
-from qcar.conventions import RESONANCES
+from qcar.conventions import CUSP_RESONANCES, RESONANCES, theory_omega
 
 _KINDS = RESONANCES
 _FIELDS = TERM_FIELDS + CONTROL_FIELDS
@@ -75,7 +75,8 @@ def register(sub):
                                      "'type' is 'cusp' where two folds meet, 'isola' where a separate pair of "
                                      "folds is born. " + _COMMON,
                          formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    pc.add_argument("--resonance", choices=("primary", "superharmonic"), default="primary", help="resonance")
+    pc.add_argument("--resonance", choices=CUSP_RESONANCES, default=CUSP_RESONANCES[0],
+                    help="resonance (those with a cusp; the subharmonic is born at a threshold instead)")
     pc.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
                     help="where to look for folds (default: around the multiple-scales folds, then "
                          "0.3-2.5 for the primary and 0.15-0.6 for the superharmonic)")
@@ -172,7 +173,7 @@ def run_critical(args):
     c = critical_force(model, args.resonance, omega_range=args.omega_range)
     try:
         ms = theory.critical_force(args.resonance, model,
-                                   omega="tied" if args.resonance == "primary" else "resonant").F_critical
+                                   omega=theory_omega(args.resonance)).F_critical
     except InputError:
         ms = None
     out = {"F_critical": c.F_critical, "omega": c.omega, "amplitude": c.amplitude, "type": c.type,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from qcar.conventions import RESONANCE_TABLE
+from qcar.conventions import RESONANCE_TABLE, theory_omega
 from qcar.figures import new_figure, save_figure
 
 MARKERS = {"fold": ("o", "fold"), "period-doubling": ("s", "period doubling"), "torus": ("D", "torus"),
@@ -85,7 +85,7 @@ def response_figure(response):
         Om = np.linspace(response.lo, response.hi, 801)
         try:
             fr = theory.frequency_response(kind, theory.detuning(kind, Om), response.model,
-                                           omega="tied" if kind == "primary" else "resonant")
+                                           omega=theory_omega(kind))
             _draw_theory(ax, Om, fr.r, fr.stable, "tab:red", "multiple scales")
         except Exception:          # noqa: BLE001 - the overlay is optional (e.g. Ω = 1 inside a hard resonance)
             pass

@@ -34,7 +34,7 @@ import numpy as np
 
 from qcar import resonance as theory
 from qcar import validation as check
-from qcar.conventions import RESONANCE_TABLE, RESONANCES
+from qcar.conventions import CUSP_RESONANCES, RESONANCE_TABLE, RESONANCES, theory_omega
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 from qcar.orbits.continuation import (Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp,
@@ -170,7 +170,7 @@ def _ms_roots(kind, model: Model):
         except InputError:
             continue
         r = fr.r[0]
-        if kind == "subharmonic":
+        if RESONANCE_TABLE[kind]["trivial_branch"]:     # r = 0 is listed first: not a seed
             r = r[1:]
         return [float(x) for x in r if np.isfinite(x) and x > 0]
     return []
@@ -452,7 +452,7 @@ def critical_force_curve(model: Model, kind: str, parameter: str, values, **kw) 
 
 def _ms_window(model, kind, F, cusp):
     """Ω window around the multiple-scales folds at force F (None where the theory has no two folds)."""
-    mode = "tied" if kind == "primary" else "resonant"
+    mode = theory_omega(kind)
     width = 20 * max(1.0, abs(cusp.sigma))
     try:
         folds = theory.saddle_nodes(kind, model.replace(F0=float(F)), cusp.sigma - width, cusp.sigma + width, n=801,
@@ -477,7 +477,7 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
     model : Model or DeclaredModel
         τ, gains and the terms' coefficients (F0 and Ω are ignored). For a declared model the starting
         forces are the geometric progression (its multiple-scales critical force is Eq. (5)'s theory's).
-    kind : {"primary", "superharmonic"}
+    kind : one of ``qcar.conventions.CUSP_RESONANCES`` (primary, superharmonic)
     omega_range : (float, float), optional
         Where to look for folds. Default: around the multiple-scales folds at each starting force
         (where the theory has a cusp), then ``DEFAULT_WINDOWS[kind]``.
@@ -499,13 +499,13 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
         If no fold is found at any starting force, or the fold curve never turns (no cusp).
     """
     model = as_model(model, declared=True)
-    if kind not in ("primary", "superharmonic"):
-        raise InputError(f"resonance must be primary or superharmonic for a critical force, got {kind!r}")
+    if kind not in CUSP_RESONANCES:
+        raise InputError(f"resonance must be {' or '.join(CUSP_RESONANCES)} for a critical force, got {kind!r}")
     if omega_range is not None:
         lo, hi = check.interval("omega range", *omega_range)
         if lo <= 0:
             raise InputError(f"the omega range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
-    mode = "tied" if kind == "primary" else "resonant"
+    mode = theory_omega(kind)
     try:
         ms = theory.critical_force(kind, model, omega=mode)
     except InputError:
