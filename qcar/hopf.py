@@ -45,6 +45,7 @@ from qcar import limits, stability
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
+from qcar.stability.charts import _hopf_frequency_limit
 
 __all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_points", "criticality",
            "cubic_coefficient", "hopf_gains", "born_cycle", "no_feedback_cycle", "simulated_amplitude"]
@@ -214,7 +215,7 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
         ds = stability.hopf_curve_step(model.tau)  # the chart's own step
     ds = check.positive("ds", ds)
     limits.grid_points(f"a frequency step ds = {ds:g} along the Hopf curves of this box",
-                       stability._hopf_frequency_limit(b1_range, b2_range) / ds, limit=MAX_CURVE_POINTS)
+                       _hopf_frequency_limit(b1_range, b2_range) / ds, limit=MAX_CURVE_POINTS)
     out = []
     for cv in stability.boundary_curves(model, b1_range, b2_range, ds=ds):
         if cv.kind != "hopf":

@@ -9,6 +9,10 @@ that caused it and the one that raises the limit:
 * memory: ``--max-memory GB`` (default ``MAX_MEMORY_GB``, or ``$QCAR_MAX_MEMORY_GB``);
 * time: ``--max-minutes M`` (default ``MAX_MINUTES``, or ``$QCAR_MAX_MINUTES``).
 
+The threads a solver may use live here too: :func:`one_blas_thread` runs a block with one BLAS thread
+(the dense eigen- and linear solves of qcar are small, and a threaded LAPACK on a shared 2-core machine
+is several times slower than one thread).
+
 The cost models are deliberately simple upper estimates (the integrator's
 measured ≈ 2.3 ns per trajectory-step on 2 threads, see benchmarks/results/
 bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
@@ -17,9 +21,12 @@ bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import glob
 import math
 import os
 import sys
+from functools import lru_cache
 
 from qcar.errors import InputError
 
@@ -165,3 +172,41 @@ def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
     """Refuse a grid of more than ``limit`` points before it is built."""
     if not math.isfinite(count) or count > limit:
         raise InputError(f"{what} asks for {count:.3g} points, more than the limit of {limit:,}")
+
+
+# --------------------------------------------------------------------------
+# BLAS threads: qcar's dense matrices are small (~100-500 square: pseudospectral generators, collocation
+# Newton matrices), and a threaded eigensolver on a shared 2-core machine is 5-30x slower than one thread.
+
+@lru_cache(maxsize=1)
+def _openblas_threads():
+    """(get, set) of numpy's bundled OpenBLAS thread count, or None if not found."""
+    import numpy as np
+
+    libdir = os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")
+    for path in sorted(glob.glob(os.path.join(libdir, "*openblas*"))):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for get, set_ in (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
+                          ("openblas_get_num_threads", "openblas_set_num_threads")):
+            if hasattr(lib, get) and hasattr(lib, set_):
+                return getattr(lib, get), getattr(lib, set_)
+    return None
+
+
+@contextlib.contextmanager
+def one_blas_thread():
+    """Run the block with one BLAS thread (best effort: numpy's bundled OpenBLAS), restoring the previous count."""
+    fns = _openblas_threads()
+    if fns is None:
+        yield
+        return
+    get, set_ = fns
+    before = int(get())
+    set_(1)
+    try:
+        yield
+    finally:
+        set_(before)

@@ -45,6 +45,7 @@ from scipy.linalg import circulant
 
 from qcar import validation as check
 from qcar.errors import InputError
+from qcar.limits import one_blas_thread  # noqa: F401 (continuation, floquet, responses take it from here)
 from qcar.model import Model, _argnames, as_model, call
 from qcar.conventions import RESONANCE_TABLE
 from qcar.resonance import resonant_harmonic
@@ -72,12 +73,6 @@ def _rhs_parameters(model) -> tuple:
 _BLOWUP = 1e6
 
 
-def one_blas_thread():
-    """A context with one BLAS thread: the matrices here are small (~100-500), and a threaded LAPACK on a
-    shared 2-core machine is several times slower (the helper of ``qcar.stability``)."""
-    from qcar.stability import _single_thread_blas
-
-    return _single_thread_blas()
 
 
 class ConvergenceFailure(RuntimeError):

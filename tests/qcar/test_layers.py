@@ -20,7 +20,8 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.refine", "qcar.hopf", "qcar.lyapunov", "qcar.limits", "qcar.vehicle", "qcar.orbits",
                 "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",
                 "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
-                "qcar._dde_kernels")
+                "qcar._dde_kernels",
+                "qcar.stability.characteristic", "qcar.stability.roots", "qcar.stability.counts", "qcar.stability.charts")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 
@@ -139,5 +140,5 @@ def test_layer_rules(layer, forbidden):
 def test_graph_sees_the_imports():
     """The checker itself: it finds a known edge and would find a circle if one were there."""
     _, graph = _graph()
-    assert "qcar.model" in graph["qcar.stability"]
+    assert "qcar.model" in graph["qcar.stability.roots"]
     assert "qcar.studies.basins" in graph["qcar.figures.fig_basins"]

@@ -161,12 +161,12 @@ def test_report_with_a_delay_in_seconds_is_refused_fast_in_the_cars_units(tmp_pa
 
 def test_a_root_finder_failure_in_the_report_names_the_cars_controller(monkeypatch):
     """The spectral roots failing (forced here by a node limit of 24) are said with Kp, Kd, delay, not b1, τ."""
-    from qcar import stability
     from qcar.errors import InputError
+    from qcar.stability import roots
     from qcar.studies.vehicle import study
     from qcar.vehicle import load
 
-    monkeypatch.setattr(stability, "_MAX_NODES", 24)
+    monkeypatch.setattr(roots, "_MAX_NODES", 24)
     with pytest.raises(InputError) as info:
         study(load(VEHICLES / "hardening.toml"), grid=8, periods=1)
     msg = str(info.value)
