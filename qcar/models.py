@@ -98,13 +98,17 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
     except declaration.DeclarationError as exc:
         raise InputError(f"--model: {exc}") from None
     doc = f"Tables of the declared model {decl.name!r}: its coefficients, terms and resonances."
+    # Section 3's chart (the D-subdivision curves) and the Hopf normal form at F0 = 0
+    from derive import dsubdivision
+    section3 = dsubdivision.chart_functions(decl)
     return {
         "declaration.py": emit.render_tables("declaration", "derive.declaration (a user's model)", doc,
                                              decl.tables()),
         "model.py": emit.render_module("model", "derive.declaration (a user's model)",
                                        f"Numeric evaluators of the declared model {decl.name!r}",
                                        declaration.field_functions(decl) + declaration.stability_functions(decl)
-                                       + declaration.averaging_functions(decl)),
+                                       + declaration.averaging_functions(decl)
+                                       + section3),
     }
 
 

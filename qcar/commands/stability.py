@@ -35,6 +35,10 @@ JSON schema (--json): {"charts": [one object per --tau]}, each with
     "checked": [[b1, b2], ...]}
     the count recomputed from the pseudospectral roots at each region's point and on a
     SPECTRAL_GRID^2 sub-grid.
+  model (with --model only): {"name", "coefficients", "stiffness", "damping"}, the declared
+    model and its linearisation y'' + damping y' + stiffness y = feedback_sign (b1 y(t - tau)
+    + b2 y'(t - tau)) at y = 0, whose quasi-polynomial and curves the chart is of (alpha is
+    then the damping).
 """
 
 
@@ -80,7 +84,7 @@ def register(sub):
                       epilog=_CHART_EPILOG, formatter_class=_Formatter)
     c.add_argument("--tau", dest="taus", type=finite_float, nargs="+", default=None, metavar="T",
                    help="one or more delays (>= 0); default: the vehicle's (--vehicle), else required")
-    add_model_options(c, ("alpha", "b1", "b2", "feedback_sign"),
+    add_model_options(c, ("alpha", "b1", "b2", "feedback_sign"), declared=True,
                       title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's; "
                             "b1, b2 mark a point on the chart)")
     c.add_argument("--b1-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
@@ -184,7 +188,8 @@ def run_chart(args):
         from qcar.figures.fig_stability import draw_charts
 
         mark = (model.b1, model.b2) if ("b1" in vars(args) or "b2" in vars(args) or args.vehicle) else None
-        save_figure(draw_charts(charts, title="Stability chart of Eq. (9)", mark=mark), png)
+        title = f"Stability chart of {model.spec.name}" if model.declared else "Stability chart of Eq. (9)"
+        save_figure(draw_charts(charts, title=title, mark=mark), png)
         note(f"wrote {png}")
     if args.json:
         print_json({"charts": [ch.to_json() for ch in charts]})

@@ -23,3 +23,10 @@ def _p(mu, model: Model, **gains):
 
 def _dp(mu, model: Model, **gains):
     return call(_fns(model).quasi_polynomial_dmu, model, mu=mu, **gains)
+
+
+def _linear_part(model) -> tuple[float, float]:
+    """(k_y, c_v): the stiffness and damping of the model's linearisation y'' + c_v y' + k_y y = feedback at y = 0,
+    read off p(μ) = μ² + c_v μ + k_y at b1 = b2 = 0 (the generated no-delay coefficients; (1, α) for Eq. (9))."""
+    c2, c1, c0 = call(_fns(model).quadratic_coefficients_no_delay, model, b1=0.0, b2=0.0)
+    return float(c0) / float(c2), float(c1) / float(c2)

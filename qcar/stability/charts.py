@@ -11,12 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from generated import stability as _gen
 from qcar import limits
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
-from qcar.stability.characteristic import _dp
+from qcar.stability.characteristic import _dp, _fns, _linear_part
 from qcar.stability.counts import unstable_root_count
 from qcar.stability.roots import unstable_roots_spectral
 
@@ -60,6 +59,7 @@ class StabilityChart:
     Attributes
     ----------
     tau, alpha, feedback_sign : float, float, int
+        α is the damping c_v of the linearisation (for a declared model, the sum of its v coefficients).
     b1_range, b2_range : (float, float)
     curves : list of BoundaryCurve
     b1, b2 : ndarray
@@ -73,6 +73,9 @@ class StabilityChart:
         Grid points where the count was recomputed from the spectral roots:
         ``points``, ``agree``, ``disagreements`` (list of [b1, b2, count, spectral]),
         ``checked`` (the [b1, b2] points).
+    declared : dict or None
+        For a declared model: its ``name``, ``coefficients`` and the linearisation's ``stiffness`` k_y and
+        ``damping`` c_v (y'' + c_v y' + k_y y = feedback); None for Eq. (5).
     """
 
     tau: float
@@ -86,6 +89,7 @@ class StabilityChart:
     unstable_counts: np.ndarray
     regions: list = field(default_factory=list)
     spectral_check: dict = field(default_factory=dict)
+    declared: dict | None = None
 
     @property
     def cell_area(self) -> float:
@@ -125,8 +129,8 @@ class StabilityChart:
         return bool(m[0, :].any() or m[-1, :].any() or m[:, 0].any() or m[:, -1].any())
 
     def to_json(self) -> dict:
-        """The chart as plain data (the schema of ``qcar stability chart --json``)."""
-        return {
+        """The chart as plain data (the schema of ``qcar stability chart --json``; a declared model's adds ``model``)."""
+        out = {
             "tau": self.tau,
             "alpha": self.alpha,
             "feedback_sign": self.feedback_sign,
@@ -147,6 +151,9 @@ class StabilityChart:
             "regions": self.regions,
             "spectral_check": self.spectral_check,
         }
+        if self.declared is not None:
+            out["model"] = self.declared
+        return out
 
 
 def crossing_direction(model: Model, b1, b2, s, normal):
@@ -168,7 +175,7 @@ def crossing_direction(model: Model, b1, b2, s, normal):
     ndarray of float
     """
     mu = 1j * np.asarray(s, dtype=float)
-    g1, g2 = call(_gen.quasi_polynomial_gain_gradient, model, mu=mu, b1=b1, b2=b2)
+    g1, g2 = call(_fns(model).quasi_polynomial_gain_gradient, model, mu=mu, b1=b1, b2=b2)
     dp = _dp(mu, model, b1=b1, b2=b2)
     normal = np.asarray(normal, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):   # p'(μ) = 0: a double root, no crossing direction
@@ -176,15 +183,17 @@ def crossing_direction(model: Model, b1, b2, s, normal):
     return np.where(np.isfinite(d), d, 0.0)
 
 
-def _hopf_frequency_limit(b1_range, b2_range):
+def _hopf_frequency_limit(b1_range, b2_range, stiffness=1.0):
     """An s beyond which the Hopf curve is outside the box.
 
-    On the curve |b1 + i s b2| = |1 − s² + iαs| ≥ s² − 1, so max(|b1|, s|b2|) ≥ (s² − 1)/√2.
+    On the curve |b1 + i s b2| = |k_y − s² + i c_v s| ≥ s² − |k_y| (k_y = 1 in Eq. (9)), so
+    max(|b1|, s|b2|) ≥ (s² − |k_y|)/√2.
     """
     B1 = max(abs(b1_range[0]), abs(b1_range[1]))
     B2 = max(abs(b2_range[0]), abs(b2_range[1]))
+    k = abs(stiffness)
     r2 = np.sqrt(2.0)
-    return float(max(np.sqrt(1.0 + r2 * B1), 0.5 * (r2 * B2 + np.sqrt(2 * B2**2 + 4))) + 0.5)
+    return float(max(np.sqrt(k + r2 * B1), 0.5 * (r2 * B2 + np.sqrt(2 * B2**2 + 4 * k))) + 0.5)
 
 
 def _inside(pts, b1_range, b2_range):
@@ -229,23 +238,23 @@ def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds
     -------
     list of BoundaryCurve
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     tau = model.tau
     b1_range = check.interval("b1_range", *b1_range)
     b2_range = check.interval("b2_range", *b2_range)
     curves = []
     # Static line b1 = b1*(b2), Eq. (10).
     b2s = np.linspace(b2_range[0], b2_range[1], 401)
-    b1s = call(_gen.static_boundary, model, b2=b2s) + 0.0 * b2s
+    b1s = call(_fns(model).static_boundary, model, b2=b2s) + 0.0 * b2s
     pts = np.stack([b1s, b2s, np.zeros_like(b2s)], axis=1)
     if b1_range[0] <= b1s[0] <= b1_range[1]:
         curves.append(_with_crossing("static", pts, model))
     # Hopf curve, Eq. (12), s > 0 (s = 0 is the corner where it meets the static line).
     if ds is None:
         ds = hopf_curve_step(tau)
-    smax = _hopf_frequency_limit(b1_range, b2_range)
+    smax = _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0])
     sv = np.linspace(0.0, smax, int(np.ceil(smax / ds)) + 1)[1:]
-    hb1, hb2 = call(_gen.hopf_curve, model, s=sv)
+    hb1, hb2 = call(_fns(model).hopf_curve, model, s=sv)
     hpts = np.stack([hb1 + 0.0 * sv, hb2 + 0.0 * sv, sv], axis=1)
     for piece in _pieces(hpts, _inside(hpts, b1_range, b2_range)):
         curves.append(_with_crossing("hopf", piece, model))
@@ -284,9 +293,11 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
 
     Parameters
     ----------
-    model : Model
+    model : Model or DeclaredModel
         Delay τ ≥ 0, linear damping α (the paper's ≈ −0.0403 makes b1 = b2 = 0
-        unstable) and feedback sign; the model's own gains are not used.
+        unstable) and feedback sign; the model's own gains are not used.  A declared model's chart is that
+        of its own quasi-polynomial and D-subdivision curves (``derive/dsubdivision.py``), its linear terms
+        setting k_y and c_v.
     b1_range, b2_range : (float, float), default (−3, 2) each
         The box, LO < HI.
     grid : int, default 201
@@ -300,7 +311,7 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
     -------
     StabilityChart
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     b1_range = check.interval("b1_range", *b1_range)
     b2_range = check.interval("b2_range", *b2_range)
     grid = check.integer_at_least("grid", grid, 3)
@@ -317,9 +328,12 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
     g2 = b2_range[0] + h2 * (np.arange(grid) + 0.5)
     B1, B2 = np.meshgrid(g1, g2)
     counts = unstable_root_count(model, B1, B2)
-    chart = StabilityChart(tau=model.tau, alpha=model.alpha, feedback_sign=model.feedback_sign,
-                           b1_range=b1_range, b2_range=b2_range, curves=curves, b1=g1, b2=g2,
-                           unstable_counts=counts)
+    stiffness, damping = _linear_part(model)
+    declared = ({"name": model.spec.name, "coefficients": model.as_dict(), "stiffness": stiffness,
+                 "damping": damping} if model.declared else None)
+    chart = StabilityChart(tau=model.tau, alpha=damping if model.declared else model.alpha,
+                           feedback_sign=model.feedback_sign, b1_range=b1_range, b2_range=b2_range, curves=curves,
+                           b1=g1, b2=g2, unstable_counts=counts, declared=declared)
     chart.regions = _regions(counts, g1, g2, chart.cell_area)
     pts = [tuple(r["point"]) for r in chart.regions]
     if spectral_grid:

@@ -10,18 +10,21 @@ import numpy as np
 
 from qcar import validation as check
 from qcar.model import Model, as_model
-from qcar.stability.characteristic import _p
+from qcar.stability.characteristic import _linear_part, _p
 
-def _tail_frequency(b1, b2):
-    """An s beyond which Re p(i s) < 0 for every s: s² − |b2| s − (1 + |b1|) > 0."""
+def _tail_frequency(b1, b2, stiffness=1.0):
+    """An s beyond which Re p(i s) < 0 for every s: s² − |b2| s − (|k_y| + |b1|) > 0.
+
+    Re p(i s) = k_y − s² − s_fb Re((b1 + i s b2) e^{−i s τ}) ≤ |k_y| + |b1| + s |b2| − s² (k_y = 1 in Eq. (9))."""
     a1, a2 = np.abs(b1), np.abs(b2)
-    return 0.5 * (a2 + np.sqrt(a2**2 + 4.0 * (1.0 + a1))) + 0.5
+    return 0.5 * (a2 + np.sqrt(a2**2 + 4.0 * (abs(stiffness) + a1))) + 0.5
 
 
 def unstable_root_count(model: Model, b1=None, b2=None, step=None):
     """Number of roots of Eq. (9) with Re μ > 0, by the argument principle (vectorised over gains).
 
-    For p(μ) = μ² + … − s_fb(b1 + b2 μ)e^{−μτ} (retarded, real coefficients) the
+    For p(μ) = μ² + … − s_fb(b1 + b2 μ)e^{−μτ} (retarded, real coefficients; Eq. (9), or a declared
+    model's own p, whose linearisation is y'' + c_v y' + k_y y = s_fb(b1 y(t−τ) + b2 y'(t−τ))) the
     contour made of the imaginary axis and a large right half-circle gives
     Z = 1 − Δ_{s=0}^{∞} arg p(i s) / π.  The argument is followed on s ∈ [0, S]
     with steps of at most ``step``; for s ≥ S, Re p(i s) < 0, so the rest of the
@@ -42,7 +45,7 @@ def unstable_root_count(model: Model, b1=None, b2=None, step=None):
         The count for each gain pair (a root on the imaginary axis is not
         resolved: such points lie on a D-subdivision curve).
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     b1a = check.finite_array("b1", model.b1 if b1 is None else b1)
     b2a = check.finite_array("b2", model.b2 if b2 is None else b2)
     tau = model.tau
@@ -52,7 +55,7 @@ def unstable_root_count(model: Model, b1=None, b2=None, step=None):
     if step is None:
         step = min(0.01, 0.05 / tau) if tau > 0 else 0.01
     step = check.positive("step", step)
-    S = float(np.max(_tail_frequency(x1, x2)))
+    S = float(np.max(_tail_frequency(x1, x2, _linear_part(model)[0])))
     n = int(np.ceil(S / step))
     svals = np.linspace(0.0, S, n + 1)
     total = np.zeros(x1.shape)
