@@ -18,7 +18,12 @@ curve and c + id = −(3/4)(λ + iβω³)/p′(iω).  The sign of c is the criti
   where the crossing is not transversal, Re dμ = 0): the cubic normal form
   does not decide.
 
-``l1`` in qcar is this c, the first Lyapunov coefficient in the normalisation
+A declared model (``qcar.models``) has the normal form of its own terms (``derive/declared_hopf.py``): its
+quadratic terms act through the mean and second harmonic they force (p(0), p(2iω)), and its odd non-smooth
+terms y|y|, ẏ|ẏ| act at first order, r′ = μ r + κ r|r|, whose born cycle has amplitude −μ/κ; where the model has
+such a term (with a nonzero coefficient) κ is the coefficient that decides, otherwise c.
+
+``l1`` in qcar is this c (or κ), the first Lyapunov coefficient in the normalisation
 of the amplitude of y (Kuznetsov's l1 = Re c1/ω for ż = iωz + c1 z|z|² with
 y = z + z̄ is 4c/ω: the same sign).
 
@@ -40,15 +45,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from generated import hopf as _gen
-from generated import stability as _gst
 from qcar import limits, stability
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
+from qcar.stability.characteristic import _chart_fns, _fns, _linear_part
 from qcar.stability.charts import _hopf_frequency_limit
 
 __all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_points", "criticality",
-           "cubic_coefficient", "hopf_gains", "born_cycle", "no_feedback_cycle", "simulated_amplitude"]
+           "cubic_coefficient", "normal_form_coefficient", "normal_form_order", "hopf_gains", "born_cycle", "no_feedback_cycle", "simulated_amplitude"]
 
 CRITICALITIES = ("supercritical", "subcritical", "degenerate")
 """The labels of a Hopf point."""
@@ -73,6 +78,44 @@ def cubic_coefficient(model: Model, omega, b1=None, b2=None):
     pr, pi = call(_gen.characteristic_derivative, model, omega=omega, **gains)
     scale = 0.75 * (np.abs(model.lam * pr) + np.abs(model.beta) * omega**3 * np.abs(pi)) / (pr**2 + pi**2)
     return c, d, scale
+
+
+def normal_form_order(model) -> int:
+    """3 if the born cycle's amplitude obeys r′ = μ r + c r³, 2 if r′ = μ r + κ r|r| (a declared model with a
+    non-smooth term y|y| or ẏ|ẏ| of nonzero coefficient)."""
+    if not model.declared:
+        return 3
+    rough = [row["coefficient"] for row in model.spec.tables["TERMS"] if not row["smooth"]]
+    return 2 if any(getattr(model, name) != 0 for name in rough) else 3
+
+
+def normal_form_coefficient(model, omega, b1=None, b2=None):
+    """(l1, d, scale): the coefficient that decides the criticality at μ = iω, its frequency partner, and a size.
+
+    For Eq. (5), :func:`cubic_coefficient`.  For a declared model, its ``hopf_normal_form`` (derived by
+    ``derive/declared_hopf.py`` on first request): c + i d (smooth cubic and quadratic terms), or, where
+    :func:`normal_form_order` is 2, κ + i κ_d of r′ = μ r + κ r|r|, φ′ = ν + κ_d r; ``scale`` is then |l1 + i d|.
+    """
+    model = as_model(model, declared=True)
+    if not model.declared:
+        return cubic_coefficient(model, omega, b1, b2)
+    omega = np.asarray(omega, dtype=float)
+    gains = {"b1": model.b1 if b1 is None else b1, "b2": model.b2 if b2 is None else b2}
+    cid, kid = call(model.spec.part("hopf").hopf_normal_form, model, omega=omega, **gains)
+    z = (np.asarray(kid if normal_form_order(model) == 2 else cid, dtype=complex)
+         + 0.0 * omega + 0.0 * np.asarray(gains["b1"]) + 0.0 * np.asarray(gains["b2"]))
+    return z.real, z.imag, np.abs(z)
+
+
+def _root_derivatives(model, omega, b1, b2):
+    """dμ/db1, dμ/db2 of the root μ = iω (complex), by implicit differentiation of the model's p."""
+    if not model.declared:
+        re1, im1, re2, im2, _, _ = call(_gen.crossing_speed, model, omega=omega, b1=b1, b2=b2)
+        return re1 + 1j * im1, re2 + 1j * im2
+    mu = 1j * np.asarray(omega, dtype=float)
+    g1, g2 = call(_fns(model).quasi_polynomial_gain_gradient, model, mu=mu, b1=b1, b2=b2)
+    dp = call(_fns(model).quasi_polynomial_dmu, model, mu=mu, b1=b1, b2=b2)
+    return -g1 / dp, -g2 / dp
 
 
 def criticality(c, scale, crossing=None) -> np.ndarray:
@@ -146,6 +189,12 @@ class HopfChart:
                             "unstable_roots": [int(v) for v in cv.unstable_roots[i]],
                             "located": bool(cv.located[i])})
         m = self.model
+        if m.declared:
+            order = normal_form_order(m)
+            return {"tau": m.tau, "feedback_sign": m.feedback_sign,
+                    "model": {"name": m.spec.name, "coefficients": m.as_dict()},
+                    "normal_form": "r' = mu r + kappa r|r|" if order == 2 else "r' = mu r + c r^3",
+                    "b1_range": list(self.b1_range), "b2_range": list(self.b2_range), "points": pts}
         return {"tau": m.tau, "alpha": m.alpha, "lam": m.lam, "beta": m.beta, "feedback_sign": m.feedback_sign,
                 "b1_range": list(self.b1_range), "b2_range": list(self.b2_range), "points": pts}
 
@@ -163,8 +212,8 @@ def _normals(xy):
 
 
 def _c_along(model, omega):
-    b1, b2 = call(_gst.hopf_curve, model, s=omega)
-    return float(cubic_coefficient(model, omega, b1, b2)[0])
+    b1, b2 = call(_chart_fns(model).hopf_curve, model, s=omega)
+    return float(normal_form_coefficient(model, omega, b1, b2)[0])
 
 
 def _bautin(model, s0, s1):
@@ -176,8 +225,9 @@ def _bautin(model, s0, s1):
 
 def _label(model, pts, located, side):
     b1, b2, om = pts[:, 0], pts[:, 1], pts[:, 2]
-    c, d, scale = cubic_coefficient(model, om, b1, b2)
-    re1, _, re2, _, _, _ = call(_gen.crossing_speed, model, omega=om, b1=b1, b2=b2)
+    c, d, scale = normal_form_coefficient(model, om, b1, b2)
+    z1, z2 = _root_derivatives(model, om, b1, b2)
+    re1, re2 = np.real(z1), np.real(z2)
     nrm = _normals(pts[:, :2])
     speed = re1 * nrm[:, 0] + re2 * nrm[:, 1]
     left = stability.unstable_root_count(model, b1 + side * nrm[:, 0], b2 + side * nrm[:, 1])
@@ -207,7 +257,7 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
         Only points inside the box; between two samples of opposite sign of c the
         degenerate point is located to rounding and inserted.
     """
-    model = as_model(model).unforced()
+    model = as_model(model, declared=True).unforced()
     b1_range = check.interval("b1_range", *b1_range)
     b2_range = check.interval("b2_range", *b2_range)
     side = 1e-4 * max(b1_range[1] - b1_range[0], b2_range[1] - b2_range[0])
@@ -215,7 +265,8 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
         ds = stability.hopf_curve_step(model.tau)  # the chart's own step
     ds = check.positive("ds", ds)
     limits.grid_points(f"a frequency step ds = {ds:g} along the Hopf curves of this box",
-                       _hopf_frequency_limit(b1_range, b2_range) / ds, limit=MAX_CURVE_POINTS)
+                       _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / ds,
+                       limit=MAX_CURVE_POINTS)
     out = []
     for cv in stability.boundary_curves(model, b1_range, b2_range, ds=ds):
         if cv.kind != "hopf":
@@ -226,14 +277,14 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
         pts = pts[inside]
         if len(pts) == 0:
             continue
-        c = cubic_coefficient(model, pts[:, 2], pts[:, 0], pts[:, 1])[0]
+        c = normal_form_coefficient(model, pts[:, 2], pts[:, 0], pts[:, 1])[0]
         rows, located = [], []
         for i in range(len(pts)):
             rows.append(pts[i])
             located.append(False)
             if i + 1 < len(pts) and np.sign(c[i]) * np.sign(c[i + 1]) < 0:
                 s = _bautin(model, pts[i, 2], pts[i + 1, 2])
-                b1, b2 = call(_gst.hopf_curve, model, s=s)
+                b1, b2 = call(_chart_fns(model).hopf_curve, model, s=s)
                 rows.append(np.array([float(b1), float(b2), s]))
                 located.append(True)
         out.append(_label(model, np.array(rows), np.array(located), side))
@@ -241,10 +292,10 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
 
 
 def hopf_gains(model: Model, omega: float) -> Model:
-    """The model with its gains on the Hopf curve of Eq. (12) at frequency ω (same α, τ, sign)."""
-    model = as_model(model)
+    """The model with its gains on the Hopf curve of Eq. (12) (a declared model's: its own) at frequency ω."""
+    model = as_model(model, declared=True)
     omega = check.positive("omega", omega)
-    b1, b2 = call(_gst.hopf_curve, model, s=omega)
+    b1, b2 = call(_chart_fns(model).hopf_curve, model, s=omega)
     return model.replace(b1=float(b1), b2=float(b2))
 
 
@@ -263,19 +314,33 @@ def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alp
     Returns
     -------
     (amplitude, frequency) : (float, float)
-        r = √(−μ/c) and ω + ν + d r²; amplitude nan when −μ/c < 0 (no cycle on that side).
+        r = √(−μ/c) and ω + ν + d r²; amplitude nan when −μ/c < 0 (no cycle on that side).  For a declared
+        model whose :func:`normal_form_order` is 2: r = −μ/κ and ω + ν + κ_d r (nan when −μ/κ < 0).
 
     Raises
     ------
     InputError
-        If iω is not a root of Eq. (9) at the model's gains (|p(iω)| > 1e-8 (1 + ω²)).
+        If iω is not a root of Eq. (9) at the model's gains (|p(iω)| > 1e-8 (1 + ω²)); for a declared model,
+        a nonzero ``delta_alpha`` (its cycle is unfolded in the gains).
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     omega = check.positive("omega", omega)
-    p = call(_gst.quasi_polynomial, model, mu=1j * omega)
+    p = call(_fns(model).quasi_polynomial, model, mu=1j * omega)
     if not abs(p) <= 1e-8 * (1 + omega**2):
         raise InputError(f"the model is not at a Hopf point of frequency {omega:g}: |p(i omega)| = {abs(p):.3g} "
                          "(put its gains on the curve with qcar.hopf.hopf_gains)")
+    if model.declared:
+        if check.finite("delta_alpha", delta_alpha) != 0:
+            raise InputError("delta_alpha must be 0 for a declared model: its born cycle is unfolded in the gains "
+                             "(delta_b1, delta_b2)")
+        z1, z2 = _root_derivatives(model, omega, model.b1, model.b2)
+        shift = complex(z1 * check.finite("delta_b1", delta_b1) + z2 * check.finite("delta_b2", delta_b2))
+        l1, d, _ = (float(v) for v in normal_form_coefficient(model, omega))
+        if normal_form_order(model) == 2:
+            r = -shift.real / l1
+            return (r if r >= 0 else math.nan), omega + shift.imag + d * abs(r)
+        r2 = -shift.real / l1
+        return (math.sqrt(r2) if r2 >= 0 else math.nan), omega + shift.imag + d * r2
     r2, freq = call(_gen.cycle, model, omega=omega, delta_b1=check.finite("delta_b1", delta_b1),
                     delta_b2=check.finite("delta_b2", delta_b2), delta_alpha=check.finite("delta_alpha", delta_alpha))
     r2, freq = float(r2), float(freq)
@@ -332,7 +397,7 @@ def simulated_amplitude(model: Model, y1_0, t_end: float, window: float, *, step
     """
     from qcar import dde
 
-    model = as_model(model).unforced()
+    model = as_model(model, declared=True).unforced()
     t_end = check.positive("t_end", t_end)
     window = check.positive("window", window)
     if window >= t_end:

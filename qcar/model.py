@@ -258,6 +258,9 @@ class ModelSpec:
         Its generated ``rhs``, ``rhs_jacobian`` and ``rhs_parameter_jacobian``.
     source : str
         Where it came from (the model file), for messages.
+    parts : callable or None
+        ``parts(name)``: a further generated module of the model, derived on first request (``qcar.models``:
+        ``"chart"``, the stability chart's curves, and ``"hopf"``, the Hopf normal form); None if it has none.
     """
 
     name: str
@@ -265,6 +268,13 @@ class ModelSpec:
     tables: dict = dataclasses.field(compare=False, hash=False, repr=False)
     field: object = dataclasses.field(compare=False, hash=False, repr=False)
     source: str = dataclasses.field(default="", compare=False)
+    parts: object = dataclasses.field(default=None, compare=False, hash=False, repr=False)
+
+    def part(self, name: str):
+        """The generated module ``name`` of the model, derived on first request (see ``parts``)."""
+        if self.parts is None:
+            raise InputError(f"the model {self.name!r} has no generated {name} functions")
+        return self.parts(name)
 
     @property
     def coefficients(self) -> tuple:

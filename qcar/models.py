@@ -31,6 +31,7 @@ so a reader never sees half of them).  ``QCAR_NO_CACHE=1``: a temporary director
 from __future__ import annotations
 
 import atexit
+import functools
 import hashlib
 import importlib.util
 import json
@@ -51,6 +52,8 @@ MAX_MODEL_FILE_BYTES = 64 * 1024
 """A model file is a few lines; anything larger is refused unread."""
 
 _LOADED: dict[str, ModelSpec] = {}
+_DIRS: dict[str, Path] = {}
+_PARTS: dict = {}
 
 
 def read_model_file(path) -> tuple[str, dict, dict]:
@@ -83,8 +86,16 @@ def read_model_file(path) -> tuple[str, dict, dict]:
     return model["name"], dict(terms), {k: float(v) for k, v in values.items()}
 
 
-def derive_files(name: str, terms: dict) -> dict[str, str]:
-    """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field}``.
+EAGER = ("declaration.py", "model.py")
+"""The generated modules derived when a model is first loaded; the others on first request (:data:`LAZY`)."""
+
+LAZY = ("chart", "hopf")
+"""The generated parts of a model derived on first request: its D-subdivision curves, its Hopf normal form."""
+
+
+def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
+    """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field, "chart.py":
+    D-subdivision curves, "hopf.py": Hopf normal form}`` (``parts``: only these file names; default all).
 
     Raises
     ------
@@ -98,18 +109,31 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
     except declaration.DeclarationError as exc:
         raise InputError(f"--model: {exc}") from None
     doc = f"Tables of the declared model {decl.name!r}: its coefficients, terms and resonances."
-    # Section 3's chart (the D-subdivision curves) and the Hopf normal form at F0 = 0
-    from derive import dsubdivision
-    section3 = dsubdivision.chart_functions(decl)
-    return {
-        "declaration.py": emit.render_tables("declaration", "derive.declaration (a user's model)", doc,
-                                             decl.tables()),
-        "model.py": emit.render_module("model", "derive.declaration (a user's model)",
-                                       f"Numeric evaluators of the declared model {decl.name!r}",
-                                       declaration.field_functions(decl) + declaration.stability_functions(decl)
-                                       + declaration.averaging_functions(decl)
-                                       + section3),
-    }
+    want = set(parts) if parts is not None else None
+    out = {}
+    if want is None or "declaration.py" in want:
+        out["declaration.py"] = emit.render_tables("declaration", "derive.declaration (a user's model)", doc,
+                                                   decl.tables())
+    if want is None or "model.py" in want:
+        out["model.py"] = emit.render_module("model", "derive.declaration (a user's model)",
+                                             f"Numeric evaluators of the declared model {decl.name!r}",
+                                             declaration.field_functions(decl) + declaration.stability_functions(decl)
+                                             + declaration.averaging_functions(decl))
+    # Section 3's chart (the D-subdivision curves) and the Hopf normal form at F0 = 0: derived on first request
+    # (SymPy work of some seconds, the multiple-scales expansion most, that most analyses never need)
+    if want is None or "chart.py" in want:
+        from derive import dsubdivision
+
+        out["chart.py"] = emit.render_module("chart", "derive.dsubdivision (a user's model)",
+                                             f"D-subdivision curves of the declared model {decl.name!r}",
+                                             dsubdivision.chart_functions(decl))
+    if want is None or "hopf.py" in want:
+        from derive import declared_hopf
+
+        out["hopf.py"] = emit.render_module("hopf", "derive.declared_hopf (a user's model)",
+                                            f"Hopf normal form of the declared model {decl.name!r}",
+                                            declared_hopf.hopf_functions(decl))
+    return out
 
 
 def _key(name: str, terms: dict) -> str:
@@ -140,7 +164,7 @@ def _materialise(key: str, name: str, terms: dict) -> Path:
     final = root / key[:32]
     if (final / "model.py").is_file() and (final / "declaration.py").is_file():
         return final
-    files = derive_files(name, terms)
+    files = derive_files(name, terms, parts=EAGER)
     try:
         root.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=root, prefix=".tmp-"))
@@ -171,11 +195,34 @@ def _spec(name: str, terms: dict, source: str) -> ModelSpec:
     key = _key(name, terms)
     if key not in _LOADED:
         where = _materialise(key, name, terms)
+        _DIRS[key] = where
         decl = _import(where / "declaration.py", f"qcar_declared_{key[:16]}_declaration")
         field = _import(where / "model.py", f"qcar_declared_{key[:16]}_model")
         tables = {k: getattr(decl, k) for k in decl.__all__}
-        _LOADED[key] = ModelSpec(name=tables["MODEL_NAME"], key=key, tables=tables, field=field, source=source)
+        _LOADED[key] = ModelSpec(name=tables["MODEL_NAME"], key=key, tables=tables, field=field, source=source,
+                                 parts=functools.partial(_part, key, name, dict(terms)))
     return _LOADED[key]
+
+
+
+
+def _part(key: str, name: str, terms: dict, part: str):
+    """The generated module ``part`` (one of :data:`LAZY`) of a loaded model: derived into its cache directory on
+    first request (written to a temporary file renamed into place, so a concurrent reader sees all of it or none)."""
+    fname = f"{part}.py"
+    if part not in LAZY:
+        raise InputError(f"a declared model has no generated part {part!r}")
+    if (key, part) not in _PARTS:
+        where = _DIRS[key]
+        path = where / fname
+        if not path.is_file():
+            text = derive_files(name, terms, parts=(fname,))[fname]
+            fd, tmp = tempfile.mkstemp(dir=where, prefix=f".{part}-", suffix=".tmp")
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            os.replace(tmp, path)
+        _PARTS[key, part] = _import(path, f"qcar_declared_{key[:16]}_{part}")
+    return _PARTS[key, part]
 
 
 def spec_from_file(path) -> ModelSpec:

@@ -53,6 +53,10 @@ JSON schema (--json): {"tau", "alpha", "lam", "beta", "feedback_sign", "b1_range
   normal to the left of increasing omega; unstable_roots = [left, right], the roots with
   Re mu > 0 on each side (a 0 marks where the origin itself loses stability); located is
   true for the degenerate points found between two samples by root finding.
+  With --model FILE: "lam", "alpha", "beta" give way to "model": {"name", "coefficients"} and
+  "normal_form" says which equation l1 is of: "r' = mu r + c r^3" (the model's smooth cubic and
+  quadratic terms, derive/declared_hopf.py) or "r' = mu r + kappa r|r|" (its non-smooth terms
+  y|y|, v|v| with nonzero coefficients: l1 = kappa, the born cycle's amplitude -mu/kappa).
 """
 
 def register(sub):
@@ -107,7 +111,7 @@ def register(sub):
                                   "c > 0 subcritical (no small cycle past it: a jump to large motion or escape), "
                                   "c = 0 degenerate (located between the samples where c changes sign).",
                       epilog=_HOPF_EPILOG, formatter_class=_Formatter)
-    add_model_options(h, ("lam", "alpha", "beta", "feedback_sign", "tau"), required=("tau",),
+    add_model_options(h, ("lam", "alpha", "beta", "feedback_sign", "tau"), required=("tau",), declared=True,
                       title="model (Eq. (5) without forcing; lam, alpha, beta default to the paper's)")
     h.add_argument("--b1-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
                    help="b1 interval of the box")

@@ -229,7 +229,9 @@ def draw_criticality(hopf_chart, chart):
     _criticality_panel(ax, hopf_chart, chart)
     ax.legend(fontsize=7, loc="lower right")
     m = hopf_chart.model
-    ax.set_title(f"Hopf criticality, τ = {m.tau:g}, λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}, "
+    what = (f"{m.spec.name}, τ = {m.tau:g}" if m.declared else
+            f"τ = {m.tau:g}, λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}")
+    ax.set_title(f"Hopf criticality, {what}, "
                  f"sign {m.feedback_sign:+d}\n(thick: where the origin itself loses stability; "
                  "green: stable)", fontsize=9)
     return fig

@@ -17,6 +17,12 @@ def _fns(model):
     return model.field if model.declared else _gen
 
 
+def _chart_fns(model):
+    """The generated D-subdivision curves (``hopf_curve``, ``static_boundary``) of ``model``: generated.stability,
+    or a declared model's own (``derive/dsubdivision.py``, derived on first request)."""
+    return model.spec.part("chart") if model.declared else _gen
+
+
 def _p(mu, model: Model, **gains):
     return call(_fns(model).quasi_polynomial, model, mu=mu, **gains)
 

@@ -15,7 +15,7 @@ from qcar import limits
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
-from qcar.stability.characteristic import _dp, _fns, _linear_part
+from qcar.stability.characteristic import _chart_fns, _dp, _fns, _linear_part
 from qcar.stability.counts import unstable_root_count
 from qcar.stability.roots import unstable_roots_spectral
 
@@ -245,7 +245,7 @@ def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds
     curves = []
     # Static line b1 = b1*(b2), Eq. (10).
     b2s = np.linspace(b2_range[0], b2_range[1], 401)
-    b1s = call(_fns(model).static_boundary, model, b2=b2s) + 0.0 * b2s
+    b1s = call(_chart_fns(model).static_boundary, model, b2=b2s) + 0.0 * b2s
     pts = np.stack([b1s, b2s, np.zeros_like(b2s)], axis=1)
     if b1_range[0] <= b1s[0] <= b1_range[1]:
         curves.append(_with_crossing("static", pts, model))
@@ -254,7 +254,7 @@ def boundary_curves(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds
         ds = hopf_curve_step(tau)
     smax = _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0])
     sv = np.linspace(0.0, smax, int(np.ceil(smax / ds)) + 1)[1:]
-    hb1, hb2 = call(_fns(model).hopf_curve, model, s=sv)
+    hb1, hb2 = call(_chart_fns(model).hopf_curve, model, s=sv)
     hpts = np.stack([hb1 + 0.0 * sv, hb2 + 0.0 * sv, sv], axis=1)
     for piece in _pieces(hpts, _inside(hpts, b1_range, b2_range)):
         curves.append(_with_crossing("hopf", piece, model))

@@ -102,3 +102,117 @@ def test_qcar_stability_chart_takes_a_model_file(qcar_main, stiff, tmp_path):
     assert (tmp_path / "c.csv").read_text().startswith("tau,kind,piece,b1,b2,s,crossing")
     bad = qcar_main("stability", "chart", "--model", str(stiff), "--coef", "zz=1", "--tau", "0.7")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "zz" in bad.stderr
+
+
+# ------------------------------------------------------------------------------------------ Hopf criticality
+
+QUADRATIC = """[model]
+name = 'quadratic spring and damper, cubic damper'
+[terms]
+a2 = 'y^2'
+q = 'y*v'
+alpha = 'v'
+beta = 'v^3'
+[values]
+a2 = 0.5
+q = 0.3
+alpha = 0.05
+beta = 0.2
+"""
+
+
+def _settled_amplitude(model, y0, t_end, window):
+    """Half the peak-to-peak y of the model's emitted field integrated by scipy (τ = 0: the delayed state is the
+    current one), over the last ``window``."""
+    from scipy.integrate import solve_ivp
+
+    args, f = model.rhs_args(), model.field.rhs
+    sol = solve_ivp(lambda t, y: f(y[0], y[1], y[0], y[1], t, *args), (0.0, t_end), [y0, 0.0], method="DOP853",
+                    rtol=1e-9, atol=1e-12, dense_output=True)
+    y = sol.sol(np.linspace(t_end - window, t_end, 20001))[0]
+    return 0.5 * (y.max() - y.min())
+
+
+def test_quadratic_terms_set_the_born_cycle_as_a_simulation_says(tmp_path):
+    """No delay (τ = 0), feedback putting the model on its Hopf curve at ω = 0.9, then b2 moved by δ: the cycle
+    scipy settles to on the emitted field has the normal form's amplitude √(−μ/c) to O(μ), and c with the
+    second-order terms of a2 y² and q y v is needed (without them, q = 0, the amplitude is 10 % off)."""
+    from qcar import hopf
+
+    path = tmp_path / "q.toml"
+    path.write_text(QUADRATIC)
+    at = hopf.hopf_gains(models.load(path, tau=0.0), 0.9)
+    z1, z2 = hopf._root_derivatives(at, 0.9, at.b1, at.b2)
+    errors = []
+    for mu in (0.002, 0.001):
+        db2 = mu / z2.real
+        r, _ = hopf.born_cycle(at, 0.9, delta_b2=db2)
+        r_without, _ = hopf.born_cycle(at.replace(q=0.0), 0.9, delta_b2=db2)
+        assert abs(r_without / r - 1) > 0.1
+        amp = _settled_amplitude(at.replace(b2=at.b2 + db2), r, 4.0 / mu, 40.0)
+        errors.append(abs(amp / r - 1))
+    assert errors[0] < 0.03 and errors[1] < 0.6 * errors[0] + 1e-3, errors
+
+
+@pytest.mark.slow
+def test_with_delay_the_quadratic_term_makes_the_asymmetric_springs_hopf_supercritical():
+    """τ = 1, ω = 1.6 on the asymmetric spring's Hopf curve: its a2 y² (through the mean and second harmonic it
+    forces, p(0) and p(2iω) with the delay) turns c from > 0 (a3 alone) to < 0, and qcar.dde settles on the
+    small stable cycle √(−μ/c) the normal form predicts, to O(μ).  Slow: it compiles the model's integrator."""
+    from qcar import hopf
+
+    at = hopf.hopf_gains(models.load(SHIPPED / "asymmetric-spring.toml", tau=1.0), 1.6)
+    assert hopf.normal_form_coefficient(at, 1.6)[0] < 0 < hopf.normal_form_coefficient(at.replace(a2=0.0), 1.6)[0]
+    z1, z2 = hopf._root_derivatives(at, 1.6, at.b1, at.b2)
+    errors = []
+    for mu in (0.004, 0.002):
+        db2 = mu / z2.real
+        r, _ = hopf.born_cycle(at, 1.6, delta_b2=db2)
+        amp, escaped = hopf.simulated_amplitude(at.replace(b2=at.b2 + db2), [r], t_end=4.0 / mu, window=30.0)
+        assert not escaped.any()
+        errors.append(abs(amp[0] / r - 1))
+    assert errors[0] < 0.02 and errors[1] < 0.6 * errors[0] + 1e-3, errors
+
+
+@pytest.mark.xdist_group("declared-models")    # the quadratic damper's integrator, compiled once with test_models'
+def test_a_non_smooth_damper_gives_the_cycle_minus_mu_over_kappa_that_qcar_dde_settles_to():
+    """The quadratic damper (c v|v|) at τ = 1 on its Hopf curve at ω = 1.2: r′ = μ r + κ r|r| has the stable
+    cycle −μ/κ (κ < 0); qcar.dde's settled amplitude approaches it at first order in μ (the error halves with μ)."""
+    from qcar import hopf
+
+    at = hopf.hopf_gains(models.load(SHIPPED / "quadratic-damper.toml", tau=1.0), 1.2)
+    assert hopf.normal_form_order(at) == 2 and hopf.normal_form_order(at.replace(c=0.0)) == 3
+    z1, z2 = hopf._root_derivatives(at, 1.2, at.b1, at.b2)
+    errors = []
+    for mu in (0.002, 0.001):
+        db2 = mu / z2.real
+        r, _ = hopf.born_cycle(at, 1.2, delta_b2=db2)
+        amp, escaped = hopf.simulated_amplitude(at.replace(b2=at.b2 + db2), [r], t_end=4.0 / mu, window=30.0)
+        errors.append(abs(amp[0] / r - 1))
+    assert errors[0] < 0.08 and 0.35 < errors[1] / errors[0] < 0.65, errors
+
+
+def test_the_paper_declared_as_a_file_has_the_papers_criticality():
+    """examples/models/paper.toml through derive/declared_hopf.py against Eq. (5)'s generated.hopf, point by point."""
+    from qcar import hopf
+
+    ref = hopf.hopf_points(Model(tau=1.0), ds=0.05)
+    got = hopf.hopf_points(models.load(SHIPPED / "paper.toml", tau=1.0), ds=0.05)
+    assert len(ref.curves) == len(got.curves) > 0
+    for a, b in zip(ref.curves, got.curves):
+        assert np.allclose(a.points, b.points, rtol=1e-9, atol=1e-12)
+        assert np.allclose(a.l1, b.l1, rtol=1e-9, atol=1e-14) and np.array_equal(a.criticality, b.criticality)
+        assert np.allclose(a.frequency_coefficient, b.frequency_coefficient, rtol=1e-9, atol=1e-14)
+        assert np.allclose(a.crossing_speed, b.crossing_speed, rtol=1e-9, atol=1e-14)
+
+
+def test_qcar_stability_hopf_takes_a_model_file(qcar_main, tmp_path):
+    res = qcar_main("stability", "hopf", "--model", str(SHIPPED / "quadratic-damper.toml"), "--coef", "c=0.1",
+                    "--tau", "1", "--ds", "0.05", "--json", "--csv", str(tmp_path / "h.csv"))
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["normal_form"] == "r' = mu r + kappa r|r|" and out["model"]["coefficients"]["c"] == 0.1
+    assert {p["criticality"] for p in out["points"]} == {"supercritical"}    # a damper: κ < 0 all along
+    assert (tmp_path / "h.csv").read_text().startswith("curve,b1,b2,omega,l1,criticality")
+    bad = qcar_main("stability", "hopf", "--model", str(SHIPPED / "quadratic-damper.toml"), "--tau", "-1")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
