@@ -95,6 +95,9 @@ def normal_form_coefficient(model, omega, b1=None, b2=None):
     For Eq. (5), :func:`cubic_coefficient`.  For a declared model, its ``hopf_normal_form`` (derived by
     ``derive/declared_hopf.py`` on first request): c + i d (smooth cubic and quadratic terms), or, where
     :func:`normal_form_order` is 2, κ + i κ_d of r′ = μ r + κ r|r|, φ′ = ν + κ_d r; ``scale`` is then |l1 + i d|.
+    A quadratic term's contribution has the poles 1/p(0) and 1/p(2iω): where the Hopf curve meets the static
+    line (p(0) = 0, a zero-Hopf point) c changes sign through infinity, and :func:`hopf_points` locates that
+    point as degenerate too (the cubic normal form decides neither).
     """
     model = as_model(model, declared=True)
     if not model.declared:

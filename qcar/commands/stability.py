@@ -84,7 +84,9 @@ def register(sub):
     c = ss.add_parser("chart", help="stability chart(s) in the (b1, b2) plane",
                       description="D-subdivision curves of Eqs. (10) and (12) in a (b1, b2) box for each delay, "
                                   "every region labelled with its number of roots in the right half-plane "
-                                  "(argument principle, checked against the spectral roots).",
+                                  "(argument principle, checked against the spectral roots). With --model FILE: "
+                                  "the chart of the declared model's own linearisation at y = 0 (its linear terms; "
+                                  "derive/dsubdivision.py).",
                       epilog=_CHART_EPILOG, formatter_class=_Formatter)
     c.add_argument("--tau", dest="taus", type=finite_float, nargs="+", default=None, metavar="T",
                    help="one or more delays (>= 0); default: the vehicle's (--vehicle), else required")
@@ -109,7 +111,10 @@ def register(sub):
                                   "y = r cos(omega t + phi) born there (Hopf normal form of Eq. (5) without forcing, "
                                   "derive/hopf.py): c < 0 supercritical (a small stable cycle past the curve), "
                                   "c > 0 subcritical (no small cycle past it: a jump to large motion or escape), "
-                                  "c = 0 degenerate (located between the samples where c changes sign).",
+                                  "c = 0 degenerate (located between the samples where c changes sign). With "
+                                  "--model FILE: the declared model's own normal form (derive/declared_hopf.py: "
+                                  "quadratic terms through their second-order terms; non-smooth terms y|y|, v|v| "
+                                  "give r' = mu r + kappa r|r| and l1 = kappa).",
                       epilog=_HOPF_EPILOG, formatter_class=_Formatter)
     add_model_options(h, ("lam", "alpha", "beta", "feedback_sign", "tau"), required=("tau",), declared=True,
                       title="model (Eq. (5) without forcing; lam, alpha, beta default to the paper's)")
