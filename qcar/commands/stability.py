@@ -35,6 +35,10 @@ JSON schema (--json): {"charts": [one object per --tau]}, each with
     "checked": [[b1, b2], ...]}
     the count recomputed from the pseudospectral roots at each region's point and on a
     SPECTRAL_GRID^2 sub-grid.
+  model (with --model only): {"name", "coefficients", "stiffness", "damping"}, the declared
+    model and its linearisation y'' + damping y' + stiffness y = feedback_sign (b1 y(t - tau)
+    + b2 y'(t - tau)) at y = 0, whose quasi-polynomial and curves the chart is of (alpha is
+    then the damping).
 """
 
 
@@ -49,6 +53,10 @@ JSON schema (--json): {"tau", "alpha", "lam", "beta", "feedback_sign", "b1_range
   normal to the left of increasing omega; unstable_roots = [left, right], the roots with
   Re mu > 0 on each side (a 0 marks where the origin itself loses stability); located is
   true for the degenerate points found between two samples by root finding.
+  With --model FILE: "lam", "alpha", "beta" give way to "model": {"name", "coefficients"} and
+  "normal_form" says which equation l1 is of: "r' = mu r + c r^3" (the model's smooth cubic and
+  quadratic terms, derive/declared_hopf.py) or "r' = mu r + kappa r|r|" (its non-smooth terms
+  y|y|, v|v| with nonzero coefficients: l1 = kappa, the born cycle's amplitude -mu/kappa).
 """
 
 def register(sub):
@@ -76,11 +84,13 @@ def register(sub):
     c = ss.add_parser("chart", help="stability chart(s) in the (b1, b2) plane",
                       description="D-subdivision curves of Eqs. (10) and (12) in a (b1, b2) box for each delay, "
                                   "every region labelled with its number of roots in the right half-plane "
-                                  "(argument principle, checked against the spectral roots).",
+                                  "(argument principle, checked against the spectral roots). With --model FILE: "
+                                  "the chart of the declared model's own linearisation at y = 0 (its linear terms; "
+                                  "derive/dsubdivision.py).",
                       epilog=_CHART_EPILOG, formatter_class=_Formatter)
     c.add_argument("--tau", dest="taus", type=finite_float, nargs="+", default=None, metavar="T",
                    help="one or more delays (>= 0); default: the vehicle's (--vehicle), else required")
-    add_model_options(c, ("alpha", "b1", "b2", "feedback_sign"),
+    add_model_options(c, ("alpha", "b1", "b2", "feedback_sign"), declared=True,
                       title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's; "
                             "b1, b2 mark a point on the chart)")
     c.add_argument("--b1-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
@@ -101,9 +111,12 @@ def register(sub):
                                   "y = r cos(omega t + phi) born there (Hopf normal form of Eq. (5) without forcing, "
                                   "derive/hopf.py): c < 0 supercritical (a small stable cycle past the curve), "
                                   "c > 0 subcritical (no small cycle past it: a jump to large motion or escape), "
-                                  "c = 0 degenerate (located between the samples where c changes sign).",
+                                  "c = 0 degenerate (located between the samples where c changes sign). With "
+                                  "--model FILE: the declared model's own normal form (derive/declared_hopf.py: "
+                                  "quadratic terms through their second-order terms; non-smooth terms y|y|, v|v| "
+                                  "give r' = mu r + kappa r|r| and l1 = kappa).",
                       epilog=_HOPF_EPILOG, formatter_class=_Formatter)
-    add_model_options(h, ("lam", "alpha", "beta", "feedback_sign", "tau"), required=("tau",),
+    add_model_options(h, ("lam", "alpha", "beta", "feedback_sign", "tau"), required=("tau",), declared=True,
                       title="model (Eq. (5) without forcing; lam, alpha, beta default to the paper's)")
     h.add_argument("--b1-range", type=finite_float, nargs=2, default=(-3.0, 2.0), metavar=("LO", "HI"),
                    help="b1 interval of the box")
@@ -184,7 +197,8 @@ def run_chart(args):
         from qcar.figures.fig_stability import draw_charts
 
         mark = (model.b1, model.b2) if ("b1" in vars(args) or "b2" in vars(args) or args.vehicle) else None
-        save_figure(draw_charts(charts, title="Stability chart of Eq. (9)", mark=mark), png)
+        title = f"Stability chart of {model.spec.name}" if model.declared else "Stability chart of Eq. (9)"
+        save_figure(draw_charts(charts, title=title, mark=mark), png)
         note(f"wrote {png}")
     if args.json:
         print_json({"charts": [ch.to_json() for ch in charts]})

@@ -56,6 +56,7 @@ from scipy.linalg import circulant
 from generated import model as _gen_model
 from qcar import validation as check
 from qcar.errors import InputError
+from qcar.limits import one_blas_thread  # noqa: F401 (continuation, floquet, responses take it from here)
 from qcar.model import Model, _argnames, as_model, call
 from qcar.conventions import RESONANCE_TABLE
 from qcar.resonance import resonant_harmonic
@@ -92,12 +93,6 @@ CONTINUATION_PARAMETERS = continuation_parameters(SimpleNamespace(field=_gen_mod
 _BLOWUP = 1e6
 
 
-def one_blas_thread():
-    """A context with one BLAS thread: the matrices here are small (~100-500), and a threaded LAPACK on a
-    shared 2-core machine is several times slower (the helper of ``qcar.stability``)."""
-    from qcar.stability import _single_thread_blas
-
-    return _single_thread_blas()
 
 
 class ConvergenceFailure(RuntimeError):
