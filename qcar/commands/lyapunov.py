@@ -1,4 +1,5 @@
-"""``qcar lyapunov``: the largest Lyapunov exponent of one trajectory of Eq. (5) (qcar.lyapunov)."""
+"""``qcar lyapunov``: the largest Lyapunov exponent of one trajectory of Eq. (5), or of a declared model
+(``--model FILE``), by qcar.lyapunov."""
 
 from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
                                    model_from_args, print_json, say)
@@ -18,11 +19,12 @@ def register(sub):
                     "on [t - tau, t] (Benettin); the exponent is the growth rate of its norm after the transient, "
                     "with a 95% interval from the spread of the block means. A stable equilibrium gives the "
                     "real part of its rightmost characteristic root, a stable periodic orbit log|mu|/T of its "
-                    "leading Floquet multiplier, a chaotic motion a positive value.")
+                    "leading Floquet multiplier, a chaotic motion a positive value. With --model FILE, your own "
+                    "model (its terms, their Jacobian derived from the declaration).")
     p.add_argument("--y1", type=finite_float, required=True, help="initial displacement y1(0)")
     p.add_argument("--y2", type=finite_float, required=True, help="initial velocity y2(0)")
     p.add_argument("--t-end", type=finite_float, required=True, help="run length (> 0)")
-    add_model_options(p)
+    add_model_options(p, declared=True)
     g = p.add_argument_group("method")
     g.add_argument("--transient", type=finite_float, default=None,
                    help="time discarded before the exponent is measured (default: t-end/5)")
@@ -35,7 +37,8 @@ def register(sub):
                    help=f"largest RK4 step (default {DEFAULT_STEP:g}; the step used divides tau)")
     g.add_argument("--escape", type=finite_float, default=None,
                    help=f"escape radius on |y1| (default {ESCAPE_FACTOR:g} x sqrt(-1/lam) for lam < 0, none for "
-                        "lam >= 0); an escaped trajectory has no exponent")
+                        "lam >= 0 and for a --model; a non-finite state always escapes); an escaped trajectory has no "
+                        "exponent")
     add_output_options(p, json_schema='{"lyapunov_max", "ci": [lo, hi], "escaped", "escape_time", '
                                       '"block_exponents", "transient", "t_end", "step", "renormalize", "y1", "y2"}')
     add_limit_options(p)

@@ -27,7 +27,7 @@ def test_kernel_cache_is_keyed_on_the_compiled_field_and_jacobian():
     from qcar import kernel_cache
 
     assert lyapunov._CACHE
-    assert kernel_cache.depends(lyapunov) == (lyapunov._gen_model.rhs, lyapunov._gen_model.rhs_jacobian)
+    assert kernel_cache.depends(lyapunov._KERNELS) == (lyapunov._gen_model.rhs, lyapunov._gen_model.rhs_jacobian)
 
 
 def test_command_defaults_are_the_solvers():

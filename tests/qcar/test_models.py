@@ -209,10 +209,6 @@ def test_the_integrator_takes_a_declared_model_and_agrees_with_scipy():
     for k, y0 in enumerate(([0.1, 0.0], [-0.4, 0.2])):
         ref = _free(m, y0, 30.0).sol(30.0)
         assert (got.y1[k], got.y2[k]) == pytest.approx(tuple(ref), abs=1e-8)
-    with pytest.raises(InputError, match="paper's model"):   # an analysis that does not take one yet says so
-        from qcar import lyapunov
-
-        lyapunov.largest_lyapunov(m, 0.1, 0.0, 20.0)
 
 
 def test_simulate_and_derive_take_a_model_file(qcar_main, tmp_path):

@@ -1,0 +1,98 @@
+"""qcar.lyapunov on a declared model (qcar.models): the tangent kernel compiled for the declared field and its
+Jacobian, against the paper's own kernel, a textbook exponent and a limit cycle's zero exponent."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from qcar import kernel_cache, lyapunov, models
+from qcar.errors import InputError
+from qcar.model import Model
+
+SHIPPED = Path(__file__).resolve().parents[2] / "examples" / "models"
+FIG10 = dict(b1=0.3, b2=0.8, tau=0.4, feedback_sign=-1)
+
+pytestmark = pytest.mark.xdist_group("declared-models")   # one worker compiles a declared model's kernels once
+
+
+@pytest.fixture(autouse=True)
+def _default_limits(monkeypatch):
+    from qcar import limits
+
+    monkeypatch.setattr(limits, "_OVERRIDE", {})
+
+
+@pytest.fixture(scope="module")
+def vdp():
+    """The van der Pol-Duffing file: alpha v + c y^2 v + lam y^3 (with c = lam = 0 a linear damped oscillator)."""
+    return models.load(SHIPPED / "van-der-pol-duffing.toml")
+
+
+def test_the_paper_declared_as_a_file_has_the_paper_kernels_exponents():
+    # the same field declared twice (generated/model.py and the file's derived module): the same exponents,
+    # for one shared coefficient set (the blocked kernel) and for a batch of two sets (lane by lane)
+    paper = Model(**FIG10, F0=0.2624)
+    declared = models.load(SHIPPED / "paper.toml", **FIG10, F0=0.2624)
+    assert declared.field is not paper.field
+    K = lyapunov.kernels_for(declared.field)
+    assert K is not lyapunov.kernels_for(paper.field)
+    assert kernel_cache.depends(K) == (declared.field.rhs, declared.field.rhs_jacobian)
+    one = lyapunov.largest_lyapunov(declared, [0.1, -0.3], 0.0, 150.0)
+    ref = lyapunov.largest_lyapunov(paper, [0.1, -0.3], 0.0, 150.0)
+    np.testing.assert_allclose(one.exponent, ref.exponent, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(one.block_exponents, ref.block_exponents, rtol=1e-10, atol=1e-13)
+    two = lyapunov.largest_lyapunov([declared, declared.replace(F0=0.1)], 0.1, 0.0, 150.0)
+    ref2 = lyapunov.largest_lyapunov([paper, paper.replace(F0=0.1)], 0.1, 0.0, 150.0)
+    np.testing.assert_allclose(two.exponent, ref2.exponent, rtol=1e-12, atol=0)
+    assert two.exponent[0] == one.exponent[0]                 # its lane is the same arithmetic in either kernel
+
+
+@pytest.mark.parametrize("tau", [0.0, 0.5])
+def test_a_linear_damped_oscillator_has_the_textbook_exponent(vdp, tau):
+    # y'' + alpha y' + y = 0 (the other terms and the feedback off): every solution decays as exp(-alpha t / 2)
+    # times a bounded oscillation, so the largest exponent is -alpha/2 (alpha < 2); with tau > 0 the tangent is a
+    # segment on [t - tau, t], which must not change it
+    alpha = 0.2
+    lin = vdp.replace(alpha=alpha, c=0.0, lam=0.0, b1=0.0, b2=0.0, F0=0.0, tau=tau)
+    res = lyapunov.largest_lyapunov(lin, 1.0, 0.0, 1500.0, transient=100.0)
+    assert res.exponent[0] == pytest.approx(-alpha / 2, abs=2e-3)
+    assert res.ci[0, 0] < -alpha / 2 + 2e-3 and res.ci[0, 1] > -alpha / 2 - 2e-3
+
+
+def test_a_van_der_pol_limit_cycle_has_a_zero_exponent(vdp):
+    # the autonomous limit cycle (mu = 0.1, amplitude about 2): the tangent along the flow neither grows nor decays
+    res = lyapunov.largest_lyapunov(vdp, 2.0, 0.0, 600.0, transient=100.0)
+    assert abs(res.exponent[0]) < 2e-3
+    assert abs(res.y1[0]) < 2.2 and not res.escaped[0]
+
+
+@pytest.mark.slow      # a third declared field: its kernels' first compilation is about 15 s
+def test_a_declared_non_smooth_damper_takes_the_declared_jacobian():
+    # v|v| has the a.e. derivative 2|v|: the exponent of the damped origin's approach is -alpha/2 as |v| -> 0, and
+    # the tangent kernel runs on the model's own field module (compiled under its own key)
+    m = models.load(SHIPPED / "quadratic-damper.toml", lam=0.0)
+    res = lyapunov.largest_lyapunov(m, 0.05, 0.0, 1500.0, transient=300.0)
+    assert res.exponent[0] == pytest.approx(-m.alpha / 2, abs=2e-3)
+
+
+def test_one_batch_is_one_model(vdp):
+    paper = Model(**FIG10)
+    with pytest.raises(InputError, match="same model"):
+        lyapunov.largest_lyapunov([paper, models.load(SHIPPED / "paper.toml", **FIG10)], 0.1, 0.0, 10.0)
+    with pytest.raises(InputError, match="same delay"):
+        lyapunov.largest_lyapunov([vdp, vdp.replace(tau=0.3)], 0.1, 0.0, 10.0)
+
+
+def test_qcar_lyapunov_takes_a_model_file(qcar_main):
+    res = qcar_main("lyapunov", "--model", str(SHIPPED / "van-der-pol-duffing.toml"), "--coef", "c=0",
+                    "--coef", "alpha=0.2", "--y1", "1", "--y2", "0", "--t-end", "300", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    lin = models.load(SHIPPED / "van-der-pol-duffing.toml", c=0.0, alpha=0.2)
+    assert out["lyapunov_max"] == lyapunov.largest_lyapunov(lin, 1.0, 0.0, 300.0).exponent[0]
+    assert out["lyapunov_max"] == pytest.approx(-0.1, abs=1e-2)
+    bad = qcar_main("lyapunov", "--model", str(SHIPPED / "van-der-pol-duffing.toml"), "--coef", "nope=1",
+                    "--y1", "1", "--y2", "0", "--t-end", "300")
+    assert bad.returncode == 2 and "no coefficient 'nope'" in bad.stderr and bad.stdout == ""
