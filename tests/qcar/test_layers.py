@@ -20,7 +20,7 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.refine", "qcar.hopf", "qcar.lyapunov", "qcar.limits", "qcar.vehicle", "qcar.orbits",
                 "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",
                 "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
-                "qcar._dde_kernels")
+                "qcar._dde_kernels", "qcar._lyapunov_kernels")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 
