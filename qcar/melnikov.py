@@ -377,3 +377,366 @@ def melnikov_function_numeric(model: Model, t0, branch="upper", orbit: NumericOr
     g2 = (np.broadcast_to(full, tt.shape) - np.broadcast_to(bare, tt.shape)) / model.alpha
     total = (g2 * (y[1] * ws)[None, :]).sum(axis=1)
     return _scalar_or_array(total.reshape(t0.shape))
+
+
+# ------------------------------------------------------------------ a declared model
+
+NO_SADDLE_CONNECTION = ("so there is no homoclinic or heteroclinic orbit for the Melnikov function to be taken "
+                        "along and no Melnikov threshold")
+
+
+@dataclass(frozen=True)
+class ConservativePart:
+    """The conservative part y'' + g(y) = 0 of a declared model (its terms in y alone), from its ``melnikov.py``.
+
+    Attributes
+    ----------
+    equilibria : tuple of float
+        The real roots of g, sorted (y = 0 among them).
+    stiffness : tuple of float
+        g' at each (negative: a saddle, a maximum of V; positive: a centre).
+    energy : tuple of float
+        V at each.
+    """
+
+    equilibria: tuple
+    stiffness: tuple
+    energy: tuple
+
+    @property
+    def saddles(self) -> tuple:
+        return tuple(y for y, k in zip(self.equilibria, self.stiffness) if k < 0)
+
+
+@dataclass(frozen=True)
+class SaddleConnection:
+    """One orbit of the conservative part that leaves a saddle and arrives at one (the same: homoclinic).
+
+    Attributes
+    ----------
+    kind : {"heteroclinic", "homoclinic"}
+    source, target : float
+        The saddle it leaves (t → −∞) and the one it arrives at (t → +∞).
+    direction : int
+        +1 if it leaves ``source`` towards larger y (v > 0 there), −1 otherwise.
+    energy : float
+        v²/2 + V on it (V at its saddles).
+    """
+
+    kind: str
+    source: float
+    target: float
+    direction: int
+    energy: float
+
+
+@dataclass(frozen=True)
+class ConnectionMelnikov:
+    """The Melnikov function along one :class:`SaddleConnection`: M(t0) = I0 + F0 (Is cos Ωt0 + Ic sin Ωt0).
+
+    I0 = ∫ v P dt (damping and delayed feedback), Is = ∫ v sin Ωt dt, Ic = ∫ v cos Ωt dt along the orbit, its time
+    origin at the crossing of the centre between its saddles (heteroclinic) or at its turning point (homoclinic).
+    ``F0c`` = |I0| / hypot(Ic, Is): for |F0| > F0c, M has simple zeros.
+    """
+
+    connection: SaddleConnection
+    I0: float
+    Ic: float
+    Is: float
+    t_span: tuple
+
+    @property
+    def F0c(self) -> float:
+        amp = float(np.hypot(self.Ic, self.Is))
+        return abs(self.I0) / amp if amp > 0 else float("inf")
+
+    def __call__(self, t0, F0, Omega):
+        """M(t0) at forcing amplitude F0 (Ω only names the frequency the integrals were taken at)."""
+        t0 = np.asarray(t0, dtype=float)
+        return _scalar_or_array(self.I0 + F0 * (self.Is * np.cos(Omega * t0) + self.Ic * np.sin(Omega * t0)))
+
+
+@dataclass(frozen=True)
+class DeclaredMelnikov:
+    """Result of :func:`declared_threshold`.
+
+    Attributes
+    ----------
+    part : ConservativePart
+    orbits : tuple of ConnectionMelnikov
+        Every saddle connection of the conservative part.
+    structure : str
+        "heteroclinic cycle" (saddles of equal energy joined both ways), "homoclinic loop" (one, or several) or
+        both.
+    F0c : float
+        The least forcing at which some structure has simple zeros of M on every orbit it is made of (a
+        heteroclinic cycle needs both of its orbits broken transversally for horseshoes: the larger of theirs; a
+        homoclinic loop its own); the least over the structures.
+    Omega : float
+    """
+
+    part: ConservativePart
+    orbits: tuple
+    structure: str
+    F0c: float
+    Omega: float
+
+
+def _declared(model):
+    model = as_model(model, declared=True, what="qcar.melnikov's declared-model analysis")
+    if not model.declared:
+        raise InputError("declared_threshold takes a declared model (qcar.models.load); the paper's Model has "
+                         "critical_forcing (Eq. (14))")
+    return model
+
+
+def _generated(model):
+    from qcar.models import generated_module
+
+    return generated_module(model, "melnikov")
+
+
+def conservative_part(model) -> ConservativePart:
+    """The equilibria of a declared model's conservative part: the real roots of the branch cubics of g on y > 0
+    and y < 0 (``derive.declared_melnikov``), each polished by Newton's method on g, and y = 0."""
+    model = _declared(model)
+    gen = _generated(model)
+    coefs = np.asarray(call(gen.restoring_branches, model), dtype=float)
+
+    def g(y):
+        return float(call(gen.restoring_force, model, y1=y))
+
+    def dg(y):
+        return float(call(gen.restoring_stiffness, model, y1=y))
+
+    roots = [0.0]
+    for side, cubic in ((1.0, coefs[:4]), (-1.0, coefs[4:])):
+        nz = np.flatnonzero(cubic)
+        if nz.size == 0 or nz[0] == 3:
+            continue
+        for r in np.roots(cubic[nz[0]:]):
+            if abs(r.imag) > 1e-9 * max(1.0, abs(r)) or side * r.real <= 0:
+                continue
+            y = float(r.real)
+            for _ in range(4):                          # Newton on g itself (the branch is g on its side)
+                d = dg(y)
+                if d == 0:
+                    break
+                y -= g(y) / d
+            if side * y > 0:
+                roots.append(y)
+    roots = sorted(roots)
+    eq = [y for k, y in enumerate(roots) if k == 0 or abs(y - roots[k - 1]) > 1e-9 * max(1.0, abs(y))]
+    return ConservativePart(equilibria=tuple(eq), stiffness=tuple(dg(y) for y in eq),
+                            energy=tuple(float(call(gen.potential, model, y1=y)) for y in eq))
+
+
+def _connections(model, part: ConservativePart) -> list:
+    """The saddle connections: from each saddle s (energy E = V(s)) each way along y, the level set stays below E
+    (V is monotone between equilibria) until an equilibrium of energy E (a saddle: heteroclinic) or a point where
+    V = E (a turning point: the orbit comes back, homoclinic); if V stays below E to infinity the branch is
+    unbounded."""
+    from scipy.optimize import brentq
+
+    gen = _generated(model)
+
+    def V(y):
+        return float(call(gen.potential, model, y1=y))
+
+    out = []
+    eq, en, k = part.equilibria, part.energy, part.stiffness
+    for i, s in enumerate(eq):
+        if not k[i] < 0:
+            continue
+        E = en[i]
+        tol = 1e-10 * max(1.0, abs(E))
+        for d in (1, -1):
+            beyond = list(range(i + 1, len(eq))) if d > 0 else list(range(i - 1, -1, -1))
+            found = None
+            for j in beyond:
+                if en[j] >= E - tol:
+                    if abs(en[j] - E) <= tol and k[j] < 0:
+                        found = SaddleConnection("heteroclinic", s, eq[j], d, E)
+                    else:
+                        found = SaddleConnection("homoclinic", s, s, d, E)
+                    break
+            else:
+                last = eq[beyond[-1]] if beyond else s
+                step = max(1.0, abs(last))
+                y = last + d * step
+                while V(y) < E and abs(y) < 1e8:
+                    step *= 2
+                    y = last + d * step
+                if V(y) >= E:
+                    found = SaddleConnection("homoclinic", s, s, d, E)
+            if found is not None:
+                out.append(found)
+    return out
+
+
+def declared_applicable(model) -> tuple[bool, str]:
+    """Whether a declared model's conservative part has a saddle connection (homoclinic or heteroclinic), and why
+    not (one sentence) if it has none."""
+    model = _declared(model)
+    part = conservative_part(model)
+    if not part.saddles:
+        return False, (f"the conservative part of {model.spec.name!r} (y'' + y plus its terms in y alone) has no "
+                       f"saddle, only a centre at y = 0 (a hardening or linear spring), {NO_SADDLE_CONNECTION}")
+    if not _connections(model, part):
+        where = ", ".join(f"{s:.6g}" for s in part.saddles)
+        return False, (f"the saddles of the conservative part of {model.spec.name!r} at y = {where} lie on no "
+                       f"bounded orbit (their energy levels run off to infinity), {NO_SADDLE_CONNECTION}")
+    return True, ""
+
+
+def _orbit_pieces(model, conn: SaddleConnection, part: ConservativePart, delta: float):
+    """The connection integrated numerically on manifolds followed in their stable direction: the unstable
+    manifold of the source forward and the stable manifold of the target backward (heteroclinic), each to the
+    centre between; or the unstable manifold forward to the turning point, the rest by time reversal
+    (homoclinic).  Returns (callable t -> (y, v), t_left, t_right)."""
+    from scipy.integrate import solve_ivp
+
+    gen = _generated(model)
+
+    def fld(t, y):
+        return [y[1], -call(gen.restoring_force, model, y1=y[0])]
+
+    def rate(s):
+        return float(np.sqrt(-call(gen.restoring_stiffness, model, y1=s)))
+
+    kw = dict(method="DOP853", rtol=1e-13, atol=1e-15, dense_output=True)
+    s, d = conn.source, conn.direction
+    ks = rate(s)
+    start = [s + d * delta, d * ks * delta]                # along the unstable eigenvector (1, k)
+    if conn.kind == "heteroclinic":
+        between = [y for y in part.equilibria if min(s, conn.target) < y < max(s, conn.target)]
+        ym = min(between, key=lambda y: part.energy[part.equilibria.index(y)]) if between else 0.5 * (s + conn.target)
+        cross = lambda t, y: y[0] - ym  # noqa: E731
+        cross.terminal = True
+        left = solve_ivp(fld, (0.0, 1e3), start, events=cross, **kw)
+        b = conn.target
+        kb = rate(b)
+        arrive = [b - d * delta, d * kb * delta]            # on the stable eigenvector (1, -k), approached from -d
+        right = solve_ivp(fld, (0.0, -1e3), arrive, events=cross, **kw)
+        if left.status != 1 or right.status != 1:
+            raise RuntimeError("the numerical heteroclinic orbit did not reach the centre between its saddles")
+        tl, tr = float(left.t_events[0][0]), float(-right.t_events[0][0])
+
+        def orbit(t):
+            t = np.atleast_1d(np.asarray(t, dtype=float))
+            out = np.empty((2, t.size))
+            out[0] = np.where(t < 0, s, b)
+            out[1] = 0.0
+            m = (t >= -tl) & (t < 0)
+            if np.any(m):
+                out[:, m] = left.sol(t[m] + tl)
+            m = (t >= 0) & (t <= tr)
+            if np.any(m):
+                out[:, m] = right.sol(t[m] - tr)
+            return out
+        return orbit, tl, tr
+    turn = lambda t, y: y[1]  # noqa: E731
+    turn.terminal = True
+    turn.direction = -d                                     # v passes through 0 from the side it left with
+    half = solve_ivp(fld, (0.0, 1e3), start, events=turn, **kw)
+    if half.status != 1:
+        raise RuntimeError("the numerical homoclinic orbit did not reach its turning point")
+    tu = float(half.t_events[0][0])
+
+    def orbit(t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((2, t.size))
+        out[0] = s
+        out[1] = 0.0
+        m = (t >= -tu) & (t <= 0)
+        if np.any(m):
+            out[:, m] = half.sol(t[m] + tu)
+        m = (t > 0) & (t <= tu)
+        if np.any(m):
+            back = half.sol(tu - t[m])                      # time reversal: y(t) = y(-t), v(t) = -v(-t)
+            out[0, m] = back[0]
+            out[1, m] = -back[1]
+        return out
+    return orbit, tu, tu
+
+
+def _quadrature(model, conn, part, delta, panel, nodes) -> ConnectionMelnikov:
+    gen = _generated(model)
+    orbit, tl, tr = _orbit_pieces(model, conn, part, delta)
+    tau = model.tau
+    breaks = sorted({-tl, -tl + tau, 0.0, tau, tr, tr + tau})
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    ts, ws = [], []
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b <= a:
+            continue
+        edges = np.linspace(a, b, max(1, int(np.ceil((b - a) / panel))) + 1)
+        half = np.diff(edges) / 2
+        mid = (edges[:-1] + edges[1:]) / 2
+        ts.append((mid[:, None] + half[:, None] * x[None, :]).ravel())
+        ws.append((half[:, None] * w[None, :]).ravel())
+    ts, ws = np.concatenate(ts), np.concatenate(ws)
+    y = orbit(ts)
+    yd = orbit(ts - tau)
+    P = np.broadcast_to(call(gen.perturbation, model, y1=y[0], y2=y[1], y1_delayed=yd[0], y2_delayed=yd[1]),
+                        ts.shape)
+    vw = y[1] * ws
+    om = model.Omega
+    return ConnectionMelnikov(connection=conn, I0=float(vw @ P), Ic=float(vw @ np.cos(om * ts)),
+                              Is=float(vw @ np.sin(om * ts)), t_span=(-tl, tr + tau))
+
+
+def declared_threshold(model, *, delta=1e-10, panel=0.25, nodes=20) -> DeclaredMelnikov:
+    """The Melnikov threshold of a declared model: M(t0) along every saddle connection of its conservative part.
+
+    The conservative part y'' + g(y) = 0 (the terms in y alone), its potential and its perturbation P (the damping
+    terms, the terms in v, the delayed feedback) are the model's derived ``melnikov.py``
+    (``derive.declared_melnikov``); the connections are integrated numerically (:func:`_orbit_pieces`), and
+
+        M(t0) = ∫ v(t) [P(y(t), v(t), y(t − τ), v(t − τ)) + F0 sin Ω(t + t0)] dt
+
+    is taken by composite Gauss–Legendre quadrature along each (panels of ``panel``, ``nodes`` nodes, breaks
+    where the orbit's pieces and their delayed copies meet).
+
+    Parameters
+    ----------
+    model : DeclaredModel
+        Its coefficients, gains, delay, Ω and feedback sign (``model.F0`` is not used).
+    delta : float
+        Distance from the saddles at which the manifolds are started.
+    panel, nodes : float, int
+        The quadrature.
+
+    Returns
+    -------
+    DeclaredMelnikov
+
+    Raises
+    ------
+    InputError
+        If the conservative part has no saddle connection (a hardening or linear spring): one sentence saying so.
+    """
+    model = _declared(model)
+    delta = check.positive("delta", delta)
+    panel = check.positive("panel", panel)
+    nodes = check.integer_at_least("nodes", nodes, 2)
+    ok, why = declared_applicable(model)
+    if not ok:
+        raise InputError(f"not applicable: {why}")
+    part = conservative_part(model)
+    conns = _connections(model, part)
+    orbits = tuple(_quadrature(model, c, part, delta, panel, nodes) for c in conns)
+    het = [o for o in orbits if o.connection.kind == "heteroclinic"]
+    hom = [o for o in orbits if o.connection.kind == "homoclinic"]
+    candidates = []
+    if het:
+        # the cycles: saddles joined both ways; each cycle's threshold is the larger of its orbits'
+        cycles: dict = {}
+        for o in het:
+            key = tuple(sorted((o.connection.source, o.connection.target)))
+            cycles.setdefault(key, []).append(o.F0c)
+        candidates += [max(v) for v in cycles.values()]
+    candidates += [o.F0c for o in hom]
+    structure = " and ".join(n for n, group in (("heteroclinic cycle", het), ("homoclinic loop", hom)) if group)
+    return DeclaredMelnikov(part=part, orbits=orbits, structure=structure, F0c=float(min(candidates)),
+                            Omega=float(model.Omega))

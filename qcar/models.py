@@ -44,7 +44,7 @@ from pathlib import Path
 from qcar.errors import InputError
 from qcar.model import DeclaredModel, ModelSpec
 
-__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "FORMAT"]
+__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "generated_module", "FORMAT"]
 
 FORMAT = "qcar-declared-model/1"
 MAX_MODEL_FILE_BYTES = 64 * 1024
@@ -84,7 +84,8 @@ def read_model_file(path) -> tuple[str, dict, dict]:
 
 
 def derive_files(name: str, terms: dict) -> dict[str, str]:
-    """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field}``.
+    """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field, ...}`` (and
+    ``melnikov.py``: its conservative part and perturbation, ``derive.declared_melnikov``).
 
     Raises
     ------
@@ -98,7 +99,7 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
     except declaration.DeclarationError as exc:
         raise InputError(f"--model: {exc}") from None
     doc = f"Tables of the declared model {decl.name!r}: its coefficients, terms and resonances."
-    return {
+    files = {
         "declaration.py": emit.render_tables("declaration", "derive.declaration (a user's model)", doc,
                                              decl.tables()),
         "model.py": emit.render_module("model", "derive.declaration (a user's model)",
@@ -106,6 +107,14 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
                                        declaration.field_functions(decl) + declaration.stability_functions(decl)
                                        + declaration.averaging_functions(decl)),
     }
+    # Section 4 for a declared model: its conservative part (g, V, the branch cubics) and the perturbation
+    from derive import declared_melnikov
+
+    files["melnikov.py"] = emit.render_module("melnikov", "derive.declared_melnikov (a user's model)",
+                                              f"Conservative part and perturbation of the declared model "
+                                              f"{decl.name!r} (its Melnikov analysis)",
+                                              declared_melnikov.melnikov_functions(decl))
+    return files
 
 
 def _key(name: str, terms: dict) -> str:
@@ -172,6 +181,19 @@ def _spec(name: str, terms: dict, source: str) -> ModelSpec:
         tables = {k: getattr(decl, k) for k in decl.__all__}
         _LOADED[key] = ModelSpec(name=tables["MODEL_NAME"], key=key, tables=tables, field=field, source=source)
     return _LOADED[key]
+
+
+def generated_module(model, name: str):
+    """The declared model's generated module ``name`` (a file beside its ``model.py``, e.g. ``"melnikov"``),
+    imported once a process."""
+    where = Path(model.field.__file__).parent
+    modname = f"qcar_declared_{model.spec.key[:16]}_{name}"
+    if modname in sys.modules:
+        return sys.modules[modname]
+    if not (where / f"{name}.py").is_file():        # a cache directory written before the module was derived
+        raise InputError(f"the derived files of the model {model.spec.name!r} in {str(where)!r} have no {name}.py; "
+                         "remove that directory to derive them again")
+    return _import(where / f"{name}.py", modname)
 
 
 def spec_from_file(path) -> ModelSpec:
