@@ -32,8 +32,6 @@ import sympy as sp
 from derive.checks import require
 from derive.symbols import F0, Omega, b1, b2, sfb, t, y1, y1d, y2, y2d
 
-GENERATED_NAME = "melnikov"
-
 _P = sp.Symbol("_p", positive=True)
 
 

@@ -22,8 +22,12 @@ def register(sub):
     pt = sub2.add_parser("threshold", help="critical forcing F0c, re-derived and from the printed Eq. (14)",
                          description="F0c (the F0 of Eq. (5)) above which the Melnikov function has simple "
                                      "zeros; F0c_printed is the boundary of Eq. (14) as printed, |alpha f|. "
-                                     "Needs lam < 0 (saddles and a heteroclinic cycle).")
-    add_model_options(pt, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "omega", "F0"))
+                                     "Needs lam < 0 (saddles and a heteroclinic cycle). With --model FILE, your own "
+                                     "model: its conservative part (y'' + y and its terms in y alone) must have a "
+                                     "saddle connection (a heteroclinic cycle or a homoclinic loop), along which "
+                                     "the Melnikov integral of the rest (damping, feedback, forcing) is taken by "
+                                     "quadrature; there is no printed boundary for it.")
+    add_model_options(pt, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "omega", "F0"), declared=True)
     add_output_options(pt, csv="the threshold (one row)", png="F0c against tau around the model's delay",
                        json_schema='{"F0c", "F0c_printed", "tau", "b1", "b2", "Omega", ...}')
     pt.set_defaults(func=run_threshold)
@@ -63,6 +67,8 @@ def run_threshold(args):
 
     csv, png = output_paths(args)
     m = model_from_args(args)
+    if m.declared:
+        return _run_declared(args, m, csv, png)
     out = {
         "tau": m.tau, "b1": m.b1, "b2": m.b2, "Omega": m.Omega, "lam": m.lam, "alpha": m.alpha, "beta": m.beta,
         "feedback_sign": m.feedback_sign,
@@ -87,6 +93,40 @@ def run_threshold(args):
     else:
         say(f"F0c         = {out['F0c']:.17g}   (re-derived Melnikov threshold, F0 of Eq. (5))")
         say(f"F0c_printed = {out['F0c_printed']:.17g}   (boundary of Eq. (14) as printed)")
+        if m.F0:
+            say(f"F0 = {m.F0:.6g} is {'above' if out['horseshoes_possible'] else 'below'} F0c: horseshoes "
+                f"{'possible' if out['horseshoes_possible'] else 'excluded'} by the Melnikov criterion")
+    return 0
+
+
+def _run_declared(args, m, csv, png):
+    """``qcar melnikov threshold --model FILE``: the paper's keys where they apply (F0c, the gains, τ, Ω, the
+    model's coefficients, F0 and horseshoes_possible), and the structure and each orbit's integrals."""
+    from qcar.errors import InputError
+    from qcar.melnikov import declared_threshold
+
+    if png is not None:
+        raise InputError("--png draws F0c against tau from Eq. (14)'s closed form, which a --model has not; "
+                         "sweep tau with qcar melnikov threshold --model ... --tau T instead")
+    res = declared_threshold(m)
+    out = {"model": m.spec.name, **m.as_dict(), "F0c": res.F0c, "structure": res.structure,
+           "saddles": list(res.part.saddles),
+           "orbits": [{"kind": o.connection.kind, "from": o.connection.source, "to": o.connection.target,
+                       "I0": o.I0, "Ic": o.Ic, "Is": o.Is, "F0c": o.F0c} for o in res.orbits]}
+    out.pop("F0")
+    if m.F0:
+        out["F0"] = m.F0
+        out["horseshoes_possible"] = bool(abs(m.F0) > out["F0c"])
+    if csv is not None:
+        from qcar.io import write_csv
+
+        row = {k: v for k, v in out.items() if k not in ("orbits", "saddles")}
+        write_csv(csv, tuple(row), [row])
+    if args.json:
+        print_json(out)
+    else:
+        say(f"F0c = {out['F0c']:.17g}   (Melnikov threshold of {m.spec.name!r}: {res.structure}, "
+            f"{len(res.orbits)} orbit{'s' if len(res.orbits) != 1 else ''} by quadrature)")
         if m.F0:
             say(f"F0 = {m.F0:.6g} is {'above' if out['horseshoes_possible'] else 'below'} F0c: horseshoes "
                 f"{'possible' if out['horseshoes_possible'] else 'excluded'} by the Melnikov criterion")
