@@ -73,7 +73,16 @@ def add_sweep_options(parser, kind, heat_map_of: str = "the values") -> None:
                    help="tile side in grid points (tiles are TILE x TILE blocks)")
     fixed = parser.add_argument_group("fixed parameters (a swept one may not be given)")
     for param in kind.params:
-        _add_param(fixed, param)
+        if param.type not in ("text", "coefs"):        # filled by the command (--model), not options of their own
+            _add_param(fixed, param)
+    if any(p.name == "model" for p in kind.params):
+        from qcar.commands._common import coef_type
+
+        fixed.add_argument("--model", metavar="FILE", default=None,
+                           help="a model file (TOML: qcar.models) declaring your own terms instead of Eq. (5)'s; "
+                                "its [values] are the defaults, the options above and --coef override them")
+        fixed.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
+                           help="set a coefficient of the --model file's model (repeatable)")
     r = parser.add_argument_group("run")
     r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
                    help="output directory: manifest.json, tiles/, result.json (created if needed)")
@@ -104,6 +113,17 @@ def run(args) -> int:
 
     kind = sweep.get_kind(args.kind)
     fixed = {q.name: getattr(args, f"fixed_{q.name}") for q in kind.params if hasattr(args, f"fixed_{q.name}")}
+    if getattr(args, "model", None) is not None:
+        from qcar.commands._common import coefficients_given
+        from qcar.sweep.kinds import declared_fixed
+        from qcar.sweep.spec import _canonical_name
+
+        axes = tuple(_canonical_name(kind, str(a[0])) for a in (args.x, args.y))
+        fixed = declared_fixed(kind.name, args.model, coefficients_given(args), fixed, axes)
+    elif getattr(args, "coef", None):
+        from qcar.errors import InputError
+
+        raise InputError("--coef sets a coefficient of a --model file's model; give --model FILE")
     spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile)
     png = getattr(args, "png", None)
     csv = getattr(args, "csv", None)

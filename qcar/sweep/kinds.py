@@ -193,6 +193,53 @@ register_kind(SweepKind(
 ))
 
 
+_KIND_COEFFICIENTS = ("tau", "F0", "Omega", "b1", "b2", "lam", "alpha", "beta", "feedback_sign")
+"""The model coefficients among the lyapunov kind's parameters (the paper's names; a declared model may lack some)."""
+
+
+def _point_model(p: dict):
+    """The model of one grid point: the paper's (:func:`_model`), or, with ``p["model"]`` (a model file, as
+    ``qcar lyapunov-map --model`` fills it), the declared model of its coefficients ``p["coef"]`` and of the kind's
+    coefficient parameters it has (the swept ones among them)."""
+    if p.get("model") is None:
+        return _model(p)
+    from qcar.model import DeclaredModel
+    from qcar.models import spec_from_file
+
+    spec = spec_from_file(p["model"])
+    if spec.key != p.get("model_key"):
+        raise InputError(f"the model file {p['model']!r} has changed since this sweep was specified; give the "
+                         "sweep a new --out")
+    own = set(spec.coefficients)
+    return DeclaredModel(spec, **{**p.get("coef", {}), **{k: p[k] for k in _KIND_COEFFICIENTS if k in own}})
+
+
+def declared_fixed(kind_name: str, path, coefs: dict, fixed: dict, axes: tuple) -> dict:
+    """The fixed parameters of a sweep of a declared model (``--model FILE``, ``--coef``): the model file (absolute)
+    and its key, its own coefficients in ``coef``, and the kind's coefficient parameters set to the model's values;
+    a swept or fixed coefficient the model does not have is refused (one sentence)."""
+    from pathlib import Path
+
+    from qcar.models import load
+
+    if kind_name != "lyapunov":
+        raise InputError(f"a {kind_name} sweep takes the paper's model only, not a --model file")
+    given = {k: v for k, v in fixed.items() if k in _KIND_COEFFICIENTS}
+    model = load(path, **{**given, **coefs})
+    values = model.as_dict()
+    for a in axes:
+        if a in _KIND_COEFFICIENTS and a not in values:
+            raise InputError(f"the model {model.spec.name!r} has no coefficient {a} to sweep; its coefficients are "
+                             f"{', '.join(values)}")
+    out = dict(fixed)
+    for k in _KIND_COEFFICIENTS:
+        if k in values and k not in axes:
+            out[k] = int(values[k]) if k == "feedback_sign" else values[k]
+    out.update(model=str(Path(path).resolve()), model_key=model.spec.key,
+               coef={k: v for k, v in values.items() if k not in _KIND_COEFFICIENTS})
+    return out
+
+
 def lyapunov_cost(p: dict):
     """(bytes, minutes) of the Lyapunov exponent at one grid point (``qcar.lyapunov.cost``)."""
     from qcar.lyapunov import cost
@@ -211,14 +258,14 @@ def lyapunov_check(p: dict) -> None:
 
     h, _ = dde.grid_step(0.0, p["step"])
     measured_steps(p["t_end"], p["transient"], p["blocks"], h)
-    _model(p)
+    _point_model(p)
 
 
 def lyapunov_value(p: dict) -> dict:
     """The largest Lyapunov exponent of the trajectory from (y1, y2) at one point (``qcar.lyapunov``)."""
     from qcar.lyapunov import largest_lyapunov
 
-    res = largest_lyapunov(_model(p), p["y1"], p["y2"], p["t_end"], transient=p["transient"], blocks=p["blocks"],
+    res = largest_lyapunov(_point_model(p), p["y1"], p["y2"], p["t_end"], transient=p["transient"], blocks=p["blocks"],
                            renormalize=p["renormalize"], step=p["step"], escape_radius=p["escape"])
     return {"lyapunov_max": float(res.exponent[0]), "ci_low": float(res.ci[0, 0]), "ci_high": float(res.ci[0, 1]),
             "escaped": float(res.escaped[0])}
@@ -240,6 +287,9 @@ register_kind(SweepKind(
         Param("step", None, "RK4 step (none: qcar.dde's)", type="optional_float", check=check.positive),
         Param("escape", None, "escape radius on |y1| (none: 2 sqrt(-1/lam) for lam < 0, else no radius)",
               type="optional_float", check=check.positive),
+        Param("model", None, "a model file (qcar.models), set by --model FILE", type="text"),
+        Param("model_key", None, "the declaration's key of the model file", type="text"),
+        Param("coef", {}, "the declared model's own coefficients, set by --model and --coef", type="coefs"),
     ),
     axes=("F0", "Omega", "b1", "b2", "tau", "alpha", "lam", "beta", "y1", "y2"),
     outputs=("lyapunov_max", "ci_low", "ci_high", "escaped"),

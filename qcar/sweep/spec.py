@@ -42,8 +42,11 @@ class Param:
         be recorded in the manifest).
     help : str
         One line for ``--help``.
-    type : {"float", "int", "sign", "window", "optional_float"}
-        How the command line parses it; ``window`` is four floats.
+    type : {"float", "int", "sign", "window", "optional_float", "text", "coefs"}
+        How the command line parses it; ``window`` is four floats.  ``text`` (a string) and ``coefs`` (a dict
+        of names to finite numbers) are not command-line options of their own (the command fills them, e.g. from
+        ``--model FILE``); at their default (None, {}) they are left out of the fixed parameters, so the
+        manifests of sweeps that do not use them are what they were.
     check : callable, optional
         ``check(name, value) -> value`` raising ``InputError`` (one sentence);
         applied to the fixed value and to every value of a swept axis.
@@ -229,6 +232,13 @@ def _check_value(kind: SweepKind, p: Param, value):
         value = check.integer_at_least(label, value, -sys.maxsize)
     elif p.type == "sign":
         value = check.sign(label, value)
+    elif p.type == "text":
+        if value is not None and not isinstance(value, str):
+            raise InputError(f"{label} must be text, got {type(value).__name__}")
+    elif p.type == "coefs":
+        if not isinstance(value, dict) or not all(isinstance(n, str) for n in value):
+            raise InputError(f"{label} must map coefficient names to numbers")
+        value = {n: check.finite(f"{label} {n}", v) for n, v in sorted(value.items())}
     elif p.type == "window":
         vals = [check.finite(f"{label} entry", v) for v in value]
         if len(vals) != 4:
@@ -327,6 +337,8 @@ def make_spec(kind: str, x, y, fixed: dict | None = None, tile: int | None = Non
     for p in k.params:
         if p.name in (ax.name, ay.name):
             continue
+        if p.type in ("text", "coefs") and given.get(p.name) in (None, {}):
+            continue                        # unused: not in the manifest (a point function reads it with .get)
         values[p.name] = _check_value(k, p, given.get(p.name, p.resolve_default()))
     tile = k.default_tile if tile is None else check.integer_at_least("tile", tile, 1)
     points = ax.n * ay.n

@@ -31,8 +31,7 @@ def vdp():
 
 
 def test_the_paper_declared_as_a_file_has_the_paper_kernels_exponents():
-    # the same field declared twice (generated/model.py and the file's derived module): the same exponents,
-    # for one shared coefficient set (the blocked kernel) and for a batch of two sets (lane by lane)
+    # the same field declared twice (generated/model.py and the file's derived module): the same exponents
     paper = Model(**FIG10, F0=0.2624)
     declared = models.load(SHIPPED / "paper.toml", **FIG10, F0=0.2624)
     assert declared.field is not paper.field
@@ -43,10 +42,17 @@ def test_the_paper_declared_as_a_file_has_the_paper_kernels_exponents():
     ref = lyapunov.largest_lyapunov(paper, [0.1, -0.3], 0.0, 150.0)
     np.testing.assert_allclose(one.exponent, ref.exponent, rtol=1e-12, atol=0)
     np.testing.assert_allclose(one.block_exponents, ref.block_exponents, rtol=1e-10, atol=1e-13)
+
+
+@pytest.mark.slow      # the lane-by-lane kernel of the declared field: a compilation of its own, about 15 s
+def test_a_declared_parameter_batch_runs_lane_by_lane_as_the_paper_kernel():
+    # one coefficient set per lane (the coefficients as a tuple of the field's own length, to_fixed_tuple)
+    paper = Model(**FIG10, F0=0.2624)
+    declared = models.load(SHIPPED / "paper.toml", **FIG10, F0=0.2624)
     two = lyapunov.largest_lyapunov([declared, declared.replace(F0=0.1)], 0.1, 0.0, 150.0)
     ref2 = lyapunov.largest_lyapunov([paper, paper.replace(F0=0.1)], 0.1, 0.0, 150.0)
     np.testing.assert_allclose(two.exponent, ref2.exponent, rtol=1e-12, atol=0)
-    assert two.exponent[0] == one.exponent[0]                 # its lane is the same arithmetic in either kernel
+    assert two.exponent[0] == lyapunov.largest_lyapunov(declared, 0.1, 0.0, 150.0).exponent[0]   # the same lane
 
 
 @pytest.mark.parametrize("tau", [0.0, 0.5])
@@ -96,3 +102,30 @@ def test_qcar_lyapunov_takes_a_model_file(qcar_main):
     bad = qcar_main("lyapunov", "--model", str(SHIPPED / "van-der-pol-duffing.toml"), "--coef", "nope=1",
                     "--y1", "1", "--y2", "0", "--t-end", "300")
     assert bad.returncode == 2 and "no coefficient 'nope'" in bad.stderr and bad.stdout == ""
+
+
+def test_lyapunov_map_takes_a_model_file(qcar_main, tmp_path, vdp):
+    # the sweep of a declared model: at each point the exponent of qcar.lyapunov for the model file's model with
+    # the point's values; a linear damped oscillator, so also -alpha/2 (to the accuracy of a run of 300)
+    out = tmp_path / "map"
+    res = qcar_main("lyapunov-map", "--model", str(SHIPPED / "van-der-pol-duffing.toml"), "--coef", "c=0",
+                    "--x", "alpha", "0.1", "0.3", "3", "--y", "tau", "0", "0.5", "2", "--t-end", "300",
+                    "--out", str(out), "--scheduler", "serial", "--quiet", "--json")
+    assert res.returncode == 0, res.stderr
+    got = json.loads(res.stdout)
+    assert got["fixed"]["coef"] == {"c": 0.0} and got["fixed"]["model_key"] == vdp.spec.key
+    for i, tau in enumerate(got["y"]):
+        for j, alpha in enumerate(got["x"]):
+            m = vdp.replace(c=0.0, alpha=alpha, tau=tau)
+            assert got["values"][i][j] == lyapunov.largest_lyapunov(m, 0.1, 0.0, 300.0).exponent[0]
+            assert got["values"][i][j] == pytest.approx(-alpha / 2, abs=2e-3)
+    # the paper's sweeps keep their manifests: no model keys when no --model is given
+    paper = qcar_main("lyapunov-map", "--x", "F0", "0.1", "0.2", "2", "--y", "b1", "0", "0.1", "1", "--t-end", "20",
+                      "--out", str(tmp_path / "paper"), "--scheduler", "serial", "--quiet", "--json")
+    assert paper.returncode == 0 and not {"model", "model_key", "coef"} & set(json.loads(paper.stdout)["fixed"])
+    for argv, says in (
+            (["--model", str(SHIPPED / "asymmetric-spring.toml"), "--x", "lam", "0", "1", "2"], "no coefficient lam"),
+            (["--coef", "c=1", "--x", "F0", "0", "1", "2"], "give --model FILE")):
+        bad = qcar_main("lyapunov-map", *argv, "--y", "tau", "0", "1", "2", "--out", str(tmp_path / "bad"),
+                        "--scheduler", "serial")
+        assert bad.returncode == 2 and says in bad.stderr and not (tmp_path / "bad").exists()
