@@ -22,6 +22,12 @@ Conventions
 
 The paper's Table 1, Fig. 6 and its claims are studied in ``qcar.studies.melnikov``.
 
+A declared model (``qcar.models``): :func:`declared_threshold` takes the Melnikov function along every saddle
+connection of its conservative part (the terms in y alone), by quadrature along the numerically integrated
+orbits, the conservative part and the perturbation derived by ``derive.declared_melnikov`` into the model's own
+``melnikov.py``; :func:`declared_applicable` says, in one sentence, why a model has no threshold (a hardening or
+linear spring has no saddle connection).
+
 References
 ----------
 R. D. Naik, P. M. Singru, Commun Nonlinear Sci Numer Simulat 16 (2011) 3397, Section 4.
@@ -443,6 +449,7 @@ class ConnectionMelnikov:
     I0: float
     Ic: float
     Is: float
+    Omega: float
     t_span: tuple
 
     @property
@@ -450,10 +457,11 @@ class ConnectionMelnikov:
         amp = float(np.hypot(self.Ic, self.Is))
         return abs(self.I0) / amp if amp > 0 else float("inf")
 
-    def __call__(self, t0, F0, Omega):
-        """M(t0) at forcing amplitude F0 (Ω only names the frequency the integrals were taken at)."""
+    def __call__(self, t0, F0):
+        """M(t0) at forcing amplitude F0 (and the Ω the integrals were taken at)."""
         t0 = np.asarray(t0, dtype=float)
-        return _scalar_or_array(self.I0 + F0 * (self.Is * np.cos(Omega * t0) + self.Ic * np.sin(Omega * t0)))
+        om = self.Omega
+        return _scalar_or_array(self.I0 + F0 * (self.Is * np.cos(om * t0) + self.Ic * np.sin(om * t0)))
 
 
 @dataclass(frozen=True)
@@ -574,19 +582,25 @@ def _connections(model, part: ConservativePart) -> list:
     return out
 
 
+def _why_not(model, part: ConservativePart, conns: list) -> str:
+    """One sentence on why the Melnikov analysis does not apply ("" if it does)."""
+    if not part.saddles:
+        return (f"the conservative part of {model.spec.name!r} (y'' + y plus its terms in y alone) has no saddle, "
+                f"only a centre at y = 0 (a hardening or linear spring), {NO_SADDLE_CONNECTION}")
+    if not conns:
+        where = ", ".join(f"{s:.6g}" for s in part.saddles)
+        return (f"the saddles of the conservative part of {model.spec.name!r} at y = {where} lie on no bounded "
+                f"orbit (their energy levels run off to infinity), {NO_SADDLE_CONNECTION}")
+    return ""
+
+
 def declared_applicable(model) -> tuple[bool, str]:
     """Whether a declared model's conservative part has a saddle connection (homoclinic or heteroclinic), and why
     not (one sentence) if it has none."""
     model = _declared(model)
     part = conservative_part(model)
-    if not part.saddles:
-        return False, (f"the conservative part of {model.spec.name!r} (y'' + y plus its terms in y alone) has no "
-                       f"saddle, only a centre at y = 0 (a hardening or linear spring), {NO_SADDLE_CONNECTION}")
-    if not _connections(model, part):
-        where = ", ".join(f"{s:.6g}" for s in part.saddles)
-        return False, (f"the saddles of the conservative part of {model.spec.name!r} at y = {where} lie on no "
-                       f"bounded orbit (their energy levels run off to infinity), {NO_SADDLE_CONNECTION}")
-    return True, ""
+    why = _why_not(model, part, _connections(model, part) if part.saddles else [])
+    return not why, why
 
 
 def _orbit_pieces(model, conn: SaddleConnection, part: ConservativePart, delta: float):
@@ -683,7 +697,7 @@ def _quadrature(model, conn, part, delta, panel, nodes) -> ConnectionMelnikov:
     vw = y[1] * ws
     om = model.Omega
     return ConnectionMelnikov(connection=conn, I0=float(vw @ P), Ic=float(vw @ np.cos(om * ts)),
-                              Is=float(vw @ np.sin(om * ts)), t_span=(-tl, tr + tau))
+                              Is=float(vw @ np.sin(om * ts)), Omega=float(om), t_span=(-tl, tr + tau))
 
 
 def declared_threshold(model, *, delta=1e-10, panel=0.25, nodes=20) -> DeclaredMelnikov:
@@ -720,11 +734,11 @@ def declared_threshold(model, *, delta=1e-10, panel=0.25, nodes=20) -> DeclaredM
     delta = check.positive("delta", delta)
     panel = check.positive("panel", panel)
     nodes = check.integer_at_least("nodes", nodes, 2)
-    ok, why = declared_applicable(model)
-    if not ok:
-        raise InputError(f"not applicable: {why}")
     part = conservative_part(model)
     conns = _connections(model, part)
+    why = _why_not(model, part, conns)
+    if why:
+        raise InputError(f"not applicable: {why}")
     orbits = tuple(_quadrature(model, c, part, delta, panel, nodes) for c in conns)
     het = [o for o in orbits if o.connection.kind == "heteroclinic"]
     hom = [o for o in orbits if o.connection.kind == "homoclinic"]

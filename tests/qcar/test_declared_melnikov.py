@@ -37,7 +37,7 @@ def test_the_paper_declared_as_a_file_has_eq13s_threshold(kw):
     for orbit, branch in zip(res.orbits, ("upper", "lower")):
         assert orbit.connection.direction == (1 if branch == "upper" else -1)
         ref = melnikov.melnikov_function(paper.replace(F0=0.3), t0, branch=branch)
-        np.testing.assert_allclose(orbit(t0, 0.3, paper.Omega) / paper.alpha, ref, rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(orbit(t0, 0.3) / paper.alpha, ref, rtol=1e-8, atol=1e-9)
 
 
 def _quadratic_homoclinic():
