@@ -45,7 +45,7 @@ from pathlib import Path
 from qcar.errors import InputError
 from qcar.model import DeclaredModel, ModelSpec
 
-__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "FORMAT"]
+__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "generated_module", "FORMAT"]
 
 FORMAT = "qcar-declared-model/1"
 MAX_MODEL_FILE_BYTES = 64 * 1024
@@ -89,13 +89,15 @@ def read_model_file(path) -> tuple[str, dict, dict]:
 EAGER = ("declaration.py", "model.py")
 """The generated modules derived when a model is first loaded; the others on first request (:data:`LAZY`)."""
 
-LAZY = ("chart", "hopf")
-"""The generated parts of a model derived on first request: its D-subdivision curves, its Hopf normal form."""
+LAZY = ("chart", "hopf", "melnikov")
+"""The generated parts of a model derived on first request: its D-subdivision curves, its Hopf normal form, its
+conservative part and perturbation (Section 4)."""
 
 
 def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
     """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field, "chart.py":
-    D-subdivision curves, "hopf.py": Hopf normal form}`` (``parts``: only these file names; default all).
+    D-subdivision curves, "hopf.py": Hopf normal form, "melnikov.py": its conservative part and perturbation
+    (``derive.declared_melnikov``)}`` (``parts``: only these file names; default all).
 
     Raises
     ------
@@ -133,6 +135,13 @@ def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
         out["hopf.py"] = emit.render_module("hopf", "derive.declared_hopf (a user's model)",
                                             f"Hopf normal form of the declared model {decl.name!r}",
                                             declared_hopf.hopf_functions(decl))
+    if want is None or "melnikov.py" in want:
+        from derive import declared_melnikov
+
+        out["melnikov.py"] = emit.render_module("melnikov", "derive.declared_melnikov (a user's model)",
+                                                f"Conservative part and perturbation of the declared model "
+                                                f"{decl.name!r} (its Melnikov analysis)",
+                                                declared_melnikov.melnikov_functions(decl))
     return out
 
 
@@ -223,6 +232,12 @@ def _part(key: str, name: str, terms: dict, part: str):
             os.replace(tmp, path)
         _PARTS[key, part] = _import(path, f"qcar_declared_{key[:16]}_{part}")
     return _PARTS[key, part]
+
+
+def generated_module(model, name: str):
+    """The declared model's generated module ``name`` (one of :data:`LAZY`, e.g. ``"melnikov"``), derived on first
+    request (``ModelSpec.part``)."""
+    return model.spec.part(name)
 
 
 def spec_from_file(path) -> ModelSpec:

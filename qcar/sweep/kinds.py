@@ -255,6 +255,7 @@ register_kind(SweepKind(
     outputs=("lyapunov_max", "ci_low", "ci_high", "escaped"),
     value=lyapunov_value,
     default_tile=8,
+    declared=True,
     terms=("lam", "alpha", "beta"),
     cost=lyapunov_cost,
     check=lyapunov_check,

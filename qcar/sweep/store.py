@@ -195,6 +195,8 @@ class SweepResult:
         for name in kind.outputs[1:]:
             obj[name] = _listify(self.arrays[name])
         obj["fixed"] = dict(sorted(self.spec.fixed.items()))
+        if self.spec.model is not None:
+            obj["model"] = self.spec.model          # the declaration of a sweep of a declared model
         obj["tile"] = self.spec.tile
         obj["tiles"] = len(self.spec.tiles())
         obj["computed"] = self.computed

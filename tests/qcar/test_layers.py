@@ -21,7 +21,7 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",
                 "qcar.orbits.arclength", "qcar.orbits.branches", "qcar.orbits.folds",
                 "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
-                "qcar._dde_kernels",
+                "qcar._dde_kernels", "qcar._lyapunov_kernels",
                 "qcar.stability.characteristic", "qcar.stability.roots", "qcar.stability.counts", "qcar.stability.charts")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
