@@ -88,9 +88,23 @@ def _model(p: dict, **fixed):
 
 def melnikov_value(p: dict) -> dict:
     """F0c, the Melnikov threshold of Eq. (14), at one point (``qcar.melnikov.critical_forcing``)."""
-    from qcar.melnikov import critical_forcing
+    from qcar.melnikov import critical_forcing, declared_threshold
 
-    return {"F0c": float(critical_forcing(_model(p)))}
+    model = _model(p)
+    if model.declared:      # along the saddle connections of its conservative part (qcar.melnikov)
+        return {"F0c": float(declared_threshold(model).F0c)}
+    return {"F0c": float(critical_forcing(model))}
+
+
+def melnikov_check(p: dict) -> None:
+    """Refuse, before any work, a declared model whose conservative part has no saddle connection there."""
+    model = _model(p)
+    if model.declared:
+        from qcar.melnikov import declared_applicable
+
+        ok, why = declared_applicable(model)
+        if not ok:
+            raise InputError(f"the Melnikov threshold does not apply: {why}")
 
 
 def stability_value(p: dict) -> dict:
@@ -150,7 +164,9 @@ register_kind(SweepKind(
     axes=("tau", "Omega", "b1", "b2", "lam", "alpha", "beta"),
     outputs=("F0c",),
     value=melnikov_value,
+    check=melnikov_check,
     default_tile=16,
+    declared=True,
     terms=("lam", "alpha", "beta"),
     labels={"F0c": "$F_{0c}$ (Eq. (14))"},
 ))

@@ -87,7 +87,7 @@ def test_a_basin_sweep_of_a_declared_model_is_its_basins(qcar_main, tmp_path):
 
 def test_declared_sweeps_refuse_what_they_cannot_do(qcar_main, tmp_path):
     m = models.load(SHIPPED / "quadratic-damper.toml")
-    with pytest.raises(InputError, match="paper's model"):
+    with pytest.raises(InputError, match="does not apply"):    # a hardening spring: no saddle connection
         sweep.make_spec("melnikov", ("b1", 0, 1, 2), ("b2", 0, 1, 2), model=m)
     spring = models.load(SHIPPED / "asymmetric-spring.toml")
     with pytest.raises(InputError, match="lam"):          # the paper's cubic stiffness is not this model's
@@ -160,3 +160,19 @@ def test_the_quadratic_dampers_branch_is_continued_across_its_peak(qcar_main):
                         method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True)
         t = np.linspace(700.0 - 2 * math.pi / p["omega"], 700.0, 4001)
         assert np.max(np.abs(sol.sol(t)[0])) == pytest.approx(p["max_abs_y1"], abs=1e-5), p["omega"]
+
+
+def test_a_melnikov_sweep_of_a_declared_softening_spring_is_eq_14s_threshold(tmp_path):
+    # Eq. (5) declared in a model file, softening: the threshold by quadrature along the numerically computed
+    # heteroclinic orbits (qcar.melnikov.declared_threshold) at each point is Eq. (14)'s closed form
+    from qcar.melnikov import critical_forcing
+    from qcar.model import Model
+
+    kw = dict(lam=-0.5, alpha=0.05, beta=0.02, tau=0.3, Omega=1.2)
+    m = models.load(SHIPPED / "paper.toml", **kw)
+    spec = sweep.make_spec("melnikov", ("b1", -0.2, 0.2, 2), ("b2", 0.0, 0.1, 2), model=m)
+    res = sweep.run_sweep(spec, tmp_path / "m", scheduler="serial", progress=False)
+    for i, b2 in enumerate(spec.y.values()):
+        for j, b1 in enumerate(spec.x.values()):
+            want = critical_forcing(Model(**kw, b1=b1, b2=b2))
+            assert res.arrays["F0c"][i, j] == pytest.approx(want, rel=1e-6)
