@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from qcar.io import write_csv, write_text
+from qcar.studies.declared import LYAPUNOV_START
 
 
 def draw(res, out: Path) -> dict:
@@ -27,6 +28,11 @@ def draw(res, out: Path) -> dict:
         ax.legend(fontsize=7)
         save_figure(fig, out / "primary_resonance.png")
         files["resonance"] = "primary_resonance.png"
+    if res.chart is not None and res.hopf is not None:
+        from qcar.figures.fig_stability import draw_criticality
+
+        save_figure(draw_criticality(res.hopf, res.chart), out / "stability_chart.png")
+        files["chart"] = "stability_chart.png"
     if res.basin is not None:
         from qcar import basins
         from qcar.figures.fig_basins import draw_basin
@@ -57,6 +63,20 @@ def markdown(res, files: dict) -> str:
                      f"|y1| <= {res.basin.escape:g}.")
     else:
         lines.append(f"- safe basin: {res.basin_reason}.")
+    if res.chart is not None:
+        total = sum(res.hopf_counts.values())
+        counts = ", ".join(f"{100 * n / total:.0f} % {k}" for k, n in res.hopf_counts.items() if n) or "no Hopf curve"
+        lines.append(f"- stability chart at τ = {res.chart.tau:g}: stable area {res.chart.stable_area:.4g} in "
+                     f"(b1, b2); the cycles born on its Hopf curves (F0 = 0): {counts} of {total} curve points.")
+    if res.melnikov is not None:
+        lines.append(f"- Melnikov threshold ({res.melnikov.structure}): F0c = {res.melnikov.F0c:.6g} at "
+                     f"Ω = {m.Omega:g} (F0 = {m.F0:g}).")
+    else:
+        lines.append(f"- Melnikov threshold: not applicable: {res.melnikov_reason}.")
+    if res.lyapunov is not None:
+        lo, hi = res.lyapunov.ci[0]
+        lines.append(f"- largest Lyapunov exponent from (y1, y2) = {tuple(float(v) for v in LYAPUNOV_START)}: "
+                     f"{float(res.lyapunov.exponent[0]):.4g} (95 % interval [{lo:.4g}, {hi:.4g}]): **{res.motion}**.")
     for w in res.warnings():
         lines.append(f"- **warning:** {w}")
     lines += ["", "## The model", "", "| coefficient | monomial | value |", "|---|---|---|"]
@@ -77,6 +97,11 @@ def markdown(res, files: dict) -> str:
                   for c in res.checks]
         lines += ["", f"![primary resonance]({files['resonance']})", "",
                   "Every point of the curve: `primary_resonance.csv`.", ""]
+    if "chart" in files:
+        lines += ["## Stability chart and Hopf criticality", "",
+                  f"The D-subdivision chart of the linearisation at τ = {res.chart.tau:g}, its Hopf curves coloured by "
+                  "the criticality of the cycle born there without forcing (the normal form "
+                  f"{res.hopf.to_json().get('normal_form')}).", "", f"![stability chart]({files['chart']})", ""]
     if res.basin is not None:
         lines += ["## Safe basin", "", f"![basin]({files['basin']})", ""]
     lines += ["## Not applicable to a declared model yet", ""]

@@ -9,6 +9,12 @@
   the simulated amplitude beside the nearest stable averaged one, and whether they agree within
   ``AGREEMENT`` (first-order theory is out of its range where they do not);
 * the safe basin at its forcing, when an escape radius is given (a declared model has no saddle rule);
+* Section 3's chart of its linearisation in (b1, b2) at its delay, and the criticality of the cycles born on
+  its Hopf curves without forcing (``qcar.stability.stability_chart``, ``qcar.hopf.hopf_points``);
+* Section 4's Melnikov threshold along the saddle connections of its conservative part, or why there is
+  none (``qcar.melnikov.declared_threshold``);
+* the largest Lyapunov exponent of the motion from ``LYAPUNOV_START`` at its forcing (``qcar.lyapunov``), and
+  whether it is chaotic (the exponent's 95 % interval above 0), regular (below 0) or undecided;
 * the analyses that take the paper's model only so far, each with its reason.
 
 Every number comes from the solvers; this module chooses the cases and states the verdicts.
@@ -21,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from qcar import basins, dde, resonance, stability
+from qcar import basins, dde, hopf, lyapunov, melnikov, resonance, stability
 from qcar.errors import InputError
 from qcar.model import as_model
 
@@ -39,15 +45,19 @@ AGREEMENT = 0.05
 """Relative difference between the simulated and the averaged amplitude called agreement."""
 
 NOT_YET = {
-    "stability chart": "the D-subdivision chart and its Hopf curves are derived for Eq. (5)'s linear part only",
-    "Hopf criticality": "the centre-manifold reduction is derived for Eq. (5)'s cubic terms only (a quadratic or "
-                        "non-smooth term needs its second-order terms)",
-    "Melnikov threshold": "the heteroclinic orbit and the integrals D1, D2 are derived for Eq. (5)'s softening "
-                          "spring only",
     "superharmonic and subharmonic resonance": "their multiple-scales slow flows are derived for Eq. (5) only",
-    "Lyapunov exponents": "the tangent kernel is compiled for Eq. (5)'s field only",
 }
 """The analyses that take the paper's model only so far, each with its reason."""
+
+
+CHART_GRID = 41
+"""Points per axis of the stability chart's unstable-root counts (the boundary curves themselves are exact)."""
+
+LYAPUNOV_START = (0.1, 0.0)
+"""Initial state (constant history) of the trajectory whose largest Lyapunov exponent is measured."""
+
+LYAPUNOV_T_END = 500.0
+"""Its run length (the first fifth discarded as transient)."""
 
 
 @dataclass
@@ -61,7 +71,29 @@ class DeclaredStudy:
     basin: object = None
     basin_reason: str = ""
     response_reason: str = ""
+    chart: object = None
+    hopf: object = None
+    melnikov: object = None
+    melnikov_reason: str = ""
+    lyapunov: object = None
     not_applicable: dict = field(default_factory=lambda: dict(NOT_YET))
+
+    @property
+    def hopf_counts(self) -> dict:
+        """Hopf points of each criticality on the chart's curves (supercritical, subcritical, degenerate)."""
+        return {} if self.hopf is None else self.hopf.counts()
+
+    @property
+    def motion(self) -> str:
+        """The verdict of the Lyapunov exponent: "escaped", "chaotic" (its 95 % interval above 0), "regular"
+        (below 0: the motion settles on a periodic response or the equilibrium) or "undecided"."""
+        r = self.lyapunov
+        if r is None:
+            return "not measured"
+        if bool(r.escaped[0]):
+            return "escaped"
+        lo, hi = (float(v) for v in r.ci[0])
+        return "chaotic" if lo > 0 else "regular" if hi < 0 else "undecided"
 
     @property
     def stable(self) -> bool:
@@ -87,6 +119,11 @@ class DeclaredStudy:
                        + ", ".join(f"σ = {c['sigma']:g}" for c in bad) + ": trust the simulation there")
         if not self.stable:
             out.append("y = 0 is linearly unstable at these gains and delay: small motions grow")
+        if self.hopf_counts.get("subcritical"):
+            out.append(f"{self.hopf_counts['subcritical']} point(s) of the Hopf curves are subcritical: there the "
+                       "equilibrium is lost to a finite disturbance before the linear boundary is reached")
+        if self.motion == "chaotic":
+            out.append("the largest Lyapunov exponent is positive: the motion at this forcing is chaotic")
         return out
 
     def to_json(self) -> dict:
@@ -103,6 +140,20 @@ class DeclaredStudy:
             "basin": None if self.basin is None else {"safe_fraction": float(np.mean(self.basin.safe)),
                                                       "escape": self.basin.escape, "window": list(self.basin.window)},
             "basin_reason": self.basin_reason,
+            "chart": None if self.chart is None else {"tau": self.chart.tau, "b1_range": list(self.chart.b1_range),
+                                                      "b2_range": list(self.chart.b2_range),
+                                                      "stable_area": self.chart.stable_area},
+            "hopf": None if self.hopf is None else {"counts": self.hopf_counts,
+                                                    "normal_form": self.hopf.to_json().get("normal_form")},
+            "melnikov": (None if self.melnikov is None else
+                         {"F0c": self.melnikov.F0c, "structure": self.melnikov.structure,
+                          "horseshoes_possible": bool(abs(m.F0) > self.melnikov.F0c)}),
+            "melnikov_reason": self.melnikov_reason,
+            "lyapunov": (None if self.lyapunov is None else
+                         {"lyapunov_max": float(self.lyapunov.exponent[0]),
+                          "ci": [float(v) for v in self.lyapunov.ci[0]], "escaped": bool(self.lyapunov.escaped[0]),
+                          "y1": LYAPUNOV_START[0], "y2": LYAPUNOV_START[1], "t_end": LYAPUNOV_T_END,
+                          "motion": self.motion}),
             "not_applicable": self.not_applicable,
             "warnings": self.warnings(),
         }
@@ -143,4 +194,12 @@ def study(model, *, escape=None, grid=32, periods=10.0, progress=False) -> Decla
         res.basin_reason = ("no escape radius given (--escape): a declared model has no saddle rule to set one")
     else:
         res.basin = basins.safe_basin(model, grid=grid, periods=periods, escape=escape, progress=progress)
+    res.chart = stability.stability_chart(model, grid=CHART_GRID)
+    res.hopf = hopf.hopf_points(model.unforced())
+    ok, why = melnikov.declared_applicable(model)
+    if ok:
+        res.melnikov = melnikov.declared_threshold(model)
+    else:
+        res.melnikov_reason = why
+    res.lyapunov = lyapunov.largest_lyapunov(model, *LYAPUNOV_START, LYAPUNOV_T_END, escape_radius=escape)
     return res

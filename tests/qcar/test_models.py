@@ -425,7 +425,18 @@ def test_report_of_a_declared_model(qcar_main, tmp_path):
     assert data["resonance"]["averaging_agrees"] and not data["warnings"]
     assert len(data["resonance"]["checks"]) == 3
     assert data["basin"] is not None and 0 < data["basin"]["safe_fraction"] <= 1
-    assert set(data["not_applicable"]) >= {"Hopf criticality", "Melnikov threshold"}
+    # Section 3's chart and the Hopf criticality (v|v| gives r' = mu r + kappa r|r|, kappa < 0: supercritical)
+    assert data["chart"]["tau"] == 0.3 and data["chart"]["stable_area"] > 0
+    assert data["hopf"]["normal_form"] == "r' = mu r + kappa r|r|" and data["hopf"]["counts"]["supercritical"] > 0
+    assert not data["hopf"]["counts"].get("subcritical")
+    # a hardening spring has no saddle: no Melnikov threshold, and why
+    assert data["melnikov"] is None and "no saddle" in data["melnikov_reason"]
+    # a small forcing of a damped car: a periodic response, its largest Lyapunov exponent negative, below the
+    # linear decay rate −alpha/2 (the quadratic damper adds damping)
+    ly = data["lyapunov"]
+    assert ly["motion"] == "regular" and ly["ci"][1] < -0.02 / 2
+    assert "stability_chart.png" in {p.name for p in out.iterdir()}
+    assert set(data["not_applicable"]) == {"superharmonic and subharmonic resonance"}
     text = (out / "report.md").read_text()
     assert "# Report: quadratic damper" in text and "Not applicable to a declared model yet" in text
     for bad, why in ((["--vehicle", str(REPO / "examples" / "vehicles" / "softening.toml")], "not allowed with"),
@@ -440,15 +451,30 @@ def test_report_of_a_declared_model(qcar_main, tmp_path):
 
 # ------------------------------------------------------------------------------------------ a term added
 
-def test_an_added_term_reaches_every_analysis_that_takes_a_declared_model():
-    # quadratic-damper.toml is Eq. (5)'s terms plus c v|v|: with c = 0 every analysis must give Eq. (5)'s
+ADDED_TERM = """[model]
+name = "quadratic damper"
+[terms]
+lam = "y^3"
+alpha = "v"
+beta = "v^3"
+c = "v*|v|"
+[values]
+c = 0.0
+"""
+"""Eq. (5)'s terms with one term added (c v|v|): a temporary declaration, for the next test. It declares what
+examples/models/quadratic-damper.toml declares (its name and terms), so the two share one derivation and one set
+of compiled kernels (the cache is keyed on the declaration)."""
+
+
+def test_an_added_term_reaches_every_analysis_that_takes_a_declared_model(tmp_path):
+    # a temporary declaration of Eq. (5)'s terms plus c v|v|: with c = 0 every analysis must give Eq. (5)'s
     # answer for the same lam, alpha, beta (the paper's code path), and with c != 0 every one must change
-    from qcar import basins, dde, resonance, stability
+    from qcar import basins, dde, hopf, lyapunov, melnikov, resonance, stability
     from qcar.orbits.fourier import solve_orbit
 
     kw = dict(lam=0.08, alpha=0.02, beta=0.01, b1=0.1, b2=0.05, tau=0.3, F0=0.05, Omega=0.95)
     paper = Model(**kw)
-    off = models.load(SHIPPED / "quadratic-damper.toml", c=0.0, **kw)
+    off = models.load(_write(tmp_path, ADDED_TERM), **kw)
     on = off.replace(c=0.02)          # small: a v|v| orbit needs many Fourier nodes (docs/models.md)
     y0 = (np.array([0.1, 0.6, -0.9]), np.array([0.0, 0.3, 0.2]))
 
@@ -469,11 +495,27 @@ def test_an_added_term_reaches_every_analysis_that_takes_a_declared_model():
     def orbit(m):          # a looser residual: v|v|'s kink slows the Fourier series' convergence (docs/models.md)
         return solve_orbit(m, tol=1e-6).max_abs_y1()
 
+    def chart(m):          # the unstable-root counts of Section 3's chart (the linearisation only)
+        return stability.stability_chart(m, b1_range=(-1.0, 1.0), b2_range=(-1.0, 1.0), grid=9).unstable_counts
+
+    def hopf_coefficient(m):   # the coefficient that decides the criticality along the Hopf curve (F0 = 0)
+        return np.array(hopf.normal_form_coefficient(m.unforced(), np.array([0.8, 1.0, 1.2]))[0])
+
+    def exponent(m):
+        return lyapunov.largest_lyapunov(m, 0.1, 0.0, 60.0).exponent
+
+    def threshold(m):      # softened (lam < 0): the Melnikov threshold along the heteroclinic orbits
+        m = m.replace(lam=-0.5)
+        return melnikov.critical_forcing(m) if not m.declared else melnikov.declared_threshold(m).F0c
+
     for name, fn, linear_only in (("simulate", sim, False), ("stability roots", roots, True),
+                                  ("stability chart", chart, True), ("Hopf criticality", hopf_coefficient, False),
                                   ("primary resonance", averaged, False), ("basin", basin, False),
-                                  ("periodic orbit", orbit, False)):
+                                  ("periodic orbit", orbit, False), ("Lyapunov exponent", exponent, False),
+                                  ("Melnikov threshold", threshold, False)):
         a, b, c = fn(paper), fn(off), fn(on)
-        assert np.allclose(a, b, rtol=1e-9, atol=1e-12, equal_nan=True), name
+        tol = 1e-6 if name == "Melnikov threshold" else 1e-9     # a quadrature beside Eq. (14)'s closed form
+        assert np.allclose(a, b, rtol=tol, atol=1e-12, equal_nan=True), name
         if linear_only:     # the linearisation at y = 0 does not see c v|v| (its derivative vanishes there)
             assert np.allclose(b, c, rtol=1e-12), name
         else:
