@@ -376,9 +376,9 @@ def stable_area(model: Model, grid=241, max_extent=200.0) -> StableArea:
 
     Parameters
     ----------
-    model : Model
+    model : Model or DeclaredModel
         Delay τ ≥ 0 (at τ = 0 the stable set b1 < s_fb, b2 < s_fb α is
-        unbounded), damping α and feedback sign.
+        unbounded), damping α and feedback sign (a declared model: its own linearisation).
     grid : int
         Grid points per axis.
     max_extent : float
@@ -389,7 +389,7 @@ def stable_area(model: Model, grid=241, max_extent=200.0) -> StableArea:
     StableArea
         ``bounded`` is False when the set still touches the box at ``max_extent``.
     """
-    model = as_model(model)
+    model = as_model(model, declared=True)
     lo1, hi1, lo2, hi2 = -3.0, 2.0, -3.0, 2.0
     max_extent = check.positive("max_extent", max_extent)
     while True:

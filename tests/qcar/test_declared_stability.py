@@ -216,3 +216,16 @@ def test_qcar_stability_hopf_takes_a_model_file(qcar_main, tmp_path):
     assert (tmp_path / "h.csv").read_text().startswith("curve,b1,b2,omega,l1,criticality")
     bad = qcar_main("stability", "hopf", "--model", str(SHIPPED / "quadratic-damper.toml"), "--tau", "-1")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_the_stable_area_of_a_declared_model_is_that_of_its_linearisation():
+    # the quadratic damper's c v|v| and λ y³ vanish in the linearisation: its stable area in (b1, b2) is that of
+    # Eq. (5) with the same α (and any λ, β)
+    from qcar import models
+    from qcar.model import Model
+    from qcar.stability import stable_area
+
+    qd = models.load(SHIPPED / "quadratic-damper.toml", tau=0.5, c=0.3)
+    a = stable_area(qd, grid=41)
+    b = stable_area(Model(lam=-1.0, alpha=qd.alpha, beta=0.4, tau=0.5), grid=41)
+    assert a.area == pytest.approx(b.area, rel=1e-12) and a.bounded
