@@ -168,6 +168,43 @@ def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, 
         + simulate * (sim_minutes + 0.2 / 60.0)
 
 
+CRITICAL_FORCE_POINTS = 250
+"""Continuation points of a typical exact critical force at --density 30: a fold search across its Ω window and a
+fold curve to the cusp (measured: the paper's primary and superharmonic resonances take 2.4-2.7 s of CPU)."""
+
+CONTINUATION_SECONDS_PER_POINT_BARE = 0.01
+"""Conservative cost of one continuation point without Floquet multipliers (the critical force's searches), s."""
+
+
+def critical_force_cost(density: int) -> float:
+    """Minutes of an exact critical force (``qcar.orbits.responses.critical_force``, no Floquet multipliers): its
+    points, scaled from ``CRITICAL_FORCE_POINTS`` at density 30."""
+    return CRITICAL_FORCE_POINTS * density / 30.0 * CONTINUATION_SECONDS_PER_POINT_BARE / 60.0
+
+
+FLOPS_PER_SECOND = 6e9
+"""Rate of one BLAS thread on qcar's dense solves (LU and eigenvalues), floating-point operations/s: with it
+:func:`floquet_cost`'s time was within a factor of 3 of the measured Floquet multipliers of orbits of 21-126
+pieces on the 2-core machine (its memory is tested: tests/qcar/commands/test_costing.py)."""
+
+
+def floquet_cost(period: float, tau: float, omega: float, degree: int = 10, piece: float | None = None):
+    """(bytes, minutes) of the Floquet multipliers of one orbit (``qcar.orbits.floquet.monodromy_matrix``).
+
+    [0, T] and [−τ, 0] are cut into pieces of length h (at most 1, at most half a period π/ω of the
+    orbit's frequency ω: ``piece`` if known), each with ``degree`` collocation points, and the dense
+    collocation matrix (2Ld × 2(L + L_h)d), its LU and the eigenvalues of the 2L_h d square monodromy matrix
+    are the cost: a lower estimate, since h can only be shorter (higher harmonics).
+    """
+    h = min(1.0, math.pi / omega) if piece is None else piece
+    L = max(1.0, math.ceil(period / h))
+    Lh = math.ceil(tau / h - 1e-12) if tau > 0 else 0
+    rows, cols, nh = 2.0 * L * degree, 2.0 * ((L + Lh) * degree + 1), 2.0 * max(Lh * degree, 1)
+    nbytes = 8.0 * (rows * cols + 3 * nh * nh + rows * nh)
+    flops = (2.0 / 3.0) * rows**3 + 2.0 * rows**2 * nh + 10.0 * nh**3
+    return nbytes, flops / FLOPS_PER_SECOND / 60.0
+
+
 def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
     """Refuse a grid of more than ``limit`` points before it is built."""
     if not math.isfinite(count) or count > limit:

@@ -95,6 +95,8 @@ def _bar():
 
 
 def run_response(args):
+    import math
+
     from qcar import validation as check
     from qcar.orbits.responses import force_response, frequency_response
 
@@ -119,9 +121,15 @@ def run_response(args):
         model = model_from_args(args, F0=lo)
         model.replace(F0=hi)
         solve, key = force_response, "F0"
-    limits.check(f"a response at --density {density} --seeds {seeds} --simulate {simulate}",
-                 minutes=limits.continuation_cost(density, seeds, simulate, lo if key == "omega" else model.Omega,
-                                                  PERIOD_MULTIPLE[args.resonance]))
+    om_lo = lo if key == "omega" else model.Omega
+    multiple = PERIOD_MULTIPLE[args.resonance]
+    # the Floquet multipliers of every point: the longest period (the lowest Ω) with the model's delay
+    fl_bytes, fl_minutes = limits.floquet_cost(multiple * 2 * math.pi / om_lo, model.tau, om_lo / multiple)
+    limits.check(f"a response at --density {density} --seeds {seeds} --simulate {simulate}"
+                 + (f" (its orbits' Floquet multipliers at Omega = {om_lo:g}, tau = {model.tau:g})"
+                    if fl_bytes > 1e9 or fl_minutes > 1 else ""),
+                 nbytes=fl_bytes, minutes=limits.continuation_cost(density, seeds, simulate, om_lo, multiple)
+                 + 20 * density * fl_minutes)
     note(f"{args.resonance} {key}-response over [{lo:g}, {hi:g}]")
     bar = _bar()
     try:
@@ -169,6 +177,9 @@ def run_critical(args):
         if lo <= 0:
             raise InputError(f"--omega-range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
         model.replace(Omega=lo), model.replace(Omega=hi)   # both ends are coefficients Eq. (5) can have
+    from qcar import limits
+
+    limits.check(f"the exact {args.resonance} critical force", minutes=limits.critical_force_cost(30))
     note(f"{args.resonance}: searching frequency responses for folds, then continuing a fold in (Omega, F0)")
     c = critical_force(model, args.resonance, omega_range=args.omega_range)
     try:

@@ -41,6 +41,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from qcar import limits
 from qcar import validation as check
 from qcar.orbits.fourier import PeriodicOrbit, _state_jacobian, one_blas_thread
 
@@ -185,6 +186,10 @@ def monodromy_matrix(orbit: PeriodicOrbit, *, degree: int = DEFAULT_DEGREE, piec
         pieces = max(1, int(np.ceil(T / h)))
     L = check.integer_at_least("pieces", pieces, 1)
     h = T / L
+    nbytes, minutes = limits.floquet_cost(T, tau, orbit.omega, d, piece=h)
+    limits.check(f"the Floquet multipliers of an orbit of period {T:.4g} with the delay {tau:.4g} ({L} pieces of "
+                 f"degree {d}, {int(np.ceil(tau / h - 1e-12)) if tau > 0 else 0} more over the delay)",
+                 nbytes=nbytes, minutes=minutes, quiet=True)
     Lh = int(np.ceil(tau / h - 1e-12)) if tau > 0 else 0
     mesh = _Mesh(tau, T, L, Lh, d)
     x, g, Lg, dLg = _reference(d)
