@@ -50,6 +50,7 @@ from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
 from qcar.stability.characteristic import _chart_fns, _fns, _linear_part
+from qcar.stability.counts import count_samples
 from qcar.stability.charts import _hopf_frequency_limit
 
 __all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_points", "criticality",
@@ -58,8 +59,7 @@ __all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_po
 CRITICALITIES = ("supercritical", "subcritical", "degenerate")
 """The labels of a Hopf point."""
 
-MAX_CURVE_POINTS = 1_000_000
-"""Most samples along the Hopf curves of one chart (each is labelled and its sides counted)."""
+MAX_CURVE_POINTS = limits.MAX_CURVE_POINTS
 
 DEGENERATE_TOL = 1e-9
 """|c| (or |Re dμ/dn|) below this fraction of the size of the terms that make it counts as zero."""
@@ -271,15 +271,23 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
                        _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / ds,
                        limit=MAX_CURVE_POINTS)
     out = []
+    inside_pts = []
     for cv in stability.boundary_curves(model, b1_range, b2_range, ds=ds):
         if cv.kind != "hopf":
             continue
         pts = cv.points
         inside = ((pts[:, 0] >= b1_range[0]) & (pts[:, 0] <= b1_range[1])
                   & (pts[:, 1] >= b2_range[0]) & (pts[:, 1] <= b2_range[1]))
-        pts = pts[inside]
-        if len(pts) == 0:
-            continue
+        if inside.any():
+            inside_pts.append(pts[inside])
+    # the cost is the two unstable-root counts beside every point (the curves themselves are cheap)
+    n = sum(len(p) for p in inside_pts)
+    if n:
+        every = np.concatenate(inside_pts)
+        samples = count_samples(model, np.max(np.abs(every[:, 0])) + side, np.max(np.abs(every[:, 1])) + side)
+        limits.check(f"labelling {n:,} points of the Hopf curves at tau = {model.tau:g} ({samples:,} frequency "
+                     "samples per count)", minutes=limits.root_count_minutes(2 * n, samples))
+    for pts in inside_pts:
         c = normal_form_coefficient(model, pts[:, 2], pts[:, 0], pts[:, 1])[0]
         rows, located = [], []
         for i in range(len(pts)):

@@ -182,6 +182,25 @@ def critical_force_cost(density: int) -> float:
     return CRITICAL_FORCE_POINTS * density / 30.0 * CONTINUATION_SECONDS_PER_POINT_BARE / 60.0
 
 
+MAX_CURVE_POINTS = 1_000_000
+"""Most samples of the D-subdivision curves of one chart (a fine frequency step over a long delay)."""
+
+ROOT_COUNT_NS = 50.0
+"""Cost of one sample of the argument principle (one gain pair at one frequency: p(is) and its angle), ns
+(measured on the 2-core machine: 46-117 ns in a chart's grid over τ = 0.4-100, 23 ns beside the Hopf curves)."""
+
+
+def spectral_roots_seconds(tau: float) -> float:
+    """Cost of one spectral rightmost-roots computation, s: its generator grows with the delay (measured 0.01 s
+    at τ = 0.4-10, 0.14 s at τ = 100), at most ``qcar.stability``'s largest generator."""
+    return min(0.3, 0.01 + 0.0013 * tau)
+
+
+def root_count_minutes(pairs: float, samples: float) -> float:
+    """Minutes of argument-principle counts at ``pairs`` gain pairs of ``samples`` frequency samples each."""
+    return pairs * samples * ROOT_COUNT_NS * 1e-9 / 60.0
+
+
 FLOPS_PER_SECOND = 6e9
 """Rate of one BLAS thread on qcar's dense solves (LU and eigenvalues), floating-point operations/s: with it
 :func:`floquet_cost`'s time was within a factor of 3 of the measured Floquet multipliers of orbits of 21-126

@@ -16,7 +16,7 @@ from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
 from qcar.stability.characteristic import _chart_fns, _dp, _fns, _linear_part
-from qcar.stability.counts import unstable_root_count
+from qcar.stability.counts import count_samples, unstable_root_count
 from qcar.stability.roots import unstable_roots_spectral
 
 @dataclass(frozen=True)
@@ -317,7 +317,14 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
     grid = check.integer_at_least("grid", grid, 3)
     spectral_grid = check.integer_at_least("spectral_grid", spectral_grid, 0)
     limits.grid_points(f"a {grid} x {grid} chart", grid * grid)
-    limits.check(f"a {grid} x {grid} chart", nbytes=48.0 * grid * grid)
+    corners = (max(map(abs, b1_range)), max(map(abs, b2_range)))
+    n_freq = count_samples(model, *corners)
+    curve_points = 401 + _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / hopf_curve_step(model.tau)
+    limits.grid_points(f"the Hopf curves of this box at tau = {model.tau:g}", curve_points, limit=limits.MAX_CURVE_POINTS)
+    limits.check(f"a {grid} x {grid} chart at tau = {model.tau:g} ({n_freq:,} frequency samples per count)",
+                 nbytes=48.0 * grid * grid + 96.0 * curve_points + 48.0 * min(grid * grid * n_freq, 2_000_000),
+                 minutes=limits.root_count_minutes(grid * grid, n_freq)
+                 + (spectral_grid**2 + 10) * limits.spectral_roots_seconds(model.tau) / 60.0 * (spectral_grid > 0))
     if spectral_grid > 64:
         raise InputError(f"spectral_grid must be at most 64 (each point is a spectral root computation), "
                          f"got {spectral_grid}")

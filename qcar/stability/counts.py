@@ -6,6 +6,8 @@ Independent of the spectral roots (``qcar.stability.roots``) and of the D-subdiv
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from qcar import validation as check
@@ -18,6 +20,17 @@ def _tail_frequency(b1, b2, stiffness=1.0):
     Re p(i s) = k_y − s² − s_fb Re((b1 + i s b2) e^{−i s τ}) ≤ |k_y| + |b1| + s |b2| − s² (k_y = 1 in Eq. (9))."""
     a1, a2 = np.abs(b1), np.abs(b2)
     return 0.5 * (a2 + np.sqrt(a2**2 + 4.0 * (abs(stiffness) + a1))) + 0.5
+
+
+def count_step(tau: float) -> float:
+    """The argument principle's default frequency step: min(0.01, 0.05/τ) (0.01 without delay)."""
+    return min(0.01, 0.05 / tau) if tau > 0 else 0.01
+
+
+def count_samples(model, b1, b2, step=None) -> float:
+    """How many frequency samples :func:`unstable_root_count` takes for the gains ``b1``, ``b2`` (its cost)."""
+    S = float(np.max(_tail_frequency(np.abs(np.asarray(b1)), np.abs(np.asarray(b2)), _linear_part(model)[0])))
+    return math.ceil(S / (count_step(model.tau) if step is None else step))
 
 
 def unstable_root_count(model: Model, b1=None, b2=None, step=None):
@@ -52,9 +65,7 @@ def unstable_root_count(model: Model, b1=None, b2=None, step=None):
     b1a, b2a = np.broadcast_arrays(b1a, b2a)
     shape = b1a.shape
     x1, x2 = b1a.ravel(), b2a.ravel()
-    if step is None:
-        step = min(0.01, 0.05 / tau) if tau > 0 else 0.01
-    step = check.positive("step", step)
+    step = count_step(tau) if step is None else check.positive("step", step)
     S = float(np.max(_tail_frequency(x1, x2, _linear_part(model)[0])))
     n = int(np.ceil(S / step))
     svals = np.linspace(0.0, S, n + 1)

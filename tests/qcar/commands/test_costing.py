@@ -51,3 +51,36 @@ def test_the_floquet_memory_estimate_is_the_measured_peak_within_a_factor_of_3(o
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert 1 / 3 < nbytes / peak < 3 and minutes > 0
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["chart", "--tau", "1e6", "--grid", "11"], "more than the limit of 1,000,000"),
+    (["chart", "--tau", "0.4", "--grid", "11", "--max-minutes", "0.0001"], "more than the limit of 0.0001 minutes"),
+    (["hopf", "--tau", "100", "--max-minutes", "0.001"], "more than the limit of 0.001 minutes"),
+])
+def test_a_chart_or_hopf_too_big_is_refused_before_any_work(argv, says, qcar_main, tmp_path):
+    start = time.perf_counter()
+    r = qcar_main("stability", *argv, "--json", cwd=tmp_path)
+    assert r.returncode == 2 and says in r.stderr and r.stdout == "" and len(r.stderr.strip().splitlines()) == 1
+    assert time.perf_counter() - start < 5.0
+
+
+def test_the_root_count_cost_counts_the_samples_the_count_takes():
+    # the argument principle's samples, as costed, are the frequencies unstable_root_count evaluates p at
+    from qcar.stability import counts
+
+    m = Model(tau=7.0, alpha=0.1)
+    seen = []
+    real_p = counts._p
+
+    def spy(mu, model, **gains):
+        out = real_p(mu, model, **gains)
+        if np.ndim(mu) == 2:             # (frequencies, gain pairs); p(0) is the one call of another shape
+            seen.append(np.shape(mu)[0])
+        return out
+
+    import unittest.mock as mock
+
+    with mock.patch.object(counts, "_p", spy):
+        counts.unstable_root_count(m, np.array([1.5, -2.0]), np.array([0.5, -1.0]))
+    assert sum(seen) == counts.count_samples(m, 2.0, 1.0)
