@@ -26,7 +26,7 @@ def dimension_table(grid: int) -> str:
     """Markdown: the paper's dimension beside qcar's measures for each panel, with a verdict per panel."""
     meas = study.panel_measures(grid)
     reading = study.interpretation(grid)["closest"]
-    res0, meas0 = study.panel_basin("7", grid)
+    _, meas0 = study.panel_basin("7", grid)
 
     def fr(m):
         return "–" if m["fit_range"] is None else "{:g}–{:g}".format(*m["fit_range"]["pixels"])
@@ -40,7 +40,7 @@ def dimension_table(grid: int) -> str:
         rows.append(f"| {panel} | {b1:g} | {b2:g} | {tau:g} | {F0:g} | {printed} | {m['safe_fraction']:.3f} | "
                     f"{_fmt(m['dimension_safe_set'])} | {_fmt(m['dimension_boundary'])} | "
                     f"{_fmt(ue, 'dimension')} | {ue['value']:.3f} | {study.panel_verdict(panel, grid, reading)} |")
-    fits = (f"Fit ranges ({grid}×{grid}, pixel = {(res0.window[1] - res0.window[0]) / (grid - 1):.4g} state units): "
+    fits = (f"Fit ranges ({grid}×{grid}, pixel = {study.pixel_size(grid):.4g} state units): "
             f"safe set boxes {fr(meas0['dimension_safe_set'])} px, boundary boxes "
             f"{fr(meas0['dimension_boundary'])} px, uncertainty ε {fr(meas0['uncertainty_exponent'])} px; "
             "CIs are the 95% regression intervals of the log-log slope (statistical only, not the fit-range "
@@ -48,48 +48,40 @@ def dimension_table(grid: int) -> str:
     return "\n".join(rows) + "\n\n" + fits
 
 
-def _decreasing(values):
-    return all(a > b for a, b in zip(values, values[1:]))
-
-
 def interpretation_text(grid: int) -> str:
     """Markdown: what the paper's "fractal dimension" is, confirmed or refuted from the numbers."""
     info = study.interpretation(grid)
-    meas = study.panel_measures(grid)
     lines = ["| measure | mean abs(paper − qcar) over the panels | Spearman ρ with the paper |", "|---|---|---|"]
     for name, d in info["per_measure"].items():
         lines.append(f"| {name} | {d['mean_abs_diff']:.3f} | {d['spearman']:+.2f} |")
     closest = info["closest"]
-    smooth = study.smooth_panels()
-    bd = [meas[p]["dimension_boundary"]["value"] for p in smooth]
-    ue = [meas[p]["uncertainty_exponent"]["dimension"] for p in smooth]
-    verdict = "confirmed" if closest == study.SAFE_SET else "refuted"
-    printed_smooth = [paper.BASIN_PANELS[p][4] for p in smooth]
+    sr = study.safe_set_reading(grid)
+    verdict = "confirmed" if sr["confirmed"] else "refuted"
+    (bd_lo, bd_hi), (ue_lo, ue_hi), (pr_lo, pr_hi) = sr["boundary"], sr["uncertainty"], sr["printed"]
     text = [
         "\n".join(lines), "",
         f"The printed numbers are closest to qcar's **{closest}**. The reading \"box-counting dimension of the "
         f"safe set (≈ 2 for a basin with a smooth boundary)\" is **{verdict}** by the figures' numbers: on the "
         f"panels the paper calls smooth (Figs. 8–11) qcar's boundary dimensions are "
-        f"{min(bd):.3f}–{max(bd):.3f} and 2 − α is {min(ue):.3f}–{max(ue):.3f}, near 1 as a smooth curve's, "
-        f"while the printed values there are {min(printed_smooth):.3f}–{max(printed_smooth):.3f}; a boundary "
+        f"{bd_lo:.3f}–{bd_hi:.3f} and 2 − α is {ue_lo:.3f}–{ue_hi:.3f}, near 1 as a smooth curve's, "
+        f"while the printed values there are {pr_lo:.3f}–{pr_hi:.3f}; a boundary "
         "dimension near 2 would mean a boundary filling the plane, the opposite of smooth.",
     ]
     checks = []
-    for tau, panels in ((0.1, ["8a", "8b", "9a", "9b"]), (0.4, ["10a", "10b", "11a", "11b"])):
-        printed = [paper.BASIN_PANELS[p][4] for p in panels]
-        ours = [meas[p]["dimension_safe_set"]["value"] for p in panels]
-        f0s = [paper.BASIN_PANELS[p][3] for p in panels]
-        checks.append(f"τ = {tau:g}, F0 = {f0s[0]:g} → {f0s[-1]:g}: paper {' → '.join(f'{x:.3f}' for x in printed)} "
-                      f"({'decreasing' if _decreasing(printed) else 'not monotone'}); qcar D set "
-                      f"{' → '.join(f'{x:.3f}' for x in ours)} "
-                      f"({'decreasing' if _decreasing(ours) else 'not monotone'})")
+    for t in study.forcing_trend(grid):
+        f0s = t["F0"]
+        checks.append(f"τ = {t['tau']:g}, F0 = {f0s[0]:g} → {f0s[-1]:g}: paper "
+                      f"{' → '.join(f'{x:.3f}' for x in t['printed'])} "
+                      f"({'decreasing' if t['printed_decreasing'] else 'not monotone'}); qcar D set "
+                      f"{' → '.join(f'{x:.3f}' for x in t['qcar'])} "
+                      f"({'decreasing' if t['qcar_decreasing'] else 'not monotone'})")
     text += ["", "The paper's trend with the forcing (\"increase in F0 causes the safe basin to erode, the fractal "
              "dimension is reduced\"):", ""] + [f"- {c}" for c in checks]
     return "\n".join(text)
 
 
-def convention_text(grid: int) -> tuple[str, int, str]:
-    """(Markdown table, the sign the figures need or 0, verdict) of ``qcar.studies.basins.convention_check``."""
+def convention_text(grid: int) -> tuple[str, bool, str]:
+    """(Markdown table, whether the figures need redrawing, verdict) of ``qcar.studies.basins.convention_check``."""
     cc = study.convention_check(grid)
     head = " | ".join(f"{lab}: safe fraction / max Re μ" for lab, _, _ in study.U_READINGS)
     rows = [f"| panel | {head} |", "|---" * (len(study.U_READINGS) + 1) + "|"]
@@ -97,7 +89,8 @@ def convention_text(grid: int) -> tuple[str, int, str]:
         rows.append(f"| {panel} | " + " | ".join(f"{f:.3f} / {a:+.3f}" for f, a in cells) + " |")
     n = cc["n"]
     parts = [f"{lab}: {t['nonempty']} of {n} controlled panels keep a safe basin "
-             f"(safe fractions {min(t['frac']):.3f}–{max(t['frac']):.3f}), {t['stable']} of {n} have a stable origin"
+             f"(safe fractions {t['frac_range'][0]:.3f}–{t['frac_range'][1]:.3f}), {t['stable']} of {n} have a "
+             "stable origin"
              for lab, t in cc["tally"].items()]
     need = cc["need"]
     if need:
@@ -110,7 +103,7 @@ def convention_text(grid: int) -> tuple[str, int, str]:
     f7, a7, alpha = cc["free"]
     text = ("; ".join(parts) + f". Without feedback (Fig. 7, safe fraction {f7:.3f}) the origin "
             f"has max Re μ = {a7:+.4f} (linear damping α = {alpha:.4f}). So " + concl + ".")
-    return "\n".join(rows), need, text
+    return "\n".join(rows), cc["redraw"], text
 
 
 def sensitivity_text(grid: int) -> tuple[str, dict]:
@@ -141,7 +134,7 @@ def claim_text(grid: int, sign: int = FIGURE_FEEDBACK_SIGN) -> tuple[str, str]:
     keep, held = c["fractions"], c["held"]
     desc = ", ".join(f"τ = {tau:g}: state {keep[(sign, tau)][0]:.3f} vs velocity {keep[(sign, tau)][1]:.3f}"
                      for tau in study.CLAIM_DELAYS)
-    if len(held) == len(study.CLAIM_DELAYS):
+    if c["held_everywhere"]:
         verdict = f"reproduced under sign {sign:+d} (state feedback keeps the larger safe fraction; {desc})"
     elif held:
         verdict = (f"differs: under sign {sign:+d} state feedback keeps more safe basin only at τ = "
@@ -155,13 +148,13 @@ def claim_text(grid: int, sign: int = FIGURE_FEEDBACK_SIGN) -> tuple[str, str]:
 def section(out_dir, full: bool = False) -> str:
     """Markdown body for Figs. 7-12 (fig7..fig12.png assumed in ``out_dir``)."""
     grid = study.grid_for(full)
-    # the side tables run many basins: coarser grids keep the full report within minutes
-    sgrid = 128 if full else 64
+    sgrid = study.side_grid(full)
     conv_grid = study.QUICK_GRID  # the finding there is empty against nonempty, which 100² resolves
-    conv_table, need, conv_text = convention_text(conv_grid)
+    conv_table, redraw, conv_text = convention_text(conv_grid)
     sens_table, spread = sensitivity_text(sgrid)
     claim_table, claim_verdict = claim_text(grid)
     spread_printed = study.printed_spread()
+    exceeds = study.choices_exceed_printed(spread)
     parts = [
         "Figures 7-12 are shown, each with its verdict, at the end of this section.",
         "",
@@ -188,8 +181,8 @@ def section(out_dir, full: bool = False) -> str:
         conv_table,
         "",
         f"Verdict: {conv_text}"
-        + ("" if need in (0, FIGURE_FEEDBACK_SIGN) else f" (the figures above were drawn with sign "
-                                                        f"{FIGURE_FEEDBACK_SIGN:+d}: they should be redrawn)"),
+        + (f" (the figures above were drawn with sign {FIGURE_FEEDBACK_SIGN:+d}: they should be redrawn)"
+           if redraw else ""),
         "",
         f"### Sensitivity to the unstated choices ({sgrid}², one choice changed at a time)",
         "",
@@ -199,12 +192,12 @@ def section(out_dir, full: bool = False) -> str:
         + ", ".join(f"{k} {v:.3f}" for k, v in spread.items())
         + f". The printed values of the controlled panels differ from one another by at most {spread_printed:.3f}; "
         + ("the unstated choices move qcar's safe-set dimension by more than that, so the paper's digit-level "
-           "trends cannot be checked without its choices." if spread["D set"] > spread_printed else
+           "trends cannot be checked without its choices." if exceeds else
            "the unstated choices move qcar's safe-set dimension by less than that."),
         "",
         "### Uncertainty exponent from fresh integrations (below the grid spacing)",
         "",
-        sampled_text(4000 if full else 1000),
+        sampled_text(study.sampled_points(full)),
         "",
         "### Claim: delayed state feedback erodes the safe basin less than delayed velocity feedback (Fig. 12)",
         "",

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from qcar import melnikov, paper
+from qcar import paper
 from qcar.studies import melnikov as study
 
 FIGURES = ("fig4", "fig5", "fig6")
@@ -26,25 +24,23 @@ def section(out_dir, full: bool = False) -> str:
     registry's symbolic verdicts are in the report's verify table and errata.md.
     """
     m = study.paper_model()
-    n_tau = 401 if full else 101
-    taus = np.linspace(0.0, 1.0, n_tau)
+    taus = study.claim_taus(full)
     out = [f"Coefficients of the paper's vehicle: λ = {m.lam:.6g}, α = {m.alpha:.6g}, β = "
-           f"{m.beta:.6g} (ε = α, γ = β/α = {m.beta / m.alpha:.6g}). F0c is the F0 of Eq. (5).", ""]
+           f"{m.beta:.6g} (ε = α, γ = β/α = {study.gamma(m):.6g}). F0c is the F0 of Eq. (5).", ""]
 
     rows = study.table1()
-    n_trunc = sum(r[f"{k}_truncated"] for r in rows for k in ("D1", "D2"))
-    n_round = sum(r[f"{k}_rounded"] for r in rows for k in ("D1", "D2"))
-    worst = max(max(abs(r["D1"] - r["D1_printed"]), abs(r["D2"] - r["D2_printed"])) for r in rows)
+    t1 = study.table1_summary(rows)
     out += ["**Table 1** (D1, D2: the paper's digits beside every digit qcar computes):", "",
             "| τ | D1 paper | D1 qcar | D2 paper | D2 qcar | truncated? (D1, D2) | rounded? (D1, D2) | verdict |",
             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        ok = abs(r["D1"] - r["D1_printed"]) < 1e-3 and abs(r["D2"] - r["D2_printed"]) < 1e-3
+        ok = study.table1_reproduced(r)
         out.append(f"| {r['tau']:g} | {r['D1_printed']:g} | {r['D1']:.16g} | {r['D2_printed']:.3f} | "
                    f"{r['D2']:.16g} | {_yes(r['D1_truncated'])}, {_yes(r['D2_truncated'])} | "
                    f"{_yes(r['D1_rounded'])}, {_yes(r['D2_rounded'])} | {'reproduced' if ok else 'differs'} |")
-    out += ["", f"Every printed value is within {worst:.2g} of qcar's. {n_trunc} of 12 printed values are qcar's "
-            f"truncated to three decimals, {n_round} of 12 are qcar's rounded: the table is truncated, with "
+    out += ["", f"Every printed value is within {t1['worst']:.2g} of qcar's. {t1['truncated']} of {t1['values']} "
+            f"printed values are qcar's truncated to three decimals, {t1['rounded']} of {t1['values']} are qcar's "
+            "rounded: the table is truncated, with "
             "the exceptions marked 'no' in the truncated column.", ""]
 
     e14 = study.eq14_comparison()
@@ -68,12 +64,13 @@ def section(out_dir, full: bool = False) -> str:
             f"orbit: |H + 1/(4λ)| ≤ {f4['H_error']:.1e}), unbounded motion outside it.", ""]
 
     f5 = paper.FIG5
-    f5_free = melnikov.critical_forcing(study.paper_model(tau=f5["tau"], Omega=f5["Omega"]))
+    origin = study.fig5_origin()
     out += [f"**Fig. 5** (area I, no horseshoes, τ = {f5['tau']}, F0 = {f5['F0']}, Ω = {f5['Omega']}): "
             "![fig5](fig5.png) — not reproducible in detail (the extraction keeps only the axes and the labels "
             "'Area I', 'Area II'); qcar's area II is a band between two parallel lines F0c = F0 in (b2, b1), "
-            "area I its two sides. The origin b1 = b2 = 0 lies in area II "
-            f"(F0c = {f5_free:.4f} < F0). The printed Eq. (14) tilts the band the other way (the b2 sign).", ""]
+            "area I its two sides. The origin b1 = b2 = 0 lies in "
+            + (f"area II (F0c = {origin['F0c']:.4f} < F0)" if origin["area_ii"] else
+               f"area I (F0c = {origin['F0c']:.4f} ≥ F0)") + ". The printed Eq. (14) tilts the band the other way (the b2 sign).", ""]
 
     out += ["**Fig. 6** (F0c against τ; gains not stated, axis F0c ∈ "
             f"[{paper.FIG6_AXIS[0]:g}, {paper.FIG6_AXIS[1]:g}], claimed decreasing): "
@@ -100,7 +97,7 @@ def section(out_dir, full: bool = False) -> str:
         r1 = "–" if c["F0c_tau1_range"] is None else "{:.3f}..{:.3f}".format(*c["F0c_tau1_range"])
         out.append(f"| {c['formula']} | {'+' if c['feedback_sign'] == 1 else '−'}(…) | {c['n_decreasing']} | "
                    f"{c['n_in_window']} | {c['n_both']} of {res['n_gains']} | {r0} | {r1} |")
-    like = [r for r in trials if r["decreasing"] and r["in_window"] and r["b1"] ** 2 + r["b2"] ** 2]
+    like = study.fig6_like(trials)
     out += ["", "Verdict: not reproducible as a curve (no gains are stated); Fig. 6-like curves exist under every "
             "convention (a sign flip of U is a sign flip of the gains, and the printed Eq. (14) is the re-derived "
             "one with b2 → −b2, so the counts agree). Of the named gains, Fig. 6-like are: "
@@ -114,23 +111,15 @@ def _claim_text(res, taus) -> str:
     """The paper's claim 2 ('delay lowers the threshold'), checked on the search grid and for named gains."""
     out = ["**Claim 2: delay lowers the threshold F0c.** Strict decrease of F0c on τ ∈ [0, 1], Ω = 0.8:", "",
            "| gains | re-derived, U = +(…) (Eq. (5)) | re-derived, U = −(…) | printed Eq. (14) |", "|---|---|---|---|"]
-    for label, b1, b2 in study.FIG6_TRIALS[:3]:
-        cells = [study.delay_lowers_threshold(study.paper_model(s, b1=b1, b2=b2), taus=taus) for s in (1, -1)]
-        cells.append(study.delay_lowers_threshold(study.paper_model(1, b1=b1, b2=b2), taus=taus, formula="printed"))
+    for label, cells in study.claim2_named(taus):
         out.append(f"| {label} | " + " | ".join(_yes(c) for c in cells) + " |")
     out.append("")
-    c = {(k["formula"], k["feedback_sign"]): k for k in res["cases"]}
-    plus, minus = c["re-derived", 1], c["re-derived", -1]
-    g1 = res["b1"]
-
-    def share(mask):
-        return 100.0 * mask.mean()
-
+    sh = study.claim2_shares(res)
     out.append(f"On the search grid ({res['n_gains']} gain pairs) delay lowers F0c for "
-               f"{share(plus['decreasing']):.1f}% "
-               f"of the gains with U = +(…) and {share(minus['decreasing']):.1f}% with U = −(…). With U = +(…) it "
-               f"holds for {share(plus['decreasing'][g1 < 0]):.1f}% of the gains with b1 < 0 and "
-               f"{share(plus['decreasing'][g1 > 0]):.1f}% of those with b1 > 0; with U = −(…) the other way round "
+               f"{sh['plus']:.1f}% "
+               f"of the gains with U = +(…) and {sh['minus']:.1f}% with U = −(…). With U = +(…) it "
+               f"holds for {sh['plus_b1_negative']:.1f}% of the gains with b1 < 0 and "
+               f"{sh['plus_b1_positive']:.1f}% of those with b1 > 0; with U = −(…) the other way round "
                "(near τ = 0, dF0c/dτ has the sign of s·b1 while the net energy balance stays dissipative, since "
                "dD1/dτ = −D2/√2 and dD2/dτ(0) = 0). Verdict: the claim holds only for some gains and conventions "
                "(see fig6_search.png).")

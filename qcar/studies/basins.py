@@ -34,9 +34,56 @@ FIGURE_PANELS = {"fig7": ("7",), "fig8": ("8a", "8b"), "fig9": ("9a", "9b"), "fi
 """The panels of each of Figs. 7-12."""
 
 
+SIDE_GRID = {False: 64, True: 128}
+"""The basin grid of the sensitivity table (quick, ``full``): it runs many basins, so coarser than the figures'."""
+
+SAMPLED_POINTS = {False: 1000, True: 4000}
+"""Fresh integrations of the sampled uncertainty exponent (quick, ``full``)."""
+
+TREND_GROUPS = ((0.1, ("8a", "8b", "9a", "9b")), (0.4, ("10a", "10b", "11a", "11b")))
+"""(τ, panels in order of growing F0): the panels of Figs. 8-11 over which the paper's trend "increase in F0
+causes the safe basin to erode, the fractal dimension is reduced" is checked."""
+
+
 def grid_for(full: bool) -> int:
     """The basin grid of the figures: ``FULL_GRID`` with ``full``, else ``QUICK_GRID``."""
     return FULL_GRID if full else QUICK_GRID
+
+
+def side_grid(full: bool) -> int:
+    """The basin grid of the sensitivity table: ``SIDE_GRID[full]``."""
+    return SIDE_GRID[bool(full)]
+
+
+def sampled_points(full: bool) -> int:
+    """The fresh integrations of :func:`sampled_uncertainty`: ``SAMPLED_POINTS[full]``."""
+    return SAMPLED_POINTS[bool(full)]
+
+
+def pixel_size(grid: int) -> float:
+    """The distance between neighbouring cells of a ``grid``² basin over its window, in state units."""
+    res, _ = panel_basin("7", grid)
+    return (res.window[1] - res.window[0]) / (grid - 1)
+
+
+def decreasing(values) -> bool:
+    """Whether a sequence decreases strictly (each value above the next); True for fewer than two values."""
+    values = list(values)
+    return all(a > b for a, b in zip(values, values[1:]))
+
+
+def forcing_trend(grid: int) -> list[dict]:
+    """The paper's trend with the forcing, for each group of ``TREND_GROUPS``: ``tau``, ``F0`` (the panels'
+    forcings), ``printed`` and ``qcar`` (the paper's dimension and qcar's safe-set dimension along the group) and
+    ``printed_decreasing``, ``qcar_decreasing`` (whether each decreases strictly)."""
+    meas = panel_measures(grid)
+    out = []
+    for tau, panels in TREND_GROUPS:
+        printed = [paper.BASIN_PANELS[p][4] for p in panels]
+        ours = [meas[p]["dimension_safe_set"]["value"] for p in panels]
+        out.append({"tau": tau, "F0": [paper.BASIN_PANELS[p][3] for p in panels], "printed": printed,
+                    "qcar": ours, "printed_decreasing": decreasing(printed), "qcar_decreasing": decreasing(ours)})
+    return out
 
 
 def panel_model(panel: str, feedback_sign: int = FIGURE_FEEDBACK_SIGN) -> Model:
@@ -100,6 +147,22 @@ def interpretation(grid: int) -> dict:
     return {"per_measure": out, "closest": closest}
 
 
+def safe_set_reading(grid: int) -> dict:
+    """The reading "the paper's number is the box dimension of the safe set", judged on the smooth panels.
+
+    Returns ``confirmed`` (the printed numbers are closest to that measure, :func:`interpretation`) and, as
+    (min, max) over :func:`smooth_panels`, ``boundary`` (qcar's boundary dimension), ``uncertainty`` (2 − α) and
+    ``printed`` (the paper's values).
+    """
+    meas = panel_measures(grid)
+    smooth = smooth_panels()
+    bd = [meas[p]["dimension_boundary"]["value"] for p in smooth]
+    ue = [meas[p]["uncertainty_exponent"]["dimension"] for p in smooth]
+    printed = [paper.BASIN_PANELS[p][4] for p in smooth]
+    return {"confirmed": interpretation(grid)["closest"] == SAFE_SET, "boundary": (min(bd), max(bd)),
+            "uncertainty": (min(ue), max(ue)), "printed": (min(printed), max(printed))}
+
+
 def panel_verdict(panel: str, grid: int, reading: str) -> str:
     """The printed value against the measure it is read as: reproduced if inside its 95 % interval."""
     printed = paper.BASIN_PANELS[panel][4]
@@ -127,6 +190,13 @@ def printed_spread() -> float:
     return max(vals) - min(vals)
 
 
+def choices_exceed_printed(spread: dict) -> bool:
+    """Whether the unstated choices move qcar's safe-set dimension (``spread`` of :func:`sensitivity`) by more than
+    the printed dimensions of the controlled panels differ (:func:`printed_spread`): then the paper's digit-level
+    trends cannot be checked without its choices."""
+    return bool(spread["D set"] > printed_spread())
+
+
 U_READINGS = (("+(b1 y(t−τ) + b2 ẏ(t−τ)), as printed", 1, 1), ("−(b1 y(t−τ) + b2 ẏ(t−τ))", -1, -1),
               ("+b1 y(t−τ) − b2 ẏ(t−τ)", 1, -1), ("−b1 y(t−τ) + b2 ẏ(t−τ)", -1, 1))
 """Readings of U tried for the figures: (label, sign of the b1 term, sign of the b2 term)."""
@@ -151,7 +221,9 @@ def convention_check(grid: int) -> dict:
     dict
         ``cells`` {panel: [(safe fraction, rightmost real part) per reading]}, ``tally`` per reading
         (stable, nonempty, fractions), ``need`` (the common sign that keeps every controlled basin, or 0),
-        ``keep`` (the readings that keep every basin), ``free`` (Fig. 7's safe fraction and rightmost root).
+        ``keep`` (the readings that keep every basin), ``free`` (Fig. 7's safe fraction, rightmost root and
+        linear damping), ``redraw`` (whether the figures' sign ``FIGURE_FEEDBACK_SIGN`` differs from a sign found
+        needed). Each tally's ``frac_range`` is the (min, max) of its safe fractions.
     """
     from qcar.stability import rightmost_roots
 
@@ -175,8 +247,11 @@ def convention_check(grid: int) -> dict:
     keep = [(lab, s1, s2) for lab, s1, s2 in U_READINGS if tally[lab]["nonempty"] == n]
     common = [s1 for _, s1, s2 in keep if s1 == s2]
     need = common[0] if len(common) == 1 else 0
+    for t in tally.values():
+        t["frac_range"] = (min(t["frac"]), max(t["frac"]))
     return {"cells": cells, "tally": tally, "need": need, "keep": keep, "n": n,
-            "free": (m7["safe_fraction"], a7, Model(**car()).alpha)}
+            "free": (m7["safe_fraction"], a7, Model(**car()).alpha),
+            "redraw": need not in (0, FIGURE_FEEDBACK_SIGN)}
 
 
 SENSITIVITY_PANELS = ("7", "10a", "12a", "12b")
@@ -247,7 +322,8 @@ def claim_fig12(grid: int, sign: int = FIGURE_FEEDBACK_SIGN) -> dict:
     -------
     dict
         ``rows`` [(sign, tau, state measures, velocity measures)], ``held`` (the delays at which the claim
-        holds under ``sign``), ``sign``.
+        holds under ``sign``), ``held_everywhere`` (whether it holds at every delay of ``CLAIM_DELAYS``),
+        ``sign``, ``fractions`` {(sign, tau): (state, velocity safe fraction)}.
     """
     F0, g = paper.FIG12_CLAIM["F0"], paper.FIG12_CLAIM["gain"]
     rows, keep = [], {}
@@ -258,4 +334,5 @@ def claim_fig12(grid: int, sign: int = FIGURE_FEEDBACK_SIGN) -> dict:
             keep[(s, tau)] = (a["safe_fraction"], b["safe_fraction"])
             rows.append((s, tau, a, b))
     held = [tau for tau in CLAIM_DELAYS if keep[(sign, tau)][0] > keep[(sign, tau)][1]]
-    return {"rows": rows, "held": held, "sign": sign, "fractions": keep}
+    return {"rows": rows, "held": held, "held_everywhere": len(held) == len(CLAIM_DELAYS), "sign": sign,
+            "fractions": keep}

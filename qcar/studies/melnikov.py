@@ -36,6 +36,15 @@ SEARCH_GRID = {"b1": (-2.4, 2.1, 46), "b2": (-1.0, 1.0, 41), "tau": (0.0, 1.0, 5
 FIG5_WINDOW = {"b1": (-2.4, 2.1), "b2": (-1.0, 1.0)}
 """The gain window of Fig. 5's axes."""
 
+TABLE1_TOLERANCE = 1e-3
+"""A printed Table 1 value is reproduced when qcar's lies within this of it (one unit of its third decimal)."""
+
+CLAIM_TAUS = {False: 101, True: 401}
+"""Delays on τ ∈ [0, 1] of Fig. 6's named-gain curves and of claim 2 (quick, ``full``)."""
+
+CLAIM_GAINS = FIG6_TRIALS[:3]
+"""The named gains claim 2 is checked for (those with feedback: without it F0c does not depend on τ)."""
+
 
 def paper_model(feedback_sign: int = PRINTED_FEEDBACK_SIGN, **changes) -> Model:
     """The paper's vehicle at Ω = 0.8 with the given sign of U (and any other coefficient changed)."""
@@ -70,6 +79,72 @@ def table1() -> list[dict]:
             row[f"{key}_rounded"] = round(val, 3) == printed
         rows.append(row)
     return rows
+
+
+def table1_reproduced(row: dict) -> bool:
+    """Whether both printed values of a :func:`table1` row are within ``TABLE1_TOLERANCE`` of qcar's."""
+    return (abs(row["D1"] - row["D1_printed"]) < TABLE1_TOLERANCE
+            and abs(row["D2"] - row["D2_printed"]) < TABLE1_TOLERANCE)
+
+
+def table1_summary(rows: list[dict]) -> dict:
+    """Over the rows of :func:`table1`: ``worst`` (the largest |printed − qcar| of D1 and D2), ``truncated`` and
+    ``rounded`` (how many printed values are qcar's truncated, rounded, to three decimals) and ``values`` (how
+    many printed values there are)."""
+    return {"worst": max(max(abs(r["D1"] - r["D1_printed"]), abs(r["D2"] - r["D2_printed"])) for r in rows),
+            "truncated": sum(r[f"{k}_truncated"] for r in rows for k in ("D1", "D2")),
+            "rounded": sum(r[f"{k}_rounded"] for r in rows for k in ("D1", "D2")),
+            "values": 2 * len(rows)}
+
+
+def claim_taus(full: bool = False) -> np.ndarray:
+    """The delays of Fig. 6's named-gain curves and of claim 2: ``CLAIM_TAUS[full]`` points on [0, 1]."""
+    return np.linspace(0.0, 1.0, CLAIM_TAUS[bool(full)])
+
+
+def gamma(model: Model) -> float:
+    """γ = β/α of the scaled equations (ε = α)."""
+    return model.beta / model.alpha
+
+
+def fig5_origin() -> dict:
+    """Where the origin b1 = b2 = 0 of Fig. 5 lies: ``F0c`` there (the threshold without feedback at Fig. 5's
+    τ and Ω), ``F0`` (Fig. 5's forcing) and ``area_ii`` (whether F0c < F0: horseshoes possible, area II)."""
+    f5 = paper.FIG5
+    c = melnikov.critical_forcing(paper_model(tau=f5["tau"], Omega=f5["Omega"]))
+    return {"F0c": c, "F0": f5["F0"], "area_ii": bool(c < f5["F0"])}
+
+
+def fig6_like(rows: list[dict]) -> list[dict]:
+    """The rows of :func:`fig6_trials` with feedback (b1, b2 not both 0) whose curve is Fig. 6-like: it
+    decreases strictly and stays inside the axis window."""
+    return [r for r in rows if r["decreasing"] and r["in_window"] and r["b1"] ** 2 + r["b2"] ** 2]
+
+
+def claim2_named(taus=None) -> list[tuple]:
+    """Claim 2 for the gains of ``CLAIM_GAINS``: [(label, (re-derived U = +, re-derived U = −, printed Eq. (14)))],
+    each a :func:`delay_lowers_threshold` verdict on ``taus``."""
+    out = []
+    for label, b1, b2 in CLAIM_GAINS:
+        cells = [delay_lowers_threshold(paper_model(s, b1=b1, b2=b2), taus=taus) for s in (1, -1)]
+        cells.append(delay_lowers_threshold(paper_model(1, b1=b1, b2=b2), taus=taus, formula="printed"))
+        out.append((label, tuple(cells)))
+    return out
+
+
+def claim2_shares(res: dict) -> dict:
+    """Per cent of the gains of a :func:`fig6_search` result for which delay lowers F0c (the re-derived
+    threshold): ``plus``, ``minus`` (U = +(…), −(…)) over every gain pair, and ``plus_b1_negative``,
+    ``plus_b1_positive`` over the pairs with b1 < 0 and b1 > 0 under U = +(…)."""
+    c = {(k["formula"], k["feedback_sign"]): k for k in res["cases"]}
+    plus, minus = c["re-derived", 1]["decreasing"], c["re-derived", -1]["decreasing"]
+    g1 = res["b1"]
+
+    def share(mask):
+        return 100.0 * mask.mean()
+
+    return {"plus": share(plus), "minus": share(minus), "plus_b1_negative": share(plus[g1 < 0]),
+            "plus_b1_positive": share(plus[g1 > 0])}
 
 
 def fig4_check(n: int = 2001) -> dict:
