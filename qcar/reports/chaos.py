@@ -9,10 +9,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from qcar.compare import EROSION_DROP, FRACTAL_MARGIN
 from qcar.studies import chaos as study
+from qcar.studies.compare import EROSION_SHARE, FRACTAL_LEVEL
 
 FIGURES = ("chaos", "fig3_hopf")
 """The figures this section shows."""
@@ -45,15 +43,15 @@ def _rayleigh_text(v, who: str) -> str:
 
 def _criticality_text(charts) -> str:
     """The criticality of the Hopf curves of Fig. 3's charts, from their labelled points."""
-    counts = {c: sum(ch.counts()[c] for ch in charts) for c in ("supercritical", "subcritical")}
-    total = sum(counts.values())
+    counts = study.criticality_summary(charts)
+    total = counts["total"]
     if total == 0:
         return "The charts of Fig. 3 (`fig3_hopf.png`) have no Hopf curve in their box."
     if counts["subcritical"] == 0:
         return "On the charts of Fig. 3 (`fig3_hopf.png`) every Hopf curve is supercritical."
     if counts["supercritical"] == 0:
         return "On the charts of Fig. 3 (`fig3_hopf.png`) every Hopf curve is subcritical."
-    located = [(ch.model.tau, p) for ch in charts for cv in ch.curves for p in cv.points[cv.located]]
+    located = counts["located"]
     where = ""
     if located:
         where = (", the criticality changing at the degenerate (Bautin) points located at " + ", ".join(
@@ -75,7 +73,7 @@ def _hopf_part(full: bool) -> list[str]:
         d, r, a = sup["rows"][-1]
         sup_text = (f"Checked by simulation: past the supercritical point τ = {sup['tau']:g}, ω = {sup['omega']:g} "
                     f"(c = {sup['c']:.4f}) by {d:g} the DDE settles at amplitude {a:.5f} against √(−μ/c) = {r:.5f} "
-                    f"(ratio {a / r:.4f})")
+                    f"(ratio {v.supercritical_ratio:.4f})")
     if sub["reason"]:
         sub_text = (f"the subcritical check (τ = {sub['tau']:g}, ω = {sub['omega']:g}) does not apply to {who}: "
                     f"{sub['reason']}.")
@@ -100,19 +98,22 @@ def _hopf_part(full: bool) -> list[str]:
 
 def _window(case, w) -> str:
     """"F0 = a (x F0c)" or "F0 in [a, b] (x–y F0c)"."""
-    c = case.sweep.F0c
     if w[0] == w[1]:
-        return f"F0 = {w[0]:g} ({w[0] / c:.3f} F0c)"
-    return f"F0 in [{w[0]:g}, {w[1]:g}] ({w[0] / c:.3f}–{w[1] / c:.3f} F0c)"
+        return f"F0 = {w[0]:g} ({case.relative(w[0]):.3f} F0c)"
+    return f"F0 in [{w[0]:g}, {w[1]:g}] ({case.relative(w[0]):.3f}–{case.relative(w[1]):.3f} F0c)"
+
+
+def _largest(r) -> str:
+    """The largest exponent of a row's bounded motions with its 95 % interval, or "–"."""
+    if r.largest is None:
+        return "–"
+    lam, lo, hi = r.largest
+    return f"{lam:+.4f} [{lo:+.4f}, {hi:+.4f}]"
 
 
 def _row(r, sweep, k) -> str:
     due = sweep.uncertainty_dimension[k]
-    lam = "–"
-    if r.lyapunov:
-        i = max(range(len(r.lyapunov)), key=lambda j: r.lyapunov[j])
-        lo, hi = r.ci[i]
-        lam = f"{r.lyapunov[i]:+.4f} [{lo:+.4f}, {hi:+.4f}]"
+    lam = _largest(r)
     ex = (f"{r.entropy_exponent:.2f} [{r.entropy_exponent_ci[0]:.2f}, {r.entropy_exponent_ci[1]:.2f}]"
           if math.isfinite(r.entropy_exponent) else "–")
     return (f"| {r.F0:g} | {_f(r.safe_fraction)} | {_f(due)} | {_f(r.S_b, '.4f')} | {_f(r.S_bb)} | {ex} | "
@@ -151,20 +152,17 @@ def _overall(cases) -> list[str]:
                  f"escapes over a hilltop ({spans}).")
     else:
         chaos = "No bounded motion is chaotic at any F0 swept, in either car."
-    outside = [r for c in cases for r in c.rows + c.fine
-               if not (math.isfinite(c.chaotic_window()[0]) and c.chaotic_window()[0] <= r.F0 <= c.chaotic_window()[1])]
     below = ("Everywhere else the bounded motions are periodic: exponents below 0, or within "
              f"{study.LYAPUNOV_ZERO:g} of 0 for the self-excited cycle of the unforced car and next to "
-             "bifurcations." if all(r.motion() != "chaotic" for r in outside) else
+             "bifurcations." if study.chaos_confined(cases) else
              "Chaotic motions also appear away from the top of the bounded range (table).")
     tangle = []
     for c in cases:
         s = c.sweep
         marks = [f"erosion from {_onset(s.erosion_onset)}"]
         if math.isfinite(s.fractal_onset):
-            k = int(np.flatnonzero(s.F0 == s.fractal_onset)[0])
-            gone = s.safe_fraction[k] < 0.01
-            late = " (where the safe basin is already gone: no fractal boundary before it)" if gone else ""
+            late = (" (where the safe basin is already gone: no fractal boundary before it)"
+                    if c.fractal_after_basin_gone else "")
             marks.append(f"2 − α fractal from {s.fractal_onset:g}{late}")
         if math.isfinite(c.first("entropy_fractal")):
             marks.append(f"α_b < 1 from {c.first('entropy_fractal'):g}")
@@ -198,8 +196,8 @@ def section(out_dir, full: bool = False) -> str:
         f"(Ω = {s0.Omega:g}, sign of U {s0.feedback_sign:+d}, the two cars of the compare section):",
         "",
         f"1. the Melnikov threshold F0c beside the erosion and fractal onsets of the safe basin (compare section: "
-        f"erosion below {1 - EROSION_DROP:.0%} of the unforced safe fraction, fractal when the lower 95 % bound of "
-        f"2 − α exceeds {1 + FRACTAL_MARGIN:g});",
+        f"erosion below {EROSION_SHARE:.0%} of the unforced safe fraction, fractal when the lower 95 % bound of "
+        f"2 − α exceeds {FRACTAL_LEVEL:g});",
         f"2. the basin entropy (Daza et al., Sci. Rep. 6, 31416, 2016) of the {res['grid']}² basin with the escapes "
         "told apart by side (safe, over y1 > 0, over y1 < 0: three outcomes, so that S_bb > log 2, the sufficient "
         "test of a fractal boundary, can fire; with safe/escaped alone S_bb ≤ log 2 always), in 5 × 5 boxes, and "
@@ -223,11 +221,7 @@ def section(out_dir, full: bool = False) -> str:
             lines += ["", "Fine scan (Lyapunov exponents only):", "", "| F0 | bounded | largest exponent (95 %) | "
                       "bounded motions |", "|---|---|---|---|"]
             for r in case.fine:
-                lam = "–"
-                if r.lyapunov:
-                    i = max(range(len(r.lyapunov)), key=lambda j: r.lyapunov[j])
-                    lam = f"{r.lyapunov[i]:+.4f} [{r.ci[i][0]:+.4f}, {r.ci[i][1]:+.4f}]"
-                lines.append(f"| {r.F0:g} | {r.bounded}/{r.starts} | {lam} | {r.motion()} |")
+                lines.append(f"| {r.F0:g} | {r.bounded}/{r.starts} | {_largest(r)} | {r.motion()} |")
         lines += ["", _verdict(case), ""]
     lines += _overall(cases)
     return "\n".join(lines) + "\n"

@@ -5,7 +5,7 @@ from __future__ import annotations
 from qcar.conventions import PAPER_PHYSICAL
 from qcar.model import paper_dimensionless
 from qcar.reports.errata import section_verdicts
-from qcar.studies.model import AMPLITUDES_M, hysteresis_loop
+from qcar.studies.model import AMPLITUDES_M, loop_summary, verdict_summary
 
 FIGURES = ("fig2",)
 """The figures this section shows."""
@@ -15,15 +15,12 @@ def section(out_dir, full: bool = False) -> str:
     """Markdown body for Section 2 (fig2.png assumed in ``out_dir``)."""
     d = paper_dimensionless()
     phys = ", ".join(f"{k} = {v:g}" for k, v in PAPER_PHYSICAL.items())
-    loops = [hysteresis_loop(a) for a in AMPLITUDES_M]
-    peak = max(float(abs(f).max()) for _, f in loops)
-    # a loop encloses area when the damper force is not a function of y alone (C1, C2 ≠ 0)
-    areas = [abs(float(sum((y[1:] - y[:-1]) * (f[1:] + f[:-1]) / 2))) for y, f in loops]
-    verdicts = section_verdicts("2")
-    differ = [v["id"] for v in verdicts if v["status"] == "differs"]
-    judged = (f"all {len(verdicts)} match their re-derivation" if not differ else
-              f"{len(verdicts) - len(differ)} of {len(verdicts)} match their re-derivation; "
-              + ", ".join(f"[{i}](errata.md#{i.lower()})" for i in differ) + " differ")
+    loops = loop_summary(AMPLITUDES_M)
+    peak, areas = loops["peak"], loops["areas"]
+    v = verdict_summary(section_verdicts("2"))
+    judged = (f"all {v['total']} match their re-derivation" if not v["differ"] else
+              f"{v['matching']} of {v['total']} match their re-derivation; "
+              + ", ".join(f"[{i}](errata.md#{i.lower()})" for i in v["differ"]) + " differ")
     return "\n".join([
         f"The paper's car (SI units): {phys}. The generated map of Eqs. (2), (4), (8) gives "
         f"ω = {d['omega']:.6g} rad/s, λ = {d['lam']:.6g}, α = {d['alpha']:.6g}, β = {d['beta']:.6g}, "

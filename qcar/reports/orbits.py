@@ -15,12 +15,12 @@ def _f(x, nd=4):
     return "–" if x is None or not math.isfinite(x) else f"{x:.{nd}f}"
 
 
-def _bracket(onset, step):
+def _bracket(case, onset):
     if onset is None:
         return "not swept"
     if not math.isfinite(onset):
         return "none in the sweep"
-    return f"({onset - step:.3f}, {onset:.3f}]"
+    return "({:.3f}, {:.3f}]".format(*case.bracket(onset))
 
 
 def section(out_dir, full: bool = False) -> str:
@@ -43,10 +43,9 @@ def section(out_dir, full: bool = False) -> str:
         lines.append(
             f"| {c.label} | [{_f(c.stable_from, 3)}, {_f(c.stable_to, 3)}] | "
             + " | ".join(_f(e.F0) if e else "–" for e in ev.values())
-            + f" | {_f(c.F0c)} | {_f(c.F0c_printed)} | {_bracket(c.erosion_onset, c.sweep_step)} | "
-            f"{_bracket(c.fractal_onset, c.sweep_step)} |")
+            + f" | {_f(c.F0c)} | {_f(c.F0c_printed)} | {_bracket(c, c.erosion_onset)} | "
+            f"{_bracket(c, c.fractal_onset)} |")
     lines += ["", "Reading, case by case:", ""]
-    lags, before = [], []
     for c in cases:
         tor, loss = c.first("torus", branch="symmetric"), c.loss
         fold, pd = c.first("fold", branch="asymmetric"), c.first("period-doubling", branch="asymmetric")
@@ -61,30 +60,30 @@ def section(out_dir, full: bool = False) -> str:
         what = ("a symmetry-breaking pitchfork (a real multiplier through +1, no turning point)"
                 if loss.label == "symmetry-breaking" else f"a {loss.label}")
         text += (f"The orbit from rest loses stability at F0 = {loss.F0:.4f} in {what}, at max |y| = "
-                 f"{loss.max_abs_y1:.3f} ({loss.max_abs_y1 / c.saddle:.0%} of the saddle distance {c.saddle:.3f}).")
-        if fold is not None and fold.F0 < loss.F0:
+                 f"{loss.max_abs_y1:.3f} ({c.loss_share_of_saddle:.0%} of the saddle distance {c.saddle:.3f}).")
+        if c.hysteresis:
             text += (f" The pitchfork is subcritical: the asymmetric orbits exist below it and fold back at "
                      f"F0 = {fold.F0:.4f} (hysteresis).")
         if pd is not None:
             text += f" The asymmetric orbit period-doubles at F0 = {pd.F0:.4f}."
-        lag = loss.F0 / c.F0c - 1
-        lags.append(lag)
-        text += f" The Melnikov threshold F0c = {c.F0c:.4f} is {abs(lag):.1%} {'below' if lag > 0 else 'above'} it"
+        text += (f" The Melnikov threshold F0c = {c.F0c:.4f} is {abs(c.loss_lag):.1%} "
+                 f"{'below' if c.melnikov_first else 'above'} it")
         if c.erosion_onset is not None and math.isfinite(c.erosion_onset):
-            before.append((c.erosion_onset < loss.F0, c.erosion_onset < c.F0c))
-            text += f"; the safe basin starts to erode at F0 in {_bracket(c.erosion_onset, c.sweep_step)}"
+            text += f"; the safe basin starts to erode at F0 in {_bracket(c, c.erosion_onset)}"
         lines.append(text + ".")
-    if lags:
-        order = ("comes first" if all(x > 0 for x in lags) else "does not always come first")
+    summary = study.loss_summary(cases)
+    if summary:
+        order = "comes first" if summary["melnikov_first"] else "does not always come first"
+        lag_lo, lag_hi = summary["lag_range"]
         lines += [
             "",
             f"The global event {order}: the manifolds of the saddles intersect at F0c (first order in damping, "
-            f"feedback and forcing), and the orbit from rest loses its stability {min(lags):.0%}–{max(lags):.0%} "
+            f"feedback and forcing), and the orbit from rest loses its stability {lag_lo:.0%}–{lag_hi:.0%} "
             "above F0c, by breaking its symmetry and then period-doubling — the classical first steps of the "
             "escape of a softening oscillator."
             + (" In the cases with a basin sweep the safe basin starts to erode at a smaller F0 than both the "
                "Melnikov threshold and the loss of the orbit from rest (the basins are integrated for a finite "
                "run at the paper's finite coefficients; neither local nor first-order global theory marks "
-               "where they erode)." if before and all(a and b for a, b in before) else ""),
+               "where they erode)." if summary["erosion_first"] else ""),
         ]
     return "\n".join(lines) + "\n"

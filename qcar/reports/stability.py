@@ -18,9 +18,8 @@ def section(out_dir, full: bool = False) -> str:
         lines.append(f"| {v['id']} | ${v['printed']}$ | ${v['rederived']}$ | {verdict} |")
     lines.append("")
     claim = study.area_claim(full)
-    charts = study.fig3_charts(full)
-    n_checked = sum(c.spectral_check["points"] for c in charts)
-    n_bad = sum(len(c.spectral_check["disagreements"]) for c in charts)
+    check = study.spectral_check_summary(full)
+    n_checked, n_bad = check["points"], check["disagreements"]
     check_verdict = (f"all {n_checked} labels checked agree with the spectral roots" if not n_bad else
                      f"{n_bad} of {n_checked} labels checked disagree with the spectral roots")
     lines += [

@@ -75,6 +75,15 @@ class HopfValidation:
     subcritical: dict
     feedback_stable: bool = True
 
+    @property
+    def supercritical_ratio(self) -> float:
+        """Simulated over predicted amplitude at the supercritical check's nearest distance; nan where the check
+        does not apply."""
+        if not self.supercritical["rows"]:
+            return math.nan
+        _, r, a = self.supercritical["rows"][-1]
+        return a / r
+
 
 def _unit_gradient(m: Model, omega: float) -> np.ndarray:
     """The unit direction in (b1, b2) along which Re μ grows fastest at the Hopf point."""
@@ -200,6 +209,14 @@ def hopf_validation(full: bool = False) -> HopfValidation:
                           feedback_stable=bool(stability.rightmost_roots(fb).spectral_abscissa < 0))
 
 
+def criticality_summary(charts) -> dict:
+    """Over the Hopf charts of :func:`fig3_criticality`: how many labelled points are ``supercritical`` and
+    ``subcritical``, their ``total``, and ``located``: [(τ, (b1, b2))] of the degenerate (Bautin) points found."""
+    counts = {c: sum(ch.counts()[c] for ch in charts) for c in ("supercritical", "subcritical")}
+    located = [(ch.model.tau, p) for ch in charts for cv in ch.curves for p in cv.points[cv.located]]
+    return {**counts, "total": sum(counts.values()), "located": located}
+
+
 @lru_cache(maxsize=2)
 def fig3_criticality(full: bool = False) -> tuple:
     """(HopfChart, ...): the Hopf curves of the charts of Fig. 3 (``qcar.studies.stability``), labelled by
@@ -213,6 +230,10 @@ def fig3_criticality(full: bool = False) -> tuple:
 # Section 4: is the Melnikov region chaotic?
 
 LOG2 = math.log(2.0)
+
+BASIN_GONE = 0.01
+"""A safe fraction below this (1 % of the window's initial states) counts as a safe basin already gone: a
+fractal onset there marks no fractal boundary before it."""
 
 LYAPUNOV_ZERO = 2e-3
 """An exponent within this of 0 (its interval widened by it) is neutral: the runs here measure an exponent to
@@ -259,6 +280,15 @@ class ChaosRow:
     def lyapunov_max(self) -> float:
         return max(self.lyapunov) if self.lyapunov else math.nan
 
+    @property
+    def largest(self):
+        """(exponent, lower, upper 95 % bound) of the bounded motion with the largest exponent (the first such if
+        several tie); None if no motion stayed bounded."""
+        if not self.lyapunov:
+            return None
+        i = max(range(len(self.lyapunov)), key=lambda j: self.lyapunov[j])
+        return self.lyapunov[i], self.ci[i][0], self.ci[i][1]
+
     def motion(self) -> str:
         """What the bounded motions are: none, periodic (every exponent below 0), neutral (≈ 0: a torus or a
         bifurcation), chaotic (some exponent above 0 beyond its interval)."""
@@ -301,6 +331,38 @@ class ChaosCase:
         """(lowest, highest) F0 with a chaotic bounded motion; (nan, nan) if none."""
         f = [r.F0 for r in self.rows + self.fine if r.chaotic]
         return (min(f), max(f)) if f else (math.nan, math.nan)
+
+    def relative(self, F0: float) -> float:
+        """F0 in units of the case's Melnikov threshold: F0/F0c."""
+        return F0 / self.sweep.F0c
+
+    def in_chaotic_window(self, F0: float) -> bool:
+        """Whether F0 lies in :meth:`chaotic_window` (ends included); False when there is none."""
+        lo, hi = self.chaotic_window()
+        return bool(math.isfinite(lo) and lo <= F0 <= hi)
+
+    @property
+    def chaos_outside_window(self) -> bool:
+        """Whether a row (coarse or fine) outside :meth:`chaotic_window` has a chaotic bounded motion.
+
+        By construction of the window no row does; this is the statement the report makes, checked."""
+        return any(r.motion() == "chaotic" for r in self.rows + self.fine if not self.in_chaotic_window(r.F0))
+
+    @property
+    def fractal_after_basin_gone(self) -> bool:
+        """Whether the sweep's fractal onset (2 − α) comes where the safe fraction is already below
+        ``BASIN_GONE`` (no fractal boundary before the basin is gone); False without a fractal onset."""
+        s = self.sweep
+        if not math.isfinite(s.fractal_onset):
+            return False
+        k = int(np.flatnonzero(s.F0 == s.fractal_onset)[0])
+        return bool(s.safe_fraction[k] < BASIN_GONE)
+
+
+def chaos_confined(cases) -> bool:
+    """Whether, in every case, the chaotic bounded motions lie only in its chaotic window (see
+    :attr:`ChaosCase.chaos_outside_window`)."""
+    return not any(c.chaos_outside_window for c in cases)
 
 
 def _spread(mask: np.ndarray, k: int) -> np.ndarray:

@@ -45,3 +45,22 @@ def hysteresis_loop(amplitude, omega_ratio=SECTION4_OMEGA, n=721, physical=None)
     y = amplitude * np.sin(w0 * T)
     ydot = amplitude * w0 * np.cos(w0 * T)
     return y, _gen.damper_force(y, ydot, phys["k2"], phys["C1"], phys["C2"])
+
+
+def loop_summary(amplitudes=AMPLITUDES_M) -> dict:
+    """The loops of :func:`hysteresis_loop` at ``amplitudes``: ``peak`` (the largest |Fh| over them, N) and
+    ``areas`` (the area each encloses in the (y, Fh) plane, J, by the trapezoidal rule over one period).
+
+    A loop encloses area when the damper force is not a function of y alone (C1, C2 ≠ 0).
+    """
+    loops = [hysteresis_loop(a) for a in amplitudes]
+    peak = max(float(abs(f).max()) for _, f in loops)
+    areas = [abs(float(sum((y[1:] - y[:-1]) * (f[1:] + f[:-1]) / 2))) for y, f in loops]
+    return {"peak": peak, "areas": areas}
+
+
+def verdict_summary(verdicts: list[dict]) -> dict:
+    """Over rows of the printed-equation verdicts: ``total``, ``matching`` (how many match their
+    re-derivation) and ``differ`` (the ids of those that differ)."""
+    differ = [v["id"] for v in verdicts if v["status"] == "differs"]
+    return {"total": len(verdicts), "matching": len(verdicts) - len(differ), "differ": differ}

@@ -104,6 +104,59 @@ class Section4Case:
         """The event at which the orbit from rest loses its stability (the end of its stable interval)."""
         return next((e for e in self.events if e.branch == "symmetric" and e.F0 >= self.stable_to - 1e-12), None)
 
+    def bracket(self, onset):
+        """(last F0 swept before a basin onset, the onset): the interval the onset lies in, one sweep step wide."""
+        return onset - self.sweep_step, onset
+
+    @property
+    def loss_share_of_saddle(self) -> float:
+        """max |y| of the orbit where it loses stability, as a share of the saddle distance (nan without a loss)."""
+        return math.nan if self.loss is None else self.loss.max_abs_y1 / self.saddle
+
+    @property
+    def hysteresis(self):
+        """Whether the first fold of the asymmetric orbits lies below the loss of the orbit from rest (the
+        pitchfork is subcritical: they exist below it and fold back); None without a loss or a fold."""
+        fold = self.first("fold", branch="asymmetric")
+        if self.loss is None or fold is None:
+            return None
+        return fold.F0 < self.loss.F0
+
+    @property
+    def loss_lag(self) -> float:
+        """How far the loss of the orbit from rest lies above the Melnikov threshold: F0_loss/F0c − 1 (negative
+        if below; nan without a loss)."""
+        return math.nan if self.loss is None else self.loss.F0 / self.F0c - 1
+
+    @property
+    def melnikov_first(self):
+        """Whether F0c lies below the loss of the orbit from rest (the global event comes first); None without
+        a loss."""
+        return None if self.loss is None else self.loss_lag > 0
+
+    @property
+    def erosion_first(self):
+        """Whether the safe basin starts to erode below both the loss of the orbit from rest and F0c; None
+        without a loss or without an erosion onset in the case's basin sweep."""
+        e = self.erosion_onset
+        if self.loss is None or e is None or not math.isfinite(e):
+            return None
+        return e < self.loss.F0 and e < self.F0c
+
+
+def loss_summary(cases) -> dict | None:
+    """Over the cases with a loss of the orbit from rest: ``melnikov_first`` (F0c lies below the loss in every
+    one), ``lag_range`` (min, max of :attr:`Section4Case.loss_lag`) and ``erosion_first`` (the basin erodes first
+    in every case with an erosion onset, and there is at least one; False otherwise). None if no case loses its
+    stability."""
+    lost = [c for c in cases if c.loss is not None]
+    if not lost:
+        return None
+    lags = [c.loss_lag for c in lost]
+    eroded = [c.erosion_first for c in lost if c.erosion_first is not None]
+    return {"melnikov_first": all(c.melnikov_first for c in lost), "lag_range": (min(lags), max(lags)),
+            "erosion_first": bool(eroded) and all(eroded)}
+
 
 def _response(branch, model):
     r = Response("primary", "F0", 0.0, F0_MAX, model)

@@ -70,3 +70,11 @@ def area_claim(full: bool = False) -> AreaClaim:
     ups = tuple((rows[i].tau, rows[i + 1].tau) for i in range(len(rows) - 1)
                 if areas[i + 1] - rows[i + 1].uncertainty > areas[i] + rows[i].uncertainty)
     return AreaClaim(grid=grid, rows=rows, increases=ups)
+
+
+def spectral_check_summary(full: bool = False) -> dict:
+    """Over the charts of :func:`fig3_charts`: ``points`` (region labels checked against the spectral roots) and
+    ``disagreements`` (how many disagree)."""
+    charts = fig3_charts(full)
+    return {"points": sum(c.spectral_check["points"] for c in charts),
+            "disagreements": sum(len(c.spectral_check["disagreements"]) for c in charts)}
