@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from qcar import resonance as theory
 from qcar import resonance_sim as sim
 from qcar.conventions import FIGURE_FEEDBACK_SIGN, FIGURE_GAINS, STATED_FORCING
 from qcar.paper import RESONANCE_PRINTED as PRINTED
@@ -23,10 +22,14 @@ def _fmt(x, nd=4):
     return "–" if x is None or not np.isfinite(x) else f"{x:.{nd}g}"
 
 
+def _signed(x) -> str:
+    """A number as ``:g`` prints it, with a typographic minus."""
+    return f"{x:g}".replace("-", "−")
+
+
 def section(out_dir, full: bool = False) -> str:
     """Markdown section body for Section 5 (figures fig13..fig18.png assumed in ``out_dir``)."""
     pf = study.figure_model(0.0)
-    n, nm, per = study.quality(full)
     parts = [
         "Figures: " + ", ".join(f"`fig{k}.png`" for k in range(13, 19)) + ". Curves: first-order multiple "
         "scales (`qcar.resonance`, from `generated/resonance.py`), stable solid, unstable dashed. Markers: "
@@ -61,47 +64,39 @@ def section(out_dir, full: bool = False) -> str:
               "|---|---|---|---|---|---|"]
     for kind, d, a, b, npt, err, dr in vt:
         parts.append(f"| {kind} | {d} | [{a:g}, {b:g}] | {npt} | {err:.3%} | {dr:.1e} |")
-    worst = max(r[5] for r in vt)
+    worst = study.validation_worst(full)
     parts += ["", f"Verdict: the first-order theory agrees with Eq. (5) to {worst:.1%} at worst (the theory "
               "is first order: halving every small coefficient shrinks the differences roughly by half, "
               "`pytest -m slow tests/qcar/test_resonance_sim.py`). "
               "In the primary's bistable interval the up-sweep stays on the lower and the down-sweep on the "
               "upper stable branch, both within that tolerance.", ""]
-    m13 = study.marker_errors("primary", study.PRIMARY_TAUS, np.round(np.linspace(-4.5, 2.5, nm), 3),
-                         int(per / study.MARKER_EPS))
-    m16 = study.marker_errors("superharmonic", study.PRIMARY_TAUS, np.round(np.linspace(-3.5, 3.5, nm), 3),
-                         int(per / 3 / study.MARKER_EPS))
+    me = study.figure_marker_errors(full)
+    m13, m16 = me["fig13"], me["fig16"]
     parts += [f"Figure markers (ε = {study.MARKER_EPS:g}): Fig. 13 worst {m13[0]:.2%} over {m13[1]} steady markers "
               f"({m13[2]} not steady); Fig. 16 worst {m16[0]:.2%} over {m16[1]} ({m16[2]} not steady).", ""]
 
     # ---- claims
-    peaks = study.primary_peaks()
-    fc_paper = study.critical_forces()
-    fc_b0 = study.critical_forces(beta=0.0)
-    a_e = [float(theory.effective("primary", [0.0], study.figure_model(t), omega="tied")["a_e"][0])
-           for t in study.CLAIM_TAUS]
-    rises = all(b[1] > a[1] for a, b in zip(peaks, peaks[1:]) if b[0] <= 0.4)
-    fc_ok = np.all(np.isfinite(fc_b0)) and np.all(np.diff(fc_b0) < 0)
+    claims = study.delay_claims()
+    peaks, fc_paper, fc_b0, a_e = claims["peaks"], claims["fc_paper"], claims["fc_beta0"], claims["a_e"]
+    rises, fc_ok, cusp = claims["rises"], claims["fc_falls"], claims["paper_cusp"]
     parts += ["### Claim: delay raises the primary peak and lowers F_c; 0 < τ < 0.4 is optimal", "",
               "| τ | a_e | peak r (stable) | at σ | F_c, paper's β | F_c, β = 0 |", "|---|---|---|---|---|---|"]
     for (t, rp, sp), ae, f1, f2 in zip(peaks, a_e, fc_paper, fc_b0):
         parts.append(f"| {t:g} | {ae:.4f} | {rp:.4f} | {sp:.3f} | {_fmt(f1)} | {_fmt(f2)} |")
-    opt = {s: study.optimal_delay(s) for s in study.FIG15_SIGMAS}
+    opt = claims["optimum"]
     parts += ["", "Amplitude against τ (Fig. 15, τ ∈ [0.1, 2.8], smallest stable amplitude per τ):", "",
               "| σ | r(τ = 0.1) | r(τ = 0.4) | min r | at τ | largest stable r | stability lost at τ |",
               "|---|---|---|---|---|---|---|"]
     for s, o in opt.items():
         parts.append(f"| {s:g} | {o['r_at_0p1']:.4f} | {o['r_at_0p4']:.4f} | {o['r_min']:.4f} | {o['tau_min']:.3f} "
                      f"| {o['r_max']:.4f} | {_fmt(o['tau_unstable'], 3)} |")
-    lo15 = study.TAU_RANGES["fig15"][0]
-    at_edge = all(abs(o["tau_min"] - lo15) < 1e-9 for o in opt.values())
-    inside = [PRINTED["optimal_tau"][0] < o["tau_min"] <= PRINTED["optimal_tau"][1] for o in opt.values()]
-    r04 = [p for p in peaks if p[0] == 0.4][0][1]
-    if all(inside) and at_edge:
+    lo15 = claims["tau_edge"]
+    r04 = claims["peak_at_claim"]
+    if claims["optimum_inside"] and claims["optimum_at_edge"]:
         opt_text = (f"reproduced only weakly: the stable amplitude is smallest at the left end τ = {lo15:g} of "
                     "Fig. 15's range for both σ and larger at τ = 0.4 (table): the shorter the delay the better; "
                     "there is no optimum inside 0 < τ < 0.4, only a preference for small τ")
-    elif all(inside):
+    elif claims["optimum_inside"]:
         opt_text = "reproduced: the smallest amplitude lies inside 0 < τ < 0.4"
     else:
         opt_text = ("differs: the smallest amplitude lies at τ = "
@@ -109,70 +104,56 @@ def section(out_dir, full: bool = False) -> str:
     parts += ["",
               "Verdict: *delay raises the peak* — " + ("reproduced" if rises else "differs") +
               f" (peak {peaks[0][1]:.4f} at τ = {peaks[0][0]:g} to {r04:.4f} at "
-              f"τ = 0.4, with a_e from {a_e[0]:.3f} to {a_e[study.CLAIM_TAUS.index(0.4)]:.3f}: the delay takes damping "
+              f"τ = {study.PEAK_CLAIM_TAU:g}, with a_e from {a_e[0]:.3f} to {claims['a_e_at_claim']:.3f}: the delay "
+              "takes damping "
               "out of the feedback). *Delay lowers F_c* — " +
               ("with the paper's β there is no critical force at all (the response stays single-valued for every F0)"
-               if not np.any(np.isfinite(fc_paper)) else "with the paper's β: see the table") +
+               if not cusp else "with the paper's β: see the table") +
               "; with β = 0 (not the paper's value) F_c " + ("falls monotonically" if fc_ok else "does not fall "
                                                                "monotonically") +
               f" from {_fmt(fc_b0[0])} to {_fmt(fc_b0[-1])} over "
               f"τ ∈ [{study.CLAIM_TAUS[0]:g}, {study.CLAIM_TAUS[-1]:g}]" +
-              (": reproduced only under that other choice" if fc_ok and not np.any(np.isfinite(fc_paper)) else "") +
+              (": reproduced only under that other choice" if fc_ok and not cusp else "") +
               ". *0 < τ < 0.4 optimal* — " + opt_text + ".", ""]
 
     sub = study.subharmonic_existence()
-    folds = theory.saddle_nodes("subharmonic", study.figure_model(study.FIG18_TAU), -5.0, 5.0, omega="resonant")
+    figs = study.figure_verdicts(full, claims)
+    folds = figs["folds"]
+    lo_s, hi_s = study.SUBHARMONIC_SIGMAS
     fold_s = ", ".join(f"σ = {d['sigma']:.3f} (r = {d['r']:.3f})" for d in folds) or "none"
     parts += ["### Claim: appropriate feedback removes the subharmonic response", "",
-              f"τ = {study.FIG18_TAU}, F0 = {STATED_FORCING}, σ ∈ [−5, 5]:", "",
+              f"τ = {study.FIG18_TAU}, F0 = {STATED_FORCING}, σ ∈ [{_signed(lo_s)}, {_signed(hi_s)}]:", "",
               "| feedback | nontrivial branches at σ ∈ | stable ones at σ ∈ | largest r | r = 0 stable everywhere |",
               "|---|---|---|---|---|"]
     for label, span, sspan, rmax, triv in sub:
         f = (lambda iv: "none" if iv is None else f"[{iv[0]:.3f}, {iv[1]:.3f}]")
         parts.append(f"| {label} | {f(span)} | {f(sspan)} | {_fmt(rmax)} | {'yes' if triv else 'no'} |")
-    removed = [lab for lab, span, _, _, triv in sub if span is None and triv]
-    other = [lab for lab, span, _, _, triv in sub if span is not None and not triv and "sign" in lab]
+    sc = study.subharmonic_claim(sub)
+    removed, other = sc["removed"], sc["isola"]
     parts += ["", "Verdict: " + ("reproduced — " + "; ".join(removed) + " leaves no subharmonic branch and a stable "
                                  "r = 0" if removed else "differs — no feedback tried removes the subharmonic branches")
               + (". With " + "; ".join(other) + " the same gains make r = 0 unstable (a_e > 0) and the subharmonic "
                  f"appears as an isola bounded by the folds at {fold_s}" if other else "") + ".", ""]
 
     # ---- figure by figure
-    t_late = 2.4  # beyond the σ = 0.425 branch's loss of stability: is the DDE still locked there?
-    _, a_l, d_l = study.tau_markers("primary", 0.425, (t_late,), int(per / study.MARKER_EPS))
-    locked = bool(np.any(d_l[0] < 1e-2 * a_l[0]))
-    f17 = study.critical_forces(taus=(0.0, 0.6, 1.2), kind="superharmonic")
-    f17b = study.critical_forces(taus=(0.0, 0.6, 1.2), beta=0.0, kind="superharmonic")
-    p16 = []
-    for t in study.PRIMARY_TAUS:
-        fr = study.response_curve("superharmonic", t, *study.SIGMA_RANGES["fig16"], n)
-        r = np.where(np.isfinite(fr.r), fr.r, -np.inf)
-        i = np.unravel_index(np.argmax(r), r.shape)
-        p16.append((t, float(r[i]), float(fr.sigma[i[0]])))
-    pr17 = np.array([theory.printed_critical_force("superharmonic", study.figure_model(t), omega="resonant")
-                     for t in (0.0, 0.6, 1.2)])
-    v13 = ("reproduced" if rises and peaks[0][1] <= PRINTED["fig13_rmax"] * 1.1 and r04 <= PRINTED["fig13_rmax"] * 1.1
-           else "differs")
-    in14 = np.isfinite(fc_b0) & (fc_b0 >= PRINTED["fig14_Fc"][0] * 0.8) & (fc_b0 <= PRINTED["fig14_Fc"][1] * 1.1)
-    if np.any(np.isfinite(fc_paper)):
+    t_late = study.LATE_TAU
+    locked = figs["locked"]
+    f17, f17b, pr17, p16 = figs["f17"], figs["f17_beta0"], figs["f17_printed"], figs["p16"]
+    v13 = "reproduced" if figs["fig13"] else "differs"
+    if cusp:
         v14 = "see the claim table"
-    elif fc_ok and np.all(in14):
+    elif fc_ok and figs["fig14_in_range"]:
         v14 = "not reproducible with the paper's β (no cusp); trend and range appear with β = 0 only"
     else:
         v14 = "not reproducible with the paper's β (no cusp); with β = 0 the range differs"
-    top16 = max(rp for _, rp, _ in p16)
-    right16 = p16[1][2] > p16[0][2] and p16[1][1] > p16[0][1]
-    v16 = (("trend reproduced (higher and to the right with τ); " if right16 else "trend differs; ")
-           + (f"amplitudes {PRINTED['fig16_r'][1] / top16:.1f}× below the paper's axis "
+    v16 = (("trend reproduced (higher and to the right with τ); " if figs["fig16_right"] else "trend differs; ")
+           + (f"amplitudes {figs['fig16_axis_ratio']:.1f}× below the paper's axis "
               "(its F0 for Fig. 16 is not stated)"
-              if top16 < PRINTED["fig16_r"][0] else "amplitudes within the paper's axis"))
-    allfc = np.concatenate([f17, f17b, pr17])
-    hit17 = np.isfinite(allfc) & (allfc >= PRINTED["fig17_Fc"][0]) & (allfc <= PRINTED["fig17_Fc"][1])
-    v17 = ("differs: no F_c in the paper's range [4, 11] under any form tried" if not np.any(hit17)
+              if figs["fig16_below_axis"] else "amplitudes within the paper's axis"))
+    v17 = ("differs: no F_c in the paper's range [4, 11] under any form tried" if not figs["fig17_hit"]
            else "partly: some form gives F_c in [4, 11]")
     w = PRINTED["fig18_window"]
-    in18 = [d for d in folds if w[0] <= d["sigma"] <= w[1]]
-    v18 = ("reproduced: a fold inside the paper's window" if in18 else
+    v18 = ("reproduced: a fold inside the paper's window" if figs["fig18_in_window"] else
            ("differs in position: an isola exists but outside the paper's window" if folds else
             "not reproduced: no subharmonic branch"))
     parts += ["### Figures 13-18", "",
@@ -181,9 +162,9 @@ def section(out_dir, full: bool = False) -> str:
               f"to 0.4 | peak {peaks[0][1]:.3f} → {r04:.3f}, stable under sign {FIGURE_FEEDBACK_SIGN:+d} (under the "
               "printed sign these gains make a_e > 0: right panel) | " + v13 + " |",
               f"| 14 | F_c ∈ [{PRINTED['fig14_Fc'][0]:g}, {PRINTED['fig14_Fc'][1]:g}] falling over "
-              f"τ ∈ [0, 0.8] | paper's β: " + ("no cusp" if not np.any(np.isfinite(fc_paper)) else "see table") +
+              f"τ ∈ [0, 0.8] | paper's β: " + ("no cusp" if not cusp else "see table") +
               f"; β = 0: {_fmt(fc_b0[0])} → {_fmt(fc_b0[-1])}; printed Eq. (25): "
-              + _fmt(theory.printed_critical_force("primary", study.figure_model(0.01))) + " | " + v14 + " |",
+              + _fmt(figs["fig14_printed"]) + " | " + v14 + " |",
               "| 15 | r ∈ [0, 0.8] over τ ∈ [0.1, 2.8], optimum 0 < τ < 0.4 | smallest r at τ = "
               + ", ".join(f"{o['tau_min']:.2f}" for o in opt.values()) + ", largest stable r "
               + ", ".join(f"{o['r_max']:.2f}" for o in opt.values()) + "; the σ = 0.425 branch loses stability at "
@@ -243,23 +224,10 @@ def exact_part(full: bool) -> list[str]:
                 out.append(f"| Fig. {key[3:]}, τ = {tau:g} | {eps:g} | {d['peak']:.4f} | {d['peak_sigma']:.3f} | "
                            f"{d['theory_peak']:.4f} | {d['theory_peak_sigma']:.3f} | {_pct(d['worst'])} | "
                            f"{_pct(d['worst_band'])} |")
-    lo18, hi18 = study.fig18_window(full)
-    ms18 = [d["sigma"] for d in theory.saddle_nodes("subharmonic", study.figure_model(study.FIG18_TAU), lo18, hi18,
-                                                    omega="resonant")]
-    f18 = {}
-    for eps in study.EXACT_EPS:
-        resp = study.exact_response("subharmonic", study.FIG18_TAU, lo18, hi18, eps, full=full)
-        f18[eps] = (sorted(float(study.exact_sigma("subharmonic", bp.parameter, eps)) for bp in resp.bifurcations
-                           if bp.bifurcation == "fold" and bp.orbit.multiple == 3),
-                    any(b.closed for b in resp.branches))
-    lo15, hi15 = study.TAU_RANGES["fig15"]
-    loss15 = {}
-    for sg in study.FIG15_SIGMAS:
-        for eps in study.EXACT_EPS:
-            br = study.exact_tau_curve(sg, eps, lo15, hi15, full).branches[0]
-            ev = [bp for bp in br.bifurcations]
-            loss15[(sg, eps)] = (ev[0].parameter, ev[0].bifurcation) if ev else (None, None)
-    opt = {sg: study.optimal_delay(sg)["tau_unstable"] for sg in study.FIG15_SIGMAS}
+    folds18 = study.fig18_folds(full)
+    ms18, f18 = folds18["theory"], folds18["exact"]
+    losses = study.fig15_losses(full)
+    loss15, opt = losses["exact"], losses["theory"]
     out += ["", f"Fig. 18: subharmonic folds (σ) — theory {', '.join(f'{x:.3f}' for x in ms18)}; exact at ε = "
             f"{eps_s:g}: {', '.join(f'{x:.3f}' for x in f18[eps_s][0])}"
             f"{' (an isola, closed)' if f18[eps_s][1] else ''}; exact at ε = 1: "
@@ -270,35 +238,28 @@ def exact_part(full: bool) -> list[str]:
                                                       if loss15[(sg, eps)][0] is not None else "not in range")
                         for sg in study.FIG15_SIGMAS for eps in study.EXACT_EPS) + ".", ""]
     # the critical force: the cusp by fold continuation against the theory as ε halves
-    epss = (0.04, 0.02, 0.01)
     kinds = ("primary", "superharmonic") if full else ("primary",)
     out += ["Critical force (the cusp of the folds, by fold continuation in (Ω, F0)) against the theory's, "
             "β = 0 (with the paper's β the theory has no cusp), τ = 0.4, F_c in the theory's units (the primary's "
             "F0/ε):", "", "| resonance | ε | exact F_c | theory F_c | difference | ratio to the next ε |",
             "|---|---|---|---|---|---|"]
     for kind in kinds:
-        rows_c, (fms, _, _) = study.exact_cusp_against_eps(kind, 0.4, epss)
-        diffs = [r[1] - fms for r in rows_c]
-        for i, r in enumerate(rows_c):
-            ratio = diffs[i] / diffs[i + 1] if i + 1 < len(diffs) and diffs[i + 1] else np.nan
-            out.append(f"| {kind} | {r[0]:g} | {r[1]:.5f} | {fms:.5f} | {diffs[i]:+.2e} | "
+        rows_c, fms = study.cusp_convergence(kind)
+        for e, fc, diff, ratio in rows_c:
+            out.append(f"| {kind} | {e:g} | {fc:.5f} | {fms:.5f} | {diff:+.2e} | "
                        + ("–" if not np.isfinite(ratio) else f"{ratio:.3f}") + " |")
-    lo14, hi14 = study.TAU_RANGES["fig14"]
-    t14, F14, _ = study.exact_critical_force_curve("primary", lo14, hi14, 7 if not full else 17, 1.0, 0.0)
-    ms14 = study.critical_forces(taus=tuple(t14), beta=0.0)
+    e14 = study.exact_fig14(full)
+    t14, F14, ms14 = e14["tau"], e14["exact"], e14["theory"]
     out += ["", "At the paper's coefficients (ε = 1), β = 0, the exact critical force of the primary resonance against "
             "the theory's: " + "; ".join(f"τ = {t:.2f}: {_fmt(a)} (theory {_fmt(b)})" for t, a, b in
-                                        zip(t14[::3], F14[::3], np.asarray(ms14)[::3])) + "."]
+                                        zip(t14[::3], F14[::3], ms14[::3])) + "."]
     if full:
-        _, Fp, _ = study.exact_critical_force_curve("primary", lo14, hi14, 17, 1.0, None)
         out.append("With the paper's β: " + ("no cusp found (no folds in any frequency response searched, F0 from "
-                                            "0.05 to 3)" if not np.any(np.isfinite(Fp)) else
-                                            f"F_c from {_fmt(np.nanmax(Fp))} to {_fmt(np.nanmin(Fp))}") + ".")
+                                            "0.05 to 3)" if not e14["paper_beta_cusp"] else
+                                            "F_c from {} to {}".format(*map(_fmt, e14["paper_beta_range"]))) + ".")
     # the verdict, from the numbers above
-    small = max(d["worst"] for (k, t, e), d in rows.items() if e == eps_s and np.isfinite(d["worst"]))
-    big = [(k, t, d) for (k, t, e), d in rows.items() if e == 1.0]
-    peaks = {(k, t): d["peak"] for (k, t, e), d in rows.items() if e == 1.0}
-    rises_exact = peaks[("primary", 0.4)] > peaks[("primary", 0.01)]
+    ex = study.exact_summary(rows)
+    small, big, peaks, rises_exact = ex["small"], ex["paper"], ex["peaks"], ex["rises"]
     out += ["", f"Verdict: at ε = {eps_s:g} the exact stable responses lie on the theory's within {small:.1%} (and "
             "the critical force differs by O(ε): the difference halves with ε). At the paper's coefficients "
             "(ε = 1) the theory is outside its range: "

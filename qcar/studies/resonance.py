@@ -377,3 +377,237 @@ def exact_against_theory(kind: str, resp, eps: float, feedback_sign: int = FIGUR
         if np.any(band & np.isfinite(err)):
             out["worst_band"] = float(np.max(err[band & np.isfinite(err)]))
     return out
+
+
+# ------------------------------------------------------------------ the verdicts of the report's Section 5
+#
+# The thresholds below say how a number of qcar's is held against the paper's figures; the report words them.
+
+FIG13_MARKER_SIGMAS = (-4.5, 2.5)
+"""σ range of Fig. 13's simulation markers (scaled units; ``quality`` sets their count)."""
+
+FIG16_MARKER_SIGMAS = (-3.5, 3.5)
+"""σ range of Fig. 16's simulation markers."""
+
+PEAK_CLAIM_TAU = 0.4
+"""The paper's claim "delay raises the primary peak" is read up to this delay (the end of its 0 < τ < 0.4)."""
+
+TAU_EDGE_TOL = 1e-9
+"""A τ within this of the end of Fig. 15's τ range lies at that end (the grid holds the end exactly)."""
+
+SUBHARMONIC_SIGMAS = (-5.0, 5.0)
+"""σ range over which the subharmonic claim and its folds are examined."""
+
+LATE_TAU = 2.4
+"""A delay beyond the σ = 0.425 branch's loss of stability (Fig. 15), where the DDE is asked whether it stays
+locked to the forcing."""
+
+LOCK_DRIFT = 1e-2
+"""A motion is locked to the forcing when its drift over the measuring window is below this share of its
+amplitude (as :func:`steady`)."""
+
+FIG17_TAUS = (0.0, 0.6, 1.2)
+"""The delays of Fig. 17 at which the superharmonic critical force is compared."""
+
+FIG13_AXIS_MARGIN = 1.1
+"""Fig. 13's peaks are within the paper's axis if at most this times its largest amplitude (a tenth for reading
+a curve's top off a printed axis)."""
+
+FIG14_RANGE_MARGINS = (0.8, 1.1)
+"""Fig. 14's F_c range, as read off its axis, widened by these factors below and above before comparing."""
+
+CUSP_EPS = (0.04, 0.02, 0.01)
+"""The ε at which the exact cusp is compared with the theory's (halving: an O(ε) difference halves too)."""
+
+EXACT_FC_POINTS = {False: 7, True: 17}
+"""Delays of the exact critical-force curve of Fig. 14 at ε = 1 (quick, ``full``)."""
+
+
+def validation_worst(full: bool = False) -> float:
+    """The worst |r_sim/r_theory − 1| of :func:`validation_table`."""
+    return max(r[5] for r in validation_table(full))
+
+
+def figure_marker_errors(full: bool = False) -> dict:
+    """:func:`marker_errors` of Figs. 13 and 16 at the figures' marker σ and run lengths: {"fig13", "fig16"}."""
+    _, nm, per = quality(full)
+    return {"fig13": marker_errors("primary", PRIMARY_TAUS, np.round(np.linspace(*FIG13_MARKER_SIGMAS, nm), 3),
+                                   int(per / MARKER_EPS)),
+            "fig16": marker_errors("superharmonic", PRIMARY_TAUS,
+                                   np.round(np.linspace(*FIG16_MARKER_SIGMAS, nm), 3), int(per / 3 / MARKER_EPS))}
+
+
+def decreasing(values) -> bool:
+    """Whether every value is finite and each is above the next."""
+    values = np.asarray(values, dtype=float)
+    return bool(np.all(np.isfinite(values)) and np.all(np.diff(values) < 0))
+
+
+def delay_claims() -> dict:
+    """The paper's claims "delay raises the primary peak and lowers F_c; 0 < τ < 0.4 is optimal", judged.
+
+    Returns
+    -------
+    dict
+        ``peaks`` (:func:`primary_peaks`), ``a_e`` (effective damping at ``CLAIM_TAUS``), ``fc_paper``,
+        ``fc_beta0`` (:func:`critical_forces` with the paper's β and with β = 0), ``rises`` (each peak up to
+        ``PEAK_CLAIM_TAU`` above the one before), ``peak_at_claim`` and ``a_e_at_claim`` (at ``PEAK_CLAIM_TAU``),
+        ``paper_cusp`` (a finite F_c with the paper's β somewhere), ``fc_falls`` (F_c with β = 0 finite and
+        decreasing), ``optimum`` ({σ: :func:`optimal_delay`} at ``FIG15_SIGMAS``), ``optimum_inside`` (every
+        smallest amplitude at a τ in the paper's optimal range) and ``optimum_at_edge`` (every one at the left end
+        of Fig. 15's τ range, within ``TAU_EDGE_TOL``), ``tau_edge`` (that end).
+    """
+    peaks = primary_peaks()
+    fc_paper = critical_forces()
+    fc_b0 = critical_forces(beta=0.0)
+    a_e = [float(theory.effective("primary", [0.0], figure_model(t), omega="tied")["a_e"][0]) for t in CLAIM_TAUS]
+    opt = {s: optimal_delay(s) for s in FIG15_SIGMAS}
+    lo15 = TAU_RANGES["fig15"][0]
+    lo_opt, hi_opt = paper.RESONANCE_PRINTED["optimal_tau"]
+    return {"peaks": peaks, "a_e": a_e, "fc_paper": fc_paper, "fc_beta0": fc_b0,
+            "rises": all(b[1] > a[1] for a, b in zip(peaks, peaks[1:]) if b[0] <= PEAK_CLAIM_TAU),
+            "peak_at_claim": [p for p in peaks if p[0] == PEAK_CLAIM_TAU][0][1],
+            "a_e_at_claim": a_e[CLAIM_TAUS.index(PEAK_CLAIM_TAU)],
+            "paper_cusp": bool(np.any(np.isfinite(fc_paper))), "fc_falls": decreasing(fc_b0),
+            "optimum": opt, "tau_edge": lo15,
+            "optimum_inside": all(lo_opt < o["tau_min"] <= hi_opt for o in opt.values()),
+            "optimum_at_edge": all(abs(o["tau_min"] - lo15) < TAU_EDGE_TOL for o in opt.values())}
+
+
+def subharmonic_folds(n: int = 2001) -> list[dict]:
+    """The saddle-node points of the subharmonic branches over ``SUBHARMONIC_SIGMAS`` at Fig. 18's τ."""
+    return theory.saddle_nodes("subharmonic", figure_model(FIG18_TAU), *SUBHARMONIC_SIGMAS, n=n, omega="resonant")
+
+
+def subharmonic_claim(rows) -> dict:
+    """The claim "appropriate feedback removes the subharmonic response" over :func:`subharmonic_existence`'s
+    rows: ``removed`` (labels with no nontrivial branch and a stable r = 0) and ``isola`` (labels of the sign
+    readings whose gains make r = 0 unstable while nontrivial branches exist)."""
+    return {"removed": [lab for lab, span, _, _, triv in rows if span is None and triv],
+            "isola": [lab for lab, span, _, _, triv in rows if span is not None and not triv and "sign" in lab]}
+
+
+def late_lock(full: bool = False) -> bool:
+    """Whether the DDE at τ = ``LATE_TAU``, σ = 0.425 is locked to the forcing (drift below ``LOCK_DRIFT`` of the
+    amplitude for some start)."""
+    _, _, per = quality(full)
+    _, a_l, d_l = tau_markers("primary", 0.425, (LATE_TAU,), int(per / MARKER_EPS))
+    return bool(np.any(d_l[0] < LOCK_DRIFT * a_l[0]))
+
+
+def superharmonic_peaks(full: bool = False) -> list[tuple]:
+    """(τ, largest amplitude, its σ) of the superharmonic response over Fig. 16's σ range, per ``PRIMARY_TAUS``."""
+    n, _, _ = quality(full)
+    out = []
+    for t in PRIMARY_TAUS:
+        fr = response_curve("superharmonic", t, *SIGMA_RANGES["fig16"], n)
+        r = np.where(np.isfinite(fr.r), fr.r, -np.inf)
+        i = np.unravel_index(np.argmax(r), r.shape)
+        out.append((t, float(r[i]), float(fr.sigma[i[0]])))
+    return out
+
+
+def figure_verdicts(full: bool = False, claims: dict | None = None) -> dict:
+    """Figs. 13-18 against what the paper's figures show (``qcar.paper.RESONANCE_PRINTED``).
+
+    Returns
+    -------
+    dict
+        ``fig13`` (the peak rises and stays within ``FIG13_AXIS_MARGIN`` of the paper's axis), ``fig14_in_range``
+        (every F_c with β = 0 inside Fig. 14's range widened by ``FIG14_RANGE_MARGINS``), ``fig14_printed``
+        (Eq. (25) as printed at τ = 0.01), ``p16`` (:func:`superharmonic_peaks`), ``fig16_right`` (the peak higher
+        and at larger σ at the second τ), ``fig16_top`` (the largest peak), ``fig16_below_axis`` (it stays below
+        the paper's axis), ``fig16_axis_ratio`` (the paper's axis top over it), ``f17``, ``f17_beta0``, ``f17_printed`` (F_c
+        at ``FIG17_TAUS``: derived with the paper's β and β = 0, printed Eq. (31)), ``fig17_hit`` (some F_c inside
+        the paper's range), ``folds`` (:func:`subharmonic_folds`), ``fig18_in_window`` (a fold inside the paper's
+        window), ``locked`` (:func:`late_lock`).
+    """
+    c = delay_claims() if claims is None else claims
+    P = paper.RESONANCE_PRINTED
+    fc_b0 = c["fc_beta0"]
+    f17 = critical_forces(taus=FIG17_TAUS, kind="superharmonic")
+    f17b = critical_forces(taus=FIG17_TAUS, beta=0.0, kind="superharmonic")
+    pr17 = np.array([theory.printed_critical_force("superharmonic", figure_model(t), omega="resonant")
+                     for t in FIG17_TAUS])
+    p16 = superharmonic_peaks(full)
+    top16 = max(rp for _, rp, _ in p16)
+    lo14, hi14 = FIG14_RANGE_MARGINS
+    in14 = np.isfinite(fc_b0) & (fc_b0 >= P["fig14_Fc"][0] * lo14) & (fc_b0 <= P["fig14_Fc"][1] * hi14)
+    allfc = np.concatenate([f17, f17b, pr17])
+    hit17 = np.isfinite(allfc) & (allfc >= P["fig17_Fc"][0]) & (allfc <= P["fig17_Fc"][1])
+    folds = subharmonic_folds()
+    w = P["fig18_window"]
+    top13 = P["fig13_rmax"] * FIG13_AXIS_MARGIN
+    return {"fig13": bool(c["rises"] and c["peaks"][0][1] <= top13 and c["peak_at_claim"] <= top13),
+            "fig14_in_range": bool(np.all(in14)),
+            "fig14_printed": theory.printed_critical_force("primary", figure_model(0.01)),
+            "p16": p16, "fig16_top": top16, "fig16_right": p16[1][2] > p16[0][2] and p16[1][1] > p16[0][1],
+            "fig16_below_axis": bool(top16 < P["fig16_r"][0]), "fig16_axis_ratio": P["fig16_r"][1] / top16,
+            "f17": f17, "f17_beta0": f17b, "f17_printed": pr17, "fig17_hit": bool(np.any(hit17)),
+            "folds": folds, "fig18_in_window": any(w[0] <= d["sigma"] <= w[1] for d in folds),
+            "locked": late_lock(full)}
+
+
+def fig18_folds(full: bool = False) -> dict:
+    """Fig. 18's subharmonic folds (σ): ``theory`` over :func:`fig18_window`, and per ε of ``EXACT_EPS`` the
+    exact ones (sorted) and whether the exact branches hold a closed one (an isola): {eps: (folds, closed)}."""
+    lo18, hi18 = fig18_window(full)
+    ms18 = [d["sigma"] for d in theory.saddle_nodes("subharmonic", figure_model(FIG18_TAU), lo18, hi18,
+                                                    omega="resonant")]
+    exact = {}
+    for eps in EXACT_EPS:
+        resp = exact_response("subharmonic", FIG18_TAU, lo18, hi18, eps, full=full)
+        exact[eps] = (sorted(float(exact_sigma("subharmonic", bp.parameter, eps)) for bp in resp.bifurcations
+                             if bp.bifurcation == "fold" and bp.orbit.multiple == 3),
+                      any(b.closed for b in resp.branches))
+    return {"theory": ms18, "exact": exact}
+
+
+def fig15_losses(full: bool = False) -> dict:
+    """Where the stable branch of Fig. 15 is lost along τ: {(σ, ε): (τ, bifurcation) or (None, None)} for the
+    exact curves, and ``theory`` {σ: τ} (:func:`optimal_delay`)."""
+    lo15, hi15 = TAU_RANGES["fig15"]
+    loss = {}
+    for sg in FIG15_SIGMAS:
+        for eps in EXACT_EPS:
+            br = exact_tau_curve(sg, eps, lo15, hi15, full).branches[0]
+            ev = [bp for bp in br.bifurcations]
+            loss[(sg, eps)] = (ev[0].parameter, ev[0].bifurcation) if ev else (None, None)
+    return {"exact": loss, "theory": {sg: optimal_delay(sg)["tau_unstable"] for sg in FIG15_SIGMAS}}
+
+
+def cusp_convergence(kind: str, tau: float = 0.4, epss=CUSP_EPS) -> tuple:
+    """(rows, theory F_c): the exact cusp against ε (:func:`exact_cusp_against_eps`, β = 0), each row (ε, exact
+    F_c, exact − theory, ratio of that difference to the next ε's; nan for the last or a zero next difference)."""
+    rows_c, (fms, _, _) = exact_cusp_against_eps(kind, tau, tuple(epss))
+    diffs = [r[1] - fms for r in rows_c]
+    out = []
+    for i, r in enumerate(rows_c):
+        ratio = diffs[i] / diffs[i + 1] if i + 1 < len(diffs) and diffs[i + 1] else np.nan
+        out.append((r[0], r[1], diffs[i], ratio))
+    return out, fms
+
+
+def exact_fig14(full: bool = False) -> dict:
+    """Fig. 14 at ε = 1, β = 0: ``tau``, ``exact`` and ``theory`` F_c at ``EXACT_FC_POINTS`` delays; with
+    ``full`` also ``paper_beta`` (the exact F_c with the paper's β), ``paper_beta_cusp`` (a finite one somewhere)
+    and ``paper_beta_range`` (nanmax, nanmin)."""
+    lo14, hi14 = TAU_RANGES["fig14"]
+    t14, F14, _ = exact_critical_force_curve("primary", lo14, hi14, EXACT_FC_POINTS[bool(full)], 1.0, 0.0)
+    out = {"tau": t14, "exact": F14, "theory": np.asarray(critical_forces(taus=tuple(t14), beta=0.0))}
+    if full:
+        _, Fp, _ = exact_critical_force_curve("primary", lo14, hi14, EXACT_FC_POINTS[True], 1.0, None)
+        cusp = bool(np.any(np.isfinite(Fp)))
+        out.update(paper_beta=Fp, paper_beta_cusp=cusp,
+                   paper_beta_range=(np.nanmax(Fp), np.nanmin(Fp)) if cusp else None)
+    return out
+
+
+def exact_summary(rows: dict) -> dict:
+    """Over {(kind, τ, ε): :func:`exact_against_theory`}: ``small`` (the worst finite difference at
+    ε = ``MARKER_EPS``), ``paper`` [(kind, τ, dict)] at ε = 1, ``peaks`` {(kind, τ): exact peak at ε = 1} and
+    ``rises`` (the exact primary peak at ε = 1 higher at τ = 0.4 than at τ = 0.01)."""
+    small = max(d["worst"] for (k, t, e), d in rows.items() if e == MARKER_EPS and np.isfinite(d["worst"]))
+    big = [(k, t, d) for (k, t, e), d in rows.items() if e == 1.0]
+    peaks = {(k, t): d["peak"] for (k, t, e), d in rows.items() if e == 1.0}
+    return {"small": small, "paper": big, "peaks": peaks, "rises": peaks[("primary", 0.4)] > peaks[("primary", 0.01)]}
