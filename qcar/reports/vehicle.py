@@ -58,13 +58,13 @@ def markdown(res, files: dict) -> str:
     resp = res.response
     summary = [
         f"- **Linear stability**: the equilibrium is **{'stable' if stable else 'unstable'}** under the feedback "
-        f"(rightmost root μ = {mu.real:.4g} {mu.imag:+.4g}i; margin {-res.roots.spectral_abscissa:.3g}, i.e. "
-        f"perturbations {'decay' if stable else 'grow'} like e^({res.roots.spectral_abscissa * v.omega:.3g} t/s)).",
+        f"(rightmost root μ = {mu.real:.4g} {mu.imag:+.4g}i; margin {res.margin:.3g}, i.e. "
+        f"perturbations {'decay' if stable else 'grow'} like e^({res.growth_rate_per_s:.3g} t/s)).",
     ]
     if mel["applicable"]:
         summary.append(f"- **Horseshoe chaos (Melnikov)**: possible above a road amplitude of "
                        f"**{_mm(mel['road_amplitude_m'])}** at this road frequency"
-                       + (f"; the road's {_mm(abs(v.A))} is {'above' if mel.get('horseshoes_possible') else 'below'}"
+                       + (f"; the road's {_mm(res.road_amplitude_m)} is {'above' if mel.get('horseshoes_possible') else 'below'}"
                           " it." if v.has_road else "."))
     else:
         summary.append("- **Horseshoe chaos (Melnikov)**: not applicable — this car has a hardening spring (λ ≥ 0), "
@@ -104,9 +104,8 @@ def markdown(res, files: dict) -> str:
               "Rightmost roots of the characteristic equation (9) at the car's gains and delay "
               "(in 1/s: multiply by ω):", "", "| Re μ | Im μ | residual | Re μ·ω (1/s) | Im μ·ω/2π (Hz) |",
               "|---|---|---|---|---|"]
-    for z, e in zip(res.roots.roots, res.roots.residuals):
-        lines.append(f"| {z.real:.6g} | {z.imag:.6g} | {e:.1e} | {z.real * v.omega:.4g} | "
-                     f"{abs(z.imag) * v.omega / (2 * math.pi):.4g} |")
+    for re, im, e, re_si, hz in res.roots_si:
+        lines.append(f"| {re:.6g} | {im:.6g} | {e:.1e} | {re_si:.4g} | {hz:.4g} |")
     ch = res.chart
     lines += ["", f"![stability chart]({files['chart']})", "",
               f"*The stability chart at the car's delay τ = {m.tau:.3g}: shaded, the gains (b1, b2) for which the "

@@ -71,6 +71,28 @@ class VehicleStudy:
     def stable(self) -> bool:
         return bool(self.roots.spectral_abscissa < 0)
 
+    @property
+    def margin(self) -> float:
+        """Stability margin −max Re μ (dimensionless time)."""
+        return -self.roots.spectral_abscissa
+
+    @property
+    def growth_rate_per_s(self) -> float:
+        """max Re μ in 1/s (t = ωT): perturbations grow (decay, if negative) like e^(rate · T)."""
+        return self.roots.spectral_abscissa * self.vehicle.omega
+
+    @property
+    def roots_si(self) -> list[tuple]:
+        """The rightmost roots with their units: [(Re μ, Im μ, residual, Re μ·ω in 1/s, |Im μ|·ω/2π in Hz)]."""
+        w = self.vehicle.omega
+        return [(z.real, z.imag, e, z.real * w, abs(z.imag) * w / (2 * math.pi))
+                for z, e in zip(self.roots.roots, self.roots.residuals)]
+
+    @property
+    def road_amplitude_m(self) -> float:
+        """The road's amplitude |A|, m."""
+        return abs(self.vehicle.A)
+
     def to_json(self) -> dict:
         mu = self.roots.roots[0]
         out = {
