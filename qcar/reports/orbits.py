@@ -66,7 +66,7 @@ def section(out_dir, full: bool = False) -> str:
                      f"F0 = {fold.F0:.4f} (hysteresis).")
         if pd is not None:
             text += f" The asymmetric orbit period-doubles at F0 = {pd.F0:.4f}."
-        text += (f" The Melnikov threshold F0c = {c.F0c:.4f} is {abs(c.loss_lag):.1%} "
+        text += (f" The Melnikov threshold F0c = {c.F0c:.4f} is {c.loss_distance:.1%} "
                  f"{'below' if c.melnikov_first else 'above'} it")
         if c.erosion_onset is not None and math.isfinite(c.erosion_onset):
             text += f"; the safe basin starts to erode at F0 in {_bracket(c, c.erosion_onset)}"

@@ -129,6 +129,11 @@ class Section4Case:
         return math.nan if self.loss is None else self.loss.F0 / self.F0c - 1
 
     @property
+    def loss_distance(self) -> float:
+        """|:attr:`loss_lag`|: how far F0c lies from the loss of the orbit from rest, as a share of F0c."""
+        return abs(self.loss_lag)
+
+    @property
     def melnikov_first(self):
         """Whether F0c lies below the loss of the orbit from rest (the global event comes first); None without
         a loss."""
