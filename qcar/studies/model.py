@@ -47,13 +47,14 @@ def hysteresis_loop(amplitude, omega_ratio=SECTION4_OMEGA, n=721, physical=None)
     return y, _gen.damper_force(y, ydot, phys["k2"], phys["C1"], phys["C2"])
 
 
-def loop_summary(amplitudes=AMPLITUDES_M) -> dict:
+def loop_summary(amplitudes=AMPLITUDES_M, physical=None) -> dict:
     """The loops of :func:`hysteresis_loop` at ``amplitudes``: ``peak`` (the largest |Fh| over them, N) and
     ``areas`` (the area each encloses in the (y, Fh) plane, J, by the trapezoidal rule over one period).
 
-    A loop encloses area when the damper force is not a function of y alone (C1, C2 ≠ 0).
+    A loop encloses area when the damper force is not a function of y alone (C1, C2 ≠ 0). ``physical``: as
+    :func:`hysteresis_loop`'s (default the paper's car, or the one in use).
     """
-    loops = [hysteresis_loop(a) for a in amplitudes]
+    loops = [hysteresis_loop(a, physical=physical) for a in amplitudes]
     peak = max(float(abs(f).max()) for _, f in loops)
     areas = [abs(float(sum((y[1:] - y[:-1]) * (f[1:] + f[:-1]) / 2))) for y, f in loops]
     return {"peak": peak, "areas": areas}

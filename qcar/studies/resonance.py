@@ -443,6 +443,24 @@ def decreasing(values) -> bool:
     return bool(np.all(np.isfinite(values)) and np.all(np.diff(values) < 0))
 
 
+def peak_rises(peaks, up_to: float = PEAK_CLAIM_TAU) -> bool:
+    """Whether each peak (τ, r, σ) up to τ = ``up_to`` is above the one before (the peaks in order of τ)."""
+    return all(b[1] > a[1] for a, b in zip(peaks, peaks[1:]) if b[0] <= up_to)
+
+
+def optimum_inside(opt: dict, window=None) -> bool:
+    """Whether every smallest amplitude of {σ: :func:`optimal_delay`} lies at a τ in ``window`` = (lo, hi], the
+    paper's optimal range by default."""
+    lo, hi = paper.RESONANCE_PRINTED["optimal_tau"] if window is None else window
+    return all(lo < o["tau_min"] <= hi for o in opt.values())
+
+
+def optimum_at_edge(opt: dict, edge: float) -> bool:
+    """Whether every smallest amplitude of {σ: :func:`optimal_delay`} lies at τ = ``edge`` (within
+    ``TAU_EDGE_TOL``)."""
+    return all(abs(o["tau_min"] - edge) < TAU_EDGE_TOL for o in opt.values())
+
+
 def delay_claims() -> dict:
     """The paper's claims "delay raises the primary peak and lowers F_c; 0 < τ < 0.4 is optimal", judged.
 
@@ -463,15 +481,12 @@ def delay_claims() -> dict:
     a_e = [float(theory.effective("primary", [0.0], figure_model(t), omega="tied")["a_e"][0]) for t in CLAIM_TAUS]
     opt = {s: optimal_delay(s) for s in FIG15_SIGMAS}
     lo15 = TAU_RANGES["fig15"][0]
-    lo_opt, hi_opt = paper.RESONANCE_PRINTED["optimal_tau"]
-    return {"peaks": peaks, "a_e": a_e, "fc_paper": fc_paper, "fc_beta0": fc_b0,
-            "rises": all(b[1] > a[1] for a, b in zip(peaks, peaks[1:]) if b[0] <= PEAK_CLAIM_TAU),
+    return {"peaks": peaks, "a_e": a_e, "fc_paper": fc_paper, "fc_beta0": fc_b0, "rises": peak_rises(peaks),
             "peak_at_claim": [p for p in peaks if p[0] == PEAK_CLAIM_TAU][0][1],
             "a_e_at_claim": a_e[CLAIM_TAUS.index(PEAK_CLAIM_TAU)],
             "paper_cusp": bool(np.any(np.isfinite(fc_paper))), "fc_falls": decreasing(fc_b0),
             "optimum": opt, "tau_edge": lo15,
-            "optimum_inside": all(lo_opt < o["tau_min"] <= hi_opt for o in opt.values()),
-            "optimum_at_edge": all(abs(o["tau_min"] - lo15) < TAU_EDGE_TOL for o in opt.values())}
+            "optimum_inside": optimum_inside(opt), "optimum_at_edge": optimum_at_edge(opt, lo15)}
 
 
 def subharmonic_folds(n: int = 2001) -> list[dict]:
