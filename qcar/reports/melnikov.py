@@ -20,7 +20,7 @@ def _u(sign) -> str:
 def section(out_dir, full: bool = False) -> str:
     """Markdown body for Section 4's Melnikov analysis (fig4.png, fig5.png, fig6*.png assumed in ``out_dir``).
 
-    Every number is computed here from ``qcar.studies.melnikov``; the printed
+    Every number and verdict comes from ``qcar.studies.melnikov``; the printed
     registry's symbolic verdicts are in the report's verify table and errata.md.
     """
     m = study.paper_model()
