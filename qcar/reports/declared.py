@@ -59,15 +59,14 @@ def markdown(res, files: dict) -> str:
     else:
         lines.append(f"- primary resonance: {res.response_reason}.")
     if res.basin is not None:
-        lines.append(f"- safe basin: {100 * float(res.basin.safe.mean()):.1f} % of the window stays within "
+        lines.append(f"- safe basin: {100 * res.safe_fraction:.1f} % of the window stays within "
                      f"|y1| <= {res.basin.escape:g}.")
     else:
         lines.append(f"- safe basin: {res.basin_reason}.")
     if res.chart is not None:
-        total = sum(res.hopf_counts.values())
-        counts = ", ".join(f"{100 * n / total:.0f} % {k}" for k, n in res.hopf_counts.items() if n) or "no Hopf curve"
+        shares = ", ".join(f"{100 * x:.0f} % {k}" for k, x in res.hopf_shares.items()) or "no Hopf curve in the box"
         lines.append(f"- stability chart at τ = {res.chart.tau:g}: stable area {res.chart.stable_area:.4g} in "
-                     f"(b1, b2); the cycles born on its Hopf curves (F0 = 0): {counts} of {total} curve points.")
+                     f"(b1, b2); the cycles born on its Hopf curves (F0 = 0): {shares} of the curves' points.")
     if res.melnikov is not None:
         lines.append(f"- Melnikov threshold ({res.melnikov.structure}): F0c = {res.melnikov.F0c:.6g} at "
                      f"Ω = {m.Omega:g} (F0 = {m.F0:g}).")

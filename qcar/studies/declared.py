@@ -84,6 +84,17 @@ class DeclaredStudy:
         return {} if self.hopf is None else self.hopf.counts()
 
     @property
+    def hopf_shares(self) -> dict:
+        """The fraction of the Hopf curves' points of each criticality (empty without Hopf curves)."""
+        total = sum(self.hopf_counts.values())
+        return {k: n / total for k, n in self.hopf_counts.items() if n} if total else {}
+
+    @property
+    def safe_fraction(self) -> float | None:
+        """The fraction of the basin's window that stays within the escape radius (None without a basin)."""
+        return None if self.basin is None else float(np.mean(self.basin.safe))
+
+    @property
     def motion(self) -> str:
         """The verdict of the Lyapunov exponent: "escaped", "chaotic" (its 95 % interval above 0), "regular"
         (below 0: the motion settles on a periodic response or the equilibrium) or "undecided"."""
@@ -137,7 +148,7 @@ class DeclaredStudy:
                           {"kind": "primary", "method": "first-order averaging", "points": self.response.points(),
                            "checks": self.checks, "averaging_agrees": self.averaging_agrees}),
             "resonance_reason": self.response_reason,
-            "basin": None if self.basin is None else {"safe_fraction": float(np.mean(self.basin.safe)),
+            "basin": None if self.basin is None else {"safe_fraction": self.safe_fraction,
                                                       "escape": self.basin.escape, "window": list(self.basin.window)},
             "basin_reason": self.basin_reason,
             "chart": None if self.chart is None else {"tau": self.chart.tau, "b1_range": list(self.chart.b1_range),
