@@ -135,7 +135,7 @@ def make_fig13(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 13: primary-resonance frequency response, τ = 0.01 and 0.4, both feedback signs."""
     n, nm, per = study.quality(full)
     lo, hi = study.SIGMA_RANGES["fig13"]
-    ms = np.round(np.linspace(-4.5, 2.5, nm), 3)
+    ms = np.round(np.linspace(*study.FIG13_MARKER_SIGMAS, nm), 3)
     fig, axs = new_figure(1, 3, figsize=(17.0, 4.6))
     _frequency_panel(axs[0], "primary", study.PRIMARY_TAUS, lo, hi, n, FIGURE_FEEDBACK_SIGN, ms,
                      int(per / study.MARKER_EPS), full=full)
@@ -250,7 +250,7 @@ def make_fig16(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 16: superharmonic frequency response, τ = 0.01 and 0.4."""
     n, nm, per = study.quality(full)
     lo, hi = study.SIGMA_RANGES["fig16"]
-    ms = np.round(np.linspace(-3.5, 3.5, nm), 3)
+    ms = np.round(np.linspace(*study.FIG16_MARKER_SIGMAS, nm), 3)
     fig, (ax, ax2) = new_figure(1, 2, figsize=(12.5, 4.8))
     _frequency_panel(ax, "superharmonic", study.PRIMARY_TAUS, lo, hi, n, FIGURE_FEEDBACK_SIGN, ms,
                      int(per / 3 / study.MARKER_EPS), full=full)
