@@ -133,6 +133,24 @@ def register(sub):
     add_limit_options(h)
     h.set_defaults(func=run_hopf)
 
+    mg = ss.add_parser("margin", help="the delay margin: the delays at which y = 0 changes stability",
+                       description="At fixed gains, the delays at which a pair of characteristic roots of Eq. (9) "
+                                   "crosses the imaginary axis (at the frequencies where |mu^2 + alpha mu + 1| = "
+                                   "|b1 + b2 mu| on mu = i omega), the stable delay windows, and the delay margin: "
+                                   "the first delay at which a stable equilibrium loses stability (0 if unstable "
+                                   "without delay, none if no delay destabilises it). With --vehicle, in ms.")
+    add_model_options(mg, ("alpha", "b1", "b2", "feedback_sign"), required=("b1", "b2"), declared=True,
+                      title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's)")
+    mg.add_argument("--tau-max", type=finite_float, default=None,
+                    help="longest delay considered (model units; default: 12 crossings of every crossing frequency)")
+    add_output_options(mg, csv="the crossings (tau, omega, direction; with --vehicle also delay_ms, frequency_hz)",
+                       png="the rightmost root's real part against the delay, the switches marked",
+                       json_schema='{"margin", "margin_ms" (--vehicle), "stable_at_zero", "unstable_at_zero", '
+                                   '"windows": [[lo, hi]], "crossings": [{"tau", "omega", "direction"}], '
+                                   '"tau_max", "static_root"}')
+    add_limit_options(mg)
+    mg.set_defaults(func=run_margin)
+
 
 def run_roots(args):
     from qcar.stability import rightmost_roots
@@ -259,3 +277,43 @@ def _hopf_line(k, cv) -> str:
                 parts.append(f"{lab[start]} for omega in [{om[start]:.4g}, {om[i - 1]:.4g}]{onset}")
             start = i
     return f"Hopf curve {k}: " + "; ".join(parts)
+
+
+def run_margin(args):
+    from qcar.stability import delay_margin
+
+    csv, png = output_paths(args)
+    model = model_from_args(args)
+    res = delay_margin(model, tau_max=args.tau_max)
+    out = res.to_json()
+    scale = None                       # model time per second of the car
+    if getattr(args, "vehicle", None) is not None:
+        from qcar.commands._common import vehicle_of
+
+        scale = vehicle_of(args).dimensionless()["omega"]
+        out["margin_ms"] = None if res.margin is None else 1000.0 * res.margin / scale
+        for c in out["crossings"]:
+            c.update(delay_ms=1000.0 * c["tau"] / scale, frequency_hz=c["omega"] * scale / (2 * 3.141592653589793))
+    if csv is not None:
+        from qcar.io import write_csv
+
+        cols = ("tau", "omega", "direction") + (("delay_ms", "frequency_hz") if scale else ())
+        write_csv(csv, cols, [[c[k] for k in cols] for c in out["crossings"]])
+    if png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.results import delay_margin_figure
+
+        save_figure(delay_margin_figure(res, model, scale), png)
+    if args.json:
+        print_json(out)
+        return 0
+    unit = (lambda t: f"{1000 * t / scale:.4g} ms") if scale else (lambda t: f"tau = {t:.6g}")
+    if res.margin is None:
+        say(f"stable for every delay up to {unit(res.tau_max)}: no crossing frequency destabilises it")
+    elif res.margin == 0.0:
+        say(f"unstable without delay ({res.unstable_at_zero} roots with Re mu > 0)")
+    else:
+        say(f"delay margin: {unit(res.margin)} (stable for shorter delays)")
+    for lo, hi in res.windows:
+        say(f"  stable for delays in [{unit(lo)}, {unit(hi)}]")
+    return 0

@@ -171,3 +171,31 @@ def road_time_series(sim, vehicle):
     ax.set_title(f"driven by the road from rest ({sim['road_frequency_hz']:.3g} Hz); steady amplitude "
                  f"{1e3 * sim['steady_amplitude_m']:.3g} mm" + (" — escaped" if sim["escaped"] else ""), fontsize=9)
     return fig
+
+
+def delay_margin_figure(res, model, scale=None):
+    """The rightmost characteristic root's real part against the delay, the stability switches of a
+    :class:`qcar.stability.DelayMargin` marked (``scale``: the car's ω in rad/s, to draw the delay in ms)."""
+    import numpy as np
+
+    from qcar.stability import rightmost_roots
+
+    taus = np.linspace(0.0, res.tau_max, 160)
+    re = [rightmost_roots(model.replace(tau=float(t)), count=2).spectral_abscissa for t in taus]
+    x = (lambda t: 1000.0 * np.asarray(t) / scale) if scale else (lambda t: np.asarray(t))
+    fig, ax = new_figure(figsize=(7.0, 4.2))
+    ax.plot(x(taus), re, color="black", lw=1.4, label="rightmost Re μ (spectral)")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    for lo, hi in res.windows:
+        ax.axvspan(x(lo), x(hi), color="tab:green", alpha=0.15, lw=0)
+    for c in res.crossings:
+        ax.axvline(x(c.tau), color="tab:red" if c.direction > 0 else "tab:blue", lw=0.8, ls=":")
+    if res.margin:
+        ax.axvline(x(res.margin), color="tab:red", lw=1.6, label=f"delay margin {float(x(res.margin)):.4g}"
+                   + (" ms" if scale else ""))
+    ax.set_xlabel("controller delay (ms)" if scale else "τ")
+    ax.set_ylabel("max Re μ")
+    ax.set_title(f"Delay margin: stable windows shaded (red: a pair destabilises, blue: it returns)\n"
+                 f"{model_line(model)}", fontsize=9)
+    ax.legend(fontsize=8)
+    return fig

@@ -61,6 +61,17 @@ def markdown(res, files: dict) -> str:
         f"(rightmost root μ = {mu.real:.4g} {mu.imag:+.4g}i; margin {res.margin:.3g}, i.e. "
         f"perturbations {'decay' if stable else 'grow'} like e^({res.growth_rate_per_s:.3g} t/s)).",
     ]
+    if res.delay is not None:
+        windows = ", ".join(f"{lo:.4g}–{hi:.4g} ms" for lo, hi in res.stable_delay_windows_ms)
+        if res.delay_margin_ms is None:
+            line = "no delay destabilises the car at these gains"
+        elif res.delay_margin_ms == 0:
+            line = "the car is unstable at these gains even without delay"
+        else:
+            line = (f"the car stays stable at these gains for controller delays up to **{res.delay_margin_ms:.4g} ms** "
+                    f"(its delay is {1000 * v.delay:.4g} ms)")
+        summary.append(f"- **Delay margin**: {line}" + (f"; stable delay windows: {windows}" if windows else "")
+                       + " (qcar.stability.delay_margin).")
     if mel["applicable"]:
         summary.append(f"- **Horseshoe chaos (Melnikov)**: possible above a road amplitude of "
                        f"**{_mm(mel['road_amplitude_m'])}** at this road frequency"

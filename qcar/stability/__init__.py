@@ -14,7 +14,8 @@ Modules, one per job
 * ``qcar.stability.characteristic``: p(μ) and p′(μ) of the model, bound by name;
 * ``qcar.stability.roots``: the rightmost roots (pseudospectral, Newton);
 * ``qcar.stability.counts``: the unstable-root count (argument principle);
-* ``qcar.stability.charts``: the D-subdivision curves, charts and stable areas.
+* ``qcar.stability.charts``: the D-subdivision curves, charts and stable areas;
+* ``qcar.stability.margin``: the delay margin and the stability switches in the delay at fixed gains.
 
 Every public name is importable from ``qcar.stability`` itself.  The BLAS
 thread control the root finder runs under is ``qcar.limits.one_blas_thread``.
@@ -60,9 +61,10 @@ from __future__ import annotations
 from qcar.stability.charts import (BoundaryCurve, StabilityChart, StableArea, boundary_curves, crossing_direction,
                                    hopf_curve_step, spectral_check, stability_chart, stable_area)
 from qcar.stability.counts import unstable_root_count
+from qcar.stability.margin import Crossing, DelayMargin, delay_margin
 from qcar.stability.roots import (RootsNotConverged, RootsResult, chebyshev_differentiation, generator_matrix,
                                   rightmost_roots, unstable_roots_spectral)
 
-__all__ = ["BoundaryCurve", "RootsNotConverged", "RootsResult", "StabilityChart", "StableArea", "boundary_curves",
+__all__ = ["Crossing", "DelayMargin", "delay_margin", "BoundaryCurve", "RootsNotConverged", "RootsResult", "StabilityChart", "StableArea", "boundary_curves",
            "chebyshev_differentiation", "crossing_direction", "generator_matrix", "hopf_curve_step", "rightmost_roots",
            "spectral_check", "stability_chart", "stable_area", "unstable_root_count", "unstable_roots_spectral"]

@@ -66,6 +66,22 @@ class VehicleStudy:
     response: dict = field(default_factory=dict)
     exact: dict = field(default_factory=dict)
     simulation: dict = field(default_factory=dict)
+    delay: object = None           # qcar.stability.DelayMargin at the car's gains (None without a controller)
+
+    @property
+    def delay_margin_ms(self) -> float | None:
+        """The controller's delay margin in ms: the longest delay for which the car is stable at its gains
+        (None where no delay destabilises it, or without a controller; 0 if unstable without delay)."""
+        if self.delay is None or self.delay.margin is None:
+            return None
+        return 1000.0 * self.delay.margin / self.vehicle.omega
+
+    @property
+    def stable_delay_windows_ms(self) -> list:
+        """Every stable delay interval [lo, hi] in ms up to the last crossing followed (stability switches)."""
+        if self.delay is None:
+            return []
+        return [[1000.0 * lo / self.vehicle.omega, 1000.0 * hi / self.vehicle.omega] for lo, hi in self.delay.windows]
 
     @property
     def stable(self) -> bool:
@@ -99,7 +115,9 @@ class VehicleStudy:
             "vehicle": self.vehicle.source,
             "stability": {"stable": self.stable, "rightmost": [float(mu.real), float(mu.imag)],
                           "margin": float(-self.roots.spectral_abscissa),
-                          "margin_per_s": float(-self.roots.spectral_abscissa * self.vehicle.omega)},
+                          "margin_per_s": float(-self.roots.spectral_abscissa * self.vehicle.omega),
+                          "delay_margin_ms": self.delay_margin_ms,
+                          "stable_delay_windows_ms": self.stable_delay_windows_ms},
             "melnikov": dict(self.melnikov),
             "basin": {"safe_fraction": (float(self.basin_measures["safe_fraction"]) if self.basin_measures
                                         else None),
@@ -279,6 +297,8 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
         simulation = road_response(v, model, radius)
     roots, chart = _linear_stability(v, model, chart_grid)
     res = VehicleStudy(vehicle=v, model=model, roots=roots, chart=chart, melnikov=_melnikov_part(v, model))
+    if v.has_control:
+        res.delay = stability.delay_margin(model)
     res.escape_m, res.escape_rule = radius, rule
     if basin is not None:
         res.basin, res.basin_measures = basin, basins.basin_measures(basin.safe, basin.window)
