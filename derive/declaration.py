@@ -670,3 +670,229 @@ def averaging_functions(model: Declaration) -> list:
                      summary="The averages S(r) = <h sin psi>, C(r) = <h cos psi> of the declared terms and the "
                              "feedback.", equation=eq, returns=("S", "C")),
     ]
+
+
+# ------------------------------------------------------------------------------------------ hard forcing
+
+_THETA = sp.Symbol("theta", real=True)
+_GAMMA = sp.Symbol("gamma", real=True)
+
+HARD_NOT_SMOOTH = ("the superharmonic and subharmonic resonances are derived for smooth terms only: with a "
+                   "non-smooth term (y*|y|, v*|v|) the average over the two-frequency motion has every harmonic of "
+                   "the slow phase, so its steady states are not the roots of one polynomial in r")
+"""Why a declared model with a non-smooth term has no hard-forced resonance (the API and the CLI say it)."""
+
+
+def hard_forced_amplitude() -> sp.Expr:
+    """X of the non-resonant forced response X sin(Ω t) of y'' + y = F0 sin(Ω t): X = F0/(1 − Ω²) (= 2Λ)."""
+    X = sp.Symbol("X")
+    yf = X * sp.sin(Omega * t)
+    rest = sp.expand(sp.diff(yf, t, 2) + yf - F0 * sp.sin(Omega * t))
+    (sol,) = sp.solve(sp.expand(rest / sp.sin(Omega * t)), X)
+    require(sp.simplify((sp.diff(yf, t, 2) + yf - F0 * sp.sin(Omega * t)).subs(X, sol)) == 0,
+            "X sin(Omega t) does not solve y'' + y = F0 sin(Omega t)")
+    return sp.factor(sol)
+
+
+def _resonance_relation(res: Resonance) -> sp.Expr:
+    """σ of ``res`` from its harmonic (p, q): p Ω = q + σ, checked against its declared detuning text."""
+    p, q = res.harmonic
+    stated = ("" if p == 1 else f"{p} ") + f"Omega = {q} + sigma"
+    require(res.detuning == stated,
+            f"the detuning {res.detuning!r} of {res.name} is not p Omega = q + sigma for its harmonic {res.harmonic}")
+    return p * Omega - q
+
+
+def _vanishes(expr) -> bool:
+    """Whether ``expr``, a rational function of r, Ω and cos/sin of θ, τ, Ωτ, is zero (sin² + cos² = 1 used)."""
+    e = sp.expand(sp.numer(sp.together(sp.expand(expr))))
+    for ang in (_THETA, tau, Omega * tau):
+        e = sp.expand(e.subs(sp.sin(ang) ** 2, 1 - sp.cos(ang) ** 2))
+    return e == 0
+
+
+def averaged_hard(model: Declaration, res: Resonance) -> dict:
+    """First-order averaging of a declared model (smooth terms) at a hard-forced resonance ``res``.
+
+    With hard forcing the response is y = r cos ψ + X sin(Ω t), X = F0/(1 − Ω²) the non-resonant forced part
+    (:func:`hard_forced_amplitude`), and the resonant harmonic (p/q)Ω (``res.harmonic`` = (p, q)) near 1:
+    ψ = (p/q)Ω t − γ with p Ω = q + σ.  Writing φ = Ω t/q, ψ = p φ − γ and Ω t = q φ, so the motion is
+    2π-periodic in φ at fixed (r, γ).  Variation of constants for the resonant part (y'' + y = −H with
+    H = Σ c·m(y, ẏ) − s (b1 y(t−τ) + b2 ẏ(t−τ)); at first order the delayed resonant part is r cos(ψ − τ) and
+    the delayed forced part X sin(Ω(t − τ))) gives, averaged over φ,
+
+        r' = ⟨H sin ψ⟩,      r γ' = r σ/q − ⟨H cos ψ⟩.
+
+    Each harmonic is written in exponentials of φ and the average is the φ⁰ coefficient (product to sum); for
+    terms of degree <= 3 the only slow phase left is θ = q γ (checked), once:
+    ⟨H sin ψ⟩ = S0 + S1 cos θ + S2 sin θ, ⟨H cos ψ⟩ = C0 + C1 cos θ + C2 sin θ, and the slow flow in (r, θ)
+    is r' = ⟨H sin ψ⟩, θ' = σ − q ⟨H cos ψ⟩/r (θ is Section 5's θ = σT1 − nΦ, n = q, for Eq. (5)).  The
+    θ-harmonic matrix M = [[S1, S2], [C1, C2]] is conformal (M Mᵀ = k I, checked), so a steady state has
+    G(r) = S0² + (r σ/q − C0)² − k = 0 (θ eliminated), divided by r² when r = 0 is a steady state
+    (``res.trivial_branch``, checked: then G has the factor r²).
+
+    Returns
+    -------
+    dict
+        ``flow`` (r', θ'), ``jacobian`` (in (r, θ), row by row), ``phase`` (cos θ, sin θ at a steady state),
+        ``G`` (coefficients in r, highest first), ``averages`` (S0, S1, S2, C0, C1, C2), ``trivial_rate``
+        (dr'/dr at r = 0 without the θ harmonics, when ``res.trivial_branch``) and ``X``.
+
+    Raises
+    ------
+    DeclarationError
+        If the model has a non-smooth term (:data:`HARD_NOT_SMOOTH`) or the forcing is not hard.
+    """
+    require(res.forcing == "hard", f"{res.name} is not a hard-forced resonance")
+    if not all(tm.monomial.smooth for tm in model.terms):
+        raise DeclarationError(HARD_NOT_SMOOTH)
+    p, q = res.harmonic
+    require(q == res.period_multiple, f"{res.name}: the period multiple is not q of its harmonic")
+    sig = _resonance_relation(res)
+    X = hard_forced_amplitude()
+    E, P, W, G_, Dt, Dw = sp.symbols("_E _P _W _G _Dt _Dw")   # e^{jφ}, e^{jψ}, e^{jΩt}, e^{jγ}, e^{jτ}, e^{jΩτ}
+
+    def cos_(z):
+        return (z + 1 / z) / 2
+
+    def sin_(z):
+        return (z - 1 / z) / (2 * sp.I)
+
+    Xs = sp.Symbol("_X", real=True)            # X, kept a symbol while averaging (a polynomial in it)
+    y = _R * cos_(P) + Xs * sin_(W)
+    v = -_R * sin_(P) + Xs * Omega * cos_(W)
+    yd = _R * cos_(P / Dt) + Xs * sin_(W / Dw)
+    vd = -_R * sin_(P / Dt) + Xs * Omega * cos_(W / Dw)
+    H = model.restoring(y, v) - sfb * (b1 * yd + b2 * vd)
+
+    def average(expr):
+        lau = sp.expand(expr.subs({P: E**p / G_, W: E**q}, simultaneous=True))
+        const = 0
+        for term in sp.Add.make_args(lau):
+            c, k = term.as_coeff_exponent(E)
+            require(not c.has(E), "a term is not a power of exp(j phi) times a coefficient")
+            if k == 0:
+                const += c
+        const = sp.expand(const)
+        for term in sp.Add.make_args(const):
+            k = term.as_coeff_exponent(G_)[1]
+            require(k in (0, q, -q), f"the slow phase enters {res.name}'s average as e^({k} j gamma), not as theta "
+                                     "= q gamma once")
+        # e^{jkγ} = e^{j(k/q)θ}, k = 0, ±q; then e^{±jθ}, e^{±jτ}, e^{±jΩτ} (each to the power ±1) as cos ± j sin
+        T = sp.Symbol("_T")
+        z = sp.Add(*(c * T ** (k // q) for c, k in (tm.as_coeff_exponent(G_) for tm in sp.Add.make_args(const))))
+        angle = {T: _THETA, Dt: tau, Dw: Omega * tau}
+        for sym in angle:
+            require(all(abs(tm.as_coeff_exponent(sym)[1]) <= 1 for tm in sp.Add.make_args(sp.expand(z))),
+                    "a phase factor enters to a power beyond one")
+        cis = {s_ ** e: sp.cos(a_) + e * sp.I * sp.sin(a_) for s_, a_ in angle.items() for e in (1, -1)}
+        z = sp.expand(sp.expand(z).xreplace(cis))
+        require(not z.has(T, Dt, Dw), "a phase factor is left after cos + j sin")
+        z = sp.expand(z.subs({sp.sin(_THETA)**2: 1 - sp.cos(_THETA)**2}))
+        imag = sp.expand(z.coeff(sp.I))
+        require(_vanishes(imag), "an average is not real")
+        return sp.expand(z - imag * sp.I)
+
+    S = average(H * sin_(P))
+    C = average(H * cos_(P))
+    ct, st = sp.cos(_THETA), sp.sin(_THETA)
+    parts = []
+    for A in (S, C):
+        A1, A2 = A.coeff(ct), A.coeff(st)
+        A0 = sp.expand(A - A1 * ct - A2 * st)
+        require(not (A0.has(_THETA) or A1.has(_THETA) or A2.has(_THETA)), "an average is not a0 + a1 cos + a2 sin")
+        parts.append((A0, sp.expand(A1), sp.expand(A2)))
+    (S0, S1, S2), (C0, C1, C2) = parts
+    k = sp.expand(S1**2 + S2**2)
+    require(_vanishes(S1 * C1 + S2 * C2) and _vanishes(C1**2 + C2**2 - k),
+            "the theta harmonics are not conformal (M M^T = k I)")
+    rdot = sp.expand(S0 + S1 * ct + S2 * st)
+    thdot = _SIGMA - q * (C0 + C1 * ct + C2 * st) / _R
+    b = sp.Matrix([-S0, _R * _SIGMA / q - C0])
+    M = sp.Matrix([[S1, S2], [C1, C2]])
+    nx, ny = M.T * b                                   # k (cos θ, sin θ) at a steady state
+    require(_vanishes(k * S0 + S1 * nx + S2 * ny) and _vanishes(k * (C0 - _R * _SIGMA / q) + C1 * nx + C2 * ny),
+            "the phase of a steady state does not make the slow flow vanish")
+    Gr = sp.expand(S0**2 + (_R * _SIGMA / q - C0) ** 2 - k)
+    require(_vanishes(k * Gr - (nx**2 + ny**2 - k**2)), "G is not cos² + sin² = 1")
+    cos_th, sin_th = nx / k, ny / k
+    trivial_rate = None
+    if res.trivial_branch:
+        require(sp.expand(Gr.subs(_R, 0)) == 0 and sp.expand(sp.diff(Gr, _R).subs(_R, 0)) == 0,
+                f"r = 0 is declared a steady state of {res.name} but G has no factor r^2")
+        require(sp.expand(rdot.subs(_R, 0)) == 0, f"r = 0 is declared a steady state of {res.name} but r' != 0 there")
+        Gr = sp.expand(sp.cancel(Gr / _R**2))
+        trivial_rate = sp.expand(sp.diff(S0, _R).subs(_R, 0))
+    else:
+        require(sp.expand(Gr.subs(_R, 0)) != 0, f"r = 0 is a steady state of {res.name}, declared not to be")
+    flow = sp.Matrix([rdot, thdot])
+    jac = flow.jacobian([_R, _THETA])
+    # sfb² = 1 and sin² τ + cos² τ = 1 keep the emitted polynomial short (identities only)
+    tidy = lambda e: sp.expand(sp.expand(e).subs(sfb**2, 1).subs(sp.sin(tau)**2, 1 - sp.cos(tau)**2))  # noqa: E731
+    at_x = lambda e: None if e is None else sp.sympify(e).subs(Xs, X)  # noqa: E731
+    return {"flow": tuple(at_x(e) for e in flow), "jacobian": tuple(at_x(e) for e in jac),
+            "phase": (at_x(cos_th), at_x(sin_th)),
+            "G": tuple(tidy(at_x(c)) for c in sp.Poly(Gr, _R).all_coeffs()),
+            "averages": tuple(at_x(e) for e in (S0, S1, S2, C0, C1, C2)), "trivial_rate": at_x(trivial_rate),
+            "X": X, "sigma": sig}
+
+
+def hard_resonance_functions(model: Declaration) -> list:
+    """The hard-forced resonances of a declared model by first-order averaging (:func:`averaged_hard`).
+
+    For each resonance of :data:`RESONANCES` with hard forcing: the steady-state polynomial G(r) (θ eliminated;
+    divided by r² where r = 0 is a steady state), the phase of a steady state, the slow flow and its Jacobian in
+    (r, θ), the growth rate of r = 0 where it is a steady state, and (where it is not) the cusp system
+    G = G_r = G_rr = 0 with its derivatives, for the critical force.  A model with a non-smooth term has none
+    (:data:`HARD_NOT_SMOOTH`).  Ω is an argument of its own, as in ``generated/resonance.py``.
+    """
+    from derive.emit import FunctionSpec
+
+    if not all(tm.monomial.smooth for tm in model.terms):
+        return []
+    coefs = tuple((c.symbol, c.name) for c in model.term_coefficients)
+    tail = ((_SIGMA, "sigma"), (Omega, "Omega"), (F0, "F0")) + coefs + ((b1, "b1"), (b2, "b2"), (tau, "tau"),
+                                                                         (sfb, "feedback_sign"))
+    specs = []
+    for res in RESONANCES:
+        if res.forcing != "hard":
+            continue
+        a = averaged_hard(model, res)
+        p, q = res.harmonic
+        name = res.name
+        eq = (f"first-order averaging at {res.detuning} (hard forcing): y = r cos(psi) + F0/(1 - Omega^2) sin(Omega t), "
+              f"psi = ({p}/{q}) Omega t - theta/{q}; r' = <H sin psi>, theta' = sigma - {q} <H cos psi>/r")
+        deg = len(a["G"]) - 1
+        rt = ((_R, "r"), (_THETA, "theta"))
+        specs += [
+            FunctionSpec(name=f"{name}_response_polynomial", args=tail, outputs=a["G"],
+                         summary=f"Coefficients in r, highest first, of the {name} steady-state function G(r) "
+                                 "(theta eliminated" + ("; divided by r^2, r = 0 being a steady state)."
+                                                        if res.trivial_branch else ")."),
+                         equation=eq, returns=tuple(f"g{deg - i}" for i in range(deg + 1))),
+            FunctionSpec(name=f"{name}_phase", args=((_R, "r"),) + tail, outputs=a["phase"],
+                         summary=f"cos(theta), sin(theta) of the {name} steady state of amplitude r.", equation=eq,
+                         returns=("cos_theta", "sin_theta")),
+            FunctionSpec(name=f"{name}_slow_flow", args=rt + tail, outputs=a["flow"],
+                         summary=f"The {name} slow flow (r', theta').", equation=eq, returns=("dr/dt", "dtheta/dt")),
+            FunctionSpec(name=f"{name}_slow_flow_jacobian", args=rt + tail, outputs=a["jacobian"],
+                         summary=f"Jacobian of the {name} slow flow in (r, theta), row by row.", equation=eq,
+                         returns=("dr'/dr", "dr'/dtheta", "dtheta'/dr", "dtheta'/dtheta")),
+        ]
+        if res.trivial_branch:
+            specs.append(FunctionSpec(name=f"{name}_trivial_rate", args=tail, outputs=(a["trivial_rate"],),
+                                      summary=f"Growth rate of r = 0 of the {name} slow flow without its theta "
+                                              "harmonics (stable iff < 0), as Section 5 classifies it.",
+                                      equation=eq, returns=("rate",)))
+        else:
+            G = sp.Add(*(c * _R ** (deg - i) for i, c in enumerate(a["G"])))
+            system = [G, sp.diff(G, _R), sp.diff(G, _R, 2)]
+            jac = [sp.expand(sp.diff(e, v)) for e in system for v in (_R, _SIGMA, Omega, F0)]
+            specs.append(FunctionSpec(
+                name=f"{name}_cusp_system", args=((_R, "r"),) + tail, outputs=tuple(system) + tuple(jac),
+                summary=f"The cusp system (G, dG/dr, d2G/dr2) of the {name} steady-state function and its partial "
+                        "derivatives in (r, sigma, Omega, F0), row by row: its root with r > 0 is the critical force.",
+                equation=eq + "; the cusp G = G_r = G_rr = 0",
+                returns=("G", "G_r", "G_rr") + tuple(f"d{g}/d{v}" for g in ("G", "G_r", "G_rr")
+                                                     for v in ("r", "sigma", "Omega", "F0"))))
+    return specs

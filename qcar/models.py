@@ -104,7 +104,9 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
         "model.py": emit.render_module("model", "derive.declaration (a user's model)",
                                        f"Numeric evaluators of the declared model {decl.name!r}",
                                        declaration.field_functions(decl) + declaration.stability_functions(decl)
-                                       + declaration.averaging_functions(decl)),
+                                       + declaration.averaging_functions(decl)
+                                       # the superharmonic and subharmonic resonances (hard forcing)
+                                       + declaration.hard_resonance_functions(decl)),
     }
 
 
