@@ -38,6 +38,7 @@ from scipy.optimize import brentq
 
 from generated import resonance as _gen
 from qcar import validation as check
+from qcar.conventions import RESONANCE_TABLE
 from qcar.conventions import RESONANCES as KINDS
 from qcar.errors import InputError
 from qcar.model import Model, as_model, call
@@ -54,6 +55,20 @@ def _kind(kind, allowed=KINDS) -> str:
     if kind not in allowed:
         raise InputError(f"resonance must be one of {', '.join(allowed)}, got {kind!r}")
     return kind
+
+
+def _hard(kind) -> bool:
+    """Whether the resonance is hard-forced (the forced response X sin Ωt is O(1), Ω enters the slow flow)."""
+    return RESONANCE_TABLE[kind]["forcing"] == "hard"
+
+
+def _trivial(kind) -> bool:
+    """Whether r = 0 is a steady state of the resonance's slow flow (then its own column and growth rate)."""
+    return bool(RESONANCE_TABLE[kind]["trivial_branch"])
+
+
+CUSP_KINDS = tuple(k for k in KINDS if not _trivial(k))
+"""The resonances with a critical force (a cusp of the response): those whose r = 0 is not a steady state."""
 
 
 def _mode(omega) -> str:
@@ -101,7 +116,7 @@ def exact_resonance(kind) -> float:
 
 def _omega_values(kind, sigma, mode):
     """Ω to pass to the generated functions, refusing the pole of Λ and Ω ≤ 0."""
-    if kind == "primary":
+    if not _hard(kind):
         return np.full(np.shape(sigma), 1.0) + 0.0 * sigma
     if mode == "resonant":
         return np.full(np.shape(sigma), exact_resonance(kind))
@@ -176,11 +191,11 @@ def effective(kind, sigma, params, *, omega="tied") -> dict:
             for k, v in zip(("a_e", "sigma_e", "a_eff", "sigma_eff", "Lambda"), out)}
 
 
-def trivial_rate(sigma, params, *, omega="tied"):
-    """Growth rate of the subharmonic's trivial solution r = 0 (stable iff < 0)."""
-    mode, params = _mode(omega), _params(params)
+def trivial_rate(sigma, params, *, omega="tied", kind="subharmonic"):
+    """Growth rate of the trivial solution r = 0 of a resonance that has one (stable iff < 0)."""
+    kind, mode, params = _kind(kind, tuple(k for k in KINDS if _trivial(k))), _mode(omega), _params(params)
     sigma = _sigma(sigma)
-    rate = call(_gen.subharmonic_trivial_rate, params, **_args("subharmonic", sigma, mode))
+    rate = call(_fn(kind, "trivial_rate"), params, **_args(kind, sigma, mode))
     return np.asarray(rate, float) + 0.0 * sigma
 
 
@@ -260,7 +275,7 @@ class FrequencyResponse:
 def _fill(kind, sigma, roots_rows, params, mode, printed=False):
     n = sigma.size
     r = np.full((n, _NCOL), np.nan)
-    first = 1 if kind == "subharmonic" else 0
+    first = 1 if _trivial(kind) else 0
     for i, rr in enumerate(roots_rows):
         rr = rr[: _NCOL - first]
         r[i, first:first + rr.size] = rr
@@ -275,9 +290,9 @@ def _fill(kind, sigma, roots_rows, params, mode, printed=False):
         P[ok] = np.broadcast_to(np.asarray(Pv, float), rows.shape)
         Q[ok] = np.broadcast_to(np.asarray(Qv, float), rows.shape)
     stable = ok & (P > 0) & (Q > 0)
-    if kind == "subharmonic":
+    if first:
         r[:, 0] = 0.0
-        stable[:, 0] = trivial_rate(sigma, params, omega=mode) < 0
+        stable[:, 0] = trivial_rate(sigma, params, omega=mode, kind=kind) < 0
     return FrequencyResponse(kind=kind, sigma=sigma, r=r, stable=stable, P=P, Q=Q)
 
 
@@ -298,7 +313,7 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
     FrequencyResponse
     """
     if getattr(params, "declared", False):      # a declared model: its own first-order averaging
-        return _declared_response(_kind(kind), sigma, params)
+        return _declared_response(_kind(kind), sigma, params, _mode(omega))
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
     rows = _coeff_rows(kind, sigma, params, mode)
@@ -308,51 +323,179 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
 
 # ------------------------------------------------------------------ a declared model
 
-def _declared_response(kind: str, sigma, model):
-    """Every steady amplitude r(σ) of a declared model's primary resonance, with its stability.
+HARD_NOT_SMOOTH = ("the superharmonic and subharmonic resonances of a declared model are derived for smooth terms "
+                   "only: with a non-smooth term (y*|y|, v*|v|) the average over the two-frequency motion has every "
+                   "harmonic of the slow phase, so its steady states are not the roots of one polynomial in r")
+"""Why a declared model with a non-smooth term has no hard-forced resonance (``derive.declaration.HARD_NOT_SMOOTH``)."""
 
-    A declared model's generated module carries the first-order averaging of its terms and feedback at
-    Ω = 1 + σ (``derive.declaration.averaged_primary``): the steady-state polynomial G(r) (the phase
+
+def _declared_fn(model, kind, what):
+    """The declared model's generated ``{kind}_{what}``, or one sentence on why it has none."""
+    fn = getattr(model.field, f"{kind}_{what}", None)
+    if fn is None:
+        if _hard(kind) and not all(row["smooth"] for row in model.spec.tables["TERMS"]):
+            raise InputError(f"{HARD_NOT_SMOOTH} (the model {model.spec.name!r})")
+        raise InputError(f"the {kind} resonance of the declared model {model.spec.name!r} has no {what}")
+    return fn
+
+
+def _declared_roots(kind, sig, model, mode):
+    """Positive roots r of the declared model's steady-state polynomial G(r) at each σ, and the Ω used."""
+    Om = _omega_values(kind, sig, mode)
+    if _hard(kind):
+        coeffs = call(_declared_fn(model, kind, "response_polynomial"), model, sigma=sig, Omega=Om)
+    else:
+        coeffs = call(model.field.primary_response_polynomial, model, sigma=sig)
+    coeffs = np.broadcast_arrays(*(np.asarray(c, dtype=float) for c in coeffs))
+    return _positive_real_roots_rows(np.column_stack(coeffs)), Om
+
+
+def _declared_response(kind: str, sigma, model, mode="tied"):
+    """Every steady amplitude r(σ) of a declared model's resonance ``kind``, with its stability.
+
+    A declared model's generated module carries the first-order averaging of its terms and feedback: at the
+    primary resonance (soft forcing, ``derive.declaration.averaged_primary``) and at the hard-forced ones
+    (``derive.declaration.averaged_hard``, smooth terms only): the steady-state polynomial G(r) (the phase
     eliminated), the phase of a steady state and the slow flow's Jacobian. Its positive real roots are the
-    amplitudes, each classified like Eq. (5)'s (stable iff P = −trace > 0 and Q = det > 0). For Eq. (5)
+    amplitudes, each classified like Eq. (5)'s (stable iff P = −trace > 0 and Q = det > 0); where r = 0 is a
+    steady state (the resonance's trivial branch) it is column 0, stable iff its growth rate is < 0. For Eq. (5)
     declared in a model file they are the multiple-scales amplitudes (a test checks it).
 
     Parameters
     ----------
-    kind : "primary"
-        The one resonance derived for declared models so far.
+    kind : str
+        A resonance of ``qcar.conventions.RESONANCES``.
     sigma : array_like
-        Detunings, Ω = 1 + σ.
+        Detunings (the resonance's own: p Ω = q + σ).
     model : DeclaredModel
         Its terms' coefficients, b1, b2, τ, F0 and the feedback sign (``model.Omega`` is ignored).
+    mode : {"tied", "resonant"}
+        Ω in the hard-forced slow flow (as for Eq. (5)).
 
     Returns
     -------
     FrequencyResponse
         ``r`` has as many columns as the most steady states at one σ (at least 3).
+
+    Raises
+    ------
+    InputError
+        For a hard-forced resonance of a model with a non-smooth term (:data:`HARD_NOT_SMOOTH`).
     """
     model = as_model(model, declared=True)
-    if kind != "primary":
-        raise InputError(f"the {kind} resonance of a declared model is not derived yet (only the primary, by "
-                         "first-order averaging)")
     sig = np.atleast_1d(check.finite_array("sigma", sigma)).ravel()
-    fns = model.field
-    coeffs = np.broadcast_arrays(*(np.asarray(c, dtype=float)
-                                   for c in call(fns.primary_response_polynomial, model, sigma=sig)))
-    rows = _positive_real_roots_rows(np.column_stack(coeffs))
-    k = max(3, max((r.size for r in rows), default=0))
+    hard, first = _hard(kind), (1 if _trivial(kind) else 0)
+    if hard:
+        phase, jac = _declared_fn(model, kind, "phase"), _declared_fn(model, kind, "slow_flow_jacobian")
+    rows, Om = _declared_roots(kind, sig, model, mode)
+    k = max(3, first + max((r.size for r in rows), default=0))
     r = np.full((sig.size, k), np.nan)
     P, Q = np.full_like(r, np.nan), np.full_like(r, np.nan)
     for i, (s, rr) in enumerate(zip(sig, rows)):
-        for j, amp in enumerate(rr):
-            cphi, sphi = call(fns.primary_phase, model, r=amp, sigma=float(s))
-            J = np.array(call(fns.primary_slow_flow_jacobian, model, r=amp, phi=float(np.arctan2(sphi, cphi)),
-                              sigma=float(s)), dtype=float)
+        for j, amp in enumerate(rr, start=first):
+            if hard:
+                cth, sth = call(phase, model, r=amp, sigma=float(s), Omega=float(Om[i]))
+                J = np.array(call(jac, model, r=amp, theta=float(np.arctan2(sth, cth)), sigma=float(s),
+                                  Omega=float(Om[i])), dtype=float)
+            else:
+                cphi, sphi = call(model.field.primary_phase, model, r=amp, sigma=float(s))
+                J = np.array(call(model.field.primary_slow_flow_jacobian, model, r=amp,
+                                  phi=float(np.arctan2(sphi, cphi)), sigma=float(s)), dtype=float)
             r[i, j] = amp
             P[i, j] = -(J[0] + J[3])
             Q[i, j] = J[0] * J[3] - J[1] * J[2]
     stable = np.isfinite(r) & (P > 0) & (Q > 0)
+    if first:
+        rate = np.asarray(call(_declared_fn(model, kind, "trivial_rate"), model, sigma=sig, Omega=Om), float)
+        r[:, 0] = 0.0
+        stable[:, 0] = rate + 0.0 * sig < 0
     return FrequencyResponse(kind=kind, sigma=sig, r=r, stable=stable, P=P, Q=Q)
+
+
+def _declared_critical_force(kind, model, mode) -> "CriticalForce":
+    """The cusp of a declared model's hard-forced response (G = G_r = G_rr = 0), where it first has three states.
+
+    G(r) is quadratic in σ at fixed Ω (σ enters as r σ/q), so at each r its two roots σ±(r) are the branches of
+    the response; it is multivalued at F0 iff σ+ or σ− is not monotone in r.  The smallest such F0 is bracketed
+    on a geometric grid and bisected (Ω frozen at the exact resonance), and the cusp is then refined by Newton's
+    method on the emitted cusp system with Ω as ``mode`` says, as for Eq. (5).
+    """
+    model = as_model(model, declared=True)
+    if not _hard(kind):
+        raise InputError(f"the critical force of the {kind} resonance of a declared model is not derived yet (only "
+                         "of the hard-forced resonances without a trivial branch)")
+    fn_g = _declared_fn(model, kind, "response_polynomial")
+    cusp = _declared_fn(model, kind, "cusp_system")
+    Om0 = exact_resonance(kind)
+    rs = np.geomspace(1e-4, 1e2, 4001)
+
+    def branches(F):
+        """σ±(r) on the r grid (NaN where G has no real σ) at forcing F, Ω frozen."""
+        vals = [np.polyval(np.asarray(call(fn_g, model, sigma=s, Omega=Om0, F0=F), float), rs) for s in (-1.0, 0.0, 1.0)]
+        a2 = (vals[0] + vals[2]) / 2 - vals[1]
+        a1 = (vals[2] - vals[0]) / 2
+        a0 = vals[1]
+        disc = a1**2 - 4 * a2 * a0
+        with np.errstate(invalid="ignore"):
+            root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        return (-a1 + root) / (2 * a2), (-a1 - root) / (2 * a2)
+
+    def multivalued(F):
+        """(whether σ±(r) turns somewhere, (r, σ) where it turns most gently) at forcing F."""
+        best = None
+        for br in branches(F):
+            d = np.diff(br)
+            ok = np.isfinite(d[:-1]) & np.isfinite(d[1:])
+            turn = np.nonzero(ok & (np.sign(d[:-1]) * np.sign(d[1:]) < 0))[0]
+            if turn.size:
+                j = turn[0] + 1
+                best = (rs[j], br[j])
+        return best
+
+    # at vanishing forcing the slow flow's r' is the primary resonance's average S(r) (y = r cos ψ alone): a
+    # positive root of S is a free oscillation, and the response is multivalued for every F0 > 0
+    with np.errstate(all="ignore"):
+        S = np.asarray(call(model.field.primary_averages, model, r=rs)[0], float) / rs
+    Fs = np.geomspace(1e-6, 1e4, 101)
+    if np.any(np.sign(S[:-1]) * np.sign(S[1:]) < 0):
+        raise InputError(f"the {kind} response of {model.spec.name!r} is multivalued already at vanishing forcing "
+                         "(the unforced slow flow has a free oscillation, r' = 0 at some r > 0), so it has no critical "
+                         "force")
+    with np.errstate(all="ignore"):
+        flags = [multivalued(F) is not None for F in Fs]
+    if flags[0]:
+        raise InputError(f"the {kind} response of {model.spec.name!r} is multivalued already at vanishing forcing "
+                         "(a free oscillation of the slow flow), so it has no critical force")
+    if not any(flags):
+        raise InputError(f"the {kind} response of {model.spec.name!r} never becomes multivalued for these "
+                         "coefficients (no cusp with r > 0 and F0 > 0)")
+    j = flags.index(True)
+    lo, hi = Fs[j - 1], Fs[j]
+    for _ in range(40):
+        mid = np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if multivalued(mid) is not None else (mid, hi)
+    with np.errstate(all="ignore"):
+        r0, s0 = multivalued(hi)
+    slope = float(forcing_frequency(kind, 1.0) - forcing_frequency(kind, 0.0))
+    x = np.array([r0, s0, hi])
+    for _ in range(60):
+        rr, s, F = x
+        try:
+            Om = float(_omega_values(kind, np.atleast_1d(s), mode)[0])
+        except InputError:
+            break
+        out = [float(v) for v in call(cusp, model, r=rr, sigma=s, Omega=Om, F0=F)]
+        J4 = np.array(out[3:]).reshape(3, 4)
+        J = np.column_stack([J4[:, 0], J4[:, 1] + (slope if mode == "tied" else 0.0) * J4[:, 2], J4[:, 3]])
+        try:
+            dx = np.linalg.solve(J, -np.array(out[:3]))
+        except np.linalg.LinAlgError:
+            break
+        x = x + dx
+        if np.all(np.abs(dx) <= 1e-13 * (1.0 + np.abs(x))):
+            return CriticalForce(F_critical=float(x[2]), sigma=float(x[1]), r=float(x[0]))
+    raise InputError(f"the cusp of the {kind} response of {model.spec.name!r} was bracketed near F0 = {hi:.6g} "
+                     "but Newton's method did not converge on it")
 
 
 def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") -> list[dict]:
@@ -379,7 +522,7 @@ def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") ->
 
     def fold_fn(s):
         c = coeffs(s)
-        if kind == "subharmonic":
+        if _trivial(kind):                  # a quadratic in u once the trivial factor is divided out
             uv = -c[1] / (2 * c[0])
             return np.polyval(c, uv)
         return float(call(_gen.cubic_discriminant, c3=c[0], c2=c[1], c1=c[2], c0=c[3]))
@@ -399,7 +542,7 @@ def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") ->
         u = fold_u(s)
         if np.isfinite(u) and u > 0:
             out.append({"sigma": float(s), "r": float(np.sqrt(u)), "type": "fold"})
-    if kind == "subharmonic":
+    if _trivial(kind):
         c0 = np.array([coeffs(s)[-1] for s in grid])
         for i in np.nonzero(np.sign(c0[:-1]) * np.sign(c0[1:]) < 0)[0]:
             s = brentq(lambda x: coeffs(x)[-1], grid[i], grid[i + 1], xtol=1e-13, rtol=1e-13)
@@ -449,7 +592,7 @@ def _cusp_fixed_omega(kind, params, Om):
         return K2, shift, [(float(cand[3 * i]), float(cand[3 * i + 1]), float(cand[3 * i + 2])) for i in range(2)]
 
     found = []
-    if kind == "primary":
+    if not _hard(kind):                     # soft forcing: K² = F0²/4, a_eff free of F0
         _, shift, cands = pieces(0.0)
         for uc, sc, K2c in cands:
             if np.isfinite(uc) and uc > 0 and np.isfinite(K2c) and K2c > 0:
@@ -474,7 +617,7 @@ def _newton_cusp(kind, params, mode, x0, iters=50):
     """Refine (u, σ, F0) on G = G_u = G_uu = 0 with Ω = Ω(σ) (tied) or fixed (resonant)."""
     # dΩ/dσ of the (linear) resonance table, for the chain rule when Ω is tied to σ
     slope = float(forcing_frequency(kind, 1.0) - forcing_frequency(kind, 0.0))
-    dOm = slope if (mode == "tied" and kind != "primary") else 0.0
+    dOm = slope if (mode == "tied" and _hard(kind)) else 0.0
     x = np.array(x0, dtype=float)
     for _ in range(iters):
         u, s, F = x
@@ -525,7 +668,9 @@ def critical_force(kind, params, *, omega="tied") -> CriticalForce:
     With the paper's α < 0 and no feedback, a_e = −α/2 > 0 and β > 0: the first case. A critical
     force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
     """
-    kind = _kind(kind, ("primary", "superharmonic"))
+    kind = _kind(kind, CUSP_KINDS)
+    if getattr(params, "declared", False):
+        return _declared_critical_force(kind, params, _mode(omega))
     mode, params = _mode(omega), _params(params)
     a0 = float(effective(kind, [0.0], params.replace(F0=0.0), omega="resonant")["a_e"][0])
     if a0 * params.beta > 0 or (a0 > 0 and params.beta == 0):
@@ -587,16 +732,18 @@ class TauResponse:
 
 def amplitude_vs_tau(kind, sigma, taus, params, *, omega="tied") -> TauResponse:
     """All steady states at fixed σ for each delay τ in ``taus`` (>= 0)."""
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode = _kind(kind), _mode(omega)
+    params = as_model(params, "params", declared=True)
     sigma = check.finite("sigma", sigma)
     taus = np.atleast_1d(check.finite_array("tau", taus)).ravel()
     if np.any(taus < 0):
         raise InputError("tau must be >= 0")
-    r = np.empty((taus.size, _NCOL))
-    st = np.empty((taus.size, _NCOL), dtype=bool)
-    for i, t in enumerate(taus):
-        fr = frequency_response(kind, [sigma], params.replace(tau=float(t)), omega=mode)
-        r[i], st[i] = fr.r[0], fr.stable[0]
+    frs = [frequency_response(kind, [sigma], params.replace(tau=float(t)), omega=mode) for t in taus]
+    width = max([_NCOL] + [fr.r.shape[1] for fr in frs])   # a declared model may have more steady states
+    r = np.full((taus.size, width), np.nan)
+    st = np.zeros((taus.size, width), dtype=bool)
+    for i, fr in enumerate(frs):
+        r[i, :fr.r.shape[1]], st[i, :fr.r.shape[1]] = fr.r[0], fr.stable[0]
     return TauResponse(kind=kind, sigma=sigma, tau=taus, r=r, stable=st)
 
 
@@ -619,7 +766,7 @@ def printed_frequency_response(kind, sigma, params, *, omega="tied") -> Frequenc
     """
     kind, mode, params = _kind(kind), _mode(omega), _params(params)
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
-    if kind == "primary":
+    if not _hard(kind):                     # Eq. (24) as printed is the derived equation
         rows = _coeff_rows(kind, sigma, params, mode)
         roots = [np.sqrt(r) for r in _positive_real_roots_rows(rows)]
     else:
@@ -630,10 +777,10 @@ def printed_frequency_response(kind, sigma, params, *, omega="tied") -> Frequenc
 
 def printed_critical_force(kind, params, *, omega="tied") -> float:
     """F_critical as printed: Eq. (25) (primary) or the root of Eq. (31) (superharmonic); NaN if none."""
-    kind = _kind(kind, ("primary", "superharmonic"))
+    kind = _kind(kind, CUSP_KINDS)
     mode, params = _mode(omega), _params(params)
     s0 = np.atleast_1d(0.0)
-    if kind == "primary":
+    if not _hard(kind):
         with np.errstate(invalid="ignore"):
             F2 = float(np.asarray(call(_gen.printed_primary_critical_force_squared, params,
                                        **_args(kind, s0, mode))).ravel()[0])
