@@ -6,13 +6,15 @@ import argparse
 
 from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
                                    model_from_args, needs_subcommand, note, output_paths, print_json, say)
+from qcar.conventions import RESONANCE_TABLE
 from qcar.conventions import RESONANCES as _KINDS
 
 _FIELDS = ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "tau", "F0")
 MAX_CURVE_POINTS = 1_000_000
 """Most detunings or delays one curve is evaluated at."""
-_DETUNING = {"primary": "Omega = 1 + sigma", "superharmonic": "3 Omega = 1 + sigma",
-             "subharmonic": "Omega = 3 + sigma"}
+_DETUNING = {name: row["detuning"] for name, row in RESONANCE_TABLE.items()}
+_CUSP_KINDS = tuple(name for name, row in RESONANCE_TABLE.items() if not row["trivial_branch"])
+"""The resonances with a critical force: those whose r = 0 is not a steady state."""
 _COMMON = ("Parameters are the unscaled coefficients of Eq. (5) (book-keeping epsilon = 1); lam, alpha, beta "
            "default to the paper's vehicle. Branches are the exact roots of the frequency-response polynomial "
            "in r^2; a steady state is stable iff P > 0 and Q > 0 (slow-flow Jacobian).")
@@ -35,14 +37,15 @@ def register(sub):
         pk = sub2.add_parser(kind, help=f"{kind} resonance ({_DETUNING[kind]}): every branch r at each sigma",
                              description=f"Steady-state amplitudes r of the {kind} resonance ({_DETUNING[kind]}), "
                                          "one point per branch at each sigma"
-                                         + (", the trivial r = 0 included" if kind == "subharmonic" else "")
+                                         + (", the trivial r = 0 included" if RESONANCE_TABLE[kind]["trivial_branch"]
+                                            else "")
                                          + ", each with its stability. " + _COMMON,
                              formatter_class=argparse.ArgumentDefaultsHelpFormatter)
         sg = pk.add_mutually_exclusive_group(required=True)
         sg.add_argument("--sigma", type=finite_float, nargs="+", help="detuning(s) sigma")
         sg.add_argument("--sigma-range", type=finite_float, nargs=3, metavar=("LO", "HI", "N"),
                         help="N detunings evenly spaced from LO to HI")
-        add_model_options(pk, _FIELDS, required=("F0",), declared=kind == "primary")
+        add_model_options(pk, _FIELDS, required=("F0",), declared=True)
         _omega_option(pk)
         add_output_options(pk, csv="the points (sigma, r, stable)", png="every branch r(sigma)",
                            json_schema='{"points": [{"sigma", "r", "stable"}, ...]}')
@@ -55,8 +58,8 @@ def register(sub):
                                      "at vanishing forcing (a_e > 0, beta > 0: e.g. the paper's alpha < 0 without "
                                      "feedback). " + _COMMON,
                          formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    pc.add_argument("kind", choices=("primary", "superharmonic"), help="resonance")
-    add_model_options(pc, _FIELDS[:-1])
+    pc.add_argument("kind", choices=_CUSP_KINDS, help="resonance")
+    add_model_options(pc, _FIELDS[:-1], declared=True)
     _omega_option(pc)
     add_output_options(pc, csv="the cusp (one row)", json_schema='{"F_critical", "sigma", "r", "F_critical_printed"}')
     pc.set_defaults(func=run_critical)
@@ -69,7 +72,7 @@ def register(sub):
     ps.add_argument("--tau-min", type=finite_float, default=0.0, help="smallest delay (>= 0)")
     ps.add_argument("--tau-max", type=finite_float, required=True, help="largest delay")
     ps.add_argument("--tau-count", type=integer, default=101, help="number of delays (>= 2)")
-    add_model_options(ps, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "F0"), required=("F0",))
+    add_model_options(ps, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "F0"), required=("F0",), declared=True)
     _omega_option(ps)
     add_output_options(ps, csv="the rows (tau, r, stable)", png="every branch r(tau)",
                        json_schema='{"rows": [{"tau", "r", "stable"}, ...]}')
@@ -125,8 +128,9 @@ def run_critical(args):
     csv, _ = output_paths(args)
     par = model_from_args(args)
     cf = critical_force(args.kind, par, omega=args.omega_in_lambda)
-    out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r,
-           "F_critical_printed": printed_critical_force(args.kind, par, omega=args.omega_in_lambda)}
+    out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r}
+    if not par.declared:                 # the printed Eqs. (25), (31) are the paper's model's
+        out["F_critical_printed"] = printed_critical_force(args.kind, par, omega=args.omega_in_lambda)
     if csv is not None:
         from qcar.io import write_csv
 
@@ -135,7 +139,8 @@ def run_critical(args):
         print_json(out)
     else:
         say(f"F_critical         = {out['F_critical']:.17g}   (cusp at sigma = {cf.sigma:.10g}, r = {cf.r:.10g})")
-        say(f"F_critical_printed = {out['F_critical_printed']:.17g}   (as printed, Eq. (25)/(31))")
+        if "F_critical_printed" in out:
+            say(f"F_critical_printed = {out['F_critical_printed']:.17g}   (as printed, Eq. (25)/(31))")
     return 0
 
 
