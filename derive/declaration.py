@@ -741,7 +741,8 @@ def averaged_hard(model: Declaration, res: Resonance) -> dict:
     Raises
     ------
     DeclarationError
-        If the model has a non-smooth term (:data:`HARD_NOT_SMOOTH`) or the forcing is not hard.
+        If the model has a non-smooth term (:data:`HARD_NOT_SMOOTH`), or no term excites the resonance at first
+        order (k = 0: e.g. a linear model, or y² alone, whose harmonics are 2Ω and 0, at a 3:1 resonance).
     """
     require(res.forcing == "hard", f"{res.name} is not a hard-forced resonance")
     if not all(tm.monomial.smooth for tm in model.terms):
@@ -804,6 +805,9 @@ def averaged_hard(model: Declaration, res: Resonance) -> dict:
         parts.append((A0, sp.expand(A1), sp.expand(A2)))
     (S0, S1, S2), (C0, C1, C2) = parts
     k = sp.expand(S1**2 + S2**2)
+    if k == 0:          # no term of the model excites this harmonic at first order (e.g. only linear terms)
+        raise DeclarationError(f"the {res.name} resonance is not excited at first order by the declared terms "
+                               "(their average has no forcing of the resonant harmonic)")
     require(_vanishes(S1 * C1 + S2 * C2) and _vanishes(C1**2 + C2**2 - k),
             "the theta harmonics are not conformal (M M^T = k I)")
     rdot = sp.expand(S0 + S1 * ct + S2 * st)
@@ -844,7 +848,7 @@ def hard_resonance_functions(model: Declaration) -> list:
     divided by r² where r = 0 is a steady state), the phase of a steady state, the slow flow and its Jacobian in
     (r, θ), the growth rate of r = 0 where it is a steady state, and (where it is not) the cusp system
     G = G_r = G_rr = 0 with its derivatives, for the critical force.  A model with a non-smooth term has none
-    (:data:`HARD_NOT_SMOOTH`).  Ω is an argument of its own, as in ``generated/resonance.py``.
+    (:data:`HARD_NOT_SMOOTH`), nor has a resonance that no term excites at first order.  Ω is an argument of its own, as in ``generated/resonance.py``.
     """
     from derive.emit import FunctionSpec
 
@@ -857,7 +861,10 @@ def hard_resonance_functions(model: Declaration) -> list:
     for res in RESONANCES:
         if res.forcing != "hard":
             continue
-        a = averaged_hard(model, res)
+        try:
+            a = averaged_hard(model, res)
+        except DeclarationError:        # not excited at first order: the resonance has no functions, qcar says why
+            continue
         p, q = res.harmonic
         name = res.name
         eq = (f"first-order averaging at {res.detuning} (hard forcing): y = r cos(psi) + F0/(1 - Omega^2) sin(Omega t), "
@@ -885,14 +892,33 @@ def hard_resonance_functions(model: Declaration) -> list:
                                               "harmonics (stable iff < 0), as Section 5 classifies it.",
                                       equation=eq, returns=("rate",)))
         else:
-            G = sp.Add(*(c * _R ** (deg - i) for i, c in enumerate(a["G"])))
-            system = [G, sp.diff(G, _R), sp.diff(G, _R, 2)]
-            jac = [sp.expand(sp.diff(e, v)) for e in system for v in (_R, _SIGMA, Omega, F0)]
-            specs.append(FunctionSpec(
-                name=f"{name}_cusp_system", args=((_R, "r"),) + tail, outputs=tuple(system) + tuple(jac),
-                summary=f"The cusp system (G, dG/dr, d2G/dr2) of the {name} steady-state function and its partial "
-                        "derivatives in (r, sigma, Omega, F0), row by row: its root with r > 0 is the critical force.",
-                equation=eq + "; the cusp G = G_r = G_rr = 0",
-                returns=("G", "G_r", "G_rr") + tuple(f"d{g}/d{v}" for g in ("G", "G_r", "G_rr")
-                                                     for v in ("r", "sigma", "Omega", "F0"))))
+            specs.append(_cusp_spec(name, a["G"], tail, eq))
     return specs
+
+
+def _cusp_spec(name: str, coeffs, tail, eq):
+    """The cusp system G = G_r = G_rr = 0 of a steady-state polynomial G(r) (``coeffs``, highest first) and its
+    partial derivatives in (r, σ, Ω, F0), for Newton's method on the critical force."""
+    from derive.emit import FunctionSpec
+
+    deg = len(coeffs) - 1
+    G = sp.Add(*(c * _R ** (deg - i) for i, c in enumerate(coeffs)))
+    system = [G, sp.diff(G, _R), sp.diff(G, _R, 2)]
+    jac = [sp.expand(sp.diff(e, v)) for e in system for v in (_R, _SIGMA, Omega, F0)]
+    return FunctionSpec(
+        name=f"{name}_cusp_system", args=((_R, "r"),) + tail, outputs=tuple(system) + tuple(jac),
+        summary=f"The cusp system (G, dG/dr, d2G/dr2) of the {name} steady-state function and its partial "
+                "derivatives in (r, sigma, Omega, F0), row by row: its root with r > 0 is the critical force.",
+        equation=eq + "; the cusp G = G_r = G_rr = 0",
+        returns=("G", "G_r", "G_rr") + tuple(f"d{g}/d{v}" for g in ("G", "G_r", "G_rr")
+                                             for v in ("r", "sigma", "Omega", "F0")))
+
+
+def primary_cusp_functions(model: Declaration) -> list:
+    """The cusp system of the declared model's primary resonance (:func:`averaged_primary`'s G(r)), for its critical
+    force; Ω is an argument (G does not depend on it: soft forcing) so that every resonance's system is alike."""
+    a = averaged_primary(model)
+    coefs = tuple((c.symbol, c.name) for c in model.term_coefficients)
+    tail = ((_SIGMA, "sigma"), (Omega, "Omega"), (F0, "F0")) + coefs + ((b1, "b1"), (b2, "b2"), (tau, "tau"),
+                                                                         (sfb, "feedback_sign"))
+    return [_cusp_spec("primary", a["G"], tail, "first-order averaging at Omega = 1 + sigma (soft forcing)")]

@@ -106,7 +106,8 @@ def derive_files(name: str, terms: dict) -> dict[str, str]:
                                        declaration.field_functions(decl) + declaration.stability_functions(decl)
                                        + declaration.averaging_functions(decl)
                                        # the superharmonic and subharmonic resonances (hard forcing)
-                                       + declaration.hard_resonance_functions(decl)),
+                                       + declaration.hard_resonance_functions(decl)
+                                       + declaration.primary_cusp_functions(decl)),
     }
 
 

@@ -335,6 +335,9 @@ def _declared_fn(model, kind, what):
     if fn is None:
         if _hard(kind) and not all(row["smooth"] for row in model.spec.tables["TERMS"]):
             raise InputError(f"{HARD_NOT_SMOOTH} (the model {model.spec.name!r})")
+        if _hard(kind):
+            raise InputError(f"the {kind} resonance is not excited at first order by the terms of the declared model "
+                             f"{model.spec.name!r} (their average has no forcing of its resonant harmonic)")
         raise InputError(f"the {kind} resonance of the declared model {model.spec.name!r} has no {what}")
     return fn
 
@@ -413,7 +416,7 @@ def _declared_response(kind: str, sigma, model, mode="tied"):
 
 
 def _declared_critical_force(kind, model, mode) -> "CriticalForce":
-    """The cusp of a declared model's hard-forced response (G = G_r = G_rr = 0), where it first has three states.
+    """The cusp of a declared model's response (G = G_r = G_rr = 0), where it first has three steady states.
 
     G(r) is quadratic in σ at fixed Ω (σ enters as r σ/q), so at each r its two roots σ±(r) are the branches of
     the response; it is multivalued at F0 iff σ+ or σ− is not monotone in r.  The smallest such F0 is bracketed
@@ -421,17 +424,15 @@ def _declared_critical_force(kind, model, mode) -> "CriticalForce":
     method on the emitted cusp system with Ω as ``mode`` says, as for Eq. (5).
     """
     model = as_model(model, declared=True)
-    if not _hard(kind):
-        raise InputError(f"the critical force of the {kind} resonance of a declared model is not derived yet (only "
-                         "of the hard-forced resonances without a trivial branch)")
     fn_g = _declared_fn(model, kind, "response_polynomial")
+    omega_arg = (lambda Om: {"Omega": Om}) if _hard(kind) else (lambda Om: {})   # soft forcing: G has no Ω
     cusp = _declared_fn(model, kind, "cusp_system")
     Om0 = exact_resonance(kind)
     rs = np.geomspace(1e-4, 1e2, 4001)
 
     def branches(F):
         """σ±(r) on the r grid (NaN where G has no real σ) at forcing F, Ω frozen."""
-        vals = [np.polyval(np.asarray(call(fn_g, model, sigma=s, Omega=Om0, F0=F), float), rs) for s in (-1.0, 0.0, 1.0)]
+        vals = [np.polyval(np.asarray(call(fn_g, model, sigma=s, F0=F, **omega_arg(Om0)), float), rs) for s in (-1.0, 0.0, 1.0)]
         a2 = (vals[0] + vals[2]) / 2 - vals[1]
         a1 = (vals[2] - vals[0]) / 2
         a0 = vals[1]

@@ -48,3 +48,12 @@ def test_the_forced_amplitude_and_a_wrong_declaration_are_checked():
     with pytest.raises(d.DeclarationError, match="smooth terms only"):
         d.averaged_hard(damper, d.RESONANCES[1])
     assert d.hard_resonance_functions(damper) == []
+
+
+def test_a_resonance_no_term_excites_has_no_functions():
+    # y² alone makes harmonics 0 and 2Ω of the forced motion: neither 3Ω nor Ω/3 is forced at first order
+    quad = d.user_declaration("quadratic spring", {"alpha": "v", "a2": "y^2"})
+    for res in d.RESONANCES[1:]:
+        with pytest.raises(d.DeclarationError, match="not excited at first order"):
+            d.averaged_hard(quad, res)
+    assert d.hard_resonance_functions(quad) == []

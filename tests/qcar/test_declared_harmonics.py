@@ -53,8 +53,22 @@ def test_the_papers_model_file_has_the_multiple_scales_critical_force_and_sweep(
         a, b = R.critical_force("superharmonic", declared, omega=omega), R.critical_force("superharmonic", paper,
                                                                                             omega=omega)
         assert (a.F_critical, a.sigma, a.r) == pytest.approx((b.F_critical, b.sigma, b.r), rel=1e-9)
-    with pytest.raises(InputError, match="already at vanishing forcing"):      # a free oscillation (a_e β > 0)
-        R.critical_force("superharmonic", declared.replace(alpha=-0.1, beta=0.5))
+    a, b = R.critical_force("primary", declared), R.critical_force("primary", paper)   # Eq. (25)'s cusp
+    assert (a.F_critical, a.sigma, a.r) == pytest.approx((b.F_critical, b.sigma, b.r), rel=1e-9)
+    for kind in ("primary", "superharmonic"):
+        with pytest.raises(InputError, match="already at vanishing forcing"):  # a free oscillation (a_e β > 0)
+            R.critical_force(kind, declared.replace(alpha=-0.1, beta=0.5))
+
+
+@pytest.mark.parametrize("kind", ["primary", "superharmonic"])
+def test_the_asymmetric_springs_critical_force_is_where_three_steady_states_appear(kind):
+    # the cusp from Newton's method on G = G_r = G_rr = 0, against the count of the roots of G on a σ grid
+    m = models.load(SHIPPED / "asymmetric-spring.toml", alpha=0.05, F0=1.0)
+    cf = R.critical_force(kind, m, omega="resonant")
+    sig = np.linspace(cf.sigma - 0.2, cf.sigma + 0.3, 5001)       # spacing 1e-4, the three-state interval at
+    counts = [np.isfinite(R.frequency_response(kind, sig, m.replace(F0=cf.F_critical * f), omega="resonant").r)
+              .sum(axis=1).max() for f in (0.98, 1.05)]               # 1.05 F_c is wider than 1e-3
+    assert counts == [1, 3]
     declared, paper = _pair(alpha=0.05, beta=0.02, b1=0.05, b2=-0.03, F0=3.0)
     taus = np.linspace(0.0, 2.0, 5)
     a, b = (R.amplitude_vs_tau("subharmonic", 0.8, taus, m) for m in (declared, paper))
