@@ -22,6 +22,14 @@ Conventions
 * Branches are the exact roots (``numpy.roots``) of the frequency response as a polynomial in
   u = r², never a root search: a cubic for the primary and superharmonic, a quadratic (after the
   trivial factor u) for the subharmonic.
+* The code branches on the declared properties of a resonance (``qcar.conventions.RESONANCE_TABLE``:
+  soft or hard forcing, whether r = 0 is a steady state), never on its name.
+* A declared model (``qcar.models``) has its own first-order averaging, emitted into its generated module:
+  the primary resonance (``derive.declaration.averaged_primary``, any term) and the hard-forced ones
+  (``derive.declaration.averaged_hard``, smooth terms only; with y|y| or v|v| the function says why not),
+  as the positive roots of a polynomial G(r), classified by the slow flow's Jacobian; its critical force is
+  Newton's method on the emitted cusp system from a bracketed start. For Eq. (5) declared in a model file
+  the results are this module's to 1e-9 (tests/qcar/test_declared_harmonics.py).
 
 References
 ----------

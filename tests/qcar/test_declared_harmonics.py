@@ -60,10 +60,11 @@ def test_the_papers_model_file_has_the_multiple_scales_critical_force_and_sweep(
             R.critical_force(kind, declared.replace(alpha=-0.1, beta=0.5))
 
 
-@pytest.mark.parametrize("kind", ["primary", "superharmonic"])
-def test_the_asymmetric_springs_critical_force_is_where_three_steady_states_appear(kind):
+@pytest.mark.parametrize("file, kind", [("asymmetric-spring.toml", "primary"), ("asymmetric-spring.toml", "superharmonic"),
+                                        ("quadratic-damper.toml", "primary")])
+def test_a_declared_critical_force_is_where_three_steady_states_appear(file, kind):
     # the cusp from Newton's method on G = G_r = G_rr = 0, against the count of the roots of G on a σ grid
-    m = models.load(SHIPPED / "asymmetric-spring.toml", alpha=0.05, F0=1.0)
+    m = models.load(SHIPPED / file, alpha=0.05, F0=1.0)
     cf = R.critical_force(kind, m, omega="resonant")
     sig = np.linspace(cf.sigma - 0.2, cf.sigma + 0.3, 5001)       # spacing 1e-4, the three-state interval at
     counts = [np.isfinite(R.frequency_response(kind, sig, m.replace(F0=cf.F_critical * f), omega="resonant").r)
