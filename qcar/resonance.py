@@ -49,7 +49,7 @@ from qcar import validation as check
 from qcar.conventions import RESONANCE_TABLE
 from qcar.conventions import RESONANCES as KINDS
 from qcar.errors import InputError
-from qcar.model import Model, as_model, call
+from qcar.model import Model, _argnames as _arg_names, as_model, call
 
 OMEGA_MODES = ("tied", "resonant")
 """How Ω enters the hard-forcing resonances (see the module docstring)."""
@@ -333,7 +333,8 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
 
 HARD_NOT_SMOOTH = ("the superharmonic and subharmonic resonances of a declared model are derived for smooth terms "
                    "only: with a non-smooth term (y*|y|, v*|v|) the average over the two-frequency motion has every "
-                   "harmonic of the slow phase, so its steady states are not the roots of one polynomial in r")
+                   "harmonic of the slow phase, so its steady states are not the roots of one polynomial in r (its "
+                   "slow flow is averaged numerically by qcar.resonance.averaged_slow_flow)")
 """Why a declared model with a non-smooth term has no hard-forced resonance (``derive.declaration.HARD_NOT_SMOOTH``)."""
 
 
@@ -421,6 +422,62 @@ def _declared_response(kind: str, sigma, model, mode="tied"):
         r[:, 0] = 0.0
         stable[:, 0] = rate + 0.0 * sig < 0
     return FrequencyResponse(kind=kind, sigma=sig, r=r, stable=stable, P=P, Q=Q)
+
+
+AVERAGE_NODES = 512
+"""Nodes of the trapezoidal average over the base phase φ in :func:`averaged_slow_flow` (doubled to estimate its
+error).  The averaged motion is 2π-periodic in φ: for smooth terms the rule is exact (a trigonometric polynomial of
+degree < AVERAGE_NODES), for y|y| and v|v| (a jump in the second derivative where y or v crosses 0) its error falls
+like AVERAGE_NODES⁻³."""
+
+
+def averaged_slow_flow(kind, r, theta, sigma, model, *, omega="tied") -> tuple:
+    """The first-order slow flow (r', θ') of a declared model's hard-forced resonance, averaged numerically.
+
+    The average of :func:`derive.declaration.averaged_hard` (y = r cos ψ + X sin Ωt, X = F0/(1 − Ω²),
+    ψ = (p/q)Ω t − θ/q, r' = ⟨H sin ψ⟩, θ' = σ − q⟨H cos ψ⟩/r) taken by the trapezoidal rule over the base phase
+    φ = Ω t/q with :data:`AVERAGE_NODES` nodes, H read off the model's emitted field (``rhs`` at F0 = 0:
+    H = −(ẏ2 + y)).  It takes any declared term, the non-smooth y|y| and v|v| included, whose two-frequency
+    average has no closed form; for smooth terms it is the emitted symbolic slow flow to rounding (a test checks
+    it).  Its steady states are not solved here (see :data:`HARD_NOT_SMOOTH`).
+
+    Parameters
+    ----------
+    kind : str
+        A hard-forced resonance of ``qcar.conventions.RESONANCES``.
+    r, theta, sigma : float
+        Amplitude (> 0), slow phase and detuning.
+    model : DeclaredModel
+    omega : {"tied", "resonant"}
+
+    Returns
+    -------
+    (dr/dt, dtheta/dt, error) : tuple of float
+        ``error`` is the largest change of either rate when the nodes are halved, an estimate of the error.
+    """
+    model = as_model(model, declared=True)
+    kind, mode = _kind(kind, tuple(k for k in KINDS if _hard(k))), _mode(omega)
+    r = float(_amplitude(r))
+    if r <= 0:
+        raise InputError("r must be > 0 (the slow flow's θ' divides by r)")
+    theta, sigma = check.finite("theta", theta), check.finite("sigma", sigma)
+    Om = float(_omega_values(kind, np.atleast_1d(sigma), mode)[0])
+    p, q = RESONANCE_TABLE[kind]["harmonic"]
+    X = model.F0 / (1.0 - Om**2)
+    unforced = dict(zip(_arg_names(model.field.rhs)[5:], model.replace(F0=0.0).rhs_args()))
+
+    def rates(n):
+        phi = 2.0 * np.pi * np.arange(n) / n
+        psi = p * phi - theta / q
+        y, v = r * np.cos(psi) + X * np.sin(q * phi), -r * np.sin(psi) + X * Om * np.cos(q * phi)
+        yd = r * np.cos(psi - model.tau) + X * np.sin(q * phi - Om * model.tau)
+        vd = -r * np.sin(psi - model.tau) + X * Om * np.cos(q * phi - Om * model.tau)
+        _, acc = model.field.rhs(y, v, yd, vd, 0.0, *unforced.values())
+        H = -(np.asarray(acc, float) + y)
+        return np.mean(H * np.sin(psi)), sigma - q * np.mean(H * np.cos(psi)) / r
+
+    fine, coarse = rates(2 * AVERAGE_NODES), rates(AVERAGE_NODES)
+    return float(fine[0]), float(fine[1]), float(max(abs(fine[0] - coarse[0]), abs(fine[1] - coarse[1])))
 
 
 def _declared_critical_force(kind, model, mode) -> "CriticalForce":

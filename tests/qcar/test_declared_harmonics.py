@@ -130,3 +130,23 @@ def test_a_non_smooth_term_gets_a_reason_and_the_cli_runs(qcar_main, tmp_path):
     res = qcar_main("resonance", "sweep", "subharmonic", "--model", str(spring), "--F0", "3", "--sigma", "0.2",
                     "--tau-max", "1", "--tau-count", "3", "--json")
     assert res.returncode == 0 and len(json.loads(res.stdout)["rows"]) >= 3, res.stderr
+
+
+def test_the_numeric_average_is_the_symbolic_one_and_takes_a_non_smooth_term():
+    from qcar.model import call
+
+    spring = models.load(SHIPPED / "asymmetric-spring.toml", b1=0.1, b2=0.05, tau=0.6, F0=1.0)
+    for kind, sigma in (("superharmonic", 0.05), ("subharmonic", -0.4)):
+        Om = float(R.forcing_frequency(kind, sigma))
+        exact = call(getattr(spring.field, f"{kind}_slow_flow"), spring, r=0.3, theta=0.7, sigma=sigma, Omega=Om)
+        dr, dth, err = R.averaged_slow_flow(kind, 0.3, 0.7, sigma, spring)
+        assert (dr, dth) == pytest.approx(tuple(float(e) for e in exact), abs=1e-13) and err < 1e-13
+    # v|v| without forcing (X = 0): the average is the primary's, which SymPy integrates exactly quarter by quarter
+    damper = models.load(SHIPPED / "quadratic-damper.toml", b1=0.1, b2=0.05, tau=0.6, F0=0.0)
+    S, C = (float(v) for v in call(damper.field.primary_averages, damper, r=0.4))
+    for kind in ("superharmonic", "subharmonic"):
+        q = 3 if kind == "subharmonic" else 1
+        dr, dth, err = R.averaged_slow_flow(kind, 0.4, 1.1, 0.02, damper)
+        assert abs(dr - S) < 1e-8 and abs(dth - (0.02 - q * C / 0.4)) < 1e-8 and err < 1e-8
+    dr, dth, err = R.averaged_slow_flow("superharmonic", 0.4, 1.1, 0.02, damper.replace(F0=1.0))
+    assert 0 < err < 1e-7                 # the kinks of v|v| now cut the forced motion: the rule is not exact
