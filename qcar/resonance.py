@@ -49,7 +49,7 @@ from qcar import validation as check
 from qcar.conventions import RESONANCE_TABLE
 from qcar.conventions import RESONANCES as KINDS
 from qcar.errors import InputError
-from qcar.model import Model, _argnames as _arg_names, as_model, call
+from qcar.model import Model, as_model, call
 
 OMEGA_MODES = ("tied", "resonant")
 """How Ω enters the hard-forcing resonances (see the module docstring)."""
@@ -464,7 +464,7 @@ def averaged_slow_flow(kind, r, theta, sigma, model, *, omega="tied") -> tuple:
     Om = float(_omega_values(kind, np.atleast_1d(sigma), mode)[0])
     p, q = RESONANCE_TABLE[kind]["harmonic"]
     X = model.F0 / (1.0 - Om**2)
-    unforced = dict(zip(_arg_names(model.field.rhs)[5:], model.replace(F0=0.0).rhs_args()))
+    unforced = model.replace(F0=0.0).rhs_args()            # the field's coefficients, in its argument order
 
     def rates(n):
         phi = 2.0 * np.pi * np.arange(n) / n
@@ -472,7 +472,7 @@ def averaged_slow_flow(kind, r, theta, sigma, model, *, omega="tied") -> tuple:
         y, v = r * np.cos(psi) + X * np.sin(q * phi), -r * np.sin(psi) + X * Om * np.cos(q * phi)
         yd = r * np.cos(psi - model.tau) + X * np.sin(q * phi - Om * model.tau)
         vd = -r * np.sin(psi - model.tau) + X * Om * np.cos(q * phi - Om * model.tau)
-        _, acc = model.field.rhs(y, v, yd, vd, 0.0, *unforced.values())
+        _, acc = model.field.rhs(y, v, yd, vd, 0.0, *unforced)
         H = -(np.asarray(acc, float) + y)
         return np.mean(H * np.sin(psi)), sigma - q * np.mean(H * np.cos(psi)) / r
 
