@@ -89,15 +89,16 @@ def read_model_file(path) -> tuple[str, dict, dict]:
 EAGER = ("declaration.py", "model.py")
 """The generated modules derived when a model is first loaded; the others on first request (:data:`LAZY`)."""
 
-LAZY = ("chart", "hopf", "melnikov")
+LAZY = ("chart", "hopf", "melnikov", "resonance")
 """The generated parts of a model derived on first request: its D-subdivision curves, its Hopf normal form, its
-conservative part and perturbation (Section 4)."""
+conservative part and perturbation (Section 4), its hard-forced resonances and cusp systems (Section 5)."""
 
 
 def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
     """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field, "chart.py":
     D-subdivision curves, "hopf.py": Hopf normal form, "melnikov.py": its conservative part and perturbation
-    (``derive.declared_melnikov``)}`` (``parts``: only these file names; default all).
+    (``derive.declared_melnikov``), "resonance.py": its superharmonic and subharmonic resonances and the cusp
+    systems}`` (``parts``: only these file names; default all).
 
     Raises
     ------
@@ -142,6 +143,13 @@ def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
                                                 f"Conservative part and perturbation of the declared model "
                                                 f"{decl.name!r} (its Melnikov analysis)",
                                                 declared_melnikov.melnikov_functions(decl))
+    if want is None or "resonance.py" in want:
+        # the superharmonic and subharmonic resonances (hard forcing) and the primary's cusp system
+        out["resonance.py"] = emit.render_module("resonance", "derive.declaration (a user's model)",
+                                                 f"Hard-forced resonances and cusps of the declared model "
+                                                 f"{decl.name!r}",
+                                                 declaration.hard_resonance_functions(decl)
+                                                 + declaration.primary_cusp_functions(decl))
     return out
 
 

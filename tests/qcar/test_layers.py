@@ -22,7 +22,8 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.orbits.arclength", "qcar.orbits.branches", "qcar.orbits.folds",
                 "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
                 "qcar._dde_kernels", "qcar._lyapunov_kernels",
-                "qcar.stability.characteristic", "qcar.stability.roots", "qcar.stability.counts", "qcar.stability.charts")
+                "qcar.stability.characteristic", "qcar.stability.roots", "qcar.stability.counts", "qcar.stability.charts",
+                "qcar.stability.margin")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 
