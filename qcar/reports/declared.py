@@ -28,6 +28,9 @@ def draw(res, out: Path) -> dict:
         ax.legend(fontsize=7)
         save_figure(fig, out / "primary_resonance.png")
         files["resonance"] = "primary_resonance.png"
+    for kind, fr in res.hard.items():
+        save_figure(results.frequency_response(fr, res.model), out / f"{kind}_resonance.png")
+        files[kind] = f"{kind}_resonance.png"
     if res.chart is not None and res.hopf is not None:
         from qcar.figures.fig_stability import draw_criticality
 
@@ -96,6 +99,13 @@ def markdown(res, files: dict) -> str:
                   for c in res.checks]
         lines += ["", f"![primary resonance]({files['resonance']})", "",
                   "Every point of the curve: `primary_resonance.csv`.", ""]
+    for kind, what in (("superharmonic", "3Ω = 1 + σ"), ("subharmonic", "Ω = 3 + σ")):
+        if kind in res.hard:
+            lines += [f"## {kind.capitalize()} resonance", "", f"First-order averaging over the two-frequency motion "
+                      f"(hard forcing, {what}); every point: `{kind}_resonance.csv`.", "",
+                      f"![{kind} resonance]({files[kind]})", ""]
+        else:
+            lines += [f"## {kind.capitalize()} resonance", "", f"Not derived: {res.hard_reasons[kind]}.", ""]
     if "chart" in files:
         lines += ["## Stability chart and Hopf criticality", "",
                   f"The D-subdivision chart of the linearisation at τ = {res.chart.tau:g}, its Hopf curves coloured by "
@@ -103,8 +113,9 @@ def markdown(res, files: dict) -> str:
                   f"{res.hopf.to_json().get('normal_form')}).", "", f"![stability chart]({files['chart']})", ""]
     if res.basin is not None:
         lines += ["## Safe basin", "", f"![basin]({files['basin']})", ""]
-    lines += ["## Not applicable to a declared model yet", ""]
-    lines += [f"- {name}: {why}." for name, why in res.not_applicable.items()]
+    if res.not_applicable:
+        lines += ["## Not applicable to a declared model yet", ""]
+        lines += [f"- {name}: {why}." for name, why in res.not_applicable.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -114,4 +125,6 @@ def write(res, out: Path) -> Path:
     files = draw(res, out)
     if res.response is not None:
         write_csv(out / "primary_resonance.csv", ("sigma", "r", "stable"), res.response.points())
+    for kind, fr in res.hard.items():
+        write_csv(out / f"{kind}_resonance.csv", ("sigma", "r", "stable"), fr.points())
     return write_text(out / "report.md", markdown(res, files))

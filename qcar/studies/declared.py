@@ -4,6 +4,8 @@
 
 * linear stability of y = 0 at its delay and gains: the rightmost roots of its own characteristic
   equation (``qcar.stability.rightmost_roots``), stable or not, and the margin −max Re μ;
+* the superharmonic and subharmonic resonances by first-order averaging over the two-frequency motion
+  (smooth terms; for a non-smooth one, why not) over ``HARD_SIGMA_RANGE`` at its F0;
 * the primary resonance by first-order averaging (``qcar.resonance.frequency_response``) over
   ``SIGMA_RANGE`` at its F0, and the settled simulation (``qcar.dde``) from rest at ``CHECK_SIGMAS``:
   the simulated amplitude beside the nearest stable averaged one, and whether they agree within
@@ -44,11 +46,12 @@ CHECK_PERIODS = 200
 AGREEMENT = 0.05
 """Relative difference between the simulated and the averaged amplitude called agreement."""
 
-NOT_YET = {
-    "superharmonic and subharmonic resonance": "their multiple-scales slow flows are derived for Eq. (5) only",
-}
+NOT_YET = {}
 """The analyses that take the paper's model only so far, each with its reason."""
 
+
+HARD_SIGMA_RANGE = (-0.5, 0.5, 101)
+"""Detunings of the superharmonic (3Ω = 1 + σ) and subharmonic (Ω = 3 + σ) curves: low, high, count."""
 
 CHART_GRID = 41
 """Points per axis of the stability chart's unstable-root counts (the boundary curves themselves are exact)."""
@@ -71,6 +74,8 @@ class DeclaredStudy:
     basin: object = None
     basin_reason: str = ""
     response_reason: str = ""
+    hard: dict = field(default_factory=dict)          # {"superharmonic": FrequencyResponse, ...}
+    hard_reasons: dict = field(default_factory=dict)  # {"superharmonic": why not, ...}
     chart: object = None
     hopf: object = None
     melnikov: object = None
@@ -148,6 +153,8 @@ class DeclaredStudy:
                           {"kind": "primary", "method": "first-order averaging", "points": self.response.points(),
                            "checks": self.checks, "averaging_agrees": self.averaging_agrees}),
             "resonance_reason": self.response_reason,
+            "hard_resonances": {k: {"points": fr.points()} for k, fr in self.hard.items()},
+            "hard_resonance_reasons": dict(self.hard_reasons),
             "basin": None if self.basin is None else {"safe_fraction": self.safe_fraction,
                                                       "escape": self.basin.escape, "window": list(self.basin.window)},
             "basin_reason": self.basin_reason,
@@ -201,6 +208,15 @@ def study(model, *, escape=None, grid=32, periods=10.0, progress=False) -> Decla
             near = float(stable[np.argmin(np.abs(stable - amp))]) if stable.size and math.isfinite(amp) else math.nan
             agrees = bool(math.isfinite(near) and abs(amp - near) <= AGREEMENT * near)
             res.checks.append({"sigma": s, "simulated": amp, "averaged": near, "agrees": agrees})
+    lo, hi, n = HARD_SIGMA_RANGE
+    for kind in ("superharmonic", "subharmonic"):
+        if model.F0 == 0:
+            res.hard_reasons[kind] = "no forcing (F0 = 0): a hard-forced resonance needs F0"
+            continue
+        try:
+            res.hard[kind] = resonance.frequency_response(kind, np.linspace(lo, hi, n), model)
+        except InputError as exc:        # a non-smooth term, or no term that excites it: the sentence says which
+            res.hard_reasons[kind] = str(exc)
     if escape is None:
         res.basin_reason = ("no escape radius given (--escape): a declared model has no saddle rule to set one")
     else:

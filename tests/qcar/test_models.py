@@ -436,9 +436,11 @@ def test_report_of_a_declared_model(qcar_main, tmp_path):
     ly = data["lyapunov"]
     assert ly["motion"] == "regular" and ly["ci"][1] < -0.02 / 2
     assert "stability_chart.png" in {p.name for p in out.iterdir()}
-    assert set(data["not_applicable"]) == {"superharmonic and subharmonic resonance"}
+    # v|v| is non-smooth: the hard-forced resonances are not derived, and the report says why
+    assert not data["hard_resonances"] and not data["not_applicable"]
+    assert all("non-smooth" in why for why in data["hard_resonance_reasons"].values())
     text = (out / "report.md").read_text()
-    assert "# Report: quadratic damper" in text and "Not applicable to a declared model yet" in text
+    assert "# Report: quadratic damper" in text and "## Superharmonic resonance" in text
     for bad, why in ((["--vehicle", str(REPO / "examples" / "vehicles" / "softening.toml")], "not allowed with"),
                      (["--coef", "zz=1"], "no coefficient 'zz'")):
         r = qcar_main("report", "--model", str(SHIPPED / "quadratic-damper.toml"), *bad, "--out", str(tmp_path / "x"))
