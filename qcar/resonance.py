@@ -7,7 +7,7 @@ folds and cusps numerically.
 Conventions
 -----------
 * Parameters are the unscaled coefficients of Eq. (5) (a ``qcar.model.Model``,
-  book-keeping ε = 1); ``params.Omega`` is ignored, Ω follows from the detuning σ:
+  book-keeping ε = 1); ``model.Omega`` is ignored, Ω follows from the detuning σ:
   primary Ω = 1 + σ, superharmonic 3Ω = 1 + σ, subharmonic Ω = 3 + σ (the table
   kΩ = m + σ of ``derive/multiple_scales.py``, emitted as ``generated.resonance``'s
   ``*_forcing_frequency``, ``*_detuning`` and ``*_harmonic_frequency``).
@@ -85,8 +85,8 @@ def _mode(omega) -> str:
     return omega
 
 
-def _params(params) -> Model:
-    return as_model(params, "params")
+def _paper_model(model) -> Model:
+    return as_model(model)
 
 
 def _sigma(sigma) -> np.ndarray:
@@ -153,7 +153,7 @@ def _fn(kind, what):
 
 # ------------------------------------------------------------------ pointwise evaluators
 
-def residual(kind, r, sigma, params, *, omega="tied"):
+def residual(kind, r, sigma, model, *, omega="tied"):
     """Frequency-response residual G(r; σ) (zero on a branch; subharmonic: the nontrivial factor).
 
     Parameters
@@ -161,49 +161,49 @@ def residual(kind, r, sigma, params, *, omega="tied"):
     kind : {"primary", "superharmonic", "subharmonic"}
     r, sigma : array_like
         Amplitude(s) (>= 0) and detuning(s); they broadcast.
-    params : ModelParameters
+    model : Model (or DeclaredModel where the function says so)
     omega : {"tied", "resonant"}
 
     Returns
     -------
     ndarray
     """
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
-    return np.asarray(call(_fn(kind, "residual"), params, r=r, **_args(kind, sigma, mode)), dtype=float)
+    return np.asarray(call(_fn(kind, "residual"), model, r=r, **_args(kind, sigma, mode)), dtype=float)
 
 
-def stability(kind, r, sigma, params, *, omega="tied"):
+def stability(kind, r, sigma, model, *, omega="tied"):
     """(P, Q) of μ² + Pμ + Q = 0 at the steady state of amplitude r (stable iff P > 0 and Q > 0)."""
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
-    P, Q = call(_fn(kind, "stability"), params, r=r, **_args(kind, sigma, mode))
+    P, Q = call(_fn(kind, "stability"), model, r=r, **_args(kind, sigma, mode))
     return np.broadcast_to(np.asarray(P, float), r.shape).copy(), np.asarray(Q, float) + 0.0 * r
 
 
-def slow_flow(kind, r, theta, sigma, params, *, omega="tied"):
+def slow_flow(kind, r, theta, sigma, model, *, omega="tied"):
     """The polar slow flow (dr/dT1, dθ/dT1) (θ as in the generated docstring for each resonance)."""
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     theta = check.finite_array("theta", theta)
     r, theta, sigma = np.broadcast_arrays(_amplitude(r), theta, _sigma(sigma))
-    dr, dth = call(_fn(kind, "slow_flow"), params, r=r, theta=theta, **_args(kind, sigma, mode))
+    dr, dth = call(_fn(kind, "slow_flow"), model, r=r, theta=theta, **_args(kind, sigma, mode))
     return np.asarray(dr, float) + 0.0 * r, np.asarray(dth, float) + 0.0 * r
 
 
-def effective(kind, sigma, params, *, omega="tied") -> dict:
+def effective(kind, sigma, model, *, omega="tied") -> dict:
     """a_e, σ_e (no Λ), a_eff, σ_eff (with the Λ² shifts) and Λ at the detuning(s) σ."""
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     sigma = _sigma(sigma)
-    out = call(_fn(kind, "effective"), params, **_args(kind, sigma, mode))
+    out = call(_fn(kind, "effective"), model, **_args(kind, sigma, mode))
     return {k: np.asarray(v, float) + 0.0 * sigma
             for k, v in zip(("a_e", "sigma_e", "a_eff", "sigma_eff", "Lambda"), out)}
 
 
-def trivial_rate(sigma, params, *, omega="tied", kind="subharmonic"):
+def trivial_rate(sigma, model, *, omega="tied", kind="subharmonic"):
     """Growth rate of the trivial solution r = 0 of a resonance that has one (stable iff < 0)."""
-    kind, mode, params = _kind(kind, tuple(k for k in KINDS if _trivial(k))), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind, tuple(k for k in KINDS if _trivial(k))), _mode(omega), _paper_model(model)
     sigma = _sigma(sigma)
-    rate = call(_fn(kind, "trivial_rate"), params, **_args(kind, sigma, mode))
+    rate = call(_fn(kind, "trivial_rate"), model, **_args(kind, sigma, mode))
     return np.asarray(rate, float) + 0.0 * sigma
 
 
@@ -239,9 +239,9 @@ def _positive_real_roots_rows(rows) -> list:
     return out
 
 
-def _coeff_rows(kind, sigma, params, mode, printed=False):
+def _coeff_rows(kind, sigma, model, mode, printed=False):
     fn = getattr(_gen, f"printed_{kind}_polynomial_r") if printed else _fn(kind, "polynomial")
-    cs = call(fn, params, **_args(kind, sigma, mode))
+    cs = call(fn, model, **_args(kind, sigma, mode))
     return np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
 
 
@@ -280,7 +280,7 @@ class FrequencyResponse:
         return out
 
 
-def _fill(kind, sigma, roots_rows, params, mode, printed=False):
+def _fill(kind, sigma, roots_rows, model, mode, printed=False):
     n = sigma.size
     r = np.full((n, _NCOL), np.nan)
     first = 1 if _trivial(kind) else 0
@@ -294,17 +294,17 @@ def _fill(kind, sigma, roots_rows, params, mode, printed=False):
     if ok.any():
         rows = np.nonzero(ok)[0]
         fn = getattr(_gen, f"printed_{kind}_stability") if printed else _fn(kind, "stability")
-        Pv, Qv = call(fn, params, r=r[ok], **_args(kind, sigma[rows], mode))
+        Pv, Qv = call(fn, model, r=r[ok], **_args(kind, sigma[rows], mode))
         P[ok] = np.broadcast_to(np.asarray(Pv, float), rows.shape)
         Q[ok] = np.broadcast_to(np.asarray(Qv, float), rows.shape)
     stable = ok & (P > 0) & (Q > 0)
     if first:
         r[:, 0] = 0.0
-        stable[:, 0] = trivial_rate(sigma, params, omega=mode, kind=kind) < 0
+        stable[:, 0] = trivial_rate(sigma, model, omega=mode, kind=kind) < 0
     return FrequencyResponse(kind=kind, sigma=sigma, r=r, stable=stable, P=P, Q=Q)
 
 
-def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyResponse:
+def frequency_response(kind, sigma, model, *, omega="tied") -> FrequencyResponse:
     """Every steady state r(σ) and its stability, from the exact roots of the polynomial in u = r².
 
     Parameters
@@ -312,21 +312,21 @@ def frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyRespons
     kind : {"primary", "superharmonic", "subharmonic"}
     sigma : array_like
         Detuning(s), finite.
-    params : ModelParameters
-        λ, α, β, b1, b2, τ, F0 and the feedback sign (``params.Omega`` is ignored).
+    model : Model (or DeclaredModel where the function says so)
+        λ, α, β, b1, b2, τ, F0 and the feedback sign (``model.Omega`` is ignored).
     omega : {"tied", "resonant"}
 
     Returns
     -------
     FrequencyResponse
     """
-    if getattr(params, "declared", False):      # a declared model: its own first-order averaging
-        return _declared_response(_kind(kind), sigma, params, _mode(omega))
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    if getattr(model, "declared", False):      # a declared model: its own first-order averaging
+        return _declared_response(_kind(kind), sigma, model, _mode(omega))
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
-    rows = _coeff_rows(kind, sigma, params, mode)
+    rows = _coeff_rows(kind, sigma, model, mode)
     roots = [np.sqrt(r) for r in _positive_real_roots_rows(rows)]
-    return _fill(kind, sigma, roots, params, mode)
+    return _fill(kind, sigma, roots, model, mode)
 
 
 # ------------------------------------------------------------------ a declared model
@@ -566,7 +566,7 @@ def _declared_critical_force(kind, model, mode) -> "CriticalForce":
                      "but Newton's method did not converge on it")
 
 
-def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") -> list[dict]:
+def saddle_nodes(kind, model, sigma_min, sigma_max, *, n=2001, omega="tied") -> list[dict]:
     """Folds of the frequency response in [sigma_min, sigma_max], sorted by σ.
 
     A fold is where two positive roots u = r² of the polynomial merge: a sign change of the
@@ -579,14 +579,14 @@ def saddle_nodes(kind, params, sigma_min, sigma_max, *, n=2001, omega="tied") ->
     list of dict
         ``{"sigma", "r", "type"}`` with type "fold" or "trivial" (r = 0).
     """
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     lo, hi = check.interval("sigma range", sigma_min, sigma_max)
     n = check.integer_at_least("n", n, 3)
     grid = np.linspace(lo, hi, n)
     _omega_values(kind, grid, mode)          # refuse Ω ≤ 0 or the pole anywhere on the interval
 
     def coeffs(s):
-        return _coeff_rows(kind, np.atleast_1d(float(s)), params, mode)[0]
+        return _coeff_rows(kind, np.atleast_1d(float(s)), model, mode)[0]
 
     def fold_fn(s):
         c = coeffs(s)
@@ -640,7 +640,7 @@ class CriticalForce:
     r: float
 
 
-def _cusp_fixed_omega(kind, params, Om):
+def _cusp_fixed_omega(kind, model, Om):
     """Cusp candidates (u, σ, F) with Ω frozen at ``Om``, from the closed-form cusp in a_eff.
 
     For Ω fixed, K² and a_eff depend on F0 only (not on σ), and σ_eff = σ + const, so the cusp
@@ -652,11 +652,11 @@ def _cusp_fixed_omega(kind, params, Om):
     def pieces(F):
         args = _args(kind, s0, mode, F0=F)
         args["Omega"] = np.atleast_1d(Om)
-        eff = call(_fn(kind, "effective"), params, **args)
-        K2 = -float(np.asarray(call(_fn(kind, "polynomial"), params, **args)[-1]).ravel()[0])
+        eff = call(_fn(kind, "effective"), model, **args)
+        K2 = -float(np.asarray(call(_fn(kind, "polynomial"), model, **args)[-1]).ravel()[0])
         a = float(np.asarray(eff[2]).ravel()[0])
         shift = float(np.asarray(eff[3]).ravel()[0])     # σ_eff at σ = 0
-        cand = call(_gen.cusp_effective, params, a_eff=a)
+        cand = call(_gen.cusp_effective, model, a_eff=a)
         return K2, shift, [(float(cand[3 * i]), float(cand[3 * i + 1]), float(cand[3 * i + 2])) for i in range(2)]
 
     found = []
@@ -681,7 +681,7 @@ def _cusp_fixed_omega(kind, params, Om):
     return found
 
 
-def _newton_cusp(kind, params, mode, x0, iters=50):
+def _newton_cusp(kind, model, mode, x0, iters=50):
     """Refine (u, σ, F0) on G = G_u = G_uu = 0 with Ω = Ω(σ) (tied) or fixed (resonant)."""
     # dΩ/dσ of the (linear) resonance table, for the chain rule when Ω is tied to σ
     slope = float(forcing_frequency(kind, 1.0) - forcing_frequency(kind, 0.0))
@@ -694,7 +694,7 @@ def _newton_cusp(kind, params, mode, x0, iters=50):
             args = _args(kind, sa, mode, F0=F)
         except InputError:          # Newton left the admissible σ range (Ω ≤ 0 or at the pole of Λ)
             return None
-        out = [float(np.asarray(v).ravel()[0]) for v in call(_fn(kind, "cusp_system"), params, u=u, **args)]
+        out = [float(np.asarray(v).ravel()[0]) for v in call(_fn(kind, "cusp_system"), model, u=u, **args)]
         res = np.array(out[:3])
         J4 = np.array(out[3:]).reshape(3, 4)
         J = np.column_stack([J4[:, 0], J4[:, 1] + dOm * J4[:, 2], J4[:, 3]])
@@ -710,14 +710,14 @@ def _newton_cusp(kind, params, mode, x0, iters=50):
     return x if x[0] > 0 and x[2] > 0 else None
 
 
-def critical_force(kind, params, *, omega="tied") -> CriticalForce:
+def critical_force(kind, model, *, omega="tied") -> CriticalForce:
     """The critical forcing at which the response first becomes multivalued (the cusp).
 
     Parameters
     ----------
     kind : {"primary", "superharmonic"}
-    params : ModelParameters
-        ``params.F0`` is ignored.
+    model : Model (or DeclaredModel where the function says so)
+        ``model.F0`` is ignored.
     omega : {"tied", "resonant"}
 
     Returns
@@ -737,17 +737,17 @@ def critical_force(kind, params, *, omega="tied") -> CriticalForce:
     force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
     """
     kind = _kind(kind, CUSP_KINDS)
-    if getattr(params, "declared", False):
-        return _declared_critical_force(kind, params, _mode(omega))
-    mode, params = _mode(omega), _params(params)
-    a0 = float(effective(kind, [0.0], params.replace(F0=0.0), omega="resonant")["a_e"][0])
-    if a0 * params.beta > 0 or (a0 > 0 and params.beta == 0):
+    if getattr(model, "declared", False):
+        return _declared_critical_force(kind, model, _mode(omega))
+    mode, model = _mode(omega), _paper_model(model)
+    a0 = float(effective(kind, [0.0], model.replace(F0=0.0), omega="resonant")["a_e"][0])
+    if a0 * model.beta > 0 or (a0 > 0 and model.beta == 0):
         raise InputError(f"the {kind} response is multivalued already at vanishing forcing (a_e = {a0:.6g} and "
-                         f"beta = {params.beta:.6g} make a free limit cycle at r^2 = 8 a_e/(3 beta)), so it has no "
+                         f"beta = {model.beta:.6g} make a free limit cycle at r^2 = 8 a_e/(3 beta)), so it has no "
                          "critical force; feedback that makes a_e < 0 is needed")
     found = []
-    for uc, sc, F in _cusp_fixed_omega(kind, params, exact_resonance(kind)):
-        x = _newton_cusp(kind, params, mode, (uc, sc, F))
+    for uc, sc, F in _cusp_fixed_omega(kind, model, exact_resonance(kind)):
+        x = _newton_cusp(kind, model, mode, (uc, sc, F))
         if x is not None:
             found.append(x)
     if not found:
@@ -757,16 +757,16 @@ def critical_force(kind, params, *, omega="tied") -> CriticalForce:
     return CriticalForce(F_critical=float(F), sigma=float(s), r=float(np.sqrt(u)))
 
 
-def critical_force_vs_tau(kind, taus, params, *, omega="tied") -> np.ndarray:
+def critical_force_vs_tau(kind, taus, model, *, omega="tied") -> np.ndarray:
     """F_critical at each delay (NaN where there is none, see ``critical_force``)."""
     taus = check.finite_array("tau", taus)
     if np.any(taus < 0):
         raise InputError("tau must be >= 0")
-    params = _params(params)
+    model = _paper_model(model)
     out = np.full(taus.shape, np.nan)
     for i, t in np.ndenumerate(taus):
         try:
-            out[i] = critical_force(kind, params.replace(tau=float(t)), omega=omega).F_critical
+            out[i] = critical_force(kind, model.replace(tau=float(t)), omega=omega).F_critical
         except InputError as exc:
             if "never becomes multivalued" not in str(exc) and "already at vanishing" not in str(exc):
                 raise
@@ -798,15 +798,15 @@ class TauResponse:
         return out
 
 
-def amplitude_vs_tau(kind, sigma, taus, params, *, omega="tied") -> TauResponse:
+def amplitude_vs_tau(kind, sigma, taus, model, *, omega="tied") -> TauResponse:
     """All steady states at fixed σ for each delay τ in ``taus`` (>= 0)."""
     kind, mode = _kind(kind), _mode(omega)
-    params = as_model(params, "params", declared=True)
+    model = as_model(model, "model", declared=True)
     sigma = check.finite("sigma", sigma)
     taus = np.atleast_1d(check.finite_array("tau", taus)).ravel()
     if np.any(taus < 0):
         raise InputError("tau must be >= 0")
-    frs = [frequency_response(kind, [sigma], params.replace(tau=float(t)), omega=mode) for t in taus]
+    frs = [frequency_response(kind, [sigma], model.replace(tau=float(t)), omega=mode) for t in taus]
     width = max([_NCOL] + [fr.r.shape[1] for fr in frs])   # a declared model may have more steady states
     r = np.full((taus.size, width), np.nan)
     st = np.zeros((taus.size, width), dtype=bool)
@@ -817,46 +817,46 @@ def amplitude_vs_tau(kind, sigma, taus, params, *, omega="tied") -> TauResponse:
 
 # ------------------------------------------------------------------ the printed forms (overlays)
 
-def printed_stability(kind, r, sigma, params, *, omega="tied"):
+def printed_stability(kind, r, sigma, model, *, omega="tied"):
     """(P, Q) as printed (printed a_e, σ_e; feedback sign +1 as printed)."""
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     r, sigma = np.broadcast_arrays(_amplitude(r), _sigma(sigma))
-    P, Q = call(getattr(_gen, f"printed_{kind}_stability"), params, r=r, **_args(kind, sigma, mode))
+    P, Q = call(getattr(_gen, f"printed_{kind}_stability"), model, r=r, **_args(kind, sigma, mode))
     return np.asarray(P, float) + 0.0 * r, np.asarray(Q, float) + 0.0 * r
 
 
-def printed_frequency_response(kind, sigma, params, *, omega="tied") -> FrequencyResponse:
+def printed_frequency_response(kind, sigma, model, *, omega="tied") -> FrequencyResponse:
     """Steady states of the frequency response as printed, classified with the printed P, Q.
 
     Primary: Eq. (24) as printed is the derived equation, so r is the derived r (stability from
     the printed P, Q). Superharmonic, subharmonic: the positive real roots r of Eq. (30), (32) as
     printed (a polynomial in r; the printed σ_e has no σ).
     """
-    kind, mode, params = _kind(kind), _mode(omega), _params(params)
+    kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
     sigma = np.atleast_1d(_sigma(sigma)).ravel()
     if not _hard(kind):                     # Eq. (24) as printed is the derived equation
-        rows = _coeff_rows(kind, sigma, params, mode)
+        rows = _coeff_rows(kind, sigma, model, mode)
         roots = [np.sqrt(r) for r in _positive_real_roots_rows(rows)]
     else:
-        rows = _coeff_rows(kind, sigma, params, mode, printed=True)
+        rows = _coeff_rows(kind, sigma, model, mode, printed=True)
         roots = _positive_real_roots_rows(rows)
-    return _fill(kind, sigma, roots, params, mode, printed=True)
+    return _fill(kind, sigma, roots, model, mode, printed=True)
 
 
-def printed_critical_force(kind, params, *, omega="tied") -> float:
+def printed_critical_force(kind, model, *, omega="tied") -> float:
     """F_critical as printed: Eq. (25) (primary) or the root of Eq. (31) (superharmonic); NaN if none."""
     kind = _kind(kind, CUSP_KINDS)
-    mode, params = _mode(omega), _params(params)
+    mode, model = _mode(omega), _paper_model(model)
     s0 = np.atleast_1d(0.0)
     if not _hard(kind):
         with np.errstate(invalid="ignore"):
-            F2 = float(np.asarray(call(_gen.printed_primary_critical_force_squared, params,
+            F2 = float(np.asarray(call(_gen.printed_primary_critical_force_squared, model,
                                        **_args(kind, s0, mode))).ravel()[0])
         return float(np.sqrt(F2)) if np.isfinite(F2) and F2 >= 0 else float("nan")
 
     def h(F):
         with np.errstate(invalid="ignore"):
-            v = call(_gen.printed_superharmonic_critical_force_residual, params, F_critical=F,
+            v = call(_gen.printed_superharmonic_critical_force_residual, model, F_critical=F,
                      **_args(kind, s0, "resonant"))
         return np.asarray(v, dtype=float).ravel()
 

@@ -56,11 +56,11 @@ def run(args):
     from qcar.io import save_npy, writable_file
     from qcar.figures import save_figure
 
-    params = model_from_args(args)
+    model = model_from_args(args)
     png = writable_file(args.png, "--png") if args.png else None
     npy = writable_file(args.npy, "--npy") if args.npy else None
-    window, escape, rule = _window_and_escape(args, params)
-    res = basins.safe_basin(params, grid=args.grid, window=window, periods=args.periods,
+    window, escape, rule = _window_and_escape(args, model)
+    res = basins.safe_basin(model, grid=args.grid, window=window, periods=args.periods,
                             escape=escape, progress=True, step=args.step, history=args.history,
                             refine=args.refine, fine_step=args.fine_step, settle=args.settle)
     meas = basins.basin_measures(res.safe, res.window)
@@ -70,7 +70,7 @@ def run(args):
     out["basin_entropy"] = basins.entropy_summary(res.safe, box_pixels=min(basins.ENTROPY_BOX, res.grid // 2),
                                                   window=res.window)
     out.update(grid=res.grid, window=list(res.window), periods=res.periods, escape=res.escape, step=res.step,
-               history=res.history, feedback_sign=params.feedback_sign, seconds=res.seconds,
+               history=res.history, feedback_sign=model.feedback_sign, seconds=res.seconds,
                refined=res.refined is not None, coarse_step=res.coarse_step, settle=args.settle,
                refined_cells=None if res.refined is None else int(res.refined.sum()), escape_rule=rule)
     if args.vehicle is not None:
@@ -80,8 +80,8 @@ def run(args):
     if png is not None:
         from qcar.figures.fig_basins import draw_basin
 
-        save_figure(draw_basin(res, meas, title=f"safe basin, b1 = {params.b1:g}, b2 = {params.b2:g}, "
-                                                f"τ = {params.tau:g}, F0 = {params.F0:g}"), png)
+        save_figure(draw_basin(res, meas, title=f"safe basin, b1 = {model.b1:g}, b2 = {model.b2:g}, "
+                                                f"τ = {model.tau:g}, F0 = {model.F0:g}"), png)
     if args.json:
         print_json(out)
     else:
@@ -90,7 +90,7 @@ def run(args):
     return 0
 
 
-def _window_and_escape(args, params):
+def _window_and_escape(args, model):
     """(window, escape radius or None for the solver's default, the rule that set the radius).
 
     With ``--vehicle`` the window and escape radius the options leave open are the report's
@@ -103,7 +103,7 @@ def _window_and_escape(args, params):
     if args.vehicle is not None and (window is None or escape is None):
         from qcar.studies.vehicle import basin_window
 
-        car_window, radius, car_rule = basin_window(vehicle_of(args), params)
+        car_window, radius, car_rule = basin_window(vehicle_of(args), model)
         if escape is None:
             escape, rule = radius, car_rule
         if window is None:
