@@ -47,11 +47,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import random
 
 import sympy as sp
 
-from derive.checks import require
+from derive.checks import require, vanishes_at_random_rationals
 from derive.hopf import T0, T2, Abf, Af, Ap, Absym, Asym, I, Y3, _laurent, _plain, w
 from derive.symbols import F0, b1, b2, eps, mu, sfb, tau, y1, y1d, y2, y2d
 
@@ -85,20 +84,7 @@ def _vanishes(expr, points: int = 4) -> bool:
         return _Z**k if k.is_Integer else sp.exp(arg)
     e = sp.sympify(expr).replace(sp.exp, to_z)
     require(not e.has(sp.exp), "an exponential is not of i k omega tau")
-    free = sorted(e.free_symbols - {sfb}, key=sp.default_sort_key)
-    rng = random.Random(17)
-    for sign in (1, -1):
-        done = 0
-        while done < points:
-            at = {v: sp.Rational(rng.randint(1, 97), rng.randint(1, 31)) for v in free}
-            at[sfb] = sign
-            val = e.xreplace(at)
-            if val.has(sp.zoo, sp.nan, sp.oo):
-                continue
-            if sp.expand(val) != 0:
-                return False
-            done += 1
-    return True
+    return vanishes_at_random_rationals(e, sfb, points, seed=17)
 
 
 def _solve_linear(expr, x, amplitude):

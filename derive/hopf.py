@@ -61,7 +61,6 @@ Springer (1993), Ch. 10.
 
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass
 
 import sympy as sp
@@ -71,7 +70,7 @@ from derive.model import field
 from derive.stability import characteristic, derive_section3
 from derive.symbols import F0, alpha, b1, b2, beta, eps, lam, mu, r, s, sfb, tau, y1, y1d, y2, y2d
 from derive.cache import persistent
-from derive.checks import require
+from derive.checks import require, vanishes_at_random_rationals
 
 GENERATED_NAME = "hopf"
 
@@ -124,20 +123,7 @@ def _is_zero(expr, points: int = 3) -> bool:
     c, sn = sp.cos(w * tau), sp.sin(w * tau)
     e = sp.sympify(expr).xreplace({c: (1 - tw**2) / (1 + tw**2), sn: 2 * tw / (1 + tw**2)})
     require(not e.has(sp.sin, sp.cos, sp.exp), "only cos(ωτ) and sin(ωτ) may carry the delay")
-    free = sorted(e.free_symbols - {sfb}, key=sp.default_sort_key)
-    rng = random.Random(13)
-    for sign in (1, -1):
-        done = 0
-        while done < points:
-            point = {v: sp.Rational(rng.randint(1, 97), rng.randint(1, 31)) for v in free}
-            point[sfb] = sign
-            val = e.xreplace(point)
-            if val.has(sp.zoo, sp.nan, sp.oo):
-                continue        # a pole of the rational function: draw another point
-            if val != 0:
-                return False
-            done += 1
-    return True
+    return vanishes_at_random_rationals(e, sfb, points, seed=13)
 
 
 def _is_zero_on_curve(expr, curve) -> bool:

@@ -319,6 +319,23 @@ def numeric_heteroclinic_orbit(model: Model, delta=1e-10) -> NumericOrbit:
                         t_right=float(-right.t_events[0][0]), saddle=float(xs))
 
 
+def _gauss_panels(breaks, panel: float, nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of composite Gauss–Legendre quadrature between successive ``breaks`` (where the integrand
+    is not smooth: the ends of the orbit's pieces and their delayed copies), panels of at most ``panel``."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    breaks = sorted(breaks)
+    ts, ws = [], []
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b <= a:
+            continue
+        edges = np.linspace(a, b, max(1, int(np.ceil((b - a) / panel))) + 1)
+        half = np.diff(edges) / 2
+        mid = (edges[:-1] + edges[1:]) / 2
+        ts.append((mid[:, None] + half[:, None] * x[None, :]).ravel())
+        ws.append((half[:, None] * w[None, :]).ravel())
+    return np.concatenate(ts), np.concatenate(ws)
+
+
 def melnikov_function_numeric(model: Model, t0, branch="upper", orbit: NumericOrbit | None = None, panel=0.25,
                               nodes=20):
     """M(t0) by quadrature along the numerically integrated orbit (no closed form).
@@ -362,18 +379,7 @@ def melnikov_function_numeric(model: Model, t0, branch="upper", orbit: NumericOr
     if not np.all(np.isfinite(t0)):
         raise InputError("t0 must be finite")
 
-    breaks = sorted({-orbit.t_left, 0.0, tau, orbit.t_right + tau})
-    x, w = np.polynomial.legendre.leggauss(nodes)
-    ts, ws = [], []
-    for a, b in zip(breaks[:-1], breaks[1:]):
-        if b <= a:
-            continue
-        edges = np.linspace(a, b, max(1, int(np.ceil((b - a) / panel))) + 1)
-        half = np.diff(edges) / 2
-        mid = (edges[:-1] + edges[1:]) / 2
-        ts.append((mid[:, None] + half[:, None] * x[None, :]).ravel())
-        ws.append((half[:, None] * w[None, :]).ravel())
-    ts, ws = np.concatenate(ts), np.concatenate(ws)
+    ts, ws = _gauss_panels({-orbit.t_left, 0.0, tau, orbit.t_right + tau}, panel, nodes)
     y = mirror * orbit(ts)
     yd = mirror * orbit(ts - tau)
     tt = ts[None, :] + t0.reshape(-1, 1)
@@ -544,8 +550,6 @@ def _connections(model, part: ConservativePart) -> list:
     (V is monotone between equilibria) until an equilibrium of energy E (a saddle: heteroclinic) or a point where
     V = E (a turning point: the orbit comes back, homoclinic); if V stays below E to infinity the branch is
     unbounded."""
-    from scipy.optimize import brentq
-
     gen = _generated(model)
 
     def V(y):
@@ -678,18 +682,7 @@ def _quadrature(model, conn, part, delta, panel, nodes) -> ConnectionMelnikov:
     gen = _generated(model)
     orbit, tl, tr = _orbit_pieces(model, conn, part, delta)
     tau = model.tau
-    breaks = sorted({-tl, -tl + tau, 0.0, tau, tr, tr + tau})
-    x, w = np.polynomial.legendre.leggauss(nodes)
-    ts, ws = [], []
-    for a, b in zip(breaks[:-1], breaks[1:]):
-        if b <= a:
-            continue
-        edges = np.linspace(a, b, max(1, int(np.ceil((b - a) / panel))) + 1)
-        half = np.diff(edges) / 2
-        mid = (edges[:-1] + edges[1:]) / 2
-        ts.append((mid[:, None] + half[:, None] * x[None, :]).ravel())
-        ws.append((half[:, None] * w[None, :]).ravel())
-    ts, ws = np.concatenate(ts), np.concatenate(ws)
+    ts, ws = _gauss_panels({-tl, -tl + tau, 0.0, tau, tr, tr + tau}, panel, nodes)
     y = orbit(ts)
     yd = orbit(ts - tau)
     P = np.broadcast_to(call(gen.perturbation, model, y1=y[0], y2=y[1], y1_delayed=yd[0], y2_delayed=yd[1]),

@@ -72,6 +72,11 @@ def run(args):
             made = reg[name](out, full=args.full)
             files += [str(p) for p in made]
             note(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
+    return _files_written(args, files)
+
+
+def _files_written(args, files) -> int:
+    """The files drawn, on stdout: ``{"files": [...]}`` with ``--json``, else one per line."""
     if args.json:
         print_json({"files": files})
     else:
@@ -111,9 +116,4 @@ def _run_declared(args):
         if k not in drawn:
             why = {"basin": res.basin_reason, "resonance": res.response_reason}.get(k, "")
             note(f"{k}: not drawn" + (f" ({why})" if why else ""))
-    if args.json:
-        print_json({"files": files})
-    else:
-        for f in files:
-            say(f)
-    return 0
+    return _files_written(args, files)

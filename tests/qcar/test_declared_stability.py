@@ -133,6 +133,22 @@ def _settled_amplitude(model, y0, t_end, window):
     return 0.5 * (y.max() - y.min())
 
 
+def _born_cycle_errors(at, omega, mus):
+    """|simulated/predicted − 1| of the cycle born at the Hopf point ``at`` (frequency ω) a distance μ past it
+    along b2 (the normal form's amplitude against qcar.dde's settled one), for each μ."""
+    from qcar import hopf
+
+    z1, z2 = hopf._root_derivatives(at, omega, at.b1, at.b2)
+    errors = []
+    for mu in mus:
+        db2 = mu / z2.real
+        r, _ = hopf.born_cycle(at, omega, delta_b2=db2)
+        amp, escaped = hopf.simulated_amplitude(at.replace(b2=at.b2 + db2), [r], t_end=4.0 / mu, window=30.0)
+        assert not escaped.any()
+        errors.append(abs(amp[0] / r - 1))
+    return errors
+
+
 def test_quadratic_terms_set_the_born_cycle_as_a_simulation_says(tmp_path):
     """No delay (τ = 0), feedback putting the model on its Hopf curve at ω = 0.9, then b2 moved by δ: the cycle
     scipy settles to on the emitted field has the normal form's amplitude √(−μ/c) to O(μ), and c with the
@@ -163,14 +179,7 @@ def test_with_delay_the_quadratic_term_makes_the_asymmetric_springs_hopf_supercr
 
     at = hopf.hopf_gains(models.load(SHIPPED / "asymmetric-spring.toml", tau=1.0), 1.6)
     assert hopf.normal_form_coefficient(at, 1.6)[0] < 0 < hopf.normal_form_coefficient(at.replace(a2=0.0), 1.6)[0]
-    z1, z2 = hopf._root_derivatives(at, 1.6, at.b1, at.b2)
-    errors = []
-    for mu in (0.004, 0.002):
-        db2 = mu / z2.real
-        r, _ = hopf.born_cycle(at, 1.6, delta_b2=db2)
-        amp, escaped = hopf.simulated_amplitude(at.replace(b2=at.b2 + db2), [r], t_end=4.0 / mu, window=30.0)
-        assert not escaped.any()
-        errors.append(abs(amp[0] / r - 1))
+    errors = _born_cycle_errors(at, 1.6, (0.004, 0.002))
     assert errors[0] < 0.02 and errors[1] < 0.6 * errors[0] + 1e-3, errors
 
 
@@ -182,13 +191,7 @@ def test_a_non_smooth_damper_gives_the_cycle_minus_mu_over_kappa_that_qcar_dde_s
 
     at = hopf.hopf_gains(models.load(SHIPPED / "quadratic-damper.toml", tau=1.0), 1.2)
     assert hopf.normal_form_order(at) == 2 and hopf.normal_form_order(at.replace(c=0.0)) == 3
-    z1, z2 = hopf._root_derivatives(at, 1.2, at.b1, at.b2)
-    errors = []
-    for mu in (0.002, 0.001):
-        db2 = mu / z2.real
-        r, _ = hopf.born_cycle(at, 1.2, delta_b2=db2)
-        amp, escaped = hopf.simulated_amplitude(at.replace(b2=at.b2 + db2), [r], t_end=4.0 / mu, window=30.0)
-        errors.append(abs(amp[0] / r - 1))
+    errors = _born_cycle_errors(at, 1.2, (0.002, 0.001))
     assert errors[0] < 0.08 and 0.35 < errors[1] / errors[0] < 0.65, errors
 
 
