@@ -182,6 +182,10 @@ def critical_force_cost(density: int) -> float:
     return CRITICAL_FORCE_POINTS * density / 30.0 * CONTINUATION_SECONDS_PER_POINT_BARE / 60.0
 
 
+WORKER_PROCESS_BYTES = 0.2e9
+"""Memory of one worker process of a local sweep before its first point: Python, numpy, numba and qcar with a
+compiled integrator (measured 163 MB of resident memory)."""
+
 MAX_CURVE_POINTS = 1_000_000
 """Most samples of the D-subdivision curves of one chart (a fine frequency step over a long delay)."""
 

@@ -8,12 +8,14 @@ parallel runs.  Dask is imported only when a parallel scheduler is asked for.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from typing import Callable
 
 import numpy as np
 
+from qcar import limits
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.io import save_npy, write_text
@@ -155,7 +157,23 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         _need_dask(scheduler)
     if workers is not None:
         workers = check.integer_at_least("workers", workers, 1)
-    out = open_store(out, spec, force)
+        cores = os.cpu_count() or 1
+        if scheduler in ("threads", "local") and workers > cores:
+            raise InputError(f"--workers {workers} is more than this machine's {cores} cores: a sweep's points are "
+                             "CPU-bound, so more workers only slow it down (and every worker process of the local "
+                             f"scheduler holds its own qcar, about {limits.WORKER_PROCESS_BYTES / 1e9:g} GB)")
+    if scheduler == "local":
+        n = workers or (os.cpu_count() or 1)
+        limits.check(f"a local sweep of {n} worker processes", nbytes=n * limits.WORKER_PROCESS_BYTES)
+    client = None
+    if scheduler not in ("serial", "threads", "local"):
+        client = _connect(scheduler)      # a scheduler that cannot be reached is refused before --out is made
+    try:
+        out = open_store(out, spec, force)
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
     kind = get_kind(spec.kind)
     digest = spec.digest()
     xs_all, ys_all = spec.x.values(), spec.y.values()
@@ -184,9 +202,11 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         elif scheduler in ("threads", "local"):
             _run_dask_local(args, scheduler, workers, done)
         else:
-            _run_distributed(args, scheduler, digest, done)
+            _run_distributed(args, client, scheduler, digest, done)
     finally:
         bar.close()
+        if client is not None:
+            client.close()
     result = assemble(out, spec)
     result.computed, result.skipped = len(todo), skipped
     obj = result.to_json()
@@ -228,19 +248,27 @@ def _run_dask_local(args: dict, scheduler: str, workers, done) -> None:
                          "are kept, so run the same command again to compute the rest") from None
 
 
-def _run_distributed(args: dict, address: str, digest: str, done) -> None:
-    from distributed import Client, KilledWorker, as_completed
+def _connect(address: str):
+    """A client of the dask.distributed scheduler at ``address`` that has at least one worker, or one sentence."""
+    from distributed import Client
 
     try:
         client = Client(address, timeout=f"{CONNECT_SECONDS}s", set_as_default=False)
     except (OSError, TimeoutError) as exc:
         raise InputError(f"cannot reach the dask scheduler at {address} within {CONNECT_SECONDS} s: {exc}") from None
     try:
-        try:
-            client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
-        except TimeoutError:
-            raise InputError(f"the dask scheduler at {address} has no workers (waited {WORKER_WAIT_SECONDS} s); "
-                             f"start some with: dask worker {address}") from None
+        client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
+    except TimeoutError:
+        client.close()
+        raise InputError(f"the dask scheduler at {address} has no workers (waited {WORKER_WAIT_SECONDS} s); "
+                         f"start some with: dask worker {address}") from None
+    return client
+
+
+def _run_distributed(args: dict, client, address: str, digest: str, done) -> None:
+    from distributed import KilledWorker, as_completed
+
+    try:
         ids = list(args)
         keys = [f"qcar-sweep-{digest[:12]}-{t}" for t in ids]
         by_key = dict(zip(keys, ids))
