@@ -305,7 +305,7 @@ def _depth(value) -> int:
     return deepest
 
 
-def read_toml(path, name: str = "file", max_bytes: int = 1 << 20) -> dict:
+def read_toml(path, name: str = "file", max_bytes: int = 1 << 20, parse_float=float) -> dict:
     """A TOML file read with its size, nesting and number length bounded; one sentence if it is not what it should be.
 
     Raises
@@ -313,6 +313,9 @@ def read_toml(path, name: str = "file", max_bytes: int = 1 << 20) -> dict:
     InputError
         Not a readable regular file, larger than ``max_bytes``, not UTF-8, a run of more than
         ``MAX_DIGITS`` digits, not TOML, or tables and arrays nested deeper than ``MAX_TOML_DEPTH``.
+
+    ``parse_float`` is ``tomllib``'s: ``decimal.Decimal`` keeps each float as written (so that a caller can
+    refuse one that a double would not hold: an underflow, a subnormal).
     """
     import re
     import tomllib
@@ -341,7 +344,7 @@ def read_toml(path, name: str = "file", max_bytes: int = 1 << 20) -> dict:
         raise InputError(f"{name} {str(p)!r} line {line}: a run of {len(digits.group()):,} digits, more than "
                          f"the {MAX_DIGITS:,} a number may have")
     try:
-        doc = tomllib.loads(text)
+        doc = tomllib.loads(text, parse_float=parse_float)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{name} {str(p)!r} is not valid TOML ({exc})") from None
     except RecursionError:

@@ -305,6 +305,38 @@ def _declaration_row(name: str) -> dict:
     return DECLARED.get(name, {})
 
 
+def declared_values(name: str, rows, limit: float, values: dict) -> dict:
+    """Every coefficient of a declared model (its table ``rows``, in order) with its value, validated: ``values``
+    given, else the row's default, else the paper's car's for a term of the paper's own; each in its domain and
+    at most ``limit`` in magnitude.  What :class:`DeclaredModel` checks, and what ``qcar.models`` checks before a
+    model is derived (from the declaration's rows, without its generated modules).
+
+    Raises
+    ------
+    InputError
+        A name that is no coefficient, a value missing, outside its domain or beyond ``limit``.
+    """
+    rows = {row["name"]: row for row in rows}
+    unknown = sorted(set(values) - set(rows))
+    if unknown:
+        raise InputError(f"the model {name!r} has no coefficient {unknown[0]!r}; its coefficients are "
+                         f"{', '.join(rows)}")
+    out = {}
+    for key, row in rows.items():
+        val = values.get(key, row["default"])
+        if val is None and row == _declaration_row(key):
+            val = paper_dimensionless()[key]                 # a term of the paper's own: the paper's car
+        if val is None:
+            raise InputError(f"the model {name!r} needs a value of {key} (give it in the model file's "
+                             f"[values] or as --coef {key}=VALUE)")
+        val = _DOMAIN_CHECK[row["domain"]](key, val)
+        if abs(val) > limit:
+            raise InputError(f"{key} = {val:g} is beyond the {limit:g} a coefficient of a dimensionless model "
+                             "can be")
+        out[key] = val
+    return out
+
+
 class DeclaredModel:
     """A user's declared model with its coefficients' values, validated like :class:`Model`.
 
@@ -316,25 +348,7 @@ class DeclaredModel:
     __slots__ = ("spec", "_values")
 
     def __init__(self, spec: ModelSpec, **values):
-        rows = {row["name"]: row for row in spec.tables["COEFFICIENTS"]}
-        unknown = sorted(set(values) - set(rows))
-        if unknown:
-            raise InputError(f"the model {spec.name!r} has no coefficient {unknown[0]!r}; its coefficients are "
-                             f"{', '.join(rows)}")
-        out = {}
-        limit = spec.tables["MAX_COEFFICIENT"]
-        for key, row in rows.items():
-            val = values.get(key, row["default"])
-            if val is None and row == _declaration_row(key):
-                val = paper_dimensionless()[key]                 # a term of the paper's own: the paper's car
-            if val is None:
-                raise InputError(f"the model {spec.name!r} needs a value of {key} (give it in the model file's "
-                                 f"[values] or as --coef {key}=VALUE)")
-            val = _DOMAIN_CHECK[row["domain"]](key, val)
-            if abs(val) > limit:
-                raise InputError(f"{key} = {val:g} is beyond the {limit:g} a coefficient of a dimensionless model "
-                                 "can be")
-            out[key] = val
+        out = declared_values(spec.name, spec.tables["COEFFICIENTS"], spec.tables["MAX_COEFFICIENT"], values)
         object.__setattr__(self, "spec", spec)
         object.__setattr__(self, "_values", tuple(out.items()))
 

@@ -35,7 +35,6 @@ import functools
 import hashlib
 import importlib.util
 import json
-import math
 import os
 import shutil
 import sys
@@ -45,7 +44,7 @@ from pathlib import Path
 from qcar.errors import InputError
 from qcar.model import DeclaredModel, ModelSpec
 
-__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "generated_module", "FORMAT"]
+__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "check_values", "derive_files", "generated_module", "FORMAT"]
 
 FORMAT = "qcar-declared-model/1"
 MAX_MODEL_FILE_BYTES = 64 * 1024
@@ -59,12 +58,20 @@ _PARTS: dict = {}
 def read_model_file(path) -> tuple[str, dict, dict]:
     """``(name, terms, values)`` of a model file, its structure checked (one sentence on the first fault).
 
-    ``terms`` maps coefficient names to monomial texts (checked by the grammar when derived); ``values`` maps
-    coefficient names to finite numbers.
+    ``terms`` maps coefficient names to monomial texts; ``values`` maps coefficient names to finite numbers.  All
+    of it is checked here, before anything is derived: the file's size, nesting and number length
+    (``qcar.io.read_toml``), its tables, the declaration (``derive.declaration.user_declaration``: the grammar
+    of each monomial, each name), that each of ``[values]`` names a coefficient of the model, and that each
+    number is one a double holds as written (``qcar.validation.exact_number``: no overflow, no underflow, no
+    subnormal) and at most ``MAX_COEFFICIENT`` in magnitude.
     """
-    from qcar.io import read_toml
+    import decimal
 
-    data = read_toml(path, "--model", max_bytes=MAX_MODEL_FILE_BYTES)
+    from derive import declaration
+    from qcar.io import read_toml
+    from qcar.validation import exact_number
+
+    data = read_toml(path, "--model", max_bytes=MAX_MODEL_FILE_BYTES, parse_float=decimal.Decimal)
     where = f"--model {str(path)!r}"
     extra = sorted(set(data) - {"model", "terms", "values"})
     if extra:
@@ -80,10 +87,26 @@ def read_model_file(path) -> tuple[str, dict, dict]:
         if not isinstance(text, str):
             raise InputError(f"{where}: the term {key} = {text!r} is not text; write the monomial in quotes, "
                              "e.g. \"v*|v|\"")
+    try:
+        decl = declaration.user_declaration(model["name"], dict(terms))
+    except declaration.DeclarationError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    names = [c.name for c in decl.coefficients]
+    out = {}
     for key, val in values.items():
-        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-            raise InputError(f"{where}: [values] {key} = {val!r} is not a finite number")
-    return model["name"], dict(terms), {k: float(v) for k, v in values.items()}
+        if isinstance(val, bool) or not isinstance(val, (int, decimal.Decimal)):
+            raise InputError(f"{where}: [values] {key} = {val!r} is not a number")
+        if key not in names:
+            raise InputError(f"{where}: [values] {key} is not a coefficient of the model; its coefficients are "
+                             f"{', '.join(names)}")
+        if isinstance(val, decimal.Decimal) and not val.is_finite():
+            raise InputError(f"{where}: [values] {key} = {float(val)} is not a finite number")
+        x = exact_number(f"{where}: [values] {key}", val)
+        if abs(x) > declaration.MAX_COEFFICIENT:
+            raise InputError(f"{where}: [values] {key} = {x:g} is beyond the {declaration.MAX_COEFFICIENT:g} a "
+                             "coefficient of a dimensionless model can be")
+        out[key] = x
+    return model["name"], dict(terms), out
 
 
 EAGER = ("declaration.py", "model.py")
@@ -260,9 +283,28 @@ def load(path, **coefficients) -> DeclaredModel:
 
 
 def loaded(path, contents, **coefficients) -> DeclaredModel:
-    """As :func:`load`, from the file's ``contents`` as :func:`read_model_file` gave them (read once)."""
+    """As :func:`load`, from the file's ``contents`` as :func:`read_model_file` gave them (read once).
+
+    The values are validated against the declaration's coefficients before the model is derived (a coefficient
+    it does not have, a value missing, outside its domain or too large: one sentence, no SymPy work)."""
     name, terms, values = contents
-    return DeclaredModel(_spec(name, terms, str(path)), **{**values, **coefficients})
+    merged = {**values, **coefficients}
+    check_values(name, terms, merged)
+    return DeclaredModel(_spec(name, terms, str(path)), **merged)
+
+
+def check_values(name: str, terms: dict, values: dict) -> dict:
+    """``qcar.model.declared_values`` of the declaration ``name``, ``terms`` with ``values``, from the
+    declaration's own table of coefficients: what :class:`qcar.model.DeclaredModel` will check, checked before
+    the model is derived."""
+    from derive import declaration
+    from qcar.model import declared_values
+
+    try:
+        decl = declaration.user_declaration(name, terms)
+    except declaration.DeclarationError as exc:
+        raise InputError(f"--model: {exc}") from None
+    return declared_values(decl.name, decl.tables()["COEFFICIENTS"], declaration.MAX_COEFFICIENT, values)
 
 
 def declared_model(declaration: dict, values: dict, **fixed) -> DeclaredModel:

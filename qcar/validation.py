@@ -6,6 +6,7 @@ the CLI turns that into exit code 2.
 
 from __future__ import annotations
 
+import decimal
 import math
 
 import numpy as np
@@ -22,6 +23,56 @@ def finite(name: str, value) -> float:
     if not math.isfinite(x):
         raise InputError(f"{name} must be a finite number, got {value!r}")
     return x
+
+
+SMALLEST_NORMAL = 2.2250738585072014e-308
+"""The smallest magnitude a double holds to its full 53 bits: below it (a subnormal) a number keeps fewer
+digits than it was written with, and under about 4.9e-324 none (it becomes 0)."""
+
+
+def exact_number(name: str, value) -> float:
+    """``value`` (a number, or its text as written: ``str`` or ``decimal.Decimal``) as a float that holds it.
+
+    Refused: not a number, NaN, infinities, a magnitude beyond a double's (``1e309``, a 400-digit integer), and
+    a nonzero magnitude below :data:`SMALLEST_NORMAL` (``5e-324``, ``-1e-400``: the float would hold fewer
+    digits than written, or 0 instead).  Zero itself, written any way (``0``, ``-0.0``, ``0e-400``), is 0.
+    """
+    if isinstance(value, bool):
+        raise InputError(f"{name} must be a real number, got {value!r}")
+    if isinstance(value, (str, decimal.Decimal)):
+        try:
+            exact = decimal.Decimal(value.strip().replace("_", "") if isinstance(value, str) else value)
+        except (decimal.InvalidOperation, ValueError):
+            raise InputError(f"{name} must be a real number, got {value!r}") from None
+        if not exact.is_finite():
+            raise InputError(f"{name} must be a finite number, got {value!s}")
+        zero = exact.is_zero()
+    elif isinstance(value, int):
+        exact, zero = value, value == 0
+    else:
+        x = finite(name, value)
+        if x and abs(x) < SMALLEST_NORMAL:
+            _too_small(name, value)
+        return x
+    try:
+        x = float(exact)
+    except OverflowError:                 # an int past a double's range
+        x = math.inf
+    if not math.isfinite(x):
+        raise InputError(f"{name} = {_shown(value)} is beyond the largest number a double holds (about 1.8e308)")
+    if not zero and abs(x) < SMALLEST_NORMAL:
+        _too_small(name, value)
+    return x
+
+
+def _shown(value) -> str:
+    text = str(value).lower() if isinstance(value, decimal.Decimal) else str(value)
+    return text if len(text) <= 24 else f"{text[:12]}… ({len(text)} characters)"
+
+
+def _too_small(name: str, value):
+    raise InputError(f"{name} = {_shown(value)} is nonzero but below 2.2e-308 in magnitude, where a double holds "
+                     "fewer digits than written (or none); write 0 for none")
 
 
 def positive(name: str, value) -> float:

@@ -88,11 +88,19 @@ def sign_type(text: str) -> int:
 
 
 def coef_type(text: str) -> tuple:
-    """argparse type of ``--coef NAME=VALUE``: a coefficient's name and a finite value."""
+    """argparse type of ``--coef NAME=VALUE``: a coefficient's name and a finite value a double holds as written
+    (``qcar.validation.exact_number``: not 1e309, not a subnormal 5e-324 or an underflow -1e-400)."""
+    from qcar.errors import InputError
+    from qcar.validation import exact_number
+
     name, sep, value = text.partition("=")
     if not sep or not name.strip():
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
-    return name.strip(), finite_float(value)
+    finite_float(value)                 # argparse's own sentences for text that is no finite number
+    try:
+        return name.strip(), exact_number(name.strip(), value)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_model_options(parser: argparse.ArgumentParser, fields=MODEL_FIELDS, *, required=(), defaults=None,
