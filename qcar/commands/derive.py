@@ -29,7 +29,7 @@ def run(args):
     from derive import declaration
     from qcar.commands._common import note, say
     from qcar.errors import InputError
-    from qcar.io import write_text, writable_dir
+    from qcar.io import checked_dir, write_text, writable_dir
     from qcar.models import derive_files, read_model_file
 
     if args.check:
@@ -39,6 +39,7 @@ def run(args):
         raise InputError("--model FILE needs --out DIR: a declared model's modules are written there for "
                          "inspection (qcar itself derives and caches them on first use)")
     name, terms, _ = read_model_file(args.model)
+    checked_dir(args.out, "--out", owned=True, force=args.force)     # refused before the SymPy work, not after
     note(f"[derive] deriving the declared model {name!r} ...")
     files = derive_files(name, terms)
     decl = declaration.user_declaration(name, terms)
