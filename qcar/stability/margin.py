@@ -30,6 +30,7 @@ from scipy.optimize import brentq
 
 from qcar import validation as check
 from qcar.model import as_model
+from qcar.errors import InputError
 from qcar.stability.characteristic import _dp, _linear_part, _p
 from qcar.stability.counts import _tail_frequency, unstable_root_count
 
@@ -38,6 +39,10 @@ __all__ = ["DelayMargin", "Crossing", "delay_margin", "CROSSINGS_PER_FREQUENCY"]
 CROSSINGS_PER_FREQUENCY = 12
 """Delays τ_0 … τ_11 followed per crossing frequency when no ``tau_max`` is given (beyond the last stable window
 every later crossing at the larger frequency destabilises: a retarded quasi-polynomial stays unstable)."""
+
+MAX_CROSSINGS = 100_000
+"""Most crossings a delay margin lists (each is a line of its CSV and JSON): a longer ``tau_max`` is refused, before
+any is built, with the count it would give."""
 
 _GRID = 4000          # samples of |p0|² − |Q|² on [0, the tail frequency]
 
@@ -148,6 +153,11 @@ def delay_margin(model, tau_max: float | None = None) -> DelayMargin:
         found.append((om, theta / om, direction))      # θ = 0: the k = 0 crossing is τ = 0, the count at zero
     if tau_max is None:
         tau_max = max([first + CROSSINGS_PER_FREQUENCY * 2 * math.pi / om for om, first, _ in found], default=1.0)
+    # counted before any is built: a tau_max of 1e308 is 1e307 crossings per frequency
+    count = sum(max(0.0, (tau_max - first) * om / (2 * math.pi)) + 1 for om, first, _ in found)
+    if count > MAX_CROSSINGS:
+        raise InputError(f"tau_max = {tau_max:g} gives about {count:.3g} crossings of the imaginary axis, more than "
+                         f"the {MAX_CROSSINGS:,} a delay margin lists; give a shorter --tau-max")
     crossings = sorted((Crossing(first + 2 * math.pi * k / om, float(om), d)
                         for om, first, d in found for k in range(int((tau_max - first) * om / (2 * math.pi)) + 1)
                         if 0 < first + 2 * math.pi * k / om <= tau_max), key=lambda c: c.tau)
