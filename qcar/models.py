@@ -42,7 +42,7 @@ import tempfile
 from pathlib import Path
 
 from qcar.errors import InputError
-from qcar.model import DeclaredModel, ModelSpec
+from qcar.model import MAX_COEFFICIENT, DeclaredModel, ModelSpec
 
 __all__ = ["read_model_file", "spec_from_file", "load", "loaded", "check_values", "derive_files", "generated_module", "FORMAT"]
 
@@ -58,16 +58,15 @@ _PARTS: dict = {}
 def read_model_file(path) -> tuple[str, dict, dict]:
     """``(name, terms, values)`` of a model file, its structure checked (one sentence on the first fault).
 
-    ``terms`` maps coefficient names to monomial texts; ``values`` maps coefficient names to finite numbers.  All
-    of it is checked here, before anything is derived: the file's size, nesting and number length
-    (``qcar.io.read_toml``), its tables, the declaration (``derive.declaration.user_declaration``: the grammar
-    of each monomial, each name), that each of ``[values]`` names a coefficient of the model, and that each
+    ``terms`` maps coefficient names to monomial texts; ``values`` maps coefficient names to finite numbers.
+    Checked here: the file's size, nesting and number length (``qcar.io.read_toml``), its tables, and that each
     number is one a double holds as written (``qcar.validation.exact_number``: no overflow, no underflow, no
-    subnormal) and at most ``MAX_COEFFICIENT`` in magnitude.
+    subnormal) and at most ``MAX_COEFFICIENT`` in magnitude.  The declaration itself (the grammar of each
+    monomial, each name) and which coefficients ``[values]`` may name are checked by :func:`loaded` before the
+    model is derived (:func:`check_values`), and by :func:`derive_files` first.
     """
     import decimal
 
-    from derive import declaration
     from qcar.io import read_toml
     from qcar.validation import exact_number
 
@@ -87,24 +86,16 @@ def read_model_file(path) -> tuple[str, dict, dict]:
         if not isinstance(text, str):
             raise InputError(f"{where}: the term {key} = {text!r} is not text; write the monomial in quotes, "
                              "e.g. \"v*|v|\"")
-    try:
-        decl = declaration.user_declaration(model["name"], dict(terms))
-    except declaration.DeclarationError as exc:
-        raise InputError(f"{where}: {exc}") from None
-    names = [c.name for c in decl.coefficients]
     out = {}
     for key, val in values.items():
-        if isinstance(val, bool) or not isinstance(val, (int, decimal.Decimal)):
-            raise InputError(f"{where}: [values] {key} = {val!r} is not a number")
-        if key not in names:
-            raise InputError(f"{where}: [values] {key} is not a coefficient of the model; its coefficients are "
-                             f"{', '.join(names)}")
-        if isinstance(val, decimal.Decimal) and not val.is_finite():
-            raise InputError(f"{where}: [values] {key} = {float(val)} is not a finite number")
+        if isinstance(val, bool) or not isinstance(val, (int, decimal.Decimal)) or (
+                isinstance(val, decimal.Decimal) and not val.is_finite()):
+            shown = float(val) if isinstance(val, decimal.Decimal) else repr(val)
+            raise InputError(f"{where}: [values] {key} = {shown} is not a finite number")
         x = exact_number(f"{where}: [values] {key}", val)
-        if abs(x) > declaration.MAX_COEFFICIENT:
-            raise InputError(f"{where}: [values] {key} = {x:g} is beyond the {declaration.MAX_COEFFICIENT:g} a "
-                             "coefficient of a dimensionless model can be")
+        if abs(x) > MAX_COEFFICIENT:
+            raise InputError(f"{where}: [values] {key} = {x:g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
+                             "a dimensionless model can be")
         out[key] = x
     return model["name"], dict(terms), out
 
@@ -289,22 +280,36 @@ def loaded(path, contents, **coefficients) -> DeclaredModel:
     it does not have, a value missing, outside its domain or too large: one sentence, no SymPy work)."""
     name, terms, values = contents
     merged = {**values, **coefficients}
-    check_values(name, terms, merged)
+    if not _cached(name, terms):         # a cached model was checked when derived; DeclaredModel checks the values
+        check_values(name, terms, merged, where=f"--model {str(path)!r}")
     return DeclaredModel(_spec(name, terms, str(path)), **merged)
 
 
-def check_values(name: str, terms: dict, values: dict) -> dict:
+def _cached(name: str, terms: dict) -> bool:
+    """Whether the declaration's generated files are loaded or in the cache (so that loading it derives nothing)."""
+    from derive import cache
+
+    key = _key(name, terms)
+    if key in _LOADED:
+        return True
+    root = cache.cache_dir()
+    final = None if root is None else root / "models" / key[:32]
+    return final is not None and (final / "model.py").is_file() and (final / "declaration.py").is_file()
+
+
+def check_values(name: str, terms: dict, values: dict, where: str = "--model") -> dict:
     """``qcar.model.declared_values`` of the declaration ``name``, ``terms`` with ``values``, from the
-    declaration's own table of coefficients: what :class:`qcar.model.DeclaredModel` will check, checked before
-    the model is derived."""
+    declaration's own table of coefficients (``derive.declaration.user_declaration``: the grammar of each
+    monomial, each name): what deriving the model and :class:`qcar.model.DeclaredModel` would refuse, refused
+    before any SymPy work."""
     from derive import declaration
     from qcar.model import declared_values
 
     try:
         decl = declaration.user_declaration(name, terms)
     except declaration.DeclarationError as exc:
-        raise InputError(f"--model: {exc}") from None
-    return declared_values(decl.name, decl.tables()["COEFFICIENTS"], declaration.MAX_COEFFICIENT, values)
+        raise InputError(f"{where}: {exc}") from None
+    return declared_values(decl.name, decl.tables()["COEFFICIENTS"], MAX_COEFFICIENT, values)
 
 
 def declared_model(declaration: dict, values: dict, **fixed) -> DeclaredModel:

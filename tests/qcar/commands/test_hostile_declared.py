@@ -1,9 +1,9 @@
 """Hostile model files and coefficients (issue 25 for issue 21's --model, --coef and ``stability margin``).
 
-138 test cases: 115 invocations refused before any work (``test_refused_before_any_derivation``), 20 checks
+140 test cases: 117 invocations refused before any work (``test_refused_before_any_derivation``), 20 checks
 of what such a sentence names (``test_the_sentence_names_what_is_wrong``), and 3 more (this count; numbers
 a double holds as written are still read; two processes deriving one new model file at once).  They take
-about 10 s on one core (pytest -n 0), 3-4 s of it the two processes.
+about 10-15 s on one core (pytest -n 0), 3-4 s of it the two processes.
 
 The conventions are ``test_hostile.py``'s: each invocation runs in-process (``qcar.cli.main``) from an empty
 working directory holding the hostile files, with the integrator's kernel replaced by one that fails the
@@ -139,6 +139,8 @@ SPECIFIC = {
     "derive --model --check": ["derive", "--model", "ok.toml", "--check", "--out", "o"],
     "derive --model --out a file": ["derive", "--model", "ok.toml", "--out", "blocker/o"],
     "derive --model --out a 300-byte name": ["derive", "--model", "ok.toml", "--out", f"{LONG_DIR}/o"],
+    "derive --model degree 4": ["derive", "--model", "degree4.toml", "--out", "o"],
+    "derive --model a keyword": ["derive", "--model", "keyword.toml", "--out", "o"],
     "margin --tau-max 0": MARGIN + ["--tau-max", "0"],
     "margin --tau-max -1": MARGIN + ["--tau-max", "-1"],
     "margin --tau-max -1e-3": MARGIN + ["--tau-max", "-1e-3"],
@@ -258,7 +260,7 @@ def test_refused_before_any_derivation(argv, workdir, capsys):
     (ROOTS + ["--model", "eval_monomial.toml"], "is not a product of y, v, |y|, |v|"),
     (ROOTS + ["--model", "monomial_twice.toml"], "the monomial v twice"),
     (ROOTS + ["--model", "empty_terms.toml"], "no terms beyond y'' + y"),
-    (ROOTS + ["--model", "value_of_nothing.toml"], "[values] bogus is not a coefficient of the model"),
+    (ROOTS + ["--model", "value_of_nothing.toml"], "has no coefficient 'bogus'"),
     (ROOTS + ["--model", "big.toml"], "larger than the 64 KiB"),
     (ROOTS + ["--model", "latin1.toml"], "is not UTF-8 text"),
     (ROOTS + ["--model", ""], "--model must name a file, got an empty string"),
