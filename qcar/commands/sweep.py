@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from qcar.commands._common import (add_limit_options, coef_type, coefficients_given, declare_outputs, finite_float,
-                                   integer, note, print_json, say, sign_type)
+                                   integer, print_json, say, sign_type)
 
 _EPILOG = ("Finished tiles are kept in DIR; running the same command again computes only the "
            "missing ones. DIR refuses a sweep with different parameters. values[i][j] is at y[i], x[j].")
@@ -145,14 +145,14 @@ def run(args) -> int:
         if out_dir == Path(path).resolve().parent or out_dir in Path(path).resolve().parents:
             raise InputError(f"{flag} {path!r} lies inside --out {args.out!r}, which belongs to the sweep; "
                              "write it elsewhere")
-    scheduler = args.scheduler
+    scheduler, why = args.scheduler, ""
     if scheduler is None:
         scheduler = sweep.default_scheduler()
-        if scheduler == "serial" and not args.quiet:
-            note("Dask is not installed: running on the serial scheduler (pip install 'dask[distributed]' "
-                 "for the parallel ones)")
+        if scheduler == "serial":       # said by run_sweep once --out is accepted, so a refusal is one sentence
+            why = ("Dask is not installed: running on the serial scheduler (pip install 'dask[distributed]' "
+                   "for the parallel ones)")
     result = sweep.run_sweep(spec, args.out, scheduler=scheduler, workers=getattr(args, "workers", None),
-                             progress=not args.quiet, force=args.force)
+                             progress=not args.quiet, force=args.force, scheduler_note=why)
     if csv is not None:
         from qcar.io import write_csv
 

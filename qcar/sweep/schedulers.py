@@ -119,7 +119,7 @@ def default_scheduler() -> str:
 
 
 def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int | None = None,
-              progress: bool = True, force: bool = False) -> SweepResult:
+              progress: bool = True, force: bool = False, scheduler_note: str = "") -> SweepResult:
     """Evaluate the missing tiles of ``spec`` into ``out`` and return the assembled result.
 
     Parameters
@@ -142,6 +142,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         Worker count for ``threads``/``local`` (default: Dask's, the CPU count).
     progress : bool
         A progress bar on stderr.
+    scheduler_note : str
+        A line on stderr (with ``progress``) about the scheduler chosen, once ``out`` is accepted.
     force : bool
         Write into an existing directory that holds other files but no sweep
         manifest (refused otherwise, so no user file is overwritten unasked).
@@ -156,6 +158,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
     if workers is not None:
         workers = check.integer_at_least("workers", workers, 1)
     out = open_store(out, spec, force)
+    if scheduler_note:                  # said once the request is accepted: a refusal stays one sentence
+        _say(progress, scheduler_note)
     kind = get_kind(spec.kind)
     digest = spec.digest()
     xs_all, ys_all = spec.x.values(), spec.y.values()
