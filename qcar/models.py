@@ -44,7 +44,8 @@ from pathlib import Path
 from qcar.errors import InputError
 from qcar.model import MAX_COEFFICIENT, DeclaredModel, ModelSpec
 
-__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "check_values", "derive_files", "generated_module", "FORMAT"]
+__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "check_values", "derive_files", "generated_module",
+           "FORMAT"]
 
 FORMAT = "qcar-declared-model/1"
 MAX_MODEL_FILE_BYTES = 64 * 1024

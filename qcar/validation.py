@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import decimal
 import math
+import sys
 
 import numpy as np
 
@@ -25,9 +26,9 @@ def finite(name: str, value) -> float:
     return x
 
 
-SMALLEST_NORMAL = 2.2250738585072014e-308
-"""The smallest magnitude a double holds to its full 53 bits: below it (a subnormal) a number keeps fewer
-digits than it was written with, and under about 4.9e-324 none (it becomes 0)."""
+SMALLEST_NORMAL = sys.float_info.min
+"""The smallest magnitude a double holds to its full 53 bits (2.2250738585072014e-308): below it (a subnormal) a
+number keeps fewer digits than it was written with, and under about 4.9e-324 none (it becomes 0)."""
 
 
 def exact_number(name: str, value) -> float:

@@ -44,6 +44,7 @@ from qcar.cli import main
 
 ROOT = Path(__file__).resolve().parents[3]
 LONG_DIR = "d" * 300
+HARDENING = str(ROOT / "examples" / "vehicles" / "hardening.toml")
 
 HEAD = '[model]\nname = "m"\n[terms]\nalpha = "v"\nc = "v*|v|"\n[values]\nalpha = 0.02\n'
 """A well-formed model file's beginning (the quadratic damper's two damping terms); the case adds ``c``'s value."""
@@ -134,7 +135,7 @@ MARGIN = COMMANDS["stability margin"]
 SPECIFIC = {
     "--coef without --model": ROOTS + ["--coef", "c=0.1"],
     "--coef also given as an option": ROOTS + ["--model", "ok.toml", "--coef", "tau=0.5"],
-    "--model with --vehicle": ROOTS + ["--model", "ok.toml", "--vehicle", str(ROOT / "examples/vehicles/hardening.toml")],
+    "--model with --vehicle": ROOTS + ["--model", "ok.toml", "--vehicle", HARDENING],
     "derive --model without --out": ["derive", "--model", "ok.toml"],
     "derive --model --check": ["derive", "--model", "ok.toml", "--check", "--out", "o"],
     "derive --model --out a file": ["derive", "--model", "ok.toml", "--out", "blocker/o"],
@@ -151,8 +152,7 @@ SPECIFIC = {
     "margin huge gains": ["stability", "margin", "--b1", "1e8", "--b2", "0", "--tau-max", "100"],
     "margin --vehicle deep": MARGIN + ["--vehicle", "deep_array.toml"],
     "margin --vehicle ''": MARGIN + ["--vehicle", ""],
-    "margin --vehicle and --model": MARGIN + ["--vehicle", str(ROOT / "examples/vehicles/hardening.toml"),
-                                              "--model", "ok.toml"],
+    "margin --vehicle and --model": MARGIN + ["--vehicle", HARDENING, "--model", "ok.toml"],
     "margin --b1 missing": ["stability", "margin", "--b2", "0.2"],
     "margin --csv 300-byte name": MARGIN + ["--csv", f"{LONG_DIR}/m.csv"],
 }
@@ -199,7 +199,6 @@ def workdir(tmp_path, monkeypatch):
     (work / "big.toml").write_text(OK + "# " + "x" * (2 << 20) + "\n")
     (work / "latin1.toml").write_bytes(OK.encode() + b"# caf\xe9\n")
     (work / "adir.toml").mkdir()
-    (work / "deep_array.toml").write_text(HOSTILE_FILES["deep_array.toml"])
     (work / "blocker").write_text("a file, not a directory")
     return work
 
