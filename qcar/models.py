@@ -35,7 +35,6 @@ import functools
 import hashlib
 import importlib.util
 import json
-import math
 import os
 import shutil
 import sys
@@ -43,9 +42,10 @@ import tempfile
 from pathlib import Path
 
 from qcar.errors import InputError
-from qcar.model import DeclaredModel, ModelSpec
+from qcar.model import MAX_COEFFICIENT, DeclaredModel, ModelSpec
 
-__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "derive_files", "generated_module", "FORMAT"]
+__all__ = ["read_model_file", "spec_from_file", "load", "loaded", "check_values", "derive_files", "generated_module",
+           "FORMAT"]
 
 FORMAT = "qcar-declared-model/1"
 MAX_MODEL_FILE_BYTES = 64 * 1024
@@ -59,12 +59,19 @@ _PARTS: dict = {}
 def read_model_file(path) -> tuple[str, dict, dict]:
     """``(name, terms, values)`` of a model file, its structure checked (one sentence on the first fault).
 
-    ``terms`` maps coefficient names to monomial texts (checked by the grammar when derived); ``values`` maps
-    coefficient names to finite numbers.
+    ``terms`` maps coefficient names to monomial texts; ``values`` maps coefficient names to finite numbers.
+    Checked here: the file's size, nesting and number length (``qcar.io.read_toml``), its tables, and that each
+    number is one a double holds as written (``qcar.validation.exact_number``: no overflow, no underflow, no
+    subnormal) and at most ``MAX_COEFFICIENT`` in magnitude.  The declaration itself (the grammar of each
+    monomial, each name) and which coefficients ``[values]`` may name are checked by :func:`loaded` before the
+    model is derived (:func:`check_values`), and by :func:`derive_files` first.
     """
-    from qcar.io import read_toml
+    import decimal
 
-    data = read_toml(path, "--model", max_bytes=MAX_MODEL_FILE_BYTES)
+    from qcar.io import read_toml
+    from qcar.validation import exact_number
+
+    data = read_toml(path, "--model", max_bytes=MAX_MODEL_FILE_BYTES, parse_float=decimal.Decimal)
     where = f"--model {str(path)!r}"
     extra = sorted(set(data) - {"model", "terms", "values"})
     if extra:
@@ -80,10 +87,18 @@ def read_model_file(path) -> tuple[str, dict, dict]:
         if not isinstance(text, str):
             raise InputError(f"{where}: the term {key} = {text!r} is not text; write the monomial in quotes, "
                              "e.g. \"v*|v|\"")
+    out = {}
     for key, val in values.items():
-        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-            raise InputError(f"{where}: [values] {key} = {val!r} is not a finite number")
-    return model["name"], dict(terms), {k: float(v) for k, v in values.items()}
+        if isinstance(val, bool) or not isinstance(val, (int, decimal.Decimal)) or (
+                isinstance(val, decimal.Decimal) and not val.is_finite()):
+            shown = float(val) if isinstance(val, decimal.Decimal) else repr(val)
+            raise InputError(f"{where}: [values] {key} = {shown} is not a finite number")
+        x = exact_number(f"{where}: [values] {key}", val)
+        if abs(x) > MAX_COEFFICIENT:
+            raise InputError(f"{where}: [values] {key} = {x:g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
+                             "a dimensionless model can be")
+        out[key] = x
+    return model["name"], dict(terms), out
 
 
 EAGER = ("declaration.py", "model.py")
@@ -260,9 +275,42 @@ def load(path, **coefficients) -> DeclaredModel:
 
 
 def loaded(path, contents, **coefficients) -> DeclaredModel:
-    """As :func:`load`, from the file's ``contents`` as :func:`read_model_file` gave them (read once)."""
+    """As :func:`load`, from the file's ``contents`` as :func:`read_model_file` gave them (read once).
+
+    The values are validated against the declaration's coefficients before the model is derived (a coefficient
+    it does not have, a value missing, outside its domain or too large: one sentence, no SymPy work)."""
     name, terms, values = contents
-    return DeclaredModel(_spec(name, terms, str(path)), **{**values, **coefficients})
+    merged = {**values, **coefficients}
+    if not _cached(name, terms):         # a cached model was checked when derived; DeclaredModel checks the values
+        check_values(name, terms, merged, where=f"--model {str(path)!r}")
+    return DeclaredModel(_spec(name, terms, str(path)), **merged)
+
+
+def _cached(name: str, terms: dict) -> bool:
+    """Whether the declaration's generated files are loaded or in the cache (so that loading it derives nothing)."""
+    from derive import cache
+
+    key = _key(name, terms)
+    if key in _LOADED:
+        return True
+    root = cache.cache_dir()
+    final = None if root is None else root / "models" / key[:32]
+    return final is not None and (final / "model.py").is_file() and (final / "declaration.py").is_file()
+
+
+def check_values(name: str, terms: dict, values: dict, where: str = "--model") -> dict:
+    """``qcar.model.declared_values`` of the declaration ``name``, ``terms`` with ``values``, from the
+    declaration's own table of coefficients (``derive.declaration.user_declaration``: the grammar of each
+    monomial, each name): what deriving the model and :class:`qcar.model.DeclaredModel` would refuse, refused
+    before any SymPy work."""
+    from derive import declaration
+    from qcar.model import declared_values
+
+    try:
+        decl = declaration.user_declaration(name, terms)
+    except declaration.DeclarationError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    return declared_values(decl.name, decl.tables()["COEFFICIENTS"], MAX_COEFFICIENT, values)
 
 
 def declared_model(declaration: dict, values: dict, **fixed) -> DeclaredModel:

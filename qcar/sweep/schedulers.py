@@ -121,7 +121,7 @@ def default_scheduler() -> str:
 
 
 def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int | None = None,
-              progress: bool = True, force: bool = False) -> SweepResult:
+              progress: bool = True, force: bool = False, scheduler_note: str = "") -> SweepResult:
     """Evaluate the missing tiles of ``spec`` into ``out`` and return the assembled result.
 
     Parameters
@@ -144,6 +144,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         Worker count for ``threads``/``local`` (default: Dask's, the CPU count).
     progress : bool
         A progress bar on stderr.
+    scheduler_note : str
+        A line on stderr (with ``progress``) about the scheduler chosen, once ``out`` is accepted.
     force : bool
         Write into an existing directory that holds other files but no sweep
         manifest (refused otherwise, so no user file is overwritten unasked).
@@ -174,6 +176,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int |
         if client is not None:
             client.close()
         raise
+    if scheduler_note:                  # said once the request is accepted: a refusal stays one sentence
+        _say(progress, scheduler_note)
     kind = get_kind(spec.kind)
     digest = spec.digest()
     xs_all, ys_all = spec.x.values(), spec.y.values()
