@@ -105,6 +105,14 @@ def run_response(args):
     model = model_from_args(args)
     fr = frequency_response(args.kind, sigmas(args), model, omega=args.omega_in_lambda)
     pts = fr.points()
+    if not model.declared and pts:        # first order: say so where the scaled coefficients are not small
+        from qcar.studies.vehicle import SMALL, first_order_validity, resonance_coefficients
+
+        valid = first_order_validity(resonance_coefficients(model, max(q["r"] for q in pts), model.F0))
+        if not valid["valid"]:
+            name, value = valid["largest_coefficient"]
+            note(f"warning: first-order multiple scales is outside its range here (scaled coefficient {name} = "
+                 f"{value:.3g} > {SMALL:g}); take these amplitudes as indicative only")
     if csv is not None:
         from qcar.io import write_csv
 

@@ -34,7 +34,35 @@ from qcar.vehicle import Vehicle
 
 SMALL = 0.2
 """Largest |coefficient| of Eq. (5) (λ r², α, β r², b1, b2, F0 with r the response) for which first-order
-multiple scales is called "in its range" here; a plain threshold, stated in the report."""
+multiple scales is called "in its range" here; a plain threshold, stated in the report. The Melnikov threshold,
+first order in its perturbation too, is judged by the same rule (:func:`first_order_validity`)."""
+
+
+def first_order_validity(coefficients: dict) -> dict:
+    """Whether a first-order theory is in its range: every scaled coefficient it takes as small at most ``SMALL``.
+
+    ``coefficients`` maps a name (e.g. "alpha", "beta r^2") to its scaled magnitude; the result is
+    ``{"valid", "largest_coefficient": [name, value], "coefficients"}``, the form the report and
+    ``qcar resonance primary --vehicle`` state it in.
+    """
+    largest = max(coefficients, key=coefficients.get)
+    return {"valid": bool(coefficients[largest] <= SMALL), "largest_coefficient": [largest, coefficients[largest]],
+            "coefficients": dict(coefficients)}
+
+
+def melnikov_coefficients(model, F0c: float) -> dict:
+    """The perturbation's scaled coefficients along the heteroclinic orbit y = y_s tanh(t/√2) (y_s = √(−1/λ),
+    |y'| at most y_s/√2): α, β y'², b1, b2 and the threshold forcing F0c, all first order in the Melnikov
+    analysis."""
+    v2 = model.saddle_distance**2 / 2.0
+    return {"alpha": abs(model.alpha), "beta y'^2": abs(model.beta) * v2, "b1": abs(model.b1),
+            "b2": abs(model.b2), "F0c": abs(F0c)}
+
+
+def resonance_coefficients(model, r_max: float, F0: float) -> dict:
+    """The scaled coefficients first-order multiple scales takes as small at the response amplitude ``r_max``."""
+    return {"lambda r^2": abs(model.lam) * r_max**2, "alpha": abs(model.alpha), "beta r^2": abs(model.beta) * r_max**2,
+            "b1": abs(model.b1), "b2": abs(model.b2), "F0": abs(F0)}
 
 DEFAULT_TRAVEL_FACTOR = 10.0
 """Escape radius of a hardening car without ``[limits] travel``: this many road amplitudes."""
@@ -139,7 +167,9 @@ def _melnikov_part(v: Vehicle, model) -> dict:
         return {"applicable": False, "reason": why, "F0c": None, "road_amplitude_m": None}
     f0c = float(melnikov.critical_forcing(model))
     a_c = f0c / model.Omega**2
-    out = {"applicable": True, "reason": "", "F0c": f0c, "road_amplitude_m": a_c}
+    valid = first_order_validity(melnikov_coefficients(model, f0c))
+    out = {"applicable": True, "reason": "", "F0c": f0c, "road_amplitude_m": a_c,
+           "first_order_valid": valid["valid"], "largest_coefficient": valid["largest_coefficient"]}
     if v.has_road:
         out["horseshoes_possible"] = bool(abs(v.A) > a_c)
     return out
@@ -189,13 +219,11 @@ def primary_response(v: Vehicle, model, n: int = 241) -> dict:
     else:
         peak, peak_hz = math.nan, math.nan
     rmax = float(np.nanmax(r)) if np.any(np.isfinite(r)) else 0.0
-    coeffs = {"lambda r^2": abs(model.lam) * rmax**2, "alpha": abs(model.alpha), "beta r^2": abs(model.beta) * rmax**2,
-              "b1": abs(model.b1), "b2": abs(model.b2), "F0": amp_road}
-    largest = max(coeffs, key=coeffs.get)
+    valid = first_order_validity(resonance_coefficients(model, rmax, amp_road))
     return {"sigma": sig, "Omega": Om, "frequency_hz": Om * v.omega / (2 * math.pi), "r": r, "stable": st,
             "peak_amplitude_m": peak, "peak_frequency_hz": peak_hz,
-            "mms_valid": bool(coeffs[largest] <= SMALL), "largest_coefficient": [largest, coeffs[largest]],
-            "coefficients": coeffs}
+            "mms_valid": valid["valid"], "largest_coefficient": valid["largest_coefficient"],
+            "coefficients": valid["coefficients"]}
 
 
 def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -> dict:

@@ -2,6 +2,7 @@
 
 * point 1: ``qcar figures --vehicle`` with the docs' example cars (positive damping: no self-excited cycle);
 * point 4: ``qcar basin --vehicle`` judges the car by the report's window and escape radius;
+* point 6: the Melnikov threshold and ``qcar resonance primary`` carry the resonance's validity warning;
 * point 7 and unit sanity: ``delay = 40`` (seconds, meant ms) warned about, refused fast in the car's units;
 * point 8: no carriage returns on stderr when it is not a terminal.
 """
@@ -218,3 +219,52 @@ def test_a_progress_bar_is_drawn_on_a_terminal(monkeypatch):
     assert drawn and "\r" in sys.stderr.getvalue()
     monkeypatch.setattr(sys, "stderr", io.StringIO())
     assert progress_bar(total=3).disable
+
+
+# ------------------------------------------------------------------ point 6: validity warnings wherever printed
+
+ENGINEERS_CAR = """[vehicle]
+M = 300.0
+k1 = 20000.0
+k2 = -2000000.0
+C1 = 1200.0
+C2 = 50.0
+[road]
+A = 0.01
+f0 = 1.5
+[control]
+Kp = 3000.0
+Kd = 100.0
+delay = 0.03
+sign = -1
+"""
+"""The engineer's softening car of issue 20: α = C1/√(k1 M) = 0.49, far from small."""
+
+
+def test_first_order_results_carry_the_same_validity_warning(tmp_path, capsys):
+    """α = 0.49: the Melnikov threshold (first order in damping, feedback and forcing) came with no warning where
+    the resonance did, and ``qcar resonance primary --vehicle`` warned nowhere. Both now say which scaled
+    coefficient is not small, by one rule (qcar.studies.vehicle.first_order_validity)."""
+    from qcar.studies import vehicle as study
+    from qcar.vehicle import load
+
+    path = tmp_path / "car.toml"
+    path.write_text(ENGINEERS_CAR)
+    car = load(path)
+    alpha = 1200.0 / math.sqrt(20000.0 * 300.0)
+    assert car.model().alpha == pytest.approx(alpha)
+    mel = study._melnikov_part(car, car.model())
+    assert mel["applicable"] and not mel["first_order_valid"]
+    assert mel["largest_coefficient"][1] >= alpha * (1 - 1e-12) and alpha > study.SMALL
+    code = main(["resonance", "primary", "--vehicle", str(path), "--sigma", "0", "--F0", "0.05", "--json"])
+    res = capsys.readouterr()
+    assert code == 0 and json.loads(res.out)["points"]
+    assert "warning: first-order multiple scales is outside its range" in res.err and "scaled coefficient" in res.err
+    assert len(res.err.strip().splitlines()) == 1
+    # a car whose coefficients are small is not warned about
+    small = ENGINEERS_CAR.replace("C1 = 1200.0", "C1 = 120.0").replace("C2 = 50.0", "C2 = 0.5")
+    path.write_text(small)
+    code = main(["resonance", "primary", "--vehicle", str(path), "--sigma", "0", "--F0", "0.001", "--b1", "0",
+                 "--b2", "0", "--json"])
+    res = capsys.readouterr()
+    assert code == 0 and "warning" not in res.err
