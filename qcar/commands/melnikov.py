@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from qcar.commands._common import (add_model_options, add_output_options, finite_float, model_from_args,
-                                   needs_subcommand, output_paths, print_json, say)
+                                   needs_subcommand, note, output_paths, print_json, say)
 
 
 def register(sub):
@@ -78,6 +78,14 @@ def run_threshold(args):
     if m.F0:
         out["F0"] = m.F0
         out["horseshoes_possible"] = bool(abs(m.F0) > out["F0c"])
+    if np.isfinite(out["F0c"]):      # first order in damping, feedback and forcing: say so where they are not small
+        from qcar.studies.vehicle import SMALL, first_order_validity, melnikov_coefficients
+
+        valid = first_order_validity(melnikov_coefficients(m, out["F0c"]))
+        if not valid["valid"]:
+            name, value = valid["largest_coefficient"]
+            note(f"warning: the Melnikov threshold is first order in damping, feedback and forcing, and here they "
+                 f"are not small (scaled coefficient {name} = {value:.3g} > {SMALL:g}); take it as indicative only")
     if csv is not None:
         from qcar.io import write_csv
 

@@ -261,6 +261,10 @@ def test_first_order_results_carry_the_same_validity_warning(tmp_path, capsys):
     assert code == 0 and json.loads(res.out)["points"]
     assert "warning: first-order multiple scales is outside its range" in res.err and "scaled coefficient" in res.err
     assert len(res.err.strip().splitlines()) == 1
+    code = main(["melnikov", "threshold", "--vehicle", str(path), "--json"])
+    res = capsys.readouterr()
+    assert code == 0 and json.loads(res.out)["F0c"] > 0
+    assert "warning: the Melnikov threshold is first order" in res.err and len(res.err.strip().splitlines()) == 1
     # a car whose coefficients are small is not warned about
     small = ENGINEERS_CAR.replace("C1 = 1200.0", "C1 = 120.0").replace("C2 = 50.0", "C2 = 0.5")
     path.write_text(small)
@@ -268,3 +272,5 @@ def test_first_order_results_carry_the_same_validity_warning(tmp_path, capsys):
                  "--b2", "0", "--json"])
     res = capsys.readouterr()
     assert code == 0 and "warning" not in res.err
+    assert main(["melnikov", "threshold", "--alpha", "0.01", "--beta", "0.01", "--b1", "0.05", "--b2", "0.05",
+                 "--lam", "-1", "--json"]) == 0 and "warning" not in capsys.readouterr().err
