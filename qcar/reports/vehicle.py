@@ -88,16 +88,25 @@ def markdown(res, files: dict) -> str:
     if res.basin is not None:
         summary.append(f"- **Safe basin** at the road input: {res.basin_measures['safe_fraction']:.1%} of the initial "
                        f"states within ±{_mm(res.escape_m)} stay within the escape radius ({res.escape_rule}).")
-    summary.append(f"- **Primary resonance** (multiple scales): peak {_mm(resp['peak_amplitude_m'])} at "
-                   f"{_hz(resp['peak_frequency_hz'])}"
-                   + ("" if resp["mms_valid"] else
-                      f" — **warning**: first-order theory is outside its range here (scaled coefficient "
-                      f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g} > {study.SMALL:g}); "
-                      "take these amplitudes as indicative only")
-                   + (f"; the periodic orbits of Eq. (5) itself peak at {_mm(res.exact['peak_amplitude_m'])} at "
-                      f"{_hz(res.exact['peak_frequency_hz'])} (continuation, stable by Floquet)" if res.exact else "")
-                   + (f"; the car driven by its road settles at {_mm(res.simulation['steady_amplitude_m'])} "
-                      f"(Eq. (5) integrated)" if res.simulation else "") + ".")
+    lo_hz, hi_hz = resp["frequency_range_hz"]
+    span = f"{_hz(lo_hz)}–{_hz(hi_hz)}"
+    mms = (f"multiple scales: peak {_mm(resp['peak_amplitude_m'])} at {_hz(resp['peak_frequency_hz'])}"
+           + (f" (at the end of the range analysed, {span}: its curve still rises there)"
+              if resp["peak_at_range_end"] else "")
+           + ("" if resp["mms_valid"] else
+              f" — **warning**: first-order theory is outside its range here (scaled coefficient "
+              f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g} > {study.SMALL:g}); "
+              "take these amplitudes as indicative only"))
+    if res.exact:       # the curve to trust first: Eq. (5)'s own periodic orbits
+        head = (f"- **Primary resonance**: the periodic orbits of Eq. (5) itself peak at "
+                f"**{_mm(res.exact['peak_amplitude_m'])}** at {_hz(res.exact['peak_frequency_hz'])} (continuation over "
+                f"{span}, stable by Floquet"
+                + ("; **at the end of that range**: the response may rise beyond it" if res.exact["peak_at_range_end"]
+                   else "") + f"); {mms}")
+    else:
+        head = f"- **Primary resonance**: {mms}"
+    summary.append(head + (f"; the car driven by its road settles at {_mm(res.simulation['steady_amplitude_m'])} "
+                           f"(Eq. (5) integrated)" if res.simulation else "") + ".")
     lines = [f"# Vehicle report: {v.source}", "", "## Summary", ""] + summary + [""]
 
     lines += ["## The car and its model", "",

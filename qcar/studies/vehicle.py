@@ -151,11 +151,12 @@ class VehicleStudy:
                                         else None),
                       "escape_m": self.escape_m, "escape_rule": self.escape_rule},
             "resonance": {k: v for k, v in self.response.items() if k in (
-                "peak_amplitude_m", "peak_frequency_hz", "mms_valid", "largest_coefficient")},
+                "peak_amplitude_m", "peak_frequency_hz", "mms_valid", "largest_coefficient", "peak_at_range_end",
+                "frequency_range_hz")},
         }
         if self.exact:
             out["resonance"].update({f"exact_{k}": self.exact[k] for k in (
-                "peak_amplitude_m", "peak_frequency_hz", "residual_max", "bifurcations")})
+                "peak_amplitude_m", "peak_frequency_hz", "residual_max", "bifurcations", "peak_at_range_end")})
         if self.simulation:
             out["simulation"] = {k: self.simulation[k] for k in ("steady_amplitude_m", "escaped", "road_frequency_hz")}
         return out
@@ -202,26 +203,58 @@ def basin_window(v: Vehicle, model) -> tuple[tuple, float, str]:
     return (-radius, radius, -radius, radius), radius, rule
 
 
-def primary_response(v: Vehicle, model, n: int = 241) -> dict:
-    """The primary resonance for the road input: amplitude (m) against frequency (Hz), and its validity."""
-    sig = np.linspace(-0.6, 0.6, n)
+SIGMA_RANGE = (-0.6, 0.6)
+"""The detunings σ (Ω = 1 + σ) of the primary resonance first analysed: 0.4-1.6 times the natural frequency."""
+
+RANGE_WIDENINGS = 4
+"""How many times the range is widened, by half its width on the side where the stable peak lies at its end (a
+hardening car's peak bends to higher frequencies), before the report says the peak is at the range's end."""
+
+LOWEST_SIGMA = -0.95
+"""The range never reaches Ω = 0 (a static road)."""
+
+
+def _primary_curve(v: Vehicle, model, sig):
     Om = resonance.forcing_frequency("primary", sig)
     amp_road = abs(v.A) if v.has_road else 0.0
-    r = np.full((n, 3), np.nan)
-    st = np.zeros((n, 3), dtype=bool)
+    r = np.full((sig.size, 3), np.nan)
+    st = np.zeros((sig.size, 3), dtype=bool)
     for i, (s, w) in enumerate(zip(sig, Om)):
         fr = resonance.frequency_response("primary", [s], model.replace(F0=amp_road * w**2))
         r[i], st[i] = fr.r[0], fr.stable[0]
     stable_r = np.where(st & np.isfinite(r), r, -np.inf)
-    if np.any(np.isfinite(stable_r) & (stable_r > -np.inf)):
-        i, j = np.unravel_index(np.argmax(stable_r), stable_r.shape)
-        peak, peak_hz = float(r[i, j]), float(Om[i] * v.omega / (2 * math.pi))
+    at = int(np.unravel_index(np.argmax(stable_r), stable_r.shape)[0]) if np.any(stable_r > -np.inf) else None
+    return Om, r, st, stable_r, at
+
+
+def primary_response(v: Vehicle, model, n: int = 241) -> dict:
+    """The primary resonance for the road input: amplitude (m) against frequency (Hz), and its validity.
+
+    The range starts at ``SIGMA_RANGE`` and is widened (``RANGE_WIDENINGS``) where the stable peak lies at its
+    end; ``peak_at_range_end`` says whether it still does (the response may rise beyond the range)."""
+    lo, hi = SIGMA_RANGE
+    for _ in range(RANGE_WIDENINGS + 1):
+        sig = np.linspace(lo, hi, n)
+        Om, r, st, stable_r, at = _primary_curve(v, model, sig)
+        width = hi - lo
+        if at == n - 1:
+            hi += width / 2
+        elif at == 0 and lo > LOWEST_SIGMA:
+            lo = max(LOWEST_SIGMA, lo - width / 2)
+        else:
+            break
+    amp_road = abs(v.A) if v.has_road else 0.0
+    at_end = at in (0, n - 1)
+    if at is not None:
+        j = int(np.argmax(stable_r[at]))
+        peak, peak_hz = float(r[at, j]), float(Om[at] * v.omega / (2 * math.pi))
     else:
         peak, peak_hz = math.nan, math.nan
     rmax = float(np.nanmax(r)) if np.any(np.isfinite(r)) else 0.0
     valid = first_order_validity(resonance_coefficients(model, rmax, amp_road))
     return {"sigma": sig, "Omega": Om, "frequency_hz": Om * v.omega / (2 * math.pi), "r": r, "stable": st,
-            "peak_amplitude_m": peak, "peak_frequency_hz": peak_hz,
+            "peak_amplitude_m": peak, "peak_frequency_hz": peak_hz, "peak_at_range_end": bool(at_end),
+            "frequency_range_hz": [float(Om[0] * v.omega / (2 * math.pi)), float(Om[-1] * v.omega / (2 * math.pi))],
             "mms_valid": valid["valid"], "largest_coefficient": valid["largest_coefficient"],
             "coefficients": valid["coefficients"]}
 
@@ -248,8 +281,11 @@ def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -
                          "stable": np.array([bool(bp.stable) for bp in br.points])})
     stable = [(a, f) for b in branches for a, f, s in zip(b["amplitude_m"], b["frequency_hz"], b["stable"]) if s]
     peak, peak_hz = max(stable) if stable else (math.nan, math.nan)
+    ends = (lo * hz, hi * hz)
+    at_end = bool(stable) and min(abs(peak_hz - e) for e in ends) <= 1e-9 * max(ends)
     return {"branches": branches, "response": resp, "peak_amplitude_m": float(peak),
-            "peak_frequency_hz": float(peak_hz), "residual_max": float(resp.residual_max),
+            "peak_frequency_hz": float(peak_hz), "peak_at_range_end": at_end,
+            "residual_max": float(resp.residual_max),
             "bifurcations": [{"kind": bp.bifurcation, "frequency_hz": float(bp.parameter * hz),
                               "amplitude_m": float(bp.orbit.amplitude("primary"))} for bp in resp.bifurcations]}
 

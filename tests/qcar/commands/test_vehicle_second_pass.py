@@ -1,6 +1,7 @@
 """Issue 20, second pass with the engineer's own cars: each point as the invocation that failed.
 
 * point 1: ``qcar figures --vehicle`` with the docs' example cars (positive damping: no self-excited cycle);
+* point 2: the report's resonance headline is the exact orbits' peak, inside a range widened to contain it;
 * point 4: ``qcar basin --vehicle`` judges the car by the report's window and escape radius;
 * point 6: the Melnikov threshold and ``qcar resonance primary`` carry the resonance's validity warning;
 * point 7 and unit sanity: ``delay = 40`` (seconds, meant ms) warned about, refused fast in the car's units;
@@ -274,3 +275,28 @@ def test_first_order_results_carry_the_same_validity_warning(tmp_path, capsys):
     assert code == 0 and "warning" not in res.err
     assert main(["melnikov", "threshold", "--alpha", "0.01", "--beta", "0.01", "--b1", "0.05", "--b2", "0.05",
                  "--lam", "-1", "--json"]) == 0 and "warning" not in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ point 2: the headline is the curve to trust
+
+def test_the_resonance_headline_is_the_exact_peak_inside_its_range(tmp_path, capsys):
+    """The engineer's hardening car with a 50 mm road: the first range (0.4-1.6 times the natural frequency) ended
+    at 2.08 Hz with both curves still rising, and the headline was multiple scales' value at that edge. The range
+    is now widened where the stable peak sits at its end; the exact orbits' peak (a fold of the hardening branch)
+    lies inside it and leads the headline, and multiple scales, which keeps rising with F0 = A Ω², says so."""
+    car = ENGINEERS_CAR.replace("k2 = -2000000.0", "k2 = 2000000.0").replace("A = 0.01", "A = 0.05")
+    path = tmp_path / "car.toml"
+    path.write_text(car)
+    out = tmp_path / "rep"
+    assert main(["report", "--vehicle", str(path), "--out", str(out), "--grid", "16", "--periods", "3",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)["resonance"]
+    lo, hi = data["frequency_range_hz"]
+    natural = math.sqrt(20000.0 / 300.0) / (2 * math.pi)
+    assert hi > 1.6 * natural                                      # widened past the first range's end
+    assert not data["exact_peak_at_range_end"] and lo < data["exact_peak_frequency_hz"] < hi
+    assert any(b["kind"] == "fold" for b in data["exact_bifurcations"])   # the peak is the hardening branch's fold
+    assert data["peak_at_range_end"]                                # first order keeps rising, and says so
+    head = next(ln for ln in (out / "report.md").read_text().splitlines() if ln.startswith("- **Primary resonance"))
+    assert head.startswith("- **Primary resonance**: the periodic orbits of Eq. (5) itself peak at")
+    assert "its curve still rises there" in head
