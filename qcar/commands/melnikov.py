@@ -79,13 +79,11 @@ def run_threshold(args):
         out["F0"] = m.F0
         out["horseshoes_possible"] = bool(abs(m.F0) > out["F0c"])
     if np.isfinite(out["F0c"]):      # first order in damping, feedback and forcing: say so where they are not small
-        from qcar.studies.vehicle import SMALL, first_order_validity, melnikov_coefficients
+        from qcar.studies.vehicle import first_order_validity, melnikov_coefficients, melnikov_warning
 
         valid = first_order_validity(melnikov_coefficients(m, out["F0c"]))
         if not valid["valid"]:
-            name, value = valid["largest_coefficient"]
-            note(f"warning: the Melnikov threshold is first order in damping, feedback and forcing, and here they "
-                 f"are not small (scaled coefficient {name} = {value:.3g} > {SMALL:g}); take it as indicative only")
+            note(f"warning: {melnikov_warning(valid['largest_coefficient'])}")
     if csv is not None:
         from qcar.io import write_csv
 

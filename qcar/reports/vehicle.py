@@ -78,9 +78,7 @@ def markdown(res, files: dict) -> str:
                        + (f"; the road's {_mm(res.road_amplitude_m)} is {'above' if mel.get('horseshoes_possible') else 'below'}"
                           " it" if v.has_road else "")
                        + ("" if mel["first_order_valid"] else
-                          f" — **warning**: the Melnikov threshold is first order in damping, feedback and forcing, "
-                          f"and here they are not small (scaled coefficient {mel['largest_coefficient'][0]} = "
-                          f"{mel['largest_coefficient'][1]:.3g} > {study.SMALL:g}); take it as indicative only")
+                          f" — **warning**: {study.melnikov_warning(mel['largest_coefficient'])}")
                        + ".")
     else:
         summary.append("- **Horseshoe chaos (Melnikov)**: not applicable — this car has a hardening spring (λ ≥ 0), "

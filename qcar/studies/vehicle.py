@@ -50,6 +50,13 @@ def first_order_validity(coefficients: dict) -> dict:
             "coefficients": dict(coefficients)}
 
 
+def melnikov_warning(largest) -> str:
+    """What a Melnikov threshold outside its first-order range is said with (``largest``: [name, value] of
+    :func:`first_order_validity`), by the report and ``qcar melnikov threshold`` alike."""
+    return (f"the Melnikov threshold is first order in damping, feedback and forcing, and here they are not small "
+            f"(scaled coefficient {largest[0]} = {largest[1]:.3g} > {SMALL:g}); take it as indicative only")
+
+
 def melnikov_coefficients(model, F0c: float) -> dict:
     """The perturbation's scaled coefficients along the heteroclinic orbit y = y_s tanh(t/√2) (y_s = √(−1/λ),
     |y'| at most y_s/√2): α, β y'², b1, b2 and the threshold forcing F0c, all first order in the Melnikov
