@@ -15,7 +15,9 @@ Modules, one per job
 * ``qcar.stability.roots``: the rightmost roots (pseudospectral, Newton);
 * ``qcar.stability.counts``: the unstable-root count (argument principle);
 * ``qcar.stability.charts``: the D-subdivision curves, charts and stable areas;
-* ``qcar.stability.margin``: the delay margin and the stability switches in the delay at fixed gains.
+* ``qcar.stability.margin``: the delay margin and the stability switches in the delay at fixed gains;
+* ``qcar.stability.equilibria``: the equilibria other than y = 0 (a statically unstable car's offset) and the
+  roots of their linearisations.
 
 Every public name is importable from ``qcar.stability`` itself.  The BLAS
 thread control the root finder runs under is ``qcar.limits.one_blas_thread``.
@@ -61,10 +63,12 @@ from __future__ import annotations
 from qcar.stability.charts import (BoundaryCurve, StabilityChart, StableArea, boundary_curves, crossing_direction,
                                    hopf_curve_step, spectral_check, stability_chart, stable_area)
 from qcar.stability.counts import unstable_root_count
+from qcar.stability.equilibria import Equilibrium, all_equilibria, equilibria, equilibrium
 from qcar.stability.margin import Crossing, DelayMargin, delay_margin
 from qcar.stability.roots import (RootsNotConverged, RootsResult, chebyshev_differentiation, generator_matrix,
-                                  rightmost_roots, unstable_roots_spectral)
+                                  linear_dde_roots, rightmost_roots, unstable_roots_spectral)
 
-__all__ = ["Crossing", "DelayMargin", "delay_margin", "BoundaryCurve", "RootsNotConverged", "RootsResult", "StabilityChart", "StableArea", "boundary_curves",
+__all__ = ["Crossing", "DelayMargin", "delay_margin", "Equilibrium", "all_equilibria", "equilibria", "equilibrium",
+           "linear_dde_roots", "BoundaryCurve", "RootsNotConverged", "RootsResult", "StabilityChart", "StableArea", "boundary_curves",
            "chebyshev_differentiation", "crossing_direction", "generator_matrix", "hopf_curve_step", "rightmost_roots",
            "spectral_check", "stability_chart", "stable_area", "unstable_root_count", "unstable_roots_spectral"]

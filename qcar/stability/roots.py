@@ -103,12 +103,15 @@ def generator_matrix(model: Model, nodes=_FIRST_NODES) -> np.ndarray:
         The matrix whose eigenvalues approximate the roots of Eq. (9).
     """
     model = as_model(model, declared=True)
-    tau = model.tau
-    if tau == 0:
+    if model.tau == 0:
         raise InputError("tau must be > 0 for the pseudospectral generator (tau = 0 is an ODE)")
-    n = check.integer_at_least("nodes", nodes, 2)
     m = np.array(call(_fns(model).linearised_matrices, model), dtype=float)
-    A0, A1 = m[:4].reshape(2, 2), m[4:].reshape(2, 2)
+    return _generator(m[:4].reshape(2, 2), m[4:].reshape(2, 2), model.tau, nodes)
+
+
+def _generator(A0, A1, tau, nodes):
+    """The generator's Chebyshev discretisation for y' = A0 y(t) + A1 y(t − τ) (τ > 0), 2×2 blocks."""
+    n = check.integer_at_least("nodes", nodes, 2)
     D, _ = chebyshev_differentiation(n)
     # theta = tau (x - 1)/2 maps [-1, 1] onto [-tau, 0], so d/dtheta = (2/tau) d/dx.
     G = np.kron((2.0 / tau) * D, np.eye(2))
@@ -118,13 +121,13 @@ def generator_matrix(model: Model, nodes=_FIRST_NODES) -> np.ndarray:
     return G
 
 
-def _newton(mu, model):
-    """Newton's method on p(μ) from each start; returns (roots, converged)."""
+def _newton(mu, char):
+    """Newton's method on p(μ) from each start (``char`` = (p, dp/dμ)); returns (roots, converged)."""
     mu = np.array(mu, dtype=complex)
     done = np.zeros(mu.shape, dtype=bool)
     for _ in range(_NEWTON_MAXIT):
         with np.errstate(all="ignore"):
-            step = _p(mu, model) / _dp(mu, model)
+            step = char[0](mu) / char[1](mu)
         step = np.where(done | ~np.isfinite(step), 0.0, step)
         mu = mu - step
         done |= np.abs(step) <= 1e-12 * np.maximum(1.0, np.abs(mu))
@@ -133,12 +136,12 @@ def _newton(mu, model):
     return mu, done & np.isfinite(mu)
 
 
-def _real_pairs(roots, model):
+def _real_pairs(roots, char):
     """Make the set closed under conjugation: snap near-real roots to the axis, add partners."""
     out = []
     for r in roots:
         if abs(r.imag) <= 1e-9 * max(1.0, abs(r)):
-            rr, ok = _newton(np.array([r.real + 0j]), model)
+            rr, ok = _newton(np.array([r.real + 0j]), char)
             out.append(complex(rr[0].real, 0.0))
         elif r.imag > 0:
             out.append(r)
@@ -171,17 +174,31 @@ def _truncate(z, count):
     return z[:k]
 
 
-def _spectral_level(model, nodes, want):
-    G = generator_matrix(model, nodes)
+def _spectral_level(G, char, want):
     with one_blas_thread():
         ev = np.linalg.eigvals(G)
     ev = ev[np.isfinite(ev)]
     ev = ev[np.argsort(-ev.real)][: 3 * want + 8]
-    refined, ok = _newton(ev, model)
+    refined, ok = _newton(ev, char)
     # An eigenvalue counts only if it already approximated the root Newton found;
     # otherwise a spurious eigenvalue may have wandered onto a root found twice.
     close = np.abs(refined - ev) <= 1e-5 * np.maximum(1.0, np.abs(refined))
-    return _real_pairs(refined[ok & close], model)
+    return _real_pairs(refined[ok & close], char)
+
+
+def _converged(generator, char, count, failed):
+    """The rightmost ``count`` roots once two successive discretisations (N, 2N) agree; ``generator(N)`` gives the
+    matrix, ``failed(N)`` the exception raised when N reaches ``_MAX_NODES`` without agreement."""
+    prev = None
+    nodes = _FIRST_NODES
+    while True:
+        cur = _spectral_level(generator(nodes), char, count)
+        cur_k = _truncate(cur, count)
+        if prev is not None and cur_k.size >= count and _same_roots(_truncate(prev, count), cur_k):
+            return cur_k, nodes
+        if nodes >= _MAX_NODES:
+            raise failed(nodes)
+        prev, nodes = cur, 2 * nodes
 
 
 def _same_roots(a, b, tol=1e-9):
@@ -216,27 +233,58 @@ def rightmost_roots(model: Model, count=6) -> RootsResult:
     model = as_model(model, declared=True)
     count = check.integer_at_least("count", count, 1)
     b1, b2, tau = model.b1, model.b2, model.tau
+    char = (lambda mu: _p(mu, model), lambda mu: _dp(mu, model))
     if tau == 0 or (b1 == 0 and b2 == 0):
         c = np.array(call(_fns(model).quadratic_coefficients_no_delay, model), dtype=float)
-        roots, _ = _newton(np.roots(c).astype(complex), model)
-        roots = _truncate(_real_pairs(roots, model), count)
+        roots, _ = _newton(np.roots(c).astype(complex), char)
+        roots = _truncate(_real_pairs(roots, char), count)
         nodes = 0
     else:
-        prev = None
-        nodes = _FIRST_NODES
-        while True:
-            cur = _spectral_level(model, nodes, count)
-            cur_k = _truncate(cur, count)
-            if prev is not None and cur_k.size >= count and _same_roots(_truncate(prev, count), cur_k):
-                roots = cur_k
-                break
-            if nodes >= _MAX_NODES:
-                raise RootsNotConverged(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
-                                        f"nodes (b1={b1:g}, b2={b2:g}, tau={tau:g}); ask for fewer roots",
-                                        model, count, nodes)
-            prev, nodes = cur, 2 * nodes
-    res = np.abs(_p(roots, model))
+        def failed(nodes):
+            return RootsNotConverged(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
+                                     f"nodes (b1={b1:g}, b2={b2:g}, tau={tau:g}); ask for fewer roots",
+                                     model, count, nodes)
+        roots, nodes = _converged(lambda n: generator_matrix(model, n), char, count, failed)
+    res = np.abs(char[0](roots))
     return RootsResult(roots=roots, residuals=np.asarray(res, dtype=float), nodes=nodes)
+
+
+def linear_dde_roots(A0, A1, tau: float, count=6) -> RootsResult:
+    """The rightmost roots of det(μI − A0 − A1 e^{−μτ}) = 0: the characteristic roots of y' = A0 y + A1 y(t − τ).
+
+    The same method as :func:`rightmost_roots` for any 2×2 linearisation (e.g. about an equilibrium other than
+    y = 0, :mod:`qcar.stability.equilibria`); p(μ) is the determinant and p′(μ) = tr(adj M(μ) M′(μ)), with
+    M(μ) = μI − A0 − A1 e^{−μτ}.  τ = 0 (or A1 = 0) gives the eigenvalues of A0 + A1.
+    """
+    A0 = np.asarray(A0, dtype=float).reshape(2, 2)
+    A1 = np.asarray(A1, dtype=float).reshape(2, 2)
+    tau = check.nonnegative("tau", tau)
+    count = check.integer_at_least("count", count, 1)
+    eye = np.eye(2)
+
+    def M(mu):
+        mu = np.asarray(mu, dtype=complex)[..., None, None]
+        return mu * eye - A0 - A1 * np.exp(-mu * tau)
+
+    def p(mu):
+        m = M(mu)
+        return m[..., 0, 0] * m[..., 1, 1] - m[..., 0, 1] * m[..., 1, 0]
+
+    def dp(mu):
+        m = M(mu)
+        d = eye + tau * A1 * np.exp(-np.asarray(mu, dtype=complex)[..., None, None] * tau)
+        return m[..., 1, 1] * d[..., 0, 0] + m[..., 0, 0] * d[..., 1, 1] - m[..., 0, 1] * d[..., 1, 0] - m[..., 1, 0] * d[..., 0, 1]
+
+    char = (p, dp)
+    if tau == 0 or not np.any(A1):
+        roots, _ = _newton(np.linalg.eigvals(A0 + A1).astype(complex), char)
+        roots, nodes = _truncate(_real_pairs(roots, char), count), 0
+    else:
+        def failed(nodes):
+            return RootsNotConverged(f"the characteristic roots did not converge with up to {nodes} Chebyshev "
+                                     f"nodes (tau={tau:g}); ask for fewer roots", None, count, nodes)
+        roots, nodes = _converged(lambda n: _generator(A0, A1, tau, n), char, count, failed)
+    return RootsResult(roots=roots, residuals=np.abs(p(roots)).astype(float), nodes=nodes)
 
 
 def unstable_roots_spectral(model: Model) -> int:
