@@ -26,6 +26,10 @@ def register(sub):
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (report.md, report.json, PNGs)")
     p.add_argument("--grid", type=integer, default=96, help="initial states per side of the safe basin")
     p.add_argument("--periods", type=float, default=20.0, help="road periods per basin trajectory")
+    p.add_argument("--f-range", nargs=2, type=finite_float, metavar=("LO", "HI"), default=None,
+                   help="with --vehicle: the road frequencies (Hz) of the primary resonance and of the Melnikov "
+                        "threshold curve, taken as given (default: 0.4-1.6 times the natural frequency, widened "
+                        "where the response peaks at an end)")
     p.add_argument("--force", action="store_true",
                    help="write into an existing DIR that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true",
@@ -43,6 +47,7 @@ def run(args):
 
     if args.coef or args.escape is not None:
         raise InputError("--coef and --escape go with --model FILE (a vehicle file's report takes its own)")
+    from qcar.studies.vehicle import check_f_range
     from qcar import validation as check
     from qcar.commands._common import vehicle_of
     from qcar.io import checked_dir
@@ -51,12 +56,13 @@ def run(args):
 
     v = vehicle_of(args)
     check_delay(v)          # before the output directory is made
+    f_range = check_f_range(v, args.f_range)
     grid = check.integer_at_least("--grid", args.grid, 8)
     periods = check.positive("--periods", args.periods)
     # --out is checked here but made only once the study is done: a request refused on the way (by a limit,
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
-    return _written(args, study(v, grid=grid, periods=periods, progress=True), report)
+    return _written(args, study(v, grid=grid, periods=periods, progress=True, f_range=f_range), report)
 
 
 def _written(args, res, report) -> int:
@@ -80,6 +86,10 @@ def _written(args, res, report) -> int:
 
 def _run_declared(args):
     from qcar import validation as check
+    from qcar.errors import InputError
+
+    if args.f_range is not None:
+        raise InputError("--f-range (Hz) goes with --vehicle FILE; a declared model's report takes no frequencies")
     from qcar.io import checked_dir
     from qcar.models import load
     from qcar.reports import declared as report

@@ -161,15 +161,43 @@ def vehicle_response(resp, vehicle, simulated=None, exact=None):
     return fig
 
 
-def road_time_series(sim, vehicle):
-    """The car driven by its road from rest: displacement (mm) against time (s)."""
+def road_time_series(sim, vehicle, travel=None):
+    """The car driven by its road from rest: displacement (mm) against time (s), with the steady offset and the
+    suspension travel (``travel``: the study's travel record, its ``limit_m`` drawn where the file gives one)."""
     fig, ax = new_figure(figsize=(7.2, 3.8))
-    ax.plot(sim["t"] * sim["time_unit_s"], 1e3 * sim["y"], lw=0.8)
+    ax.plot(sim["t"] * sim["time_unit_s"], 1e3 * sim["y"], lw=0.8, label="y")
+    if sim.get("about_offset"):
+        ax.axhline(1e3 * sim["steady_offset_m"], color="C2", lw=1.0, ls="--",
+                   label=f"steady offset {1e3 * sim['steady_offset_m']:.3g} mm")
+    if travel and travel.get("limit_m") is not None:
+        for sgn in (1, -1):
+            ax.axhline(sgn * 1e3 * travel["limit_m"], color="C3", lw=1.0, ls=":",
+                       label="suspension travel ([limits] travel)" if sgn > 0 else None)
+    if ax.get_legend_handles_labels()[0][1:]:
+        ax.legend(fontsize=8)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("relative displacement y (mm)")
     ax.grid(alpha=0.3)
     ax.set_title(f"driven by the road from rest ({sim['road_frequency_hz']:.3g} Hz); steady amplitude "
                  f"{1e3 * sim['steady_amplitude_m']:.3g} mm" + (" — escaped" if sim["escaped"] else ""), fontsize=9)
+    return fig
+
+
+def threshold_curve(curve, vehicle):
+    """The Melnikov threshold as a road amplitude A_c (mm) against road frequency (Hz): above the curve horseshoes
+    are possible (first-order theory); the car's own road input marked."""
+    fig, ax = new_figure(figsize=(6.8, 4.2))
+    ax.semilogy([p["frequency_hz"] for p in curve], [1e3 * p["road_amplitude_m"] for p in curve], color="black",
+                lw=1.6, label="Melnikov threshold A_c(f)")
+    if vehicle.has_road:
+        ax.plot([vehicle.Omega0 / (2 * np.pi)], [1e3 * abs(vehicle.A)], "o", color="C3",
+                label=f"the car's road input ({1e3 * abs(vehicle.A):.3g} mm)")
+    ax.set_xlabel("road frequency (Hz)")
+    ax.set_ylabel("road amplitude (mm)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{vehicle.source or 'vehicle'}: horseshoes possible above the curve (first order in damping, "
+                 "feedback and forcing)", fontsize=9)
     return fig
 
 

@@ -23,6 +23,17 @@ def _hz(x) -> str:
     return "–" if x is None or not math.isfinite(x) else f"{x:.3g} Hz"
 
 
+def _settles(sim) -> str:
+    """How the car driven by its road settles, in words: about its mean position and how far either side."""
+    if sim["escaped"]:
+        return "leaves the escape radius"
+    lo, hi, mean, half = sim["steady_min_m"], sim["steady_max_m"], sim["steady_offset_m"], sim["steady_half_range_m"]
+    if sim["about_offset"]:
+        return (f"settles about an offset of {_mm(mean)}, oscillating ±{_mm(half)} ({_mm(lo)} to {_mm(hi)}; "
+                f"|y| at most {_mm(sim['steady_amplitude_m'])})")
+    return f"settles at an amplitude of {_mm(sim['steady_amplitude_m'])} (|y| at most)"
+
+
 def draw(res, out: Path) -> dict:
     """The report's figures into ``out``; returns {name: file name}."""
     from qcar.figures import results, save_figure
@@ -43,8 +54,11 @@ def draw(res, out: Path) -> dict:
                                                               f"{1e3 * res.escape_m:.3g} mm (initial y, ẏ/ω in m)")
         files["basin"] = save_figure(fig, out / "safe_basin.png").name
     if res.simulation:
-        files["time"] = save_figure(results.road_time_series(res.simulation, res.vehicle),
+        files["time"] = save_figure(results.road_time_series(res.simulation, res.vehicle, res.travel),
                                     out / "road_response.png").name
+    if res.threshold_curve:
+        files["threshold"] = save_figure(results.threshold_curve(res.threshold_curve, res.vehicle),
+                                         out / "melnikov_threshold.png").name
     return files
 
 
@@ -56,11 +70,15 @@ def markdown(res, files: dict) -> str:
     stable = res.stable
     mel = res.melnikov
     resp = res.response
+    eq = res.equilibrium
     summary = [
-        f"- **Linear stability**: the equilibrium is **{'stable' if stable else 'unstable'}** under the feedback "
+        f"- **Linear stability**: the equilibrium y = 0 is **{'stable' if stable else 'unstable'}** under the feedback "
         f"(rightmost root μ = {mu.real:.4g} {mu.imag:+.4g}i; margin {res.margin:.3g}, i.e. "
         f"perturbations {'decay' if stable else 'grow'} like e^({res.growth_rate_per_s:.3g} t/s)).",
     ]
+    if eq and not eq["origin_stable"]:
+        summary.append(f"- **Rest position**: {eq['statement'][0].upper()}{eq['statement'][1:]} "
+                       "(qcar.stability.equilibria).")
     if res.delay is not None:
         windows = ", ".join(f"{lo:.4g}–{hi:.4g} ms" for lo, hi in res.stable_delay_windows_ms)
         if res.delay_margin_ms is None:
@@ -88,23 +106,42 @@ def markdown(res, files: dict) -> str:
                        f"states within ±{_mm(res.escape_m)} stay within the escape radius ({res.escape_rule}).")
     lo_hz, hi_hz = resp["frequency_range_hz"]
     span = f"{_hz(lo_hz)}–{_hz(hi_hz)}"
-    mms = (f"multiple scales: peak {_mm(resp['peak_amplitude_m'])} at {_hz(resp['peak_frequency_hz'])}"
+    offset = bool(eq) and not eq["origin_stable"]
+    mms = ("multiple scales, an expansion about y = 0 (unstable here), does not describe this car" if offset else
+           f"multiple scales: peak {_mm(resp['peak_amplitude_m'])} at {_hz(resp['peak_frequency_hz'])}"
            + (f" (at the end of the range analysed, {span}: its curve still rises there)"
               if resp["peak_at_range_end"] else "")
            + ("" if resp["mms_valid"] else
               f" — **warning**: first-order theory is outside its range here (scaled coefficient "
               f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g} > {study.SMALL:g}); "
               "take these amplitudes as indicative only"))
+    about = "" if res.response_offset_m is None else f" about an offset of {_mm(res.response_offset_m)}"
     if res.exact:       # the curve to trust first: Eq. (5)'s own periodic orbits
         head = (f"- **Primary resonance**: the periodic orbits of Eq. (5) itself peak at "
-                f"**{_mm(res.exact['peak_amplitude_m'])}** at {_hz(res.exact['peak_frequency_hz'])} (continuation over "
+                f"**{_mm(res.exact['peak_amplitude_m'])}**{about} at {_hz(res.exact['peak_frequency_hz'])} "
+                f"(Ω harmonic; continuation over "
                 f"{span}, stable by Floquet"
                 + ("; **at the end of that range**: the response may rise beyond it" if res.exact["peak_at_range_end"]
                    else "") + f"); {mms}")
     else:
         head = f"- **Primary resonance**: {mms}"
-    summary.append(head + (f"; the car driven by its road settles at {_mm(res.simulation['steady_amplitude_m'])} "
-                           f"(Eq. (5) integrated)" if res.simulation else "") + ".")
+    summary.append(head + (f"; the car driven by its road (Eq. (5) integrated) {_settles(res.simulation)}"
+                           if res.simulation else "") + ".")
+    tr = res.travel
+    if tr["max_response_m"] is not None or tr["max_response_at_road_frequency_m"] is not None:
+        used = ", ".join(x for x in (
+            (f"{_mm(tr['max_response_at_road_frequency_m'])} at the road's frequency"
+             if tr["max_response_at_road_frequency_m"] is not None else ""),
+            (f"{_mm(tr['max_response_m'])} at most over {span} (stable periodic orbits)"
+             if tr["max_response_m"] is not None else "")) if x)
+        limit = (f"against the suspension travel of {_mm(tr['limit_m'])} ([limits] travel): "
+                 + ("**exceeded**" if tr["exceeded"] else f"{tr['fraction_used']:.0%} of it used")
+                 if tr["limit_m"] is not None else "no [limits] travel in the vehicle file to judge it against")
+        summary.append(f"- **Travel**: the steady |y| reaches {used}; {limit}.")
+    warnings = res.warnings
+    if warnings:
+        summary.append(f"- **Warnings** ({len(warnings)}): " + " ".join(f"({i}) {w}." for i, w in
+                                                                       enumerate(warnings, 1)))
     lines = [f"# Vehicle report: {v.source}", "", "## Summary", ""] + summary + [""]
 
     lines += ["## The car and its model", "",
@@ -143,6 +180,16 @@ def markdown(res, files: dict) -> str:
                   "Above it the stable and unstable manifolds of the saddles may intersect transversally "
                   "(horseshoes, fractal basin boundaries). First-order theory in the damping, feedback and forcing.",
                   ""]
+        if res.threshold_curve and "threshold" in files:
+            c = res.threshold_curve
+            low = min(c, key=lambda p: p["road_amplitude_m"])
+            lines += [f"Against the road frequency (A_c(f) = F0c(Ω)/Ω², Ω = 2πf/ω, {len(c)} frequencies over "
+                      f"{_hz(c[0]['frequency_hz'])}–{_hz(c[-1]['frequency_hz'])}): lowest "
+                      f"{_mm(low['road_amplitude_m'])} at {_hz(low['frequency_hz'])}; "
+                      f"{_mm(c[0]['road_amplitude_m'])} at {_hz(c[0]['frequency_hz'])}, "
+                      f"{_mm(c[-1]['road_amplitude_m'])} at {_hz(c[-1]['frequency_hz'])} "
+                      "(report.json: melnikov.threshold_curve).", "",
+                      f"![Melnikov threshold against frequency]({files['threshold']})", ""]
     else:
         lines += [f"Not applicable: {mel['reason']}.", ""]
 

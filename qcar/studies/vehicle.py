@@ -102,6 +102,8 @@ class VehicleStudy:
     exact: dict = field(default_factory=dict)
     simulation: dict = field(default_factory=dict)
     delay: object = None           # qcar.stability.DelayMargin at the car's gains (None without a controller)
+    equilibrium: dict = field(default_factory=dict)
+    threshold_curve: list = field(default_factory=list)
 
     @property
     def delay_margin_ms(self) -> float | None:
@@ -165,7 +167,81 @@ class VehicleStudy:
             out["resonance"].update({f"exact_{k}": self.exact[k] for k in (
                 "peak_amplitude_m", "peak_frequency_hz", "residual_max", "bifurcations", "peak_at_range_end")})
         if self.simulation:
-            out["simulation"] = {k: self.simulation[k] for k in ("steady_amplitude_m", "escaped", "road_frequency_hz")}
+            out["simulation"] = {k: self.simulation[k] for k in (
+                "steady_amplitude_m", "escaped", "road_frequency_hz", "steady_offset_m", "steady_half_range_m",
+                "steady_min_m", "steady_max_m")}
+        out["melnikov"]["threshold_curve"] = list(self.threshold_curve)
+        if self.equilibrium:
+            out["equilibrium"] = {k: self.equilibrium[k] for k in ("offset_mm", "stable", "origin_stable",
+                                                                    "equilibria_mm", "statement")}
+        out["travel"] = self.travel
+        out["warnings"] = self.warnings
+        return out
+
+    @property
+    def response_offset_m(self) -> float | None:
+        """The mean y of the exact orbits' stable peak where the car responds about an offset equilibrium (y = 0
+        unstable); None where it responds about y = 0."""
+        if not self.equilibrium or self.equilibrium["origin_stable"] or not self.exact:
+            return None
+        off = self.exact.get("peak_offset_m", math.nan)
+        return float(off) if math.isfinite(off) else None
+
+    @property
+    def travel(self) -> dict:
+        """The suspension travel used against the limit: ``limit_m`` ([limits] travel, None without it), the
+        escape radius the basin is judged by, the largest |y| of the stable periodic orbits over the resonance's
+        frequencies (``max_response_m``, the worst steady response to the road input at any of them) and of the
+        simulated response at the road's own frequency."""
+        peaks = [m for b in self.exact.get("branches", []) for m, st in zip(b["max_abs_m"], b["stable"]) if st]
+        worst = float(max(peaks)) if peaks else None
+        at_road = None
+        if self.simulation and not self.simulation["escaped"]:
+            at_road = float(self.simulation["steady_amplitude_m"])
+        limit = self.vehicle.travel
+        used = [x for x in (worst, at_road) if x is not None]
+        return {"limit_m": limit, "escape_m": self.escape_m, "max_response_m": worst,
+                "max_response_at_road_frequency_m": at_road,
+                "exceeded": (None if limit is None or not used else bool(max(used) > limit)),
+                "fraction_used": (None if limit is None or not used else float(max(used) / limit))}
+
+    @property
+    def warnings(self) -> list[str]:
+        """Every warning of the report, one sentence each (the unit slips of the file first)."""
+        from qcar.vehicle import unit_slips
+
+        out = list(unit_slips(self.vehicle))
+        eq = self.equilibrium
+        if eq and not eq["origin_stable"] and eq["statement"]:
+            out.append(eq["statement"])
+        mel = self.melnikov
+        if mel.get("applicable") and not mel.get("first_order_valid", True):
+            out.append(melnikov_warning(mel["largest_coefficient"]))
+        resp = self.response
+        if eq and not eq["origin_stable"]:
+            pass        # multiple scales expands about y = 0: said with the rest position above
+        elif resp and not resp["mms_valid"]:
+            name, value = resp["largest_coefficient"]
+            out.append(f"the primary resonance by multiple scales is first order and here a scaled coefficient is not "
+                       f"small ({name} = {value:.3g} > {SMALL:g}); its amplitudes are indicative only")
+        ends = [(self.exact or {}).get("peak_at_range_end"),
+                resp.get("peak_at_range_end") if resp and (not eq or eq["origin_stable"]) else None]
+        if any(ends):
+            lo, hi = resp["frequency_range_hz"]
+            which = "the periodic orbits'" if ends[0] else "multiple scales'"
+            out.append(f"{which} stable peak lies at the end of the frequency range analysed ({lo:.3g}-{hi:.3g} Hz): "
+                       "the response may rise beyond it")
+        tr = self.travel
+        if tr["limit_m"] is not None:
+            lim = f"the suspension travel ({1e3 * tr['limit_m']:.3g} mm, [limits] travel)"
+            if tr["max_response_at_road_frequency_m"] is not None and tr["max_response_at_road_frequency_m"] > tr["limit_m"]:
+                out.append(f"driven by its road, the body's steady |y| reaches "
+                           f"{1e3 * tr['max_response_at_road_frequency_m']:.3g} mm, beyond {lim}")
+            elif tr["max_response_m"] is not None and tr["max_response_m"] > tr["limit_m"]:
+                out.append(f"at some road frequencies of the range analysed the steady |y| of a stable periodic orbit "
+                           f"reaches {1e3 * tr['max_response_m']:.3g} mm, beyond {lim}")
+        if self.simulation and self.simulation["escaped"]:
+            out.append(f"driven by its road from rest, the car leaves the escape radius ({1e3 * self.escape_m:.3g} mm)")
         return out
 
 
@@ -180,6 +256,55 @@ def _melnikov_part(v: Vehicle, model) -> dict:
            "first_order_valid": valid["valid"], "largest_coefficient": valid["largest_coefficient"]}
     if v.has_road:
         out["horseshoes_possible"] = bool(abs(v.A) > a_c)
+    return out
+
+
+def equilibrium_part(v: Vehicle, model) -> dict:
+    """Where the car rests without its road: y = 0, or an offset where y = 0 is statically unstable.
+
+    Every equilibrium of the unforced model with its stability (``qcar.stability.equilibria``). The car rests at
+    y = 0 if that is stable; else at the stable offset equilibria (±y* for a symmetric car), stated in mm with
+    their stability; ``offset_mm`` is the one the body is found nearest when driven by its road (``road_response``),
+    else the positive one; 0 with ``stable`` false where no equilibrium is stable.
+    """
+    eqs = stability.all_equilibria(model.unforced())
+    origin = next(e for e in eqs if e.y == 0.0)
+    offsets = [e for e in eqs if e.y != 0.0]
+    out = {"origin_stable": origin.stable, "equilibria_mm": [1e3 * e.y for e in eqs],
+           "equilibria_stable": [e.stable for e in eqs], "statement": ""}
+    if origin.stable:
+        return {**out, "offset_mm": 0.0, "stable": True}
+    real_root = origin.roots.roots[0].imag == 0
+    why = ("statically: its displacement feedback outweighs the spring, so a real root of Eq. (9) is positive"
+           if real_root else "dynamically: a complex pair of roots of Eq. (9) has a positive real part")
+    stable = [e for e in offsets if e.stable]
+    if not stable:
+        where = ("; no other equilibrium exists" if not offsets else
+                 "; its other equilibria (" + ", ".join(f"{1e3 * e.y:+.3g} mm" for e in offsets) + ") are unstable too")
+        return {**out, "offset_mm": 0.0, "stable": False,
+                "statement": f"the car's rest position y = 0 is unstable {why}{where}"}
+    pick = max(stable, key=lambda e: e.y)
+    listed = " and ".join(f"{1e3 * e.y:+.3g} mm" for e in stable)
+    return {**out, "offset_mm": 1e3 * pick.y, "stable": True,
+            "statement": (f"the car's rest position y = 0 is unstable {why}; the body settles instead at a static "
+                          f"offset of {listed} (stable), about which it responds to the road")}
+
+
+def threshold_curve(v: Vehicle, model, lo_hz: float, hi_hz: float, n: int = 61) -> list[dict]:
+    """The Melnikov threshold as a road amplitude against road frequency, A_c(f) = F0c(Ω)/Ω² with Ω = 2πf/ω, over
+    [lo_hz, hi_hz]; empty where it does not apply (λ ≥ 0). Points where F0c overflows are left out."""
+    ok, _ = melnikov.applicable(model)
+    if not ok:
+        return []
+    hz = np.linspace(lo_hz, hi_hz, n)
+    Om = 2 * math.pi * hz / v.omega
+    out = []
+    for f, w in zip(hz, Om):
+        try:
+            f0c = float(melnikov.critical_forcing(model, Omega=float(w)))
+        except InputError:
+            continue
+        out.append({"frequency_hz": float(f), "road_amplitude_m": f0c / float(w) ** 2})
     return out
 
 
@@ -234,16 +359,26 @@ def _primary_curve(v: Vehicle, model, sig):
     return Om, r, st, stable_r, at
 
 
-def primary_response(v: Vehicle, model, n: int = 241) -> dict:
+def primary_response(v: Vehicle, model, n: int = 241, f_range=None, widen: bool = True) -> dict:
     """The primary resonance for the road input: amplitude (m) against frequency (Hz), and its validity.
 
     The range starts at ``SIGMA_RANGE`` and is widened (``RANGE_WIDENINGS``) where the stable peak lies at its
-    end; ``peak_at_range_end`` says whether it still does (the response may rise beyond the range)."""
-    lo, hi = SIGMA_RANGE
-    for _ in range(RANGE_WIDENINGS + 1):
+    end; ``peak_at_range_end`` says whether it still does (the response may rise beyond the range). A range given
+    in Hz (``f_range``, ``qcar report --f-range``) is taken as it is, never widened; nor is the range widened
+    with ``widen`` false (the report's choice where y = 0 is unstable and multiple scales, an expansion about it,
+    does not describe the car)."""
+    if f_range is None:
+        lo, hi = SIGMA_RANGE
+        widenings = RANGE_WIDENINGS if widen else 0
+    else:
+        lo, hi = (2 * math.pi * f / v.omega - 1.0 for f in f_range)
+        widenings = 0
+    for _ in range(widenings + 1):
         sig = np.linspace(lo, hi, n)
         Om, r, st, stable_r, at = _primary_curve(v, model, sig)
         width = hi - lo
+        if f_range is not None or not widen:
+            break
         if at == n - 1:
             hi += width / 2
         elif at == 0 and lo > LOWEST_SIGMA:
@@ -285,13 +420,16 @@ def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -
     for br in resp.branches:
         branches.append({"frequency_hz": np.array([bp.parameter * hz for bp in br.points]),
                          "amplitude_m": np.array([bp.orbit.amplitude("primary") for bp in br.points]),
+                         "offset_m": np.array([bp.orbit.coefficients()[0, 0].real for bp in br.points]),  # the mean of y
+                         "max_abs_m": np.array([bp.orbit.max_abs_y1() for bp in br.points]),
                          "stable": np.array([bool(bp.stable) for bp in br.points])})
-    stable = [(a, f) for b in branches for a, f, s in zip(b["amplitude_m"], b["frequency_hz"], b["stable"]) if s]
-    peak, peak_hz = max(stable) if stable else (math.nan, math.nan)
+    stable = [(a, f, o) for b in branches for a, f, o, s in zip(b["amplitude_m"], b["frequency_hz"], b["offset_m"],
+                                                               b["stable"]) if s]
+    peak, peak_hz, offset = max(stable) if stable else (math.nan, math.nan, math.nan)
     ends = (lo * hz, hi * hz)
     at_end = bool(stable) and min(abs(peak_hz - e) for e in ends) <= 1e-9 * max(ends)
     return {"branches": branches, "response": resp, "peak_amplitude_m": float(peak),
-            "peak_frequency_hz": float(peak_hz), "peak_at_range_end": at_end,
+            "peak_frequency_hz": float(peak_hz), "peak_at_range_end": at_end, "peak_offset_m": float(offset),
             "residual_max": float(resp.residual_max),
             "bifurcations": [{"kind": bp.bifurcation, "frequency_hz": float(bp.parameter * hz),
                               "amplitude_m": float(bp.orbit.amplitude("primary"))} for bp in resp.bifurcations]}
@@ -307,8 +445,13 @@ def road_response(v: Vehicle, model, radius: float, periods: int = 60) -> dict:
     sol = dde.solve(model, 0.0, 0.0, t_end, sample_times=times, escape_radius=radius)
     y = sol.samples[:, 0, 0]
     tail = times >= t_end - 10 * T
-    amp = float(np.nanmax(np.abs(y[tail]))) if not sol.escaped[0] else math.nan
+    esc = bool(sol.escaped[0])
+    amp = float(np.nanmax(np.abs(y[tail]))) if not esc else math.nan
+    lo, hi = (float(np.min(y[tail])), float(np.max(y[tail]))) if not esc else (math.nan, math.nan)
     return {"t": times, "y": y, "ydot": sol.samples[:, 0, 1], "steady_amplitude_m": amp,
+            "steady_min_m": lo, "steady_max_m": hi, "steady_offset_m": (lo + hi) / 2, "steady_half_range_m": (hi - lo) / 2,
+            # the swing's centre is an offset worth stating where it is over a tenth of the half-swing
+            "about_offset": bool(not esc and abs(lo + hi) / 2 > 0.1 * (hi - lo) / 2),
             "escaped": bool(sol.escaped[0]), "road_frequency_hz": model.Omega * v.omega / (2 * math.pi),
             "time_unit_s": 1.0 / v.omega}
 
@@ -348,8 +491,22 @@ def _linear_stability(v: Vehicle, model, chart_grid: int):
     return roots, chart
 
 
-def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = 121, progress: bool = False):
+def check_f_range(v: Vehicle, f_range) -> tuple[float, float] | None:
+    """``--f-range LO HI`` (Hz): 0 < LO < HI, finite; None passes through (the automatic range)."""
+    if f_range is None:
+        return None
+    lo, hi = (float(x) for x in f_range)
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+        raise InputError(f"--f-range must be two road frequencies 0 < LO < HI in Hz, got {lo:g} {hi:g}")
+    return lo, hi
+
+
+def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = 121, progress: bool = False,
+          f_range=None):
     """Every analysis of the module docstring for one car (default resolution: well under a minute).
+
+    ``f_range`` (Hz, LO < HI) sets the road frequencies of the primary resonance and the Melnikov threshold curve;
+    by default 0.4-1.6 times the natural frequency, widened where the peak lies at an end.
 
     Raises
     ------
@@ -358,6 +515,7 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
         (each said in the car's units).
     """
     check_delay(v)
+    f_range = check_f_range(v, f_range)
     model = v.model()
     win, radius, rule = basin_window(v, model)
     # the basin first: the stage whose size the caller sets (grid, periods, the road's frequency) is costed
@@ -374,7 +532,19 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
     if basin is not None:
         res.basin, res.basin_measures = basin, basins.basin_measures(basin.safe, basin.window)
         res.simulation = simulation
-    res.response = primary_response(v, model)
+    res.equilibrium = equilibrium_part(v, model)
+    res.response = primary_response(v, model, f_range=f_range, widen=res.equilibrium["origin_stable"])
     om = res.response["Omega"]
     res.exact = exact_response(v, model, float(np.min(om)), float(np.max(om)))
+    res.threshold_curve = threshold_curve(v, model, *res.response["frequency_range_hz"])
+    _settled_offset(res)
     return res
+
+
+def _settled_offset(res) -> None:
+    """Where the car driven by its road oscillates about an offset equilibrium, the one it is found nearest."""
+    eq, sim = res.equilibrium, res.simulation
+    if eq["origin_stable"] or not eq["stable"] or not sim or sim["escaped"]:
+        return
+    stable = [y for y, st in zip(eq["equilibria_mm"], eq["equilibria_stable"]) if st and y != 0.0]
+    eq["offset_mm"] = min(stable, key=lambda y: abs(y - 1e3 * sim["steady_offset_m"]))

@@ -300,3 +300,68 @@ def test_the_resonance_headline_is_the_exact_peak_inside_its_range(tmp_path, cap
     head = next(ln for ln in (out / "report.md").read_text().splitlines() if ln.startswith("- **Primary resonance"))
     assert head.startswith("- **Primary resonance**: the periodic orbits of Eq. (5) itself peak at")
     assert "its curve still rises there" in head
+
+
+# ------------------------------------------------------------------ point 3: a statically unstable car
+
+def test_a_statically_unstable_car_is_described_about_its_offset(tmp_path, capsys):
+    """Kp = 30 kN/m with sign +1 on the hardening car: y = 0 is unstable (a real root), the body sits near +69 mm
+    and oscillates about it. The report now finds the offset equilibria from the field (y*² = (Kp/k1 − 1)/(k2/k1)
+    for this spring, computed here from the file's values), states them and their stability, and describes the
+    simulated response as an oscillation about the offset, the travel used against a 100 mm limit."""
+    car = (ENGINEERS_CAR.replace("k2 = -2000000.0", "k2 = 2000000.0").replace("Kp = 3000.0", "Kp = 30000.0")
+           .replace("sign = -1", "sign = 1")) + "[limits]\ntravel = 0.1\n"
+    path = tmp_path / "car.toml"
+    path.write_text(car)
+    out = tmp_path / "rep"
+    assert main(["report", "--vehicle", str(path), "--out", str(out), "--grid", "16", "--periods", "3",
+                 "--f-range", "1.0", "2.5", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    y_star = 1e3 * math.sqrt((30000.0 / 20000.0 - 1) / (2e6 / 20000.0))
+    eq = data["equilibrium"]
+    assert not eq["origin_stable"] and eq["stable"] and eq["offset_mm"] == pytest.approx(y_star, rel=1e-9)
+    assert sorted(eq["equilibria_mm"]) == pytest.approx([-y_star, 0.0, y_star], abs=1e-6)
+    sim = data["simulation"]
+    # the body oscillates about the offset, not about 0: the centre of its swing lies within its half-range of y*
+    assert abs(1e3 * sim["steady_offset_m"] - y_star) < 1e3 * sim["steady_half_range_m"]
+    assert sim["steady_min_m"] > 0
+    assert data["resonance"]["frequency_range_hz"] == pytest.approx([1.0, 2.5])       # --f-range taken as given
+    tr = data["travel"]
+    swing = 1e3 * sim["steady_max_m"]
+    assert tr["limit_m"] == 0.1 and not tr["exceeded"] and tr["fraction_used"] == pytest.approx(swing / 100, rel=0.05)
+    assert any("static offset" in w for w in data["warnings"])
+    text = (out / "report.md").read_text()
+    assert "- **Rest position**" in text and f"+{y_star:.3g} mm" in text and "settles about an offset of" in text
+    # a reversed range is refused before anything is written
+    assert main(["report", "--vehicle", str(path), "--out", str(tmp_path / "no"), "--f-range", "2", "1"]) == 2
+    assert not (tmp_path / "no").exists() and "--f-range" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ the chaos threshold as a curve
+
+def test_the_melnikov_threshold_curve_follows_its_frequency_law(tmp_path, capsys):
+    """The softening car's threshold against road frequency: F0c ∝ sinh(πΩ/√2)/Ω at fixed damping, feedback and
+    delay (the Melnikov integral's forcing part; its constant part does not depend on Ω), so A_c = F0c/Ω² times
+    Ω³/sinh(πΩ/√2) is one number along the curve, and at the road's own frequency it is the report's A_c."""
+    path = tmp_path / "car.toml"
+    path.write_text(ENGINEERS_CAR)
+    out = tmp_path / "rep"
+    assert main(["report", "--vehicle", str(path), "--out", str(out), "--grid", "16", "--periods", "3",
+                 "--json"]) == 0
+    mel = json.loads(capsys.readouterr().out)["melnikov"]
+    curve = mel["threshold_curve"]
+    omega = math.sqrt(20000.0 / 300.0)
+    assert len(curve) > 20
+    inv = []
+    for p in curve:
+        Om = 2 * math.pi * p["frequency_hz"] / omega
+        inv.append(p["road_amplitude_m"] * Om**3 / math.sinh(math.pi * Om / math.sqrt(2)))
+    assert max(inv) == pytest.approx(min(inv), rel=1e-9)
+    Om = 2 * math.pi * 1.5 / omega
+    assert inv[0] * math.sinh(math.pi * Om / math.sqrt(2)) / Om**3 == pytest.approx(mel["road_amplitude_m"], rel=1e-9)
+    assert (out / "melnikov_threshold.png").stat().st_size > 0
+    # a hardening car has no threshold to draw
+    path.write_text(ENGINEERS_CAR.replace("k2 = -2000000.0", "k2 = 2000000.0"))
+    assert main(["report", "--vehicle", str(path), "--out", str(tmp_path / "h"), "--grid", "16", "--periods", "3",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["melnikov"]["threshold_curve"] == []
