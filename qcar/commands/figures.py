@@ -7,6 +7,13 @@ from pathlib import Path
 from qcar.commands._common import (TERM_FIELDS, add_limit_options, add_model_options, coef_type, coefficients_given, finite_float,
                                    note, print_json, say)
 
+CAR_FIGURES = ("chart", "roots", "response", "basin", "time", "threshold", "delay_margin")
+"""What ``--vehicle`` draws (``qcar.reports.vehicle.draw``, the report's figures): the stability chart at the car's
+delay, the rightmost roots, the primary resonance for its road input (Hz, mm), the safe basin at its road input,
+window and travel, the road response, the Melnikov threshold against road frequency, the delay margin (ms). With
+``--only`` the paper's figures may be asked for too: they keep the paper's gains, delays, forcings and windows and
+take only the car's λ, α, β, and each one that cannot apply to the car is skipped with its reason."""
+
 DECLARED_FIGURES = ("roots", "resonance", "basin")
 """What ``--model`` draws (``qcar.reports.declared.draw``): the rightmost roots, the primary resonance by averaging
 beside simulations, the safe basin (with ``--escape``)."""
@@ -15,11 +22,14 @@ beside simulations, the safe basin (with ``--escape``)."""
 def register(sub):
     p = sub.add_parser("figures", help="draw the paper's figures as PNG files (for the paper's car or yours)",
                        description="Draw the paper's figures from the generated evaluators and solvers. Each figure "
-                                   "keeps the gains, delays and forcings the paper states for it; --vehicle (or "
-                                   "--lam, --alpha, --beta) replaces the car's coefficients, and each figure then "
-                                   "says so under it.")
+                                   "keeps the gains, delays and forcings the paper states for it; --lam, --alpha, "
+                                   "--beta replace the car's coefficients, and each figure then says so under it. "
+                                   "--vehicle FILE draws the figures about your car instead (" + ", ".join(CAR_FIGURES)
+                                   + ": at its road input, window and travel, in Hz, mm and ms, as qcar report draws "
+                                     "them); name paper figures with --only to draw those with the car's λ, α, β.")
     p.add_argument("--only", nargs="+", metavar="NAME", default=None,
-                   help="figures to draw, e.g. fig2 fig3 (default: all available)")
+                   help="figures to draw, e.g. fig2 fig3 (default: all available; with --vehicle, the car's: "
+                        + ", ".join(CAR_FIGURES) + ")")
     p.add_argument("--out", default="figures", help="output directory")
     p.add_argument("--full", action="store_true", help="paper-quality resolution (slower)")
     p.add_argument("--force", action="store_true",
@@ -50,10 +60,19 @@ def run(args):
     if args.coef or args.escape is not None:
         raise InputError("--coef and --escape go with --model FILE")
     reg = registry()
-    names = args.only or list(reg)
-    unknown = [n for n in names if n not in reg]
-    if unknown:
-        raise InputError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
+    if args.vehicle is not None:
+        car_names = [n for n in (args.only or CAR_FIGURES) if n in CAR_FIGURES]
+        unknown = [n for n in (args.only or ()) if n not in reg and n not in CAR_FIGURES]
+        if unknown:
+            raise InputError(f"unknown figure(s) {', '.join(unknown)}; available with --vehicle: "
+                             f"{', '.join(CAR_FIGURES)}, and the paper's {', '.join(reg)}")
+        names = [n for n in (args.only or ()) if n in reg]
+    else:
+        car_names = []
+        names = args.only or list(reg)
+        unknown = [n for n in names if n not in reg]
+        if unknown:
+            raise InputError(f"unknown figure(s) {', '.join(unknown)}; available: {', '.join(reg)}")
     own = args.vehicle is not None or any(k in vars(args) for k in TERM_FIELDS)
     model = model_from_args(args) if own else None
     physical = None
@@ -64,15 +83,61 @@ def run(args):
         from qcar.vehicle import SCHEMA
 
         physical = {k: getattr(v, k) for k in SCHEMA["vehicle"]}
+    res = _car_study(args, v, car_names) if car_names else None
     files = []
+    skipped = []
     # each figure validates its own request as it starts: a first figure refused leaves no directory
-    with output_dir(Path(args.out), "--out", owned=True, force=args.force) as out, using(model, physical):
-        for name in names:
-            start = time.perf_counter()
-            made = reg[name](out, full=args.full)
-            files += [str(p) for p in made]
-            note(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
+    with output_dir(Path(args.out), "--out", owned=True, force=args.force) as out:
+        if res is not None:         # the car's own figures: its gains, delay, road and travel, no paper settings
+            files += _car_figures(res, out, car_names)
+        with using(model, physical):
+            files += _paper_figures(args, reg, names, out, skipped)
+        if not files and args.vehicle is not None:      # inside: the directory made for nothing is removed
+            raise InputError(f"none of the figures asked for applies to {args.vehicle}: "
+                             f"{', '.join(skipped + car_names)}")
     return _files_written(args, files)
+
+
+def _paper_figures(args, reg, names, out, skipped) -> list[str]:
+    """The paper's figures ``names`` (with the car's λ, α, β where one is given); with --vehicle each that cannot
+    apply to the car is noted with its reason and added to ``skipped``, the others drawn."""
+    from qcar.errors import InputError
+
+    files = []
+    for name in names:
+        start = time.perf_counter()
+        try:
+            made = reg[name](out, full=args.full)
+        except InputError as exc:
+            if args.vehicle is None:
+                raise
+            skipped.append(name)        # a paper figure that cannot apply to this car: only it is left out
+            note(f"{name}: not drawn for {args.vehicle} ({exc})")
+            continue
+        files += [str(p) for p in made]
+        note(f"{name}: {', '.join(str(p) for p in made)} ({time.perf_counter() - start:.1f} s)")
+    return files
+
+
+def _car_study(args, v, names):
+    """The vehicle study the car's figures are drawn from (``qcar report``'s, at a resolution set by --full)."""
+    from qcar.studies.vehicle import study
+
+    return study(v, grid=96 if args.full else 48, progress=True)
+
+
+def _car_figures(res, out, names) -> list[str]:
+    """The car's figures (``qcar.reports.vehicle.draw``) that ``names`` asks for; each one that does not apply
+    to the car noted with its reason."""
+    from qcar.reports import vehicle as report
+
+    drawn = report.draw(res, out, only=names)
+    for k in names:
+        if k in drawn:
+            note(f"{k}: {out / drawn[k]}")
+        else:
+            note(f"{k}: not drawn ({report.not_drawn(res, k)})")
+    return [str(out / drawn[k]) for k in names if k in drawn]
 
 
 def _files_written(args, files) -> int:

@@ -75,8 +75,16 @@ def tau_response(tr, model):
     return fig
 
 
-def roots(res, model):
-    """The rightmost characteristic roots in the complex plane, with the imaginary axis."""
+def car_name(vehicle) -> str:
+    """A car's name in figure titles: its vehicle file's name ("your car" without one)."""
+    from pathlib import Path
+
+    return Path(vehicle.source).name if vehicle.source else "your car"
+
+
+def roots(res, model, title=None):
+    """The rightmost characteristic roots in the complex plane, with the imaginary axis (``title``: a first line,
+    e.g. naming the car)."""
     fig, ax = new_figure(figsize=(5.6, 4.8))
     z = np.asarray(res.roots)
     ax.axvline(0, color="0.5", lw=0.8)
@@ -85,7 +93,10 @@ def roots(res, model):
     ax.set_ylabel("Im μ")
     ax.grid(alpha=0.3)
     verdict = "unstable" if np.any(z.real > 0) else "stable"
-    if getattr(model, "declared", False):
+    if title:
+        ax.set_title(f"{title}: the origin is {verdict}\nb1 = {model.b1:.4g}, b2 = {model.b2:.4g}, "
+                     f"τ = {model.tau:.4g}, α = {model.alpha:.4g}, sign {model.feedback_sign:+d}", fontsize=8)
+    elif getattr(model, "declared", False):
         ax.set_title(f"rightmost characteristic roots: the origin is {verdict}\n{model_line(model)}", fontsize=8)
     else:
         ax.set_title(f"rightmost roots of Eq. (9): the origin is {verdict}\n"
@@ -155,7 +166,8 @@ def vehicle_response(resp, vehicle, simulated=None, exact=None):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     valid = "within" if resp["mms_valid"] else "OUTSIDE"
-    ax.set_title(f"primary resonance for the road input A = {1e3 * abs(vehicle.A or 0):.3g} mm\n"
+    name = car_name(vehicle)
+    ax.set_title(f"{name}: primary resonance for the road input A = {1e3 * abs(vehicle.A or 0):.3g} mm\n"
                  f"(first-order theory {valid} its range: largest scaled coefficient "
                  f"{resp['largest_coefficient'][0]} = {resp['largest_coefficient'][1]:.3g})", fontsize=9)
     return fig
@@ -178,7 +190,8 @@ def road_time_series(sim, vehicle, travel=None):
     ax.set_xlabel("time (s)")
     ax.set_ylabel("relative displacement y (mm)")
     ax.grid(alpha=0.3)
-    ax.set_title(f"driven by the road from rest ({sim['road_frequency_hz']:.3g} Hz); steady amplitude "
+    name = car_name(vehicle)
+    ax.set_title(f"{name}: driven by the road from rest ({sim['road_frequency_hz']:.3g} Hz); steady |y| at most "
                  f"{1e3 * sim['steady_amplitude_m']:.3g} mm" + (" — escaped" if sim["escaped"] else ""), fontsize=9)
     return fig
 
@@ -196,12 +209,13 @@ def threshold_curve(curve, vehicle):
     ax.set_ylabel("road amplitude (mm)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    ax.set_title(f"{vehicle.source or 'vehicle'}: horseshoes possible above the curve (first order in damping, "
+    name = car_name(vehicle)
+    ax.set_title(f"{name}: horseshoes possible above the curve (first order in damping, "
                  "feedback and forcing)", fontsize=9)
     return fig
 
 
-def delay_margin_figure(res, model, scale=None):
+def delay_margin_figure(res, model, scale=None, title=None):
     """The rightmost characteristic root's real part against the delay, the stability switches of a
     :class:`qcar.stability.DelayMargin` marked (``scale``: the car's ω in rad/s, to draw the delay in ms)."""
     import numpy as np
@@ -223,7 +237,7 @@ def delay_margin_figure(res, model, scale=None):
                    + (" ms" if scale else ""))
     ax.set_xlabel("controller delay (ms)" if scale else "τ")
     ax.set_ylabel("max Re μ")
-    ax.set_title(f"Delay margin: stable windows shaded (red: a pair destabilises, blue: it returns)\n"
+    ax.set_title(f"{title or 'Delay margin'}: stable windows shaded (red: a pair destabilises, blue: it returns)\n"
                  f"{model_line(model)}", fontsize=9)
     ax.legend(fontsize=8)
     return fig

@@ -34,31 +34,56 @@ def _settles(sim) -> str:
     return f"settles at an amplitude of {_mm(sim['steady_amplitude_m'])} (|y| at most)"
 
 
-def draw(res, out: Path) -> dict:
-    """The report's figures into ``out``; returns {name: file name}."""
+def not_drawn(res, name: str) -> str:
+    """Why the car's figure ``name`` is not drawn (:func:`draw` leaves it out): the study's reason."""
+    return {"basin": "no road input in the vehicle file: no forced basin",
+            "time": "no road input in the vehicle file",
+            "threshold": res.melnikov.get("reason") or "no Melnikov threshold",
+            "delay_margin": "no controller in the vehicle file"}.get(name, "")
+
+
+def draw(res, out: Path, only=None) -> dict:
+    """The report's figures into ``out`` (``only``: the names to draw, default all); returns {name: file name}.
+
+    Names: chart, roots, response, basin, time, threshold, delay_margin; a figure that does not apply to the car
+    (:func:`not_drawn`) is left out."""
     from qcar.figures import results, save_figure
     from qcar.figures.fig_basins import draw_basin
     from qcar.figures.fig_stability import draw_charts
 
+    want = set(only) if only is not None else None
+
+    def wanted(name):
+        return want is None or name in want
+
     files = {}
-    m = res.model
-    fig = draw_charts([res.chart], title=f"Stability chart at τ = {m.tau:.3g} (delay {res.vehicle.delay or 0:g} s)",
-                      mark=(m.b1, m.b2))
-    files["chart"] = save_figure(fig, out / "stability_chart.png").name
-    files["roots"] = save_figure(results.roots(res.roots, m), out / "roots.png").name
-    files["response"] = save_figure(results.vehicle_response(res.response, res.vehicle, res.simulation or None,
-                                                             res.exact or None),
-                                    out / "primary_resonance.png").name
-    if res.basin is not None:
-        fig = draw_basin(res.basin, res.basin_measures, title=f"safe basin at the road input, escape |y| > "
+    m, v = res.model, res.vehicle
+    car = results.car_name(v)
+    if wanted("chart"):
+        fig = draw_charts([res.chart], title=f"{car}: stability chart at τ = {m.tau:.3g} (delay "
+                                             f"{1000 * (v.delay or 0):.4g} ms); the star is the car", mark=(m.b1, m.b2))
+        files["chart"] = save_figure(fig, out / "stability_chart.png").name
+    if wanted("roots"):
+        files["roots"] = save_figure(results.roots(res.roots, m, title=f"{car}: rightmost roots of Eq. (9)"),
+                                     out / "roots.png").name
+    if wanted("response"):
+        files["response"] = save_figure(results.vehicle_response(res.response, v, res.simulation or None,
+                                                                 res.exact or None),
+                                        out / "primary_resonance.png").name
+    if res.basin is not None and wanted("basin"):
+        fig = draw_basin(res.basin, res.basin_measures, title=f"{car}: safe basin at the road input, escape |y| > "
                                                               f"{1e3 * res.escape_m:.3g} mm (initial y, ẏ/ω in m)")
         files["basin"] = save_figure(fig, out / "safe_basin.png").name
-    if res.simulation:
-        files["time"] = save_figure(results.road_time_series(res.simulation, res.vehicle, res.travel),
+    if res.simulation and wanted("time"):
+        files["time"] = save_figure(results.road_time_series(res.simulation, v, res.travel),
                                     out / "road_response.png").name
-    if res.threshold_curve:
-        files["threshold"] = save_figure(results.threshold_curve(res.threshold_curve, res.vehicle),
+    if res.threshold_curve and wanted("threshold"):
+        files["threshold"] = save_figure(results.threshold_curve(res.threshold_curve, v),
                                          out / "melnikov_threshold.png").name
+    if res.delay is not None and wanted("delay_margin"):
+        files["delay_margin"] = save_figure(results.delay_margin_figure(res.delay, m, scale=v.omega,
+                                                                        title=f"{car}: delay margin"),
+                                            out / "delay_margin.png").name
     return files
 
 

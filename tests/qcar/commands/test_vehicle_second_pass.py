@@ -365,3 +365,54 @@ def test_the_melnikov_threshold_curve_follows_its_frequency_law(tmp_path, capsys
     assert main(["report", "--vehicle", str(path), "--out", str(tmp_path / "h"), "--grid", "16", "--periods", "3",
                  "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["melnikov"]["threshold_curve"] == []
+
+
+# ------------------------------------------------------------------ point 5: figures about the car
+
+def _titles(monkeypatch):
+    """Every figure saved, as (file name, its titles and texts): save_figure wrapped."""
+    import qcar.figures as figs
+
+    seen = []
+    real = figs.save_figure
+
+    def spy(fig, path, *a, **k):
+        texts = [ax.get_title() for ax in fig.axes] + [fig._suptitle.get_text() if fig._suptitle else ""]
+        out = real(fig, path, *a, **k)
+        seen.append((Path(path).name, " ".join(texts), " ".join(t.get_text() for t in fig.texts)))
+        return out
+
+    monkeypatch.setattr(figs, "save_figure", spy)
+    return seen
+
+
+def test_figures_of_a_vehicle_are_about_the_car(tmp_path, capsys, monkeypatch):
+    """``qcar figures --vehicle`` kept the paper's forcings and windows (an empty Fig. 7 frame for a softening car,
+    a Fig. 13 title of the paper's coefficients) and refused a hardening car outright. It now draws the car's own
+    figures (its gains, delay, road input, window, travel: the report's), each titled with the car's file; a paper
+    figure asked for with --only that cannot apply (Fig. 7 needs saddles) is skipped with its reason, the rest
+    drawn."""
+    from qcar.studies import stability
+
+    monkeypatch.setattr(stability, "chart_resolution", lambda full: (41, 0))
+    seen = _titles(monkeypatch)
+    out = tmp_path / "figs"
+    assert main(["figures", "--vehicle", str(VEHICLES / "hardening.toml"), "--out", str(out), "--json"]) == 0
+    res = capsys.readouterr()
+    files = [Path(f).name for f in json.loads(res.out)["files"]]
+    assert {"stability_chart.png", "primary_resonance.png", "safe_basin.png", "road_response.png",
+            "delay_margin.png", "roots.png"} <= set(files)
+    assert "threshold: not drawn (lam = " in res.err                 # a hardening spring: no Melnikov threshold
+    for name, titles, footer in seen:
+        assert "hardening.toml" in titles, name                     # each names the car ...
+        assert "not the paper's vehicle" not in footer, name        # ... and none is a paper figure re-labelled
+    # a paper figure that needs saddles is skipped alone, naming itself; the car's chart beside it is drawn
+    out2 = tmp_path / "figs2"
+    assert main(["figures", "--vehicle", str(VEHICLES / "hardening.toml"), "--only", "fig7", "chart",
+                 "--out", str(out2)]) == 0
+    err = capsys.readouterr().err
+    assert "fig7: not drawn for" in err and "saddles" in err and (out2 / "stability_chart.png").exists()
+    # nothing that applies: one sentence, exit 2, no directory
+    assert main(["figures", "--vehicle", str(VEHICLES / "hardening.toml"), "--only", "fig7",
+                 "--out", str(tmp_path / "none")]) == 2
+    assert not (tmp_path / "none").exists()
