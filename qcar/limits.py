@@ -168,6 +168,18 @@ def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, 
         + simulate * (sim_minutes + 0.2 / 60.0)
 
 
+MAX_DOUBLINGS = 5
+"""Deepest period-doubling cascade followed (period 32 of the resonance's own: its orbits have 32 × the nodes)."""
+
+
+def doubling_factor(levels: int) -> float:
+    """How many times a response's cost its period-doubling cascades add, ``levels`` deep: each level doubles the
+    orbit's nodes, so its points and their Floquet multipliers cost about six times the previous level's
+    (measured on the Section 4 force response at Ω = 0.8, density 15: 1.9 s bare, 2.4× with two levels, 17×
+    with three; this estimate gives 1.25×, 2.75×, 11.75×)."""
+    return 1.0 + sum(0.25 * 6.0 ** (k - 1) for k in range(1, levels + 1))
+
+
 CRITICAL_FORCE_POINTS = 250
 """Continuation points of a typical exact critical force at --density 30: a fold search across its Ω window and a
 fold curve to the cusp (measured: the paper's primary and superharmonic resonances take 2.4-2.7 s of CPU)."""

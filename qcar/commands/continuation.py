@@ -18,7 +18,9 @@ _COMMON = ("Periodic orbits of Eq. (5) itself (no perturbation theory): Fourier 
            "subharmonic), comparable with the multiple-scales r; 'bifurcation' is null, fold, period-doubling, "
            "torus or symmetry-breaking (a real multiplier through +1 without a turning point).")
 _SCHEMA = ('{"points": [{"%s", "amplitude", "max_abs_y1", "stable", "floquet_max_abs", "bifurcation", "branch", '
-           '"multiple", "residual"}], "residual_max", "branches": [{"points", "closed", "end"}]}')
+           '"multiple", "period_multiple", "harmonics", "residual"}], "residual_max", "branches": [{"points", "closed", '
+           '"end"}], "cascades": [{"doublings", "ratios"}]} (a period-P point\'s amplitude is the harmonic at the '
+           'resonant frequency / P, e.g. Omega/2; harmonics: [that, the resonant one])')
 
 
 def _search_options(p):
@@ -32,6 +34,16 @@ def _search_options(p):
                    help="values of the range at which multiple-scales amplitudes are tried as starting orbits")
     p.add_argument("--simulate", type=integer, default=3,
                    help="values of the range at which long DDE runs are tried as starting orbits (0: none)")
+    p.add_argument("--follow", choices=("period-doubling",), default=None,
+                   help="period-doubling: at each period doubling, follow the period-2 orbits born there (branch "
+                        "switching onto the -1 multiplier's eigenvector), from their first doubling the period-4 "
+                        "ones, ... --doublings levels deep; the points gain period_multiple 2, 4, ..., and the "
+                        "ratios of successive doubling intervals are reported (Feigenbaum's 4.669 in a cascade)")
+    p.add_argument("--doublings", type=integer, default=2,
+                   help="with --follow period-doubling: how many levels of doubling to follow (1-5)")
+    p.add_argument("--cascade-png", metavar="FILE", default=None,
+                   help="with --follow period-doubling: the stroboscopic bifurcation diagram (y at every forcing "
+                        "period of each orbit against the parameter) beside long simulations")
 
 
 def register(sub):
@@ -52,7 +64,7 @@ def register(sub):
                                                   "marked) beside the multiple-scales branches",
                        json_schema=_SCHEMA % "omega")
     add_limit_options(pf)
-    pf.set_defaults(func=run_response, parameter="Omega")
+    pf.set_defaults(func=run_response, parameter="Omega", _outputs=("csv", "png", "cascade_png"))
     pF = sub2.add_parser("force-response", help="every branch of periodic orbits over a range of F0",
                          description="Every branch of periodic orbits for F0 in --F0-range at the forcing "
                                      "frequency --omega, in continuation order, with stability and "
@@ -65,7 +77,7 @@ def register(sub):
     add_output_options(pF, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
                                                   "marked)", json_schema=_SCHEMA % "F0")
     add_limit_options(pF)
-    pF.set_defaults(func=run_response, parameter="F0")
+    pF.set_defaults(func=run_response, parameter="F0", _outputs=("csv", "png", "cascade_png"))
     pc = sub2.add_parser("critical-force", help="the exact critical force: where the folds of the frequency "
                                                 "response meet",
                          description="The smallest F0 at which the frequency response becomes multivalued: the "
@@ -107,6 +119,7 @@ def run_response(args):
     density = check.integer_at_least("--density", args.density, 4)
     seeds = check.integer_at_least("--seeds", args.seeds, 0)
     simulate = check.integer_at_least("--simulate", args.simulate, 0)
+    doublings, cascade_png = _follow(args)
     if args.parameter == "Omega":
         lo, hi = check.interval("--omega-range", *args.omega_range)
         if lo <= 0:
@@ -128,22 +141,28 @@ def run_response(args):
     limits.check(f"a response at --density {density} --seeds {seeds} --simulate {simulate}"
                  + (f" (its orbits' Floquet multipliers at Omega = {om_lo:g}, tau = {model.tau:g})"
                     if fl_bytes > 1e9 or fl_minutes > 1 else ""),
-                 nbytes=fl_bytes, minutes=limits.continuation_cost(density, seeds, simulate, om_lo, multiple)
-                 + 20 * density * fl_minutes)
+                 nbytes=fl_bytes * 4**doublings,
+                 minutes=(limits.continuation_cost(density, seeds, simulate, om_lo, multiple) + 20 * density * fl_minutes)
+                 * limits.doubling_factor(doublings))
     note(f"{args.resonance} {key}-response over [{lo:g}, {hi:g}]")
     bar = _bar()
     try:
         resp = solve(model, args.resonance, lo, hi, density=density, seeds=seeds, simulate=simulate,
-                     progress=lambda bp: bar.update(1))
+                     progress=lambda bp: bar.update(1), doublings=doublings)
     finally:
         bar.close()
     pts = resp.points()
     cols = (key, "amplitude", "max_abs_y1", "stable", "floquet_max_abs", "bifurcation", "branch", "multiple",
-            "residual")
+            "period_multiple", "residual")
     if csv is not None:
         from qcar.io import write_csv
 
-        write_csv(csv, cols, pts)
+        write_csv(csv, cols, [{c: q[c] for c in cols} for q in pts])
+    if cascade_png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.fig_cascade import cascade_figure
+
+        save_figure(cascade_figure(resp), cascade_png)
     if png is not None:
         from qcar.figures import save_figure
         from qcar.figures.fig_orbits import response_figure
@@ -152,8 +171,13 @@ def run_response(args):
     branches = [{"points": len(b.points), "closed": b.closed, "end": b.end} for b in resp.branches]
     note(f"{len(resp.branches)} branch(es), {len(pts)} points, seeds {resp.seeds}, "
          f"largest residual of Eq. (5) {resp.residual_max:.2g}")
+    cascades = [{"doublings": c, "ratios": r} for c, r in zip(resp.cascades, resp.doubling_ratios)]
+    for c in cascades:
+        note(f"period doublings at {key} = " + ", ".join(f"{x:.10g}" for x in c["doublings"])
+             + ("; interval ratios " + ", ".join(f"{x:.4g}" for x in c["ratios"]) + " (Feigenbaum: 4.669)"
+                if c["ratios"] else ""))
     if args.json:
-        print_json({"points": pts, "residual_max": resp.residual_max, "branches": branches})
+        print_json({"points": pts, "residual_max": resp.residual_max, "branches": branches, "cascades": cascades})
         return 0
     say(f"{'branch':>6} {key:>12} {'amplitude':>14} {'max|y1|':>12} {'stable':>6} {'max|mu|':>10}  bifurcation")
     for q in pts:
@@ -161,6 +185,28 @@ def run_response(args):
             f"{'yes' if q['stable'] else 'no':>6} {q['floquet_max_abs']:10.5g}  {q['bifurcation'] or ''}")
     say(f"largest residual of Eq. (5) between the nodes: {resp.residual_max:.3g}")
     return 0
+
+
+def _follow(args):
+    """(levels of doubling to follow, the --cascade-png path): (0, None) without --follow; checked before work."""
+    from qcar import limits
+    from qcar import validation as check
+    from qcar.errors import InputError
+
+    if args.follow is None:
+        if args.cascade_png is not None:
+            raise InputError("--cascade-png draws the period-doubling cascade: it goes with --follow period-doubling")
+        return 0, None
+    levels = check.integer_at_least("--doublings", args.doublings, 1)
+    if levels > limits.MAX_DOUBLINGS:
+        raise InputError(f"--doublings must be at most {limits.MAX_DOUBLINGS} (period {2 ** limits.MAX_DOUBLINGS} "
+                         f"orbits), got {levels}")
+    path = None
+    if args.cascade_png is not None:
+        from qcar.io import writable_file
+
+        path = writable_file(args.cascade_png, "--cascade-png")
+    return levels, path
 
 
 def run_critical(args):

@@ -216,12 +216,13 @@ def _test_functions(bp_a: BranchPoint, bp_b: BranchPoint):
 
 def _multiplier_test(kind, floq: FloquetResult):
     m = floq.leading(12)
+    # det(M ± I) over the leading multipliers: it changes sign exactly where one real multiplier passes ∓1 (a
+    # complex pair contributes |μ ± 1|² > 0), whatever the others do; the multiplier nearest ∓1 would not do, as
+    # a multiplier can pass from one side of −1 to further away on the other between two points
     if kind == "period-doubling":
-        real = m[m.imag == 0.0].real
-        return float(real[np.argmin(np.abs(real + 1))] + 1) if real.size else float("nan")
+        return float(np.prod(m + 1.0).real)
     if kind == "symmetry-breaking":
-        real = m[m.imag == 0.0].real
-        return float(real[np.argmin(np.abs(real - 1))] - 1) if real.size else float("nan")
+        return float(np.prod(m - 1.0).real)
     cplx = m[m.imag != 0.0]
     return float(np.abs(cplx[np.argmin(np.abs(np.abs(cplx) - 1))]) - 1) if cplx.size else float("nan")
 
@@ -546,6 +547,67 @@ def switch_branch(bp: BranchPoint, parameter: str, lo: float, hi: float, *, offs
         phi = phi - _odd_part(phi)              # the antisymmetric direction (even harmonics)
         if not np.any(phi):
             raise ConvergenceFailure("no antisymmetric null vector at this point")
+        phi /= np.max(np.abs(phi))
+        road = kw.get("road", False)
+        pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False,
+                           road=orbit.model.F0 / orbit.model.Omega**2 if road else None)
+        u0 = pr.vector(orbit)
+        d = np.concatenate([phi.ravel(), [0.0]])
+        W = pr.weights(u0)
+        u, _, _ = _correct(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
+    start = pr.orbit(u)
+    p0, p1 = float(getattr(orbit.model, parameter)), float(getattr(start.model, parameter))
+    direction = 1 if p1 >= p0 else -1
+    return continue_orbit(start, parameter, lo, hi, direction=direction, symmetric=False, **kw)
+
+
+def doubled(orbit: PeriodicOrbit) -> PeriodicOrbit:
+    """The same orbit seen over two of its periods: period multiple 2m, 2N + 1 nodes (exact trigonometric
+    interpolation of the N-node orbit; its harmonics are the even ones of the new base frequency)."""
+    n2 = 2 * orbit.nodes + 1
+    t = 2 * orbit.period * np.arange(n2) / n2
+    return PeriodicOrbit(model=orbit.model, multiple=2 * orbit.multiple, values=orbit.evaluate(t),
+                         residual=orbit.residual)
+
+
+def switch_period_doubling(bp: BranchPoint, parameter: str, lo: float, hi: float, *, offset: float = 1e-3,
+                           **kw) -> Branch:
+    """The branch of period-2 orbits born at a period-doubling point, continued away from it.
+
+    At the flip the orbit, seen over two periods (:func:`doubled`, period multiple 2m), has a collocation Jacobian
+    with a null vector φ that changes sign after one period of the orbit: the Floquet eigenvector of the −1
+    multiplier, with only the odd harmonics of the doubled frequency (half the orbit's). The first point is
+    corrected from the doubled orbit + offset·scale·φ on the hyperplane that fixes that displacement, then
+    continued (period multiple 2m, its own multipliers; the next doubling on it is detected like the first) in
+    the direction in which the coefficient moves away from the flip. Its shift by one period, y(t + T), is the
+    same orbit at the other phase, not computed.
+
+    Parameters
+    ----------
+    bp : BranchPoint
+        A point labelled "period-doubling".
+    parameter, lo, hi :
+        As for :func:`continue_orbit`; ``kw`` are passed on to it.
+    offset : float
+        Size of the first displacement, relative to the orbit's largest |y|.
+
+    Returns
+    -------
+    Branch
+        Its points' orbits have period multiple twice that of ``bp``.
+    """
+    if bp.bifurcation != "period-doubling":
+        raise InputError(f"a period-2 branch starts at a period-doubling point, not at a {bp.bifurcation!r} one")
+    orbit = doubled(bp.orbit)
+    n = orbit.nodes
+    scale = max(0.05, float(np.max(np.abs(orbit.values))))
+    with one_blas_thread():
+        col = _Collocation(orbit.model, orbit.multiple, n)
+        _, _, vt = np.linalg.svd(col.jacobian(orbit.values))
+        null = vt[-1].reshape(2, n)
+        phi = _odd_part(null)       # the flip direction: anti-periodic, odd harmonics of the doubled frequency
+        if float(np.max(np.abs(phi))) < 0.5 * float(np.max(np.abs(null))):
+            raise ConvergenceFailure("the null vector at this point is not anti-periodic: not a flip")
         phi /= np.max(np.abs(phi))
         road = kw.get("road", False)
         pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False,

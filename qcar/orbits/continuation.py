@@ -56,8 +56,8 @@ K. Engelborghs, T. Luzyanina, D. Roose, ACM TOMS 28 (2002) 1 (DDE-BIFTOOL).
 """
 
 from qcar.orbits.branches import (BIFURCATIONS, LOCATE_TOLERANCE, Branch, BranchPoint, continue_orbit,
-                                  is_symmetric, switch_branch)
+                                  doubled, is_symmetric, switch_branch, switch_period_doubling)
 from qcar.orbits.folds import FoldCurve, FoldPoint, fold_curve, follow_cusp
 
-__all__ = ["BranchPoint", "Branch", "continue_orbit", "switch_branch", "is_symmetric", "FoldPoint", "FoldCurve",
+__all__ = ["BranchPoint", "Branch", "continue_orbit", "switch_branch", "switch_period_doubling", "doubled", "is_symmetric", "FoldPoint", "FoldCurve",
            "fold_curve", "follow_cusp", "BIFURCATIONS", "LOCATE_TOLERANCE"]

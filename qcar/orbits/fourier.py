@@ -281,13 +281,18 @@ class PeriodicOrbit:
         """2 c_k of y1: y1 contains |2c_k| cos(kωt + arg c_k)."""
         return complex(2 * self.coefficients()[0, int(k)])
 
+    def harmonic_index(self, kind: str) -> float:
+        """k = (ω_h/Ω)·multiple: the index of the resonant harmonic ω_h of ``kind`` among the orbit's harmonics
+        of ω (not a whole number where the orbit has no such harmonic)."""
+        return float(resonant_harmonic(kind, 1.0)) * self.multiple
+
     def amplitude(self, kind: str) -> float:
         """Amplitude of the resonant harmonic of ``kind`` (Ω, 3Ω, Ω/3), comparable with multiple scales' r.
 
         The harmonic is k = (ω_h/Ω)·multiple of ω; 0 when that is not a whole number (the Ω/3
         component of a 2π/Ω-periodic orbit).
         """
-        k = float(resonant_harmonic(kind, 1.0)) * self.multiple
+        k = self.harmonic_index(kind)
         if abs(k - round(k)) > 1e-9:
             return 0.0
         return abs(self.harmonic(int(round(k))))

@@ -38,7 +38,7 @@ from qcar.conventions import CUSP_RESONANCES, RESONANCE_TABLE, RESONANCES, theor
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 from qcar.orbits.continuation import (Branch, BranchPoint, FoldPoint, continue_orbit, fold_curve, follow_cusp,
-                                      switch_branch)
+                                      switch_branch, switch_period_doubling)
 from qcar.orbits.fourier import (MAX_NODES, PERIOD_MULTIPLE, ConvergenceFailure, PeriodicOrbit,
                                  one_blas_thread, solve_orbit)
 
@@ -79,6 +79,13 @@ class Response:
     model: Model
     branches: list = field(default_factory=list)
     seeds: dict = field(default_factory=dict)
+    cascades: list = field(default_factory=list)
+
+    @property
+    def doubling_ratios(self) -> list:
+        """Per cascade of period doublings followed (``--follow period-doubling``), the ratios of successive
+        doubling intervals, (p_k − p_{k−1})/(p_{k+1} − p_k): Feigenbaum's δ ≈ 4.669 in the limit of a cascade."""
+        return [cascade_ratios(c) for c in self.cascades]
 
     @property
     def key(self) -> str:
@@ -102,13 +109,40 @@ class Response:
         return [bp for br in self.branches for bp in br.bifurcations]
 
 
+def period_multiple(orbit: PeriodicOrbit, kind: str) -> int:
+    """How many of the resonance's own periods the orbit's period is: 1, or 2, 4, … after period doublings."""
+    return max(1, orbit.multiple // PERIOD_MULTIPLE[kind])
+
+
+def harmonics(orbit: PeriodicOrbit, kind: str) -> list:
+    """[the amplitude at the resonant harmonic's frequency / P, at the resonant harmonic's] for an orbit of period
+    multiple P (:func:`period_multiple`): for the primary resonance's period-2 orbits, at Ω/2 and at Ω."""
+    P = period_multiple(orbit, kind)
+    k = orbit.harmonic_index(kind)
+    if abs(k - round(k)) > 1e-9:
+        return [0.0, 0.0]
+    k = int(round(k))
+    return [abs(orbit.harmonic(k // P)) if k % P == 0 else 0.0, abs(orbit.harmonic(k))]
+
+
 def point_record(bp: BranchPoint, kind: str, key: str, branch: int) -> dict:
-    """The JSON record of one point."""
+    """The JSON record of one point; for a period-P orbit (P > 1) ``amplitude`` is that of the resonant harmonic's
+    frequency / P (Ω/2 for the primary resonance's period-2 orbits) and ``harmonics`` gives it beside the
+    resonant harmonic's own."""
     fl = bp.floquet
-    return {key: bp.parameter, "amplitude": bp.orbit.amplitude(kind), "max_abs_y1": bp.orbit.max_abs_y1(),
+    P = period_multiple(bp.orbit, kind)
+    h = harmonics(bp.orbit, kind)
+    return {key: bp.parameter, "amplitude": h[0] if P > 1 else bp.orbit.amplitude(kind),
+            "max_abs_y1": bp.orbit.max_abs_y1(),
             "stable": None if fl is None else bool(fl.stable), "floquet_max_abs": None if fl is None else fl.max_abs,
             "bifurcation": bp.bifurcation, "branch": branch, "multiple": bp.orbit.multiple,
-            "residual": bp.orbit.residual}
+            "period_multiple": P, "harmonics": h, "residual": bp.orbit.residual}
+
+
+def cascade_ratios(doublings) -> list:
+    """(p_k − p_{k−1})/(p_{k+1} − p_k) over successive doubling parameters p_1, p_2, …"""
+    d = np.diff(np.asarray(doublings, dtype=float))
+    return [float(d[i] / d[i + 1]) for i in range(len(d) - 1) if d[i + 1] != 0]
 
 
 # ------------------------------------------------------------------ seeds
@@ -248,7 +282,7 @@ def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress
 
 
 def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None,
-              max_nodes=MAX_NODES, max_points=None, switch=True, road=False):
+              max_nodes=MAX_NODES, max_points=None, switch=True, road=False, doublings=0):
     model = as_model(model, declared=True)
     if kind not in RESONANCES:
         raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
@@ -325,13 +359,46 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
                         new.points.insert(0, bp)          # it starts at the pitchfork
                         resp.branches.append(new)
                         counts["symmetry breaking"] += 1
+        # 5. the period-2 orbits born at each period doubling, and theirs, ``doublings`` levels deep
+        if stability and doublings:
+            counts["period doubling"] = 0
+            for br in list(resp.branches):
+                for bp in br.bifurcations:
+                    if bp.bifurcation == "period-doubling":
+                        chain = _cascade(resp, bp, parameter, lo, hi, doublings, density, scale, progress, max_nodes,
+                                         max_points, road, counts)
+                        resp.cascades.append(chain)
     resp.seeds = counts
     return resp
 
 
+def _cascade(resp, bp, parameter, lo, hi, levels, density, scale, progress, max_nodes, max_points, road, counts):
+    """From the doubling ``bp``: the period-2 branch, from its first doubling the period-4 one, …, ``levels`` deep
+    (the deepest stops at its first doubling). Each branch is added to ``resp``; returns the doubling parameters
+    met along the chain, in order."""
+    chain = [bp.parameter]
+    for level in range(levels):
+        last = level == levels - 1
+        try:
+            new = switch_period_doubling(bp, parameter, lo, hi, points=density, scale=scale, progress=progress,
+                                         max_nodes=max_nodes, max_points=max_points, road=road,
+                                         stop=("period-doubling",) if last else ())
+        except ConvergenceFailure:
+            break
+        flips = [b for b in new.bifurcations if b.bifurcation == "period-doubling"]
+        new.points.insert(0, bp)            # it starts at the flip
+        resp.branches.append(new)
+        counts["period doubling"] += 1
+        if not flips:
+            break
+        bp = flips[0]
+        chain.append(bp.parameter)
+    return chain
+
+
 def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float, *, density: int = DEFAULT_DENSITY,
                        stability: bool = True, simulate: int = 3, seeds: int = 25, road_amplitude: float | None = None,
-                       progress=None) -> Response:
+                       progress=None, doublings: int = 0) -> Response:
     """Every branch of periodic orbits of ``kind``'s period for Ω in [omega_lo, omega_hi].
 
     Parameters
@@ -355,6 +422,10 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
         ignored), as ``qcar.vehicle`` maps a road profile; default: F0 fixed at the model's.
     progress : callable, optional
         Called with each new point.
+    doublings : int
+        At each period doubling found, follow the period-2 branch born there, and from its first doubling the
+        period-4 branch, …, this many levels deep (0: none); ``Response.cascades`` holds the doubling
+        parameters of each chain and ``Response.doubling_ratios`` their interval ratios.
 
     Returns
     -------
@@ -370,12 +441,15 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
     seeds = check.integer_at_least("seeds", seeds, 0)
     simulate = check.integer_at_least("simulate", simulate, 0)
     start = model.replace(Omega=lo, F0=road_amplitude * lo**2) if road else model.replace(Omega=lo)
+    doublings = check.integer_at_least("doublings", doublings, 0)
     return _response(start, kind, "Omega", lo, hi, density=density, stability=stability, simulate=simulate,
-                     seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress, road=road)
+                     seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress, road=road,
+                     doublings=doublings)
 
 
 def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, density: int = DEFAULT_DENSITY,
-                   stability: bool = True, simulate: int = 3, seeds: int = 25, progress=None) -> Response:
+                   stability: bool = True, simulate: int = 3, seeds: int = 25, progress=None,
+                   doublings: int = 0) -> Response:
     """Every branch of periodic orbits of ``kind``'s period for F0 in [F0_lo, F0_hi] at the model's Ω.
 
     Parameters as :func:`frequency_response`, with the range in F0 (lo < hi).
@@ -384,8 +458,10 @@ def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, densi
     lo, hi = check.interval("F0 range", F0_lo, F0_hi)
     seeds = check.integer_at_least("seeds", seeds, 0)
     simulate = check.integer_at_least("simulate", simulate, 0)
+    doublings = check.integer_at_least("doublings", doublings, 0)
     return _response(model.replace(F0=lo), kind, "F0", lo, hi, density=density, stability=stability,
-                     simulate=simulate, seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress)
+                     simulate=simulate, seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress,
+                     doublings=doublings)
 
 
 # ------------------------------------------------------------------ the critical force
@@ -535,3 +611,39 @@ def critical_force(model: Model, kind: str = "primary", *, omega_range=None, sta
                 return _critical(curve.cusp, kind, F)
     raise InputError(f"no cusp found for the {kind} resonance: no frequency response tried (F0 from "
                      f"{min(start_forces):.3g} to {max(start_forces):.3g}) has folds that meet")
+
+
+# ------------------------------------------------------------------ a brute-force bifurcation diagram
+
+STROBOSCOPIC_PERIODS = 300
+"""Forcing periods each value of a stroboscopic sweep is integrated for (the last ``STROBOSCOPIC_KEEP`` kept)."""
+
+STROBOSCOPIC_KEEP = 32
+
+
+def stroboscopic_sweep(model: Model, parameter: str, values, *, periods: int = STROBOSCOPIC_PERIODS,
+                       keep: int = STROBOSCOPIC_KEEP, start=(0.0, 0.0)) -> list:
+    """y at the last ``keep`` forcing periods of a long simulation of Eq. (5) at each value of ``parameter``, the
+    values taken in order and each run started from the state the previous one ended in (constant history): the
+    attractor followed through the sweep, independent of the continuation. A period-P response shows P values.
+
+    Returns
+    -------
+    list of (value, ndarray of shape (keep,)): nan where the run escaped.
+    """
+    from qcar import dde
+
+    model = as_model(model, declared=True)
+    y1, y2 = (float(x) for x in start)
+    out = []
+    for p in values:
+        m = model.replace(**{parameter: float(p)})
+        T = 2 * np.pi / m.Omega
+        t_end = periods * T
+        times = t_end - T * np.arange(keep)[::-1]
+        sol = dde.solve(m, y1, y2, t_end, sample_times=times, escape_radius=1e3, quiet=True)
+        ys = sol.samples[:, 0, 0]
+        out.append((float(p), ys))
+        if not sol.escaped[0]:
+            y1, y2 = float(sol.y1[0]), float(sol.y2[0])
+    return out
