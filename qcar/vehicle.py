@@ -151,6 +151,57 @@ class Vehicle:
         kw["feedback_sign"] = self.sign if self.has_control else PRINTED_FEEDBACK_SIGN
         return Model(**kw)
 
+    # ---- the car's units.  The model's time is t = ω T and its displacement is metres (Eqs. (2)-(4) scale time
+    # only), so every conversion is one of the generated Section 2 maps, which are linear in the quantity
+    # converted: each factor below is a map evaluated at one unit of it, never ω retyped.
+
+    def seconds(self, t):
+        """Model time ``t`` (a duration, a delay, a step) in seconds: T = t/ω (the control map's τ per second)."""
+        return t / float(_gen_model.dimensionless_control(self.M, self.k1, 0.0, 0.0, 1.0)[2])
+
+    def model_time(self, seconds):
+        """Seconds of the car's time in model time t = ω T."""
+        return seconds * float(_gen_model.dimensionless_control(self.M, self.k1, 0.0, 0.0, 1.0)[2])
+
+    def rad_per_s(self, frequency):
+        """A model angular frequency (Ω, a root's Im μ, a Hopf ω) in rad/s: Ω0 = Ω/(the forcing map's Ω per rad/s)."""
+        return frequency / float(_gen_model.dimensionless_forcing(self.M, self.k1, 0.0, 1.0)[0])
+
+    def hz(self, frequency):
+        """A model angular frequency in Hz: its rad/s over 2π."""
+        return self.rad_per_s(frequency) / (2 * math.pi)
+
+    def model_frequency(self, hz):
+        """A frequency in Hz as the model's angular frequency Ω (what ``hz`` inverts)."""
+        return 2 * math.pi * hz * float(_gen_model.dimensionless_forcing(self.M, self.k1, 0.0, 1.0)[0])
+
+    def per_s(self, rate):
+        """A model rate (a Lyapunov exponent, Re μ, a growth rate per unit of t) in 1/s: per model time × t per s."""
+        return rate * float(_gen_model.dimensionless_control(self.M, self.k1, 0.0, 0.0, 1.0)[2])
+
+    @staticmethod
+    def mm(y):
+        """A displacement (y is metres in the model too) in mm."""
+        return 1000.0 * y
+
+    def mm_per_s(self, velocity):
+        """A model velocity y2 = dy/dt (m per unit of model time) in mm/s: dy/dT = y2 × (t per s)."""
+        return self.per_s(1000.0 * velocity)
+
+    def road_amplitude(self, F0, frequency):
+        """The road amplitude A (m) of the model's forcing F0 at the model's frequency Ω: F0 = A Ω², inverted through
+        the forcing map's F0 per metre of road at that frequency."""
+        return F0 / _gen_model.dimensionless_forcing(self.M, self.k1, 1.0, self.rad_per_s(frequency))[1]
+
+    def forcing(self, A, frequency):
+        """The model's F0 of a road amplitude A (m) at the model's frequency Ω (the forcing map)."""
+        return _gen_model.dimensionless_forcing(self.M, self.k1, A, self.rad_per_s(frequency))[1]
+
+    def controller(self, b1, b2):
+        """The model's gains (b1, b2) as the controller's (Kp in N/m, Kd in N s/m): the control map inverted."""
+        per_kp, per_kd, _ = _gen_model.dimensionless_control(self.M, self.k1, 1.0, 1.0, 0.0)
+        return b1 / float(per_kp), b2 / float(per_kd)
+
     def physical(self) -> dict:
         """The file's values by name, each as ``{"value", "unit"}`` (the road frequency in rad/s and Hz)."""
         out = {}

@@ -184,6 +184,12 @@ def vehicle_of(args):
     return v
 
 
+def car_of(args):
+    """The :class:`qcar.vehicle.Vehicle` of ``--vehicle`` if one is given, else None: whose units to print beside
+    the model's (seconds, Hz, mm, 1/s, by the maps of ``qcar.vehicle``)."""
+    return vehicle_of(args) if getattr(args, "vehicle", None) is not None else None
+
+
 def warn_unit_slips(vehicle) -> None:
     """Each of ``qcar.vehicle.unit_slips(vehicle)`` as one warning line on stderr."""
     from qcar.vehicle import unit_slips

@@ -24,23 +24,49 @@ def model_line(model) -> str:
             f"sign {model.feedback_sign:+d}")
 
 
-def trajectory(t, y1, y2, model, escaped_at=None):
-    """Time series y(t) and the phase plane (y, ẏ) of one simulated trajectory."""
+def car_line(vehicle) -> str:
+    """`` for the car of FILE`` (the vehicle file's name), for a title; empty without a car or its file."""
+    if vehicle is None or not vehicle.source:
+        return ""
+    from pathlib import Path
+
+    return f" for the car of {Path(vehicle.source).name}"
+
+
+def trajectory(t, y1, y2, model, escaped_at=None, vehicle=None):
+    """Time series y(t) and the phase plane (y, ẏ) of one simulated trajectory.
+
+    ``vehicle``: a :class:`qcar.vehicle.Vehicle` whose units (s, mm, mm/s, by its maps) the axes are drawn in,
+    the model time t = ω T on the top axis.
+    """
     fig, (a, b) = new_figure(1, 2, figsize=(12.0, 4.4))
-    a.plot(t, y1, lw=0.9, color="C0")
-    a.set_xlabel("$t$ (dimensionless, $t = \\omega T$)")
-    a.set_ylabel("$y_1 = y$")
+    if vehicle is None:
+        x, u, w = t, y1, y2
+    else:
+        x, u, w = vehicle.seconds(t), vehicle.mm(y1), vehicle.mm_per_s(y2)
+    a.plot(x, u, lw=0.9, color="C0")
     a.grid(alpha=0.3)
-    b.plot(y1, y2, lw=0.7, color="C0")
-    b.plot(y1[:1], y2[:1], "o", color="C2", ms=5, label="start")
-    b.plot(y1[-1:], y2[-1:], "s", color="C3", ms=5, label="end" if escaped_at is None else "escape")
-    b.set_xlabel("$y_1$")
-    b.set_ylabel("$y_2 = \\dot y$")
+    b.plot(u, w, lw=0.7, color="C0")
+    b.plot(u[:1], w[:1], "o", color="C2", ms=5, label="start")
+    b.plot(u[-1:], w[-1:], "s", color="C3", ms=5, label="end" if escaped_at is None else "escape")
     b.grid(alpha=0.3)
     b.legend(fontsize=8)
-    note = "" if escaped_at is None else f", escaped at t = {escaped_at:.4g}"
+    if vehicle is None:
+        a.set_xlabel("$t$ (dimensionless, $t = \\omega T$)")
+        a.set_ylabel("$y_1 = y$")
+        b.set_xlabel("$y_1$")
+        b.set_ylabel("$y_2 = \\dot y$")
+        note = "" if escaped_at is None else f", escaped at t = {escaped_at:.4g}"
+    else:
+        a.set_xlabel("time T (s); top axis: model time $t = \\omega T$")
+        a.set_ylabel("y (mm)")
+        b.set_xlabel("y (mm)")
+        b.set_ylabel("dy/dT (mm/s)")
+        a.secondary_xaxis("top", functions=(vehicle.model_time, vehicle.seconds)).tick_params(labelsize=7)
+        fig.subplots_adjust(top=0.84)       # the suptitle above the top axis's labels
+        note = "" if escaped_at is None else f", escaped at T = {vehicle.seconds(escaped_at):.4g} s"
     what = "The declared model" if getattr(model, "declared", False) else "Eq. (5)"
-    fig.suptitle(f"{what} from one initial state{note}\n{model_line(model)}", fontsize=9)
+    fig.suptitle(f"{what} from one initial state{car_line(vehicle)}{note}\n{model_line(model)}", fontsize=9)
     return fig
 
 
