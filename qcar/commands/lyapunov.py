@@ -1,8 +1,8 @@
 """``qcar lyapunov``: the largest Lyapunov exponent of one trajectory of Eq. (5), or of a declared model
 (``--model FILE``), by qcar.lyapunov."""
 
-from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
-                                   model_from_args, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, finite_float,
+                                   integer, model_from_args, print_json, say)
 from qcar.conventions import DEFAULT_STEP, ESCAPE_FACTOR
 
 # qcar.lyapunov's defaults, written here because importing it (numba) to build the parser is what
@@ -20,7 +20,8 @@ def register(sub):
                     "with a 95% interval from the spread of the block means. A stable equilibrium gives the "
                     "real part of its rightmost characteristic root, a stable periodic orbit log|mu|/T of its "
                     "leading Floquet multiplier, a chaotic motion a positive value. With --model FILE, your own "
-                    "model (its terms, their Jacobian derived from the declaration).")
+                    "model (its terms, their Jacobian derived from the declaration). With --vehicle, the exponent "
+                    "also in 1/s of the car's time.")
     p.add_argument("--y1", type=finite_float, required=True, help="initial displacement y1(0)")
     p.add_argument("--y2", type=finite_float, required=True, help="initial velocity y2(0)")
     p.add_argument("--t-end", type=finite_float, required=True, help="run length (> 0)")
@@ -40,7 +41,9 @@ def register(sub):
                         "lam >= 0 and for a --model; a non-finite state always escapes); an escaped trajectory has no "
                         "exponent")
     add_output_options(p, json_schema='{"lyapunov_max", "ci": [lo, hi], "escaped", "escape_time", '
-                                      '"block_exponents", "transient", "t_end", "step", "renormalize", "y1", "y2"}')
+                                      '"block_exponents", "transient", "t_end", "step", "renormalize", "y1", "y2"; with --vehicle also '
+                                      '"exponent_per_s", "ci_per_s", "block_exponents_per_s", "transient_s", '
+                                      '"time_s", "escape_time_s"}')
     add_limit_options(p)
     p.set_defaults(func=run)
 
@@ -56,11 +59,24 @@ def run(args):
            "block_exponents": [float(v) for v in res.block_exponents[0]], "transient": res.transient,
            "t_end": res.t_end, "step": res.step, "renormalize": res.renormalize,
            "y1": float(res.y1[0]), "y2": float(res.y2[0])}
+    car = car_of(args)
+    if car is not None:           # an exponent is a rate per unit of model time: x (t per second) gives 1/s
+        out.update(exponent_per_s=car.per_s(out["lyapunov_max"]), ci_per_s=[car.per_s(v) for v in out["ci"]],
+                   block_exponents_per_s=[car.per_s(v) for v in out["block_exponents"]],
+                   transient_s=car.seconds(out["transient"]), time_s=car.seconds(out["t_end"]),
+                   escape_time_s=car.seconds(out["escape_time"]))
     if args.json:
         print_json(out)
     elif out["escaped"]:
-        say(f"escaped at t = {out['escape_time']:g} (|y1| beyond the escape radius): no exponent")
+        say(f"escaped at t = {out['escape_time']:g}"
+            + (f" (T = {out['escape_time_s']:.4g} s)" if car is not None else "")
+            + " (|y1| beyond the escape radius): no exponent")
     else:
+        unit = " per unit of model time t = omega T (model units)" if car is not None else ""
         say(f"largest Lyapunov exponent {out['lyapunov_max']:.6g}, 95% CI [{out['ci'][0]:.6g}, {out['ci'][1]:.6g}] "
-            f"over t in [{out['transient']:g}, {out['t_end']:g}]")
+            f"over t in [{out['transient']:g}, {out['t_end']:g}]{unit}")
+        if car is not None:
+            lo, hi = out["ci_per_s"]
+            say(f"largest Lyapunov exponent {out['exponent_per_s']:.6g} 1/s, 95% CI [{lo:.6g}, {hi:.6g}] 1/s over "
+                f"T in [{out['transient_s']:.4g}, {out['time_s']:.4g}] s (the car's units)")
     return 0
