@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (CONTROL_FIELDS, TERM_FIELDS, add_limit_options, add_model_options, add_output_options, finite_float, integer, model_from_args,
+from qcar.commands._common import (CONTROL_FIELDS, TERM_FIELDS, add_limit_options, add_model_options,
+                                   add_output_options, car_of, finite_float, integer, model_from_args,
                                    needs_subcommand, note, output_paths, print_json, say)
 from qcar.conventions import CUSP_RESONANCES, RESONANCES, theory_omega
 
@@ -16,9 +17,14 @@ _COMMON = ("Periodic orbits of Eq. (5) itself (no perturbation theory): Fourier 
            "folds. Branches are seeded from rest, from multiple scales and from simulation, so isolas are found. "
            "'amplitude' is the amplitude of the resonant harmonic (Omega primary, 3 Omega superharmonic, Omega/3 "
            "subharmonic), comparable with the multiple-scales r; 'bifurcation' is null, fold, period-doubling, "
-           "torus or symmetry-breaking (a real multiplier through +1 without a turning point).")
+           "torus or symmetry-breaking (a real multiplier through +1 without a turning point). With --vehicle, "
+           "every point also in the car's units (frequency_hz, amplitude_mm, max_abs_y_mm, road_amplitude_mm: the "
+           "road amplitude A = F0/Omega^2 of the point's forcing), and ranges may be given in them.")
 _SCHEMA = ('{"points": [{"%s", "amplitude", "max_abs_y1", "stable", "floquet_max_abs", "bifurcation", "branch", '
-           '"multiple", "residual"}], "residual_max", "branches": [{"points", "closed", "end"}]}')
+           '"multiple", "residual"; with --vehicle also "frequency_hz", "amplitude_mm", "max_abs_y_mm", '
+           '"road_amplitude_mm"}], "residual_max", "branches": [{"points", "closed", "end"}]}')
+_CAR_COLUMNS = ("frequency_hz", "amplitude_mm", "max_abs_y_mm", "road_amplitude_mm")
+"""What ``--vehicle`` adds to every point (JSON and CSV): the point in the car's units, each key naming its unit."""
 
 
 def _search_options(p):
@@ -44,8 +50,11 @@ def register(sub):
                          description="Every branch of periodic orbits for Omega in --omega-range, in continuation "
                                      "order, with stability and bifurcations. " + _COMMON,
                          formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    pf.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), required=True,
-                    help="forcing frequencies Omega, 0 < LO < HI")
+    pf.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
+                    help="forcing frequencies Omega, 0 < LO < HI (model units; this or --f-range)")
+    pf.add_argument("--f-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
+                    help="road frequencies in Hz, 0 < LO < HI (the car's units, with --vehicle; instead of "
+                         "--omega-range)")
     _search_options(pf)
     add_model_options(pf, _FIELDS + ("F0",), required=("F0",), declared=True)
     add_output_options(pf, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
@@ -58,8 +67,13 @@ def register(sub):
                                      "frequency --omega, in continuation order, with stability and "
                                      "bifurcations. " + _COMMON,
                          formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    pF.add_argument("--F0-range", type=finite_float, nargs=2, metavar=("LO", "HI"), required=True,
-                    dest="F0_range", help="forcing amplitudes F0, LO < HI")
+    pF.add_argument("--F0-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
+                    dest="F0_range", help="forcing amplitudes F0, LO < HI (model units; this or --A-range)")
+    pF.add_argument("--A-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None, dest="A_range",
+                    help="road amplitudes A in mm, LO < HI: F0 = A Omega^2 at the forcing frequency (the car's "
+                         "units, with --vehicle; instead of --F0-range)")
+    pF.add_argument("--frequency-hz", type=finite_float, default=None, metavar="HZ",
+                    help="the road frequency in Hz (with --vehicle; instead of --omega)")
     _search_options(pF)
     add_model_options(pF, _FIELDS + ("omega",), required=("omega",), declared=True)
     add_output_options(pF, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
@@ -80,9 +94,13 @@ def register(sub):
     pc.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
                     help="where to look for folds (default: around the multiple-scales folds, then "
                          "0.3-2.5 for the primary and 0.15-0.6 for the superharmonic)")
+    pc.add_argument("--f-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
+                    help="where to look for folds, in Hz (with --vehicle; instead of --omega-range)")
     add_model_options(pc, _FIELDS, declared=True)
     add_output_options(pc, csv="the critical force (one row)",
-                       json_schema='{"F_critical", "omega", "amplitude", "type", "F_critical_multiple_scales"}')
+                       json_schema='{"F_critical", "omega", "amplitude", "type", "F_critical_multiple_scales"; '
+                                   'with --vehicle also "frequency_hz", "amplitude_mm", "road_amplitude_mm" (the '
+                                   'road amplitude A = F_critical/Omega^2 at the fold\'s frequency)}')
     add_limit_options(pc)
     pc.set_defaults(func=run_critical)
     p.set_defaults(func=needs_subcommand, _parser=p)
@@ -103,20 +121,25 @@ def run_response(args):
     from qcar import limits
     from qcar.orbits.fourier import PERIOD_MULTIPLE
 
+    from qcar.errors import InputError
+
     csv, png = output_paths(args)
+    car = _car_ranges(args)
     density = check.integer_at_least("--density", args.density, 4)
     seeds = check.integer_at_least("--seeds", args.seeds, 0)
     simulate = check.integer_at_least("--simulate", args.simulate, 0)
     if args.parameter == "Omega":
         lo, hi = check.interval("--omega-range", *args.omega_range)
         if lo <= 0:
-            from qcar.errors import InputError
-
             raise InputError(f"--omega-range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
         model = model_from_args(args, Omega=lo)
         model.replace(Omega=hi)                     # both ends are coefficients Eq. (5) can have
         solve, key = frequency_response, "omega"
     else:
+        if args.A_range is not None:                 # the road amplitudes (mm) at the frequency: F0 = A Omega^2
+            a_lo, a_hi = check.interval("--A-range", *args.A_range)
+            omega = model_from_args(args).Omega
+            args.F0_range = [float(car.forcing(a / 1000.0, omega)) for a in (a_lo, a_hi)]
         lo, hi = check.interval("--F0-range", *args.F0_range)
         model = model_from_args(args, F0=lo)
         model.replace(F0=hi)
@@ -130,7 +153,10 @@ def run_response(args):
                     if fl_bytes > 1e9 or fl_minutes > 1 else ""),
                  nbytes=fl_bytes, minutes=limits.continuation_cost(density, seeds, simulate, om_lo, multiple)
                  + 20 * density * fl_minutes)
-    note(f"{args.resonance} {key}-response over [{lo:g}, {hi:g}]")
+    note(f"{args.resonance} {key}-response over [{lo:g}, {hi:g}]" + ("" if car is None else (
+        f" ({car.hz(lo):.4g}-{car.hz(hi):.4g} Hz)" if key == "omega" else
+        f" (road {car.mm(car.road_amplitude(lo, model.Omega)):.4g}-{car.mm(car.road_amplitude(hi, model.Omega)):.4g} "
+        f"mm at {car.hz(model.Omega):.4g} Hz)")))
     bar = _bar()
     try:
         resp = solve(model, args.resonance, lo, hi, density=density, seeds=seeds, simulate=simulate,
@@ -140,6 +166,11 @@ def run_response(args):
     pts = resp.points()
     cols = (key, "amplitude", "max_abs_y1", "stable", "floquet_max_abs", "bifurcation", "branch", "multiple",
             "residual")
+    if car is not None:
+        for q in pts:
+            q.update(_car_point(car, q["omega"] if key == "omega" else model.Omega,
+                                model.F0 if key == "omega" else q["F0"], q["amplitude"], q["max_abs_y1"]))
+        cols += _CAR_COLUMNS
     if csv is not None:
         from qcar.io import write_csv
 
@@ -148,19 +179,80 @@ def run_response(args):
         from qcar.figures import save_figure
         from qcar.figures.fig_orbits import response_figure
 
-        save_figure(response_figure(resp), png)
+        save_figure(response_figure(resp, vehicle=car), png)
     branches = [{"points": len(b.points), "closed": b.closed, "end": b.end} for b in resp.branches]
     note(f"{len(resp.branches)} branch(es), {len(pts)} points, seeds {resp.seeds}, "
          f"largest residual of Eq. (5) {resp.residual_max:.2g}")
     if args.json:
         print_json({"points": pts, "residual_max": resp.residual_max, "branches": branches})
         return 0
-    say(f"{'branch':>6} {key:>12} {'amplitude':>14} {'max|y1|':>12} {'stable':>6} {'max|mu|':>10}  bifurcation")
-    for q in pts:
-        say(f"{q['branch']:6d} {q[key]:12.8g} {q['amplitude']:14.8g} {q['max_abs_y1']:12.6g} "
-            f"{'yes' if q['stable'] else 'no':>6} {q['floquet_max_abs']:10.5g}  {q['bifurcation'] or ''}")
+    if car is not None:
+        _car_table(pts, key, model)
+    else:
+        say(f"{'branch':>6} {key:>12} {'amplitude':>14} {'max|y1|':>12} {'stable':>6} {'max|mu|':>10}  bifurcation")
+        for q in pts:
+            say(f"{q['branch']:6d} {q[key]:12.8g} {q['amplitude']:14.8g} {q['max_abs_y1']:12.6g} "
+                f"{'yes' if q['stable'] else 'no':>6} {q['floquet_max_abs']:10.5g}  {q['bifurcation'] or ''}")
     say(f"largest residual of Eq. (5) between the nodes: {resp.residual_max:.3g}")
     return 0
+
+
+def _car_ranges(args):
+    """The car of ``--vehicle`` (or None), with the ranges given in its units (``--f-range`` Hz,
+    ``--frequency-hz``) turned into the model's, before any work; ``--A-range`` (mm) needs the model's Ω and is
+    turned into F0 by the caller. Exactly one of each pair of ranges."""
+    from qcar.errors import InputError
+
+    car = car_of(args)
+    pairs = (("omega_range", "f_range", "--omega-range", "--f-range"),
+             ("F0_range", "A_range", "--F0-range", "--A-range"))
+    for model_key, car_key, model_flag, car_flag in pairs:
+        if not hasattr(args, model_key) or not hasattr(args, car_key):
+            continue
+        given = (getattr(args, model_key) is not None, getattr(args, car_key) is not None)
+        required = getattr(args, "parameter", None) is not None      # frequency- and force-response need one
+        if all(given) or (required and not any(given)):
+            raise InputError(f"give one of {model_flag} (model units) and {car_flag} (the car's units, with "
+                             "--vehicle)")
+        if given[1] and car is None:
+            raise InputError(f"{car_flag} is in the car's units: give --vehicle FILE, or {model_flag} in model units")
+    if getattr(args, "f_range", None) is not None:
+        from qcar import validation as check
+
+        lo, hi = check.interval("--f-range", *args.f_range)
+        if lo <= 0:
+            raise InputError(f"--f-range must lie in f > 0 Hz, got [{lo:g}, {hi:g}]")
+        args.omega_range = [car.model_frequency(lo), car.model_frequency(hi)]
+    if getattr(args, "frequency_hz", None) is not None:
+        if car is None:
+            raise InputError("--frequency-hz is in the car's units: give --vehicle FILE, or --omega")
+        if "omega" in vars(args):
+            raise InputError("give one of --omega (model units) and --frequency-hz (the car's units)")
+        if not args.frequency_hz > 0:
+            raise InputError(f"--frequency-hz must be > 0, got {args.frequency_hz:g}")
+        args.omega = car.model_frequency(args.frequency_hz)
+    return car
+
+
+def _car_point(car, omega, F0, amplitude, max_abs_y1) -> dict:
+    """One point in the car's units: its frequency (Hz), amplitudes (mm; y is metres in the model too) and the road
+    amplitude (mm) whose F0 = A Omega^2 the point's forcing is."""
+    return {"frequency_hz": car.hz(omega), "amplitude_mm": car.mm(amplitude), "max_abs_y_mm": car.mm(max_abs_y1),
+            "road_amplitude_mm": car.mm(car.road_amplitude(F0, omega))}
+
+
+def _car_table(pts, key, model) -> None:
+    """The points with the car's units beside the model's, the header saying which is which."""
+    fixed = (f"F0 = {model.F0:.6g} held along the range (the road amplitude A = F0/Omega^2 falls as the frequency "
+             "rises)" if key == "omega" else f"Omega = {model.Omega:.6g}")
+    say(f"model units: {key}, amplitude and max|y1| (m); the car's units: Hz, mm; {fixed}")
+    say(f"{'branch':>6} {key:>12} {'f (Hz)':>10} {'amplitude':>14} {'(mm)':>10} {'max|y1|':>12} {'(mm)':>10} "
+        f"{'road A (mm)':>11} {'stable':>6} {'max|mu|':>10}  bifurcation")
+    for q in pts:
+        say(f"{q['branch']:6d} {q[key]:12.8g} {q['frequency_hz']:10.6g} {q['amplitude']:14.8g} "
+            f"{q['amplitude_mm']:10.6g} {q['max_abs_y1']:12.6g} {q['max_abs_y_mm']:10.6g} "
+            f"{q['road_amplitude_mm']:11.6g} {'yes' if q['stable'] else 'no':>6} {q['floquet_max_abs']:10.5g}  "
+            f"{q['bifurcation'] or ''}")
 
 
 def run_critical(args):
@@ -171,6 +263,7 @@ def run_critical(args):
     from qcar import validation as check
 
     csv, _ = output_paths(args)
+    car = _car_ranges(args)
     model = model_from_args(args)
     if args.omega_range is not None:
         lo, hi = check.interval("--omega-range", *args.omega_range)
@@ -189,6 +282,9 @@ def run_critical(args):
         ms = None
     out = {"F_critical": c.F_critical, "omega": c.omega, "amplitude": c.amplitude, "type": c.type,
            "F_critical_multiple_scales": ms}
+    if car is not None:
+        out.update(frequency_hz=car.hz(c.omega), amplitude_mm=car.mm(c.amplitude),
+                   road_amplitude_mm=car.mm(car.road_amplitude(c.F_critical, c.omega)))
     if csv is not None:
         from qcar.io import write_csv
 
@@ -198,4 +294,8 @@ def run_critical(args):
     else:
         say(f"F_critical = {c.F_critical:.12g}   ({c.type} at Omega = {c.omega:.10g}, amplitude {c.amplitude:.8g})")
         say(f"multiple scales: {'none' if ms is None else f'{ms:.10g}'}")
+        if car is not None:
+            say(f"the car: a road of A = {out['road_amplitude_mm']:.4g} mm at {out['frequency_hz']:.4g} Hz "
+                f"(F0 = A Omega^2), response amplitude {out['amplitude_mm']:.4g} mm (the car's units; the lines "
+                "above are model units)")
     return 0

@@ -74,8 +74,12 @@ def _draw_theory(ax, x, r, stable, colour, label):
         ax.plot(x, np.where(~stable[:, j], r[:, j], np.nan), "--", color=colour, lw=0.9)
 
 
-def response_figure(response):
-    """The ``--png`` of ``qcar continuation``: every branch, and the multiple-scales ones for a frequency response."""
+def response_figure(response, vehicle=None):
+    """The ``--png`` of ``qcar continuation``: every branch, and the multiple-scales ones for a frequency response.
+
+    ``vehicle``: a :class:`qcar.vehicle.Vehicle`; the car's units (Hz or the road amplitude in mm on top, mm on the
+    right, by its maps) are then drawn beside the model's.
+    """
     from qcar import resonance as theory
 
     fig, ax = new_figure(figsize=(7.0, 4.8))
@@ -102,6 +106,8 @@ def response_figure(response):
     m = response.model
     varied = "Ω" if response.parameter == "Omega" else "F0"
     fixed = f"F0 = {m.F0:.4g}" if varied == "Ω" else f"Ω = {m.Omega:.4g}"
+    if vehicle is not None:
+        _car_axes(ax, response, vehicle)
     if m.declared:
         terms = ", ".join(f"{row['coefficient']} = {getattr(m, row['coefficient']):.4g}"
                           for row in m.spec.tables["TERMS"])
@@ -113,6 +119,24 @@ def response_figure(response):
                  f"λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}, b1 = {m.b1:.4g}, b2 = {m.b2:.4g}, "
                  f"τ = {m.tau:.4g}, {fixed}, sign {m.feedback_sign:+d}", fontsize=8)
     return fig
+
+
+def _car_axes(ax, response, car):
+    """The car's units on the opposite axes: the road frequency in Hz (or, along F0 at fixed Ω, the road amplitude
+    A = F0/Ω² in mm) on top, the amplitude in mm on the right (y is metres in the model too)."""
+    if response.parameter == "Omega":
+        top = ax.secondary_xaxis("top", functions=(car.hz, car.model_frequency))
+        top.set_xlabel("road frequency (Hz, the car's units)", fontsize=8)
+    else:
+        omega = response.model.Omega
+        top = ax.secondary_xaxis("top", functions=(lambda F0: car.mm(car.road_amplitude(F0, omega)),
+                                                   lambda a: car.forcing(a / 1000.0, omega)))
+        top.set_xlabel(f"road amplitude A = F0/Ω² (mm, the car's units) at {car.hz(omega):.3g} Hz", fontsize=8)
+    ax.set_xlabel(ax.get_xlabel() + " (model units)")
+    ax.set_ylabel(ax.get_ylabel() + " (m, model units)")
+    right = ax.secondary_yaxis("right", functions=(car.mm, lambda mm: mm / 1000.0))
+    right.set_ylabel("amplitude (mm)", fontsize=8)
+    ax.figure.subplots_adjust(top=0.8)        # the title above the top axis's label
 
 
 def make_orbits(out_dir: Path, full: bool = False) -> list[Path]:
