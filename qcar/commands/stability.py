@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
-                                   model_from_args, note, output_paths, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, finite_float,
+                                   integer, model_from_args, note, output_paths, print_json, say)
 
 
 class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
@@ -57,6 +57,11 @@ JSON schema (--json): {"tau", "alpha", "lam", "beta", "feedback_sign", "b1_range
   "normal_form" says which equation l1 is of: "r' = mu r + c r^3" (the model's smooth cubic and
   quadratic terms, derive/declared_hopf.py) or "r' = mu r + kappa r|r|" (its non-smooth terms
   y|y|, v|v| with nonzero coefficients: l1 = kappa, the born cycle's amplitude -mu/kappa).
+  With --vehicle, each point also has "frequency_hz", "l1_per_s_per_m2" (r in metres, time in
+  seconds), "crossing_speed_per_s", "Kp_N_per_m", "Kd_N_s_per_m"; the object has "delay_ms" and
+  "vehicle": {"b1", "b2", "Kp_N_per_m", "Kd_N_s_per_m", "tau", "delay_ms", "stable",
+  "spectral_abscissa", "spectral_abscissa_per_s"}, the car's own controller, which --png marks
+  (null for a car without [control]).
 """
 
 def register(sub):
@@ -71,13 +76,17 @@ def register(sub):
     r = ss.add_parser("roots", help="rightmost characteristic roots of Eq. (9)",
                       description="Rightmost roots of Eq. (9), sorted by decreasing real part, complex pairs as "
                                   "both conjugates, each with its residual |p(mu)|. At tau = 0 (or b1 = b2 = 0) "
-                                  "the equation is a quadratic and its two roots are given.")
+                                  "the equation is a quadratic and its two roots are given. With --vehicle, each "
+                                  "root also as a growth rate (1/s) and a frequency (Hz) of the car.")
     add_model_options(r, ("alpha", "b1", "b2", "feedback_sign", "tau"), required=("b1", "b2", "tau"), declared=True,
                       title="model (the linearisation of Eq. (5) about y = 0; α defaults to the paper's)")
     r.add_argument("--count", type=integer, default=6,
                    help="number of roots (a complex pair is not split, so one more may be listed)")
-    add_output_options(r, csv="the roots (re, im, residual)", png="the roots in the complex plane",
-                       json_schema='{"roots": [[re, im], ...], "residuals": [...], "stable", "spectral_abscissa"}')
+    add_output_options(r, csv="the roots (re, im, residual; with --vehicle also growth_rate_per_s, frequency_hz)",
+                       png="the roots in the complex plane",
+                       json_schema='{"roots": [[re, im], ...], "residuals": [...], "stable", "spectral_abscissa"; '
+                                   'with --vehicle also "growth_rates_per_s", "frequencies_hz", '
+                                   '"spectral_abscissa_per_s", "delay_ms"}')
     add_limit_options(r)
     r.set_defaults(func=run_roots)
 
@@ -157,21 +166,33 @@ def run_roots(args):
 
     csv, png = output_paths(args)
     model = model_from_args(args)
+    car = car_of(args)
     res = rightmost_roots(model, count=args.count)
+    rows = [(z.real, z.imag, e) for z, e in zip(res.roots, res.residuals)]
+    if car is not None:     # mu multiplies model time: Re mu x (t per s) is 1/s, Im mu the angular frequency
+        rows = [row + (car.per_s(row[0]), car.hz(row[1])) for row in rows]
     if csv is not None:
         from qcar.io import write_csv
 
-        write_csv(csv, ("re", "im", "residual"), [(z.real, z.imag, e) for z, e in zip(res.roots, res.residuals)])
+        write_csv(csv, ("re", "im", "residual") + (("growth_rate_per_s", "frequency_hz") if car else ()), rows)
     if png is not None:
         from qcar.figures import results, save_figure
 
-        save_figure(results.roots(res, model), png)
+        save_figure(results.roots(res, model, vehicle=car), png)
     if args.json:
-        print_json({"roots": [[z.real, z.imag] for z in res.roots], "residuals": res.residuals,
-                    "stable": bool(res.spectral_abscissa < 0), "spectral_abscissa": res.spectral_abscissa})
+        out = {"roots": [[z.real, z.imag] for z in res.roots], "residuals": res.residuals,
+               "stable": bool(res.spectral_abscissa < 0), "spectral_abscissa": res.spectral_abscissa}
+        if car is not None:
+            out.update(growth_rates_per_s=[row[3] for row in rows], frequencies_hz=[row[4] for row in rows],
+                       spectral_abscissa_per_s=car.per_s(res.spectral_abscissa), delay_ms=1000 * car.seconds(model.tau))
+        print_json(out)
     else:
-        for z, e in zip(res.roots, res.residuals):
-            say(f"{z.real:+.12f} {z.imag:+.12f}i   |p| = {e:.1e}")
+        if car is not None:
+            say(f"roots mu in model units (per unit of t = omega T); the car's units: Re mu in 1/s, Im mu in Hz "
+                f"(delay {1000 * car.seconds(model.tau):.4g} ms)")
+        for row in rows:
+            say(f"{row[0]:+.12f} {row[1]:+.12f}i   |p| = {row[2]:.1e}"
+                + (f"   ({row[3]:+.6g} 1/s, {row[4]:.6g} Hz)" if car is not None else ""))
     return 0
 
 
@@ -194,12 +215,14 @@ def run_chart(args):
     b2_range = check.interval("b2-range", *args.b2_range)
     check.integer_at_least("grid", args.grid, 3)
     check.integer_at_least("spectral-grid", args.spectral_grid, 0)
+    car = car_of(args)
     charts = []
     for t in taus:
         ch = stability_chart(model.replace(tau=t), b1_range=b1_range, b2_range=b2_range, grid=args.grid,
                              spectral_grid=args.spectral_grid)
         sc = ch.spectral_check
-        (note if args.json else say)(f"tau = {t:g}: stable area {ch.stable_area:.4f} ± "
+        ms = "" if car is None else f" (delay {1000 * car.seconds(t):.4g} ms)"
+        (note if args.json else say)(f"tau = {t:g}{ms}: stable area {ch.stable_area:.4f} ± "
                                      f"{ch.stable_area_uncertainty:.4f}"
                                      f"{' (reaches the box edge)' if ch.stable_touches_box else ''}; "
                                      f"spectral check {sc['agree']}/{sc['points']} agree")
@@ -219,7 +242,11 @@ def run_chart(args):
         save_figure(draw_charts(charts, title=title, mark=mark), png)
         note(f"wrote {png}")
     if args.json:
-        print_json({"charts": [ch.to_json() for ch in charts]})
+        out = [ch.to_json() for ch in charts]
+        if car is not None:
+            for js, ch in zip(out, charts):
+                js["delay_ms"] = 1000 * car.seconds(ch.tau)
+        print_json({"charts": out})
     return 0
 
 
@@ -230,6 +257,7 @@ def run_hopf(args):
 
     csv, png = output_paths(args)
     model = model_from_args(args)
+    car = car_of(args)
     b1_range = check.interval("b1-range", *args.b1_range)
     b2_range = check.interval("b2-range", *args.b2_range)
     check.integer_at_least("grid", args.grid, 3)
@@ -238,43 +266,83 @@ def run_hopf(args):
     ds = None if args.ds is None else check.positive("ds", args.ds)
     res = hopf_points(model, b1_range, b2_range, ds=ds)
     for k, cv in enumerate(res.curves):
-        (note if args.json else say)(_hopf_line(k, cv))
+        (note if args.json else say)(_hopf_line(k, cv, car))
     if not res.curves:
         (note if args.json else say)(f"tau = {model.tau:g}: no Hopf curve in the box")
+    own = _hopf_car(car, model) if car is not None else None
+    if own is not None:
+        (note if args.json else say)(_hopf_car_line(own))
     if csv is not None:
         from qcar.io import write_csv
 
         rows = [(k, b1, b2, om, c, lab, sp, lr[0], lr[1]) for k, cv in enumerate(res.curves)
                 for (b1, b2, om), c, lab, sp, lr in zip(cv.points, cv.l1, cv.criticality, cv.crossing_speed,
                                                          cv.unstable_roots)]
-        write_csv(csv, ("curve", "b1", "b2", "omega", "l1", "criticality", "crossing_speed", "unstable_left",
-                        "unstable_right"), rows)
+        cols = ("curve", "b1", "b2", "omega", "l1", "criticality", "crossing_speed", "unstable_left", "unstable_right")
+        if car is not None:
+            rows = [row + (car.hz(row[3]), *car.controller(row[1], row[2])) for row in rows]
+            cols += ("frequency_hz", "Kp_N_per_m", "Kd_N_s_per_m")
+        write_csv(csv, cols, rows)
     if png is not None:
         from qcar.figures import save_figure
         from qcar.figures.fig_stability import draw_criticality
         from qcar.stability import stability_chart
 
         chart = stability_chart(model, b1_range=b1_range, b2_range=b2_range, grid=args.grid, spectral_grid=0)
-        save_figure(draw_criticality(res, chart), png)
+        save_figure(draw_criticality(res, chart, vehicle=car, mark=own), png)
         note(f"wrote {png}")
     if args.json:
-        print_json(res.to_json())
+        out = res.to_json()
+        if car is not None:
+            for q in out["points"]:
+                kp, kd = car.controller(q["b1"], q["b2"])
+                # r' = mu r + c r^3 in model time with r in metres: x (t per s) gives 1/(s m^2)
+                q.update(frequency_hz=car.hz(q["omega"]), l1_per_s_per_m2=car.per_s(q["l1"]),
+                         crossing_speed_per_s=car.per_s(q["crossing_speed"]), Kp_N_per_m=kp, Kd_N_s_per_m=kd)
+            out["delay_ms"] = 1000 * car.seconds(model.tau)
+            out["vehicle"] = own
+        print_json(out)
     return 0
 
 
-def _hopf_line(k, cv) -> str:
-    """One line per curve: its frequency range and the stretches of each criticality."""
+def _hopf_car(car, model):
+    """The car's own controller on the Hopf chart: its gains (model and N/m, N s/m), the delay, and whether the
+    origin is stable there (the rightmost roots of Eq. (9) at its gains); None for a car without [control]."""
+    from qcar.stability import rightmost_roots
+
+    if not car.has_control:
+        return None
+    own = car.model()
+    roots = rightmost_roots(model.replace(b1=own.b1, b2=own.b2))
+    return {"b1": own.b1, "b2": own.b2, "Kp_N_per_m": car.Kp, "Kd_N_s_per_m": car.Kd, "tau": model.tau,
+            "delay_ms": 1000 * car.seconds(model.tau), "stable": bool(roots.spectral_abscissa < 0),
+            "spectral_abscissa": roots.spectral_abscissa,
+            "spectral_abscissa_per_s": car.per_s(roots.spectral_abscissa)}
+
+
+def _hopf_car_line(own) -> str:
+    verdict = "stable" if own["stable"] else "unstable"
+    return (f"the car: Kp = {own['Kp_N_per_m']:g} N/m, Kd = {own['Kd_N_s_per_m']:g} N s/m (b1 = {own['b1']:.6g}, "
+            f"b2 = {own['b2']:.6g}) at delay {own['delay_ms']:.4g} ms (tau = {own['tau']:.6g}): the origin is "
+            f"{verdict}, rightmost root Re mu = {own['spectral_abscissa_per_s']:+.4g} 1/s "
+            f"({own['spectral_abscissa']:+.4g} in model units)")
+
+
+def _hopf_line(k, cv, car=None) -> str:
+    """One line per curve: its frequency range and the stretches of each criticality (with a car, in Hz too)."""
     om = cv.points[:, 2]
     parts, start = [], 0
     lab = [c for c in cv.criticality]
     for i in range(1, len(lab) + 1):
         if i == len(lab) or lab[i] != lab[start]:
             if lab[start] == "degenerate":
-                parts.append(f"degenerate at omega = {om[start]:.6g} (b1 = {cv.points[start, 0]:.6g}, "
+                hz = "" if car is None else f" ({car.hz(om[start]):.4g} Hz)"
+                parts.append(f"degenerate at omega = {om[start]:.6g}{hz} (b1 = {cv.points[start, 0]:.6g}, "
                              f"b2 = {cv.points[start, 1]:.6g})")
             else:
                 onset = " (bounds the stable region)" if cv.onset[start:i].any() else ""
-                parts.append(f"{lab[start]} for omega in [{om[start]:.4g}, {om[i - 1]:.4g}]{onset}")
+                hz = "" if car is None else f" ({car.hz(om[start]):.4g}-{car.hz(om[i - 1]):.4g} Hz)"
+                parts.append(f"{lab[start]} for omega in [{om[start]:.4g}, {om[i - 1]:.4g}]{hz}{onset}")
             start = i
     return f"Hopf curve {k}: " + "; ".join(parts)
 
@@ -290,10 +358,11 @@ def run_margin(args):
     if getattr(args, "vehicle", None) is not None:
         from qcar.commands._common import vehicle_of
 
-        scale = vehicle_of(args).dimensionless()["omega"]
-        out["margin_ms"] = None if res.margin is None else 1000.0 * res.margin / scale
+        car = vehicle_of(args)
+        scale = car.model_time(1.0)
+        out["margin_ms"] = None if res.margin is None else 1000.0 * car.seconds(res.margin)
         for c in out["crossings"]:
-            c.update(delay_ms=1000.0 * c["tau"] / scale, frequency_hz=c["omega"] * scale / (2 * 3.141592653589793))
+            c.update(delay_ms=1000.0 * car.seconds(c["tau"]), frequency_hz=car.hz(c["omega"]))
     if csv is not None:
         from qcar.io import write_csv
 

@@ -223,15 +223,33 @@ def _criticality_panel(ax, hopf_chart, chart):
     ax.set_title(f"τ = {chart.tau:g}", fontsize=10)
 
 
-def draw_criticality(hopf_chart, chart):
-    """The chart of ``qcar stability hopf --png``: Hopf curves coloured by criticality on the stable set."""
+def draw_criticality(hopf_chart, chart, vehicle=None, mark=None):
+    """The chart of ``qcar stability hopf --png``: Hopf curves coloured by criticality on the stable set.
+
+    ``vehicle``: a :class:`qcar.vehicle.Vehicle`; its controller's units (Kp in N/m on top, Kd in N s/m on the
+    right, by its maps) are drawn beside the gains. ``mark``: the car's own controller (``{"b1", "b2", "Kp_N_per_m",
+    "Kd_N_s_per_m", "delay_ms", "stable"}``), marked with a star.
+    """
     fig, ax = new_figure(figsize=(6.4, 5.6))
     _criticality_panel(ax, hopf_chart, chart)
+    if mark is not None:
+        ax.plot([mark["b1"]], [mark["b2"]], "k*", ms=13, zorder=7,
+                label=f"the car: Kp = {mark['Kp_N_per_m']:.4g} N/m, Kd = {mark['Kd_N_s_per_m']:.4g} N s/m "
+                      f"({'stable' if mark['stable'] else 'unstable'})")
+    if vehicle is not None:
+        top = ax.secondary_xaxis("top", functions=(lambda b1: vehicle.controller(b1, 0.0)[0],
+                                                   lambda kp: kp / vehicle.controller(1.0, 0.0)[0]))
+        top.set_xlabel("Kp (N/m, the car's units)", fontsize=8)
+        right = ax.secondary_yaxis("right", functions=(lambda b2: vehicle.controller(0.0, b2)[1],
+                                                       lambda kd: kd / vehicle.controller(0.0, 1.0)[1]))
+        right.set_ylabel("Kd (N s/m, the car's units)", fontsize=8)
+        fig.subplots_adjust(top=0.8)
     ax.legend(fontsize=7, loc="lower right")
     m = hopf_chart.model
     what = (f"{m.spec.name}, τ = {m.tau:g}" if m.declared else
             f"τ = {m.tau:g}, λ = {m.lam:.4g}, α = {m.alpha:.4g}, β = {m.beta:.4g}")
-    ax.set_title(f"Hopf criticality, {what}, "
+    delay = "" if vehicle is None else f" (delay {1000 * vehicle.seconds(m.tau):.4g} ms)"
+    ax.set_title(f"Hopf criticality, {what}{delay}, "
                  f"sign {m.feedback_sign:+d}\n(thick: where the origin itself loses stability; "
                  "green: stable)", fontsize=9)
     return fig

@@ -101,8 +101,12 @@ def tau_response(tr, model):
     return fig
 
 
-def roots(res, model):
-    """The rightmost characteristic roots in the complex plane, with the imaginary axis."""
+def roots(res, model, vehicle=None):
+    """The rightmost characteristic roots in the complex plane, with the imaginary axis.
+
+    ``vehicle``: a :class:`qcar.vehicle.Vehicle`; the car's units (Re μ in 1/s on top, Im μ in Hz on the right, by
+    its maps) are then drawn beside the model's.
+    """
     fig, ax = new_figure(figsize=(5.6, 4.8))
     z = np.asarray(res.roots)
     ax.axvline(0, color="0.5", lw=0.8)
@@ -110,6 +114,14 @@ def roots(res, model):
     ax.set_xlabel("Re μ")
     ax.set_ylabel("Im μ")
     ax.grid(alpha=0.3)
+    if vehicle is not None:
+        ax.set_xlabel("Re μ (model units)")
+        ax.set_ylabel("Im μ (model units)")
+        top = ax.secondary_xaxis("top", functions=(vehicle.per_s, lambda r: r / vehicle.per_s(1.0)))
+        top.set_xlabel("growth rate (1/s, the car's units)", fontsize=8)
+        right = ax.secondary_yaxis("right", functions=(vehicle.hz, vehicle.model_frequency))
+        right.set_ylabel("frequency (Hz, the car's units)", fontsize=8)
+        fig.subplots_adjust(top=0.8)
     verdict = "unstable" if np.any(z.real > 0) else "stable"
     if getattr(model, "declared", False):
         ax.set_title(f"rightmost characteristic roots: the origin is {verdict}\n{model_line(model)}", fontsize=8)
