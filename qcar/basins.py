@@ -429,17 +429,72 @@ def basin_measures(safe, window=None, *, box_sizes=None, separations=None) -> di
     # the boundary-pixel set is two pixels thick at s = 1, so its fit starts at s = 2
     keep = s_set >= 2 if np.count_nonzero(s_set >= 2) >= 3 else np.ones(s_set.size, dtype=bool)
     out["dimension_boundary"] = _fit(s_set[keep], bd[keep], -1, unit, "boundary")
+    out["uncertainty_exponent"] = _uncertainty_exponent(safe, unit, separations)
+    return out
+
+
+def _uncertainty_exponent(arr, unit, separations=None) -> dict:
+    """The MGOY fit of the fraction of pixels whose outcome differs from one ``k`` pixels away (any labels: a
+    boolean basin or k outcomes), with ``dimension`` = 2 - value."""
+    n = arr.shape[0]
     if separations is None:  # the default box sizes that leave a core of tested pixels
         separations = [k for k in _default_sizes(n) if 2 * k < n]
     seps = [check.integer_at_least("separation", k, 1) for k in separations]
     if 2 * max(seps) >= n:
         raise InputError(f"separations must be < N/2 = {n / 2:g} pixels, got {max(seps)}")
-    frac = [_uncertain_fraction(safe, k, max(seps)) for k in seps]
+    frac = [_uncertain_fraction(arr, k, max(seps)) for k in seps]
     ue = _fit(seps, frac, +1, unit, "uncertainty exponent")
     ue["dimension"] = 2.0 - ue["value"]
     ue["dimension_ci"] = [2.0 - ue["ci"][1], 2.0 - ue["ci"][0]]
-    out["uncertainty_exponent"] = ue
-    return out
+    return ue
+
+
+MAX_OUTCOMES = 64
+"""Most distinct outcomes :func:`outcome_measures` takes (each gets its own basin's measures)."""
+
+
+def outcome_measures(labels, window=None) -> dict:
+    """The measures of a grid of initial states labelled by k outcomes (attractors, escapes by side, ...).
+
+    Each outcome's basin is measured against the others by :func:`basin_measures` (its area fraction, the
+    box-counting dimensions of the basin and of its boundary, its uncertainty exponent); the uncertainty
+    exponent of the whole labelling counts a pixel uncertain when its outcome differs from one ε away, whichever
+    the two outcomes are (MGOY for several basins).
+
+    Parameters
+    ----------
+    labels : array_like of int, shape (N, N), N >= 8
+        One integer outcome per initial state, as :func:`basin_entropy` takes them.
+    window : (y1min, y1max, y2min, y2max), optional
+        Only to express fit ranges in window units.
+
+    Returns
+    -------
+    dict
+        ``outcomes`` (k), ``labels`` (the distinct values, increasing), ``basins``: one
+        ``{label, fraction, dimension_set, dimension_boundary, uncertainty_exponent}`` per label (the flat form
+        of :func:`summary`), ``uncertainty_exponent`` (of the labelling), ``grid``.
+    """
+    lab = _as_labels(labels)
+    n = check.integer_at_least("grid", lab.shape[0], 8)
+    values = np.unique(lab)
+    if values.size > MAX_OUTCOMES:
+        raise InputError(f"labels hold {values.size} distinct outcomes, more than {MAX_OUTCOMES}; a basin array "
+                         "labels each initial state by its attractor or escape")
+    unit = None
+    if window is not None:
+        win = _window(window)
+        unit = (win[1] - win[0]) / (n - 1)
+    rows = []
+    for v in values:
+        one = summary(basin_measures(lab == v, window))
+        rows.append({"label": int(v), "fraction": one["safe_fraction"], "dimension_set": one["dimension_safe_set"],
+                     "dimension_boundary": one["dimension_boundary"],
+                     "uncertainty_exponent": one["uncertainty_exponent"]})
+    ue = _uncertainty_exponent(lab, unit)
+    flat = {k: ue[k] for k in ("value", "ci", "fit_range", "r2", "dimension", "dimension_ci")}
+    return {"outcomes": int(values.size), "labels": [int(v) for v in values], "basins": rows,
+            "uncertainty_exponent": flat, "grid": n}
 
 
 def uncertainty_exponent_sampled(model: Model, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS,
