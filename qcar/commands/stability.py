@@ -239,7 +239,7 @@ def run_chart(args):
 
         mark = (model.b1, model.b2) if ("b1" in vars(args) or "b2" in vars(args) or args.vehicle) else None
         title = f"Stability chart of {model.spec.name}" if model.declared else "Stability chart of Eq. (9)"
-        save_figure(draw_charts(charts, title=title, mark=mark), png)
+        save_figure(draw_charts(charts, title=title, mark=mark, vehicle=car), png)
         note(f"wrote {png}")
     if args.json:
         out = [ch.to_json() for ch in charts]

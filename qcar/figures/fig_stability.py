@@ -119,13 +119,30 @@ def _labelled(ax, ch):
     ax.set_title(f"τ = {ch.tau:g}: spectral check {checked['agree']}/{checked['points']} agree", fontsize=10)
 
 
-def draw_charts(charts, title="Stability chart of Eq. (9)", mark=None):
+def _controller_axes(ax, vehicle):
+    """The gains as a car's controller on the opposite axes: Kp (N/m) on top, Kd (N s/m) on the right (the inverse
+    of its control map, ``qcar.vehicle.Vehicle.controller``)."""
+    top = ax.secondary_xaxis("top", functions=(lambda b1: vehicle.controller(b1, 0.0)[0],
+                                               lambda kp: kp / vehicle.controller(1.0, 0.0)[0]))
+    top.set_xlabel("Kp (N/m, the car's units)", fontsize=8)
+    right = ax.secondary_yaxis("right", functions=(lambda b2: vehicle.controller(0.0, b2)[1],
+                                                   lambda kd: kd / vehicle.controller(0.0, 1.0)[1]))
+    right.set_ylabel("Kd (N s/m, the car's units)", fontsize=8)
+    for side in (top, right):
+        side.tick_params(labelsize=7)
+    ax.figure.subplots_adjust(top=0.8)        # the title above the top axis's label
+
+
+def draw_charts(charts, title="Stability chart of Eq. (9)", mark=None, vehicle=None):
     """One overlay panel of the stable sets of ``charts`` (for ``qcar stability chart --png``).
 
-    ``mark``: a gain pair (b1, b2) to mark, e.g. a car's own controller.
+    ``mark``: a gain pair (b1, b2) to mark, e.g. a car's own controller. ``vehicle``: a
+    :class:`qcar.vehicle.Vehicle`, whose controller's units (Kp, Kd) are drawn beside the gains.
     """
     fig, ax = new_figure(figsize=(6.4, 5.6))
     _overlay(ax, charts)
+    if vehicle is not None:
+        _controller_axes(ax, vehicle)
     if mark is not None:
         star, = ax.plot([mark[0]], [mark[1]], "k*", ms=12)
         old = ax.get_legend()
@@ -237,13 +254,7 @@ def draw_criticality(hopf_chart, chart, vehicle=None, mark=None):
                 label=f"the car: Kp = {mark['Kp_N_per_m']:.4g} N/m, Kd = {mark['Kd_N_s_per_m']:.4g} N s/m "
                       f"({'stable' if mark['stable'] else 'unstable'})")
     if vehicle is not None:
-        top = ax.secondary_xaxis("top", functions=(lambda b1: vehicle.controller(b1, 0.0)[0],
-                                                   lambda kp: kp / vehicle.controller(1.0, 0.0)[0]))
-        top.set_xlabel("Kp (N/m, the car's units)", fontsize=8)
-        right = ax.secondary_yaxis("right", functions=(lambda b2: vehicle.controller(0.0, b2)[1],
-                                                       lambda kd: kd / vehicle.controller(0.0, 1.0)[1]))
-        right.set_ylabel("Kd (N s/m, the car's units)", fontsize=8)
-        fig.subplots_adjust(top=0.8)
+        _controller_axes(ax, vehicle)
     ax.legend(fontsize=7, loc="lower right")
     m = hopf_chart.model
     what = (f"{m.spec.name}, τ = {m.tau:g}" if m.declared else

@@ -194,6 +194,28 @@ def test_continuation_car_ranges_are_refused_before_any_work(argv, words, linear
     assert len(err) == 1 and words in err[0], err
 
 
+def test_critical_force_as_a_road_amplitude_at_its_frequency(linear_car, capsys, monkeypatch):
+    """The search itself (tens of seconds, and the linear car has no cusp) is replaced by a fixed fold at Ω = 1.2,
+    F0 = 0.1, amplitude 0.05 m: what is tested is the car's side, the --f-range it searched (2π f/ω_n) and the fold
+    in Hz, mm and the road amplitude F0/Ω² it is."""
+    from qcar.orbits import responses
+
+    car = _si(linear_car)
+    seen = {}
+
+    def fold(model, kind, omega_range=None, **kw):
+        seen["omega_range"] = omega_range
+        return SimpleNamespace(F_critical=0.1, omega=1.2, amplitude=0.05, type="cusp")
+
+    monkeypatch.setattr(responses, "critical_force", fold)
+    d = _json(capsys, ["continuation", "critical-force", "--vehicle", str(linear_car), "--f-range", "1", "2",
+                       "--json"])
+    assert seen["omega_range"] == pytest.approx([2 * math.pi * f / car.wn for f in (1, 2)], rel=1e-12)
+    assert d["frequency_hz"] == pytest.approx(1.2 * car.wn / (2 * math.pi), rel=1e-12)
+    assert d["road_amplitude_mm"] == pytest.approx(1000 * 0.1 / 1.2**2, rel=1e-12)
+    assert d["amplitude_mm"] == pytest.approx(50.0) and d["F_critical"] == 0.1
+
+
 # ------------------------------------------------------------------ stability
 
 def _characteristic(car, s):
@@ -250,11 +272,27 @@ def test_hopf_points_in_hz_and_newtons_mark_the_car(capsys, tmp_path):
     assert "Hz)" in text and "the car: Kp = 5000 N/m, Kd = 600 N s/m" in text and "delay 30 ms" in text
 
 
-def test_chart_delay_in_ms(capsys):
+def test_chart_delay_in_ms_and_gains_in_newtons(capsys, tmp_path):
+    """The chart's delay in ms; its figure's top and right axes read Kp = b1 k1 and Kd = b2 √(k1 M)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from qcar.figures import fig_stability
+
     path = VEHICLES / "softening.toml"
-    d = _json(capsys, ["stability", "chart", "--vehicle", str(path), "--grid", "11", "--spectral-grid", "0",
-                       "--json"])
-    assert d["charts"][0]["delay_ms"] == pytest.approx(1000 * _si(path).control["delay"], rel=1e-12)
+    car = _si(path)
+    drawn = []
+    real = fig_stability.draw_charts
+    with pytest.MonkeyPatch.context() as mp:      # keep the figure the command draws, to read its axes
+        mp.setattr(fig_stability, "draw_charts", lambda *a, **kw: drawn.append(real(*a, **kw)) or drawn[-1])
+        d = _json(capsys, ["stability", "chart", "--vehicle", str(path), "--grid", "11", "--spectral-grid", "0",
+                           "--json", "--png", str(tmp_path / "chart.png")])
+    assert d["charts"][0]["delay_ms"] == pytest.approx(1000 * car.control["delay"], rel=1e-12)
+    ax = drawn[0].axes[0]
+    top, right = ax.child_axes                     # the secondary axes span the gains' range in N/m and N s/m
+    assert "Kp (N/m" in top.get_xlabel() and "Kd (N s/m" in right.get_ylabel()
+    assert top.get_xlim() == pytest.approx([b1 * car.k1 for b1 in ax.get_xlim()], rel=1e-12)
+    assert right.get_ylim() == pytest.approx([b2 * math.sqrt(car.k1 * car.M) for b2 in ax.get_ylim()], rel=1e-12)
 
 
 # ------------------------------------------------------------------ the basin's legend
