@@ -55,6 +55,11 @@ def register(sub):
     pf.add_argument("--f-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
                     help="road frequencies in Hz, 0 < LO < HI (the car's units, with --vehicle; instead of "
                          "--omega-range)")
+    pf.add_argument("--road", action="store_true",
+                    help="follow the --vehicle file's road: F0 = A Omega^2 at every frequency, A its [road] A (a road "
+                         "of fixed amplitude, as qcar report's periodic orbits), instead of F0 held fixed")
+    pf.add_argument("--road-amplitude-mm", type=finite_float, default=None, metavar="MM",
+                    help="as --road, with a road of this amplitude (mm; with --vehicle)")
     _search_options(pf)
     add_model_options(pf, _FIELDS + ("F0",), required=("F0",), declared=True)
     add_output_options(pf, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
@@ -132,10 +137,14 @@ def run_response(args):
         lo, hi = check.interval("--omega-range", *args.omega_range)
         if lo <= 0:
             raise InputError(f"--omega-range must lie in Omega > 0, got [{lo:g}, {hi:g}]")
+        road = _road(args, car)
+        if road is not None:           # the start's forcing, where a car without [road] would leave F0 unset
+            args.F0 = float(car.forcing(road, lo))
         model = model_from_args(args, Omega=lo)
-        model.replace(Omega=hi)                     # both ends are coefficients Eq. (5) can have
+        model.replace(Omega=hi, **({} if road is None else {"F0": car.forcing(road, hi)}))   # both ends are valid
         solve, key = frequency_response, "omega"
     else:
+        road = None
         if args.A_range is not None:                 # the road amplitudes (mm) at the frequency: F0 = A Omega^2
             a_lo, a_hi = check.interval("--A-range", *args.A_range)
             omega = model_from_args(args).Omega
@@ -160,16 +169,21 @@ def run_response(args):
     bar = _bar()
     try:
         resp = solve(model, args.resonance, lo, hi, density=density, seeds=seeds, simulate=simulate,
-                     progress=lambda bp: bar.update(1))
+                     progress=lambda bp: bar.update(1), **({} if road is None else {"road_amplitude": road}))
     finally:
         bar.close()
     pts = resp.points()
     cols = (key, "amplitude", "max_abs_y1", "stable", "floquet_max_abs", "bifurcation", "branch", "multiple",
             "residual")
+    if road is not None:            # F0 follows the road along the range: each point's own
+        for q in pts:
+            q["F0"] = float(car.forcing(road, q["omega"]))
+        cols += ("F0",)
     if car is not None:
         for q in pts:
             q.update(_car_point(car, q["omega"] if key == "omega" else model.Omega,
-                                model.F0 if key == "omega" else q["F0"], q["amplitude"], q["max_abs_y1"]))
+                                model.F0 if key == "omega" and road is None else q["F0"], q["amplitude"],
+                                q["max_abs_y1"]))
         cols += _CAR_COLUMNS
     if csv is not None:
         from qcar.io import write_csv
@@ -179,7 +193,7 @@ def run_response(args):
         from qcar.figures import save_figure
         from qcar.figures.fig_orbits import response_figure
 
-        save_figure(response_figure(resp, vehicle=car), png)
+        save_figure(response_figure(resp, vehicle=car, road_amplitude=road), png)
     branches = [{"points": len(b.points), "closed": b.closed, "end": b.end} for b in resp.branches]
     note(f"{len(resp.branches)} branch(es), {len(pts)} points, seeds {resp.seeds}, "
          f"largest residual of Eq. (5) {resp.residual_max:.2g}")
@@ -187,7 +201,7 @@ def run_response(args):
         print_json({"points": pts, "residual_max": resp.residual_max, "branches": branches})
         return 0
     if car is not None:
-        _car_table(pts, key, model)
+        _car_table(pts, key, model, road)
     else:
         say(f"{'branch':>6} {key:>12} {'amplitude':>14} {'max|y1|':>12} {'stable':>6} {'max|mu|':>10}  bifurcation")
         for q in pts:
@@ -241,10 +255,34 @@ def _car_point(car, omega, F0, amplitude, max_abs_y1) -> dict:
             "road_amplitude_mm": car.mm(car.road_amplitude(F0, omega))}
 
 
-def _car_table(pts, key, model) -> None:
+def _road(args, car):
+    """The road amplitude (m) a frequency response follows (F0 = A Omega^2 along it), or None for a fixed F0:
+    ``--road-amplitude-mm``, else with ``--road`` the vehicle file's [road] A."""
+    from qcar.errors import InputError
+
+    if args.road_amplitude_mm is None and not args.road:
+        return None
+    flag = "--road-amplitude-mm" if args.road_amplitude_mm is not None else "--road"
+    if car is None:
+        raise InputError(f"{flag} follows a car's road: give --vehicle FILE (or a fixed --F0)")
+    if "F0" in vars(args):
+        raise InputError(f"give one of --F0 (held fixed) and {flag} (F0 = A Omega^2 along the range)")
+    if args.road_amplitude_mm is not None:
+        if not args.road_amplitude_mm > 0:
+            raise InputError(f"--road-amplitude-mm must be > 0, got {args.road_amplitude_mm:g}")
+        return args.road_amplitude_mm / 1000.0
+    if not car.has_road:
+        raise InputError(f"--road follows the vehicle file's [road], which {car.source or 'it'} does not have; "
+                         "give --road-amplitude-mm")
+    return abs(car.A)
+
+
+def _car_table(pts, key, model, road=None) -> None:
     """The points with the car's units beside the model's, the header saying which is which."""
     fixed = (f"F0 = {model.F0:.6g} held along the range (the road amplitude A = F0/Omega^2 falls as the frequency "
              "rises)" if key == "omega" else f"Omega = {model.Omega:.6g}")
+    if road is not None:
+        fixed = f"a road of A = {1000 * road:.6g} mm: F0 = A Omega^2 along the range"
     say(f"model units: {key}, amplitude and max|y1| (m); the car's units: Hz, mm; {fixed}")
     say(f"{'branch':>6} {key:>12} {'f (Hz)':>10} {'amplitude':>14} {'(mm)':>10} {'max|y1|':>12} {'(mm)':>10} "
         f"{'road A (mm)':>11} {'stable':>6} {'max|mu|':>10}  bifurcation")

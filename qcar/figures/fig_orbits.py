@@ -74,18 +74,19 @@ def _draw_theory(ax, x, r, stable, colour, label):
         ax.plot(x, np.where(~stable[:, j], r[:, j], np.nan), "--", color=colour, lw=0.9)
 
 
-def response_figure(response, vehicle=None):
+def response_figure(response, vehicle=None, road_amplitude=None):
     """The ``--png`` of ``qcar continuation``: every branch, and the multiple-scales ones for a frequency response.
 
     ``vehicle``: a :class:`qcar.vehicle.Vehicle`; the car's units (Hz or the road amplitude in mm on top, mm on the
-    right, by its maps) are then drawn beside the model's.
+    right, by its maps) are then drawn beside the model's. ``road_amplitude``: the road (m) a frequency response
+    followed (F0 = A Ω² along it; the multiple-scales overlay, which holds F0, is then left out).
     """
     from qcar import resonance as theory
 
     fig, ax = new_figure(figsize=(7.0, 4.8))
     kind = response.kind
     draw_branches(ax, response, "black", "exact (continuation)")
-    if response.parameter == "Omega":
+    if response.parameter == "Omega" and road_amplitude is None:
         Om = np.linspace(response.lo, response.hi, 801)
         try:
             fr = theory.frequency_response(kind, theory.detuning(kind, Om), response.model,
@@ -93,6 +94,8 @@ def response_figure(response, vehicle=None):
             _draw_theory(ax, Om, fr.r, fr.stable, "tab:red", "multiple scales")
         except Exception:          # noqa: BLE001 - the overlay is optional (e.g. Ω = 1 inside a hard resonance)
             pass
+        ax.set_xlabel("Ω")
+    elif response.parameter == "Omega":
         ax.set_xlabel("Ω")
     else:
         ax.set_xlabel("$F_0$")
@@ -106,6 +109,8 @@ def response_figure(response, vehicle=None):
     m = response.model
     varied = "Ω" if response.parameter == "Omega" else "F0"
     fixed = f"F0 = {m.F0:.4g}" if varied == "Ω" else f"Ω = {m.Omega:.4g}"
+    if road_amplitude is not None:
+        fixed = f"a road of {1000 * road_amplitude:.4g} mm: F0 = A Ω²"
     if vehicle is not None:
         _car_axes(ax, response, vehicle)
     if m.declared:

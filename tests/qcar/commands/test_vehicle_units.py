@@ -153,6 +153,19 @@ def test_frequency_response_in_hz_and_mm_is_the_base_excitation_response(linear_
     assert png.stat().st_size > 10_000
 
 
+def test_frequency_response_following_the_road(linear_car, capsys):
+    """--road: F0 = A Ω² along the range with the file's A = 10 mm, so every point is the textbook response to that
+    one road (the transmissibility of relative motion, rising to A itself well above resonance)."""
+    car = _si(linear_car)
+    d = _json(capsys, ["continuation", "frequency-response", "--vehicle", str(linear_car), "--f-range", "0.8", "4",
+                       "--road", "--density", "8", "--seeds", "3", "--simulate", "0", "--json"])
+    A_mm = 1000 * car.road["A"]
+    for q in d["points"]:
+        assert q["road_amplitude_mm"] == pytest.approx(A_mm, rel=1e-12)
+        assert q["F0"] == pytest.approx(car.road["A"] * (2 * math.pi * q["frequency_hz"] / car.wn) ** 2, rel=1e-12)
+        assert q["amplitude_mm"] == pytest.approx(_base_excitation_mm(car, A_mm, q["frequency_hz"]), rel=1e-6)
+
+
 def test_force_response_over_road_amplitudes_in_mm(linear_car, capsys):
     """--A-range in mm at --frequency-hz: the points span the road amplitudes, all at that frequency, and the
     linear car's amplitude is the textbook response to each."""
@@ -186,9 +199,15 @@ def test_continuation_text_says_which_units(linear_car, capsys):
     ("force-response --A-range 1 2 --frequency-hz 1 --omega 1 --vehicle CAR", "one of"),
     ("force-response --A-range 1 2 --frequency-hz -1 --vehicle CAR", "> 0"),
     ("critical-force --f-range 1 2", "--vehicle"),
+    ("frequency-response --omega-range 0.5 1 --road", "--vehicle"),
+    ("frequency-response --f-range 1 2 --road --F0 0.1 --vehicle CAR", "one of --F0"),
+    ("frequency-response --f-range 1 2 --road-amplitude-mm -1 --vehicle CAR", "> 0"),
+    ("frequency-response --f-range 1 2 --road --vehicle NOROAD", "[road]"),
 ])
-def test_continuation_car_ranges_are_refused_before_any_work(argv, words, linear_car, capsys):
-    argv = [str(linear_car) if a == "CAR" else a for a in argv.split()]
+def test_continuation_car_ranges_are_refused_before_any_work(argv, words, linear_car, capsys, tmp_path):
+    no_road = tmp_path / "no_road.toml"
+    no_road.write_text(LINEAR_CAR.split("[road]")[0])
+    argv = [{"CAR": str(linear_car), "NOROAD": str(no_road)}.get(a, a) for a in argv.split()]
     assert main(["continuation", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
