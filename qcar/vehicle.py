@@ -164,7 +164,7 @@ class Vehicle:
         return seconds * float(_gen_model.dimensionless_control(self.M, self.k1, 0.0, 0.0, 1.0)[2])
 
     def rad_per_s(self, frequency):
-        """A model angular frequency (Ω, a root's Im μ, a Hopf ω) in rad/s: Ω0 = Ω/(the forcing map's Ω per rad/s)."""
+        """A model angular frequency (Ω, a root's Im μ, a Hopf ω) in rad/s: Ω over the forcing map's Ω per rad/s."""
         return frequency / float(_gen_model.dimensionless_forcing(self.M, self.k1, 0.0, 1.0)[0])
 
     def hz(self, frequency):

@@ -41,7 +41,8 @@ def register(sub):
                         "lam >= 0 and for a --model; a non-finite state always escapes); an escaped trajectory has no "
                         "exponent")
     add_output_options(p, json_schema='{"lyapunov_max", "ci": [lo, hi], "escaped", "escape_time", '
-                                      '"block_exponents", "transient", "t_end", "step", "renormalize", "y1", "y2"; with --vehicle also '
+                                      '"block_exponents", "transient", "t_end", "step", "renormalize", "y1", "y2"; '
+                                      'with --vehicle also '
                                       '"exponent_per_s", "ci_per_s", "block_exponents_per_s", "transient_s", '
                                       '"time_s", "escape_time_s"}')
     add_limit_options(p)

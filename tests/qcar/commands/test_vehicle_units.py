@@ -117,7 +117,8 @@ def test_lyapunov_exponent_per_second_is_the_cars_decay_rate(capsys):
     assert d["exponent_per_s"] == pytest.approx(-car.C1 / (2 * car.M), rel=0.02)
     assert d["exponent_per_s"] == pytest.approx(car.wn * d["lyapunov_max"], rel=1e-12)
     assert d["ci_per_s"] == pytest.approx([car.wn * v for v in d["ci"]], rel=1e-12)
-    assert d["time_s"] == pytest.approx(d["t_end"] / car.wn) and d["transient_s"] == pytest.approx(d["transient"] / car.wn)
+    assert d["time_s"] == pytest.approx(d["t_end"] / car.wn)
+    assert d["transient_s"] == pytest.approx(d["transient"] / car.wn)
     assert main(["lyapunov", "--vehicle", str(path), "--F0", "0", "--b1", "0", "--b2", "0", "--y1", "1e-4",
                  "--y2", "0", "--t-end", "40"]) == 0
     text = capsys.readouterr().out.splitlines()
