@@ -190,6 +190,23 @@ def car_of(args):
     return vehicle_of(args) if getattr(args, "vehicle", None) is not None else None
 
 
+def end_time(args, car) -> None:
+    """Set ``args.t_end`` (model time) from exactly one of ``--t-end`` and ``--t-end-s`` (the car's seconds, by its
+    time map); refused before any work otherwise."""
+    from qcar.errors import InputError
+
+    if (args.t_end is None) == (args.t_end_s is None):
+        raise InputError("give one of --t-end (model time) and --t-end-s (seconds, with --vehicle)")
+    if args.t_end_s is not None:
+        if car is None:
+            raise InputError("--t-end-s is in the car's seconds: give --vehicle FILE, or --t-end in model time")
+        if not args.t_end_s > 0:
+            raise InputError(f"--t-end-s must be > 0 s, got {args.t_end_s:g}")
+        args.t_end = car.model_time(args.t_end_s)
+    if not args.t_end > 0:
+        raise InputError(f"--t-end must be > 0, got {args.t_end:g}")
+
+
 def warn_unit_slips(vehicle) -> None:
     """Each of ``qcar.vehicle.unit_slips(vehicle)`` as one warning line on stderr."""
     from qcar.vehicle import unit_slips

@@ -1,8 +1,8 @@
 """``qcar lyapunov``: the largest Lyapunov exponent of one trajectory of Eq. (5), or of a declared model
 (``--model FILE``), by qcar.lyapunov."""
 
-from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, finite_float,
-                                   integer, model_from_args, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, end_time,
+                                   finite_float, integer, model_from_args, print_json, say)
 from qcar.conventions import DEFAULT_STEP, ESCAPE_FACTOR
 
 # qcar.lyapunov's defaults, written here because importing it (numba) to build the parser is what
@@ -24,7 +24,9 @@ def register(sub):
                     "also in 1/s of the car's time.")
     p.add_argument("--y1", type=finite_float, required=True, help="initial displacement y1(0)")
     p.add_argument("--y2", type=finite_float, required=True, help="initial velocity y2(0)")
-    p.add_argument("--t-end", type=finite_float, required=True, help="run length (> 0)")
+    p.add_argument("--t-end", type=finite_float, default=None, help="run length (> 0, model units t = omega T)")
+    p.add_argument("--t-end-s", type=finite_float, default=None, metavar="SECONDS",
+                   help="run length in seconds of the car's time (with --vehicle; instead of --t-end)")
     add_model_options(p, declared=True)
     g = p.add_argument_group("method")
     g.add_argument("--transient", type=finite_float, default=None,
@@ -53,6 +55,8 @@ def run(args):
     from qcar.lyapunov import largest_lyapunov
 
     model = model_from_args(args)
+    car = car_of(args)
+    end_time(args, car)
     res = largest_lyapunov(model, args.y1, args.y2, args.t_end, transient=args.transient, blocks=args.blocks,
                            renormalize=args.renormalize, step=args.step, escape_radius=args.escape, progress=True)
     out = {"lyapunov_max": float(res.exponent[0]), "ci": [float(v) for v in res.ci[0]],
@@ -60,7 +64,6 @@ def run(args):
            "block_exponents": [float(v) for v in res.block_exponents[0]], "transient": res.transient,
            "t_end": res.t_end, "step": res.step, "renormalize": res.renormalize,
            "y1": float(res.y1[0]), "y2": float(res.y2[0])}
-    car = car_of(args)
     if car is not None:           # an exponent is a rate per unit of model time: x (t per second) gives 1/s
         out.update(exponent_per_s=car.per_s(out["lyapunov_max"]), ci_per_s=[car.per_s(v) for v in out["ci"]],
                    block_exponents_per_s=[car.per_s(v) for v in out["block_exponents"]],

@@ -1,7 +1,7 @@
 """``qcar simulate``: one trajectory of Eq. (5) by qcar.dde (RK4, exact constant delay)."""
 
-from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, finite_float,
-                                   model_from_args, output_paths, print_json, say)
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, end_time,
+                                   finite_float, model_from_args, output_paths, print_json, say)
 from qcar.conventions import DEFAULT_STEP
 
 MAX_ROWS = 2_000_000
@@ -43,16 +43,7 @@ def run(args):
     params = model_from_args(args)
     car = car_of(args)
     csv, png = output_paths(args)
-    if (args.t_end is None) == (args.t_end_s is None):
-        raise InputError("give one of --t-end (model time) and --t-end-s (seconds, with --vehicle)")
-    if args.t_end_s is not None:
-        if car is None:
-            raise InputError("--t-end-s is in the car's seconds: give --vehicle FILE, or --t-end in model time")
-        if not args.t_end_s > 0:
-            raise InputError(f"--t-end-s must be > 0 s, got {args.t_end_s:g}")
-        args.t_end = car.model_time(args.t_end_s)
-    if not args.t_end > 0:
-        raise InputError(f"--t-end must be > 0, got {args.t_end:g}")
+    end_time(args, car)
     times = None
     if csv is not None or png is not None:
         h, _ = dde.grid_step(params.tau, args.step)

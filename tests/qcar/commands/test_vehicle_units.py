@@ -120,9 +120,11 @@ def test_lyapunov_exponent_per_second_is_the_cars_decay_rate(capsys):
     assert d["time_s"] == pytest.approx(d["t_end"] / car.wn)
     assert d["transient_s"] == pytest.approx(d["transient"] / car.wn)
     assert main(["lyapunov", "--vehicle", str(path), "--F0", "0", "--b1", "0", "--b2", "0", "--y1", "1e-4",
-                 "--y2", "0", "--t-end", "40"]) == 0
+                 "--y2", "0", "--t-end-s", "5"]) == 0
     text = capsys.readouterr().out.splitlines()
     assert len(text) == 2 and "(model units)" in text[0] and "1/s" in text[1] and "(the car's units)" in text[1]
+    assert ", 5] s (the car's units)" in text[1]                   # 5 s of the car's time: t = 5 ω_n
+    assert f", {5 * car.wn:g}]" in text[0] or f", {5 * car.wn:.6g}]" in text[0]
 
 
 # ------------------------------------------------------------------ continuation
