@@ -24,23 +24,49 @@ def model_line(model) -> str:
             f"sign {model.feedback_sign:+d}")
 
 
-def trajectory(t, y1, y2, model, escaped_at=None):
-    """Time series y(t) and the phase plane (y, ẏ) of one simulated trajectory."""
+def car_line(vehicle) -> str:
+    """`` for the car of FILE`` (the vehicle file's name), for a title; empty without a car or its file."""
+    if vehicle is None or not vehicle.source:
+        return ""
+    from pathlib import Path
+
+    return f" for the car of {Path(vehicle.source).name}"
+
+
+def trajectory(t, y1, y2, model, escaped_at=None, vehicle=None):
+    """Time series y(t) and the phase plane (y, ẏ) of one simulated trajectory.
+
+    ``vehicle``: a :class:`qcar.vehicle.Vehicle` whose units (s, mm, mm/s, by its maps) the axes are drawn in,
+    the model time t = ω T on the top axis.
+    """
     fig, (a, b) = new_figure(1, 2, figsize=(12.0, 4.4))
-    a.plot(t, y1, lw=0.9, color="C0")
-    a.set_xlabel("$t$ (dimensionless, $t = \\omega T$)")
-    a.set_ylabel("$y_1 = y$")
+    if vehicle is None:
+        x, u, w = t, y1, y2
+    else:
+        x, u, w = vehicle.seconds(t), vehicle.mm(y1), vehicle.mm_per_s(y2)
+    a.plot(x, u, lw=0.9, color="C0")
     a.grid(alpha=0.3)
-    b.plot(y1, y2, lw=0.7, color="C0")
-    b.plot(y1[:1], y2[:1], "o", color="C2", ms=5, label="start")
-    b.plot(y1[-1:], y2[-1:], "s", color="C3", ms=5, label="end" if escaped_at is None else "escape")
-    b.set_xlabel("$y_1$")
-    b.set_ylabel("$y_2 = \\dot y$")
+    b.plot(u, w, lw=0.7, color="C0")
+    b.plot(u[:1], w[:1], "o", color="C2", ms=5, label="start")
+    b.plot(u[-1:], w[-1:], "s", color="C3", ms=5, label="end" if escaped_at is None else "escape")
     b.grid(alpha=0.3)
     b.legend(fontsize=8)
-    note = "" if escaped_at is None else f", escaped at t = {escaped_at:.4g}"
+    if vehicle is None:
+        a.set_xlabel("$t$ (dimensionless, $t = \\omega T$)")
+        a.set_ylabel("$y_1 = y$")
+        b.set_xlabel("$y_1$")
+        b.set_ylabel("$y_2 = \\dot y$")
+        note = "" if escaped_at is None else f", escaped at t = {escaped_at:.4g}"
+    else:
+        a.set_xlabel("time T (s); top axis: model time $t = \\omega T$")
+        a.set_ylabel("y (mm)")
+        b.set_xlabel("y (mm)")
+        b.set_ylabel("dy/dT (mm/s)")
+        a.secondary_xaxis("top", functions=(vehicle.model_time, vehicle.seconds)).tick_params(labelsize=7)
+        fig.subplots_adjust(top=0.84)       # the suptitle above the top axis's labels
+        note = "" if escaped_at is None else f", escaped at T = {vehicle.seconds(escaped_at):.4g} s"
     what = "The declared model" if getattr(model, "declared", False) else "Eq. (5)"
-    fig.suptitle(f"{what} from one initial state{note}\n{model_line(model)}", fontsize=9)
+    fig.suptitle(f"{what} from one initial state{car_line(vehicle)}{note}\n{model_line(model)}", fontsize=9)
     return fig
 
 
@@ -82,9 +108,13 @@ def car_name(vehicle) -> str:
     return Path(vehicle.source).name if vehicle.source else "your car"
 
 
-def roots(res, model, title=None):
+def roots(res, model, title=None, vehicle=None):
     """The rightmost characteristic roots in the complex plane, with the imaginary axis (``title``: a first line,
-    e.g. naming the car)."""
+    e.g. naming the car).
+
+    ``vehicle``: a :class:`qcar.vehicle.Vehicle`; the car's units (Re μ in 1/s on top, Im μ in Hz on the right, by
+    its maps) are then drawn beside the model's.
+    """
     fig, ax = new_figure(figsize=(5.6, 4.8))
     z = np.asarray(res.roots)
     ax.axvline(0, color="0.5", lw=0.8)
@@ -92,6 +122,14 @@ def roots(res, model, title=None):
     ax.set_xlabel("Re μ")
     ax.set_ylabel("Im μ")
     ax.grid(alpha=0.3)
+    if vehicle is not None:
+        ax.set_xlabel("Re μ (model units)")
+        ax.set_ylabel("Im μ (model units)")
+        top = ax.secondary_xaxis("top", functions=(vehicle.per_s, lambda r: r / vehicle.per_s(1.0)))
+        top.set_xlabel("growth rate (1/s, the car's units)", fontsize=8)
+        right = ax.secondary_yaxis("right", functions=(vehicle.hz, vehicle.model_frequency))
+        right.set_ylabel("frequency (Hz, the car's units)", fontsize=8)
+        fig.subplots_adjust(top=0.8)
     verdict = "unstable" if np.any(z.real > 0) else "stable"
     if title:
         ax.set_title(f"{title}: the origin is {verdict}\nb1 = {model.b1:.4g}, b2 = {model.b2:.4g}, "
