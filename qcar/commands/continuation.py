@@ -40,13 +40,19 @@ def _search_options(p):
                    help="values of the range at which multiple-scales amplitudes are tried as starting orbits")
     p.add_argument("--simulate", type=integer, default=3,
                    help="values of the range at which long DDE runs are tried as starting orbits (0: none)")
-    p.add_argument("--follow", choices=("period-doubling",), default=None,
+    p.add_argument("--follow", choices=("period-doubling", "torus"), action="append", default=None,
                    help="period-doubling: at each period doubling, follow the period-2 orbits born there (branch "
                         "switching onto the -1 multiplier's eigenvector), from their first doubling the period-4 "
                         "ones, ... --doublings levels deep; the points gain period_multiple 2, 4, ..., and the "
-                        "ratios of successive doubling intervals are reported (Feigenbaum's 4.669 in a cascade)")
+                        "ratios of successive doubling intervals are reported (Feigenbaum's 4.669 in a cascade). "
+                        "torus: at each torus (Neimark-Sacker) point, the rotation number of its critical "
+                        "multipliers, and the response past it measured by simulation (its second frequency, "
+                        "whether it is quasi-periodic, its stroboscopic section). Repeatable")
     p.add_argument("--doublings", type=integer, default=2,
                    help="with --follow period-doubling: how many levels of doubling to follow (1-5)")
+    p.add_argument("--torus-png", metavar="FILE", default=None,
+                   help="with --follow torus: the stroboscopic section of the response past each torus point (the "
+                        "invariant circle of a quasi-periodic response)")
     p.add_argument("--cascade-png", metavar="FILE", default=None,
                    help="with --follow period-doubling: the stroboscopic bifurcation diagram (y at every forcing "
                         "period of each orbit against the parameter) beside long simulations")
@@ -78,7 +84,7 @@ def register(sub):
                                                   "marked) beside the multiple-scales branches",
                        json_schema=_SCHEMA % "omega")
     add_limit_options(pf)
-    pf.set_defaults(func=run_response, parameter="Omega", _outputs=("csv", "png", "cascade_png"))
+    pf.set_defaults(func=run_response, parameter="Omega", _outputs=("csv", "png", "cascade_png", "torus_png"))
     pF = sub2.add_parser("force-response", help="every branch of periodic orbits over a range of F0",
                          description="Every branch of periodic orbits for F0 in --F0-range at the forcing "
                                      "frequency --omega, in continuation order, with stability and "
@@ -96,7 +102,7 @@ def register(sub):
     add_output_options(pF, csv="every point", png="every branch (stable solid, unstable dashed, bifurcations "
                                                   "marked)", json_schema=_SCHEMA % "F0")
     add_limit_options(pF)
-    pF.set_defaults(func=run_response, parameter="F0", _outputs=("csv", "png", "cascade_png"))
+    pF.set_defaults(func=run_response, parameter="F0", _outputs=("csv", "png", "cascade_png", "torus_png"))
     pc = sub2.add_parser("critical-force", help="the exact critical force: where the folds of the frequency "
                                                 "response meet",
                          description="The smallest F0 at which the frequency response becomes multivalued: the "
@@ -145,7 +151,7 @@ def run_response(args):
     density = check.integer_at_least("--density", args.density, 4)
     seeds = check.integer_at_least("--seeds", args.seeds, 0)
     simulate = check.integer_at_least("--simulate", args.simulate, 0)
-    doublings, cascade_png = _follow(args)
+    doublings, cascade_png, tori, torus_png = _follow(args)
     if args.parameter == "Omega":
         lo, hi = check.interval("--omega-range", *args.omega_range)
         if lo <= 0:
@@ -183,7 +189,7 @@ def run_response(args):
     bar = _bar()
     try:
         resp = solve(model, args.resonance, lo, hi, density=density, seeds=seeds, simulate=simulate,
-                     progress=lambda bp: bar.update(1), doublings=doublings,
+                     progress=lambda bp: bar.update(1), doublings=doublings, tori=tori,
                      **({} if road is None else {"road_amplitude": road}))
     finally:
         bar.close()
@@ -209,6 +215,11 @@ def run_response(args):
         from qcar.figures.fig_cascade import cascade_figure
 
         save_figure(cascade_figure(resp), cascade_png)
+    if torus_png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.fig_cascade import torus_figure
+
+        save_figure(torus_figure(resp), torus_png)
     if png is not None:
         from qcar.figures import save_figure
         from qcar.figures.fig_orbits import response_figure
@@ -222,8 +233,18 @@ def run_response(args):
         note(f"period doublings at {key} = " + ", ".join(f"{x:.10g}" for x in c["doublings"])
              + ("; interval ratios " + ", ".join(f"{x:.4g}" for x in c["ratios"]) + " (Feigenbaum: 4.669)"
                 if c["ratios"] else ""))
+    tori_out = [{k: v for k, v in t.items() if k != "section"} for t in resp.tori]
+    for t in tori_out:
+        line = f"torus point at {key} = {t['at']:.10g}: rotation number {t['rotation_number']:.6g}"
+        if t["simulated_at"] is not None:
+            line += (f"; simulated at {t['simulated_at']:.6g}: " + ("escaped" if t["escaped"] else
+                     f"second frequency {t['secondary_frequency']:.6g} (ratio {t['frequency_ratio']:.6g} to Omega), "
+                     + ("quasi-periodic" if t["quasi_periodic"] else "not quasi-periodic")
+                     + f", {t['section_distinct_points']} distinct section points"))
+        note(line)
     if args.json:
-        print_json({"points": pts, "residual_max": resp.residual_max, "branches": branches, "cascades": cascades})
+        print_json({"points": pts, "residual_max": resp.residual_max, "branches": branches, "cascades": cascades,
+                    "tori": tori_out})
         return 0
     if car is not None:
         _car_table(pts, key, model, road)
@@ -237,25 +258,27 @@ def run_response(args):
 
 
 def _follow(args):
-    """(levels of doubling to follow, the --cascade-png path): (0, None) without --follow; checked before work."""
+    """(levels of doubling to follow, the --cascade-png path, whether to measure past torus points, the --torus-png
+    path), checked before work."""
     from qcar import limits
     from qcar import validation as check
     from qcar.errors import InputError
+    from qcar.io import writable_file
 
-    if args.follow is None:
-        if args.cascade_png is not None:
-            raise InputError("--cascade-png draws the period-doubling cascade: it goes with --follow period-doubling")
-        return 0, None
-    levels = check.integer_at_least("--doublings", args.doublings, 1)
-    if levels > limits.MAX_DOUBLINGS:
-        raise InputError(f"--doublings must be at most {limits.MAX_DOUBLINGS} (period {2 ** limits.MAX_DOUBLINGS} "
-                         f"orbits), got {levels}")
-    path = None
-    if args.cascade_png is not None:
-        from qcar.io import writable_file
-
-        path = writable_file(args.cascade_png, "--cascade-png")
-    return levels, path
+    follow = set(args.follow or ())
+    for flag, value, what in (("--cascade-png", args.cascade_png, "period-doubling"),
+                              ("--torus-png", args.torus_png, "torus")):
+        if value is not None and what not in follow:
+            raise InputError(f"{flag} draws what --follow {what} computes: it goes with --follow {what}")
+    levels = 0
+    if "period-doubling" in follow:
+        levels = check.integer_at_least("--doublings", args.doublings, 1)
+        if levels > limits.MAX_DOUBLINGS:
+            raise InputError(f"--doublings must be at most {limits.MAX_DOUBLINGS} (period "
+                             f"{2 ** limits.MAX_DOUBLINGS} orbits), got {levels}")
+    cascade = None if args.cascade_png is None else writable_file(args.cascade_png, "--cascade-png")
+    torus = None if args.torus_png is None else writable_file(args.torus_png, "--torus-png")
+    return levels, cascade, "torus" in follow, torus
 
 
 def _car_ranges(args):

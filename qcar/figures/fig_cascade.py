@@ -1,4 +1,5 @@
-"""The period-doubling cascade of a response (``qcar continuation … --follow period-doubling --cascade-png``).
+"""The period-doubling cascade of a response (``qcar continuation … --follow period-doubling --cascade-png``), and
+the section past its torus points (``--follow torus --torus-png``).
 
 The stroboscopic bifurcation diagram: y at every forcing period of each continued orbit (one value on a period-1
 orbit, P on a period-P one, and those of its mirror image for a symmetric model) against the continued coefficient,
@@ -73,4 +74,27 @@ def cascade_figure(response, simulated=None):
     ax.set_title("period-doubling cascade: stroboscopic section of the orbits"
                  + (f"; interval ratios {', '.join(f'{r:.4g}' for r in ratios)} (Feigenbaum 4.669)" if ratios else ""),
                  fontsize=9)
+    return fig
+
+
+def torus_figure(response):
+    """The stroboscopic section (y, y′ at every forcing period) of the response simulated past each torus point of
+    ``response`` (``Response.tori``), beside the unstable periodic orbit's own point."""
+    tori = [t for t in response.tori if t.get("simulated_at") is not None and not t.get("escaped")]
+    n = max(1, len(tori))
+    fig, axes = new_figure(1, n, figsize=(5.0 * n, 4.6), squeeze=False)
+    for ax, t in zip(axes[0], tori):
+        sec = t["section"]
+        ax.plot(sec[:, 0], sec[:, 1], ".", ms=2.5, color="C0", label=f"simulated at {response.parameter} = "
+                                                                     f"{t['simulated_at']:.5g}")
+        ax.set_xlabel("y at t = kT")
+        ax.set_ylabel("y' at t = kT")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        verdict = "quasi-periodic" if t["quasi_periodic"] else "not quasi-periodic"
+        ax.set_title(f"past the torus point at {t['at']:.5g}: rotation number {t['rotation_number']:.4f}\n"
+                     f"ω₂/Ω = {t['frequency_ratio']:.5f} ({verdict}; {t['section_distinct_points']} distinct "
+                     "points)", fontsize=8)
+    if not tori:
+        axes[0][0].set_title("no torus point with a simulated response past it", fontsize=9)
     return fig

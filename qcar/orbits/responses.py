@@ -80,6 +80,7 @@ class Response:
     branches: list = field(default_factory=list)
     seeds: dict = field(default_factory=dict)
     cascades: list = field(default_factory=list)
+    tori: list = field(default_factory=list)
 
     @property
     def doubling_ratios(self) -> list:
@@ -282,7 +283,7 @@ def _continue_both(orbit, parameter, lo, hi, density, stability, scale, progress
 
 
 def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, seed_values, progress, scale=None,
-              max_nodes=MAX_NODES, max_points=None, switch=True, road=False, doublings=0):
+              max_nodes=MAX_NODES, max_points=None, switch=True, road=False, doublings=0, tori=False):
     model = as_model(model, declared=True)
     if kind not in RESONANCES:
         raise InputError(f"resonance must be one of {', '.join(RESONANCES)}, got {kind!r}")
@@ -368,8 +369,38 @@ def _response(model, kind, parameter, lo, hi, *, density, stability, simulate, s
                         chain = _cascade(resp, bp, parameter, lo, hi, doublings, density, scale, progress, max_nodes,
                                          max_points, road, counts)
                         resp.cascades.append(chain)
+        # 6. past each torus point, the response measured by simulation
+        if stability and tori:
+            for br in list(resp.branches):
+                for bp in br.bifurcations:
+                    if bp.bifurcation == "torus":
+                        resp.tori.append(_past_torus(br, bp, parameter, road))
     resp.seeds = counts
     return resp
+
+
+def _past_torus(branch, bp, parameter, road) -> dict:
+    """The torus point ``bp``: its rotation number, and the response simulated past it (``qcar.orbits.torus``)."""
+    from qcar.orbits import torus
+
+    rho = torus.rotation_number(bp.floquet)
+    out = {"at": bp.parameter, "rotation_number": rho, "multiplier": [float(torus.critical_pair(bp.floquet).real),
+                                                                        float(torus.critical_pair(bp.floquet).imag)],
+           "simulated_at": None}
+    p = torus.past(branch, bp)
+    if p is None:
+        return out
+    m = bp.orbit.model
+    m = m.replace(Omega=p, F0=m.F0 / m.Omega**2 * p**2) if road else m.replace(**{parameter: p})
+    y0 = bp.orbit.evaluate([0.0])[:, 0]
+    q = torus.measure(m, start=(float(y0[0]) + 1e-3, float(y0[1])))
+    out.update({"simulated_at": p, "quasi_periodic": q.quasi_periodic, "escaped": q.escaped,
+                "secondary_frequency": q.secondary, "frequency_ratio": q.ratio,
+                "nearest_fraction": q.nearest_fraction, "section_distinct_points": q.distinct,
+                "section_coverage": q.coverage, "rotation_mismatch": (q.matches_rotation(rho) if not q.escaped
+                                                                      else None),
+                "section": q.section})
+    return out
 
 
 def _cascade(resp, bp, parameter, lo, hi, levels, density, scale, progress, max_nodes, max_points, road, counts):
@@ -398,7 +429,7 @@ def _cascade(resp, bp, parameter, lo, hi, levels, density, scale, progress, max_
 
 def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float, *, density: int = DEFAULT_DENSITY,
                        stability: bool = True, simulate: int = 3, seeds: int = 25, road_amplitude: float | None = None,
-                       progress=None, doublings: int = 0) -> Response:
+                       progress=None, doublings: int = 0, tori: bool = False) -> Response:
     """Every branch of periodic orbits of ``kind``'s period for Ω in [omega_lo, omega_hi].
 
     Parameters
@@ -426,6 +457,9 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
         At each period doubling found, follow the period-2 branch born there, and from its first doubling the
         period-4 branch, …, this many levels deep (0: none); ``Response.cascades`` holds the doubling
         parameters of each chain and ``Response.doubling_ratios`` their interval ratios.
+    tori : bool
+        At each torus point, its rotation number and the response simulated past it (``qcar.orbits.torus``):
+        ``Response.tori``.
 
     Returns
     -------
@@ -444,12 +478,12 @@ def frequency_response(model: Model, kind: str, omega_lo: float, omega_hi: float
     doublings = check.integer_at_least("doublings", doublings, 0)
     return _response(start, kind, "Omega", lo, hi, density=density, stability=stability, simulate=simulate,
                      seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress, road=road,
-                     doublings=doublings)
+                     doublings=doublings, tori=tori)
 
 
 def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, density: int = DEFAULT_DENSITY,
                    stability: bool = True, simulate: int = 3, seeds: int = 25, progress=None,
-                   doublings: int = 0) -> Response:
+                   doublings: int = 0, tori: bool = False) -> Response:
     """Every branch of periodic orbits of ``kind``'s period for F0 in [F0_lo, F0_hi] at the model's Ω.
 
     Parameters as :func:`frequency_response`, with the range in F0 (lo < hi).
@@ -461,7 +495,7 @@ def force_response(model: Model, kind: str, F0_lo: float, F0_hi: float, *, densi
     doublings = check.integer_at_least("doublings", doublings, 0)
     return _response(model.replace(F0=lo), kind, "F0", lo, hi, density=density, stability=stability,
                      simulate=simulate, seed_values=np.linspace(lo, hi, seeds) if seeds else [], progress=progress,
-                     doublings=doublings)
+                     doublings=doublings, tori=tori)
 
 
 # ------------------------------------------------------------------ the critical force
