@@ -102,7 +102,7 @@ def tiny_chaos_study(monkeypatch):
     from qcar.studies import chaos
 
     monkeypatch.setattr(chaos, "QUICK", {"grid": 24, "starts": 3, "t_end": 120.0, "transient": 40.0,
-                                         "fine_step": 0.025, "fine_starts": 3})
+                                         "fine_step": 0.025, "fine_starts": 3, "doublings": 1, "density": 8})
     chaos.section4.cache_clear()
     yield chaos
     chaos.section4.cache_clear()

@@ -140,6 +140,28 @@ def _verdict(case) -> str:
     return f"**{case.label}**: " + "; ".join(parts) + "."
 
 
+def _route(case) -> str:
+    """The route to the case's chaos, as the continuation found it."""
+    r = case.route
+    if r is None or not r.cascades:
+        return f"No period doubling is found along F0 by continuation ({case.label})."
+    chains = "; ".join(", ".join(f"{x:.6g}" for x in c) for c in r.cascades)
+    ratios = [x for rs in r.ratios for x in rs]
+    text = (f"**Route to chaos** ({case.label}, continuation followed {r.levels} level(s) of period doubling, "
+            f"`qcar continuation force-response --follow period-doubling`): doublings at F0 = {chains}"
+            + (f"; interval ratios {', '.join(f'{x:.4g}' for x in ratios)} (Feigenbaum δ = "
+               f"{study.FEIGENBAUM:.4g})" if ratios else ""))
+    if math.isfinite(r.accumulation):
+        lo, _ = case.chaotic_window()
+        text += f"; the cascade accumulates near F0 ≈ {r.accumulation:.5g} (= {case.relative(r.accumulation):.3g} F0c)"
+        if math.isfinite(lo):
+            text += (", and the bounded chaos the Lyapunov exponents find starts at "
+                     f"{lo:g}: " + ("the chaos is the end of this period-doubling cascade, not the Melnikov "
+                                    "threshold's horseshoes" if case.cascade_before_chaos else
+                                    "the cascade does not reach it, so the chaos comes by another route"))
+    return text + "."
+
+
 def _overall(cases) -> list[str]:
     """The verdict over both cars, each clause read off the numbers."""
     windows = [(c, c.chaotic_window()) for c in cases]
@@ -222,6 +244,6 @@ def section(out_dir, full: bool = False) -> str:
                       "bounded motions |", "|---|---|---|---|"]
             for r in case.fine:
                 lines.append(f"| {r.F0:g} | {r.bounded}/{r.starts} | {_largest(r)} | {r.motion()} |")
-        lines += ["", _verdict(case), ""]
+        lines += ["", _verdict(case), "", _route(case), ""]
     lines += _overall(cases)
     return "\n".join(lines) + "\n"

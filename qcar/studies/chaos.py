@@ -22,6 +22,7 @@ does not apply instead of running.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -240,11 +241,49 @@ LYAPUNOV_ZERO = 2e-3
 about 1e-3 (5e-5 against the exact answers at t = 4000, benchmarks/results/bench_lyapunov.md; the self-excited
 cycle of the unforced car, whose exponent is 0, gives |λ| < 1e-4 at t = 1000)."""
 
-QUICK = {"grid": 80, "starts": 16, "t_end": 1000.0, "transient": 300.0, "fine_step": 0.0025, "fine_starts": 8}
-FULL = {"grid": 200, "starts": 48, "t_end": 3000.0, "transient": 500.0, "fine_step": 0.001, "fine_starts": 12}
+QUICK = {"grid": 80, "starts": 16, "t_end": 1000.0, "transient": 300.0, "fine_step": 0.0025, "fine_starts": 8,
+         "doublings": 2, "density": 12}
+FULL = {"grid": 200, "starts": 48, "t_end": 3000.0, "transient": 500.0, "fine_step": 0.001, "fine_starts": 12,
+        "doublings": 3, "density": 15}
 """Resolutions: basin grid (three outcomes), safe starts whose exponent is measured at each F0, run length and
 transient of the exponent, the F0 step of the fine scan where the bounded motions die, and its starts per side
-(a square of starts over the basin window)."""
+(a square of starts over the basin window); the levels of period doubling followed along F0 by continuation and
+its density (the route to the chaos, :class:`RouteToChaos`)."""
+
+FEIGENBAUM = 4.669201609
+"""Feigenbaum's δ, the limit of a period-doubling cascade's interval ratios (for the accumulation estimate)."""
+
+
+@dataclass(frozen=True)
+class RouteToChaos:
+    """The period-doubling cascade along F0 of one car, from continuation (``qcar.orbits.force_response`` with
+    ``doublings``): the doubling forces of every chain, their interval ratios, and the accumulation point each
+    chain's last interval predicts with Feigenbaum's δ, p∞ ≈ p_k + (p_k − p_{k−1})/(δ − 1)."""
+
+    cascades: tuple          # tuple of tuples of F0
+    ratios: tuple
+    levels: int
+
+    @property
+    def accumulation(self) -> float:
+        """The lowest chain's predicted accumulation point; nan without two doublings in a chain."""
+        ends = [c[-1] + (c[-1] - c[-2]) / (FEIGENBAUM - 1.0) for c in self.cascades if len(c) >= 2]
+        return min(ends) if ends else math.nan
+
+    @property
+    def first(self) -> float:
+        """The lowest F0 of a period doubling; nan if none."""
+        return min((c[0] for c in self.cascades), default=math.nan)
+
+
+def route_to_chaos(model: Model, hi: float, res: dict) -> RouteToChaos:
+    """The cascade of ``model`` for F0 in [0, hi] (Ω and the gains as the model's), at the resolution ``res``."""
+    from qcar.orbits import force_response
+
+    r = force_response(model, "primary", 0.0, hi, density=res["density"], simulate=0, seeds=0,
+                       doublings=res["doublings"])
+    return RouteToChaos(cascades=tuple(tuple(c) for c in r.cascades), ratios=tuple(tuple(x) for x in r.doubling_ratios),
+                        levels=res["doublings"])
 
 
 @dataclass(frozen=True)
@@ -309,6 +348,15 @@ class ChaosCase:
     rows: tuple              # ChaosRow over the sweep's F0
     fine: tuple              # ChaosRow of the fine scan (basin fields nan) where the bounded motions die
     resolution: dict
+    route: RouteToChaos | None = None
+
+    @property
+    def cascade_before_chaos(self) -> bool:
+        """Whether the period-doubling cascade's accumulation lies at or below the lowest chaotic F0 (within the
+        fine scan's step): the chaos is the end of the cascade. False without a cascade or a chaotic window."""
+        lo, _ = self.chaotic_window()
+        acc = self.route.accumulation if self.route is not None else math.nan
+        return bool(math.isfinite(lo) and math.isfinite(acc) and acc <= lo + self.resolution["fine_step"])
 
     def first(self, what: str) -> float:
         """The first F0 (coarse and fine rows together) whose bounded motions are ``what``-like; nan if none.
@@ -439,5 +487,9 @@ def section4(full: bool = False) -> tuple:
             hi = float(sweep.F0[np.searchsorted(sweep.F0, lo) + 1])
             grid = np.round(np.arange(lo + res["fine_step"], hi - 0.5 * res["fine_step"], res["fine_step"]), 6)
             fine = tuple(_fine_row(base.replace(F0=float(f)), res) for f in grid)
-        out.append(ChaosCase(label=label, model=base, sweep=sweep, rows=rows, fine=fine, resolution=dict(res)))
+        case = ChaosCase(label=label, model=base, sweep=sweep, rows=rows, fine=fine, resolution=dict(res))
+        # the cascade is followed up to where nothing stays bounded (past it every orbit is beyond the hilltops)
+        top = case.first("none")
+        hi = float(top) if math.isfinite(top) else float(sweep.F0[-1])
+        out.append(dataclasses.replace(case, route=route_to_chaos(base, hi, res)))
     return tuple(out)

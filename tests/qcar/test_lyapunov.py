@@ -200,7 +200,7 @@ def test_section4_report_and_figure(tmp_path, tiny_chaos_study):
     (path,) = fig_chaos.make(tmp_path)
     assert path.name == "chaos_section4.png" and path.stat().st_size > 10_000
     for part in ("**Verdict.**", "#### no feedback", "#### Fig. 10 gains", "S_bb", "(chaos_section4.png)",
-                 "(fig3_hopf.png)", "F0c = 0.251"):
+                 "(fig3_hopf.png)", "F0c = 0.251", "**Route to chaos** (no feedback", "doublings at F0 = 0.304"):
         assert part in text, part
 
 

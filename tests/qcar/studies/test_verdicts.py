@@ -156,6 +156,24 @@ def test_chaotic_window_and_where_chaos_lies():
     assert case.relative(0.1) == pytest.approx(0.5)
 
 
+def test_a_cascade_accumulates_before_the_chaos_or_not():
+    """p∞ ≈ p3 + (p3 − p2)/(δ − 1) from the last interval; the chaos is the cascade's end when p∞ ≤ its onset."""
+    route = sc.RouteToChaos(cascades=((0.10, 0.12, 0.12 + 0.02 / sc.FEIGENBAUM),), ratios=((sc.FEIGENBAUM,),),
+                            levels=2)
+    p3 = 0.12 + 0.02 / sc.FEIGENBAUM
+    assert route.accumulation == pytest.approx(p3 + (p3 - 0.12) / (sc.FEIGENBAUM - 1))
+    chaotic = [_row(0.15, chaotic=1, lyap=(0.05,), ci=((0.03, 0.07),))]
+    import dataclasses
+
+    case = dataclasses.replace(_case([_row(0.0), _row(0.1)], fine=chaotic), resolution={"fine_step": 0.001},
+                               route=route)
+    assert case.cascade_before_chaos
+    late = sc.RouteToChaos(cascades=((0.16, 0.17),), ratios=((),), levels=1)
+    assert not dataclasses.replace(case, route=late).cascade_before_chaos
+    assert math.isnan(sc.RouteToChaos(cascades=((0.1,),), ratios=((),), levels=1).accumulation)
+    assert not dataclasses.replace(case, route=None).cascade_before_chaos
+
+
 @pytest.mark.parametrize("onset, safe, gone", [(0.2, 0.005, True), (0.2, 0.02, False), (math.nan, 0.0, False)])
 def test_a_fractal_onset_after_the_basin_is_gone(onset, safe, gone):
     case = _case([_row(0.0)], fractal_onset=onset, safe=(0.9, 0.5, safe, 0.0))
