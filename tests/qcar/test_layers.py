@@ -23,7 +23,7 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
                 "qcar._dde_kernels", "qcar._lyapunov_kernels",
                 "qcar.stability.characteristic", "qcar.stability.roots", "qcar.stability.counts", "qcar.stability.charts",
-                "qcar.stability.margin")
+                "qcar.stability.margin", "qcar.road", "qcar.comfort", "qcar._road_kernels")
 UPPER = ("qcar.reports", "qcar.figures", "qcar.commands", "qcar.cli", "qcar.sweep.plot", "matplotlib", "derive")
 
 
