@@ -63,7 +63,9 @@ def _road(args):
     if args.gd_n0 is not None:
         if args.road_class != DEFAULTS["class"]:
             raise InputError("give --class or --gd-n0, not both")
-        return road.Road(Gd_n0=args.gd_n0, waviness=args.waviness)
+        from qcar import validation as check
+
+        return road.Road(Gd_n0=check.positive("--gd-n0", args.gd_n0), waviness=args.waviness)
     return road.iso8608(args.road_class, waviness=args.waviness)
 
 

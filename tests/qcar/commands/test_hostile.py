@@ -245,6 +245,16 @@ SPECIFIC = [
     ["sweep", "stability", "--x", "b1", "0", "1", "3", "--y", "b2", "0", "1", "3", "--feedback-sign", "3",
      "--out", "s"],
     ["sweep", "stability", "--x", "b1", "0", "1", "3", "--out", "s"], ["sweep", "bogus-kind"],
+    # road (issue 24)
+    ["road", "--class", "Z"], ["road", "--class", "B", "--gd-n0", "1e-4"], ["road", "--gd-n0", "-1"],
+    ["road", "--gd-n0", "0"], ["road", "--waviness", "nan"], ["road", "--waviness", "-1"],
+    ["road", "--speed", "40", "10", "3"], ["road", "--speed", "0", "10", "3"], ["road", "--speed", "10", "40", "0"],
+    ["road", "--speed", "10", "40", "2.5"], ["road", "--speed", "10", "40", "1e9"], ["road", "--speed", "10", "40"],
+    ["road", "--realisations", "1"], ["road", "--realisations", "1e9"], ["road", "--duration", "0"],
+    ["road", "--duration", "1e9"], ["road", "--seed", "-1"], ["road", "--no-control", "--compare-control"],
+    ["road", "--compare-control", "--delays", "1"], ["road", "--travel", "0"], ["road", "--max-minutes", "1e-6"],
+    ["road", "--max-memory", "1e-6"], ["road", "--csv", LONG], ["road", "--png", "blocker/x.png"],
+    ["road", "--vehicle", "bad.toml"], ["road", "--csv", "same.csv", "--png", "same.csv"],
     # the top level
     ["bogus"], ["--bogus"], [],
 ]
@@ -261,6 +271,9 @@ def workdir(tmp_path, monkeypatch):
         raise AssertionError("the integrator ran: the request was not refused before any work")
 
     monkeypatch.setattr(qcar.dde, "_advance", no_work)
+    import qcar._road_kernels
+
+    monkeypatch.setattr(qcar._road_kernels, "road_run", no_work)
     monkeypatch.chdir(tmp_path)
     (tmp_path / "empty.npy").write_bytes(b"")
     np.save(tmp_path / "structured.npy", np.zeros((16, 16), [("a", "f8")]))

@@ -60,6 +60,7 @@ VEHICLE_COMMANDS = {
     "stability roots": ["stability", "roots", "--b1", "0.3", "--b2", "0.8", "--tau", "0.4"],
     "report": ["report", "--out", "o"],
     "figures": ["figures", "--only", "fig2", "--out", "o"],
+    "road": ["road"],
 }
 VEHICLE_PATHS = [*VEHICLE_FILES, "", f"{LONG_DIR}/car.toml"]
 
@@ -133,6 +134,9 @@ def workdir(tmp_path, monkeypatch):
         raise AssertionError("the integrator ran: the request was not refused before any work")
 
     monkeypatch.setattr(qcar.dde, "_advance", no_work)
+    import qcar._road_kernels
+
+    monkeypatch.setattr(qcar._road_kernels, "road_run", no_work)
     monkeypatch.chdir(tmp_path)
     for name, text in VEHICLE_FILES.items():
         (tmp_path / name).write_text(text)
