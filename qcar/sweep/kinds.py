@@ -1,5 +1,6 @@
 """The sweep kinds qcar registers: melnikov (F0c), stability (rightmost root), basin (safe-basin measures),
-lyapunov (the largest Lyapunov exponent of one trajectory).
+lyapunov (the largest Lyapunov exponent of one trajectory), road (ride comfort and travel on an ISO 8608 road,
+an ensemble of realisations per point: ``qcar.road``).
 
 Each point function builds one :class:`qcar.model.Model` from the point's
 parameters and calls the solver; solvers are imported inside the functions,
@@ -278,4 +279,81 @@ register_kind(SweepKind(
     labels={"lyapunov_max": "largest Lyapunov exponent", "ci_low": "95 % interval, low end",
             "ci_high": "95 % interval, high end", "escaped": "escaped (1) or bounded (0)"},
     levels={"lyapunov_max": 0.0},
+))
+
+
+# ---------------------------------------------------------------------------------------------- road (issue 24)
+
+def _paper_omega():
+    from qcar.conventions import PAPER_PHYSICAL
+    from qcar.model import dimensionless
+
+    return dimensionless(**PAPER_PHYSICAL)["omega"]
+
+
+def _road_args(p: dict):
+    """(model, ω, road) of one road point: the model from its coefficients, ω in rad/s, the road from G_d(n0)."""
+    from qcar import road
+
+    return _model(p), float(p["omega_n"]), road.Road(Gd_n0=p["Gd_n0"], waviness=p["waviness"])
+
+
+def road_cost(p: dict):
+    """(bytes, minutes) of the ensemble at one grid point (``qcar.road.cost``)."""
+    from qcar import road
+
+    model, omega, rd = _road_args(p)
+    h, _ = road.car_step(model, omega, rd, p["speed"])
+    return road.cost(p["realisations"], p["duration"], road.WARMUP_RANGE_S[1], omega, h)
+
+
+def road_check(p: dict) -> None:
+    """Refuse, before any work, a point ``road_value`` would refuse (its model, its road)."""
+    _road_args(p)
+
+
+def road_value(p: dict) -> dict:
+    """Ride comfort and travel of an ensemble of ISO 8608 road realisations at one point (``qcar.road.simulate``)."""
+    from qcar import road
+
+    model, omega, rd = _road_args(p)
+    s = road.simulate(model, omega, rd, p["speed"], realisations=p["realisations"], duration=p["duration"],
+                      seed=p["seed"], travel=p["travel"], quiet=True).summary()
+    lin = s["linear"] or {}
+    return {"a_w_rms_m_s2": s["a_w_rms_m_s2"], "a_w_ci_low": s["a_w_rms_ci"][0], "a_w_ci_high": s["a_w_rms_ci"][1],
+            "travel_rms_m": s["travel_rms_m"], "exceedance_fraction": s["exceedance_fraction"],
+            "escaped_fraction": s["escaped_fraction"],
+            "linear_a_w_rms_m_s2": float(lin.get("a_w_rms_m_s2", float("nan")))}
+
+
+register_kind(SweepKind(
+    name="road",
+    summary="ride comfort a_w (ISO 2631-1) and travel on an ISO 8608 road (qcar road) over two of speed, τ, b1, b2, "
+            "α, G_d(n0)",
+    params=(Param("speed", 20.0, "driving speed, m/s", check=check.positive, symbol="speed (m/s)"),
+            Param("Gd_n0", 256e-6, "the road's G_d(n0) at n0 = 0.1 cycle/m, m^3 (ISO 8608 class C: 256e-6)",
+                  check=check.positive, symbol="$G_d(n_0)$ (m³)"),
+            Param("waviness", 2.0, "the waviness w of G_d(n) = G_d(n0)(n/n0)^-w", check=check.positive),
+            Param("omega_n", _paper_omega, "the car's natural frequency sqrt(k1/M), rad/s (the unit of model time; "
+                  "default: the paper's car's; qcar params --vehicle FILE prints yours)", check=check.positive),
+            _TAU) + _GAINS + _model_params() + (
+        _SIGN,
+        Param("realisations", 20, "road realisations per point (>= 2)", type="int",
+              check=lambda name, v: check.integer_at_least(name, v, 2)),
+        Param("duration", 30.0, "seconds of road analysed per realisation", check=check.positive),
+        Param("seed", 0, "seed of the random phases", type="int",
+              check=lambda name, v: check.integer_at_least(name, v, 0)),
+        Param("travel", 0.1, "the travel limit |y|, m", check=check.positive),
+    ),
+    axes=("speed", "tau", "b1", "b2", "alpha", "Gd_n0"),
+    outputs=("a_w_rms_m_s2", "a_w_ci_low", "a_w_ci_high", "travel_rms_m", "exceedance_fraction", "escaped_fraction",
+             "linear_a_w_rms_m_s2"),
+    value=road_value,
+    cost=road_cost,
+    check=road_check,
+    default_tile=2,
+    labels={"a_w_rms_m_s2": "$a_w$ (m/s², ISO 2631-1 $W_k$)", "a_w_ci_low": "95 % interval of $a_w$, low end",
+            "a_w_ci_high": "95 % interval of $a_w$, high end", "travel_rms_m": "RMS travel (m)",
+            "exceedance_fraction": "fraction of time beyond the travel", "escaped_fraction": "escaped fraction",
+            "linear_a_w_rms_m_s2": "$a_w$ by the linear theory (m/s²)"},
 ))

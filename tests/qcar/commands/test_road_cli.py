@@ -90,3 +90,23 @@ def test_compare_control_needs_a_controller(tmp_path, capsys):
     car.write_text("[vehicle]\nM = 400.0\nk1 = 25000.0\nk2 = 5.0e5\nC1 = 1500.0\nC2 = 100.0\n")
     assert main(["road", "--vehicle", str(car), "--compare-control"]) == 2
     assert "no [control]" in capsys.readouterr().err
+
+
+def test_sweep_road_is_qcar_road_at_each_point(tmp_path, capsys):
+    """``qcar sweep road`` (tiles, here serial) gives at a grid point what ``qcar road`` gives for the same car."""
+    import numpy as np
+
+    from qcar.vehicle import load
+
+    v = load(VEHICLES / "hardening.toml")
+    d = v.dimensionless()
+    coef = ["--omega-n", repr(v.omega), "--lam", repr(d["lam"]), "--alpha", repr(d["alpha"]), "--beta",
+            repr(d["beta"]), "--b1", repr(d["b1"]), "--b2", repr(d["b2"]), "--feedback-sign", str(v.sign)]
+    assert main(["sweep", "road", "--x", "speed", "10", "30", "2", "--y", "tau", "0", repr(d["tau"]), "2", *coef,
+                 "--realisations", "3", "--duration", "4", "--travel", "0.1", "--scheduler", "serial", "--quiet",
+                 "--out", str(tmp_path / "s")]) == 0
+    capsys.readouterr()
+    grid = np.load(tmp_path / "s" / "result-a_w_rms_m_s2.npy")
+    direct, _ = _json(["road", "--vehicle", str(VEHICLES / "hardening.toml"), *SMALL], capsys)
+    assert grid[1, 0] == pytest.approx(direct["speeds"][0]["a_w_rms_m_s2"], rel=1e-12)
+    assert grid[1, 1] == pytest.approx(direct["speeds"][1]["a_w_rms_m_s2"], rel=1e-12)
