@@ -236,15 +236,21 @@ def road_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, r
 
 def summary_line(section: dict) -> str:
     """One sentence: the comfort band and a_w on the roughest class at the highest speed, with and without the
-    controller, and the travel against its limit."""
+    controller, and the travel against its limit (or how many realisations escaped)."""
     name, entry = list(section["classes"].items())[-1]
     key = "controlled" if "controlled" in entry else "passive"
     top = entry[key][-1]
-    text = (f"on an ISO 8608 class {name} road at {top['speed_m_s']:.3g} m/s the body's weighted acceleration is "
-            f"a_w = {top['a_w_rms_m_s2']:.3g} m/s² ({top['comfort_band']}, ISO 2631-1)")
+    where = f"on an ISO 8608 class {name} road at {top['speed_m_s']:.3g} m/s"
+    if not math.isfinite(top["a_w_rms_m_s2"]):
+        return f"{where} every realisation escapes (leaves the safe region, qcar.road.escape_radius)"
+    text = (f"{where} the body's weighted acceleration is a_w = {top['a_w_rms_m_s2']:.3g} m/s² "
+            f"({top['comfort_band']}, ISO 2631-1)")
     if key == "controlled" and entry.get("passive"):
         p = entry["passive"][-1]
-        text += f", {p['a_w_rms_m_s2']:.3g} m/s² without the controller"
+        if math.isfinite(p["a_w_rms_m_s2"]):
+            text += f", {p['a_w_rms_m_s2']:.3g} m/s² without the controller"
+        else:
+            text += ", every realisation escaping without the controller"
     limit = section["car"]["travel_limit_m"]
     text += (f"; RMS travel {top['travel_rms_m'] * 1e3:.3g} mm against a {limit * 1e3:.3g} mm limit, exceeded "
              f"{top['exceedance_fraction'] * 100:.2g} % of the time")

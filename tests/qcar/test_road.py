@@ -38,8 +38,8 @@ def test_iso8608_classes_are_the_standards_geometric_means():
 def test_synthesised_road_has_the_iso8608_spectrum():
     from scipy.signal import welch
 
-    r, v, fs, period = road.iso8608("C"), 20.0, 128.0, 256.0
-    x = road.synthesise(r, v, period, int(fs * period), realisations=6, seed=11)
+    r, v, fs, period = road.iso8608("C"), 20.0, 128.0, 128.0
+    x = road.synthesise(r, v, period, int(fs * period), realisations=8, seed=11)
     # variance: the integral of G_d over the band (G_d(n0) n0^2 (1/n_lo - 1/n_hi) for w = 2), within the
     # sampling error of the lowest harmonics (each realisation's variance is exactly its harmonics' sum)
     lo, hi = road.ISO8608_BAND
@@ -163,3 +163,28 @@ def test_bad_input_is_one_sentence():
     with pytest.raises(InputError, match="minutes"):
         road.simulate(v.model(), v.omega, road.iso8608("C"), 10.0, realisations=10**6, duration=3600,
                       max_minutes=1.0)
+
+
+def test_road_section_for_the_report(tmp_path):
+    """The report's section: every class asked for, controlled and passive, comfort worse on the rougher road, one
+    summary line naming the band, and its figure."""
+    from qcar.figures import save_figure
+    from qcar.figures.road import section_figure
+    from qcar.studies.road import road_section
+
+    v = load(VEHICLES / "softening.toml")
+    sec = road_section(v, classes=("A", "C"), speeds=(10.0, 30.0, 2), realisations=3, duration=3.0)
+    assert list(sec["classes"]) == ["A", "C"]
+    a, c = sec["classes"]["A"], sec["classes"]["C"]
+    assert len(a["controlled"]) == len(a["passive"]) == 2
+    # G_d four times per class: class C's linear RMS values are sqrt(4 x 4) = 4 times class A's
+    for case in ("controlled", "passive"):
+        ratio = c[case][1]["linear"]["a_w_rms_m_s2"] / a[case][1]["linear"]["a_w_rms_m_s2"]
+        assert ratio == pytest.approx(4.0, rel=1e-9)
+    assert c["controlled"][1]["a_w_rms_m_s2"] > a["controlled"][1]["a_w_rms_m_s2"]
+    line = sec["summary"]
+    assert "class C" in line and c["controlled"][1]["comfort_band"] in line
+    import json
+
+    json.dumps(sec)
+    assert save_figure(section_figure(sec), tmp_path / "road.png").stat().st_size > 1000
