@@ -8,7 +8,9 @@ midpoint (the cubic Hermite interpolant of the stored states and first stages) a
 t = τ the delayed state is the constant history, the initial state.  The forcing is given at every half step
 t = j h/2, j = 0 … 2·nsteps, which are exactly the RK4 stage times, so no interpolation of it is needed.
 
-The on-disk cache is keyed on this file and on the field's source (``qcar.kernel_cache``).
+The field is ``generated.model.rhs``, or, in an instance of this module built by ``qcar.road.kernels_for``, a
+declared model's ``rhs`` set as the module global ``FIELD`` before its body runs.  The on-disk cache is keyed on
+this file and on the field's source (``qcar.kernel_cache``), so each field's kernel is cached under its own key.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ import numpy as np
 
 from qcar import kernel_cache
 
-from generated.model import rhs as FIELD
+if "FIELD" not in globals():
+    from generated.model import rhs as FIELD
 
 _CACHE = kernel_cache.cache_keyed_on(globals(), FIELD)
 """Whether the kernel uses numba's on-disk cache (keyed on this file and on the source of ``FIELD``)."""

@@ -120,24 +120,62 @@ CONFIDENCE = 0.95
 """The level of every confidence interval (Student-t over realisations)."""
 
 
-def _check_additive_forcing():
-    """The kernel adds the sampled forcing to Eq. (5)'s field at F0 = 0: check on the generated field that F0 sin Ωt
-    enters dy2/dt, and only it, additively with coefficient 1 (so that the road's −ẍ0 can take its place)."""
-    names = _argnames(_gen_model.rhs)
-    base = dict(y1=0.3, y2=-0.2, y1_delayed=0.1, y2_delayed=0.4, t=0.7, lam=0.5, alpha=0.2, beta=0.1, b1=0.3,
-                b2=0.2, F0=0.0, Omega=1.3, feedback_sign=1)
-    if set(names) != set(base):
-        raise RuntimeError(f"generated.model.rhs takes {names}; qcar.road knows {sorted(base)}")
+_STATE_ARGS = ("y1", "y2", "y1_delayed", "y2_delayed", "t")
+
+
+def _check_additive_forcing(rhs, what: str = "generated.model.rhs"):
+    """The kernel adds the sampled forcing to a field at F0 = 0: check on the field that F0 sin Ωt enters dy2/dt,
+    and only it, additively with coefficient 1 (so that the road's −ẍ0 can take its place).
+
+    Raises
+    ------
+    InputError
+        Naming the field, if its forcing is not that (a declared model with another forcing).
+    """
+    names = _argnames(rhs)
+    if tuple(names[:5]) != _STATE_ARGS or "F0" not in names or "Omega" not in names:
+        raise InputError(f"{what} takes {', '.join(names)}; a road needs a field of (y1, y2, y1_delayed, "
+                         "y2_delayed, t, ...) forced by F0 sin(Omega t)")
+    rng = np.random.default_rng(24)
+    base = {n: float(v) for n, v in zip(names, rng.uniform(-0.5, 0.5, len(names)))}
+    base.update(F0=0.0, Omega=1.3)
+    if "feedback_sign" in base:
+        base["feedback_sign"] = 1.0
     for F0, Om, t in ((1.0, 1.0, math.pi / 2), (2.5, 0.8, 0.3)):
-        d0 = _gen_model.rhs(**base)
-        d1 = _gen_model.rhs(**{**base, "F0": F0, "Omega": Om, "t": t})
+        d0 = rhs(**base)
+        d1 = rhs(**{**base, "F0": F0, "Omega": Om, "t": t})
         want = F0 * math.sin(Om * t)
         if abs(d1[0] - d0[0]) > 1e-15 or abs((d1[1] - d0[1]) - want) > 1e-12 * max(1.0, abs(want)):
-            raise RuntimeError("generated.model.rhs's forcing is not the additive F0 sin(Omega t) in dy2/dt that "
-                               "qcar.road replaces by a sampled road")
+            raise InputError(f"{what}'s forcing is not the additive F0 sin(Omega t) in dy2/dt that a road "
+                             "replaces by its own")
 
 
-_check_additive_forcing()
+_check_additive_forcing(_gen_model.rhs)
+
+_VARIANTS: dict = {}
+
+
+def kernels_for(field):
+    """The compiled road kernel of a model's field module: ``qcar._road_kernels`` for the paper's, or an instance of
+    it built on a declared model's ``rhs`` (compiled once per process, cached on disk under its own key)."""
+    import importlib.util
+    import sys
+
+    from qcar import kernel_cache
+
+    if field is _gen_model:
+        return _road_kernels
+    key = kernel_cache.sources_sha256(field.rhs)[:20]
+    if key not in _VARIANTS:
+        _check_additive_forcing(field.rhs, "the declared model's field")
+        name = f"qcar._road_kernels_{key}"
+        spec = importlib.util.spec_from_file_location(name, _road_kernels.__file__)
+        mod = importlib.util.module_from_spec(spec)
+        mod.FIELD = field.rhs
+        sys.modules[name] = mod        # numba's cache finds a kernel's module by name when it loads the kernel
+        spec.loader.exec_module(mod)
+        _VARIANTS[key] = mod
+    return _VARIANTS[key]
 
 
 # ---------------------------------------------------------------------------------------------- road profiles
@@ -238,7 +276,7 @@ def _columns(road, speed, period, samples, realisations, seed, derivative):
 # ---------------------------------------------------------------------------------------------- the ensemble
 
 def _car(model, omega):
-    model = as_model(model, what="qcar.road")
+    model = as_model(model, declared=True, what="qcar.road")
     omega = check.positive("the natural frequency omega (rad/s)", omega)
     return model, omega
 
@@ -266,8 +304,9 @@ def warmup_seconds(model: Model, omega: float) -> float:
 
 
 def escape_radius(model: Model, travel: float) -> float:
-    """|y| (m) beyond which a realisation has left the safe region (see the module docstring)."""
-    if model.has_saddles:
+    """|y| (m) beyond which a realisation has left the safe region (see the module docstring; a declared model:
+    ``ESCAPE_TRAVELS`` × the travel limit)."""
+    if not model.declared and model.has_saddles:
         return ESCAPE_FACTOR * float(model.saddle_distance)
     return ESCAPE_TRAVELS * travel
 
@@ -390,7 +429,8 @@ def simulate(model: Model, omega: float, road: Road, speed: float, *, realisatio
     period_s = n_fft * h / (2 * omega)
     dt = h / omega
     radius = escape_radius(model, travel)
-    names = _argnames(_gen_model.rhs)[5:]
+    kernels = kernels_for(model.field)
+    names = _argnames(model.field.rhs)[5:]
     params = tuple(0.0 if n in ("F0", "Omega") else float(v) for n, v in zip(names, model.rhs_args()))
     group = max(1, min(realisations, GROUP_BYTES // (8 * (2 * nsteps + 1))))
     out = {k: np.empty(realisations) for k in ("a_w", "acc", "y", "ex", "up")}
@@ -407,7 +447,7 @@ def simulate(model: Model, omega: float, road: Road, speed: float, *, realisatio
         stats = np.empty((3, e - s))
         esc = np.zeros(e - s, dtype=np.bool_)
         tesc = np.empty(e - s)
-        _road_kernels.road_run(forcing, h, m, nsteps, params, radius, travel, first, block, acc, stats, esc, tesc)
+        kernels.road_run(forcing, h, m, nsteps, params, radius, travel, first, block, acc, stats, esc, tesc)
         del forcing
         acc *= omega**2
         escaped[s:e] = esc
@@ -430,7 +470,7 @@ def transfer(model: Model, Omega) -> np.ndarray:
     """H(iΩ) = 1/p(iΩ) of the linearised car, from the forcing to y (model units; Ω in model frequency)."""
     from qcar.stability.characteristic import _p
 
-    return 1.0 / _p(1j * np.asarray(Omega, dtype=float), as_model(model))
+    return 1.0 / _p(1j * np.asarray(Omega, dtype=float), as_model(model, declared=True))
 
 
 def linear_rms(model: Model, omega: float, road: Road, speed: float) -> dict | None:

@@ -1,7 +1,7 @@
 """``qcar road``: the car on random ISO 8608 roads against speed: ride comfort (ISO 2631-1), travel, exceedance."""
 
-from qcar.commands._common import (add_limit_options, add_output_options, finite_float, integer, note,
-                                   output_paths, print_json, say)
+from qcar.commands._common import (add_limit_options, add_output_options, coef_type, coefficients_given,
+                                   finite_float, integer, note, output_paths, print_json, say)
 
 DEFAULTS = {"class": "C", "speed": (10.0, 40.0, 7), "realisations": 20, "duration": 30.0, "seed": 0, "delays": 6}
 
@@ -24,6 +24,14 @@ def register(sub):
                     "See docs/road.md.")
     p.add_argument("--vehicle", metavar="FILE", default=None,
                    help="a vehicle file (TOML, SI units: qcar.vehicle; default: the paper's car)")
+    p.add_argument("--model", metavar="FILE", default=None,
+                   help="a model file (TOML: qcar.models, docs/models.md) instead of a car: its terms, with y in m "
+                        "and the model's time t = omega T (give --omega-n)")
+    p.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
+                   help="with --model: set a coefficient of the model, its feedback (b1, b2, tau, feedback_sign) "
+                        "(repeatable)")
+    p.add_argument("--omega-n", type=finite_float, default=None, metavar="RAD_S",
+                   help="with --model: the natural frequency omega (rad/s) that makes the model's time seconds")
     g = p.add_argument_group("road and ensemble")
     g.add_argument("--class", dest="road_class", default=DEFAULTS["class"], metavar="A-H",
                    help="the ISO 8608 road class (its geometric mean G_d(n0), n0 = 0.1 cycle/m)")
@@ -53,7 +61,7 @@ def register(sub):
                                    '"accel_rms_m_s2", "travel_rms_m", "travel_rms_ci", "exceedance_fraction", '
                                    '"escaped_fraction", "linear": {"accel_rms_m_s2", "travel_rms_m"}}], ...}')
     add_limit_options(p)
-    p.set_defaults(func=run, _inputs=("vehicle",))
+    p.set_defaults(func=run, _inputs=("vehicle", "model"))
 
 
 def _road(args):
@@ -73,7 +81,6 @@ def run(args):
     import math
 
     from qcar import validation as check
-    from qcar.commands._common import vehicle_of
     from qcar.errors import InputError
     from qcar.studies import road as study
 
@@ -88,12 +95,7 @@ def run(args):
     duration = check.positive("--duration", args.duration)
     seed = check.integer_at_least("--seed", args.seed, 0)
     delays = check.integer_at_least("--delays", args.delays, 2)
-    vehicle = vehicle_of(args) if args.vehicle is not None else None
-    car = study.car_of(vehicle, control=not args.no_control)
-    if args.travel is not None:
-        from dataclasses import replace
-
-        car = replace(car, travel=check.positive("--travel", args.travel), travel_rule="--travel")
+    car = _car(args, study, check)
     if args.compare_control and not car.controlled:
         raise InputError(f"--compare-control needs a car with a controller; {car.source} has no [control]")
     csv, png = output_paths(args)
@@ -145,6 +147,35 @@ def run(args):
         return 0
     _text(out, math)
     return 0
+
+
+def _car(args, study, check):
+    """The car of --vehicle, of --model with --omega-n, or the paper's; without its controller for --no-control."""
+    from dataclasses import replace
+
+    from qcar.commands._common import vehicle_of
+    from qcar.errors import InputError
+
+    if args.model is None:
+        if args.coef or args.omega_n is not None:
+            raise InputError("--coef and --omega-n go with --model FILE (a vehicle file gives its own)")
+        vehicle = vehicle_of(args) if args.vehicle is not None else None
+        car = study.car_of(vehicle, control=not args.no_control)
+    else:
+        if args.vehicle is not None:
+            raise InputError("--model and --vehicle cannot be combined: a vehicle file maps a car onto Eq. (5); give "
+                             "one of them")
+        if args.omega_n is None:
+            raise InputError("--model needs --omega-n RAD_S, the natural frequency that makes its time seconds")
+        from qcar.models import load
+
+        omega = check.positive("--omega-n", args.omega_n)
+        car = study.car_of_declared(load(args.model, **coefficients_given(args)), omega)
+        if args.no_control:
+            car = car.passive()
+    if args.travel is not None:
+        car = replace(car, travel=check.positive("--travel", args.travel), travel_rule="--travel")
+    return car
 
 
 def _bar(total):

@@ -23,7 +23,7 @@ from qcar import conventions, limits, road
 from qcar import validation as check
 from qcar.errors import InputError
 
-__all__ = ["Car", "car_of", "speeds_of", "request_cost", "speed_sweep", "delay_scan", "road_section",
+__all__ = ["Car", "car_of", "car_of_declared", "speeds_of", "request_cost", "speed_sweep", "delay_scan", "road_section",
            "summary_line", "DEFAULT_TRAVEL_M"]
 
 DEFAULT_TRAVEL_M = 0.1
@@ -98,6 +98,20 @@ def car_of(vehicle=None, control: bool = True) -> Car:
     else:
         travel, rule = DEFAULT_TRAVEL_M, "the default: give [limits] travel for your suspension"
     return Car(model, vehicle.omega, float(travel), vehicle.source or "the vehicle", rule, controlled)
+
+
+def car_of_declared(model, omega: float, travel: float | None = None) -> Car:
+    """The :class:`Car` of a declared model (``qcar.models``): its model time is t = ω T with the natural frequency
+    ``omega`` (rad/s) given, y in metres; controlled where it has feedback gains."""
+    from qcar.model import as_model
+
+    model = as_model(model, declared=True)
+    omega = check.positive("the natural frequency omega (rad/s)", omega)
+    controlled = bool(model.b1 != 0 or model.b2 != 0)
+    rule = "--travel" if travel is not None else "the default: give --travel for your suspension"
+    travel = DEFAULT_TRAVEL_M if travel is None else check.positive("the travel limit (m)", travel)
+    return Car(model, omega, float(travel), f"the declared model {model.spec.name!r} at omega = {omega:g} rad/s",
+               rule, controlled)
 
 
 def speeds_of(lo, hi, count) -> np.ndarray:

@@ -188,3 +188,26 @@ def test_road_section_for_the_report(tmp_path):
 
     json.dumps(sec)
     assert save_figure(section_figure(sec), tmp_path / "road.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_a_declared_model_on_the_road():
+    """(slow: it compiles the road kernel for a declared field, about 9 s with an empty numba cache.)  A declared model takes the road through its own field: the paper's declared as a model file gives what the
+    paper's Model gives, and a declared asymmetric spring with a delayed controller agrees with its own linear
+    theory (its quasi-polynomial) on a small road within the sampling error."""
+    from qcar.model import Model
+    from qcar.models import load as load_model
+
+    models = Path(__file__).resolve().parents[2] / "examples" / "models"
+    gains = dict(b1=0.3, b2=0.8, tau=0.1, feedback_sign=-1)
+    rd = road.iso8608("C")
+    a = road.simulate(Model(**gains), 25.8, rd, 20.0, realisations=3, duration=3.0)
+    b = road.simulate(load_model(models / "paper.toml", **gains), 25.8, rd, 20.0, realisations=3, duration=3.0)
+    np.testing.assert_allclose(b.a_w_ms, a.a_w_ms, rtol=1e-12)
+    np.testing.assert_allclose(b.travel_ms, a.travel_ms, rtol=1e-12)
+    assert b.linear == pytest.approx(a.linear, rel=1e-12)
+    m = load_model(models / "asymmetric-spring.toml", alpha=0.3, b1=0.1, b2=0.2, tau=0.2, feedback_sign=-1)
+    e = road.simulate(m, 7.9, road.Road(Gd_n0=1e-12), 20.0, realisations=16, duration=20.0, seed=2)
+    for key, ms in (("travel_rms_m", e.travel_ms), ("accel_rms_m_s2", e.accel_ms), ("a_w_rms_m_s2", e.a_w_ms)):
+        se = ms.std(ddof=1) / math.sqrt(ms.size)
+        assert abs(ms.mean() - e.linear[key] ** 2) <= 4 * se, key

@@ -255,6 +255,8 @@ SPECIFIC = [
     ["road", "--compare-control", "--delays", "1"], ["road", "--travel", "0"], ["road", "--max-minutes", "1e-6"],
     ["road", "--max-memory", "1e-6"], ["road", "--csv", LONG], ["road", "--png", "blocker/x.png"],
     ["road", "--vehicle", "bad.toml"], ["road", "--csv", "same.csv", "--png", "same.csv"],
+    ["road", "--coef", "a=1"], ["road", "--omega-n", "7.9"], ["road", "--model", "bad.toml"],
+    ["road", "--model", "bad.toml", "--vehicle", "bad.toml"],
     # the top level
     ["bogus"], ["--bogus"], [],
 ]

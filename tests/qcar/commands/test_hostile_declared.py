@@ -1,6 +1,6 @@
 """Hostile model files and coefficients (issue 25 for issue 21's --model, --coef and ``stability margin``).
 
-140 test cases: 117 invocations refused before any work (``test_refused_before_any_derivation``), 20 checks
+142 test cases: 119 invocations refused before any work (``test_refused_before_any_derivation``), 20 checks
 of what such a sentence names (``test_the_sentence_names_what_is_wrong``), and 3 more (this count; numbers
 a double holds as written are still read; two processes deriving one new model file at once).  They take
 about 10-15 s on one core (pytest -n 0), 3-4 s of it the two processes.
@@ -120,6 +120,7 @@ COMMANDS = {
     "figures": ["figures", "--out", "o"],
     "report": ["report", "--out", "o"],
     "derive": ["derive", "--out", "o"],
+    "road": ["road", "--omega-n", "7.9", "--speed", "10", "20", "2"],
 }
 """Every command that takes ``--model FILE``, with options that would otherwise run."""
 
@@ -187,6 +188,9 @@ def workdir(tmp_path, monkeypatch):
         raise AssertionError("a declared model was derived: the request was not refused before SymPy's work")
 
     monkeypatch.setattr(qcar.dde, "_advance", no_work)
+    import qcar._road_kernels
+
+    monkeypatch.setattr(qcar._road_kernels, "road_run", no_work)
     monkeypatch.setattr(qcar.models, "derive_files", no_derivation)
     monkeypatch.setenv("QCAR_CACHE_DIR", str(tmp_path / "cache"))
     monkeypatch.delenv("QCAR_NO_CACHE", raising=False)

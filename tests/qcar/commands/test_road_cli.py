@@ -110,3 +110,18 @@ def test_sweep_road_is_qcar_road_at_each_point(tmp_path, capsys):
     direct, _ = _json(["road", "--vehicle", str(VEHICLES / "hardening.toml"), *SMALL], capsys)
     assert grid[1, 0] == pytest.approx(direct["speeds"][0]["a_w_rms_m_s2"], rel=1e-12)
     assert grid[1, 1] == pytest.approx(direct["speeds"][1]["a_w_rms_m_s2"], rel=1e-12)
+
+
+@pytest.mark.slow
+def test_a_declared_model(capsys):
+    """(slow: it compiles the road kernel for a declared field, about 9 s with an empty numba cache.)"""
+    models = VEHICLES.parent / "models"
+    data, _ = _json(["road", "--model", str(models / "asymmetric-spring.toml"), "--omega-n", "7.9", "--coef",
+                     "alpha=0.3", *SMALL], capsys)
+    assert data["car"]["source"].startswith("the declared model") and not data["car"]["controlled"]
+    assert data["speeds"][0]["linear"] is not None
+
+
+def test_a_declared_model_needs_its_time_unit(capsys):
+    assert main(["road", "--model", str(VEHICLES.parent / "models" / "asymmetric-spring.toml")]) == 2
+    assert "--omega-n" in capsys.readouterr().err
