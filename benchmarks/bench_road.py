@@ -4,7 +4,7 @@ Run from the repository root:
 
     python benchmarks/bench_road.py [--realisations 1000] [--duration 60] [--speed 20] [--reps 3]
 
-Writes benchmarks/results/bench_road.md and .json.
+Writes benchmarks/results/bench_road.md and .json (the Markdown below the line ``<!-- notes -->`` is kept).
 
 Work: ``qcar.road.simulate`` for the example car examples/vehicles/hardening.toml with its delayed controller
 (τ = 30 ms) on an ISO 8608 class C road at 20 m/s: each realisation is synthesised (one inverse FFT), integrated
@@ -109,7 +109,11 @@ def main():
     lines += ["", f"Best wall time {best['wall_s']:.2f} s "
               f"({'within' if best['wall_s'] < 10 else 'over'} the 10 s target). The rest of the wall time "
               "(statistics, the linear theory, the warm-up's root) is the difference of the columns.", ""]
-    (RESULTS / "bench_road.md").write_text("\n".join(lines))
+    md = RESULTS / "bench_road.md"
+    notes = ""
+    if md.exists() and "<!-- notes -->" in md.read_text():
+        notes = md.read_text().split("<!-- notes -->", 1)[1]
+    md.write_text("\n".join(lines) + "\n<!-- notes -->" + notes)
     print("\n".join(lines))
 
 
