@@ -37,6 +37,12 @@ def _field(y1, y2, d1, d2, t, g, params):
 
 
 @numba.njit(cache=_CACHE, inline="always")
+def _bounded(y1, y2, radius):
+    """The escape rule: |y1| <= radius and the state is finite (nan counts as escaped)."""
+    return (abs(y1) <= radius) & (abs(y2) < np.inf)
+
+
+@numba.njit(cache=_CACHE, inline="always")
 def _step(y1, y2, k11, k12, dm1, dm2, db1, db2, t, h, g0, gm, g1, params, ode):
     """One RK4 step from (y1, y2) at t with first stage (k11, k12); the delayed state at t + h/2 and t + h (unused
     for ``ode``), the forcing at t, t + h/2, t + h.  Returns the new state and its first stage."""
@@ -109,7 +115,7 @@ def road_run(forcing, h, m, nsteps, params, radius, travel, first, block, out_ac
         sy = np.zeros(w)
         nover = np.zeros(w)
         nup = np.zeros(w)
-        over = np.zeros(w, dtype=np.bool_)
+        over = np.zeros(w)
         esc = np.zeros(w, dtype=np.bool_)
         tesc = np.full(w, np.nan)
         for p in range(w):
@@ -130,41 +136,64 @@ def road_run(forcing, h, m, nsteps, params, radius, travel, first, block, out_ac
                 sa = cur - m if cur >= m else cur - m + R
                 sb = sa + 1 if sa + 1 < R else 0
             row = k + 1 - first
-            for p in range(w):
-                i = lo + p
-                if hist:
-                    dm1 = 0.0
-                    dm2 = 0.0
-                    db1 = 0.0
-                    db2 = 0.0
-                else:
+            keep = row >= 0
+            wr = row if keep else 0
+            later = 1.0 if row > 0 else 0.0
+            g0s = forcing[2 * k]
+            gms = forcing[2 * k + 1]
+            g1s = forcing[2 * k + 2]
+            if ode:
+                for p in range(w):
+                    z1, z2, f1, f2 = _step(ring[cur, 0, p], ring[cur, 1, p], ring[cur, 2, p], ring[cur, 3, p], 0.0,
+                                           0.0, 0.0, 0.0, t, h, g0s[lo + p], gms[lo + p], g1s[lo + p], params, True)
+                    ring[nxt, 0, p] = z1
+                    ring[nxt, 1, p] = z2
+                    ring[nxt, 2, p] = f1
+                    ring[nxt, 3, p] = f2
+            elif hist:
+                for p in range(w):
+                    z1, z2, f1, f2 = _step(ring[cur, 0, p], ring[cur, 1, p], ring[cur, 2, p], ring[cur, 3, p], 0.0,
+                                           0.0, 0.0, 0.0, t, h, g0s[lo + p], gms[lo + p], g1s[lo + p], params, False)
+                    ring[nxt, 0, p] = z1
+                    ring[nxt, 1, p] = z2
+                    ring[nxt, 2, p] = f1
+                    ring[nxt, 3, p] = f2
+            else:
+                for p in range(w):
                     db1 = ring[sb, 0, p]
                     db2 = ring[sb, 1, p]
                     dm1 = 0.5 * (ring[sa, 0, p] + db1) + 0.125 * h * (ring[sa, 2, p] - ring[sb, 2, p])
                     dm2 = 0.5 * (ring[sa, 1, p] + db2) + 0.125 * h * (ring[sa, 3, p] - ring[sb, 3, p])
-                g1 = forcing[2 * k + 2, i]
-                z1, z2, f1, f2 = _step(ring[cur, 0, p], ring[cur, 1, p], ring[cur, 2, p], ring[cur, 3, p], dm1, dm2,
-                                       db1, db2, t, h, forcing[2 * k, i], forcing[2 * k + 1, i], g1, params, ode)
-                ring[nxt, 0, p] = z1
-                ring[nxt, 1, p] = z2
-                ring[nxt, 2, p] = f1
-                ring[nxt, 3, p] = f2
-                if row >= 0:
-                    out_acc[row, i] = f2 - g1
+                    z1, z2, f1, f2 = _step(ring[cur, 0, p], ring[cur, 1, p], ring[cur, 2, p], ring[cur, 3, p], dm1,
+                                           dm2, db1, db2, t, h, g0s[lo + p], gms[lo + p], g1s[lo + p], params, False)
+                    ring[nxt, 0, p] = z1
+                    ring[nxt, 1, p] = z2
+                    ring[nxt, 2, p] = f1
+                    ring[nxt, 3, p] = f2
+            # the statistics and the escape count without branches (the loops stay vectorised); before ``first``
+            # nothing counts.  An escaped lane is held at rest, so it is counted once
+            nbad = 0
+            if keep:
+                for p in range(w):
+                    z1 = ring[nxt, 0, p]
+                    now = 1.0 if abs(z1) > travel else 0.0
+                    out_acc[wr, lo + p] = ring[nxt, 3, p] - g1s[lo + p]
                     sy[p] += z1 * z1
-                    now = abs(z1) > travel
-                    if now:
-                        nover[p] += 1.0
-                        if row > 0 and not over[p]:
-                            nup[p] += 1.0
+                    nover[p] += now
+                    nup[p] += now * (1.0 - over[p]) * later
                     over[p] = now
-            for p in range(w):
-                if not esc[p] and not (abs(ring[nxt, 0, p]) <= radius and abs(ring[nxt, 1, p]) < np.inf):
-                    esc[p] = True
-                    tesc[p] = (k + 1) * h
-                    for r in range(R):
-                        for c in range(4):
-                            ring[r, c, p] = 0.0
+                    nbad += 0 if _bounded(z1, ring[nxt, 1, p], radius) else 1
+            else:
+                for p in range(w):
+                    nbad += 0 if _bounded(ring[nxt, 0, p], ring[nxt, 1, p], radius) else 1
+            if nbad > 0:
+                for p in range(w):
+                    if not _bounded(ring[nxt, 0, p], ring[nxt, 1, p], radius):
+                        esc[p] = True
+                        tesc[p] = (k + 1) * h
+                        for r in range(R):
+                            for c in range(4):
+                                ring[r, c, p] = 0.0
             cur = nxt
         for p in range(w):
             out_stats[0, lo + p] = sy[p]

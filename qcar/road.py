@@ -266,11 +266,13 @@ def _columns(road, speed, period, samples, realisations, seed, derivative):
     if k.size and k[-1] >= samples // 2:
         raise InputError(f"{samples} samples over {period:g} s do not resolve the road's highest frequency "
                          f"{f[-1]:.4g} Hz; give more samples")
-    coef = np.zeros((samples // 2 + 1, idx.size), dtype=complex)
+    coef = np.zeros((idx.size, samples // 2 + 1), dtype=complex)
     scale = 0.5 * samples * a * (2j * math.pi * f) ** derivative
-    for col, r in enumerate(idx):
-        coef[k, col] = scale * np.exp(1j * _phases(seed, r, k.size))
-    return fft.irfft(coef, n=samples, axis=0, workers=-1)
+    for row, r in enumerate(idx):
+        coef[row, k] = scale * np.exp(1j * _phases(seed, r, k.size))
+    rows = fft.irfft(coef, n=samples, axis=1, workers=-1)       # contiguous transforms, then one transposing copy
+    del coef
+    return np.ascontiguousarray(rows.T)
 
 
 # ---------------------------------------------------------------------------------------------- the ensemble
