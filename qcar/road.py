@@ -106,9 +106,9 @@ WARMUP_RANGE_S = (2.0, 60.0)
 LINEAR_POINTS = 8001
 """Frequencies of the Simpson rule of the linear-theory integrals (odd)."""
 
-ROAD_NS_PER_STEP = 60.0
-"""Conservative cost of one trajectory-step of the road kernel with its synthesis and statistics, ns (all threads
-together; measured ≈ 25 ns on the 2-core machine, benchmarks/results/bench_road.md)."""
+ROAD_NS_PER_STEP = 100.0
+"""Conservative cost of one trajectory-step of an ensemble, its synthesis, kernel and statistics together, ns of
+wall time (measured 62 ns on the shared 2-core machine at a load of 4, benchmarks/results/bench_road.md)."""
 
 KERNEL_BLOCK = 128
 """Trajectories per block of the road kernel (its lanes; a block's ring buffer stays in cache)."""
