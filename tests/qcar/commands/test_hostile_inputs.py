@@ -1,7 +1,7 @@
 """Hostile files, paths and disks (issue 25, points 1-4, 13-15): exit code 2 and one sentence, nothing written.
 
-77 test cases: 50 invocations refused before any work (``test_refused_with_one_sentence_and_nothing_written``),
-15 checks of what such a sentence names (``test_the_sentence_names_what_is_wrong``), 9 invocations that do
+88 test cases: 59 invocations refused before any work (``test_refused_with_one_sentence_and_nothing_written``),
+15 checks of what such a sentence names (``test_the_sentence_names_what_is_wrong``), 11 invocations that do
 their work and then meet a full disk (``test_a_full_disk_is_one_sentence_naming_the_path``), and 3 more
 (this count; a .npy header just under the bound is still read; a disk that fills half way through an array).
 They take about 5 s on one core (pytest -n 0).
@@ -112,6 +112,10 @@ FULL_DISK = {
     "report": (["report", "--vehicle", HARDENING, "--out", "o"], "o/"),
     "figures": (["figures", "--only", "fig2", "--out", "o"], "o/"),
     "sweep": (SWEEP + ["--scheduler", "serial", "--quiet", "--out", "s"], "s/manifest.json"),
+    "road --csv": (["road", "--vehicle", HARDENING, "--speed", "10", "10", "1", "--realisations", "2", "--duration",
+                    "1", "--csv", "r.csv"], "r.csv"),
+    "road --png": (["road", "--vehicle", HARDENING, "--speed", "10", "10", "1", "--realisations", "2", "--duration",
+                    "1", "--png", "r.png"], "r.png"),
 }
 """Invocations that write, and the path (or directory) the refusal must name."""
 
