@@ -81,6 +81,11 @@ def add_sweep_options(parser, kind, heat_map_of: str = "the values") -> None:
                                 "(and may be swept), its [values] are the defaults")
         fixed.add_argument("--coef", metavar="NAME=VALUE", type=coef_type, action="append", default=[],
                            help="set a coefficient of the --model file's model (repeatable)")
+    if any(q.name == "omega_n" for q in kind.params):        # a kind in the car's units (road): a vehicle file
+        fixed.add_argument("--vehicle", metavar="FILE", default=None,
+                           help="a vehicle file (TOML, SI units: qcar.vehicle): its coefficients, natural frequency, "
+                                "controller and [limits] travel are the defaults; options given here override them")
+        parser.set_defaults(_inputs=("vehicle",))
     r = parser.add_argument_group("run")
     r.add_argument("--out", required=True, default=argparse.SUPPRESS, metavar="DIR",
                    help="output directory: manifest.json, tiles/, result.json (created if needed)")
@@ -120,6 +125,26 @@ def _declared_model(args):
     return load(args.model, **coefs)
 
 
+def _vehicle_values(args, kind) -> dict:
+    """The fixed parameters a vehicle file gives a kind in the car's units (road): its dimensionless coefficients
+    (``qcar.vehicle``), natural frequency ``omega_n`` (rad/s) and travel limit, the swept ones left out."""
+    from qcar.commands._common import vehicle_of
+    from qcar.errors import InputError
+
+    if getattr(args, "model", None) is not None:
+        raise InputError("--model and --vehicle cannot be combined: a vehicle file maps a car onto Eq. (5); give "
+                         "one of them")
+    v = vehicle_of(args)
+    d = v.dimensionless()
+    values = {"omega_n": v.omega, "feedback_sign": v.sign if v.has_control else 1}
+    values.update({k: d[k] for k in ("lam", "alpha", "beta", "b1", "b2", "tau")})
+    if v.travel is not None:
+        values["travel"] = v.travel
+    names = {q.name for q in kind.params}
+    swept = {str(a[0]) for a in (args.x, args.y)}
+    return {k: val for k, val in values.items() if k in names and k not in swept}
+
+
 def run(args) -> int:
     if not args.kind:
         args._parser.print_help(sys.stderr)
@@ -129,6 +154,8 @@ def run(args) -> int:
 
     kind = sweep.get_kind(args.kind)
     fixed = {q.name: getattr(args, f"fixed_{q.name}") for q in kind.params if hasattr(args, f"fixed_{q.name}")}
+    if getattr(args, "vehicle", None) is not None:
+        fixed = {**_vehicle_values(args, kind), **fixed}
     model = _declared_model(args)
     spec = sweep.make_spec(kind.name, args.x, args.y, fixed, tile=args.tile, model=model)
     png = getattr(args, "png", None)

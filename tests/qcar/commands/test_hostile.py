@@ -257,6 +257,13 @@ SPECIFIC = [
     ["road", "--vehicle", "bad.toml"], ["road", "--csv", "same.csv", "--png", "same.csv"],
     ["road", "--coef", "a=1"], ["road", "--omega-n", "7.9"], ["road", "--model", "bad.toml"],
     ["road", "--model", "bad.toml", "--vehicle", "bad.toml"],
+    ["sweep", "road", "--x", "speed", "10", "30", "2", "--y", "tau", "0", "0.2", "2", "--vehicle", "bad.toml",
+     "--out", "s"],
+    ["sweep", "road", "--x", "speed", "0", "30", "2", "--y", "tau", "0", "0.2", "2", "--out", "s"],
+    ["sweep", "road", "--x", "speed", "10", "30", "2", "--y", "tau", "0", "0.2", "2", "--realisations", "1",
+     "--out", "s"],
+    ["sweep", "road", "--x", "speed", "10", "30", "2", "--y", "tau", "0", "0.2", "2", "--duration", "1e9",
+     "--out", "s"],
     # the top level
     ["bogus"], ["--bogus"], [],
 ]

@@ -93,7 +93,8 @@ def test_compare_control_needs_a_controller(tmp_path, capsys):
 
 
 def test_sweep_road_is_qcar_road_at_each_point(tmp_path, capsys):
-    """``qcar sweep road`` (tiles, here serial) gives at a grid point what ``qcar road`` gives for the same car."""
+    """``qcar sweep road`` (tiles, here serial) gives at a grid point what ``qcar road`` gives for the same car, given
+    by its vehicle file or by its dimensionless coefficients and natural frequency."""
     import numpy as np
 
     from qcar.vehicle import load
@@ -102,14 +103,15 @@ def test_sweep_road_is_qcar_road_at_each_point(tmp_path, capsys):
     d = v.dimensionless()
     coef = ["--omega-n", repr(v.omega), "--lam", repr(d["lam"]), "--alpha", repr(d["alpha"]), "--beta",
             repr(d["beta"]), "--b1", repr(d["b1"]), "--b2", repr(d["b2"]), "--feedback-sign", str(v.sign)]
-    assert main(["sweep", "road", "--x", "speed", "10", "30", "2", "--y", "tau", "0", repr(d["tau"]), "2", *coef,
-                 "--realisations", "3", "--duration", "4", "--travel", "0.1", "--scheduler", "serial", "--quiet",
-                 "--out", str(tmp_path / "s")]) == 0
-    capsys.readouterr()
-    grid = np.load(tmp_path / "s" / "result-a_w_rms_m_s2.npy")
+    grid = ["--x", "speed", "10", "30", "2", "--y", "tau", "0", repr(d["tau"]), "2", "--realisations", "3",
+            "--duration", "4", "--scheduler", "serial", "--quiet"]
     direct, _ = _json(["road", "--vehicle", str(VEHICLES / "hardening.toml"), *SMALL], capsys)
-    assert grid[1, 0] == pytest.approx(direct["speeds"][0]["a_w_rms_m_s2"], rel=1e-12)
-    assert grid[1, 1] == pytest.approx(direct["speeds"][1]["a_w_rms_m_s2"], rel=1e-12)
+    for i, given in enumerate((coef, ["--vehicle", str(VEHICLES / "hardening.toml")])):
+        assert main(["sweep", "road", *grid, *given, "--out", str(tmp_path / f"s{i}")]) == 0
+        capsys.readouterr()
+        values = np.load(tmp_path / f"s{i}" / "result-a_w_rms_m_s2.npy")
+        assert values[1, 0] == pytest.approx(direct["speeds"][0]["a_w_rms_m_s2"], rel=1e-12)
+        assert values[1, 1] == pytest.approx(direct["speeds"][1]["a_w_rms_m_s2"], rel=1e-12)
 
 
 @pytest.mark.slow
