@@ -224,7 +224,8 @@ def road_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, r
     -------
     dict
         JSON-able: ``car``, ``realisations``, ``duration_s``, ``seed``, ``classes`` ({class: {"road",
-        "controlled": [speed summaries], "passive": [...] or None}}), ``summary`` (one line).
+        "controlled": [speed summaries], "passive": [...] (a car with a controller), "departure"}}: where the
+        simulated a_w parts from the linear theory, :func:`departure`), ``summary`` (one line).
     """
     realisations, duration, seed = _checked(realisations, duration, seed)
     sp = speeds_of(*speeds)
@@ -243,9 +244,31 @@ def road_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, r
         if car.controlled:
             entry["passive"] = speed_sweep(car.passive(), rd, sp, realisations=realisations, duration=duration,
                                            seed=seed, progress=progress)
+        entry["departure"] = departure(entry["controlled" if car.controlled else "passive"])
         out["classes"][rd.name] = entry
     out["summary"] = summary_line(out)
     return out
+
+
+DEPARTURE = 0.05
+"""The relative difference of the simulated a_w from the linear theory's beyond which the report says they part."""
+
+
+def departure(speeds: list) -> dict:
+    """Where the simulated a_w departs most from the linear theory's over a speed sweep: ``speed_m_s`` and
+    ``relative`` ((simulated − linear)/linear), and ``parts`` (|relative| > ``DEPARTURE``); None values where no
+    speed has both (an unstable car, every realisation escaped)."""
+    best = None
+    for s in speeds:
+        lin = (s.get("linear") or {}).get("a_w_rms_m_s2")
+        sim = s.get("a_w_rms_m_s2")
+        if lin and sim is not None and math.isfinite(sim):
+            rel = (sim - lin) / lin
+            if best is None or abs(rel) > abs(best[1]):
+                best = (s["speed_m_s"], rel)
+    if best is None:
+        return {"speed_m_s": None, "relative": None, "parts": None}
+    return {"speed_m_s": best[0], "relative": best[1], "parts": abs(best[1]) > DEPARTURE}
 
 
 def summary_line(section: dict) -> str:
@@ -265,6 +288,10 @@ def summary_line(section: dict) -> str:
             text += f", {p['a_w_rms_m_s2']:.3g} m/s² without the controller"
         else:
             text += ", every realisation escaping without the controller"
+    dep = entry.get("departure") or {}
+    if dep.get("parts"):
+        text += (f"; at {dep['speed_m_s']:.3g} m/s the simulated a_w is {abs(dep['relative']) * 100:.2g} % "
+                 f"{'above' if dep['relative'] > 0 else 'below'} the linear theory's (the suspension's nonlinearity)")
     limit = section["car"]["travel_limit_m"]
     text += (f"; RMS travel {top['travel_rms_m'] * 1e3:.3g} mm against a {limit * 1e3:.3g} mm limit, exceeded "
              f"{top['exceedance_fraction'] * 100:.2g} % of the time")

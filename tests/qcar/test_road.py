@@ -182,6 +182,7 @@ def test_road_section_for_the_report(tmp_path):
         ratio = c[case][1]["linear"]["a_w_rms_m_s2"] / a[case][1]["linear"]["a_w_rms_m_s2"]
         assert ratio == pytest.approx(4.0, rel=1e-9)
     assert c["controlled"][1]["a_w_rms_m_s2"] > a["controlled"][1]["a_w_rms_m_s2"]
+    assert c["departure"]["parts"] is False and abs(c["departure"]["relative"]) < 0.05   # linear on class C
     line = sec["summary"]
     assert "class C" in line and c["controlled"][1]["comfort_band"] in line
     import json
