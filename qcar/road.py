@@ -217,6 +217,28 @@ class Road:
                 "band_cycles_per_m": list(self.band)}
 
 
+THIRD_OCTAVE = 2.0 ** (1.0 / 6.0)
+"""Half a one-third octave as a ratio: a band [f/THIRD_OCTAVE, f·THIRD_OCTAVE] around f."""
+
+
+def band_amplitude(road: Road, f, speed: float) -> np.ndarray:
+    """The amplitude (m) of the sine with the road's variance in the one-third octave band around time frequency
+    ``f`` (Hz) at ``speed`` (m/s): √(2 ∫ G_x0 df over the band), integrated in closed form for G_d ∝ n^−w inside
+    the road's band. What "the road's amplitude at f" means for a random road, to set beside a sine's."""
+    speed = check.positive("the speed", speed)
+    f = np.asarray(f, dtype=float)
+    n_lo = np.maximum(f / THIRD_OCTAVE / speed, road.band[0])
+    n_hi = np.minimum(f * THIRD_OCTAVE / speed, road.band[1])
+    w = road.waviness
+    c = road.Gd_n0 * ISO8608_N0**w
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if w == 1.0:
+            var = c * np.log(n_hi / n_lo)
+        else:
+            var = c * (n_hi ** (1 - w) - n_lo ** (1 - w)) / (1 - w)
+    return np.sqrt(2.0 * np.where(n_hi > n_lo, var, 0.0))
+
+
 def iso8608(road_class: str, waviness: float = DEFAULT_WAVINESS) -> Road:
     """The ISO 8608 road of class ``road_class`` (A-H; its geometric mean G_d(n0))."""
     key = str(road_class).strip().upper()

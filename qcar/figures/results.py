@@ -240,6 +240,13 @@ def threshold_curve(curve, vehicle):
     fig, ax = new_figure(figsize=(6.8, 4.2))
     ax.semilogy([p["frequency_hz"] for p in curve], [1e3 * p["road_amplitude_m"] for p in curve], color="black",
                 lw=1.6, label="Melnikov threshold A_c(f)")
+    from qcar.studies.vehicle import REAL_ROAD_SPEED
+
+    classes = curve[0].get("road_class_amplitudes_m", {}) if curve else {}
+    for k, name in enumerate(classes):
+        ax.semilogy([p["frequency_hz"] for p in curve], [1e3 * p["road_class_amplitudes_m"][name] for p in curve],
+                    ls="--", lw=1.0, color=f"C{k + 4}",
+                    label=f"ISO 8608 class {name} at {REAL_ROAD_SPEED:g} m/s (one-third octave)")
     if vehicle.has_road:
         ax.plot([vehicle.Omega0 / (2 * np.pi)], [1e3 * abs(vehicle.A)], "o", color="C3",
                 label=f"the car's road input ({1e3 * abs(vehicle.A):.3g} mm)")

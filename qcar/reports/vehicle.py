@@ -39,7 +39,8 @@ def not_drawn(res, name: str) -> str:
     return {"basin": "no road input in the vehicle file: no forced basin",
             "time": "no road input in the vehicle file",
             "threshold": res.melnikov.get("reason") or "no Melnikov threshold",
-            "delay_margin": "no controller in the vehicle file"}.get(name, "")
+            "delay_margin": "no controller in the vehicle file",
+            "road": "the road section was not run"}.get(name, "")
 
 
 def draw(res, out: Path, only=None) -> dict:
@@ -80,6 +81,10 @@ def draw(res, out: Path, only=None) -> dict:
     if res.threshold_curve and wanted("threshold"):
         files["threshold"] = save_figure(results.threshold_curve(res.threshold_curve, v),
                                          out / "melnikov_threshold.png").name
+    if res.road and wanted("road"):
+        from qcar.figures.road import section_figure
+
+        files["road"] = save_figure(section_figure(res.road), out / "road.png").name
     if res.delay is not None and wanted("delay_margin"):
         files["delay_margin"] = save_figure(results.delay_margin_figure(res.delay, m, scale=v.omega,
                                                                         title=f"{car}: delay margin"),
@@ -163,6 +168,9 @@ def markdown(res, files: dict) -> str:
                  + ("**exceeded**" if tr["exceeded"] else f"{tr['fraction_used']:.0%} of it used")
                  if tr["limit_m"] is not None else "no [limits] travel in the vehicle file to judge it against")
         summary.append(f"- **Travel**: the steady |y| reaches {used}; {limit}.")
+    if res.road:
+        summary.append(f"- **On real roads**: {res.road['summary'][0].upper()}{res.road['summary'][1:]} "
+                       "(section below).")
     warnings = res.warnings
     if warnings:
         summary.append(f"- **Warnings** ({len(warnings)}): " + " ".join(f"({i}) {w}." for i, w in
@@ -197,6 +205,10 @@ def markdown(res, files: dict) -> str:
               f"equilibrium is stable (argument-principle counts, {ch.spectral_check['agree']} of "
               f"{ch.spectral_check['points']} spot checks against the spectral roots agree); the star is this car.*",
               "", f"![roots]({files['roots']})", ""]
+    if "delay_margin" in files:
+        lines += [f"![delay margin]({files['delay_margin']})", "",
+                  "*The rightmost root's real part against the controller's delay at the car's gains (ms): stable "
+                  "delay windows shaded, the stability switches marked (qcar.stability.delay_margin).*", ""]
 
     lines += ["## Melnikov threshold (Section 4)", ""]
     if mel["applicable"]:
@@ -213,7 +225,11 @@ def markdown(res, files: dict) -> str:
                       f"{_mm(low['road_amplitude_m'])} at {_hz(low['frequency_hz'])}; "
                       f"{_mm(c[0]['road_amplitude_m'])} at {_hz(c[0]['frequency_hz'])}, "
                       f"{_mm(c[-1]['road_amplitude_m'])} at {_hz(c[-1]['frequency_hz'])} "
-                      "(report.json: melnikov.threshold_curve).", "",
+                      "(report.json: melnikov.threshold_curve). Beside it, what real roads give at the same "
+                      f"frequencies: the one-third-octave amplitude of ISO 8608 roads at {study.REAL_ROAD_SPEED:g} m/s "
+                      f"(at {_hz(low['frequency_hz'])}: "
+                      + ", ".join(f"class {k} {_mm(a)}" for k, a in low["road_class_amplitudes_m"].items())
+                      + ").", "",
                       f"![Melnikov threshold against frequency]({files['threshold']})", ""]
     else:
         lines += [f"Not applicable: {mel['reason']}.", ""]
@@ -256,7 +272,35 @@ def markdown(res, files: dict) -> str:
         lines += [f"![road response]({files['time']})", "",
                   f"*Eq. (5) driven by the road from rest at {_hz(res.simulation['road_frequency_hz'])}: steady "
                   f"amplitude {_mm(res.simulation['steady_amplitude_m'])}.*", ""]
+    if res.road:
+        lines += _road_part(res.road, files)
     return "\n".join(lines) + "\n"
+
+
+def _road_part(sec: dict, files: dict) -> list[str]:
+    """The section "On real roads": per ISO 8608 class, comfort and travel against speed (docs/road.md)."""
+    out = ["## On real roads (ISO 8608, ISO 2631-1)", "",
+           f"The car on random road profiles of ISO 8608 classes {', '.join(sec['classes'])} (harmonics with random "
+           f"phases; {sec['realisations']} realisations of {sec['duration_s']:g} s at each speed, seed "
+           f"{sec['seed']}), judged by the W_k-weighted RMS body acceleration a_w of ISO 2631-1 and its comfort band, "
+           "the RMS suspension travel and the share of time beyond the travel limit; `linear` is the same from the "
+           "linearised DDE in the frequency domain (delay exact). `qcar road --vehicle FILE` for more "
+           "(docs/road.md).", "",
+           "| class | speed (m/s) | car | a_w (m/s²) | comfort (ISO 2631-1) | a_w linear | travel RMS | "
+           "beyond the travel | escaped |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, entry in sec["classes"].items():
+        for key in ("controlled", "passive"):
+            for row in entry.get(key, []):
+                lin = row.get("linear") or {}
+                out.append(f"| {name} | {row['speed_m_s']:.3g} | {key} | {row['a_w_rms_m_s2']:.3g} | "
+                           f"{row['comfort_band']} | "
+                           + (f"{lin['a_w_rms_m_s2']:.3g}" if lin.get("a_w_rms_m_s2") is not None else "–")
+                           + f" | {_mm(row['travel_rms_m'])} | {row['exceedance_fraction']:.1%} | "
+                           f"{row['escaped_fraction']:.0%} |")
+    out.append("")
+    if "road" in files:
+        out += [f"![on real roads]({files['road']})", ""]
+    return out
 
 
 def write(res, out: Path) -> Path:

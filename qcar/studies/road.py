@@ -208,6 +208,19 @@ def delay_scan(car: Car, rd, speed: float, *, points=6, realisations=20, duratio
             "stable_at_zero_delay": dm.stable_at_zero, "a_w_per_ms": slope, "points": rows}
 
 
+def check_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, realisations=8, duration=20.0,
+                  max_memory=None, max_minutes=None) -> None:
+    """Refuse :func:`road_section`'s request above the limits, before any of it (or of a report holding it) runs."""
+    realisations, duration, _ = _checked(realisations, duration, 0)
+    sp = speeds_of(*speeds)
+    car = car_of(vehicle)
+    cars = [car] + ([car.passive()] if car.controlled else [])
+    roads = [road.iso8608(c) for c in classes]
+    check_request(f"the road section ({len(roads)} classes × {sp.size} speeds × {realisations} realisations of "
+                  f"{duration:g} s)", cars * len(roads), roads[-1], sp, realisations, duration, max_memory,
+                  max_minutes)
+
+
 def road_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, realisations=8, duration=20.0,
                  seed=0, max_memory=None, max_minutes=None, progress=None) -> dict:
     """The report's "on real roads" section: the car (with its controller, and without it if it has one) on each
@@ -230,11 +243,8 @@ def road_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, r
     realisations, duration, seed = _checked(realisations, duration, seed)
     sp = speeds_of(*speeds)
     car = car_of(vehicle)
-    cars = [car] + ([car.passive()] if car.controlled else [])
     roads = [road.iso8608(c) for c in classes]
-    check_request(f"the road section ({len(roads)} classes × {sp.size} speeds × {realisations} realisations of "
-                  f"{duration:g} s)", cars * len(roads), roads[-1], sp, realisations, duration, max_memory,
-                  max_minutes)
+    check_section(vehicle, classes, speeds, realisations, duration, max_memory, max_minutes)
     out = {"car": car.to_json(), "realisations": realisations, "duration_s": duration, "seed": seed,
            "classes": {}}
     for rd in roads:

@@ -104,6 +104,7 @@ class VehicleStudy:
     delay: object = None           # qcar.stability.DelayMargin at the car's gains (None without a controller)
     equilibrium: dict = field(default_factory=dict)
     threshold_curve: list = field(default_factory=list)
+    road: dict = field(default_factory=dict)   # qcar.studies.road.road_section: the car on ISO 8608 roads
 
     @property
     def delay_margin_ms(self) -> float | None:
@@ -176,6 +177,8 @@ class VehicleStudy:
                                                                     "equilibria_mm", "statement")}
         out["travel"] = self.travel
         out["warnings"] = self.warnings
+        if self.road:
+            out["road"] = self.road
         return out
 
     @property
@@ -290,9 +293,20 @@ def equilibrium_part(v: Vehicle, model) -> dict:
                           f"offset of {listed} (stable), about which it responds to the road")}
 
 
+REAL_ROAD_CLASSES = ("A", "B", "C", "D")
+"""The ISO 8608 classes whose amplitudes the Melnikov threshold curve is set beside (very good to poor roads)."""
+
+REAL_ROAD_SPEED = 20.0
+"""The driving speed (m/s, 72 km/h) at which a road's amplitude at a frequency is stated beside the threshold."""
+
+
 def threshold_curve(v: Vehicle, model, lo_hz: float, hi_hz: float, n: int = 61) -> list[dict]:
     """The Melnikov threshold as a road amplitude against road frequency, A_c(f) = F0c(Ω)/Ω² with Ω = 2πf/ω, over
-    [lo_hz, hi_hz]; empty where it does not apply (λ ≥ 0). Points where F0c overflows are left out."""
+    [lo_hz, hi_hz]; empty where it does not apply (λ ≥ 0). Points where F0c overflows are left out.
+
+    Beside each point, the amplitudes of real roads at that frequency (``road_class_amplitudes_m``): for each of
+    ``REAL_ROAD_CLASSES`` the one-third-octave amplitude at ``REAL_ROAD_SPEED`` (``qcar.road.band_amplitude``)."""
+    from qcar import road
     ok, _ = melnikov.applicable(model)
     if not ok:
         return []
@@ -304,7 +318,9 @@ def threshold_curve(v: Vehicle, model, lo_hz: float, hi_hz: float, n: int = 61) 
             f0c = float(melnikov.critical_forcing(model, Omega=float(w)))
         except InputError:
             continue
-        out.append({"frequency_hz": float(f), "road_amplitude_m": f0c / float(w) ** 2})
+        out.append({"frequency_hz": float(f), "road_amplitude_m": f0c / float(w) ** 2,
+                    "road_class_amplitudes_m": {c: float(road.band_amplitude(road.iso8608(c), f, REAL_ROAD_SPEED))
+                                                for c in REAL_ROAD_CLASSES}})
     return out
 
 
@@ -483,12 +499,17 @@ def _linear_stability(v: Vehicle, model, chart_grid: int):
         box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
         chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=5)
     except stability.RootsNotConverged as exc:
-        where = f"{v.source}: " if v.source else ""
-        at = ("at the car's own gains" if (exc.model.b1, exc.model.b2) == (model.b1, model.b2)
-              else "at a point of its stability chart (gains other than the car's)")
-        raise InputError(f"{where}the characteristic roots of this car ({_controller(v)}) did not converge {at} "
-                         f"with up to {exc.nodes} Chebyshev nodes (the roots to find grow with the delay)") from None
+        raise _roots_failure(v, model, exc) from None
     return roots, chart
+
+
+def _roots_failure(v: Vehicle, model, exc) -> InputError:
+    """A root computation that did not converge, said in the car's units."""
+    where = f"{v.source}: " if v.source else ""
+    own = exc.model is None or (exc.model.b1, exc.model.b2) == (model.b1, model.b2)
+    at = "at the car's own gains" if own else "at a point of its stability chart (gains other than the car's)"
+    return InputError(f"{where}the characteristic roots of this car ({_controller(v)}) did not converge {at} "
+                      f"with up to {exc.nodes} Chebyshev nodes (the roots to find grow with the delay)")
 
 
 def check_f_range(v: Vehicle, f_range) -> tuple[float, float] | None:
@@ -502,11 +523,12 @@ def check_f_range(v: Vehicle, f_range) -> tuple[float, float] | None:
 
 
 def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = 121, progress: bool = False,
-          f_range=None):
+          f_range=None, roads: bool = True):
     """Every analysis of the module docstring for one car (default resolution: well under a minute).
 
     ``f_range`` (Hz, LO < HI) sets the road frequencies of the primary resonance and the Melnikov threshold curve;
-    by default 0.4-1.6 times the natural frequency, widened where the peak lies at an end.
+    by default 0.4-1.6 times the natural frequency, widened where the peak lies at an end. ``roads``: the car on
+    random ISO 8608 roads of classes A-D against speed (``qcar.studies.road.road_section``, costed first).
 
     Raises
     ------
@@ -517,6 +539,13 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
     check_delay(v)
     f_range = check_f_range(v, f_range)
     model = v.model()
+    if roads:
+        from qcar.studies.road import check_section
+
+        try:
+            check_section(v)         # costed with the others, before any stage works
+        except stability.RootsNotConverged as exc:
+            raise _roots_failure(v, model, exc) from None
     win, radius, rule = basin_window(v, model)
     # the basin first: the stage whose size the caller sets (grid, periods, the road's frequency) is costed
     # and refused before any other stage has worked
@@ -538,6 +567,10 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
     res.exact = exact_response(v, model, float(np.min(om)), float(np.max(om)))
     res.threshold_curve = threshold_curve(v, model, *res.response["frequency_range_hz"])
     _settled_offset(res)
+    if roads:
+        from qcar.studies.road import road_section
+
+        res.road = road_section(v)
     return res
 
 

@@ -212,3 +212,13 @@ def test_a_declared_model_on_the_road():
     for key, ms in (("travel_rms_m", e.travel_ms), ("accel_rms_m_s2", e.accel_ms), ("a_w_rms_m_s2", e.a_w_ms)):
         se = ms.std(ddof=1) / math.sqrt(ms.size)
         assert abs(ms.mean() - e.linear[key] ** 2) <= 4 * se, key
+
+
+def test_band_amplitude_is_the_sine_of_the_bands_variance():
+    """√(2 ∫ G_x0 df) over a one-third octave, by quadrature, against the closed form (also for w = 1)."""
+    from scipy.integrate import quad
+
+    for rd in (road.iso8608("C"), road.Road(Gd_n0=1e-4, waviness=1.0)):
+        for f, v in ((1.5, 20.0), (0.3, 5.0)):
+            var = quad(lambda x: float(rd.G_x0(x, v)), f / road.THIRD_OCTAVE, f * road.THIRD_OCTAVE)[0]
+            assert float(road.band_amplitude(rd, f, v)) == pytest.approx(math.sqrt(2 * var), rel=1e-9)

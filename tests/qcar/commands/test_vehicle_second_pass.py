@@ -331,6 +331,7 @@ def test_a_statically_unstable_car_is_described_about_its_offset(tmp_path, capsy
     assert tr["limit_m"] == 0.1 and not tr["exceeded"] and tr["fraction_used"] == pytest.approx(swing / 100, rel=0.05)
     assert any("static offset" in w for w in data["warnings"])
     text = (out / "report.md").read_text()
+    assert "- **On real roads**: On an ISO 8608 class D road" in text and set(data["road"]["classes"]) == set("ABCD")
     assert "- **Rest position**" in text and f"+{y_star:.3g} mm" in text and "settles about an offset of" in text
     # a reversed range is refused before anything is written
     assert main(["report", "--vehicle", str(path), "--out", str(tmp_path / "no"), "--f-range", "2", "1"]) == 2
@@ -360,6 +361,11 @@ def test_the_melnikov_threshold_curve_follows_its_frequency_law(tmp_path, capsys
     Om = 2 * math.pi * 1.5 / omega
     assert inv[0] * math.sinh(math.pi * Om / math.sqrt(2)) / Om**3 == pytest.approx(mel["road_amplitude_m"], rel=1e-9)
     assert (out / "melnikov_threshold.png").stat().st_size > 0
+    # beside it, real roads at that frequency: each ISO 8608 class has 4 times the spectral density of the one
+    # before, so twice its amplitude in any band
+    amps = curve[10]["road_class_amplitudes_m"]
+    assert list(amps) == ["A", "B", "C", "D"]
+    assert [amps[b] / amps[a] for a, b in zip("ABC", "BCD")] == pytest.approx([2.0, 2.0, 2.0], rel=1e-12)
     # a hardening car has no threshold to draw
     path.write_text(ENGINEERS_CAR.replace("k2 = -2000000.0", "k2 = 2000000.0"))
     assert main(["report", "--vehicle", str(path), "--out", str(tmp_path / "h"), "--grid", "16", "--periods", "3",
