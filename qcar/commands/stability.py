@@ -160,6 +160,34 @@ def register(sub):
     add_limit_options(mg)
     mg.set_defaults(func=run_margin)
 
+    cy = ss.add_parser("cycles", help="the cycles born at Hopf points (F0 = 0), continued in a gain, and their folds",
+                       description="Autonomous periodic orbits of Eq. (5) with F0 = 0 (the period an unknown, "
+                                   "phase y'(0) = 0), started off each Hopf point met when --vary runs over --range "
+                                   "at the other gain fixed, from the normal form's amplitude sqrt(-mu/l1), and "
+                                   "continued with their Floquet multipliers (the trivial one left out); folds of "
+                                   "cycles are located. A supercritical point's cycles are stable and grow past the "
+                                   "curve; a subcritical point's are unstable, lie on the stable side and end at a "
+                                   "fold of cycles (where the rest can be lost to a finite disturbance) or grow to "
+                                   "a homoclinic loop. --fold-curve N follows the fold of cycles across the chart.")
+    add_model_options(cy, ("lam", "alpha", "beta", "b1", "b2", "tau", "feedback_sign"), required=("b1", "b2", "tau"),
+                      title="model (F0 = 0; the gain --vary names is varied over --range)")
+    cy.add_argument("--vary", choices=("b1", "b2"), required=True, help="the gain the cycles are continued in")
+    cy.add_argument("--range", type=finite_float, nargs=2, required=True, metavar=("LO", "HI"),
+                    help="its range (the Hopf points crossed in it start the branches)")
+    cy.add_argument("--points", type=integer, default=40, help="points per unit of weighted arclength")
+    cy.add_argument("--fold-curve", type=integer, default=0, metavar="N",
+                    help="follow the fold of cycles: from N Hopf frequencies spread over the subcritical part of "
+                         "the Hopf curve (in the box --range x the other gain +-1), continue in b1 to the first fold")
+    add_output_options(cy, csv="every point (branch, b1, b2, tau, period, amplitude, stable, floquet_max_abs, "
+                               "bifurcation)",
+                       png="amplitude against the varied gain (stable solid, unstable dashed, folds marked) "
+                           "beside the normal form",
+                       json_schema='{"points": [{"b1", "b2", "tau", "period", "amplitude", "stable", "floquet_max_abs", '
+                                   '"bifurcation", "branch"}], "hopf": [{"b1", "b2", "omega", "l1"}], "branches": '
+                                   '[{"end"}], "fold_of_cycles": [{"b1", "b2", "tau", "period", "amplitude"}]}')
+    add_limit_options(cy)
+    cy.set_defaults(func=run_cycles)
+
 
 def run_roots(args):
     from qcar.stability import rightmost_roots
@@ -385,4 +413,81 @@ def run_margin(args):
         say(f"delay margin: {unit(res.margin)} (stable for shorter delays)")
     for lo, hi in res.windows:
         say(f"  stable for delays in [{unit(lo)}, {unit(hi)}]")
+    return 0
+
+
+def run_cycles(args):
+    import numpy as np
+
+    from qcar import hopf, limits
+    from qcar import validation as check
+    from qcar.errors import InputError
+    from qcar.orbits import cycles
+
+    csv, png = output_paths(args)
+    model = model_from_args(args, F0=0.0)
+    lo, hi = check.interval("--range", *args.range)
+    points = check.integer_at_least("--points", args.points, 4)
+    n_fold = check.integer_at_least("--fold-curve", args.fold_curve, 0)
+    if n_fold > limits.MAX_CURVE_POINTS:
+        raise InputError(f"--fold-curve must be at most {limits.MAX_CURVE_POINTS}, got {n_fold}")
+    # each branch: up to 20 x points continuation points with Floquet multipliers of a period up to 6 x the start's
+    limits.check(f"the cycles at --points {points}" + (f" and a fold curve of {n_fold} branches" if n_fold else ""),
+                 minutes=(1 + n_fold) * limits.continuation_cost(points, 0, 0, 1.0))
+    starts = cycles.hopf_points_along(model, args.vary, lo, hi)
+    if not starts:
+        raise InputError(f"no Hopf point of Eq. (12) lies on {args.vary} in [{lo:g}, {hi:g}] at "
+                         f"{'b2' if args.vary == 'b1' else 'b1'} = "
+                         f"{getattr(model, 'b2' if args.vary == 'b1' else 'b1'):g}: no cycle is born there")
+    pts, hopf_out, branches = [], [], []
+    for k, (at, w) in enumerate(starts):
+        l1 = float(hopf.cubic_coefficient(at, w)[0])
+        hopf_out.append({"b1": at.b1, "b2": at.b2, "omega": w, "l1": l1})
+        try:
+            st = cycles.hopf_start(at, w, args.vary, min(cycles.START_DISTANCE, 0.02 * (hi - lo)))
+            br = cycles.continue_cycle(st, args.vary, lo, hi, points=points, escape=10.0)
+        except (cycles.ConvergenceFailure, InputError) as exc:
+            branches.append({"end": f"not started: {exc}"})
+            continue
+        branches.append({"end": br.end, "hopf": k})
+        for p in br.points:
+            m = p.orbit.model
+            pts.append({"b1": m.b1, "b2": m.b2, "tau": m.tau, "period": p.period, "amplitude": p.amplitude,
+                        "stable": p.stable, "floquet_max_abs": p.floquet_max_abs, "bifurcation": p.bifurcation,
+                        "branch": len(branches) - 1})
+        branches[-1]["_branch"] = br
+    folds, fold_points = [], []
+    if n_fold:
+        box1 = (lo, hi) if args.vary == "b1" else (model.b1 - 1.0, model.b1 + 1.0)
+        box2 = (lo, hi) if args.vary == "b2" else (model.b2 - 1.0, model.b2 + 1.0)
+        omegas = cycles.subcritical_frequencies(model, n_fold, box1, box2)
+        fold_points = cycles.fold_of_cycles(model, omegas, b1_range=(box1[0] - 1.0, box1[1] + 1.0), points=points)
+        folds = [{"b1": f.b1, "b2": f.b2, "tau": f.tau, "period": f.period, "amplitude": f.amplitude}
+                 for f in fold_points]
+    if csv is not None:
+        from qcar.io import write_csv
+
+        cols = ("branch", "b1", "b2", "tau", "period", "amplitude", "stable", "floquet_max_abs", "bifurcation")
+        write_csv(csv, cols, [[q[c] for c in cols] for q in pts])
+    if png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.fig_stability import cycles_figure
+
+        save_figure(cycles_figure([b.get("_branch") for b in branches if b.get("_branch")], starts, args.vary,
+                                  folds=fold_points, model=model), png)
+    out = {"points": pts, "hopf": hopf_out, "branches": [{k: v for k, v in b.items() if k != "_branch"}
+                                                          for b in branches], "fold_of_cycles": folds}
+    for b, h in zip(out["branches"], hopf_out):
+        note(f"Hopf point at b1 = {h['b1']:.6g}, b2 = {h['b2']:.6g}, omega = {h['omega']:.6g} "
+             f"({'subcritical' if h['l1'] > 0 else 'supercritical'}, l1 = {h['l1']:.4g}): branch ended: {b['end']}")
+    if args.json:
+        print_json(out)
+        return 0
+    say(f"{'branch':>6} {args.vary:>12} {'period':>10} {'amplitude':>12} {'stable':>6} {'max|mu|':>9}  bifurcation")
+    for q in pts:
+        say(f"{q['branch']:6d} {q[args.vary]:12.8g} {q['period']:10.6g} {q['amplitude']:12.6g} "
+            f"{'yes' if q['stable'] else 'no':>6} {q['floquet_max_abs']:9.5g}  {q['bifurcation'] or ''}")
+    for f in folds:
+        say(f"fold of cycles at b1 = {f['b1']:.8g}, b2 = {f['b2']:.8g} (period {f['period']:.5g}, amplitude "
+            f"{f['amplitude']:.5g})")
     return 0

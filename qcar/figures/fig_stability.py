@@ -360,3 +360,58 @@ def make_fig3_hopf(out_dir: Path, full: bool = False) -> list[Path]:
 
 
 FIGURES = {"fig3": make_fig3, "fig3_hopf": make_fig3_hopf}
+
+
+def cycles_figure(branches, starts, parameter, folds=(), model=None):
+    """The cycles born at Hopf points (``qcar.orbits.cycles``): first-harmonic amplitude against the varied gain,
+    stable solid and unstable dashed, folds of cycles marked, beside the normal form's √(−μ/l1) near each Hopf
+    point (``qcar.hopf.born_cycle``); with ``folds`` (``fold_of_cycles``) and ``model``, a second panel: the fold
+    of cycles in the (b1, b2) plane beside the Hopf curve of Eq. (12) (the linear boundary), by criticality."""
+    from qcar import hopf
+    from qcar.figures import new_figure
+
+    if folds and model is not None:
+        fig, (ax, ax2) = new_figure(1, 2, figsize=(12.0, 4.6))
+        ws = np.linspace(0.05, 3.0, 300)
+        gains = [hopf.hopf_gains(model, float(w)) for w in ws]
+        sub = np.array([hopf.cubic_coefficient(g, float(w))[0] > 0 for g, w in zip(gains, ws)])
+        b1s, b2s = np.array([g.b1 for g in gains]), np.array([g.b2 for g in gains])
+        ax2.plot(np.where(sub, np.nan, b1s), np.where(sub, np.nan, b2s), "-", color="tab:blue", lw=1.5,
+                 label="Hopf curve, supercritical")
+        ax2.plot(np.where(sub, b1s, np.nan), np.where(sub, b2s, np.nan), "-", color="tab:orange", lw=1.5,
+                 label="Hopf curve, subcritical")
+        ax2.plot([f.b1 for f in folds], [f.b2 for f in folds], "o-", color="tab:red", ms=4, label="fold of cycles")
+        pad = 0.5
+        ax2.set_xlim(min(f.b1 for f in folds) - pad, max(f.b1 for f in folds) + pad)
+        ax2.set_ylim(min(f.b2 for f in folds) - pad, max(f.b2 for f in folds) + pad)
+        ax2.set_xlabel("b1")
+        ax2.set_ylabel("b2")
+        ax2.grid(alpha=0.3)
+        ax2.legend(fontsize=8)
+        ax2.set_title(f"τ = {model.tau:g}: between the subcritical Hopf curve and the fold of cycles the rest is "
+                      "stable but not globally", fontsize=8)
+    else:
+        fig, ax = new_figure(figsize=(6.8, 4.6))
+    for k, br in enumerate(branches):
+        x = np.array([p.parameter for p in br.points])
+        y = np.array([p.amplitude for p in br.points])
+        st = np.array([bool(p.stable) for p in br.points])
+        for i in range(len(x) - 1):
+            solid = st[i] and st[i + 1]
+            ax.plot(x[i:i + 2], y[i:i + 2], "-" if solid else "--", color=f"C{k}", lw=2.0 if solid else 1.2)
+        for f in br.folds:
+            ax.plot([f.parameter], [f.amplitude], "o", color="tab:red", ms=6,
+                    label="fold of cycles" if k == 0 else None)
+    for k, (at, w) in enumerate(starts):
+        p0 = getattr(at, parameter)
+        span = max(abs(p0), 1.0) * 0.05
+        ds = np.linspace(-span, span, 81)
+        r = np.array([hopf.born_cycle(at, w, **{f"delta_{parameter}": float(d)})[0] for d in ds])
+        ax.plot(p0 + ds, r, ":", color="0.3", lw=1.2, label="normal form √(−μ/l1)" if k == 0 else None)
+        ax.plot([p0], [0.0], "k^", ms=7, label="Hopf point" if k == 0 else None)
+    ax.set_xlabel(parameter)
+    ax.set_ylabel("amplitude of y's first harmonic")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("cycles born at Hopf points (F0 = 0): stable solid, unstable dashed", fontsize=9)
+    return fig
