@@ -554,11 +554,20 @@ def switch_branch(bp: BranchPoint, parameter: str, lo: float, hi: float, *, offs
         u0 = pr.vector(orbit)
         d = np.concatenate([phi.ravel(), [0.0]])
         W = pr.weights(u0)
-        u, _, _ = _correct(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
+        u = _switched(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
     start = pr.orbit(u)
     p0, p1 = float(getattr(orbit.model, parameter)), float(getattr(start.model, parameter))
     direction = 1 if p1 >= p0 else -1
     return continue_orbit(start, parameter, lo, hi, direction=direction, symmetric=False, **kw)
+
+
+def _switched(pr, u, d, W):
+    """The first point of a switched branch, corrected on the hyperplane through ``u`` normal to ``d``; a corrector
+    that wanders out of the model's domain (Ω ≤ 0, τ < 0 on its way) has not converged."""
+    try:
+        return _correct(pr, u, d, W)[0]
+    except InputError as exc:
+        raise ConvergenceFailure(f"the corrector left the model's domain ({exc})") from None
 
 
 def doubled(orbit: PeriodicOrbit) -> PeriodicOrbit:
@@ -615,7 +624,7 @@ def switch_period_doubling(bp: BranchPoint, parameter: str, lo: float, hi: float
         u0 = pr.vector(orbit)
         d = np.concatenate([phi.ravel(), [0.0]])
         W = pr.weights(u0)
-        u, _, _ = _correct(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
+        u = _switched(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
     start = pr.orbit(u)
     p0, p1 = float(getattr(orbit.model, parameter)), float(getattr(start.model, parameter))
     direction = 1 if p1 >= p0 else -1

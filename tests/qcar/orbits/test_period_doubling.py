@@ -93,3 +93,20 @@ def test_continuation_follows_period_doubling_from_the_cli(tmp_path, capsys):
         assert main(["continuation", "force-response", "--omega", "0.8", "--F0-range", "0", "0.35",
                      *extra]) == 2
         assert words in capsys.readouterr().err
+
+
+def test_a_switch_whose_corrector_leaves_the_domain_is_a_convergence_failure(cascade, monkeypatch):
+    """At the paper's gains with β = 0 and F0 = 4.4 the corrector of a symmetry-breaking switch stepped to Ω < 0 and
+    the model's own check (an InputError) escaped the response; a switch that leaves the domain has not converged,
+    and the response goes on without that branch."""
+    from qcar.errors import InputError
+    from qcar.orbits import branches
+    from qcar.orbits.fourier import ConvergenceFailure
+
+    def wander(*a, **k):
+        raise InputError("Omega must be > 0, got -0.526172")
+
+    monkeypatch.setattr(branches, "_correct", wander)
+    pd = next(bp for br in cascade.branches for bp in br.bifurcations if bp.bifurcation == "period-doubling")
+    with pytest.raises(ConvergenceFailure, match="left the model's domain"):
+        branches.switch_period_doubling(pd, "F0", 0.0, 0.35)
