@@ -133,7 +133,7 @@ def markdown(res, files: dict) -> str:
                        "so there are no saddles and no heteroclinic cycle to break.")
     if res.basin is not None:
         summary.append(f"- **Safe basin** at the road input: {res.basin_measures['safe_fraction']:.1%} of the initial "
-                       f"states within ±{_mm(res.escape_m)} stay within the escape radius ({res.escape_rule}).")
+                       f"states within ±{_mm(res.escape_m)} stay within the escape radius: {res.escape_rule}.")
     lo_hz, hi_hz = resp["frequency_range_hz"]
     span = f"{_hz(lo_hz)}–{_hz(hi_hz)}"
     offset = bool(eq) and not eq["origin_stable"]
