@@ -228,6 +228,86 @@ def floquet_cost(period: float, tau: float, omega: float, degree: int = 10, piec
     return nbytes, flops / FLOPS_PER_SECOND / 60.0
 
 
+def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau: float, multiple: int = 1):
+    """(bytes, minutes) of a frequency or force response with every orbit's Floquet multipliers: the continuation
+    (:func:`continuation_cost`) and ``20 × density`` monodromy matrices of the longest period (the lowest Ω) at the
+    delay τ (:func:`floquet_cost`), whose memory is the response's."""
+    fl_bytes, fl_minutes = floquet_cost(multiple * 2.0 * math.pi / Omega_lo, tau, Omega_lo / multiple)
+    return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) + 20.0 * density * fl_minutes
+
+
+def chart_cost(grid: int, samples: int, curve_points: float, spectral_grid: int, tau: float):
+    """(bytes, minutes) of a stability chart (``qcar.stability.stability_chart``): the argument-principle count at
+    each of ``grid``² gain pairs over ``samples`` frequencies, and ``spectral_grid``² + 10 spectral root checks at
+    the delay τ (none when ``spectral_grid`` is 0); its memory is the grid's labels, the Hopf curves'
+    ``curve_points`` and one block of counts."""
+    nbytes = 48.0 * grid * grid + 96.0 * curve_points + 48.0 * min(grid * grid * samples, 2_000_000)
+    minutes = root_count_minutes(grid * grid, samples)
+    if spectral_grid > 0:
+        minutes += (spectral_grid**2 + 10) * spectral_roots_seconds(tau) / 60.0
+    return nbytes, minutes
+
+
+MARGIN_FIGURE_DELAYS = 160
+"""Delays at which ``qcar stability margin --png`` computes the rightmost roots (evenly spaced on [0, τ_max])."""
+
+
+def margin_figure_minutes(tau_max: float, delays: int = MARGIN_FIGURE_DELAYS) -> float:
+    """Minutes of the delay margin's figure: one spectral rightmost-roots computation at each of ``delays`` delays
+    evenly spaced on [0, ``tau_max``] (:func:`spectral_roots_seconds`)."""
+    step = tau_max / max(delays - 1, 1)
+    return sum(spectral_roots_seconds(k * step) for k in range(delays)) / 60.0
+
+
+def total(parts) -> tuple[float, float]:
+    """(bytes, minutes) of a request made of ``parts`` run one after another: (largest bytes, summed minutes)."""
+    parts = list(parts)
+    return max((b for b, _ in parts), default=0.0), sum(m for _, m in parts)
+
+
+REPRODUCE_SECONDS = {
+    "derivations": (60.0, 1.0), "verify": (90.0, 1.0),
+    "fig2": (2.0, 4.0), "fig3": (26.0, 6.0), "fig3_hopf": (37.0, 4.0), "fig4": (1.0, 2.5), "fig5": (2.5, 6.0),
+    "fig6": (6.0, 4.0), "fig7": (2.5, 16.0), "fig8": (2.5, 16.0), "fig9": (2.5, 16.0), "fig10": (2.5, 16.0),
+    "fig11": (2.5, 16.0), "fig12": (3.0, 16.0), "fig13": (6.0, 5.0), "fig14": (19.0, 4.0), "fig15": (8.0, 5.0),
+    "fig16": (7.0, 5.0), "fig17": (10.0, 6.0), "fig18": (6.0, 5.0), "chaos": (60.0, 12.0), "compare": (2.5, 5.0),
+    "orbits": (9.0, 2.0),
+    "section model": (4.0, 4.0), "section stability": (26.0, 6.0), "section melnikov": (0.5, 2.5),
+    "section basins": (20.0, 16.0), "section compare": (0.5, 5.0), "section chaos": (0.5, 12.0),
+    "section resonance": (15.0, 10.0), "section orbits": (0.5, 2.0),
+}
+"""Cost of each artefact of ``qcar reproduce``, (seconds at the quick defaults, factor for ``--full``).
+
+The seconds are one quick reproduction's per-artefact times on the shared 2-core machine with an empty
+derivation cache, under the load of other work (2.5 times the idle machine's, benchmarks/results/bench_cli.md):
+an upper estimate.  The factors are the ratio of each artefact's work at ``--full`` to its quick work, read from
+its resolutions (a basin's 400² against 100² cells is 16, a chart's 401² against 161² points 6, a curve's
+points 4001 against 801 with twice the periods 5), not measured.  A figure or section not listed costs
+``REPRODUCE_UNKNOWN_SECONDS``."""
+
+REPRODUCE_WARM_SECONDS = {"derivations": 2.0, "verify": 3.0}
+"""The drift check and ``verify`` when the derivation cache holds their results (bench_cli.md: 0.5 s and 1 s)."""
+
+REPRODUCE_UNKNOWN_SECONDS = 60.0
+
+REPRODUCE_BYTES = 0.5e9
+"""The largest memory of one artefact (each runs after the other): the quick run's largest estimate was 98 MB (the
+stability chart), a --full basin of 400² cells some 300 MB."""
+
+
+def reproduce_cost(artefacts, full: bool = False, warm=()):
+    """(bytes, minutes) of ``qcar reproduce`` making ``artefacts`` (keys of :data:`REPRODUCE_SECONDS`) one after
+    another; those in ``warm`` (``derivations``, ``verify``) cost what a filled derivation cache leaves."""
+    seconds = 0.0
+    for name in artefacts:
+        if name in warm and name in REPRODUCE_WARM_SECONDS:
+            seconds += REPRODUCE_WARM_SECONDS[name]
+            continue
+        quick, factor = REPRODUCE_SECONDS.get(name, (REPRODUCE_UNKNOWN_SECONDS, 1.0))
+        seconds += quick * (factor if full else 1.0)
+    return REPRODUCE_BYTES, seconds / 60.0
+
+
 def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
     """Refuse a grid of more than ``limit`` points before it is built."""
     if not math.isfinite(count) or count > limit:

@@ -176,7 +176,7 @@ class Model:
             val = getattr(self, key)
             if val is None and row["default"] is None:
                 val = paper_dimensionless()[key]
-            val = _DOMAIN_CHECK[row["domain"]](key, val)
+            val = check.held(key, _DOMAIN_CHECK[row["domain"]](key, val))
             if abs(val) > MAX_COEFFICIENT:
                 raise InputError(f"{key} = {val:g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
                                  "the dimensionless Eq. (5) can be (they are O(1) for any vehicle)")

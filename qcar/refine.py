@@ -376,6 +376,15 @@ def refined_fates(model: Model, y1, y2, t_end, escape, *, step=None, fine_step=N
     return refine(grid, step=step, fine_step=fine_step, halo=halo, late_periods=late_periods, progress=progress)
 
 
+def refined_cost(grid: CellGrid, steps) -> tuple[float, float]:
+    """(bytes, minutes) of :func:`refine` over ``grid`` at ``steps`` (:func:`refinement_steps`: the coarse step,
+    then the levels): every cell at the coarse step and ``ESTIMATED_FRACTION`` of them at each level
+    (``qcar.limits.dde_cost``), with one tile at the finest step and 15 bytes a cell of results."""
+    hc, levels = steps[0], steps[1:]
+    tile_bytes, coarse_min = grid.cost(levels[-1])[0], grid.cost(hc)[1]
+    return 15.0 * grid.cells + tile_bytes, coarse_min + ESTIMATED_FRACTION * sum(grid.cost(h)[1] for h in levels)
+
+
 def refine(grid: CellGrid, *, step=None, fine_step=None, halo=HALO, late_periods=LATE_PERIODS,
            progress=False) -> Refinement:
     """:func:`refined_fates` of a validated :class:`CellGrid` (the steps and the doubt rule as there)."""
@@ -388,12 +397,11 @@ def refine(grid: CellGrid, *, step=None, fine_step=None, halo=HALO, late_periods
         late = check.positive("late_periods", late_periods) * 2.0 * math.pi / model.Omega
     ny, nx = grid.shape
     n = grid.cells
-    tile_bytes, coarse_min = grid.cost(levels[-1])[0], grid.cost(hc)[1]
     level_min = [grid.cost(h)[1] for h in levels]
     what = grid.what
+    nbytes, minutes = refined_cost(grid, steps)
     limits.check(f"{what} ({nx} x {ny} cells to t = {grid.t_end:g} at step {hc:.3g}, the cells in doubt down to "
-                 f"{levels[-1]:.3g})", nbytes=15.0 * n + tile_bytes,
-                 minutes=coarse_min + ESTIMATED_FRACTION * sum(level_min), max_memory=grid.max_memory,
+                 f"{levels[-1]:.3g})", nbytes=nbytes, minutes=minutes, max_memory=grid.max_memory,
                  max_time=grid.max_minutes)
     bar = None
     if progress:

@@ -66,6 +66,14 @@ def exact_number(name: str, value) -> float:
     return x
 
 
+def held(name: str, x: float) -> float:
+    """A float ``x`` refused if it is a nonzero subnormal (below :data:`SMALLEST_NORMAL` in magnitude), the rule of
+    :func:`exact_number` for a number already a float: a model's coefficient, an option's value."""
+    if x and abs(x) < SMALLEST_NORMAL:
+        _too_small(name, x)
+    return x
+
+
 def _shown(value) -> str:
     text = str(value).lower() if isinstance(value, decimal.Decimal) else str(value)
     return text if len(text) <= 24 else f"{text[:12]}… ({len(text)} characters)"

@@ -54,13 +54,23 @@ _SIGN_DOMAIN = {key for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS)
 
 
 def finite_float(text: str) -> float:
-    """argparse type: a finite real number."""
+    """argparse type: a finite real number that a double holds as written (``qcar.validation.exact_number``: a
+    nonzero subnormal such as 1e-320, or an underflow such as -1e-400 that would be read as 0, is refused)."""
+    from qcar.errors import InputError
+    from qcar.validation import exact_number
+
     try:
         x = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(x):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    if abs(x) < 1e-300:                 # only then can the text be below a double's normal range
+        try:
+            exact_number("the value", text)
+        except InputError:
+            raise argparse.ArgumentTypeError(f"{text} is nonzero but below 2.2e-308 in magnitude, where a double "
+                                             "holds fewer digits than written (or none); write 0 for none") from None
     return x
 
 

@@ -25,7 +25,7 @@ def register(sub):
                    help="with --model: escape radius on |y1| of the safe basin (without it no basin is drawn)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (report.md, report.json, PNGs)")
     p.add_argument("--grid", type=integer, default=96, help="initial states per side of the safe basin")
-    p.add_argument("--periods", type=float, default=20.0, help="road periods per basin trajectory")
+    p.add_argument("--periods", type=finite_float, default=20.0, help="road periods per basin trajectory")
     p.add_argument("--force", action="store_true",
                    help="write into an existing DIR that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true",
@@ -56,7 +56,74 @@ def run(args):
     # --out is checked here but made only once the study is done: a request refused on the way (by a limit,
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
+    _costed(v, grid, periods)
     return _written(args, study(v, grid=grid, periods=periods, progress=True), report)
+
+
+REPORT_CHART_GRID, REPORT_SPECTRAL_GRID = 121, 5
+"""The stability chart a vehicle's report draws (``qcar.studies.vehicle.study``'s ``chart_grid``, and the
+spectral checks of its ``_linear_stability``)."""
+
+REPORT_RESPONSE = {"density": 40, "seeds": 13, "simulate": 2}
+"""The exact primary resonance of a vehicle's report (``qcar.studies.vehicle.exact_response``)."""
+
+REPORT_ROAD_PERIODS = 60
+"""Road periods of the report's simulated ride from rest (``qcar.studies.vehicle.road_response``)."""
+
+
+def report_parts(v, grid: int, periods: float) -> dict:
+    """``{part: (phrase, bytes, minutes)}``: the estimated cost of each part of a vehicle's report, before any runs.
+
+    Each part is costed by the rule of ``qcar.limits`` its solver checks itself: the safe basin with its
+    refinement (``qcar.refine.refined_cost``), the ride from rest (``limits.dde_cost``), the rightmost roots
+    (two spectral levels, ``limits.spectral_roots_seconds``), the stability chart
+    (``qcar.stability.charts.chart_estimate``) and the exact primary resonance over the frequencies the
+    multiple-scales curve settles on (``limits.response_cost``; that curve, a fraction of a second, is the one
+    part computed to know them).
+    """
+    import math
+
+    from qcar import basins, dde, limits, refine
+    from qcar.stability.charts import chart_estimate
+    from qcar.studies.vehicle import basin_window, primary_response
+
+    model = v.model()
+    parts = {}
+    if v.has_road:
+        win, radius, _ = basin_window(v, model)
+        req = basins.basin_request(model, grid=grid, window=win, periods=periods, escape=radius)
+        parts["safe basin"] = (f"the safe basin ({grid} x {grid} cells over {periods:g} periods)",
+                               *refine.refined_cost(req.cells, refine.refinement_steps(model.tau)))
+        h, m = dde.grid_step(model.tau)
+        t_end = REPORT_ROAD_PERIODS * 2.0 * math.pi / model.Omega
+        parts["ride from rest"] = (f"the ride from rest ({REPORT_ROAD_PERIODS} road periods)",
+                                   *limits.dde_cost(1, t_end, h, m, 40 * REPORT_ROAD_PERIODS + 1))
+    parts["rightmost roots"] = (f"the rightmost roots at tau = {model.tau:g}", 0.0,
+                                2.0 * limits.spectral_roots_seconds(model.tau) / 60.0)
+    box = (min(-3.0, model.b1 - 1.0), max(2.0, model.b1 + 1.0))
+    box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
+    parts["stability chart"] = chart_estimate(model, box, box2, REPORT_CHART_GRID, REPORT_SPECTRAL_GRID)
+    if v.has_road:
+        om_lo = float(min(primary_response(v, model)["Omega"]))
+        parts["exact resonance"] = (f"the exact resonance (its orbits' Floquet multipliers down to Omega = "
+                                    f"{om_lo:.3g}, at tau = {model.tau:g})",
+                                    *limits.response_cost(REPORT_RESPONSE["density"], REPORT_RESPONSE["seeds"],
+                                                          REPORT_RESPONSE["simulate"], om_lo, model.tau))
+    return parts
+
+
+def _costed(v, grid: int, periods: float) -> None:
+    """Refuse a report whose parts exceed --max-minutes or --max-memory, before any part runs: a part over a limit
+    by itself is named in the sentence; then the parts together (the largest memory, the summed time)."""
+    from qcar import limits
+
+    parts = report_parts(v, grid, periods)
+    for what, nbytes, minutes in parts.values():
+        limits.check(f"the report's {what.partition(' ')[2]}", nbytes=nbytes, minutes=minutes, quiet=True)
+    nbytes, minutes = limits.total((b, m) for _, b, m in parts.values())
+    longest = max(parts, key=lambda k: parts[k][2])
+    limits.check(f"the report of this car (--grid {grid}, --periods {periods:g}; its longest part the {longest})",
+                 nbytes=nbytes, minutes=minutes)
 
 
 def _written(args, res, report) -> int:

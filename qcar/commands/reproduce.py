@@ -25,11 +25,11 @@ def register(sub):
 
 
 def run(args):
-    from qcar.io import writable_dir
+    from qcar.io import checked_dir
     from qcar.reports.assemble import publish, reproduce
 
     if args.publish is not None:
-        writable_dir(args.publish, "--publish")  # refuse before any work, not after it
+        checked_dir(args.publish, "--publish")  # refuse before any work (and before the costing), creating nothing
     try:
         path = reproduce(args.out, full=args.full, only=args.only, regenerate=args.regenerate, force=args.force)
     except RuntimeError as exc:

@@ -279,12 +279,31 @@ def _hopf_line(k, cv) -> str:
     return f"Hopf curve {k}: " + "; ".join(parts)
 
 
+def _margin_figure_costed(model, tau_max: float) -> None:
+    """Refuse the delay margin's figure before any of its roots: over the time limit (``limits.margin_figure_minutes``),
+    or reaching a delay whose roots do not converge (its longest delay, the hardest, is tried first)."""
+    from qcar import limits
+    from qcar.errors import InputError
+    from qcar.stability import RootsNotConverged, rightmost_roots
+
+    limits.check(f"the figure of --png (the rightmost roots at {limits.MARGIN_FIGURE_DELAYS} delays up to "
+                 f"tau = {tau_max:g})", minutes=limits.margin_figure_minutes(tau_max))
+    try:
+        rightmost_roots(model.replace(tau=float(tau_max)), count=2)
+    except RootsNotConverged as exc:
+        raise InputError(f"the figure of --png reaches tau = {tau_max:g}, where the characteristic roots do not "
+                         f"converge with up to {exc.nodes} Chebyshev nodes; give a shorter --tau-max "
+                         "(or no --png)") from None
+
+
 def run_margin(args):
     from qcar.stability import delay_margin
 
     csv, png = output_paths(args)
     model = model_from_args(args)
     res = delay_margin(model, tau_max=args.tau_max)
+    if png is not None:
+        _margin_figure_costed(model, res.tau_max)      # before the CSV is written
     out = res.to_json()
     scale = None                       # model time per second of the car
     if getattr(args, "vehicle", None) is not None:

@@ -178,9 +178,10 @@ def delay_margin_figure(res, model, scale=None):
     :class:`qcar.stability.DelayMargin` marked (``scale``: the car's ω in rad/s, to draw the delay in ms)."""
     import numpy as np
 
+    from qcar.limits import MARGIN_FIGURE_DELAYS
     from qcar.stability import rightmost_roots
 
-    taus = np.linspace(0.0, res.tau_max, 160)
+    taus = np.linspace(0.0, res.tau_max, MARGIN_FIGURE_DELAYS)
     re = [rightmost_roots(model.replace(tau=float(t)), count=2).spectral_abscissa for t in taus]
     x = (lambda t: 1000.0 * np.asarray(t) / scale) if scale else (lambda t: np.asarray(t))
     fig, ax = new_figure(figsize=(7.0, 4.2))

@@ -182,12 +182,28 @@ def reproduce(out_dir, full: bool = False, only=None, regenerate: bool = False,
         unknown = sorted(set(only) - known)
         if unknown:
             raise InputError(f"unknown artefact(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-    out = writable_dir(out_dir, "--out", owned=True, force=force)
     wanted = set(only or ())
     for _, key, mod in sections:
         if key in wanted:
             wanted |= set(mod.FIGURES)
     want = (lambda name: True) if not only else (lambda name: name in wanted)
+    # costed before anything is written (issue 25): every artefact's estimate summed (qcar.limits.reproduce_cost)
+    # and refused above --max-minutes or --max-memory, so a refused run leaves no partial DIR
+    from derive import cache as derive_cache
+    from qcar import limits
+    from qcar.io import checked_dir
+
+    checked_dir(out_dir, "--out", owned=True, force=force)      # a refused --out first, without a note of the time
+
+    made_here = [name for name in figures if want(name)] + [f"section {key}" for _, key, _ in sections
+                                                             if not only or key in only]
+    made_here += (["derivations"] if check_derivations and made_here else []) + (["verify"] if want("verify") else [])
+    warm = [name for name, entry in (("derivations", "rendered-generated"), ("verify", "verdicts-all"))
+            if derive_cache.cache_dir() is not None and derive_cache._path(entry).is_file()]
+    nbytes, minutes = limits.reproduce_cost(made_here, full=full, warm=warm)
+    limits.check(f"qcar reproduce{' --full' if full else ''} of {len(made_here)} artefacts", nbytes=nbytes,
+                 minutes=minutes)
+    out = writable_dir(out_dir, "--out", owned=True, force=force)
 
     parts = ["# Reproduction report: Naik & Singru (2011)", "",
              f"Written by `qcar reproduce{' --full' if full else ''}`. Resolution: "

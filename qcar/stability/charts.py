@@ -287,6 +287,18 @@ def _regions(counts, b1, b2, cell_area):
     return out
 
 
+def chart_estimate(model, b1_range, b2_range, grid: int, spectral_grid: int) -> tuple[str, float, float]:
+    """(phrase, bytes, minutes) of :func:`stability_chart` with validated options (``qcar.limits.chart_cost``),
+    before any array exists; a grid or Hopf curves too fine to build are refused here."""
+    limits.grid_points(f"a {grid} x {grid} chart", grid * grid)
+    corners = (max(map(abs, b1_range)), max(map(abs, b2_range)))
+    n_freq = count_samples(model, *corners)
+    curve_points = 401 + _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / hopf_curve_step(model.tau)
+    limits.grid_points(f"the Hopf curves of this box at tau = {model.tau:g}", curve_points, limit=limits.MAX_CURVE_POINTS)
+    nbytes, minutes = limits.chart_cost(grid, n_freq, curve_points, spectral_grid, model.tau)
+    return f"a {grid} x {grid} chart at tau = {model.tau:g} ({n_freq:,} frequency samples per count)", nbytes, minutes
+
+
 def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), grid=201,
                     spectral_grid=9) -> StabilityChart:
     """Stability chart of Eq. (9) in the (b1, b2) plane for one delay.
@@ -316,15 +328,8 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
     b2_range = check.interval("b2_range", *b2_range)
     grid = check.integer_at_least("grid", grid, 3)
     spectral_grid = check.integer_at_least("spectral_grid", spectral_grid, 0)
-    limits.grid_points(f"a {grid} x {grid} chart", grid * grid)
-    corners = (max(map(abs, b1_range)), max(map(abs, b2_range)))
-    n_freq = count_samples(model, *corners)
-    curve_points = 401 + _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / hopf_curve_step(model.tau)
-    limits.grid_points(f"the Hopf curves of this box at tau = {model.tau:g}", curve_points, limit=limits.MAX_CURVE_POINTS)
-    limits.check(f"a {grid} x {grid} chart at tau = {model.tau:g} ({n_freq:,} frequency samples per count)",
-                 nbytes=48.0 * grid * grid + 96.0 * curve_points + 48.0 * min(grid * grid * n_freq, 2_000_000),
-                 minutes=limits.root_count_minutes(grid * grid, n_freq)
-                 + (spectral_grid**2 + 10) * limits.spectral_roots_seconds(model.tau) / 60.0 * (spectral_grid > 0))
+    what, nbytes, minutes = chart_estimate(model, b1_range, b2_range, grid, spectral_grid)
+    limits.check(what, nbytes=nbytes, minutes=minutes)
     if spectral_grid > 64:
         raise InputError(f"spectral_grid must be at most 64 (each point is a spectral root computation), "
                          f"got {spectral_grid}")
