@@ -143,8 +143,27 @@ def dde_cost(n: int, t_end: float, h: float, m: int, samples: int = 0, history_g
               + 16.0 * n * (samples + 1)        # dense output (and the final state)
               + 8.0 * group * (4 * ring_slots + 5)
               + (16.0 * n * (2 * m + 1) if history_given else 0.0))
-    minutes = n * steps * NS_PER_STEP * 1e-9 / 60.0
+    groups = math.ceil(n / group) if n > 0 else 0
+    minutes = steps * (n * NS_PER_STEP + groups * GROUP_STEP_NS) * 1e-9 / 60.0
     return nbytes, minutes
+
+
+GROUP_STEP_NS = 150.0
+"""Cost of one RK4 step of a group of trajectories beyond its trajectories' own (``NS_PER_STEP`` each), ns: what
+one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory, where 256
+trajectories cost 12 ns each; benchmarks/results/bench_costing.md)."""
+
+LYAPUNOV_NS_PER_STEP = 100.0
+"""Conservative cost of one trajectory-and-tangent RK4 step of the Lyapunov integrator, ns (measured 42 with shared
+coefficients, 70 with one set per lane, on one thread of the 2-CPU machine; benchmarks/bench_lyapunov.py)."""
+
+
+def lyapunov_cost(n: int, t_end: float, h: float, m: int, blocks: int):
+    """(bytes, minutes) of the largest Lyapunov exponent of ``n`` trajectories to ``t_end`` at step ``h`` with ``m``
+    steps per delay (``qcar.lyapunov.largest_lyapunov``): each lane's ring of states and tangents and its block
+    means, and ``LYAPUNOV_NS_PER_STEP`` a lane and step."""
+    nbytes = 8.0 * n * (8 * (m + 2) + 30 + blocks)
+    return nbytes, n * (t_end / h + 1) * LYAPUNOV_NS_PER_STEP * 1e-9 / 60.0
 
 
 CONTINUATION_SECONDS_PER_POINT = 0.03
@@ -195,9 +214,12 @@ ROOT_COUNT_NS = 50.0
 
 
 def spectral_roots_seconds(tau: float) -> float:
-    """Cost of one spectral rightmost-roots computation, s: its generator grows with the delay (measured 0.01 s
-    at τ = 0.4-10, 0.14 s at τ = 100), at most ``qcar.stability``'s largest generator."""
-    return min(0.3, 0.01 + 0.0013 * tau)
+    """Cost of one spectral rightmost-roots computation, s: its Chebyshev nodes double with the delay (48 at τ = 10,
+    384 from τ ≈ 200 on) and its eigenvalues cost a power of them; measured on the 2-core machine (``qcar stability
+    margin``'s gains 0.3, 0.8) 0.006 s at τ = 10, 0.018 s at 50, 0.075 s at 100 and 0.49 s at 200-350, and 0.01 s
+    at τ = 0.4-10, 0.14 s at 100 in a chart's checks: 0.008 + 1e-6 τ^2.5 s, at most 0.5 s (the largest generator,
+    384 nodes)."""
+    return min(0.5, 0.008 + 1e-6 * tau**2.5)
 
 
 def root_count_minutes(pairs: float, samples: float) -> float:
@@ -252,11 +274,15 @@ MARGIN_FIGURE_DELAYS = 160
 """Delays at which ``qcar stability margin --png`` computes the rightmost roots (evenly spaced on [0, τ_max])."""
 
 
+FIGURE_SECONDS = 0.5
+"""Drawing and saving one matplotlib figure as PNG, s."""
+
+
 def margin_figure_minutes(tau_max: float, delays: int = MARGIN_FIGURE_DELAYS) -> float:
     """Minutes of the delay margin's figure: one spectral rightmost-roots computation at each of ``delays`` delays
-    evenly spaced on [0, ``tau_max``] (:func:`spectral_roots_seconds`)."""
+    evenly spaced on [0, ``tau_max``] (:func:`spectral_roots_seconds`), and the drawing (``FIGURE_SECONDS``)."""
     step = tau_max / max(delays - 1, 1)
-    return sum(spectral_roots_seconds(k * step) for k in range(delays)) / 60.0
+    return (sum(spectral_roots_seconds(k * step) for k in range(delays)) + FIGURE_SECONDS) / 60.0
 
 
 def total(parts) -> tuple[float, float]:

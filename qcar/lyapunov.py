@@ -84,9 +84,8 @@ DEFAULT_RENORMALIZE = 1.0
 DEFAULT_TANGENT = (1.0, 0.0)
 """Initial tangent vector (constant on the history interval): a displacement of the initial state."""
 
-NS_PER_STEP = 100.0
-"""Conservative cost of one trajectory-and-tangent RK4 step, ns (measured 42 with shared coefficients, 70 with
-one set per lane, on one thread of the 2-CPU machine; benchmarks/bench_lyapunov.py)."""
+NS_PER_STEP = limits.LYAPUNOV_NS_PER_STEP
+"""Conservative cost of one trajectory-and-tangent RK4 step, ns (``qcar.limits.LYAPUNOV_NS_PER_STEP``)."""
 
 _BLOCK = 32  # lanes per block of the shared-coefficient kernel (their rings, 8 (m + 2) doubles each, stay in cache)
 _CALL_WORK = 1 << 23  # trajectory-steps per compiled call (about 0.1-0.2 s): Ctrl-C is seen between calls
@@ -207,9 +206,7 @@ def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[floa
 def cost(n: int, t_end: float, tau: float, step=None, blocks: int = DEFAULT_BLOCKS) -> tuple[float, float]:
     """(bytes, minutes) of :func:`largest_lyapunov` for ``n`` trajectories (``qcar.limits``' cost model)."""
     h, m = dde.grid_step(tau, step)
-    nbytes = 8.0 * n * (8 * (m + 2) + 30 + blocks)
-    minutes = n * (t_end / h + 1) * NS_PER_STEP * 1e-9 / 60.0
-    return nbytes, minutes
+    return limits.lyapunov_cost(n, t_end, h, m, blocks)
 
 
 def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT_BLOCKS,

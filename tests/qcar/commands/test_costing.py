@@ -1,10 +1,15 @@
-"""Work costed before it starts (issue 25, points 5 and 6): the continuation commands' Floquet multipliers and the
-exact critical force. Each refusal is one sentence and exit 2 before any work; the memory estimate is compared with
-the measured peak (tracemalloc) within a factor of 3 (times are machine-dependent: their comparison is a benchmark's
-job, not a test's)."""
+"""Work costed before it starts (issue 25, points 5 and 6, and the second pass): the continuation commands' Floquet
+multipliers and the exact critical force, the stability chart, Hopf curves and delay margin's figure, a vehicle's
+report and the paper's reproduction.  Each refusal is one sentence and exit 2 before any work, and writes nothing;
+the memory estimate is compared with the measured peak (tracemalloc) within a factor of 3, and the time estimate of
+three commands with their measured CPU time within a factor of 3 (the time of every command on a few sizes is
+benchmarks/bench_costing.py's job: benchmarks/results/bench_costing.md).
+
+27 cases, about 12 s on one core (pytest -n 0) once numba's cache is warm."""
 
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,3 +89,124 @@ def test_the_root_count_cost_counts_the_samples_the_count_takes():
     with mock.patch.object(counts, "_p", spy):
         counts.unstable_root_count(m, np.array([1.5, -2.0]), np.array([0.5, -1.0]))
     assert sum(seen) == counts.count_samples(m, 2.0, 1.0)
+
+
+# --------------------------------------------------------------------------- the second pass
+
+VEHICLES = Path(__file__).resolve().parents[3] / "examples" / "vehicles"
+
+
+def _no_work(*args, **kwargs):
+    raise AssertionError("the integrator ran: the request was not refused before any work")
+
+
+def _one_sentence(r, cwd, start, seconds=5.0):
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip() and not ln.startswith("warning:")]
+    assert r.returncode == 2 and r.stdout == "" and len(lines) == 1, r.stderr
+    assert "Traceback" not in r.stderr and "error" in lines[0]
+    assert time.perf_counter() - start < seconds, "refused only after some work"
+    assert not any(cwd.iterdir()), "a refused command wrote something"
+    return lines[0]
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["--out", "p", "--max-minutes", "0.05"], "artefacts would take about"),
+    (["--out", "p", "--full", "--only", "fig7", "--max-minutes", "0.5"], "--full of 2 artefacts"),
+    (["--out", "p", "--only", "basins", "--max-minutes", "0.2", "--publish", "docs"], "artefacts would take"),
+])
+def test_a_reproduction_over_a_limit_is_refused_before_its_first_file(argv, says, qcar_main, tmp_path, monkeypatch):
+    """Every artefact costed and summed before the first is written: no partial --out, no --publish directory."""
+    from qcar import dde
+
+    monkeypatch.setattr(dde, "_advance", _no_work)
+    start = time.perf_counter()
+    assert says in _one_sentence(qcar_main("reproduce", *argv, cwd=tmp_path), tmp_path, start)
+
+
+def test_every_artefact_of_the_reproduction_has_its_own_estimate():
+    """No figure or section of the registry falls back on the unknown artefact's cost, and the estimate is the sum of
+    the artefacts' (at --full each multiplied by its factor)."""
+    from qcar.figures import registry
+    from qcar.reports.assemble import SECTION_REPORTS
+
+    names = list(registry()) + [f"section {key}" for _, key in SECTION_REPORTS] + ["derivations", "verify"]
+    assert set(names) == set(limits.REPRODUCE_SECONDS)
+    quick = sum(limits.REPRODUCE_SECONDS[n][0] for n in names)
+    full = sum(q * f for q, f in (limits.REPRODUCE_SECONDS[n] for n in names))
+    assert limits.reproduce_cost(names)[1] == pytest.approx(quick / 60)
+    assert limits.reproduce_cost(names, full=True)[1] == pytest.approx(full / 60)
+    warm = limits.reproduce_cost(names, warm=("derivations", "verify"))[1]
+    assert warm == pytest.approx((quick - 150.0 + 5.0) / 60)
+
+
+def test_a_report_over_the_time_limit_is_refused_before_any_part(qcar_main, tmp_path, monkeypatch):
+    """Issue 25's report with a 2 s delay in the file and --max-minutes 0.5 (it ran 3 min 41 s): its parts' estimates
+    summed, the part over the limit by itself named, refused before the basin or any other part."""
+    from qcar import dde
+
+    monkeypatch.setattr(dde, "_advance", _no_work)
+    car = tmp_path / "slow.toml"
+    car.write_text((VEHICLES / "hardening.toml").read_text().replace("delay = 0.03 ", "delay = 2.0 "))
+    work = tmp_path / "work"
+    work.mkdir()
+    start = time.perf_counter()
+    r = qcar_main("report", "--vehicle", str(car), "--out", "r", "--max-minutes", "0.5", cwd=work)
+    assert "exact resonance" in _one_sentence(r, work, start)
+    start = time.perf_counter()
+    r = qcar_main("report", "--vehicle", str(car), "--out", "r", "--max-minutes", "1.45", cwd=work)
+    assert "the report of this car" in _one_sentence(r, work, start) and "longest part the exact resonance" in r.stderr
+
+
+def test_the_report_costs_each_of_its_parts():
+    from qcar.commands.report import report_parts
+    from qcar.vehicle import load
+
+    parts = report_parts(load(VEHICLES / "hardening.toml"), 96, 20.0)
+    assert set(parts) == {"safe basin", "ride from rest", "rightmost roots", "stability chart", "exact resonance"}
+    assert all(b >= 0 and 0 < m < 2 for _, b, m in parts.values())
+    nbytes, minutes = limits.total((b, m) for _, b, m in parts.values())
+    assert nbytes == max(b for _, b, _ in parts.values()) and minutes == sum(m for _, _, m in parts.values())
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["--tau-max", "1e4"], "where the characteristic roots do not converge"),
+    (["--tau-max", "30", "--max-minutes", "0.001"], "the figure of --png"),
+])
+def test_the_delay_margin_figure_is_refused_before_its_roots_and_the_csv(argv, says, qcar_main, tmp_path):
+    start = time.perf_counter()
+    r = qcar_main("stability", "margin", "--b1", "0.3", "--b2", "0.8", *argv, "--png", "m.png", "--csv", "m.csv",
+                  cwd=tmp_path)
+    assert says in _one_sentence(r, tmp_path, start)
+
+
+def _cpu_and_estimate(argv, tmp_path, capsys, monkeypatch):
+    """(CPU seconds of the second of two in-process runs, the largest estimate it passed to limits.check, s)."""
+    from qcar.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    seen, real = [], limits.check
+
+    def check(what, *, nbytes=0.0, minutes=0.0, **kw):
+        seen.append(minutes)
+        return real(what, nbytes=nbytes, minutes=minutes, **kw)
+
+    assert main(argv) == 0            # caches, compiled kernels
+    monkeypatch.setattr(limits, "check", check)
+    start = time.process_time()
+    assert main(argv) == 0
+    cpu = time.process_time() - start
+    capsys.readouterr()
+    return cpu, 60.0 * max(seen)
+
+
+@pytest.mark.parametrize("argv", [
+    ["stability", "chart", "--tau", "0.4", "--grid", "121"],
+    ["stability", "margin", "--b1", "0.3", "--b2", "0.8", "--tau-max", "20", "--png", "m.png"],
+    ["simulate", "--y1", "0.1", "--y2", "0", "--t-end", "4e4", "--tau", "0.4", "--b1", "0.3"],
+], ids=["stability chart", "stability margin --png", "simulate"])
+def test_the_time_estimate_is_the_measured_cpu_time_within_a_factor_of_3(argv, tmp_path, capsys, monkeypatch):
+    """CPU time, not wall time, because the machine is shared: these three run on one core (BLAS on one thread, one
+    trajectory), so their CPU time is the wall time of the idle machine the estimates are for."""
+    cpu, estimate = _cpu_and_estimate(argv, tmp_path, capsys, monkeypatch)
+    print(f"estimate {estimate:.2f} s, CPU {cpu:.2f} s")
+    assert 1 / 3 < estimate / cpu < 3, (estimate, cpu)
