@@ -270,6 +270,11 @@ class BasinRequest:
                            model=self.model, escape_time=escape_time, history=self.history, **kw)
 
 
+MAX_BASIN_CELLS = 10**10
+"""Most cells of one basin (100,000 per side): beyond the memory of any machine qcar targets, which the basin's
+cost (``qcar.limits.check``) refuses long before at the default limit."""
+
+
 def basin_request(model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIODS, escape=None, *,
                   tile=TILE_TRAJECTORIES, history="initial", settle=True, max_memory=None, max_minutes=None,
                   what=None) -> BasinRequest:
@@ -282,6 +287,9 @@ def basin_request(model, grid=200, window=DEFAULT_WINDOW, periods=DEFAULT_PERIOD
     periods = check.positive("periods", periods)
     radius = default_escape(model) if escape is None else check.positive("escape", escape)
     hist = _history(history)
+    # before its axes exist: a grid of 1e308 per side is refused here, one whose cells fit is costed below
+    limits.grid_points(f"a {n:.3g} x {n:.3g} basin" if n > 1e6 else f"a {n} x {n} basin", float(n) * float(n),
+                       limit=MAX_BASIN_CELLS)
     y1 = np.linspace(win[0], win[1], n)
     y2 = np.linspace(win[2], win[3], n)
     cells = CellGrid.build(model, y1, y2, periods * 2.0 * math.pi / model.Omega, radius, history=hist, tile=tile,

@@ -51,7 +51,7 @@ from qcar.errors import InputError
 from qcar.model import Model, as_model, call
 from qcar.stability.characteristic import _chart_fns, _fns, _linear_part
 from qcar.stability.counts import count_samples
-from qcar.stability.charts import _hopf_frequency_limit
+from qcar.stability.charts import _hopf_frequency_limit, gain_box
 
 __all__ = ["CRITICALITIES", "DEGENERATE_TOL", "HopfCurve", "HopfChart", "hopf_points", "criticality",
            "cubic_coefficient", "normal_form_coefficient", "normal_form_order", "hopf_gains", "born_cycle", "no_feedback_cycle", "simulated_amplitude"]
@@ -261,14 +261,17 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
         degenerate point is located to rounding and inserted.
     """
     model = as_model(model, declared=True).unforced()
-    b1_range = check.interval("b1_range", *b1_range)
-    b2_range = check.interval("b2_range", *b2_range)
+    b1_range = gain_box("b1_range", b1_range)
+    b2_range = gain_box("b2_range", b2_range)
     side = 1e-4 * max(b1_range[1] - b1_range[0], b2_range[1] - b2_range[0])
     if ds is None:
         ds = stability.hopf_curve_step(model.tau)  # the chart's own step
     ds = check.positive("ds", ds)
-    limits.grid_points(f"a frequency step ds = {ds:g} along the Hopf curves of this box",
-                       _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / ds,
+    s_max = _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0])
+    if ds >= s_max / 4:
+        raise InputError(f"ds = {ds:g} is not a step along the Hopf curves of this box, whose frequencies lie in "
+                         f"(0, {s_max:.3g}); give a --ds below {s_max / 4:.3g} (the default is the chart's own)")
+    limits.grid_points(f"a frequency step ds = {ds:g} along the Hopf curves of this box", s_max / ds,
                        limit=MAX_CURVE_POINTS)
     out = []
     inside_pts = []

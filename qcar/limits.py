@@ -107,6 +107,14 @@ def _duration(minutes: float) -> str:
     return f"{60 * minutes:.3g} s"
 
 
+def _float(x) -> float:
+    """``x`` as a float, an integer beyond a double's range as infinity (a grid of 10^308 points)."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf
+
+
 def check(what: str, *, nbytes: float = 0.0, minutes: float = 0.0, max_memory: float | None = None,
           max_time: float | None = None, quiet: bool = False) -> None:
     """Refuse ``what`` (a phrase naming the request, e.g. "--grid 30000") if it exceeds a limit.
@@ -122,6 +130,7 @@ def check(what: str, *, nbytes: float = 0.0, minutes: float = 0.0, max_memory: f
     """
     mem_limit = max_memory_gb() if max_memory is None else max_memory
     time_limit = max_minutes() if max_time is None else max_time
+    nbytes, minutes = _float(nbytes), _float(minutes)
     if not (math.isfinite(nbytes) and math.isfinite(minutes)):
         raise InputError(f"{what} asks for an unbounded amount of work or memory")
     if nbytes > mem_limit * 1e9:
@@ -336,6 +345,7 @@ def reproduce_cost(artefacts, full: bool = False, warm=()):
 
 def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
     """Refuse a grid of more than ``limit`` points before it is built."""
+    count = _float(count)
     if not math.isfinite(count) or count > limit:
         raise InputError(f"{what} asks for {count:.3g} points, more than the limit of {limit:,}")
 

@@ -186,6 +186,10 @@ def _radius(model, escape_radius) -> float:
     return check.positive("escape_radius", x)
 
 
+MAX_STEPS = 1e15
+"""Most steps of one run: below 2^53, where a double still counts steps exactly."""
+
+
 def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[float, int, int]:
     """(transient, steps to ``t_end``, steps of the transient) of a run at step ``h``, checked before any work.
 
@@ -195,6 +199,11 @@ def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[floa
     t_end = check.positive("t_end", t_end)
     transient = t_end / 5 if transient is None else check.nonnegative("transient", transient)
     blocks = check.integer_at_least("blocks", blocks, 2)
+    if t_end / h > MAX_STEPS:
+        raise InputError(f"t_end = {t_end:g} is {t_end / h:.3g} steps of {h:.3g}, more than the {MAX_STEPS:.0e} "
+                         "steps a run can count; give a shorter run")
+    if transient >= t_end:
+        raise InputError(f"transient = {transient:g} must be shorter than the run (t_end = {t_end:g})")
     nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
     n_tr = int(math.ceil(transient / h * (1 - 1e-12)))
     if nsteps - n_tr < blocks:
@@ -274,7 +283,7 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
     nbytes, minutes = cost(n, t_end, tau, step, blocks)
     limits.check(f"the Lyapunov exponent of {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}",
                  nbytes=nbytes, minutes=minutes, max_memory=max_memory, max_time=max_minutes)
-    renorm = max(1, int(round(renormalize / h)))
+    renorm = max(1, int(round(min(renormalize, t_end) / h)))      # an interval past the run: none within it
     checkpoints = np.unique(n_tr + np.rint(np.arange(blocks + 1) * (nsteps - n_tr) / blocks).astype(np.int64))
     K = kernels_for(models[0].field)
     # each model's coefficients in its field's argument order (read from the generated signature)

@@ -74,19 +74,27 @@ def finite_float(text: str) -> float:
     return x
 
 
+MAX_INTEGER = 2**53
+"""Largest count an option takes (9.0e15: a double counts exactly up to it); any count of qcar is far below."""
+
+
 def integer(text: str) -> int:
-    """argparse type: an integer (also written like 1e3 or 200.0, if it is whole)."""
+    """argparse type: an integer (also written like 1e3 or 200.0, if it is whole), at most ``MAX_INTEGER`` in
+    magnitude."""
     try:
-        return int(text)
+        n = int(text)
     except ValueError:
-        pass
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if not math.isfinite(x) or x != int(x):
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
-    return int(x)
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if not math.isfinite(x) or x != int(x):
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+        n = int(x)
+    if abs(n) > MAX_INTEGER:
+        shown = text if len(text) <= 24 else f"{text[:12]}… ({len(text)} characters)"
+        raise argparse.ArgumentTypeError(f"{shown} is beyond the largest count an option takes (2^53, about 9e15)")
+    return n
 
 
 def sign_type(text: str) -> int:

@@ -14,7 +14,7 @@ import numpy as np
 from qcar import limits
 from qcar import validation as check
 from qcar.errors import InputError
-from qcar.model import Model, as_model, call
+from qcar.model import MAX_COEFFICIENT, Model, as_model, call
 from qcar.stability.characteristic import _chart_fns, _dp, _fns, _linear_part
 from qcar.stability.counts import count_samples, unstable_root_count
 from qcar.stability.roots import unstable_roots_spectral
@@ -287,6 +287,16 @@ def _regions(counts, b1, b2, cell_area):
     return out
 
 
+def gain_box(name: str, bounds) -> tuple[float, float]:
+    """A chart's range of one gain: LO < HI, both within the ±``MAX_COEFFICIENT`` a coefficient of Eq. (5) can be
+    (beyond it the curves' frequencies overflow)."""
+    lo, hi = check.interval(name, *bounds)
+    if max(abs(lo), abs(hi)) > MAX_COEFFICIENT:
+        raise InputError(f"{name} = [{lo:g}, {hi:g}] reaches beyond the {MAX_COEFFICIENT:g} a gain of the "
+                         "dimensionless Eq. (5) can be")
+    return lo, hi
+
+
 def chart_estimate(model, b1_range, b2_range, grid: int, spectral_grid: int) -> tuple[str, float, float]:
     """(phrase, bytes, minutes) of :func:`stability_chart` with validated options (``qcar.limits.chart_cost``),
     before any array exists; a grid or Hopf curves too fine to build are refused here."""
@@ -324,15 +334,15 @@ def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), gr
     StabilityChart
     """
     model = as_model(model, declared=True)
-    b1_range = check.interval("b1_range", *b1_range)
-    b2_range = check.interval("b2_range", *b2_range)
+    b1_range = gain_box("b1_range", b1_range)
+    b2_range = gain_box("b2_range", b2_range)
     grid = check.integer_at_least("grid", grid, 3)
     spectral_grid = check.integer_at_least("spectral_grid", spectral_grid, 0)
-    what, nbytes, minutes = chart_estimate(model, b1_range, b2_range, grid, spectral_grid)
-    limits.check(what, nbytes=nbytes, minutes=minutes)
     if spectral_grid > 64:
         raise InputError(f"spectral_grid must be at most 64 (each point is a spectral root computation), "
                          f"got {spectral_grid}")
+    what, nbytes, minutes = chart_estimate(model, b1_range, b2_range, grid, spectral_grid)
+    limits.check(what, nbytes=nbytes, minutes=minutes)
     curves = boundary_curves(model, b1_range, b2_range)
     h1 = (b1_range[1] - b1_range[0]) / grid
     h2 = (b2_range[1] - b2_range[0]) / grid
