@@ -1,17 +1,20 @@
 """Hostile files, paths and disks (issue 25, points 1-4, 13-15): exit code 2 and one sentence, nothing written.
 
-77 test cases: 50 invocations refused before any work (``test_refused_with_one_sentence_and_nothing_written``),
-15 checks of what such a sentence names (``test_the_sentence_names_what_is_wrong``), 9 invocations that do
+118 test cases: 87 invocations refused before any work (``test_refused_with_one_sentence_and_nothing_written``),
+15 checks of what such a sentence names (``test_the_sentence_names_what_is_wrong``), 13 invocations that do
 their work and then meet a full disk (``test_a_full_disk_is_one_sentence_naming_the_path``), and 3 more
 (this count; a .npy header just under the bound is still read; a disk that fills half way through an array).
-They take about 5 s on one core (pytest -n 0).
+They take about 10 s on one core (pytest -n 0), most of it the full disks' work.
 
 The conventions are ``test_hostile.py``'s: each invocation runs in-process (``qcar.cli.main``) from an empty
 working directory holding the hostile files, written here in ``tmp_path``:
 
 * vehicle files nested 3000 deep (arrays, inline tables) and 20 deep, with a 400- and a 5000-digit
-  integer, and with values whose dimensionless coefficients overflow (M = k1 = 1e308; Ω0 = 1e300);
-* a path with a directory name of 300 bytes, for every option that names a file or a directory;
+  integer, and with values whose dimensionless coefficients overflow (M = k1 = 1e308; Ω0 = 1e300), each
+  given to every command of ``VEHICLE_COMMANDS`` (params, stability roots and margin, report, figures,
+  continuation, lyapunov);
+* a path with a directory name of 300 bytes, for every option that names a file or a directory (the newer
+  commands' too: continuation, stability hopf/chart/margin, lyapunov-map, reproduce --out and --publish);
 * ``--vehicle ""``; a ``.npy`` with a 200 kB header.
 
 Each is refused with exit code 2, exactly one line on stderr, no traceback, nothing on stdout, and the
@@ -60,6 +63,9 @@ VEHICLE_COMMANDS = {
     "stability roots": ["stability", "roots", "--b1", "0.3", "--b2", "0.8", "--tau", "0.4"],
     "report": ["report", "--out", "o"],
     "figures": ["figures", "--only", "fig2", "--out", "o"],
+    "continuation frequency-response": ["continuation", "frequency-response", "--omega-range", "0.8", "1.2"],
+    "stability margin": ["stability", "margin"],
+    "lyapunov": ["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", "10"],
 }
 VEHICLE_PATHS = [*VEHICLE_FILES, "", f"{LONG_DIR}/car.toml"]
 
@@ -84,6 +90,18 @@ SPECIFIC = {
     "sweep --out (the directory itself)": SWEEP + ["--out", LONG_DIR],
     "lyapunov-map --out": LYAPUNOV_MAP + ["--out", f"{LONG_DIR}/m"],
     "verify --errata": ["verify", "--section", "2", "--errata", f"{LONG_DIR}/e.md"],
+    "continuation --csv": ["continuation", "force-response", "--omega", "0.9", "--F0-range", "0", "0.2", "--csv",
+                           f"{LONG_DIR}/c.csv"],
+    "continuation --png": ["continuation", "frequency-response", "--F0", "0.1", "--omega-range", "0.8", "1.2",
+                           "--png", f"{LONG_DIR}/c.png"],
+    "stability hopf --csv": ["stability", "hopf", "--tau", "0.4", "--csv", f"{LONG_DIR}/h.csv"],
+    "stability hopf --png": ["stability", "hopf", "--tau", "0.4", "--png", f"{LONG_DIR}/h.png"],
+    "stability chart --png": ["stability", "chart", "--tau", "0.4", "--png", f"{LONG_DIR}/c.png"],
+    "stability margin --csv": ["stability", "margin", "--b1", "0.3", "--b2", "0.8", "--csv", f"{LONG_DIR}/m.csv"],
+    "stability margin --png": ["stability", "margin", "--b1", "0.3", "--b2", "0.8", "--png", f"{LONG_DIR}/m.png"],
+    "lyapunov-map --png": LYAPUNOV_MAP + ["--out", "m", "--png", f"{LONG_DIR}/m.png"],
+    "reproduce --out": ["reproduce", "--only", "fig2", "--out", f"{LONG_DIR}/o"],
+    "reproduce --publish": ["reproduce", "--only", "fig2", "--out", "o", "--publish", f"{LONG_DIR}/docs"],
     # 14: a header of 200 kB
     "basin-dimension 200 kB header": ["basin-dimension", "--npy", "header200k.npy"],
 }
@@ -111,8 +129,19 @@ FULL_DISK = {
     "report": (["report", "--vehicle", HARDENING, "--out", "o"], "o/"),
     "figures": (["figures", "--only", "fig2", "--out", "o"], "o/"),
     "sweep": (SWEEP + ["--scheduler", "serial", "--quiet", "--out", "s"], "s/manifest.json"),
+    "continuation --csv": (["continuation", "force-response", "--omega", "0.9", "--F0-range", "0", "0.1", "--density",
+                            "8", "--seeds", "0", "--simulate", "0", "--csv", "c.csv"], "c.csv"),
+    "stability chart --csv": (["stability", "chart", "--tau", "0.4", "--grid", "11", "--spectral-grid", "0",
+                               "--csv", "c.csv", "--json"], "c.csv"),
+    "stability margin --png": (["stability", "margin", "--b1", "0.3", "--b2", "0.8", "--tau-max", "3", "--png",
+                                "m.png"], "m.png"),
+    "lyapunov-map": (LYAPUNOV_MAP[:4] + ["0.1", "2"] + LYAPUNOV_MAP[6:9] + ["0.1", "2", "--t-end", "5",
+                     "--scheduler", "serial", "--quiet", "--out", "m"], "m/manifest.json"),
 }
 """Invocations that write, and the path (or directory) the refusal must name."""
+
+PROGRESS_FIRST = {"continuation --csv": 1, "stability chart --csv": 1}
+"""Invocations whose stderr has progress notes (lines) before the refusal: what they are about to do, or did."""
 
 
 def _npy_with_header(path: Path, header_bytes: int) -> None:
@@ -235,7 +264,11 @@ def test_the_sentence_names_what_is_wrong(argv, says, workdir, capsys):
 
 @pytest.mark.parametrize("argv, target", FULL_DISK.values(), ids=list(FULL_DISK))
 def test_a_full_disk_is_one_sentence_naming_the_path(argv, target, full_disk, capsys):
-    line = _one_sentence(*_run(argv, capsys))
+    code, out, err = _run(argv, capsys)
+    notes = PROGRESS_FIRST.get(next(k for k, v in FULL_DISK.items() if v[0] == argv), 0)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == notes + 1 and not any("error" in ln for ln in lines[:notes]), err
+    line = _one_sentence(code, out, "\n".join(lines[notes:]))
     assert f"cannot write '{target}" in line and "no space left on device" in line, line
     left = [str(p.relative_to(full_disk)) for p in full_disk.rglob("*") if not p.is_dir()]
     assert left == [], f"left behind: {left}"
