@@ -285,12 +285,12 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
                  nbytes=nbytes, minutes=minutes, max_memory=max_memory, max_time=max_minutes)
     renorm = max(1, int(round(min(renormalize, t_end) / h)))      # an interval past the run: none within it
     checkpoints = np.unique(n_tr + np.rint(np.arange(blocks + 1) * (nsteps - n_tr) / blocks).astype(np.int64))
+    radius = np.array([_radius(models[k], escape_radius) for k in range(len(models))])[idx]   # checked first
     K = kernels_for(models[0].field)
     # each model's coefficients in its field's argument order (read from the generated signature)
     params = np.array([models[k].rhs_args() for k in idx], dtype=float)
     # one coefficient set for every lane: the blocked kernel that computes the forcing once per block
     shared = tuple(float(x) for x in params[0]) if np.all(params == params[0]) else None
-    radius = np.array([_radius(models[k], escape_radius) for k in range(len(models))])[idx]
     y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
 
     ring = np.zeros((n, R, 8))

@@ -1,5 +1,10 @@
 """Hostile input, across every command: refused with exit code 2 and one sentence, before any work.
 
+466 test cases: 460 invocations (``ALL_CASES``: the model options' bad values, a subnormal and an underflow
+among them, on every command that takes them, and ``SPECIFIC``), and 6 more (their count, this count, hostile sweep
+directories, a user's files, a killed writer's temporaries, a limit that does not outlive its command).  They take
+about 6 s on one core (pytest -n 0).
+
 Each invocation of the table runs in-process (``qcar.cli.main``) from an empty working directory, with the
 integrator's kernel replaced by one that fails the test if it is ever called.  Each must:
 
@@ -30,6 +35,8 @@ BAD_MODEL_VALUES = [
     ("--tau", "-1"), ("--tau", "nan"), ("--tau", "inf"), ("--tau", "-1e-9"), ("--lam", "nan"), ("--alpha", "inf"),
     ("--beta", "abc"), ("--b1", "1e309"), ("--b2", "1e300"), ("--feedback-sign", "0"), ("--feedback-sign", "2"),
     ("--feedback-sign", "x"), ("--vehicle", "/nonexistent/car.toml"), ("--vehicle", "."),
+    # a subnormal or an underflow: refused as a model file's or --coef's value is (qcar.validation.exact_number)
+    ("--lam", "-1e-320"), ("--b1", "5e-324"), ("--tau", "1e-400"),
 ]
 BAD_FORCING = [("--F0", "1e308"), ("--F0", "nan"), ("--omega", "0"), ("--omega", "-0.8"), ("--omega", "1e300")]
 
@@ -297,6 +304,11 @@ def _run(argv, capsys):
 
 
 ALL_CASES = _model_cases() + [pytest.param(a, id=" ".join(a) or "(nothing)") for a in SPECIFIC]
+
+
+def test_the_docstring_counts_the_cases():
+    tests = sum(1 for name in globals() if name.startswith("test_"))
+    assert f"{len(ALL_CASES) + tests - 1} test cases: {len(ALL_CASES)} invocations" in __doc__
 
 
 def test_there_are_at_least_200_cases_across_every_command():
