@@ -16,6 +16,22 @@ is several times slower than one thread).
 The cost models are deliberately simple upper estimates (the integrator's
 measured ≈ 2.3 ns per trajectory-step on 2 threads, see benchmarks/results/
 bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
+
+Every command's estimate is made of the rules here (docs/guide.md, "Costing", is the user's table of them;
+benchmarks/bench_costing.py compares them with measured runs):
+
+* the DDE integrator (simulate, basin, sweep basin, the report's basin and ride): :func:`dde_cost`, a refined
+  basin's levels summed by ``qcar.refine.refined_cost``;
+* the Lyapunov exponent (lyapunov, lyapunov-map, sweep lyapunov): :func:`lyapunov_cost`;
+* stability chart: :func:`chart_cost` (``qcar.stability.charts.chart_estimate`` counts its samples), from
+  :func:`root_count_minutes` and :func:`spectral_roots_seconds`; Hopf labels: :func:`root_count_minutes`;
+  the delay margin's figure: :func:`margin_figure_minutes`;
+* continuation responses: :func:`response_cost` (:func:`continuation_cost`, :func:`floquet_cost`); the exact
+  critical force: :func:`critical_force_cost`; a single orbit's Floquet multipliers: :func:`floquet_cost`;
+* grids of points (sweeps, charts, curves, basins): :func:`grid_points`; a local sweep's workers:
+  ``WORKER_PROCESS_BYTES``;
+* the vehicle report: its parts by the rules above, summed by :func:`total` (``qcar.commands.report.report_parts``);
+* the reproduction: :func:`reproduce_cost`, a table of its artefacts.
 """
 
 from __future__ import annotations
