@@ -5,7 +5,8 @@ the memory estimate is compared with the measured peak (tracemalloc) within a fa
 three commands with their measured CPU time within a factor of 3 (the time of every command on a few sizes is
 benchmarks/bench_costing.py's job: benchmarks/results/bench_costing.md).
 
-27 cases, about 12 s on one core (pytest -n 0) once numba's cache is warm."""
+24 cases, about 15 s on one core (pytest -n 0) once numba's cache is warm, 10 s of it the three time estimates
+against their runs."""
 
 import time
 import tracemalloc
@@ -26,6 +27,8 @@ from qcar.orbits.fourier import solve_orbit
     (["frequency-response", "--F0", "0.1", "--omega-range", "0.8", "1.2", "--tau", "1e4", "--b1", "0.1"],
      "GB of memory"),
     (["critical-force", "--max-minutes", "0.0001"], "more than the limit of 0.0001 minutes"),
+    (["frequency-response", "--F0", "0.1", "--omega-range", "0.8", "1.2", "--tau", "300", "--max-minutes", "0.5"],
+     "more than the limit of 0.5 minutes"),
 ])
 def test_a_continuation_too_big_is_refused_before_any_work(argv, says, qcar_main, tmp_path):
     start = time.perf_counter()
