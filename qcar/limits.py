@@ -191,12 +191,14 @@ def lyapunov_cost(n: int, t_end: float, h: float, m: int, blocks: int):
     return nbytes, n * (t_end / h + 1) * LYAPUNOV_NS_PER_STEP * 1e-9 / 60.0
 
 
-CONTINUATION_SECONDS_PER_POINT = 0.03
-"""Conservative cost of one continuation point with its Floquet multipliers, s (measured ≈ 6 ms: 203 points in
-1.2 s, benchmarks/results/bench_continuation.md)."""
+CONTINUATION_SECONDS_PER_POINT = 0.012
+"""Conservative cost of one continuation point with its Floquet multipliers at a short delay, s (measured ≈ 6 ms:
+203 points in 1.2 s, benchmarks/results/bench_continuation.md; a long delay's multipliers are costed on top,
+:func:`response_cost`)."""
 
-CONTINUATION_SECONDS_PER_SEED = 0.5
-"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s."""
+CONTINUATION_SECONDS_PER_SEED = 0.1
+"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s (measured
+at most 0.03 s: the command's 25 seeds and 3 simulations added 0.4-0.75 s, bench_continuation.md)."""
 
 
 def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, multiple: int = 1) -> float:
@@ -283,15 +285,27 @@ def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau:
     return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) + 20.0 * density * fl_minutes
 
 
+def spectral_check_seconds(tau: float) -> float:
+    """Cost of one spectral check of a chart's label (``qcar.stability.roots.unstable_roots_spectral``: rightmost
+    roots asked for more until one is stable), s: measured over the default box's checks, 0.010 s at τ = 0.4,
+    0.017 s at 5, 0.052 s at 20 and 0.21 s at 50; 0.01 (1 + τ/8)^1.6 s."""
+    return 0.01 * (1.0 + tau / 8.0) ** 1.6
+
+
+def chart_checks(spectral_grid: int, tau: float) -> float:
+    """How many spectral checks a chart makes: its ``spectral_grid``² points and one per region, the regions growing
+    with the delay (measured 3, 10, 51 and 242 at τ = 0.4, 5, 20, 50 in the default box): 10 + τ²/10 of them."""
+    return spectral_grid**2 + 10.0 + 0.1 * tau**2 if spectral_grid > 0 else 0.0
+
+
 def chart_cost(grid: int, samples: int, curve_points: float, spectral_grid: int, tau: float):
     """(bytes, minutes) of a stability chart (``qcar.stability.stability_chart``): the argument-principle count at
-    each of ``grid``² gain pairs over ``samples`` frequencies, and ``spectral_grid``² + 10 spectral root checks at
-    the delay τ (none when ``spectral_grid`` is 0); its memory is the grid's labels, the Hopf curves'
-    ``curve_points`` and one block of counts."""
+    each of ``grid``² gain pairs over ``samples`` frequencies, and :func:`chart_checks` spectral checks at the delay
+    τ (:func:`spectral_check_seconds` each; none when ``spectral_grid`` is 0); its memory is the grid's labels, the
+    Hopf curves' ``curve_points`` and one block of counts."""
     nbytes = 48.0 * grid * grid + 96.0 * curve_points + 48.0 * min(grid * grid * samples, 2_000_000)
-    minutes = root_count_minutes(grid * grid, samples)
-    if spectral_grid > 0:
-        minutes += (spectral_grid**2 + 10) * spectral_roots_seconds(tau) / 60.0
+    minutes = root_count_minutes(grid * grid, samples) + chart_checks(spectral_grid, tau) * spectral_check_seconds(
+        tau) / 60.0
     return nbytes, minutes
 
 

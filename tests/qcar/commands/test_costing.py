@@ -155,8 +155,14 @@ def test_a_report_over_the_time_limit_is_refused_before_any_part(qcar_main, tmp_
     start = time.perf_counter()
     r = qcar_main("report", "--vehicle", str(car), "--out", "r", "--max-minutes", "0.5", cwd=work)
     assert "exact resonance" in _one_sentence(r, work, start)
+    # a limit above every part but below their sum: the sum is refused, naming its longest part
+    from qcar.commands.report import report_parts
+    from qcar.vehicle import load
+
+    minutes = [m for _, _, m in report_parts(load(car), 96, 20.0).values()]
     start = time.perf_counter()
-    r = qcar_main("report", "--vehicle", str(car), "--out", "r", "--max-minutes", "1.45", cwd=work)
+    r = qcar_main("report", "--vehicle", str(car), "--out", "r", "--max-minutes",
+                  f"{(max(minutes) + sum(minutes)) / 2:.6g}", cwd=work)
     assert "the report of this car" in _one_sentence(r, work, start) and "longest part the exact resonance" in r.stderr
 
 
