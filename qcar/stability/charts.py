@@ -304,7 +304,8 @@ def chart_estimate(model, b1_range, b2_range, grid: int, spectral_grid: int) -> 
     corners = (max(map(abs, b1_range)), max(map(abs, b2_range)))
     n_freq = count_samples(model, *corners)
     curve_points = 401 + _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / hopf_curve_step(model.tau)
-    limits.grid_points(f"the Hopf curves of this box at tau = {model.tau:g}", curve_points, limit=limits.MAX_CURVE_POINTS)
+    limits.grid_points(f"the Hopf curves of this box at tau = {model.tau:g}", curve_points,
+                       limit=limits.MAX_CURVE_POINTS)
     nbytes, minutes = limits.chart_cost(grid, n_freq, curve_points, spectral_grid, model.tau)
     return f"a {grid} x {grid} chart at tau = {model.tau:g} ({n_freq:,} frequency samples per count)", nbytes, minutes
 
