@@ -331,26 +331,28 @@ def total(parts) -> tuple[float, float]:
 
 
 REPRODUCE_SECONDS = {
-    "derivations": (60.0, 1.0), "verify": (90.0, 1.0),
-    "fig2": (2.0, 4.0), "fig3": (26.0, 6.0), "fig3_hopf": (37.0, 4.0), "fig4": (1.0, 2.5), "fig5": (2.5, 6.0),
-    "fig6": (6.0, 4.0), "fig7": (2.5, 16.0), "fig8": (2.5, 16.0), "fig9": (2.5, 16.0), "fig10": (2.5, 16.0),
-    "fig11": (2.5, 16.0), "fig12": (3.0, 16.0), "fig13": (6.0, 5.0), "fig14": (19.0, 4.0), "fig15": (8.0, 5.0),
-    "fig16": (7.0, 5.0), "fig17": (10.0, 6.0), "fig18": (6.0, 5.0), "chaos": (60.0, 12.0), "compare": (2.5, 5.0),
-    "orbits": (9.0, 2.0),
-    "section model": (4.0, 4.0), "section stability": (26.0, 6.0), "section melnikov": (0.5, 2.5),
-    "section basins": (20.0, 16.0), "section compare": (0.5, 5.0), "section chaos": (0.5, 12.0),
-    "section resonance": (15.0, 10.0), "section orbits": (0.5, 2.0),
+    "derivations": (30.0, 1.0), "verify": (45.0, 1.0),
+    "fig2": (1.0, 4.0), "fig3": (13.0, 6.0), "fig3_hopf": (18.5, 4.0), "fig4": (0.5, 2.5), "fig5": (1.25, 6.0),
+    "fig6": (3.0, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
+    "fig11": (1.25, 16.0), "fig12": (1.5, 16.0), "fig13": (3.0, 5.0), "fig14": (9.5, 4.0), "fig15": (4.0, 5.0),
+    "fig16": (3.5, 5.0), "fig17": (5.0, 6.0), "fig18": (3.0, 5.0), "chaos": (30.0, 12.0), "compare": (1.25, 5.0),
+    "orbits": (4.5, 2.0),
+    "section model": (2.0, 4.0), "section stability": (13.0, 6.0), "section melnikov": (0.25, 2.5),
+    "section basins": (10.0, 16.0), "section compare": (0.25, 5.0), "section chaos": (0.25, 12.0),
+    "section resonance": (7.5, 10.0), "section orbits": (0.25, 2.0),
 }
 """Cost of each artefact of ``qcar reproduce``, (seconds at the quick defaults, factor for ``--full``).
 
 The seconds are one quick reproduction's per-artefact times on the shared 2-core machine with an empty
-derivation cache, under the load of other work (2.5 times the idle machine's, benchmarks/results/bench_cli.md):
-an upper estimate.  The factors are the ratio of each artefact's work at ``--full`` to its quick work, read from
-its resolutions (a basin's 400² against 100² cells is 16, a chart's 401² against 161² points 6, a curve's
-points 4001 against 801 with twice the periods 5), not measured.  A figure or section not listed costs
+derivation cache, under the load of other work (its 326 s were 2.7 times the idle machine's 122 s cold,
+benchmarks/results/bench_cli.md), halved: with a warm derivation cache the quick reproduction is estimated at
+2.4 minutes, where the idle machine took 83 s (bench_cli.md) and the loaded one 4-5 minutes.  The factors are
+the ratio of each artefact's work at ``--full`` to its quick work, read from its resolutions (a basin's 400²
+against 100² cells is 16, a chart's 401² against 161² points 6, a curve's points 4001 against 801 with twice the
+periods 5), not measured.  A figure or section not listed costs
 ``REPRODUCE_UNKNOWN_SECONDS``."""
 
-REPRODUCE_WARM_SECONDS = {"derivations": 2.0, "verify": 3.0}
+REPRODUCE_WARM_SECONDS = {"derivations": 1.0, "verify": 1.5}
 """The drift check and ``verify`` when the derivation cache holds their results (bench_cli.md: 0.5 s and 1 s)."""
 
 REPRODUCE_UNKNOWN_SECONDS = 60.0

@@ -114,7 +114,7 @@ def _one_sentence(r, cwd, start, seconds=5.0):
 
 @pytest.mark.parametrize("argv, says", [
     (["--out", "p", "--max-minutes", "0.05"], "artefacts would take about"),
-    (["--out", "p", "--full", "--only", "fig7", "--max-minutes", "0.5"], "--full of 2 artefacts"),
+    (["--out", "p", "--full", "--only", "fig7", "--max-minutes", "0.2"], "--full of 2 artefacts"),
     (["--out", "p", "--only", "basins", "--max-minutes", "0.2", "--publish", "docs"], "artefacts would take"),
 ])
 def test_a_reproduction_over_a_limit_is_refused_before_its_first_file(argv, says, qcar_main, tmp_path, monkeypatch):
@@ -139,7 +139,9 @@ def test_every_artefact_of_the_reproduction_has_its_own_estimate():
     assert limits.reproduce_cost(names)[1] == pytest.approx(quick / 60)
     assert limits.reproduce_cost(names, full=True)[1] == pytest.approx(full / 60)
     warm = limits.reproduce_cost(names, warm=("derivations", "verify"))[1]
-    assert warm == pytest.approx((quick - 150.0 + 5.0) / 60)
+    cold = limits.REPRODUCE_SECONDS["derivations"][0] + limits.REPRODUCE_SECONDS["verify"][0]
+    kept = limits.REPRODUCE_WARM_SECONDS["derivations"] + limits.REPRODUCE_WARM_SECONDS["verify"]
+    assert warm == pytest.approx((quick - cold + kept) / 60)
 
 
 def test_a_report_over_the_time_limit_is_refused_before_any_part(qcar_main, tmp_path, monkeypatch):
