@@ -145,9 +145,11 @@ def render(data: dict) -> str:
               "The vehicle report's estimate is mostly its exact primary resonance's, so it is loose the same way.",
               "* The timed run is the second in the process: the report's first run in a fresh process took 5.8 s "
               "wall (3.8 s CPU) against its estimate of 16 s, numba's and the derivations' caches warm.",
-              "* `reproduce` is costed from a table of per-artefact times measured on the shared machine with an "
-              "empty derivation cache (`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the "
-              "resolutions, not measured.", ""]
+              "* `reproduce` is costed from a table of per-artefact times measured on the shared machine "
+              "(`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the resolutions, not measured. "
+              "The whole quick reproduction, a fresh process with warm caches, measured by hand on 2026-12-24 "
+              "(load 3.5-4.6): estimated 2.41 minutes (145 s), took 234 s wall and 155 s CPU (ratios 0.62 and "
+              "0.93); bench_cli.md's idle machine took 83 s (ratio 1.7).", ""]
     return "\n".join(lines)
 
 
