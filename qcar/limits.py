@@ -16,6 +16,22 @@ is several times slower than one thread).
 The cost models are deliberately simple upper estimates (the integrator's
 measured ≈ 2.3 ns per trajectory-step on 2 threads, see benchmarks/results/
 bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
+
+Every command's estimate is made of the rules here (docs/guide.md, "Costing", is the user's table of them;
+benchmarks/bench_costing.py compares them with measured runs):
+
+* the DDE integrator (simulate, basin, sweep basin, the report's basin and ride): :func:`dde_cost`, a refined
+  basin's levels summed by ``qcar.refine.refined_cost``;
+* the Lyapunov exponent (lyapunov, lyapunov-map, sweep lyapunov): :func:`lyapunov_cost`;
+* stability chart: :func:`chart_cost` (``qcar.stability.charts.chart_estimate`` counts its samples), from
+  :func:`root_count_minutes` and :func:`spectral_roots_seconds`; Hopf labels: :func:`root_count_minutes`;
+  the delay margin's figure: :func:`margin_figure_minutes`;
+* continuation responses: :func:`response_cost` (:func:`continuation_cost`, :func:`floquet_cost`); the exact
+  critical force: :func:`critical_force_cost`; a single orbit's Floquet multipliers: :func:`floquet_cost`;
+* grids of points (sweeps, charts, curves, basins): :func:`grid_points`; a local sweep's workers:
+  ``WORKER_PROCESS_BYTES``;
+* the vehicle report: its parts by the rules above, summed by :func:`total` (``qcar.studies.vehicle.costs``);
+* the reproduction: :func:`reproduce_cost`, a table of its artefacts.
 """
 
 from __future__ import annotations
@@ -107,6 +123,14 @@ def _duration(minutes: float) -> str:
     return f"{60 * minutes:.3g} s"
 
 
+def _float(x) -> float:
+    """``x`` as a float, an integer beyond a double's range as infinity (a grid of 10^308 points)."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf
+
+
 def check(what: str, *, nbytes: float = 0.0, minutes: float = 0.0, max_memory: float | None = None,
           max_time: float | None = None, quiet: bool = False) -> None:
     """Refuse ``what`` (a phrase naming the request, e.g. "--grid 30000") if it exceeds a limit.
@@ -122,6 +146,7 @@ def check(what: str, *, nbytes: float = 0.0, minutes: float = 0.0, max_memory: f
     """
     mem_limit = max_memory_gb() if max_memory is None else max_memory
     time_limit = max_minutes() if max_time is None else max_time
+    nbytes, minutes = _float(nbytes), _float(minutes)
     if not (math.isfinite(nbytes) and math.isfinite(minutes)):
         raise InputError(f"{what} asks for an unbounded amount of work or memory")
     if nbytes > mem_limit * 1e9:
@@ -143,16 +168,37 @@ def dde_cost(n: int, t_end: float, h: float, m: int, samples: int = 0, history_g
               + 16.0 * n * (samples + 1)        # dense output (and the final state)
               + 8.0 * group * (4 * ring_slots + 5)
               + (16.0 * n * (2 * m + 1) if history_given else 0.0))
-    minutes = n * steps * NS_PER_STEP * 1e-9 / 60.0
+    groups = math.ceil(n / group) if n > 0 else 0
+    minutes = steps * (n * NS_PER_STEP + groups * GROUP_STEP_NS) * 1e-9 / 60.0
     return nbytes, minutes
 
 
-CONTINUATION_SECONDS_PER_POINT = 0.03
-"""Conservative cost of one continuation point with its Floquet multipliers, s (measured ≈ 6 ms: 203 points in
-1.2 s, benchmarks/results/bench_continuation.md)."""
+GROUP_STEP_NS = 150.0
+"""Cost of one RK4 step of a group of trajectories beyond its trajectories' own (``NS_PER_STEP`` each), ns: what
+one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory, where 256
+trajectories cost 12 ns each; benchmarks/results/bench_costing.md)."""
 
-CONTINUATION_SECONDS_PER_SEED = 0.5
-"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s."""
+LYAPUNOV_NS_PER_STEP = 100.0
+"""Conservative cost of one trajectory-and-tangent RK4 step of the Lyapunov integrator, ns (measured 42 with shared
+coefficients, 70 with one set per lane, on one thread of the 2-CPU machine; benchmarks/bench_lyapunov.py)."""
+
+
+def lyapunov_cost(n: int, t_end: float, h: float, m: int, blocks: int):
+    """(bytes, minutes) of the largest Lyapunov exponent of ``n`` trajectories to ``t_end`` at step ``h`` with ``m``
+    steps per delay (``qcar.lyapunov.largest_lyapunov``): each lane's ring of states and tangents and its block
+    means, and ``LYAPUNOV_NS_PER_STEP`` a lane and step."""
+    nbytes = 8.0 * n * (8 * (m + 2) + 30 + blocks)
+    return nbytes, n * (t_end / h + 1) * LYAPUNOV_NS_PER_STEP * 1e-9 / 60.0
+
+
+CONTINUATION_SECONDS_PER_POINT = 0.012
+"""Conservative cost of one continuation point with its Floquet multipliers at a short delay, s (measured ≈ 6 ms:
+203 points in 1.2 s, benchmarks/results/bench_continuation.md; a long delay's multipliers are costed on top,
+:func:`response_cost`)."""
+
+CONTINUATION_SECONDS_PER_SEED = 0.1
+"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s (measured
+at most 0.03 s: the command's 25 seeds and 3 simulations added 0.4-0.75 s, bench_continuation.md)."""
 
 
 def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, multiple: int = 1) -> float:
@@ -207,9 +253,12 @@ ROOT_COUNT_NS = 50.0
 
 
 def spectral_roots_seconds(tau: float) -> float:
-    """Cost of one spectral rightmost-roots computation, s: its generator grows with the delay (measured 0.01 s
-    at τ = 0.4-10, 0.14 s at τ = 100), at most ``qcar.stability``'s largest generator."""
-    return min(0.3, 0.01 + 0.0013 * tau)
+    """Cost of one spectral rightmost-roots computation, s: its Chebyshev nodes double with the delay (48 at τ = 10,
+    384 from τ ≈ 200 on) and its eigenvalues cost a power of them; measured on the 2-core machine (``qcar stability
+    margin``'s gains 0.3, 0.8) 0.006 s at τ = 10, 0.018 s at 50, 0.075 s at 100 and 0.49 s at 200-350, and 0.01 s
+    at τ = 0.4-10, 0.14 s at 100 in a chart's checks: 0.008 + 1e-6 τ^2.5 s, at most 0.5 s (the largest generator,
+    384 nodes)."""
+    return min(0.5, 0.008 + 1e-6 * tau**2.5)
 
 
 def root_count_minutes(pairs: float, samples: float) -> float:
@@ -240,8 +289,107 @@ def floquet_cost(period: float, tau: float, omega: float, degree: int = 10, piec
     return nbytes, flops / FLOPS_PER_SECOND / 60.0
 
 
+def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau: float, multiple: int = 1):
+    """(bytes, minutes) of a frequency or force response with every orbit's Floquet multipliers: the continuation
+    (:func:`continuation_cost`) and ``20 × density`` monodromy matrices of the longest period (the lowest Ω) at the
+    delay τ (:func:`floquet_cost`), whose memory is the response's."""
+    fl_bytes, fl_minutes = floquet_cost(multiple * 2.0 * math.pi / Omega_lo, tau, Omega_lo / multiple)
+    return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) + 20.0 * density * fl_minutes
+
+
+def spectral_check_seconds(tau: float) -> float:
+    """Cost of one spectral check of a chart's label (``qcar.stability.roots.unstable_roots_spectral``: rightmost
+    roots asked for more until one is stable), s: measured over the default box's checks, 0.010 s at τ = 0.4,
+    0.017 s at 5, 0.052 s at 20 and 0.21 s at 50; 0.01 (1 + τ/8)^1.6 s."""
+    return 0.01 * (1.0 + tau / 8.0) ** 1.6
+
+
+def chart_checks(spectral_grid: int, tau: float) -> float:
+    """How many spectral checks a chart makes: its ``spectral_grid``² points and one per region, the regions growing
+    with the delay (measured 3, 10, 51 and 242 at τ = 0.4, 5, 20, 50 in the default box): 10 + τ²/10 of them."""
+    return spectral_grid**2 + 10.0 + 0.1 * tau**2 if spectral_grid > 0 else 0.0
+
+
+def chart_cost(grid: int, samples: int, curve_points: float, spectral_grid: int, tau: float):
+    """(bytes, minutes) of a stability chart (``qcar.stability.stability_chart``): the argument-principle count at
+    each of ``grid``² gain pairs over ``samples`` frequencies, and :func:`chart_checks` spectral checks at the delay
+    τ (:func:`spectral_check_seconds` each; none when ``spectral_grid`` is 0); its memory is the grid's labels, the
+    Hopf curves' ``curve_points`` and one block of counts."""
+    nbytes = 48.0 * grid * grid + 96.0 * curve_points + 48.0 * min(grid * grid * samples, 2_000_000)
+    minutes = root_count_minutes(grid * grid, samples) + chart_checks(spectral_grid, tau) * spectral_check_seconds(
+        tau) / 60.0
+    return nbytes, minutes
+
+
+MARGIN_FIGURE_DELAYS = 160
+"""Delays at which ``qcar stability margin --png`` computes the rightmost roots (evenly spaced on [0, τ_max])."""
+
+
+FIGURE_SECONDS = 0.5
+"""Drawing and saving one matplotlib figure as PNG, s."""
+
+
+def margin_figure_minutes(tau_max: float, delays: int = MARGIN_FIGURE_DELAYS) -> float:
+    """Minutes of the delay margin's figure: one spectral rightmost-roots computation at each of ``delays`` delays
+    evenly spaced on [0, ``tau_max``] (:func:`spectral_roots_seconds`), and the drawing (``FIGURE_SECONDS``)."""
+    step = tau_max / max(delays - 1, 1)
+    return (sum(spectral_roots_seconds(k * step) for k in range(delays)) + FIGURE_SECONDS) / 60.0
+
+
+def total(parts) -> tuple[float, float]:
+    """(bytes, minutes) of a request made of ``parts`` run one after another: (largest bytes, summed minutes)."""
+    parts = list(parts)
+    return max((b for b, _ in parts), default=0.0), sum(m for _, m in parts)
+
+
+REPRODUCE_SECONDS = {
+    "derivations": (30.0, 1.0), "verify": (45.0, 1.0),
+    "fig2": (1.0, 4.0), "fig3": (13.0, 6.0), "fig3_hopf": (18.5, 4.0), "fig4": (0.5, 2.5), "fig5": (1.25, 6.0),
+    "fig6": (3.0, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
+    "fig11": (1.25, 16.0), "fig12": (1.5, 16.0), "fig13": (3.0, 5.0), "fig14": (9.5, 4.0), "fig15": (4.0, 5.0),
+    "fig16": (3.5, 5.0), "fig17": (5.0, 6.0), "fig18": (3.0, 5.0), "chaos": (30.0, 12.0), "compare": (1.25, 5.0),
+    "orbits": (4.5, 2.0),
+    "section model": (2.0, 4.0), "section stability": (13.0, 6.0), "section melnikov": (0.25, 2.5),
+    "section basins": (10.0, 16.0), "section compare": (0.25, 5.0), "section chaos": (0.25, 12.0),
+    "section resonance": (7.5, 10.0), "section orbits": (0.25, 2.0),
+}
+"""Cost of each artefact of ``qcar reproduce``, (seconds at the quick defaults, factor for ``--full``).
+
+The seconds are one quick reproduction's per-artefact times on the shared 2-core machine with an empty
+derivation cache, under the load of other work (its 326 s were 2.7 times the idle machine's 122 s cold,
+benchmarks/results/bench_cli.md), halved: with a warm derivation cache the quick reproduction is estimated at
+2.4 minutes, where the idle machine took 83 s (bench_cli.md) and the loaded one 4-5 minutes.  The factors are
+the ratio of each artefact's work at ``--full`` to its quick work, read from its resolutions (a basin's 400²
+against 100² cells is 16, a chart's 401² against 161² points 6, a curve's points 4001 against 801 with twice the
+periods 5), not measured.  A figure or section not listed costs
+``REPRODUCE_UNKNOWN_SECONDS``."""
+
+REPRODUCE_WARM_SECONDS = {"derivations": 1.0, "verify": 1.5}
+"""The drift check and ``verify`` when the derivation cache holds their results (bench_cli.md: 0.5 s and 1 s)."""
+
+REPRODUCE_UNKNOWN_SECONDS = 60.0
+
+REPRODUCE_BYTES = 0.5e9
+"""The largest memory of one artefact (each runs after the other): the quick run's largest estimate was 98 MB (the
+stability chart), a --full basin of 400² cells some 300 MB."""
+
+
+def reproduce_cost(artefacts, full: bool = False, warm=()):
+    """(bytes, minutes) of ``qcar reproduce`` making ``artefacts`` (keys of :data:`REPRODUCE_SECONDS`) one after
+    another; those in ``warm`` (``derivations``, ``verify``) cost what a filled derivation cache leaves."""
+    seconds = 0.0
+    for name in artefacts:
+        if name in warm and name in REPRODUCE_WARM_SECONDS:
+            seconds += REPRODUCE_WARM_SECONDS[name]
+            continue
+        quick, factor = REPRODUCE_SECONDS.get(name, (REPRODUCE_UNKNOWN_SECONDS, 1.0))
+        seconds += quick * (factor if full else 1.0)
+    return REPRODUCE_BYTES, seconds / 60.0
+
+
 def grid_points(what: str, count: float, limit: int = MAX_GRID_POINTS) -> None:
     """Refuse a grid of more than ``limit`` points before it is built."""
+    count = _float(count)
     if not math.isfinite(count) or count > limit:
         raise InputError(f"{what} asks for {count:.3g} points, more than the limit of {limit:,}")
 

@@ -84,9 +84,8 @@ DEFAULT_RENORMALIZE = 1.0
 DEFAULT_TANGENT = (1.0, 0.0)
 """Initial tangent vector (constant on the history interval): a displacement of the initial state."""
 
-NS_PER_STEP = 100.0
-"""Conservative cost of one trajectory-and-tangent RK4 step, ns (measured 42 with shared coefficients, 70 with
-one set per lane, on one thread of the 2-CPU machine; benchmarks/bench_lyapunov.py)."""
+NS_PER_STEP = limits.LYAPUNOV_NS_PER_STEP
+"""Conservative cost of one trajectory-and-tangent RK4 step, ns (``qcar.limits.LYAPUNOV_NS_PER_STEP``)."""
 
 _BLOCK = 32  # lanes per block of the shared-coefficient kernel (their rings, 8 (m + 2) doubles each, stay in cache)
 _CALL_WORK = 1 << 23  # trajectory-steps per compiled call (about 0.1-0.2 s): Ctrl-C is seen between calls
@@ -187,6 +186,10 @@ def _radius(model, escape_radius) -> float:
     return check.positive("escape_radius", x)
 
 
+MAX_STEPS = 1e15
+"""Most steps of one run: below 2^53, where a double still counts steps exactly."""
+
+
 def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[float, int, int]:
     """(transient, steps to ``t_end``, steps of the transient) of a run at step ``h``, checked before any work.
 
@@ -196,6 +199,11 @@ def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[floa
     t_end = check.positive("t_end", t_end)
     transient = t_end / 5 if transient is None else check.nonnegative("transient", transient)
     blocks = check.integer_at_least("blocks", blocks, 2)
+    if t_end / h > MAX_STEPS:
+        raise InputError(f"t_end = {t_end:g} is {t_end / h:.3g} steps of {h:.3g}, more than the {MAX_STEPS:.0e} "
+                         "steps a run can count; give a shorter run")
+    if transient >= t_end:
+        raise InputError(f"transient = {transient:g} must be shorter than the run (t_end = {t_end:g})")
     nsteps = int(math.ceil(t_end / h * (1 - 1e-12)))
     n_tr = int(math.ceil(transient / h * (1 - 1e-12)))
     if nsteps - n_tr < blocks:
@@ -207,9 +215,7 @@ def measured_steps(t_end: float, transient, blocks: int, h: float) -> tuple[floa
 def cost(n: int, t_end: float, tau: float, step=None, blocks: int = DEFAULT_BLOCKS) -> tuple[float, float]:
     """(bytes, minutes) of :func:`largest_lyapunov` for ``n`` trajectories (``qcar.limits``' cost model)."""
     h, m = dde.grid_step(tau, step)
-    nbytes = 8.0 * n * (8 * (m + 2) + 30 + blocks)
-    minutes = n * (t_end / h + 1) * NS_PER_STEP * 1e-9 / 60.0
-    return nbytes, minutes
+    return limits.lyapunov_cost(n, t_end, h, m, blocks)
 
 
 def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT_BLOCKS,
@@ -277,14 +283,14 @@ def largest_lyapunov(model, y1_0, y2_0, t_end, *, transient=None, blocks=DEFAULT
     nbytes, minutes = cost(n, t_end, tau, step, blocks)
     limits.check(f"the Lyapunov exponent of {n} trajector{'y' if n == 1 else 'ies'} to t = {t_end:g} at step {h:.3g}",
                  nbytes=nbytes, minutes=minutes, max_memory=max_memory, max_time=max_minutes)
-    renorm = max(1, int(round(renormalize / h)))
+    renorm = max(1, int(round(min(renormalize, t_end) / h)))      # an interval past the run: none within it
     checkpoints = np.unique(n_tr + np.rint(np.arange(blocks + 1) * (nsteps - n_tr) / blocks).astype(np.int64))
+    radius = np.array([_radius(models[k], escape_radius) for k in range(len(models))])[idx]   # checked first
     K = kernels_for(models[0].field)
     # each model's coefficients in its field's argument order (read from the generated signature)
     params = np.array([models[k].rhs_args() for k in idx], dtype=float)
     # one coefficient set for every lane: the blocked kernel that computes the forcing once per block
     shared = tuple(float(x) for x in params[0]) if np.all(params == params[0]) else None
-    radius = np.array([_radius(models[k], escape_radius) for k in range(len(models))])[idx]
     y0 = np.ascontiguousarray(np.stack([a, b], axis=1))
 
     ring = np.zeros((n, R, 8))

@@ -54,29 +54,47 @@ _SIGN_DOMAIN = {key for key, row in zip(MODEL_FIELDS, _declaration.COEFFICIENTS)
 
 
 def finite_float(text: str) -> float:
-    """argparse type: a finite real number."""
+    """argparse type: a finite real number that a double holds as written (``qcar.validation.exact_number``: a
+    nonzero subnormal such as 1e-320, or an underflow such as -1e-400 that would be read as 0, is refused)."""
+    from qcar.errors import InputError
+    from qcar.validation import exact_number
+
     try:
         x = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(x):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    if abs(x) < 1e-300:                 # only then can the text be below a double's normal range
+        try:
+            exact_number("the value", text)
+        except InputError:
+            raise argparse.ArgumentTypeError(f"{text} is nonzero but below 2.2e-308 in magnitude, where a double "
+                                             "holds fewer digits than written (or none); write 0 for none") from None
     return x
 
 
+MAX_INTEGER = 2**53
+"""Largest count an option takes (9.0e15: a double counts exactly up to it); any count of qcar is far below."""
+
+
 def integer(text: str) -> int:
-    """argparse type: an integer (also written like 1e3 or 200.0, if it is whole)."""
+    """argparse type: an integer (also written like 1e3 or 200.0, if it is whole), at most ``MAX_INTEGER`` in
+    magnitude."""
     try:
-        return int(text)
+        n = int(text)
     except ValueError:
-        pass
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if not math.isfinite(x) or x != int(x):
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
-    return int(x)
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if not math.isfinite(x) or x != int(x):
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+        n = int(x)
+    if abs(n) > MAX_INTEGER:
+        shown = text if len(text) <= 24 else f"{text[:12]}… ({len(text)} characters)"
+        raise argparse.ArgumentTypeError(f"{shown} is beyond the largest count an option takes (2^53, about 9e15)")
+    return n
 
 
 def sign_type(text: str) -> int:

@@ -25,7 +25,7 @@ def register(sub):
                    help="with --model: escape radius on |y1| of the safe basin (without it no basin is drawn)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (report.md, report.json, PNGs)")
     p.add_argument("--grid", type=integer, default=96, help="initial states per side of the safe basin")
-    p.add_argument("--periods", type=float, default=20.0, help="road periods per basin trajectory")
+    p.add_argument("--periods", type=finite_float, default=20.0, help="road periods per basin trajectory")
     p.add_argument("--f-range", nargs=2, type=finite_float, metavar=("LO", "HI"), default=None,
                    help="with --vehicle: the road frequencies (Hz) of the primary resonance and of the Melnikov "
                         "threshold curve, taken as given (default: 0.4-1.6 times the natural frequency, widened "
@@ -62,7 +62,23 @@ def run(args):
     # --out is checked here but made only once the study is done: a request refused on the way (by a limit,
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
+    _costed(v, grid, periods, f_range)
     return _written(args, study(v, grid=grid, periods=periods, progress=True, f_range=f_range), report)
+
+
+def _costed(v, grid: int, periods: float, f_range=None) -> None:
+    """Refuse a report whose parts exceed --max-minutes or --max-memory, before any part runs: a part over a limit
+    by itself is named in the sentence; then the parts together (the largest memory, the summed time)."""
+    from qcar import limits
+    from qcar.studies.vehicle import costs
+
+    parts = costs(v, grid, periods, f_range)
+    for what, nbytes, minutes in parts.values():
+        limits.check(f"the report's {what.partition(' ')[2]}", nbytes=nbytes, minutes=minutes, quiet=True)
+    nbytes, minutes = limits.total((b, m) for _, b, m in parts.values())
+    longest = max(parts, key=lambda k: parts[k][2])
+    limits.check(f"the report of this car (--grid {grid}, --periods {periods:g}; its longest part the {longest})",
+                 nbytes=nbytes, minutes=minutes)
 
 
 def _written(args, res, report) -> int:

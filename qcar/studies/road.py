@@ -208,6 +208,16 @@ def delay_scan(car: Car, rd, speed: float, *, points=6, realisations=20, duratio
             "stable_at_zero_delay": dm.stable_at_zero, "a_w_per_ms": slope, "points": rows}
 
 
+def section_cost(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, realisations=8,
+                 duration=20.0) -> tuple[float, float]:
+    """(bytes, minutes) of :func:`road_section`'s request (:func:`request_cost`)."""
+    realisations, duration, _ = _checked(realisations, duration, 0)
+    car = car_of(vehicle)
+    cars = [car] + ([car.passive()] if car.controlled else [])
+    roads = [road.iso8608(c) for c in classes]
+    return request_cost(cars * len(roads), roads[-1], speeds_of(*speeds), realisations, duration)
+
+
 def check_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, realisations=8, duration=20.0,
                   max_memory=None, max_minutes=None) -> None:
     """Refuse :func:`road_section`'s request above the limits, before any of it (or of a report holding it) runs."""

@@ -351,6 +351,22 @@ def basin_window(v: Vehicle, model) -> tuple[tuple, float, str]:
     return (-radius, radius, -radius, radius), radius, rule
 
 
+CHART_GRID, SPECTRAL_GRID = 121, 5
+"""The stability chart of a car's report: cells per side, and the spectral spot checks per side."""
+
+EXACT_RESPONSE = {"density": 40, "seeds": 13, "simulate": 2}
+"""The exact primary resonance of a car's report (``qcar.orbits.frequency_response``'s resolution)."""
+
+ROAD_PERIODS = 60
+"""Road periods of the car's simulated ride from rest (:func:`road_response`)."""
+
+
+def chart_box(model) -> tuple:
+    """The (b1, b2) box of a car's stability chart: the paper's, widened to hold the car's gains with a margin."""
+    return ((min(-3.0, model.b1 - 1.0), max(2.0, model.b1 + 1.0)),
+            (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0)))
+
+
 SIGMA_RANGE = (-0.6, 0.6)
 """The detunings σ (Ω = 1 + σ) of the primary resonance first analysed: 0.4-1.6 times the natural frequency."""
 
@@ -417,7 +433,7 @@ def primary_response(v: Vehicle, model, n: int = 241, f_range=None, widen: bool 
             "coefficients": valid["coefficients"]}
 
 
-def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -> dict:
+def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = EXACT_RESPONSE["density"]) -> dict:
     """The primary resonance for the road input from Eq. (5) itself: branches of periodic orbits (m against Hz).
 
     Every branch of 2π/Ω-periodic orbits for Ω in [lo, hi], F0 = A Ω² along it
@@ -430,7 +446,7 @@ def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -
     if not v.has_road:
         return {}
     resp = orbits.frequency_response(model, "primary", lo, hi, road_amplitude=abs(v.A), density=density,
-                                     simulate=2, seeds=13)
+                                     simulate=EXACT_RESPONSE["simulate"], seeds=EXACT_RESPONSE["seeds"])
     hz = v.omega / (2 * math.pi)
     branches = []
     for br in resp.branches:
@@ -451,7 +467,7 @@ def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = 40) -
                               "amplitude_m": float(bp.orbit.amplitude("primary"))} for bp in resp.bifurcations]}
 
 
-def road_response(v: Vehicle, model, radius: float, periods: int = 60) -> dict:
+def road_response(v: Vehicle, model, radius: float, periods: int = ROAD_PERIODS) -> dict:
     """The car driven by its road from rest (Eq. (5) itself): the time series and the steady amplitude (m)."""
     from qcar import dde
 
@@ -495,9 +511,8 @@ def _linear_stability(v: Vehicle, model, chart_grid: int):
     """The rightmost roots and the chart at the car's delay; a non-convergence is said in the car's units."""
     try:
         roots = stability.rightmost_roots(model, count=6)
-        box = (min(-3.0, model.b1 - 1.0), max(2.0, model.b1 + 1.0))
-        box2 = (min(-3.0, model.b2 - 1.0), max(2.0, model.b2 + 1.0))
-        chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=5)
+        box, box2 = chart_box(model)
+        chart = stability.stability_chart(model, box, box2, grid=chart_grid, spectral_grid=SPECTRAL_GRID)
     except stability.RootsNotConverged as exc:
         raise _roots_failure(v, model, exc) from None
     return roots, chart
@@ -522,7 +537,7 @@ def check_f_range(v: Vehicle, f_range) -> tuple[float, float] | None:
     return lo, hi
 
 
-def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = 121, progress: bool = False,
+def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = CHART_GRID, progress: bool = False,
           f_range=None, roads: bool = True):
     """Every analysis of the module docstring for one car (default resolution: well under a minute).
 
@@ -581,3 +596,46 @@ def _settled_offset(res) -> None:
         return
     stable = [y for y, st in zip(eq["equilibria_mm"], eq["equilibria_stable"]) if st and y != 0.0]
     eq["offset_mm"] = min(stable, key=lambda y: abs(y - 1e3 * sim["steady_offset_m"]))
+
+
+def costs(v: Vehicle, grid: int, periods: float, f_range=None, roads: bool = True) -> dict:
+    """``{part: (phrase, bytes, minutes)}``: the estimated cost of each part of :func:`study`, before any runs.
+
+    Each part is costed by the rule of ``qcar.limits`` its solver checks itself: the safe basin with its
+    refinement (``qcar.refine.refined_cost``), the ride from rest (``limits.dde_cost``), the rightmost roots
+    (two spectral levels, ``limits.spectral_roots_seconds``), the stability chart
+    (``qcar.stability.charts.chart_estimate``), the exact primary resonance over the frequencies the
+    multiple-scales curve settles on (``limits.response_cost``; that curve, a fraction of a second, is the one
+    part computed to know them) and the section on real roads (``qcar.studies.road.section_cost``).
+    """
+    from qcar import dde, limits, refine
+    from qcar.stability.charts import chart_estimate
+
+    model = v.model()
+    parts = {}
+    if v.has_road:
+        win, radius, _ = basin_window(v, model)
+        req = basins.basin_request(model, grid=grid, window=win, periods=periods, escape=radius)
+        parts["safe basin"] = (f"the safe basin ({grid} x {grid} cells over {periods:g} periods)",
+                               *refine.refined_cost(req.cells, refine.refinement_steps(model.tau)))
+        h, m = dde.grid_step(model.tau)
+        t_end = ROAD_PERIODS * 2.0 * math.pi / model.Omega
+        parts["ride from rest"] = (f"the ride from rest ({ROAD_PERIODS} road periods)",
+                                   *limits.dde_cost(1, t_end, h, m, 40 * ROAD_PERIODS + 1))
+    parts["rightmost roots"] = (f"the rightmost roots at tau = {model.tau:g}", 0.0,
+                                2.0 * limits.spectral_roots_seconds(model.tau) / 60.0)
+    box, box2 = chart_box(model)
+    parts["stability chart"] = chart_estimate(model, box, box2, CHART_GRID, SPECTRAL_GRID)
+    if v.has_road:
+        f_range = check_f_range(v, f_range)
+        om_lo = float(min(primary_response(v, model, f_range=f_range)["Omega"]))
+        parts["exact resonance"] = (f"the exact resonance (its orbits' Floquet multipliers down to Omega = "
+                                    f"{om_lo:.3g}, at tau = {model.tau:g})",
+                                    *limits.response_cost(EXACT_RESPONSE["density"], EXACT_RESPONSE["seeds"],
+                                                          EXACT_RESPONSE["simulate"], om_lo, model.tau))
+    if roads:
+        from qcar.studies.road import section_cost
+
+        parts["road section"] = ("the section on real roads (ISO 8608 classes A-D against speed)",
+                                 *section_cost(v))
+    return parts
