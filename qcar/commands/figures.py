@@ -83,6 +83,7 @@ def run(args):
         from qcar.vehicle import SCHEMA
 
         physical = {k: getattr(v, k) for k in SCHEMA["vehicle"]}
+    _costed(args, v if args.vehicle is not None else None, car_names, names)
     res = _car_study(args, v, car_names) if car_names else None
     files = []
     skipped = []
@@ -119,11 +120,32 @@ def _paper_figures(args, reg, names, out, skipped) -> list[str]:
     return files
 
 
+def _costed(args, v, car_names, names) -> None:
+    """Refuse the whole request above --max-minutes/--max-memory before any figure is drawn: the paper's figures by
+    ``qcar reproduce``'s table of their costs (``qcar.limits.reproduce_cost``), the car's by the parts of the study
+    they are drawn from (``qcar.studies.vehicle.costs``)."""
+    from qcar import limits
+
+    parts = [limits.reproduce_cost(names, full=args.full)] if names else []
+    if car_names:
+        from qcar.studies.vehicle import costs
+
+        grid = 96 if args.full else CAR_GRID_QUICK
+        parts += [(b, m) for _, b, m in costs(v, grid, 20.0).values()]
+    if parts:
+        nbytes, minutes = limits.total(parts)
+        limits.check(f"the figures asked for ({len(names) + len(car_names)})", nbytes=nbytes, minutes=minutes)
+
+
+CAR_GRID_QUICK = 48
+"""Initial states per side of the car's safe basin in ``qcar figures --vehicle`` (96 with --full, as the report)."""
+
+
 def _car_study(args, v, names):
     """The vehicle study the car's figures are drawn from (``qcar report``'s, at a resolution set by --full)."""
     from qcar.studies.vehicle import study
 
-    return study(v, grid=96 if args.full else 48, progress=True)
+    return study(v, grid=96 if args.full else CAR_GRID_QUICK, progress=True)
 
 
 def _car_figures(res, out, names) -> list[str]:

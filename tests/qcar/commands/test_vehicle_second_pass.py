@@ -422,3 +422,13 @@ def test_figures_of_a_vehicle_are_about_the_car(tmp_path, capsys, monkeypatch):
     assert main(["figures", "--vehicle", str(VEHICLES / "hardening.toml"), "--only", "fig7",
                  "--out", str(tmp_path / "none")]) == 2
     assert not (tmp_path / "none").exists()
+
+
+@pytest.mark.parametrize("extra", [[], ["--vehicle", str(VEHICLES / "hardening.toml")]])
+def test_figures_are_costed_before_any_is_drawn(tmp_path, capsys, extra):
+    """``qcar figures`` ran 19 s under a 0.001-minute limit: the paper's figures are now costed by the reproduce
+    table and the car's by the study's parts, and a request over the limit is refused at once, nothing written."""
+    start = time.perf_counter()
+    assert main(["figures", *extra, "--out", str(tmp_path / "f"), "--max-minutes", "0.001"]) == 2
+    assert time.perf_counter() - start < 5 and not (tmp_path / "f").exists()
+    assert "more than the limit of 0.001 minutes" in capsys.readouterr().err
