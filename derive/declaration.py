@@ -382,6 +382,22 @@ PAPER = Declaration(
 """The paper's model, Eq. (5): y'' + y + λ y³ + α ẏ + β ẏ³ = s·(b1 y(t−τ) + b2 ẏ(t−τ)) + F0 sin Ωt."""
 
 
+def default_ordering(model: Declaration) -> tuple:
+    """The order in ε of each small coefficient of ``model`` at primary resonance: ((name, power), …).
+
+    The terms' coefficients, then b1, b2 and F0 (τ, Ω and the sign are not small: power 0, not listed).
+    With no quadratic term (degree 2) every one is O(ε): the paper's ordering of Section 5, Eqs. (15)-(18),
+    which first order uses.  With a quadratic term first order is blind to it (its harmonics are not
+    resonant); the ordering that makes it visible puts the quadratic terms at ε and everything else, cubic
+    terms, damping, feedback and the forcing, at ε² (Nayfeh & Mook 1979, Sec. 4.2): at second order the
+    quadratic term then shifts the backbone as much as the cubic one.
+    """
+    quadratic = any(tm.monomial.degree == 2 for tm in model.terms)
+    out = tuple((tm.coefficient.name, 1 if (not quadratic or tm.monomial.degree == 2) else 2) for tm in model.terms)
+    rest = 2 if quadratic else 1
+    return out + (("b1", rest), ("b2", rest), ("F0", rest))
+
+
 MODEL_DOC = "model.md"
 """The document of the declaration, emitted into docs/ beside derivations.md."""
 
