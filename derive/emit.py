@@ -345,13 +345,17 @@ def _header(derive_module: str) -> str:
 
 
 def render_module(name: str, derive_module: str, doc: str, specs: list[FunctionSpec],
-                  width: int | None = MAX_LINE) -> str:
-    """Source of one generated module (``width``: as for :func:`render_function`)."""
+                  width: int | None = MAX_LINE, tables: dict | None = None) -> str:
+    """Source of one generated module (``width``: as for :func:`render_function`; ``tables``: constants
+    ``{NAME: literal}`` written after ``__all__``, as :func:`render_tables` writes them)."""
     parts = [_header(derive_module), "\n".join(_fill(doc + '"""', "", width, first='"""')) + "\n", "import numpy\n"]
-    line = f"__all__ = [{', '.join(repr(s.name) for s in specs)}]"
+    names = [repr(k) for k in (tables or {})] + [repr(s.name) for s in specs]
+    line = f"__all__ = [{', '.join(names)}]"
     if width is not None and len(line) > width:
-        line = "__all__ = [\n" + "".join(f"    {s.name!r},\n" for s in specs) + "]"
+        line = "__all__ = [\n" + "".join(f"    {n},\n" for n in names) + "]"
     parts.append(line + "\n")
+    for key, value in (tables or {}).items():
+        parts.append(f"{key} = " + "\n".join(_literal(value, "", width)) + "\n")
     for spec in specs:
         parts.append("\n" + render_function(spec, width))
     return "\n".join(parts)
@@ -359,7 +363,8 @@ def render_module(name: str, derive_module: str, doc: str, specs: list[FunctionS
 
 @lru_cache(maxsize=None)
 def _section_specs() -> tuple:
-    """``((GENERATED_NAME, derive module, docstring summary, specs), …)`` of the section modules that emit."""
+    """``((GENERATED_NAME, derive module, docstring summary, specs, tables), …)`` of the section modules that
+    emit."""
     from derive.rederived import section_modules
 
     out = []
@@ -367,16 +372,22 @@ def _section_specs() -> tuple:
         specs = mod.generated_functions()
         if specs:
             first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
-            out.append((mod.GENERATED_NAME, mod.__name__, first_line, tuple(specs)))
+            out.append((mod.GENERATED_NAME, mod.__name__, first_line, tuple(specs), module_tables(mod)))
     return tuple(out)
+
+
+def module_tables(mod) -> dict | None:
+    """The constant tables a section module emits beside its functions (its ``generated_tables()``), or None."""
+    fn = getattr(mod, "generated_tables", None)
+    return fn() if fn is not None else None
 
 
 def render_all(width: int | None = MAX_LINE) -> dict[str, str]:
     """Every generated file: ``{filename: source}``, in a fixed order (``width``: see :func:`render_function`)."""
     require_pinned_sympy()
     modules = [(gen_name, render_module(gen_name, mod_name, f"Numeric evaluators for {first_line}", list(specs),
-                                        width))
-               for gen_name, mod_name, first_line, specs in _section_specs()]
+                                        width, tables))
+               for gen_name, mod_name, first_line, specs, tables in _section_specs()]
     return assemble_files(modules)
 
 
@@ -465,7 +476,7 @@ def render_one(generated_name: str, width: int | None = MAX_LINE) -> str:
         if getattr(mod, "GENERATED_NAME", None) == generated_name:
             first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
             return render_module(generated_name, mod.__name__, f"Numeric evaluators for {first_line}",
-                                 list(mod.generated_functions()), width)
+                                 list(mod.generated_functions()), width, module_tables(mod))
     raise ValueError(f"no section module emits generated/{generated_name}.py")
 
 

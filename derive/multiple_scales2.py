@@ -490,6 +490,20 @@ def generated_functions() -> list[FunctionSpec]:
     return second_order_functions(PAPER, ordering, _PAPER_ARGS)
 
 
+def generated_tables(decl=None) -> dict:
+    """The constants beside the evaluators: ORDER (2) and ORDERING {coefficient: power of ε} (default: the paper's)."""
+    from derive.declaration import PAPER, default_ordering
+
+    return {"ORDER": ORDER, "ORDERING": dict(default_ordering(decl if decl is not None else PAPER))}
+
+
+def declared_functions(decl) -> list:
+    """The second-order evaluators of a declared model at its default ordering (smooth terms only)."""
+    from derive.declaration import default_ordering
+
+    return second_order_functions(decl, default_ordering(decl), declared_args(decl))
+
+
 def rederived() -> dict:
     """No printed entries: second order is beyond the paper."""
     return {}

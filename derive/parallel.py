@@ -28,9 +28,11 @@ from dataclasses import dataclass
 
 from derive.rederived import SECTION_MODULES
 
-# Longest first (cold derivation times measured on this machine: multiple_scales about 12 s,
+# Longest first (cold derivation times measured on this machine: multiple_scales about 12 s, multiple_scales2
+# about 25 (it requires the first-order engine's result, so it also waits for it),
 # melnikov 9, hopf 7, model 2, stability 1); a module not named here goes last.
-COST_ORDER = ("derive.multiple_scales", "derive.melnikov", "derive.hopf", "derive.model", "derive.stability")
+COST_ORDER = ("derive.multiple_scales", "derive.multiple_scales2", "derive.melnikov", "derive.hopf", "derive.model",
+              "derive.stability")
 
 
 SYMPY_SEED = 2011
@@ -75,7 +77,7 @@ def section_products(name: str) -> SectionProducts:
         if specs:
             first_line = (mod.__doc__ or mod.__name__).strip().splitlines()[0]
             source = emit.render_module(mod.GENERATED_NAME, mod.__name__, f"Numeric evaluators for {first_line}",
-                                        list(specs))
+                                        list(specs), tables=emit.module_tables(mod))
         return SectionProducts(name, mod.GENERATED_NAME if specs else None, source, render.section_markdown(name),
                                dict(mod.rederived()))
 

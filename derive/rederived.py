@@ -15,6 +15,7 @@ SECTION_MODULES = (
     "derive.melnikov",
     "derive.multiple_scales",
     "derive.hopf",
+    "derive.multiple_scales2",
 )
 
 

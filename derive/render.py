@@ -32,6 +32,7 @@ SECTION_TITLES = {
     "derive.multiple_scales": ("5", "Multiple scales: primary, superharmonic and subharmonic resonance"),
     # beyond the paper: no printed entries, so no section number
     "derive.hopf": (None, "Beyond the paper: the Hopf normal form of the unforced delayed feedback"),
+    "derive.multiple_scales2": (None, "Beyond the paper: the primary resonance to second order"),
 }
 
 

@@ -3,4 +3,4 @@
 # Do not edit by hand: `qcar derive --check` fails on any difference.
 """Numeric modules emitted from derive/; imported only by qcar."""
 
-__all__ = ['declaration', 'model', 'stability', 'melnikov', 'resonance', 'hopf']
+__all__ = ['declaration', 'model', 'stability', 'melnikov', 'resonance', 'hopf', 'resonance2']

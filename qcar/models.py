@@ -104,7 +104,7 @@ def read_model_file(path) -> tuple[str, dict, dict]:
 EAGER = ("declaration.py", "model.py")
 """The generated modules derived when a model is first loaded; the others on first request (:data:`LAZY`)."""
 
-LAZY = ("chart", "hopf", "melnikov", "resonance")
+LAZY = ("chart", "hopf", "melnikov", "resonance", "resonance2")
 """The generated parts of a model derived on first request: its D-subdivision curves, its Hopf normal form, its
 conservative part and perturbation (Section 4), its hard-forced resonances and cusp systems (Section 5)."""
 
@@ -165,6 +165,14 @@ def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
                                                  f"{decl.name!r}",
                                                  declaration.hard_resonance_functions(decl)
                                                  + declaration.primary_cusp_functions(decl))
+    if (want is None or "resonance2.py" in want) and all(tm.monomial.smooth for tm in decl.terms):
+        # the primary resonance to second order at the model's default ordering (derive.multiple_scales2)
+        from derive import multiple_scales2
+
+        out["resonance2.py"] = emit.render_module("resonance2", "derive.multiple_scales2 (a user's model)",
+                                                  f"The primary resonance to second order of the declared model "
+                                                  f"{decl.name!r}", multiple_scales2.declared_functions(decl),
+                                                  tables=multiple_scales2.generated_tables(decl))
     return out
 
 

@@ -1,0 +1,149 @@
+"""The primary resonance to second order in ε (issue 22), beside Section 5's first order (``qcar.resonance``).
+
+Every formula comes from a generated module emitted by ``derive/multiple_scales2.py``: for the paper's model
+``generated.resonance2`` (at the paper's ordering, every small coefficient O(ε)), for a declared model with
+smooth terms its own ``resonance2`` part (at its default ordering: a quadratic term at ε, everything else at
+ε²). This module only chooses roots and classifies stability.
+
+Conventions
+-----------
+* As ``qcar.resonance``: unscaled coefficients (book-keeping ε = 1), Ω = 1 + σ, ``model.Omega`` ignored;
+  θ = σt − Φ − π/2, the response y ≈ r cos(Ωt + Φ) + its order-ε harmonics (:func:`harmonics`: the mean
+  offset of a quadratic term, the second and third harmonics).
+* The steady states are the positive real roots of the emitted polynomial in u = r² (degree 7 for the paper's
+  model); the second-order expansion adds roots of its own far from the resonance peak, which come in complex
+  pairs at the paper's coefficients; at most the three smallest positive roots are kept (the columns of
+  ``qcar.resonance.FrequencyResponse``).
+* A steady state is stable iff P = −trace > 0 and Q = det > 0 of the second-order slow flow's Jacobian in
+  (r, θ) at it, θ from cos θ = N_c/D, sin θ = N_s/D (emitted).
+* ``ordering(model)``: the power of ε of each small coefficient the expansion assumed.
+
+References
+----------
+A. H. Nayfeh, D. T. Mook, Nonlinear Oscillations, Wiley (1979), Sec. 4.2.
+A. H. Nayfeh, Nonlinear Dyn. 40 (2005) 61 (the method of reconstitution).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from generated import resonance2 as _gen
+from qcar import validation as check
+from qcar.errors import InputError
+from qcar.model import as_model, call
+from qcar.resonance import FrequencyResponse, _positive_real_roots_rows
+
+ORDERS = (1, 2)
+"""The orders of the multiple-scales expansion qcar offers."""
+
+_NCOL = 3
+NOT_SMOOTH = ("the second-order expansion is derived for smooth terms only (polynomials in y and y'): a declared "
+              "model with y*|y| or v*|v| has no second-order primary resonance")
+
+
+def check_order(order) -> int:
+    """``order`` if it is 1 or 2 (an int), else InputError."""
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or int(order) not in ORDERS:
+        raise InputError(f"order must be 1 or 2, got {order!r}")
+    return int(order)
+
+
+def _module(model):
+    """The generated second-order module of ``model`` (the paper's, or the declared model's own part)."""
+    if getattr(model, "declared", False):
+        if not all(row["smooth"] for row in model.spec.tables["TERMS"]):
+            raise InputError(NOT_SMOOTH)
+        return model.spec.part("resonance2")
+    return _gen
+
+
+def _model(model):
+    return as_model(model, declared=True)
+
+
+def ordering(model=None) -> dict:
+    """{coefficient: power of ε} of the second-order expansion of ``model`` (None: the paper's)."""
+    mod = _gen if model is None else _module(_model(model))
+    return {k: int(v) for k, v in mod.ORDERING.items()}
+
+
+def first_order_ordering(model=None) -> dict:
+    """{coefficient: power of ε} of first order: Section 5's, every small coefficient O(ε)."""
+    return {k: 1 for k in ordering(model)}
+
+
+def _call(mod, what, model, sigma, **kw):
+    fn = getattr(mod, f"primary2_{what}")
+    extra = {"Omega": 1.0 + sigma} if "Omega" in fn.__code__.co_varnames[:fn.__code__.co_argcount] else {}
+    return call(fn, model, sigma=sigma, **extra, **kw)
+
+
+def _amplitude(r) -> np.ndarray:
+    arr = check.finite_array("r", r)
+    if np.any(arr < 0):
+        raise InputError("r must be >= 0 (an amplitude)")
+    return arr
+
+
+def stability(r, sigma, model):
+    """(P, Q) of μ² + Pμ + Q = 0 at the second-order steady state of amplitude r > 0 (stable iff both > 0)."""
+    model = _model(model)
+    mod = _module(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    r, sigma = r.astype(float), sigma.astype(float)
+    Nc, Ns, D = (np.asarray(x, float) + 0.0 * r for x in _call(mod, "phase", model, sigma, r=r))
+    theta = np.arctan2(Ns / D, Nc / D)
+    J = [np.asarray(x, float) + 0.0 * r for x in _call(mod, "jacobian", model, sigma, r=r, theta=theta)]
+    return -(J[0] + J[3]), J[0] * J[3] - J[1] * J[2]
+
+
+def phase(r, sigma, model):
+    """θ of the second-order steady state of amplitude r (from the emitted cos θ, sin θ)."""
+    model = _model(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    Nc, Ns, D = (np.asarray(x, float) + 0.0 * r for x in _call(_module(model), "phase", model, sigma.astype(float),
+                                                                r=r.astype(float)))
+    return np.arctan2(Ns / D, Nc / D)
+
+
+def slow_flow(r, theta, sigma, model):
+    """The second-order polar slow flow (dr/dt, dθ/dt)."""
+    model = _model(model)
+    theta = check.finite_array("theta", theta)
+    r, theta, sigma = np.broadcast_arrays(_amplitude(r), theta, check.finite_array("sigma", sigma))
+    dr, dth = _call(_module(model), "slow_flow", model, sigma.astype(float), r=r.astype(float),
+                    theta=theta.astype(float))
+    return np.asarray(dr, float) + 0.0 * r, np.asarray(dth, float) + 0.0 * r
+
+
+def harmonics(r, sigma, model) -> dict:
+    """The order-ε harmonics of the response at amplitude r: ``mean`` (the zeroth harmonic), ``second`` and
+    ``third`` (the amplitudes of the 2Ω and 3Ω harmonics) of the particular solution y1."""
+    model = _model(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    out = _call(_module(model), "harmonics", model, sigma.astype(float), r=r.astype(float))
+    return {k: np.asarray(v, float) + 0.0 * r for k, v in zip(("mean", "second", "third"), out)}
+
+
+def frequency_response(sigma, model) -> FrequencyResponse:
+    """Every second-order steady state r(σ) of the primary resonance (at most three, smallest first) and its
+    stability; the same record as ``qcar.resonance.frequency_response``."""
+    model = _model(model)
+    mod = _module(model)
+    sigma = np.atleast_1d(check.finite_array("sigma", sigma)).astype(float).ravel()
+    cs = _call(mod, "polynomial", model, sigma)
+    rows = np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
+    n = sigma.size
+    r = np.full((n, _NCOL), np.nan)
+    for i, uu in enumerate(_positive_real_roots_rows(rows)):
+        rr = np.sqrt(uu)[:_NCOL]
+        r[i, :rr.size] = rr
+    P = np.full((n, _NCOL), np.nan)
+    Q = np.full((n, _NCOL), np.nan)
+    ok = np.isfinite(r)
+    if ok.any():
+        rows_i = np.nonzero(ok)[0]
+        P[ok], Q[ok] = stability(r[ok], sigma[rows_i], model)
+    stable = ok & (P > 0) & (Q > 0)
+    return FrequencyResponse(kind="primary", sigma=sigma, r=r, stable=stable, P=P, Q=Q)
