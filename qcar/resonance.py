@@ -79,6 +79,16 @@ CUSP_KINDS = tuple(k for k in KINDS if not _trivial(k))
 """The resonances with a critical force (a cusp of the response): those whose r = 0 is not a steady state."""
 
 
+def _order(order, kind) -> int:
+    """``order`` checked (1 or 2; 2 for the primary resonance only)."""
+    from qcar import resonance2
+
+    order = resonance2.check_order(order)
+    if order == 2:
+        resonance2.require_primary(_kind(kind))
+    return order
+
+
 def _mode(omega) -> str:
     if omega not in OMEGA_MODES:
         raise InputError(f"omega must be one of {', '.join(OMEGA_MODES)}, got {omega!r}")
@@ -304,7 +314,7 @@ def _fill(kind, sigma, roots_rows, model, mode, printed=False):
     return FrequencyResponse(kind=kind, sigma=sigma, r=r, stable=stable, P=P, Q=Q)
 
 
-def frequency_response(kind, sigma, model, *, omega="tied") -> FrequencyResponse:
+def frequency_response(kind, sigma, model, *, omega="tied", order=1) -> FrequencyResponse:
     """Every steady state r(σ) and its stability, from the exact roots of the polynomial in u = r².
 
     Parameters
@@ -315,11 +325,18 @@ def frequency_response(kind, sigma, model, *, omega="tied") -> FrequencyResponse
     model : Model (or DeclaredModel where the function says so)
         λ, α, β, b1, b2, τ, F0 and the feedback sign (``model.Omega`` is ignored).
     omega : {"tied", "resonant"}
+    order : {1, 2}
+        Of the multiple-scales expansion: 1, Section 5's; 2, the primary resonance to second order
+        (``qcar.resonance2``).
 
     Returns
     -------
     FrequencyResponse
     """
+    if _order(order, kind) == 2:
+        from qcar import resonance2
+
+        return resonance2.frequency_response(sigma, model)
     if getattr(model, "declared", False):      # a declared model: its own first-order averaging
         return _declared_response(_kind(kind), sigma, model, _mode(omega))
     kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
@@ -710,7 +727,7 @@ def _newton_cusp(kind, model, mode, x0, iters=50):
     return x if x[0] > 0 and x[2] > 0 else None
 
 
-def critical_force(kind, model, *, omega="tied") -> CriticalForce:
+def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
     """The critical forcing at which the response first becomes multivalued (the cusp).
 
     Parameters
@@ -719,6 +736,8 @@ def critical_force(kind, model, *, omega="tied") -> CriticalForce:
     model : Model (or DeclaredModel where the function says so)
         ``model.F0`` is ignored.
     omega : {"tied", "resonant"}
+    order : {1, 2}
+        2: the primary resonance's second-order cusp (``qcar.resonance2.critical_force``).
 
     Returns
     -------
@@ -737,6 +756,10 @@ def critical_force(kind, model, *, omega="tied") -> CriticalForce:
     force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
     """
     kind = _kind(kind, CUSP_KINDS)
+    if _order(order, kind) == 2:
+        from qcar import resonance2
+
+        return resonance2.critical_force(model)
     if getattr(model, "declared", False):
         return _declared_critical_force(kind, model, _mode(omega))
     mode, model = _mode(omega), _paper_model(model)
@@ -798,8 +821,12 @@ class TauResponse:
         return out
 
 
-def amplitude_vs_tau(kind, sigma, taus, model, *, omega="tied") -> TauResponse:
-    """All steady states at fixed σ for each delay τ in ``taus`` (>= 0)."""
+def amplitude_vs_tau(kind, sigma, taus, model, *, omega="tied", order=1) -> TauResponse:
+    """All steady states at fixed σ for each delay τ in ``taus`` (>= 0); ``order`` as for frequency_response."""
+    if _order(order, kind) == 2:
+        from qcar import resonance2
+
+        return resonance2.amplitude_vs_tau(sigma, taus, model)
     kind, mode = _kind(kind), _mode(omega)
     model = as_model(model, "model", declared=True)
     sigma = check.finite("sigma", sigma)

@@ -68,9 +68,37 @@ def ordering(model=None) -> dict:
     return {k: int(v) for k, v in mod.ORDERING.items()}
 
 
-def first_order_ordering(model=None) -> dict:
-    """{coefficient: power of ε} of first order: Section 5's, every small coefficient O(ε)."""
-    return {k: 1 for k in ordering(model)}
+def _term_names(model) -> tuple:
+    if model is not None and getattr(model, "declared", False):
+        return tuple(row["coefficient"] for row in model.spec.tables["TERMS"])
+    from generated import declaration as _decl
+
+    return tuple(row["coefficient"] for row in _decl.TERMS)
+
+
+def ordering_for(kind: str, order: int, model=None) -> dict:
+    """{coefficient: power of ε} of the expansion behind ``qcar resonance KIND --order ORDER``.
+
+    First order is Section 5's: every term's coefficient and the gains O(ε), the forcing O(ε) when soft
+    (primary) and O(1) when hard (power 0). Second order (primary only): the emitted ``ORDERING``.
+    """
+    order = check_order(order)
+    model = None if model is None else _model(model)
+    if order == 2:
+        require_primary(kind)
+        return ordering(model)
+    from qcar.conventions import RESONANCE_TABLE
+
+    out = {name: 1 for name in _term_names(model)}
+    out.update(b1=1, b2=1, F0=1 if RESONANCE_TABLE[kind]["forcing"] == "soft" else 0)
+    return out
+
+
+def require_primary(kind) -> None:
+    """InputError unless ``kind`` is the primary resonance (the only one derived to second order so far)."""
+    if kind != "primary":
+        raise InputError(f"order 2 is derived for the primary resonance only, not the {kind} resonance "
+                         "(its hard-forced second order is not built yet); use --order 1")
 
 
 def _call(mod, what, model, sigma, **kw):
@@ -147,3 +175,70 @@ def frequency_response(sigma, model) -> FrequencyResponse:
         P[ok], Q[ok] = stability(r[ok], sigma[rows_i], model)
     stable = ok & (P > 0) & (Q > 0)
     return FrequencyResponse(kind="primary", sigma=sigma, r=r, stable=stable, P=P, Q=Q)
+
+
+def amplitude_vs_tau(sigma, taus, model):
+    """Every second-order steady state at detuning σ for each delay τ (``qcar.resonance.TauResponse``)."""
+    from qcar.resonance import TauResponse
+
+    model = _model(model)
+    sigma = float(check.finite_array("sigma", sigma))
+    taus = np.atleast_1d(check.finite_array("taus", taus)).astype(float).ravel()
+    if np.any(taus < 0):
+        raise InputError("tau must be >= 0")
+    r = np.full((taus.size, _NCOL), np.nan)
+    stable = np.zeros((taus.size, _NCOL), bool)
+    for i, tv in enumerate(taus):
+        fr = frequency_response(sigma, model.replace(tau=float(tv)))
+        r[i], stable[i] = fr.r[0], fr.stable[0]
+    return TauResponse(kind="primary", sigma=sigma, tau=taus, r=r, stable=stable)
+
+
+def _cusp_residual(x, model, mod):
+    """(G, G_u, G_uu)/scale at (u, σ, F0) of the second-order frequency response in u."""
+    u, s, F = x
+    cs = np.array([float(np.asarray(c).ravel()[0]) for c in _call(mod, "polynomial", model.replace(F0=F),
+                                                                   np.atleast_1d(s))])
+    scale = np.max(np.abs(cs))
+    p = np.poly1d(cs / scale)
+    return np.array([p(u), p.deriv(1)(u), p.deriv(2)(u) * max(u, 1e-300)])
+
+
+def critical_force(model):
+    """The second-order critical force of the primary resonance (the cusp G = G_u = G_uu = 0 in u, σ, F0),
+    by Newton's method from the first-order cusp (``qcar.resonance.critical_force``), with finite-difference
+    derivatives in σ and F0 and exact ones in u.
+
+    Raises
+    ------
+    InputError
+        Where first order has no critical force, or Newton's method does not converge to u > 0, F0 > 0.
+    """
+    from qcar.resonance import CriticalForce
+    from qcar.resonance import critical_force as first
+
+    model = _model(model)
+    mod = _module(model)
+    c1 = first("primary", model)
+    x = np.array([c1.r**2, c1.sigma, c1.F_critical], float)
+    for _ in range(60):
+        f0 = _cusp_residual(x, model, mod)
+        J = np.empty((3, 3))
+        for j in range(3):
+            h = 1e-7 * max(abs(x[j]), 1e-3)
+            xp, xm = x.copy(), x.copy()
+            xp[j] += h
+            xm[j] -= h
+            J[:, j] = (_cusp_residual(xp, model, mod) - _cusp_residual(xm, model, mod)) / (2 * h)
+        try:
+            dx = np.linalg.solve(J, -f0)
+        except np.linalg.LinAlgError:
+            break
+        step = 1.0
+        while step > 1e-3 and (x[0] + step * dx[0] <= 0 or x[2] + step * dx[2] <= 0):
+            step /= 2
+        x = x + step * dx
+        if np.all(np.abs(dx) <= 1e-11 * (1.0 + np.abs(x))):
+            return CriticalForce(F_critical=float(x[2]), sigma=float(x[1]), r=float(np.sqrt(x[0])))
+    raise InputError("the second-order cusp (critical force) was not found from the first-order one "
+                     "(Newton's method did not converge)")

@@ -27,6 +27,20 @@ def _omega_option(p):
                         "('resonant', first-order consistent); the primary resonance does not use it")
 
 
+def _order_option(p):
+    p.add_argument("--order", type=integer, choices=(1, 2), default=1,
+                   help="order of the multiple-scales expansion: 1, Section 5's (every small coefficient O(epsilon)); "
+                        "2, the primary resonance to second order (the delay exact, each coefficient at its "
+                        "declared power of epsilon); --json says which, with the ordering")
+
+
+def _order_keys(args, model) -> dict:
+    """``{"order", "ordering"}`` for --json: the expansion's order and each coefficient's power of epsilon."""
+    from qcar.resonance2 import ordering_for
+
+    return {"order": args.order, "ordering": ordering_for(getattr(args, "kind", "primary"), args.order, model)}
+
+
 def register(sub):
     p = sub.add_parser("resonance", help="primary/superharmonic/subharmonic resonance by multiple scales (Section 5)",
                        description="Section 5 of Naik & Singru (2011): steady states of Eq. (5) near resonance "
@@ -47,8 +61,10 @@ def register(sub):
                         help="N detunings evenly spaced from LO to HI")
         add_model_options(pk, _FIELDS, required=("F0",), declared=True)
         _omega_option(pk)
+        _order_option(pk)
         add_output_options(pk, csv="the points (sigma, r, stable)", png="every branch r(sigma)",
-                           json_schema='{"points": [{"sigma", "r", "stable"}, ...]}')
+                           json_schema='{"points": [{"sigma", "r", "stable"}, ...], "order", "ordering": '
+                                       '{coefficient: power of epsilon}}')
         add_limit_options(pk)
         pk.set_defaults(func=run_response, kind=kind)
     pc = sub2.add_parser("critical-force", help="critical force at which the response becomes multivalued",
@@ -61,7 +77,9 @@ def register(sub):
     pc.add_argument("kind", choices=_CUSP_KINDS, help="resonance")
     add_model_options(pc, _FIELDS[:-1], declared=True)
     _omega_option(pc)
-    add_output_options(pc, csv="the cusp (one row)", json_schema='{"F_critical", "sigma", "r", "F_critical_printed"}')
+    _order_option(pc)
+    add_output_options(pc, csv="the cusp (one row)", json_schema='{"F_critical", "sigma", "r", "F_critical_printed", '
+                                                                 '"order", "ordering"}')
     pc.set_defaults(func=run_critical)
     ps = sub2.add_parser("sweep", help="amplitude against the delay tau at fixed sigma (Fig. 15)",
                          description="Every steady state r at a fixed detuning for delays tau in "
@@ -74,8 +92,9 @@ def register(sub):
     ps.add_argument("--tau-count", type=integer, default=101, help="number of delays (>= 2)")
     add_model_options(ps, ("lam", "alpha", "beta", "b1", "b2", "feedback_sign", "F0"), required=("F0",), declared=True)
     _omega_option(ps)
+    _order_option(ps)
     add_output_options(ps, csv="the rows (tau, r, stable)", png="every branch r(tau)",
-                       json_schema='{"rows": [{"tau", "r", "stable"}, ...]}')
+                       json_schema='{"rows": [{"tau", "r", "stable"}, ...], "order", "ordering"}')
     add_limit_options(ps)
     ps.set_defaults(func=run_sweep)
     p.set_defaults(func=needs_subcommand, _parser=p)
@@ -103,9 +122,13 @@ def run_response(args):
 
     csv, png = output_paths(args)
     model = model_from_args(args)
-    fr = frequency_response(args.kind, sigmas(args), model, omega=args.omega_in_lambda)
+    keys = _order_keys(args, model)
+    fr = frequency_response(args.kind, sigmas(args), model, omega=args.omega_in_lambda, order=args.order)
     pts = fr.points()
-    if not model.declared and pts:        # first order: say so where the scaled coefficients are not small
+    if args.order == 2:
+        note("second-order multiple scales (ordering: " + ", ".join(f"{k} eps^{v}" for k, v in keys["ordering"].items())
+             + ")")
+    if not model.declared and pts and args.order == 1:        # first order: say so where the scaled coefficients are not small
         from qcar.studies.vehicle import SMALL, first_order_validity, resonance_coefficients
 
         valid = first_order_validity(resonance_coefficients(model, max(q["r"] for q in pts), model.F0))
@@ -122,7 +145,7 @@ def run_response(args):
 
         save_figure(results.frequency_response(fr, model), png)
     if args.json:
-        print_json({"points": pts})
+        print_json({"points": pts, **keys})
     else:
         say(f"{'sigma':>14} {'r':>24} stable")
         for q in pts:
@@ -135,7 +158,8 @@ def run_critical(args):
 
     csv, _ = output_paths(args)
     par = model_from_args(args)
-    cf = critical_force(args.kind, par, omega=args.omega_in_lambda)
+    keys = _order_keys(args, par)
+    cf = critical_force(args.kind, par, omega=args.omega_in_lambda, order=args.order)
     out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r}
     if not par.declared:                 # the printed Eqs. (25), (31) are the paper's model's
         out["F_critical_printed"] = printed_critical_force(args.kind, par, omega=args.omega_in_lambda)
@@ -144,7 +168,7 @@ def run_critical(args):
 
         write_csv(csv, tuple(out), [out])
     if args.json:
-        print_json(out)
+        print_json({**out, **keys})
     else:
         say(f"F_critical         = {out['F_critical']:.17g}   (cusp at sigma = {cf.sigma:.10g}, r = {cf.r:.10g})")
         if "F_critical_printed" in out:
@@ -168,8 +192,9 @@ def run_sweep(args):
         raise InputError(f"tau must be >= 0, got {lo:g}")
     taus = np.linspace(lo, hi, n)
     model = model_from_args(args)
-    note(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g}")
-    tr = amplitude_vs_tau(args.kind, args.sigma, taus, model, omega=args.omega_in_lambda)
+    keys = _order_keys(args, model)
+    note(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g} (order {args.order})")
+    tr = amplitude_vs_tau(args.kind, args.sigma, taus, model, omega=args.omega_in_lambda, order=args.order)
     rows = tr.rows()
     if csv is not None:
         from qcar.io import write_csv
@@ -180,7 +205,7 @@ def run_sweep(args):
 
         save_figure(results.tau_response(tr, model), png)
     if args.json:
-        print_json({"rows": rows})
+        print_json({"rows": rows, **keys})
     else:
         say(f"{'tau':>12} {'r':>24} stable")
         for q in rows:
