@@ -336,7 +336,7 @@ def frequency_response(kind, sigma, model, *, omega="tied", order=1) -> Frequenc
     if _order(order, kind) == 2:
         from qcar import resonance2
 
-        return resonance2.frequency_response(sigma, model)
+        return FrequencyResponse("primary", *resonance2.steady_states(sigma, model))
     if getattr(model, "declared", False):      # a declared model: its own first-order averaging
         return _declared_response(_kind(kind), sigma, model, _mode(omega))
     kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
@@ -759,7 +759,9 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
     if _order(order, kind) == 2:
         from qcar import resonance2
 
-        return resonance2.critical_force(model)
+        c1 = critical_force(kind, model, omega=omega)
+        F, s, r = resonance2.cusp(model, (c1.r**2, c1.sigma, c1.F_critical))
+        return CriticalForce(F_critical=F, sigma=s, r=r)
     if getattr(model, "declared", False):
         return _declared_critical_force(kind, model, _mode(omega))
     mode, model = _mode(omega), _paper_model(model)
@@ -823,17 +825,14 @@ class TauResponse:
 
 def amplitude_vs_tau(kind, sigma, taus, model, *, omega="tied", order=1) -> TauResponse:
     """All steady states at fixed σ for each delay τ in ``taus`` (>= 0); ``order`` as for frequency_response."""
-    if _order(order, kind) == 2:
-        from qcar import resonance2
-
-        return resonance2.amplitude_vs_tau(sigma, taus, model)
+    order = _order(order, kind)
     kind, mode = _kind(kind), _mode(omega)
     model = as_model(model, "model", declared=True)
     sigma = check.finite("sigma", sigma)
     taus = np.atleast_1d(check.finite_array("tau", taus)).ravel()
     if np.any(taus < 0):
         raise InputError("tau must be >= 0")
-    frs = [frequency_response(kind, [sigma], model.replace(tau=float(t)), omega=mode) for t in taus]
+    frs = [frequency_response(kind, [sigma], model.replace(tau=float(t)), omega=mode, order=order) for t in taus]
     width = max([_NCOL] + [fr.r.shape[1] for fr in frs])   # a declared model may have more steady states
     r = np.full((taus.size, width), np.nan)
     st = np.zeros((taus.size, width), dtype=bool)

@@ -32,7 +32,6 @@ from generated import resonance2 as _gen
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import as_model, call
-from qcar.resonance import FrequencyResponse, _positive_real_roots_rows
 
 ORDERS = (1, 2)
 """The orders of the multiple-scales expansion qcar offers."""
@@ -154,9 +153,21 @@ def harmonics(r, sigma, model) -> dict:
     return {k: np.asarray(v, float) + 0.0 * r for k, v in zip(("mean", "second", "third"), out)}
 
 
-def frequency_response(sigma, model) -> FrequencyResponse:
-    """Every second-order steady state r(σ) of the primary resonance (at most three, smallest first) and its
-    stability; the same record as ``qcar.resonance.frequency_response``."""
+def _positive_roots(row) -> np.ndarray:
+    """The real positive roots, ascending, of the polynomial with coefficients ``row`` (highest first)."""
+    row = np.asarray(row, float)
+    nz = np.flatnonzero(row)
+    if nz.size < 2:
+        return np.empty(0)
+    roots = np.roots(row[nz[0]:nz[-1] + 1])
+    real = roots[roots.imag == 0.0].real
+    return np.sort(real[real > 0.0])
+
+
+def steady_states(sigma, model) -> tuple:
+    """(σ, r, stable, P, Q) of the second-order primary resonance, r of shape (n, 3): at most three steady states
+    at each σ, smallest first, NaN where there are fewer (``qcar.resonance.frequency_response(..., order=2)``
+    wraps them in its record)."""
     model = _model(model)
     mod = _module(model)
     sigma = np.atleast_1d(check.finite_array("sigma", sigma)).astype(float).ravel()
@@ -164,8 +175,8 @@ def frequency_response(sigma, model) -> FrequencyResponse:
     rows = np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
     n = sigma.size
     r = np.full((n, _NCOL), np.nan)
-    for i, uu in enumerate(_positive_real_roots_rows(rows)):
-        rr = np.sqrt(uu)[:_NCOL]
+    for i in range(n):
+        rr = np.sqrt(_positive_roots(rows[i]))[:_NCOL]
         r[i, :rr.size] = rr
     P = np.full((n, _NCOL), np.nan)
     Q = np.full((n, _NCOL), np.nan)
@@ -173,54 +184,31 @@ def frequency_response(sigma, model) -> FrequencyResponse:
     if ok.any():
         rows_i = np.nonzero(ok)[0]
         P[ok], Q[ok] = stability(r[ok], sigma[rows_i], model)
-    stable = ok & (P > 0) & (Q > 0)
-    return FrequencyResponse(kind="primary", sigma=sigma, r=r, stable=stable, P=P, Q=Q)
-
-
-def amplitude_vs_tau(sigma, taus, model):
-    """Every second-order steady state at detuning σ for each delay τ (``qcar.resonance.TauResponse``)."""
-    from qcar.resonance import TauResponse
-
-    model = _model(model)
-    sigma = float(check.finite_array("sigma", sigma))
-    taus = np.atleast_1d(check.finite_array("taus", taus)).astype(float).ravel()
-    if np.any(taus < 0):
-        raise InputError("tau must be >= 0")
-    r = np.full((taus.size, _NCOL), np.nan)
-    stable = np.zeros((taus.size, _NCOL), bool)
-    for i, tv in enumerate(taus):
-        fr = frequency_response(sigma, model.replace(tau=float(tv)))
-        r[i], stable[i] = fr.r[0], fr.stable[0]
-    return TauResponse(kind="primary", sigma=sigma, tau=taus, r=r, stable=stable)
+    return sigma, r, ok & (P > 0) & (Q > 0), P, Q
 
 
 def _cusp_residual(x, model, mod):
-    """(G, G_u, G_uu)/scale at (u, σ, F0) of the second-order frequency response in u."""
+    """(G, G_u, u G_uu)/scale at (u, σ, F0) of the second-order frequency response in u."""
     u, s, F = x
     cs = np.array([float(np.asarray(c).ravel()[0]) for c in _call(mod, "polynomial", model.replace(F0=F),
                                                                    np.atleast_1d(s))])
-    scale = np.max(np.abs(cs))
-    p = np.poly1d(cs / scale)
+    p = np.poly1d(cs / np.max(np.abs(cs)))
     return np.array([p(u), p.deriv(1)(u), p.deriv(2)(u) * max(u, 1e-300)])
 
 
-def critical_force(model):
-    """The second-order critical force of the primary resonance (the cusp G = G_u = G_uu = 0 in u, σ, F0),
-    by Newton's method from the first-order cusp (``qcar.resonance.critical_force``), with finite-difference
-    derivatives in σ and F0 and exact ones in u.
+def cusp(model, start) -> tuple:
+    """(F_critical, σ, r) of the second-order cusp G = G_u = G_uu = 0 in (u, σ, F0), by Newton's method from
+    ``start`` = (u, σ, F0) (the first-order cusp), with finite-difference derivatives in σ and F0 and exact ones
+    in u.
 
     Raises
     ------
     InputError
-        Where first order has no critical force, or Newton's method does not converge to u > 0, F0 > 0.
+        Where Newton's method does not converge to u > 0, F0 > 0.
     """
-    from qcar.resonance import CriticalForce
-    from qcar.resonance import critical_force as first
-
     model = _model(model)
     mod = _module(model)
-    c1 = first("primary", model)
-    x = np.array([c1.r**2, c1.sigma, c1.F_critical], float)
+    x = np.array(start, float)
     for _ in range(60):
         f0 = _cusp_residual(x, model, mod)
         J = np.empty((3, 3))
@@ -239,6 +227,6 @@ def critical_force(model):
             step /= 2
         x = x + step * dx
         if np.all(np.abs(dx) <= 1e-11 * (1.0 + np.abs(x))):
-            return CriticalForce(F_critical=float(x[2]), sigma=float(x[1]), r=float(np.sqrt(x[0])))
+            return float(x[2]), float(x[1]), float(np.sqrt(x[0]))
     raise InputError("the second-order cusp (critical force) was not found from the first-order one "
                      "(Newton's method did not converge)")

@@ -15,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[2]
 QCAR = ROOT / "qcar"
 
 SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "qcar.resonance", "qcar.resonance_sim",
-                "qcar.compare", "qcar.sweep.spec", "qcar.sweep.store", "qcar.sweep.schedulers", "qcar.sweep.kinds",
+                "qcar.resonance2", "qcar.compare", "qcar.sweep.spec", "qcar.sweep.store", "qcar.sweep.schedulers",
+                "qcar.sweep.kinds",
                 "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io",
                 "qcar.refine", "qcar.hopf", "qcar.lyapunov", "qcar.limits", "qcar.vehicle", "qcar.orbits",
                 "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",

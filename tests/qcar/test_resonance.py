@@ -260,7 +260,8 @@ def test_cli_points_json(qcar_cli):
                    "--beta", str(p["beta"]), "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    assert set(data) == {"points"}
+    assert set(data) == {"points", "order", "ordering"}      # issue 22: the expansion's order and ordering
+    assert data["order"] == 1 and data["ordering"] == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
     assert all(set(q) == {"sigma", "r", "stable"} for q in data["points"])
     assert {q["sigma"] for q in data["points"]} == {-0.5, -0.3, 0.2}
     fr = R.frequency_response("primary", [-0.5, -0.3, 0.2], _params("primary"))

@@ -1,0 +1,133 @@
+"""The primary resonance to second order (qcar.resonance2) against the exact periodic orbits (qcar.orbits)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from qcar import models, resonance, resonance2 as R2
+from qcar.errors import InputError
+from qcar.model import Model
+from qcar.orbits import solve_orbit
+
+ASYM = "examples/models/asymmetric-spring.toml"
+PAPER = dict(feedback_sign=-1, b1=0.3, b2=0.8, tau=0.4, F0=0.2624)   # the coefficients of Figs. 13-18
+
+
+def _exact(model, sigma, r, theta):
+    """The exact orbit at Omega = 1 + sigma, seeded with y = r sin(Omega t - theta) (theta = sigma t - Phi - pi/2)."""
+    Om = 1.0 + sigma
+    return solve_orbit(model.replace(Omega=Om), lambda t: (r * np.sin(Om * t - theta), r * Om * np.cos(Om * t - theta)),
+                       tol=1e-11)
+
+
+def test_error_falls_as_eps_squared_with_feedback_and_delay():
+    # the paper's coefficients scaled by eps (lam, alpha, beta, b1, b2, F0 and the detuning O(eps)), tau = 0.4
+    base = Model()
+    hat = dict(lam=base.lam, alpha=base.alpha, beta=base.beta, b1=0.3, b2=0.8, F0=0.2624)
+    epss = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for eps in epss:
+        m = Model(feedback_sign=-1, tau=0.4, **{k: eps * v for k, v in hat.items()})
+        s = 0.1 * eps
+        r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        a = _exact(m, s, r2, R2.phase(r2, s, m)[()]).amplitude("primary")
+        err1.append(abs(r1 - a) / a)
+        err2.append(abs(r2 - a) / a)
+    slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 0.9 < slope1 < 1.1          # first order: the error falls as eps
+    assert 1.9 < slope2 < 2.1          # second order: as eps^2
+    assert err2[-1] < 1e-5 < err1[-1]
+
+
+def test_paper_coefficients_at_08_and_12():
+    # where the paper draws Figs. 13-18 first order is 19 % off the exact orbit; second order a quarter of that
+    m = Model(**PAPER)
+    for Om in (0.8, 1.2):
+        s = Om - 1
+        r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        a = _exact(m, s, r2, R2.phase(r2, s, m)[()]).amplitude("primary")
+        assert abs(r1 - a) / a > 0.15
+        assert abs(r2 - a) / a < 0.06
+
+
+def test_quadratic_spring_agrees_with_the_exact_orbit_where_first_order_does_not():
+    m = models.load(ASYM, F0=0.004, alpha=0.01)
+    assert R2.ordering(m) == {"a2": 1, "a3": 2, "alpha": 2, "b1": 2, "b2": 2, "F0": 2}
+    s = -0.01                      # below resonance: the asymmetric spring softens (9 a3 - 10 a2^2 < 0)
+    r1 = resonance.frequency_response("primary", s, m).r[0, 0]      # first-order averaging: hardening, 3 a3/8
+    fr = resonance.frequency_response("primary", s, m, order=2)
+    r2 = fr.r[0, 0]
+    orbit = _exact(m, s, r2, R2.phase(r2, s, m)[()])
+    a = orbit.amplitude("primary")
+    assert abs(r2 - a) / a < 0.01
+    assert abs(r1 - a) / a > 0.5
+    # the mean offset (zeroth harmonic) and the second harmonic against the exact orbit's Fourier coefficients
+    h = R2.harmonics(r2, s, m)
+    c = orbit.coefficients()[0]
+    assert h["mean"] == pytest.approx(c[0].real, rel=0.05)
+    assert h["second"] == pytest.approx(abs(2 * c[2]), rel=0.15)
+    assert h["mean"] < 0           # a spring stiffer in compression shifts the mean towards extension
+
+
+def test_quadratic_spring_errors_fall_as_eps_squared():
+    # the asymmetric spring at its ordering scaled by k: a2 ~ k, a3, alpha, F0 and the detuning ~ k^2 (r is O(1));
+    # the amplitude, the mean offset and the second harmonic against the exact orbit's Fourier coefficients
+    ks = np.array([1.0, 0.5, 0.25])
+    errs = []
+    for k in ks:
+        m = models.load(ASYM, a2=0.5 * k, a3=0.1 * k**2, alpha=0.01 * k**2, F0=0.004 * k**2)
+        s = -0.02 * k**2
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        orbit = _exact(m, s, r2, R2.phase(r2, s, m)[()])
+        c = orbit.coefficients()[0]
+        a = orbit.amplitude("primary")
+        h = R2.harmonics(r2, s, m)
+        errs.append((abs(r2 - a) / a, abs(h["mean"] - c[0].real) / abs(c[0].real),
+                     abs(h["second"] - abs(2 * c[2])) / abs(2 * c[2])))
+    slopes = np.polyfit(np.log(ks), np.log(np.array(errs)), 1)[0]
+    assert np.all((1.8 < slopes) & (slopes < 2.2)), slopes
+
+
+def test_second_order_critical_force_is_a_cusp():
+    m = Model(tau=0.4, b1=0.05, b2=-0.03, lam=-6, alpha=0.2, beta=0.3)
+    cf = resonance.critical_force("primary", m, order=2)
+    sig = np.linspace(cf.sigma - 0.05, cf.sigma + 0.05, 401)
+    above = resonance.frequency_response("primary", sig, m.replace(F0=1.05 * cf.F_critical), order=2)
+    below = resonance.frequency_response("primary", sig, m.replace(F0=0.95 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
+def test_order_and_ordering():
+    assert R2.ordering_for("primary", 1) == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert R2.ordering_for("superharmonic", 1)["F0"] == 0          # hard forcing
+    fr1 = resonance.frequency_response("primary", [0.1], Model(**PAPER), order=1)
+    assert np.array_equal(fr1.r, resonance.frequency_response("primary", [0.1], Model(**PAPER)).r, equal_nan=True)
+    for bad in (0, 3, 1.5, True, "2"):
+        with pytest.raises(InputError):
+            resonance.frequency_response("primary", [0.1], Model(**PAPER), order=bad)
+    with pytest.raises(InputError):
+        resonance.frequency_response("superharmonic", [0.1], Model(**PAPER), order=2)
+    with pytest.raises(InputError):                                  # a non-smooth term: no second order
+        resonance.frequency_response("primary", 0.0, models.load("examples/models/quadratic-damper.toml", F0=0.01),
+                                     order=2)
+
+
+def test_cli_order_json(qcar_main):
+    args = ["--sigma", "-0.2", "0.2", "--F0", "0.2624", "--feedback-sign", "-1", "--b1", "0.3", "--b2", "0.8",
+            "--tau", "0.4", "--json"]
+    out = qcar_main("resonance", "primary", *args, "--order", "2")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["order"] == 2 and data["ordering"] == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert all(set(q) == {"sigma", "r", "stable"} for q in data["points"])
+    fr = resonance.frequency_response("primary", [-0.2, 0.2], Model(**PAPER), order=2)
+    assert [q["r"] for q in data["points"]] == list(fr.r[:, 0])
+    one = json.loads(qcar_main("resonance", "primary", *args).stdout)
+    assert one["order"] == 1 and one["points"] != data["points"]
+    bad = qcar_main("resonance", "subharmonic", "--sigma", "0", "--F0", "2", "--order", "2", "--json")
+    assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.strip().count("\n") == 0
