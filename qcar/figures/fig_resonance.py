@@ -7,7 +7,10 @@ exact periodic responses of Eq. (5) by continuation (``qcar.orbits``) are drawn
 beside them: wide translucent at the markers' small coefficients (ε = 0.01, where
 they should lie under the theory's curves) and, in a panel of their own, at the
 paper's coefficients (ε = 1).  The parameters, and why, are in
-``qcar.studies.resonance``, which computes all of them.
+``qcar.studies.resonance``, which computes all of them.  For the primary resonance
+(Figs. 13-15) the second-order multiple scales (``qcar.resonance``, ``order=2``;
+issue 22) is drawn too, dotted, beside first order and the exact orbits; the
+hard-forced resonances (Figs. 16-18) have no second order yet.
 """
 
 from __future__ import annotations
@@ -45,6 +48,31 @@ def draw_branches(ax, x, r, stable, colour, label, lw=1.6):
         first = False
 
 
+def draw_second_order(ax, x, r, stable, colour, label=None, lw=1.6):
+    """The second-order branches: stable dotted, unstable loosely dotted (beside first order's solid/dashed)."""
+    x, r, stable = _breaks(np.asarray(x), np.asarray(r, dtype=float), np.asarray(stable, dtype=bool))
+    first = True
+    for j in range(r.shape[1]):
+        ax.plot(x, np.where(stable[:, j], r[:, j], np.nan), ":", color=colour, lw=lw, label=label if first else None)
+        ax.plot(x, np.where(~stable[:, j], r[:, j], np.nan), ls=(0, (1, 4)), color=colour, lw=0.7 * lw)
+        first = False
+
+
+def second_order_curve(tau, lo, hi, n, feedback_sign=FIGURE_FEEDBACK_SIGN, F0=STATED_FORCING):
+    """The second-order primary frequency response of the figures' model on n detunings in [lo, hi]."""
+    from qcar.resonance import frequency_response
+
+    return frequency_response("primary", np.linspace(lo, hi, n), study.figure_model(tau, F0=F0,
+                                                                                     feedback_sign=feedback_sign),
+                              order=2)
+
+
+def _second_handle():
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], color="0.3", ls=":", lw=1.6, label="second-order multiple scales (dotted)")
+
+
 def _exact(ax, kind, tau, lo, hi, eps, colour, full, sign=FIGURE_FEEDBACK_SIGN, F0=STATED_FORCING, label=None):
     """The exact branches at ε over detunings [lo, hi]: wide and translucent at small ε (under the theory's
     curve), bold at ε = 1."""
@@ -76,6 +104,9 @@ def _paper_panel(ax, kind, taus, lo, hi, n, full, title, F0=STATED_FORCING):
         col = _COLOURS[k]
         fr = study.response_curve(kind, tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0)
         draw_branches(ax, fr.sigma, fr.r, fr.stable, col, None, lw=0.9)
+        if kind == "primary":
+            f2 = second_order_curve(tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0)
+            draw_second_order(ax, f2.sigma, f2.r, f2.stable, col)
         _exact(ax, kind, tau, lo, hi, 1.0, col, full, F0=F0, label=f"τ = {tau:g}")
     ax.axvspan(lo, a, color="0.93", zorder=0)
     if b < hi:
@@ -87,6 +118,8 @@ def _paper_panel(ax, kind, taus, lo, hi, n, full, title, F0=STATED_FORCING):
     h, _ = ax.get_legend_handles_labels()
     h += [Line2D([], [], color="0.3", lw=0.9, label="multiple scales (thin)"),
           Line2D([], [], color="0.3", lw=2.4, label="exact, Eq. (5) at ε = 1 (bold)")]
+    if kind == "primary":
+        h.append(_second_handle())
     h += _exact_handles(False, ("fold", "torus", "period-doubling"))
     ax.legend(handles=h, fontsize=6, loc="best", framealpha=0.7)
     ax.set_title(title, fontsize=9)
@@ -168,6 +201,10 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
             notes.append(f"{lab}: no cusp (response single-valued for every F0)")
         if np.any(np.isfinite(fp)):
             ax.plot(taus, fp, ":", color=col, lw=1.4, label=f"printed Eq. ({25 if kind == 'primary' else 31}), {lab}")
+        if kind == "primary":
+            f2 = second_order_critical_force(taus, beta)
+            if np.any(np.isfinite(f2)):
+                ax.plot(taus, f2, "--", color=col, lw=1.2, label=f"second-order cusp, {lab}")
     # Eq. (5) itself: the cusp of the folds by fold continuation, followed in τ
     ne = exact_critical_points(kind, full)
     exact = [(study.MARKER_EPS, 0.0, "tab:red", dict(lw=5.0, alpha=0.28), f"exact at ε = {study.MARKER_EPS:g}, β = 0")]
@@ -194,6 +231,20 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
     return [save_figure(fig, Path(out_dir) / f"fig{fig_no}.png")]
 
 
+def second_order_critical_force(taus, beta=None) -> np.ndarray:
+    """The second-order critical force of the primary resonance at each τ (NaN where it has none)."""
+    from qcar.errors import InputError
+    from qcar.resonance import critical_force
+
+    out = np.full(len(taus), np.nan)
+    for i, tv in enumerate(taus):
+        try:
+            out[i] = critical_force("primary", study.figure_model(float(tv), beta=beta), order=2).F_critical
+        except InputError:
+            pass
+    return out
+
+
 def make_fig14(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 14: primary-resonance critical force against τ."""
     return _critical_figure(out_dir, full, "primary", 14, "fig14")
@@ -202,6 +253,12 @@ def make_fig14(out_dir: Path, full: bool = False) -> list[Path]:
 def make_fig17(out_dir: Path, full: bool = False) -> list[Path]:
     """Fig. 17: superharmonic critical force against τ."""
     return _critical_figure(out_dir, full, "superharmonic", 17, "fig17")
+
+
+def _second_order_tau_curve(sigma, lo, hi, n):
+    from qcar.resonance import amplitude_vs_tau
+
+    return amplitude_vs_tau("primary", sigma, np.linspace(lo, hi, n), study.figure_model(0.0), order=2)
 
 
 def make_fig15(out_dir: Path, full: bool = False) -> list[Path]:
@@ -223,6 +280,8 @@ def make_fig15(out_dir: Path, full: bool = False) -> list[Path]:
         for j in range(amp.shape[1]):
             _markers(ax, taus, amp[:, j], dr[:, j], col, j == 0)
         draw_branches(ax2, tr.tau, tr.r, tr.stable, col, None, lw=0.9)
+        t2 = _second_order_tau_curve(s, lo, hi, n // 4)
+        draw_second_order(ax2, t2.tau, t2.r, t2.stable, col)
         draw_exact(ax2, study.exact_tau_curve(s, 1.0, lo, hi, full), col, f"σ = {s:g}", lw=2.4)
     for a in (ax, ax2):
         a.axvspan(0.0, 0.4, color="0.9", zorder=0, label="paper's optimum 0 < τ < 0.4" if a is ax else None)
@@ -239,7 +298,7 @@ def make_fig15(out_dir: Path, full: bool = False) -> list[Path]:
                  f"paper's λ, α, β; b1, b2 = {FIGURE_GAINS}; F0 = {STATED_FORCING}; "
                  f"sign {FIGURE_FEEDBACK_SIGN:+d}", fontsize=10)
     h2, _ = ax2.get_legend_handles_labels()
-    h2 += [Line2D([], [], color="0.3", lw=0.9, label="multiple scales (thin)"),
+    h2 += [Line2D([], [], color="0.3", lw=0.9, label="multiple scales (thin)"), _second_handle(),
            Line2D([], [], color="0.3", lw=2.4, label="exact, Eq. (5) at ε = 1 (bold), Ω = 1 + σ")]
     ax2.legend(handles=h2 + _exact_handles(False, ("torus",)), fontsize=7, loc="upper left")
     ax2.set_title("the paper's coefficients themselves (ε = 1)", fontsize=9)
