@@ -375,6 +375,21 @@ def _back(expr):
     return sp.expand(sp.sympify(expr).xreplace({ct: sp.cos(tau), st: sp.sin(tau)}))
 
 
+def first_order_part(so: SecondOrder) -> tuple:
+    """(Re, Im) of 2 e^{−jΦ} D1A in r, θ: the order-ε part of (r', rΦ')."""
+    polar = {A: r / 2 * sp.exp(I * Phi_s), Ab: r / 2 * sp.exp(-I * Phi_s),
+             S: sp.exp(I * (theta - THETA_OFFSET + Phi_s))}
+    W1 = sp.expand(sp.expand(2 * sp.exp(-I * Phi_s) * so.D1A.xreplace(polar)), power_exp=True)
+    require(not W1.has(Phi_s), "the phase Φ does not drop out of the first-order part")
+    re_, im_ = _re_im(_trig(W1))
+    return _back(_reduce(re_)), _back(_reduce(im_))
+
+
+def _rates(so: SecondOrder) -> tuple:
+    """(r', rΦ') of the whole second-order flow: (f, r(σ − g))."""
+    return so.f, sp.expand(r * (sigma - so.g))
+
+
 def _modulus(c):
     """2|c| for a coefficient c in real symbols and e^{±jτ} (the amplitude of a harmonic 2|c| cos(…))."""
     re_, im_ = _re_im(_trig(c))
@@ -462,6 +477,11 @@ def second_order_functions(decl, ordering, args, prefix: str = "primary2") -> li
         FunctionSpec(name=f"{prefix}_jacobian", args=rt + args, outputs=so.jacobian,
                      summary="Jacobian of the second-order slow flow in (r, theta), row by row.",
                      equation=eq, returns=("dr'/dr", "dr'/dtheta", "dtheta'/dr", "dtheta'/dtheta")),
+        FunctionSpec(name=f"{prefix}_rates", args=rt + args, outputs=first_order_part(so) + _rates(so),
+                     summary="(Re, Im) of 2 exp(-j Phi) dA/dt from D1A alone (the order-epsilon part) and from "
+                             "D1A + D2A: r' and r Phi' of first and of second order, to judge where the second-order "
+                             "part is small.",
+                     equation=eq, returns=("dr/dt first", "r dPhi/dt first", "dr/dt", "r dPhi/dt")),
         FunctionSpec(name=f"{prefix}_harmonics", args=((r, "r"),) + args, outputs=(so.mean, so.second, so.third),
                      summary="The order-epsilon harmonics of the response at amplitude r: its mean (zeroth "
                              "harmonic), the amplitudes of its second and third harmonics.",

@@ -14,6 +14,7 @@ __all__ = [
     'primary2_phase',
     'primary2_slow_flow',
     'primary2_jacobian',
+    'primary2_rates',
     'primary2_harmonics',
 ]
 
@@ -5378,6 +5379,137 @@ def primary2_jacobian(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta,
         _w1,
         _w2,
         _w3,
+    )
+
+
+def primary2_rates(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """(Re, Im) of 2 exp(-j Phi) dA/dt from D1A alone (the order-epsilon part) and from D1A + D2A: r' and r Phi' of
+    first and of second order, to judge where the second-order part is small.
+
+    Evaluates second-order multiple scales with reconstitution, primary resonance Omega = 1 + sigma, delay exact
+    (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1, F0: eps^1).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr/dt first, r dPhi/dt first, dr/dt, r dPhi/dt
+    """
+    _c0 = (1/2)*r
+    _c1 = numpy.sin(theta)
+    _c2 = r**3
+    _c3 = numpy.sin(tau)
+    _c4 = _c0*feedback_sign
+    _c5 = _c4*b1
+    _c6 = numpy.cos(tau)
+    _c7 = -1/2*F0*_c1 + _c0*alpha + (3/8)*_c2*beta + _c3*_c5 - 1/2*_c6*b2*feedback_sign*r
+    _c8 = numpy.cos(theta)
+    _c9 = _c3*b2
+    _c10 = (1/2)*F0*_c8 - 3/8*_c2*lam + _c4*_c9 + _c5*_c6
+    _c11 = b2**2
+    _c12 = F0*_c1
+    _c13 = (1/4)*r
+    _c14 = b1**2
+    _c15 = _c14*tau
+    _c16 = r**5
+    _c17 = (3/32)*beta
+    _c18 = _c6**2
+    _c19 = r**2
+    _c20 = _c13*_c14
+    _c21 = _c3*_c6
+    _c22 = _c11*_c13
+    _c23 = _c12*_c19
+    _c24 = F0*_c8
+    _c25 = (1/8)*_c24
+    _c26 = b1*feedback_sign
+    _c27 = _c26*_c3
+    _c28 = _c6*b2*feedback_sign
+    _c29 = _c9*feedback_sign
+    _c30 = (1/8)*_c12
+    _c31 = (3/16)*_c2
+    _c32 = _c31*lam
+    _c33 = _c28*_c32
+    _c34 = _c13*alpha
+    _c35 = b1*tau
+    _c36 = _c3*_c35*feedback_sign
+    _c37 = _c31*beta
+    _c38 = _c35*_c6*feedback_sign
+    _w0 = (
+        (1/4)*F0*_c1*_c3*b1*feedback_sign*tau
+        + (1/8)*F0*_c1*_c6*b1*feedback_sign
+        + (15/32)*F0*_c19*_c8*beta
+        + (1/4)*F0*_c3*_c8*b2*feedback_sign*tau
+        + (1/4)*F0*_c6*_c8*b1*feedback_sign*tau
+        + (1/8)*F0*_c8*alpha
+        - _c0*_c11*_c18*tau
+        + (1/4)*_c11*r*tau
+        - 1/4*_c12*_c28*tau
+        - 1/4*_c12*sigma
+        - _c13*_c15
+        + (1/2)*_c14*_c18*r*tau
+        - _c16*_c17*lam
+        + (3/8)*_c2*_c3*b1*feedback_sign*lam
+        + (9/16)*_c2*_c3*b2*beta*feedback_sign
+        + (3/8)*_c2*_c6*b1*beta*feedback_sign
+        + (3/16)*_c2*_c6*b2*beta*feedback_sign*tau
+        + (3/16)*_c2*alpha*lam
+        - _c20*_c21
+        - _c21*_c22
+        - 9/32*_c23*lam
+        - _c25*_c27
+        - _c25*_c28
+        - _c29*_c30
+        - _c29*_c32*tau
+        + _c3*_c6*b1*b2*r*tau
+        + (1/4)*_c3*alpha*b2*feedback_sign*r
+        - _c32*_c38
+        - _c33
+        - _c34*_c36
+        - _c36*_c37
+        + (1/4)*_c6*alpha*b2*feedback_sign*r*tau
+        - _c7
+    )
+    _w1 = (
+        (1/4)*F0*_c1*_c3*b2*feedback_sign*tau
+        + (1/4)*F0*_c1*_c6*b1*feedback_sign*tau
+        + (1/8)*F0*_c1*alpha
+        + (3/32)*F0*_c19*_c8*lam
+        + (1/8)*F0*_c3*_c8*b2*feedback_sign
+        + (1/4)*F0*_c6*_c8*b2*feedback_sign*tau
+        + (1/4)*F0*_c8*sigma
+        - _c0*_c15*_c21
+        - _c0*_c35*b2
+        - _c10
+        + (1/2)*_c11*_c3*_c6*r*tau
+        + (1/8)*_c11*r
+        + (1/8)*_c14*r
+        + (9/256)*_c16*beta**2
+        - 15/256*_c16*lam**2
+        - _c17*_c23
+        - _c18*_c20
+        - _c18*_c22
+        + _c18*b1*b2*r*tau
+        + (3/16)*_c2*_c3*b1*beta*feedback_sign
+        + (3/16)*_c2*_c3*b1*feedback_sign*lam*tau
+        + (3/16)*_c2*_c6*b1*feedback_sign*lam
+        - 1/4*_c24*_c36
+        - _c25*_c26*_c6
+        - _c27*_c30
+        - _c28*_c30
+        - _c29*_c31*beta*tau
+        - _c29*_c34*tau
+        - _c33*tau
+        - _c34*_c38
+        - _c37*_c38
+        + (1/4)*_c6*alpha*b2*feedback_sign*r
+        - 1/8*alpha**2*r
+    )
+    return (
+        -_c7,
+        -_c10,
+        _w0,
+        _w1,
     )
 
 

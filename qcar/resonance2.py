@@ -11,9 +11,11 @@ Conventions
   θ = σt − Φ − π/2, the response y ≈ r cos(Ωt + Φ) + its order-ε harmonics (:func:`harmonics`: the mean
   offset of a quadratic term, the second and third harmonics).
 * The steady states are the positive real roots of the emitted polynomial in u = r² (degree 7 for the paper's
-  model); the second-order expansion adds roots of its own far from the resonance peak, which come in complex
-  pairs at the paper's coefficients; at most the three smallest positive roots are kept (the columns of
-  ``qcar.resonance.FrequencyResponse``).
+  model). The truncated expansion adds roots of its own, at amplitudes where its second-order part rivals
+  its first-order part; those are dropped (:func:`asymptotic`: kept where the second-order part of (r', rΦ') is
+  at most ``ASYMPTOTIC_RATIO`` of the first-order part, all kept where first order is empty), and at most the
+  three smallest of the rest are kept
+  (the columns of ``qcar.resonance.FrequencyResponse``).
 * A steady state is stable iff P = −trace > 0 and Q = det > 0 of the second-order slow flow's Jacobian in
   (r, θ) at it, θ from cos θ = N_c/D, sin θ = N_s/D (emitted).
 * ``ordering(model)``: the power of ε of each small coefficient the expansion assumed.
@@ -37,6 +39,10 @@ ORDERS = (1, 2)
 """The orders of the multiple-scales expansion qcar offers."""
 
 _NCOL = 3
+ASYMPTOTIC_RATIO = 0.75
+"""Largest size of the second-order part of the slow flow, relative to the first-order part, at a steady state
+kept as the expansion's (at the paper's coefficients the roots the truncation adds have 0.86-0.99, the
+resonance's own at most 0.57 for 0.2 <= Omega <= 2)."""
 NOT_SMOOTH = ("the second-order expansion is derived for smooth terms only (polynomials in y and y'): a declared "
               "model with y*|y| or v*|v| has no second-order primary resonance")
 
@@ -176,8 +182,9 @@ def steady_states(sigma, model) -> tuple:
     n = sigma.size
     r = np.full((n, _NCOL), np.nan)
     for i in range(n):
-        rr = np.sqrt(_positive_roots(rows[i]))[:_NCOL]
-        r[i, :rr.size] = rr
+        roots = np.sqrt(_positive_roots(rows[i]))
+        roots = roots[asymptotic(roots, sigma[i], model)][:_NCOL]
+        r[i, :roots.size] = roots
     P = np.full((n, _NCOL), np.nan)
     Q = np.full((n, _NCOL), np.nan)
     ok = np.isfinite(r)
@@ -185,6 +192,39 @@ def steady_states(sigma, model) -> tuple:
         rows_i = np.nonzero(ok)[0]
         P[ok], Q[ok] = stability(r[ok], sigma[rows_i], model)
     return sigma, r, ok & (P > 0) & (Q > 0), P, Q
+
+
+def correction_ratio(r, sigma, model):
+    """The size of the second-order part of the slow flow against its first-order part, at the steady state of
+    amplitude r: each part of 2e^{−jΦ}dA/dt = (r', rΦ') measured as |its θ-free part| + |its forcing part| (the
+    halves of its sum and difference at θ and θ + π; at a steady state the two parts nearly cancel, so their
+    sums are no measure). NaN where the first-order part vanishes identically (a quadratic term's ordering)."""
+    model = _model(model)
+    mod = _module(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    r, sigma = r.astype(float), sigma.astype(float)
+    theta = phase(r, sigma, model)
+    parts = []
+    for th in (theta, theta + np.pi):
+        f1, h1, f, h = (np.asarray(x, float) + 0.0 * r for x in _call(mod, "rates", model, sigma, r=r, theta=th))
+        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+    (w1a, w2a), (w1b, w2b) = parts
+    first = np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2
+    second = np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(first > 0, second / first, np.nan)
+
+
+def asymptotic(r, sigma, model) -> np.ndarray:
+    """Whether each steady state r (at one σ) is one of the expansion's: its second-order part at most
+    ``ASYMPTOTIC_RATIO`` of its first-order part (:func:`correction_ratio`; the roots the truncation adds at large
+    amplitude fail this, and so does every root far from resonance, where σ is not small); all are where first
+    order is empty."""
+    r = np.atleast_1d(np.asarray(r, float))
+    if r.size == 0:
+        return np.zeros(0, bool)
+    ratio = correction_ratio(r, np.full(r.shape, float(sigma)), model)
+    return ~(ratio > ASYMPTOTIC_RATIO)
 
 
 def _cusp_residual(x, model, mod):
