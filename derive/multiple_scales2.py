@@ -454,6 +454,26 @@ def check_first_order_part(decl, ordering) -> None:
     require(sp.expand(D1A_1 - so.D1A) == 0, "the first-order part differs from derive.multiple_scales")
 
 
+def _nested(expr):
+    """``expr`` as a sum over the powers of F0, then σ, then each other variable, recursively: no sum of more than
+    some dozens of terms (the emitted statements stay shallow enough for Python's own tools, whose recursion
+    follows a sum's length)."""
+    expr = sp.expand(expr)
+    atoms = sorted(expr.atoms(sp.cos, sp.sin), key=sp.default_sort_key)
+    rest = sorted(expr.free_symbols - {F0, sigma, tau}, key=sp.default_sort_key)
+    out = _nest(expr, [v for v in (F0, sigma) if expr.has(v)] + rest + atoms)
+    require(sp.expand(out - expr) == 0, "nesting changed the expression")
+    return out
+
+
+def _nest(expr, gens):
+    if not gens or not expr.has(gens[0]):
+        return _nest(expr, gens[1:]) if gens else expr
+    v = gens[0]
+    groups = sp.collect(expr, v, evaluate=False)
+    return sp.Add(*(k * _nest(sp.expand(c), gens[1:]) for k, c in groups.items()))
+
+
 def second_order_functions(decl, ordering, args, prefix: str = "primary2") -> list:
     """The emitted evaluators of the second-order primary resonance (``args``: ((symbol, name), …) after r, θ)."""
     so = derive_second_order(decl, tuple(ordering))
@@ -463,11 +483,11 @@ def second_order_functions(decl, ordering, args, prefix: str = "primary2") -> li
     deg = len(so.poly_u) - 1
     rt = ((r, "r"), (theta, "theta"))
     return [
-        FunctionSpec(name=f"{prefix}_polynomial", args=args, outputs=so.poly_u,
+        FunctionSpec(name=f"{prefix}_polynomial", args=args, outputs=tuple(_nested(c) for c in so.poly_u),
                      summary="Coefficients, highest power first, of the second-order frequency response as a "
                              "polynomial in u = r^2 (cos^2 theta + sin^2 theta = 1 at a steady state, times D^2).",
                      equation=eq, returns=tuple(f"c{deg - k}" for k in range(deg + 1))),
-        FunctionSpec(name=f"{prefix}_phase", args=((r, "r"),) + args, outputs=so.phase,
+        FunctionSpec(name=f"{prefix}_phase", args=((r, "r"),) + args, outputs=tuple(_nested(c) for c in so.phase),
                      summary="(N_c, N_s, D) of a steady state of amplitude r: cos theta = N_c/D, sin theta = N_s/D.",
                      equation=eq + "; the steady state is linear in (cos theta, sin theta), Cramer's rule",
                      returns=("N_c", "N_s", "D")),
