@@ -57,7 +57,10 @@ Phi_s = sp.Symbol("Phi", real=True)
 theta = sp.Symbol("theta", real=True)
 u = sp.Symbol("u", real=True)
 _Y, _V, _Yd, _Vd, _Fs = sp.symbols("_Y _V _Yd _Vd _Fs")
-_CONJ = {A: Ab, Ab: A, A1: Ab1, Ab1: A1, A11: Ab11, Ab11: A11, A2: Ab2, Ab2: A2}
+Bs, Bbs = sp.symbols("B Bbar")                      # the particular amplitude of hard forcing
+HARD = {"superharmonic": (3, 1), "subharmonic": (1, 3)}
+"""k, m of kΩ = m + σ for the hard-forced resonances (the primary is k = m = 1, soft)."""
+_CONJ = {Bs: Bbs, Bbs: Bs, A: Ab, Ab: A, A1: Ab1, Ab1: A1, A11: Ab11, Ab11: A11, A2: Ab2, Ab2: A2}
 ORDER = 2
 THETA_OFFSET = -sp.pi / 2
 
@@ -98,26 +101,27 @@ def _scale(a, p):
 
 @dataclass(frozen=True)
 class Operators:
-    """D0, D1, D2 on expressions in E, S, A, Ā, A_1, … (S depends on T_q only)."""
+    """D0, D1, D2 on expressions in E = e^{jT0/k}, S = e^{jσT_q/k}, A, Ā, A_1, … (S depends on T_q only)."""
 
     q: int
+    k: int = 1
 
     def D0(self, f):
-        return sp.expand(I * E * sp.diff(f, E))
+        return sp.expand(I * E * sp.diff(f, E) / self.k)
 
     def D1(self, f):
         require(not f.has(A11) and not f.has(Ab11) and not f.has(A2) and not f.has(Ab2),
                 "D1 of a second derivative: beyond second order")
         out = sp.diff(f, A) * A1 + sp.diff(f, Ab) * Ab1 + sp.diff(f, A1) * A11 + sp.diff(f, Ab1) * Ab11
         if self.q == 1:
-            out += sp.diff(f, S) * I * sigma * S
+            out += sp.diff(f, S) * I * sigma * S / self.k
         return sp.expand(out)
 
     def D2(self, f):
         require(not f.has(A1, Ab1, A11, Ab11, A2, Ab2), "D2 of a slow derivative: beyond second order")
         out = sp.diff(f, A) * A2 + sp.diff(f, Ab) * Ab2
         if self.q == 2:
-            out += sp.diff(f, S) * I * sigma * S
+            out += sp.diff(f, S) * I * sigma * S / self.k
         return sp.expand(out)
 
     def d(self, ser):
@@ -134,7 +138,7 @@ class Operators:
         out[1] = sp.expand(out[1] - tau * self.D1(ser[0]))
         out[2] = sp.expand(out[2] - tau * self.D1(ser[1]) + tau**2 / 2 * self.D1(self.D1(ser[0]))
                            - tau * self.D2(ser[0]))
-        return [sp.expand(c.xreplace({E: E * sp.exp(-I * tau)})) for c in out]
+        return [sp.expand(c.xreplace({E: E * sp.exp(-I * tau / self.k)})) for c in out]
 
 
 # ------------------------------------------------------------------------------ the expansion
@@ -158,9 +162,13 @@ class SecondOrder:
     mean: sp.Expr            # the zeroth harmonic of y1 in r
     second: sp.Expr          # |2 c_2| of y1 (amplitude of the second harmonic) in r
     third: sp.Expr           # |2 c_3| of y1 in r
+    kind: str = "primary"    # the resonance kΩ = m + σ
+    k: int = 1
+    m: int = 1
+    theta0: object = THETA_OFFSET   # θ = σt − mΦ + θ0
 
 
-def _field_series(decl, powers: dict, ops: Operators, y_ser):
+def _field_series(decl, powers: dict, ops: Operators, y_ser, m: int = 1):
     """The acceleration of the declared field on the series y (coefficients scaled by ε^p), truncated."""
     from derive.symbols import eps
 
@@ -173,7 +181,7 @@ def _field_series(decl, powers: dict, ops: Operators, y_ser):
     acc = acc.xreplace({y1: _Y, y2: _V, y1d: _Yd, y2d: _Vd})
     v_ser = ops.d(y_ser)
     series = {_Y: y_ser, _V: v_ser, _Yd: ops.delayed(y_ser), _Vd: ops.delayed(v_ser),
-              _Fs: [sp.expand((E * S - 1 / (E * S)) / (2 * I))] + [sp.Integer(0)] * ORDER}
+              _Fs: [sp.expand((E**m * S - 1 / (E**m * S)) / (2 * I))] + [sp.Integer(0)] * ORDER}
     gens = (eps, _Y, _V, _Yd, _Vd, _Fs)
     poly = sp.Poly(acc, *gens)
     total = [sp.Integer(0)] * (ORDER + 1)
@@ -201,52 +209,146 @@ def _solve_secular(expr, unknown):
 _MEMO: dict = {}
 
 
-def derive_second_order(decl, ordering: tuple) -> SecondOrder:
+def derive_second_order(decl, ordering: tuple, kind: str = "primary") -> SecondOrder:
     """Steps 1-8 of the module docstring for the declared model ``decl`` and ``ordering`` ((name, power), …).
 
     Cached in this process and, under a digest of the terms and the ordering, in ``derive.cache``.
     """
     import hashlib
 
-    what = (tuple((tm.coefficient.name, tm.monomial.text()) for tm in decl.terms), tuple(ordering))
+    what = (tuple((tm.coefficient.name, tm.monomial.text()) for tm in decl.terms), tuple(ordering), kind)
     if what not in _MEMO:
         digest = hashlib.sha256(repr(what).encode()).hexdigest()[:20]
-        _MEMO[what] = cache.cached(f"derivation-multiple_scales2-{digest}", lambda: _derive(decl, tuple(ordering)))
+        _MEMO[what] = cache.cached(f"derivation-multiple_scales2-{digest}", lambda: _derive(decl, tuple(ordering), kind))
     return _MEMO[what]
 
 
-def _derive(decl, ordering: tuple) -> SecondOrder:
+def slow_flow_only(decl, ordering: tuple, kind: str) -> tuple:
+    """(f, g, D1A, D2A) of the second-order slow flow r' = f, θ' = g (θ = σt − mΦ + θ0), steps 1-7 only: no
+    frequency response (whose polynomial is too large to emit for the hard-forced resonances of the paper's
+    model; qcar solves their steady states numerically from (f, g)). Cached as :func:`derive_second_order`."""
+    import hashlib
+
+    what = (tuple((tm.coefficient.name, tm.monomial.text()) for tm in decl.terms), tuple(ordering), kind, "flow")
+    if what not in _MEMO:
+        digest = hashlib.sha256(repr(what).encode()).hexdigest()[:20]
+        _MEMO[what] = cache.cached(f"derivation-multiple_scales2-{digest}",
+                                   lambda: _derive(decl, tuple(ordering), kind, response=False))
+    return _MEMO[what]
+
+
+def hard_ordering(decl) -> tuple:
+    """The ordering of the hard-forced resonances: the primary's, with F0 O(1) (power 0)."""
+    from derive.declaration import default_ordering
+
+    return tuple((n, 0 if n == "F0" else p) for n, p in default_ordering(decl))
+
+
+def _polar_W(D, k, m, theta0):
+    """(Re, Im) of 2 e^{−jΦ} D at A = (r/2)e^{jΦ}, S = e^{j(θ − θ0 + mΦ)/k}, checked free of Φ."""
+    polar = {A: r / 2 * sp.exp(I * Phi_s), Ab: r / 2 * sp.exp(-I * Phi_s),
+             S: sp.exp(I * (theta - theta0 + m * Phi_s) / k)}
+    W = sp.expand(sp.expand(2 * sp.exp(-I * Phi_s) * D.xreplace(polar)), power_exp=True)
+    require(not W.has(Phi_s), "the phase Φ does not drop out")
+    re_, im_ = _re_im(_trig(W, k))
+    return _back(re_, k), _back(im_, k)
+
+
+def check_first_order_hard(decl, ordering, kind) -> None:
+    """D1A of a hard-forced resonance is the first-order engine's modulation equation with Ω at the exact
+    resonance m/k (the consistent reading: the detuning enters through the slow phase S, not through Λ)."""
+    from derive import multiple_scales as ms1
+
+    k, m = HARD[kind]
+    _, _, D1A, _ = slow_flow_only(decl, ordering, kind)
+    one = ms1.derive_resonance(kind)
+    sec = sp.expand(one.secular.subs(ms1.Lambda, one.Lam).subs(Omega, sp.Rational(m, k)))
+
+    def to_S(x):
+        b = sp.expand(x / (I * sigma * ms1.T1 / k))
+        return S ** int(b) if b.is_Integer else sp.exp(x)
+    sec = sec.replace(sp.exp, to_S)
+    D1A_1 = sp.solve(sec, ms1.Ap)[0].xreplace({ms1.Asym: A, ms1.Absym: Ab})
+    require(sp.expand(D1A_1 - D1A) == 0, f"the first-order part of the {kind} resonance differs from "
+                                         "derive.multiple_scales")
+
+
+def hard_functions(decl, args, kind) -> list:
+    """The emitted second-order slow flow of a hard-forced resonance: (f, g), its Jacobian and its first- and
+    second-order rates (for the steady states, solved numerically by qcar)."""
+    k, m = HARD[kind]
+    ordering = hard_ordering(decl)
+    f, g, D1A, D2A = slow_flow_only(decl, ordering, kind)
+    rt = ((r, "r"), (theta, "theta"))
+    jac = tuple(sp.expand(x) for x in (sp.diff(f, r), sp.diff(f, theta), sp.diff(g, r), sp.diff(g, theta)))
+    w1 = _polar_W(D1A, k, m, 0)
+    rates = w1 + (f, sp.expand(r * (sigma - g) / m))
+    order_text = ", ".join(f"{n}: eps^{p}" for n, p in ordering)
+    eq = (f"second-order multiple scales with reconstitution, {kind} resonance {k} Omega = {m} + sigma, Omega at "
+          f"{m}/{k} in the particular solution, delay exact (ordering {order_text})")
+    theta_text = f"theta = sigma t - {m} Phi" if m != 1 else "theta = sigma t - Phi"
+    return [
+        FunctionSpec(name=f"{kind}2_slow_flow", args=rt + args, outputs=(f, g),
+                     summary=f"Second-order polar slow flow (r', theta') of the {kind} resonance, {theta_text}.",
+                     equation=eq, returns=("dr/dt", "dtheta/dt")),
+        FunctionSpec(name=f"{kind}2_jacobian", args=rt + args, outputs=jac,
+                     summary=f"Jacobian of the second-order {kind} slow flow in (r, theta), row by row.",
+                     equation=eq, returns=("dr'/dr", "dr'/dtheta", "dtheta'/dr", "dtheta'/dtheta")),
+        FunctionSpec(name=f"{kind}2_rates", args=rt + args, outputs=rates,
+                     summary="(Re, Im) of 2 exp(-j Phi) dA/dt from D1A alone and from D1A + D2A (r' and r Phi' of "
+                             "first and of second order).",
+                     equation=eq, returns=("dr/dt first", "r dPhi/dt first", "dr/dt", "r dPhi/dt")),
+    ]
+
+
+def _derive(decl, ordering: tuple, kind: str = "primary", response: bool = True):
     powers = dict(ordering)
     for name, p in powers.items():
-        require(p in (1, 2), f"the order of {name} in ε is {p}: second order takes 1 or 2")
-    q = powers["F0"]
-    ops = Operators(q)
-    y0 = A * E + Ab / E
+        require(p in (1, 2) or (name == "F0" and p == 0 and kind in HARD),
+                f"the order of {name} in ε is {p}: second order takes 1 or 2 (and F0 0 for hard forcing)")
+    k, m = HARD.get(kind, (1, 1))
+    hard = kind in HARD
+    require(hard == (powers["F0"] == 0), "hard forcing is F0 at power 0, soft at 1 or 2")
+    q = powers["F0"] if not hard else max(p for n, p in powers.items() if n != "F0")
+    ops = Operators(q, k)
     zero = sp.Integer(0)
+    y0 = A * E**k + Ab / E**k
+    if hard:
+        # the particular solution of order ε⁰, B e^{jmT0/k} S + c.c., B from the coefficient of E^m
+        trial = y0 + Bs * E**m * S + Bbs / (E**m * S)
+        res0 = sp.expand(ops.d(ops.d([trial, zero, zero]))[0] - _field_series(decl, powers, ops,
+                                                                                 [trial, zero, zero], m)[0])
+        L0 = laurent(res0)
+        B = sp.solve(L0[m].coeff(S), Bs)[0]
+        require(sp.expand(conj(B) - sp.solve(L0[-m].coeff(1 / S), Bbs)[0]) == 0, "B̄ is not B's conjugate")
+        y0 = sp.expand(trial.xreplace({Bs: B, Bbs: conj(B)}))
+    ser0 = [y0, zero, zero]
+    require(not laurent(sp.expand(ops.d(ops.d(ser0))[0] - _field_series(decl, powers, ops, ser0, m)[0])),
+            "y0 does not solve the order-ε⁰ equation")
     # orders ε⁰ and ε¹ with y = y0
     y_ser = [y0, zero, zero]
-    acc = _field_series(decl, powers, ops, y_ser)
+    acc = _field_series(decl, powers, ops, y_ser, m)
     d2 = ops.d(ops.d(y_ser))
-    res = [sp.expand(a - b) for a, b in zip(d2, acc)]         # D²y − acc: order k is (D0² + 1) y_k − R_k
+    res = [sp.expand(a - b) for a, b in zip(d2, acc)]         # D²y − acc: order n is (D0² + 1) y_n − R_n
     require(sp.expand(res[0]) == 0, "y0 does not solve the order-ε⁰ equation")
     R1 = laurent(-res[1])
-    require(set(R1) <= set(range(-3, 4)), "the order-ε¹ right-hand side has harmonics beyond the third")
-    D1A = _solve_secular(R1.get(1, zero), A1)
-    require(sp.expand(conj(R1.get(1, zero)) - R1.get(-1, zero)) == 0, "the e^{−jT0} terms are not the conjugate")
+    D1A = _solve_secular(R1.get(k, zero), A1)
+    require(sp.expand(conj(R1.get(k, zero)) - R1.get(-k, zero)) == 0, "the e^{−jT0} terms are not the conjugate")
     require(not D1A.has(A1, Ab1, E), "D1A is not a function of A, Ā, S")
     y1 = zero
-    for k, c in R1.items():
-        if abs(k) != 1:
-            require(not c.has(A1, Ab1, S), "a non-resonant harmonic of order ε¹ depends on D1A or the forcing")
-            y1 += c / (1 - k**2) * E**k
+    for j, c in R1.items():
+        if abs(j) != k:
+            require(not c.has(A1, Ab1) and (hard or not c.has(S)),
+                    "a non-resonant harmonic of order ε¹ depends on D1A (or on the soft forcing)")
+            y1 += c / (1 - sp.Rational(j, k) ** 2) * E**j
     y1 = sp.expand(y1)
     require(sp.expand(conj(y1) - y1) == 0, "y1 is not real")
     # y1 solves (D0² + 1) y1 = R1 with the secular terms removed
-    chk = laurent(sp.expand(ops.D0(ops.D0(y1)) + y1 - sum(c * E**k for k, c in R1.items() if abs(k) != 1)))
+    chk = laurent(sp.expand(ops.D0(ops.D0(y1)) + y1 - sum(c * E**j for j, c in R1.items() if abs(j) != k)))
     require(not chk, "y1 does not solve the order-ε¹ equation")
     # order ε² with y = y0 + ε y1
     y_ser = [y0, y1, zero]
-    acc = _field_series(decl, powers, ops, y_ser)
+    acc = _field_series(decl, powers, ops, y_ser, m)
     d2 = ops.d(ops.d(y_ser))
     res = [sp.expand(a - b) for a, b in zip(d2, acc)]
     require(sp.expand(res[0]) == 0)
@@ -255,19 +357,22 @@ def _derive(decl, ordering: tuple) -> SecondOrder:
     D11A = sp.expand(ops.D1(D1A).xreplace(first))
     second = {A11: D11A, Ab11: conj(D11A), **first}
     R2 = laurent(sp.expand(-res[2]).xreplace(second))
-    D2A = _solve_secular(R2.get(1, zero), A2)
-    require(sp.expand(conj(R2.get(1, zero)) - R2.get(-1, zero)) == 0, "order ε²: e^{−jT0} terms not conjugate")
+    D2A = _solve_secular(R2.get(k, zero), A2)
+    require(sp.expand(conj(R2.get(k, zero)) - R2.get(-k, zero)) == 0, "order ε²: e^{−jT0} terms not conjugate")
     require(not D2A.has(A1, Ab1, A11, Ab11, A2, Ab2, E), "D2A is not a function of A, Ā, S")
     # reconstitution and polar form
     dA = sp.expand(D1A + D2A)
+    theta0 = sp.Integer(0) if hard else THETA_OFFSET
     polar = {A: r / 2 * sp.exp(I * Phi_s), Ab: r / 2 * sp.exp(-I * Phi_s),
-             S: sp.exp(I * (theta - THETA_OFFSET + Phi_s))}
+             S: sp.exp(I * (theta - theta0 + m * Phi_s) / k)}
     W = sp.expand(sp.expand(2 * sp.exp(-I * Phi_s) * dA.xreplace(polar)), power_exp=True)
     require(not W.has(Phi_s), "the phase Φ does not drop out of the slow flow")
-    Wp = _trig(W)
+    Wp = _trig(W, k)
     re_, im_ = _re_im(Wp)
+    if not response:
+        return (_back(re_, k), _back(sp.expand(sigma - m * im_ / r), k), D1A, D2A)
     f = re_
-    g = sp.expand(sigma - im_ / r)
+    g = sp.expand(sigma - m * im_ / r)             # θ = σt − mΦ + θ0
     # steady state: W = P0 + P1 e^{jθ} + P₋₁ e^{−jθ}, linear in c = cos θ, s = sin θ
     Z = sp.Symbol("Z")
     WZ = laurent(Wp.xreplace({sp.cos(theta): (Z + 1 / Z) / 2, sp.sin(theta): (Z - 1 / Z) / (2 * I)}), Z)
@@ -278,7 +383,7 @@ def _derive(decl, ordering: tuple) -> SecondOrder:
     require(sp.expand(lin.xreplace({cth: sp.cos(theta), sth: sp.sin(theta)}) - Wp) == 0,
             "the linear form in (cos θ, sin θ) is not the slow flow")
     lr, li = _re_im(lin)
-    eqs = [lr, sp.expand(li - r * sigma)]
+    eqs = [lr, sp.expand(li - r * sigma / m)]
     M = sp.Matrix([[sp.diff(e, v) for v in (cth, sth)] for e in eqs])
     require(all(sp.diff(M[i, j], v) == 0 for i in range(2) for j in range(2) for v in (cth, sth)))
     rhs = sp.Matrix([-e.subs({cth: 0, sth: 0}) for e in eqs])
@@ -296,9 +401,9 @@ def _derive(decl, ordering: tuple) -> SecondOrder:
         require(monom[0] % 2 == 0, "the frequency response is not even in r")
         by_r.setdefault(monom[0] // 2, []).append((monom[1:], c))
     deg = max(by_r)
-    poly_u = tuple(_back(sp.Poly.from_dict(dict(by_r[k]), *gens[1:]).as_expr()) if k in by_r else sp.Integer(0)
-                   for k in range(deg, -1, -1))
-    G = _back(PG.as_expr())
+    poly_u = tuple(_back(sp.Poly.from_dict(dict(by_r[j]), *gens[1:]).as_expr(), k) if j in by_r else sp.Integer(0)
+                   for j in range(deg, -1, -1))
+    G = _back(PG.as_expr(), k)
     at = {x: sp.Rational(7 + 3 * i, 5 + 2 * i) for i, x in enumerate(sorted(G.free_symbols - {tau, sfb},
                                                                           key=sp.default_sort_key))}
     for sgn in (1, -1):
@@ -307,31 +412,36 @@ def _derive(decl, ordering: tuple) -> SecondOrder:
                      30) == 0 or abs(sp.N(G.xreplace(at) - sum(c.xreplace(at) * (at[r] ** 2) ** (deg - i)
                                                               for i, c in enumerate(poly_u)), 30)) < 1e-20,
                 "the polynomial in u does not reproduce G")
-    f, g = _back(_reduce(f)), sp.expand(_back(_reduce(sp.expand(r * g))) / r)
+    f, g = _back(_reduce(f), k), sp.expand(_back(_reduce(sp.expand(r * g)), k) / r)
     jac = (sp.diff(f, r), sp.diff(f, theta), sp.diff(g, r), sp.diff(g, theta))
     # harmonics of y1 at A = (r/2) e^{jΦ}
     L1 = laurent(y1)
     amp = {A: r / 2, Ab: r / 2}
-    mean = _back(_reduce(_trig(L1.get(0, zero).xreplace(amp))))
-    second = _modulus(L1.get(2, zero).xreplace(amp))
-    third = _modulus(L1.get(3, zero).xreplace(amp))
+    if hard:        # the harmonics of y1 beside the resonant one also carry the forcing's phase: not emitted
+        mean = second = third = sp.Integer(0)
+    else:
+        mean = _back(_reduce(_trig(L1.get(0, zero).xreplace(amp))))
+        second = _modulus(L1.get(2, zero).xreplace(amp))
+        third = _modulus(L1.get(3, zero).xreplace(amp))
     return SecondOrder(ordering=tuple(ordering), q=q, D1A=D1A, D2A=D2A, y1=y1, W=W, f=f, g=g,
-                       phase=tuple(_back(x) for x in (Nc, Ns, Dm)), G=G, poly_u=poly_u,
-                       jacobian=tuple(sp.expand(j) for j in jac), mean=mean, second=second, third=third)
+                       phase=tuple(_back(x, k) for x in (Nc, Ns, Dm)), G=G, poly_u=poly_u,
+                       jacobian=tuple(sp.expand(j) for j in jac), mean=mean, second=second, third=third,
+                       kind=kind, k=k, m=m, theta0=theta0)
 
 
 ct, st = sp.symbols("c_tau s_tau", real=True)       # cos τ, sin τ as polynomial variables
 
 
-def _trig(expr):
-    """e^{±jkτ} → (cos τ ± j sin τ)^k, e^{±jθ} → cos θ ± j sin θ: a polynomial in I, cos τ, sin τ, cos θ, sin θ."""
+def _trig(expr, k=1):
+    """e^{±jnτ/k} → (c ± j s)^n with c = cos(τ/k), s = sin(τ/k), e^{±jnθ} → (cos θ ± j sin θ)^n: a polynomial in
+    I, c, s, cos θ, sin θ."""
     def rep(x):
-        k = sp.expand(x / (I * tau))
-        if k.is_Integer:
-            return (ct + sp.sign(k) * I * st) ** abs(int(k))
-        k = sp.expand(x / (I * theta))
-        require(k.is_Integer, f"an exponential e^{{{x}}} the slow flow should not have")
-        return (sp.cos(theta) + sp.sign(k) * I * sp.sin(theta)) ** abs(int(k))
+        n = sp.expand(x * k / (I * tau))
+        if n.is_Integer:
+            return (ct + sp.sign(n) * I * st) ** abs(int(n))
+        n = sp.expand(x / (I * theta))
+        require(n.is_Integer, f"an exponential e^{{{x}}} the slow flow should not have")
+        return (sp.cos(theta) + sp.sign(n) * I * sp.sin(theta)) ** abs(int(n))
     out = sp.expand(sp.expand(expr).replace(sp.exp, rep))
     require(not out.has(sp.exp))
     return out
@@ -371,23 +481,23 @@ def _reduce(expr):
     return _reduce_poly(sp.Poly(expr, st, ct, sfb, *extra, *trig)).as_expr()
 
 
-def _back(expr):
-    return sp.expand(sp.sympify(expr).xreplace({ct: sp.cos(tau), st: sp.sin(tau)}))
+def _back(expr, k=1):
+    return sp.expand(sp.sympify(expr).xreplace({ct: sp.cos(tau / k), st: sp.sin(tau / k)}))
 
 
 def first_order_part(so: SecondOrder) -> tuple:
     """(Re, Im) of 2 e^{−jΦ} D1A in r, θ: the order-ε part of (r', rΦ')."""
     polar = {A: r / 2 * sp.exp(I * Phi_s), Ab: r / 2 * sp.exp(-I * Phi_s),
-             S: sp.exp(I * (theta - THETA_OFFSET + Phi_s))}
+             S: sp.exp(I * (theta - so.theta0 + so.m * Phi_s) / so.k)}
     W1 = sp.expand(sp.expand(2 * sp.exp(-I * Phi_s) * so.D1A.xreplace(polar)), power_exp=True)
     require(not W1.has(Phi_s), "the phase Φ does not drop out of the first-order part")
-    re_, im_ = _re_im(_trig(W1))
-    return _back(_reduce(re_)), _back(_reduce(im_))
+    re_, im_ = _re_im(_trig(W1, so.k))
+    return _back(_reduce(re_), so.k), _back(_reduce(im_), so.k)
 
 
 def _rates(so: SecondOrder) -> tuple:
     """(r', rΦ') of the whole second-order flow: (f, r(σ − g))."""
-    return so.f, sp.expand(r * (sigma - so.g))
+    return so.f, sp.expand(r * (sigma - so.g) / so.m)
 
 
 def _modulus(c):
@@ -527,14 +637,22 @@ def generated_functions() -> list[FunctionSpec]:
     check_nayfeh_mook()
     ordering = paper_ordering()
     check_first_order_part(PAPER, ordering)
-    return second_order_functions(PAPER, ordering, _PAPER_ARGS)
+    specs = second_order_functions(PAPER, ordering, _PAPER_ARGS)
+    for kind in HARD:
+        check_first_order_hard(PAPER, hard_ordering(PAPER), kind)
+        specs += hard_functions(PAPER, _PAPER_ARGS, kind)
+    return specs
 
 
 def generated_tables(decl=None) -> dict:
     """The constants beside the evaluators: ORDER (2) and ORDERING {coefficient: power of ε} (default: the paper's)."""
     from derive.declaration import PAPER, default_ordering
 
-    return {"ORDER": ORDER, "ORDERING": dict(default_ordering(decl if decl is not None else PAPER))}
+    decl = decl if decl is not None else PAPER
+    out = {"ORDER": ORDER, "ORDERING": dict(default_ordering(decl))}
+    if decl is PAPER:
+        out["ORDERING_HARD"] = dict(hard_ordering(decl))
+    return out
 
 
 def declared_functions(decl) -> list:

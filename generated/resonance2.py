@@ -10,12 +10,19 @@ import numpy
 __all__ = [
     'ORDER',
     'ORDERING',
+    'ORDERING_HARD',
     'primary2_polynomial',
     'primary2_phase',
     'primary2_slow_flow',
     'primary2_jacobian',
     'primary2_rates',
     'primary2_harmonics',
+    'superharmonic2_slow_flow',
+    'superharmonic2_jacobian',
+    'superharmonic2_rates',
+    'subharmonic2_slow_flow',
+    'subharmonic2_jacobian',
+    'subharmonic2_rates',
 ]
 
 ORDER = 2
@@ -27,6 +34,15 @@ ORDERING = {
     'b1': 1,
     'b2': 1,
     'F0': 1,
+}
+
+ORDERING_HARD = {
+    'lam': 1,
+    'alpha': 1,
+    'beta': 1,
+    'b1': 1,
+    'b2': 1,
+    'F0': 0,
 }
 
 
@@ -2762,4 +2778,2253 @@ def primary2_harmonics(r, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedb
         0 + 0.0 * r,
         0 + 0.0 * r,
         numpy.sqrt(_c0*beta**2 + _c0*lam**2),
+    )
+
+
+def superharmonic2_slow_flow(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """Second-order polar slow flow (r', theta') of the superharmonic resonance, theta = sigma t - Phi.
+
+    Evaluates second-order multiple scales with reconstitution, superharmonic resonance 3 Omega = 1 + sigma, Omega at
+    1/3 in the particular solution, delay exact (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1,
+    F0: eps^0).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr/dt, dtheta/dt
+    """
+    _c0 = r**3
+    _c1 = _c0*beta
+    _c2 = F0**2
+    _c3 = _c2*beta
+    _c4 = _c3*r
+    _c5 = F0**3
+    _c6 = numpy.sin(theta)
+    _c7 = _c5*_c6
+    _c8 = (27/4096)*beta
+    _c9 = numpy.cos(theta)
+    _c10 = _c5*_c9
+    _c11 = _c10*lam
+    _c12 = F0**4
+    _c13 = _c7*beta
+    _c14 = (351/16384)*sigma
+    _c15 = F0**5
+    _c16 = beta**2
+    _c17 = lam**2
+    _c18 = _c2*lam
+    _c19 = (1/3)*tau
+    _c20 = numpy.sin(_c19)
+    _c21 = _c20**3
+    _c22 = numpy.cos(_c19)
+    _c23 = _c22**3
+    _c24 = r**2
+    _c25 = _c24*lam
+    _c26 = (1/4)*alpha
+    _c27 = _c21*b2
+    _c28 = _c27*feedback_sign
+    _c29 = _c26*_c28
+    _c30 = _c22*b1
+    _c31 = _c30*feedback_sign
+    _c32 = _c20*b2
+    _c33 = _c32*feedback_sign
+    _c34 = _c21*b1*feedback_sign
+    _c35 = _c0*lam
+    _c36 = (9/16)*_c1
+    _c37 = _c23*b2*feedback_sign
+    _c38 = (3/16)*_c0*lam
+    _c39 = (729/32768)*_c31
+    _c40 = (19683/32768)*feedback_sign
+    _c41 = _c7*lam
+    _c42 = _c20*b1
+    _c43 = _c41*_c42
+    _c44 = _c10*beta
+    _c45 = _c22*b2
+    _c46 = _c22**2
+    _c47 = (3/2)*feedback_sign
+    _c48 = _c20*r
+    _c49 = _c48*b1
+    _c50 = _c20**2
+    _c51 = _c47*_c50
+    _c52 = _c22*r
+    _c53 = _c52*b2
+    _c54 = (243/512)*_c18
+    _c55 = _c23*b1
+    _c56 = _c55*feedback_sign
+    _c57 = _c56*tau
+    _c58 = _c20**6
+    _c59 = b1**2
+    _c60 = feedback_sign**2
+    _c61 = _c60*r
+    _c62 = _c59*_c61
+    _c63 = _c22**6
+    _c64 = b2**2
+    _c65 = _c63*tau
+    _c66 = _c61*_c64
+    _c67 = (27/16384)*_c13
+    _c68 = (729/16384)*_c11
+    _c69 = _c54*_c56
+    _c70 = r*tau
+    _c71 = _c28*tau
+    _c72 = _c46*feedback_sign
+    _c73 = (3/4)*alpha*tau
+    _c74 = _c50*feedback_sign
+    _c75 = _c30*_c74
+    _c76 = (3/4)*_c60
+    _c77 = _c59*_c76
+    _c78 = _c22**5
+    _c79 = _c48*_c78
+    _c80 = _c20**5
+    _c81 = _c52*_c80
+    _c82 = _c64*_c76
+    _c83 = _c42*_c72
+    _c84 = _c36*tau
+    _c85 = _c45*_c74
+    _c86 = _c33*_c46
+    _c87 = _c83*tau
+    _c88 = (81/512)*_c4
+    _c89 = _c85*tau
+    _c90 = _c18*feedback_sign
+    _c91 = _c32*_c90
+    _c92 = (729/512)*_c46
+    _c93 = (81/8192)*_c13
+    _c94 = (2187/8192)*_c11
+    _c95 = _c75*tau
+    _c96 = _c22**4
+    _c97 = _c50*_c96
+    _c98 = (15/4)*tau
+    _c99 = _c20**4
+    _c100 = _c46*_c99
+    _c101 = r**4
+    _c102 = r**(-1.0)
+    _c103 = _c102*_c13
+    _c104 = _c102*_c11
+    _c105 = _c102*_c44
+    _c106 = _c102*_c15*_c6
+    _c107 = (1/8)*_c58*_c60
+    _c108 = (27/512)*_c3
+    _c109 = _c60*b1*b2
+    _c110 = _c24*beta
+    _c111 = (9/16)*_c110
+    _c112 = _c60*tau
+    _c113 = (3/2)*_c112*_c64
+    _c114 = (27/16384)*_c105
+    _c115 = (9/16)*_c25*tau
+    _c116 = (15/8)*_c60
+    _c117 = _c102*_c41
+    _c118 = (729/8192)*_c117
+    _c119 = (2187/16384)*_c117
+    _c120 = (81/8192)*_c105
+    _w0 = (
+        (9/8)*_c0*_c20*_c46*b1*feedback_sign*lam
+        + (27/16)*_c0*_c20*_c46*b2*beta*feedback_sign
+        + (3/16)*_c0*_c21*b1*beta*feedback_sign*tau
+        + (3/16)*_c0*_c21*b2*feedback_sign*lam*tau
+        + (9/16)*_c0*_c22*_c50*b1*feedback_sign*lam*tau
+        + (9/16)*_c0*_c22*_c50*b2*feedback_sign*lam
+        + (3/8)*_c0*_c23*b1*beta*feedback_sign
+        + (3/16)*_c0*_c23*b2*beta*feedback_sign*tau
+        + (3/16)*_c0*alpha*lam
+        - 2025/4096*_c1*_c18
+        - 9/8*_c1*_c75
+        - 3/8*_c1
+        - 8181/262144*_c10*_c16*_c24
+        - _c100*_c66*_c98
+        - _c11*_c30*_c40
+        - 6561/32768*_c11*_c33
+        - 729/16384*_c11*sigma
+        - 729/4096*_c11
+        + (59049/262144)*_c12*beta*lam*r
+        - _c13*_c14
+        - 4131/65536*_c13*_c25
+        - 243/32768*_c13*_c33
+        - _c13*_c39
+        + (3645/8388608)*_c15*_c16*_c9
+        + (5491557/8388608)*_c15*_c17*_c9
+        + (6561/524288)*_c15*_c6*beta*lam
+        + (203391/262144)*_c17*_c24*_c5*_c9
+        + (729/512)*_c2*_c20*_c46*b1*feedback_sign*lam*r
+        + (81/512)*_c2*_c20*_c46*b2*beta*feedback_sign*r
+        + (27/512)*_c2*_c21*b1*beta*feedback_sign*r*tau
+        + (243/512)*_c2*_c21*b2*feedback_sign*lam*r*tau
+        + (729/512)*_c2*_c22*_c50*b1*feedback_sign*lam*r*tau
+        + (27/512)*_c2*_c23*b2*beta*feedback_sign*r*tau
+        + (81/16384)*_c20*_c46*_c5*_c6*b2*beta*feedback_sign
+        + (2187/8192)*_c20*_c46*_c5*_c6*b2*feedback_sign*lam*tau
+        + (81/16384)*_c20*_c46*_c5*_c9*b1*beta*feedback_sign
+        + (2187/16384)*_c20*_c46*_c5*_c9*b2*feedback_sign*lam
+        + (3/4)*_c20*_c46*alpha*b2*feedback_sign*r
+        + (729/32768)*_c20*_c5*_c9*b1*beta*feedback_sign
+        + 3*_c20*_c60*_c78*b1*b2*r*tau
+        + (5/2)*_c21*_c23*_c59*_c60*r
+        + (5/2)*_c21*_c23*_c60*_c64*r
+        + (27/8192)*_c21*_c5*_c6*b1*beta*feedback_sign*tau
+        + (729/16384)*_c21*_c5*_c6*b1*feedback_sign*lam
+        + (729/8192)*_c21*_c5*_c9*b1*feedback_sign*lam*tau
+        + (27/8192)*_c21*_c5*_c9*b2*beta*feedback_sign*tau
+        + (1/4)*_c21*alpha*b1*feedback_sign*r*tau
+        + (1/2)*_c21*b1*feedback_sign*r
+        + (81/16384)*_c22*_c5*_c50*_c6*b1*beta*feedback_sign
+        + (2187/16384)*_c22*_c5*_c50*_c6*b2*feedback_sign*lam
+        + (81/8192)*_c22*_c5*_c50*_c9*b1*beta*feedback_sign*tau
+        + (2187/16384)*_c22*_c5*_c50*_c9*b1*feedback_sign*lam
+        + (6561/32768)*_c22*_c5*_c6*b2*feedback_sign*lam
+        + 3*_c22*_c60*_c80*b1*b2*r*tau
+        + (729/8192)*_c23*_c5*_c6*b1*feedback_sign*lam*tau
+        + (27/8192)*_c23*_c5*_c6*b2*beta*feedback_sign*tau
+        + (27/16384)*_c23*_c5*_c9*b2*beta*feedback_sign
+        + (729/8192)*_c23*_c5*_c9*b2*feedback_sign*lam*tau
+        + (1/4)*_c23*alpha*b2*feedback_sign*r*tau
+        + (1/2)*_c23*b2*feedback_sign*r
+        - 10*_c27*_c55*_c61*tau
+        - _c28*_c36
+        - 27/512*_c28*_c4
+        - _c28*_c67
+        - _c28*_c68
+        - _c29*r
+        - 243/1024*_c31*_c4
+        - 81/1024*_c33*_c4
+        - 3/8*_c34*_c35
+        - 27/16384*_c34*_c44
+        - _c34*_c54*r
+        - 9/16*_c35*_c86*tau
+        - _c37*_c38
+        - 729/16384*_c37*_c41
+        - _c38*_c57
+        - 135/512*_c4*sigma
+        - 27/256*_c4
+        - _c40*_c43
+        - 729/8192*_c41*_c71
+        - 2187/8192*_c41*_c95
+        - 2187/16384*_c43*_c72
+        - 243/32768*_c44*_c45*feedback_sign
+        - 27/8192*_c44*_c57
+        - 81/16384*_c44*_c85
+        - 81/8192*_c44*_c86*tau
+        - _c46*_c47*_c49
+        + (15/4)*_c46*_c59*_c60*_c99*r*tau
+        - _c49*_c72*_c73
+        + (189/32768)*_c5*_c9*alpha*beta
+        + (15/4)*_c50*_c60*_c64*_c96*r*tau
+        - _c51*_c53
+        - _c53*_c73*_c74
+        - _c56*_c67
+        - _c56*_c68
+        + (1/4)*_c58*_c60*_c64*r*tau
+        - 1/4*_c58*_c62*tau
+        + (1/4)*_c59*_c60*_c63*r*tau
+        - _c62*_c97*_c98
+        - 1/4*_c65*_c66
+        - _c69*_c70
+        - _c7*_c8
+        - 5103/32768*_c7*alpha*lam
+        - _c70*_c91*_c92
+        - _c77*_c79
+        - _c77*_c81
+        - _c79*_c82
+        - _c81*_c82
+        - _c83*_c84
+        - _c84*_c85
+        - _c87*_c88
+        - _c87*_c93
+        - _c87*_c94
+        - _c88*_c89
+        - _c89*_c93
+        - _c89*_c94
+        - 1/2*alpha*r
+        - 3/32*beta*lam*r**5
+    )
+    _w1 = (
+        -_c10*_c102*_c8
+        - 15/2*_c100*_c109*tau
+        - 9/256*_c101*_c16
+        + (15/256)*_c101*_c17
+        + (6561/524288)*_c102*_c15*_c9*beta*lam
+        + (2187/8192)*_c102*_c20*_c46*_c5*_c6*b1*feedback_sign*lam*tau
+        + (81/8192)*_c102*_c20*_c46*_c5*_c6*b2*beta*feedback_sign*tau
+        + (81/16384)*_c102*_c20*_c46*_c5*_c9*b2*beta*feedback_sign
+        + (2187/8192)*_c102*_c20*_c46*_c5*_c9*b2*feedback_sign*lam*tau
+        + (6561/32768)*_c102*_c20*_c5*_c6*b2*feedback_sign*lam
+        + (27/16384)*_c102*_c21*_c5*_c6*b1*beta*feedback_sign
+        + (729/16384)*_c102*_c21*_c5*_c6*b2*feedback_sign*lam
+        + (27/8192)*_c102*_c21*_c5*_c9*b1*beta*feedback_sign*tau
+        + (729/16384)*_c102*_c21*_c5*_c9*b1*feedback_sign*lam
+        + (81/16384)*_c102*_c22*_c5*_c50*_c6*b2*beta*feedback_sign
+        + (2187/8192)*_c102*_c22*_c5*_c50*_c6*b2*feedback_sign*lam*tau
+        + (81/16384)*_c102*_c22*_c5*_c50*_c9*b1*beta*feedback_sign
+        + (2187/16384)*_c102*_c22*_c5*_c50*_c9*b2*feedback_sign*lam
+        + (19683/32768)*_c102*_c22*_c5*_c6*b1*feedback_sign*lam
+        + (243/32768)*_c102*_c22*_c5*_c6*b2*beta*feedback_sign
+        + (6561/32768)*_c102*_c22*_c5*_c9*b2*feedback_sign*lam
+        + (27/8192)*_c102*_c23*_c5*_c6*b1*beta*feedback_sign*tau
+        + (729/16384)*_c102*_c23*_c5*_c6*b1*feedback_sign*lam
+        + (729/8192)*_c102*_c23*_c5*_c9*b1*feedback_sign*lam*tau
+        + (27/8192)*_c102*_c23*_c5*_c9*b2*beta*feedback_sign*tau
+        + (729/16384)*_c102*_c5*_c6*lam*sigma
+        + (729/4096)*_c102*_c5*_c6*lam
+        - 27/16384*_c103*_c37
+        - 729/32768*_c103*_c42*feedback_sign
+        - 27/8192*_c103*_c71
+        - 81/16384*_c103*_c83
+        - 81/8192*_c103*_c95
+        - 189/32768*_c103*alpha
+        - 729/16384*_c104*_c37
+        - _c104*_c40*_c42
+        - 729/8192*_c104*_c71
+        - 2187/16384*_c104*_c83
+        - 2187/8192*_c104*_c95
+        - 5103/32768*_c104*alpha
+        - _c105*_c14
+        - 243/32768*_c105*_c33
+        - _c105*_c39
+        - 3645/8388608*_c106*_c16
+        - 5491557/8388608*_c106*_c17
+        - _c107*_c59
+        - _c107*_c64
+        - _c108*_c37
+        - _c108*_c71
+        - 1/2*_c109*_c65
+        - 21789/65536*_c11*beta*r
+        - 3/16*_c110*_c71
+        - _c111*_c83
+        - _c111*_c95
+        - 5*_c112*_c21*_c23*_c59
+        - _c113*_c20*_c78
+        - _c113*_c22*_c80
+        - _c114*_c28
+        - _c114*_c56
+        - _c115*_c83
+        - _c115*_c85
+        - _c116*_c59*_c97
+        - _c116*_c64*_c97
+        - _c118*_c34*tau
+        - _c118*_c37*tau
+        - _c119*_c75
+        - _c119*_c86
+        + (18225/2097152)*_c12*_c16
+        + (5727753/2097152)*_c12*_c17
+        - _c120*_c87
+        - _c120*_c89
+        + (9477/81920)*_c16*_c2*_c24
+        + (7695/262144)*_c16*_c5*_c6*r
+        + (245673/81920)*_c17*_c2*_c24
+        - 540189/262144*_c17*_c7*r
+        - 243/256*_c18
+        + (81/512)*_c2*_c20*_c46*b2*beta*feedback_sign*tau
+        + (243/512)*_c2*_c21*b1*feedback_sign*lam*tau
+        + (729/512)*_c2*_c22*_c50*b1*feedback_sign*lam
+        + (81/512)*_c2*_c22*_c50*b2*beta*feedback_sign
+        + (27/512)*_c2*_c23*b1*beta*feedback_sign*tau
+        + (243/512)*_c2*_c23*b2*feedback_sign*lam*tau
+        + (27/512)*_c2*alpha*beta
+        + (9/16)*_c20*_c24*_c46*b2*beta*feedback_sign*tau
+        + (3/4)*_c20*_c46*alpha*b2*feedback_sign*tau
+        + (3/2)*_c20*_c46*b2*feedback_sign
+        + (3/2)*_c20*_c59*_c60*_c78*tau
+        + 5*_c21*_c23*_c60*_c64*tau
+        + (3/16)*_c21*_c24*b1*beta*feedback_sign
+        + (3/16)*_c21*_c24*b1*feedback_sign*lam*tau
+        + (9/16)*_c22*_c24*_c50*b1*feedback_sign*lam
+        + (3/4)*_c22*_c50*alpha*b2*feedback_sign
+        + (3/2)*_c22*_c59*_c60*_c80*tau
+        + (3/16)*_c23*_c24*b1*beta*feedback_sign*tau
+        + (3/16)*_c23*_c24*b2*feedback_sign*lam*tau
+        + (1/4)*_c23*alpha*b1*feedback_sign*tau
+        + (1/2)*_c23*b1*feedback_sign
+        - 3/16*_c25*_c56
+        - 3/8*_c25
+        - _c26*_c37
+        - 1/2*_c27*feedback_sign
+        - _c29*tau
+        - 81/512*_c3*_c95
+        - _c30*_c51
+        - 2187/1024*_c30*_c90
+        - _c42*_c90*_c92*tau
+        - 729/512*_c45*_c50*_c90*tau
+        + (15/8)*_c46*_c59*_c60*_c99
+        + (15/8)*_c46*_c60*_c64*_c99
+        + (15/2)*_c50*_c60*_c96*b1*b2*tau
+        - _c54*sigma
+        + (1/2)*_c58*_c60*b1*b2*tau
+        + (1/8)*_c59*_c60*_c63
+        + (1/8)*_c60*_c63*_c64
+        - _c69
+        - _c73*_c75
+        - 729/1024*_c91
+        + (1/8)*alpha**2
+        + sigma
+    )
+    return (
+        _w0,
+        _w1,
+    )
+
+
+def superharmonic2_jacobian(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """Jacobian of the second-order superharmonic slow flow in (r, theta), row by row.
+
+    Evaluates second-order multiple scales with reconstitution, superharmonic resonance 3 Omega = 1 + sigma, Omega at
+    1/3 in the particular solution, delay exact (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1,
+    F0: eps^0).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr'/dr, dr'/dtheta, dtheta'/dr, dtheta'/dtheta
+    """
+    _c0 = F0**2
+    _c1 = _c0*beta
+    _c2 = r**2
+    _c3 = _c2*beta
+    _c4 = beta*lam
+    _c5 = (1/3)*tau
+    _c6 = numpy.sin(_c5)
+    _c7 = _c6**3
+    _c8 = numpy.cos(_c5)
+    _c9 = _c8**3
+    _c10 = _c2*lam
+    _c11 = lam*r
+    _c12 = numpy.sin(theta)
+    _c13 = F0**3
+    _c14 = _c12*_c13
+    _c15 = _c14*beta
+    _c16 = _c11*_c15
+    _c17 = beta**2
+    _c18 = numpy.cos(theta)
+    _c19 = _c13*_c18
+    _c20 = _c19*r
+    _c21 = _c17*_c20
+    _c22 = lam**2
+    _c23 = b2*feedback_sign
+    _c24 = _c23*_c7
+    _c25 = b1*feedback_sign
+    _c26 = _c25*_c8
+    _c27 = _c23*_c6
+    _c28 = (3/2)*feedback_sign
+    _c29 = _c8**2
+    _c30 = _c6*b1
+    _c31 = _c29*_c30
+    _c32 = _c6**2
+    _c33 = _c8*b2
+    _c34 = _c32*_c33
+    _c35 = _c7*b1
+    _c36 = _c35*feedback_sign
+    _c37 = _c0*lam
+    _c38 = (243/512)*_c37
+    _c39 = (27/16)*_c3
+    _c40 = (9/16)*_c10
+    _c41 = _c9*b2
+    _c42 = _c41*feedback_sign
+    _c43 = _c6**6
+    _c44 = b1**2
+    _c45 = feedback_sign**2
+    _c46 = _c44*_c45
+    _c47 = (1/4)*tau
+    _c48 = _c8**6
+    _c49 = b2**2
+    _c50 = _c45*_c49
+    _c51 = _c25*_c9
+    _c52 = _c51*tau
+    _c53 = _c31*feedback_sign
+    _c54 = (3/4)*alpha*tau
+    _c55 = _c34*feedback_sign
+    _c56 = (3/4)*_c45
+    _c57 = _c44*_c56
+    _c58 = _c8**5
+    _c59 = _c58*_c6
+    _c60 = _c6**5
+    _c61 = _c60*_c8
+    _c62 = _c49*_c56
+    _c63 = _c26*_c32
+    _c64 = _c53*tau
+    _c65 = (81/512)*_c1
+    _c66 = _c55*tau
+    _c67 = _c27*_c29
+    _c68 = _c67*tau
+    _c69 = (15/4)*tau
+    _c70 = _c8**4
+    _c71 = _c6**4
+    _c72 = _c19*beta
+    _c73 = (27/4096)*_c72
+    _c74 = (189/32768)*alpha
+    _c75 = _c15*_c74
+    _c76 = _c19*lam
+    _c77 = (5103/32768)*alpha
+    _c78 = _c76*_c77
+    _c79 = (351/16384)*sigma
+    _c80 = _c72*_c79
+    _c81 = F0**5
+    _c82 = _c12*_c81
+    _c83 = (3645/8388608)*_c17
+    _c84 = _c82*_c83
+    _c85 = (5491557/8388608)*_c22
+    _c86 = _c82*_c85
+    _c87 = _c14*_c22
+    _c88 = _c30*feedback_sign
+    _c89 = (729/32768)*_c88
+    _c90 = _c15*_c89
+    _c91 = (729/32768)*_c26
+    _c92 = _c72*_c91
+    _c93 = (19683/32768)*_c88
+    _c94 = _c76*_c93
+    _c95 = (243/32768)*_c27
+    _c96 = _c72*_c95
+    _c97 = (27/16384)*_c72
+    _c98 = _c51*_c97
+    _c99 = _c24*_c97
+    _c100 = (27/16384)*_c15
+    _c101 = _c100*_c42
+    _c102 = (729/16384)*_c76
+    _c103 = _c102*_c42
+    _c104 = _c36*tau
+    _c105 = _c14*lam
+    _c106 = (729/8192)*_c105
+    _c107 = _c104*_c106
+    _c108 = _c24*tau
+    _c109 = (27/8192)*_c15
+    _c110 = _c108*_c109
+    _c111 = (729/8192)*_c76
+    _c112 = _c108*_c111
+    _c113 = _c42*tau
+    _c114 = _c106*_c113
+    _c115 = (81/16384)*_c15
+    _c116 = _c115*_c53
+    _c117 = (2187/16384)*_c76
+    _c118 = _c117*_c53
+    _c119 = (2187/16384)*_c105
+    _c120 = _c119*_c63
+    _c121 = _c119*_c67
+    _c122 = (81/8192)*_c72
+    _c123 = _c122*_c64
+    _c124 = _c63*tau
+    _c125 = (81/8192)*_c15
+    _c126 = _c124*_c125
+    _c127 = (2187/8192)*_c76
+    _c128 = _c124*_c127
+    _c129 = _c122*_c66
+    _c130 = r**3
+    _c131 = _c0*r
+    _c132 = _c2**(-1.0)
+    _c133 = (729/4096)*lam
+    _c134 = (729/16384)*sigma
+    _c135 = _c18*_c81
+    _c136 = (6561/524288)*_c4
+    _c137 = beta*r
+    _c138 = (3/8)*_c36
+    _c139 = (3/8)*_c51
+    _c140 = _c11*tau
+    _c141 = (9/8)*_c137
+    _c142 = (19683/32768)*_c26
+    _c143 = _c33*feedback_sign
+    _c144 = (243/32768)*_c143
+    _c145 = (6561/32768)*_c27
+    _c146 = (6561/32768)*_c143
+    _c147 = (9/8)*_c140
+    _c148 = (729/16384)*_c105
+    _c149 = (27/8192)*_c72
+    _c150 = (81/16384)*_c72
+    _c151 = (2187/8192)*_c105
+    _c152 = r**(-1.0)
+    _c153 = _c15*_c152
+    _c154 = _c152*_c72
+    _c155 = _c105*_c152
+    _c156 = _c152*_c76
+    _c157 = _c135*_c152
+    _c158 = (27/16384)*_c154
+    _c159 = (27/16384)*_c153
+    _c160 = (729/16384)*_c155
+    _c161 = (729/16384)*_c156
+    _c162 = (27/8192)*_c153
+    _c163 = (27/8192)*_c154
+    _c164 = (729/8192)*_c156
+    _c165 = (729/8192)*_c155
+    _c166 = (81/16384)*_c154
+    _c167 = (81/16384)*_c153
+    _c168 = (2187/16384)*_c155
+    _c169 = (2187/16384)*_c156
+    _c170 = (81/8192)*_c153
+    _c171 = (81/8192)*_c154
+    _c172 = (2187/8192)*_c156
+    _c173 = (2187/8192)*_c155
+    _w0 = (
+        (59049/262144)*F0**4*beta*lam
+        + (729/512)*_c0*_c29*_c6*b1*feedback_sign*lam
+        + (81/512)*_c0*_c29*_c6*b2*beta*feedback_sign
+        + (729/512)*_c0*_c32*_c8*b1*feedback_sign*lam*tau
+        + (27/512)*_c0*_c7*b1*beta*feedback_sign*tau
+        + (243/512)*_c0*_c7*b2*feedback_sign*lam*tau
+        + (27/512)*_c0*_c9*b2*beta*feedback_sign*tau
+        - 6075/4096*_c1*_c10
+        - 27/512*_c1*_c24
+        - 243/1024*_c1*_c26
+        - 81/1024*_c1*_c27
+        - 135/512*_c1*sigma
+        - 27/256*_c1
+        - 9/8*_c10*_c36
+        - 27/16*_c10*_c68
+        + (203391/131072)*_c13*_c18*_c22*r
+        - 4131/32768*_c16
+        + (27/8)*_c2*_c29*_c6*b1*feedback_sign*lam
+        + (81/16)*_c2*_c29*_c6*b2*beta*feedback_sign
+        + (27/16)*_c2*_c32*_c8*b1*feedback_sign*lam*tau
+        + (27/16)*_c2*_c32*_c8*b2*feedback_sign*lam
+        + (9/16)*_c2*_c7*b1*beta*feedback_sign*tau
+        + (9/16)*_c2*_c7*b2*feedback_sign*lam*tau
+        + (9/8)*_c2*_c9*b1*beta*feedback_sign
+        + (9/16)*_c2*_c9*b2*beta*feedback_sign*tau
+        + (9/16)*_c2*alpha*lam
+        - 8181/131072*_c21
+        - _c24*_c39
+        - 1/4*_c24*alpha
+        - _c28*_c31
+        - _c28*_c34
+        + (15/4)*_c29*_c44*_c45*_c71*tau
+        - _c29*_c50*_c69*_c71
+        + (3/4)*_c29*_c6*alpha*b2*feedback_sign
+        - 27/8*_c3*_c63
+        - 9/8*_c3
+        + (15/4)*_c32*_c45*_c49*_c70*tau
+        - _c32*_c46*_c69*_c70
+        - 10*_c35*_c41*_c45*tau
+        - _c36*_c38
+        - 729/512*_c37*_c68
+        - _c38*_c52
+        - _c39*_c64
+        - _c39*_c66
+        - 15/32*_c4*r**4
+        - _c40*_c42
+        - _c40*_c52
+        + (1/4)*_c43*_c45*_c49*tau
+        - _c43*_c46*_c47
+        + (1/4)*_c44*_c45*_c48*tau
+        + (5/2)*_c44*_c45*_c7*_c9
+        + (5/2)*_c45*_c49*_c7*_c9
+        + 3*_c45*_c58*_c6*b1*b2*tau
+        + 3*_c45*_c60*_c8*b1*b2*tau
+        - _c47*_c48*_c50
+        - _c53*_c54
+        - _c54*_c55
+        - _c57*_c59
+        - _c57*_c61
+        - _c59*_c62
+        - _c61*_c62
+        - _c64*_c65
+        - _c65*_c66
+        + (1/4)*_c7*alpha*b1*feedback_sign*tau
+        + (1/2)*_c7*b1*feedback_sign
+        + (1/4)*_c9*alpha*b2*feedback_sign*tau
+        + (1/2)*_c9*b2*feedback_sign
+        - 1/2*alpha
+    )
+    _w1 = (
+        -_c101
+        - _c103
+        - _c107
+        - _c110
+        - _c112
+        - _c114
+        - _c116
+        - _c118
+        + (8181/262144)*_c12*_c13*_c17*_c2
+        + (2187/8192)*_c12*_c13*_c29*_c6*b1*feedback_sign*lam*tau
+        + (81/8192)*_c12*_c13*_c29*_c6*b2*beta*feedback_sign*tau
+        + (81/16384)*_c12*_c13*_c32*_c8*b2*beta*feedback_sign
+        + (2187/8192)*_c12*_c13*_c32*_c8*b2*feedback_sign*lam*tau
+        + (6561/32768)*_c12*_c13*_c6*b2*feedback_sign*lam
+        + (27/16384)*_c12*_c13*_c7*b1*beta*feedback_sign
+        + (729/16384)*_c12*_c13*_c7*b2*feedback_sign*lam
+        + (19683/32768)*_c12*_c13*_c8*b1*feedback_sign*lam
+        + (243/32768)*_c12*_c13*_c8*b2*beta*feedback_sign
+        + (27/8192)*_c12*_c13*_c9*b1*beta*feedback_sign*tau
+        + (729/16384)*_c12*_c13*_c9*b1*feedback_sign*lam
+        + (729/16384)*_c12*_c13*lam*sigma
+        + (729/4096)*_c12*_c13*lam
+        - _c120
+        - _c121
+        - _c123
+        - _c126
+        - _c128
+        - _c129
+        + (81/16384)*_c13*_c18*_c29*_c6*b2*beta*feedback_sign
+        + (2187/8192)*_c13*_c18*_c29*_c6*b2*feedback_sign*lam*tau
+        + (81/16384)*_c13*_c18*_c32*_c8*b1*beta*feedback_sign
+        + (2187/16384)*_c13*_c18*_c32*_c8*b2*feedback_sign*lam
+        + (27/8192)*_c13*_c18*_c7*b1*beta*feedback_sign*tau
+        + (729/16384)*_c13*_c18*_c7*b1*feedback_sign*lam
+        + (6561/32768)*_c13*_c18*_c8*b2*feedback_sign*lam
+        + (729/8192)*_c13*_c18*_c9*b1*feedback_sign*lam*tau
+        + (27/8192)*_c13*_c18*_c9*b2*beta*feedback_sign*tau
+        + (6561/524288)*_c18*_c81*beta*lam
+        - 203391/262144*_c2*_c87
+        - 4131/65536*_c3*_c76
+        - _c73
+        - _c75
+        - _c78
+        - _c80
+        - _c84
+        - _c86
+        - _c90
+        - _c92
+        - _c94
+        - _c96
+        - _c98
+        - _c99
+    )
+    _w2 = (
+        -_c100*_c132*_c36
+        + _c101*_c132
+        - _c102*_c132*_c36
+        + _c103*_c132
+        - _c104*_c132*_c149
+        - _c105*_c132*_c134
+        - _c105*_c132*_c142
+        - _c105*_c132*_c145
+        + _c107*_c132
+        - 3/8*_c108*_c137
+        - _c109*_c132*_c52
+        + (3/8)*_c11*_c113
+        - _c11*_c139
+        + (9/8)*_c11*_c63
+        - 3/4*_c11
+        + _c110*_c132
+        - _c111*_c132*_c52
+        + _c112*_c132
+        - _c113*_c132*_c149
+        + _c114*_c132
+        - _c115*_c132*_c55
+        + _c116*_c132
+        - _c117*_c132*_c55
+        + _c118*_c132
+        + _c120*_c132
+        + _c121*_c132
+        + _c123*_c132
+        - _c124*_c141
+        - _c125*_c132*_c68
+        + _c126*_c132
+        - _c127*_c132*_c68
+        + _c128*_c132
+        + _c129*_c132
+        - 9/64*_c130*_c17
+        + (15/64)*_c130*_c22
+        + (9477/40960)*_c131*_c17
+        + (245673/40960)*_c131*_c22
+        - _c132*_c133*_c14
+        - _c132*_c135*_c136
+        - _c132*_c144*_c15
+        - _c132*_c146*_c76
+        - _c132*_c148*_c24
+        - _c132*_c148*_c51
+        - _c132*_c150*_c63
+        - _c132*_c150*_c67
+        - _c132*_c151*_c64
+        - _c132*_c151*_c66
+        + _c132*_c73
+        + _c132*_c75
+        + _c132*_c78
+        + _c132*_c80
+        + _c132*_c84
+        + _c132*_c86
+        + _c132*_c90
+        + _c132*_c92
+        + _c132*_c94
+        + _c132*_c96
+        + _c132*_c98
+        + _c132*_c99
+        + _c137*_c138
+        + _c137*_c139*tau
+        + _c138*_c140
+        + (7695/262144)*_c14*_c17
+        - _c141*_c53
+        + _c141*_c68
+        - _c147*_c53
+        - _c147*_c55
+        - 21789/65536*_c19*_c4
+        - 540189/262144*_c87
+    )
+    _w3 = (
+        -_c104*_c162
+        - _c104*_c164
+        - _c108*_c163
+        + _c108*_c165
+        - _c113*_c162
+        - _c113*_c164
+        - _c124*_c171
+        + _c124*_c173
+        + _c133*_c152*_c19
+        + _c134*_c156
+        - _c136*_c152*_c82
+        + _c142*_c156
+        + _c144*_c154
+        + _c145*_c156
+        - _c146*_c155
+        + _c153*_c79
+        + _c153*_c91
+        + _c153*_c95
+        + (27/4096)*_c153
+        - _c154*_c74
+        - _c154*_c89
+        + _c155*_c77
+        + _c155*_c93
+        - _c157*_c83
+        - _c157*_c85
+        + _c158*_c36
+        - _c158*_c42
+        + _c159*_c24
+        + _c159*_c51
+        + (21789/65536)*_c16
+        - _c160*_c36
+        + _c160*_c42
+        + _c161*_c24
+        + _c161*_c51
+        + _c163*_c52
+        - _c165*_c52
+        - _c166*_c53
+        + _c166*_c55
+        - _c167*_c63
+        - _c167*_c67
+        + _c168*_c53
+        - _c168*_c55
+        - _c169*_c63
+        - _c169*_c67
+        + _c170*_c64
+        + _c170*_c66
+        + _c171*_c68
+        + _c172*_c64
+        + _c172*_c66
+        - _c173*_c68
+        - 540189/262144*_c20*_c22
+        + (7695/262144)*_c21
+    )
+    return (
+        _w0,
+        _w1,
+        _w2,
+        _w3,
+    )
+
+
+def superharmonic2_rates(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """(Re, Im) of 2 exp(-j Phi) dA/dt from D1A alone and from D1A + D2A (r' and r Phi' of first and of second order).
+
+    Evaluates second-order multiple scales with reconstitution, superharmonic resonance 3 Omega = 1 + sigma, Omega at
+    1/3 in the particular solution, delay exact (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1,
+    F0: eps^0).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr/dt first, r dPhi/dt first, dr/dt, r dPhi/dt
+    """
+    _c0 = (1/2)*r
+    _c1 = r**3
+    _c2 = (3/8)*_c1
+    _c3 = F0**2
+    _c4 = _c3*r
+    _c5 = _c4*beta
+    _c6 = F0**3
+    _c7 = numpy.sin(theta)
+    _c8 = _c6*_c7
+    _c9 = (27/4096)*beta
+    _c10 = numpy.cos(theta)
+    _c11 = _c10*_c6
+    _c12 = (729/4096)*lam
+    _c13 = (1/3)*tau
+    _c14 = numpy.sin(_c13)
+    _c15 = _c14**3
+    _c16 = numpy.cos(_c13)
+    _c17 = _c16**3
+    _c18 = _c14*r
+    _c19 = (3/2)*_c18
+    _c20 = _c16**2
+    _c21 = b1*feedback_sign
+    _c22 = _c20*_c21
+    _c23 = b2*feedback_sign
+    _c24 = _c14**2
+    _c25 = _c16*r
+    _c26 = (3/2)*_c25
+    _c27 = _c24*_c26
+    _c28 = (
+        _c0*alpha
+        + _c11*_c12
+        - 1/2*_c15*b1*feedback_sign*r
+        - 1/2*_c17*b2*feedback_sign*r
+        + _c19*_c22
+        + _c2*beta
+        + _c23*_c27
+        + (27/256)*_c5
+        + _c8*_c9
+    )
+    _c29 = _c2*lam
+    _c30 = _c4*lam
+    _c31 = _c0*feedback_sign
+    _c32 = _c17*b1
+    _c33 = _c20*_c23
+    _c34 = _c11*_c9 - _c12*_c8 + _c15*_c31*b2 - _c19*_c33 + _c21*_c27 + _c29 + (243/256)*_c30 - _c31*_c32
+    _c35 = F0**5
+    _c36 = lam**2
+    _c37 = beta**2
+    _c38 = r**5
+    _c39 = beta*lam
+    _c40 = r**2
+    _c41 = F0**4
+    _c42 = _c8*sigma
+    _c43 = (351/16384)*beta
+    _c44 = _c11*sigma
+    _c45 = (729/16384)*lam
+    _c46 = _c1*_c3
+    _c47 = (5103/32768)*alpha*lam
+    _c48 = _c11*_c40
+    _c49 = b1**2
+    _c50 = feedback_sign**2
+    _c51 = b2**2
+    _c52 = _c16**6
+    _c53 = _c14**6
+    _c54 = _c15*_c23
+    _c55 = (1/4)*r
+    _c56 = _c55*alpha
+    _c57 = _c54*_c56
+    _c58 = _c49*_c50
+    _c59 = _c55*tau
+    _c60 = _c50*_c51
+    _c61 = (3/4)*_c50
+    _c62 = _c49*_c61
+    _c63 = _c16**5
+    _c64 = _c18*_c63
+    _c65 = _c14**5
+    _c66 = _c25*_c65
+    _c67 = _c51*_c61
+    _c68 = _c15*b1
+    _c69 = _c68*feedback_sign
+    _c70 = _c17*_c23
+    _c71 = (3/16)*_c1
+    _c72 = _c71*lam
+    _c73 = _c70*_c72
+    _c74 = _c1*beta
+    _c75 = (9/16)*_c74
+    _c76 = _c40*_c8
+    _c77 = _c14**4
+    _c78 = _c16**4
+    _c79 = _c32*feedback_sign
+    _c80 = _c72*_c79
+    _c81 = _c16*_c21
+    _c82 = _c24*_c81
+    _c83 = _c24*_c78
+    _c84 = _c58*r
+    _c85 = (15/4)*tau
+    _c86 = _c20*_c77
+    _c87 = _c60*r
+    _c88 = (27/512)*_c5
+    _c89 = _c54*_c88
+    _c90 = _c8*beta
+    _c91 = (27/16384)*_c90
+    _c92 = _c11*beta
+    _c93 = (27/16384)*_c92
+    _c94 = _c14*_c23
+    _c95 = (243/512)*_c30
+    _c96 = _c69*_c95
+    _c97 = _c5*_c81
+    _c98 = _c16*_c23
+    _c99 = (243/32768)*_c92
+    _c100 = (243/32768)*_c90
+    _c101 = _c11*_c45
+    _c102 = _c45*_c8
+    _c103 = (729/32768)*_c81
+    _c104 = _c11*lam
+    _c105 = (6561/32768)*_c104
+    _c106 = (19683/32768)*_c81
+    _c107 = _c14*lam
+    _c108 = _c107*_c8
+    _c109 = (19683/32768)*_c21
+    _c110 = _c50*b2*tau
+    _c111 = (3/4)*alpha
+    _c112 = _c111*_c18
+    _c113 = _c22*tau
+    _c114 = _c111*_c24*_c25
+    _c115 = _c114*_c23
+    _c116 = _c14*_c22
+    _c117 = _c116*_c75
+    _c118 = _c24*_c98
+    _c119 = _c75*tau
+    _c120 = _c1*_c107
+    _c121 = (9/16)*tau
+    _c122 = _c79*tau
+    _c123 = (27/8192)*_c92
+    _c124 = (81/16384)*_c92
+    _c125 = _c54*tau
+    _c126 = _c8*lam
+    _c127 = (729/8192)*_c126
+    _c128 = (2187/16384)*_c108
+    _c129 = (81/512)*_c5
+    _c130 = _c116*tau
+    _c131 = _c118*_c129
+    _c132 = (81/8192)*_c90
+    _c133 = _c14*_c33
+    _c134 = _c133*tau
+    _c135 = (81/8192)*_c92
+    _c136 = _c132*tau
+    _c137 = (729/512)*_c30
+    _c138 = (2187/8192)*tau
+    _c139 = _c104*_c138
+    _c140 = _c126*_c82
+    _c141 = (1/8)*r
+    _c142 = _c41*r
+    _c143 = _c35*_c7
+    _c144 = _c141*_c50
+    _c145 = _c144*_c52
+    _c146 = _c144*_c53
+    _c147 = (15/8)*_c84
+    _c148 = (15/8)*_c87
+    _c149 = _c71*beta
+    _c150 = _c110*b1
+    _c151 = _c0*_c150
+    _c152 = 5*_c15*_c17*tau
+    _c153 = (9/16)*_c1
+    _c154 = _c58*tau
+    _c155 = _c19*_c63
+    _c156 = _c26*_c65
+    _c157 = _c149*tau
+    _c158 = _c69*tau
+    _c159 = _c60*tau
+    _c160 = (2187/16384)*_c104
+    _c161 = (729/8192)*_c104
+    _c162 = _c70*tau
+    _c163 = (81/16384)*_c90
+    _c164 = (27/8192)*_c90
+    _c165 = (15/2)*_c150*r
+    _c166 = _c24*_c98*lam
+    _w0 = (
+        (9/8)*_c1*_c14*_c20*b1*feedback_sign*lam
+        + (27/16)*_c1*_c14*_c20*b2*beta*feedback_sign
+        + (3/16)*_c1*_c15*b1*beta*feedback_sign*tau
+        + (3/16)*_c1*_c15*b2*feedback_sign*lam*tau
+        + (9/16)*_c1*_c16*_c24*b1*feedback_sign*lam*tau
+        + (9/16)*_c1*_c16*_c24*b2*feedback_sign*lam
+        + (3/8)*_c1*_c17*b1*beta*feedback_sign
+        + (3/16)*_c1*_c17*b2*beta*feedback_sign*tau
+        + (3/16)*_c1*alpha*lam
+        + (81/16384)*_c10*_c14*_c20*_c6*b1*beta*feedback_sign
+        + (2187/16384)*_c10*_c14*_c20*_c6*b2*feedback_sign*lam
+        + (729/32768)*_c10*_c14*_c6*b1*beta*feedback_sign
+        + (729/8192)*_c10*_c15*_c6*b1*feedback_sign*lam*tau
+        + (27/8192)*_c10*_c15*_c6*b2*beta*feedback_sign*tau
+        + (81/8192)*_c10*_c16*_c24*_c6*b1*beta*feedback_sign*tau
+        + (2187/16384)*_c10*_c16*_c24*_c6*b1*feedback_sign*lam
+        + (27/16384)*_c10*_c17*_c6*b2*beta*feedback_sign
+        + (729/8192)*_c10*_c17*_c6*b2*feedback_sign*lam*tau
+        + (5491557/8388608)*_c10*_c35*_c36
+        + (3645/8388608)*_c10*_c35*_c37
+        + (203391/262144)*_c10*_c36*_c40*_c6
+        + (189/32768)*_c10*_c6*alpha*beta
+        - _c100*_c94
+        - _c101*_c54
+        - _c101*_c79
+        - _c102*_c70
+        - _c103*_c90
+        - _c104*_c106
+        - _c105*_c94
+        - _c108*_c109
+        - 10*_c110*_c17*_c68*r
+        - _c112*_c113
+        - _c115*tau
+        - _c116*_c139
+        - _c117*tau
+        - _c118*_c119
+        - _c118*_c124
+        - _c118*_c136
+        - _c118*_c139
+        - _c120*_c121*_c33
+        - _c122*_c123
+        - _c122*_c95
+        - _c125*_c127
+        - _c128*_c22
+        - _c129*_c130
+        - _c130*_c132
+        - _c131*tau
+        - _c134*_c135
+        - _c134*_c137
+        - _c138*_c140
+        + (729/512)*_c14*_c20*_c3*b1*feedback_sign*lam*r
+        + (81/512)*_c14*_c20*_c3*b2*beta*feedback_sign*r
+        + (81/16384)*_c14*_c20*_c6*_c7*b2*beta*feedback_sign
+        + (2187/8192)*_c14*_c20*_c6*_c7*b2*feedback_sign*lam*tau
+        + (3/4)*_c14*_c20*alpha*b2*feedback_sign*r
+        + 3*_c14*_c50*_c63*b1*b2*r*tau
+        + (5/2)*_c15*_c17*_c49*_c50*r
+        + (5/2)*_c15*_c17*_c50*_c51*r
+        + (27/512)*_c15*_c3*b1*beta*feedback_sign*r*tau
+        + (243/512)*_c15*_c3*b2*feedback_sign*lam*r*tau
+        + (27/8192)*_c15*_c6*_c7*b1*beta*feedback_sign*tau
+        + (729/16384)*_c15*_c6*_c7*b1*feedback_sign*lam
+        + (1/4)*_c15*alpha*b1*feedback_sign*r*tau
+        + (729/512)*_c16*_c24*_c3*b1*feedback_sign*lam*r*tau
+        + (81/16384)*_c16*_c24*_c6*_c7*b1*beta*feedback_sign
+        + (2187/16384)*_c16*_c24*_c6*_c7*b2*feedback_sign*lam
+        + 3*_c16*_c50*_c65*b1*b2*r*tau
+        + (6561/32768)*_c16*_c6*_c7*b2*feedback_sign*lam
+        + (27/512)*_c17*_c3*b2*beta*feedback_sign*r*tau
+        + (729/8192)*_c17*_c6*_c7*b1*feedback_sign*lam*tau
+        + (27/8192)*_c17*_c6*_c7*b2*beta*feedback_sign*tau
+        + (1/4)*_c17*alpha*b2*feedback_sign*r*tau
+        + (15/4)*_c20*_c49*_c50*_c77*r*tau
+        + (15/4)*_c24*_c50*_c51*_c78*r*tau
+        - _c28
+        - _c29*_c69
+        + (6561/524288)*_c35*_c7*beta*lam
+        - 8181/262144*_c37*_c48
+        - 3/32*_c38*_c39
+        - 2025/4096*_c39*_c46
+        - 4131/65536*_c39*_c76
+        + (59049/262144)*_c41*beta*lam*r
+        - _c42*_c43
+        - _c44*_c45
+        - _c47*_c8
+        + (1/4)*_c49*_c50*_c52*r*tau
+        - 81/1024*_c5*_c94
+        - 135/512*_c5*sigma
+        + (1/4)*_c50*_c51*_c53*r*tau
+        - _c52*_c59*_c60
+        - _c53*_c58*_c59
+        - _c54*_c75
+        - _c54*_c91
+        - _c57
+        - _c62*_c64
+        - _c62*_c66
+        - _c64*_c67
+        - _c66*_c67
+        - _c69*_c93
+        - _c73
+        - 9/8*_c74*_c82
+        - _c79*_c91
+        - _c80*tau
+        - _c83*_c84*_c85
+        - _c85*_c86*_c87
+        - _c89
+        - _c96
+        - 243/1024*_c97
+        - _c98*_c99
+    )
+    _w1 = (
+        -6561/524288*_c10*_c35*_c39
+        - _c100*_c98
+        - _c101*_c69
+        + _c101*_c70
+        - _c102*_c54
+        - _c102*_c79
+        + _c103*_c92
+        + _c104*_c109*_c14
+        - _c105*_c98
+        - _c106*_c126
+        - 2187/8192*_c108*_c113
+        - 6561/32768*_c108*_c23
+        + _c11*_c47
+        - _c112*_c33*tau
+        + (81/8192)*_c113*_c14*_c92
+        + _c114*_c21*tau
+        - _c115
+        + _c116*_c137*tau
+        + _c116*_c160
+        + _c116*_c163
+        + _c117
+        + _c118*_c135*tau
+        + _c118*_c137*tau
+        - _c118*_c160
+        - _c118*_c163
+        - _c119*_c133
+        + _c119*_c82
+        + _c120*_c121*_c22
+        - _c122*_c161
+        - _c122*_c164
+        - _c122*_c56
+        - _c122*_c88
+        - _c123*_c158
+        - _c123*_c162
+        - _c124*_c133
+        - _c124*_c82
+        + _c125*_c161
+        + _c125*_c164
+        + _c127*_c158
+        + _c127*_c162
+        + _c128*_c33
+        - _c129*_c133*tau
+        - _c131
+        - _c132*_c134
+        - _c133*_c139
+        + _c136*_c82
+        - _c137*_c82
+        - _c138*_c166*_c8
+        + _c139*_c82
+        + (729/32768)*_c14*_c21*_c90
+        + (2187/16384)*_c140
+        - _c141*alpha**2
+        - 5727753/2097152*_c142*_c36
+        - 18225/2097152*_c142*_c37
+        + (5491557/8388608)*_c143*_c36
+        + (3645/8388608)*_c143*_c37
+        - _c145*_c49
+        - _c145*_c51
+        + _c146*_c49
+        + _c146*_c51
+        + _c147*_c83
+        - _c147*_c86
+        + _c148*_c83
+        - _c148*_c86
+        - _c149*_c69
+        + _c151*_c52
+        - _c151*_c53
+        + _c152*_c84
+        - _c152*_c87
+        + _c153*_c166*tau
+        - _c153*_c82*lam
+        - _c154*_c155
+        - _c154*_c156
+        + _c155*_c159
+        + _c156*_c159
+        + _c157*_c54
+        - _c157*_c79
+        - _c158*_c72
+        - _c162*_c95
+        - _c165*_c83
+        + _c165*_c86
+        + (81/512)*_c24*_c97*tau
+        + (2187/1024)*_c30*_c81
+        + (729/1024)*_c30*_c94
+        + _c34
+        - 15/256*_c36*_c38
+        - 245673/81920*_c36*_c46
+        + (540189/262144)*_c36*_c76
+        + (9/256)*_c37*_c38
+        - 9477/81920*_c37*_c46
+        - 7695/262144*_c37*_c76
+        + (21789/65536)*_c39*_c48
+        - _c42*_c45
+        + _c43*_c44
+        + _c54*_c93
+        + _c56*_c70
+        + _c57*tau
+        - _c69*_c91
+        + _c70*_c88
+        + _c70*_c91
+        - _c73*tau
+        + _c79*_c93
+        + _c79*_c95
+        + _c80
+        - _c88*alpha
+        + _c89*tau
+        + (189/32768)*_c90*alpha
+        + _c94*_c99
+        + _c95*sigma
+        - _c96*tau
+    )
+    return (
+        -_c28,
+        _c34,
+        _w0,
+        _w1,
+    )
+
+
+def subharmonic2_slow_flow(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """Second-order polar slow flow (r', theta') of the subharmonic resonance, theta = sigma t - 3 Phi.
+
+    Evaluates second-order multiple scales with reconstitution, subharmonic resonance 1 Omega = 3 + sigma, Omega at 3/1
+    in the particular solution, delay exact (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1, F0:
+    eps^0).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr/dt, dtheta/dt
+    """
+    _c0 = (1/2)*r
+    _c1 = r**3
+    _c2 = _c1*beta
+    _c3 = (3/8)*_c2
+    _c4 = F0**2
+    _c5 = _c4*beta
+    _c6 = (27/256)*r
+    _c7 = _c1*lam
+    _c8 = (3/16)*_c7
+    _c9 = beta*lam
+    _c10 = _c0*feedback_sign
+    _c11 = numpy.sin(tau)
+    _c12 = _c11*b1
+    _c13 = numpy.cos(tau)
+    _c14 = _c13*b2
+    _c15 = r*sigma
+    _c16 = F0**4
+    _c17 = _c9*r
+    _c18 = _c11*b2
+    _c19 = _c18*feedback_sign
+    _c20 = (1/4)*r
+    _c21 = _c20*alpha
+    _c22 = r**2
+    _c23 = _c22*beta
+    _c24 = numpy.sin(theta)
+    _c25 = F0*_c24
+    _c26 = (9/64)*_c25
+    _c27 = _c22*lam
+    _c28 = numpy.cos(theta)
+    _c29 = F0*_c28
+    _c30 = _c27*_c29
+    _c31 = _c12*feedback_sign
+    _c32 = _c31*tau
+    _c33 = _c14*feedback_sign
+    _c34 = _c33*tau
+    _c35 = _c4*lam
+    _c36 = _c22*_c28
+    _c37 = F0*_c36*beta
+    _c38 = _c25*alpha
+    _c39 = (3/512)*_c27
+    _c40 = _c23*_c25
+    _c41 = _c13*b1
+    _c42 = _c41*feedback_sign
+    _c43 = (9/16)*_c19
+    _c44 = (3/512)*r
+    _c45 = _c35*_c44
+    _c46 = _c5*r
+    _c47 = (27/512)*_c46
+    _c48 = (3/16)*_c2
+    _c49 = _c8*tau
+    _c50 = F0**3
+    _c51 = _c35*_c42
+    _c52 = _c19*tau
+    _c53 = feedback_sign**2
+    _c54 = _c53*tau
+    _c55 = beta**2
+    _c56 = _c50*_c55
+    _c57 = lam**2
+    _c58 = _c50*_c57
+    _c59 = b1**2
+    _c60 = _c20*_c59
+    _c61 = _c11*_c13
+    _c62 = _c53*_c61
+    _c63 = b2**2
+    _c64 = _c20*_c63
+    _c65 = _c13**3
+    _c66 = _c65*b1
+    _c67 = _c66*feedback_sign
+    _c68 = _c11**3
+    _c69 = _c68*b2
+    _c70 = _c69*feedback_sign
+    _c71 = (81/1024)*_c46
+    _c72 = _c25*_c27
+    _c73 = _c31*_c72
+    _c74 = _c33*_c37
+    _c75 = _c33*_c72
+    _c76 = _c11**2
+    _c77 = _c54*_c76
+    _c78 = _c13**2
+    _c79 = _c54*_c78
+    _c80 = (9/128)*_c40
+    _c81 = (9/128)*_c37
+    _c82 = _c42*tau
+    _c83 = (3/128)*_c30
+    _c84 = _c27*tau
+    _c85 = (3/128)*_c25*_c84
+    _c86 = (9/512)*feedback_sign
+    _c87 = _c68*b1
+    _c88 = (9/512)*_c67
+    _c89 = _c25*feedback_sign
+    _c90 = _c87*_c89
+    _c91 = (27/512)*_c70
+    _c92 = (27/512)*_c37
+    _c93 = _c65*b2
+    _c94 = _c93*feedback_sign
+    _c95 = (9/512)*_c30
+    _c96 = _c42*_c76
+    _c97 = _c19*_c78
+    _c98 = _c31*_c78
+    _c99 = (27/512)*_c96
+    _c100 = (81/512)*_c97
+    _c101 = (81/512)*_c76
+    _c102 = (3/2)*feedback_sign
+    _c103 = (81/512)*_c5
+    _c104 = beta*r
+    _c105 = _c104*_c29
+    _c106 = lam*r
+    _c107 = (3/4)*alpha
+    _c108 = r**4
+    _c109 = _c106*_c29
+    _c110 = (9/512)*_c109
+    _c111 = _c25*lam
+    _c112 = _c107*tau
+    _c113 = _c29*lam
+    _c114 = (9/16)*_c31
+    _c115 = (9/16)*_c42
+    _c116 = _c22*_c4
+    _c117 = _c1*_c25
+    _c118 = _c24*r
+    _c119 = _c103*tau
+    _c120 = (9/512)*_c35
+    _c121 = _c23*tau
+    _c122 = _c104*_c25
+    _c123 = _c122*_c31
+    _c124 = _c106*_c25
+    _c125 = _c122*_c33
+    _c126 = _c109*_c33
+    _c127 = (3/8)*_c53
+    _c128 = _c127*_c76
+    _c129 = _c127*_c78
+    _c130 = _c35*feedback_sign
+    _c131 = (3/2)*b1*b2
+    _c132 = (27/128)*_c105
+    _c133 = (27/128)*_c122
+    _c134 = (9/128)*_c124
+    _c135 = (9/128)*_c109
+    _c136 = (3/2)*_c54*_c61
+    _c137 = (81/512)*_c105
+    _c138 = (27/512)*_c109
+    _w0 = (
+        -_c0*alpha
+        - _c10*_c12
+        + _c10*_c14
+        + _c100*_c40
+        - _c101*_c74
+        + (45/512)*_c15*_c5
+        - 81/262144*_c16*_c17
+        + _c18*_c41*_c54*r
+        + _c19*_c21
+        + (9/256)*_c19*_c30
+        + (63/256)*_c19*_c40
+        + _c19*_c47
+        - _c19*_c49
+        + _c19*_c85
+        + (45/4096)*_c2*_c35
+        + _c2*_c43
+        - _c21*_c32
+        + _c21*_c34
+        - _c23*_c26
+        - 135/32768*_c24*_c27*_c50*beta
+        + _c3*_c42
+        - _c3
+        + (3/256)*_c30*_c42
+        + (3/512)*_c30*_c67
+        + (27/512)*_c30*_c97
+        + (15/256)*_c30*sigma
+        - 3/64*_c30
+        + (63/256)*_c31*_c37
+        + _c31*_c45
+        + (3/8)*_c31*_c7
+        - _c32*_c47
+        - _c32*_c48
+        - _c32*_c80
+        - _c32*_c83
+        - _c33*_c8
+        + _c34*_c47
+        + _c34*_c48
+        + _c34*_c80
+        + _c34*_c83
+        + (1863/65536)*_c36*_c56
+        - 27/65536*_c36*_c58
+        + _c37*_c86*_c87
+        + (63/512)*_c37*alpha
+        + _c38*_c39
+        - _c39*_c90
+        + (45/256)*_c40*_c42
+        + _c40*_c88
+        - _c40*_c91
+        - _c40*_c99
+        + (33/256)*_c40*sigma
+        - _c42*_c49
+        + _c42*_c85
+        - _c44*_c51*tau
+        - _c45*_c52
+        + (27/1024)*_c46*_c67
+        + (243/1024)*_c46*_c97
+        - _c5*_c6
+        - _c52*_c81
+        - _c60*_c62
+        - _c60*_c77
+        + _c60*_c79
+        - _c62*_c64
+        + _c64*_c77
+        - _c64*_c79
+        - _c70*_c71
+        - _c70*_c95
+        - _c71*_c96
+        - _c72*_c86*_c93
+        + (9/512)*_c73*_c78
+        - 9/256*_c73
+        - 45/256*_c74
+        + (27/512)*_c75*_c76
+        + (3/256)*_c75
+        + _c8*alpha
+        - _c81*_c82
+        - 3/32*_c9*r**5
+        + _c92*_c94
+        - _c92*_c98
+        - _c95*_c96
+    )
+    _w1 = (
+        -_c100*_c124
+        + _c101*_c126
+        + _c102*_c18
+        + _c102*_c41
+        - _c103*_c33
+        + _c103*alpha
+        - 189/512*_c104*_c38
+        - 81/512*_c104*_c89*_c93
+        - 27/512*_c104*_c90
+        + (189/256)*_c105*_c19
+        + (135/256)*_c105*_c42
+        + (27/512)*_c105*_c67
+        + (243/512)*_c105*_c97
+        - 27/64*_c105
+        + _c106*_c26
+        - _c107*_c33
+        - 27/256*_c108*_c55
+        + (45/256)*_c108*_c57
+        - _c110*_c87*feedback_sign
+        + _c110*alpha
+        - 45/256*_c111*_c15
+        - _c111*_c19*_c6
+        + _c112*_c19
+        + _c112*_c42
+        - 117/256*_c113*_c2
+        - _c113*_c31*_c6
+        - _c114*_c23
+        - _c114*_c84
+        + _c115*_c121
+        - _c115*_c27
+        - 1053/8192*_c116*_c55
+        - 63/8192*_c116*_c57
+        - 81/256*_c117*_c55
+        + (9/128)*_c117*_c57
+        - 5589/65536*_c118*_c56
+        + (81/65536)*_c118*_c58
+        + _c119*_c19
+        + _c119*_c42
+        - _c120*_c32
+        + _c120*_c34
+        + _c121*_c43
+        + (81/512)*_c123*_c78
+        - 189/256*_c123
+        - 9/256*_c124*_c42
+        - _c124*_c88
+        + _c124*_c91
+        + _c124*_c99
+        + (243/512)*_c125*_c76
+        + (135/256)*_c125
+        + (9/256)*_c126
+        - _c128*_c59
+        - _c128*_c63
+        + _c129*_c59
+        + _c129*_c63
+        + (9/1024)*_c130*_c66
+        - 27/1024*_c130*_c69
+        + _c131*_c77
+        - _c131*_c79
+        - _c132*_c32
+        + _c132*_c34
+        + _c133*_c52
+        + _c133*_c82
+        + _c134*_c32
+        - _c134*_c34
+        + _c135*_c52
+        + _c135*_c82
+        + _c136*_c59
+        - _c136*_c63
+        - _c137*_c70
+        - _c137*_c96
+        - _c138*_c94
+        + _c138*_c98
+        + (99/256)*_c15*_c29*beta
+        + (32805/2097152)*_c16*_c55
+        + (189/2097152)*_c16*_c57
+        - 405/32768*_c17*_c28*_c50
+        + (9/16)*_c27*_c34
+        - 9/8*_c27
+        + (81/1024)*_c35*_c97
+        + (27/512)*_c35*sigma
+        - 9/256*_c35
+        - 27/1024*_c51*_c76
+        - 9/512*_c51
+        + (3/8)*alpha**2
+        + sigma
+    )
+    return (
+        _w0,
+        _w1,
+    )
+
+
+def subharmonic2_jacobian(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """Jacobian of the second-order subharmonic slow flow in (r, theta), row by row.
+
+    Evaluates second-order multiple scales with reconstitution, subharmonic resonance 1 Omega = 3 + sigma, Omega at 3/1
+    in the particular solution, delay exact (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1, F0:
+    eps^0).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr'/dr, dr'/dtheta, dtheta'/dr, dtheta'/dtheta
+    """
+    _c0 = F0**2
+    _c1 = _c0*beta
+    _c2 = r**2
+    _c3 = _c2*beta
+    _c4 = (9/8)*_c3
+    _c5 = (1/2)*feedback_sign
+    _c6 = numpy.sin(tau)
+    _c7 = _c6*b1
+    _c8 = numpy.cos(tau)
+    _c9 = _c8*b2
+    _c10 = beta*lam
+    _c11 = _c2*lam
+    _c12 = (9/16)*_c11
+    _c13 = numpy.sin(theta)
+    _c14 = F0*beta
+    _c15 = _c13*_c14
+    _c16 = _c15*r
+    _c17 = lam*r
+    _c18 = numpy.cos(theta)
+    _c19 = F0*_c18
+    _c20 = _c17*_c19
+    _c21 = (1/4)*alpha
+    _c22 = b2*feedback_sign
+    _c23 = _c22*_c6
+    _c24 = _c14*_c18
+    _c25 = _c24*r
+    _c26 = F0*_c13
+    _c27 = _c26*alpha
+    _c28 = _c17*_c27
+    _c29 = _c21*tau
+    _c30 = _c7*feedback_sign
+    _c31 = _c9*feedback_sign
+    _c32 = _c30*lam
+    _c33 = (3/512)*_c0
+    _c34 = (27/512)*_c1
+    _c35 = F0**3
+    _c36 = _c13*_c35
+    _c37 = b1*feedback_sign
+    _c38 = _c37*_c8
+    _c39 = (9/8)*_c30
+    _c40 = _c23*_c3
+    _c41 = beta**2
+    _c42 = _c18*_c35
+    _c43 = _c42*r
+    _c44 = _c41*_c43
+    _c45 = lam**2
+    _c46 = _c30*tau
+    _c47 = _c33*lam*tau
+    _c48 = _c31*tau
+    _c49 = feedback_sign**2
+    _c50 = (9/16)*_c3
+    _c51 = _c12*tau
+    _c52 = _c25*_c30
+    _c53 = _c17*_c26
+    _c54 = _c30*_c53
+    _c55 = (3/128)*_c38
+    _c56 = _c25*_c31
+    _c57 = (9/128)*_c20
+    _c58 = _c31*_c53
+    _c59 = b1**2
+    _c60 = (1/4)*_c49
+    _c61 = _c6*_c60*_c8
+    _c62 = b2**2
+    _c63 = _c8**3
+    _c64 = _c37*_c63
+    _c65 = (81/1024)*_c1
+    _c66 = _c6**3
+    _c67 = _c22*_c66
+    _c68 = (9/64)*_c16
+    _c69 = _c38*tau
+    _c70 = (9/64)*_c25
+    _c71 = (3/64)*_c20
+    _c72 = _c17*tau
+    _c73 = _c26*_c72
+    _c74 = (3/64)*_c73
+    _c75 = _c23*tau
+    _c76 = _c6**2
+    _c77 = _c60*tau
+    _c78 = _c59*_c77
+    _c79 = _c8**2
+    _c80 = _c62*_c77
+    _c81 = _c37*_c66
+    _c82 = _c22*_c63
+    _c83 = (27/256)*_c25
+    _c84 = (9/256)*_c20
+    _c85 = (9/256)*_c53
+    _c86 = _c38*_c76
+    _c87 = _c23*_c79
+    _c88 = _c11*_c26
+    _c89 = (3/512)*_c11
+    _c90 = _c19*_c3
+    _c91 = _c3*lam
+    _c92 = _c36*_c41
+    _c93 = _c26*_c3
+    _c94 = _c30*_c93
+    _c95 = _c11*_c19
+    _c96 = _c30*_c95
+    _c97 = _c19*_c40
+    _c98 = _c31*_c93
+    _c99 = _c31*_c95
+    _c100 = (9/128)*_c19*_c3
+    _c101 = (3/128)*_c88
+    _c102 = (9/512)*_c64
+    _c103 = _c19*_c81
+    _c104 = (27/512)*_c82
+    _c105 = (9/512)*_c88
+    _c106 = (27/512)*_c79
+    _c107 = (81/512)*_c76
+    _c108 = (189/512)*alpha
+    _c109 = (45/256)*sigma
+    _c110 = F0*_c13*lam
+    _c111 = r**3
+    _c112 = _c111*_c41
+    _c113 = _c0*r
+    _c114 = (9/256)*_c38
+    _c115 = (27/256)*_c23
+    _c116 = (27/512)*_c81
+    _c117 = (81/512)*_c24
+    _c118 = (81/512)*_c82
+    _c119 = (81/512)*_c87
+    _c120 = (9/128)*_c73
+    _w0 = (
+        -81/262144*F0**4*_c10
+        + (135/4096)*_c1*_c11
+        + (27/1024)*_c1*_c64
+        + (243/1024)*_c1*_c87
+        + (45/512)*_c1*sigma
+        - 27/256*_c1
+        - 15/32*_c10*r**4
+        + _c11*_c39
+        - _c12*_c31
+        + _c12*alpha
+        + (63/128)*_c16*_c23
+        + (45/128)*_c16*_c38
+        + (9/256)*_c16*_c64
+        - 27/256*_c16*_c67
+        - 27/256*_c16*_c86
+        + (81/256)*_c16*_c87
+        + (33/128)*_c16*sigma
+        - 9/32*_c16
+        - 135/16384*_c17*_c36*beta
+        + _c20*_c55
+        + (3/256)*_c20*_c64
+        + (27/256)*_c20*_c87
+        + (15/128)*_c20*sigma
+        - 3/32*_c20
+        + _c21*_c23
+        + _c23*_c34
+        - _c23*_c47
+        - _c23*_c51
+        + _c23*_c57
+        + _c23*_c74
+        + (9/256)*_c25*_c81
+        + (63/256)*_c25*alpha
+        + (3/256)*_c28
+        - _c29*_c30
+        + _c29*_c31
+        - _c30*_c79*_c83
+        + _c32*_c33
+        - _c34*_c46
+        + _c34*_c48
+        + _c38*_c4
+        - _c38*_c47
+        - _c38*_c51
+        + _c38*_c74
+        - _c4
+        + (27/16)*_c40
+        - 27/32768*_c43*_c45
+        + (1863/32768)*_c44
+        - _c46*_c50
+        - _c46*_c68
+        - _c46*_c71
+        + _c48*_c50
+        + _c48*_c68
+        + _c48*_c71
+        + _c49*_c7*_c9*tau
+        - _c5*_c7
+        + _c5*_c9
+        + (63/128)*_c52
+        - 3/256*_c53*_c81
+        + (9/256)*_c54*_c79
+        - 9/128*_c54
+        - 81/256*_c56*_c76
+        - 45/128*_c56
+        + (27/256)*_c58*_c76
+        + (3/128)*_c58
+        - _c59*_c61
+        - _c61*_c62
+        - _c65*_c67
+        - _c65*_c86
+        - _c67*_c84
+        - _c69*_c70
+        - _c70*_c75
+        - _c76*_c78
+        + _c76*_c80
+        + _c78*_c79
+        - _c79*_c80
+        + _c82*_c83
+        - _c82*_c85
+        - _c84*_c86
+        - 1/2*alpha
+    )
+    _w1 = (
+        -9/64*F0*_c18*_c3
+        - _c100*_c46
+        + _c100*_c48
+        + _c101*_c46
+        - _c101*_c48
+        + _c102*_c90
+        - _c103*_c89
+        - _c104*_c93
+        + _c105*_c67
+        + _c105*_c86
+        + _c106*_c94
+        + _c107*_c98
+        + _c19*_c89*alpha
+        + (27/65536)*_c2*_c36*_c45
+        - 1863/65536*_c2*_c92
+        - 9/256*_c23*_c88
+        + (9/128)*_c26*_c40*tau
+        - 63/512*_c27*_c3
+        - 3/256*_c38*_c88
+        + (45/256)*_c38*_c90
+        - 135/32768*_c42*_c91
+        + _c55*_c95*tau
+        - 3/512*_c64*_c88
+        - 27/512*_c67*_c90
+        + (9/128)*_c69*_c93
+        + (3/128)*_c75*_c95
+        + (27/512)*_c76*_c99
+        + (9/512)*_c79*_c96
+        + (81/512)*_c79*_c97
+        - 9/512*_c81*_c93
+        - 9/512*_c82*_c95
+        - 27/512*_c86*_c90
+        - 27/512*_c87*_c88
+        - 15/256*_c88*sigma
+        + (3/64)*_c88
+        + (33/256)*_c90*sigma
+        - 63/256*_c94
+        - 9/256*_c96
+        + (63/256)*_c97
+        + (45/256)*_c98
+        + (3/256)*_c99
+    )
+    _w2 = (
+        (27/128)*F0*_c13*_c2*_c45
+        + (81/512)*F0*_c13*_c6*_c79*b1*beta*feedback_sign
+        + (9/128)*F0*_c13*_c6*b1*feedback_sign*lam*tau
+        + (27/128)*F0*_c13*_c6*b2*beta*feedback_sign*tau
+        + (27/512)*F0*_c13*_c66*b2*feedback_sign*lam
+        + (27/512)*F0*_c13*_c76*_c8*b1*feedback_sign*lam
+        + (243/512)*F0*_c13*_c76*_c8*b2*beta*feedback_sign
+        + (27/128)*F0*_c13*_c8*b1*beta*feedback_sign*tau
+        + (135/256)*F0*_c13*_c8*b2*beta*feedback_sign
+        + (9/64)*F0*_c13*lam
+        + (27/512)*F0*_c18*_c6*_c79*b1*feedback_sign*lam
+        + (243/512)*F0*_c18*_c6*_c79*b2*beta*feedback_sign
+        + (189/256)*F0*_c18*_c6*b2*beta*feedback_sign
+        + (9/128)*F0*_c18*_c6*b2*feedback_sign*lam*tau
+        + (27/512)*F0*_c18*_c63*b1*beta*feedback_sign
+        + (81/512)*F0*_c18*_c76*_c8*b2*feedback_sign*lam
+        + (135/256)*F0*_c18*_c8*b1*beta*feedback_sign
+        + (9/128)*F0*_c18*_c8*b1*feedback_sign*lam*tau
+        + (27/128)*F0*_c18*_c8*b2*beta*feedback_sign*tau
+        + (9/256)*F0*_c18*_c8*b2*feedback_sign*lam
+        + (9/512)*F0*_c18*alpha*lam
+        + (99/256)*F0*_c18*beta*sigma
+        - 405/32768*_c10*_c42
+        - _c102*_c110
+        - 9/512*_c103*lam
+        - _c104*_c19*lam
+        - _c108*_c15
+        - _c109*_c110
+        - _c110*_c114
+        - _c110*_c115
+        - _c110*_c119
+        - 9/128*_c110*_c48
+        + (45/64)*_c111*_c45
+        - 27/64*_c112
+        - 1053/4096*_c113*_c41
+        - 63/4096*_c113*_c45
+        - _c116*_c15
+        - _c117*_c67
+        - _c117*_c86
+        - _c118*_c15
+        + (81/65536)*_c13*_c35*_c45
+        - 189/256*_c15*_c30
+        - 9/8*_c17*_c38
+        - 9/4*_c17
+        - 27/256*_c19*_c32
+        - 351/256*_c19*_c91
+        - 243/256*_c2*_c26*_c41
+        - 27/128*_c24*_c46
+        - 27/64*_c24
+        - _c39*_c72
+        - _c39*beta*r
+        + (9/8)*_c6*b2*beta*feedback_sign*r*tau
+        + (9/8)*_c8*b1*beta*feedback_sign*r*tau
+        + (9/8)*_c8*b2*feedback_sign*lam*r*tau
+        - 5589/65536*_c92
+    )
+    _w3 = (
+        (117/256)*F0*_c111*_c13*beta*lam
+        + (9/128)*F0*_c111*_c18*_c45
+        + (27/128)*F0*_c13*_c6*b1*beta*feedback_sign*r*tau
+        + (27/256)*F0*_c13*_c6*b1*feedback_sign*lam*r
+        + (27/512)*F0*_c13*_c63*b2*feedback_sign*lam*r
+        + (9/512)*F0*_c13*_c66*b1*feedback_sign*lam*r
+        + (81/512)*F0*_c13*_c66*b2*beta*feedback_sign*r
+        + (81/512)*F0*_c13*_c76*_c8*b1*beta*feedback_sign*r
+        + (27/64)*F0*_c13*beta*r
+        + (81/512)*F0*_c18*_c6*_c79*b1*beta*feedback_sign*r
+        + (9/128)*F0*_c18*_c6*b1*feedback_sign*lam*r*tau
+        + (27/128)*F0*_c18*_c6*b2*beta*feedback_sign*r*tau
+        + (27/512)*F0*_c18*_c66*b2*feedback_sign*lam*r
+        + (27/512)*F0*_c18*_c76*_c8*b1*feedback_sign*lam*r
+        + (243/512)*F0*_c18*_c76*_c8*b2*beta*feedback_sign*r
+        + (27/128)*F0*_c18*_c8*b1*beta*feedback_sign*r*tau
+        + (135/256)*F0*_c18*_c8*b2*beta*feedback_sign*r
+        + (9/64)*F0*_c18*lam*r
+        - _c102*_c20
+        - _c106*_c54
+        - _c107*_c58
+        - _c108*_c25
+        - _c109*_c20
+        - 81/256*_c112*_c19
+        - _c114*_c20
+        - _c115*_c20
+        - _c116*_c25
+        - _c118*_c25
+        - _c119*_c20
+        - _c120*_c23
+        - _c120*_c38
+        + (405/32768)*_c13*_c35*beta*lam*r
+        - 189/256*_c16*_c23
+        - 135/256*_c16*_c38
+        - 27/128*_c16*_c48
+        - 27/512*_c16*_c64
+        - 243/512*_c16*_c87
+        - 99/256*_c16*sigma
+        + (81/65536)*_c18*_c35*_c45*r
+        - 9/512*_c28
+        - _c31*_c85
+        - 5589/65536*_c44
+        - _c48*_c57
+        - 189/256*_c52
+    )
+    return (
+        _w0,
+        _w1,
+        _w2,
+        _w3,
+    )
+
+
+def subharmonic2_rates(r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign):
+    """(Re, Im) of 2 exp(-j Phi) dA/dt from D1A alone and from D1A + D2A (r' and r Phi' of first and of second order).
+
+    Evaluates second-order multiple scales with reconstitution, subharmonic resonance 1 Omega = 3 + sigma, Omega at 3/1
+    in the particular solution, delay exact (ordering lam: eps^1, alpha: eps^1, beta: eps^1, b1: eps^1, b2: eps^1, F0:
+    eps^0).
+
+    Arguments, in order: r, theta, sigma, Omega, F0, tau, b1, b2, lam, alpha, beta, feedback_sign.
+    All may be numpy arrays that broadcast together.
+
+    Returns
+    -------
+    dr/dt first, r dPhi/dt first, dr/dt, r dPhi/dt
+    """
+    _c0 = (1/2)*r
+    _c1 = _c0*alpha
+    _c2 = r**3
+    _c3 = (3/8)*_c2
+    _c4 = _c3*beta
+    _c5 = F0**2
+    _c6 = _c5*r
+    _c7 = _c6*beta
+    _c8 = (27/256)*_c7
+    _c9 = numpy.sin(tau)
+    _c10 = _c0*feedback_sign
+    _c11 = _c10*b1
+    _c12 = _c11*_c9
+    _c13 = numpy.cos(tau)
+    _c14 = numpy.sin(theta)
+    _c15 = r**2
+    _c16 = F0*_c15
+    _c17 = _c14*_c16
+    _c18 = (9/64)*beta
+    _c19 = _c17*_c18
+    _c20 = (3/64)*lam
+    _c21 = numpy.cos(theta)
+    _c22 = _c16*_c21
+    _c23 = _c20*_c22
+    _c24 = _c3*lam
+    _c25 = _c6*lam
+    _c26 = _c11*_c13
+    _c27 = _c9*b2
+    _c28 = _c10*_c27
+    _c29 = _c17*_c20
+    _c30 = alpha*lam
+    _c31 = (3/16)*_c2
+    _c32 = r**5
+    _c33 = beta*lam
+    _c34 = _c13*b2
+    _c35 = F0**4*r
+    _c36 = _c27*feedback_sign
+    _c37 = (1/4)*r
+    _c38 = _c37*alpha
+    _c39 = _c36*_c38
+    _c40 = b1*feedback_sign
+    _c41 = _c40*_c9
+    _c42 = _c38*tau
+    _c43 = _c34*feedback_sign
+    _c44 = _c22*beta
+    _c45 = (3/512)*_c30
+    _c46 = (33/256)*beta
+    _c47 = _c22*sigma
+    _c48 = _c13*_c40
+    _c49 = _c36*beta
+    _c50 = _c31*lam
+    _c51 = _c43*_c50
+    _c52 = (3/512)*_c25
+    _c53 = (27/512)*_c7
+    _c54 = _c36*_c53
+    _c55 = _c31*beta
+    _c56 = _c55*tau
+    _c57 = F0**3
+    _c58 = _c15*_c57
+    _c59 = _c14*_c58
+    _c60 = _c53*tau
+    _c61 = _c52*tau
+    _c62 = feedback_sign**2
+    _c63 = _c62*tau
+    _c64 = _c21*_c58
+    _c65 = beta**2
+    _c66 = lam**2
+    _c67 = (27/65536)*_c66
+    _c68 = b1**2
+    _c69 = _c37*_c68
+    _c70 = _c13*_c9
+    _c71 = _c62*_c70
+    _c72 = b2**2
+    _c73 = _c37*_c72
+    _c74 = _c13**3
+    _c75 = _c40*_c74
+    _c76 = (81/1024)*_c7
+    _c77 = _c9**3
+    _c78 = b2*feedback_sign
+    _c79 = _c77*_c78
+    _c80 = _c17*beta
+    _c81 = (45/256)*_c80
+    _c82 = _c17*lam
+    _c83 = _c22*lam
+    _c84 = (3/256)*_c83
+    _c85 = (63/256)*_c49
+    _c86 = (45/256)*_c44
+    _c87 = _c9**2
+    _c88 = _c63*_c87
+    _c89 = _c13**2
+    _c90 = _c63*_c89
+    _c91 = (9/128)*tau
+    _c92 = _c80*_c91
+    _c93 = _c48*_c91
+    _c94 = (3/128)*tau
+    _c95 = _c83*_c94
+    _c96 = _c82*_c94
+    _c97 = _c49*tau
+    _c98 = (9/128)*_c97
+    _c99 = _c40*_c77
+    _c100 = (9/512)*_c75
+    _c101 = (27/512)*_c80
+    _c102 = _c74*_c78
+    _c103 = (27/512)*_c44
+    _c104 = (9/512)*_c83
+    _c105 = (9/512)*_c82
+    _c106 = _c48*_c87
+    _c107 = _c36*_c89
+    _c108 = _c41*_c89
+    _c109 = (81/512)*_c49*_c89
+    _c110 = _c43*_c87
+    _c111 = (81/512)*_c110
+    _c112 = (27/512)*_c83
+    _c113 = (1/8)*r
+    _c114 = r**4
+    _c115 = _c113*_c62*_c89
+    _w0 = (
+        -_c1
+        + _c10*_c34
+        + _c100*_c80
+        - _c101*_c106
+        - _c101*_c79
+        + _c102*_c103
+        - _c102*_c105
+        - _c103*_c108
+        - _c104*_c106
+        - _c104*_c79
+        + _c105*_c108
+        - _c106*_c76
+        + _c107*_c112
+        + (243/1024)*_c107*_c7
+        + _c109*_c17
+        + (27/512)*_c110*_c82
+        - _c111*_c44
+        - _c12
+        + _c17*_c45
+        + _c17*_c46*sigma
+        + _c17*_c85
+        - _c19
+        + (45/4096)*_c2*_c33*_c5
+        + (9/16)*_c2*_c49
+        - _c22*_c98
+        - _c23
+        + _c24*_c41
+        + _c30*_c31
+        - 3/32*_c32*_c33
+        - 81/262144*_c33*_c35
+        - 135/32768*_c33*_c59
+        + _c34*_c63*_c9*b1*r
+        - _c36*_c50*tau
+        - _c36*_c61
+        + (9/256)*_c36*_c83
+        + _c36*_c96
+        + _c38*_c43*tau
+        + _c39
+        + _c4*_c48
+        - _c4
+        - _c41*_c42
+        + (63/256)*_c41*_c44
+        + _c41*_c52
+        - _c41*_c55*tau
+        - _c41*_c60
+        - 9/256*_c41*_c82
+        - _c41*_c92
+        - _c41*_c95
+        + _c43*_c53*tau
+        + _c43*_c56
+        + (3/256)*_c43*_c82
+        - _c43*_c86
+        + _c43*_c92
+        + _c43*_c95
+        - _c44*_c93
+        + (9/512)*_c44*_c99
+        + (63/512)*_c44*alpha
+        + (15/256)*_c47*lam
+        - _c48*_c50*tau
+        - _c48*_c52*tau
+        + _c48*_c81
+        + _c48*_c84
+        + _c48*_c96
+        - _c51
+        + _c54
+        + (1863/65536)*_c64*_c65
+        - _c64*_c67
+        - _c69*_c71
+        - _c69*_c88
+        + _c69*_c90
+        + (27/1024)*_c7*_c75
+        + (45/512)*_c7*sigma
+        - _c71*_c73
+        + _c73*_c88
+        - _c73*_c90
+        + (3/512)*_c75*_c83
+        - _c76*_c79
+        - _c8
+        - 3/512*_c82*_c99
+    )
+    _w1 = (
+        (27/256)*F0*_c114*_c14*_c65
+        - 3/128*F0*_c114*_c14*_c66
+        + (39/256)*F0*_c114*_c21*beta*lam
+        + (3/256)*F0*_c13*_c14*_c15*b1*feedback_sign*lam
+        + (3/128)*F0*_c13*_c14*_c15*b2*feedback_sign*lam*tau
+        + (27/512)*F0*_c13*_c15*_c21*_c87*b1*beta*feedback_sign
+        + (3/512)*F0*_c14*_c15*_c74*b1*feedback_sign*lam
+        + (27/512)*F0*_c14*_c15*_c74*b2*beta*feedback_sign
+        + (9/512)*F0*_c14*_c15*_c77*b1*beta*feedback_sign
+        + (27/512)*F0*_c14*_c15*_c89*_c9*b2*feedback_sign*lam
+        + (63/256)*F0*_c14*_c15*_c9*b1*beta*feedback_sign
+        + (9/256)*F0*_c14*_c15*_c9*b2*feedback_sign*lam
+        + (63/512)*F0*_c14*_c15*alpha*beta
+        + (15/256)*F0*_c14*_c15*lam*sigma
+        + (9/512)*F0*_c15*_c21*_c74*b2*feedback_sign*lam
+        + (3/512)*F0*_c15*_c21*_c77*b1*feedback_sign*lam
+        + (27/512)*F0*_c15*_c21*_c77*b2*beta*feedback_sign
+        + (9/128)*F0*_c15*_c21*_c9*b1*beta*feedback_sign*tau
+        + (9/256)*F0*_c15*_c21*_c9*b1*feedback_sign*lam
+        + (9/64)*F0*_c15*_c21*beta
+        - _c0*_c63*_c68*_c70
+        - _c0*_c88*b1*b2
+        - _c100*_c44
+        - _c101*_c108
+        - _c104*_c108
+        - _c105*_c106
+        - _c105*_c79
+        - 27/1024*_c107*_c25
+        - _c109*_c22
+        - _c110*_c112
+        - _c111*_c80
+        - _c113*alpha**2
+        - _c115*_c68
+        - _c115*_c72
+        + (3/16)*_c13*_c2*b1*feedback_sign*lam
+        + (9/1024)*_c13*_c5*_c87*b1*feedback_sign*lam*r
+        + (3/512)*_c13*_c5*b1*feedback_sign*lam*r
+        + (27/512)*_c13*_c5*b2*beta*feedback_sign*r
+        + (1/2)*_c13*_c62*_c72*_c9*r*tau
+        + (1/4)*_c13*alpha*b2*feedback_sign*r
+        + (1863/65536)*_c14*_c15*_c57*_c65
+        + (135/32768)*_c15*_c21*_c57*beta*lam
+        - _c17*_c98
+        + (351/8192)*_c2*_c5*_c65
+        + (21/8192)*_c2*_c5*_c66
+        + (3/16)*_c2*_c9*b1*beta*feedback_sign
+        + (3/16)*_c2*_c9*b1*feedback_sign*lam*tau
+        + (3/8)*_c2*lam
+        - _c22*_c45
+        - _c22*_c85
+        - 3/1024*_c25*_c75
+        - 9/512*_c25*sigma
+        - _c26
+        - _c28
+        - _c29
+        - _c31*_c97
+        + (9/256)*_c32*_c65
+        - 15/256*_c32*_c66
+        - 10935/2097152*_c35*_c65
+        - 63/2097152*_c35*_c66
+        - _c36*_c95
+        - _c39*tau
+        - _c41*_c96
+        - _c42*_c48
+        - _c43*_c44*_c91
+        - _c43*_c61
+        - _c43*_c81
+        - _c43*_c84
+        - _c46*_c47
+        - _c48*_c56
+        - _c48*_c60
+        - _c48*_c86
+        - _c48*_c95
+        + (9/1024)*_c5*_c77*b2*feedback_sign*lam*r
+        + (3/512)*_c5*_c9*b1*feedback_sign*lam*r*tau
+        + (3/256)*_c5*lam*r
+        - _c51*tau
+        - _c53*alpha
+        - _c54*tau
+        - _c59*_c67
+        + (1/8)*_c62*_c68*_c87*r
+        + (1/8)*_c62*_c72*_c87*r
+        + (1/2)*_c62*_c89*b1*b2*r*tau
+        - _c80*_c93
+    )
+    return (
+        -_c1 - _c12 + (1/2)*_c13*b2*feedback_sign*r - _c19 - _c23 - _c4 - _c8,
+        _c18*_c22 + _c24 + (3/256)*_c25 - _c26 - _c28 - _c29,
+        _w0,
+        _w1,
     )

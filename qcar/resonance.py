@@ -79,13 +79,14 @@ CUSP_KINDS = tuple(k for k in KINDS if not _trivial(k))
 """The resonances with a critical force (a cusp of the response): those whose r = 0 is not a steady state."""
 
 
-def _order(order, kind) -> int:
-    """``order`` checked (1 or 2; 2 for the primary resonance only)."""
+def _order(order, kind, cusp=False) -> int:
+    """``order`` checked (1 or 2; the critical force at order 2 for the primary resonance only)."""
     from qcar import resonance2
 
     order = resonance2.check_order(order)
-    if order == 2:
-        resonance2.require_primary(_kind(kind))
+    _kind(kind)
+    if order == 2 and cusp:
+        resonance2.require_primary(kind)
     return order
 
 
@@ -336,6 +337,8 @@ def frequency_response(kind, sigma, model, *, omega="tied", order=1) -> Frequenc
     if _order(order, kind) == 2:
         from qcar import resonance2
 
+        if _hard(kind):
+            return FrequencyResponse(kind, *resonance2.hard_steady_states(kind, sigma, model))
         return FrequencyResponse("primary", *resonance2.steady_states(sigma, model))
     if getattr(model, "declared", False):      # a declared model: its own first-order averaging
         return _declared_response(_kind(kind), sigma, model, _mode(omega))
@@ -756,7 +759,7 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
     force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
     """
     kind = _kind(kind, CUSP_KINDS)
-    if _order(order, kind) == 2:
+    if _order(order, kind, cusp=True) == 2:
         from qcar import resonance2
 
         c1 = critical_force(kind, model, omega=omega)

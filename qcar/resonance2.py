@@ -90,7 +90,9 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
     order = check_order(order)
     model = None if model is None else _model(model)
     if order == 2:
-        require_primary(kind)
+        if kind in HARD_KINDS:
+            _hard_module(kind, model)
+            return {k: int(v) for k, v in _gen.ORDERING_HARD.items()}
         return ordering(model)
     from qcar.conventions import RESONANCE_TABLE
 
@@ -100,10 +102,10 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
 
 
 def require_primary(kind) -> None:
-    """InputError unless ``kind`` is the primary resonance (the only one derived to second order so far)."""
+    """InputError unless ``kind`` is the primary resonance (the only one with a second-order critical force)."""
     if kind != "primary":
-        raise InputError(f"order 2 is derived for the primary resonance only, not the {kind} resonance "
-                         "(its hard-forced second order is not built yet); use --order 1")
+        raise InputError(f"the second-order critical force is derived for the primary resonance only, not the "
+                         f"{kind} resonance; use --order 1")
 
 
 def _call(mod, what, model, sigma, **kw):
@@ -270,3 +272,111 @@ def cusp(model, start) -> tuple:
             return float(x[2]), float(x[1]), float(np.sqrt(x[0]))
     raise InputError("the second-order cusp (critical force) was not found from the first-order one "
                      "(Newton's method did not converge)")
+
+
+# ------------------------------------------------------------------ the hard-forced resonances
+
+HARD_KINDS = ("superharmonic", "subharmonic")
+"""The hard-forced resonances with a second order (the paper's model only: their frequency response is solved
+numerically from the emitted slow flow, its polynomial being too large to emit)."""
+_M = {"superharmonic": 1, "subharmonic": 3}
+R_MAX = 3.0
+"""Largest amplitude searched for a hard-forced second-order steady state."""
+R_POINTS = 600
+"""Amplitudes of the search grid (sign changes then refined by Brent's method)."""
+
+
+def _hard_module(kind, model):
+    if getattr(model, "declared", False):
+        raise InputError(f"order 2 of the {kind} resonance is derived for the paper's model only; use --order 1 "
+                         "for a declared model")
+    return _gen
+
+
+def _linear_in_theta(mod, kind, r, sigma, model):
+    """Coefficients (a0, a1, a2), (b0, b1, b2) of r' = a0 + a1 cos θ + a2 sin θ and r θ'/m ... as r(σ/m − Φ'):
+    the second-order slow flow is linear in (cos θ, sin θ) (checked by the derivation for the primary)."""
+    m = _M[kind]
+    vals = []
+    for th in (0.0, 0.5 * np.pi, np.pi):
+        f, g = getattr(mod, f"{kind}2_slow_flow")(r, th + 0.0 * r, sigma, 1.0, model.F0, model.tau, model.b1,
+                                                 model.b2, model.lam, model.alpha, model.beta, model.feedback_sign)
+        vals.append((np.asarray(f, float) + 0.0 * r, r * np.asarray(g, float) / m + 0.0 * r))
+    (f0, h0), (f1, h1), (f2, h2) = vals
+    a0, a1, a2 = (f0 + f2) / 2, (f0 - f2) / 2, f1 - (f0 + f2) / 2
+    b0, b1, b2 = (h0 + h2) / 2, (h0 - h2) / 2, h1 - (h0 + h2) / 2
+    return (a0, a1, a2), (b0, b1, b2)
+
+
+def _hard_residual(mod, kind, r, sigma, model):
+    """N_c² + N_s² − D² of the steady state at amplitude r (zero on a branch), and (cos θ, sin θ)."""
+    (a0, a1, a2), (b0, b1, b2) = _linear_in_theta(mod, kind, r, sigma, model)
+    D = a1 * b2 - a2 * b1
+    Nc = -a0 * b2 + a2 * b0
+    Ns = -a1 * b0 + a0 * b1
+    return Nc**2 + Ns**2 - D**2, Nc / D, Ns / D
+
+
+def hard_steady_states(kind, sigma, model) -> tuple:
+    """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model), r of shape (n, 3):
+    nontrivial steady states by a scan of r in (0, R_MAX] and Brent's method on the θ-eliminated residual,
+    those the expansion's (``asymptotic``) kept; the subharmonic's column 0 is the trivial r = 0."""
+    from scipy.optimize import brentq
+
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    m = _M[kind]
+    sigma = np.atleast_1d(check.finite_array("sigma", sigma)).astype(float).ravel()
+    n = sigma.size
+    first = 1 if kind == "subharmonic" else 0
+    r = np.full((n, _NCOL), np.nan)
+    P = np.full((n, _NCOL), np.nan)
+    Q = np.full((n, _NCOL), np.nan)
+    stable = np.zeros((n, _NCOL), bool)
+    grid = np.linspace(R_MAX / R_POINTS, R_MAX, R_POINTS)
+    for i, s in enumerate(sigma):
+        G = _hard_residual(mod, kind, grid, s, model)[0]
+        roots = []
+        for j in np.flatnonzero(np.sign(G[:-1]) * np.sign(G[1:]) < 0):
+            roots.append(brentq(lambda x: float(_hard_residual(mod, kind, np.array([x]), s, model)[0][0]),
+                                grid[j], grid[j + 1], xtol=1e-14, rtol=1e-13))
+        roots = np.array(roots)
+        if roots.size:
+            _, c, sn = _hard_residual(mod, kind, roots, s, model)
+            th = np.arctan2(sn, c)
+            parts = []
+            for t_ in (th, th + np.pi):      # the θ-free and forcing halves, as correction_ratio measures them
+                f1, h1, f, h = (np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_rates")(
+                    roots, t_, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha,
+                    model.beta, model.feedback_sign))
+                parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+            (w1a, w2a), (w1b, w2b) = parts
+            size1 = np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2
+            size2 = np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
+            keep = size2 <= ASYMPTOTIC_RATIO * np.maximum(size1, 1e-300)
+            roots, th = roots[keep][:_NCOL - first], th[keep][:_NCOL - first]
+            J = [np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_jacobian")(
+                roots, th, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
+                model.feedback_sign)]
+            cols = slice(first, first + roots.size)
+            r[i, cols] = roots
+            P[i, cols] = -(J[0] + J[3])
+            Q[i, cols] = J[0] * J[3] - J[1] * J[2]
+            stable[i, cols] = (P[i, cols] > 0) & (Q[i, cols] > 0)
+        if first:
+            eps_r = 1e-7
+            rate = float(np.asarray(getattr(mod, f"{kind}2_slow_flow")(
+                eps_r, 0.0, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
+                model.feedback_sign)[0])) / eps_r
+            r[i, 0] = 0.0
+            stable[i, 0] = rate < 0
+    return sigma, r, stable, P, Q
+
+
+def hard_phase(kind, r, sigma, model):
+    """θ of the second-order hard-forced steady state of amplitude r (θ = σt − mΦ)."""
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    r = np.atleast_1d(_amplitude(r)).astype(float)
+    _, c, s = _hard_residual(mod, kind, r, float(sigma), model)
+    return np.arctan2(s, c)

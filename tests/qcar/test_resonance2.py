@@ -110,8 +110,11 @@ def test_order_and_ordering():
     for bad in (0, 3, 1.5, True, "2"):
         with pytest.raises(InputError):
             resonance.frequency_response("primary", [0.1], Model(**PAPER), order=bad)
-    with pytest.raises(InputError):
-        resonance.frequency_response("superharmonic", [0.1], Model(**PAPER), order=2)
+    assert R2.ordering_for("superharmonic", 2)["F0"] == 0
+    with pytest.raises(InputError):                                  # no second-order hard-forced cusp yet
+        resonance.critical_force("superharmonic", Model(**PAPER), order=2)
+    with pytest.raises(InputError):                                  # hard forcing at order 2: the paper's model
+        resonance.frequency_response("subharmonic", [0.1], models.load(ASYM, F0=1.0), order=2)
     with pytest.raises(InputError):                                  # a non-smooth term: no second order
         resonance.frequency_response("primary", 0.0, models.load("examples/models/quadratic-damper.toml", F0=0.01),
                                      order=2)
@@ -129,5 +132,32 @@ def test_cli_order_json(qcar_main):
     assert [q["r"] for q in data["points"]] == list(fr.r[:, 0])
     one = json.loads(qcar_main("resonance", "primary", *args).stdout)
     assert one["order"] == 1 and one["points"] != data["points"]
-    bad = qcar_main("resonance", "subharmonic", "--sigma", "0", "--F0", "2", "--order", "2", "--json")
+    bad = qcar_main("resonance", "critical-force", "superharmonic", "--order", "2", "--json")
     assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.strip().count("\n") == 0
+
+
+def test_superharmonic_error_falls_as_eps_squared():
+    # hard forcing: F0 = 1 is O(1), the paper's lam, alpha, beta and the gains 0.3/0.8 scaled by eps, tau = 0.4,
+    # 3 Omega = 1 + sigma with sigma = 0.1 eps; the amplitude of the 3 Omega harmonic against the exact orbit's
+    base = Model()
+    hat = dict(lam=base.lam, alpha=base.alpha, beta=base.beta, b1=0.3, b2=0.8)
+    epss = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for eps in epss:
+        m = Model(feedback_sign=-1, tau=0.4, F0=1.0, **{k: eps * v for k, v in hat.items()})
+        s = 0.1 * eps
+        r1 = resonance.frequency_response("superharmonic", s, m, omega="resonant").r[0, 0]
+        r2 = resonance.frequency_response("superharmonic", s, m, order=2).r[0, 0]
+        th = R2.hard_phase("superharmonic", r2, s, m)[0]
+        Om = (1 + s) / 3
+        lam_ = m.F0 / (2 * (1 - (1 / 3) ** 2))         # the forced response 2 Lambda sin(Omega t), as a seed only
+        orbit = solve_orbit(m.replace(Omega=Om), lambda t: (
+            r2 * np.cos(3 * Om * t - th) + 2 * lam_ * np.sin(Om * t),
+            -3 * Om * r2 * np.sin(3 * Om * t - th) + 2 * lam_ * Om * np.cos(Om * t)), tol=1e-11)
+        a = orbit.amplitude("superharmonic")
+        err1.append(abs(r1 - a) / a)
+        err2.append(abs(r2 - a) / a)
+    slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 0.8 < slope1 < 1.2 and 1.8 < slope2 < 2.2, (slope1, slope2)
+    assert err2[-1] < 0.1 * err1[-1]
