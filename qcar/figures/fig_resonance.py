@@ -10,7 +10,7 @@ paper's coefficients (ε = 1).  The parameters, and why, are in
 ``qcar.studies.resonance``, which computes all of them.  For the primary resonance
 (Figs. 13-15) the second-order multiple scales (``qcar.resonance``, ``order=2``;
 issue 22) is drawn too, dotted, beside first order and the exact orbits; the
-hard-forced resonances (Figs. 16-18) have no second order yet.
+hard-forced resonances (Figs. 16-18) are not redrawn with theirs yet.
 """
 
 from __future__ import annotations

@@ -331,7 +331,8 @@ def second_order_part() -> list[str]:
             + f". Verdict: in the primary resonance's band second order cuts the worst error from "
             f"{max(w[0] for w in worst.values()):.0%} to {max(w[1] for w in worst.values()):.0%}, so Figs. 13-15's "
             "first-order curves are qualitative only (their peaks and trends, not their amplitudes), and the "
-            "second-order curves are good to a few per cent near resonance; the superharmonic and subharmonic "
-            "resonances (Figs. 16-18) have no second order yet, and their first-order curves stay indicative only "
-            "at the paper's coefficients.", ""]
+            "second-order curves are good to a few per cent near resonance. The superharmonic and subharmonic "
+            "resonances have a second order too (`qcar resonance superharmonic|subharmonic --order 2`, its error "
+            "falling as ε² against the exact orbits in tests/qcar/test_resonance2.py), but Figs. 16-18 are not "
+            "redrawn with it: their first-order curves stay indicative only at the paper's coefficients.", ""]
     return out

@@ -161,3 +161,26 @@ def test_superharmonic_error_falls_as_eps_squared():
     slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
     assert 0.8 < slope1 < 1.2 and 1.8 < slope2 < 2.2, (slope1, slope2)
     assert err2[-1] < 0.1 * err1[-1]
+
+
+def test_subharmonic_error_falls_with_eps():
+    # Omega = 3 + sigma, F0 = 8 (O(1)), lam, alpha, b1 and sigma = 2.2 eps scaled; the upper nontrivial branch
+    # against the exact 3-periodic orbit's Omega/3 harmonic (fitted slopes about 0.9 and 1.8)
+    epss = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for eps in epss:
+        m = Model(feedback_sign=1, tau=0.4, F0=8.0, lam=eps, alpha=0.05 * eps, beta=0.0, b1=0.1 * eps, b2=0.0)
+        s = 2.2 * eps
+        r1 = resonance.frequency_response("subharmonic", s, m, omega="resonant").r[0, 2]
+        r2 = resonance.frequency_response("subharmonic", s, m, order=2).r[0, 2]
+        th = R2.hard_phase("subharmonic", r2, s, m)[0]
+        Om, lam_ = 3 + s, m.F0 / (2 * (1 - 9))
+        orbit = solve_orbit(m.replace(Omega=Om), lambda t: (
+            r2 * np.cos(Om * t / 3 - th / 3) + 2 * lam_ * np.sin(Om * t),
+            -Om / 3 * r2 * np.sin(Om * t / 3 - th / 3) + 2 * lam_ * Om * np.cos(Om * t)), multiple=3, tol=1e-10)
+        a = orbit.amplitude("subharmonic")
+        err1.append(abs(r1 - a) / a)
+        err2.append(abs(r2 - a) / a)
+    slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 0.7 < slope1 < 1.2 and 1.6 < slope2 < 2.2, (slope1, slope2)
