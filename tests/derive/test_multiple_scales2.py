@@ -50,6 +50,7 @@ def test_first_order_part_is_section_5():
     ms2.check_first_order_part(PAPER, default_ordering(PAPER))
 
 
+@pytest.mark.slow
 def test_linear_part_is_the_characteristic_root_to_second_order():
     # the delay kept exact, y(T0 - tau, T1 - eps tau, T2 - eps^2 tau): the linear part of dA/dt = D1A + D2A must be
     # the root mu = j + eps mu1 + eps^2 mu2 of the characteristic equation mu^2 + 1 + eps alpha mu
