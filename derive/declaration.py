@@ -351,6 +351,10 @@ class Declaration:
         """The coefficients the vector field takes, in its argument order (τ enters through the history)."""
         return tuple(c for c in self.coefficients if c.name != "tau")
 
+    def ordering(self) -> tuple:
+        """The order in ε of each small coefficient at primary resonance: ((name, power), …) (:func:`default_ordering`)."""
+        return default_ordering(self)
+
     def restoring(self, y, v) -> sp.Expr:
         """Σ cᵢ·mᵢ(y, v): the declared terms of the left-hand side."""
         return sp.Add(*(term.expr(y, v) for term in self.terms))

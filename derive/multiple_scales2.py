@@ -58,8 +58,15 @@ theta = sp.Symbol("theta", real=True)
 u = sp.Symbol("u", real=True)
 _Y, _V, _Yd, _Vd, _Fs = sp.symbols("_Y _V _Yd _Vd _Fs")
 Bs, Bbs = sp.symbols("B Bbar")                      # the particular amplitude of hard forcing
-HARD = {"superharmonic": (3, 1), "subharmonic": (1, 3)}
-"""k, m of kΩ = m + σ for the hard-forced resonances (the primary is k = m = 1, soft)."""
+def _hard_table() -> dict:
+    from derive.declaration import RESONANCES
+
+    return {res.name: tuple(res.harmonic) for res in RESONANCES if res.forcing == "hard"}
+
+
+HARD = _hard_table()
+"""{name: (k, m)} of kΩ = m + σ for the hard-forced resonances, read from the declared resonances
+(``derive.declaration.RESONANCES``: their resonant harmonic (k/m)Ω; the primary is k = m = 1, soft)."""
 _CONJ = {Bs: Bbs, Bbs: Bs, A: Ab, Ab: A, A1: Ab1, Ab1: A1, A11: Ab11, Ab11: A11, A2: Ab2, Ab2: A2}
 ORDER = 2
 THETA_OFFSET = -sp.pi / 2

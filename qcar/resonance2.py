@@ -35,6 +35,7 @@ import numpy as np
 
 from generated import resonance2 as _gen
 from qcar import validation as check
+from qcar.conventions import RESONANCE_TABLE as _TABLE
 from qcar.errors import InputError
 from qcar.model import as_model, call
 
@@ -97,10 +98,8 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
             _hard_module(kind, model)
             return {k: int(v) for k, v in _gen.ORDERING_HARD.items()}
         return ordering(model)
-    from qcar.conventions import RESONANCE_TABLE
-
     out = {name: 1 for name in _term_names(model)}
-    out.update(b1=1, b2=1, F0=1 if RESONANCE_TABLE[kind]["forcing"] == "soft" else 0)
+    out.update(b1=1, b2=1, F0=1 if _TABLE[kind]["forcing"] == "soft" else 0)
     return out
 
 
@@ -279,10 +278,11 @@ def cusp(model, start) -> tuple:
 
 # ------------------------------------------------------------------ the hard-forced resonances
 
-HARD_KINDS = ("superharmonic", "subharmonic")
+HARD_KINDS = tuple(name for name, row in _TABLE.items() if row["forcing"] == "hard")
 """The hard-forced resonances with a second order (the paper's model only: their frequency response is solved
 numerically from the emitted slow flow, its polynomial being too large to emit)."""
-_M = {"superharmonic": 1, "subharmonic": 3}
+_M = {name: int(_TABLE[name]["harmonic"][1]) for name in HARD_KINDS}
+"""m of kΩ = m + σ: the declared resonant harmonic (k/m)Ω."""
 R_MAX = 3.0
 """Largest amplitude searched for a hard-forced second-order steady state."""
 R_POINTS = 600
@@ -331,7 +331,7 @@ def hard_steady_states(kind, sigma, model) -> tuple:
     m = _M[kind]
     sigma = np.atleast_1d(check.finite_array("sigma", sigma)).astype(float).ravel()
     n = sigma.size
-    first = 1 if kind == "subharmonic" else 0
+    first = 1 if _TABLE[kind]["trivial_branch"] else 0
     r = np.full((n, _NCOL), np.nan)
     P = np.full((n, _NCOL), np.nan)
     Q = np.full((n, _NCOL), np.nan)

@@ -19,6 +19,7 @@ def test_default_ordering():
     assert dict(default_ordering(PAPER)) == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
     asym = user_declaration("asymmetric spring", {"a2": "y^2", "a3": "y^3", "alpha": "v"})
     assert dict(default_ordering(asym)) == {"a2": 1, "a3": 2, "alpha": 2, "b1": 2, "b2": 2, "F0": 2}
+    assert asym.ordering() == default_ordering(asym) and PAPER.ordering() == default_ordering(PAPER)
 
 
 def test_backbone_is_nayfeh_and_mook():

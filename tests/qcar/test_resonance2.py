@@ -184,3 +184,22 @@ def test_subharmonic_error_falls_with_eps():
     slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
     slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
     assert 0.7 < slope1 < 1.2 and 1.6 < slope2 < 2.2, (slope1, slope2)
+
+
+@pytest.mark.slow
+def test_quadratic_spring_agrees_with_simulation_where_first_order_does_not():
+    # Eq. (5) of the asymmetric spring integrated by qcar.dde from the second-order steady state for 150 periods:
+    # the first harmonic of its last period is second order's amplitude, not first order's
+    from qcar import dde
+
+    m = models.load(ASYM, F0=0.004, alpha=0.01)
+    s, Om = -0.01, 0.99
+    r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+    r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+    th = R2.phase(r2, s, m)[()]
+    T = 2 * np.pi / Om
+    times = 149 * T + T * np.arange(64) / 64
+    sol = dde.solve(m.replace(Omega=Om), [r2 * np.sin(-th)], [r2 * Om * np.cos(-th)], 150 * T, sample_times=times)
+    amplitude = 2 * abs(np.fft.fft(sol.samples[:, 0, 0])[1]) / 64
+    assert abs(amplitude - r2) / r2 < 0.02
+    assert abs(amplitude - r1) / amplitude > 0.5
