@@ -79,6 +79,17 @@ CUSP_KINDS = tuple(k for k in KINDS if not _trivial(k))
 """The resonances with a critical force (a cusp of the response): those whose r = 0 is not a steady state."""
 
 
+def _order(order, kind, cusp=False) -> int:
+    """``order`` checked (1 or 2; the critical force at order 2 for the primary resonance only)."""
+    from qcar import resonance2
+
+    order = resonance2.check_order(order)
+    _kind(kind)
+    if order == 2 and cusp:
+        resonance2.require_primary(kind)
+    return order
+
+
 def _mode(omega) -> str:
     if omega not in OMEGA_MODES:
         raise InputError(f"omega must be one of {', '.join(OMEGA_MODES)}, got {omega!r}")
@@ -304,7 +315,7 @@ def _fill(kind, sigma, roots_rows, model, mode, printed=False):
     return FrequencyResponse(kind=kind, sigma=sigma, r=r, stable=stable, P=P, Q=Q)
 
 
-def frequency_response(kind, sigma, model, *, omega="tied") -> FrequencyResponse:
+def frequency_response(kind, sigma, model, *, omega="tied", order=1) -> FrequencyResponse:
     """Every steady state r(σ) and its stability, from the exact roots of the polynomial in u = r².
 
     Parameters
@@ -315,11 +326,20 @@ def frequency_response(kind, sigma, model, *, omega="tied") -> FrequencyResponse
     model : Model (or DeclaredModel where the function says so)
         λ, α, β, b1, b2, τ, F0 and the feedback sign (``model.Omega`` is ignored).
     omega : {"tied", "resonant"}
+    order : {1, 2}
+        Of the multiple-scales expansion: 1, Section 5's; 2, the primary resonance to second order
+        (``qcar.resonance2``).
 
     Returns
     -------
     FrequencyResponse
     """
+    if _order(order, kind) == 2:
+        from qcar import resonance2
+
+        if _hard(kind):
+            return FrequencyResponse(kind, *resonance2.hard_steady_states(kind, sigma, model))
+        return FrequencyResponse("primary", *resonance2.steady_states(sigma, model))
     if getattr(model, "declared", False):      # a declared model: its own first-order averaging
         return _declared_response(_kind(kind), sigma, model, _mode(omega))
     kind, mode, model = _kind(kind), _mode(omega), _paper_model(model)
@@ -710,7 +730,7 @@ def _newton_cusp(kind, model, mode, x0, iters=50):
     return x if x[0] > 0 and x[2] > 0 else None
 
 
-def critical_force(kind, model, *, omega="tied") -> CriticalForce:
+def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
     """The critical forcing at which the response first becomes multivalued (the cusp).
 
     Parameters
@@ -719,6 +739,8 @@ def critical_force(kind, model, *, omega="tied") -> CriticalForce:
     model : Model (or DeclaredModel where the function says so)
         ``model.F0`` is ignored.
     omega : {"tied", "resonant"}
+    order : {1, 2}
+        2: the primary resonance's second-order cusp (``qcar.resonance2.critical_force``).
 
     Returns
     -------
@@ -737,6 +759,12 @@ def critical_force(kind, model, *, omega="tied") -> CriticalForce:
     force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
     """
     kind = _kind(kind, CUSP_KINDS)
+    if _order(order, kind, cusp=True) == 2:
+        from qcar import resonance2
+
+        c1 = critical_force(kind, model, omega=omega)
+        F, s, r = resonance2.cusp(model, (c1.r**2, c1.sigma, c1.F_critical))
+        return CriticalForce(F_critical=F, sigma=s, r=r)
     if getattr(model, "declared", False):
         return _declared_critical_force(kind, model, _mode(omega))
     mode, model = _mode(omega), _paper_model(model)
@@ -798,15 +826,16 @@ class TauResponse:
         return out
 
 
-def amplitude_vs_tau(kind, sigma, taus, model, *, omega="tied") -> TauResponse:
-    """All steady states at fixed σ for each delay τ in ``taus`` (>= 0)."""
+def amplitude_vs_tau(kind, sigma, taus, model, *, omega="tied", order=1) -> TauResponse:
+    """All steady states at fixed σ for each delay τ in ``taus`` (>= 0); ``order`` as for frequency_response."""
+    order = _order(order, kind)
     kind, mode = _kind(kind), _mode(omega)
     model = as_model(model, "model", declared=True)
     sigma = check.finite("sigma", sigma)
     taus = np.atleast_1d(check.finite_array("tau", taus)).ravel()
     if np.any(taus < 0):
         raise InputError("tau must be >= 0")
-    frs = [frequency_response(kind, [sigma], model.replace(tau=float(t)), omega=mode) for t in taus]
+    frs = [frequency_response(kind, [sigma], model.replace(tau=float(t)), omega=mode, order=order) for t in taus]
     width = max([_NCOL] + [fr.r.shape[1] for fr in frs])   # a declared model may have more steady states
     r = np.full((taus.size, width), np.nan)
     st = np.zeros((taus.size, width), dtype=bool)

@@ -1,0 +1,385 @@
+"""Section 5's resonances to second order in ε (issue 22), beside first order (``qcar.resonance``).
+
+Every formula comes from a generated module emitted by ``derive/multiple_scales2.py``: for the paper's model
+``generated.resonance2`` (at the paper's ordering, every small coefficient O(ε)), for a declared model with
+smooth terms its own ``resonance2`` part (at its default ordering: a quadratic term at ε, everything else at
+ε²). This module only chooses roots and classifies stability. The hard-forced resonances (superharmonic,
+subharmonic; the paper's model only) have their slow flow emitted, not their frequency-response polynomial (too
+large): their steady states are found by :func:`hard_steady_states`, θ eliminated by Cramer's rule and the
+residual scanned in r and refined by Brent's method.
+
+Conventions
+-----------
+* As ``qcar.resonance``: unscaled coefficients (book-keeping ε = 1), Ω = 1 + σ, ``model.Omega`` ignored;
+  θ = σt − Φ − π/2, the response y ≈ r cos(Ωt + Φ) + its order-ε harmonics (:func:`harmonics`: the mean
+  offset of a quadratic term, the second and third harmonics).
+* The steady states are the positive real roots of the emitted polynomial in u = r² (degree 7 for the paper's
+  model). The truncated expansion adds roots of its own, at amplitudes where its second-order part rivals
+  its first-order part; those are dropped (:func:`asymptotic`: kept where the second-order part of (r', rΦ') is
+  at most ``ASYMPTOTIC_RATIO`` of the first-order part, all kept where first order is empty), and at most the
+  three smallest of the rest are kept
+  (the columns of ``qcar.resonance.FrequencyResponse``).
+* A steady state is stable iff P = −trace > 0 and Q = det > 0 of the second-order slow flow's Jacobian in
+  (r, θ) at it, θ from cos θ = N_c/D, sin θ = N_s/D (emitted).
+* ``ordering(model)``: the power of ε of each small coefficient the expansion assumed.
+
+References
+----------
+A. H. Nayfeh, D. T. Mook, Nonlinear Oscillations, Wiley (1979), Sec. 4.2.
+A. H. Nayfeh, Nonlinear Dyn. 40 (2005) 61 (the method of reconstitution).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from generated import resonance2 as _gen
+from qcar import validation as check
+from qcar.conventions import RESONANCE_TABLE as _TABLE
+from qcar.errors import InputError
+from qcar.model import as_model, call
+
+ORDERS = (1, 2)
+"""The orders of the multiple-scales expansion qcar offers."""
+
+_NCOL = 3
+ASYMPTOTIC_RATIO = 0.75
+"""Largest size of the second-order part of the slow flow, relative to the first-order part, at a steady state
+kept as the expansion's (at the paper's coefficients the roots the truncation adds have 0.86-0.99, the
+resonance's own at most 0.57 for 0.2 <= Omega <= 2)."""
+NOT_SMOOTH = ("the second-order expansion is derived for smooth terms only (polynomials in y and y'): a declared "
+              "model with y*|y| or v*|v| has no second-order primary resonance")
+
+
+def check_order(order) -> int:
+    """``order`` if it is 1 or 2 (an int), else InputError."""
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or int(order) not in ORDERS:
+        raise InputError(f"order must be 1 or 2, got {order!r}")
+    return int(order)
+
+
+def _module(model):
+    """The generated second-order module of ``model`` (the paper's, or the declared model's own part)."""
+    if getattr(model, "declared", False):
+        if not all(row["smooth"] for row in model.spec.tables["TERMS"]):
+            raise InputError(NOT_SMOOTH)
+        return model.spec.part("resonance2")
+    return _gen
+
+
+def _model(model):
+    return as_model(model, declared=True)
+
+
+def ordering(model=None) -> dict:
+    """{coefficient: power of ε} of the second-order expansion of ``model`` (None: the paper's)."""
+    mod = _gen if model is None else _module(_model(model))
+    return {k: int(v) for k, v in mod.ORDERING.items()}
+
+
+def _term_names(model) -> tuple:
+    if model is not None and getattr(model, "declared", False):
+        return tuple(row["coefficient"] for row in model.spec.tables["TERMS"])
+    from generated import declaration as _decl
+
+    return tuple(row["coefficient"] for row in _decl.TERMS)
+
+
+def ordering_for(kind: str, order: int, model=None) -> dict:
+    """{coefficient: power of ε} of the expansion behind ``qcar resonance KIND --order ORDER``.
+
+    First order is Section 5's: every term's coefficient and the gains O(ε), the forcing O(ε) when soft
+    (primary) and O(1) when hard (power 0). Second order (primary only): the emitted ``ORDERING``.
+    """
+    order = check_order(order)
+    model = None if model is None else _model(model)
+    if order == 2:
+        if kind in HARD_KINDS:
+            _hard_module(kind, model)
+            return {k: int(v) for k, v in _gen.ORDERING_HARD.items()}
+        return ordering(model)
+    out = {name: 1 for name in _term_names(model)}
+    out.update(b1=1, b2=1, F0=1 if _TABLE[kind]["forcing"] == "soft" else 0)
+    return out
+
+
+def require_primary(kind) -> None:
+    """InputError unless ``kind`` is the primary resonance (the only one with a second-order critical force)."""
+    if kind != "primary":
+        raise InputError(f"the second-order critical force is derived for the primary resonance only, not the "
+                         f"{kind} resonance; use --order 1")
+
+
+def _call(mod, what, model, sigma, **kw):
+    fn = getattr(mod, f"primary2_{what}")
+    extra = {"Omega": 1.0 + sigma} if "Omega" in fn.__code__.co_varnames[:fn.__code__.co_argcount] else {}
+    return call(fn, model, sigma=sigma, **extra, **kw)
+
+
+def _amplitude(r) -> np.ndarray:
+    arr = check.finite_array("r", r)
+    if np.any(arr < 0):
+        raise InputError("r must be >= 0 (an amplitude)")
+    return arr
+
+
+def stability(r, sigma, model):
+    """(P, Q) of μ² + Pμ + Q = 0 at the second-order steady state of amplitude r > 0 (stable iff both > 0)."""
+    model = _model(model)
+    mod = _module(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    r, sigma = r.astype(float), sigma.astype(float)
+    Nc, Ns, D = (np.asarray(x, float) + 0.0 * r for x in _call(mod, "phase", model, sigma, r=r))
+    theta = np.arctan2(Ns / D, Nc / D)
+    J = [np.asarray(x, float) + 0.0 * r for x in _call(mod, "jacobian", model, sigma, r=r, theta=theta)]
+    return -(J[0] + J[3]), J[0] * J[3] - J[1] * J[2]
+
+
+def phase(r, sigma, model):
+    """θ of the second-order steady state of amplitude r (from the emitted cos θ, sin θ)."""
+    model = _model(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    Nc, Ns, D = (np.asarray(x, float) + 0.0 * r for x in _call(_module(model), "phase", model, sigma.astype(float),
+                                                                r=r.astype(float)))
+    return np.arctan2(Ns / D, Nc / D)
+
+
+def slow_flow(r, theta, sigma, model):
+    """The second-order polar slow flow (dr/dt, dθ/dt)."""
+    model = _model(model)
+    theta = check.finite_array("theta", theta)
+    r, theta, sigma = np.broadcast_arrays(_amplitude(r), theta, check.finite_array("sigma", sigma))
+    dr, dth = _call(_module(model), "slow_flow", model, sigma.astype(float), r=r.astype(float),
+                    theta=theta.astype(float))
+    return np.asarray(dr, float) + 0.0 * r, np.asarray(dth, float) + 0.0 * r
+
+
+def harmonics(r, sigma, model) -> dict:
+    """The order-ε harmonics of the response at amplitude r: ``mean`` (the zeroth harmonic), ``second`` and
+    ``third`` (the amplitudes of the 2Ω and 3Ω harmonics) of the particular solution y1."""
+    model = _model(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    out = _call(_module(model), "harmonics", model, sigma.astype(float), r=r.astype(float))
+    return {k: np.asarray(v, float) + 0.0 * r for k, v in zip(("mean", "second", "third"), out)}
+
+
+def _positive_roots(row) -> np.ndarray:
+    """The real positive roots, ascending, of the polynomial with coefficients ``row`` (highest first)."""
+    row = np.asarray(row, float)
+    nz = np.flatnonzero(row)
+    if nz.size < 2:
+        return np.empty(0)
+    roots = np.roots(row[nz[0]:nz[-1] + 1])
+    real = roots[roots.imag == 0.0].real
+    return np.sort(real[real > 0.0])
+
+
+def steady_states(sigma, model) -> tuple:
+    """(σ, r, stable, P, Q) of the second-order primary resonance, r of shape (n, 3): at most three steady states
+    at each σ, smallest first, NaN where there are fewer (``qcar.resonance.frequency_response(..., order=2)``
+    wraps them in its record)."""
+    model = _model(model)
+    mod = _module(model)
+    sigma = np.atleast_1d(check.finite_array("sigma", sigma)).astype(float).ravel()
+    cs = _call(mod, "polynomial", model, sigma)
+    rows = np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
+    n = sigma.size
+    r = np.full((n, _NCOL), np.nan)
+    for i in range(n):
+        roots = np.sqrt(_positive_roots(rows[i]))
+        roots = roots[asymptotic(roots, sigma[i], model)][:_NCOL]
+        r[i, :roots.size] = roots
+    P = np.full((n, _NCOL), np.nan)
+    Q = np.full((n, _NCOL), np.nan)
+    ok = np.isfinite(r)
+    if ok.any():
+        rows_i = np.nonzero(ok)[0]
+        P[ok], Q[ok] = stability(r[ok], sigma[rows_i], model)
+    return sigma, r, ok & (P > 0) & (Q > 0), P, Q
+
+
+def correction_ratio(r, sigma, model):
+    """The size of the second-order part of the slow flow against its first-order part, at the steady state of
+    amplitude r: each part of 2e^{−jΦ}dA/dt = (r', rΦ') measured as |its θ-free part| + |its forcing part| (the
+    halves of its sum and difference at θ and θ + π; at a steady state the two parts nearly cancel, so their
+    sums are no measure). NaN where the first-order part vanishes identically (a quadratic term's ordering)."""
+    model = _model(model)
+    mod = _module(model)
+    r, sigma = np.broadcast_arrays(_amplitude(r), check.finite_array("sigma", sigma))
+    r, sigma = r.astype(float), sigma.astype(float)
+    theta = phase(r, sigma, model)
+    parts = []
+    for th in (theta, theta + np.pi):
+        f1, h1, f, h = (np.asarray(x, float) + 0.0 * r for x in _call(mod, "rates", model, sigma, r=r, theta=th))
+        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+    (w1a, w2a), (w1b, w2b) = parts
+    first = np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2
+    second = np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(first > 0, second / first, np.nan)
+
+
+def asymptotic(r, sigma, model) -> np.ndarray:
+    """Whether each steady state r (at one σ) is one of the expansion's: its second-order part at most
+    ``ASYMPTOTIC_RATIO`` of its first-order part (:func:`correction_ratio`; the roots the truncation adds at large
+    amplitude fail this, and so does every root far from resonance, where σ is not small); all are where first
+    order is empty."""
+    r = np.atleast_1d(np.asarray(r, float))
+    if r.size == 0:
+        return np.zeros(0, bool)
+    ratio = correction_ratio(r, np.full(r.shape, float(sigma)), model)
+    return ~(ratio > ASYMPTOTIC_RATIO)
+
+
+def _cusp_residual(x, model, mod):
+    """(G, G_u, u G_uu)/scale at (u, σ, F0) of the second-order frequency response in u."""
+    u, s, F = x
+    cs = np.array([float(np.asarray(c).ravel()[0]) for c in _call(mod, "polynomial", model.replace(F0=F),
+                                                                   np.atleast_1d(s))])
+    p = np.poly1d(cs / np.max(np.abs(cs)))
+    return np.array([p(u), p.deriv(1)(u), p.deriv(2)(u) * max(u, 1e-300)])
+
+
+def cusp(model, start) -> tuple:
+    """(F_critical, σ, r) of the second-order cusp G = G_u = G_uu = 0 in (u, σ, F0), by Newton's method from
+    ``start`` = (u, σ, F0) (the first-order cusp), with finite-difference derivatives in σ and F0 and exact ones
+    in u.
+
+    Raises
+    ------
+    InputError
+        Where Newton's method does not converge to u > 0, F0 > 0.
+    """
+    model = _model(model)
+    mod = _module(model)
+    x = np.array(start, float)
+    for _ in range(60):
+        f0 = _cusp_residual(x, model, mod)
+        J = np.empty((3, 3))
+        for j in range(3):
+            h = 1e-7 * max(abs(x[j]), 1e-3)
+            xp, xm = x.copy(), x.copy()
+            xp[j] += h
+            xm[j] -= h
+            J[:, j] = (_cusp_residual(xp, model, mod) - _cusp_residual(xm, model, mod)) / (2 * h)
+        try:
+            dx = np.linalg.solve(J, -f0)
+        except np.linalg.LinAlgError:
+            break
+        step = 1.0
+        while step > 1e-3 and (x[0] + step * dx[0] <= 0 or x[2] + step * dx[2] <= 0):
+            step /= 2
+        x = x + step * dx
+        if np.all(np.abs(dx) <= 1e-11 * (1.0 + np.abs(x))):
+            return float(x[2]), float(x[1]), float(np.sqrt(x[0]))
+    raise InputError("the second-order cusp (critical force) was not found from the first-order one "
+                     "(Newton's method did not converge)")
+
+
+# ------------------------------------------------------------------ the hard-forced resonances
+
+HARD_KINDS = tuple(name for name, row in _TABLE.items() if row["forcing"] == "hard")
+"""The hard-forced resonances with a second order (the paper's model only: their frequency response is solved
+numerically from the emitted slow flow, its polynomial being too large to emit)."""
+_M = {name: int(_TABLE[name]["harmonic"][1]) for name in HARD_KINDS}
+"""m of kΩ = m + σ: the declared resonant harmonic (k/m)Ω."""
+R_MAX = 3.0
+"""Largest amplitude searched for a hard-forced second-order steady state."""
+R_POINTS = 600
+"""Amplitudes of the search grid (sign changes then refined by Brent's method)."""
+
+
+def _hard_module(kind, model):
+    if getattr(model, "declared", False):
+        raise InputError(f"order 2 of the {kind} resonance is derived for the paper's model only; use --order 1 "
+                         "for a declared model")
+    return _gen
+
+
+def _linear_in_theta(mod, kind, r, sigma, model):
+    """Coefficients (a0, a1, a2), (b0, b1, b2) of r' = a0 + a1 cos θ + a2 sin θ and r θ'/m ... as r(σ/m − Φ'):
+    the second-order slow flow is linear in (cos θ, sin θ) (checked by the derivation for the primary)."""
+    m = _M[kind]
+    vals = []
+    for th in (0.0, 0.5 * np.pi, np.pi):
+        f, g = getattr(mod, f"{kind}2_slow_flow")(r, th + 0.0 * r, sigma, 1.0, model.F0, model.tau, model.b1,
+                                                 model.b2, model.lam, model.alpha, model.beta, model.feedback_sign)
+        vals.append((np.asarray(f, float) + 0.0 * r, r * np.asarray(g, float) / m + 0.0 * r))
+    (f0, h0), (f1, h1), (f2, h2) = vals
+    a0, a1, a2 = (f0 + f2) / 2, (f0 - f2) / 2, f1 - (f0 + f2) / 2
+    b0, b1, b2 = (h0 + h2) / 2, (h0 - h2) / 2, h1 - (h0 + h2) / 2
+    return (a0, a1, a2), (b0, b1, b2)
+
+
+def _hard_residual(mod, kind, r, sigma, model):
+    """N_c² + N_s² − D² of the steady state at amplitude r (zero on a branch), and (cos θ, sin θ)."""
+    (a0, a1, a2), (b0, b1, b2) = _linear_in_theta(mod, kind, r, sigma, model)
+    D = a1 * b2 - a2 * b1
+    Nc = -a0 * b2 + a2 * b0
+    Ns = -a1 * b0 + a0 * b1
+    return Nc**2 + Ns**2 - D**2, Nc / D, Ns / D
+
+
+def hard_steady_states(kind, sigma, model) -> tuple:
+    """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model), r of shape (n, 3):
+    nontrivial steady states by a scan of r in (0, R_MAX] and Brent's method on the θ-eliminated residual,
+    those the expansion's (``asymptotic``) kept; the subharmonic's column 0 is the trivial r = 0."""
+    from scipy.optimize import brentq
+
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    m = _M[kind]
+    sigma = np.atleast_1d(check.finite_array("sigma", sigma)).astype(float).ravel()
+    n = sigma.size
+    first = 1 if _TABLE[kind]["trivial_branch"] else 0
+    r = np.full((n, _NCOL), np.nan)
+    P = np.full((n, _NCOL), np.nan)
+    Q = np.full((n, _NCOL), np.nan)
+    stable = np.zeros((n, _NCOL), bool)
+    grid = np.linspace(R_MAX / R_POINTS, R_MAX, R_POINTS)
+    for i, s in enumerate(sigma):
+        G = _hard_residual(mod, kind, grid, s, model)[0]
+        roots = []
+        for j in np.flatnonzero(np.sign(G[:-1]) * np.sign(G[1:]) < 0):
+            roots.append(brentq(lambda x: float(_hard_residual(mod, kind, np.array([x]), s, model)[0][0]),
+                                grid[j], grid[j + 1], xtol=1e-14, rtol=1e-13))
+        roots = np.array(roots)
+        if roots.size:
+            _, c, sn = _hard_residual(mod, kind, roots, s, model)
+            th = np.arctan2(sn, c)
+            parts = []
+            for t_ in (th, th + np.pi):      # the θ-free and forcing halves, as correction_ratio measures them
+                f1, h1, f, h = (np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_rates")(
+                    roots, t_, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha,
+                    model.beta, model.feedback_sign))
+                parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+            (w1a, w2a), (w1b, w2b) = parts
+            size1 = np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2
+            size2 = np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
+            keep = size2 <= ASYMPTOTIC_RATIO * np.maximum(size1, 1e-300)
+            roots, th = roots[keep][:_NCOL - first], th[keep][:_NCOL - first]
+            J = [np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_jacobian")(
+                roots, th, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
+                model.feedback_sign)]
+            cols = slice(first, first + roots.size)
+            r[i, cols] = roots
+            P[i, cols] = -(J[0] + J[3])
+            Q[i, cols] = J[0] * J[3] - J[1] * J[2]
+            stable[i, cols] = (P[i, cols] > 0) & (Q[i, cols] > 0)
+        if first:
+            eps_r = 1e-7
+            rate = float(np.asarray(getattr(mod, f"{kind}2_slow_flow")(
+                eps_r, 0.0, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
+                model.feedback_sign)[0])) / eps_r
+            r[i, 0] = 0.0
+            stable[i, 0] = rate < 0
+    return sigma, r, stable, P, Q
+
+
+def hard_phase(kind, r, sigma, model):
+    """θ of the second-order hard-forced steady state of amplitude r (θ = σt − mΦ)."""
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    r = np.atleast_1d(_amplitude(r)).astype(float)
+    _, c, s = _hard_residual(mod, kind, r, float(sigma), model)
+    return np.arctan2(s, c)

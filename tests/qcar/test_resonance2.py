@@ -1,0 +1,205 @@
+"""The primary resonance to second order (qcar.resonance2) against the exact periodic orbits (qcar.orbits)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from qcar import models, resonance, resonance2 as R2
+from qcar.errors import InputError
+from qcar.model import Model
+from qcar.orbits import solve_orbit
+
+ASYM = "examples/models/asymmetric-spring.toml"
+PAPER = dict(feedback_sign=-1, b1=0.3, b2=0.8, tau=0.4, F0=0.2624)   # the coefficients of Figs. 13-18
+
+
+def _exact(model, sigma, r, theta):
+    """The exact orbit at Omega = 1 + sigma, seeded with y = r sin(Omega t - theta) (theta = sigma t - Phi - pi/2)."""
+    Om = 1.0 + sigma
+    return solve_orbit(model.replace(Omega=Om), lambda t: (r * np.sin(Om * t - theta), r * Om * np.cos(Om * t - theta)),
+                       tol=1e-11)
+
+
+def test_error_falls_as_eps_squared_with_feedback_and_delay():
+    # the paper's coefficients scaled by eps (lam, alpha, beta, b1, b2, F0 and the detuning O(eps)), tau = 0.4
+    base = Model()
+    hat = dict(lam=base.lam, alpha=base.alpha, beta=base.beta, b1=0.3, b2=0.8, F0=0.2624)
+    epss = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for eps in epss:
+        m = Model(feedback_sign=-1, tau=0.4, **{k: eps * v for k, v in hat.items()})
+        s = 0.1 * eps
+        r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        a = _exact(m, s, r2, R2.phase(r2, s, m)[()]).amplitude("primary")
+        err1.append(abs(r1 - a) / a)
+        err2.append(abs(r2 - a) / a)
+    slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 0.9 < slope1 < 1.1          # first order: the error falls as eps
+    assert 1.9 < slope2 < 2.1          # second order: as eps^2
+    assert err2[-1] < 1e-5 < err1[-1]
+
+
+def test_paper_coefficients_at_08_and_12():
+    # where the paper draws Figs. 13-18 first order is 19 % off the exact orbit; second order a quarter of that
+    m = Model(**PAPER)
+    for Om in (0.8, 1.2):
+        s = Om - 1
+        r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        a = _exact(m, s, r2, R2.phase(r2, s, m)[()]).amplitude("primary")
+        assert abs(r1 - a) / a > 0.15
+        assert abs(r2 - a) / a < 0.06
+
+
+def test_quadratic_spring_agrees_with_the_exact_orbit_where_first_order_does_not():
+    m = models.load(ASYM, F0=0.004, alpha=0.01)
+    assert R2.ordering(m) == {"a2": 1, "a3": 2, "alpha": 2, "b1": 2, "b2": 2, "F0": 2}
+    s = -0.01                      # below resonance: the asymmetric spring softens (9 a3 - 10 a2^2 < 0)
+    r1 = resonance.frequency_response("primary", s, m).r[0, 0]      # first-order averaging: hardening, 3 a3/8
+    fr = resonance.frequency_response("primary", s, m, order=2)
+    r2 = fr.r[0, 0]
+    orbit = _exact(m, s, r2, R2.phase(r2, s, m)[()])
+    a = orbit.amplitude("primary")
+    assert abs(r2 - a) / a < 0.01
+    assert abs(r1 - a) / a > 0.5
+    # the mean offset (zeroth harmonic) and the second harmonic against the exact orbit's Fourier coefficients
+    h = R2.harmonics(r2, s, m)
+    c = orbit.coefficients()[0]
+    assert h["mean"] == pytest.approx(c[0].real, rel=0.05)
+    assert h["second"] == pytest.approx(abs(2 * c[2]), rel=0.15)
+    assert h["mean"] < 0           # a spring stiffer in compression shifts the mean towards extension
+
+
+def test_quadratic_spring_errors_fall_as_eps_squared():
+    # the asymmetric spring at its ordering scaled by k: a2 ~ k, a3, alpha, F0 and the detuning ~ k^2 (r is O(1));
+    # the amplitude, the mean offset and the second harmonic against the exact orbit's Fourier coefficients
+    ks = np.array([1.0, 0.5, 0.25])
+    errs = []
+    for k in ks:
+        m = models.load(ASYM, a2=0.5 * k, a3=0.1 * k**2, alpha=0.01 * k**2, F0=0.004 * k**2)
+        s = -0.02 * k**2
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        orbit = _exact(m, s, r2, R2.phase(r2, s, m)[()])
+        c = orbit.coefficients()[0]
+        a = orbit.amplitude("primary")
+        h = R2.harmonics(r2, s, m)
+        errs.append((abs(r2 - a) / a, abs(h["mean"] - c[0].real) / abs(c[0].real),
+                     abs(h["second"] - abs(2 * c[2])) / abs(2 * c[2])))
+    slopes = np.polyfit(np.log(ks), np.log(np.array(errs)), 1)[0]
+    assert np.all((1.8 < slopes) & (slopes < 2.2)), slopes
+
+
+def test_second_order_critical_force_is_a_cusp():
+    m = Model(tau=0.4, b1=0.05, b2=-0.03, lam=-6, alpha=0.2, beta=0.3)
+    cf = resonance.critical_force("primary", m, order=2)
+    sig = np.linspace(cf.sigma - 0.05, cf.sigma + 0.05, 401)
+    above = resonance.frequency_response("primary", sig, m.replace(F0=1.05 * cf.F_critical), order=2)
+    below = resonance.frequency_response("primary", sig, m.replace(F0=0.95 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
+def test_order_and_ordering():
+    assert R2.ordering_for("primary", 1) == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert R2.ordering_for("superharmonic", 1)["F0"] == 0          # hard forcing
+    fr1 = resonance.frequency_response("primary", [0.1], Model(**PAPER), order=1)
+    assert np.array_equal(fr1.r, resonance.frequency_response("primary", [0.1], Model(**PAPER)).r, equal_nan=True)
+    for bad in (0, 3, 1.5, True, "2"):
+        with pytest.raises(InputError):
+            resonance.frequency_response("primary", [0.1], Model(**PAPER), order=bad)
+    assert R2.ordering_for("superharmonic", 2)["F0"] == 0
+    with pytest.raises(InputError):                                  # no second-order hard-forced cusp yet
+        resonance.critical_force("superharmonic", Model(**PAPER), order=2)
+    with pytest.raises(InputError):                                  # hard forcing at order 2: the paper's model
+        resonance.frequency_response("subharmonic", [0.1], models.load(ASYM, F0=1.0), order=2)
+    with pytest.raises(InputError):                                  # a non-smooth term: no second order
+        resonance.frequency_response("primary", 0.0, models.load("examples/models/quadratic-damper.toml", F0=0.01),
+                                     order=2)
+
+
+def test_cli_order_json(qcar_main):
+    args = ["--sigma", "-0.2", "0.2", "--F0", "0.2624", "--feedback-sign", "-1", "--b1", "0.3", "--b2", "0.8",
+            "--tau", "0.4", "--json"]
+    out = qcar_main("resonance", "primary", *args, "--order", "2")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["order"] == 2 and data["ordering"] == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert all(set(q) == {"sigma", "r", "stable"} for q in data["points"])
+    fr = resonance.frequency_response("primary", [-0.2, 0.2], Model(**PAPER), order=2)
+    assert [q["r"] for q in data["points"]] == list(fr.r[:, 0])
+    one = json.loads(qcar_main("resonance", "primary", *args).stdout)
+    assert one["order"] == 1 and one["points"] != data["points"]
+    bad = qcar_main("resonance", "critical-force", "superharmonic", "--order", "2", "--json")
+    assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.strip().count("\n") == 0
+
+
+def test_superharmonic_error_falls_as_eps_squared():
+    # hard forcing: F0 = 1 is O(1), the paper's lam, alpha, beta and the gains 0.3/0.8 scaled by eps, tau = 0.4,
+    # 3 Omega = 1 + sigma with sigma = 0.1 eps; the amplitude of the 3 Omega harmonic against the exact orbit's
+    base = Model()
+    hat = dict(lam=base.lam, alpha=base.alpha, beta=base.beta, b1=0.3, b2=0.8)
+    epss = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for eps in epss:
+        m = Model(feedback_sign=-1, tau=0.4, F0=1.0, **{k: eps * v for k, v in hat.items()})
+        s = 0.1 * eps
+        r1 = resonance.frequency_response("superharmonic", s, m, omega="resonant").r[0, 0]
+        r2 = resonance.frequency_response("superharmonic", s, m, order=2).r[0, 0]
+        th = R2.hard_phase("superharmonic", r2, s, m)[0]
+        Om = (1 + s) / 3
+        lam_ = m.F0 / (2 * (1 - (1 / 3) ** 2))         # the forced response 2 Lambda sin(Omega t), as a seed only
+        orbit = solve_orbit(m.replace(Omega=Om), lambda t: (
+            r2 * np.cos(3 * Om * t - th) + 2 * lam_ * np.sin(Om * t),
+            -3 * Om * r2 * np.sin(3 * Om * t - th) + 2 * lam_ * Om * np.cos(Om * t)), tol=1e-11)
+        a = orbit.amplitude("superharmonic")
+        err1.append(abs(r1 - a) / a)
+        err2.append(abs(r2 - a) / a)
+    slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 0.8 < slope1 < 1.2 and 1.8 < slope2 < 2.2, (slope1, slope2)
+    assert err2[-1] < 0.1 * err1[-1]
+
+
+def test_subharmonic_error_falls_with_eps():
+    # Omega = 3 + sigma, F0 = 8 (O(1)), lam, alpha, b1 and sigma = 2.2 eps scaled; the upper nontrivial branch
+    # against the exact 3-periodic orbit's Omega/3 harmonic (fitted slopes about 0.9 and 1.8)
+    epss = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for eps in epss:
+        m = Model(feedback_sign=1, tau=0.4, F0=8.0, lam=eps, alpha=0.05 * eps, beta=0.0, b1=0.1 * eps, b2=0.0)
+        s = 2.2 * eps
+        r1 = resonance.frequency_response("subharmonic", s, m, omega="resonant").r[0, 2]
+        r2 = resonance.frequency_response("subharmonic", s, m, order=2).r[0, 2]
+        th = R2.hard_phase("subharmonic", r2, s, m)[0]
+        Om, lam_ = 3 + s, m.F0 / (2 * (1 - 9))
+        orbit = solve_orbit(m.replace(Omega=Om), lambda t: (
+            r2 * np.cos(Om * t / 3 - th / 3) + 2 * lam_ * np.sin(Om * t),
+            -Om / 3 * r2 * np.sin(Om * t / 3 - th / 3) + 2 * lam_ * Om * np.cos(Om * t)), multiple=3, tol=1e-10)
+        a = orbit.amplitude("subharmonic")
+        err1.append(abs(r1 - a) / a)
+        err2.append(abs(r2 - a) / a)
+    slope1 = np.polyfit(np.log(epss), np.log(err1), 1)[0]
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 0.7 < slope1 < 1.2 and 1.6 < slope2 < 2.2, (slope1, slope2)
+
+
+@pytest.mark.slow
+def test_quadratic_spring_agrees_with_simulation_where_first_order_does_not():
+    # Eq. (5) of the asymmetric spring integrated by qcar.dde from the second-order steady state for 150 periods:
+    # the first harmonic of its last period is second order's amplitude, not first order's
+    from qcar import dde
+
+    m = models.load(ASYM, F0=0.004, alpha=0.01)
+    s, Om = -0.01, 0.99
+    r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+    r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+    th = R2.phase(r2, s, m)[()]
+    T = 2 * np.pi / Om
+    times = 149 * T + T * np.arange(64) / 64
+    sol = dde.solve(m.replace(Omega=Om), [r2 * np.sin(-th)], [r2 * Om * np.cos(-th)], 150 * T, sample_times=times)
+    amplitude = 2 * abs(np.fft.fft(sol.samples[:, 0, 0])[1]) / 64
+    assert abs(amplitude - r2) / r2 < 0.02
+    assert abs(amplitude - r1) / amplitude > 0.5
