@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from qcar.commands._common import (add_model_options, add_output_options, finite_float, model_from_args,
+from qcar.commands._common import (add_model_options, add_output_options, car_of, finite_float, model_from_args,
                                    needs_subcommand, note, output_paths, print_json, say)
 
 
@@ -78,6 +78,9 @@ def run_threshold(args):
     if m.F0:
         out["F0"] = m.F0
         out["horseshoes_possible"] = bool(abs(m.F0) > out["F0c"])
+    car = car_of(args)
+    if car is not None:        # the threshold as a road amplitude at the road's frequency (F0 = A Ω²), the car's units
+        out.update(frequency_hz=car.hz(m.Omega), road_amplitude_m=car.road_amplitude(out["F0c"], m.Omega))
     if np.isfinite(out["F0c"]):      # first order in damping, feedback and forcing: say so where they are not small
         from qcar.studies.vehicle import first_order_validity, melnikov_coefficients, melnikov_warning
 
@@ -123,6 +126,9 @@ def _run_declared(args, m, csv, png):
     if m.F0:
         out["F0"] = m.F0
         out["horseshoes_possible"] = bool(abs(m.F0) > out["F0c"])
+    car = car_of(args)
+    if car is not None:        # the threshold as a road amplitude at the road's frequency (F0 = A Ω²), the car's units
+        out.update(frequency_hz=car.hz(m.Omega), road_amplitude_m=car.road_amplitude(out["F0c"], m.Omega))
     if csv is not None:
         from qcar.io import write_csv
 

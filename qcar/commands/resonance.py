@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, finite_float, integer,
+from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, finite_float,
+                                   integer,
                                    model_from_args, needs_subcommand, note, output_paths, print_json, say)
 from qcar.conventions import RESONANCE_TABLE
 from qcar.conventions import RESONANCES as _KINDS
@@ -136,16 +137,33 @@ def run_response(args):
             name, value = valid["largest_coefficient"]
             note(f"warning: first-order multiple scales is outside its range here (scaled coefficient {name} = "
                  f"{value:.3g} > {SMALL:g}); take these amplitudes as indicative only")
+    cols = ("sigma", "r", "stable")
+    car = car_of(args)
+    if car is not None:                 # the car's units beside the model's: Hz, mm, the road amplitude F0/Ω²
+        from qcar.resonance import forcing_frequency
+
+        for q in pts:
+            om = float(forcing_frequency(args.kind, q["sigma"]))
+            q.update(frequency_hz=car.hz(om), amplitude_mm=car.mm(q["r"]),
+                     road_amplitude_mm=car.mm(car.road_amplitude(model.F0, om)))
+        cols += ("frequency_hz", "amplitude_mm", "road_amplitude_mm")
     if csv is not None:
         from qcar.io import write_csv
 
-        write_csv(csv, ("sigma", "r", "stable"), pts)
+        write_csv(csv, cols, [{c: q[c] for c in cols} for q in pts])
     if png is not None:
         from qcar.figures import results, save_figure
 
         save_figure(results.frequency_response(fr, model), png)
     if args.json:
         print_json({"points": pts, **keys})
+    elif car is not None:
+        say("model units: sigma, r (m); the car's units: the forcing frequency (Hz), r (mm), the road amplitude "
+            "A = F0/Omega^2 it stands for (mm)")
+        say(f"{'sigma':>14} {'f (Hz)':>10} {'r':>24} {'r (mm)':>12} {'road A (mm)':>12} stable")
+        for q in pts:
+            say(f"{q['sigma']:14.8g} {q['frequency_hz']:10.5g} {q['r']:24.17g} {q['amplitude_mm']:12.6g} "
+                f"{q['road_amplitude_mm']:12.6g} {'yes' if q['stable'] else 'no'}")
     else:
         say(f"{'sigma':>14} {'r':>24} stable")
         for q in pts:
@@ -163,6 +181,13 @@ def run_critical(args):
     out = {"F_critical": cf.F_critical, "sigma": cf.sigma, "r": cf.r}
     if not par.declared:                 # the printed Eqs. (25), (31) are the paper's model's
         out["F_critical_printed"] = printed_critical_force(args.kind, par, omega=args.omega_in_lambda)
+    car = car_of(args)
+    if car is not None:                  # the cusp as a road amplitude at its frequency, in the car's units
+        from qcar.resonance import forcing_frequency
+
+        om = float(forcing_frequency(args.kind, cf.sigma))
+        out.update(frequency_hz=car.hz(om), amplitude_mm=car.mm(cf.r),
+                   F_critical_road_amplitude_mm=car.mm(car.road_amplitude(cf.F_critical, om)))
     if csv is not None:
         from qcar.io import write_csv
 

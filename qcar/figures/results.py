@@ -234,7 +234,7 @@ def road_time_series(sim, vehicle, travel=None):
     return fig
 
 
-def threshold_curve(curve, vehicle):
+def threshold_against_frequency(curve, vehicle):
     """The Melnikov threshold as a road amplitude A_c (mm) against road frequency (Hz): above the curve horseshoes
     are possible (first-order theory); the car's own road input marked."""
     fig, ax = new_figure(figsize=(6.8, 4.2))

@@ -79,7 +79,7 @@ def draw(res, out: Path, only=None) -> dict:
         files["time"] = save_figure(results.road_time_series(res.simulation, v, res.travel),
                                     out / "road_response.png").name
     if res.threshold_curve and wanted("threshold"):
-        files["threshold"] = save_figure(results.threshold_curve(res.threshold_curve, v),
+        files["threshold"] = save_figure(results.threshold_against_frequency(res.threshold_curve, v),
                                          out / "melnikov_threshold.png").name
     if res.road and wanted("road"):
         from qcar.figures.road import section_figure

@@ -432,3 +432,24 @@ def test_figures_are_costed_before_any_is_drawn(tmp_path, capsys, extra):
     assert main(["figures", *extra, "--out", str(tmp_path / "f"), "--max-minutes", "0.001"]) == 2
     assert time.perf_counter() - start < 5 and not (tmp_path / "f").exists()
     assert "more than the limit of 0.001 minutes" in capsys.readouterr().err
+
+
+def test_resonance_and_melnikov_speak_the_cars_units(tmp_path, capsys):
+    """Point 8: ``resonance primary --vehicle`` printed σ and r only. Each point now carries its forcing frequency
+    in Hz (Ω = 1 + σ times ω_n/2π, ω_n = √(k1/M) from the file), r in mm and the road amplitude F0/Ω² it stands
+    for; ``melnikov threshold --vehicle`` gives the threshold as a road amplitude at the road's frequency."""
+    path = tmp_path / "car.toml"
+    path.write_text(ENGINEERS_CAR)
+    assert main(["resonance", "primary", "--vehicle", str(path), "--sigma-range", "-0.2", "0.2", "3", "--json"]) == 0
+    pts = json.loads(capsys.readouterr().out)["points"]
+    wn = math.sqrt(20000.0 / 300.0)
+    F0 = 0.01 * (2 * math.pi * 1.5 / wn) ** 2                    # A Ω0² / ω_n², the file's road as the model's F0
+    for q in pts:
+        om = 1 + q["sigma"]
+        assert q["frequency_hz"] == pytest.approx(om * wn / (2 * math.pi), rel=1e-12)
+        assert q["amplitude_mm"] == pytest.approx(1e3 * q["r"], rel=1e-12)
+        assert q["road_amplitude_mm"] == pytest.approx(1e3 * F0 / om**2, rel=1e-9)
+    assert main(["melnikov", "threshold", "--vehicle", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["frequency_hz"] == pytest.approx(1.5, rel=1e-12)
+    assert out["road_amplitude_m"] == pytest.approx(out["F0c"] / (2 * math.pi * 1.5 / wn) ** 2, rel=1e-12)
