@@ -221,16 +221,28 @@ def run_sweep(args):
     note(f"{args.kind}: {n} delays in [{lo:g}, {hi:g}] at sigma = {args.sigma:g} (order {args.order})")
     tr = amplitude_vs_tau(args.kind, args.sigma, taus, model, omega=args.omega_in_lambda, order=args.order)
     rows = tr.rows()
+    cols = ("tau", "r", "stable")
+    car = car_of(args)
+    if car is not None:                 # the car's units beside the model's: the delay in ms, r in mm
+        for q in rows:
+            q.update(delay_ms=1000.0 * car.seconds(q["tau"]), amplitude_mm=car.mm(q["r"]))
+        cols += ("delay_ms", "amplitude_mm")
     if csv is not None:
         from qcar.io import write_csv
 
-        write_csv(csv, ("tau", "r", "stable"), rows)
+        write_csv(csv, cols, [{c: q[c] for c in cols} for q in rows])
     if png is not None:
         from qcar.figures import results, save_figure
 
         save_figure(results.tau_response(tr, model), png)
     if args.json:
         print_json({"rows": rows, **keys})
+    elif car is not None:
+        say("model units: tau, r (m); the car's units: the controller's delay (ms), r (mm)")
+        say(f"{'tau':>12} {'delay (ms)':>11} {'r':>24} {'r (mm)':>12} stable")
+        for q in rows:
+            say(f"{q['tau']:12.6g} {q['delay_ms']:11.5g} {q['r']:24.17g} {q['amplitude_mm']:12.6g} "
+                f"{'yes' if q['stable'] else 'no'}")
     else:
         say(f"{'tau':>12} {'r':>24} stable")
         for q in rows:

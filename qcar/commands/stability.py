@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from qcar.commands._common import (add_limit_options, add_model_options, add_output_options, car_of, finite_float,
                                    integer, model_from_args, note, output_paths, print_json, say)
@@ -453,6 +454,7 @@ def run_cycles(args):
     # each branch: up to 20 x points continuation points with Floquet multipliers of a period up to 6 x the start's
     limits.check(f"the cycles at --points {points}" + (f" and a fold curve of {n_fold} branches" if n_fold else ""),
                  minutes=(1 + n_fold) * limits.continuation_cost(points, 0, 0, 1.0))
+    car = car_of(args)
     starts = cycles.hopf_points_along(model, args.vary, lo, hi)
     if not starts:
         raise InputError(f"no Hopf point of Eq. (12) lies on {args.vary} in [{lo:g}, {hi:g}] at "
@@ -473,7 +475,7 @@ def run_cycles(args):
             m = p.orbit.model
             pts.append({"b1": m.b1, "b2": m.b2, "tau": m.tau, "period": p.period, "amplitude": p.amplitude,
                         "stable": p.stable, "floquet_max_abs": p.floquet_max_abs, "bifurcation": p.bifurcation,
-                        "branch": len(branches) - 1})
+                        "branch": len(branches) - 1, **_cycle_in_car_units(car, m, p)})
         branches[-1]["_branch"] = br
     folds, fold_points = [], []
     if n_fold:
@@ -481,8 +483,8 @@ def run_cycles(args):
         box2 = (lo, hi) if args.vary == "b2" else (model.b2 - 1.0, model.b2 + 1.0)
         omegas = cycles.subcritical_frequencies(model, n_fold, box1, box2)
         fold_points = cycles.fold_of_cycles(model, omegas, b1_range=(box1[0] - 1.0, box1[1] + 1.0), points=points)
-        folds = [{"b1": f.b1, "b2": f.b2, "tau": f.tau, "period": f.period, "amplitude": f.amplitude}
-                 for f in fold_points]
+        folds = [{"b1": f.b1, "b2": f.b2, "tau": f.tau, "period": f.period, "amplitude": f.amplitude,
+                  **_cycle_in_car_units(car, model.replace(b1=f.b1, b2=f.b2), f)} for f in fold_points]
     if csv is not None:
         from qcar.io import write_csv
 
@@ -510,3 +512,13 @@ def run_cycles(args):
         say(f"fold of cycles at b1 = {f['b1']:.8g}, b2 = {f['b2']:.8g} (period {f['period']:.5g}, amplitude "
             f"{f['amplitude']:.5g})")
     return 0
+
+
+def _cycle_in_car_units(car, model, p) -> dict:
+    """A cycle (or a fold of cycles) in the car's units: its controller's gains (N/m, N s/m), its period (s) and
+    frequency (Hz), its amplitude (mm); empty without --vehicle."""
+    if car is None:
+        return {}
+    kp, kd = car.controller(model.b1, model.b2)
+    return {"Kp_N_per_m": kp, "Kd_N_s_per_m": kd, "period_s": car.seconds(p.period),
+            "frequency_hz": car.hz(2 * math.pi / p.period), "amplitude_mm": car.mm(p.amplitude)}

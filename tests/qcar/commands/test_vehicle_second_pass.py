@@ -453,3 +453,24 @@ def test_resonance_and_melnikov_speak_the_cars_units(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["frequency_hz"] == pytest.approx(1.5, rel=1e-12)
     assert out["road_amplitude_m"] == pytest.approx(out["F0c"] / (2 * math.pi * 1.5 / wn) ** 2, rel=1e-12)
+
+
+def test_the_delay_sweep_and_the_hopf_cycles_speak_the_cars_units(tmp_path, capsys):
+    """``resonance sweep --vehicle`` in ms and mm; ``stability cycles --vehicle`` with the controller's gains
+    (Kp = b1 k1, Kd = b2 √(k1 M)), the period in s and the amplitude in mm, from the file's own numbers."""
+    car = ENGINEERS_CAR.replace("k2 = -2000000.0", "k2 = 2000000.0")
+    path = tmp_path / "car.toml"
+    path.write_text(car)
+    wn = math.sqrt(20000.0 / 300.0)
+    assert main(["resonance", "sweep", "primary", "--vehicle", str(path), "--sigma", "0", "--tau-max", "1",
+                 "--tau-count", "3", "--json"]) == 0
+    for q in json.loads(capsys.readouterr().out)["rows"]:
+        assert q["delay_ms"] == pytest.approx(1000 * q["tau"] / wn, rel=1e-12)
+        assert q["amplitude_mm"] == pytest.approx(1000 * q["r"], rel=1e-12)
+    assert main(["stability", "cycles", "--vehicle", str(path), "--b2", "-0.362654054033762", "--vary", "b1",
+                 "--range", "0.4", "0.8", "--points", "10", "--json"]) == 0
+    p = json.loads(capsys.readouterr().out)["points"][1]
+    assert p["Kp_N_per_m"] == pytest.approx(p["b1"] * 20000.0, rel=1e-12)
+    assert p["Kd_N_s_per_m"] == pytest.approx(p["b2"] * math.sqrt(20000.0 * 300.0), rel=1e-12)
+    assert p["period_s"] == pytest.approx(p["period"] / wn, rel=1e-12)
+    assert p["amplitude_mm"] == pytest.approx(1000 * p["amplitude"], rel=1e-12)
