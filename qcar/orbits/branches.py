@@ -537,17 +537,26 @@ def switch_branch(bp: BranchPoint, parameter: str, lo: float, hi: float, *, offs
     -------
     Branch
     """
-    orbit = bp.orbit
+    def antisymmetric(null):
+        phi = null - _odd_part(null)            # the antisymmetric direction (even harmonics)
+        if not np.any(phi):
+            raise ConvergenceFailure("no antisymmetric null vector at this point")
+        return phi
+
+    return _switch(bp.orbit, antisymmetric, parameter, lo, hi, offset, kw)
+
+
+def _switch(orbit, direction_of, parameter, lo, hi, offset, kw) -> Branch:
+    """Leave ``orbit`` along ``direction_of(null vector)`` of its collocation Jacobian (the new branch's direction
+    at a branch point): the first point corrected on the hyperplane that fixes that displacement, then continued
+    without the symmetry, the way the coefficient moved."""
     n = orbit.nodes
     scale = max(0.05, float(np.max(np.abs(orbit.values))))
     with one_blas_thread():
         col = _Collocation(orbit.model, orbit.multiple, n)
         _, _, vt = np.linalg.svd(col.jacobian(orbit.values))
-        phi = vt[-1].reshape(2, n)
-        phi = phi - _odd_part(phi)              # the antisymmetric direction (even harmonics)
-        if not np.any(phi):
-            raise ConvergenceFailure("no antisymmetric null vector at this point")
-        phi /= np.max(np.abs(phi))
+        phi = direction_of(vt[-1].reshape(2, n))
+        phi = phi / np.max(np.abs(phi))
         road = kw.get("road", False)
         pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False,
                            road=orbit.model.F0 / orbit.model.Omega**2 if road else None)
@@ -607,25 +616,10 @@ def switch_period_doubling(bp: BranchPoint, parameter: str, lo: float, hi: float
     """
     if bp.bifurcation != "period-doubling":
         raise InputError(f"a period-2 branch starts at a period-doubling point, not at a {bp.bifurcation!r} one")
-    orbit = doubled(bp.orbit)
-    n = orbit.nodes
-    scale = max(0.05, float(np.max(np.abs(orbit.values))))
-    with one_blas_thread():
-        col = _Collocation(orbit.model, orbit.multiple, n)
-        _, _, vt = np.linalg.svd(col.jacobian(orbit.values))
-        null = vt[-1].reshape(2, n)
+    def flip(null):
         phi = _odd_part(null)       # the flip direction: anti-periodic, odd harmonics of the doubled frequency
         if float(np.max(np.abs(phi))) < 0.5 * float(np.max(np.abs(null))):
             raise ConvergenceFailure("the null vector at this point is not anti-periodic: not a flip")
-        phi /= np.max(np.abs(phi))
-        road = kw.get("road", False)
-        pr = _OrbitProblem(orbit.model, orbit.multiple, parameter, n, scale, hi - lo, symmetric=False,
-                           road=orbit.model.F0 / orbit.model.Omega**2 if road else None)
-        u0 = pr.vector(orbit)
-        d = np.concatenate([phi.ravel(), [0.0]])
-        W = pr.weights(u0)
-        u = _switched(pr, u0 + offset * scale * d, d / math.sqrt(_wdot(W, d, d)), W)
-    start = pr.orbit(u)
-    p0, p1 = float(getattr(orbit.model, parameter)), float(getattr(start.model, parameter))
-    direction = 1 if p1 >= p0 else -1
-    return continue_orbit(start, parameter, lo, hi, direction=direction, symmetric=False, **kw)
+        return phi
+
+    return _switch(doubled(bp.orbit), flip, parameter, lo, hi, offset, kw)
