@@ -273,42 +273,13 @@ def exact_part(full: bool) -> list[str]:
     return out
 
 
-SECOND_ORDER_OMEGAS = (0.8, 1.2)
-"""The forcing frequencies at which the report states each theory's error (issue 22)."""
-SECOND_ORDER_BAND = (0.6, 1.4, 17)
-"""The band (Ω from, to, points) over which it states the worst error."""
-
-
-def second_order_errors(tau: float, omegas) -> list[dict]:
-    """At each Ω: the exact orbit's first-harmonic amplitude (Fourier collocation seeded from the second-order
-    steady state) and the first- and second-order amplitudes of the figures' model (the paper's coefficients,
-    ε = 1), the smallest root of each where there are several."""
-    from qcar import resonance
-    from qcar import resonance2
-    from qcar.orbits import solve_orbit
-
-    m = study.figure_model(tau)
-    out = []
-    for Om in omegas:
-        s = float(Om) - 1.0
-        r1 = resonance.frequency_response("primary", [s], m).r[0, 0]
-        r2 = resonance.frequency_response("primary", [s], m, order=2).r[0, 0]
-        th = float(resonance2.phase(r2, s, m))
-        orbit = solve_orbit(m.replace(Omega=float(Om)),
-                            lambda t: (r2 * np.sin(Om * t - th), r2 * Om * np.cos(Om * t - th)), tol=1e-10)
-        a = orbit.amplitude("primary")
-        out.append({"Omega": float(Om), "exact": a, "first": r1, "second": r2,
-                    "first_error": r1 / a - 1.0, "second_error": r2 / a - 1.0})
-    return out
-
-
 def second_order_part() -> list[str]:
     """Markdown lines: first order, second order and the exact orbits of the primary resonance at the paper's
     coefficients (ε = 1), with each theory's error at Ω = 0.8 and 1.2 and over the band."""
     from qcar import resonance2
 
     order = resonance2.ordering_for("primary", 2)
-    lo, hi, n = SECOND_ORDER_BAND
+    lo, hi, n = study.SECOND_ORDER_BAND
     out = ["### The primary resonance to second order (issue 22)", "",
            "Second-order multiple scales (`qcar.resonance`, `order=2`, from `generated/resonance2.py`, derived by "
            "`derive/multiple_scales2.py` with the delay exact and reconstitution; ordering "
@@ -318,18 +289,17 @@ def second_order_part() -> list[str]:
            f"{_signed(FIGURE_FEEDBACK_SIGN)}, b1, b2 = {FIGURE_GAINS[0]:g}, {FIGURE_GAINS[1]:g}, F0 = "
            f"{STATED_FORCING:g}):", "",
            "| τ | Ω | exact r | first order r | error | second order r | error |", "|---|---|---|---|---|---|---|"]
-    worst = {}
     for tau in study.PRIMARY_TAUS:
-        for row in second_order_errors(tau, SECOND_ORDER_OMEGAS):
+        for row in study.second_order_errors(tau, study.SECOND_ORDER_OMEGAS):
             out.append(f"| {tau:g} | {row['Omega']:g} | {row['exact']:.4f} | {row['first']:.4f} | "
                        f"{row['first_error']:+.1%} | {row['second']:.4f} | {row['second_error']:+.1%} |"
                        .replace("-", "−"))
-        band = second_order_errors(tau, np.linspace(lo, hi, n))
-        worst[tau] = (max(abs(b["first_error"]) for b in band), max(abs(b["second_error"]) for b in band))
+    worst = study.second_order_band_worst()
+    overall = study.worst_of(worst)
     out += ["", f"Band-wide (Ω from {lo:g} to {hi:g}, {n} frequencies), the worst error of first order and of "
             "second order: " + "; ".join(f"τ = {t:g}: {w1:.1%} and {w2:.1%}" for t, (w1, w2) in worst.items())
             + f". Verdict: in the primary resonance's band second order cuts the worst error from "
-            f"{max(w[0] for w in worst.values()):.0%} to {max(w[1] for w in worst.values()):.0%}, so Figs. 13-15's "
+            f"{overall[0]:.0%} to {overall[1]:.0%}, so Figs. 13-15's "
             "first-order curves are qualitative only (their peaks and trends, not their amplitudes), and the "
             "second-order curves are good to a few per cent near resonance. The superharmonic and subharmonic "
             "resonances have a second order too (`qcar resonance superharmonic|subharmonic --order 2`, its error "

@@ -626,3 +626,48 @@ def exact_summary(rows: dict) -> dict:
     big = [(k, t, d) for (k, t, e), d in rows.items() if e == 1.0]
     peaks = {(k, t): d["peak"] for (k, t, e), d in rows.items() if e == 1.0}
     return {"small": small, "paper": big, "peaks": peaks, "rises": peaks[("primary", 0.4)] > peaks[("primary", 0.01)]}
+
+
+SECOND_ORDER_OMEGAS = (0.8, 1.2)
+"""The forcing frequencies at which the report states each theory's error (issue 22)."""
+SECOND_ORDER_BAND = (0.6, 1.4, 17)
+"""The band (Ω from, to, points) over which it states the worst error."""
+
+
+def second_order_errors(tau: float, omegas) -> list[dict]:
+    """At each Ω: the exact orbit's first-harmonic amplitude (Fourier collocation seeded from the second-order
+    steady state) and the first- and second-order amplitudes of the figures' model (the paper's coefficients,
+    ε = 1), the smallest root of each where there are several."""
+    from qcar import resonance
+    from qcar import resonance2
+    from qcar.orbits import solve_orbit
+
+    m = figure_model(tau)
+    out = []
+    for Om in omegas:
+        s = float(Om) - 1.0
+        r1 = resonance.frequency_response("primary", [s], m).r[0, 0]
+        r2 = resonance.frequency_response("primary", [s], m, order=2).r[0, 0]
+        th = float(resonance2.phase(r2, s, m))
+        orbit = solve_orbit(m.replace(Omega=float(Om)),
+                            lambda t: (r2 * np.sin(Om * t - th), r2 * Om * np.cos(Om * t - th)), tol=1e-10)
+        a = orbit.amplitude("primary")
+        out.append({"Omega": float(Om), "exact": a, "first": r1, "second": r2,
+                    "first_error": r1 / a - 1.0, "second_error": r2 / a - 1.0})
+    return out
+
+
+def second_order_band_worst() -> dict:
+    """{τ: (worst |first-order error|, worst |second-order error|)} over ``SECOND_ORDER_BAND`` for each of
+    ``PRIMARY_TAUS``: :func:`second_order_errors` at every frequency of the band."""
+    lo, hi, n = SECOND_ORDER_BAND
+    out = {}
+    for tau in PRIMARY_TAUS:
+        band = second_order_errors(tau, np.linspace(lo, hi, n))
+        out[tau] = (max(abs(b["first_error"]) for b in band), max(abs(b["second_error"]) for b in band))
+    return out
+
+
+def worst_of(worst: dict) -> tuple:
+    """(the worst first-order error, the worst second-order error) over :func:`second_order_band_worst`'s delays."""
+    return max(w[0] for w in worst.values()), max(w[1] for w in worst.values())

@@ -1,6 +1,6 @@
 """Hostile input, across every command: refused with exit code 2 and one sentence, before any work.
 
-466 test cases: 460 invocations (``ALL_CASES``: the model options' bad values, a subnormal and an underflow
+500 test cases: 494 invocations (``ALL_CASES``: the model options' bad values, a subnormal and an underflow
 among them, on every command that takes them, and ``SPECIFIC``), and 6 more (their count, this count, hostile sweep
 directories, a user's files, a killed writer's temporaries, a limit that does not outlive its command).  They take
 about 6 s on one core (pytest -n 0).
