@@ -221,14 +221,10 @@ def section_cost(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, r
 def check_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, realisations=8, duration=20.0,
                   max_memory=None, max_minutes=None) -> None:
     """Refuse :func:`road_section`'s request above the limits, before any of it (or of a report holding it) runs."""
-    realisations, duration, _ = _checked(realisations, duration, 0)
-    sp = speeds_of(*speeds)
-    car = car_of(vehicle)
-    cars = [car] + ([car.passive()] if car.controlled else [])
-    roads = [road.iso8608(c) for c in classes]
-    check_request(f"the road section ({len(roads)} classes × {sp.size} speeds × {realisations} realisations of "
-                  f"{duration:g} s)", cars * len(roads), roads[-1], sp, realisations, duration, max_memory,
-                  max_minutes)
+    nbytes, minutes = section_cost(vehicle, classes, speeds, realisations, duration)
+    limits.check(f"the road section ({len(classes)} classes × {speeds_of(*speeds).size} speeds × {realisations} "
+                 f"realisations of {duration:g} s)", nbytes=nbytes, minutes=minutes, max_memory=max_memory,
+                 max_time=max_minutes)
 
 
 def road_section(vehicle, classes=("A", "B", "C", "D"), speeds=DEFAULT_SPEEDS, realisations=8, duration=20.0,
