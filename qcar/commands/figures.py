@@ -131,7 +131,7 @@ def _costed(args, v, car_names, names) -> None:
         from qcar.studies.vehicle import costs
 
         grid = 96 if args.full else CAR_GRID_QUICK
-        parts += [(b, m) for _, b, m in costs(v, grid, 20.0).values()]
+        parts += [(b, m) for _, b, m in costs(v, grid, 20.0, roads=False).values()]
     if parts:
         nbytes, minutes = limits.total(parts)
         limits.check(f"the figures asked for ({len(names) + len(car_names)})", nbytes=nbytes, minutes=minutes)
@@ -145,7 +145,7 @@ def _car_study(args, v, names):
     """The vehicle study the car's figures are drawn from (``qcar report``'s, at a resolution set by --full)."""
     from qcar.studies.vehicle import study
 
-    return study(v, grid=96 if args.full else CAR_GRID_QUICK, progress=True)
+    return study(v, grid=96 if args.full else CAR_GRID_QUICK, progress=True, roads=False)   # no road figure here
 
 
 def _car_figures(res, out, names) -> list[str]:
