@@ -491,7 +491,10 @@ def _on_bound(pr, u, t, bound):
 
 
 def _between(cont, prev: BranchPoint, u, t, u_new, t_new, s, h, new=None):
-    """The located bifurcations between prev (at u, t) and the new point, in order, then the new point."""
+    """The located bifurcations between prev (at u, t) and the new point, in order, then the new point.
+
+    A multiplier crossing whose location fails (a trial point between the brackets does not correct onto the
+    branch, as near a fold the step straddles) is not reported: a located point or none, never a guess."""
     pr = cont.problem
     new = new if new is not None else cont.point(u_new, t_new, s + h)
     found = []
@@ -504,7 +507,10 @@ def _between(cont, prev: BranchPoint, u, t, u_new, t_new, s, h, new=None):
     for kind in _test_functions(prev, new):
         def test(uu, tt, kind=kind):
             return _multiplier_test(kind, floquet_multipliers(pr.orbit(uu), tol=_FLOQUET_TOL))
-        loc = cont.locate(u, t, u_new, test, span)
+        try:
+            loc = cont.locate(u, t, u_new, test, span)
+        except (ConvergenceFailure, np.linalg.LinAlgError):
+            loc = None      # a trial between the brackets did not correct onto the branch: left unlocated
         if loc is not None:
             found.append((kind, loc))
     out = []

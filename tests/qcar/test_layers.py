@@ -20,7 +20,7 @@ SOLVER_NAMES = ("qcar.stability", "qcar.melnikov", "qcar.dde", "qcar.basins", "q
                 "qcar.model", "qcar.conventions", "qcar.paper", "qcar.errors", "qcar.validation", "qcar.io",
                 "qcar.refine", "qcar.hopf", "qcar.lyapunov", "qcar.limits", "qcar.vehicle", "qcar.orbits",
                 "qcar.orbits.fourier", "qcar.orbits.floquet", "qcar.orbits.continuation", "qcar.orbits.responses",
-                "qcar.orbits.arclength", "qcar.orbits.branches", "qcar.orbits.folds", "qcar.orbits.torus", "qcar.orbits.cycles",
+                "qcar.orbits.arclength", "qcar.orbits.branches", "qcar.orbits.folds", "qcar.orbits.torus", "qcar.orbits.cycles", "qcar.orbits.bifset",
                 "qcar.parameters", "qcar.progress", "qcar.kernel_cache",
                 "qcar._dde_kernels", "qcar._lyapunov_kernels",
                 "qcar.stability.characteristic", "qcar.stability.roots", "qcar.stability.counts", "qcar.stability.charts",
