@@ -297,6 +297,24 @@ def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau:
     return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) + 20.0 * density * fl_minutes
 
 
+BIFSET_CURVES_PER_LEVEL = 3
+BIFSET_SECONDS_PER_POINT = 0.08
+BIFSET_BYTES = 0.3e9
+"""A bifurcation set (``qcar.orbits.bifset``): curves started per starting response (the paper's primary set: 7
+curves from 2), seconds per curve point (the extended system's dense Newton matrix, up to 6 x 255 unknowns, and the
+Floquet confirmation; 340 points in 24 s, benchmarks/results/bench_bifset.md) and the memory of a few such matrices
+and their factorisations."""
+
+
+def bifurcation_set_cost(levels: int, points: int, density: int, seeds: int, simulate: int, Omega_lo: float,
+                         tau: float, multiple: int = 1):
+    """(bytes, minutes) of a bifurcation set: ``levels`` starting responses (:func:`response_cost`), then about
+    ``BIFSET_CURVES_PER_LEVEL`` curves per response, each of some 3 x ``points`` points (both ways across the box)."""
+    rb, rm = response_cost(density, seeds, simulate, Omega_lo, tau, multiple)
+    curve_minutes = levels * BIFSET_CURVES_PER_LEVEL * 3.0 * points * BIFSET_SECONDS_PER_POINT / 60.0
+    return max(rb, BIFSET_BYTES), levels * rm + curve_minutes
+
+
 def spectral_check_seconds(tau: float) -> float:
     """Cost of one spectral check of a chart's label (``qcar.stability.roots.unstable_roots_spectral``: rightmost
     roots asked for more until one is stable), s: measured over the default box's checks, 0.010 s at τ = 0.4,
@@ -352,6 +370,7 @@ REPRODUCE_SECONDS = {
     "section model": (2.0, 4.0), "section stability": (13.0, 6.0), "section melnikov": (0.25, 2.5),
     "section basins": (10.0, 16.0), "section compare": (0.25, 5.0), "section chaos": (0.25, 12.0),
     "section resonance": (7.5, 10.0), "section orbits": (0.25, 2.0),
+    "bifurcation_set": (40.0, 4.0), "hopf_cycles": (20.0, 2.0), "section bifurcations": (0.5, 4.0),
 }
 """Cost of each artefact of ``qcar reproduce``, (seconds at the quick defaults, factor for ``--full``).
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from qcar.commands._common import (CONTROL_FIELDS, TERM_FIELDS, add_limit_options, add_model_options,
                                    add_output_options, car_of, finite_float, integer, model_from_args,
@@ -126,7 +127,201 @@ def register(sub):
                                    'road amplitude A = F_critical/Omega^2 at the fold\'s frequency)}')
     add_limit_options(pc)
     pc.set_defaults(func=run_critical)
+    pb = sub2.add_parser("bifurcation-set", help="the fold, symmetry-breaking, period-doubling and torus curves in "
+                                                 "two coefficients, with their codimension-two points",
+                         description="The two-parameter bifurcation set of a resonance's periodic response: curves of "
+                                     "folds, symmetry-breaking pitchforks, period doublings and torus (Neimark-Sacker) "
+                                     "points, each continued as an extended system (the orbit, a critical "
+                                     "eigenfunction of its linearisation and, for a torus, the multipliers' angle), "
+                                     "every point an exact orbit whose critical multiplier the Floquet monodromy "
+                                     "confirms; codimension-two points located where the curves meet or end: cusp, "
+                                     "fold-flip, fold-torus, flip-torus, the 1:1, 1:2 (torus curve ends), 1:3 and 1:4 "
+                                     "resonances. The curves start at the bifurcations of responses continued in the "
+                                     "first coefficient at --levels values of the second. Default coefficients: "
+                                     "(Omega, F0) from --omega-range and --F0-range; any two of the continuation "
+                                     "coefficients with --range NAME LO HI twice. " + _COMMON,
+                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    pb.add_argument("--resonance", choices=_KINDS, default="primary",
+                    help="which response: its period and the harmonic 'amplitude' reports")
+    pb.add_argument("--omega-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
+                    help="Omega, the first coefficient (0 < LO < HI)")
+    pb.add_argument("--f-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None,
+                    help="the road frequency in Hz instead of --omega-range (with --vehicle)")
+    pb.add_argument("--F0-range", type=finite_float, nargs=2, metavar=("LO", "HI"), default=None, dest="F0_range",
+                    help="F0, the second coefficient (LO < HI)")
+    pb.add_argument("--range", nargs=3, action="append", default=None, metavar=("NAME", "LO", "HI"),
+                    dest="ranges", help="a coefficient and its range (any of Omega, F0, tau, b1, b2, lam, alpha, "
+                                        "beta): twice, instead of --omega-range and --F0-range; the first is the one "
+                                        "the starting responses are continued in")
+    pb.add_argument("--levels", type=integer, default=3,
+                    help="how many values of the second coefficient, spread inside its range, the starting "
+                         "responses are computed at")
+    pb.add_argument("--at", type=finite_float, nargs="+", default=None, metavar="V",
+                    help="the values of the second coefficient the starting responses are computed at (instead of "
+                         "--levels)")
+    pb.add_argument("--points", type=integer, default=20,
+                    help="points per unit of weighted arclength on each curve (the box's side is one unit)")
+    pb.add_argument("--density", type=integer, default=30, help="as for frequency-response: the starting responses")
+    pb.add_argument("--seeds", type=integer, default=15, help="as for frequency-response: the starting responses")
+    pb.add_argument("--simulate", type=integer, default=0, help="as for frequency-response: the starting responses")
+    add_model_options(pb, _FIELDS + ("F0", "omega"), declared=True)
+    add_output_options(pb, csv="every point of every curve", png="the curves in the two coefficients, "
+                                                                  "codimension-two points marked, beside the "
+                                                                  "first-order folds (primary resonance in Omega, F0)",
+                       json_schema=_BIFSET_SCHEMA)
+    add_limit_options(pb)
+    pb.set_defaults(func=run_bifurcation_set)
     p.set_defaults(func=needs_subcommand, _parser=p)
+
+
+_BIFSET_SCHEMA = ('{"resonance", "parameters": [P1, P2], "box": [[lo1, hi1], [lo2, hi2]], "curves": [{"kind", "end", '
+                  '"start": [p1, p2], "points": [{P1, P2, "amplitude", "theta", "floquet_max_abs", "nodes", '
+                  '"label"}]}], "special_points": [{"label", "curve", P1, P2, "amplitude", "multipliers"}], '
+                  '"first_order": {"folds": [{"F0", "omega", "r"}], "critical_force", "reason"} (primary in Omega, F0 '
+                  'only), "starts", "skipped", "not_started": [{"kind", P1, P2, "why"}]; with --vehicle, points and '
+                  'special points in (Omega, F0) also carry "frequency_hz" and "road_amplitude_mm"} (theta: the '
+                  'critical pair\'s angle on a torus curve, null elsewhere; label: a codimension-two point\'s name, '
+                  'null elsewhere)')
+
+
+def _bifset_ranges(args, car):
+    """((name1, (lo, hi)), (name2, (lo, hi))) from --omega-range/--f-range, --F0-range and --range."""
+    from qcar import validation as check
+    from qcar.errors import InputError
+
+    named = []
+    if args.omega_range is not None:
+        named.append(("Omega", args.omega_range, "--omega-range"))
+    if args.F0_range is not None:
+        named.append(("F0", args.F0_range, "--F0-range"))
+    for name, lo, hi in args.ranges or ():
+        try:
+            named.append((name, [float(lo), float(hi)], f"--range {name}"))
+        except ValueError:
+            raise InputError(f"--range {name} needs two numbers, got {lo!r} {hi!r}") from None
+    if len(named) != 2:
+        raise InputError(f"a bifurcation set needs exactly two coefficients with their ranges (--omega-range and "
+                         f"--F0-range, or --range NAME LO HI twice), got {len(named)}")
+    if named[0][0] == named[1][0]:
+        raise InputError(f"the two coefficients must differ, got {named[0][0]} twice")
+    out = []
+    for name, (lo, hi), flag in named:
+        lo, hi = check.interval(flag, lo, hi)
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise InputError(f"{flag} must be finite, got [{lo:g}, {hi:g}]")
+        out.append((name, (lo, hi)))
+    return tuple(out)
+
+
+def run_bifurcation_set(args):
+    import numpy as np
+
+    from qcar import limits
+    from qcar import validation as check
+    from qcar.errors import InputError
+    from qcar.orbits.bifset import bifurcation_set
+    from qcar.orbits.fourier import continuation_parameters
+
+    csv, png = output_paths(args)
+    car = _car_ranges(args)
+    (n1, box1), (n2, box2) = _bifset_ranges(args, car)
+    points = check.integer_at_least("--points", args.points, 4)
+    density = check.integer_at_least("--density", args.density, 4)
+    seeds = check.integer_at_least("--seeds", args.seeds, 0)
+    simulate = check.integer_at_least("--simulate", args.simulate, 0)
+    if args.at is not None:
+        levels = [check.within(f"--at value of {n2}", v, *box2) for v in args.at]
+    else:
+        levels = check.integer_at_least("--levels", args.levels, 1)
+    if n1 == "Omega" and box1[0] <= 0:
+        raise InputError(f"the Omega range must lie in Omega > 0, got [{box1[0]:g}, {box1[1]:g}]")
+    fixed = {"Omega": box1[0] if n1 == "Omega" else None, "F0": None}
+    kw = {k: v for k, v in fixed.items() if v is not None}
+    if n2 == "F0" or n1 == "F0":
+        kw["F0"] = (box1 if n1 == "F0" else box2)[0]
+    model = model_from_args(args, **kw)
+    allowed = continuation_parameters(model)
+    for nm in (n1, n2):
+        if nm not in allowed:
+            raise InputError(f"a bifurcation set's coefficients must be among {', '.join(allowed)}, got {nm!r}")
+    for nm, (lo, hi) in ((n1, box1), (n2, box2)):
+        model.replace(**{nm: lo}), model.replace(**{nm: hi})      # both ends are coefficients the model can have
+    count = len(levels) if not isinstance(levels, int) else levels
+    om_lo = box1[0] if n1 == "Omega" else (box2[0] if n2 == "Omega" else model.Omega)
+    nbytes, minutes = limits.bifurcation_set_cost(count, points, density, seeds, simulate, om_lo, model.tau)
+    limits.check(f"a bifurcation set from {count} responses with {points} points per unit on each curve",
+                 nbytes=nbytes, minutes=minutes)
+    note(f"{args.resonance} bifurcation set in ({n1}, {n2}) over [{box1[0]:g}, {box1[1]:g}] x "
+         f"[{box2[0]:g}, {box2[1]:g}]: starting responses in {n1} at {count} values of {n2}, then each curve")
+    bar = _bar()
+    try:
+        bs = bifurcation_set(model, args.resonance, (box1, box2), names=(n1, n2), levels=levels, density=density,
+                             points=points, seeds=seeds, simulate=simulate, progress=note,
+                             curve_progress=lambda p: bar.update(1))
+    finally:
+        bar.close()
+    car_units = car is not None and (n1, n2) == ("Omega", "F0")
+
+    def in_car(p1, p2):
+        return {"frequency_hz": car.hz(p1), "road_amplitude_mm": car.mm(car.road_amplitude(p2, p1))} if car_units \
+            else {}
+
+    curves = []
+    for c in bs.curves:
+        pts = [{n1: p.p1, n2: p.p2, "amplitude": p.amplitude, "theta": p.theta,
+                "floquet_max_abs": float(np.max(np.abs(p.multipliers))), "nodes": p.orbit.nodes, "label": p.label,
+                **in_car(p.p1, p.p2)} for p in c.points]
+        curves.append({"kind": c.kind, "end": c.end, "start": list(c.start), "points": pts})
+    special = [{"label": p.label, "curve": i, n1: p.p1, n2: p.p2, "amplitude": p.amplitude,
+                "multipliers": [[float(z.real), float(z.imag)] for z in p.multipliers[:4]], **in_car(p.p1, p.p2)}
+               for i, p in bs.special_points()]
+    first = None
+    if args.resonance == "primary" and (n1, n2) == ("Omega", "F0"):
+        from qcar.studies.bifurcations import theory_folds
+
+        tf = theory_folds(model, np.linspace(box2[0], box2[1], 40), box1)
+        first = {"folds": [{"F0": F, "omega": w, "r": r} for F, w, r in tf.rows], "critical_force": tf.critical_force,
+                 "reason": tf.reason}
+    out = {"resonance": args.resonance, "parameters": [n1, n2], "box": [list(box1), list(box2)], "curves": curves,
+           "special_points": special, "first_order": first, "starts": bs.starts, "skipped": bs.skipped,
+           "not_started": [{"kind": k, n1: p[0], n2: p[1], "why": why} for k, p, why in bs.failed]}
+    if csv is not None:
+        from qcar.io import write_csv
+
+        cols = ("curve", "kind", n1, n2, "amplitude", "theta", "floquet_max_abs", "nodes", "label") + (
+            ("frequency_hz", "road_amplitude_mm") if car_units else ())
+        write_csv(csv, cols, [{"curve": i, "kind": c["kind"], **{k: q.get(k) for k in cols[2:]}}
+                              for i, c in enumerate(curves) for q in c["points"]])
+    if png is not None:
+        from qcar.figures import save_figure
+        from qcar.figures.fig_bifurcations import bifurcation_set_figure
+        from qcar.studies.bifurcations import TheoryFolds
+
+        theory = None if first is None else TheoryFolds(tuple((d["F0"], d["omega"], d["r"]) for d in first["folds"]),
+                                                       first["critical_force"], first["reason"])
+        save_figure(bifurcation_set_figure(bs, theory, labels=(n1, n2), car=car if car_units else None), png)
+    note(f"{len(curves)} curve(s) from {bs.starts} start(s) ({bs.skipped} already on a curve, {len(bs.failed)} not "
+         f"started), {len(special)} codimension-two point(s)")
+    if args.json:
+        print_json(out)
+        return 0
+    say(f"{'curve':>5} {'kind':<18} {'points':>6}  {n1 + ' range':>22}  {n2 + ' range':>22}  end")
+    for i, c in enumerate(curves):
+        a = [q[n1] for q in c["points"]]
+        b = [q[n2] for q in c["points"]]
+        say(f"{i:5d} {c['kind']:<18} {len(a):6d}  [{min(a):9.5g}, {max(a):9.5g}]  [{min(b):9.5g}, {max(b):9.5g}]  "
+            f"{c['end']}")
+    for q in special:
+        extra = (f"  ({q['frequency_hz']:.4g} Hz, road {q['road_amplitude_mm']:.4g} mm)" if car_units else "")
+        say(f"{q['label']:<22} on curve {q['curve']}: {n1} = {q[n1]:.8g}, {n2} = {q[n2]:.8g}, amplitude "
+            f"{q['amplitude']:.6g}{extra}")
+    if first is not None:
+        if first["folds"]:
+            say(f"first order: folds at {len(first['folds'])} of the F0 values tried; critical force "
+                + ("none" if first["critical_force"] is None else f"{first['critical_force']:.6g}"))
+        else:
+            say(f"first order: no fold in the box ({first['reason'] or 'single-valued'})")
+    return 0
 
 
 def _bar():

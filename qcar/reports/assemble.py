@@ -31,6 +31,7 @@ SECTION_REPORTS = (
     ("Section 4: is the Melnikov region chaotic?", "chaos"),
     ("Section 5: multiple scales", "resonance"),
     ("Section 4 from the other side: the orbit from the origin continued in F0", "orbits"),
+    ("Beyond Section 5: the exact bifurcation set and the cycles born at Hopf", "bifurcations"),
 )
 
 
@@ -111,6 +112,7 @@ GENERATED_USED = {
     "chaos": ("declaration", "model", "melnikov", "stability", "hopf"),
     "resonance": ("declaration", "resonance", "model", "melnikov"),
     "orbits": ("declaration", "model", "melnikov", "resonance"),
+    "bifurcations": ("declaration", "model", "melnikov", "resonance", "hopf", "stability"),
 }
 """The generated modules each section (and so each of its figures) evaluates; a figure of no section, or a
 section missing here, needs all."""
