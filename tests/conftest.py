@@ -109,6 +109,23 @@ def tiny_chaos_study(monkeypatch):
 
 
 @pytest.fixture
+def tiny_bifurcation_study(monkeypatch):
+    """qcar.studies.bifurcations at a tiny resolution (one starting response in a small box, coarse curves, two
+    fold-of-cycles branches), its caches cleared around."""
+    from qcar.studies import bifurcations
+
+    monkeypatch.setattr(bifurcations, "QUICK", {"levels": (0.645,), "points": 8, "density": 12, "seeds": 5,
+                                                "theory_levels": 8, "cycle_points": 10, "fold_branches": 2,
+                                                "paper_reach": 0.05})
+    monkeypatch.setattr(bifurcations, "BOX", ((0.7, 0.95), (0.6, 0.8)))
+    bifurcations.paper_set.cache_clear()
+    bifurcations.cycles_study.cache_clear()
+    yield bifurcations
+    bifurcations.paper_set.cache_clear()
+    bifurcations.cycles_study.cache_clear()
+
+
+@pytest.fixture
 def qcar_cli():
     return run_qcar
 

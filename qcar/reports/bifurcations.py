@@ -74,7 +74,7 @@ def section(out_dir, full: bool = False) -> str:
         f"The cycles born at Hopf points (F0 = 0, `qcar.orbits.cycles`) for the hardening example with little cubic "
         f"damping (λ = {ex.lam:g}, α = {ex.alpha:g}, β = {ex.beta:g}, τ = {ex.tau:g}, printed sign, b2 = "
         f"{ex.b2:g}, continued in b1): the unstable cycles of the subcritical point turn at a fold of cycles into "
-        f"large stable ones. The fold of cycles, followed from {study.CYCLES_FOLD_BRANCHES} subcritical Hopf "
+        f"large stable ones. The fold of cycles, followed from {cs.fold_branches} subcritical Hopf "
         f"frequencies, is found at {len(cs.folds)} of them and drawn on the (b1, b2) chart beside the Hopf curve: "
         "between the two the rest is linearly stable but can be lost to a finite disturbance.",
         "",

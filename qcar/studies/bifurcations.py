@@ -26,23 +26,26 @@ from qcar.model import Model
 BOX = ((0.25, 1.6), (0.02, 0.8))
 """(Ω range, F0 range) of the paper's bifurcation set: the band of Figs. 13-15 and F0 up to the basin sweeps'."""
 
-QUICK = {"levels": (0.49, 0.645), "points": 15, "theory_levels": 40}
-FULL = {"levels": (0.35, 0.49, 0.645, 0.75), "points": 40, "theory_levels": 160}
+QUICK = {"levels": (0.49, 0.645), "points": 15, "density": 30, "seeds": 15, "theory_levels": 40, "cycle_points": 20,
+         "fold_branches": 8, "paper_reach": 0.5}
+FULL = {"levels": (0.35, 0.49, 0.645, 0.75), "points": 40, "density": 40, "seeds": 25, "theory_levels": 160,
+        "cycle_points": 40, "fold_branches": 16, "paper_reach": 0.5}
 """Resolution: the F0 values the starting frequency responses are computed at, the points per unit arclength of
-each curve, and the F0 values the first-order folds are sought at."""
+each curve, the F0 values the first-order folds are sought at; the cycles' points per unit arclength and how many
+subcritical Hopf frequencies the fold of cycles is followed from; the starting responses' density and seeds; how far
+in b1 the paper's car's cycles are continued from their Hopf point."""
 
 TAU = 0.4
 """The delay of the set (Figs. 10-11's and the primary resonance's figures' largest)."""
 
 CYCLES_EXAMPLE = {"lam": 1.0, "alpha": 0.1, "beta": 0.02, "tau": 1.0, "feedback_sign": 1, "b1": 0.0, "b2": -0.485}
 CYCLES_RANGE = (-0.5, 0.2)
-CYCLES_FOLD_BRANCHES = 8
-"""The hardening example whose subcritical cycles turn at a fold of cycles (docs/stability.md), the b1 range its
-cycles are continued over, and how many subcritical Hopf frequencies the fold-of-cycles curve is followed from."""
+"""The hardening example whose subcritical cycles turn at a fold of cycles (docs/stability.md), and the b1 range
+its cycles are continued over."""
 
-PAPER_CYCLES = {"tau": 1.2, "omega": 0.3, "reach": 0.5}
+PAPER_CYCLES = {"tau": 1.2, "omega": 0.3}
 """The paper's car on a subcritical Hopf curve (τ = 1.2, ω = 0.3, printed sign, docs/stability.md): its cycles
-continued in b1 up to ``reach`` either side of the Hopf point."""
+continued in b1 (up to the resolution's ``paper_reach`` either side of the Hopf point)."""
 
 LOOP_PERIOD_FACTOR = 4.0
 """A cycle branch whose period has grown past this many times its period at birth is taken to approach a
@@ -152,7 +155,8 @@ def paper_set(full: bool = False) -> PaperSet:
 
     res = FULL if full else QUICK
     model = paper_model()
-    bs = bifurcation_set(model, "primary", BOX, levels=res["levels"], points=res["points"])
+    bs = bifurcation_set(model, "primary", BOX, levels=res["levels"], points=res["points"], density=res["density"],
+                         seeds=res["seeds"])
     F0s = np.linspace(BOX[1][0], BOX[1][1], res["theory_levels"])
     return PaperSet(bs, theory_folds(model, F0s, BOX[0]), model)
 
@@ -167,6 +171,7 @@ class CyclesStudy:
     folds: tuple
     paper_model: Model
     paper_ends: tuple       # (b1, b2, ω, end, folds on the way, last period, period at birth, approaches a loop)
+    fold_branches: int      # subcritical Hopf frequencies the fold of cycles was followed from
 
 
 @lru_cache(maxsize=2)
@@ -174,7 +179,8 @@ def cycles_study(full: bool = False) -> CyclesStudy:
     """The fold of cycles of the hardening example, and how the paper's car's subcritical cycles end (cached)."""
     from qcar.orbits import cycles
 
-    points = 40 if full else 20
+    res = FULL if full else QUICK
+    points = res["cycle_points"]
     model = Model(**CYCLES_EXAMPLE, F0=0.0)
     lo, hi = CYCLES_RANGE
     starts, branches = [], []
@@ -183,7 +189,7 @@ def cycles_study(full: bool = False) -> CyclesStudy:
         st = cycles.hopf_start(at, w, "b1", min(cycles.START_DISTANCE, 0.02 * (hi - lo)))
         branches.append(cycles.continue_cycle(st, "b1", lo, hi, points=points, escape=10.0))
     box1, box2 = (lo, hi), (model.b2 - 1.0, model.b2 + 1.0)
-    omegas = cycles.subcritical_frequencies(model, CYCLES_FOLD_BRANCHES, box1, box2)
+    omegas = cycles.subcritical_frequencies(model, res["fold_branches"], box1, box2)
     folds = cycles.fold_of_cycles(model, omegas, b1_range=(lo - 1.0, hi + 1.0), points=points)
     from qcar import hopf
     from qcar.studies import car
@@ -192,7 +198,7 @@ def cycles_study(full: bool = False) -> CyclesStudy:
     ends = []
     at, w = hopf.hopf_gains(paper, PAPER_CYCLES["omega"]), PAPER_CYCLES["omega"]
     if hopf.cubic_coefficient(at, w)[0] > 0:
-        plo, phi = at.b1 - PAPER_CYCLES["reach"], at.b1 + PAPER_CYCLES["reach"]
+        plo, phi = at.b1 - res["paper_reach"], at.b1 + res["paper_reach"]
         try:
             st = cycles.hopf_start(at, w, "b1", min(cycles.START_DISTANCE, 0.02 * (phi - plo)))
             br = cycles.continue_cycle(st, "b1", plo, phi, points=points, escape=10.0)
@@ -202,4 +208,5 @@ def cycles_study(full: bool = False) -> CyclesStudy:
         except (cycles.ConvergenceFailure, InputError) as exc:
             ends.append((at.b1, at.b2, w, f"not started: {exc}", 0, float("nan"), 2 * math.pi / w, False))
     car_model = paper
-    return CyclesStudy(model, tuple(branches), tuple(starts), tuple(folds), car_model, tuple(ends))
+    return CyclesStudy(model, tuple(branches), tuple(starts), tuple(folds), car_model, tuple(ends),
+                       res["fold_branches"])

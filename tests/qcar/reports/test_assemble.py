@@ -61,9 +61,11 @@ def test_a_section_checks_every_generated_module_it_imports(key):
     assert set(out) <= set(rep.GENERATED_USED[key]), f"{key} imports {sorted(set(out))}"
 
 
-def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys, tiny_chaos_study):
+def test_every_figure_and_section_report_is_written_and_named(tmp_path, capsys, tiny_chaos_study,
+                                                             tiny_bifurcation_study):
     """The quick run without its two slowest steps (the drift check and the full verify, tested on their own),
-    and with the chaos study at the tiny resolution its own test (tests/qcar/test_lyapunov.py) checks it at."""
+    and with the chaos and bifurcation studies at tiny resolutions (their solvers are tested on their own:
+    tests/qcar/test_lyapunov.py, tests/qcar/orbits/test_bifset.py)."""
     from qcar.figures import registry
 
     figures = list(registry())
