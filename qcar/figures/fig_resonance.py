@@ -8,9 +8,10 @@ beside them: wide translucent at the markers' small coefficients (ε = 0.01, whe
 they should lie under the theory's curves) and, in a panel of their own, at the
 paper's coefficients (ε = 1).  The parameters, and why, are in
 ``qcar.studies.resonance``, which computes all of them.  For the primary resonance
-(Figs. 13-15) the second-order multiple scales (``qcar.resonance``, ``order=2``;
-issue 22) is drawn too, dotted, beside first order and the exact orbits; the
-hard-forced resonances (Figs. 16-18) are not redrawn with theirs yet.
+(Figs. 13-15) and the hard-forced ones (Figs. 16 and 18) the second-order multiple
+scales (``qcar.resonance``, ``order=2``; issue 22) is drawn too, dotted, beside first
+order and the exact orbits at the paper's coefficients, with each order's measured
+error against them (``study.orders_against_exact``) written in the panel.
 """
 
 from __future__ import annotations
@@ -58,13 +59,33 @@ def draw_second_order(ax, x, r, stable, colour, label=None, lw=1.6):
         first = False
 
 
-def second_order_curve(tau, lo, hi, n, feedback_sign=FIGURE_FEEDBACK_SIGN, F0=STATED_FORCING):
-    """The second-order primary frequency response of the figures' model on n detunings in [lo, hi]."""
+def second_order_curve(tau, lo, hi, n, feedback_sign=FIGURE_FEEDBACK_SIGN, F0=STATED_FORCING, kind="primary"):
+    """The second-order frequency response of the figures' model on n detunings in [lo, hi]."""
     from qcar.resonance import frequency_response
 
-    return frequency_response("primary", np.linspace(lo, hi, n), study.figure_model(tau, F0=F0,
-                                                                                     feedback_sign=feedback_sign),
+    return frequency_response(kind, np.linspace(lo, hi, n), study.figure_model(tau, F0=F0,
+                                                                                feedback_sign=feedback_sign),
                               order=2)
+
+
+def _pct(x) -> str:
+    return "–" if not np.isfinite(x) else f"{x:+.0%}".replace("-", "−")
+
+
+def _errors_text(kind, taus, lo, hi, full, F0):
+    """The measured errors of both orders against the exact orbits (``study.orders_against_exact``), one line a τ."""
+    lines = [f"error r/r_exact − 1, worst where exact r ≥ {study.ORDERS_BAND:g}×peak:"]
+    for tau in taus:
+        d = study.orders_against_exact(kind, float(tau), float(lo), float(hi), bool(full), float(F0))
+        parts = []
+        for order, name in ((1, "1st"), (2, "2nd")):
+            e = d[order]
+            text = f"{name} {_pct(e['worst'])}"
+            if e["missing"] > 0:
+                text += f" (no stable branch at {e['missing']:.0%} of it)"
+            parts.append(text)
+        lines.append(f"τ = {tau:g}: " + ", ".join(parts))
+    return "\n".join(lines)
 
 
 def _second_handle():
@@ -104,9 +125,8 @@ def _paper_panel(ax, kind, taus, lo, hi, n, full, title, F0=STATED_FORCING):
         col = _COLOURS[k]
         fr = study.response_curve(kind, tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0)
         draw_branches(ax, fr.sigma, fr.r, fr.stable, col, None, lw=0.9)
-        if kind == "primary":
-            f2 = second_order_curve(tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0)
-            draw_second_order(ax, f2.sigma, f2.r, f2.stable, col)
+        f2 = second_order_curve(tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0, kind)
+        draw_second_order(ax, f2.sigma, f2.r, f2.stable, col)
         _exact(ax, kind, tau, lo, hi, 1.0, col, full, F0=F0, label=f"τ = {tau:g}")
     ax.axvspan(lo, a, color="0.93", zorder=0)
     if b < hi:
@@ -118,10 +138,11 @@ def _paper_panel(ax, kind, taus, lo, hi, n, full, title, F0=STATED_FORCING):
     h, _ = ax.get_legend_handles_labels()
     h += [Line2D([], [], color="0.3", lw=0.9, label="multiple scales (thin)"),
           Line2D([], [], color="0.3", lw=2.4, label="exact, Eq. (5) at ε = 1 (bold)")]
-    if kind == "primary":
-        h.append(_second_handle())
+    h.append(_second_handle())
     h += _exact_handles(False, ("fold", "torus", "period-doubling"))
     ax.legend(handles=h, fontsize=6, loc="best", framealpha=0.7)
+    ax.text(0.01, 0.01, _errors_text(kind, taus, lo, hi, full, F0), transform=ax.transAxes, fontsize=6,
+            va="bottom", ha="left", bbox=dict(facecolor="white", alpha=0.8, lw=0))
     ax.set_title(title, fontsize=9)
 
 

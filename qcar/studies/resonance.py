@@ -671,3 +671,81 @@ def second_order_band_worst() -> dict:
 def worst_of(worst: dict) -> tuple:
     """(the worst first-order error, the worst second-order error) over :func:`second_order_band_worst`'s delays."""
     return max(w[0] for w in worst.values()), max(w[1] for w in worst.values())
+
+
+ORDERS_BAND = 0.5
+"""The resonance band of :func:`orders_against_exact`: where the exact stable amplitude is at least this fraction
+of its peak (a band of the exact response's own, the same for first and second order)."""
+
+ORDERS_GRID = 241
+"""Detunings at which each theory's peak and the extent of its stable branch are read in :func:`orders_against_exact`."""
+
+
+@functools.lru_cache(maxsize=16)
+def orders_against_exact(kind: str, tau: float, lo: float, hi: float, full: bool = False, F0: float = STATED_FORCING):
+    """First and second order against the stable exact orbits of Eq. (5) at the paper's coefficients (ε = 1) over
+    detunings [lo, hi] (the paper panels of Figs. 13, 16 and 18; issue 22).
+
+    Returns a dict: ``exact`` {"peak", "peak_sigma", "extent"} of the stable nontrivial exact branch (extent: its
+    smallest and largest σ), and for each order 1 and 2 {"worst": the largest |r_exact/r − 1| over the exact
+    points of the resonance band (exact r >= ``ORDERS_BAND`` × its peak) where the theory has a stable
+    nontrivial steady state (the nearest one; signed, r/r_exact − 1, the largest in size), "missing": the fraction of the band's exact points where it has
+    none, "peak", "peak_sigma", "extent": the same of the theory's stable nontrivial branches on
+    ``ORDERS_GRID`` detunings over the exact branch's window}.
+    """
+    resp = exact_response(kind, tau, lo, hi, 1.0, full=full, F0=F0)
+    p = figure_model(tau, F0=F0)
+    pts = [bp for br in resp.branches for bp in br.points if bp.stable]
+    sig = np.array([float(exact_sigma(kind, bp.parameter, 1.0)) for bp in pts])
+    amp = np.array([bp.orbit.amplitude(kind) for bp in pts])
+    keep = amp > 1e-9
+    sig, amp = sig[keep], amp[keep]
+    nan3 = {"peak": np.nan, "peak_sigma": np.nan, "extent": (np.nan, np.nan)}
+    if not sig.size:
+        return {"exact": nan3, 1: {"worst": np.nan, "missing": np.nan, **nan3},
+                2: {"worst": np.nan, "missing": np.nan, **nan3}}
+    i = int(np.argmax(amp))
+    out = {"exact": {"peak": float(amp[i]), "peak_sigma": float(sig[i]), "extent": (float(sig.min()),
+                                                                                  float(sig.max()))}}
+    band = amp >= ORDERS_BAND * amp[i]
+    a, b = (float(exact_sigma(kind, w, 1.0)) for w in exact_window(kind, lo, hi, 1.0))
+    grid = np.linspace(a, b, ORDERS_GRID)
+    for order in (1, 2):
+        err = _theory_error(kind, sig[band], amp[band], p, order)
+        ok = np.isfinite(err)
+        fr = theory.frequency_response(kind, grid, p, omega=omega_mode(kind), order=order)
+        r = np.where(fr.stable & np.isfinite(fr.r) & (fr.r > 1e-9), fr.r, -np.inf)
+        top = np.max(r, axis=1)
+        has = np.isfinite(top)
+        row = {"worst": float(err[ok][np.argmax(np.abs(err[ok]))]) if ok.any() else np.nan,
+               "missing": float(np.mean(~ok))}
+        if has.any():
+            j = int(np.argmax(top))
+            row.update(peak=float(top[j]), peak_sigma=float(grid[j]),
+                       extent=(float(grid[has].min()), float(grid[has].max())))
+        else:
+            row.update(nan3)
+        out[order] = row
+    return out
+
+
+def _theory_error(kind, sigma, amp, model, order):
+    """r/amp − 1 of the stable nontrivial steady state of the theory of ``order`` nearest to each exact amplitude
+    ``amp`` at the same σ (the error relative to the exact orbit, signed; NaN where the theory has none)."""
+    fr = theory.frequency_response(kind, np.atleast_1d(sigma), model, omega=omega_mode(kind), order=order)
+    out = np.full(len(amp), np.nan)
+    for i, a in enumerate(amp):
+        cand = np.array([x for x, s in zip(fr.r[i], fr.stable[i]) if s and np.isfinite(x) and x > 1e-9])
+        if cand.size:
+            out[i] = (cand[np.argmin(np.abs(cand / a - 1.0))] / a - 1.0)
+    return out
+
+
+def orders_worst(rows) -> tuple:
+    """(the worst |first-order error|, the worst |second-order error|) over several :func:`orders_against_exact` results
+    (NaN where none has one)."""
+    out = []
+    for order in (1, 2):
+        w = [abs(d[order]["worst"]) for d in rows if np.isfinite(d[order]["worst"])]
+        out.append(max(w) if w else np.nan)
+    return tuple(out)

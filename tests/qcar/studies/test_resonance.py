@@ -58,3 +58,21 @@ def test_sign_flip_is_where_the_printed_sign_stops_self_exciting():
     before = resonance.effective("primary", [0.0], p.replace(tau=t - 0.01))["a_e"][0]
     after = resonance.effective("primary", [0.0], p.replace(tau=t))["a_e"][0]
     assert before > 0 > after
+
+
+def test_orders_against_exact_measures_each_order_against_the_exact_orbit():
+    """At the paper's coefficients (ε = 1) the primary resonance's second order lies nearer the exact orbits than
+    first order over the half-peak band (issue 22: 19 % against a few per cent at Ω = 0.8 and 1.2), and each
+    error is that of a theory amplitude against an exact orbit that solves Eq. (5)."""
+    lo, hi = study.SIGMA_RANGES["fig13"]
+    for tau in study.PRIMARY_TAUS:
+        d = study.orders_against_exact("primary", tau, lo, hi)
+        assert d[1]["missing"] == 0.0 and d[2]["missing"] == 0.0
+        assert abs(d[2]["worst"]) < 0.5 * abs(d[1]["worst"])
+        # the peak amplitudes: second order within 5 % of the exact peak (first order is not held to it)
+        assert abs(d[2]["peak"] / d["exact"]["peak"] - 1.0) < 0.05
+    from qcar.orbits import off_grid_residual
+
+    resp = study.exact_response("primary", 0.4, lo, hi, 1.0)
+    orbit = max((bp.orbit for br in resp.branches for bp in br.points if bp.stable), key=lambda o: o.amplitude("primary"))
+    assert off_grid_residual(orbit) < 1e-7      # the orbit the errors are measured against solves Eq. (5)
