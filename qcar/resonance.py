@@ -79,14 +79,12 @@ CUSP_KINDS = tuple(k for k in KINDS if not _trivial(k))
 """The resonances with a critical force (a cusp of the response): those whose r = 0 is not a steady state."""
 
 
-def _order(order, kind, cusp=False) -> int:
-    """``order`` checked (1 or 2; the critical force at order 2 for the primary resonance only)."""
+def _order(order, kind) -> int:
+    """``order`` checked (1 or 2)."""
     from qcar import resonance2
 
     order = resonance2.check_order(order)
     _kind(kind)
-    if order == 2 and cusp:
-        resonance2.require_primary(kind)
     return order
 
 
@@ -740,7 +738,7 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
         ``model.F0`` is ignored.
     omega : {"tied", "resonant"}
     order : {1, 2}
-        2: the primary resonance's second-order cusp (``qcar.resonance2.critical_force``).
+        2: the second-order cusp (``qcar.resonance2.cusp``, and ``hard_cusp`` for the superharmonic).
 
     Returns
     -------
@@ -759,11 +757,15 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
     force in the paper's sense ("one solution below, three above") needs feedback that makes a_e < 0.
     """
     kind = _kind(kind, CUSP_KINDS)
-    if _order(order, kind, cusp=True) == 2:
+    if _order(order, kind) == 2:
         from qcar import resonance2
 
-        c1 = critical_force(kind, model, omega=omega)
-        F, s, r = resonance2.cusp(model, (c1.r**2, c1.sigma, c1.F_critical))
+        if _hard(kind):     # seeded by the first-order cusp with Ω frozen at the resonance, as second order has it
+            c1 = critical_force(kind, model, omega="resonant")
+            F, s, r = resonance2.hard_cusp(kind, model, (c1.r, c1.sigma, c1.F_critical))
+        else:
+            c1 = critical_force(kind, model, omega=omega)
+            F, s, r = resonance2.cusp(model, (c1.r**2, c1.sigma, c1.F_critical))
         return CriticalForce(F_critical=F, sigma=s, r=r)
     if getattr(model, "declared", False):
         return _declared_critical_force(kind, model, _mode(omega))

@@ -89,7 +89,8 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
     """{coefficient: power of ε} of the expansion behind ``qcar resonance KIND --order ORDER``.
 
     First order is Section 5's: every term's coefficient and the gains O(ε), the forcing O(ε) when soft
-    (primary) and O(1) when hard (power 0). Second order (primary only): the emitted ``ORDERING``.
+    (primary) and O(1) when hard (power 0). Second order: the emitted ``ORDERING`` (``ORDERING_HARD`` for the
+    hard-forced resonances).
     """
     order = check_order(order)
     model = None if model is None else _model(model)
@@ -101,13 +102,6 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
     out = {name: 1 for name in _term_names(model)}
     out.update(b1=1, b2=1, F0=1 if _TABLE[kind]["forcing"] == "soft" else 0)
     return out
-
-
-def require_primary(kind) -> None:
-    """InputError unless ``kind`` is the primary resonance (the only one with a second-order critical force)."""
-    if kind != "primary":
-        raise InputError(f"the second-order critical force is derived for the primary resonance only, not the "
-                         f"{kind} resonance; use --order 1")
 
 
 def _call(mod, what, model, sigma, **kw):
@@ -383,3 +377,126 @@ def hard_phase(kind, r, sigma, model):
     r = np.atleast_1d(_amplitude(r)).astype(float)
     _, c, s = _hard_residual(mod, kind, r, float(sigma), model)
     return np.arctan2(s, c)
+
+
+CUSP_DEGREE = 24
+"""Degree of the Chebyshev interpolant in r of the θ-eliminated residual of a hard-forced resonance, on which its
+cusp is sought: the residual is a polynomial in r (of degree 14 for the paper's model, from the emitted slow flow),
+so the interpolant is the polynomial itself to rounding (tests/qcar/test_resonance2.py checks it)."""
+
+
+def hard_residual_polynomial(kind, sigma, model, r_max=R_MAX):
+    """The θ-eliminated residual N_c² + N_s² − D² of the hard-forced resonance ``kind`` at σ as a function of r on
+    [0, r_max]: a ``numpy.polynomial.Chebyshev`` (its roots r > 0 are the steady states, a double root a fold)."""
+    from numpy.polynomial import Chebyshev
+
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    return Chebyshev.interpolate(lambda x: _hard_residual(mod, kind, np.asarray(x, float), float(sigma), model)[0],
+                                 CUSP_DEGREE, domain=[0.0, float(r_max)])
+
+
+def _hard_cusp_residual(kind, x, model, r_max):
+    """(G, r G_r, r² G_rr) / max|coefficient of G| at (r, σ, F0)."""
+    r, s, F = x
+    p = hard_residual_polynomial(kind, s, model.replace(F0=float(F)), r_max)
+    scale = np.max(np.abs(p.coef))
+    return np.array([p(r), r * p.deriv(1)(r), r * r * p.deriv(2)(r)]) / scale
+
+
+def _hard_newton(kind, x, model, r_max):
+    """Newton's method on :func:`_hard_cusp_residual` from x = (r, σ, F0): the root, or None."""
+    for _ in range(40):
+        f0 = _hard_cusp_residual(kind, x, model, r_max)
+        J = np.empty((3, 3))
+        for j in range(3):
+            h = 1e-6 * max(abs(x[j]), 1e-3)
+            xp, xm = x.copy(), x.copy()
+            xp[j] += h
+            xm[j] -= h
+            J[:, j] = (_hard_cusp_residual(kind, xp, model, r_max) - _hard_cusp_residual(kind, xm, model, r_max)) / (2 * h)
+        try:
+            dx = np.linalg.solve(J, -f0)
+        except np.linalg.LinAlgError:
+            return None
+        if x[0] + dx[0] <= 0 or x[2] + dx[2] <= 0:
+            return None
+        x = x + dx
+        if np.all(np.abs(dx) <= 1e-10 * (1.0 + np.abs(x))):
+            return x
+    return None
+
+
+CUSP_START = 0.02
+"""Size of the small coefficients (each scaled by this to its power in ε) at which the second-order cusp of a
+hard-forced resonance is first sought from the first-order one, then followed to the model's own."""
+
+
+def _scaled_small(model, size):
+    """``model`` with each small coefficient of the hard-forced ordering scaled by size^power (F0, at power 0, kept)."""
+    return model.replace(**{name: getattr(model, name) * size ** p for name, p in _gen.ORDERING_HARD.items()
+                            if p > 0})
+
+
+def hard_cusp(kind, model, start) -> tuple:
+    """(F_critical, σ, r) of the second-order cusp of a hard-forced resonance: a triple root in r of its
+    θ-eliminated residual (G = G_r = G_rr = 0 in (r, σ, F0)), by Newton's method, derivatives in r exact (of the
+    interpolant) and in σ and F0 by central differences.
+
+    Newton's method starts from ``start`` = (r, σ, F0), the first-order cusp (Ω frozen at the resonance), with the
+    small coefficients scaled down to ``CUSP_START`` of their size (where the two cusps are close: first order's
+    is the limit of second order's as they vanish, with σ scaled alike), and the cusp is followed as they grow back
+    to the model's own, the step halved where Newton's method fails. The cusp must be the expansion's (its
+    second-order part at most ``ASYMPTOTIC_RATIO`` of the first-order part, as the steady states are kept).
+
+    Raises
+    ------
+    InputError
+        Where the cusp is lost on the way (no r > 0, F0 > 0), or lies where the expansion does not hold.
+    """
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    q = max(_gen.ORDERING_HARD.values())            # the detuning's order: σ scales as size^q
+    size, step = CUSP_START, 1.35
+    r0, s0, F0_ = (float(v) for v in start)
+    x = np.array([r0, s0 * size**q, F0_])
+    r_max = max(R_MAX, 2.0 * r0)
+    found = None
+    while True:
+        got = _hard_newton(kind, x.copy(), _scaled_small(model, size), r_max)
+        if got is None:
+            if found is None:
+                raise InputError(f"the second-order {kind} cusp (critical force) was not found from the first-order "
+                                 "one (Newton's method did not converge)")
+            if step < 1.001:
+                raise InputError(f"the second-order {kind} cusp, followed from the first-order one as the small "
+                                 f"coefficients grow, is lost at {found[0]:.2f} of their size here: no second-order "
+                                 "critical force for these coefficients; use --order 1")
+            prev_size, x = found
+            step = np.sqrt(step)
+            size = min(1.0, prev_size * step)
+            x = np.array([x[0], x[1] * (size / prev_size) ** q, x[2]])
+            continue
+        if size >= 1.0:
+            x = got
+            break
+        found = (size, got)
+        nxt = min(1.0, size * step)
+        x = np.array([got[0], got[1] * (nxt / size) ** q, got[2]])
+        size = nxt
+    r, s, F = (float(v) for v in x)
+    at = model.replace(F0=F)
+    th = float(hard_phase(kind, r, s, at)[0])
+    parts = []
+    for t_ in (th, th + np.pi):
+        f1, h1, f, h = (float(np.asarray(v)) for v in getattr(mod, f"{kind}2_rates")(
+            r, t_, s, 1.0, F, at.tau, at.b1, at.b2, at.lam, at.alpha, at.beta, at.feedback_sign))
+        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+    (w1a, w2a), (w1b, w2b) = parts
+    size1 = abs(w1a + w1b) / 2 + abs(w1a - w1b) / 2
+    size2 = abs(w2a + w2b) / 2 + abs(w2a - w2b) / 2
+    if not size2 <= ASYMPTOTIC_RATIO * size1:
+        raise InputError(f"the second-order {kind} cusp lies where the expansion does not hold (its second-order part "
+                         f"{size2 / size1:.2f} of its first-order part at r = {r:.3g}), so it has no second-order "
+                         "critical force here; use --order 1")
+    return F, s, r

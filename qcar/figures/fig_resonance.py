@@ -222,10 +222,11 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
             notes.append(f"{lab}: no cusp (response single-valued for every F0)")
         if np.any(np.isfinite(fp)):
             ax.plot(taus, fp, ":", color=col, lw=1.4, label=f"printed Eq. ({25 if kind == 'primary' else 31}), {lab}")
-        if kind == "primary":
-            f2 = second_order_critical_force(taus, beta)
-            if np.any(np.isfinite(f2)):
-                ax.plot(taus, f2, "--", color=col, lw=1.2, label=f"second-order cusp, {lab}")
+        f2 = second_order_critical_force(taus, beta, kind)
+        if np.any(np.isfinite(f2)):
+            ax.plot(taus, f2, "--", color=col, lw=1.2, label=f"second-order cusp, {lab}")
+        elif np.any(np.isfinite(fd)):
+            notes.append(f"second order, {lab}: no cusp at the paper's coefficients (it is lost as they grow)")
     # Eq. (5) itself: the cusp of the folds by fold continuation, followed in τ
     ne = exact_critical_points(kind, full)
     exact = [(study.MARKER_EPS, 0.0, "tab:red", dict(lw=5.0, alpha=0.28), f"exact at ε = {study.MARKER_EPS:g}, β = 0")]
@@ -252,15 +253,15 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
     return [save_figure(fig, Path(out_dir) / f"fig{fig_no}.png")]
 
 
-def second_order_critical_force(taus, beta=None) -> np.ndarray:
-    """The second-order critical force of the primary resonance at each τ (NaN where it has none)."""
+def second_order_critical_force(taus, beta=None, kind="primary") -> np.ndarray:
+    """The second-order critical force of the resonance ``kind`` at each τ (NaN where it has none)."""
     from qcar.errors import InputError
     from qcar.resonance import critical_force
 
     out = np.full(len(taus), np.nan)
     for i, tv in enumerate(taus):
         try:
-            out[i] = critical_force("primary", study.figure_model(float(tv), beta=beta), order=2).F_critical
+            out[i] = critical_force(kind, study.figure_model(float(tv), beta=beta), order=2).F_critical
         except InputError:
             pass
     return out

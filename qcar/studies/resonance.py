@@ -749,3 +749,40 @@ def orders_worst(rows) -> tuple:
         w = [abs(d[order]["worst"]) for d in rows if np.isfinite(d[order]["worst"])]
         out.append(max(w) if w else np.nan)
     return tuple(out)
+
+
+HARD_CUSP_EPS = (0.04, 0.02, 0.01, 0.0025)
+"""Sizes of the small coefficients at which the superharmonic cusp of both orders is held against the exact one
+(:func:`cusp_orders`; the exact cusp search at ε = 0.005 finds a far one, σ ≈ −85, and is not used)."""
+
+
+@functools.lru_cache(maxsize=4)
+def cusp_orders(kind: str = "superharmonic", tau: float = 0.4, epss=HARD_CUSP_EPS) -> list[dict]:
+    """[{"eps", "exact", "first", "second", "first_error", "second_error"}]: the critical force of Eq. (5) itself
+    (the cusp of the folds by fold continuation, :func:`exact_cusp_against_eps`) at each size ε of the small
+    coefficients, β = 0, against the first-order (Ω frozen at the resonance) and second-order cusps of the same
+    scaled model (NaN where one has none)."""
+    from qcar.errors import InputError
+
+    rows, _ = exact_cusp_against_eps(kind, tau, tuple(epss))
+    base = figure_model(tau, beta=0.0)
+    out = []
+    for eps, F, *_ in rows:
+        m = scaled(base, kind, eps)
+        got = {}
+        for order in (1, 2):
+            try:
+                got[order] = theory.critical_force(kind, m, omega=omega_mode(kind), order=order).F_critical
+            except InputError:
+                got[order] = np.nan
+        out.append({"eps": eps, "exact": F, "first": got[1], "second": got[2], "first_error": got[1] - F,
+                    "second_error": got[2] - F})
+    return out
+
+
+def cusp_order_slopes(rows) -> tuple:
+    """(first-order slope, second-order slope) of log|error| against log ε between the first and the last row of
+    :func:`cusp_orders` (1 and 2 where the orders are what they claim)."""
+    a, b = rows[0], rows[-1]
+    d = np.log(a["eps"] / b["eps"])
+    return tuple(float(np.log(abs(a[k] / b[k])) / d) for k in ("first_error", "second_error"))

@@ -102,6 +102,46 @@ def test_second_order_critical_force_is_a_cusp():
     assert np.isfinite(below.r).sum(axis=1).max() == 1
 
 
+def _superharmonic_scaled(eps):
+    from qcar.studies import resonance as study
+
+    return study.scaled(study.figure_model(0.4, beta=0.0), "superharmonic", eps)
+
+
+def test_superharmonic_residual_is_its_interpolant():
+    # the cusp is sought on a Chebyshev interpolant in r of the theta-eliminated residual: exact for a polynomial
+    m = _superharmonic_scaled(0.02).replace(F0=0.8)
+    p = R2.hard_residual_polynomial("superharmonic", -0.03, m)
+    r = np.random.default_rng(5).uniform(0.0, R2.R_MAX, 50)
+    G = R2._hard_residual(R2._gen, "superharmonic", r, -0.03, m)[0]
+    assert np.max(np.abs(p(r) - G)) < 1e-12 * np.max(np.abs(p.coef))
+
+
+def test_superharmonic_second_order_critical_force_is_a_cusp():
+    m = _superharmonic_scaled(0.02)
+    cf = resonance.critical_force("superharmonic", m, order=2)
+    sig = np.linspace(cf.sigma - 0.02, cf.sigma + 0.02, 401)
+    above = resonance.frequency_response("superharmonic", sig, m.replace(F0=1.03 * cf.F_critical), order=2)
+    below = resonance.frequency_response("superharmonic", sig, m.replace(F0=0.97 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
+def test_superharmonic_critical_force_error_falls_faster_at_second_order():
+    # against the exact cusp of Eq. (5) (fold continuation) as the small coefficients shrink from 0.04 to 0.0025
+    # (beta = 0, tau = 0.4): first order's error falls as eps, second order's nearly as eps^2 (measured 0.025,
+    # 0.010, 0.0034, 0.00028; local slope 1.3 at 0.04, 1.8 at 0.0025, the eps^2 regime reached only slowly as
+    # the cusp's amplitude, 0.6, is not small)
+    from qcar.studies import resonance as study
+
+    rows = study.cusp_orders("superharmonic")
+    s1, s2 = study.cusp_order_slopes(rows)
+    assert 0.8 < s1 < 1.1 and 1.4 < s2 < 2.2, (s1, s2)
+    assert all(abs(r["second_error"]) < 0.25 * abs(r["first_error"]) for r in rows)
+    local = np.log(abs(rows[-2]["second_error"] / rows[-1]["second_error"])) / np.log(rows[-2]["eps"] / rows[-1]["eps"])
+    assert local > 1.7
+
+
 def test_order_and_ordering():
     assert R2.ordering_for("primary", 1) == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
     assert R2.ordering_for("superharmonic", 1)["F0"] == 0          # hard forcing
@@ -111,7 +151,7 @@ def test_order_and_ordering():
         with pytest.raises(InputError):
             resonance.frequency_response("primary", [0.1], Model(**PAPER), order=bad)
     assert R2.ordering_for("superharmonic", 2)["F0"] == 0
-    with pytest.raises(InputError):                                  # no second-order hard-forced cusp yet
+    with pytest.raises(InputError):             # the paper's beta: no first-order cusp to follow to second order
         resonance.critical_force("superharmonic", Model(**PAPER), order=2)
     with pytest.raises(InputError):                                  # hard forcing at order 2: the paper's model
         resonance.frequency_response("subharmonic", [0.1], models.load(ASYM, F0=1.0), order=2)
@@ -134,6 +174,11 @@ def test_cli_order_json(qcar_main):
     assert one["order"] == 1 and one["points"] != data["points"]
     bad = qcar_main("resonance", "critical-force", "superharmonic", "--order", "2", "--json")
     assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.strip().count("\n") == 0
+    m = _superharmonic_scaled(0.02)
+    small = [f"--{k}={getattr(m, k)!r}" for k in ("lam", "alpha", "beta", "b1", "b2", "tau")] + ["--feedback-sign", "-1"]
+    hard = json.loads(qcar_main("resonance", "critical-force", "superharmonic", *small, "--order", "2", "--json").stdout)
+    assert hard["order"] == 2 and hard["ordering"]["F0"] == 0
+    assert hard["F_critical"] == resonance.critical_force("superharmonic", m, order=2).F_critical
 
 
 def test_superharmonic_error_falls_as_eps_squared():
