@@ -347,11 +347,11 @@ REPRODUCE_SECONDS = {
     "fig2": (1.0, 4.0), "fig3": (13.0, 6.0), "fig3_hopf": (18.5, 4.0), "fig4": (0.5, 2.5), "fig5": (1.25, 6.0),
     "fig6": (3.0, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
     "fig11": (1.25, 16.0), "fig12": (1.5, 16.0), "fig13": (3.0, 5.0), "fig14": (9.5, 4.0), "fig15": (4.0, 5.0),
-    "fig16": (3.5, 5.0), "fig17": (5.0, 6.0), "fig18": (3.0, 5.0), "chaos": (30.0, 12.0), "compare": (1.25, 5.0),
+    "fig16": (7.0, 5.0), "fig17": (18.0, 6.0), "fig18": (7.0, 5.0), "chaos": (30.0, 12.0), "compare": (1.25, 5.0),
     "orbits": (4.5, 2.0),
     "section model": (2.0, 4.0), "section stability": (13.0, 6.0), "section melnikov": (0.25, 2.5),
     "section basins": (10.0, 16.0), "section compare": (0.25, 5.0), "section chaos": (0.25, 12.0),
-    "section resonance": (7.5, 10.0), "section orbits": (0.25, 2.0),
+    "section resonance": (15.5, 10.0), "section orbits": (0.25, 2.0),
 }
 """Cost of each artefact of ``qcar reproduce``, (seconds at the quick defaults, factor for ``--full``).
 

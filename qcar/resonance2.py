@@ -468,7 +468,7 @@ def hard_cusp(kind, model, start) -> tuple:
             if found is None:
                 raise InputError(f"the second-order {kind} cusp (critical force) was not found from the first-order "
                                  "one (Newton's method did not converge)")
-            if step < 1.001:
+            if step < 1.01:
                 raise InputError(f"the second-order {kind} cusp, followed from the first-order one as the small "
                                  f"coefficients grow, is lost at {found[0]:.2f} of their size here: no second-order "
                                  "critical force for these coefficients; use --order 1")

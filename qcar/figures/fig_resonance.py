@@ -227,6 +227,13 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
             ax.plot(taus, f2, "--", color=col, lw=1.2, label=f"second-order cusp, {lab}")
         elif np.any(np.isfinite(fd)):
             notes.append(f"second order, {lab}: no cusp at the paper's coefficients (it is lost as they grow)")
+        if kind != "primary" and np.any(np.isfinite(fd)):
+            # hard forcing: F_c is in the same units at every size of the small coefficients; second order is
+            # not homogeneous in them, so it is drawn where the exact band is, at the markers' size
+            f2s = second_order_critical_force(taus, beta, kind, study.MARKER_EPS)
+            if np.any(np.isfinite(f2s)):
+                ax.plot(taus, f2s, "--", color="tab:blue", lw=1.4,
+                        label=f"second-order cusp at ε = {study.MARKER_EPS:g}, {lab}")
     # Eq. (5) itself: the cusp of the folds by fold continuation, followed in τ
     ne = exact_critical_points(kind, full)
     exact = [(study.MARKER_EPS, 0.0, "tab:red", dict(lw=5.0, alpha=0.28), f"exact at ε = {study.MARKER_EPS:g}, β = 0")]
@@ -242,6 +249,8 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
             notes.append(f"{lab}: no cusp found (no folds in the frequency responses searched)")
     if not full:
         notes.append("exact at ε = 1 with the paper's β: searched with --full only")
+    if kind != "primary":
+        notes.append(_cusp_errors_text(kind))
     ax.set_xlim(lo, hi)
     ax.set_xlabel("τ")
     ax.set_ylabel("$F_c$")
@@ -253,15 +262,25 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
     return [save_figure(fig, Path(out_dir) / f"fig{fig_no}.png")]
 
 
-def second_order_critical_force(taus, beta=None, kind="primary") -> np.ndarray:
-    """The second-order critical force of the resonance ``kind`` at each τ (NaN where it has none)."""
+def _cusp_errors_text(kind) -> str:
+    """The measured errors of both orders' cusps against the exact one (``study.cusp_orders``), at two sizes."""
+    rows = study.cusp_orders(kind)
+    pick = [r for r in rows if r["eps"] == study.MARKER_EPS] + rows[-1:]
+    return "β = 0, τ = 0.4, F_c − exact: " + "; ".join(
+        f"ε = {r['eps']:g}: 1st {r['first_error']:+.4f}, 2nd {r['second_error']:+.4f}".replace("-", "−") for r in pick)
+
+
+def second_order_critical_force(taus, beta=None, kind="primary", eps=1.0) -> np.ndarray:
+    """The second-order critical force of the resonance ``kind`` at each τ, its small coefficients scaled by ``eps``
+    (NaN where it has none)."""
     from qcar.errors import InputError
     from qcar.resonance import critical_force
 
     out = np.full(len(taus), np.nan)
     for i, tv in enumerate(taus):
         try:
-            out[i] = critical_force(kind, study.figure_model(float(tv), beta=beta), order=2).F_critical
+            m = study.scaled(study.figure_model(float(tv), beta=beta), kind, eps)
+            out[i] = critical_force(kind, m, order=2).F_critical
         except InputError:
             pass
     return out

@@ -298,11 +298,73 @@ def second_order_part() -> list[str]:
     overall = study.worst_of(worst)
     out += ["", f"Band-wide (Ω from {lo:g} to {hi:g}, {n} frequencies), the worst error of first order and of "
             "second order: " + "; ".join(f"τ = {t:g}: {w1:.1%} and {w2:.1%}" for t, (w1, w2) in worst.items())
-            + f". Verdict: in the primary resonance's band second order cuts the worst error from "
-            f"{overall[0]:.0%} to {overall[1]:.0%}, so Figs. 13-15's "
-            "first-order curves are qualitative only (their peaks and trends, not their amplitudes), and the "
-            "second-order curves are good to a few per cent near resonance. The superharmonic and subharmonic "
-            "resonances have a second order too (`qcar resonance superharmonic|subharmonic --order 2`, its error "
-            "falling as ε² against the exact orbits in tests/qcar/test_resonance2.py), but Figs. 16-18 are not "
-            "redrawn with it: their first-order curves stay indicative only at the paper's coefficients.", ""]
+            + f". In the primary resonance's band second order cuts the worst error from "
+            f"{overall[0]:.0%} to {overall[1]:.0%}.", ""]
+    out += orders_part()
+    return out
+
+
+def _signed_pct(x) -> str:
+    return "–" if x is None or not np.isfinite(x) else f"{x:+.1%}".replace("-", "−")
+
+
+def _extent(e) -> str:
+    a, b = e
+    return "none" if not np.isfinite(a) else f"{a:.2f} to {b:.2f}"
+
+
+def orders_part() -> list[str]:
+    """Markdown lines: the paper panels of Figs. 13, 16 and 18 and the cusp of Fig. 17, first and second order
+    against the exact orbits (``study.orders_figures``, ``study.cusp_orders``), and the verdict on each figure."""
+    judged = study.orders_figures()
+    names = {"primary": "Fig. 13 (primary)", "superharmonic": "Fig. 16 (superharmonic)",
+             "subharmonic": "Fig. 18 (subharmonic)"}
+    out = ["Figs. 13, 16 and 18 draw both orders (dotted: second) beside the exact orbits in their panel at the "
+           "paper's coefficients (ε = 1), and write each order's measured error there: r/r_exact − 1 at the exact "
+           f"stable orbits where their amplitude is at least {study.ORDERS_BAND:g} of its peak (the nearest stable "
+           "steady state of the theory at the same σ; missing: the share of those orbits where the theory has "
+           "none), and the σ over which each has a stable nontrivial branch:", "",
+           "| figure | τ | exact peak r (σ) | exact σ range | first order: worst error, missing | peak r (σ) | "
+           "σ range | second order: worst error, missing | peak r (σ) | σ range |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for kind, j in judged.items():
+        for tau, d in j["rows"].items():
+            e = d["exact"]
+            cells = [names[kind], f"{tau:g}", f"{e['peak']:.4f} ({e['peak_sigma']:.2f})", _extent(e["extent"])]
+            for order in (1, 2):
+                t = d[order]
+                cells += [f"{_signed_pct(t['worst'])}, {t['missing']:.0%}",
+                          "–" if not np.isfinite(t["peak"]) else f"{t['peak']:.4f} ({t['peak_sigma']:.2f})",
+                          _extent(t["extent"])]
+            out.append(("| " + " | ".join(cells) + " |").replace("-", "−"))
+    rows = study.cusp_orders("superharmonic")
+    s1, s2 = study.cusp_order_slopes(rows)
+    out += ["", "Fig. 17 (the superharmonic's critical force, β = 0, τ = 0.4): the exact cusp of Eq. (5) (fold "
+            "continuation) against both orders' at each size ε of the small coefficients (at the paper's own, ε = 1, "
+            "the second-order cusp followed from the first-order one is lost as they grow, and Fig. 17 draws it at "
+            f"ε = {study.MARKER_EPS:g}, beside the exact band):", "",
+            "| ε | exact F_c | first order | error | second order | error |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| {r['eps']:g} | {r['exact']:.4f} | {r['first']:.4f} | {r['first_error']:+.2e} | "
+                   f"{r['second']:.4f} | {r['second_error']:+.2e} |".replace("-", "−"))
+    out += ["", f"The first-order error falls as ε^{s1:.2f}, the second-order error as ε^{s2:.2f} from ε = "
+            f"{rows[0]['eps']:g} to {rows[-1]['eps']:g}.", ""]
+    words = []
+    for kind, j in judged.items():
+        w1, w2 = j["worst"]
+        if j["trusted"][2]:
+            text = f"second order is good for its amplitudes (worst {_pct(w2)})"
+        elif j["misses"][2]:
+            text = "second order has no stable branch where the exact one is"
+        elif j["nearer"]:
+            text = f"second order is nearer than first (worst {_pct(w2)} against {_pct(w1)}) but not good for amplitudes"
+        else:
+            text = f"second order is no nearer than first (worst {_pct(w2)} against {_pct(w1)})"
+        first = ("first order is good for its amplitudes" if j["trusted"][1] else
+                 "first order shows the shape and trends only" if not j["misses"][1] else
+                 "first order misses the exact branch")
+        words.append(f"{names[kind]}: {first}; {text}")
+    out += ["Verdict, at the paper's coefficients: " + "; ".join(words) + ". Where neither order is good, the "
+            "paper's figure can be trusted for the shape of the response (a peak, its lean, a fold), not for its "
+            "amplitudes or detunings.", ""]
     return out

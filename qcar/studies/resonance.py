@@ -786,3 +786,29 @@ def cusp_order_slopes(rows) -> tuple:
     a, b = rows[0], rows[-1]
     d = np.log(a["eps"] / b["eps"])
     return tuple(float(np.log(abs(a[k] / b[k])) / d) for k in ("first_error", "second_error"))
+
+
+ORDERS_TRUSTED = 0.1
+"""Largest worst band error against the exact orbits (:func:`orders_against_exact`) at which an order's curve is
+read for its amplitudes, not only for its shape."""
+
+
+def orders_figures(full: bool = False) -> dict:
+    """The paper panels of Figs. 13, 16 and 18 (ε = 1): {kind: {"rows": {τ: :func:`orders_against_exact`}, "worst":
+    :func:`orders_worst`, "trusted": {order: its worst error at most ``ORDERS_TRUSTED`` with a stable branch at
+    every exact point of the band}, "nearer": second order's worst error below first order's, "misses": {order: it
+    has no stable branch at any exact point of the band at some τ}}}."""
+    out = {}
+    for kind, key, taus in (("primary", "fig13", PRIMARY_TAUS), ("superharmonic", "fig16", PRIMARY_TAUS),
+                            ("subharmonic", "fig18", (FIG18_TAU,))):
+        lo, hi = fig18_window(full) if kind == "subharmonic" else SIGMA_RANGES[key]
+        rows = {tau: orders_against_exact(kind, tau, lo, hi, full) for tau in taus}
+        w = orders_worst(rows.values())
+        out[kind] = {
+            "rows": rows, "worst": w,
+            "trusted": {o: bool(np.isfinite(w[o - 1]) and w[o - 1] <= ORDERS_TRUSTED
+                                and all(d[o]["missing"] == 0.0 for d in rows.values())) for o in (1, 2)},
+            "nearer": bool(np.isfinite(w[1]) and np.isfinite(w[0]) and w[1] < w[0]),
+            "misses": {o: any(d[o]["missing"] == 1.0 for d in rows.values()) for o in (1, 2)},
+        }
+    return out
