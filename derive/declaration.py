@@ -402,6 +402,35 @@ def default_ordering(model: Declaration) -> tuple:
     return out + (("b1", rest), ("b2", rest), ("F0", rest))
 
 
+ORDER_POWERS = (0, 1, 2)
+"""The powers of ε a model file's ``[ordering]`` may give a coefficient (0: not small)."""
+
+
+def ordering_with(model: Declaration, overrides: dict | None) -> tuple:
+    """:func:`default_ordering` of ``model`` with the powers of ``overrides`` ({name: power}) in their place.
+
+    Raises
+    ------
+    DeclarationError
+        A name that is not one of the small coefficients (the terms' coefficients, b1, b2, F0), a power that is
+        not 0, 1 or 2, or a power 0: a coefficient that is not small changes the order-ε⁰ problem, which the
+        expansion of the primary resonance keeps linear (F0 at ε⁰ is the hard forcing of the superharmonic and
+        subharmonic resonances, which a declared model does not have at second order).
+    """
+    base = dict(default_ordering(model))
+    for name, power in (overrides or {}).items():
+        if name not in base:
+            raise DeclarationError(f"[ordering] names {name!r}, which is not a small coefficient of the model (its "
+                                   f"small coefficients are {', '.join(base)})")
+        if isinstance(power, bool) or not isinstance(power, int) or power not in ORDER_POWERS:
+            raise DeclarationError(f"[ordering] {name} = {power!r}: the order in epsilon is 0, 1 or 2 (an integer)")
+        if power == 0:
+            raise DeclarationError(f"[ordering] {name} = 0 makes {name} not small, which the second-order primary "
+                                   "resonance does not take (its order-epsilon^0 problem stays y'' + y = 0); give "
+                                   "1 or 2")
+    return tuple((name, int((overrides or {}).get(name, p))) for name, p in base.items())
+
+
 MODEL_DOC = "model.md"
 """The document of the declaration, emitted into docs/ beside derivations.md."""
 

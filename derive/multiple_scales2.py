@@ -651,22 +651,24 @@ def generated_functions() -> list[FunctionSpec]:
     return specs
 
 
-def generated_tables(decl=None) -> dict:
-    """The constants beside the evaluators: ORDER (2) and ORDERING {coefficient: power of ε} (default: the paper's)."""
-    from derive.declaration import PAPER, default_ordering
+def generated_tables(decl=None, ordering=None) -> dict:
+    """The constants beside the evaluators: ORDER (2) and ORDERING {coefficient: power of ε} (default: the paper's;
+    ``ordering``: a model file's overrides of the declared model's default, ``derive.declaration.ordering_with``)."""
+    from derive.declaration import PAPER, ordering_with
 
     decl = decl if decl is not None else PAPER
-    out = {"ORDER": ORDER, "ORDERING": dict(default_ordering(decl))}
+    out = {"ORDER": ORDER, "ORDERING": dict(ordering_with(decl, ordering))}
     if decl is PAPER:
         out["ORDERING_HARD"] = dict(hard_ordering(decl))
     return out
 
 
-def declared_functions(decl) -> list:
-    """The second-order evaluators of a declared model at its default ordering (smooth terms only)."""
-    from derive.declaration import default_ordering
+def declared_functions(decl, ordering=None) -> list:
+    """The second-order evaluators of a declared model (smooth terms only) at its default ordering, or with a model
+    file's overrides ``ordering`` {name: power} (``derive.declaration.ordering_with``)."""
+    from derive.declaration import ordering_with
 
-    return second_order_functions(decl, default_ordering(decl), declared_args(decl))
+    return second_order_functions(decl, ordering_with(decl, ordering), declared_args(decl))
 
 
 def rederived() -> dict:

@@ -14,12 +14,17 @@ The file::
     alpha = 0.02
     beta = 0.0
     c = 0.05
+    [ordering]         # optional: a coefficient's order in ε at second order (default: derive.declaration)
+    alpha = 2
 
 declares y'' + y + Σ coefficient·monomial = s·(b1 y(t−τ) + b2 ẏ(t−τ)) + F0 sin(Ω t).  Monomials are in the
 grammar of ``derive.declaration.parse_monomial`` (y^i v^j with 1 <= i + j <= 3, y*|y|, v*|v|); nothing of
 the file is evaluated.  ``[values]`` gives every term's coefficient (a term of the paper's own, ``lam = "y^3"``,
 ``alpha = "v"``, ``beta = "v^3"``, defaults to the paper's car) and may set b1, b2, tau, F0, Omega and
-feedback_sign too.
+feedback_sign too.  ``[ordering]`` overrides the power of ε (1 or 2; 0, not small, is refused) that the
+second-order primary resonance gives a small coefficient, a term's, b1, b2 or F0
+(``derive.declaration.ordering_with``; the default: every one at ε, or with a quadratic term that term at ε and
+everything else at ε²); first order keeps Section 5's, every one at ε.
 
 On first use the declaration is derived (``derive.declaration.field_functions``: the field and its
 Jacobians) and emitted like ``generated/`` into the cache, ``<qcar cache>/models/<key>/``, where the key is
@@ -56,10 +61,12 @@ _DIRS: dict[str, Path] = {}
 _PARTS: dict = {}
 
 
-def read_model_file(path) -> tuple[str, dict, dict]:
-    """``(name, terms, values)`` of a model file, its structure checked (one sentence on the first fault).
+def read_model_file(path) -> tuple[str, dict, dict, dict]:
+    """``(name, terms, values, ordering)`` of a model file, its structure checked (one sentence on the first fault).
 
-    ``terms`` maps coefficient names to monomial texts; ``values`` maps coefficient names to finite numbers.
+    ``terms`` maps coefficient names to monomial texts; ``values`` maps coefficient names to finite numbers;
+    ``ordering`` (its optional ``[ordering]``) maps coefficient names to their power of ε at second order, checked
+    against the declaration by :func:`check_values`.
     Checked here: the file's size, nesting and number length (``qcar.io.read_toml``), its tables, and that each
     number is one a double holds as written (``qcar.validation.exact_number``: no overflow, no underflow, no
     subnormal) and at most ``MAX_COEFFICIENT`` in magnitude.  The declaration itself (the grammar of each
@@ -73,9 +80,17 @@ def read_model_file(path) -> tuple[str, dict, dict]:
 
     data = read_toml(path, "--model", max_bytes=MAX_MODEL_FILE_BYTES, parse_float=decimal.Decimal)
     where = f"--model {str(path)!r}"
-    extra = sorted(set(data) - {"model", "terms", "values"})
+    extra = sorted(set(data) - {"model", "terms", "values", "ordering"})
     if extra:
-        raise InputError(f"{where} has a section [{extra[0]}]; a model file has [model], [terms] and [values]")
+        raise InputError(f"{where} has a section [{extra[0]}]; a model file has [model], [terms], [values] and "
+                         "optionally [ordering]")
+    ordering = data.get("ordering", {})
+    if not isinstance(ordering, dict):
+        raise InputError(f"{where}: [ordering] is a table of coefficient = power of epsilon (0, 1 or 2)")
+    for key, power in ordering.items():
+        if isinstance(power, bool) or not isinstance(power, int) or power not in (0, 1, 2):
+            shown = float(power) if isinstance(power, decimal.Decimal) else power
+            raise InputError(f"{where}: [ordering] {key} = {shown!r}: the order in epsilon is 0, 1 or 2 (an integer)")
     for sec in ("model", "terms", "values"):
         if not isinstance(data.get(sec), dict):
             raise InputError(f"{where} has no [{sec}] table")
@@ -98,7 +113,7 @@ def read_model_file(path) -> tuple[str, dict, dict]:
             raise InputError(f"{where}: [values] {key} = {x:g} is beyond the {MAX_COEFFICIENT:g} a coefficient of "
                              "a dimensionless model can be")
         out[key] = x
-    return model["name"], dict(terms), out
+    return model["name"], dict(terms), out, dict(ordering)
 
 
 EAGER = ("declaration.py", "model.py")
@@ -109,11 +124,12 @@ LAZY = ("chart", "hopf", "melnikov", "resonance", "resonance2")
 conservative part and perturbation (Section 4), its hard-forced resonances and cusp systems (Section 5)."""
 
 
-def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
+def derive_files(name: str, terms: dict, parts=None, ordering=None) -> dict[str, str]:
     """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field, "chart.py":
     D-subdivision curves, "hopf.py": Hopf normal form, "melnikov.py": its conservative part and perturbation
     (``derive.declared_melnikov``), "resonance.py": its superharmonic and subharmonic resonances and the cusp
-    systems}`` (``parts``: only these file names; default all).
+    systems, "resonance2.py": its primary resonance to second order}`` (``parts``: only these file names; default
+    all; ``ordering``: the model file's ``[ordering]``, the powers of ε second order gives its coefficients).
 
     Raises
     ------
@@ -124,6 +140,7 @@ def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
 
     try:
         decl = declaration.user_declaration(name, terms)
+        declaration.ordering_with(decl, ordering)
     except declaration.DeclarationError as exc:
         raise InputError(f"--model: {exc}") from None
     doc = f"Tables of the declared model {decl.name!r}: its coefficients, terms and resonances."
@@ -166,24 +183,27 @@ def derive_files(name: str, terms: dict, parts=None) -> dict[str, str]:
                                                  declaration.hard_resonance_functions(decl)
                                                  + declaration.primary_cusp_functions(decl))
     if (want is None or "resonance2.py" in want) and all(tm.monomial.smooth for tm in decl.terms):
-        # the primary resonance to second order at the model's default ordering (derive.multiple_scales2)
+        # the primary resonance to second order at the model's ordering (derive.multiple_scales2)
         from derive import multiple_scales2
 
         out["resonance2.py"] = emit.render_module("resonance2", "derive.multiple_scales2 (a user's model)",
                                                   f"The primary resonance to second order of the declared model "
-                                                  f"{decl.name!r}", multiple_scales2.declared_functions(decl),
-                                                  tables=multiple_scales2.generated_tables(decl))
+                                                  f"{decl.name!r}", multiple_scales2.declared_functions(decl, ordering),
+                                                  tables=multiple_scales2.generated_tables(decl, ordering))
     return out
 
 
-def _key(name: str, terms: dict) -> str:
+def _key(name: str, terms: dict, ordering=None) -> str:
     import sympy
 
     from derive import cache
     from qcar import __version__
 
-    text = json.dumps({"format": FORMAT, "qcar": __version__, "sympy": sympy.__version__,
-                       "derive": cache.source_key(), "name": name, "terms": terms}, sort_keys=False)
+    what = {"format": FORMAT, "qcar": __version__, "sympy": sympy.__version__, "derive": cache.source_key(),
+            "name": name, "terms": terms}
+    if ordering:        # a model file's [ordering] is part of what its second order is (absent: the keys of before)
+        what["ordering"] = dict(sorted(ordering.items()))
+    text = json.dumps(what, sort_keys=False)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -230,9 +250,9 @@ def _import(path: Path, modname: str):
     return mod
 
 
-def _spec(name: str, terms: dict, source: str) -> ModelSpec:
+def _spec(name: str, terms: dict, source: str, ordering=None) -> ModelSpec:
     """The :class:`qcar.model.ModelSpec` of a declaration: derived on first use (cached), loaded once a process."""
-    key = _key(name, terms)
+    key = _key(name, terms, ordering)
     if key not in _LOADED:
         where = _materialise(key, name, terms)
         _DIRS[key] = where
@@ -240,13 +260,13 @@ def _spec(name: str, terms: dict, source: str) -> ModelSpec:
         field = _import(where / "model.py", f"qcar_declared_{key[:16]}_model")
         tables = {k: getattr(decl, k) for k in decl.__all__}
         _LOADED[key] = ModelSpec(name=tables["MODEL_NAME"], key=key, tables=tables, field=field, source=source,
-                                 parts=functools.partial(_part, key, name, dict(terms)))
+                                 parts=functools.partial(_part, key, name, dict(terms), dict(ordering or {})))
     return _LOADED[key]
 
 
 
 
-def _part(key: str, name: str, terms: dict, part: str):
+def _part(key: str, name: str, terms: dict, ordering: dict, part: str):
     """The generated module ``part`` (one of :data:`LAZY`) of a loaded model: derived into its cache directory on
     first request (written to a temporary file renamed into place, so a concurrent reader sees all of it or none)."""
     fname = f"{part}.py"
@@ -256,7 +276,7 @@ def _part(key: str, name: str, terms: dict, part: str):
         where = _DIRS[key]
         path = where / fname
         if not path.is_file():
-            text = derive_files(name, terms, parts=(fname,))[fname]
+            text = derive_files(name, terms, parts=(fname,), ordering=ordering)[fname]
             fd, tmp = tempfile.mkstemp(dir=where, prefix=f".{part}-", suffix=".tmp")
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(text)
@@ -273,8 +293,8 @@ def generated_module(model, name: str):
 
 def spec_from_file(path) -> ModelSpec:
     """The :class:`qcar.model.ModelSpec` of a model file: read, derived on first use (cached), loaded."""
-    name, terms, _ = read_model_file(path)
-    return _spec(name, terms, str(path))
+    name, terms, _, ordering = read_model_file(path)
+    return _spec(name, terms, str(path), ordering)
 
 
 def load(path, **coefficients) -> DeclaredModel:
@@ -287,18 +307,18 @@ def loaded(path, contents, **coefficients) -> DeclaredModel:
 
     The values are validated against the declaration's coefficients before the model is derived (a coefficient
     it does not have, a value missing, outside its domain or too large: one sentence, no SymPy work)."""
-    name, terms, values = contents
+    name, terms, values, ordering = contents
     merged = {**values, **coefficients}
-    if not _cached(name, terms):         # a cached model was checked when derived; DeclaredModel checks the values
-        check_values(name, terms, merged, where=f"--model {str(path)!r}")
-    return DeclaredModel(_spec(name, terms, str(path)), **merged)
+    if not _cached(name, terms, ordering):   # a cached model was checked when derived; DeclaredModel checks values
+        check_values(name, terms, merged, where=f"--model {str(path)!r}", ordering=ordering)
+    return DeclaredModel(_spec(name, terms, str(path), ordering), **merged)
 
 
-def _cached(name: str, terms: dict) -> bool:
+def _cached(name: str, terms: dict, ordering=None) -> bool:
     """Whether the declaration's generated files are loaded or in the cache (so that loading it derives nothing)."""
     from derive import cache
 
-    key = _key(name, terms)
+    key = _key(name, terms, ordering)
     if key in _LOADED:
         return True
     root = cache.cache_dir()
@@ -306,7 +326,7 @@ def _cached(name: str, terms: dict) -> bool:
     return final is not None and (final / "model.py").is_file() and (final / "declaration.py").is_file()
 
 
-def check_values(name: str, terms: dict, values: dict, where: str = "--model") -> dict:
+def check_values(name: str, terms: dict, values: dict, where: str = "--model", ordering=None) -> dict:
     """``qcar.model.declared_values`` of the declaration ``name``, ``terms`` with ``values``, from the
     declaration's own table of coefficients (``derive.declaration.user_declaration``: the grammar of each
     monomial, each name): what deriving the model and :class:`qcar.model.DeclaredModel` would refuse, refused
@@ -316,6 +336,7 @@ def check_values(name: str, terms: dict, values: dict, where: str = "--model") -
 
     try:
         decl = declaration.user_declaration(name, terms)
+        declaration.ordering_with(decl, ordering)
     except declaration.DeclarationError as exc:
         raise InputError(f"{where}: {exc}") from None
     return declared_values(decl.name, decl.tables()["COEFFICIENTS"], MAX_COEFFICIENT, values)

@@ -38,14 +38,15 @@ def run(args):
     if args.out is None:
         raise InputError("--model FILE needs --out DIR: a declared model's modules are written there for "
                          "inspection (qcar itself derives and caches them on first use)")
-    name, terms, _ = read_model_file(args.model)
+    name, terms, _, ordering = read_model_file(args.model)
     try:                                # the declaration and --out refused before the SymPy work, not after it
         decl = declaration.user_declaration(name, terms)
+        declaration.ordering_with(decl, ordering)
     except declaration.DeclarationError as exc:
         raise InputError(f"--model {str(args.model)!r}: {exc}") from None
     checked_dir(args.out, "--out", owned=True, force=args.force)
     note(f"[derive] deriving the declared model {name!r} ...")
-    files = derive_files(name, terms)
+    files = derive_files(name, terms, ordering=ordering)
     out = writable_dir(args.out, "--out", owned=True, force=args.force)
     for fname, text in {**files, declaration.MODEL_DOC: declaration.markdown(decl)}.items():
         say(f"wrote {write_text(out / fname, text)}")

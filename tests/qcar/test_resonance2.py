@@ -248,3 +248,69 @@ def test_quadratic_spring_agrees_with_simulation_where_first_order_does_not():
     amplitude = 2 * abs(np.fft.fft(sol.samples[:, 0, 0])[1]) / 64
     assert abs(amplitude - r2) / r2 < 0.02
     assert abs(amplitude - r1) / amplitude > 0.5
+
+
+_ALL_AT_EPS = """[model]
+name = "asymmetric spring"
+[terms]
+a2 = "y^2"
+a3 = "y^3"
+alpha = "v"
+[values]
+a2 = 0.5
+a3 = 0.1
+alpha = 0.01
+[ordering]
+a3 = 1
+alpha = 1
+b1 = 1
+b2 = 1
+F0 = 1
+"""
+
+
+def test_a_model_files_ordering_is_read_and_checked_before_any_work(tmp_path, qcar_main):
+    path = tmp_path / "m.toml"
+    path.write_text(_ALL_AT_EPS)
+    name, terms, _, ordering = models.read_model_file(path)
+    assert ordering == {"a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
+    from derive import declaration
+
+    decl = declaration.user_declaration(name, terms)
+    assert dict(declaration.ordering_with(decl, ordering)) == {"a2": 1, "a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert declaration.ordering_with(decl, None) == declaration.default_ordering(decl)     # the default: unchanged
+    assert models._key(name, terms) == models._key(name, terms, {})                       # and so are its cache keys
+    for bad, says in (("a3 = 0", "not small"), ("a3 = 3", "0, 1 or 2"), ("a3 = true", "0, 1 or 2"),
+                      ("tau = 1", "not a small coefficient"), ("a3 = 1.0", "0, 1 or 2")):
+        path.write_text(_ALL_AT_EPS.replace("a3 = 1", bad))
+        out = qcar_main("resonance", "primary", "--model", str(path), "--coef", "F0=0.004", "--sigma", "0",
+                        "--order", "2")
+        assert out.returncode == 2 and says in out.stderr and out.stderr.strip().count("\n") == 0, out.stderr
+
+
+@pytest.mark.slow
+def test_a_model_files_ordering_is_the_one_expanded(tmp_path, qcar_main):
+    # every coefficient of the asymmetric spring at eps ([ordering]), not its default (a2 at eps, the rest at
+    # eps^2): the hats a2 = a3 = 1, alpha = F0 = 0.5 and the detuning 0.1 scaled by k; r is O(1). First order
+    # then misses the quadratic term's -10 a2^2 r^2/24 (order k^2), so its error against the exact orbits falls
+    # as k, second order's as k^2
+    path = tmp_path / "m.toml"
+    path.write_text(_ALL_AT_EPS)
+    ks = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for k in ks:
+        m = models.load(path, a2=k, a3=k, alpha=0.5 * k, F0=0.5 * k)
+        s = 0.1 * k
+        r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        a = _exact(m, s, r2, float(R2.phase(r2, s, m))).amplitude("primary")
+        err1.append(abs(r1 / a - 1))
+        err2.append(abs(r2 / a - 1))
+    s1 = np.polyfit(np.log(ks), np.log(err1), 1)[0]
+    s2 = np.polyfit(np.log(ks), np.log(err2), 1)[0]
+    assert 0.8 < s1 < 1.2 and 1.8 < s2 < 2.2, (s1, s2, err1, err2)
+    out = qcar_main("resonance", "primary", "--model", str(path), "--coef", "a2=0.01", "--coef", "a3=0.01",
+                    "--coef", "alpha=0.005", "--coef", "F0=0.005", "--sigma", "0.001", "--order", "2", "--json")
+    data = json.loads(out.stdout)
+    assert data["ordering"] == {"a2": 1, "a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert set(data["points"][0]) == {"sigma", "r", "stable"}
