@@ -30,6 +30,10 @@ def register(sub):
                    help="with --vehicle: the road frequencies (Hz) of the primary resonance and of the Melnikov "
                         "threshold curve, taken as given (default: 0.4-1.6 times the natural frequency, widened "
                         "where the response peaks at an end)")
+    p.add_argument("--order", type=integer, choices=(1, 2), default=1,
+                   help="order of the primary resonance's multiple scales in the report: 1, Section 5's first order "
+                        "(a declared model: first-order averaging); 2, second order (qcar resonance --order 2; a "
+                        "declared model with smooth terms only); the report and its JSON say which (default 1)")
     p.add_argument("--force", action="store_true",
                    help="write into an existing DIR that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true",
@@ -63,7 +67,8 @@ def run(args):
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
     _costed(v, grid, periods, f_range)
-    return _written(args, study(v, grid=grid, periods=periods, progress=True, f_range=f_range), report)
+    return _written(args, study(v, grid=grid, periods=periods, progress=True, f_range=f_range, order=args.order),
+                    report)
 
 
 def _costed(v, grid: int, periods: float, f_range=None) -> None:
@@ -116,4 +121,5 @@ def _run_declared(args):
     escape = None if args.escape is None else check.positive("--escape", args.escape)
     model = load(args.model, **coefficients_given(args))
     checked_dir(args.out, "--out", owned=True, force=args.force)
-    return _written(args, study(model, escape=escape, grid=grid, periods=periods, progress=True), report)
+    return _written(args, study(model, escape=escape, grid=grid, periods=periods, progress=True, order=args.order),
+                    report)

@@ -57,7 +57,7 @@ def markdown(res, files: dict) -> str:
 
         good = ", ".join(f"{c['sigma']:g}" for c in res.checks if c["agrees"]) or "none"
         bad = ", ".join(f"{c['sigma']:g}" for c in res.checks if not c["agrees"])
-        lines.append(f"- primary resonance by first-order averaging: within {AGREEMENT:.0%} of the simulation from "
+        lines.append(f"- primary resonance by {res.method}: within {AGREEMENT:.0%} of the simulation from "
                      f"rest at σ = {good}" + (f"; it **differs** at σ = {bad}" if bad else "") + ".")
     else:
         lines.append(f"- primary resonance: {res.response_reason}.")
@@ -92,7 +92,10 @@ def markdown(res, files: dict) -> str:
     lines += [f"| {z.real:.8g} | {z.imag:.8g} |" for z in res.roots.roots]
     lines += ["", f"![roots]({files['roots']})", ""]
     if res.response is not None:
-        lines += ["## Primary resonance", "", "First-order averaging at Ω = 1 + σ; the red dots are the amplitude of "
+        how = ("First-order averaging at Ω = 1 + σ" if res.order == 1 else
+               "Second-order multiple scales at Ω = 1 + σ (`qcar report --order 2`; ordering "
+               + ", ".join(f"{k} ε^{p}" for k, p in res.ordering.items()) + ")")
+        lines += ["## Primary resonance", "", how + "; the red dots are the amplitude of "
                   "the simulated motion (qcar.dde) from rest after the transient.", "",
                   "| σ | simulated r | averaged r (nearest stable) | agrees |", "|---|---|---|---|"]
         lines += [f"| {c['sigma']:g} | {c['simulated']:.6g} | {c['averaged']:.6g} | {'yes' if c['agrees'] else 'no'} |"

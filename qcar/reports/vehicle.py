@@ -245,8 +245,13 @@ def markdown(res, files: dict) -> str:
     else:
         lines += ["No road input in the vehicle file, so no forced basin.", ""]
 
+    second = resp["order"] != 1
     lines += ["## Primary resonance (Section 5)", "",
-              "Multiple scales (first order) for the road input, F0 = A Ω² at each frequency; amplitudes in mm. "
+              ("Multiple scales (first order) for the road input, F0 = A Ω² at each frequency; amplitudes in mm. "
+               if not second else
+               "Multiple scales to second order (`qcar report --order 2`; the delay exact, ordering "
+               + ", ".join(f"{k} ε^{p}" for k, p in resp["ordering"].items()) + ") for the road input, F0 = A Ω² "
+               "at each frequency; amplitudes in mm. ")
               + ("The scaled coefficients are small enough for first-order theory."
                  if resp["mms_valid"] else
                  "**The scaled coefficients are not small** ("

@@ -82,6 +82,13 @@ class DeclaredStudy:
     melnikov_reason: str = ""
     lyapunov: object = None
     not_applicable: dict = field(default_factory=lambda: dict(NOT_YET))
+    order: int = 1                                    # of the primary resonance (qcar report --order)
+    ordering: dict = field(default_factory=dict)      # {coefficient: power of ε} it assumed
+
+    @property
+    def method(self) -> str:
+        """How the primary resonance was computed: "first-order averaging" or "second-order multiple scales"."""
+        return "first-order averaging" if self.order == 1 else "second-order multiple scales"
 
     @property
     def hopf_counts(self) -> dict:
@@ -131,7 +138,7 @@ class DeclaredStudy:
         out = []
         if self.averaging_agrees is False:
             bad = [c for c in self.checks if not c["agrees"]]
-            out.append(f"first-order averaging and the simulation differ by more than {AGREEMENT:.0%} at "
+            out.append(f"{self.method} and the simulation differ by more than {AGREEMENT:.0%} at "
                        + ", ".join(f"σ = {c['sigma']:g}" for c in bad) + ": trust the simulation there")
         if not self.stable:
             out.append("y = 0 is linearly unstable at these gains and delay: small motions grow")
@@ -150,8 +157,9 @@ class DeclaredStudy:
             "stability": {"stable": self.stable, "margin": self.margin,
                           "rightmost": [[z.real, z.imag] for z in self.roots.roots]},
             "resonance": (None if self.response is None else
-                          {"kind": "primary", "method": "first-order averaging", "points": self.response.points(),
-                           "checks": self.checks, "averaging_agrees": self.averaging_agrees}),
+                          {"kind": "primary", "method": self.method, "order": self.order, "ordering": self.ordering,
+                           "points": self.response.points(), "checks": self.checks,
+                           "averaging_agrees": self.averaging_agrees}),
             "resonance_reason": self.response_reason,
             "hard_resonances": {k: {"points": fr.points()} for k, fr in self.hard.items()},
             "hard_resonance_reasons": dict(self.hard_reasons),
@@ -189,21 +197,26 @@ def _simulated_amplitude(model, sigma: float) -> float:
     return float((y.max() - y.min()) / 2)
 
 
-def study(model, *, escape=None, grid=32, periods=10.0, progress=False) -> DeclaredStudy:
-    """Every analysis that takes the declared ``model`` (see the module docstring)."""
+def study(model, *, escape=None, grid=32, periods=10.0, progress=False, order=1) -> DeclaredStudy:
+    """Every analysis that takes the declared ``model`` (see the module docstring); ``order``: of the primary
+    resonance (1, first-order averaging; 2, second-order multiple scales, smooth terms only)."""
+    from qcar import resonance2
+
     model = as_model(model, declared=True)
     if not model.declared:
         raise InputError("qcar.studies.declared studies a declared model (qcar.models.load); for Eq. (5) and "
                          "your car use qcar report --vehicle")
-    res = DeclaredStudy(model=model, roots=stability.rightmost_roots(model, count=6))
+    order = resonance2.check_order(order)
+    ordering = resonance2.ordering_for("primary", order, model)     # a non-smooth term at order 2: refused here
+    res = DeclaredStudy(model=model, roots=stability.rightmost_roots(model, count=6), order=order, ordering=ordering)
     if model.F0 == 0:
         res.response_reason = "no forcing (F0 = 0): give F0 for a resonance curve"
     else:
         lo, hi, n = SIGMA_RANGE
-        res.response = resonance.frequency_response("primary", np.linspace(lo, hi, n), model)
+        res.response = resonance.frequency_response("primary", np.linspace(lo, hi, n), model, order=order)
         for s in CHECK_SIGMAS:
             amp = _simulated_amplitude(model, s)
-            fr = resonance.frequency_response("primary", [s], model)
+            fr = resonance.frequency_response("primary", [s], model, order=order)
             stable = fr.r[0][fr.stable[0]]
             near = float(stable[np.argmin(np.abs(stable - amp))]) if stable.size and math.isfinite(amp) else math.nan
             agrees = bool(math.isfinite(near) and abs(amp - near) <= AGREEMENT * near)

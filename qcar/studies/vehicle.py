@@ -162,7 +162,7 @@ class VehicleStudy:
                       "escape_m": self.escape_m, "escape_rule": self.escape_rule},
             "resonance": {k: v for k, v in self.response.items() if k in (
                 "peak_amplitude_m", "peak_frequency_hz", "mms_valid", "largest_coefficient", "peak_at_range_end",
-                "frequency_range_hz")},
+                "frequency_range_hz", "order", "ordering")},
         }
         if self.exact:
             out["resonance"].update({f"exact_{k}": self.exact[k] for k in (
@@ -378,27 +378,31 @@ LOWEST_SIGMA = -0.95
 """The range never reaches Ω = 0 (a static road)."""
 
 
-def _primary_curve(v: Vehicle, model, sig):
+def _primary_curve(v: Vehicle, model, sig, order: int = 1):
     Om = resonance.forcing_frequency("primary", sig)
     amp_road = abs(v.A) if v.has_road else 0.0
     r = np.full((sig.size, 3), np.nan)
     st = np.zeros((sig.size, 3), dtype=bool)
     for i, (s, w) in enumerate(zip(sig, Om)):
-        fr = resonance.frequency_response("primary", [s], model.replace(F0=amp_road * w**2))
+        fr = resonance.frequency_response("primary", [s], model.replace(F0=amp_road * w**2), order=order)
         r[i], st[i] = fr.r[0], fr.stable[0]
     stable_r = np.where(st & np.isfinite(r), r, -np.inf)
     at = int(np.unravel_index(np.argmax(stable_r), stable_r.shape)[0]) if np.any(stable_r > -np.inf) else None
     return Om, r, st, stable_r, at
 
 
-def primary_response(v: Vehicle, model, n: int = 241, f_range=None, widen: bool = True) -> dict:
+def primary_response(v: Vehicle, model, n: int = 241, f_range=None, widen: bool = True, order: int = 1) -> dict:
     """The primary resonance for the road input: amplitude (m) against frequency (Hz), and its validity.
 
     The range starts at ``SIGMA_RANGE`` and is widened (``RANGE_WIDENINGS``) where the stable peak lies at its
     end; ``peak_at_range_end`` says whether it still does (the response may rise beyond the range). A range given
     in Hz (``f_range``, ``qcar report --f-range``) is taken as it is, never widened; nor is the range widened
     with ``widen`` false (the report's choice where y = 0 is unstable and multiple scales, an expansion about it,
-    does not describe the car)."""
+    does not describe the car). ``order``: of the multiple-scales expansion (1 or 2, ``qcar report --order``), kept
+    with its ordering {coefficient: power of ε} under ``order`` and ``ordering``."""
+    from qcar import resonance2
+
+    ordering = resonance2.ordering_for("primary", order, model)
     if f_range is None:
         lo, hi = SIGMA_RANGE
         widenings = RANGE_WIDENINGS if widen else 0
@@ -407,7 +411,7 @@ def primary_response(v: Vehicle, model, n: int = 241, f_range=None, widen: bool 
         widenings = 0
     for _ in range(widenings + 1):
         sig = np.linspace(lo, hi, n)
-        Om, r, st, stable_r, at = _primary_curve(v, model, sig)
+        Om, r, st, stable_r, at = _primary_curve(v, model, sig, order)
         width = hi - lo
         if f_range is not None or not widen:
             break
@@ -430,7 +434,7 @@ def primary_response(v: Vehicle, model, n: int = 241, f_range=None, widen: bool 
             "peak_amplitude_m": peak, "peak_frequency_hz": peak_hz, "peak_at_range_end": bool(at_end),
             "frequency_range_hz": [float(Om[0] * v.omega / (2 * math.pi)), float(Om[-1] * v.omega / (2 * math.pi))],
             "mms_valid": valid["valid"], "largest_coefficient": valid["largest_coefficient"],
-            "coefficients": valid["coefficients"]}
+            "coefficients": valid["coefficients"], "order": order, "ordering": ordering}
 
 
 def exact_response(v: Vehicle, model, lo: float, hi: float, density: int = EXACT_RESPONSE["density"]) -> dict:
@@ -538,12 +542,13 @@ def check_f_range(v: Vehicle, f_range) -> tuple[float, float] | None:
 
 
 def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int = CHART_GRID, progress: bool = False,
-          f_range=None, roads: bool = True):
+          f_range=None, roads: bool = True, order: int = 1):
     """Every analysis of the module docstring for one car (default resolution: well under a minute).
 
     ``f_range`` (Hz, LO < HI) sets the road frequencies of the primary resonance and the Melnikov threshold curve;
     by default 0.4-1.6 times the natural frequency, widened where the peak lies at an end. ``roads``: the car on
     random ISO 8608 roads of classes A-D against speed (``qcar.studies.road.road_section``, costed first).
+    ``order``: of the primary resonance's multiple scales (1 or 2).
 
     Raises
     ------
@@ -551,8 +556,11 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
         For a delay beyond ``MAX_DELAY_PERIODS`` natural periods, or characteristic roots that do not converge
         (each said in the car's units).
     """
+    from qcar import resonance2
+
     check_delay(v)
     f_range = check_f_range(v, f_range)
+    order = resonance2.check_order(order)
     model = v.model()
     if roads:
         from qcar.studies.road import check_section
@@ -577,7 +585,7 @@ def study(v: Vehicle, *, grid: int = 96, periods: float = 20.0, chart_grid: int 
         res.basin, res.basin_measures = basin, basins.basin_measures(basin.safe, basin.window)
         res.simulation = simulation
     res.equilibrium = equilibrium_part(v, model)
-    res.response = primary_response(v, model, f_range=f_range, widen=res.equilibrium["origin_stable"])
+    res.response = primary_response(v, model, f_range=f_range, widen=res.equilibrium["origin_stable"], order=order)
     om = res.response["Omega"]
     res.exact = exact_response(v, model, float(np.min(om)), float(np.max(om)))
     res.threshold_curve = threshold_curve(v, model, *res.response["frequency_range_hz"])

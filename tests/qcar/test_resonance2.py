@@ -314,3 +314,24 @@ def test_a_model_files_ordering_is_the_one_expanded(tmp_path, qcar_main):
     data = json.loads(out.stdout)
     assert data["ordering"] == {"a2": 1, "a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
     assert set(data["points"][0]) == {"sigma", "r", "stable"}
+
+
+def test_report_order_two_agrees_with_simulation_where_first_order_does_not(qcar_main, tmp_path):
+    # the asymmetric spring at resonance (sigma = 0): first-order averaging, blind to the quadratic term, is 14 %
+    # above the simulated amplitude (0.318 against 0.279); second order is within 0.2 % (0.2783); the report's own
+    # check against qcar.dde says so, and the report and its JSON say which order they used
+    got = {}
+    for order in (1, 2):
+        out = qcar_main("report", "--model", ASYM, "--coef", "F0=0.004", "--order", str(order),
+                        "--out", str(tmp_path / str(order)), "--json")
+        assert out.returncode == 0, out.stderr
+        got[order] = json.loads(out.stdout)["resonance"]
+    at0 = {o: next(c for c in got[o]["checks"] if c["sigma"] == 0.0) for o in (1, 2)}
+    assert not at0[1]["agrees"] and at0[2]["agrees"]
+    assert abs(at0[2]["averaged"] / at0[2]["simulated"] - 1) < 0.01
+    assert got[2]["order"] == 2 and got[2]["ordering"]["a2"] == 1 and got[2]["ordering"]["a3"] == 2
+    assert got[1]["method"] == "first-order averaging" and got[2]["method"] == "second-order multiple scales"
+    assert "--order 2" in (tmp_path / "2" / "report.md").read_text()
+    bad = qcar_main("report", "--model", "examples/models/quadratic-damper.toml", "--coef", "F0=0.01", "--order",
+                    "2", "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and not (tmp_path / "bad").exists() and bad.stderr.strip().count("\n") == 0
