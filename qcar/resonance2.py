@@ -3,10 +3,11 @@
 Every formula comes from a generated module emitted by ``derive/multiple_scales2.py``: for the paper's model
 ``generated.resonance2`` (at the paper's ordering, every small coefficient O(ε)), for a declared model with
 smooth terms its own ``resonance2`` part (at its default ordering, a quadratic term at ε and everything else at
-ε², or at the model file's ``[ordering]``). This module only chooses roots and classifies stability. The hard-forced resonances (superharmonic,
-subharmonic; the paper's model only) have their slow flow emitted, not their frequency-response polynomial (too
-large): their steady states are found by :func:`hard_steady_states`, θ eliminated by Cramer's rule and the
-residual scanned in r and refined by Brent's method.
+ε², or at the model file's ``[ordering]``). This module only chooses roots and classifies stability. The
+hard-forced resonances (superharmonic, subharmonic; the paper's model only) have their slow flow emitted, not
+their frequency-response polynomial (too large): their steady states are found by :func:`hard_steady_states`, θ
+eliminated by Cramer's rule and the residual scanned in r and refined by Brent's method, and the superharmonic's
+cusp by :func:`hard_cusp`.
 
 Conventions
 -----------
@@ -414,7 +415,8 @@ def _hard_newton(kind, x, model, r_max):
             xp, xm = x.copy(), x.copy()
             xp[j] += h
             xm[j] -= h
-            J[:, j] = (_hard_cusp_residual(kind, xp, model, r_max) - _hard_cusp_residual(kind, xm, model, r_max)) / (2 * h)
+            J[:, j] = (_hard_cusp_residual(kind, xp, model, r_max)
+                       - _hard_cusp_residual(kind, xm, model, r_max)) / (2 * h)
         try:
             dx = np.linalg.solve(J, -f0)
         except np.linalg.LinAlgError:

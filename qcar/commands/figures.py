@@ -83,6 +83,10 @@ def run(args):
         from qcar.vehicle import SCHEMA
 
         physical = {k: getattr(v, k) for k in SCHEMA["vehicle"]}
+    from qcar.io import checked_dir
+
+    # --out refused before the request's cost is announced (a long request says how long it will take)
+    checked_dir(Path(args.out), "--out", owned=True, force=args.force)
     _costed(args, v if args.vehicle is not None else None, car_names, names)
     res = _car_study(args, v, car_names) if car_names else None
     files = []

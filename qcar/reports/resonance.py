@@ -357,7 +357,8 @@ def orders_part() -> list[str]:
         elif j["misses"][2]:
             text = "second order has no stable branch where the exact one is"
         elif j["nearer"]:
-            text = f"second order is nearer than first (worst {_pct(w2)} against {_pct(w1)}) but not good for amplitudes"
+            text = (f"second order is nearer than first (worst {_pct(w2)} against {_pct(w1)}) but not good for "
+                    "amplitudes")
         else:
             text = f"second order is no nearer than first (worst {_pct(w2)} against {_pct(w1)})"
         first = ("first order is good for its amplitudes" if j["trusted"][1] else

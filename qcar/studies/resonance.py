@@ -678,7 +678,8 @@ ORDERS_BAND = 0.5
 of its peak (a band of the exact response's own, the same for first and second order)."""
 
 ORDERS_GRID = 241
-"""Detunings at which each theory's peak and the extent of its stable branch are read in :func:`orders_against_exact`."""
+"""Detunings at which each theory's peak and the extent of its stable branch are read
+(:func:`orders_against_exact`)."""
 
 
 @functools.lru_cache(maxsize=16)
@@ -687,10 +688,10 @@ def orders_against_exact(kind: str, tau: float, lo: float, hi: float, full: bool
     detunings [lo, hi] (the paper panels of Figs. 13, 16 and 18; issue 22).
 
     Returns a dict: ``exact`` {"peak", "peak_sigma", "extent"} of the stable nontrivial exact branch (extent: its
-    smallest and largest σ), and for each order 1 and 2 {"worst": the largest |r_exact/r − 1| over the exact
-    points of the resonance band (exact r >= ``ORDERS_BAND`` × its peak) where the theory has a stable
-    nontrivial steady state (the nearest one; signed, r/r_exact − 1, the largest in size), "missing": the fraction of the band's exact points where it has
-    none, "peak", "peak_sigma", "extent": the same of the theory's stable nontrivial branches on
+    smallest and largest σ), and for each order 1 and 2 {"worst": the error r/r_exact − 1 of largest size over
+    the exact points of the resonance band (exact r >= ``ORDERS_BAND`` × its peak) where the theory has a stable
+    nontrivial steady state (r the nearest one), "missing": the fraction of the band's exact points where it
+    has none, "peak", "peak_sigma", "extent": the same of the theory's stable nontrivial branches on
     ``ORDERS_GRID`` detunings over the exact branch's window}.
     """
     resp = exact_response(kind, tau, lo, hi, 1.0, full=full, F0=F0)

@@ -175,8 +175,9 @@ def test_cli_order_json(qcar_main):
     bad = qcar_main("resonance", "critical-force", "superharmonic", "--order", "2", "--json")
     assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.strip().count("\n") == 0
     m = _superharmonic_scaled(0.02)
-    small = [f"--{k}={getattr(m, k)!r}" for k in ("lam", "alpha", "beta", "b1", "b2", "tau")] + ["--feedback-sign", "-1"]
-    hard = json.loads(qcar_main("resonance", "critical-force", "superharmonic", *small, "--order", "2", "--json").stdout)
+    small = [f"--{k}={getattr(m, k)!r}" for k in ("lam", "alpha", "beta", "b1", "b2", "tau")]
+    small += ["--feedback-sign", "-1", "--order", "2", "--json"]
+    hard = json.loads(qcar_main("resonance", "critical-force", "superharmonic", *small).stdout)
     assert hard["order"] == 2 and hard["ordering"]["F0"] == 0
     assert hard["F_critical"] == resonance.critical_force("superharmonic", m, order=2).F_critical
 

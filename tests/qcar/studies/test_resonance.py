@@ -74,5 +74,6 @@ def test_orders_against_exact_measures_each_order_against_the_exact_orbit():
     from qcar.orbits import off_grid_residual
 
     resp = study.exact_response("primary", 0.4, lo, hi, 1.0)
-    orbit = max((bp.orbit for br in resp.branches for bp in br.points if bp.stable), key=lambda o: o.amplitude("primary"))
+    orbit = max((bp.orbit for br in resp.branches for bp in br.points if bp.stable),
+                key=lambda o: o.amplitude("primary"))
     assert off_grid_residual(orbit) < 1e-7      # the orbit the errors are measured against solves Eq. (5)
