@@ -30,3 +30,15 @@ def test_the_orbit_at_the_road_frequency_is_where_the_simulated_car_settles(car)
     tail = t >= t[-1] - 10 * 2 * np.pi / m.Omega
     scale = np.max(np.abs(y[tail]))
     assert min(np.max(np.abs(o.evaluate(t[tail])[0] - y[tail])) for o in orbits) < 1e-4 * scale
+
+
+def test_second_order_puts_the_hardening_cars_peak_nearer_its_periodic_orbits():
+    # qcar report --order 2: the car's primary resonance to second order against Eq. (5)'s own periodic orbits over
+    # the same frequencies; first order is 27 % high (48.7 mm against 38.4 mm), second order within 5 %
+    v = load(VEHICLES / "hardening.toml")
+    m = v.model()
+    one, two = (vs.primary_response(v, m, order=o) for o in (1, 2))
+    ex = vs.exact_response(v, m, float(np.min(two["Omega"])), float(np.max(two["Omega"])))
+    e1, e2 = (abs(r["peak_amplitude_m"] / ex["peak_amplitude_m"] - 1) for r in (one, two))
+    assert e2 < 0.05 < e1 and e2 < e1 / 4, (e1, e2)
+    assert two["order"] == 2 and one["order"] == 1 and set(two["ordering"]) >= {"lam", "b1", "F0"}
