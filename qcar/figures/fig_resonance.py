@@ -8,9 +8,10 @@ beside them: wide translucent at the markers' small coefficients (ε = 0.01, whe
 they should lie under the theory's curves) and, in a panel of their own, at the
 paper's coefficients (ε = 1).  The parameters, and why, are in
 ``qcar.studies.resonance``, which computes all of them.  For the primary resonance
-(Figs. 13-15) the second-order multiple scales (``qcar.resonance``, ``order=2``;
-issue 22) is drawn too, dotted, beside first order and the exact orbits; the
-hard-forced resonances (Figs. 16-18) are not redrawn with theirs yet.
+(Figs. 13-15) and the hard-forced ones (Figs. 16 and 18) the second-order multiple
+scales (``qcar.resonance``, ``order=2``; issue 22) is drawn too, dotted, beside first
+order and the exact orbits at the paper's coefficients, with each order's measured
+error against them (``study.orders_against_exact``) written in the panel.
 """
 
 from __future__ import annotations
@@ -58,13 +59,33 @@ def draw_second_order(ax, x, r, stable, colour, label=None, lw=1.6):
         first = False
 
 
-def second_order_curve(tau, lo, hi, n, feedback_sign=FIGURE_FEEDBACK_SIGN, F0=STATED_FORCING):
-    """The second-order primary frequency response of the figures' model on n detunings in [lo, hi]."""
+def second_order_curve(tau, lo, hi, n, feedback_sign=FIGURE_FEEDBACK_SIGN, F0=STATED_FORCING, kind="primary"):
+    """The second-order frequency response of the figures' model on n detunings in [lo, hi]."""
     from qcar.resonance import frequency_response
 
-    return frequency_response("primary", np.linspace(lo, hi, n), study.figure_model(tau, F0=F0,
-                                                                                     feedback_sign=feedback_sign),
+    return frequency_response(kind, np.linspace(lo, hi, n), study.figure_model(tau, F0=F0,
+                                                                                feedback_sign=feedback_sign),
                               order=2)
+
+
+def _pct(x) -> str:
+    return "–" if not np.isfinite(x) else f"{x:+.0%}".replace("-", "−")
+
+
+def _errors_text(kind, taus, lo, hi, full, F0):
+    """The measured errors of both orders against the exact orbits (``study.orders_against_exact``), one line a τ."""
+    lines = [f"error r/r_exact − 1, worst where exact r ≥ {study.ORDERS_BAND:g}×peak:"]
+    for tau in taus:
+        d = study.orders_against_exact(kind, float(tau), float(lo), float(hi), bool(full), float(F0))
+        parts = []
+        for order, name in ((1, "1st"), (2, "2nd")):
+            e = d[order]
+            text = f"{name} {_pct(e['worst'])}"
+            if e["missing"] > 0:
+                text += f" (no stable branch at {e['missing']:.0%} of it)"
+            parts.append(text)
+        lines.append(f"τ = {tau:g}: " + ", ".join(parts))
+    return "\n".join(lines)
 
 
 def _second_handle():
@@ -104,9 +125,8 @@ def _paper_panel(ax, kind, taus, lo, hi, n, full, title, F0=STATED_FORCING):
         col = _COLOURS[k]
         fr = study.response_curve(kind, tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0)
         draw_branches(ax, fr.sigma, fr.r, fr.stable, col, None, lw=0.9)
-        if kind == "primary":
-            f2 = second_order_curve(tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0)
-            draw_second_order(ax, f2.sigma, f2.r, f2.stable, col)
+        f2 = second_order_curve(tau, lo, hi, n, FIGURE_FEEDBACK_SIGN, F0, kind)
+        draw_second_order(ax, f2.sigma, f2.r, f2.stable, col)
         _exact(ax, kind, tau, lo, hi, 1.0, col, full, F0=F0, label=f"τ = {tau:g}")
     ax.axvspan(lo, a, color="0.93", zorder=0)
     if b < hi:
@@ -118,10 +138,11 @@ def _paper_panel(ax, kind, taus, lo, hi, n, full, title, F0=STATED_FORCING):
     h, _ = ax.get_legend_handles_labels()
     h += [Line2D([], [], color="0.3", lw=0.9, label="multiple scales (thin)"),
           Line2D([], [], color="0.3", lw=2.4, label="exact, Eq. (5) at ε = 1 (bold)")]
-    if kind == "primary":
-        h.append(_second_handle())
+    h.append(_second_handle())
     h += _exact_handles(False, ("fold", "torus", "period-doubling"))
     ax.legend(handles=h, fontsize=6, loc="best", framealpha=0.7)
+    ax.text(0.01, 0.01, _errors_text(kind, taus, lo, hi, full, F0), transform=ax.transAxes, fontsize=6,
+            va="bottom", ha="left", bbox=dict(facecolor="white", alpha=0.8, lw=0))
     ax.set_title(title, fontsize=9)
 
 
@@ -201,10 +222,18 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
             notes.append(f"{lab}: no cusp (response single-valued for every F0)")
         if np.any(np.isfinite(fp)):
             ax.plot(taus, fp, ":", color=col, lw=1.4, label=f"printed Eq. ({25 if kind == 'primary' else 31}), {lab}")
-        if kind == "primary":
-            f2 = second_order_critical_force(taus, beta)
-            if np.any(np.isfinite(f2)):
-                ax.plot(taus, f2, "--", color=col, lw=1.2, label=f"second-order cusp, {lab}")
+        f2 = second_order_critical_force(taus, beta, kind)
+        if np.any(np.isfinite(f2)):
+            ax.plot(taus, f2, "--", color=col, lw=1.2, label=f"second-order cusp, {lab}")
+        elif np.any(np.isfinite(fd)):
+            notes.append(f"second order, {lab}: no cusp at the paper's coefficients (it is lost as they grow)")
+        if kind != "primary" and np.any(np.isfinite(fd)):
+            # hard forcing: F_c is in the same units at every size of the small coefficients; second order is
+            # not homogeneous in them, so it is drawn where the exact band is, at the markers' size
+            f2s = second_order_critical_force(taus, beta, kind, study.MARKER_EPS)
+            if np.any(np.isfinite(f2s)):
+                ax.plot(taus, f2s, "--", color="tab:blue", lw=1.4,
+                        label=f"second-order cusp at ε = {study.MARKER_EPS:g}, {lab}")
     # Eq. (5) itself: the cusp of the folds by fold continuation, followed in τ
     ne = exact_critical_points(kind, full)
     exact = [(study.MARKER_EPS, 0.0, "tab:red", dict(lw=5.0, alpha=0.28), f"exact at ε = {study.MARKER_EPS:g}, β = 0")]
@@ -220,6 +249,8 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
             notes.append(f"{lab}: no cusp found (no folds in the frequency responses searched)")
     if not full:
         notes.append("exact at ε = 1 with the paper's β: searched with --full only")
+    if kind != "primary":
+        notes.append(_cusp_errors_text(kind))
     ax.set_xlim(lo, hi)
     ax.set_xlabel("τ")
     ax.set_ylabel("$F_c$")
@@ -231,15 +262,25 @@ def _critical_figure(out_dir, full, kind, fig_no, key):
     return [save_figure(fig, Path(out_dir) / f"fig{fig_no}.png")]
 
 
-def second_order_critical_force(taus, beta=None) -> np.ndarray:
-    """The second-order critical force of the primary resonance at each τ (NaN where it has none)."""
+def _cusp_errors_text(kind) -> str:
+    """The measured errors of both orders' cusps against the exact one (``study.cusp_orders``), at two sizes."""
+    rows = study.cusp_orders(kind)
+    pick = [r for r in rows if r["eps"] == study.MARKER_EPS] + rows[-1:]
+    return "β = 0, τ = 0.4, F_c − exact: " + "; ".join(
+        f"ε = {r['eps']:g}: 1st {r['first_error']:+.4f}, 2nd {r['second_error']:+.4f}".replace("-", "−") for r in pick)
+
+
+def second_order_critical_force(taus, beta=None, kind="primary", eps=1.0) -> np.ndarray:
+    """The second-order critical force of the resonance ``kind`` at each τ, its small coefficients scaled by ``eps``
+    (NaN where it has none)."""
     from qcar.errors import InputError
     from qcar.resonance import critical_force
 
     out = np.full(len(taus), np.nan)
     for i, tv in enumerate(taus):
         try:
-            out[i] = critical_force("primary", study.figure_model(float(tv), beta=beta), order=2).F_critical
+            m = study.scaled(study.figure_model(float(tv), beta=beta), kind, eps)
+            out[i] = critical_force(kind, m, order=2).F_critical
         except InputError:
             pass
     return out

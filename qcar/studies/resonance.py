@@ -671,3 +671,145 @@ def second_order_band_worst() -> dict:
 def worst_of(worst: dict) -> tuple:
     """(the worst first-order error, the worst second-order error) over :func:`second_order_band_worst`'s delays."""
     return max(w[0] for w in worst.values()), max(w[1] for w in worst.values())
+
+
+ORDERS_BAND = 0.5
+"""The resonance band of :func:`orders_against_exact`: where the exact stable amplitude is at least this fraction
+of its peak (a band of the exact response's own, the same for first and second order)."""
+
+ORDERS_GRID = 241
+"""Detunings at which each theory's peak and the extent of its stable branch are read
+(:func:`orders_against_exact`)."""
+
+
+@functools.lru_cache(maxsize=16)
+def orders_against_exact(kind: str, tau: float, lo: float, hi: float, full: bool = False, F0: float = STATED_FORCING):
+    """First and second order against the stable exact orbits of Eq. (5) at the paper's coefficients (ε = 1) over
+    detunings [lo, hi] (the paper panels of Figs. 13, 16 and 18; issue 22).
+
+    Returns a dict: ``exact`` {"peak", "peak_sigma", "extent"} of the stable nontrivial exact branch (extent: its
+    smallest and largest σ), and for each order 1 and 2 {"worst": the error r/r_exact − 1 of largest size over
+    the exact points of the resonance band (exact r >= ``ORDERS_BAND`` × its peak) where the theory has a stable
+    nontrivial steady state (r the nearest one), "missing": the fraction of the band's exact points where it
+    has none, "peak", "peak_sigma", "extent": the same of the theory's stable nontrivial branches on
+    ``ORDERS_GRID`` detunings over the exact branch's window}.
+    """
+    resp = exact_response(kind, tau, lo, hi, 1.0, full=full, F0=F0)
+    p = figure_model(tau, F0=F0)
+    pts = [bp for br in resp.branches for bp in br.points if bp.stable]
+    sig = np.array([float(exact_sigma(kind, bp.parameter, 1.0)) for bp in pts])
+    amp = np.array([bp.orbit.amplitude(kind) for bp in pts])
+    keep = amp > 1e-9
+    sig, amp = sig[keep], amp[keep]
+    nan3 = {"peak": np.nan, "peak_sigma": np.nan, "extent": (np.nan, np.nan)}
+    if not sig.size:
+        return {"exact": nan3, 1: {"worst": np.nan, "missing": np.nan, **nan3},
+                2: {"worst": np.nan, "missing": np.nan, **nan3}}
+    i = int(np.argmax(amp))
+    out = {"exact": {"peak": float(amp[i]), "peak_sigma": float(sig[i]), "extent": (float(sig.min()),
+                                                                                  float(sig.max()))}}
+    band = amp >= ORDERS_BAND * amp[i]
+    a, b = (float(exact_sigma(kind, w, 1.0)) for w in exact_window(kind, lo, hi, 1.0))
+    grid = np.linspace(a, b, ORDERS_GRID)
+    for order in (1, 2):
+        err = _theory_error(kind, sig[band], amp[band], p, order)
+        ok = np.isfinite(err)
+        fr = theory.frequency_response(kind, grid, p, omega=omega_mode(kind), order=order)
+        r = np.where(fr.stable & np.isfinite(fr.r) & (fr.r > 1e-9), fr.r, -np.inf)
+        top = np.max(r, axis=1)
+        has = np.isfinite(top)
+        row = {"worst": float(err[ok][np.argmax(np.abs(err[ok]))]) if ok.any() else np.nan,
+               "missing": float(np.mean(~ok))}
+        if has.any():
+            j = int(np.argmax(top))
+            row.update(peak=float(top[j]), peak_sigma=float(grid[j]),
+                       extent=(float(grid[has].min()), float(grid[has].max())))
+        else:
+            row.update(nan3)
+        out[order] = row
+    return out
+
+
+def _theory_error(kind, sigma, amp, model, order):
+    """r/amp − 1 of the stable nontrivial steady state of the theory of ``order`` nearest to each exact amplitude
+    ``amp`` at the same σ (the error relative to the exact orbit, signed; NaN where the theory has none)."""
+    fr = theory.frequency_response(kind, np.atleast_1d(sigma), model, omega=omega_mode(kind), order=order)
+    out = np.full(len(amp), np.nan)
+    for i, a in enumerate(amp):
+        cand = np.array([x for x, s in zip(fr.r[i], fr.stable[i]) if s and np.isfinite(x) and x > 1e-9])
+        if cand.size:
+            out[i] = (cand[np.argmin(np.abs(cand / a - 1.0))] / a - 1.0)
+    return out
+
+
+def orders_worst(rows) -> tuple:
+    """(the worst |first-order error|, the worst |second-order error|) over several :func:`orders_against_exact` results
+    (NaN where none has one)."""
+    out = []
+    for order in (1, 2):
+        w = [abs(d[order]["worst"]) for d in rows if np.isfinite(d[order]["worst"])]
+        out.append(max(w) if w else np.nan)
+    return tuple(out)
+
+
+HARD_CUSP_EPS = (0.04, 0.02, 0.01, 0.0025)
+"""Sizes of the small coefficients at which the superharmonic cusp of both orders is held against the exact one
+(:func:`cusp_orders`; the exact cusp search at ε = 0.005 finds a far one, σ ≈ −85, and is not used)."""
+
+
+@functools.lru_cache(maxsize=4)
+def cusp_orders(kind: str = "superharmonic", tau: float = 0.4, epss=HARD_CUSP_EPS) -> list[dict]:
+    """[{"eps", "exact", "first", "second", "first_error", "second_error"}]: the critical force of Eq. (5) itself
+    (the cusp of the folds by fold continuation, :func:`exact_cusp_against_eps`) at each size ε of the small
+    coefficients, β = 0, against the first-order (Ω frozen at the resonance) and second-order cusps of the same
+    scaled model (NaN where one has none)."""
+    from qcar.errors import InputError
+
+    rows, _ = exact_cusp_against_eps(kind, tau, tuple(epss))
+    base = figure_model(tau, beta=0.0)
+    out = []
+    for eps, F, *_ in rows:
+        m = scaled(base, kind, eps)
+        got = {}
+        for order in (1, 2):
+            try:
+                got[order] = theory.critical_force(kind, m, omega=omega_mode(kind), order=order).F_critical
+            except InputError:
+                got[order] = np.nan
+        out.append({"eps": eps, "exact": F, "first": got[1], "second": got[2], "first_error": got[1] - F,
+                    "second_error": got[2] - F})
+    return out
+
+
+def cusp_order_slopes(rows) -> tuple:
+    """(first-order slope, second-order slope) of log|error| against log ε between the first and the last row of
+    :func:`cusp_orders` (1 and 2 where the orders are what they claim)."""
+    a, b = rows[0], rows[-1]
+    d = np.log(a["eps"] / b["eps"])
+    return tuple(float(np.log(abs(a[k] / b[k])) / d) for k in ("first_error", "second_error"))
+
+
+ORDERS_TRUSTED = 0.1
+"""Largest worst band error against the exact orbits (:func:`orders_against_exact`) at which an order's curve is
+read for its amplitudes, not only for its shape."""
+
+
+def orders_figures(full: bool = False) -> dict:
+    """The paper panels of Figs. 13, 16 and 18 (ε = 1): {kind: {"rows": {τ: :func:`orders_against_exact`}, "worst":
+    :func:`orders_worst`, "trusted": {order: its worst error at most ``ORDERS_TRUSTED`` with a stable branch at
+    every exact point of the band}, "nearer": second order's worst error below first order's, "misses": {order: it
+    has no stable branch at any exact point of the band at some τ}}}."""
+    out = {}
+    for kind, key, taus in (("primary", "fig13", PRIMARY_TAUS), ("superharmonic", "fig16", PRIMARY_TAUS),
+                            ("subharmonic", "fig18", (FIG18_TAU,))):
+        lo, hi = fig18_window(full) if kind == "subharmonic" else SIGMA_RANGES[key]
+        rows = {tau: orders_against_exact(kind, tau, lo, hi, full) for tau in taus}
+        w = orders_worst(rows.values())
+        out[kind] = {
+            "rows": rows, "worst": w,
+            "trusted": {o: bool(np.isfinite(w[o - 1]) and w[o - 1] <= ORDERS_TRUSTED
+                                and all(d[o]["missing"] == 0.0 for d in rows.values())) for o in (1, 2)},
+            "nearer": bool(np.isfinite(w[1]) and np.isfinite(w[0]) and w[1] < w[0]),
+            "misses": {o: any(d[o]["missing"] == 1.0 for d in rows.values()) for o in (1, 2)},
+        }
+    return out

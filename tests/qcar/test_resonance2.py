@@ -102,6 +102,46 @@ def test_second_order_critical_force_is_a_cusp():
     assert np.isfinite(below.r).sum(axis=1).max() == 1
 
 
+def _superharmonic_scaled(eps):
+    from qcar.studies import resonance as study
+
+    return study.scaled(study.figure_model(0.4, beta=0.0), "superharmonic", eps)
+
+
+def test_superharmonic_residual_is_its_interpolant():
+    # the cusp is sought on a Chebyshev interpolant in r of the theta-eliminated residual: exact for a polynomial
+    m = _superharmonic_scaled(0.02).replace(F0=0.8)
+    p = R2.hard_residual_polynomial("superharmonic", -0.03, m)
+    r = np.random.default_rng(5).uniform(0.0, R2.R_MAX, 50)
+    G = R2._hard_residual(R2._gen, "superharmonic", r, -0.03, m)[0]
+    assert np.max(np.abs(p(r) - G)) < 1e-12 * np.max(np.abs(p.coef))
+
+
+def test_superharmonic_second_order_critical_force_is_a_cusp():
+    m = _superharmonic_scaled(0.02)
+    cf = resonance.critical_force("superharmonic", m, order=2)
+    sig = np.linspace(cf.sigma - 0.02, cf.sigma + 0.02, 401)
+    above = resonance.frequency_response("superharmonic", sig, m.replace(F0=1.03 * cf.F_critical), order=2)
+    below = resonance.frequency_response("superharmonic", sig, m.replace(F0=0.97 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
+def test_superharmonic_critical_force_error_falls_faster_at_second_order():
+    # against the exact cusp of Eq. (5) (fold continuation) as the small coefficients shrink from 0.04 to 0.0025
+    # (beta = 0, tau = 0.4): first order's error falls as eps, second order's nearly as eps^2 (measured 0.025,
+    # 0.010, 0.0034, 0.00028; local slope 1.3 at 0.04, 1.8 at 0.0025, the eps^2 regime reached only slowly as
+    # the cusp's amplitude, 0.6, is not small)
+    from qcar.studies import resonance as study
+
+    rows = study.cusp_orders("superharmonic")
+    s1, s2 = study.cusp_order_slopes(rows)
+    assert 0.8 < s1 < 1.1 and 1.4 < s2 < 2.2, (s1, s2)
+    assert all(abs(r["second_error"]) < 0.25 * abs(r["first_error"]) for r in rows)
+    local = np.log(abs(rows[-2]["second_error"] / rows[-1]["second_error"])) / np.log(rows[-2]["eps"] / rows[-1]["eps"])
+    assert local > 1.7
+
+
 def test_order_and_ordering():
     assert R2.ordering_for("primary", 1) == {"lam": 1, "alpha": 1, "beta": 1, "b1": 1, "b2": 1, "F0": 1}
     assert R2.ordering_for("superharmonic", 1)["F0"] == 0          # hard forcing
@@ -111,7 +151,7 @@ def test_order_and_ordering():
         with pytest.raises(InputError):
             resonance.frequency_response("primary", [0.1], Model(**PAPER), order=bad)
     assert R2.ordering_for("superharmonic", 2)["F0"] == 0
-    with pytest.raises(InputError):                                  # no second-order hard-forced cusp yet
+    with pytest.raises(InputError):             # the paper's beta: no first-order cusp to follow to second order
         resonance.critical_force("superharmonic", Model(**PAPER), order=2)
     with pytest.raises(InputError):                                  # hard forcing at order 2: the paper's model
         resonance.frequency_response("subharmonic", [0.1], models.load(ASYM, F0=1.0), order=2)
@@ -134,6 +174,12 @@ def test_cli_order_json(qcar_main):
     assert one["order"] == 1 and one["points"] != data["points"]
     bad = qcar_main("resonance", "critical-force", "superharmonic", "--order", "2", "--json")
     assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.strip().count("\n") == 0
+    m = _superharmonic_scaled(0.02)
+    small = [f"--{k}={getattr(m, k)!r}" for k in ("lam", "alpha", "beta", "b1", "b2", "tau")]
+    small += ["--feedback-sign", "-1", "--order", "2", "--json"]
+    hard = json.loads(qcar_main("resonance", "critical-force", "superharmonic", *small).stdout)
+    assert hard["order"] == 2 and hard["ordering"]["F0"] == 0
+    assert hard["F_critical"] == resonance.critical_force("superharmonic", m, order=2).F_critical
 
 
 def test_superharmonic_error_falls_as_eps_squared():
@@ -203,3 +249,90 @@ def test_quadratic_spring_agrees_with_simulation_where_first_order_does_not():
     amplitude = 2 * abs(np.fft.fft(sol.samples[:, 0, 0])[1]) / 64
     assert abs(amplitude - r2) / r2 < 0.02
     assert abs(amplitude - r1) / amplitude > 0.5
+
+
+_ALL_AT_EPS = """[model]
+name = "asymmetric spring"
+[terms]
+a2 = "y^2"
+a3 = "y^3"
+alpha = "v"
+[values]
+a2 = 0.5
+a3 = 0.1
+alpha = 0.01
+[ordering]
+a3 = 1
+alpha = 1
+b1 = 1
+b2 = 1
+F0 = 1
+"""
+
+
+def test_a_model_files_ordering_is_read_and_checked_before_any_work(tmp_path, qcar_main):
+    path = tmp_path / "m.toml"
+    path.write_text(_ALL_AT_EPS)
+    name, terms, _, ordering = models.read_model_file(path)
+    assert ordering == {"a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
+    from derive import declaration
+
+    decl = declaration.user_declaration(name, terms)
+    assert dict(declaration.ordering_with(decl, ordering)) == {"a2": 1, "a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert declaration.ordering_with(decl, None) == declaration.default_ordering(decl)     # the default: unchanged
+    assert models._key(name, terms) == models._key(name, terms, {})                       # and so are its cache keys
+    for bad, says in (("a3 = 0", "not small"), ("a3 = 3", "0, 1 or 2"), ("a3 = true", "0, 1 or 2"),
+                      ("tau = 1", "not a small coefficient"), ("a3 = 1.0", "0, 1 or 2")):
+        path.write_text(_ALL_AT_EPS.replace("a3 = 1", bad))
+        out = qcar_main("resonance", "primary", "--model", str(path), "--coef", "F0=0.004", "--sigma", "0",
+                        "--order", "2")
+        assert out.returncode == 2 and says in out.stderr and out.stderr.strip().count("\n") == 0, out.stderr
+
+
+@pytest.mark.slow
+def test_a_model_files_ordering_is_the_one_expanded(tmp_path, qcar_main):
+    # every coefficient of the asymmetric spring at eps ([ordering]), not its default (a2 at eps, the rest at
+    # eps^2): the hats a2 = a3 = 1, alpha = F0 = 0.5 and the detuning 0.1 scaled by k; r is O(1). First order
+    # then misses the quadratic term's -10 a2^2 r^2/24 (order k^2), so its error against the exact orbits falls
+    # as k, second order's as k^2
+    path = tmp_path / "m.toml"
+    path.write_text(_ALL_AT_EPS)
+    ks = np.array([0.04, 0.02, 0.01])
+    err1, err2 = [], []
+    for k in ks:
+        m = models.load(path, a2=k, a3=k, alpha=0.5 * k, F0=0.5 * k)
+        s = 0.1 * k
+        r1 = resonance.frequency_response("primary", s, m).r[0, 0]
+        r2 = resonance.frequency_response("primary", s, m, order=2).r[0, 0]
+        a = _exact(m, s, r2, float(R2.phase(r2, s, m))).amplitude("primary")
+        err1.append(abs(r1 / a - 1))
+        err2.append(abs(r2 / a - 1))
+    s1 = np.polyfit(np.log(ks), np.log(err1), 1)[0]
+    s2 = np.polyfit(np.log(ks), np.log(err2), 1)[0]
+    assert 0.8 < s1 < 1.2 and 1.8 < s2 < 2.2, (s1, s2, err1, err2)
+    out = qcar_main("resonance", "primary", "--model", str(path), "--coef", "a2=0.01", "--coef", "a3=0.01",
+                    "--coef", "alpha=0.005", "--coef", "F0=0.005", "--sigma", "0.001", "--order", "2", "--json")
+    data = json.loads(out.stdout)
+    assert data["ordering"] == {"a2": 1, "a3": 1, "alpha": 1, "b1": 1, "b2": 1, "F0": 1}
+    assert set(data["points"][0]) == {"sigma", "r", "stable"}
+
+
+def test_report_order_two_agrees_with_simulation_where_first_order_does_not(qcar_main, tmp_path):
+    # the asymmetric spring at resonance (sigma = 0): first-order averaging, blind to the quadratic term, is 14 %
+    # above the simulated amplitude (0.318 against 0.279); second order is within 0.2 % (0.2783); the report's own
+    # check against qcar.dde says so, and the report and its JSON say which order they used
+    got = {}
+    for order in (1, 2):
+        out = qcar_main("report", "--model", ASYM, "--coef", "F0=0.004", "--order", str(order),
+                        "--out", str(tmp_path / str(order)), "--json")
+        assert out.returncode == 0, out.stderr
+        got[order] = json.loads(out.stdout)["resonance"]
+    at0 = {o: next(c for c in got[o]["checks"] if c["sigma"] == 0.0) for o in (1, 2)}
+    assert not at0[1]["agrees"] and at0[2]["agrees"]
+    assert abs(at0[2]["averaged"] / at0[2]["simulated"] - 1) < 0.01
+    assert got[2]["order"] == 2 and got[2]["ordering"]["a2"] == 1 and got[2]["ordering"]["a3"] == 2
+    assert got[1]["method"] == "first-order averaging" and got[2]["method"] == "second-order multiple scales"
+    assert "--order 2" in (tmp_path / "2" / "report.md").read_text()
+    bad = qcar_main("report", "--model", "examples/models/quadratic-damper.toml", "--coef", "F0=0.01", "--order",
+                    "2", "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and not (tmp_path / "bad").exists() and bad.stderr.strip().count("\n") == 0
