@@ -313,7 +313,25 @@ def hopf_gains(model: Model, omega: float) -> Model:
     return model.replace(b1=float(b1), b2=float(b2))
 
 
-def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alpha=0.0) -> tuple[float, float]:
+def root_shift_in_delay(model, omega: float, delta_tau: float) -> complex:
+    """μ − iω of the characteristic root that is iω at the model's τ, at τ + ``delta_tau``: Newton's method on the
+    model's quasi-polynomial p(μ; τ + δτ) (generated with p_μ) from iω. Linear in δτ for small δτ, so it unfolds the
+    Hopf point in the delay as ``_root_derivatives`` does in the gains."""
+    at = model.replace(tau=model.tau + delta_tau)
+    fns = _fns(model)
+    mu = 1j * omega
+    for _ in range(50):
+        step = complex(call(fns.quasi_polynomial, at, mu=mu)) / complex(call(fns.quasi_polynomial_dmu, at, mu=mu))
+        mu -= step
+        if abs(step) <= 1e-15 * (1.0 + abs(mu)):
+            break
+    else:
+        raise InputError(f"the root iω = {omega:g}i did not follow the delay to tau = {at.tau:g} (Newton)")
+    return mu - 1j * omega
+
+
+def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alpha=0.0,
+               delta_tau=0.0) -> tuple[float, float]:
     """Amplitude and frequency of the cycle the normal form predicts a little off a Hopf point.
 
     Parameters
@@ -324,6 +342,9 @@ def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alp
         The Hopf frequency.
     delta_b1, delta_b2, delta_alpha : float
         How far the gains and α move off the point.
+    delta_tau : float
+        How far the delay moves off the point (alone: the others 0); the root's shift is followed by Newton's
+        method (:func:`root_shift_in_delay`) and the amplitude is r² = −Re(shift)/c, c the cubic coefficient.
 
     Returns
     -------
@@ -343,6 +364,18 @@ def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alp
     if not abs(p) <= 1e-8 * (1 + omega**2):
         raise InputError(f"the model is not at a Hopf point of frequency {omega:g}: |p(i omega)| = {abs(p):.3g} "
                          "(put its gains on the curve with qcar.hopf.hopf_gains)")
+    if check.finite("delta_tau", delta_tau) != 0:
+        if delta_b1 != 0 or delta_b2 != 0 or delta_alpha != 0:
+            raise InputError("a born cycle is unfolded in the delay alone: give delta_tau with the other deltas 0")
+        if model.tau + delta_tau < 0:
+            raise InputError(f"tau + delta_tau must be >= 0, got {model.tau + delta_tau:g}")
+        shift = root_shift_in_delay(model, omega, delta_tau)
+        l1, d, _ = (float(v) for v in normal_form_coefficient(model, omega))
+        if normal_form_order(model) == 2:
+            r = -shift.real / l1
+            return (r if r >= 0 else math.nan), omega + shift.imag + d * abs(r)
+        r2 = -shift.real / l1
+        return (math.sqrt(r2) if r2 >= 0 else math.nan), omega + shift.imag + d * r2
     if model.declared:
         if check.finite("delta_alpha", delta_alpha) != 0:
             raise InputError("delta_alpha must be 0 for a declared model: its born cycle is unfolded in the gains "

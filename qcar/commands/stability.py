@@ -171,8 +171,9 @@ def register(sub):
                                    "fold of cycles (where the rest can be lost to a finite disturbance) or grow to "
                                    "a homoclinic loop. --fold-curve N follows the fold of cycles across the chart.")
     add_model_options(cy, ("lam", "alpha", "beta", "b1", "b2", "tau", "feedback_sign"), required=("b1", "b2", "tau"),
-                      title="model (F0 = 0; the gain --vary names is varied over --range)")
-    cy.add_argument("--vary", choices=("b1", "b2"), required=True, help="the gain the cycles are continued in")
+                      title="model (F0 = 0; the gain or delay --vary names is varied over --range)")
+    cy.add_argument("--vary", choices=("b1", "b2", "tau"), required=True,
+                    help="the gain or the delay the cycles are continued in")
     cy.add_argument("--range", type=finite_float, nargs=2, required=True, metavar=("LO", "HI"),
                     help="its range (the Hopf points crossed in it start the branches)")
     cy.add_argument("--points", type=integer, default=40, help="points per unit of weighted arclength")
@@ -455,15 +456,18 @@ def run_cycles(args):
     limits.check(f"the cycles at --points {points}" + (f" and a fold curve of {n_fold} branches" if n_fold else ""),
                  minutes=(1 + n_fold) * limits.continuation_cost(points, 0, 0, 1.0))
     car = car_of(args)
+    if args.vary == "tau" and lo <= 0:
+        raise InputError(f"the --range of tau must lie in tau > 0, got [{lo:g}, {hi:g}]")
     starts = cycles.hopf_points_along(model, args.vary, lo, hi)
     if not starts:
-        raise InputError(f"no Hopf point of Eq. (12) lies on {args.vary} in [{lo:g}, {hi:g}] at "
-                         f"{'b2' if args.vary == 'b1' else 'b1'} = "
-                         f"{getattr(model, 'b2' if args.vary == 'b1' else 'b1'):g}: no cycle is born there")
+        held = (f"b1, b2 = {model.b1:g}, {model.b2:g}" if args.vary == "tau" else
+                f"{'b2' if args.vary == 'b1' else 'b1'} = {getattr(model, 'b2' if args.vary == 'b1' else 'b1'):g}")
+        raise InputError(f"no Hopf point of Eq. (12) lies on {args.vary} in [{lo:g}, {hi:g}] at {held}: no cycle "
+                         "is born there")
     pts, hopf_out, branches = [], [], []
     for k, (at, w) in enumerate(starts):
         l1 = float(hopf.cubic_coefficient(at, w)[0])
-        hopf_out.append({"b1": at.b1, "b2": at.b2, "omega": w, "l1": l1})
+        hopf_out.append({"b1": at.b1, "b2": at.b2, "tau": at.tau, "omega": w, "l1": l1})
         try:
             st = cycles.hopf_start(at, w, args.vary, min(cycles.START_DISTANCE, 0.02 * (hi - lo)))
             br = cycles.continue_cycle(st, args.vary, lo, hi, points=points, escape=10.0)
@@ -520,5 +524,6 @@ def _cycle_in_car_units(car, model, p) -> dict:
     if car is None:
         return {}
     kp, kd = car.controller(model.b1, model.b2)
-    return {"Kp_N_per_m": kp, "Kd_N_s_per_m": kd, "period_s": car.seconds(p.period),
-            "frequency_hz": car.hz(2 * math.pi / p.period), "amplitude_mm": car.mm(p.amplitude)}
+    return {"Kp_N_per_m": kp, "Kd_N_s_per_m": kd, "delay_ms": 1000.0 * car.seconds(model.tau),
+            "period_s": car.seconds(p.period), "frequency_hz": car.hz(2 * math.pi / p.period),
+            "amplitude_mm": car.mm(p.amplitude)}

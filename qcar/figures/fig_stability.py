@@ -362,6 +362,15 @@ def make_fig3_hopf(out_dir: Path, full: bool = False) -> list[Path]:
 FIGURES = {"fig3": make_fig3, "fig3_hopf": make_fig3_hopf}
 
 
+def _born_amplitude(at, w, parameter, d):
+    """The normal form's amplitude a distance d off the Hopf point in ``parameter`` (NaN where τ + d < 0)."""
+    from qcar import hopf
+
+    if parameter == "tau" and at.tau + d < 0:
+        return float("nan")
+    return hopf.born_cycle(at, w, **{f"delta_{parameter}": d})[0]
+
+
 def cycles_figure(branches, starts, parameter, folds=(), model=None):
     """The cycles born at Hopf points (``qcar.orbits.cycles``): first-harmonic amplitude against the varied gain,
     stable solid and unstable dashed, folds of cycles marked, beside the normal form's √(−μ/l1) near each Hopf
@@ -406,7 +415,7 @@ def cycles_figure(branches, starts, parameter, folds=(), model=None):
         p0 = getattr(at, parameter)
         span = max(abs(p0), 1.0) * 0.05
         ds = np.linspace(-span, span, 81)
-        r = np.array([hopf.born_cycle(at, w, **{f"delta_{parameter}": float(d)})[0] for d in ds])
+        r = np.array([_born_amplitude(at, w, parameter, float(d)) for d in ds])
         ax.plot(p0 + ds, r, ":", color="0.3", lw=1.2, label="normal form √(−μ/l1)" if k == 0 else None)
         ax.plot([p0], [0.0], "k^", ms=7, label="Hopf point" if k == 0 else None)
     ax.set_xlabel(parameter)

@@ -171,8 +171,8 @@ def _guess(model, r: float, omega: float, n: int) -> PeriodicOrbit:
 
 def hopf_start(model, omega: float, parameter: str = "b1", distance: float = START_DISTANCE) -> CyclePoint:
     """The first cycle of a branch born at a Hopf point: ``model`` with its gains on the Hopf curve at frequency
-    ``omega`` (``qcar.hopf.hopf_gains``), moved by ``distance`` in b1 or b2 to the side where the normal form has
-    a cycle, solved from the normal form's amplitude and frequency.
+    ``omega`` (``qcar.hopf.hopf_gains``, or a delay :func:`hopf_points_along` found), moved by ``distance`` in b1,
+    b2 or τ to the side where the normal form has a cycle, solved from the normal form's amplitude and frequency.
 
     Raises
     ------
@@ -181,10 +181,12 @@ def hopf_start(model, omega: float, parameter: str = "b1", distance: float = STA
         cycle).
     """
     model = as_model(model).replace(F0=0.0)
-    if parameter not in ("b1", "b2"):
-        raise InputError(f"a cycle is started off its Hopf point in b1 or b2, got {parameter!r}")
+    if parameter not in ("b1", "b2", "tau"):
+        raise InputError(f"a cycle is started off its Hopf point in b1, b2 or tau, got {parameter!r}")
     distance = check.positive("distance", distance)
     for d in (distance, -distance):
+        if parameter == "tau" and model.tau + d < 0:
+            continue
         r, w = hopf.born_cycle(model, omega, **{f"delta_{parameter}": d})
         if math.isfinite(r) and r > 0:
             break
@@ -341,14 +343,58 @@ def fold_of_cycles(model, omegas, *, b1_range, points: int = 40, escape: float |
     return out
 
 
+def _delay_crossings(model, lo: float, hi: float, omega_max: float, samples: int) -> list:
+    """[(model at the crossing delay, ω)] for τ in [lo, hi] at the model's gains: the characteristic quasi-polynomial
+    is P(μ) + Q(μ) e^{−μτ} (one delay), so P = (p(iω; 0) + p(iω; π/ω))/2 and Q = (p(iω; 0) − p(iω; π/ω))/2 from the
+    generated p; a root iω needs |P| = |Q| (independent of τ: sign changes in ω, refined by bisection), and then
+    e^{−iωτ} = −P/Q fixes τ modulo 2π/ω."""
+    from scipy.optimize import brentq
+
+    from qcar.model import call
+    from qcar.stability.characteristic import _fns
+
+    fns = _fns(model)
+
+    def PQ(w):
+        p0 = complex(call(fns.quasi_polynomial, model.replace(tau=0.0), mu=1j * w))
+        pp = complex(call(fns.quasi_polynomial, model.replace(tau=math.pi / w), mu=1j * w))
+        return 0.5 * (p0 + pp), 0.5 * (p0 - pp)
+
+    def gap(w):
+        P, Q = PQ(w)
+        return abs(P) ** 2 - abs(Q) ** 2
+
+    ws = np.linspace(omega_max / samples, omega_max, samples)
+    g = np.array([gap(w) for w in ws])
+    roots = [float(ws[i]) for i in np.flatnonzero(g == 0.0)]
+    roots += [brentq(gap, ws[i], ws[i + 1], xtol=1e-14) for i in np.flatnonzero(g[:-1] * g[1:] < 0)]
+    out = []
+    for w in sorted(roots):
+        P, Q = PQ(w)
+        if Q == 0:
+            continue
+        base = (-np.angle(-P / Q)) % (2 * math.pi) / w
+        k = max(0, math.ceil((lo - base) * w / (2 * math.pi)))
+        while True:
+            tau = base + 2 * math.pi * k / w
+            if tau > hi:
+                break
+            out.append((model.replace(tau=float(tau)), float(w)))
+            k += 1
+    return sorted(out, key=lambda aw: aw[0].tau)
+
+
 def hopf_points_along(model, parameter: str, lo: float, hi: float, *, omega_max: float = 6.0,
                       samples: int = 600) -> list:
     """The Hopf points of the model's Hopf curve (Eq. (12)) crossed when ``parameter`` (b1 or b2) runs over
     [lo, hi] at the other gain fixed: [(model with its gains on the curve, ω)], by the sign changes of the other
-    gain's distance along ω ∈ (0, ``omega_max``], refined by bisection."""
+    gain's distance along ω ∈ (0, ``omega_max``], refined by bisection; for ``parameter`` = "tau", the delays in
+    [lo, hi] at which a root crosses the imaginary axis at the model's gains (:func:`_delay_crossings`)."""
     from scipy.optimize import brentq
 
     model = as_model(model).replace(F0=0.0)
+    if parameter == "tau":
+        return _delay_crossings(model, lo, hi, omega_max, samples)
     other = "b2" if parameter == "b1" else "b1"
     fixed = getattr(model, other)
 

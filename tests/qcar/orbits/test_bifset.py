@@ -1,7 +1,7 @@
 """The two-parameter bifurcation set (issue 23, item 3): fold, symmetry-breaking, period-doubling and torus curves
 continued as extended systems, checked against what they do not use: finite differences of their own equations, the
-Floquet monodromy (an independent discretisation of the orbit's linearisation), the fold-curve engine's critical
-force, and long simulations on either side of a curve."""
+Floquet monodromy (an independent discretisation of the orbit's linearisation), the power law of a cusp, and long
+simulations on either side of a curve."""
 
 import json
 import math

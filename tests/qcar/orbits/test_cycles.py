@@ -131,3 +131,82 @@ def test_the_fold_of_cycles_curve_runs_beside_the_hopf_curve():
     for f in folds:
         hb1, hb2, w = f.hopf
         assert f.b2 == hb2 and f.b1 > hb1 and f.period < 2 * math.pi / w     # hardening: faster than at Hopf
+
+
+FOLDING_CAR = """# the folding example as a car: M = 400 kg, k1 = 25 kN/m (omega = 7.906 rad/s), lambda = 1, alpha = 0.1,
+# beta = 0.02, tau = 1, b2 = -0.485 (a negative velocity gain), printed sign
+[vehicle]
+M = 400.0
+k1 = 25000.0
+k2 = 25000.0
+C1 = 316.2278
+C2 = 1.011929
+[control]
+Kp = 0.0
+Kd = -1533.7
+delay = 0.1264911
+sign = 1
+"""
+
+
+def test_the_fold_of_cycles_of_a_vehicle_file_in_its_units(capsys, tmp_path):
+    """A vehicle file whose dimensionless coefficients are the folding example's: ``--fold-curve`` finds its fold of
+    cycles, each point in the controller's N/m and N s/m and the cycle's period in s, and the same points as the
+    dimensionless command at the file's coefficients."""
+    from qcar.vehicle import load
+
+    f = tmp_path / "folding.toml"
+    f.write_text(FOLDING_CAR)
+    car = load(f)
+    m = car.model()
+    assert m.lam == pytest.approx(1.0, rel=1e-3) and m.alpha == pytest.approx(0.1, rel=1e-3)
+    args = ["stability", "cycles", "--vary", "b1", "--range", "-0.5", "0.2", "--points", "12", "--fold-curve", "8",
+            "--json"]
+    assert main(args + ["--vehicle", str(f)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["fold_of_cycles"]
+    plain = args + ["--lam", repr(m.lam), "--alpha", repr(m.alpha), "--beta", repr(m.beta), "--tau", repr(m.tau),
+                    "--b1", repr(m.b1), "--b2", repr(m.b2), "--feedback-sign", "1"]
+    assert main(plain) == 0
+    ref = json.loads(capsys.readouterr().out)["fold_of_cycles"]
+    assert len(ref) == len(d["fold_of_cycles"])
+    for a, b in zip(d["fold_of_cycles"], ref):
+        assert a["b1"] == pytest.approx(b["b1"], rel=1e-9) and a["b2"] == pytest.approx(b["b2"], rel=1e-9)
+        kp, kd = car.controller(a["b1"], a["b2"])
+        assert a["Kp_N_per_m"] == kp and a["Kd_N_s_per_m"] == kd
+        assert a["period_s"] == pytest.approx(car.seconds(a["period"]), rel=1e-12)
+
+
+def test_in_the_delay_the_cycle_is_the_normal_forms_and_the_attractor_of_a_simulation(capsys):
+    """Cycles continued in τ (``--vary tau``): the Hopf delays at fixed gains are roots of the quasi-polynomial; the
+    first cycle's amplitude against the normal form unfolded in τ errs in proportion to the distance; a cycle
+    continued further in τ is what a long simulation settles on; the CLI lists the same Hopf delays."""
+    at, w = _at(0.4, 1.0)
+    from qcar.model import call
+    from qcar.stability.characteristic import _fns
+
+    found = cycles.hopf_points_along(at.replace(tau=0.2), "tau", 0.05, 1.0)
+    assert any(abs(m.tau - 0.4) < 1e-9 and abs(ww - 1.0) < 1e-9 for m, ww in found)
+    for m, ww in found:
+        assert abs(complex(call(_fns(m).quasi_polynomial, m, mu=1j * ww))) < 1e-10
+    errs = []
+    for d in (0.008, 0.002):
+        c = cycles.hopf_start(at, w, "tau", d)
+        r, freq = hopf.born_cycle(at, w, delta_tau=c.parameter - at.tau)
+        errs.append(abs(c.amplitude - r) / r)
+        assert c.frequency == pytest.approx(freq, rel=1e-4)
+    assert errs[1] < 0.01 and 2.0 < errs[0] / errs[1] < 8.0
+    br = cycles.continue_cycle(cycles.hopf_start(at, w, "tau", 0.005), "tau", 0.3, 1.0, points=20)
+    p = br.points[-1]
+    assert p.stable and p.parameter > 0.95
+    (sim,), (escaped,) = hopf.simulated_amplitude(p.orbit.model, 0.5 * p.amplitude, 3000.0, 100.0)
+    assert not escaped and sim == pytest.approx(p.orbit.max_abs_y1(), rel=1e-6)
+    code = main(["stability", "cycles", "--b1", repr(at.b1), "--b2", repr(at.b2), "--tau", "0.2", "--feedback-sign",
+                 "1", "--vary", "tau", "--range", "0.3", "0.6", "--points", "10", "--json"])
+    res = capsys.readouterr()
+    assert code == 0, res.err
+    d = json.loads(res.out)
+    assert [round(h["tau"], 9) for h in d["hopf"]] == [round(m.tau, 9) for m, _ in found if 0.3 <= m.tau <= 0.6]
+    assert main(["stability", "cycles", "--b1", "0", "--b2", "0", "--tau", "0.2", "--vary", "tau", "--range", "0",
+                 "1"]) == 2
+    assert "tau > 0" in capsys.readouterr().err
