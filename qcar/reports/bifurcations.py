@@ -44,6 +44,17 @@ def section(out_dir, full: bool = False) -> str:
         lines.append(f"| {i} | {r['kind']} | {r['points']} | [{_f(r['omega'][0])}, {_f(r['omega'][1])}] | "
                      f"[{_f(r['F0'][0])}, {_f(r['F0'][1])}] | [{_f(r['melnikov_ratio'][0], '.3f')}, "
                      f"{_f(r['melnikov_ratio'][1], '.3f')}] | {r['end']} |")
+    band = ps.melnikov_band()
+    if band is not None:
+        lo, hi, above = band
+        if above:
+            lines += ["", f"Every curve lies above the re-derived Melnikov threshold, at {lo:.3f} to {hi:.3f} times "
+                          "F0c(Ω) at its own Ω, and runs beside it: the curves of a softening oscillator's loss of "
+                          "its period-1 response gather along the heteroclinic tangency that F0c approximates to "
+                          "first order in the damping."]
+        else:
+            lines += ["", f"The curves lie at {lo:.3f} to {hi:.3f} times the re-derived Melnikov threshold F0c(Ω) at "
+                          "their own Ω: some below it."]
     special = ps.special()
     lines += ["", "Codimension-two points located on the curves:", ""]
     if special:
@@ -60,8 +71,8 @@ def section(out_dir, full: bool = False) -> str:
     else:
         lines.append(f"First order (multiple scales, the same coefficients) has **no fold anywhere in the box**: "
                      f"{th.reason}. The exact response is multivalued all the same: "
-                     + (f"its lowest cusp is at F0 = {cusp[2]:.4f}, Ω = {cusp[1]:.4f}, where two folds of "
-                        "symmetric orbits meet, with symmetry-breaking and period-doubling curves beside it. "
+                     + (f"its lowest cusp is at F0 = {cusp[2]:.4f}, Ω = {cusp[1]:.4f}, where two folds meet, "
+                        "with symmetry-breaking and period-doubling curves beside it. "
                         if cusp else "folds exist though no cusp was located. ")
                      + "Section 5's first-order picture (a single-valued response, no critical force) is not what "
                        "Eq. (5) does at the paper's β.")

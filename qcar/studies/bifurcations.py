@@ -142,6 +142,12 @@ class PaperSet:
                          "end": c.end})
         return rows
 
+    def melnikov_band(self):
+        """(smallest, largest, all above) of F0 / F0c(Ω) over every point of every curve, "all above" whether every
+        point lies above the threshold (None without a finite ratio)."""
+        vals = [v for r in self.curve_rows() for v in r["melnikov_ratio"] if math.isfinite(v)]
+        return (min(vals), max(vals), min(vals) > 1.0) if vals else None
+
     def lowest(self, kind: str):
         """The smallest F0 on any curve of ``kind`` (None without one)."""
         vals = [p.p2 for c in self.set.curves if c.kind == kind for p in c.points]
