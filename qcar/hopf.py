@@ -330,6 +330,17 @@ def root_shift_in_delay(model, omega: float, delta_tau: float) -> complex:
     return mu - 1j * omega
 
 
+def _unfolded(model, omega: float, shift: complex) -> tuple[float, float]:
+    """(amplitude, frequency) of the cycle born where the Hopf root has moved by ``shift``: r = −Re shift/l1 (order 2)
+    or r² = −Re shift/l1 (order 3), the frequency ω + Im shift + d·r^order−1 (NaN amplitude on the side without one)."""
+    l1, d, _ = (float(v) for v in normal_form_coefficient(model, omega))
+    if normal_form_order(model) == 2:
+        r = -shift.real / l1
+        return (r if r >= 0 else math.nan), omega + shift.imag + d * abs(r)
+    r2 = -shift.real / l1
+    return (math.sqrt(r2) if r2 >= 0 else math.nan), omega + shift.imag + d * r2
+
+
 def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alpha=0.0,
                delta_tau=0.0) -> tuple[float, float]:
     """Amplitude and frequency of the cycle the normal form predicts a little off a Hopf point.
@@ -369,25 +380,14 @@ def born_cycle(model: Model, omega: float, delta_b1=0.0, delta_b2=0.0, delta_alp
             raise InputError("a born cycle is unfolded in the delay alone: give delta_tau with the other deltas 0")
         if model.tau + delta_tau < 0:
             raise InputError(f"tau + delta_tau must be >= 0, got {model.tau + delta_tau:g}")
-        shift = root_shift_in_delay(model, omega, delta_tau)
-        l1, d, _ = (float(v) for v in normal_form_coefficient(model, omega))
-        if normal_form_order(model) == 2:
-            r = -shift.real / l1
-            return (r if r >= 0 else math.nan), omega + shift.imag + d * abs(r)
-        r2 = -shift.real / l1
-        return (math.sqrt(r2) if r2 >= 0 else math.nan), omega + shift.imag + d * r2
+        return _unfolded(model, omega, root_shift_in_delay(model, omega, delta_tau))
     if model.declared:
         if check.finite("delta_alpha", delta_alpha) != 0:
             raise InputError("delta_alpha must be 0 for a declared model: its born cycle is unfolded in the gains "
                              "(delta_b1, delta_b2)")
         z1, z2 = _root_derivatives(model, omega, model.b1, model.b2)
-        shift = complex(z1 * check.finite("delta_b1", delta_b1) + z2 * check.finite("delta_b2", delta_b2))
-        l1, d, _ = (float(v) for v in normal_form_coefficient(model, omega))
-        if normal_form_order(model) == 2:
-            r = -shift.real / l1
-            return (r if r >= 0 else math.nan), omega + shift.imag + d * abs(r)
-        r2 = -shift.real / l1
-        return (math.sqrt(r2) if r2 >= 0 else math.nan), omega + shift.imag + d * r2
+        return _unfolded(model, omega, complex(z1 * check.finite("delta_b1", delta_b1)
+                                               + z2 * check.finite("delta_b2", delta_b2)))
     r2, freq = call(_gen.cycle, model, omega=omega, delta_b1=check.finite("delta_b1", delta_b1),
                     delta_b2=check.finite("delta_b2", delta_b2), delta_alpha=check.finite("delta_alpha", delta_alpha))
     r2, freq = float(r2), float(freq)

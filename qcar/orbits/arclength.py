@@ -100,17 +100,28 @@ def _correct(problem, u_pred, t, W):
     raise ConvergenceFailure("corrector did not converge")
 
 
-def _illinois(f, a, fa, b, fb, done, maxit=60):
+def _illinois(f, a, fa, b, fb, done, maxit=60, misses=0):
     """A root of f in [a, b] (fa·fb < 0) by the Illinois method.
 
     ``f(x) -> (value, extra)``; ``done(extra_old, extra_new)`` stops the iteration (extra_old None
-    at the first trial).  Returns (x, extra) of the last trial.
+    at the first trial).  Returns (x, extra) of the last trial.  With ``misses`` > 0, a trial whose
+    value is not finite (its point could not be computed) is replaced by the bracket's midpoint, up to
+    ``misses`` times in a row; then (x, extra) of the last successful trial ((None, None) before any).
     """
     side = 0
     extra_old = None
+    missed = 0
+    last = (None, None)
     for _ in range(maxit):
-        x = (a * fb - b * fa) / (fb - fa)
+        x = (a * fb - b * fa) / (fb - fa) if missed == 0 else 0.5 * (a + b)
         fx, extra = f(x)
+        if misses and not np.isfinite(fx):
+            missed += 1
+            if missed > misses:
+                return last
+            continue
+        missed = 0
+        last = (x, extra)
         if fx == 0 or (extra_old is not None and done(extra_old, extra)):
             return x, extra
         extra_old = extra

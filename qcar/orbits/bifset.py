@@ -54,7 +54,7 @@ import numpy as np
 from qcar import validation as check
 from qcar.errors import InputError
 from qcar.model import Model, as_model
-from qcar.orbits.arclength import _correct, _Problem, _tangent, _wdot
+from qcar.orbits.arclength import _correct, _illinois, _Problem, _tangent, _wdot
 from qcar.orbits.branches import _Continuer, _odd_space
 from qcar.orbits.floquet import floquet_multipliers
 from qcar.orbits.branches import is_symmetric
@@ -591,8 +591,8 @@ _LOCATE_TOL = 1e-10      # a codimension-two point is located until its bracket 
 
 def _locate(cont, u_a, t_a, u_b, test):
     """The zero of test(u, t) between u_a (σ = 0) and u_b on the curve, by the Illinois iteration on σ, each trial
-    corrected onto the curve; a trial whose corrector fails is replaced by the bracket's midpoint (and the
-    iteration gives up, None, after three such in a row or if the ends do not bracket a zero)."""
+    corrected onto the curve; a trial whose corrector fails is replaced by the bracket's midpoint (``_illinois``'s
+    misses), and None if the ends do not bracket a zero or three trials in a row fail."""
     W = cont.problem.weights(u_a)
     s_b = _wdot(W, t_a, u_b - u_a)
 
@@ -603,36 +603,16 @@ def _locate(cont, u_a, t_a, u_b, test):
         except (ConvergenceFailure, np.linalg.LinAlgError, InputError):
             return float("nan"), None
 
-    a, b = 0.0, s_b
     fa, fb = float(test(u_a, t_a)), f(s_b)[0]
     if not (np.isfinite(fa) and np.isfinite(fb)) or np.sign(fa) == np.sign(fb):
         return None
-    best, side, misses = None, 0, 0
-    for _ in range(80):
-        x = (a * fb - b * fa) / (fb - fa) if misses == 0 else 0.5 * (a + b)
-        fx, extra = f(x)
-        if extra is None or not np.isfinite(fx):
-            misses += 1
-            if misses > 3:
-                return best
-            continue
-        misses = 0
-        best = extra
-        if fx == 0 or abs(b - a) <= _LOCATE_TOL * abs(s_b):
-            return extra
-        if np.sign(fx) == np.sign(fb):
-            b, fb = x, fx
-            if side == -1:
-                fa /= 2
-            side = -1
-        else:
-            a, fa = x, fx
-            if side == 1:
-                fb /= 2
-            side = 1
-        if abs(fx) <= 1e-12:
-            return extra
-    return best
+    tol = _LOCATE_TOL * abs(s_b)
+
+    def done(old, new):             # successive trials this close in σ
+        return abs(_wdot(W, t_a, new[0] - old[0])) <= tol
+
+    _, extra = _illinois(f, 0.0, fa, s_b, fb, done, maxit=80, misses=3)
+    return extra
 
 
 def _signature(pr, p):
