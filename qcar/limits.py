@@ -191,27 +191,44 @@ def lyapunov_cost(n: int, t_end: float, h: float, m: int, blocks: int):
     return nbytes, n * (t_end / h + 1) * LYAPUNOV_NS_PER_STEP * 1e-9 / 60.0
 
 
-CONTINUATION_SECONDS_PER_POINT = 0.012
-"""Conservative cost of one continuation point with its Floquet multipliers at a short delay, s (measured ≈ 6 ms:
-203 points in 1.2 s, benchmarks/results/bench_continuation.md; a long delay's multipliers are costed on top,
-:func:`response_cost`)."""
+CONTINUATION_POINTS_PER_DENSITY = 3.0
+"""Points of a response per unit of ``--density``, all its branches together: a branch that crosses the range
+once takes about ``density`` points per unit of its weighted arclength (the range, and the amplitude met in units of
+the largest), so one across the range up to a resonance peak and down again takes up to 3 × density.  Calibrated
+against the responses measured on the 2-core machine (benchmarks/results/bench_costing.md and the two wider ranges
+of its notes): 1.6, 2.2, 3.6, 4.6, 4.4 and 5.9 points per unit of density, so the estimate is within a factor of 2
+of the count (over on a narrow range off resonance, under where seeds or a pitchfork add branches)."""
 
-CONTINUATION_SECONDS_PER_SEED = 0.1
-"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s (measured
-at most 0.03 s: the command's 25 seeds and 3 simulations added 0.4-0.75 s, bench_continuation.md)."""
+CONTINUATION_SECONDS_PER_POINT = 0.0015
+"""Cost of one continuation point without its Floquet multipliers (predictor, Newton corrector, node refinement), s:
+measured 1.2-1.5 ms a point on the idle 2-core machine across the delays 0.4-20 (bench_costing.md's responses); the
+multipliers are costed on top (:func:`floquet_cost`)."""
+
+CONTINUATION_SECONDS_PER_SEED = 0.0005
+"""Cost of trying one multiple-scales seed value, s: measured 0.3 ms a value where it finds no new branch (75 values
+added 0.02 s on the idle machine; a branch it finds is in the points of ``CONTINUATION_POINTS_PER_DENSITY``)."""
+
+SIMULATED_SEED_SECONDS = 0.005
+"""Cost of the Newton solves from one simulated seed value's three end states, s, on top of its three DDE runs
+(:func:`dde_cost`, 8 ms at Ω = 0.8): one simulated value measured 5.5 ms in all at τ = 0.4 and 30 ms at τ = 20 on the
+idle machine."""
+
+RESPONSE_SECONDS = 0.01
+"""Fixed cost of a response: the orbit from rest at one end and its start-up, s (measured about 10 ms)."""
 
 
 def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, multiple: int = 1) -> float:
-    """Estimated minutes of a frequency or force response (``qcar.orbits.responses``), an upper estimate.
+    """Estimated minutes of a frequency or force response (``qcar.orbits.responses``) without its Floquet multipliers.
 
-    A branch that crosses the range once has about 2-5 × ``density`` points; up to four branches are
-    counted.  Each simulated seed is three DDE runs of 300 forcing periods at step 0.05 at the lowest Ω.
+    ``CONTINUATION_POINTS_PER_DENSITY`` × ``density`` points at ``CONTINUATION_SECONDS_PER_POINT`` each, the seed
+    values, and each simulated value's three DDE runs of 300 forcing periods at step 0.05 at the lowest Ω
+    (``qcar.orbits.responses._simulated_seeds``) with their Newton solves.
     """
-    points = 20.0 * density
+    points = CONTINUATION_POINTS_PER_DENSITY * density
     t_end = 300.0 * 2.0 * math.pi / Omega_lo * multiple
     _, sim_minutes = dde_cost(3, t_end, 0.05, 1)
-    return (points * CONTINUATION_SECONDS_PER_POINT + seeds * CONTINUATION_SECONDS_PER_SEED) / 60.0 \
-        + simulate * (sim_minutes + 0.2 / 60.0)
+    return (RESPONSE_SECONDS + points * CONTINUATION_SECONDS_PER_POINT + seeds * CONTINUATION_SECONDS_PER_SEED) / 60.0 \
+        + simulate * (sim_minutes + SIMULATED_SEED_SECONDS / 60.0)
 
 
 MAX_DOUBLINGS = 5
@@ -266,35 +283,63 @@ def root_count_minutes(pairs: float, samples: float) -> float:
     return pairs * samples * ROOT_COUNT_NS * 1e-9 / 60.0
 
 
-FLOPS_PER_SECOND = 6e9
-"""Rate of one BLAS thread on qcar's dense solves (LU and eigenvalues), floating-point operations/s: with it
-:func:`floquet_cost`'s time was within a factor of 3 of the measured Floquet multipliers of orbits of 21-126
-pieces on the 2-core machine (its memory is tested: tests/qcar/commands/test_costing.py)."""
+FLOPS_PER_SECOND = 1e10
+"""Rate of one BLAS thread on qcar's dense solves (LU and eigenvalues), floating-point operations/s, with
+``EIGENVALUE_FLOPS`` the eigenvalues' count: fitted to the measured Floquet multipliers of 20 orbits of the paper's
+model (τ = 0.4-80, Ω = 0.3-1.5, 6-21 pieces over the period and 1-115 over the delay) on the idle 2-core machine,
+the fit is 2e10 and 1.3 (every orbit within 0.55-1.3 of it); half the fitted rate keeps the estimate an upper one
+(1.1-2.6 × the measured time).  Its memory is tested: tests/qcar/commands/test_costing.py."""
+
+EIGENVALUE_FLOPS = 1.5
+"""Operations of the monodromy matrix's eigenvalues per n³ (n its side): fitted 1.3 (``FLOPS_PER_SECOND``), far below
+a general dense matrix's 10 n³, because most of its rows only shift the history (LAPACK deflates them early)."""
+
+FLOQUET_SECONDS = 0.0005
+"""Fixed cost of one orbit's Floquet multipliers (building the collocation matrix), s: fitted 0.44 ms."""
+
+FLOQUET_HARMONIC = 5
+"""The harmonic whose half period bounds a piece of the Floquet mesh when the orbit is not yet known: the highest
+above 1e-3 of the largest (``qcar.orbits.floquet._default_length``) was the 4th-6th along the benchmark's responses
+(pieces of 0.5-1.0 at Ω = 0.8-1.2)."""
 
 
 def floquet_cost(period: float, tau: float, omega: float, degree: int = 10, piece: float | None = None):
     """(bytes, minutes) of the Floquet multipliers of one orbit (``qcar.orbits.floquet.monodromy_matrix``).
 
-    [0, T] and [−τ, 0] are cut into pieces of length h (at most 1, at most half a period π/ω of the
-    orbit's frequency ω: ``piece`` if known), each with ``degree`` collocation points, and the dense
-    collocation matrix (2Ld × 2(L + L_h)d), its LU and the eigenvalues of the 2L_h d square monodromy matrix
-    are the cost: a lower estimate, since h can only be shorter (higher harmonics).
+    [0, T] and [−τ, 0] are cut into pieces of length h (at most 1, at most half a period of the
+    ``FLOQUET_HARMONIC``-th harmonic of the orbit's frequency ω: ``piece`` if known), each with ``degree``
+    collocation points, and the dense collocation matrix (2Ld × 2(L + L_h)d), its LU and the eigenvalues of the
+    2L_h d square monodromy matrix are the cost (``FLOPS_PER_SECOND``, ``EIGENVALUE_FLOPS``, ``FLOQUET_SECONDS``).
     """
-    h = min(1.0, math.pi / omega) if piece is None else piece
+    h = min(1.0, math.pi / (FLOQUET_HARMONIC * omega)) if piece is None else piece
     L = max(1.0, math.ceil(period / h))
     Lh = math.ceil(tau / h - 1e-12) if tau > 0 else 0
     rows, cols, nh = 2.0 * L * degree, 2.0 * ((L + Lh) * degree + 1), 2.0 * max(Lh * degree, 1)
     nbytes = 8.0 * (rows * cols + 3 * nh * nh + rows * nh)
-    flops = (2.0 / 3.0) * rows**3 + 2.0 * rows**2 * nh + 10.0 * nh**3
-    return nbytes, flops / FLOPS_PER_SECOND / 60.0
+    flops = (2.0 / 3.0) * rows**3 + 2.0 * rows**2 * nh + EIGENVALUE_FLOPS * nh**3
+    return nbytes, (FLOQUET_SECONDS + flops / FLOPS_PER_SECOND) / 60.0
 
 
-def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau: float, multiple: int = 1):
+RESPONSE_FREQUENCIES = 9
+"""Frequencies at which a frequency response's Floquet cost is sampled (evenly spaced across its range)."""
+
+
+def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau: float, multiple: int = 1,
+                  Omega_hi: float | None = None):
     """(bytes, minutes) of a frequency or force response with every orbit's Floquet multipliers: the continuation
-    (:func:`continuation_cost`) and ``20 × density`` monodromy matrices of the longest period (the lowest Ω) at the
-    delay τ (:func:`floquet_cost`), whose memory is the response's."""
+    (:func:`continuation_cost`) and, at each of its points, the multipliers of an orbit at the delay τ
+    (:func:`floquet_cost`).  A force response's points share one Ω; a frequency response's (``Omega_hi`` given)
+    are spread across [Ω_lo, Ω_hi], so a point costs the mean of ``RESPONSE_FREQUENCIES`` frequencies evenly spaced
+    across it (a range from 0.2 to 4 would cost 3 × its measured time at the lowest Ω's period alone).  Its memory
+    is the longest period's (the lowest Ω)."""
     fl_bytes, fl_minutes = floquet_cost(multiple * 2.0 * math.pi / Omega_lo, tau, Omega_lo / multiple)
-    return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) + 20.0 * density * fl_minutes
+    if Omega_hi is not None and Omega_hi > Omega_lo:
+        span = Omega_hi - Omega_lo
+        omegas = [Omega_lo + span * k / (RESPONSE_FREQUENCIES - 1) for k in range(RESPONSE_FREQUENCIES)]
+        fl_minutes = sum(floquet_cost(multiple * 2.0 * math.pi / om, tau, om / multiple)[1]
+                         for om in omegas) / RESPONSE_FREQUENCIES
+    return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) \
+        + CONTINUATION_POINTS_PER_DENSITY * density * fl_minutes
 
 
 def spectral_check_seconds(tau: float) -> float:

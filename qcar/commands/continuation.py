@@ -176,7 +176,8 @@ def run_response(args):
     multiple = PERIOD_MULTIPLE[args.resonance]
     # the Floquet multipliers of every point: the longest period (the lowest Ω) with the model's delay
     fl_bytes, fl_minutes = limits.floquet_cost(multiple * 2 * math.pi / om_lo, model.tau, om_lo / multiple)
-    nbytes, minutes = limits.response_cost(density, seeds, simulate, om_lo, model.tau, multiple)
+    nbytes, minutes = limits.response_cost(density, seeds, simulate, om_lo, model.tau, multiple,
+                                           Omega_hi=hi if key == "omega" else None)
     limits.check(f"a response at --density {density} --seeds {seeds} --simulate {simulate}"
                  + (f" (its orbits' Floquet multipliers at Omega = {om_lo:g}, tau = {model.tau:g})"
                     if fl_bytes > 1e9 or fl_minutes > 1 else ""),

@@ -628,11 +628,13 @@ def costs(v: Vehicle, grid: int, periods: float, f_range=None, roads: bool = Tru
     parts["stability chart"] = chart_estimate(model, box, box2, CHART_GRID, SPECTRAL_GRID)
     if v.has_road:
         f_range = check_f_range(v, f_range)
-        om_lo = float(min(primary_response(v, model, f_range=f_range)["Omega"]))
+        om = primary_response(v, model, f_range=f_range)["Omega"]
+        om_lo, om_hi = float(min(om)), float(max(om))
         parts["exact resonance"] = (f"the exact resonance (its orbits' Floquet multipliers down to Omega = "
                                     f"{om_lo:.3g}, at tau = {model.tau:g})",
                                     *limits.response_cost(EXACT_RESPONSE["density"], EXACT_RESPONSE["seeds"],
-                                                          EXACT_RESPONSE["simulate"], om_lo, model.tau))
+                                                          EXACT_RESPONSE["simulate"], om_lo, model.tau,
+                                                          Omega_hi=om_hi))
     if roads:
         from qcar.studies.road import section_cost
 

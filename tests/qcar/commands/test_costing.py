@@ -25,7 +25,7 @@ from qcar.orbits.fourier import solve_orbit
     (["frequency-response", "--F0", "0.1", "--omega-range", "1e-6", "2e-6"], "TB of memory"),
     (["force-response", "--F0-range", "0.1", "0.2", "--omega", "1e-6"], "TB of memory"),
     (["frequency-response", "--F0", "0.1", "--omega-range", "0.8", "1.2", "--tau", "1e4", "--b1", "0.1"],
-     "GB of memory"),
+     "B of memory, more than the limit of 8 GB"),
     (["critical-force", "--max-minutes", "0.0001"], "more than the limit of 0.0001 minutes"),
     (["frequency-response", "--F0", "0.1", "--omega-range", "0.8", "1.2", "--tau", "300", "--max-minutes", "0.5"],
      "more than the limit of 0.5 minutes"),
@@ -145,13 +145,14 @@ def test_every_artefact_of_the_reproduction_has_its_own_estimate():
 
 
 def test_a_report_over_the_time_limit_is_refused_before_any_part(qcar_main, tmp_path, monkeypatch):
-    """Issue 25's report with a 2 s delay in the file and --max-minutes 0.5 (it ran 3 min 41 s): its parts' estimates
-    summed, the part over the limit by itself named, refused before the basin or any other part."""
+    """Issue 25's report with a long delay (3 s in the file: it runs 5 minutes on the idle machine, its exact
+    resonance estimated at 10.5, its chart at 10 s) and --max-minutes 0.5: its parts' estimates summed, the part over
+    the limit by itself named, refused before the basin or any other part."""
     from qcar import dde
 
     monkeypatch.setattr(dde, "_advance", _no_work)
     car = tmp_path / "slow.toml"
-    car.write_text((VEHICLES / "hardening.toml").read_text().replace("delay = 0.03 ", "delay = 2.0 "))
+    car.write_text((VEHICLES / "hardening.toml").read_text().replace("delay = 0.03 ", "delay = 3.0 "))
     work = tmp_path / "work"
     work.mkdir()
     start = time.perf_counter()
