@@ -178,6 +178,12 @@ GROUP_STEP_NS = 150.0
 one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory, where 256
 trajectories cost 12 ns each; benchmarks/results/bench_costing.md)."""
 
+KERNEL_CALL_SECONDS = 0.005
+"""Overhead of one parallel call of the compiled integrator, s: measured 3.6-10 ms a call on the shared 2-core
+machine under the other users' load (its threads wait for a core; a basin's integration ends a call at every
+forcing period to check which cells have settled), which is most of a small basin's time.  Counted by a refined
+basin's estimate (``qcar.refine.refined_cost``)."""
+
 LYAPUNOV_NS_PER_STEP = 100.0
 """Conservative cost of one trajectory-and-tangent RK4 step of the Lyapunov integrator, ns (measured 42 with shared
 coefficients, 70 with one set per lane, on one thread of the 2-CPU machine; benchmarks/bench_lyapunov.py)."""

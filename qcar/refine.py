@@ -64,8 +64,9 @@ from qcar.conventions import BASIN_COARSE_STEP, BASIN_FINE_STEP, BASIN_SETTLE_TO
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 
-__all__ = ["LATE_PERIODS", "HALO", "LEVEL_RATIO", "STEP_TOLERANCE", "ESTIMATED_FRACTION", "Refinement",
-           "uncertain_cells", "refinement_steps", "refined_fates", "refine", "CellGrid", "settle_pair"]
+__all__ = ["LATE_PERIODS", "HALO", "LEVEL_RATIO", "STEP_TOLERANCE", "ESTIMATED_FRACTION", "PILOT_SIDE", "Refinement",
+           "uncertain_cells", "refinement_steps", "refined_fates", "refine", "pilot", "Pilot", "CellGrid",
+           "settle_pair"]
 
 LATE_PERIODS = 2.0
 """A trajectory escaping after this many forcing periods 2 pi/Omega is in doubt.
@@ -277,12 +278,12 @@ class CellGrid:
     def cells(self) -> int:
         return self.y1.size * self.y2.size
 
-    def cost(self, step: float) -> tuple[float, float]:
-        """(bytes of one tile, minutes of the whole grid) at ``step`` (``qcar.limits.dde_cost``)."""
+    def cost(self, step: float, share: float = 1.0) -> tuple[float, float]:
+        """(bytes of one tile, minutes of ``share`` of the grid's cells) at ``step`` (``qcar.limits.dde_cost``)."""
         h, m = dde.grid_step(self.model.tau, step)
         tile_bytes, _ = limits.dde_cost(min(self.tile, self.cells), self.t_end, h, m,
                                         dde.settle_samples(self.t_end, self.settle), self.history is not None)
-        return tile_bytes, limits.dde_cost(self.cells, self.t_end, h, m)[1]
+        return tile_bytes, limits.dde_cost(math.ceil(share * self.cells), self.t_end, h, m)[1]
 
     def fates(self, cells, step: float, bar=None) -> tuple[np.ndarray, np.ndarray, int]:
         """Fates of the flat cell indices ``cells`` at ``step``: escaped, escape time, trajectory-steps."""
@@ -376,13 +377,71 @@ def refined_fates(model: Model, y1, y2, t_end, escape, *, step=None, fine_step=N
     return refine(grid, step=step, fine_step=fine_step, halo=halo, late_periods=late_periods, progress=progress)
 
 
-def refined_cost(grid: CellGrid, steps) -> tuple[float, float]:
+PILOT_SIDE = 16
+"""Cells per axis of the sample a refined basin integrates at the coarse step to cost itself (:func:`pilot`)."""
+
+
+@dataclass(frozen=True)
+class Pilot:
+    """What a sample of a basin's cells did at the coarse step (:func:`pilot`), the rest of its cost read from it.
+
+    ``steps`` is the fraction of the trajectory-steps to the end its cells took (escaped and settled cells stop
+    early); ``boundary`` the fraction of its cells on the sample's own boundary (both fates in a cell's
+    4-neighbourhood), ``late`` the fraction that escaped late (:data:`LATE_PERIODS`); ``last`` the time its last
+    cell stopped (t_end if one ran to the end or settled)."""
+
+    side: int
+    steps: float
+    boundary: float
+    late: float
+    last: float
+
+    def doubt(self, n: int) -> float:
+        """Cells in doubt of an n-per-side grid: a boundary's pixels grow as its side, late escapes as its area."""
+        return min(float(n) * n, self.boundary * self.side * n + self.late * float(n) * n)
+
+
+def pilot(grid: CellGrid, step: float, late=None) -> Pilot:
+    """Integrate a ``PILOT_SIDE``² sample of ``grid``'s cells (every k-th row and column) at the coarse ``step``."""
+    ny, nx = grid.shape
+    side = min(PILOT_SIDE, nx, ny)
+    rows = np.unique(np.linspace(0, ny - 1, side).round().astype(int))
+    cols = np.unique(np.linspace(0, nx - 1, side).round().astype(int))
+    cells = (rows[:, None] * nx + cols[None, :]).ravel()
+    esc, tesc, work = grid.fates(cells, step)
+    h = dde.grid_step(grid.model.tau, step)[0]
+    safe = ~esc.reshape(rows.size, cols.size)
+    edge = uncertain_cells(safe, halo=0)
+    late_cells = esc & (tesc > late) if late is not None else np.zeros_like(esc)
+    last = grid.t_end if safe.any() else float(np.max(tesc))
+    return Pilot(side=int(min(rows.size, cols.size)), steps=work / (cells.size * (grid.t_end / h + 1)),
+                 boundary=float(np.mean(edge)), late=float(np.mean(late_cells)), last=last)
+
+
+def refined_cost(grid: CellGrid, steps, sample: Pilot | None = None) -> tuple[float, float]:
     """(bytes, minutes) of :func:`refine` over ``grid`` at ``steps`` (:func:`refinement_steps`: the coarse step,
-    then the levels): every cell at the coarse step and ``ESTIMATED_FRACTION`` of them at each level
-    (``qcar.limits.dde_cost``), with one tile at the finest step and 15 bytes a cell of results."""
+    then the levels), with one tile at the finest step and 15 bytes a cell of results.
+
+    Without a ``sample`` (a report's parts, costed before any of them runs) an upper estimate: every cell to the
+    end at the coarse step and ``ESTIMATED_FRACTION`` of them at each level.  With one (:func:`pilot`) the
+    estimate of the run: every cell for the sample's fraction of the steps at the coarse step, the cells in doubt
+    (``Pilot.doubt``: the sample's boundary scaled with the side, its late escapes with the area) to the end at
+    every level, and each integrator call's overhead (``qcar.limits.KERNEL_CALL_SECONDS``: one call per forcing
+    period its cells run, the settling checks ending a call) for the coarse pass and each level.
+    """
     hc, levels = steps[0], steps[1:]
-    tile_bytes, coarse_min = grid.cost(levels[-1])[0], grid.cost(hc)[1]
-    return 15.0 * grid.cells + tile_bytes, coarse_min + ESTIMATED_FRACTION * sum(grid.cost(h)[1] for h in levels)
+    tile_bytes = grid.cost(levels[-1])[0]
+    nbytes = 15.0 * grid.cells + tile_bytes
+    if sample is None:
+        return nbytes, grid.cost(hc)[1] + ESTIMATED_FRACTION * sum(grid.cost(h)[1] for h in levels)
+    n = math.sqrt(grid.cells)
+    doubt = sample.doubt(n) / grid.cells
+    period = 2.0 * math.pi / grid.model.Omega
+    coarse_calls = 2 + sample.last / period
+    calls = coarse_calls + (len(levels) * (2 + grid.t_end / period) if doubt > 0 else 0.0)
+    minutes = (sample.steps * grid.cost(hc)[1] + sum(grid.cost(h, share=doubt)[1] for h in levels)
+               + calls * limits.KERNEL_CALL_SECONDS / 60.0)
+    return nbytes, minutes
 
 
 def refine(grid: CellGrid, *, step=None, fine_step=None, halo=HALO, late_periods=LATE_PERIODS,
@@ -399,10 +458,17 @@ def refine(grid: CellGrid, *, step=None, fine_step=None, halo=HALO, late_periods
     n = grid.cells
     level_min = [grid.cost(h)[1] for h in levels]
     what = grid.what
-    nbytes, minutes = refined_cost(grid, steps)
-    limits.check(f"{what} ({nx} x {ny} cells to t = {grid.t_end:g} at step {hc:.3g}, the cells in doubt down to "
-                 f"{levels[-1]:.3g})", nbytes=nbytes, minutes=minutes, max_memory=grid.max_memory,
-                 max_time=grid.max_minutes)
+    phrase = (f"{what} ({nx} x {ny} cells to t = {grid.t_end:g} at step {hc:.3g}, the cells in doubt down to "
+              f"{levels[-1]:.3g})")
+    # the upper estimate's memory, and the sample's own time, before the sample runs; then the run's estimate,
+    # read from the sample, before any other cell
+    nbytes, _ = refined_cost(grid, steps)
+    side = min(PILOT_SIDE, nx, ny)
+    limits.check(f"{phrase}: its first {side} x {side} cells", nbytes=nbytes,
+                 minutes=grid.cost(hc, share=side * side / n)[1] + 2 * limits.KERNEL_CALL_SECONDS / 60.0,
+                 max_memory=grid.max_memory, max_time=grid.max_minutes, quiet=True)
+    nbytes, minutes = refined_cost(grid, steps, pilot(grid, hc, late))
+    limits.check(phrase, nbytes=nbytes, minutes=minutes, max_memory=grid.max_memory, max_time=grid.max_minutes)
     bar = None
     if progress:
         from qcar.progress import progress_bar
