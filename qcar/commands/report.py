@@ -62,23 +62,23 @@ def run(args):
     # --out is checked here but made only once the study is done: a request refused on the way (by a limit,
     # by a solver) leaves nothing behind, not even an empty directory
     checked_dir(args.out, "--out", owned=True, force=args.force)
-    _costed(v, grid, periods, f_range)
+    from qcar.studies.vehicle import costs
+
+    _costed(costs(v, grid, periods, f_range), f"the report of this car (--grid {grid}, --periods {periods:g}")
     return _written(args, study(v, grid=grid, periods=periods, progress=True, f_range=f_range), report)
 
 
-def _costed(v, grid: int, periods: float, f_range=None) -> None:
-    """Refuse a report whose parts exceed --max-minutes or --max-memory, before any part runs: a part over a limit
-    by itself is named in the sentence; then the parts together (the largest memory, the summed time)."""
+def _costed(parts: dict, whole: str) -> None:
+    """Refuse a report whose ``parts`` (``{part: (phrase, bytes, minutes)}``, the study's ``costs``) exceed
+    --max-minutes or --max-memory, before any part runs: a part over a limit by itself is named in the sentence;
+    then the parts together (the largest memory, the summed time), ``whole`` naming the request."""
     from qcar import limits
-    from qcar.studies.vehicle import costs
 
-    parts = costs(v, grid, periods, f_range)
     for what, nbytes, minutes in parts.values():
         limits.check(f"the report's {what.partition(' ')[2]}", nbytes=nbytes, minutes=minutes, quiet=True)
     nbytes, minutes = limits.total((b, m) for _, b, m in parts.values())
     longest = max(parts, key=lambda k: parts[k][2])
-    limits.check(f"the report of this car (--grid {grid}, --periods {periods:g}; its longest part the {longest})",
-                 nbytes=nbytes, minutes=minutes)
+    limits.check(f"{whole}; its longest part the {longest})", nbytes=nbytes, minutes=minutes)
 
 
 def _written(args, res, report) -> int:
@@ -116,4 +116,9 @@ def _run_declared(args):
     escape = None if args.escape is None else check.positive("--escape", args.escape)
     model = load(args.model, **coefficients_given(args))
     checked_dir(args.out, "--out", owned=True, force=args.force)
+    from qcar.studies.declared import costs
+
+    _costed(costs(model, escape=escape, grid=grid, periods=periods),
+            f"the report of this model (--grid {grid}, --periods {periods:g}"
+            + ("" if escape is None else f", --escape {escape:g}"))
     return _written(args, study(model, escape=escape, grid=grid, periods=periods, progress=True), report)

@@ -301,13 +301,20 @@ def chart_estimate(model, b1_range, b2_range, grid: int, spectral_grid: int) -> 
     """(phrase, bytes, minutes) of :func:`stability_chart` with validated options (``qcar.limits.chart_cost``),
     before any array exists; a grid or Hopf curves too fine to build are refused here."""
     limits.grid_points(f"a {grid} x {grid} chart", grid * grid)
+    n_freq, curve_points = chart_sizes(model, b1_range, b2_range)
+    nbytes, minutes = limits.chart_cost(grid, n_freq, curve_points, spectral_grid, model.tau)
+    return f"a {grid} x {grid} chart at tau = {model.tau:g} ({n_freq:,} frequency samples per count)", nbytes, minutes
+
+
+def chart_sizes(model, b1_range, b2_range) -> tuple[float, float]:
+    """(frequency samples of one unstable-root count in the box, samples of its Hopf curves), before any array
+    exists; Hopf curves too fine to build are refused here."""
     corners = (max(map(abs, b1_range)), max(map(abs, b2_range)))
     n_freq = count_samples(model, *corners)
     curve_points = 401 + _hopf_frequency_limit(b1_range, b2_range, _linear_part(model)[0]) / hopf_curve_step(model.tau)
     limits.grid_points(f"the Hopf curves of this box at tau = {model.tau:g}", curve_points,
                        limit=limits.MAX_CURVE_POINTS)
-    nbytes, minutes = limits.chart_cost(grid, n_freq, curve_points, spectral_grid, model.tau)
-    return f"a {grid} x {grid} chart at tau = {model.tau:g} ({n_freq:,} frequency samples per count)", nbytes, minutes
+    return n_freq, curve_points
 
 
 def stability_chart(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), grid=201,

@@ -189,6 +189,50 @@ def _simulated_amplitude(model, sigma: float) -> float:
     return float((y.max() - y.min()) / 2)
 
 
+ANALYTIC_SECONDS = 0.05
+"""Cost of each closed-form part of the study (an averaged resonance curve, the Melnikov threshold's quadrature), s:
+measured 3 ms for the primary curve's 121 detunings and 0.06 s for the threshold of the paper's model file."""
+
+
+def costs(model, *, escape=None, grid=32, periods=10.0) -> dict:
+    """``{part: (phrase, bytes, minutes)}``: the estimated cost of each part of :func:`study`, before any runs.
+
+    Each part is costed by the rule of ``qcar.limits`` its solver checks itself, at the study's own settings:
+    the rightmost roots (``limits.spectral_roots_seconds``), the averaged resonances (``ANALYTIC_SECONDS`` a
+    curve) with the simulated checks from rest (``limits.dde_cost``), the safe basin with its refinement
+    (``qcar.refine.refined_cost``), the stability chart (``qcar.stability.charts.chart_estimate``) and the
+    labels of its Hopf curves (``limits.root_count_minutes``, every sample of the curves counted), the Melnikov
+    threshold (``ANALYTIC_SECONDS``) and the Lyapunov exponent (``qcar.lyapunov.cost``).  A part the study skips
+    (no forcing, no escape radius) costs nothing.
+    """
+    from qcar import limits, refine
+    from qcar.stability.charts import chart_estimate, chart_sizes
+
+    model = as_model(model, declared=True)
+    parts = {"rightmost roots": (f"the rightmost roots at tau = {model.tau:g}", 0.0,
+                                 limits.spectral_roots_seconds(model.tau) / 60.0)}
+    if model.F0 != 0:
+        h, m = dde.grid_step(model.tau)
+        t_end = CHECK_PERIODS * 2.0 * math.pi / (1.0 + min(CHECK_SIGMAS))
+        runs = [limits.dde_cost(1, t_end, h, m, 801) for _ in CHECK_SIGMAS]
+        parts["averaged resonances"] = (f"the averaged resonances and {len(CHECK_SIGMAS)} simulated checks of "
+                                        f"{CHECK_PERIODS} forcing periods", max(b for b, _ in runs),
+                                        3 * ANALYTIC_SECONDS / 60.0 + sum(mi for _, mi in runs))
+    if escape is not None:
+        req = basins.basin_request(model, grid=grid, periods=periods, escape=escape)
+        parts["safe basin"] = (f"the safe basin ({grid} x {grid} cells over {periods:g} periods)",
+                               *refine.refined_cost(req.cells, refine.refinement_steps(model.tau)))
+    box = (-3.0, 2.0)
+    parts["stability chart"] = chart_estimate(model, box, box, CHART_GRID, 9)
+    samples, curve_points = chart_sizes(model, box, box)
+    parts["Hopf criticality"] = (f"the Hopf criticality along {curve_points:,.0f} samples of the Hopf curves", 0.0,
+                                 limits.root_count_minutes(2 * curve_points, samples))
+    parts["Melnikov threshold"] = ("the Melnikov threshold", 0.0, ANALYTIC_SECONDS / 60.0)
+    parts["Lyapunov exponent"] = (f"the Lyapunov exponent to t = {LYAPUNOV_T_END:g}",
+                                  *lyapunov.cost(1, LYAPUNOV_T_END, model.tau))
+    return parts
+
+
 def study(model, *, escape=None, grid=32, periods=10.0, progress=False) -> DeclaredStudy:
     """Every analysis that takes the declared ``model`` (see the module docstring)."""
     model = as_model(model, declared=True)

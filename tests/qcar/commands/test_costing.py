@@ -1,12 +1,13 @@
 """Work costed before it starts (issue 25, points 5 and 6, and the second pass): the continuation commands' Floquet
 multipliers and the exact critical force, the stability chart, Hopf curves and delay margin's figure, a vehicle's
-report and the paper's reproduction.  Each refusal is one sentence and exit 2 before any work, and writes nothing;
-the memory estimate is compared with the measured peak (tracemalloc) within a factor of 3, and the time estimate of
-three commands with their measured CPU time within a factor of 3 (the time of every command on a few sizes is
-benchmarks/bench_costing.py's job: benchmarks/results/bench_costing.md).
+report, a declared model's report and the paper's reproduction.  Each refusal is one sentence and exit 2 before any
+work, and writes nothing; the memory estimate is compared with the measured peak (tracemalloc) within a factor of 3.
+Nothing here is timed (the shared machine's wall and CPU times vary several-fold with the other users' load): the
+counts the time estimates are made of are checked against a run's own counts (a response's points, a basin sample's
+steps and cells in doubt) and the estimates' scaling against the sizes; the time of every command on a few sizes,
+against the factor-of-3 band, is benchmarks/bench_costing.py's (benchmarks/results/bench_costing.md).
 
-24 cases, about 15 s on one core (pytest -n 0) once numba's cache is warm, 10 s of it the three time estimates
-against their runs."""
+28 cases, about 6 s on one core (pytest -n 0) once numba's cache is warm."""
 
 import time
 import tracemalloc
@@ -192,34 +193,101 @@ def test_the_delay_margin_figure_is_refused_before_its_roots_and_the_csv(argv, s
     assert says in _one_sentence(r, tmp_path, start)
 
 
-def _cpu_and_estimate(argv, tmp_path, capsys, monkeypatch):
-    """(CPU seconds of the second of two in-process runs, the largest estimate it passed to limits.check, s)."""
-    from qcar.cli import main
-
-    monkeypatch.chdir(tmp_path)
-    seen, real = [], limits.check
-
-    def check(what, *, nbytes=0.0, minutes=0.0, **kw):
-        seen.append(minutes)
-        return real(what, nbytes=nbytes, minutes=minutes, **kw)
-
-    assert main(argv) == 0            # caches, compiled kernels
-    monkeypatch.setattr(limits, "check", check)
-    start = time.process_time()
-    assert main(argv) == 0
-    cpu = time.process_time() - start
-    capsys.readouterr()
-    return cpu, 60.0 * max(seen)
+MODELS = Path(__file__).resolve().parents[3] / "examples" / "models"
+DAMPER = ["--model", str(MODELS / "quadratic-damper.toml"), "--coef", "F0=0.01", "--coef", "tau=0.3", "--coef",
+          "b1=0.02", "--escape", "1.0", "--grid", "16", "--periods", "5"]
 
 
-@pytest.mark.parametrize("argv", [
-    ["stability", "chart", "--tau", "0.4", "--grid", "121"],
-    ["stability", "margin", "--b1", "0.3", "--b2", "0.8", "--tau-max", "20", "--png", "m.png"],
-    ["simulate", "--y1", "0.1", "--y2", "0", "--t-end", "4e4", "--tau", "0.4", "--b1", "0.3"],
-], ids=["stability chart", "stability margin --png", "simulate"])
-def test_the_time_estimate_is_the_measured_cpu_time_within_a_factor_of_3(argv, tmp_path, capsys, monkeypatch):
-    """CPU time, not wall time, because the machine is shared: these three run on one core (BLAS on one thread, one
-    trajectory), so their CPU time is the wall time of the idle machine the estimates are for."""
-    cpu, estimate = _cpu_and_estimate(argv, tmp_path, capsys, monkeypatch)
-    print(f"estimate {estimate:.2f} s, CPU {cpu:.2f} s")
-    assert 1 / 3 < estimate / cpu < 3, (estimate, cpu)
+def test_a_declared_report_over_a_limit_is_refused_before_any_part(qcar_main, tmp_path, monkeypatch):
+    """``qcar report --model``: its sections costed and summed before any runs (issue 25): a limit below one section
+    names it; a limit above every section but below their sum names the whole and its longest section."""
+    from qcar import dde
+    from qcar.models import load
+    from qcar.studies.declared import costs
+
+    monkeypatch.setattr(dde, "solve", _no_work)
+    parts = costs(load(MODELS / "quadratic-damper.toml", F0=0.01, tau=0.3, b1=0.02), escape=1.0, grid=16,
+                  periods=5.0)
+    longest = max(parts, key=lambda k: parts[k][2])
+    minutes = [m for _, _, m in parts.values()]
+    start = time.perf_counter()
+    line = _one_sentence(qcar_main("report", *DAMPER, "--out", "r", "--max-minutes", f"{max(minutes) / 2:.6g}",
+                                   cwd=tmp_path), tmp_path, start)
+    assert "the report's" in line and "more than the limit" in line
+    start = time.perf_counter()
+    line = _one_sentence(qcar_main("report", *DAMPER, "--out", "r", "--max-minutes",
+                                   f"{(max(minutes) + sum(minutes)) / 2:.6g}", cwd=tmp_path), tmp_path, start)
+    assert "the report of this model" in line and f"its longest part the {longest}" in line
+
+
+def test_the_declared_report_costs_the_sections_it_runs():
+    """A section the study skips (no forcing: no resonance; no escape radius: no basin) is not costed, and the whole
+    is the parts' largest memory and summed time."""
+    from qcar.models import load
+    from qcar.studies.declared import costs
+
+    model = load(MODELS / "quadratic-damper.toml", F0=0.01, tau=0.3, b1=0.02)
+    every = costs(model, escape=1.0, grid=16, periods=5.0)
+    assert set(every) == {"rightmost roots", "averaged resonances", "safe basin", "stability chart",
+                          "Hopf criticality", "Melnikov threshold", "Lyapunov exponent"}
+    assert all(b >= 0 and m > 0 for _, b, m in every.values())
+    bare = costs(model.replace(F0=0.0), escape=None, grid=16, periods=5.0)
+    assert set(every) - set(bare) == {"averaged resonances", "safe basin"}
+
+
+# --------------------------------------------------------------------------- the estimates' models, untimed
+# (time on the shared machine is benchmarks/bench_costing.py's, which asserts the factor-of-3 band: these check
+# the counts the estimates are made of against the counts of a run, and how the estimates scale with the sizes)
+
+@pytest.mark.parametrize("tau, density", [(0.4, 20), (5.0, 20)])
+def test_a_response_takes_the_points_its_estimate_counts_within_a_factor_of_2(tau, density):
+    from qcar.orbits.responses import frequency_response
+
+    resp = frequency_response(Model(F0=0.1, b1=0.1, tau=tau), "primary", 0.8, 1.2, density=density)
+    points = sum(len(br.points) for br in resp.branches)
+    assert 1 / 2 <= limits.CONTINUATION_POINTS_PER_DENSITY * density / points <= 2, points
+
+
+@pytest.mark.parametrize("gains", [{}, {"tau": 0.4, "b1": 0.3, "b2": 0.8}], ids=["paper", "escaping"])
+def test_a_basin_sample_predicts_the_refined_cells_and_the_coarse_steps(gains):
+    """The 16 x 16 sample of a 64 x 64 basin against the basin itself: the fraction of the coarse pass's
+    trajectory-steps within 25 %, and the cells refined at the first level within a factor of 2 (none where every
+    cell escapes at once)."""
+    from qcar import basins, refine
+
+    req = basins.basin_request(Model(**gains), grid=64, periods=20.0)
+    steps = refine.refinement_steps(req.model.tau)
+    late = refine.LATE_PERIODS * 2 * np.pi / req.model.Omega
+    sample = refine.pilot(req.cells, steps[0], late)
+    run = refine.refine(req.cells)
+    h = steps[0]
+    coarse = run.coarse_steps / (req.cells.cells * (req.cells.t_end / h + 1))
+    assert 0.75 <= sample.steps / coarse <= 1.25, (sample.steps, coarse)
+    first = sum(c for hh, c, _ in run.rounds if hh == steps[1])
+    if first == 0:
+        assert sample.doubt(64) <= 64
+    else:
+        assert 1 / 2 <= sample.doubt(64) / first <= 2, (sample.doubt(64), first)
+
+
+def test_the_estimates_scale_with_the_work():
+    """Doubling a size multiplies the estimate by what it multiplies the work by: a basin's cells (its upper estimate,
+    4 x for twice the side), a response's points (2 x for twice the density), a trajectory's steps (2 x for twice
+    t_end), a chart's gain pairs (4 x), and the monodromy matrix's eigenvalues at a long delay (8 x for twice τ:
+    its side doubles)."""
+    from qcar import basins, refine
+
+    def basin(n):
+        req = basins.basin_request(Model(), grid=n, periods=20.0)
+        return refine.refined_cost(req.cells, refine.refinement_steps(req.model.tau))[1]
+
+    assert basin(256) / basin(128) == pytest.approx(4.0, rel=0.02)
+    per_point = limits.continuation_cost(80, 0, 0, 1.0) - limits.continuation_cost(40, 0, 0, 1.0)
+    assert limits.continuation_cost(40, 0, 0, 1.0) == pytest.approx(
+        limits.RESPONSE_SECONDS / 60 + per_point)
+    assert limits.dde_cost(256, 2e4, 0.01, 40)[1] / limits.dde_cost(256, 1e4, 0.01, 40)[1] == pytest.approx(2.0,
+                                                                                                           rel=1e-3)
+    chart = [limits.chart_cost(g, 500, 1000, 0, 0.4)[1] for g in (200, 400)]
+    assert chart[1] / chart[0] == pytest.approx(4.0)
+    eig = [limits.floquet_cost(7.85, tau, 0.8)[1] for tau in (400.0, 800.0)]
+    assert 7.0 < eig[1] / eig[0] < 8.5
