@@ -1,16 +1,16 @@
 """Benchmark: each command's estimate (qcar.limits) against its measured run, on a few sizes per command.
 
-Run from the repository root:  /work/venv/bin/python benchmarks/bench_costing.py [--only NAME ...]
+Run from the repository root:  python benchmarks/bench_costing.py [--only NAME ...]
 Writes benchmarks/results/bench_costing.md and .json (``--rewrite`` re-renders the Markdown from the JSON
-without measuring).  Check the machine first (``uptime``): the result states the load.
+without measuring) and exits 1 if an estimate is outside a factor of 3 of its measured wall time (the band of
+issue 25).  Check the machine first (``uptime``): the result states the load.
 
 Every invocation runs in this process (``qcar.cli.main``), once to warm the caches and compile the kernels
-(not timed), then timed: wall time and CPU time (user + system of every thread).  The estimate is the one the
-command compared with ``--max-minutes`` before it worked: the largest of the estimates passed to
-``qcar.limits.check`` during the run (a command's own total includes the parts its solvers check again).
-The ratio is estimate / measured wall time; the costing promises an upper estimate within a factor of 3 of the
-measured time where the work is what it estimates, and says which estimates are looser (a basin's cells that
-settle or escape early, the Floquet cost of short orbits).
+(not timed), then ``TIMED_RUNS`` times: the row is the run of median wall time, with its CPU time (user + system
+of every thread).  The estimate is the one the command compared with ``--max-minutes`` before it worked: the
+largest of the estimates passed to ``qcar.limits.check`` during the run (a command's own total includes the parts
+its solvers check again; a refined basin's is the one read from its sample of cells).  The ratio is estimate /
+measured wall time.
 """
 
 from __future__ import annotations
@@ -31,6 +31,9 @@ sys.path.insert(0, str(ROOT))
 
 RESULTS = ROOT / "benchmarks" / "results"
 HARDENING = str(ROOT / "examples" / "vehicles" / "hardening.toml")
+DAMPER = str(ROOT / "examples" / "models" / "quadratic-damper.toml")
+TIMED_RUNS = 3
+"""Timed runs of each invocation (after the untimed one); the row is their median."""
 
 CASES = {
     "simulate": [["simulate", "--y1", "0.1", "--y2", "0", "--t-end", str(t), "--tau", "0.4", "--b1", "0.3"]
@@ -48,8 +51,14 @@ CASES = {
                                         for tau, d in ((0.4, 40), (5.0, 40), (20.0, 20))],
     "continuation critical-force": [["continuation", "critical-force", "--resonance", r]
                                     for r in ("primary", "superharmonic")],
+    "stability cycles": [["stability", "cycles", "--lam", "1", "--alpha", "0.1", "--beta", "0.02", "--tau", "1",
+                          "--feedback-sign", "1", "--b1", "0", "--b2", "-0.485", "--vary", "b1", "--range", "-0.5",
+                          "0.2", "--points", str(n)] for n in (15, 60)],
     "report": [["report", "--vehicle", HARDENING, "--out", "{tmp}/r", "--force", "--grid", str(n)]
                for n in (48, 96)],
+    "report --model": [["report", "--model", DAMPER, "--coef", "F0=0.01", "--coef", "tau=0.3", "--coef", "b1=0.02",
+                        "--escape", "1.0", "--grid", str(n), "--periods", "5", "--out", "{tmp}/d", "--force"]
+                       for n in (16, 64)],
     "reproduce": [["reproduce", "--out", "{tmp}/p", "--force", "--only", *only] for only in (["fig2"], ["fig6"],
                                                                                                ["melnikov"])],
 }
@@ -70,7 +79,8 @@ def _recorded():
     seen, real = [], limits.check
 
     def check(what, *, nbytes=0.0, minutes=0.0, **kw):
-        seen.append((what, nbytes, minutes))
+        if kw.get("max_time") != float("inf"):      # a solver's own check inside a costed request compares nothing
+            seen.append((what, nbytes, minutes))
         return real(what, nbytes=nbytes, minutes=minutes, **kw)
 
     limits.check = check
@@ -107,7 +117,9 @@ def measure(only=None) -> dict:
             for argv in runs:
                 argv = [a.replace("{tmp}", tmp) for a in argv]
                 _run(argv)                               # caches, compiled kernels
-                row = {"command": name, "argv": argv[:], **_run(argv)}
+                runs = sorted((_run(argv) for _ in range(TIMED_RUNS)), key=lambda r: r["wall_s"])
+                row = {"command": name, "argv": argv[:], **runs[len(runs) // 2],
+                       "walls_s": [r["wall_s"] for r in runs]}
                 row["argv"] = [a.replace(tmp, "TMP") for a in argv]
                 row["ratio"] = row["estimate_s"] / row["wall_s"]
                 out["rows"].append(row)
@@ -117,40 +129,52 @@ def measure(only=None) -> dict:
     return out
 
 
+BAND = (1 / 3, 3.0)
+"""The estimate / measured wall time every row must lie in."""
+
+
+def outside(rows) -> list:
+    return [r for r in rows if not BAND[0] <= r["ratio"] <= BAND[1]]
+
+
 def render(data: dict) -> str:
     rows = data["rows"]
-    within = sum(1 for r in rows if 1 / 3 <= r["ratio"] <= 3)
+    out = outside(rows)
+    ratios = [r["ratio"] for r in rows]
     lines = ["# Costing: each command's estimate against its measured run", "",
              f"Measured {data['when']} by `benchmarks/bench_costing.py` on {data['machine']}"
              + (f" ({data['partial']})." if data.get("partial") else "."),
              f"Load average (1, 5, 15 min) before {data['load_before']}, after {data['load_after']}; on a busy machine "
              "the wall times are long and the ratios low.", "",
-             "Each invocation runs in process, once untimed (caches, compiled kernels), then timed. The estimate is "
-             "the largest one the command passed to `qcar.limits.check` before and while it worked (what it "
-             "compares with `--max-minutes`); ratio = estimate / measured wall time.", "",
-             "| command | invocation | estimate (s) | wall (s) | CPU (s) | ratio | estimated memory |",
-             "|---|---|---|---|---|---|---|"]
+             "Each invocation runs in process, once untimed (caches, compiled kernels), then "
+             f"{data.get('timed_runs', 1)} times: the row is the run of median wall time (all its wall times beside "
+             "it). The estimate is the largest one the command passed to `qcar.limits.check` before and while it "
+             "worked (what it compares with `--max-minutes`); ratio = estimate / measured wall time.", "",
+             "| command | invocation | estimate (s) | wall (s) | walls (s) | CPU (s) | ratio | estimated memory |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         argv = " ".join(a for a in r["argv"])
-        lines.append(f"| {r['command']} | `qcar {argv}` | {r['estimate_s']:.2f} | {r['wall_s']:.2f} | "
+        walls = ", ".join(f"{w:.2f}" for w in r.get("walls_s", [r["wall_s"]]))
+        lines.append(f"| {r['command']} | `qcar {argv}` | {r['estimate_s']:.2f} | {r['wall_s']:.2f} | {walls} | "
                      f"{r['cpu_s']:.2f} | {r['ratio']:.2f} | {r['estimate_bytes'] / 1e6:.3g} MB |")
-    lines += ["", f"{within} of {len(rows)} estimates are within a factor of 3 of the measured wall time.", "",
-              "Notes", "",
-              "* An estimate is an upper one by design, and two are loose by more than a factor of 3: a basin "
-              "costs every cell to its last period at the coarse step and a fifth of them at each finer level, "
-              "where cells that escape or settle early stop sooner (the feedback gains 0.3, 0.8 at τ = 0.4: most "
-              "cells leave in the first periods); a response costs 20 × density continuation points (the most one "
-              "continuation of a branch takes), each with the longest period's Floquet multipliers, where one "
-              "branch across a narrow range has a few × density (72 points at density 40 over Ω in [0.8, 1.2]). "
-              "The vehicle report's estimate is mostly its exact primary resonance's, so it is loose the same way.",
-              "* The timed run is the second in the process: the report's first run in a fresh process took 5.8 s "
-              "wall (3.8 s CPU) against its estimate of 16 s, numba's and the derivations' caches warm.",
-              "* `reproduce` is costed from a table of per-artefact times measured on the shared machine "
-              "(`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the resolutions, not measured. "
-              "The whole quick reproduction, a fresh process with warm caches, measured by hand on 2026-12-24 "
-              "(load 3.5-4.6): estimated 2.41 minutes (145 s), took 234 s wall and 155 s CPU (ratios 0.62 and "
-              "0.93); bench_cli.md's idle machine took 83 s (ratio 1.7).", ""]
+    lines += ["", f"{len(rows) - len(out)} of {len(rows)} estimates are within a factor of 3 of the measured wall "
+              f"time (ratios {min(ratios):.2f}-{max(ratios):.2f})"
+              + ("." if not out else "; outside: " + "; ".join(f"`qcar {' '.join(r['argv'])}` ({r['ratio']:.2f})"
+                                                               for r in out) + "."), ""]
+    if data.get("notes"):
+        lines += ["Notes", ""] + [f"* {n}" for n in data["notes"]] + [""]
     return "\n".join(lines)
+
+
+NOTES = [
+    "How each estimate is made is docs/guide.md's \"Costing\" and qcar/limits.py's; its per-unit constants were "
+    "measured on this machine (idle, or under the other users' load where that is what a constant is).",
+    "A small refined basin's time is mostly the integrator's parallel calls (one a forcing period), whose cost "
+    "depends on whether the machine's two cores are free: 0.16 s against 1.0-1.4 s for one basin (128², default "
+    "model) in one minute; the estimate counts them at the loaded machine's 5 ms.",
+    "`reproduce` is costed from a table of per-artefact times measured on the shared machine "
+    "(`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the resolutions, not measured.",
+]
 
 
 def main(argv=None) -> int:
@@ -163,6 +187,7 @@ def main(argv=None) -> int:
         data = json.loads(path.read_text())
     else:
         data = measure(args.only)
+        data["timed_runs"] = TIMED_RUNS
         if args.only and path.is_file():       # the other commands' rows kept from the last full run
             old = json.loads(path.read_text())
             rows = [r for r in old["rows"] if r["command"] not in args.only] + data["rows"]
@@ -170,10 +195,11 @@ def main(argv=None) -> int:
             data["rows"] = sorted(rows, key=lambda r: order.index(r["command"]))
             data["partial"] = f"rows of {', '.join(args.only)} measured {data['when']}; the others {old['when']}"
             data["when"] = old["when"]
+        data["notes"] = NOTES
         path.write_text(json.dumps(data, indent=1) + "\n")
     (RESULTS / "bench_costing.md").write_text(render(data))
     print(render(data))
-    return 0
+    return 1 if outside(data["rows"]) else 0
 
 
 if __name__ == "__main__":

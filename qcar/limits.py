@@ -55,8 +55,10 @@ MAX_MINUTES = 120.0
 WARN_MINUTES = 2.0
 """Above this estimate a note on stderr says how long the request will take."""
 
-NS_PER_STEP = 5.0
-"""Conservative cost of one RK4 trajectory-step of the DDE integrator, ns (all threads together)."""
+NS_PER_STEP = 3.5
+"""Cost of one RK4 trajectory-step of the DDE integrator, ns (all threads together): measured 2.3 ns on the idle
+2-core machine (benchmarks/results/bench_kernel.md; the 128² default basin's 14 million steps took 0.035 s in all),
+taken 1.5 times."""
 
 MAX_GRID_POINTS = 10_000_000
 """Most points of a two-parameter sweep or a stability chart grid."""
@@ -173,16 +175,22 @@ def dde_cost(n: int, t_end: float, h: float, m: int, samples: int = 0, history_g
     return nbytes, minutes
 
 
-GROUP_STEP_NS = 150.0
+GROUP_STEP_NS = 120.0
 """Cost of one RK4 step of a group of trajectories beyond its trajectories' own (``NS_PER_STEP`` each), ns: what
-one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory, where 256
-trajectories cost 12 ns each; benchmarks/results/bench_costing.md)."""
+one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory under load, where
+256 trajectories cost 12 ns each; 70 ns on the idle machine, benchmarks/results/bench_costing.md)."""
 
-KERNEL_CALL_SECONDS = 0.005
-"""Overhead of one parallel call of the compiled integrator, s: measured 3.6-10 ms a call on the shared 2-core
-machine under the other users' load (its threads wait for a core; a basin's integration ends a call at every
-forcing period to check which cells have settled), which is most of a small basin's time.  Counted by a refined
-basin's estimate (``qcar.refine.refined_cost``)."""
+KERNEL_CALL_SECONDS = 0.0001
+"""Overhead of one parallel call of the compiled integrator, s: about 0.05 ms a call on the idle 2-core machine
+(the 64² default basin's 76 calls and 4 million steps in 0.012 s), 3.6-10 ms when the other users' jobs hold both
+cores (its threads wait for one).  A basin's integration ends a call at every forcing period to check which cells
+have settled, so on the busy machine the calls are most of a small basin's time (one took 0.16 s and 1.1 s within
+a minute).  Counted by a refined basin's estimate (``qcar.refine.refined_cost``) at the idle machine's cost."""
+
+BASIN_CELL_SECONDS = 5e-7
+"""Cost of a basin's cell beyond its integration, s: its start, fate and escape time through the tiles, the
+refinement's masks and the basin's measures (measured 0.5-0.8 µs a cell on the idle machine where every cell escapes
+in the first period: 2 ms at 64², 10 ms at 128²).  Counted by a refined basin's estimate."""
 
 LYAPUNOV_NS_PER_STEP = 100.0
 """Conservative cost of one trajectory-and-tangent RK4 step of the Lyapunov integrator, ns (measured 42 with shared
@@ -251,10 +259,12 @@ def doubling_factor(levels: int) -> float:
 
 CRITICAL_FORCE_POINTS = 250
 """Continuation points of a typical exact critical force at --density 30: a fold search across its Ω window and a
-fold curve to the cusp (measured: the paper's primary and superharmonic resonances take 2.4-2.7 s of CPU)."""
+fold curve to the cusp (``CONTINUATION_SECONDS_PER_POINT_BARE`` each)."""
 
-CONTINUATION_SECONDS_PER_POINT_BARE = 0.01
-"""Conservative cost of one continuation point without Floquet multipliers (the critical force's searches), s."""
+CONTINUATION_SECONDS_PER_POINT_BARE = 0.004
+"""Cost of one continuation point without Floquet multipliers (the critical force's searches), s: the paper's
+primary and superharmonic critical forces took 0.56-0.57 s on the idle machine (2.3 ms a point of
+``CRITICAL_FORCE_POINTS``) and 2.4-2.5 s under a load of 3."""
 
 
 def critical_force_cost(density: int) -> float:
@@ -270,9 +280,10 @@ compiled integrator (measured 163 MB of resident memory)."""
 MAX_CURVE_POINTS = 1_000_000
 """Most samples of the D-subdivision curves of one chart (a fine frequency step over a long delay)."""
 
-ROOT_COUNT_NS = 50.0
+ROOT_COUNT_NS = 35.0
 """Cost of one sample of the argument principle (one gain pair at one frequency: p(is) and its angle), ns
-(measured on the 2-core machine: 46-117 ns in a chart's grid over τ = 0.4-100, 23 ns beside the Hopf curves)."""
+(measured on the 2-core machine: 46-117 ns in a chart's grid over τ = 0.4-100 on a busy day, 23 ns beside the Hopf
+curves; at 50 ns the idle machine's Hopf labels at τ = 20 were estimated at 3.2 × their time)."""
 
 
 def spectral_roots_seconds(tau: float) -> float:
@@ -351,8 +362,11 @@ def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau:
 def spectral_check_seconds(tau: float) -> float:
     """Cost of one spectral check of a chart's label (``qcar.stability.roots.unstable_roots_spectral``: rightmost
     roots asked for more until one is stable), s: measured over the default box's checks, 0.010 s at τ = 0.4,
-    0.017 s at 5, 0.052 s at 20 and 0.21 s at 50; 0.01 (1 + τ/8)^1.6 s."""
-    return 0.01 * (1.0 + tau / 8.0) ** 1.6
+    0.017 s at 5, 0.052 s at 20 and 0.21 s at 50 on one day, and over 25 gain pairs of the box (one BLAS thread,
+    load 3) a median of 0.003 s at τ = 0.4 and 5 and 0.028 s at 20 on another; 0.005 (1 + τ/8)^1.6 s, between
+    them (0.0054, 0.011 and 0.037 s): at 0.01 s the chart of grid 121 at τ = 0.4, mostly its 91 checks, was
+    estimated at 3-3.7 × its CPU time."""
+    return 0.005 * (1.0 + tau / 8.0) ** 1.6
 
 
 def chart_checks(spectral_grid: int, tau: float) -> float:

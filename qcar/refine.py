@@ -64,9 +64,9 @@ from qcar.conventions import BASIN_COARSE_STEP, BASIN_FINE_STEP, BASIN_SETTLE_TO
 from qcar.errors import InputError
 from qcar.model import Model, as_model
 
-__all__ = ["LATE_PERIODS", "HALO", "LEVEL_RATIO", "STEP_TOLERANCE", "ESTIMATED_FRACTION", "PILOT_SIDE", "Refinement",
-           "uncertain_cells", "refinement_steps", "refined_fates", "refine", "pilot", "Pilot", "CellGrid",
-           "settle_pair"]
+__all__ = ["LATE_PERIODS", "HALO", "LEVEL_RATIO", "STEP_TOLERANCE", "ESTIMATED_FRACTION", "ESTIMATED_LEVELS",
+           "PILOT_SIDE", "Refinement", "uncertain_cells", "refinement_steps", "refined_fates", "refine", "pilot",
+           "Pilot", "CellGrid", "settle_pair"]
 
 LATE_PERIODS = 2.0
 """A trajectory escaping after this many forcing periods 2 pi/Omega is in doubt.
@@ -103,6 +103,12 @@ ESTIMATED_FRACTION = 0.2
 The largest fraction measured over Figs. 7-12 at 100² is 0.14 (Fig. 12a);
 every round is costed again, with its true size, before it runs.
 """
+
+ESTIMATED_LEVELS = 2
+"""Refinement levels a sampled basin's estimate counts (:func:`refined_cost`): the descent ends at the first level
+that changes at most ``STEP_TOLERANCE`` of the fates, and skips the levels that could not; the default basin at
+32²-128² ended at its second level (steps 0.032, 0.008 of 0.15, 0.032, 0.008, 0.002).  A descent that goes on
+costs each further round, with its true size, before it runs."""
 
 TILE_TRAJECTORIES = 65_536
 """Trajectories per call of the integrator (bounds memory: a few MB per call)."""
@@ -424,9 +430,10 @@ def refined_cost(grid: CellGrid, steps, sample: Pilot | None = None) -> tuple[fl
 
     Without a ``sample`` (a report's parts, costed before any of them runs) an upper estimate: every cell to the
     end at the coarse step and ``ESTIMATED_FRACTION`` of them at each level.  With one (:func:`pilot`) the
-    estimate of the run: every cell for the sample's fraction of the steps at the coarse step, the cells in doubt
-    (``Pilot.doubt``: the sample's boundary scaled with the side, its late escapes with the area) to the end at
-    every level, and each integrator call's overhead (``qcar.limits.KERNEL_CALL_SECONDS``: one call per forcing
+    estimate of the run: every cell at the coarse step and the cells in doubt (``Pilot.doubt``: the sample's
+    boundary scaled with the side, its late escapes with the area) at the first ``ESTIMATED_LEVELS`` levels, each
+    for the sample's fraction of the steps, a cell's bookkeeping (``qcar.limits.BASIN_CELL_SECONDS``), and each
+    integrator call's overhead (``qcar.limits.KERNEL_CALL_SECONDS``: one call per forcing
     period its cells run, the settling checks ending a call) for the coarse pass and each level.
     """
     hc, levels = steps[0], steps[1:]
@@ -437,10 +444,10 @@ def refined_cost(grid: CellGrid, steps, sample: Pilot | None = None) -> tuple[fl
     n = math.sqrt(grid.cells)
     doubt = sample.doubt(n) / grid.cells
     period = 2.0 * math.pi / grid.model.Omega
-    coarse_calls = 2 + sample.last / period
-    calls = coarse_calls + (len(levels) * (2 + grid.t_end / period) if doubt > 0 else 0.0)
-    minutes = (sample.steps * grid.cost(hc)[1] + sum(grid.cost(h, share=doubt)[1] for h in levels)
-               + calls * limits.KERNEL_CALL_SECONDS / 60.0)
+    descent = levels[:ESTIMATED_LEVELS]
+    calls = 2 + sample.last / period + (len(descent) * (2 + grid.t_end / period) if doubt > 0 else 0.0)
+    minutes = (sample.steps * (grid.cost(hc)[1] + sum(grid.cost(h, share=doubt)[1] for h in descent))
+               + (calls * limits.KERNEL_CALL_SECONDS + grid.cells * limits.BASIN_CELL_SECONDS) / 60.0)
     return nbytes, minutes
 
 
