@@ -107,6 +107,20 @@ def _run(argv):
     return {"wall_s": wall, "cpu_s": cpu, "estimate_s": 60.0 * minutes, "estimate_bytes": nbytes, "what": what}
 
 
+FRESH = {"reproduce"}
+"""Commands timed in a fresh process each run: the drift check of ``qcar reproduce`` is kept in memory after its
+first run in a process, where a user's run reads it from the derivation cache on disk (what its estimate costs)."""
+
+
+def _run_fresh(argv):
+    """:func:`_run` in a new interpreter (its imports not timed)."""
+    import subprocess
+
+    res = subprocess.run([sys.executable, __file__, "--one", json.dumps(argv)], capture_output=True, text=True,
+                         cwd=ROOT, check=True)
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
 def measure(only=None) -> dict:
     out = {"machine": f"{platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}",
            "when": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "load_before": _load(), "rows": []}
@@ -116,8 +130,9 @@ def measure(only=None) -> dict:
                 continue
             for argv in runs:
                 argv = [a.replace("{tmp}", tmp) for a in argv]
-                _run(argv)                               # caches, compiled kernels
-                runs = sorted((_run(argv) for _ in range(TIMED_RUNS)), key=lambda r: r["wall_s"])
+                run = _run_fresh if name in FRESH else _run
+                run(argv)                                # caches, compiled kernels
+                runs = sorted((run(argv) for _ in range(TIMED_RUNS)), key=lambda r: r["wall_s"])
                 row = {"command": name, "argv": argv[:], **runs[len(runs) // 2],
                        "walls_s": [r["wall_s"] for r in runs]}
                 row["argv"] = [a.replace(tmp, "TMP") for a in argv]
@@ -181,7 +196,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", nargs="+", default=None, help="only these commands (keys of CASES)")
     ap.add_argument("--rewrite", action="store_true", help="re-render the Markdown from the JSON")
+    ap.add_argument("--one", metavar="ARGV", help=argparse.SUPPRESS)       # _run_fresh's child: one run, as JSON
     args = ap.parse_args(argv)
+    if args.one:
+        from qcar.cli import main as _imports   # noqa: F401  (imported before the clock starts)
+
+        print(json.dumps(_run(json.loads(args.one))))
+        return 0
     path = RESULTS / "bench_costing.json"
     if args.rewrite:
         data = json.loads(path.read_text())

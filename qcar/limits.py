@@ -288,11 +288,12 @@ curves; at 50 ns the idle machine's Hopf labels at τ = 20 were estimated at 3.2
 
 def spectral_roots_seconds(tau: float) -> float:
     """Cost of one spectral rightmost-roots computation, s: its Chebyshev nodes double with the delay (48 at τ = 10,
-    384 from τ ≈ 200 on) and its eigenvalues cost a power of them; measured on the 2-core machine (``qcar stability
-    margin``'s gains 0.3, 0.8) 0.006 s at τ = 10, 0.018 s at 50, 0.075 s at 100 and 0.49 s at 200-350, and 0.01 s
-    at τ = 0.4-10, 0.14 s at 100 in a chart's checks: 0.008 + 1e-6 τ^2.5 s, at most 0.5 s (the largest generator,
-    384 nodes)."""
-    return min(0.5, 0.008 + 1e-6 * tau**2.5)
+    384 from τ ≈ 200 on) and each doubling costs about 4 times the last; measured on the idle 2-core machine (``qcar
+    stability margin``'s gains 0.3, 0.8, ``rightmost_roots(count=2)``, one BLAS thread) 3.7 ms up to τ = 25, 14-15 ms
+    at 50-75, 56 ms at 100-150 and 0.24-0.29 s from 175 on: 4 × 4^k ms with k = ⌈log2(τ/40)⌉ doublings, at most
+    3 (1.0-1.2 × those times; the former 0.008 + 1e-6 τ^2.5 s, fitted on a busy day, was 2-5 × them at τ = 100-150)."""
+    doublings = 0 if tau <= 40.0 else min(3, math.ceil(math.log2(tau / 40.0)))
+    return 0.004 * 4.0**doublings
 
 
 def root_count_minutes(pairs: float, samples: float) -> float:
