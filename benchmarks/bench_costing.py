@@ -39,7 +39,7 @@ CASES = {
     "simulate": [["simulate", "--y1", "0.1", "--y2", "0", "--t-end", str(t), "--tau", "0.4", "--b1", "0.3"]
                  for t in (2e4, 1e5, 4e5)],
     "basin": [["basin", "--grid", str(n), "--periods", "20", "--tau", "0.4", "--b1", "0.3", "--b2", "0.8"]
-              for n in (64, 128)] + [["basin", "--grid", str(n), "--periods", "20"] for n in (64, 128)],
+              for n in (64, 128, 384)] + [["basin", "--grid", str(n), "--periods", "20"] for n in (64, 128, 384)],
     "lyapunov": [["lyapunov", "--y1", "0.1", "--y2", "0", "--t-end", str(t)] for t in (1e4, 5e4)],
     "stability chart": [["stability", "chart", "--tau", str(tau), "--grid", str(g)]
                         for tau, g in ((0.4, 201), (5.0, 201), (20.0, 121))],
@@ -131,10 +131,11 @@ def measure(only=None) -> dict:
             for argv in runs:
                 argv = [a.replace("{tmp}", tmp) for a in argv]
                 run = _run_fresh if name in FRESH else _run
+                load = _load()
                 run(argv)                                # caches, compiled kernels
                 runs = sorted((run(argv) for _ in range(TIMED_RUNS)), key=lambda r: r["wall_s"])
                 row = {"command": name, "argv": argv[:], **runs[len(runs) // 2],
-                       "walls_s": [r["wall_s"] for r in runs]}
+                       "walls_s": [r["wall_s"] for r in runs], "load": load[0] if load else None}
                 row["argv"] = [a.replace(tmp, "TMP") for a in argv]
                 row["ratio"] = row["estimate_s"] / row["wall_s"]
                 out["rows"].append(row)
@@ -163,15 +164,16 @@ def render(data: dict) -> str:
              "the wall times are long and the ratios low.", "",
              "Each invocation runs in process, once untimed (caches, compiled kernels), then "
              f"{data.get('timed_runs', 1)} times: the row is the run of median wall time (all its wall times beside "
-             "it). The estimate is the largest one the command passed to `qcar.limits.check` before and while it "
+             "it), and the 1-minute load average before it. The estimate is the largest one the command passed to `qcar.limits.check` before and while it "
              "worked (what it compares with `--max-minutes`); ratio = estimate / measured wall time.", "",
-             "| command | invocation | estimate (s) | wall (s) | walls (s) | CPU (s) | ratio | estimated memory |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| command | invocation | estimate (s) | wall (s) | walls (s) | CPU (s) | ratio | load | estimated memory |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         argv = " ".join(a for a in r["argv"])
         walls = ", ".join(f"{w:.2f}" for w in r.get("walls_s", [r["wall_s"]]))
         lines.append(f"| {r['command']} | `qcar {argv}` | {r['estimate_s']:.2f} | {r['wall_s']:.2f} | {walls} | "
-                     f"{r['cpu_s']:.2f} | {r['ratio']:.2f} | {r['estimate_bytes'] / 1e6:.3g} MB |")
+                     f"{r['cpu_s']:.2f} | {r['ratio']:.2f} | {r.get('load', '')} | "
+                     f"{r['estimate_bytes'] / 1e6:.3g} MB |")
     lines += ["", f"{len(rows) - len(out)} of {len(rows)} estimates are within a factor of 3 of the measured wall "
               f"time (ratios {min(ratios):.2f}-{max(ratios):.2f})"
               + ("." if not out else "; outside: " + "; ".join(f"`qcar {' '.join(r['argv'])}` ({r['ratio']:.2f})"
@@ -183,12 +185,14 @@ def render(data: dict) -> str:
 
 NOTES = [
     "How each estimate is made is docs/guide.md's \"Costing\" and qcar/limits.py's; its per-unit constants were "
-    "measured on this machine (idle, or under the other users' load where that is what a constant is).",
-    "A small refined basin's time is mostly the integrator's parallel calls (one a forcing period), whose cost "
-    "depends on whether the machine's two cores are free: 0.16 s against 1.0-1.4 s for one basin (128², default "
-    "model) in one minute; the estimate counts them at the loaded machine's 5 ms.",
+    "measured on this machine with its two cores free (each constant's docstring says where), so where the other "
+    "users' jobs held the cores (a load of 2 or more before the row) the wall times are longer and the ratios lower.",
+    "A small refined basin's time is then mostly the integrator's parallel calls (one a forcing period), each "
+    "waiting for a core: 3.6-10 ms a call against 0.05 ms on the free machine (the default 128² basin took 0.03 s "
+    "free and 0.16-1.4 s busy within a few minutes). Its estimate counts the free machine's calls.",
     "`reproduce` is costed from a table of per-artefact times measured on the shared machine "
-    "(`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the resolutions, not measured.",
+    "(`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the resolutions, not measured; its rows run "
+    "in a fresh interpreter each time (the drift check read from the derivation cache on disk).",
 ]
 
 

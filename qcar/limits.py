@@ -13,24 +13,29 @@ The threads a solver may use live here too: :func:`one_blas_thread` runs a block
 (the dense eigen- and linear solves of qcar are small, and a threaded LAPACK on a shared 2-core machine
 is several times slower than one thread).
 
-The cost models are deliberately simple upper estimates (the integrator's
-measured ≈ 2.3 ns per trajectory-step on 2 threads, see benchmarks/results/
-bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
+Each cost model counts the work from the inputs (trajectory-steps, continuation points, argument-principle
+samples, the sides of dense matrices) and prices it at a per-unit cost measured on the 2-core machine with
+its cores free, taken 1-2 times (the integrator's measured ≈ 2.3 ns per trajectory-step on 2 threads, see
+benchmarks/results/bench_kernel.md, is ``NS_PER_STEP`` = 3.5); each constant says where it was measured.
+The one count that only a run can tell, how many steps a basin's cells take before they escape or settle,
+is read from a sample of its cells (``qcar.refine.pilot``).  benchmarks/bench_costing.py holds every estimate
+to a factor of 3 of its measured run.
 
 Every command's estimate is made of the rules here (docs/guide.md, "Costing", is the user's table of them;
 benchmarks/bench_costing.py compares them with measured runs):
 
 * the DDE integrator (simulate, basin, sweep basin, the report's basin and ride): :func:`dde_cost`, a refined
-  basin's levels summed by ``qcar.refine.refined_cost``;
+  basin's coarse pass and levels, from a sample of its cells, by ``qcar.refine.refined_cost``;
 * the Lyapunov exponent (lyapunov, lyapunov-map, sweep lyapunov): :func:`lyapunov_cost`;
 * stability chart: :func:`chart_cost` (``qcar.stability.charts.chart_estimate`` counts its samples), from
-  :func:`root_count_minutes` and :func:`spectral_roots_seconds`; Hopf labels: :func:`root_count_minutes`;
+  :func:`root_count_minutes` and :func:`spectral_check_seconds`; Hopf labels: :func:`root_count_minutes`;
   the delay margin's figure: :func:`margin_figure_minutes`;
 * continuation responses: :func:`response_cost` (:func:`continuation_cost`, :func:`floquet_cost`); the exact
   critical force: :func:`critical_force_cost`; a single orbit's Floquet multipliers: :func:`floquet_cost`;
 * grids of points (sweeps, charts, curves, basins): :func:`grid_points`; a local sweep's workers:
   ``WORKER_PROCESS_BYTES``;
-* the vehicle report: its parts by the rules above, summed by :func:`total` (``qcar.studies.vehicle.costs``);
+* the vehicle report and a declared model's: their parts by the rules above, summed by :func:`total`
+  (``qcar.studies.vehicle.costs``, ``qcar.studies.declared.costs``);
 * the reproduction: :func:`reproduce_cost`, a table of its artefacts.
 """
 

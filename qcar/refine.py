@@ -471,7 +471,7 @@ def refine(grid: CellGrid, *, step=None, fine_step=None, halo=HALO, late_periods
     # read from the sample, before any other cell
     nbytes, _ = refined_cost(grid, steps)
     side = min(PILOT_SIDE, nx, ny)
-    limits.check(f"{phrase}: its first {side} x {side} cells", nbytes=nbytes,
+    limits.check(f"{phrase}: its sample of {side} x {side} cells", nbytes=nbytes,
                  minutes=grid.cost(hc, share=side * side / n)[1] + 2 * limits.KERNEL_CALL_SECONDS / 60.0,
                  max_memory=grid.max_memory, max_time=grid.max_minutes, quiet=True)
     nbytes, minutes = refined_cost(grid, steps, pilot(grid, hc, late))
