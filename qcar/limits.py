@@ -416,7 +416,7 @@ def total(parts) -> tuple[float, float]:
 REPRODUCE_SECONDS = {
     "derivations": (30.0, 1.0), "verify": (45.0, 1.0),
     "fig2": (1.0, 4.0), "fig3": (13.0, 6.0), "fig3_hopf": (18.5, 4.0), "fig4": (0.5, 2.5), "fig5": (1.25, 6.0),
-    "fig6": (3.0, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
+    "fig6": (1.5, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
     "fig11": (1.25, 16.0), "fig12": (1.5, 16.0), "fig13": (3.0, 5.0), "fig14": (9.5, 4.0), "fig15": (4.0, 5.0),
     "fig16": (3.5, 5.0), "fig17": (5.0, 6.0), "fig18": (3.0, 5.0), "chaos": (30.0, 12.0), "compare": (1.25, 5.0),
     "orbits": (4.5, 2.0),
@@ -432,7 +432,9 @@ benchmarks/results/bench_cli.md), halved: with a warm derivation cache the quick
 2.4 minutes, where the idle machine took 83 s (bench_cli.md) and the loaded one 4-5 minutes.  The factors are
 the ratio of each artefact's work at ``--full`` to its quick work, read from its resolutions (a basin's 400²
 against 100² cells is 16, a chart's 401² against 161² points 6, a curve's points 4001 against 801 with twice the
-periods 5), not measured.  A figure or section not listed costs
+periods 5), not measured.  Fig. 6's 1.5 s is its own time in a fresh process on the shared machine (1.1 s
+under a load of 3, benchmarks/results/bench_costing.md; the halved table had 3 s).  A figure or section not
+listed costs
 ``REPRODUCE_UNKNOWN_SECONDS``."""
 
 REPRODUCE_WARM_SECONDS = {"derivations": 1.0, "verify": 1.5}
