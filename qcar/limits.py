@@ -190,7 +190,8 @@ KERNEL_CALL_SECONDS = 0.0001
 (the 64² default basin's 76 calls and 4 million steps in 0.012 s), 3.6-10 ms when the other users' jobs hold both
 cores (its threads wait for one).  A basin's integration ends a call at every forcing period to check which cells
 have settled, so on the busy machine the calls are most of a small basin's time (one took 0.16 s and 1.1 s within
-a minute).  Counted by a refined basin's estimate (``qcar.refine.refined_cost``) at the idle machine's cost."""
+a minute).  A refined basin's estimate (``qcar.refine.refined_cost``) prices its calls at what the calls of its
+sample of cells cost (the machine as it is), at least this."""
 
 BASIN_CELL_SECONDS = 5e-7
 """Cost of a basin's cell beyond its integration, s: its start, fate and escape time through the tiles, the

@@ -394,13 +394,22 @@ class Pilot:
     ``steps`` is the fraction of the trajectory-steps to the end its cells took (escaped and settled cells stop
     early); ``boundary`` the fraction of its cells on the sample's own boundary (both fates in a cell's
     4-neighbourhood), ``late`` the fraction that escaped late (:data:`LATE_PERIODS`); ``last`` the time its last
-    cell stopped (t_end if one ran to the end or settled)."""
+    cell stopped (t_end if one ran to the end or settled); ``call_seconds`` its wall time per integrator call
+    (:meth:`calls`), what one call costs on the machine as it is (its few cells' own work is a small part of it),
+    at least ``qcar.limits.KERNEL_CALL_SECONDS``."""
 
     side: int
     steps: float
     boundary: float
     late: float
     last: float
+    call_seconds: float = 0.0
+
+    @staticmethod
+    def calls(run_time: float, period: float) -> float:
+        """Parallel calls of the integrator for cells that run ``run_time``: its start, and one call a forcing
+        ``period`` (each settling check ends one), with the last."""
+        return 2.0 + run_time / period
 
     def doubt(self, n: int) -> float:
         """Cells in doubt of an n-per-side grid: a boundary's pixels grow as its side, late escapes as its area."""
@@ -414,14 +423,18 @@ def pilot(grid: CellGrid, step: float, late=None) -> Pilot:
     rows = np.unique(np.linspace(0, ny - 1, side).round().astype(int))
     cols = np.unique(np.linspace(0, nx - 1, side).round().astype(int))
     cells = (rows[:, None] * nx + cols[None, :]).ravel()
+    start = time.perf_counter()
     esc, tesc, work = grid.fates(cells, step)
+    seconds = time.perf_counter() - start
     h = dde.grid_step(grid.model.tau, step)[0]
     safe = ~esc.reshape(rows.size, cols.size)
     edge = uncertain_cells(safe, halo=0)
     late_cells = esc & (tesc > late) if late is not None else np.zeros_like(esc)
     last = grid.t_end if safe.any() else float(np.max(tesc))
+    calls = Pilot.calls(last, 2.0 * math.pi / grid.model.Omega)
     return Pilot(side=int(min(rows.size, cols.size)), steps=work / (cells.size * (grid.t_end / h + 1)),
-                 boundary=float(np.mean(edge)), late=float(np.mean(late_cells)), last=last)
+                 boundary=float(np.mean(edge)), late=float(np.mean(late_cells)), last=last,
+                 call_seconds=max(limits.KERNEL_CALL_SECONDS, seconds / calls))
 
 
 def refined_cost(grid: CellGrid, steps, sample: Pilot | None = None) -> tuple[float, float]:
@@ -433,8 +446,9 @@ def refined_cost(grid: CellGrid, steps, sample: Pilot | None = None) -> tuple[fl
     estimate of the run: every cell at the coarse step and the cells in doubt (``Pilot.doubt``: the sample's
     boundary scaled with the side, its late escapes with the area) at the first ``ESTIMATED_LEVELS`` levels, each
     for the sample's fraction of the steps, a cell's bookkeeping (``qcar.limits.BASIN_CELL_SECONDS``), and each
-    integrator call's overhead (``qcar.limits.KERNEL_CALL_SECONDS``: one call per forcing
-    period its cells run, the settling checks ending a call) for the coarse pass and each level.
+    integrator call (:meth:`Pilot.calls`, for the coarse pass and each level) at what a call of the sample cost:
+    on the shared machine a call waits for a core whenever another user's job holds one, 0.05 ms a call free and
+    3.6-10 ms busy, which only a run can tell (``qcar.limits.KERNEL_CALL_SECONDS``).
     """
     hc, levels = steps[0], steps[1:]
     tile_bytes = grid.cost(levels[-1])[0]
@@ -445,9 +459,10 @@ def refined_cost(grid: CellGrid, steps, sample: Pilot | None = None) -> tuple[fl
     doubt = sample.doubt(n) / grid.cells
     period = 2.0 * math.pi / grid.model.Omega
     descent = levels[:ESTIMATED_LEVELS]
-    calls = 2 + sample.last / period + (len(descent) * (2 + grid.t_end / period) if doubt > 0 else 0.0)
+    calls = Pilot.calls(sample.last, period) + (len(descent) * Pilot.calls(grid.t_end, period) if doubt > 0 else 0)
     minutes = (sample.steps * (grid.cost(hc)[1] + sum(grid.cost(h, share=doubt)[1] for h in descent))
-               + (calls * limits.KERNEL_CALL_SECONDS + grid.cells * limits.BASIN_CELL_SECONDS) / 60.0)
+               + (calls * max(sample.call_seconds, limits.KERNEL_CALL_SECONDS)
+                  + grid.cells * limits.BASIN_CELL_SECONDS) / 60.0)
     return nbytes, minutes
 
 
