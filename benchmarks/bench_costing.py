@@ -164,9 +164,11 @@ def render(data: dict) -> str:
              "the wall times are long and the ratios low.", "",
              "Each invocation runs in process, once untimed (caches, compiled kernels), then "
              f"{data.get('timed_runs', 1)} times: the row is the run of median wall time (all its wall times beside "
-             "it), and the 1-minute load average before it. The estimate is the largest one the command passed to `qcar.limits.check` before and while it "
-             "worked (what it compares with `--max-minutes`); ratio = estimate / measured wall time.", "",
-             "| command | invocation | estimate (s) | wall (s) | walls (s) | CPU (s) | ratio | load | estimated memory |",
+             "it), and the 1-minute load average before it. The estimate is the largest one the command passed to "
+             "`qcar.limits.check` before and while it worked (what it compares with `--max-minutes`); ratio = "
+             "estimate / measured wall time.", "",
+             "| command | invocation | estimate (s) | wall (s) | walls (s) | CPU (s) | ratio | load | "
+             "estimated memory |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         argv = " ".join(a for a in r["argv"])
@@ -189,7 +191,8 @@ NOTES = [
     "users' jobs held the cores (a load of 2 or more before the row) the wall times are longer and the ratios lower.",
     "A small refined basin's time is then mostly the integrator's parallel calls (one a forcing period), each "
     "waiting for a core: 3.6-10 ms a call against 0.05 ms on the free machine (the default 128² basin took 0.03 s "
-    "free and 0.16-1.4 s busy within a few minutes). Its estimate counts the free machine's calls.",
+    "free and 0.16-1.4 s busy within a few minutes). Its estimate prices them at what the calls of its sample of "
+    "cells cost.",
     "`reproduce` is costed from a table of per-artefact times measured on the shared machine "
     "(`qcar.limits.REPRODUCE_SECONDS`), its `--full` factors read from the resolutions, not measured; its rows run "
     "in a fresh interpreter each time (the drift check read from the derivation cache on disk).",

@@ -289,7 +289,7 @@ def hopf_points(model: Model, b1_range=(-3.0, 2.0), b2_range=(-3.0, 2.0), ds=Non
         every = np.concatenate(inside_pts)
         samples = count_samples(model, np.max(np.abs(every[:, 0])) + side, np.max(np.abs(every[:, 1])) + side)
         limits.check(f"labelling {n:,} points of the Hopf curves at tau = {model.tau:g} ({samples:,} frequency "
-                     "samples per count)", minutes=limits.root_count_minutes(2 * n, samples))
+                     "samples per count)", minutes=limits.root_count_minutes(2 * n, samples, limits.HOPF_COUNT_NS))
     for pts in inside_pts:
         c = normal_form_coefficient(model, pts[:, 2], pts[:, 0], pts[:, 1])[0]
         rows, located = [], []

@@ -297,14 +297,22 @@ def spectral_roots_seconds(tau: float) -> float:
     384 from τ ≈ 200 on) and each doubling costs about 4 times the last; measured on the idle 2-core machine (``qcar
     stability margin``'s gains 0.3, 0.8, ``rightmost_roots(count=2)``, one BLAS thread) 3.7 ms up to τ = 25, 14-15 ms
     at 50-75, 56 ms at 100-150 and 0.24-0.29 s from 175 on: 4 × 4^k ms with k = ⌈log2(τ/40)⌉ doublings, at most
-    3 (1.0-1.2 × those times; the former 0.008 + 1e-6 τ^2.5 s, fitted on a busy day, was 2-5 × them at τ = 100-150)."""
+    3 (1.0-1.2 × those times; the former 0.008 + 1e-6 τ^2.5 s, fitted on a busy day, was 2-5 × them at
+    τ = 100-150)."""
     doublings = 0 if tau <= 40.0 else min(3, math.ceil(math.log2(tau / 40.0)))
     return 0.004 * 4.0**doublings
 
 
-def root_count_minutes(pairs: float, samples: float) -> float:
-    """Minutes of argument-principle counts at ``pairs`` gain pairs of ``samples`` frequency samples each."""
-    return pairs * samples * ROOT_COUNT_NS * 1e-9 / 60.0
+HOPF_COUNT_NS = 15.0
+"""Cost of one sample of the argument principle beside the Hopf curves (``qcar.hopf.hopf_points``' labels: two
+counts at each point of the curves), ns: the Hopf labels at τ = 0.4, 5 and 20 took 0.02, 0.01 and 0.16 s under a
+load of 2.3, 2.5-3.2 × their estimate at ``ROOT_COUNT_NS``: 11 ns a sample (the old 23 ns, on a busy day)."""
+
+
+def root_count_minutes(pairs: float, samples: float, ns: float = ROOT_COUNT_NS) -> float:
+    """Minutes of argument-principle counts at ``pairs`` gain pairs of ``samples`` frequency samples each, ``ns``
+    each sample (a chart's grid ``ROOT_COUNT_NS``, the Hopf labels ``HOPF_COUNT_NS``)."""
+    return pairs * samples * ns * 1e-9 / 60.0
 
 
 FLOPS_PER_SECOND = 1e10

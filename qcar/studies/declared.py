@@ -226,7 +226,7 @@ def costs(model, *, escape=None, grid=32, periods=10.0) -> dict:
     parts["stability chart"] = chart_estimate(model, box, box, CHART_GRID, 9)
     samples, curve_points = chart_sizes(model, box, box)
     parts["Hopf criticality"] = (f"the Hopf criticality along {curve_points:,.0f} samples of the Hopf curves", 0.0,
-                                 limits.root_count_minutes(2 * curve_points, samples))
+                                 limits.root_count_minutes(2 * curve_points, samples, limits.HOPF_COUNT_NS))
     parts["Melnikov threshold"] = ("the Melnikov threshold", 0.0, ANALYTIC_SECONDS / 60.0)
     parts["Lyapunov exponent"] = (f"the Lyapunov exponent to t = {LYAPUNOV_T_END:g}",
                                   *lyapunov.cost(1, LYAPUNOV_T_END, model.tau))
