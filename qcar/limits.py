@@ -219,18 +219,19 @@ against the responses measured on the 2-core machine (benchmarks/results/bench_c
 of its notes): 1.6, 2.2, 3.6, 4.6, 4.4 and 5.9 points per unit of density, so the estimate is within a factor of 2
 of the count (over on a narrow range off resonance, under where seeds or a pitchfork add branches)."""
 
-CONTINUATION_SECONDS_PER_POINT = 0.0015
+CONTINUATION_SECONDS_PER_POINT = 0.0013
 """Cost of one continuation point without its Floquet multipliers (predictor, Newton corrector, node refinement), s:
 measured 1.2-1.5 ms a point on the idle 2-core machine across the delays 0.4-20 (bench_costing.md's responses); the
-multipliers are costed on top (:func:`floquet_cost`)."""
+multipliers are costed on top (:func:`floquet_cost`).  At 1.5 ms, with the 5 ms of ``SIMULATED_SEED_SECONDS``, the
+narrow range at τ = 0.4 (1.6 points per unit of density where 3 are counted) was estimated at 3.02 × its time."""
 
 CONTINUATION_SECONDS_PER_SEED = 0.0005
 """Cost of trying one multiple-scales seed value, s: measured 0.3 ms a value where it finds no new branch (75 values
 added 0.02 s on the idle machine; a branch it finds is in the points of ``CONTINUATION_POINTS_PER_DENSITY``)."""
 
-SIMULATED_SEED_SECONDS = 0.005
+SIMULATED_SEED_SECONDS = 0.002
 """Cost of the Newton solves from one simulated seed value's three end states, s, on top of its three DDE runs
-(:func:`dde_cost`, 8 ms at Ω = 0.8): one simulated value measured 5.5 ms in all at τ = 0.4 and 30 ms at τ = 20 on the
+(:func:`dde_cost`, 6 ms at Ω = 0.8): one simulated value measured 5.5 ms in all at τ = 0.4 and 30 ms at τ = 20 on the
 idle machine."""
 
 RESPONSE_SECONDS = 0.01
@@ -326,7 +327,7 @@ EIGENVALUE_FLOPS = 1.5
 """Operations of the monodromy matrix's eigenvalues per n³ (n its side): fitted 1.3 (``FLOPS_PER_SECOND``), far below
 a general dense matrix's 10 n³, because most of its rows only shift the history (LAPACK deflates them early)."""
 
-FLOQUET_SECONDS = 0.0005
+FLOQUET_SECONDS = 0.00045
 """Fixed cost of one orbit's Floquet multipliers (building the collocation matrix), s: fitted 0.44 ms."""
 
 FLOQUET_HARMONIC = 5
