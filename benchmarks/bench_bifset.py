@@ -57,7 +57,7 @@ def main(argv=None) -> int:
                      "special": [(pt.label, pt.p1, pt.p2) for _, pt in bs.special_points()],
                      "load_before": load0, "load_after": os.getloadavg()[0]})
     _, est = limits.bifurcation_set_cost(len(args.levels), args.points, study.QUICK["density"], study.QUICK["seeds"],
-                                         0, study.BOX[0][0], model.tau)
+                                         0, study.BOX[0][0], model.tau, Omega_hi=study.BOX[0][1])
     best = min(r["wall_s"] for r in runs)
     out = {"machine": f"{platform.platform()}, {os.cpu_count()} CPUs, Python {platform.python_version()}",
            "levels": args.levels, "points": args.points, "box": study.BOX, "runs": runs, "best_s": best,

@@ -13,24 +13,29 @@ The threads a solver may use live here too: :func:`one_blas_thread` runs a block
 (the dense eigen- and linear solves of qcar are small, and a threaded LAPACK on a shared 2-core machine
 is several times slower than one thread).
 
-The cost models are deliberately simple upper estimates (the integrator's
-measured ≈ 2.3 ns per trajectory-step on 2 threads, see benchmarks/results/
-bench_kernel.md, is taken as ``NS_PER_STEP`` = 5 to stay on the safe side).
+Each cost model counts the work from the inputs (trajectory-steps, continuation points, argument-principle
+samples, the sides of dense matrices) and prices it at a per-unit cost measured on the 2-core machine with
+its cores free, taken 1-2 times (the integrator's measured ≈ 2.3 ns per trajectory-step on 2 threads, see
+benchmarks/results/bench_kernel.md, is ``NS_PER_STEP`` = 3.5); each constant says where it was measured.
+The one count that only a run can tell, how many steps a basin's cells take before they escape or settle,
+is read from a sample of its cells (``qcar.refine.pilot``).  benchmarks/bench_costing.py holds every estimate
+to a factor of 3 of its measured run.
 
 Every command's estimate is made of the rules here (docs/guide.md, "Costing", is the user's table of them;
 benchmarks/bench_costing.py compares them with measured runs):
 
 * the DDE integrator (simulate, basin, sweep basin, the report's basin and ride): :func:`dde_cost`, a refined
-  basin's levels summed by ``qcar.refine.refined_cost``;
+  basin's coarse pass and levels, from a sample of its cells, by ``qcar.refine.refined_cost``;
 * the Lyapunov exponent (lyapunov, lyapunov-map, sweep lyapunov): :func:`lyapunov_cost`;
 * stability chart: :func:`chart_cost` (``qcar.stability.charts.chart_estimate`` counts its samples), from
-  :func:`root_count_minutes` and :func:`spectral_roots_seconds`; Hopf labels: :func:`root_count_minutes`;
+  :func:`root_count_minutes` and :func:`spectral_check_seconds`; Hopf labels: :func:`root_count_minutes`;
   the delay margin's figure: :func:`margin_figure_minutes`;
 * continuation responses: :func:`response_cost` (:func:`continuation_cost`, :func:`floquet_cost`); the exact
   critical force: :func:`critical_force_cost`; a single orbit's Floquet multipliers: :func:`floquet_cost`;
 * grids of points (sweeps, charts, curves, basins): :func:`grid_points`; a local sweep's workers:
   ``WORKER_PROCESS_BYTES``;
-* the vehicle report: its parts by the rules above, summed by :func:`total` (``qcar.studies.vehicle.costs``);
+* the vehicle report and a declared model's: their parts by the rules above, summed by :func:`total`
+  (``qcar.studies.vehicle.costs``, ``qcar.studies.declared.costs``);
 * the reproduction: :func:`reproduce_cost`, a table of its artefacts.
 """
 
@@ -55,8 +60,10 @@ MAX_MINUTES = 120.0
 WARN_MINUTES = 2.0
 """Above this estimate a note on stderr says how long the request will take."""
 
-NS_PER_STEP = 5.0
-"""Conservative cost of one RK4 trajectory-step of the DDE integrator, ns (all threads together)."""
+NS_PER_STEP = 3.5
+"""Cost of one RK4 trajectory-step of the DDE integrator, ns (all threads together): measured 2.3 ns on the idle
+2-core machine (benchmarks/results/bench_kernel.md; the 128² default basin's 14 million steps took 0.035 s in all),
+taken 1.5 times."""
 
 MAX_GRID_POINTS = 10_000_000
 """Most points of a two-parameter sweep or a stability chart grid."""
@@ -173,10 +180,23 @@ def dde_cost(n: int, t_end: float, h: float, m: int, samples: int = 0, history_g
     return nbytes, minutes
 
 
-GROUP_STEP_NS = 150.0
+GROUP_STEP_NS = 120.0
 """Cost of one RK4 step of a group of trajectories beyond its trajectories' own (``NS_PER_STEP`` each), ns: what
-one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory, where 256
-trajectories cost 12 ns each; benchmarks/results/bench_costing.md)."""
+one trajectory alone costs (measured 128 ns of CPU a step for ``qcar simulate``'s one trajectory under load, where
+256 trajectories cost 12 ns each; 70 ns on the idle machine, benchmarks/results/bench_costing.md)."""
+
+KERNEL_CALL_SECONDS = 0.0001
+"""Overhead of one parallel call of the compiled integrator, s: about 0.05 ms a call on the idle 2-core machine
+(the 64² default basin's 76 calls and 4 million steps in 0.012 s), 3.6-10 ms when the other users' jobs hold both
+cores (its threads wait for one).  A basin's integration ends a call at every forcing period to check which cells
+have settled, so on the busy machine the calls are most of a small basin's time (one took 0.16 s and 1.1 s within
+a minute).  A refined basin's estimate (``qcar.refine.refined_cost``) prices its calls at what the calls of its
+sample of cells cost (the machine as it is), at least this."""
+
+BASIN_CELL_SECONDS = 5e-7
+"""Cost of a basin's cell beyond its integration, s: its start, fate and escape time through the tiles, the
+refinement's masks and the basin's measures (measured 0.5-0.8 µs a cell on the idle machine where every cell escapes
+in the first period: 2 ms at 64², 10 ms at 128²).  Counted by a refined basin's estimate."""
 
 LYAPUNOV_NS_PER_STEP = 100.0
 """Conservative cost of one trajectory-and-tangent RK4 step of the Lyapunov integrator, ns (measured 42 with shared
@@ -191,27 +211,45 @@ def lyapunov_cost(n: int, t_end: float, h: float, m: int, blocks: int):
     return nbytes, n * (t_end / h + 1) * LYAPUNOV_NS_PER_STEP * 1e-9 / 60.0
 
 
-CONTINUATION_SECONDS_PER_POINT = 0.012
-"""Conservative cost of one continuation point with its Floquet multipliers at a short delay, s (measured ≈ 6 ms:
-203 points in 1.2 s, benchmarks/results/bench_continuation.md; a long delay's multipliers are costed on top,
-:func:`response_cost`)."""
+CONTINUATION_POINTS_PER_DENSITY = 3.0
+"""Points of a response per unit of ``--density``, all its branches together: a branch that crosses the range
+once takes about ``density`` points per unit of its weighted arclength (the range, and the amplitude met in units of
+the largest), so one across the range up to a resonance peak and down again takes up to 3 × density.  Calibrated
+against the responses measured on the 2-core machine (benchmarks/results/bench_costing.md and the two wider ranges
+of its notes): 1.6, 2.2, 3.6, 4.6, 4.4 and 5.9 points per unit of density, so the estimate is within a factor of 2
+of the count (over on a narrow range off resonance, under where seeds or a pitchfork add branches)."""
 
-CONTINUATION_SECONDS_PER_SEED = 0.1
-"""Conservative cost of trying one multiple-scales seed value (up to three amplitudes at eight phases), s (measured
-at most 0.03 s: the command's 25 seeds and 3 simulations added 0.4-0.75 s, bench_continuation.md)."""
+CONTINUATION_SECONDS_PER_POINT = 0.0013
+"""Cost of one continuation point without its Floquet multipliers (predictor, Newton corrector, node refinement), s:
+measured 1.2-1.5 ms a point on the idle 2-core machine across the delays 0.4-20 (bench_costing.md's responses); the
+multipliers are costed on top (:func:`floquet_cost`).  At 1.5 ms, with the 5 ms of ``SIMULATED_SEED_SECONDS``, the
+narrow range at τ = 0.4 (1.6 points per unit of density where 3 are counted) was estimated at 3.02 × its time."""
+
+CONTINUATION_SECONDS_PER_SEED = 0.0005
+"""Cost of trying one multiple-scales seed value, s: measured 0.3 ms a value where it finds no new branch (75 values
+added 0.02 s on the idle machine; a branch it finds is in the points of ``CONTINUATION_POINTS_PER_DENSITY``)."""
+
+SIMULATED_SEED_SECONDS = 0.002
+"""Cost of the Newton solves from one simulated seed value's three end states, s, on top of its three DDE runs
+(:func:`dde_cost`, 6 ms at Ω = 0.8): one simulated value measured 5.5 ms in all at τ = 0.4 and 30 ms at τ = 20 on the
+idle machine."""
+
+RESPONSE_SECONDS = 0.01
+"""Fixed cost of a response: the orbit from rest at one end and its start-up, s (measured about 10 ms)."""
 
 
 def continuation_cost(density: int, seeds: int, simulate: int, Omega_lo: float, multiple: int = 1) -> float:
-    """Estimated minutes of a frequency or force response (``qcar.orbits.responses``), an upper estimate.
+    """Estimated minutes of a frequency or force response (``qcar.orbits.responses``) without its Floquet multipliers.
 
-    A branch that crosses the range once has about 2-5 × ``density`` points; up to four branches are
-    counted.  Each simulated seed is three DDE runs of 300 forcing periods at step 0.05 at the lowest Ω.
+    ``CONTINUATION_POINTS_PER_DENSITY`` × ``density`` points at ``CONTINUATION_SECONDS_PER_POINT`` each, the seed
+    values, and each simulated value's three DDE runs of 300 forcing periods at step 0.05 at the lowest Ω
+    (``qcar.orbits.responses._simulated_seeds``) with their Newton solves.
     """
-    points = 20.0 * density
+    points = CONTINUATION_POINTS_PER_DENSITY * density
     t_end = 300.0 * 2.0 * math.pi / Omega_lo * multiple
     _, sim_minutes = dde_cost(3, t_end, 0.05, 1)
-    return (points * CONTINUATION_SECONDS_PER_POINT + seeds * CONTINUATION_SECONDS_PER_SEED) / 60.0 \
-        + simulate * (sim_minutes + 0.2 / 60.0)
+    return (RESPONSE_SECONDS + points * CONTINUATION_SECONDS_PER_POINT + seeds * CONTINUATION_SECONDS_PER_SEED) / 60.0 \
+        + simulate * (sim_minutes + SIMULATED_SEED_SECONDS / 60.0)
 
 
 MAX_DOUBLINGS = 5
@@ -228,10 +266,12 @@ def doubling_factor(levels: int) -> float:
 
 CRITICAL_FORCE_POINTS = 250
 """Continuation points of a typical exact critical force at --density 30: a fold search across its Ω window and a
-fold curve to the cusp (measured: the paper's primary and superharmonic resonances take 2.4-2.7 s of CPU)."""
+fold curve to the cusp (``CONTINUATION_SECONDS_PER_POINT_BARE`` each)."""
 
-CONTINUATION_SECONDS_PER_POINT_BARE = 0.01
-"""Conservative cost of one continuation point without Floquet multipliers (the critical force's searches), s."""
+CONTINUATION_SECONDS_PER_POINT_BARE = 0.004
+"""Cost of one continuation point without Floquet multipliers (the critical force's searches), s: the paper's
+primary and superharmonic critical forces took 0.56-0.57 s on the idle machine (2.3 ms a point of
+``CRITICAL_FORCE_POINTS``) and 2.4-2.5 s under a load of 3."""
 
 
 def critical_force_cost(density: int) -> float:
@@ -247,54 +287,92 @@ compiled integrator (measured 163 MB of resident memory)."""
 MAX_CURVE_POINTS = 1_000_000
 """Most samples of the D-subdivision curves of one chart (a fine frequency step over a long delay)."""
 
-ROOT_COUNT_NS = 50.0
+ROOT_COUNT_NS = 35.0
 """Cost of one sample of the argument principle (one gain pair at one frequency: p(is) and its angle), ns
-(measured on the 2-core machine: 46-117 ns in a chart's grid over τ = 0.4-100, 23 ns beside the Hopf curves)."""
+(measured on the 2-core machine: 46-117 ns in a chart's grid over τ = 0.4-100 on a busy day, 23 ns beside the Hopf
+curves; at 50 ns the idle machine's Hopf labels at τ = 20 were estimated at 3.2 × their time)."""
 
 
 def spectral_roots_seconds(tau: float) -> float:
     """Cost of one spectral rightmost-roots computation, s: its Chebyshev nodes double with the delay (48 at τ = 10,
-    384 from τ ≈ 200 on) and its eigenvalues cost a power of them; measured on the 2-core machine (``qcar stability
-    margin``'s gains 0.3, 0.8) 0.006 s at τ = 10, 0.018 s at 50, 0.075 s at 100 and 0.49 s at 200-350, and 0.01 s
-    at τ = 0.4-10, 0.14 s at 100 in a chart's checks: 0.008 + 1e-6 τ^2.5 s, at most 0.5 s (the largest generator,
-    384 nodes)."""
-    return min(0.5, 0.008 + 1e-6 * tau**2.5)
+    384 from τ ≈ 200 on) and each doubling costs about 4 times the last; measured on the idle 2-core machine (``qcar
+    stability margin``'s gains 0.3, 0.8, ``rightmost_roots(count=2)``, one BLAS thread) 3.7 ms up to τ = 25, 14-15 ms
+    at 50-75, 56 ms at 100-150 and 0.24-0.29 s from 175 on: 4 × 4^k ms with k = ⌈log2(τ/40)⌉ doublings, at most
+    3 (1.0-1.2 × those times; the former 0.008 + 1e-6 τ^2.5 s, fitted on a busy day, was 2-5 × them at
+    τ = 100-150)."""
+    doublings = 0 if tau <= 40.0 else min(3, math.ceil(math.log2(tau / 40.0)))
+    return 0.004 * 4.0**doublings
 
 
-def root_count_minutes(pairs: float, samples: float) -> float:
-    """Minutes of argument-principle counts at ``pairs`` gain pairs of ``samples`` frequency samples each."""
-    return pairs * samples * ROOT_COUNT_NS * 1e-9 / 60.0
+HOPF_COUNT_NS = 15.0
+"""Cost of one sample of the argument principle beside the Hopf curves (``qcar.hopf.hopf_points``' labels: two
+counts at each point of the curves), ns: the Hopf labels at τ = 0.4, 5 and 20 took 0.02, 0.01 and 0.16 s under a
+load of 2.3, 2.5-3.2 × their estimate at ``ROOT_COUNT_NS``: 11 ns a sample (the old 23 ns, on a busy day)."""
 
 
-FLOPS_PER_SECOND = 6e9
-"""Rate of one BLAS thread on qcar's dense solves (LU and eigenvalues), floating-point operations/s: with it
-:func:`floquet_cost`'s time was within a factor of 3 of the measured Floquet multipliers of orbits of 21-126
-pieces on the 2-core machine (its memory is tested: tests/qcar/commands/test_costing.py)."""
+def root_count_minutes(pairs: float, samples: float, ns: float = ROOT_COUNT_NS) -> float:
+    """Minutes of argument-principle counts at ``pairs`` gain pairs of ``samples`` frequency samples each, ``ns``
+    each sample (a chart's grid ``ROOT_COUNT_NS``, the Hopf labels ``HOPF_COUNT_NS``)."""
+    return pairs * samples * ns * 1e-9 / 60.0
+
+
+FLOPS_PER_SECOND = 1e10
+"""Rate of one BLAS thread on qcar's dense solves (LU and eigenvalues), floating-point operations/s, with
+``EIGENVALUE_FLOPS`` the eigenvalues' count: fitted to the measured Floquet multipliers of 20 orbits of the paper's
+model (τ = 0.4-80, Ω = 0.3-1.5, 6-21 pieces over the period and 1-115 over the delay) on the idle 2-core machine,
+the fit is 2e10 and 1.3 (every orbit within 0.55-1.3 of it); half the fitted rate keeps the estimate an upper one
+(1.1-2.6 × the measured time).  Its memory is tested: tests/qcar/commands/test_costing.py."""
+
+EIGENVALUE_FLOPS = 1.5
+"""Operations of the monodromy matrix's eigenvalues per n³ (n its side): fitted 1.3 (``FLOPS_PER_SECOND``), far below
+a general dense matrix's 10 n³, because most of its rows only shift the history (LAPACK deflates them early)."""
+
+FLOQUET_SECONDS = 0.00045
+"""Fixed cost of one orbit's Floquet multipliers (building the collocation matrix), s: fitted 0.44 ms."""
+
+FLOQUET_HARMONIC = 5
+"""The harmonic whose half period bounds a piece of the Floquet mesh when the orbit is not yet known: the highest
+above 1e-3 of the largest (``qcar.orbits.floquet._default_length``) was the 4th-6th along the benchmark's responses
+(pieces of 0.5-1.0 at Ω = 0.8-1.2)."""
 
 
 def floquet_cost(period: float, tau: float, omega: float, degree: int = 10, piece: float | None = None):
     """(bytes, minutes) of the Floquet multipliers of one orbit (``qcar.orbits.floquet.monodromy_matrix``).
 
-    [0, T] and [−τ, 0] are cut into pieces of length h (at most 1, at most half a period π/ω of the
-    orbit's frequency ω: ``piece`` if known), each with ``degree`` collocation points, and the dense
-    collocation matrix (2Ld × 2(L + L_h)d), its LU and the eigenvalues of the 2L_h d square monodromy matrix
-    are the cost: a lower estimate, since h can only be shorter (higher harmonics).
+    [0, T] and [−τ, 0] are cut into pieces of length h (at most 1, at most half a period of the
+    ``FLOQUET_HARMONIC``-th harmonic of the orbit's frequency ω: ``piece`` if known), each with ``degree``
+    collocation points, and the dense collocation matrix (2Ld × 2(L + L_h)d), its LU and the eigenvalues of the
+    2L_h d square monodromy matrix are the cost (``FLOPS_PER_SECOND``, ``EIGENVALUE_FLOPS``, ``FLOQUET_SECONDS``).
     """
-    h = min(1.0, math.pi / omega) if piece is None else piece
+    h = min(1.0, math.pi / (FLOQUET_HARMONIC * omega)) if piece is None else piece
     L = max(1.0, math.ceil(period / h))
     Lh = math.ceil(tau / h - 1e-12) if tau > 0 else 0
     rows, cols, nh = 2.0 * L * degree, 2.0 * ((L + Lh) * degree + 1), 2.0 * max(Lh * degree, 1)
     nbytes = 8.0 * (rows * cols + 3 * nh * nh + rows * nh)
-    flops = (2.0 / 3.0) * rows**3 + 2.0 * rows**2 * nh + 10.0 * nh**3
-    return nbytes, flops / FLOPS_PER_SECOND / 60.0
+    flops = (2.0 / 3.0) * rows**3 + 2.0 * rows**2 * nh + EIGENVALUE_FLOPS * nh**3
+    return nbytes, (FLOQUET_SECONDS + flops / FLOPS_PER_SECOND) / 60.0
 
 
-def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau: float, multiple: int = 1):
+RESPONSE_FREQUENCIES = 9
+"""Frequencies at which a frequency response's Floquet cost is sampled (evenly spaced across its range)."""
+
+
+def response_cost(density: int, seeds: int, simulate: int, Omega_lo: float, tau: float, multiple: int = 1,
+                  Omega_hi: float | None = None):
     """(bytes, minutes) of a frequency or force response with every orbit's Floquet multipliers: the continuation
-    (:func:`continuation_cost`) and ``20 × density`` monodromy matrices of the longest period (the lowest Ω) at the
-    delay τ (:func:`floquet_cost`), whose memory is the response's."""
+    (:func:`continuation_cost`) and, at each of its points, the multipliers of an orbit at the delay τ
+    (:func:`floquet_cost`).  A force response's points share one Ω; a frequency response's (``Omega_hi`` given)
+    are spread across [Ω_lo, Ω_hi], so a point costs the mean of ``RESPONSE_FREQUENCIES`` frequencies evenly spaced
+    across it (a range from 0.2 to 4 would cost 3 × its measured time at the lowest Ω's period alone).  Its memory
+    is the longest period's (the lowest Ω)."""
     fl_bytes, fl_minutes = floquet_cost(multiple * 2.0 * math.pi / Omega_lo, tau, Omega_lo / multiple)
-    return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) + 20.0 * density * fl_minutes
+    if Omega_hi is not None and Omega_hi > Omega_lo:
+        span = Omega_hi - Omega_lo
+        omegas = [Omega_lo + span * k / (RESPONSE_FREQUENCIES - 1) for k in range(RESPONSE_FREQUENCIES)]
+        fl_minutes = sum(floquet_cost(multiple * 2.0 * math.pi / om, tau, om / multiple)[1]
+                         for om in omegas) / RESPONSE_FREQUENCIES
+    return fl_bytes, continuation_cost(density, seeds, simulate, Omega_lo, multiple) \
+        + CONTINUATION_POINTS_PER_DENSITY * density * fl_minutes
 
 
 BIFSET_CURVES_PER_LEVEL = 3
@@ -307,10 +385,11 @@ and their factorisations."""
 
 
 def bifurcation_set_cost(levels: int, points: int, density: int, seeds: int, simulate: int, Omega_lo: float,
-                         tau: float, multiple: int = 1):
-    """(bytes, minutes) of a bifurcation set: ``levels`` starting responses (:func:`response_cost`), then about
-    ``BIFSET_CURVES_PER_LEVEL`` curves per response, each of some 3 x ``points`` points (both ways across the box)."""
-    rb, rm = response_cost(density, seeds, simulate, Omega_lo, tau, multiple)
+                         tau: float, multiple: int = 1, Omega_hi: float | None = None):
+    """(bytes, minutes) of a bifurcation set: ``levels`` starting responses (:func:`response_cost` over
+    [Omega_lo, Omega_hi]), then about ``BIFSET_CURVES_PER_LEVEL`` curves per response, each of some 3 x ``points``
+    points (both ways across the box)."""
+    rb, rm = response_cost(density, seeds, simulate, Omega_lo, tau, multiple, Omega_hi)
     curve_minutes = levels * BIFSET_CURVES_PER_LEVEL * 3.0 * points * BIFSET_SECONDS_PER_POINT / 60.0
     return max(rb, BIFSET_BYTES), levels * rm + curve_minutes
 
@@ -318,8 +397,11 @@ def bifurcation_set_cost(levels: int, points: int, density: int, seeds: int, sim
 def spectral_check_seconds(tau: float) -> float:
     """Cost of one spectral check of a chart's label (``qcar.stability.roots.unstable_roots_spectral``: rightmost
     roots asked for more until one is stable), s: measured over the default box's checks, 0.010 s at τ = 0.4,
-    0.017 s at 5, 0.052 s at 20 and 0.21 s at 50; 0.01 (1 + τ/8)^1.6 s."""
-    return 0.01 * (1.0 + tau / 8.0) ** 1.6
+    0.017 s at 5, 0.052 s at 20 and 0.21 s at 50 on one day, and over 25 gain pairs of the box (one BLAS thread,
+    load 3) a median of 0.003 s at τ = 0.4 and 5 and 0.028 s at 20 on another; 0.005 (1 + τ/8)^1.6 s, between
+    them (0.0054, 0.011 and 0.037 s): at 0.01 s the chart of grid 121 at τ = 0.4, mostly its 91 checks, was
+    estimated at 3-3.7 × its CPU time."""
+    return 0.005 * (1.0 + tau / 8.0) ** 1.6
 
 
 def chart_checks(spectral_grid: int, tau: float) -> float:
@@ -363,7 +445,7 @@ def total(parts) -> tuple[float, float]:
 REPRODUCE_SECONDS = {
     "derivations": (30.0, 1.0), "verify": (45.0, 1.0),
     "fig2": (1.0, 4.0), "fig3": (13.0, 6.0), "fig3_hopf": (18.5, 4.0), "fig4": (0.5, 2.5), "fig5": (1.25, 6.0),
-    "fig6": (3.0, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
+    "fig6": (1.5, 4.0), "fig7": (1.25, 16.0), "fig8": (1.25, 16.0), "fig9": (1.25, 16.0), "fig10": (1.25, 16.0),
     "fig11": (1.25, 16.0), "fig12": (1.5, 16.0), "fig13": (3.0, 5.0), "fig14": (9.5, 4.0), "fig15": (4.0, 5.0),
     "fig16": (7.0, 5.0), "fig17": (18.0, 6.0), "fig18": (7.0, 5.0), "chaos": (30.0, 12.0), "compare": (1.25, 5.0),
     "orbits": (4.5, 2.0),
@@ -380,7 +462,9 @@ benchmarks/results/bench_cli.md), halved: with a warm derivation cache the quick
 2.4 minutes, where the idle machine took 83 s (bench_cli.md) and the loaded one 4-5 minutes.  The factors are
 the ratio of each artefact's work at ``--full`` to its quick work, read from its resolutions (a basin's 400²
 against 100² cells is 16, a chart's 401² against 161² points 6, a curve's points 4001 against 801 with twice the
-periods 5), not measured.  A figure or section not listed costs
+periods 5), not measured.  Fig. 6's 1.5 s is its own time in a fresh process on the shared machine (1.1 s
+under a load of 3, benchmarks/results/bench_costing.md; the halved table had 3 s).  A figure or section not
+listed costs
 ``REPRODUCE_UNKNOWN_SECONDS``."""
 
 REPRODUCE_WARM_SECONDS = {"derivations": 1.0, "verify": 1.5}

@@ -247,8 +247,9 @@ def run_bifurcation_set(args):
     for nm, (lo, hi) in ((n1, box1), (n2, box2)):
         model.replace(**{nm: lo}), model.replace(**{nm: hi})      # both ends are coefficients the model can have
     count = len(levels) if not isinstance(levels, int) else levels
-    om_lo = box1[0] if n1 == "Omega" else (box2[0] if n2 == "Omega" else model.Omega)
-    nbytes, minutes = limits.bifurcation_set_cost(count, points, density, seeds, simulate, om_lo, model.tau)
+    om_lo, om_hi = box1 if n1 == "Omega" else (box2 if n2 == "Omega" else (model.Omega, None))
+    nbytes, minutes = limits.bifurcation_set_cost(count, points, density, seeds, simulate, om_lo, model.tau,
+                                                  Omega_hi=om_hi)
     limits.check(f"a bifurcation set from {count} responses with {points} points per unit on each curve",
                  nbytes=nbytes, minutes=minutes)
     note(f"{args.resonance} bifurcation set in ({n1}, {n2}) over [{box1[0]:g}, {box1[1]:g}] x "
@@ -371,7 +372,8 @@ def run_response(args):
     multiple = PERIOD_MULTIPLE[args.resonance]
     # the Floquet multipliers of every point: the longest period (the lowest Ω) with the model's delay
     fl_bytes, fl_minutes = limits.floquet_cost(multiple * 2 * math.pi / om_lo, model.tau, om_lo / multiple)
-    nbytes, minutes = limits.response_cost(density, seeds, simulate, om_lo, model.tau, multiple)
+    nbytes, minutes = limits.response_cost(density, seeds, simulate, om_lo, model.tau, multiple,
+                                           Omega_hi=hi if key == "omega" else None)
     limits.check(f"a response at --density {density} --seeds {seeds} --simulate {simulate}"
                  + (f" (its orbits' Floquet multipliers at Omega = {om_lo:g}, tau = {model.tau:g})"
                     if fl_bytes > 1e9 or fl_minutes > 1 else ""),
