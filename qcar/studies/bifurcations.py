@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from qcar.conventions import theory_omega
+from qcar.conventions import PRINTED_FEEDBACK_SIGN, theory_omega
 from qcar.errors import InputError
 from qcar.model import Model
 
@@ -38,7 +38,8 @@ in b1 the paper's car's cycles are continued from their Hopf point."""
 TAU = 0.4
 """The delay of the set (Figs. 10-11's and the primary resonance's figures' largest)."""
 
-CYCLES_EXAMPLE = {"lam": 1.0, "alpha": 0.1, "beta": 0.02, "tau": 1.0, "feedback_sign": 1, "b1": 0.0, "b2": -0.485}
+CYCLES_EXAMPLE = {"lam": 1.0, "alpha": 0.1, "beta": 0.02, "tau": 1.0, "feedback_sign": PRINTED_FEEDBACK_SIGN,
+                  "b1": 0.0, "b2": -0.485}
 CYCLES_RANGE = (-0.5, 0.2)
 """The hardening example whose subcritical cycles turn at a fold of cycles (docs/stability.md), and the b1 range
 its cycles are continued over."""
@@ -200,7 +201,7 @@ def cycles_study(full: bool = False) -> CyclesStudy:
     from qcar import hopf
     from qcar.studies import car
 
-    paper = Model(**car(), tau=PAPER_CYCLES["tau"], feedback_sign=1, F0=0.0)
+    paper = Model(**car(), tau=PAPER_CYCLES["tau"], feedback_sign=PRINTED_FEEDBACK_SIGN, F0=0.0)
     ends = []
     at, w = hopf.hopf_gains(paper, PAPER_CYCLES["omega"]), PAPER_CYCLES["omega"]
     if hopf.cubic_coefficient(at, w)[0] > 0:
