@@ -47,12 +47,14 @@ root of the t-interval of the mean square.
 
 Linear theory
 -------------
-For a small road the car is linear: y = H x0-forcing with H(iΩ) = 1/p(iΩ), p the characteristic quasi-polynomial
-of Eq. (9) (``qcar.stability.characteristic``; delay exact), Ω = 2πf/ω.  With the forcing's spectrum Ω⁴ G_x0(f):
+For a small road the car is linear: y = H F with H(iΩ) = 1/p(iΩ), p the characteristic quasi-polynomial of
+Eq. (9) (``qcar.stability.characteristic``; delay exact), Ω = 2πf/ω, and F = k(Ω) x0 the forcing of a road of
+amplitude x0, k its gain from Eq. (4)'s generated forcing map (:func:`forcing_gain`; Ω² for Eq. (5)):
 
-    G_y(f) = |H(iΩ)|² Ω⁴ G_x0(f),    G_ẍ(f) = |1 + Ω² H(iΩ)|² (2πf)⁴ G_x0(f)
+    G_y(f) = |H(iΩ)|² k(Ω)² G_x0(f),    G_ẍ(f) = |1 + k(Ω) H(iΩ)|² (2πf)⁴ G_x0(f)
 
-(ẍ's transfer: d²x/dt² = d²y/dt² − g with g the forcing), and the RMS values are the square roots of their
+(the body's absolute acceleration is the relative one plus the road's, −(2πf)²(y + x0) for each harmonic), and
+the RMS values are the square roots of their
 integrals over the road's band (weighted by |W_k|² for a_w), by the composite Simpson rule on
 ``LINEAR_POINTS`` log-spaced frequencies.  Only a car whose equilibrium is stable has them (else None).
 """
@@ -497,6 +499,12 @@ def transfer(model: Model, Omega) -> np.ndarray:
     return 1.0 / _p(1j * np.asarray(Omega, dtype=float), as_model(model, declared=True))
 
 
+def forcing_gain(Omega) -> np.ndarray:
+    """F0 per metre of road amplitude at the model frequency Ω: Eq. (4)'s forcing map (generated), evaluated for a
+    car of ω = 1 rad/s so that its Ω0 is the model's Ω."""
+    return np.asarray(_gen_model.dimensionless_forcing(1.0, 1.0, 1.0, np.asarray(Omega, dtype=float))[1])
+
+
 def linear_rms(model: Model, omega: float, road: Road, speed: float) -> dict | None:
     """The linear theory's RMS values on ``road`` at ``speed`` (see the module docstring), or None when the car's
     equilibrium is unstable (no stationary linear response).
@@ -518,8 +526,9 @@ def linear_rms(model: Model, omega: float, road: Road, speed: float) -> dict | N
     Om = 2 * math.pi * f / omega
     H = transfer(model, Om)
     g = road.G_x0(f, speed)
-    gy = np.abs(H) ** 2 * Om**4 * g
-    ga = np.abs(1.0 + Om**2 * H) ** 2 * (2 * math.pi * f) ** 4 * g
+    k = forcing_gain(Om)
+    gy = np.abs(H) ** 2 * k**2 * g
+    ga = np.abs(1.0 + k * H) ** 2 * (2 * math.pi * f) ** 4 * g
     gw = ga * np.abs(comfort.wk(f)) ** 2
     # in log f: ∫ G df = ∫ G f d(ln f)
     lnf = np.log(f)
