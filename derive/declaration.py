@@ -415,7 +415,7 @@ def ordering_with(model: Declaration, overrides: dict | None) -> tuple:
         A name that is not one of the small coefficients (the terms' coefficients, b1, b2, F0), a power that is
         not 0, 1 or 2, or a power 0: a coefficient that is not small changes the order-ε⁰ problem, which the
         expansion of the primary resonance keeps linear (F0 at ε⁰ is the hard forcing of the superharmonic and
-        subharmonic resonances, which a declared model does not have at second order).
+        subharmonic resonances, which their expansion sets itself: ``derive.multiple_scales2.hard_ordering``).
     """
     base = dict(default_ordering(model))
     for name, power in (overrides or {}).items():

@@ -244,11 +244,12 @@ def slow_flow_only(decl, ordering: tuple, kind: str) -> tuple:
     return _MEMO[what]
 
 
-def hard_ordering(decl) -> tuple:
-    """The ordering of the hard-forced resonances: the primary's, with F0 O(1) (power 0)."""
-    from derive.declaration import default_ordering
+def hard_ordering(decl, overrides=None) -> tuple:
+    """The ordering of the hard-forced resonances: the primary's (its default, or with a model file's
+    ``overrides`` {name: power}, ``derive.declaration.ordering_with``), with F0 O(1) (power 0)."""
+    from derive.declaration import ordering_with
 
-    return tuple((n, 0 if n == "F0" else p) for n, p in default_ordering(decl))
+    return tuple((n, 0 if n == "F0" else p) for n, p in ordering_with(decl, overrides))
 
 
 def _polar_W(D, k, m, theta0):
@@ -280,11 +281,12 @@ def check_first_order_hard(decl, ordering, kind) -> None:
                                          "derive.multiple_scales")
 
 
-def hard_functions(decl, args, kind) -> list:
+def hard_functions(decl, args, kind, overrides=None) -> list:
     """The emitted second-order slow flow of a hard-forced resonance: (f, g), its Jacobian and its first- and
-    second-order rates (for the steady states, solved numerically by qcar)."""
+    second-order rates (for the steady states, solved numerically by qcar), at :func:`hard_ordering` (``overrides``:
+    a model file's ``[ordering]``)."""
     k, m = HARD[kind]
-    ordering = hard_ordering(decl)
+    ordering = hard_ordering(decl, overrides)
     f, g, D1A, D2A = slow_flow_only(decl, ordering, kind)
     rt = ((r, "r"), (theta, "theta"))
     jac = tuple(sp.expand(x) for x in (sp.diff(f, r), sp.diff(f, theta), sp.diff(g, r), sp.diff(g, theta)))
@@ -661,6 +663,24 @@ def generated_tables(decl=None, ordering=None) -> dict:
     if decl is PAPER:
         out["ORDERING_HARD"] = dict(hard_ordering(decl))
     return out
+
+
+def declared_hard_tables(decl, ordering=None) -> dict:
+    """The constants beside a declared model's hard-forced evaluators: ORDER (2) and ORDERING_HARD {coefficient:
+    power of ε} (:func:`hard_ordering`, with a model file's overrides ``ordering``)."""
+    return {"ORDER": ORDER, "ORDERING_HARD": dict(hard_ordering(decl, ordering))}
+
+
+def declared_hard_functions(decl, ordering=None) -> list:
+    """The second-order evaluators of a declared model's hard-forced resonances (superharmonic, subharmonic; smooth
+    terms only) at :func:`hard_ordering`, the arguments those of :func:`declared_args`.
+
+    Derived apart from the primary's (:func:`declared_functions`): for the paper's terms these take about 12 s a
+    resonance, cold, which the primary's analyses need not wait for."""
+    specs = []
+    for kind in HARD:
+        specs += hard_functions(decl, declared_args(decl), kind, ordering)
+    return specs
 
 
 def declared_functions(decl, ordering=None) -> list:

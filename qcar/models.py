@@ -119,16 +119,18 @@ def read_model_file(path) -> tuple[str, dict, dict, dict]:
 EAGER = ("declaration.py", "model.py")
 """The generated modules derived when a model is first loaded; the others on first request (:data:`LAZY`)."""
 
-LAZY = ("chart", "hopf", "melnikov", "resonance", "resonance2")
+LAZY = ("chart", "hopf", "melnikov", "resonance", "resonance2", "resonance2_hard")
 """The generated parts of a model derived on first request: its D-subdivision curves, its Hopf normal form, its
-conservative part and perturbation (Section 4), its hard-forced resonances and cusp systems (Section 5)."""
+conservative part and perturbation (Section 4), its hard-forced resonances and cusp systems (Section 5), its
+primary resonance and its hard-forced resonances to second order."""
 
 
 def derive_files(name: str, terms: dict, parts=None, ordering=None) -> dict[str, str]:
     """The generated modules of a declared model: ``{"declaration.py": tables, "model.py": field, "chart.py":
     D-subdivision curves, "hopf.py": Hopf normal form, "melnikov.py": its conservative part and perturbation
     (``derive.declared_melnikov``), "resonance.py": its superharmonic and subharmonic resonances and the cusp
-    systems, "resonance2.py": its primary resonance to second order}`` (``parts``: only these file names; default
+    systems, "resonance2.py": its primary resonance to second order, "resonance2_hard.py": its superharmonic and
+    subharmonic resonances to second order}`` (``parts``: only these file names; default
     all; ``ordering``: the model file's ``[ordering]``, the powers of ε second order gives its coefficients).
 
     Raises
@@ -190,6 +192,16 @@ def derive_files(name: str, terms: dict, parts=None, ordering=None) -> dict[str,
                                                   f"The primary resonance to second order of the declared model "
                                                   f"{decl.name!r}", multiple_scales2.declared_functions(decl, ordering),
                                                   tables=multiple_scales2.generated_tables(decl, ordering))
+    if (want is None or "resonance2_hard.py" in want) and all(tm.monomial.smooth for tm in decl.terms):
+        # the hard-forced resonances to second order, F0 O(1) and the rest at the model's ordering: a part of its own,
+        # whose derivation (some 25 s cold for the paper's terms) the primary's analyses do not wait for
+        from derive import multiple_scales2
+
+        out["resonance2_hard.py"] = emit.render_module(
+            "resonance2_hard", "derive.multiple_scales2 (a user's model)",
+            f"The superharmonic and subharmonic resonances to second order of the declared model {decl.name!r}",
+            multiple_scales2.declared_hard_functions(decl, ordering),
+            tables=multiple_scales2.declared_hard_tables(decl, ordering))
     return out
 
 

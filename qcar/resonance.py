@@ -761,7 +761,7 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
         from qcar import resonance2
 
         if _hard(kind):     # seeded by the first-order cusp with Ω frozen at the resonance, as second order has it
-            resonance2.ordering_for(kind, 2, model)         # a declared model refused before the first-order work
+            resonance2.ordering_for(kind, 2, model)         # a non-smooth declared model refused before any work
             c1 = critical_force(kind, model, omega="resonant")
             F, s, r = resonance2.hard_cusp(kind, model, (c1.r, c1.sigma, c1.F_critical))
         else:

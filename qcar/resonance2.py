@@ -4,8 +4,9 @@ Every formula comes from a generated module emitted by ``derive/multiple_scales2
 ``generated.resonance2`` (at the paper's ordering, every small coefficient O(ε)), for a declared model with
 smooth terms its own ``resonance2`` part (at its default ordering, a quadratic term at ε and everything else at
 ε², or at the model file's ``[ordering]``). This module only chooses roots and classifies stability. The
-hard-forced resonances (superharmonic, subharmonic; the paper's model only) have their slow flow emitted, not
-their frequency-response polynomial (too large): their steady states are found by :func:`hard_steady_states`, θ
+hard-forced resonances (superharmonic, subharmonic; for a declared model its own ``resonance2_hard`` part, F0 O(1)
+and the rest at its ordering) have their slow flow emitted, not their frequency-response polynomial (too large):
+their steady states are found by :func:`hard_steady_states`, θ
 eliminated by Cramer's rule and the residual scanned in r and refined by Brent's method, and the superharmonic's
 cusp by :func:`hard_cusp`.
 
@@ -97,8 +98,7 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
     model = None if model is None else _model(model)
     if order == 2:
         if kind in HARD_KINDS:
-            _hard_module(kind, model)
-            return {k: int(v) for k, v in _gen.ORDERING_HARD.items()}
+            return {k: int(v) for k, v in _hard_module(kind, model).ORDERING_HARD.items()}
         return ordering(model)
     out = {name: 1 for name in _term_names(model)}
     out.update(b1=1, b2=1, F0=1 if _TABLE[kind]["forcing"] == "soft" else 0)
@@ -274,8 +274,8 @@ def cusp(model, start) -> tuple:
 # ------------------------------------------------------------------ the hard-forced resonances
 
 HARD_KINDS = tuple(name for name, row in _TABLE.items() if row["forcing"] == "hard")
-"""The hard-forced resonances with a second order (the paper's model only: their frequency response is solved
-numerically from the emitted slow flow, its polynomial being too large to emit)."""
+"""The hard-forced resonances with a second order (their frequency response is solved numerically from the emitted
+slow flow, its polynomial being too large to emit)."""
 _M = {name: int(_TABLE[name]["harmonic"][1]) for name in HARD_KINDS}
 """m of kΩ = m + σ: the declared resonant harmonic (k/m)Ω."""
 R_MAX = 3.0
@@ -285,10 +285,41 @@ R_POINTS = 600
 
 
 def _hard_module(kind, model):
+    """The generated module of the hard-forced second order of ``model``: the paper's, or the declared model's own
+    ``resonance2_hard`` part (derived on first request)."""
     if getattr(model, "declared", False):
-        raise InputError(f"order 2 of the {kind} resonance is derived for the paper's model only; use --order 1 "
-                         "for a declared model")
+        if not all(row["smooth"] for row in model.spec.tables["TERMS"]):
+            raise InputError(f"the second-order expansion is derived for smooth terms only (polynomials in y and "
+                             f"y'): a declared model with y*|y| or v*|v| has no second-order {kind} resonance; use "
+                             "--order 1")
+        return model.spec.part("resonance2_hard")
     return _gen
+
+
+def _hard(mod, kind, what, model, **values):
+    """The emitted ``{kind}2_{what}`` of ``mod`` with ``model``'s coefficients bound by name (Ω, an argument of the
+    paper's module, at the resonance: the particular solution freezes it there)."""
+    fn = getattr(mod, f"{kind}2_{what}")
+    extra = {"Omega": 1.0} if "Omega" in fn.__code__.co_varnames[:fn.__code__.co_argcount] else {}
+    return call(fn, model, **extra, **values)
+
+
+def _sizes(mod, kind, r, theta, sigma, model):
+    """|first-order part| and |second-order part| of (r', rΦ') at steady states (r, θ), each measured as
+    :func:`correction_ratio` measures it (the halves of its sum and difference at θ and θ + π)."""
+    parts = []
+    for t_ in (theta, theta + np.pi):
+        f1, h1, f, h = (np.asarray(x, float) + 0.0 * r for x in _hard(mod, kind, "rates", model, r=r, theta=t_,
+                                                                         sigma=sigma))
+        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+    (w1a, w2a), (w1b, w2b) = parts
+    return np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2, np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
+
+
+def _expansions(size1, size2):
+    """Whether steady states are the expansion's: the second-order part at most ``ASYMPTOTIC_RATIO`` of the
+    first-order part, or the first-order part empty (a quadratic term at ε, the rest at ε²: first order is blind)."""
+    return (size2 <= ASYMPTOTIC_RATIO * size1) | (size1 == 0)
 
 
 def _linear_in_theta(mod, kind, r, sigma, model):
@@ -297,8 +328,7 @@ def _linear_in_theta(mod, kind, r, sigma, model):
     m = _M[kind]
     vals = []
     for th in (0.0, 0.5 * np.pi, np.pi):
-        f, g = getattr(mod, f"{kind}2_slow_flow")(r, th + 0.0 * r, sigma, 1.0, model.F0, model.tau, model.b1,
-                                                 model.b2, model.lam, model.alpha, model.beta, model.feedback_sign)
+        f, g = _hard(mod, kind, "slow_flow", model, r=r, theta=th + 0.0 * r, sigma=sigma)
         vals.append((np.asarray(f, float) + 0.0 * r, r * np.asarray(g, float) / m + 0.0 * r))
     (f0, h0), (f1, h1), (f2, h2) = vals
     a0, a1, a2 = (f0 + f2) / 2, (f0 - f2) / 2, f1 - (f0 + f2) / 2
@@ -316,7 +346,8 @@ def _hard_residual(mod, kind, r, sigma, model):
 
 
 def hard_steady_states(kind, sigma, model) -> tuple:
-    """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model), r of shape (n, 3):
+    """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model or a declared one with
+    smooth terms), r of shape (n, 3):
     nontrivial steady states by a scan of r in (0, R_MAX] and Brent's method on the θ-eliminated residual,
     those the expansion's (``asymptotic``) kept; the subharmonic's column 0 is the trivial r = 0."""
     from scipy.optimize import brentq
@@ -342,20 +373,10 @@ def hard_steady_states(kind, sigma, model) -> tuple:
         if roots.size:
             _, c, sn = _hard_residual(mod, kind, roots, s, model)
             th = np.arctan2(sn, c)
-            parts = []
-            for t_ in (th, th + np.pi):      # the θ-free and forcing halves, as correction_ratio measures them
-                f1, h1, f, h = (np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_rates")(
-                    roots, t_, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha,
-                    model.beta, model.feedback_sign))
-                parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
-            (w1a, w2a), (w1b, w2b) = parts
-            size1 = np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2
-            size2 = np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
-            keep = size2 <= ASYMPTOTIC_RATIO * np.maximum(size1, 1e-300)
+            keep = _expansions(*_sizes(mod, kind, roots, th, s, model))
             roots, th = roots[keep][:_NCOL - first], th[keep][:_NCOL - first]
-            J = [np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_jacobian")(
-                roots, th, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
-                model.feedback_sign)]
+            J = [np.asarray(x, float) + 0.0 * roots for x in _hard(mod, kind, "jacobian", model, r=roots, theta=th,
+                                                                      sigma=s)]
             cols = slice(first, first + roots.size)
             r[i, cols] = roots
             P[i, cols] = -(J[0] + J[3])
@@ -363,9 +384,7 @@ def hard_steady_states(kind, sigma, model) -> tuple:
             stable[i, cols] = (P[i, cols] > 0) & (Q[i, cols] > 0)
         if first:
             eps_r = 1e-7
-            rate = float(np.asarray(getattr(mod, f"{kind}2_slow_flow")(
-                eps_r, 0.0, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
-                model.feedback_sign)[0])) / eps_r
+            rate = float(np.asarray(_hard(mod, kind, "slow_flow", model, r=eps_r, theta=0.0, sigma=s)[0])) / eps_r
             r[i, 0] = 0.0
             stable[i, 0] = rate < 0
     return sigma, r, stable, P, Q
@@ -434,9 +453,10 @@ CUSP_START = 0.02
 hard-forced resonance is first sought from the first-order one, then followed to the model's own."""
 
 
-def _scaled_small(model, size):
-    """``model`` with each small coefficient of the hard-forced ordering scaled by size^power (F0, at power 0, kept)."""
-    return model.replace(**{name: getattr(model, name) * size ** p for name, p in _gen.ORDERING_HARD.items()
+def _scaled_small(model, mod, size):
+    """``model`` with each small coefficient of the hard-forced ordering (``mod.ORDERING_HARD``) scaled by
+    size^power (F0, at power 0, kept)."""
+    return model.replace(**{name: getattr(model, name) * size ** p for name, p in mod.ORDERING_HARD.items()
                             if p > 0})
 
 
@@ -458,14 +478,14 @@ def hard_cusp(kind, model, start) -> tuple:
     """
     model = _model(model)
     mod = _hard_module(kind, model)
-    q = max(_gen.ORDERING_HARD.values())            # the detuning's order: σ scales as size^q
+    q = max(mod.ORDERING_HARD.values())             # the detuning's order: σ scales as size^q
     size, step = CUSP_START, 1.35
     r0, s0, F0_ = (float(v) for v in start)
     x = np.array([r0, s0 * size**q, F0_])
     r_max = max(R_MAX, 2.0 * r0)
     found = None
     while True:
-        got = _hard_newton(kind, x.copy(), _scaled_small(model, size), r_max)
+        got = _hard_newton(kind, x.copy(), _scaled_small(model, mod, size), r_max)
         if got is None:
             if found is None:
                 raise InputError(f"the second-order {kind} cusp (critical force) was not found from the first-order "
@@ -489,15 +509,8 @@ def hard_cusp(kind, model, start) -> tuple:
     r, s, F = (float(v) for v in x)
     at = model.replace(F0=F)
     th = float(hard_phase(kind, r, s, at)[0])
-    parts = []
-    for t_ in (th, th + np.pi):
-        f1, h1, f, h = (float(np.asarray(v)) for v in getattr(mod, f"{kind}2_rates")(
-            r, t_, s, 1.0, F, at.tau, at.b1, at.b2, at.lam, at.alpha, at.beta, at.feedback_sign))
-        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
-    (w1a, w2a), (w1b, w2b) = parts
-    size1 = abs(w1a + w1b) / 2 + abs(w1a - w1b) / 2
-    size2 = abs(w2a + w2b) / 2 + abs(w2a - w2b) / 2
-    if not size2 <= ASYMPTOTIC_RATIO * size1:
+    size1, size2 = (float(v[0]) for v in _sizes(mod, kind, np.array([r]), np.array([th]), s, at))
+    if not _expansions(size1, size2):
         raise InputError(f"the second-order {kind} cusp lies where the expansion does not hold (its second-order part "
                          f"{size2 / size1:.2f} of its first-order part at r = {r:.3g}), so it has no second-order "
                          "critical force here; use --order 1")

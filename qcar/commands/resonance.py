@@ -31,8 +31,8 @@ def _omega_option(p):
 def _order_option(p):
     p.add_argument("--order", type=integer, choices=(1, 2), default=1,
                    help="order of the multiple-scales expansion: 1, Section 5's (every small coefficient O(epsilon)); "
-                        "2, second order (the delay exact, each coefficient at its declared power of epsilon; the "
-                        "hard-forced resonances and their cusp for the paper's model only); --json says which, with "
+                        "2, second order (the delay exact, each coefficient at its declared power of epsilon, F0 "
+                        "at epsilon^0 for the hard-forced resonances; smooth terms only); --json says which, with "
                         "the ordering")
 
 

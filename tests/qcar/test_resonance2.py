@@ -153,8 +153,9 @@ def test_order_and_ordering():
     assert R2.ordering_for("superharmonic", 2)["F0"] == 0
     with pytest.raises(InputError):             # the paper's beta: no first-order cusp to follow to second order
         resonance.critical_force("superharmonic", Model(**PAPER), order=2)
-    with pytest.raises(InputError):                                  # hard forcing at order 2: the paper's model
-        resonance.frequency_response("subharmonic", [0.1], models.load(ASYM, F0=1.0), order=2)
+    with pytest.raises(InputError, match="smooth terms only"):      # hard forcing, a non-smooth term: none
+        resonance.frequency_response("subharmonic", [0.1], models.load("examples/models/quadratic-damper.toml",
+                                                                        F0=1.0), order=2)
     with pytest.raises(InputError):                                  # a non-smooth term: no second order
         resonance.frequency_response("primary", 0.0, models.load("examples/models/quadratic-damper.toml", F0=0.01),
                                      order=2)
