@@ -22,6 +22,12 @@ is checked with ``require``:
    by Cramer's rule, and cos²θ + sin²θ = 1 is the frequency response, a polynomial in u = r²;
 8. stability from the Jacobian of (f, g) in (r, θ) at the steady state.
 
+The hard-forced resonances (superharmonic, subharmonic: kΩ = m + σ, F0 at ε⁰) follow steps 1-7 with the order-ε⁰
+particular solution B e^{jmT0/k} S + c.c. in y0, their slow flow emitted without the frequency response (qcar
+solves its steady states): for the paper's model into generated/resonance2.py (:func:`hard_functions`), for a
+declared model with smooth terms into its own ``resonance2_hard`` part (:func:`declared_hard_functions`), at
+:func:`hard_ordering`, the primary's ordering with F0 at power 0.
+
 Checks against independent results: at the paper's ordering the first-order part D1A is the first-order
 engine's (``derive.multiple_scales``); for y'' + y + α2 y² + α3 y³ = 0 (α2 at ε, α3 at ε²) the free
 backbone is Φ' = (9α3 − 10α2²) a²/24 (Nayfeh & Mook 1979, Eq. (4.2.32)), required in :func:`generated_functions`.
@@ -675,8 +681,8 @@ def declared_hard_functions(decl, ordering=None) -> list:
     """The second-order evaluators of a declared model's hard-forced resonances (superharmonic, subharmonic; smooth
     terms only) at :func:`hard_ordering`, the arguments those of :func:`declared_args`.
 
-    Derived apart from the primary's (:func:`declared_functions`): for the paper's terms these take about 12 s a
-    resonance, cold, which the primary's analyses need not wait for."""
+    Derived apart from the primary's (:func:`declared_functions`): for the paper's terms both take 16 s cold
+    (benchmarks/results/bench_declared_hard.md), which the primary's analyses need not wait for."""
     specs = []
     for kind in HARD:
         specs += hard_functions(decl, declared_args(decl), kind, ordering)

@@ -194,7 +194,8 @@ def derive_files(name: str, terms: dict, parts=None, ordering=None) -> dict[str,
                                                   tables=multiple_scales2.generated_tables(decl, ordering))
     if (want is None or "resonance2_hard.py" in want) and all(tm.monomial.smooth for tm in decl.terms):
         # the hard-forced resonances to second order, F0 O(1) and the rest at the model's ordering: a part of its own,
-        # whose derivation (some 25 s cold for the paper's terms) the primary's analyses do not wait for
+        # whose derivation (16 s cold for the paper's terms, benchmarks/results/bench_declared_hard.md) the
+        # primary's analyses do not wait for
         from derive import multiple_scales2
 
         out["resonance2_hard.py"] = emit.render_module(

@@ -94,7 +94,7 @@ def test_a_quadratic_springs_superharmonic_error_falls_as_eps_squared_at_second_
 def test_a_model_files_ordering_is_the_hard_forced_ones(tmp_path):
     # the asymmetric spring with every coefficient at eps (its [ordering]), F0 = 1 O(1) as hard forcing has it:
     # first order's error falls as eps (15 %, 7.8 %, 4.0 %), second order's as eps^2 (6.2 %, 1.5 %, 0.36 %);
-    # the derivation at this ordering takes about 11 s cold
+    # the derivation at this ordering takes 9.7 s cold (benchmarks/results/bench_declared_hard.md)
     text = (SHIPPED / "asymmetric-spring.toml").read_text()
     spring = tmp_path / "spring.toml"
     spring.write_text(text + "\n[ordering]\na3 = 1\nalpha = 1\nb1 = 1\nb2 = 1\nF0 = 1\n")
