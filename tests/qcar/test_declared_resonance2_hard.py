@@ -90,6 +90,33 @@ def test_a_quadratic_springs_superharmonic_error_falls_as_eps_squared_at_second_
     assert err2[-1] < 0.01
 
 
+def test_a_quadratic_springs_subharmonic_is_found_where_first_order_has_none():
+    # the same spring, softened by a2 = eps (a3 = eps^2, alpha = 0.05 eps^2, b1 = 0.1 eps^2 at sign +1, tau = 0.4),
+    # F0 = 2, Omega = 3 + sigma with sigma = -eps^2: second order has a nontrivial (unstable) branch, first order,
+    # which sees only the hardening a3, none; against the exact 3-periodic orbit's Omega/3 harmonic second order's
+    # error falls as eps^2 (10 %, 2.1 %, 0.50 %)
+    epss = np.array([0.1, 0.05, 0.025])
+    err2 = []
+    for eps in epss:
+        m = models.load(SHIPPED / "asymmetric-spring.toml", a2=eps, a3=eps**2, alpha=0.05 * eps**2,
+                        b1=0.1 * eps**2, b2=0.0, tau=0.4, feedback_sign=1, F0=2.0)
+        s = -eps**2
+        r1 = resonance.frequency_response("subharmonic", s, m, omega="resonant").r[0]
+        assert r1[0] == 0.0 and np.isnan(r1[1:]).all()
+        fr2 = resonance.frequency_response("subharmonic", s, m, order=2)
+        r2 = fr2.r[0, 1]
+        assert fr2.r[0, 0] == 0.0 and np.isfinite(r2) and np.isnan(fr2.r[0, 2])
+        th = R2.hard_phase("subharmonic", r2, s, m)[0]
+        Om, lam_ = 3 + s, m.F0 / (2 * (1 - 9))                    # the forced response 2 Lambda sin, a seed only
+        orbit = solve_orbit(m.replace(Omega=Om), lambda t: (
+            r2 * np.cos(Om * t / 3 - th / 3) + 2 * lam_ * np.sin(Om * t),
+            -Om / 3 * r2 * np.sin(Om * t / 3 - th / 3) + 2 * lam_ * Om * np.cos(Om * t)), multiple=3, tol=1e-10)
+        a = orbit.amplitude("subharmonic")
+        err2.append(abs(r2 - a) / a)
+    slope2 = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 1.8 < slope2 < 2.4 and err2[-1] < 0.01, (slope2, err2)
+
+
 @pytest.mark.slow
 def test_a_model_files_ordering_is_the_hard_forced_ones(tmp_path):
     # the asymmetric spring with every coefficient at eps (its [ordering]), F0 = 1 O(1) as hard forcing has it:
