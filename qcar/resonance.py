@@ -738,7 +738,8 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
         ``model.F0`` is ignored.
     omega : {"tied", "resonant"}
     order : {1, 2}
-        2: the second-order cusp (``qcar.resonance2.cusp``, and ``hard_cusp`` for the superharmonic).
+        2: the second-order cusp (``qcar.resonance2.cusp`` from the first-order one, ``scanned_cusp`` for a
+        declared model whose first-order part is empty, and ``hard_cusp`` for the superharmonic).
 
     Returns
     -------
@@ -764,6 +765,8 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
             resonance2.ordering_for(kind, 2, model)         # a non-smooth declared model refused before any work
             c1 = critical_force(kind, model, omega="resonant")
             F, s, r = resonance2.hard_cusp(kind, model, (c1.r, c1.sigma, c1.F_critical))
+        elif getattr(model, "declared", False) and resonance2.first_order_empty(model):
+            F, s, r = resonance2.scanned_cusp(model)    # first order is blind to what shapes this cusp
         else:
             c1 = critical_force(kind, model, omega=omega)
             F, s, r = resonance2.cusp(model, (c1.r**2, c1.sigma, c1.F_critical))

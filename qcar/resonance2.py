@@ -271,6 +271,83 @@ def cusp(model, start) -> tuple:
                      "(Newton's method did not converge)")
 
 
+def first_order_empty(model) -> bool:
+    """Whether the first-order part of ``model``'s second-order primary slow flow vanishes identically (a quadratic
+    term at ε and everything else at ε², a declared model's default ordering): then the first-order cusp is no
+    start for the second-order one, which :func:`scanned_cusp` finds instead."""
+    model = _model(model)
+    mod = _module(model)
+    r = np.array([0.3, 1.1])
+    f1, h1, _, _ = _call(mod, "rates", model.replace(F0=1.0), np.array([0.01, -0.02]), r=r, theta=np.array([0.4, 2.0]))
+    return not (np.any(np.asarray(f1, float) + 0.0 * r) or np.any(np.asarray(h1, float) + 0.0 * r))
+
+
+CUSP_SCAN_SIGMA = (-0.3, 0.3, 2401)
+"""Detunings scanned for three steady states (low, high, count): σ small, as the expansion assumes, 2.5e-4 apart."""
+CUSP_SCAN_F0 = (1e-6, 10.0)
+"""Forces between which :func:`scanned_cusp` looks for the first with three steady states (doubled from the low)."""
+CUSP_SCAN_BISECTIONS = 8
+"""Bisections in log F0 of the bracket [last force with one steady state, first with three]: 2^(1/256) wide."""
+
+
+def _three_states(model, mod, F, sigma):
+    """(σ, u) at the middle of the detunings in ``sigma`` where the second-order primary resonance at force F has
+    three steady states (the expansion's, as :func:`steady_states` keeps them), u the middle one's r²; None if none."""
+    at = model.replace(F0=float(F))
+    cs = _call(mod, "polynomial", at, sigma)
+    rows = np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
+    hits = []
+    for i in range(sigma.size):
+        roots = _positive_roots(rows[i])
+        if roots.size >= _NCOL:
+            r = np.sqrt(roots)
+            r = r[asymptotic(r, sigma[i], at)]
+            if r.size >= _NCOL:
+                hits.append((i, r[1] ** 2))
+    if not hits:
+        return None
+    i, u = hits[len(hits) // 2]
+    return float(sigma[i]), float(u)
+
+
+def scanned_cusp(model) -> tuple:
+    """(F_critical, σ, r) of the second-order primary cusp from a start second order itself provides: the smallest
+    force at which its frequency response has three steady states at some detuning of ``CUSP_SCAN_SIGMA`` (F0
+    doubled from ``CUSP_SCAN_F0[0]``, the bracket then bisected ``CUSP_SCAN_BISECTIONS`` times in log F0), the
+    middle of those detunings and the middle steady state there; refined by :func:`cusp` (G = G_u = G_uu = 0).
+
+    For a model whose first-order part is empty (:func:`first_order_empty`), whose first-order cusp does not see the
+    quadratic term that shapes the second-order one.
+
+    Raises
+    ------
+    InputError
+        Where no force up to ``CUSP_SCAN_F0[1]`` gives three steady states, or Newton's method does not converge.
+    """
+    model = _model(model)
+    mod = _module(model)
+    sigma = np.linspace(*CUSP_SCAN_SIGMA)
+    lo, F = None, CUSP_SCAN_F0[0]
+    hit = _three_states(model, mod, F, sigma)
+    while hit is None:
+        lo, F = F, 2.0 * F
+        if F > CUSP_SCAN_F0[1]:
+            raise InputError(f"the second-order primary response has three steady states at no force up to F0 = "
+                             f"{CUSP_SCAN_F0[1]:g} with |sigma| <= {CUSP_SCAN_SIGMA[1]:g}: it never becomes "
+                             "multivalued, so it has no critical force")
+        hit = _three_states(model, mod, F, sigma)
+    if lo is not None:
+        for _ in range(CUSP_SCAN_BISECTIONS):
+            mid = np.sqrt(lo * F)
+            got = _three_states(model, mod, mid, sigma)
+            if got is None:
+                lo = mid
+            else:
+                F, hit = mid, got
+    s, u = hit
+    return cusp(model, (u, s, F))
+
+
 # ------------------------------------------------------------------ the hard-forced resonances
 
 HARD_KINDS = tuple(name for name, row in _TABLE.items() if row["forcing"] == "hard")

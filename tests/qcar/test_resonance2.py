@@ -102,6 +102,36 @@ def test_second_order_critical_force_is_a_cusp():
     assert np.isfinite(below.r).sum(axis=1).max() == 1
 
 
+def test_quadratic_spring_critical_force_from_second_orders_own_start():
+    # the asymmetric spring at its default ordering (a2 ~ eps, a3 and alpha ~ eps^2) with eps = 2, 1.5, 1 against
+    # the exact cusp of the declared model (fold continuation): first order, blind to a2, stays 33 % off; second
+    # order's error falls from 3.3e-3 to 4.1e-5 (measured 3.27e-3, 7.69e-4, 4.08e-5: slope 5.0 then 7.2; below
+    # eps = 1 it levels at the 3e-5 the continuation's cusp is located to, 3.2e-5 at eps = 0.5)
+    from qcar.orbits import responses
+
+    base = models.load(ASYM)
+    assert R2.first_order_empty(base)
+    err1, err2 = [], []
+    for eps in (2.0, 1.5, 1.0):
+        m = base.replace(a2=base.a2 * eps, a3=base.a3 * eps**2, alpha=base.alpha * eps**2)
+        exact = responses.critical_force(m, "primary").F_critical
+        err1.append(abs(resonance.critical_force("primary", m, order=1).F_critical / exact - 1))
+        err2.append(abs(resonance.critical_force("primary", m, order=2).F_critical / exact - 1))
+    assert min(err1) > 0.3 and max(err1) - min(err1) < 0.01, err1
+    assert err2[0] < 5e-3 and err2[1] < err2[0] / 3 and err2[2] < err2[1] / 10, err2
+
+
+def test_quadratic_spring_critical_force_is_a_cusp():
+    # three second-order steady states at some detuning just above the critical force, one just below
+    m = models.load(ASYM)
+    cf = resonance.critical_force("primary", m, order=2)
+    sig = np.linspace(cf.sigma - 0.003, cf.sigma + 0.003, 4001)
+    above = resonance.frequency_response("primary", sig, m.replace(F0=1.01 * cf.F_critical), order=2)
+    below = resonance.frequency_response("primary", sig, m.replace(F0=0.99 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
 def _superharmonic_scaled(eps):
     from qcar.studies import resonance as study
 
