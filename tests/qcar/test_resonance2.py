@@ -132,6 +132,14 @@ def test_quadratic_spring_critical_force_is_a_cusp():
     assert np.isfinite(below.r).sum(axis=1).max() == 1
 
 
+def test_cli_quadratic_spring_critical_force(qcar_main):
+    out = qcar_main("resonance", "critical-force", "primary", "--model", ASYM, "--order", "2", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["order"] == 2 and data["ordering"]["a2"] == 1 and data["ordering"]["F0"] == 2
+    assert data["F_critical"] == resonance.critical_force("primary", models.load(ASYM), order=2).F_critical
+
+
 def _superharmonic_scaled(eps):
     from qcar.studies import resonance as study
 
