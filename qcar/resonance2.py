@@ -359,6 +359,10 @@ R_MAX = 3.0
 """Largest amplitude searched for a hard-forced second-order steady state."""
 R_POINTS = 600
 """Amplitudes of the search grid (sign changes then refined by Brent's method)."""
+R_SMALL = (1e-9, 60)
+"""Below the grid's first amplitude, for a resonance with no trivial branch (whose response at small forcing is as
+small as F0³): the smallest amplitude searched, relative to ``R_MAX``, and the points of a geometric grid up to the
+first."""
 
 
 def _hard_module(kind, model):
@@ -425,7 +429,8 @@ def _hard_residual(mod, kind, r, sigma, model):
 def hard_steady_states(kind, sigma, model) -> tuple:
     """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model or a declared one with
     smooth terms), r of shape (n, 3):
-    nontrivial steady states by a scan of r in (0, R_MAX] and Brent's method on the θ-eliminated residual,
+    nontrivial steady states by a scan of r in (0, R_MAX] (from ``R_SMALL`` where there is no trivial branch) and
+    Brent's method on the θ-eliminated residual,
     those the expansion's (``asymptotic``) kept; the subharmonic's column 0 is the trivial r = 0."""
     from scipy.optimize import brentq
 
@@ -440,6 +445,8 @@ def hard_steady_states(kind, sigma, model) -> tuple:
     Q = np.full((n, _NCOL), np.nan)
     stable = np.zeros((n, _NCOL), bool)
     grid = np.linspace(R_MAX / R_POINTS, R_MAX, R_POINTS)
+    if not first:
+        grid = np.concatenate([np.geomspace(R_SMALL[0] * R_MAX, grid[0], R_SMALL[1], endpoint=False), grid])
     for i, s in enumerate(sigma):
         G = _hard_residual(mod, kind, grid, s, model)[0]
         roots = []

@@ -221,6 +221,19 @@ def test_cli_order_json(qcar_main):
     assert hard["F_critical"] == resonance.critical_force("superharmonic", m, order=2).F_critical
 
 
+def test_small_superharmonic_response_is_found():
+    # at small forcing the superharmonic's response is as small as F0^3 (the asymmetric spring at sigma = 0:
+    # 3.6e-3 at F0 = 0.05, 4.4e-4 at 0.025, below the linear grid's first amplitude 0.005): second order finds it, a
+    # root of its residual, and it scales as F0^3 (measured: halving F0 divides it by 8 to 0.25 %)
+    m = models.load(ASYM)
+    r = [resonance.frequency_response("superharmonic", [0.0], m.replace(F0=F), order=2).r[0, 0] for F in (0.05, 0.025)]
+    assert 0 < r[1] < r[0] < R2.R_MAX / R2.R_POINTS
+    assert abs(r[0] / r[1] / 8 - 1) < 0.01, r
+    mod = R2._hard_module("superharmonic", m)
+    G, c, sn = R2._hard_residual(mod, "superharmonic", np.array([r[0]]), 0.0, m.replace(F0=0.05))
+    assert abs(c[0] ** 2 + sn[0] ** 2 - 1) < 1e-9
+
+
 def test_superharmonic_error_falls_as_eps_squared():
     # hard forcing: F0 = 1 is O(1), the paper's lam, alpha, beta and the gains 0.3/0.8 scaled by eps, tau = 0.4,
     # 3 Omega = 1 + sigma with sigma = 0.1 eps; the amplitude of the 3 Omega harmonic against the exact orbit's
