@@ -70,8 +70,9 @@ def trajectory(t, y1, y2, model, escaped_at=None, vehicle=None):
     return fig
 
 
-def frequency_response(fr, model, xlabel="σ"):
-    """Every branch r(σ) of a multiple-scales frequency response, stable solid, unstable dashed."""
+def frequency_response(fr, model, xlabel="σ", method=None):
+    """Every branch r(σ) of a multiple-scales frequency response, stable solid, unstable dashed; ``method``, the
+    title's name of the theory (default: first-order averaging for a declared model, else multiple scales)."""
     from qcar.figures.fig_resonance import draw_branches
 
     fig, ax = new_figure(figsize=(6.6, 4.6))
@@ -80,7 +81,8 @@ def frequency_response(fr, model, xlabel="σ"):
     ax.set_ylabel("r")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    method = "first-order averaging" if getattr(model, "declared", False) else "multiple scales"
+    if method is None:
+        method = "first-order averaging" if getattr(model, "declared", False) else "multiple scales"
     ax.set_title(f"{fr.kind} resonance by {method} (stable solid, unstable dashed)\n{model_line(model)}",
                  fontsize=8)
     return fig

@@ -20,7 +20,7 @@ def draw(res, out: Path) -> dict:
     save_figure(results.roots(res.roots, res.model), out / "roots.png")
     files["roots"] = "roots.png"
     if res.response is not None:
-        fig = results.frequency_response(res.response, res.model)
+        fig = results.frequency_response(res.response, res.model, method=res.method)
         ax = fig.axes[0]
         for c in res.checks:
             ax.plot([c["sigma"]], [c["simulated"]], "o", color="C3", ms=5,
@@ -29,7 +29,7 @@ def draw(res, out: Path) -> dict:
         save_figure(fig, out / "primary_resonance.png")
         files["resonance"] = "primary_resonance.png"
     for kind, fr in res.hard.items():
-        save_figure(results.frequency_response(fr, res.model), out / f"{kind}_resonance.png")
+        save_figure(results.frequency_response(fr, res.model, method=res.method), out / f"{kind}_resonance.png")
         files[kind] = f"{kind}_resonance.png"
     if res.chart is not None and res.hopf is not None:
         from qcar.figures.fig_stability import draw_criticality
@@ -104,8 +104,10 @@ def markdown(res, files: dict) -> str:
                   "Every point of the curve: `primary_resonance.csv`.", ""]
     for kind, what in (("superharmonic", "3Ω = 1 + σ"), ("subharmonic", "Ω = 3 + σ")):
         if kind in res.hard:
-            lines += [f"## {kind.capitalize()} resonance", "", f"First-order averaging over the two-frequency motion "
-                      f"(hard forcing, {what}); every point: `{kind}_resonance.csv`.", "",
+            how = (f"First-order averaging over the two-frequency motion (hard forcing, {what})" if res.order == 1
+                   else f"Second-order multiple scales (hard forcing, {what}; `qcar report --order 2`, ordering "
+                   + ", ".join(f"{k} ε^{p}" for k, p in res.hard_orderings[kind].items()) + ")")
+            lines += [f"## {kind.capitalize()} resonance", "", f"{how}; every point: `{kind}_resonance.csv`.", "",
                       f"![{kind} resonance]({files[kind]})", ""]
         else:
             lines += [f"## {kind.capitalize()} resonance", "", f"Not derived: {res.hard_reasons[kind]}.", ""]

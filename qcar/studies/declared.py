@@ -5,7 +5,9 @@
 * linear stability of y = 0 at its delay and gains: the rightmost roots of its own characteristic
   equation (``qcar.stability.rightmost_roots``), stable or not, and the margin −max Re μ;
 * the superharmonic and subharmonic resonances by first-order averaging over the two-frequency motion
-  (smooth terms; for a non-smooth one, why not) over ``HARD_SIGMA_RANGE`` at its F0;
+  (smooth terms; for a non-smooth one, why not) over ``HARD_SIGMA_RANGE`` at its F0, or at ``order=2`` by
+  second-order multiple scales (``qcar.resonance2.hard_steady_states``, F0 at ε⁰ and the rest at the model's
+  ordering, each kind's in ``hard_orderings``);
 * the primary resonance by first-order averaging (``qcar.resonance.frequency_response``) over
   ``SIGMA_RANGE`` at its F0, and the settled simulation (``qcar.dde``) from rest at ``CHECK_SIGMAS``:
   the simulated amplitude beside the nearest stable averaged one, and whether they agree within
@@ -82,8 +84,9 @@ class DeclaredStudy:
     melnikov_reason: str = ""
     lyapunov: object = None
     not_applicable: dict = field(default_factory=lambda: dict(NOT_YET))
-    order: int = 1                                    # of the primary resonance (qcar report --order)
-    ordering: dict = field(default_factory=dict)      # {coefficient: power of ε} it assumed
+    order: int = 1                                    # of the resonances (qcar report --order)
+    ordering: dict = field(default_factory=dict)      # {coefficient: power of ε} the primary's assumed
+    hard_orderings: dict = field(default_factory=dict)  # {"superharmonic": {coefficient: power of ε}, ...} at order 2
 
     @property
     def method(self) -> str:
@@ -161,7 +164,9 @@ class DeclaredStudy:
                            "points": self.response.points(), "checks": self.checks,
                            "averaging_agrees": self.averaging_agrees}),
             "resonance_reason": self.response_reason,
-            "hard_resonances": {k: {"points": fr.points()} for k, fr in self.hard.items()},
+            "hard_resonances": {k: {"points": fr.points(),
+                                    **({"order": 2, "ordering": self.hard_orderings[k]} if self.order == 2 else {})}
+                                for k, fr in self.hard.items()},
             "hard_resonance_reasons": dict(self.hard_reasons),
             "basin": None if self.basin is None else {"safe_fraction": self.safe_fraction,
                                                       "escape": self.basin.escape, "window": list(self.basin.window)},
@@ -198,8 +203,9 @@ def _simulated_amplitude(model, sigma: float) -> float:
 
 
 def study(model, *, escape=None, grid=32, periods=10.0, progress=False, order=1) -> DeclaredStudy:
-    """Every analysis that takes the declared ``model`` (see the module docstring); ``order``: of the primary
-    resonance (1, first-order averaging; 2, second-order multiple scales, smooth terms only)."""
+    """Every analysis that takes the declared ``model`` (see the module docstring); ``order``: of the primary,
+    superharmonic and subharmonic resonances (1, first-order averaging; 2, second-order multiple scales, smooth
+    terms only)."""
     from qcar import resonance2
 
     model = as_model(model, declared=True)
@@ -227,9 +233,12 @@ def study(model, *, escape=None, grid=32, periods=10.0, progress=False, order=1)
             res.hard_reasons[kind] = "no forcing (F0 = 0): a hard-forced resonance needs F0"
             continue
         try:
-            res.hard[kind] = resonance.frequency_response(kind, np.linspace(lo, hi, n), model)
+            res.hard[kind] = resonance.frequency_response(kind, np.linspace(lo, hi, n), model, order=order)
         except InputError as exc:        # a non-smooth term, or no term that excites it: the sentence says which
             res.hard_reasons[kind] = str(exc)
+            continue
+        if order == 2:
+            res.hard_orderings[kind] = resonance2.ordering_for(kind, 2, model)
     if escape is None:
         res.basin_reason = ("no escape radius given (--escape): a declared model has no saddle rule to set one")
     else:

@@ -372,13 +372,28 @@ def test_a_model_files_ordering_is_the_one_expanded(tmp_path, qcar_main):
 def test_report_order_two_agrees_with_simulation_where_first_order_does_not(qcar_main, tmp_path):
     # the asymmetric spring at resonance (sigma = 0): first-order averaging, blind to the quadratic term, is 14 %
     # above the simulated amplitude (0.318 against 0.279); second order is within 0.2 % (0.2783); the report's own
-    # check against qcar.dde says so, and the report and its JSON say which order they used
-    got = {}
+    # check against qcar.dde says so, and the report and its JSON say which order they used, for the superharmonic
+    # and subharmonic too
+    from qcar.studies.declared import HARD_SIGMA_RANGE
+
+    got, hard = {}, {}
     for order in (1, 2):
         out = qcar_main("report", "--model", ASYM, "--coef", "F0=0.004", "--order", str(order),
                         "--out", str(tmp_path / str(order)), "--json")
         assert out.returncode == 0, out.stderr
         got[order] = json.loads(out.stdout)["resonance"]
+        hard[order] = json.loads(out.stdout)["hard_resonances"]
+    # the superharmonic and subharmonic at the order asked for: the API's numbers, and the report says which order
+    m = models.load(ASYM, F0=0.004)
+    sig = np.linspace(*HARD_SIGMA_RANGE)
+    for kind in ("superharmonic", "subharmonic"):
+        assert hard[1][kind] == {"points": resonance.frequency_response(kind, sig, m).points()}
+        assert hard[2][kind]["points"] == resonance.frequency_response(kind, sig, m, order=2).points()
+        assert hard[2][kind]["order"] == 2 and hard[2][kind]["ordering"] == R2.ordering_for(kind, 2, m)
+        assert hard[2][kind]["points"] != hard[1][kind]["points"] or kind == "subharmonic"
+    one, two = ((tmp_path / o / "report.md").read_text() for o in ("1", "2"))
+    assert one.count("First-order averaging over the two-frequency motion (hard forcing") == 2
+    assert two.count("Second-order multiple scales (hard forcing") == 2 and "two-frequency" not in two
     at0 = {o: next(c for c in got[o]["checks"] if c["sigma"] == 0.0) for o in (1, 2)}
     assert not at0[1]["agrees"] and at0[2]["agrees"]
     assert abs(at0[2]["averaged"] / at0[2]["simulated"] - 1) < 0.01
