@@ -31,9 +31,10 @@ def register(sub):
                         "threshold curve, taken as given (default: 0.4-1.6 times the natural frequency, widened "
                         "where the response peaks at an end)")
     p.add_argument("--order", type=integer, choices=(1, 2), default=1,
-                   help="order of the primary resonance's multiple scales in the report: 1, Section 5's first order "
-                        "(a declared model: first-order averaging); 2, second order (qcar resonance --order 2; a "
-                        "declared model with smooth terms only); the report and its JSON say which (default 1)")
+                   help="order of the primary resonance's multiple scales in the report (a declared model's: also "
+                        "its superharmonic and subharmonic): 1, Section 5's first order (a declared model: "
+                        "first-order averaging); 2, second order (qcar resonance --order 2; a declared model with "
+                        "smooth terms only); the report and its JSON say which (default 1)")
     p.add_argument("--force", action="store_true",
                    help="write into an existing DIR that holds files qcar did not write (else refused)")
     p.add_argument("--json", action="store_true",
