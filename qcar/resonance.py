@@ -739,7 +739,8 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
     omega : {"tied", "resonant"}
     order : {1, 2}
         2: the second-order cusp (``qcar.resonance2.cusp`` from the first-order one, ``scanned_cusp`` for a
-        declared model whose first-order part is empty, and ``hard_cusp`` for the superharmonic).
+        declared model whose first-order part is empty; ``hard_cusp`` and ``scanned_hard_cusp`` for the
+        superharmonic).
 
     Returns
     -------
@@ -763,8 +764,11 @@ def critical_force(kind, model, *, omega="tied", order=1) -> CriticalForce:
 
         if _hard(kind):     # seeded by the first-order cusp with Ω frozen at the resonance, as second order has it
             resonance2.ordering_for(kind, 2, model)         # a non-smooth declared model refused before any work
-            c1 = critical_force(kind, model, omega="resonant")
-            F, s, r = resonance2.hard_cusp(kind, model, (c1.r, c1.sigma, c1.F_critical))
+            if getattr(model, "declared", False) and resonance2.hard_first_order_empty(kind, model):
+                F, s, r = resonance2.scanned_hard_cusp(kind, model)     # first order is blind to what shapes it
+            else:
+                c1 = critical_force(kind, model, omega="resonant")
+                F, s, r = resonance2.hard_cusp(kind, model, (c1.r, c1.sigma, c1.F_critical))
         elif getattr(model, "declared", False) and resonance2.first_order_empty(model):
             F, s, r = resonance2.scanned_cusp(model)    # first order is blind to what shapes this cusp
         else:

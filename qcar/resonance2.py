@@ -310,11 +310,35 @@ def _three_states(model, mod, F, sigma):
     return float(sigma[i]), float(u)
 
 
+def _first_force(three, sigma_max, kind, start=CUSP_SCAN_F0[0]):
+    """(F, hit) at the smallest force at which ``three(F)`` (the steady states at F, three at some detuning: hit, else
+    None) first holds: F0 doubled from ``start``, the bracket [last force without, first with] then bisected
+    ``CUSP_SCAN_BISECTIONS`` times in log F0."""
+    lo, F = None, start
+    hit = three(F)
+    while hit is None:
+        lo, F = F, 2.0 * F
+        if F > CUSP_SCAN_F0[1]:
+            raise InputError(f"the second-order {kind} response has three steady states at no force up to F0 = "
+                             f"{CUSP_SCAN_F0[1]:g} with |sigma| <= {sigma_max:g}: it never becomes multivalued, so it "
+                             "has no critical force")
+        hit = three(F)
+    if lo is not None:
+        for _ in range(CUSP_SCAN_BISECTIONS):
+            mid = np.sqrt(lo * F)
+            got = three(mid)
+            if got is None:
+                lo = mid
+            else:
+                F, hit = mid, got
+    return F, hit
+
+
 def scanned_cusp(model) -> tuple:
     """(F_critical, σ, r) of the second-order primary cusp from a start second order itself provides: the smallest
-    force at which its frequency response has three steady states at some detuning of ``CUSP_SCAN_SIGMA`` (F0
-    doubled from ``CUSP_SCAN_F0[0]``, the bracket then bisected ``CUSP_SCAN_BISECTIONS`` times in log F0), the
-    middle of those detunings and the middle steady state there; refined by :func:`cusp` (G = G_u = G_uu = 0).
+    force at which its frequency response has three steady states at some detuning of ``CUSP_SCAN_SIGMA``
+    (:func:`_first_force`), the middle of those detunings and the middle steady state there; refined by
+    :func:`cusp` (G = G_u = G_uu = 0).
 
     For a model whose first-order part is empty (:func:`first_order_empty`), whose first-order cusp does not see the
     quadratic term that shapes the second-order one.
@@ -327,26 +351,8 @@ def scanned_cusp(model) -> tuple:
     model = _model(model)
     mod = _module(model)
     sigma = np.linspace(*CUSP_SCAN_SIGMA)
-    lo, F = None, CUSP_SCAN_F0[0]
-    hit = _three_states(model, mod, F, sigma)
-    while hit is None:
-        lo, F = F, 2.0 * F
-        if F > CUSP_SCAN_F0[1]:
-            raise InputError(f"the second-order primary response has three steady states at no force up to F0 = "
-                             f"{CUSP_SCAN_F0[1]:g} with |sigma| <= {CUSP_SCAN_SIGMA[1]:g}: it never becomes "
-                             "multivalued, so it has no critical force")
-        hit = _three_states(model, mod, F, sigma)
-    if lo is not None:
-        for _ in range(CUSP_SCAN_BISECTIONS):
-            mid = np.sqrt(lo * F)
-            got = _three_states(model, mod, mid, sigma)
-            if got is None:
-                lo = mid
-            else:
-                F, hit = mid, got
-    s, u = hit
+    F, (s, u) = _first_force(lambda f: _three_states(model, mod, f, sigma), CUSP_SCAN_SIGMA[1], "primary")
     return cusp(model, (u, s, F))
-
 
 # ------------------------------------------------------------------ the hard-forced resonances
 
@@ -590,6 +596,12 @@ def hard_cusp(kind, model, start) -> tuple:
         nxt = min(1.0, size * step)
         x = np.array([got[0], got[1] * (nxt / size) ** q, got[2]])
         size = nxt
+    return _hard_expansions_cusp(kind, model, mod, x)
+
+
+def _hard_expansions_cusp(kind, model, mod, x) -> tuple:
+    """(F, σ, r) of the hard-forced cusp x = (r, σ, F0) if it is the expansion's (:func:`_expansions`), else
+    InputError."""
     r, s, F = (float(v) for v in x)
     at = model.replace(F0=F)
     th = float(hard_phase(kind, r, s, at)[0])
@@ -599,3 +611,56 @@ def hard_cusp(kind, model, start) -> tuple:
                          f"{size2 / size1:.2f} of its first-order part at r = {r:.3g}), so it has no second-order "
                          "critical force here; use --order 1")
     return F, s, r
+
+
+CUSP_SCAN_HARD_SIGMA = (-0.3, 0.3, 241)
+"""Detunings scanned for three hard-forced steady states by :func:`scanned_hard_cusp` (low, high, count): coarser
+than ``CUSP_SCAN_SIGMA``, as each is a scan in r of its own."""
+CUSP_SCAN_HARD_F0 = 1e-3
+"""The force the hard-forced scan starts from: F0 is O(1) there, and below this the response (as small as F0³)
+and its residual (as F0¹²) underflow the search."""
+
+
+def hard_first_order_empty(kind, model) -> bool:
+    """Whether the first-order part of ``model``'s second-order ``kind`` slow flow vanishes identically (as
+    :func:`first_order_empty` for the primary)."""
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    r = np.array([0.3, 1.1])
+    f1, h1, _, _ = _hard(mod, kind, "rates", model.replace(F0=1.0), r=r, theta=np.array([0.4, 2.0]),
+                         sigma=np.array([0.01, -0.02]))
+    return not (np.any(np.asarray(f1, float) + 0.0 * r) or np.any(np.asarray(h1, float) + 0.0 * r))
+
+
+def scanned_hard_cusp(kind, model) -> tuple:
+    """(F_critical, σ, r) of the second-order cusp of a hard-forced resonance from a start second order itself
+    provides, as :func:`scanned_cusp` for the primary: the smallest force at which :func:`hard_steady_states` has
+    three at some detuning of ``CUSP_SCAN_HARD_SIGMA`` (:func:`_first_force`), the middle of those detunings and the
+    middle steady state there, refined by Newton's method on G = G_r = G_rr = 0 (:func:`hard_cusp`'s system).
+
+    For a model whose first-order part is empty (:func:`hard_first_order_empty`).
+
+    Raises
+    ------
+    InputError
+        Where no force up to ``CUSP_SCAN_F0[1]`` gives three steady states, Newton's method does not converge, or
+        the cusp lies where the expansion does not hold.
+    """
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    sigma = np.linspace(*CUSP_SCAN_HARD_SIGMA)
+
+    def three(F):
+        _, r, _, _, _ = hard_steady_states(kind, sigma, model.replace(F0=float(F)))
+        rows = np.flatnonzero(np.isfinite(r).sum(axis=1) >= _NCOL)
+        if rows.size == 0:
+            return None
+        i = rows[rows.size // 2]
+        return float(sigma[i]), float(r[i, 1])
+
+    F, (s, r) = _first_force(three, CUSP_SCAN_HARD_SIGMA[1], kind, CUSP_SCAN_HARD_F0)
+    got = _hard_newton(kind, np.array([r, s, F]), model, max(R_MAX, 2.0 * r))
+    if got is None:
+        raise InputError(f"the second-order {kind} cusp (critical force) was not found from the force at which its "
+                         "steady states are first three (Newton's method did not converge)")
+    return _hard_expansions_cusp(kind, model, mod, got)
