@@ -136,26 +136,24 @@ def test_quadratic_spring_superharmonic_critical_force_from_second_orders_own_st
     # the asymmetric spring's superharmonic at its default ordering (F0 at eps^0, a2 ~ eps, a3 and alpha ~ eps^2), eps
     # = 1, 0.5, 0.25, against the exact cusp (fold continuation): first order, blind to a2, stays 120 % high (0.499,
     # 0.502, 0.503 against 0.2236, 0.2272, 0.2282); second order's error falls as eps^2 (measured 2.18e-2, 5.68e-3,
-    # 1.43e-3: slopes 1.94, 1.99)
+    # 1.43e-3: slopes 1.94, 1.99); at eps = 1, three second-order steady states at some detuning 1 % above it, one
+    # 1 % below
     from qcar.orbits import responses
 
     base = models.load(ASYM)
     assert R2.hard_first_order_empty("superharmonic", base)
     epss = np.array([1.0, 0.5, 0.25])
-    err1, err2 = [], []
+    err1, err2, cusps = [], [], []
     for eps in epss:
         m = base.replace(a2=base.a2 * eps, a3=base.a3 * eps**2, alpha=base.alpha * eps**2)
         exact = responses.critical_force(m, "superharmonic").F_critical
+        cusps.append(resonance.critical_force("superharmonic", m, order=2))
         err1.append(abs(resonance.critical_force("superharmonic", m, order=1).F_critical / exact - 1))
-        err2.append(abs(resonance.critical_force("superharmonic", m, order=2).F_critical / exact - 1))
+        err2.append(abs(cusps[-1].F_critical / exact - 1))
     assert min(err1) > 1.0, err1
     slope = np.polyfit(np.log(epss), np.log(err2), 1)[0]
     assert 1.8 < slope < 2.2 and err2[-1] < 2e-3, (slope, err2)
-
-
-def test_quadratic_spring_superharmonic_critical_force_is_a_cusp():
-    m = models.load(ASYM)
-    cf = resonance.critical_force("superharmonic", m, order=2)
+    m, cf = base, cusps[0]
     sig = np.linspace(cf.sigma - 0.003, cf.sigma + 0.003, 401)
     above = resonance.frequency_response("superharmonic", sig, m.replace(F0=1.01 * cf.F_critical), order=2)
     below = resonance.frequency_response("superharmonic", sig, m.replace(F0=0.99 * cf.F_critical), order=2)
