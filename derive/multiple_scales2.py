@@ -22,6 +22,12 @@ is checked with ``require``:
    by Cramer's rule, and cos²θ + sin²θ = 1 is the frequency response, a polynomial in u = r²;
 8. stability from the Jacobian of (f, g) in (r, θ) at the steady state.
 
+The hard-forced resonances (superharmonic, subharmonic: kΩ = m + σ, F0 at ε⁰) follow steps 1-7 with the order-ε⁰
+particular solution B e^{jmT0/k} S + c.c. in y0, their slow flow emitted without the frequency response (qcar
+solves its steady states): for the paper's model into generated/resonance2.py (:func:`hard_functions`), for a
+declared model with smooth terms into its own ``resonance2_hard`` part (:func:`declared_hard_functions`), at
+:func:`hard_ordering`, the primary's ordering with F0 at power 0.
+
 Checks against independent results: at the paper's ordering the first-order part D1A is the first-order
 engine's (``derive.multiple_scales``); for y'' + y + α2 y² + α3 y³ = 0 (α2 at ε, α3 at ε²) the free
 backbone is Φ' = (9α3 − 10α2²) a²/24 (Nayfeh & Mook 1979, Eq. (4.2.32)), required in :func:`generated_functions`.
@@ -244,11 +250,12 @@ def slow_flow_only(decl, ordering: tuple, kind: str) -> tuple:
     return _MEMO[what]
 
 
-def hard_ordering(decl) -> tuple:
-    """The ordering of the hard-forced resonances: the primary's, with F0 O(1) (power 0)."""
-    from derive.declaration import default_ordering
+def hard_ordering(decl, overrides=None) -> tuple:
+    """The ordering of the hard-forced resonances: the primary's (its default, or with a model file's
+    ``overrides`` {name: power}, ``derive.declaration.ordering_with``), with F0 O(1) (power 0)."""
+    from derive.declaration import ordering_with
 
-    return tuple((n, 0 if n == "F0" else p) for n, p in default_ordering(decl))
+    return tuple((n, 0 if n == "F0" else p) for n, p in ordering_with(decl, overrides))
 
 
 def _polar_W(D, k, m, theta0):
@@ -280,11 +287,12 @@ def check_first_order_hard(decl, ordering, kind) -> None:
                                          "derive.multiple_scales")
 
 
-def hard_functions(decl, args, kind) -> list:
+def hard_functions(decl, args, kind, overrides=None) -> list:
     """The emitted second-order slow flow of a hard-forced resonance: (f, g), its Jacobian and its first- and
-    second-order rates (for the steady states, solved numerically by qcar)."""
+    second-order rates (for the steady states, solved numerically by qcar), at :func:`hard_ordering` (``overrides``:
+    a model file's ``[ordering]``)."""
     k, m = HARD[kind]
-    ordering = hard_ordering(decl)
+    ordering = hard_ordering(decl, overrides)
     f, g, D1A, D2A = slow_flow_only(decl, ordering, kind)
     rt = ((r, "r"), (theta, "theta"))
     jac = tuple(sp.expand(x) for x in (sp.diff(f, r), sp.diff(f, theta), sp.diff(g, r), sp.diff(g, theta)))
@@ -661,6 +669,24 @@ def generated_tables(decl=None, ordering=None) -> dict:
     if decl is PAPER:
         out["ORDERING_HARD"] = dict(hard_ordering(decl))
     return out
+
+
+def declared_hard_tables(decl, ordering=None) -> dict:
+    """The constants beside a declared model's hard-forced evaluators: ORDER (2) and ORDERING_HARD {coefficient:
+    power of ε} (:func:`hard_ordering`, with a model file's overrides ``ordering``)."""
+    return {"ORDER": ORDER, "ORDERING_HARD": dict(hard_ordering(decl, ordering))}
+
+
+def declared_hard_functions(decl, ordering=None) -> list:
+    """The second-order evaluators of a declared model's hard-forced resonances (superharmonic, subharmonic; smooth
+    terms only) at :func:`hard_ordering`, the arguments those of :func:`declared_args`.
+
+    Derived apart from the primary's (:func:`declared_functions`): for the paper's terms both take 16 s cold
+    (benchmarks/results/bench_declared_hard.md), which the primary's analyses need not wait for."""
+    specs = []
+    for kind in HARD:
+        specs += hard_functions(decl, declared_args(decl), kind, ordering)
+    return specs
 
 
 def declared_functions(decl, ordering=None) -> list:

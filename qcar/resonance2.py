@@ -4,8 +4,9 @@ Every formula comes from a generated module emitted by ``derive/multiple_scales2
 ``generated.resonance2`` (at the paper's ordering, every small coefficient O(ε)), for a declared model with
 smooth terms its own ``resonance2`` part (at its default ordering, a quadratic term at ε and everything else at
 ε², or at the model file's ``[ordering]``). This module only chooses roots and classifies stability. The
-hard-forced resonances (superharmonic, subharmonic; the paper's model only) have their slow flow emitted, not
-their frequency-response polynomial (too large): their steady states are found by :func:`hard_steady_states`, θ
+hard-forced resonances (superharmonic, subharmonic; for a declared model its own ``resonance2_hard`` part, F0 O(1)
+and the rest at its ordering) have their slow flow emitted, not their frequency-response polynomial (too large):
+their steady states are found by :func:`hard_steady_states`, θ
 eliminated by Cramer's rule and the residual scanned in r and refined by Brent's method, and the superharmonic's
 cusp by :func:`hard_cusp`.
 
@@ -97,8 +98,7 @@ def ordering_for(kind: str, order: int, model=None) -> dict:
     model = None if model is None else _model(model)
     if order == 2:
         if kind in HARD_KINDS:
-            _hard_module(kind, model)
-            return {k: int(v) for k, v in _gen.ORDERING_HARD.items()}
+            return {k: int(v) for k, v in _hard_module(kind, model).ORDERING_HARD.items()}
         return ordering(model)
     out = {name: 1 for name in _term_names(model)}
     out.update(b1=1, b2=1, F0=1 if _TABLE[kind]["forcing"] == "soft" else 0)
@@ -271,24 +271,142 @@ def cusp(model, start) -> tuple:
                      "(Newton's method did not converge)")
 
 
+def first_order_empty(model) -> bool:
+    """Whether the first-order part of ``model``'s second-order primary slow flow vanishes identically (a quadratic
+    term at ε and everything else at ε², a declared model's default ordering): then the first-order cusp is no
+    start for the second-order one, which :func:`scanned_cusp` finds instead."""
+    model = _model(model)
+    mod = _module(model)
+    r = np.array([0.3, 1.1])
+    f1, h1, _, _ = _call(mod, "rates", model.replace(F0=1.0), np.array([0.01, -0.02]), r=r, theta=np.array([0.4, 2.0]))
+    return not (np.any(np.asarray(f1, float) + 0.0 * r) or np.any(np.asarray(h1, float) + 0.0 * r))
+
+
+CUSP_SCAN_SIGMA = (-0.3, 0.3, 2401)
+"""Detunings scanned for three steady states (low, high, count): σ small, as the expansion assumes, 2.5e-4 apart."""
+CUSP_SCAN_F0 = (1e-6, 10.0)
+"""Forces between which :func:`scanned_cusp` looks for the first with three steady states (doubled from the low)."""
+CUSP_SCAN_BISECTIONS = 8
+"""Bisections in log F0 of the bracket [last force with one steady state, first with three]: 2^(1/256) wide."""
+
+
+def _three_states(model, mod, F, sigma):
+    """(σ, u) at the middle of the detunings in ``sigma`` where the second-order primary resonance at force F has
+    three steady states (the expansion's, as :func:`steady_states` keeps them), u the middle one's r²; None if none."""
+    at = model.replace(F0=float(F))
+    cs = _call(mod, "polynomial", at, sigma)
+    rows = np.stack([np.broadcast_to(np.asarray(c, float), sigma.shape) for c in cs], axis=-1)
+    hits = []
+    for i in range(sigma.size):
+        roots = _positive_roots(rows[i])
+        if roots.size >= _NCOL:
+            r = np.sqrt(roots)
+            r = r[asymptotic(r, sigma[i], at)]
+            if r.size >= _NCOL:
+                hits.append((i, r[1] ** 2))
+    if not hits:
+        return None
+    i, u = hits[len(hits) // 2]
+    return float(sigma[i]), float(u)
+
+
+def _first_force(three, sigma_max, kind, start=CUSP_SCAN_F0[0]):
+    """(F, hit) at the smallest force at which ``three(F)`` (the steady states at F, three at some detuning: hit, else
+    None) first holds: F0 doubled from ``start``, the bracket [last force without, first with] then bisected
+    ``CUSP_SCAN_BISECTIONS`` times in log F0."""
+    lo, F = None, start
+    hit = three(F)
+    while hit is None:
+        lo, F = F, 2.0 * F
+        if F > CUSP_SCAN_F0[1]:
+            raise InputError(f"the second-order {kind} response has three steady states at no force up to F0 = "
+                             f"{CUSP_SCAN_F0[1]:g} with |sigma| <= {sigma_max:g}: it never becomes multivalued, so it "
+                             "has no critical force")
+        hit = three(F)
+    if lo is not None:
+        for _ in range(CUSP_SCAN_BISECTIONS):
+            mid = np.sqrt(lo * F)
+            got = three(mid)
+            if got is None:
+                lo = mid
+            else:
+                F, hit = mid, got
+    return F, hit
+
+
+def scanned_cusp(model) -> tuple:
+    """(F_critical, σ, r) of the second-order primary cusp from a start second order itself provides: the smallest
+    force at which its frequency response has three steady states at some detuning of ``CUSP_SCAN_SIGMA``
+    (:func:`_first_force`), the middle of those detunings and the middle steady state there; refined by
+    :func:`cusp` (G = G_u = G_uu = 0).
+
+    For a model whose first-order part is empty (:func:`first_order_empty`), whose first-order cusp does not see the
+    quadratic term that shapes the second-order one.
+
+    Raises
+    ------
+    InputError
+        Where no force up to ``CUSP_SCAN_F0[1]`` gives three steady states, or Newton's method does not converge.
+    """
+    model = _model(model)
+    mod = _module(model)
+    sigma = np.linspace(*CUSP_SCAN_SIGMA)
+    F, (s, u) = _first_force(lambda f: _three_states(model, mod, f, sigma), CUSP_SCAN_SIGMA[1], "primary")
+    return cusp(model, (u, s, F))
+
 # ------------------------------------------------------------------ the hard-forced resonances
 
 HARD_KINDS = tuple(name for name, row in _TABLE.items() if row["forcing"] == "hard")
-"""The hard-forced resonances with a second order (the paper's model only: their frequency response is solved
-numerically from the emitted slow flow, its polynomial being too large to emit)."""
+"""The hard-forced resonances with a second order (their frequency response is solved numerically from the emitted
+slow flow, its polynomial being too large to emit)."""
 _M = {name: int(_TABLE[name]["harmonic"][1]) for name in HARD_KINDS}
 """m of kΩ = m + σ: the declared resonant harmonic (k/m)Ω."""
 R_MAX = 3.0
 """Largest amplitude searched for a hard-forced second-order steady state."""
 R_POINTS = 600
 """Amplitudes of the search grid (sign changes then refined by Brent's method)."""
+R_SMALL = (1e-9, 60)
+"""Below the grid's first amplitude, for a resonance with no trivial branch (whose response at small forcing is as
+small as F0³): the smallest amplitude searched, relative to ``R_MAX``, and the points of a geometric grid up to the
+first."""
 
 
 def _hard_module(kind, model):
+    """The generated module of the hard-forced second order of ``model``: the paper's, or the declared model's own
+    ``resonance2_hard`` part (derived on first request)."""
     if getattr(model, "declared", False):
-        raise InputError(f"order 2 of the {kind} resonance is derived for the paper's model only; use --order 1 "
-                         "for a declared model")
+        if not all(row["smooth"] for row in model.spec.tables["TERMS"]):
+            raise InputError(f"the second-order expansion is derived for smooth terms only (polynomials in y and "
+                             f"y'): a declared model with y*|y| or v*|v| has no second-order {kind} resonance; use "
+                             "--order 1")
+        return model.spec.part("resonance2_hard")
     return _gen
+
+
+def _hard(mod, kind, what, model, **values):
+    """The emitted ``{kind}2_{what}`` of ``mod`` with ``model``'s coefficients bound by name (Ω, an argument of the
+    paper's module, at the resonance: the particular solution freezes it there)."""
+    fn = getattr(mod, f"{kind}2_{what}")
+    extra = {"Omega": 1.0} if "Omega" in fn.__code__.co_varnames[:fn.__code__.co_argcount] else {}
+    return call(fn, model, **extra, **values)
+
+
+def _sizes(mod, kind, r, theta, sigma, model):
+    """|first-order part| and |second-order part| of (r', rΦ') at steady states (r, θ), each measured as
+    :func:`correction_ratio` measures it (the halves of its sum and difference at θ and θ + π)."""
+    parts = []
+    for t_ in (theta, theta + np.pi):
+        f1, h1, f, h = (np.asarray(x, float) + 0.0 * r for x in _hard(mod, kind, "rates", model, r=r, theta=t_,
+                                                                         sigma=sigma))
+        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
+    (w1a, w2a), (w1b, w2b) = parts
+    return np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2, np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
+
+
+def _expansions(size1, size2):
+    """Whether steady states are the expansion's: the second-order part at most ``ASYMPTOTIC_RATIO`` of the
+    first-order part, or the first-order part empty (a quadratic term at ε, the rest at ε²: first order is blind)."""
+    return (size2 <= ASYMPTOTIC_RATIO * size1) | (size1 == 0)
 
 
 def _linear_in_theta(mod, kind, r, sigma, model):
@@ -297,8 +415,7 @@ def _linear_in_theta(mod, kind, r, sigma, model):
     m = _M[kind]
     vals = []
     for th in (0.0, 0.5 * np.pi, np.pi):
-        f, g = getattr(mod, f"{kind}2_slow_flow")(r, th + 0.0 * r, sigma, 1.0, model.F0, model.tau, model.b1,
-                                                 model.b2, model.lam, model.alpha, model.beta, model.feedback_sign)
+        f, g = _hard(mod, kind, "slow_flow", model, r=r, theta=th + 0.0 * r, sigma=sigma)
         vals.append((np.asarray(f, float) + 0.0 * r, r * np.asarray(g, float) / m + 0.0 * r))
     (f0, h0), (f1, h1), (f2, h2) = vals
     a0, a1, a2 = (f0 + f2) / 2, (f0 - f2) / 2, f1 - (f0 + f2) / 2
@@ -316,8 +433,10 @@ def _hard_residual(mod, kind, r, sigma, model):
 
 
 def hard_steady_states(kind, sigma, model) -> tuple:
-    """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model), r of shape (n, 3):
-    nontrivial steady states by a scan of r in (0, R_MAX] and Brent's method on the θ-eliminated residual,
+    """(σ, r, stable, P, Q) of the second-order hard-forced resonance (the paper's model or a declared one with
+    smooth terms), r of shape (n, 3):
+    nontrivial steady states by a scan of r in (0, R_MAX] (from ``R_SMALL`` where there is no trivial branch) and
+    Brent's method on the θ-eliminated residual,
     those the expansion's (``asymptotic``) kept; the subharmonic's column 0 is the trivial r = 0."""
     from scipy.optimize import brentq
 
@@ -332,6 +451,8 @@ def hard_steady_states(kind, sigma, model) -> tuple:
     Q = np.full((n, _NCOL), np.nan)
     stable = np.zeros((n, _NCOL), bool)
     grid = np.linspace(R_MAX / R_POINTS, R_MAX, R_POINTS)
+    if not first:
+        grid = np.concatenate([np.geomspace(R_SMALL[0] * R_MAX, grid[0], R_SMALL[1], endpoint=False), grid])
     for i, s in enumerate(sigma):
         G = _hard_residual(mod, kind, grid, s, model)[0]
         roots = []
@@ -342,20 +463,10 @@ def hard_steady_states(kind, sigma, model) -> tuple:
         if roots.size:
             _, c, sn = _hard_residual(mod, kind, roots, s, model)
             th = np.arctan2(sn, c)
-            parts = []
-            for t_ in (th, th + np.pi):      # the θ-free and forcing halves, as correction_ratio measures them
-                f1, h1, f, h = (np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_rates")(
-                    roots, t_, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha,
-                    model.beta, model.feedback_sign))
-                parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
-            (w1a, w2a), (w1b, w2b) = parts
-            size1 = np.abs(w1a + w1b) / 2 + np.abs(w1a - w1b) / 2
-            size2 = np.abs(w2a + w2b) / 2 + np.abs(w2a - w2b) / 2
-            keep = size2 <= ASYMPTOTIC_RATIO * np.maximum(size1, 1e-300)
+            keep = _expansions(*_sizes(mod, kind, roots, th, s, model))
             roots, th = roots[keep][:_NCOL - first], th[keep][:_NCOL - first]
-            J = [np.asarray(x, float) + 0.0 * roots for x in getattr(mod, f"{kind}2_jacobian")(
-                roots, th, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
-                model.feedback_sign)]
+            J = [np.asarray(x, float) + 0.0 * roots for x in _hard(mod, kind, "jacobian", model, r=roots, theta=th,
+                                                                      sigma=s)]
             cols = slice(first, first + roots.size)
             r[i, cols] = roots
             P[i, cols] = -(J[0] + J[3])
@@ -363,9 +474,7 @@ def hard_steady_states(kind, sigma, model) -> tuple:
             stable[i, cols] = (P[i, cols] > 0) & (Q[i, cols] > 0)
         if first:
             eps_r = 1e-7
-            rate = float(np.asarray(getattr(mod, f"{kind}2_slow_flow")(
-                eps_r, 0.0, s, 1.0, model.F0, model.tau, model.b1, model.b2, model.lam, model.alpha, model.beta,
-                model.feedback_sign)[0])) / eps_r
+            rate = float(np.asarray(_hard(mod, kind, "slow_flow", model, r=eps_r, theta=0.0, sigma=s)[0])) / eps_r
             r[i, 0] = 0.0
             stable[i, 0] = rate < 0
     return sigma, r, stable, P, Q
@@ -434,9 +543,10 @@ CUSP_START = 0.02
 hard-forced resonance is first sought from the first-order one, then followed to the model's own."""
 
 
-def _scaled_small(model, size):
-    """``model`` with each small coefficient of the hard-forced ordering scaled by size^power (F0, at power 0, kept)."""
-    return model.replace(**{name: getattr(model, name) * size ** p for name, p in _gen.ORDERING_HARD.items()
+def _scaled_small(model, mod, size):
+    """``model`` with each small coefficient of the hard-forced ordering (``mod.ORDERING_HARD``) scaled by
+    size^power (F0, at power 0, kept)."""
+    return model.replace(**{name: getattr(model, name) * size ** p for name, p in mod.ORDERING_HARD.items()
                             if p > 0})
 
 
@@ -458,14 +568,14 @@ def hard_cusp(kind, model, start) -> tuple:
     """
     model = _model(model)
     mod = _hard_module(kind, model)
-    q = max(_gen.ORDERING_HARD.values())            # the detuning's order: σ scales as size^q
+    q = max(mod.ORDERING_HARD.values())             # the detuning's order: σ scales as size^q
     size, step = CUSP_START, 1.35
     r0, s0, F0_ = (float(v) for v in start)
     x = np.array([r0, s0 * size**q, F0_])
     r_max = max(R_MAX, 2.0 * r0)
     found = None
     while True:
-        got = _hard_newton(kind, x.copy(), _scaled_small(model, size), r_max)
+        got = _hard_newton(kind, x.copy(), _scaled_small(model, mod, size), r_max)
         if got is None:
             if found is None:
                 raise InputError(f"the second-order {kind} cusp (critical force) was not found from the first-order "
@@ -486,19 +596,71 @@ def hard_cusp(kind, model, start) -> tuple:
         nxt = min(1.0, size * step)
         x = np.array([got[0], got[1] * (nxt / size) ** q, got[2]])
         size = nxt
+    return _hard_expansions_cusp(kind, model, mod, x)
+
+
+def _hard_expansions_cusp(kind, model, mod, x) -> tuple:
+    """(F, σ, r) of the hard-forced cusp x = (r, σ, F0) if it is the expansion's (:func:`_expansions`), else
+    InputError."""
     r, s, F = (float(v) for v in x)
     at = model.replace(F0=F)
     th = float(hard_phase(kind, r, s, at)[0])
-    parts = []
-    for t_ in (th, th + np.pi):
-        f1, h1, f, h = (float(np.asarray(v)) for v in getattr(mod, f"{kind}2_rates")(
-            r, t_, s, 1.0, F, at.tau, at.b1, at.b2, at.lam, at.alpha, at.beta, at.feedback_sign))
-        parts.append((f1 + 1j * h1, (f - f1) + 1j * (h - h1)))
-    (w1a, w2a), (w1b, w2b) = parts
-    size1 = abs(w1a + w1b) / 2 + abs(w1a - w1b) / 2
-    size2 = abs(w2a + w2b) / 2 + abs(w2a - w2b) / 2
-    if not size2 <= ASYMPTOTIC_RATIO * size1:
+    size1, size2 = (float(v[0]) for v in _sizes(mod, kind, np.array([r]), np.array([th]), s, at))
+    if not _expansions(size1, size2):
         raise InputError(f"the second-order {kind} cusp lies where the expansion does not hold (its second-order part "
                          f"{size2 / size1:.2f} of its first-order part at r = {r:.3g}), so it has no second-order "
                          "critical force here; use --order 1")
     return F, s, r
+
+
+CUSP_SCAN_HARD_SIGMA = (-0.3, 0.3, 241)
+"""Detunings scanned for three hard-forced steady states by :func:`scanned_hard_cusp` (low, high, count): coarser
+than ``CUSP_SCAN_SIGMA``, as each is a scan in r of its own."""
+CUSP_SCAN_HARD_F0 = 1e-3
+"""The force the hard-forced scan starts from: F0 is O(1) there, and below this the response (as small as F0³)
+and its residual (as F0¹²) underflow the search."""
+
+
+def hard_first_order_empty(kind, model) -> bool:
+    """Whether the first-order part of ``model``'s second-order ``kind`` slow flow vanishes identically (as
+    :func:`first_order_empty` for the primary)."""
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    r = np.array([0.3, 1.1])
+    f1, h1, _, _ = _hard(mod, kind, "rates", model.replace(F0=1.0), r=r, theta=np.array([0.4, 2.0]),
+                         sigma=np.array([0.01, -0.02]))
+    return not (np.any(np.asarray(f1, float) + 0.0 * r) or np.any(np.asarray(h1, float) + 0.0 * r))
+
+
+def scanned_hard_cusp(kind, model) -> tuple:
+    """(F_critical, σ, r) of the second-order cusp of a hard-forced resonance from a start second order itself
+    provides, as :func:`scanned_cusp` for the primary: the smallest force at which :func:`hard_steady_states` has
+    three at some detuning of ``CUSP_SCAN_HARD_SIGMA`` (:func:`_first_force`), the middle of those detunings and the
+    middle steady state there, refined by Newton's method on G = G_r = G_rr = 0 (:func:`hard_cusp`'s system).
+
+    For a model whose first-order part is empty (:func:`hard_first_order_empty`).
+
+    Raises
+    ------
+    InputError
+        Where no force up to ``CUSP_SCAN_F0[1]`` gives three steady states, Newton's method does not converge, or
+        the cusp lies where the expansion does not hold.
+    """
+    model = _model(model)
+    mod = _hard_module(kind, model)
+    sigma = np.linspace(*CUSP_SCAN_HARD_SIGMA)
+
+    def three(F):
+        _, r, _, _, _ = hard_steady_states(kind, sigma, model.replace(F0=float(F)))
+        rows = np.flatnonzero(np.isfinite(r).sum(axis=1) >= _NCOL)
+        if rows.size == 0:
+            return None
+        i = rows[rows.size // 2]
+        return float(sigma[i]), float(r[i, 1])
+
+    F, (s, r) = _first_force(three, CUSP_SCAN_HARD_SIGMA[1], kind, CUSP_SCAN_HARD_F0)
+    got = _hard_newton(kind, np.array([r, s, F]), model, max(R_MAX, 2.0 * r))
+    if got is None:
+        raise InputError(f"the second-order {kind} cusp (critical force) was not found from the force at which its "
+                         "steady states are first three (Newton's method did not converge)")
+    return _hard_expansions_cusp(kind, model, mod, got)

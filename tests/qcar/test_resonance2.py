@@ -102,6 +102,73 @@ def test_second_order_critical_force_is_a_cusp():
     assert np.isfinite(below.r).sum(axis=1).max() == 1
 
 
+def test_quadratic_spring_critical_force_from_second_orders_own_start():
+    # the asymmetric spring at its default ordering (a2 ~ eps, a3 and alpha ~ eps^2) with eps = 2, 1.5, 1 against
+    # the exact cusp of the declared model (fold continuation): first order, blind to a2, stays 33 % off; second
+    # order's error falls from 3.3e-3 to 4.1e-5 (measured 3.27e-3, 7.69e-4, 4.08e-5: slope 5.0 then 7.2; below
+    # eps = 1 it levels at the 3e-5 the continuation's cusp is located to, 3.2e-5 at eps = 0.5)
+    from qcar.orbits import responses
+
+    base = models.load(ASYM)
+    assert R2.first_order_empty(base)
+    err1, err2 = [], []
+    for eps in (2.0, 1.5, 1.0):
+        m = base.replace(a2=base.a2 * eps, a3=base.a3 * eps**2, alpha=base.alpha * eps**2)
+        exact = responses.critical_force(m, "primary").F_critical
+        err1.append(abs(resonance.critical_force("primary", m, order=1).F_critical / exact - 1))
+        err2.append(abs(resonance.critical_force("primary", m, order=2).F_critical / exact - 1))
+    assert min(err1) > 0.3 and max(err1) - min(err1) < 0.01, err1
+    assert err2[0] < 5e-3 and err2[1] < err2[0] / 3 and err2[2] < err2[1] / 10, err2
+
+
+def test_quadratic_spring_critical_force_is_a_cusp():
+    # three second-order steady states at some detuning just above the critical force, one just below
+    m = models.load(ASYM)
+    cf = resonance.critical_force("primary", m, order=2)
+    sig = np.linspace(cf.sigma - 0.003, cf.sigma + 0.003, 4001)
+    above = resonance.frequency_response("primary", sig, m.replace(F0=1.01 * cf.F_critical), order=2)
+    below = resonance.frequency_response("primary", sig, m.replace(F0=0.99 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
+def test_quadratic_spring_superharmonic_critical_force_from_second_orders_own_start():
+    # the asymmetric spring's superharmonic at its default ordering (F0 at eps^0, a2 ~ eps, a3 and alpha ~ eps^2), eps
+    # = 1, 0.5, 0.25, against the exact cusp (fold continuation): first order, blind to a2, stays 120 % high (0.499,
+    # 0.502, 0.503 against 0.2236, 0.2272, 0.2282); second order's error falls as eps^2 (measured 2.18e-2, 5.68e-3,
+    # 1.43e-3: slopes 1.94, 1.99); at eps = 1, three second-order steady states at some detuning 1 % above it, one
+    # 1 % below
+    from qcar.orbits import responses
+
+    base = models.load(ASYM)
+    assert R2.hard_first_order_empty("superharmonic", base)
+    epss = np.array([1.0, 0.5, 0.25])
+    err1, err2, cusps = [], [], []
+    for eps in epss:
+        m = base.replace(a2=base.a2 * eps, a3=base.a3 * eps**2, alpha=base.alpha * eps**2)
+        exact = responses.critical_force(m, "superharmonic").F_critical
+        cusps.append(resonance.critical_force("superharmonic", m, order=2))
+        err1.append(abs(resonance.critical_force("superharmonic", m, order=1).F_critical / exact - 1))
+        err2.append(abs(cusps[-1].F_critical / exact - 1))
+    assert min(err1) > 1.0, err1
+    slope = np.polyfit(np.log(epss), np.log(err2), 1)[0]
+    assert 1.8 < slope < 2.2 and err2[-1] < 2e-3, (slope, err2)
+    m, cf = base, cusps[0]
+    sig = np.linspace(cf.sigma - 0.003, cf.sigma + 0.003, 401)
+    above = resonance.frequency_response("superharmonic", sig, m.replace(F0=1.01 * cf.F_critical), order=2)
+    below = resonance.frequency_response("superharmonic", sig, m.replace(F0=0.99 * cf.F_critical), order=2)
+    assert np.isfinite(above.r).sum(axis=1).max() == 3
+    assert np.isfinite(below.r).sum(axis=1).max() == 1
+
+
+def test_cli_quadratic_spring_critical_force(qcar_main):
+    out = qcar_main("resonance", "critical-force", "primary", "--model", ASYM, "--order", "2", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["order"] == 2 and data["ordering"]["a2"] == 1 and data["ordering"]["F0"] == 2
+    assert data["F_critical"] == resonance.critical_force("primary", models.load(ASYM), order=2).F_critical
+
+
 def _superharmonic_scaled(eps):
     from qcar.studies import resonance as study
 
@@ -153,8 +220,9 @@ def test_order_and_ordering():
     assert R2.ordering_for("superharmonic", 2)["F0"] == 0
     with pytest.raises(InputError):             # the paper's beta: no first-order cusp to follow to second order
         resonance.critical_force("superharmonic", Model(**PAPER), order=2)
-    with pytest.raises(InputError):                                  # hard forcing at order 2: the paper's model
-        resonance.frequency_response("subharmonic", [0.1], models.load(ASYM, F0=1.0), order=2)
+    with pytest.raises(InputError, match="smooth terms only"):      # hard forcing, a non-smooth term: none
+        resonance.frequency_response("subharmonic", [0.1], models.load("examples/models/quadratic-damper.toml",
+                                                                        F0=1.0), order=2)
     with pytest.raises(InputError):                                  # a non-smooth term: no second order
         resonance.frequency_response("primary", 0.0, models.load("examples/models/quadratic-damper.toml", F0=0.01),
                                      order=2)
@@ -180,6 +248,19 @@ def test_cli_order_json(qcar_main):
     hard = json.loads(qcar_main("resonance", "critical-force", "superharmonic", *small).stdout)
     assert hard["order"] == 2 and hard["ordering"]["F0"] == 0
     assert hard["F_critical"] == resonance.critical_force("superharmonic", m, order=2).F_critical
+
+
+def test_small_superharmonic_response_is_found():
+    # at small forcing the superharmonic's response is as small as F0^3 (the asymmetric spring at sigma = 0:
+    # 3.6e-3 at F0 = 0.05, 4.4e-4 at 0.025, below the linear grid's first amplitude 0.005): second order finds it, a
+    # root of its residual, and it scales as F0^3 (measured: halving F0 divides it by 8 to 0.25 %)
+    m = models.load(ASYM)
+    r = [resonance.frequency_response("superharmonic", [0.0], m.replace(F0=F), order=2).r[0, 0] for F in (0.05, 0.025)]
+    assert 0 < r[1] < r[0] < R2.R_MAX / R2.R_POINTS
+    assert abs(r[0] / r[1] / 8 - 1) < 0.01, r
+    mod = R2._hard_module("superharmonic", m)
+    G, c, sn = R2._hard_residual(mod, "superharmonic", np.array([r[0]]), 0.0, m.replace(F0=0.05))
+    assert abs(c[0] ** 2 + sn[0] ** 2 - 1) < 1e-9
 
 
 def test_superharmonic_error_falls_as_eps_squared():
@@ -320,13 +401,28 @@ def test_a_model_files_ordering_is_the_one_expanded(tmp_path, qcar_main):
 def test_report_order_two_agrees_with_simulation_where_first_order_does_not(qcar_main, tmp_path):
     # the asymmetric spring at resonance (sigma = 0): first-order averaging, blind to the quadratic term, is 14 %
     # above the simulated amplitude (0.318 against 0.279); second order is within 0.2 % (0.2783); the report's own
-    # check against qcar.dde says so, and the report and its JSON say which order they used
-    got = {}
+    # check against qcar.dde says so, and the report and its JSON say which order they used, for the superharmonic
+    # and subharmonic too
+    from qcar.studies.declared import HARD_SIGMA_RANGE
+
+    got, hard = {}, {}
     for order in (1, 2):
         out = qcar_main("report", "--model", ASYM, "--coef", "F0=0.004", "--order", str(order),
                         "--out", str(tmp_path / str(order)), "--json")
         assert out.returncode == 0, out.stderr
         got[order] = json.loads(out.stdout)["resonance"]
+        hard[order] = json.loads(out.stdout)["hard_resonances"]
+    # the superharmonic and subharmonic at the order asked for: the API's numbers, and the report says which order
+    m = models.load(ASYM, F0=0.004)
+    sig = np.linspace(*HARD_SIGMA_RANGE)
+    for kind in ("superharmonic", "subharmonic"):
+        assert hard[1][kind] == {"points": resonance.frequency_response(kind, sig, m).points()}
+        assert hard[2][kind]["points"] == resonance.frequency_response(kind, sig, m, order=2).points()
+        assert hard[2][kind]["order"] == 2 and hard[2][kind]["ordering"] == R2.ordering_for(kind, 2, m)
+        assert hard[2][kind]["points"] != hard[1][kind]["points"] or kind == "subharmonic"
+    one, two = ((tmp_path / o / "report.md").read_text() for o in ("1", "2"))
+    assert one.count("First-order averaging over the two-frequency motion (hard forcing") == 2
+    assert two.count("Second-order multiple scales (hard forcing") == 2 and "two-frequency" not in two
     at0 = {o: next(c for c in got[o]["checks"] if c["sigma"] == 0.0) for o in (1, 2)}
     assert not at0[1]["agrees"] and at0[2]["agrees"]
     assert abs(at0[2]["averaged"] / at0[2]["simulated"] - 1) < 0.01
