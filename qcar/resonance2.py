@@ -250,13 +250,7 @@ def cusp(model, start) -> tuple:
     x = np.array(start, float)
     for _ in range(60):
         f0 = _cusp_residual(x, model, mod)
-        J = np.empty((3, 3))
-        for j in range(3):
-            h = 1e-7 * max(abs(x[j]), 1e-3)
-            xp, xm = x.copy(), x.copy()
-            xp[j] += h
-            xm[j] -= h
-            J[:, j] = (_cusp_residual(xp, model, mod) - _cusp_residual(xm, model, mod)) / (2 * h)
+        J = _central_jacobian(lambda v: _cusp_residual(v, model, mod), x, 1e-7)
         try:
             dx = np.linalg.solve(J, -f0)
         except np.linalg.LinAlgError:
@@ -269,6 +263,18 @@ def cusp(model, start) -> tuple:
             return float(x[2]), float(x[1]), float(np.sqrt(x[0]))
     raise InputError("the second-order cusp (critical force) was not found from the first-order one "
                      "(Newton's method did not converge)")
+
+
+def _central_jacobian(f, x, rel: float) -> np.ndarray:
+    """∂f/∂x by central differences, step ``rel``·max(|x_j|, 1e-3) in each unknown (a cusp system's 3 × 3)."""
+    J = np.empty((len(x), len(x)))
+    for j in range(len(x)):
+        h = rel * max(abs(x[j]), 1e-3)
+        xp, xm = x.copy(), x.copy()
+        xp[j] += h
+        xm[j] -= h
+        J[:, j] = (f(xp) - f(xm)) / (2 * h)
+    return J
 
 
 def first_order_empty(model) -> bool:
@@ -518,14 +524,7 @@ def _hard_newton(kind, x, model, r_max):
     """Newton's method on :func:`_hard_cusp_residual` from x = (r, σ, F0): the root, or None."""
     for _ in range(40):
         f0 = _hard_cusp_residual(kind, x, model, r_max)
-        J = np.empty((3, 3))
-        for j in range(3):
-            h = 1e-6 * max(abs(x[j]), 1e-3)
-            xp, xm = x.copy(), x.copy()
-            xp[j] += h
-            xm[j] -= h
-            J[:, j] = (_hard_cusp_residual(kind, xp, model, r_max)
-                       - _hard_cusp_residual(kind, xm, model, r_max)) / (2 * h)
+        J = _central_jacobian(lambda v: _hard_cusp_residual(kind, v, model, r_max), x, 1e-6)
         try:
             dx = np.linalg.solve(J, -f0)
         except np.linalg.LinAlgError:
