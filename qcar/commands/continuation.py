@@ -235,11 +235,8 @@ def run_bifurcation_set(args):
         levels = check.integer_at_least("--levels", args.levels, 1)
     if n1 == "Omega" and box1[0] <= 0:
         raise InputError(f"the Omega range must lie in Omega > 0, got [{box1[0]:g}, {box1[1]:g}]")
-    fixed = {"Omega": box1[0] if n1 == "Omega" else None, "F0": None}
-    kw = {k: v for k, v in fixed.items() if v is not None}
-    if n2 == "F0" or n1 == "F0":
-        kw["F0"] = (box1 if n1 == "F0" else box2)[0]
-    model = model_from_args(args, **kw)
+    # Omega and F0 are defaults of the model options: a named one starts at its range's low end
+    model = model_from_args(args, **{nm: lo for nm, (lo, _) in ((n1, box1), (n2, box2)) if nm in ("Omega", "F0")})
     allowed = continuation_parameters(model)
     for nm in (n1, n2):
         if nm not in allowed:

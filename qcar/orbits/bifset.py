@@ -470,8 +470,15 @@ class BifurcationSet:
     failed: list = field(default_factory=list)
 
     def special_points(self) -> list:
-        """[(curve index, CurvePoint)] of every codimension-two point, curve by curve."""
-        return [(i, p) for i, c in enumerate(self.curves) for p in c.special]
+        """[(curve index, CurvePoint)] of every codimension-two point, curve by curve, each once (a curve that
+        comes round to a point it passed, or whose two halves both reach it, locates it twice)."""
+        out = []
+        for i, c in enumerate(self.curves):
+            for p in c.special:
+                if not any(j == i and q.label == p.label and math.isclose(q.p1, p.p1, rel_tol=1e-7, abs_tol=1e-9)
+                           and math.isclose(q.p2, p.p2, rel_tol=1e-7, abs_tol=1e-9) for j, q in out):
+                    out.append((i, p))
+        return out
 
 
 # ------------------------------------------------------------------ monitors
