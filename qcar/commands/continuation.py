@@ -273,7 +273,7 @@ def run_bifurcation_set(args):
     special = [{"label": p.label, "curve": i, n1: p.p1, n2: p.p2, "amplitude": p.amplitude,
                 "multipliers": [[float(z.real), float(z.imag)] for z in p.multipliers[:4]], **in_car(p.p1, p.p2)}
                for i, p in bs.special_points()]
-    first = None
+    first = tf = None
     if args.resonance == "primary" and (n1, n2) == ("Omega", "F0"):
         from qcar.studies.bifurcations import theory_folds
 
@@ -293,11 +293,8 @@ def run_bifurcation_set(args):
     if png is not None:
         from qcar.figures import save_figure
         from qcar.figures.fig_bifurcations import bifurcation_set_figure
-        from qcar.studies.bifurcations import TheoryFolds
 
-        theory = None if first is None else TheoryFolds(tuple((d["F0"], d["omega"], d["r"]) for d in first["folds"]),
-                                                       first["critical_force"], first["reason"])
-        save_figure(bifurcation_set_figure(bs, theory, labels=(n1, n2), car=car if car_units else None), png)
+        save_figure(bifurcation_set_figure(bs, tf, labels=(n1, n2), car=car if car_units else None), png)
     note(f"{len(curves)} curve(s) from {bs.starts} start(s) ({bs.skipped} already on a curve, {len(bs.failed)} not "
          f"started), {len(special)} codimension-two point(s)")
     if args.json:

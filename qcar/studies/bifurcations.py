@@ -97,12 +97,6 @@ class PaperSet:
     theory: TheoryFolds
     model: Model
 
-    def counts(self) -> dict:
-        out = {}
-        for c in self.set.curves:
-            out[c.kind] = out.get(c.kind, 0) + 1
-        return out
-
     def special(self) -> list:
         """[(label, Ω, F0, amplitude)] of the codimension-two points, without repeats (a point met from two
         curves, as the cusp is from both of its folds, once)."""
@@ -148,11 +142,6 @@ class PaperSet:
         point lies above the threshold (None without a finite ratio)."""
         vals = [v for r in self.curve_rows() for v in r["melnikov_ratio"] if math.isfinite(v)]
         return (min(vals), max(vals), min(vals) > 1.0) if vals else None
-
-    def lowest(self, kind: str):
-        """The smallest F0 on any curve of ``kind`` (None without one)."""
-        vals = [p.p2 for c in self.set.curves if c.kind == kind for p in c.points]
-        return min(vals) if vals else None
 
 
 @lru_cache(maxsize=2)
